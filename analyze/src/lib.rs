@@ -1,0 +1,1 @@
+//! imurig analyzer (work in progress).

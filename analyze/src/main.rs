@@ -1,0 +1,2 @@
+//! `imurig-analyze` command line.
+fn main() {}

@@ -1,0 +1,1 @@
+//! imurig recorder and simulated rig (work in progress).

@@ -1,0 +1,2 @@
+//! `imurig-capture` command line.
+fn main() {}

@@ -1,0 +1,1 @@
+//! imurig session format (work in progress).
