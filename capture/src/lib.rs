@@ -1,1 +1,16 @@
-//! imurig recorder and simulated rig (work in progress).
+//! imurig recorder and simulated rig.
+//!
+//! - [`sim`]: the simulated rig: physics with ground truth, and devices that speak the real
+//!   byte protocols (see `docs/PROTOCOLS.md`).
+//! - [`drivers`]: drivers for the real devices (Faulhaber drives, inclinometers, IMU streams)
+//!   over any byte stream (serial port, TCP, pseudo-terminal, in-process pipe).
+//! - [`config`]: the rig configuration (TOML).
+//! - [`plan`]: calibration plans (built-in and TOML) and their duration estimate.
+
+pub mod config;
+pub mod drivers;
+pub mod error;
+pub mod plan;
+pub mod sim;
+
+pub use error::{Error, Result};

@@ -1,0 +1,1 @@
+//! Device drivers (work in progress).
