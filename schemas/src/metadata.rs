@@ -1,0 +1,432 @@
+//! Metadata record names and keys (all values are strings), with typed views.
+//!
+//! The writer puts `imurig.session` right after the MCAP header, so even a truncated file says
+//! what it is; the other records follow before the first message.
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+
+use crate::error::{Error, Result};
+use crate::version::FORMAT_VERSION;
+
+/// A metadata record's key/value map.
+pub type MetadataMap = BTreeMap<String, String>;
+
+/// Record names.
+pub mod names {
+    /// Session identity and provenance ([`super::SessionRecord`]).
+    pub const SESSION: &str = "imurig.session";
+    /// Site constants ([`super::SiteRecord`]).
+    pub const SITE: &str = "imurig.site";
+    /// Rig configuration ([`super::RigRecord`]).
+    pub const RIG: &str = "imurig.rig";
+    /// Prefix of the per-IMU records ([`super::ImuRecord`]).
+    pub const IMU_PREFIX: &str = "imurig.imu.";
+    /// Simulator ground truth (only when asked for).
+    pub const TRUTH: &str = "imurig.truth";
+
+    /// `imurig.imu.<sensor_id>`.
+    pub fn imu(sensor_id: &str) -> String {
+        format!("{IMU_PREFIX}{sensor_id}")
+    }
+}
+
+/// Keys, grouped by record.
+pub mod keys {
+    /// Keys of `imurig.session`.
+    pub mod session {
+        /// `major.minor`, see [`crate::FORMAT_VERSION`].
+        pub const FORMAT_VERSION: &str = "format_version";
+        /// Unique session id.
+        pub const SESSION_ID: &str = "session_id";
+        /// RFC 3339 start time.
+        pub const START_TIME: &str = "start_time";
+        /// Software that wrote the file.
+        pub const SOFTWARE: &str = "software";
+        /// Its version.
+        pub const SOFTWARE_VERSION: &str = "software_version";
+        /// Plan name or path.
+        pub const PLAN: &str = "plan";
+        /// Index of this run in a series.
+        pub const RUN_INDEX: &str = "run_index";
+        /// `rig`, `sim` or `import`.
+        pub const SOURCE: &str = "source";
+    }
+    /// Keys of `imurig.site`.
+    pub mod site {
+        /// Local gravity, m/s^2.
+        pub const GRAVITY_MPS2: &str = "gravity_mps2";
+        /// Latitude, degrees.
+        pub const LATITUDE_DEG: &str = "latitude_deg";
+    }
+    /// Keys of `imurig.rig`.
+    pub mod rig {
+        /// Rig name.
+        pub const NAME: &str = "name";
+        /// Joint names, comma list in chain order.
+        pub const JOINTS: &str = "joints";
+        /// The whole rig TOML.
+        pub const CONFIG_TOML: &str = "config_toml";
+    }
+    /// Keys of `imurig.imu.<sensor_id>`.
+    pub mod imu {
+        /// Model.
+        pub const MODEL: &str = "model";
+        /// Serial number.
+        pub const SERIAL: &str = "serial";
+        /// Initial accelerometer range, g.
+        pub const ACCEL_RANGE_G: &str = "accel_range_g";
+        /// Initial gyroscope range, deg/s.
+        pub const GYRO_RANGE_DPS: &str = "gyro_range_dps";
+        /// Available accelerometer ranges, g (comma list).
+        pub const ACCEL_RANGES_G: &str = "accel_ranges_g";
+        /// Available gyroscope ranges, deg/s (comma list).
+        pub const GYRO_RANGES_DPS: &str = "gyro_ranges_dps";
+        /// ADC resolution, bits.
+        pub const ADC_BITS: &str = "adc_bits";
+        /// Output data rate, Hz.
+        pub const SAMPLE_RATE_HZ: &str = "sample_rate_hz";
+        /// Nominal accelerometer sensitivity, LSB per g.
+        pub const ACCEL_LSB_PER_G: &str = "accel_lsb_per_g";
+        /// Nominal gyroscope sensitivity, LSB per deg/s.
+        pub const GYRO_LSB_PER_DPS: &str = "gyro_lsb_per_dps";
+        /// `sensor_from_fixture`, 9 comma numbers, row-major.
+        pub const MOUNTING: &str = "mounting";
+    }
+    /// Keys of `imurig.truth`.
+    pub mod truth {
+        /// The ground truth as JSON.
+        pub const JSON: &str = "json";
+    }
+}
+
+/// Where the session's data came from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Source {
+    /// The real rig.
+    Rig,
+    /// The simulated rig.
+    Sim,
+    /// Converted from another tool's log.
+    Import,
+}
+
+impl Source {
+    /// The metadata value.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Rig => "rig",
+            Self::Sim => "sim",
+            Self::Import => "import",
+        }
+    }
+}
+
+fn get<'m>(map: &'m MetadataMap, record: &str, key: &str) -> Result<&'m str> {
+    map.get(key)
+        .map(String::as_str)
+        .ok_or_else(|| Error::Metadata {
+            record: record.to_owned(),
+            key: key.to_owned(),
+            message: "missing".to_owned(),
+        })
+}
+
+fn parse<T: std::str::FromStr>(map: &MetadataMap, record: &str, key: &str) -> Result<T> {
+    let v = get(map, record, key)?;
+    v.trim().parse().map_err(|_| Error::Metadata {
+        record: record.to_owned(),
+        key: key.to_owned(),
+        message: format!("expected a {}, got {v:?}", std::any::type_name::<T>()),
+    })
+}
+
+fn parse_list<T: std::str::FromStr>(map: &MetadataMap, record: &str, key: &str) -> Result<Vec<T>> {
+    let v = get(map, record, key)?;
+    if v.trim().is_empty() {
+        return Ok(Vec::new());
+    }
+    v.split(',')
+        .map(|s| {
+            s.trim().parse().map_err(|_| Error::Metadata {
+                record: record.to_owned(),
+                key: key.to_owned(),
+                message: format!(
+                    "expected a comma list of {}, got {v:?}",
+                    std::any::type_name::<T>()
+                ),
+            })
+        })
+        .collect()
+}
+
+fn join<T: std::fmt::Display>(items: &[T]) -> String {
+    let mut out = String::new();
+    for (i, x) in items.iter().enumerate() {
+        if i > 0 {
+            out.push(',');
+        }
+        let _ = write!(out, "{x}");
+    }
+    out
+}
+
+fn put(map: &mut MetadataMap, key: &str, value: impl std::fmt::Display) {
+    map.insert(key.to_owned(), value.to_string());
+}
+
+/// `imurig.session`. The writer adds `format_version` itself.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct SessionRecord {
+    /// Unique session id.
+    pub session_id: String,
+    /// RFC 3339 start time.
+    pub start_time: String,
+    /// Software that wrote the file (e.g. `imurig-capture`).
+    pub software: String,
+    /// Its version.
+    pub software_version: String,
+    /// Plan name or path.
+    pub plan: String,
+    /// Index of this run in a series.
+    pub run_index: u32,
+    /// Where the data came from.
+    pub source: Source,
+}
+
+impl SessionRecord {
+    /// The record's map, `format_version` = [`FORMAT_VERSION`] included.
+    pub fn to_map(&self) -> MetadataMap {
+        use keys::session as k;
+        let mut m = MetadataMap::new();
+        put(&mut m, k::FORMAT_VERSION, FORMAT_VERSION);
+        put(&mut m, k::SESSION_ID, &self.session_id);
+        put(&mut m, k::START_TIME, &self.start_time);
+        put(&mut m, k::SOFTWARE, &self.software);
+        put(&mut m, k::SOFTWARE_VERSION, &self.software_version);
+        put(&mut m, k::PLAN, &self.plan);
+        put(&mut m, k::RUN_INDEX, self.run_index);
+        put(&mut m, k::SOURCE, self.source.as_str());
+        m
+    }
+
+    /// Parses the record (the version is checked by the reader, not here).
+    pub fn from_map(m: &MetadataMap) -> Result<Self> {
+        use keys::session as k;
+        let r = names::SESSION;
+        let source = match get(m, r, k::SOURCE)? {
+            "rig" => Source::Rig,
+            "sim" => Source::Sim,
+            "import" => Source::Import,
+            other => {
+                return Err(Error::Metadata {
+                    record: r.to_owned(),
+                    key: k::SOURCE.to_owned(),
+                    message: format!("expected rig, sim or import, got {other:?}"),
+                });
+            }
+        };
+        Ok(Self {
+            session_id: get(m, r, k::SESSION_ID)?.to_owned(),
+            start_time: get(m, r, k::START_TIME)?.to_owned(),
+            software: get(m, r, k::SOFTWARE)?.to_owned(),
+            software_version: get(m, r, k::SOFTWARE_VERSION)?.to_owned(),
+            plan: get(m, r, k::PLAN)?.to_owned(),
+            run_index: parse(m, r, k::RUN_INDEX)?,
+            source,
+        })
+    }
+}
+
+/// `imurig.site`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SiteRecord {
+    /// Local gravity, m/s^2.
+    pub gravity_mps2: f64,
+    /// Latitude, degrees.
+    pub latitude_deg: f64,
+}
+
+impl SiteRecord {
+    /// The record's map.
+    pub fn to_map(&self) -> MetadataMap {
+        let mut m = MetadataMap::new();
+        put(&mut m, keys::site::GRAVITY_MPS2, self.gravity_mps2);
+        put(&mut m, keys::site::LATITUDE_DEG, self.latitude_deg);
+        m
+    }
+
+    /// Parses the record.
+    pub fn from_map(m: &MetadataMap) -> Result<Self> {
+        Ok(Self {
+            gravity_mps2: parse(m, names::SITE, keys::site::GRAVITY_MPS2)?,
+            latitude_deg: parse(m, names::SITE, keys::site::LATITUDE_DEG)?,
+        })
+    }
+}
+
+/// `imurig.rig`.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct RigRecord {
+    /// Rig name.
+    pub name: String,
+    /// Joint names in chain order.
+    pub joints: Vec<String>,
+    /// The whole rig configuration file.
+    pub config_toml: String,
+}
+
+impl RigRecord {
+    /// The record's map.
+    pub fn to_map(&self) -> MetadataMap {
+        let mut m = MetadataMap::new();
+        put(&mut m, keys::rig::NAME, &self.name);
+        put(&mut m, keys::rig::JOINTS, self.joints.join(","));
+        put(&mut m, keys::rig::CONFIG_TOML, &self.config_toml);
+        m
+    }
+
+    /// Parses the record.
+    pub fn from_map(m: &MetadataMap) -> Result<Self> {
+        let r = names::RIG;
+        Ok(Self {
+            name: get(m, r, keys::rig::NAME)?.to_owned(),
+            joints: parse_list(m, r, keys::rig::JOINTS)?,
+            config_toml: get(m, r, keys::rig::CONFIG_TOML)?.to_owned(),
+        })
+    }
+}
+
+/// `imurig.imu.<sensor_id>`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ImuRecord {
+    /// Model.
+    pub model: String,
+    /// Serial number.
+    pub serial: String,
+    /// Initial accelerometer range, g.
+    pub accel_range_g: u16,
+    /// Initial gyroscope range, deg/s.
+    pub gyro_range_dps: u16,
+    /// Available accelerometer ranges, g.
+    pub accel_ranges_g: Vec<u16>,
+    /// Available gyroscope ranges, deg/s.
+    pub gyro_ranges_dps: Vec<u16>,
+    /// ADC resolution, bits.
+    pub adc_bits: u32,
+    /// Output data rate, Hz.
+    pub sample_rate_hz: f64,
+    /// Nominal accelerometer sensitivity at the initial range, LSB/g.
+    pub accel_lsb_per_g: f64,
+    /// Nominal gyroscope sensitivity at the initial range, LSB/(deg/s).
+    pub gyro_lsb_per_dps: f64,
+    /// `sensor_from_fixture`, row-major.
+    pub mounting: [f64; 9],
+}
+
+impl ImuRecord {
+    /// The record's map.
+    pub fn to_map(&self) -> MetadataMap {
+        use keys::imu as k;
+        let mut m = MetadataMap::new();
+        put(&mut m, k::MODEL, &self.model);
+        put(&mut m, k::SERIAL, &self.serial);
+        put(&mut m, k::ACCEL_RANGE_G, self.accel_range_g);
+        put(&mut m, k::GYRO_RANGE_DPS, self.gyro_range_dps);
+        put(&mut m, k::ACCEL_RANGES_G, join(&self.accel_ranges_g));
+        put(&mut m, k::GYRO_RANGES_DPS, join(&self.gyro_ranges_dps));
+        put(&mut m, k::ADC_BITS, self.adc_bits);
+        put(&mut m, k::SAMPLE_RATE_HZ, self.sample_rate_hz);
+        put(&mut m, k::ACCEL_LSB_PER_G, self.accel_lsb_per_g);
+        put(&mut m, k::GYRO_LSB_PER_DPS, self.gyro_lsb_per_dps);
+        put(&mut m, k::MOUNTING, join(&self.mounting));
+        m
+    }
+
+    /// Parses the record named `imurig.imu.<sensor_id>`.
+    pub fn from_map(sensor_id: &str, m: &MetadataMap) -> Result<Self> {
+        use keys::imu as k;
+        let record = names::imu(sensor_id);
+        let r = record.as_str();
+        let mounting: Vec<f64> = parse_list(m, r, k::MOUNTING)?;
+        let mounting: [f64; 9] = mounting.try_into().map_err(|v: Vec<f64>| Error::Metadata {
+            record: record.clone(),
+            key: k::MOUNTING.to_owned(),
+            message: format!("expected 9 numbers, got {}", v.len()),
+        })?;
+        Ok(Self {
+            model: get(m, r, k::MODEL)?.to_owned(),
+            serial: get(m, r, k::SERIAL)?.to_owned(),
+            accel_range_g: parse(m, r, k::ACCEL_RANGE_G)?,
+            gyro_range_dps: parse(m, r, k::GYRO_RANGE_DPS)?,
+            accel_ranges_g: parse_list(m, r, k::ACCEL_RANGES_G)?,
+            gyro_ranges_dps: parse_list(m, r, k::GYRO_RANGES_DPS)?,
+            adc_bits: parse(m, r, k::ADC_BITS)?,
+            sample_rate_hz: parse(m, r, k::SAMPLE_RATE_HZ)?,
+            accel_lsb_per_g: parse(m, r, k::ACCEL_LSB_PER_G)?,
+            gyro_lsb_per_dps: parse(m, r, k::GYRO_LSB_PER_DPS)?,
+            mounting,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn records_round_trip() {
+        let s = SessionRecord {
+            session_id: "s1".into(),
+            start_time: "2026-01-01T00:00:00Z".into(),
+            software: "imurig-capture".into(),
+            software_version: "0.1.0".into(),
+            plan: "six".into(),
+            run_index: 2,
+            source: Source::Sim,
+        };
+        let m = s.to_map();
+        assert_eq!(m[keys::session::FORMAT_VERSION], "1.0");
+        assert_eq!(SessionRecord::from_map(&m).unwrap(), s);
+        let site = SiteRecord {
+            gravity_mps2: 9.80665,
+            latitude_deg: 44.49,
+        };
+        assert_eq!(SiteRecord::from_map(&site.to_map()).unwrap(), site);
+        let rig = RigRecord {
+            name: "lab".into(),
+            joints: vec!["z".into(), "x".into(), "y".into()],
+            config_toml: "a = 1\n".into(),
+        };
+        assert_eq!(RigRecord::from_map(&rig.to_map()).unwrap(), rig);
+        let imu = ImuRecord {
+            model: "MPU-9150".into(),
+            serial: "42".into(),
+            accel_range_g: 2,
+            gyro_range_dps: 250,
+            accel_ranges_g: vec![2, 4, 8, 16],
+            gyro_ranges_dps: vec![250, 500, 1000, 2000],
+            adc_bits: 16,
+            sample_rate_hz: 100.0,
+            accel_lsb_per_g: 16384.0,
+            gyro_lsb_per_dps: 131.0,
+            mounting: [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0],
+        };
+        assert_eq!(ImuRecord::from_map("imu0", &imu.to_map()).unwrap(), imu);
+        let mut bad = imu.to_map();
+        bad.insert(keys::imu::MOUNTING.into(), "1,2".into());
+        let e = ImuRecord::from_map("imu0", &bad).unwrap_err().to_string();
+        assert!(
+            e.contains("imurig.imu.imu0") && e.contains("expected 9 numbers, got 2"),
+            "{e}"
+        );
+        let mut bad = imu.to_map();
+        bad.remove(keys::imu::MODEL);
+        assert!(
+            ImuRecord::from_map("imu0", &bad)
+                .unwrap_err()
+                .to_string()
+                .contains("missing")
+        );
+    }
+}

@@ -1,0 +1,746 @@
+//! [`SessionReader`]: streams a session file with memory bounded by one chunk.
+//!
+//! Opening a file walks its top-level records (opcode and length only, seeking past chunks) to
+//! find the header, the metadata and attachment records, the schema and channel records of
+//! the summary section, and where the file stops being complete. Reading messages then loads
+//! one chunk at a time into mcap's sans-io [`LinearReader`](mcap::sans_io::LinearReader), which
+//! checks the chunk's CRC before yielding its records. Nothing is memory-mapped; memory use is
+//! one chunk (compressed and decompressed) plus the metadata and attachments.
+//!
+//! A file whose last record is incomplete (a crash, a power cut, a copy in progress) is read up
+//! to its last complete record, i.e. every complete chunk, and [`SessionReader::truncated`]
+//! says where it stops. Everything else that is wrong stops with an [`Error`] naming the file,
+//! the byte offset and, for messages, the topic.
+
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::io::{BufReader, Read, Seek, SeekFrom};
+use std::path::{Path, PathBuf};
+
+use mcap::records::{Record, op};
+use mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
+
+use crate::error::{Error, Result};
+use crate::messages::{ImuSample, Message, decode_imu_sample};
+use crate::metadata::{MetadataMap, SessionRecord, keys, names};
+use crate::version::{FORMAT_VERSION, FormatVersion};
+use crate::writer::{MESSAGE_ENCODING, PROFILE};
+
+const MAGIC: &[u8; 8] = b"\x89MCAP0\r\n";
+/// Largest record (or chunk) this reader loads. Our writer's chunks are about 4 MiB.
+pub const MAX_RECORD_BYTES: u64 = 256 * 1024 * 1024;
+/// Opcode, length.
+const RECORD_PREFIX: u64 = 9;
+/// channel id, sequence, log time, publish time.
+const MESSAGE_HEADER: usize = 2 + 4 + 8 + 8;
+
+/// Where and why a truncated file stops.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct TruncationInfo {
+    /// Byte offset of the first byte that is not part of a complete record.
+    pub offset: u64,
+    /// Size of the file.
+    pub file_len: u64,
+    /// Complete chunks before `offset` (all of them are read).
+    pub complete_chunks: u64,
+    /// What was found at `offset`.
+    pub reason: String,
+}
+
+/// A channel: topic, type and encoding.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ChannelInfo {
+    /// MCAP channel id.
+    pub id: u16,
+    /// Topic name.
+    pub topic: String,
+    /// ROS type name (the schema name), e.g. `sensor_msgs/msg/Imu`.
+    pub schema_name: String,
+    /// Schema encoding, `ros2msg` for our files.
+    pub schema_encoding: String,
+    /// Message encoding, `cdr` for our files.
+    pub message_encoding: String,
+}
+
+/// An attachment, loaded at open.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct AttachmentInfo {
+    /// Name, e.g. `rig.toml`.
+    pub name: String,
+    /// Media type, e.g. `application/toml`.
+    pub media_type: String,
+    /// Log time, ns.
+    pub log_time_ns: u64,
+    /// Creation time, ns.
+    pub create_time_ns: u64,
+    /// Content.
+    pub data: Vec<u8>,
+}
+
+/// One message, borrowed from the reader until the next call to
+/// [`SessionReader::next_message`].
+#[derive(Debug, Clone, Copy)]
+pub struct RawMessage<'a> {
+    /// The channel (topic and type).
+    pub channel: &'a ChannelInfo,
+    /// Host receive time, ns.
+    pub log_time_ns: u64,
+    /// Publish time, ns (equal to the log time in our files).
+    pub publish_time_ns: u64,
+    /// MCAP sequence: the device's sequence number.
+    pub sequence: u32,
+    /// The CDR payload, encapsulation header included.
+    pub data: &'a [u8],
+    /// File offset of the chunk holding the message (or of the message record itself).
+    pub chunk_offset: u64,
+    /// Offset of the message record within the chunk's decompressed records.
+    pub record_offset: u64,
+    path: &'a Path,
+}
+
+impl<'a> RawMessage<'a> {
+    /// The topic.
+    pub fn topic(&self) -> &'a str {
+        &self.channel.topic
+    }
+
+    fn check_type(&self, type_name: &str) -> Result<()> {
+        if self.channel.schema_name != type_name {
+            return Err(Error::WrongType {
+                topic: self.channel.topic.clone(),
+                expected: type_name.to_owned(),
+                found: self.channel.schema_name.clone(),
+            });
+        }
+        if self.channel.message_encoding != MESSAGE_ENCODING {
+            return Err(self.malformed(Error::WrongType {
+                topic: self.channel.topic.clone(),
+                expected: format!("message encoding {MESSAGE_ENCODING}"),
+                found: self.channel.message_encoding.clone(),
+            }));
+        }
+        Ok(())
+    }
+
+    fn malformed(&self, source: Error) -> Error {
+        Error::MalformedMessage {
+            path: self.path.to_owned(),
+            topic: self.channel.topic.clone(),
+            chunk_offset: self.chunk_offset,
+            record_offset: self.record_offset,
+            source: Box::new(source),
+        }
+    }
+
+    /// Decodes the payload as `M`, checking the channel's type first.
+    pub fn decode<M: Message>(&self) -> Result<M> {
+        self.check_type(M::TYPE_NAME)?;
+        M::from_cdr(self.data).map_err(|e| self.malformed(e))
+    }
+
+    /// Decodes an IMU sample without allocating (on success).
+    pub fn imu_sample(&self) -> Result<ImuSample<'a>> {
+        self.check_type(<crate::messages::Imu as Message>::TYPE_NAME)?;
+        decode_imu_sample(self.data).map_err(|e| self.malformed(e))
+    }
+}
+
+struct OpenChunk {
+    reader: LinearReader,
+    offset: u64,
+    record_offset: u64,
+    eof_sent: bool,
+}
+
+struct Pending {
+    channel_id: u16,
+    sequence: u32,
+    log_time_ns: u64,
+    publish_time_ns: u64,
+    chunk_offset: u64,
+    record_offset: u64,
+}
+
+/// Reads one session file. See the module documentation.
+pub struct SessionReader {
+    path: PathBuf,
+    file: BufReader<File>,
+    file_len: u64,
+    profile: String,
+    library: String,
+    version: FormatVersion,
+    metadata: Vec<(String, MetadataMap)>,
+    attachments: Vec<AttachmentInfo>,
+    schemas: BTreeMap<u16, (String, String)>,
+    channels: BTreeMap<u16, ChannelInfo>,
+    truncation: Option<TruncationInfo>,
+    data_start: u64,
+    data_limit: u64,
+    pos: u64,
+    chunk: Option<OpenChunk>,
+    msg: Vec<u8>,
+}
+
+impl std::fmt::Debug for SessionReader {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SessionReader")
+            .field("path", &self.path)
+            .field("version", &self.version)
+            .field("truncation", &self.truncation)
+            .finish_non_exhaustive()
+    }
+}
+
+impl SessionReader {
+    /// Opens a session: checks the header, the profile and the format version, loads the
+    /// metadata and attachments, and finds where the file stops being complete.
+    pub fn open(path: impl AsRef<Path>) -> Result<Self> {
+        let path = path.as_ref().to_owned();
+        let file =
+            File::open(&path).map_err(|e| Error::io(format!("opening {}", path.display()), e))?;
+        let file_len = file
+            .metadata()
+            .map_err(|e| Error::io(format!("reading the size of {}", path.display()), e))?
+            .len();
+        let mut r = Self {
+            path,
+            file: BufReader::with_capacity(64 * 1024, file),
+            file_len,
+            profile: String::new(),
+            library: String::new(),
+            version: FORMAT_VERSION,
+            metadata: Vec::new(),
+            attachments: Vec::new(),
+            schemas: BTreeMap::new(),
+            channels: BTreeMap::new(),
+            truncation: None,
+            data_start: MAGIC.len() as u64,
+            data_limit: 0,
+            pos: MAGIC.len() as u64,
+            chunk: None,
+            msg: Vec::new(),
+        };
+        r.scan()?;
+        r.check_version()?;
+        Ok(r)
+    }
+
+    fn malformed(&self, offset: u64, message: impl Into<String>) -> Error {
+        Error::Malformed {
+            path: self.path.clone(),
+            offset,
+            message: message.into(),
+        }
+    }
+
+    fn io_err(&self, offset: u64, e: std::io::Error) -> Error {
+        Error::io(
+            format!("{}: reading at byte offset {offset}", self.path.display()),
+            e,
+        )
+    }
+
+    fn read_at(&mut self, offset: u64, buf: &mut [u8]) -> Result<()> {
+        self.file
+            .seek(SeekFrom::Start(offset))
+            .and_then(|_| self.file.read_exact(buf))
+            .map_err(|e| self.io_err(offset, e))
+    }
+
+    /// Reads the opcode and length at `offset`.
+    fn read_prefix(&mut self, offset: u64) -> Result<(u8, u64)> {
+        let mut p = [0u8; RECORD_PREFIX as usize];
+        self.read_at(offset, &mut p)?;
+        let mut len = [0u8; 8];
+        len.copy_from_slice(&p[1..]);
+        Ok((p[0], u64::from_le_bytes(len)))
+    }
+
+    fn read_body(&mut self, offset: u64, len: u64) -> Result<Vec<u8>> {
+        if len > MAX_RECORD_BYTES {
+            return Err(self.malformed(
+                offset,
+                format!("record of {len} bytes exceeds the {MAX_RECORD_BYTES}-byte limit"),
+            ));
+        }
+        let mut body = vec![0u8; len as usize];
+        self.read_at(offset + RECORD_PREFIX, &mut body)?;
+        Ok(body)
+    }
+
+    fn parse<'b>(&self, offset: u64, opcode: u8, body: &'b [u8]) -> Result<Record<'b>> {
+        mcap::parse_record(opcode, body)
+            .map_err(|e| self.malformed(offset, format!("record opcode {opcode:#04x}: {e}")))
+    }
+
+    fn truncate(&mut self, offset: u64, complete_chunks: u64, reason: impl Into<String>) {
+        self.truncation = Some(TruncationInfo {
+            offset,
+            file_len: self.file_len,
+            complete_chunks,
+            reason: reason.into(),
+        });
+    }
+
+    #[allow(clippy::too_many_lines)]
+    fn scan(&mut self) -> Result<()> {
+        let len = self.file_len;
+        let mut magic = [0u8; 8];
+        let n = len.min(8) as usize;
+        self.read_at(0, &mut magic[..n])?;
+        if magic[..n] != MAGIC[..n] {
+            return Err(self.malformed(0, "not an MCAP file (bad magic)"));
+        }
+        let mut pos = MAGIC.len() as u64;
+        let mut chunks = 0u64;
+        let mut data_end = None;
+        let mut header_seen = false;
+        loop {
+            if pos >= len {
+                self.truncate(pos, chunks, "the file ends without a footer");
+                break;
+            }
+            if len - pos < RECORD_PREFIX {
+                self.truncate(
+                    pos,
+                    chunks,
+                    "the file ends inside a record's opcode and length",
+                );
+                break;
+            }
+            let (opcode, rec_len) = self.read_prefix(pos)?;
+            if opcode == 0 {
+                self.truncate(
+                    pos,
+                    chunks,
+                    "zero bytes where a record should start (unfinished write)",
+                );
+                break;
+            }
+            let end = pos
+                .checked_add(RECORD_PREFIX)
+                .and_then(|p| p.checked_add(rec_len));
+            let Some(end) = end.filter(|&e| e <= len) else {
+                self.truncate(
+                    pos,
+                    chunks,
+                    format!("record opcode {opcode:#04x} of {rec_len} bytes runs past the end of the file"),
+                );
+                break;
+            };
+            if !header_seen && opcode != op::HEADER {
+                return Err(self.malformed(
+                    pos,
+                    format!("expected the header record, got opcode {opcode:#04x}"),
+                ));
+            }
+            match opcode {
+                op::HEADER => {
+                    if header_seen {
+                        return Err(self.malformed(pos, "second header record"));
+                    }
+                    let body = self.read_body(pos, rec_len)?;
+                    if let Record::Header(h) = self.parse(pos, opcode, &body)? {
+                        self.profile = h.profile;
+                        self.library = h.library;
+                    }
+                    header_seen = true;
+                    self.data_start = end;
+                }
+                op::METADATA => {
+                    let body = self.read_body(pos, rec_len)?;
+                    if let Record::Metadata(m) = self.parse(pos, opcode, &body)? {
+                        self.metadata.push((m.name, m.metadata));
+                    }
+                }
+                op::ATTACHMENT => {
+                    let body = self.read_body(pos, rec_len)?;
+                    if let Record::Attachment { header, data, .. } =
+                        self.parse(pos, opcode, &body)?
+                    {
+                        self.attachments.push(AttachmentInfo {
+                            name: header.name,
+                            media_type: header.media_type,
+                            log_time_ns: header.log_time,
+                            create_time_ns: header.create_time,
+                            data: data.into_owned(),
+                        });
+                    }
+                }
+                op::SCHEMA | op::CHANNEL => {
+                    let body = self.read_body(pos, rec_len)?;
+                    let record = self.parse(pos, opcode, &body)?.into_owned();
+                    self.register(pos, record)?;
+                }
+                op::CHUNK => chunks += 1,
+                op::DATA_END => {
+                    data_end.get_or_insert(pos);
+                }
+                op::FOOTER => {
+                    let rest = len - end;
+                    if rest < 8 {
+                        self.truncate(end, chunks, "the file ends inside the closing magic");
+                    } else {
+                        let mut m = [0u8; 8];
+                        self.read_at(end, &mut m)?;
+                        if &m != MAGIC {
+                            return Err(self.malformed(end, "bad closing magic after the footer"));
+                        }
+                        if rest > 8 {
+                            return Err(self.malformed(
+                                end + 8,
+                                format!("{} bytes after the closing magic", rest - 8),
+                            ));
+                        }
+                    }
+                    break;
+                }
+                _ => {}
+            }
+            pos = end;
+        }
+        if !header_seen {
+            return Err(Error::MissingRecord {
+                path: self.path.clone(),
+                what: format!("MCAP header record (file is {len} bytes)"),
+            });
+        }
+        let limit = match (&self.truncation, data_end) {
+            (_, Some(d)) => d,
+            (Some(t), None) => t.offset,
+            (None, None) => return Err(self.malformed(pos, "footer without a data end record")),
+        };
+        self.data_limit = limit;
+        self.pos = self.data_start;
+        Ok(())
+    }
+
+    fn register(&mut self, offset: u64, record: Record<'_>) -> Result<()> {
+        match record {
+            Record::Schema { header, .. } => {
+                self.schemas
+                    .insert(header.id, (header.name, header.encoding));
+            }
+            Record::Channel(c) => {
+                let Some((schema_name, schema_encoding)) = self.schemas.get(&c.schema_id).cloned()
+                else {
+                    return Err(self.malformed(
+                        offset,
+                        format!(
+                            "channel {} ({}) names unknown schema id {}",
+                            c.id, c.topic, c.schema_id
+                        ),
+                    ));
+                };
+                self.channels.insert(
+                    c.id,
+                    ChannelInfo {
+                        id: c.id,
+                        topic: c.topic,
+                        schema_name,
+                        schema_encoding,
+                        message_encoding: c.message_encoding,
+                    },
+                );
+            }
+            _ => {}
+        }
+        Ok(())
+    }
+
+    fn check_version(&mut self) -> Result<()> {
+        if self.profile != PROFILE {
+            return Err(self.malformed(
+                8,
+                format!("expected MCAP profile {PROFILE:?}, got {:?}", self.profile),
+            ));
+        }
+        let Some(map) = self.metadata(names::SESSION) else {
+            return Err(Error::MissingRecord {
+                path: self.path.clone(),
+                what: format!("metadata record {}", names::SESSION),
+            });
+        };
+        let Some(v) = map.get(keys::session::FORMAT_VERSION) else {
+            return Err(Error::MissingRecord {
+                path: self.path.clone(),
+                what: format!(
+                    "key {} in metadata record {}",
+                    keys::session::FORMAT_VERSION,
+                    names::SESSION
+                ),
+            });
+        };
+        let parsed = FormatVersion::parse(v).filter(|v| v.is_readable());
+        let Some(version) = parsed else {
+            return Err(Error::UnsupportedVersion {
+                path: self.path.clone(),
+                found: v.clone(),
+                supported_major: FORMAT_VERSION.major,
+            });
+        };
+        self.version = version;
+        Ok(())
+    }
+
+    /// The file.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// The format version found in the file (same major as [`FORMAT_VERSION`]).
+    pub fn format_version(&self) -> FormatVersion {
+        self.version
+    }
+
+    /// The MCAP header's `library` field (who wrote the file).
+    pub fn library(&self) -> &str {
+        &self.library
+    }
+
+    /// `Some` when the file is incomplete; every complete chunk is still read.
+    pub fn truncated(&self) -> Option<&TruncationInfo> {
+        self.truncation.as_ref()
+    }
+
+    /// All metadata records, in file order.
+    pub fn metadata_records(&self) -> &[(String, MetadataMap)] {
+        &self.metadata
+    }
+
+    /// The first metadata record called `name`.
+    pub fn metadata(&self, name: &str) -> Option<&MetadataMap> {
+        self.metadata
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, m)| m)
+    }
+
+    /// The `imurig.session` record, parsed.
+    pub fn session(&self) -> Result<SessionRecord> {
+        self.metadata(names::SESSION)
+            .ok_or_else(|| Error::MissingRecord {
+                path: self.path.clone(),
+                what: format!("metadata record {}", names::SESSION),
+            })
+            .and_then(SessionRecord::from_map)
+    }
+
+    /// All attachments, in file order.
+    pub fn attachments(&self) -> &[AttachmentInfo] {
+        &self.attachments
+    }
+
+    /// The first attachment called `name`.
+    pub fn attachment(&self, name: &str) -> Option<&AttachmentInfo> {
+        self.attachments.iter().find(|a| a.name == name)
+    }
+
+    /// Channels by id. Complete at open for a finished file (from its summary section); for a
+    /// truncated file, channels are added as their chunks are read.
+    pub fn channels(&self) -> &BTreeMap<u16, ChannelInfo> {
+        &self.channels
+    }
+
+    /// The channel of `topic`, if known.
+    pub fn channel(&self, topic: &str) -> Option<&ChannelInfo> {
+        self.channels.values().find(|c| c.topic == topic)
+    }
+
+    /// Fails with [`Error::MissingTopic`] unless `topic` is known (see [`Self::channels`]).
+    pub fn require_topic(&self, topic: &str) -> Result<&ChannelInfo> {
+        self.channel(topic).ok_or_else(|| Error::MissingTopic {
+            path: self.path.clone(),
+            topic: topic.to_owned(),
+        })
+    }
+
+    /// Starts reading messages from the beginning again.
+    pub fn rewind(&mut self) {
+        self.pos = self.data_start;
+        self.chunk = None;
+    }
+
+    /// The next message in file order, or `None` at the end of the (complete part of the) file.
+    pub fn next_message(&mut self) -> Result<Option<RawMessage<'_>>> {
+        let Some(p) = self.advance()? else {
+            return Ok(None);
+        };
+        let Some(channel) = self.channels.get(&p.channel_id) else {
+            return Err(self.malformed(
+                p.chunk_offset,
+                format!(
+                    "message (record offset {} in the chunk) on unknown channel id {}",
+                    p.record_offset, p.channel_id
+                ),
+            ));
+        };
+        Ok(Some(RawMessage {
+            channel,
+            log_time_ns: p.log_time_ns,
+            publish_time_ns: p.publish_time_ns,
+            sequence: p.sequence,
+            data: &self.msg[MESSAGE_HEADER..],
+            chunk_offset: p.chunk_offset,
+            record_offset: p.record_offset,
+            path: &self.path,
+        }))
+    }
+
+    /// Calls `f` on every remaining message.
+    pub fn for_each_message(
+        &mut self,
+        mut f: impl FnMut(RawMessage<'_>) -> Result<()>,
+    ) -> Result<()> {
+        while let Some(m) = self.next_message()? {
+            f(m)?;
+        }
+        Ok(())
+    }
+
+    fn pending(&self, chunk_offset: u64, record_offset: u64) -> Result<Pending> {
+        let m = &self.msg;
+        if m.len() < MESSAGE_HEADER {
+            return Err(self.malformed(
+                chunk_offset,
+                format!(
+                    "message record at {record_offset} is {} bytes, shorter than its header",
+                    m.len()
+                ),
+            ));
+        }
+        let u64_at = |i: usize| {
+            let mut b = [0u8; 8];
+            b.copy_from_slice(&m[i..i + 8]);
+            u64::from_le_bytes(b)
+        };
+        Ok(Pending {
+            channel_id: u16::from_le_bytes([m[0], m[1]]),
+            sequence: u32::from_le_bytes([m[2], m[3], m[4], m[5]]),
+            log_time_ns: u64_at(6),
+            publish_time_ns: u64_at(14),
+            chunk_offset,
+            record_offset,
+        })
+    }
+
+    /// One event of the open chunk; `Some` when it was a message.
+    fn chunk_step(&mut self) -> Result<Option<Pending>> {
+        let Some(cur) = &mut self.chunk else {
+            return Ok(None);
+        };
+        match cur.reader.next_event() {
+            None => self.chunk = None,
+            Some(Err(e)) => {
+                let offset = cur.offset;
+                self.chunk = None;
+                return Err(self.malformed(offset, format!("bad chunk: {e}")));
+            }
+            Some(Ok(LinearReadEvent::ReadRequest(_))) => {
+                if cur.eof_sent {
+                    let offset = cur.offset;
+                    self.chunk = None;
+                    return Err(
+                        self.malformed(offset, "chunk reader asked for data past the chunk")
+                    );
+                }
+                // The whole chunk record was given; anything more is past its end.
+                cur.reader.notify_read(0);
+                cur.eof_sent = true;
+            }
+            Some(Ok(LinearReadEvent::Record { opcode, data })) => {
+                let record_offset = cur.record_offset;
+                cur.record_offset += RECORD_PREFIX + data.len() as u64;
+                let chunk_offset = cur.offset;
+                match opcode {
+                    op::MESSAGE => {
+                        self.msg.clear();
+                        self.msg.extend_from_slice(data);
+                        return self.pending(chunk_offset, record_offset).map(Some);
+                    }
+                    op::SCHEMA | op::CHANNEL => {
+                        let record = mcap::parse_record(opcode, data)
+                            .map_err(|e| Error::Malformed {
+                                path: self.path.clone(),
+                                offset: chunk_offset,
+                                message: format!("record at {record_offset} in the chunk: {e}"),
+                            })?
+                            .into_owned();
+                        self.register(chunk_offset, record)?;
+                    }
+                    _ => {}
+                }
+            }
+        }
+        Ok(None)
+    }
+
+    /// Moves to the next message record and copies it into `self.msg`.
+    fn advance(&mut self) -> Result<Option<Pending>> {
+        loop {
+            if self.chunk.is_some() {
+                if let Some(p) = self.chunk_step()? {
+                    return Ok(Some(p));
+                }
+                continue;
+            }
+            if self.pos >= self.data_limit {
+                return Ok(None);
+            }
+            let pos = self.pos;
+            let (opcode, len) = self.read_prefix(pos)?;
+            let total = RECORD_PREFIX + len; // the scan checked it fits in the file
+            match opcode {
+                op::CHUNK => {
+                    if total > MAX_RECORD_BYTES {
+                        return Err(self.malformed(
+                            pos,
+                            format!(
+                                "chunk of {len} bytes exceeds the {MAX_RECORD_BYTES}-byte limit"
+                            ),
+                        ));
+                    }
+                    let mut reader = LinearReader::new_with_options(
+                        LinearReaderOptions::default()
+                            .with_skip_start_magic(true)
+                            .with_skip_end_magic(true)
+                            .with_prevalidate_chunk_crcs(true)
+                            .with_record_length_limit(MAX_RECORD_BYTES as usize),
+                    );
+                    let buf = reader.insert(total as usize);
+                    self.file
+                        .seek(SeekFrom::Start(pos))
+                        .and_then(|_| self.file.read_exact(buf))
+                        .map_err(|e| {
+                            Error::io(
+                                format!(
+                                    "{}: reading the chunk at byte offset {pos}",
+                                    self.path.display()
+                                ),
+                                e,
+                            )
+                        })?;
+                    reader.notify_read(total as usize);
+                    self.chunk = Some(OpenChunk {
+                        reader,
+                        offset: pos,
+                        record_offset: 0,
+                        eof_sent: false,
+                    });
+                }
+                op::MESSAGE => {
+                    self.msg = self.read_body(pos, len)?;
+                    self.pos = pos + total;
+                    return self.pending(pos, 0).map(Some);
+                }
+                op::SCHEMA | op::CHANNEL => {
+                    let body = self.read_body(pos, len)?;
+                    let record = self.parse(pos, opcode, &body)?.into_owned();
+                    self.register(pos, record)?;
+                }
+                _ => {}
+            }
+            self.pos = pos + total;
+        }
+    }
+}
