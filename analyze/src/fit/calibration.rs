@@ -1,0 +1,245 @@
+//! The calibration result: `raw = S * ref + b`, with `C = S^-1`, uncertainties and provenance,
+//! serialised with exactly the JSON fields of `docs/CONTRACTS.md`.
+
+use nalgebra::{Matrix3, SMatrix, Vector3};
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+
+/// The convention sentence every result carries.
+pub const CONVENTION: &str = "raw = S * ref + b; calibrated = C * (raw - b); C = S^-1";
+
+/// Which instrument a calibration belongs to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Instrument {
+    /// Accelerometer (reference in m/s^2).
+    Accelerometer,
+    /// Gyroscope (reference in rad/s).
+    Gyroscope,
+}
+
+impl Instrument {
+    /// SI unit of the reference.
+    pub fn si_unit(self) -> &'static str {
+        match self {
+            Instrument::Accelerometer => "m/s^2",
+            Instrument::Gyroscope => "rad/s",
+        }
+    }
+}
+
+/// The fitting method.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Method {
+    /// Known references from the rig, weighted linear least squares.
+    Rig,
+    /// Rig-free: calibrated accelerometer norm equals local g; gyro by integrating between poses.
+    GravityNorm,
+    /// Six faces plus one full turn about each axis.
+    Ferraris,
+}
+
+/// Identification of what is being calibrated, passed to every fit.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct CalibrationMeta {
+    /// Sensor id (the MCAP `frame_id`).
+    pub sensor_id: String,
+    /// Accelerometer or gyroscope.
+    pub instrument: Instrument,
+    /// Full-scale range, e.g. `"2g"`, `"250dps"`.
+    pub range: String,
+    /// Unit of the reference (`m/s^2` or `rad/s`); `S` is raw units per reference unit.
+    pub units: String,
+    /// Sessions the windows came from.
+    pub sessions: Vec<String>,
+}
+
+impl CalibrationMeta {
+    /// Meta with the SI unit of the instrument and no sessions.
+    pub fn new(
+        sensor_id: impl Into<String>,
+        instrument: Instrument,
+        range: impl Into<String>,
+    ) -> Self {
+        Self {
+            sensor_id: sensor_id.into(),
+            instrument,
+            range: range.into(),
+            units: instrument.si_unit().to_owned(),
+            sessions: Vec::new(),
+        }
+    }
+}
+
+/// One calibration per sensor, instrument and range.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Calibration {
+    /// Sensor id.
+    pub sensor_id: String,
+    /// Accelerometer or gyroscope.
+    pub instrument: Instrument,
+    /// Full-scale range label.
+    pub range: String,
+    /// Method used.
+    pub method: Method,
+    /// Unit of the reference.
+    pub units: String,
+    /// Always [`CONVENTION`].
+    pub convention: String,
+    /// Scale and misalignment, row-major.
+    #[serde(rename = "S")]
+    pub s: [[f64; 3]; 3],
+    /// Correction matrix `S^-1`, row-major.
+    #[serde(rename = "C")]
+    pub c: [[f64; 3]; 3],
+    /// Bias in raw units.
+    pub b: [f64; 3],
+    /// Standard errors of `S` (0 for entries fixed by the method's convention).
+    #[serde(rename = "S_std")]
+    pub s_std: [[f64; 3]; 3],
+    /// Standard errors of `b`.
+    pub b_std: [f64; 3],
+    /// RMS of the fit residuals (raw units for `rig`/`ferraris` accel, see each method).
+    pub residual_rms: f64,
+    /// Windows (or motions) that entered the fit.
+    pub windows_used: usize,
+    /// Sessions the data came from.
+    pub sessions: Vec<String>,
+    /// Version of this crate.
+    pub software_version: String,
+    /// 12x12 covariance, order: `S` row-major, then `b`.
+    pub covariance: Vec<Vec<f64>>,
+}
+
+impl Calibration {
+    /// Assembles a result; fails when `S` is singular.
+    pub(crate) fn from_parts(
+        meta: &CalibrationMeta,
+        method: Method,
+        s: &Matrix3<f64>,
+        b: &Vector3<f64>,
+        cov: &SMatrix<f64, 12, 12>,
+        residual_rms: f64,
+        windows_used: usize,
+    ) -> Result<Self> {
+        let c = s.try_inverse().ok_or_else(|| Error::Singular {
+            what: format!("S of {}", meta.sensor_id),
+        })?;
+        let std = |k: usize| cov[(k, k)].max(0.0).sqrt();
+        Ok(Self {
+            sensor_id: meta.sensor_id.clone(),
+            instrument: meta.instrument,
+            range: meta.range.clone(),
+            method,
+            units: meta.units.clone(),
+            convention: CONVENTION.to_owned(),
+            s: to_rows(s),
+            c: to_rows(&c),
+            b: [b[0], b[1], b[2]],
+            s_std: [
+                [std(0), std(1), std(2)],
+                [std(3), std(4), std(5)],
+                [std(6), std(7), std(8)],
+            ],
+            b_std: [std(9), std(10), std(11)],
+            residual_rms,
+            windows_used,
+            sessions: meta.sessions.clone(),
+            software_version: env!("CARGO_PKG_VERSION").to_owned(),
+            covariance: (0..12)
+                .map(|i| (0..12).map(|j| cov[(i, j)]).collect())
+                .collect(),
+        })
+    }
+
+    /// `S` as a matrix.
+    pub fn s_matrix(&self) -> Matrix3<f64> {
+        from_rows(&self.s)
+    }
+
+    /// `C = S^-1` as a matrix.
+    pub fn c_matrix(&self) -> Matrix3<f64> {
+        from_rows(&self.c)
+    }
+
+    /// `b` as a vector.
+    pub fn b_vector(&self) -> Vector3<f64> {
+        Vector3::from(self.b)
+    }
+
+    /// Corrects a raw reading: `C * (raw - b)`.
+    pub fn apply(&self, raw: [f64; 3]) -> [f64; 3] {
+        let v = self.c_matrix() * (Vector3::from(raw) - self.b_vector());
+        [v[0], v[1], v[2]]
+    }
+}
+
+pub(crate) fn to_rows(m: &Matrix3<f64>) -> [[f64; 3]; 3] {
+    [
+        [m[(0, 0)], m[(0, 1)], m[(0, 2)]],
+        [m[(1, 0)], m[(1, 1)], m[(1, 2)]],
+        [m[(2, 0)], m[(2, 1)], m[(2, 2)]],
+    ]
+}
+
+pub(crate) fn from_rows(r: &[[f64; 3]; 3]) -> Matrix3<f64> {
+    Matrix3::new(
+        r[0][0], r[0][1], r[0][2], r[1][0], r[1][1], r[1][2], r[2][0], r[2][1], r[2][2],
+    )
+}
+
+/// Parameter names in covariance order.
+pub(crate) fn param_name(k: usize) -> String {
+    if k < 9 {
+        format!("S[{}][{}]", k / 3, k % 3)
+    } else {
+        format!("b[{}]", k - 9)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn json_has_the_contract_fields_and_apply_inverts() {
+        let meta = CalibrationMeta::new("imu0", Instrument::Accelerometer, "2g");
+        let s = Matrix3::new(1.02, 0.01, 0.0, 0.0, 0.98, -0.02, 0.0, 0.0, 1.0);
+        let b = Vector3::new(0.1, -0.2, 0.3);
+        let cal = Calibration::from_parts(&meta, Method::Rig, &s, &b, &SMatrix::identity(), 0.0, 6)
+            .unwrap();
+        let v: serde_json::Value = serde_json::to_value(&cal).unwrap();
+        let keys: Vec<&str> = v.as_object().unwrap().keys().map(String::as_str).collect();
+        for k in [
+            "sensor_id",
+            "instrument",
+            "range",
+            "method",
+            "units",
+            "convention",
+            "S",
+            "C",
+            "b",
+            "S_std",
+            "b_std",
+            "residual_rms",
+            "windows_used",
+            "sessions",
+            "software_version",
+            "covariance",
+        ] {
+            assert!(keys.contains(&k), "missing {k}");
+        }
+        assert_eq!(keys.len(), 16);
+        assert_eq!(v["method"], "rig");
+        assert_eq!(v["instrument"], "accelerometer");
+        let truth = Vector3::new(0.0, 0.0, 9.81);
+        let raw = s * truth + b;
+        let out = cal.apply([raw[0], raw[1], raw[2]]);
+        assert!((Vector3::from(out) - truth).norm() < 1e-12);
+        let back: Calibration = serde_json::from_value(v).unwrap();
+        assert_eq!(back, cal);
+    }
+}

@@ -1,0 +1,314 @@
+//! `rig` method: weighted linear least squares of `raw = S * ref + b` (12 unknowns) from
+//! per-window means and their rig references.
+//!
+//! **Weights.** Window k contributes its mean `m_k` with covariance
+//! `V_k = cov_k / n_k + diag(floor^2) + S V_ref S^T`: the white-noise variance of the mean, a
+//! configurable floor for bias instability (which averaging does not beat), and optionally the
+//! reference's own uncertainty from positioning error (`reference_angle_std_rad`, a random tilt
+//! of the reference direction, mapped through the current estimate of `S`).
+//!
+//! **Solution.** Each window's rows are whitened with the Cholesky factor of `V_k`, the columns
+//! are equilibrated, and the stacked system is solved by SVD. The condition number and the
+//! weak singular directions tell which parameters the poses do not determine.
+//!
+//! **Covariance (default: not scaled).** With weights `W = V^-1` the parameter covariance is
+//! `(A^T W A)^-1`. This is the default because the weights are measured noise: when the noise
+//! model is right, errors divided by these standard errors have spread 1 (checked over 200
+//! seeds in the tests), whereas scaling by the reduced chi-square with the few degrees of
+//! freedom of a six-position test (18 - 12 = 6) inflates the spread to about sqrt(6/4) = 1.22 and
+//! makes the reported error itself noisy. The reduced chi-square is always reported; a value far
+//! above 1 means the noise model misses something (positioning error, drift) and then
+//! `scale_by_reduced_chi2 = true` gives the more honest, larger errors.
+
+use nalgebra::{DMatrix, DVector, Matrix3, SMatrix, Vector3};
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+use crate::fit::calibration::param_name;
+use crate::fit::{
+    Calibration, CalibrationMeta, Method, Skipped, WindowMean, rank_check, skipped_of,
+};
+use crate::segment::WindowFlags;
+
+/// One window for the rig fit.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RigObservation {
+    /// Window label.
+    pub label: String,
+    /// Mean raw reading.
+    pub mean: Vector3<f64>,
+    /// Covariance of the mean (covariance / n).
+    pub cov_of_mean: Matrix3<f64>,
+    /// Reference in the sensor frame: specific force (static) or rate vector (spin).
+    pub reference: Vector3<f64>,
+    /// Flags of the window; flagged windows are skipped.
+    pub flags: WindowFlags,
+}
+
+impl RigObservation {
+    /// Accelerometer observation from a window and its reference specific force.
+    pub fn accel(w: &WindowMean, reference: Vector3<f64>) -> Self {
+        Self {
+            label: w.label.clone(),
+            mean: w.accel.mean(),
+            cov_of_mean: w.accel.covariance_of_mean(),
+            reference,
+            flags: empty_flag(w),
+        }
+    }
+
+    /// Gyroscope observation from a window and its reference rate vector.
+    pub fn gyro(w: &WindowMean, reference: Vector3<f64>) -> Self {
+        Self {
+            label: w.label.clone(),
+            mean: w.gyro.mean(),
+            cov_of_mean: w.gyro.covariance_of_mean(),
+            reference,
+            flags: empty_flag(w),
+        }
+    }
+}
+
+fn empty_flag(w: &WindowMean) -> WindowFlags {
+    let mut f = w.flags;
+    if w.accel.count() == 0 {
+        f.short = true;
+    }
+    f
+}
+
+/// Options of the rig fit.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct RigOptions {
+    /// Standard deviation floor per axis added to every window mean (bias instability), raw units.
+    pub mean_std_floor: [f64; 3],
+    /// Standard deviation of the reference direction (rad), e.g. positioning error; 0 = exact.
+    pub reference_angle_std_rad: f64,
+    /// Scale the covariance by the reduced chi-square (see the module docs; default false).
+    pub scale_by_reduced_chi2: bool,
+    /// Largest accepted condition number of the equilibrated, whitened design matrix.
+    pub max_condition: f64,
+}
+
+impl Default for RigOptions {
+    fn default() -> Self {
+        Self {
+            mean_std_floor: [0.0; 3],
+            reference_angle_std_rad: 0.0,
+            scale_by_reduced_chi2: false,
+            max_condition: 1e6,
+        }
+    }
+}
+
+/// Residual of one window.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct WindowResidual {
+    /// Window label.
+    pub label: String,
+    /// Mean minus model, raw units.
+    pub residual: [f64; 3],
+    /// Whitened squared residual (chi-square contribution, 3 components).
+    pub chi2: f64,
+}
+
+/// Result of [`fit_rig`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct RigFit {
+    /// The calibration (`residual_rms` in raw units over all window components).
+    pub calibration: Calibration,
+    /// Per-window residuals of the used windows.
+    pub residuals: Vec<WindowResidual>,
+    /// Windows left out.
+    pub skipped: Vec<Skipped>,
+    /// Chi-square / (3 windows - 12); `None` with zero degrees of freedom.
+    pub reduced_chi2: Option<f64>,
+    /// Degrees of freedom.
+    pub dof: usize,
+    /// Condition number of the equilibrated whitened design.
+    pub condition: f64,
+}
+
+fn design_rows(r: &Vector3<f64>) -> SMatrix<f64, 3, 12> {
+    let mut a = SMatrix::<f64, 3, 12>::zeros();
+    for i in 0..3 {
+        for j in 0..3 {
+            a[(i, 3 * i + j)] = r[j];
+        }
+        a[(i, 9 + i)] = 1.0;
+    }
+    a
+}
+
+/// Least squares of `a x = y` by SVD with unit-norm columns; returns `x` and `(a^T a)^-1`.
+fn solve_equilibrated(a: &DMatrix<f64>, y: &DVector<f64>) -> Option<(DVector<f64>, DMatrix<f64>)> {
+    let n = a.ncols();
+    let mut d = DVector::<f64>::zeros(n);
+    let mut scaled = a.clone();
+    for j in 0..n {
+        let norm = a.column(j).norm();
+        d[j] = 1.0 / norm;
+        scaled.column_mut(j).scale_mut(1.0 / norm);
+    }
+    let svd = nalgebra::SVD::new(scaled, true, true);
+    let (Some(u), Some(vt)) = (&svd.u, &svd.v_t) else {
+        return None;
+    };
+    let sv = &svd.singular_values;
+    let uty = u.transpose() * y;
+    let mut z = DVector::<f64>::zeros(n);
+    let mut cov_scaled = DMatrix::<f64>::zeros(n, n);
+    for k in 0..n {
+        z[k] = uty[k] / sv[k];
+        let v = vt.row(k).transpose();
+        cov_scaled += &v * v.transpose() / (sv[k] * sv[k]);
+    }
+    let theta = (vt.transpose() * z).component_mul(&d);
+    let dm = DMatrix::from_diagonal(&d);
+    Some((theta, &dm * cov_scaled * &dm))
+}
+
+fn is_finite(o: &RigObservation) -> bool {
+    o.mean
+        .iter()
+        .chain(o.reference.iter())
+        .chain(o.cov_of_mean.iter())
+        .all(|v| v.is_finite())
+}
+
+type Whitened = (DMatrix<f64>, DVector<f64>, Vec<Matrix3<f64>>);
+
+/// Stacks the whitened design rows and means; returns them with each window's `L^-1`.
+fn whiten(
+    used: &[&RigObservation],
+    floor: &Matrix3<f64>,
+    s_est: Option<&Matrix3<f64>>,
+    angle_std: f64,
+) -> Result<Whitened> {
+    let rows = 3 * used.len();
+    let mut a = DMatrix::<f64>::zeros(rows, 12);
+    let mut y = DVector::<f64>::zeros(rows);
+    let mut whiteners = Vec::with_capacity(used.len());
+    for (k, o) in used.iter().enumerate() {
+        let mut v = o.cov_of_mean + floor;
+        if let Some(s) = s_est {
+            let r = o.reference;
+            let vr =
+                (Matrix3::identity() * r.norm_squared() - r * r.transpose()) * angle_std.powi(2);
+            v += s * vr * s.transpose();
+        }
+        let not_pd = || Error::NonPositiveCovariance {
+            window: o.label.clone(),
+        };
+        let chol = nalgebra::Cholesky::new((v + v.transpose()) * 0.5).ok_or_else(not_pd)?;
+        let l_inv = chol.l().try_inverse().ok_or_else(not_pd)?;
+        a.view_mut((3 * k, 0), (3, 12))
+            .copy_from(&(l_inv * design_rows(&o.reference)));
+        y.rows_mut(3 * k, 3).copy_from(&(l_inv * o.mean));
+        whiteners.push(l_inv);
+    }
+    Ok((a, y, whiteners))
+}
+
+/// Fits `raw = S * ref + b` to the usable observations.
+pub fn fit_rig(
+    meta: &CalibrationMeta,
+    obs: &[RigObservation],
+    opts: &RigOptions,
+) -> Result<RigFit> {
+    let what = format!("rig fit of {} {:?}", meta.sensor_id, meta.instrument);
+    let mut skipped = Vec::new();
+    let mut used = Vec::new();
+    for o in obs {
+        if o.flags.is_clean() {
+            used.push(o);
+        } else {
+            skipped.push(skipped_of(&o.label, &o.flags, false));
+        }
+    }
+    // 4 windows give 12 equations; fewer can never determine 12 unknowns.
+    if used.len() < 4 {
+        return Err(Error::TooFewObservations {
+            what,
+            expected: 4,
+            got: used.len(),
+        });
+    }
+    if let Some(o) = used.iter().find(|o| !is_finite(o)) {
+        return Err(Error::invalid(
+            "window",
+            "finite mean, covariance and reference",
+            &o.label,
+        ));
+    }
+    let floor = Matrix3::from_diagonal(&Vector3::from(opts.mean_std_floor).map(|s| s * s));
+    let passes = if opts.reference_angle_std_rad > 0.0 {
+        2
+    } else {
+        1
+    };
+    let mut s_est: Option<Matrix3<f64>> = None;
+    let mut last = None;
+    for _ in 0..passes {
+        let (a, y, whiteners) =
+            whiten(&used, &floor, s_est.as_ref(), opts.reference_angle_std_rad)?;
+        let check = rank_check(&a, opts.max_condition);
+        if !check.undetermined.is_empty()
+            || check.condition.is_nan()
+            || check.condition > opts.max_condition
+        {
+            return Err(Error::Undetermined {
+                what,
+                undetermined: check.undetermined.into_iter().map(param_name).collect(),
+                condition: check.condition,
+                max_condition: opts.max_condition,
+            });
+        }
+        let (theta, cov) = solve_equilibrated(&a, &y).ok_or_else(|| Error::Singular {
+            what: format!("{what}: SVD"),
+        })?;
+        let s = Matrix3::new(
+            theta[0], theta[1], theta[2], theta[3], theta[4], theta[5], theta[6], theta[7],
+            theta[8],
+        );
+        let b = Vector3::new(theta[9], theta[10], theta[11]);
+        s_est = Some(s);
+        last = Some((s, b, cov, whiteners, check.condition));
+    }
+    let Some((s, b, cov, whiteners, condition)) = last else {
+        return Err(Error::Singular { what });
+    };
+    let mut residuals = Vec::with_capacity(used.len());
+    let mut chi2 = 0.0;
+    let mut sq = 0.0;
+    for (o, l_inv) in used.iter().zip(&whiteners) {
+        let r = o.mean - (s * o.reference + b);
+        let c = (l_inv * r).norm_squared();
+        chi2 += c;
+        sq += r.norm_squared();
+        residuals.push(WindowResidual {
+            label: o.label.clone(),
+            residual: [r[0], r[1], r[2]],
+            chi2: c,
+        });
+    }
+    let dof = 3 * used.len() - 12;
+    let reduced_chi2 = (dof > 0).then(|| chi2 / dof as f64);
+    let mut cov12 = SMatrix::<f64, 12, 12>::zeros();
+    cov12.copy_from(&cov);
+    if opts.scale_by_reduced_chi2
+        && let Some(r) = reduced_chi2
+    {
+        cov12 *= r;
+    }
+    let rms = (sq / (3 * used.len()) as f64).sqrt();
+    let calibration = Calibration::from_parts(meta, Method::Rig, &s, &b, &cov12, rms, used.len())?;
+    Ok(RigFit {
+        calibration,
+        residuals,
+        skipped,
+        reduced_chi2,
+        dof,
+        condition,
+    })
+}
