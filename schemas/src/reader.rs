@@ -174,6 +174,7 @@ pub struct SessionReader {
     schemas: BTreeMap<u16, (String, String)>,
     channels: BTreeMap<u16, ChannelInfo>,
     truncation: Option<TruncationInfo>,
+    chunk_count: u64,
     data_start: u64,
     data_limit: u64,
     pos: u64,
@@ -214,6 +215,7 @@ impl SessionReader {
             schemas: BTreeMap::new(),
             channels: BTreeMap::new(),
             truncation: None,
+            chunk_count: 0,
             data_start: MAGIC.len() as u64,
             data_limit: 0,
             pos: MAGIC.len() as u64,
@@ -411,6 +413,7 @@ impl SessionReader {
             (None, None) => return Err(self.malformed(pos, "footer without a data end record")),
         };
         self.data_limit = limit;
+        self.chunk_count = chunks;
         self.pos = self.data_start;
         Ok(())
     }
@@ -501,6 +504,11 @@ impl SessionReader {
     /// `Some` when the file is incomplete; every complete chunk is still read.
     pub fn truncated(&self) -> Option<&TruncationInfo> {
         self.truncation.as_ref()
+    }
+
+    /// Complete chunk records in the file.
+    pub fn chunk_count(&self) -> u64 {
+        self.chunk_count
     }
 
     /// All metadata records, in file order.

@@ -1,0 +1,539 @@
+//! Session writer and reader: every type through a file, chunking, truncation at every byte
+//! offset, version and profile checks, malformed messages, a writer process that dies.
+// Tests: a panic is a failure, and round trips must be bit-exact, so exact float
+// comparison is the point.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::float_cmp)]
+
+mod support;
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use imurig_schemas::metadata::{keys, names};
+use imurig_schemas::{
+    Error, Header, Imu, InclinometerReading, JointState, MagneticField, Message, PlanStep,
+    SerialTraffic, SessionEvent, SessionReader, SessionWriter, SiteRecord, Temperature,
+    WriterOptions, attachments, topics,
+};
+
+fn imu_at(i: u32) -> Imu {
+    let t = i64::from(i) * 1_000_000;
+    Imu::new(
+        Header::new(t, "imu0"),
+        [0.0, 0.0, 9.8 + f64::from(i) * 1e-3],
+        [f64::from(i), 0.0, 0.0],
+    )
+}
+
+/// Writes every type once, plus metadata and attachments.
+fn write_all_types(path: &Path) {
+    let mut w = SessionWriter::create(path, &support::session_record()).unwrap();
+    let site = SiteRecord {
+        gravity_mps2: 9.80665,
+        latitude_deg: 44.5,
+    };
+    w.write_metadata(names::SITE, &site.to_map()).unwrap();
+    w.attach(
+        attachments::RIG_TOML,
+        attachments::MEDIA_TYPE_TOML,
+        0,
+        b"name = \"lab\"\n",
+    )
+    .unwrap();
+    w.write_plan_step(10, &support::plan_step()).unwrap();
+    w.write_event(20, &support::session_event()).unwrap();
+    w.write_imu("imu0", 30, 1000, &support::imu()).unwrap();
+    w.write_mag("imu0", 31, 1001, &support::magnetic_field())
+        .unwrap();
+    w.write_temperature("imu0", 32, 1002, &support::temperature())
+        .unwrap();
+    w.write_joints(40, &support::joint_state()).unwrap();
+    w.write_inclinometer("fork", 50, &support::inclinometer_reading())
+        .unwrap();
+    w.write_serial(60, &support::serial_traffic()).unwrap();
+    w.write_event(70, &support::session_event()).unwrap();
+    w.finish().unwrap();
+}
+
+#[test]
+fn every_type_survives_a_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("all.mcap");
+    write_all_types(&path);
+    let mut r = SessionReader::open(&path).unwrap();
+    assert!(r.truncated().is_none());
+    assert_eq!(r.format_version().to_string(), "1.0");
+    assert_eq!(r.session().unwrap(), support::session_record());
+    assert_eq!(
+        SiteRecord::from_map(r.metadata(names::SITE).unwrap())
+            .unwrap()
+            .latitude_deg,
+        44.5
+    );
+    let a = r.attachment(attachments::RIG_TOML).unwrap();
+    assert_eq!(a.data, b"name = \"lab\"\n");
+    assert_eq!(a.media_type, "application/toml");
+    // Channel map known at open, from the summary section.
+    assert_eq!(
+        r.require_topic(&topics::imu("imu0")).unwrap().schema_name,
+        "sensor_msgs/msg/Imu"
+    );
+    assert_eq!(r.channels().len(), 8);
+    let e = r.require_topic("/imu/nope").unwrap_err().to_string();
+    assert!(
+        e.contains("missing topic /imu/nope") && e.contains("all.mcap"),
+        "{e}"
+    );
+
+    let mut seen = Vec::new();
+    while let Some(m) = r.next_message().unwrap() {
+        let topic = m.topic().to_owned();
+        match topic.as_str() {
+            topics::SESSION_PLAN => {
+                assert_eq!(m.decode::<PlanStep>().unwrap(), support::plan_step());
+            }
+            topics::SESSION_EVENTS => assert_eq!(
+                m.decode::<SessionEvent>().unwrap(),
+                support::session_event()
+            ),
+            "/imu/imu0" => {
+                assert_eq!(m.decode::<Imu>().unwrap(), support::imu());
+                assert_eq!(m.imu_sample().unwrap().accel_mps2, [0.125, -0.5, 9.75]);
+                let e = m.decode::<SessionEvent>().unwrap_err();
+                assert!(matches!(e, Error::WrongType { .. }), "{e}");
+            }
+            "/imu/imu0/mag" => assert_eq!(
+                m.decode::<MagneticField>().unwrap(),
+                support::magnetic_field()
+            ),
+            "/imu/imu0/temperature" => {
+                assert_eq!(m.decode::<Temperature>().unwrap(), support::temperature());
+            }
+            topics::RIG_JOINTS => {
+                assert_eq!(m.decode::<JointState>().unwrap(), support::joint_state());
+            }
+            "/rig/inclinometer/fork" => {
+                assert_eq!(
+                    m.decode::<InclinometerReading>().unwrap(),
+                    support::inclinometer_reading()
+                );
+            }
+            "/serial/drive_z" => assert_eq!(
+                m.decode::<SerialTraffic>().unwrap(),
+                support::serial_traffic()
+            ),
+            other => panic!("unexpected topic {other}"),
+        }
+        seen.push((topic, m.log_time_ns, m.sequence));
+    }
+    let expected: Vec<(String, u64, u32)> = vec![
+        ("/session/plan".into(), 10, 0),
+        ("/session/events".into(), 20, 0),
+        ("/imu/imu0".into(), 30, 1000),
+        ("/imu/imu0/mag".into(), 31, 1001),
+        ("/imu/imu0/temperature".into(), 32, 1002),
+        ("/rig/joints".into(), 40, 0),
+        ("/rig/inclinometer/fork".into(), 50, 0),
+        ("/serial/drive_z".into(), 60, 0),
+        ("/session/events".into(), 70, 1),
+    ];
+    assert_eq!(seen, expected);
+    // Rewind reads the same again.
+    r.rewind();
+    let mut n = 0;
+    r.for_each_message(|_| {
+        n += 1;
+        Ok(())
+    })
+    .unwrap();
+    assert_eq!(n, expected.len());
+}
+
+#[test]
+fn a_topic_keeps_its_type() {
+    let mut w = SessionWriter::new(
+        std::io::Cursor::new(Vec::new()),
+        &support::session_record(),
+        WriterOptions::default(),
+    )
+    .unwrap();
+    w.write("/x", 0, 0, &support::plan_step()).unwrap();
+    let e = w.write("/x", 1, 1, &support::imu()).unwrap_err();
+    assert!(matches!(e, Error::WrongType { .. }), "{e}");
+}
+
+#[test]
+fn chunks_close_after_one_second_of_log_time_or_at_the_size_cap() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("chunks.mcap");
+    let mut w = SessionWriter::create(&path, &support::session_record()).unwrap();
+    // 5 s at 1 kHz.
+    for i in 0..5000u32 {
+        w.write_imu("imu0", u64::from(i) * 1_000_000, i, &imu_at(i))
+            .unwrap();
+    }
+    w.finish().unwrap();
+    let mut r = SessionReader::open(&path).unwrap();
+    assert!(
+        (5..=6).contains(&r.chunk_count()),
+        "{} chunks",
+        r.chunk_count()
+    );
+    let mut spans: BTreeMap<u64, (u64, u64)> = BTreeMap::new();
+    let mut n = 0u32;
+    while let Some(m) = r.next_message().unwrap() {
+        assert_eq!(m.sequence, n);
+        let s = m.imu_sample().unwrap();
+        assert_eq!(s.gyro_radps[0], f64::from(n));
+        let e = spans
+            .entry(m.chunk_offset)
+            .or_insert((m.log_time_ns, m.log_time_ns));
+        e.1 = m.log_time_ns;
+        n += 1;
+    }
+    assert_eq!(n, 5000);
+    for (off, (a, b)) in &spans {
+        assert!(b - a <= 1_000_000_000, "chunk at {off} spans {} ns", b - a);
+    }
+
+    // Size cap.
+    let opts = WriterOptions {
+        chunk_bytes: 16 * 1024,
+        ..WriterOptions::default()
+    };
+    let path2 = dir.path().join("small_chunks.mcap");
+    let mut w =
+        SessionWriter::create_with_options(&path2, &support::session_record(), opts).unwrap();
+    for i in 0..1000u32 {
+        w.write_imu("imu0", u64::from(i), i, &imu_at(i)).unwrap();
+    }
+    w.finish().unwrap();
+    let r = SessionReader::open(&path2).unwrap();
+    // 1000 messages of about 390 bytes = about 390 KB: 16 KiB chunks give about 24.
+    assert!(
+        (20..=30).contains(&r.chunk_count()),
+        "{} chunks",
+        r.chunk_count()
+    );
+}
+
+#[test]
+fn dropping_an_unfinished_writer_finishes_the_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("dropped.mcap");
+    {
+        let mut w = SessionWriter::create(&path, &support::session_record()).unwrap();
+        w.write_imu("imu0", 1, 1, &imu_at(1)).unwrap();
+    }
+    let mut r = SessionReader::open(&path).unwrap();
+    assert!(r.truncated().is_none());
+    assert_eq!(r.next_message().unwrap().unwrap().sequence, 1);
+}
+
+/// Chunk record length at `offset` of a file.
+fn record_end(bytes: &[u8], offset: u64) -> u64 {
+    let o = offset as usize;
+    offset + 9 + u64::from_le_bytes(bytes[o + 1..o + 9].try_into().unwrap())
+}
+
+#[test]
+fn a_file_cut_at_any_byte_reads_every_complete_chunk() {
+    let dir = tempfile::tempdir().unwrap();
+    let full = dir.path().join("full.mcap");
+    // Chunks of 20 ms at 1 kHz with an event now and then: 6 chunks in a small file.
+    let opts = WriterOptions {
+        chunk_span_ns: 20_000_000,
+        ..WriterOptions::default()
+    };
+    let mut w =
+        SessionWriter::create_with_options(&full, &support::session_record(), opts).unwrap();
+    w.write_metadata(
+        names::SITE,
+        &SiteRecord {
+            gravity_mps2: 9.8,
+            latitude_deg: 1.0,
+        }
+        .to_map(),
+    )
+    .unwrap();
+    for i in 0..120u32 {
+        w.write_imu("imu0", u64::from(i) * 1_000_000, i, &imu_at(i))
+            .unwrap();
+        if i % 25 == 0 {
+            w.write_event(u64::from(i) * 1_000_000, &support::session_event())
+                .unwrap();
+        }
+    }
+    w.finish().unwrap();
+    let bytes = std::fs::read(&full).unwrap();
+
+    // Reference: every message with the end of its chunk.
+    let mut r = SessionReader::open(&full).unwrap();
+    assert!(r.chunk_count() >= 5, "{} chunks", r.chunk_count());
+    let mut reference = Vec::new();
+    while let Some(m) = r.next_message().unwrap() {
+        reference.push((
+            record_end(&bytes, m.chunk_offset),
+            m.topic().to_owned(),
+            m.sequence,
+        ));
+    }
+    // End of the header and of the imurig.session record written right after it.
+    let header_end = record_end(&bytes, 8);
+    let session_end = record_end(&bytes, header_end);
+    assert_eq!(
+        bytes[header_end as usize], 0x0c,
+        "metadata record right after the header"
+    );
+
+    let cut_path = dir.path().join("cut.mcap");
+    let mut truncated_seen = 0;
+    for cut in 0..=bytes.len() as u64 {
+        std::fs::write(&cut_path, &bytes[..cut as usize]).unwrap();
+        let r = SessionReader::open(&cut_path);
+        let mut r = match r {
+            Ok(r) => r,
+            Err(e) => {
+                assert!(cut < session_end, "cut at {cut}: {e}");
+                let msg = e.to_string();
+                assert!(
+                    msg.contains("cut.mcap") && msg.contains("missing"),
+                    "cut at {cut}: {msg}"
+                );
+                continue;
+            }
+        };
+        match r.truncated() {
+            None => assert_eq!(cut, bytes.len() as u64),
+            Some(t) => {
+                truncated_seen += 1;
+                assert!(t.offset <= cut && t.file_len == cut, "cut at {cut}: {t:?}");
+            }
+        }
+        let mut got = Vec::new();
+        while let Some(m) = r
+            .next_message()
+            .unwrap_or_else(|e| panic!("cut at {cut}: {e}"))
+        {
+            got.push((m.topic().to_owned(), m.sequence));
+        }
+        let want: Vec<(String, u32)> = reference
+            .iter()
+            .filter(|(end, _, _)| *end <= cut)
+            .map(|(_, t, s)| (t.clone(), *s))
+            .collect();
+        assert_eq!(got, want, "cut at {cut}");
+    }
+    assert_eq!(truncated_seen as u64, bytes.len() as u64 - session_end);
+}
+
+#[test]
+fn zero_filled_tail_counts_as_truncation() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("z.mcap");
+    write_all_types(&path);
+    let mut bytes = std::fs::read(&path).unwrap();
+    // Keep the data section up to the first chunk's end, then zeros (what a power cut can leave).
+    let mut r = SessionReader::open(&path).unwrap();
+    let first = r.next_message().unwrap().unwrap().chunk_offset;
+    drop(r);
+    let end = record_end(&bytes, first) as usize;
+    for b in &mut bytes[end..] {
+        *b = 0;
+    }
+    std::fs::write(&path, &bytes).unwrap();
+    let mut r = SessionReader::open(&path).unwrap();
+    assert_eq!(r.truncated().unwrap().offset, end as u64);
+    let mut n = 0;
+    r.for_each_message(|_| {
+        n += 1;
+        Ok(())
+    })
+    .unwrap();
+    assert!(n >= 1);
+}
+
+/// A hand-made MCAP file with the given profile and session metadata.
+fn forged(path: &Path, profile: &str, session: Option<BTreeMap<String, String>>, payload: &[u8]) {
+    let f = std::fs::File::create(path).unwrap();
+    let mut w = mcap::WriteOptions::new()
+        .profile(profile)
+        .create(std::io::BufWriter::new(f))
+        .unwrap();
+    if let Some(m) = session {
+        w.write_metadata(&mcap::records::Metadata {
+            name: names::SESSION.into(),
+            metadata: m,
+        })
+        .unwrap();
+    }
+    let schema = w
+        .add_schema(Imu::TYPE_NAME, "ros2msg", Imu::SCHEMA_TEXT.as_bytes())
+        .unwrap();
+    let ch = w
+        .add_channel(schema, "/imu/imu0", "cdr", &BTreeMap::new())
+        .unwrap();
+    w.write_to_known_channel(
+        &mcap::records::MessageHeader {
+            channel_id: ch,
+            sequence: 7,
+            log_time: 1,
+            publish_time: 1,
+        },
+        payload,
+    )
+    .unwrap();
+    w.finish().unwrap();
+}
+
+fn session_with_version(v: &str) -> BTreeMap<String, String> {
+    let mut m = support::session_record().to_map();
+    m.insert(keys::session::FORMAT_VERSION.into(), v.into());
+    m
+}
+
+#[test]
+fn versions_profiles_and_missing_records_are_checked() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("v2.mcap");
+    let good = imu_at(1).to_cdr();
+    forged(&p, "ros2", Some(session_with_version("2.0")), &good);
+    let e = SessionReader::open(&p).unwrap_err();
+    assert!(matches!(e, Error::UnsupportedVersion { .. }), "{e}");
+    let msg = e.to_string();
+    assert!(
+        msg.contains("v2.mcap") && msg.contains("2.0") && msg.contains("major version 1"),
+        "{msg}"
+    );
+
+    forged(&p, "ros2", Some(session_with_version("1.9")), &good);
+    let r = SessionReader::open(&p).unwrap();
+    assert_eq!(r.format_version().minor, 9);
+
+    forged(&p, "ros2", Some(session_with_version("one")), &good);
+    assert!(matches!(
+        SessionReader::open(&p).unwrap_err(),
+        Error::UnsupportedVersion { .. }
+    ));
+
+    forged(&p, "ros2", None, &good);
+    let e = SessionReader::open(&p).unwrap_err();
+    assert!(
+        matches!(e, Error::MissingRecord { .. }) && e.to_string().contains("imurig.session"),
+        "{e}"
+    );
+
+    forged(&p, "ros1", Some(session_with_version("1.0")), &good);
+    let e = SessionReader::open(&p).unwrap_err().to_string();
+    assert!(e.contains("profile"), "{e}");
+
+    std::fs::write(&p, b"not an mcap file at all").unwrap();
+    let e = SessionReader::open(&p).unwrap_err().to_string();
+    assert!(e.contains("bad magic"), "{e}");
+}
+
+#[test]
+fn a_malformed_message_names_file_topic_and_offset() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("bad.mcap");
+    let mut payload = imu_at(1).to_cdr();
+    payload.truncate(100);
+    forged(&p, "ros2", Some(session_with_version("1.0")), &payload);
+    let mut r = SessionReader::open(&p).unwrap();
+    let m = r.next_message().unwrap().unwrap();
+    assert_eq!(m.sequence, 7);
+    let chunk_offset = m.chunk_offset;
+    for e in [m.imu_sample().unwrap_err(), m.decode::<Imu>().unwrap_err()] {
+        assert!(matches!(e, Error::MalformedMessage { .. }), "{e}");
+        let msg = e.to_string();
+        assert!(msg.contains("bad.mcap"), "{msg}");
+        assert!(msg.contains("topic /imu/imu0"), "{msg}");
+        assert!(
+            msg.contains(&format!("byte offset {chunk_offset}")),
+            "{msg}"
+        );
+        assert!(msg.contains("sensor_msgs/msg/Imu"), "{msg}");
+    }
+}
+
+#[test]
+fn a_corrupt_chunk_is_an_error_with_its_offset() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("crc.mcap");
+    write_all_types(&p);
+    let mut bytes = std::fs::read(&p).unwrap();
+    let mut r = SessionReader::open(&p).unwrap();
+    let off = r.next_message().unwrap().unwrap().chunk_offset;
+    drop(r);
+    // Flip a byte in the middle of the compressed data of the first chunk.
+    let mid = (off + (record_end(&bytes, off) - off) / 2) as usize;
+    bytes[mid] ^= 0xff;
+    std::fs::write(&p, &bytes).unwrap();
+    let mut r = SessionReader::open(&p).unwrap();
+    let mut result = Ok(());
+    loop {
+        match r.next_message() {
+            Ok(Some(_)) => {}
+            Ok(None) => break,
+            Err(e) => {
+                result = Err(e);
+                break;
+            }
+        }
+    }
+    let e = result.unwrap_err().to_string();
+    assert!(
+        e.contains("crc.mcap") && e.contains(&format!("byte offset {off}")),
+        "{e}"
+    );
+}
+
+const CHILD_ENV: &str = "IMURIG_SCHEMAS_CRASH_CHILD_OUT";
+
+/// Helper run in a child process by `a_writer_that_dies_loses_at_most_a_second`: writes 3 s
+/// of IMU data at 100 Hz and aborts without finishing. Does nothing in a normal test run.
+#[test]
+fn crash_child_helper() {
+    let Ok(out) = std::env::var(CHILD_ENV) else {
+        return;
+    };
+    let mut w = SessionWriter::create(&out, &support::session_record()).unwrap();
+    for i in 0..300u32 {
+        w.write_imu("imu0", u64::from(i) * 10_000_000, i, &imu_at(i))
+            .unwrap();
+    }
+    std::process::abort();
+}
+
+#[test]
+fn a_writer_that_dies_loses_at_most_a_second() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("crashed.mcap");
+    let status = std::process::Command::new(std::env::current_exe().unwrap())
+        .args([
+            "--exact",
+            "crash_child_helper",
+            "--nocapture",
+            "--test-threads=1",
+        ])
+        .env(CHILD_ENV, &out)
+        .status()
+        .unwrap();
+    assert!(!status.success(), "the child should have aborted");
+    let mut r = SessionReader::open(&out).unwrap();
+    let t = r
+        .truncated()
+        .cloned()
+        .expect("an aborted writer leaves a truncated file");
+    assert!(t.complete_chunks >= 2, "{t:?}");
+    let mut last = None;
+    let mut n = 0u32;
+    while let Some(m) = r.next_message().unwrap() {
+        assert_eq!(m.sequence, n);
+        last = Some(m.log_time_ns);
+        n += 1;
+    }
+    // 3 s written; the open chunk (at most about 1 s) is lost.
+    assert!(n >= 200, "only {n} of 300 messages survived");
+    assert!(last.unwrap() >= 1_990_000_000);
+}
