@@ -24,6 +24,10 @@
 //! **Spin windows**: |mean gyro - `gyro_zero`| >= `spin_min_rate` and the gyro's moving
 //! standard deviation (sqrt of its variance magnitude) <= `spin_rel_std` x that rate.
 //!
+//! A time-stamp gap (or [`SignalSegmenter::push_dropped`]) ends every run: a window never
+//! spans missing samples, and the pieces on either side are kept if long enough. Clipped
+//! samples inside a run are counted in the window's flags.
+//!
 //! Window bounds are the first and last sample classified static (or spin). Because the moving
 //! window is centred, a detected static window ends about half a moving window before the motion
 //! starts: the detector is conservative, never reaching into motion.
@@ -402,8 +406,9 @@ impl SignalSegmenter {
             return;
         };
         let t = center.s.t_ns;
-        let before = self.counters;
+        // Samples missing before this one count before it: a run starting here is clean.
         self.counters.dropped += center.missing_before;
+        let before = self.counters;
         if center.clipped {
             self.counters.clipped += 1;
         }

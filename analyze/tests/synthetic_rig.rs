@@ -1,0 +1,218 @@
+//! Synthetic ground truth for the `rig` fit: known `S`, `b`, the six- and eleven-position plans,
+//! gaussian noise through the real accumulators. The key check is honesty: over 200 seeds the
+//! errors divided by the reported standard errors must have a spread near 1.
+
+use imurig_analyze::fit::rig::{RigObservation, RigOptions, fit_rig};
+use imurig_analyze::fit::{CalibrationMeta, Instrument};
+use imurig_analyze::segment::WindowFlags;
+use imurig_analyze::{Error, Welford3};
+use nalgebra::{Matrix3, Vector3};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, StandardNormal};
+
+const G: f64 = 9.80665;
+
+fn true_s() -> Matrix3<f64> {
+    Matrix3::new(1.03, 0.012, -0.021, -0.008, 0.975, 0.015, 0.018, -0.011, 1.012)
+}
+
+fn true_b() -> Vector3<f64> {
+    Vector3::new(0.21, -0.34, 0.12)
+}
+
+/// Correlated per-sample noise: covariance L L^T, in m/s^2.
+fn noise_l() -> Matrix3<f64> {
+    Matrix3::new(0.020, 0.0, 0.0, 0.006, 0.028, 0.0, -0.004, 0.005, 0.024)
+}
+
+fn six() -> Vec<Vector3<f64>> {
+    let mut v = Vec::new();
+    for i in 0..3 {
+        v.push(Vector3::ith(i, G));
+        v.push(Vector3::ith(i, -G));
+    }
+    v
+}
+
+fn eleven() -> Vec<Vector3<f64>> {
+    let mut v = six();
+    for d in [[1.0, 0.0, 1.0], [-1.0, 0.0, 1.0], [0.0, 1.0, 1.0], [0.0, -1.0, 1.0], [1.0, 1.0, 0.0]] {
+        v.push(Vector3::from(d).normalize() * G);
+    }
+    v
+}
+
+fn observe(refs: &[Vector3<f64>], n: usize, rng: &mut ChaCha8Rng) -> Vec<RigObservation> {
+    let (s, b, l) = (true_s(), true_b(), noise_l());
+    refs.iter()
+        .enumerate()
+        .map(|(k, r)| {
+            let mut acc = Welford3::new();
+            let clean = s * r + b;
+            for _ in 0..n {
+                let z = Vector3::from_fn(|_, _| StandardNormal.sample(rng));
+                let x = clean + l * z;
+                acc.push([x[0], x[1], x[2]]);
+            }
+            RigObservation {
+                label: format!("pose{k}"),
+                mean: acc.mean(),
+                cov_of_mean: acc.covariance_of_mean(),
+                reference: *r,
+                flags: WindowFlags::default(),
+            }
+        })
+        .collect()
+}
+
+fn meta() -> CalibrationMeta {
+    CalibrationMeta::new("synthetic", Instrument::Accelerometer, "2g")
+}
+
+fn truth_vec() -> [f64; 12] {
+    let (s, b) = (true_s(), true_b());
+    let mut t = [0.0; 12];
+    for i in 0..3 {
+        for j in 0..3 {
+            t[3 * i + j] = s[(i, j)];
+        }
+        t[9 + i] = b[i];
+    }
+    t
+}
+
+fn normalized_errors(cal: &imurig_analyze::Calibration) -> [f64; 12] {
+    let t = truth_vec();
+    let mut e = [0.0; 12];
+    for k in 0..12 {
+        let (est, std) = if k < 9 {
+            (cal.s[k / 3][k % 3], cal.s_std[k / 3][k % 3])
+        } else {
+            (cal.b[k - 9], cal.b_std[k - 9])
+        };
+        e[k] = (est - t[k]) / std;
+    }
+    e
+}
+
+/// Mean and standard deviation of the normalized errors of each parameter over `seeds`.
+fn spreads(refs: &[Vector3<f64>], seeds: u64, opts: &RigOptions) -> Vec<(f64, f64)> {
+    let mut all: Vec<[f64; 12]> = Vec::new();
+    for seed in 0..seeds {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let obs = observe(refs, 200, &mut rng);
+        let fit = fit_rig(&meta(), &obs, opts).unwrap();
+        all.push(normalized_errors(&fit.calibration));
+    }
+    (0..12)
+        .map(|k| {
+            let n = all.len() as f64;
+            let mean = all.iter().map(|e| e[k]).sum::<f64>() / n;
+            let var = all.iter().map(|e| (e[k] - mean).powi(2)).sum::<f64>() / (n - 1.0);
+            (mean, var.sqrt())
+        })
+        .collect()
+}
+
+#[test]
+fn recovers_s_and_b_within_four_standard_errors() {
+    for (name, refs) in [("six", six()), ("eleven", eleven())] {
+        let mut rng = ChaCha8Rng::seed_from_u64(42);
+        let obs = observe(&refs, 500, &mut rng);
+        let fit = fit_rig(&meta(), &obs, &RigOptions::default()).unwrap();
+        let e = normalized_errors(&fit.calibration);
+        assert!(e.iter().all(|x| x.abs() < 4.0), "{name}: normalized errors {e:?}");
+        assert_eq!(fit.calibration.windows_used, refs.len());
+        assert_eq!(fit.dof, 3 * refs.len() - 12);
+        // The scale-factor errors themselves are small: noise 0.02-0.03 m/s^2, 500 samples.
+        assert!((fit.calibration.s_matrix() - true_s()).abs().max() < 1e-3, "{name}");
+    }
+}
+
+#[test]
+fn normalized_errors_have_unit_spread_over_200_seeds() {
+    // 200 seeds: the sample std of a unit spread has a standard error of 1/sqrt(400) = 0.05,
+    // so 0.8..1.25 is a 4-sigma band; the mean's standard error is 0.07, band 0.3.
+    for (name, refs) in [("six", six()), ("eleven", eleven())] {
+        let s = spreads(&refs, 200, &RigOptions::default());
+        for (k, (mean, std)) in s.iter().enumerate() {
+            println!("{name} param {k:2}: mean {mean:+.3} std {std:.3}");
+            assert!((0.8..1.25).contains(std), "{name} param {k}: spread {std}");
+            assert!(mean.abs() < 0.3, "{name} param {k}: mean {mean}");
+        }
+    }
+}
+
+#[test]
+fn chi2_scaling_with_six_dof_inflates_the_spread() {
+    // The documented reason why scaling is off by default: with 18 - 12 = 6 degrees of freedom
+    // the chi-square-scaled errors follow a t distribution with spread sqrt(6/4) = 1.22 even
+    // when the noise model is exactly right.
+    let opts = RigOptions { scale_by_reduced_chi2: true, ..RigOptions::default() };
+    let s = spreads(&six(), 200, &opts);
+    let mean_spread = s.iter().map(|x| x.1).sum::<f64>() / 12.0;
+    println!("six, chi2-scaled: mean spread {mean_spread:.3}");
+    assert!(mean_spread > 1.05, "t(6) spread expected about 1.22, got {mean_spread}");
+}
+
+#[test]
+fn degenerate_poses_give_the_rank_error_naming_the_parameters() {
+    let refs = vec![
+        Vector3::new(0.0, 0.0, G),
+        Vector3::new(0.0, 0.0, -G),
+        Vector3::new(G, 0.0, 0.0),
+        Vector3::new(-G, 0.0, 0.0),
+        Vector3::new(G, 0.0, G).normalize() * G,
+    ];
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    let obs = observe(&refs, 100, &mut rng);
+    match fit_rig(&meta(), &obs, &RigOptions::default()) {
+        Err(Error::Undetermined { undetermined, .. }) => {
+            for p in ["S[0][1]", "S[1][1]", "S[2][1]"] {
+                assert!(undetermined.contains(&p.to_owned()), "{undetermined:?}");
+            }
+            assert!(!undetermined.contains(&"S[0][0]".to_owned()), "{undetermined:?}");
+        }
+        other => panic!("expected Undetermined, got {other:?}"),
+    }
+    let few = observe(&six()[..3], 100, &mut rng);
+    assert!(matches!(
+        fit_rig(&meta(), &few, &RigOptions::default()),
+        Err(Error::TooFewObservations { expected: 4, got: 3, .. })
+    ));
+}
+
+#[test]
+fn flagged_windows_are_left_out_and_listed() {
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let mut obs = observe(&eleven(), 200, &mut rng);
+    obs[3].flags.clipped = 12;
+    obs[3].mean += Vector3::new(5.0, 0.0, 0.0); // garbage that must not enter the fit
+    let fit = fit_rig(&meta(), &obs, &RigOptions::default()).unwrap();
+    assert_eq!(fit.calibration.windows_used, 10);
+    assert_eq!(fit.skipped.len(), 1);
+    assert_eq!(fit.skipped[0].label, "pose3");
+    assert!(fit.skipped[0].reasons[0].contains("clipped"));
+    let e = normalized_errors(&fit.calibration);
+    assert!(e.iter().all(|x| x.abs() < 4.0), "{e:?}");
+}
+
+#[test]
+fn gyro_rig_fit_from_spin_rates() {
+    // Spins of +-3 rad/s about each axis plus two static windows (reference: earth rate ~ 0).
+    let mut refs = Vec::new();
+    for i in 0..3 {
+        refs.push(Vector3::ith(i, 3.0));
+        refs.push(Vector3::ith(i, -3.0));
+    }
+    refs.push(Vector3::zeros());
+    refs.push(Vector3::zeros());
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    let obs = observe(&refs, 300, &mut rng);
+    let meta = CalibrationMeta::new("synthetic", Instrument::Gyroscope, "250dps");
+    let fit = fit_rig(&meta, &obs, &RigOptions::default()).unwrap();
+    let e = normalized_errors(&fit.calibration);
+    assert!(e.iter().all(|x| x.abs() < 4.0), "{e:?}");
+    assert_eq!(fit.calibration.units, "rad/s");
+}
