@@ -1,0 +1,315 @@
+//! The "IRF1" framed binary IMU sample (46 bytes, see `docs/PROTOCOLS.md`): encoder, decoder,
+//! a resynchronising stream decoder, and CRC-16/CCITT-FALSE. Shared by the simulated IMU and
+//! the recorder's IMU driver.
+
+/// Total frame length in bytes.
+pub const FRAME_LEN: usize = 46;
+/// Sync bytes at the start of every frame.
+pub const SYNC: [u8; 2] = [0xA5, 0x5A];
+/// Frame version written by this encoder.
+pub const FRAME_VERSION: u8 = 1;
+/// Payload length for version 1 (offset 4 to the checksum).
+pub const PAYLOAD_LEN: u8 = 40;
+/// Flag bit: magnetometer present.
+pub const FLAG_MAG: u8 = 1;
+/// Flag bit: accelerometer saturated in this sample.
+pub const FLAG_ACCEL_SAT: u8 = 2;
+/// Flag bit: gyroscope saturated in this sample.
+pub const FLAG_GYRO_SAT: u8 = 4;
+
+/// One decoded IMU sample, raw device units.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct ImuFrame {
+    /// Device clock, microseconds since device power-on.
+    pub device_time_us: u64,
+    /// Sequence number (+1 per sample, wraps).
+    pub seq: u32,
+    /// Accelerometer counts x, y, z.
+    pub accel: [i16; 3],
+    /// Gyroscope counts x, y, z.
+    pub gyro: [i16; 3],
+    /// Magnetometer counts x, y, z (0 when absent).
+    pub mag: [i16; 3],
+    /// Accelerometer full-scale range, g.
+    pub accel_range_g: u16,
+    /// Gyroscope full-scale range, deg/s.
+    pub gyro_range_dps: u16,
+    /// Temperature, 0.01 deg C.
+    pub temperature_centi_c: i16,
+    /// ADC bits.
+    pub adc_bits: u8,
+    /// Flags (`FLAG_*`).
+    pub flags: u8,
+}
+
+impl ImuFrame {
+    /// Nominal accelerometer sensitivity, counts per g.
+    pub fn accel_lsb_per_g(&self) -> f64 {
+        lsb_per_unit(self.adc_bits, f64::from(self.accel_range_g))
+    }
+
+    /// Nominal gyroscope sensitivity, counts per deg/s.
+    pub fn gyro_lsb_per_dps(&self) -> f64 {
+        lsb_per_unit(self.adc_bits, f64::from(self.gyro_range_dps))
+    }
+
+    /// Accelerometer in m/s^2 by the nominal conversion (g0 = 9.80665).
+    pub fn accel_mps2(&self) -> [f64; 3] {
+        let k = G0 / self.accel_lsb_per_g();
+        self.accel.map(|c| f64::from(c) * k)
+    }
+
+    /// Gyroscope in rad/s by the nominal conversion.
+    pub fn gyro_radps(&self) -> [f64; 3] {
+        let k = std::f64::consts::PI / 180.0 / self.gyro_lsb_per_dps();
+        self.gyro.map(|c| f64::from(c) * k)
+    }
+}
+
+/// Standard gravity used by the nominal device conversion, m/s^2.
+pub const G0: f64 = 9.80665;
+
+/// Counts per unit of full scale: `2^(bits-1) / range`.
+pub fn lsb_per_unit(adc_bits: u8, range: f64) -> f64 {
+    let half = f64::from(1u32 << (u32::from(adc_bits.clamp(2, 16)) - 1));
+    if range > 0.0 { half / range } else { half }
+}
+
+/// Why a frame could not be decoded.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+pub enum FrameError {
+    /// Fewer bytes than a frame.
+    #[error("frame too short: expected {FRAME_LEN} bytes, got {0}")]
+    TooShort(usize),
+    /// Wrong sync bytes.
+    #[error("bad sync: expected A5 5A, got {0:02X} {1:02X}")]
+    BadSync(u8, u8),
+    /// Unknown frame version.
+    #[error("unsupported frame version: expected 1, got {0}")]
+    BadVersion(u8),
+    /// Payload length not 40.
+    #[error("bad payload length: expected 40, got {0}")]
+    BadLength(u8),
+    /// Checksum mismatch.
+    #[error("bad CRC: computed {computed:04X}, frame says {stored:04X}")]
+    BadCrc {
+        /// CRC over offsets 2..44.
+        computed: u16,
+        /// CRC stored in the frame.
+        stored: u16,
+    },
+}
+
+const fn crc_table() -> [u16; 256] {
+    let mut t = [0u16; 256];
+    let mut i = 0;
+    while i < 256 {
+        let mut c = (i as u16) << 8;
+        let mut k = 0;
+        while k < 8 {
+            c = if c & 0x8000 != 0 { (c << 1) ^ 0x1021 } else { c << 1 };
+            k += 1;
+        }
+        t[i] = c;
+        i += 1;
+    }
+    t
+}
+
+static CRC_TABLE: [u16; 256] = crc_table();
+
+/// CRC-16/CCITT-FALSE (poly 0x1021, init 0xFFFF, no reflection, xorout 0).
+pub fn crc16_ccitt_false(data: &[u8]) -> u16 {
+    let mut crc: u16 = 0xFFFF;
+    for &b in data {
+        crc = (crc << 8) ^ CRC_TABLE[usize::from((crc >> 8) as u8 ^ b)];
+    }
+    crc
+}
+
+/// Encode a frame into its 46 bytes.
+pub fn encode_frame(f: &ImuFrame) -> [u8; FRAME_LEN] {
+    let mut b = [0u8; FRAME_LEN];
+    b[0..2].copy_from_slice(&SYNC);
+    b[2] = FRAME_VERSION;
+    b[3] = PAYLOAD_LEN;
+    b[4..12].copy_from_slice(&f.device_time_us.to_le_bytes());
+    b[12..16].copy_from_slice(&f.seq.to_le_bytes());
+    for i in 0..3 {
+        b[16 + 2 * i..18 + 2 * i].copy_from_slice(&f.accel[i].to_le_bytes());
+        b[22 + 2 * i..24 + 2 * i].copy_from_slice(&f.gyro[i].to_le_bytes());
+        b[28 + 2 * i..30 + 2 * i].copy_from_slice(&f.mag[i].to_le_bytes());
+    }
+    b[34..36].copy_from_slice(&f.accel_range_g.to_le_bytes());
+    b[36..38].copy_from_slice(&f.gyro_range_dps.to_le_bytes());
+    b[38..40].copy_from_slice(&f.temperature_centi_c.to_le_bytes());
+    b[40] = f.adc_bits;
+    b[41] = f.flags;
+    let crc = crc16_ccitt_false(&b[2..44]);
+    b[44..46].copy_from_slice(&crc.to_le_bytes());
+    b
+}
+
+fn i16_at(b: &[u8], o: usize) -> i16 {
+    i16::from_le_bytes([b[o], b[o + 1]])
+}
+
+fn u16_at(b: &[u8], o: usize) -> u16 {
+    u16::from_le_bytes([b[o], b[o + 1]])
+}
+
+/// Decode one frame from the start of `bytes` (at least 46 bytes).
+pub fn decode_frame(bytes: &[u8]) -> Result<ImuFrame, FrameError> {
+    if bytes.len() < FRAME_LEN {
+        return Err(FrameError::TooShort(bytes.len()));
+    }
+    let b = &bytes[..FRAME_LEN];
+    if b[0..2] != SYNC {
+        return Err(FrameError::BadSync(b[0], b[1]));
+    }
+    if b[2] != FRAME_VERSION {
+        return Err(FrameError::BadVersion(b[2]));
+    }
+    if b[3] != PAYLOAD_LEN {
+        return Err(FrameError::BadLength(b[3]));
+    }
+    let computed = crc16_ccitt_false(&b[2..44]);
+    let stored = u16_at(b, 44);
+    if computed != stored {
+        return Err(FrameError::BadCrc { computed, stored });
+    }
+    let mut t = [0u8; 8];
+    t.copy_from_slice(&b[4..12]);
+    let mut s = [0u8; 4];
+    s.copy_from_slice(&b[12..16]);
+    Ok(ImuFrame {
+        device_time_us: u64::from_le_bytes(t),
+        seq: u32::from_le_bytes(s),
+        accel: [i16_at(b, 16), i16_at(b, 18), i16_at(b, 20)],
+        gyro: [i16_at(b, 22), i16_at(b, 24), i16_at(b, 26)],
+        mag: [i16_at(b, 28), i16_at(b, 30), i16_at(b, 32)],
+        accel_range_g: u16_at(b, 34),
+        gyro_range_dps: u16_at(b, 36),
+        temperature_centi_c: i16_at(b, 38),
+        adc_bits: b[40],
+        flags: b[41],
+    })
+}
+
+/// Stream decoder: feed arbitrary chunks, take whole frames out. Resynchronises on the sync
+/// bytes after garbage or a bad checksum, and counts what it skipped.
+#[derive(Debug, Default, Clone)]
+pub struct FrameDecoder {
+    buf: Vec<u8>,
+    start: usize,
+    /// Frames rejected (bad CRC, version or length) so far.
+    pub bad_frames: u64,
+    /// Bytes skipped while searching for sync.
+    pub skipped_bytes: u64,
+}
+
+impl FrameDecoder {
+    /// An empty decoder.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Append received bytes.
+    pub fn push(&mut self, bytes: &[u8]) {
+        if self.start > 0 && self.start * 2 >= self.buf.len() {
+            self.buf.drain(..self.start);
+            self.start = 0;
+        }
+        self.buf.extend_from_slice(bytes);
+    }
+
+    /// Bytes buffered but not yet consumed (a partial frame, or text between frames).
+    pub fn pending(&self) -> &[u8] {
+        &self.buf[self.start..]
+    }
+
+    /// Next whole valid frame, if any.
+    pub fn next_frame(&mut self) -> Option<ImuFrame> {
+        loop {
+            let rest = &self.buf[self.start..];
+            let pos = rest.windows(2).position(|w| w == SYNC);
+            let Some(pos) = pos else {
+                // keep a trailing 0xA5 that may start the next sync
+                let keep = usize::from(rest.last() == Some(&SYNC[0]));
+                let skip = rest.len() - keep;
+                self.skipped_bytes += skip as u64;
+                self.start += skip;
+                return None;
+            };
+            self.skipped_bytes += pos as u64;
+            self.start += pos;
+            let rest = &self.buf[self.start..];
+            if rest.len() < FRAME_LEN {
+                return None;
+            }
+            match decode_frame(rest) {
+                Ok(f) => {
+                    self.start += FRAME_LEN;
+                    return Some(f);
+                }
+                Err(_) => {
+                    self.bad_frames += 1;
+                    self.start += 1;
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample() -> ImuFrame {
+        ImuFrame {
+            device_time_us: 123_456_789,
+            seq: 42,
+            accel: [1, -2, 16384],
+            gyro: [-32768, 32767, 0],
+            mag: [5, 6, 7],
+            accel_range_g: 2,
+            gyro_range_dps: 250,
+            temperature_centi_c: 2460,
+            adc_bits: 16,
+            flags: FLAG_MAG,
+        }
+    }
+
+    #[test]
+    fn crc_check_value() {
+        assert_eq!(crc16_ccitt_false(b"123456789"), 0x29B1);
+    }
+
+    #[test]
+    fn round_trip_and_layout() {
+        let f = sample();
+        let b = encode_frame(&f);
+        assert_eq!(&b[0..4], &[0xA5, 0x5A, 1, 40]);
+        assert_eq!(b[40], 16);
+        assert_eq!(decode_frame(&b), Ok(f));
+        assert!((f.accel_mps2()[2] - G0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn corrupt_frame_is_rejected_and_stream_resyncs() {
+        let f = sample();
+        let mut bad = encode_frame(&f);
+        bad[20] ^= 0x10;
+        assert!(matches!(decode_frame(&bad), Err(FrameError::BadCrc { .. })));
+        let mut d = FrameDecoder::new();
+        d.push(b"junk\xA5");
+        d.push(&bad);
+        let good = encode_frame(&ImuFrame { seq: 43, ..f });
+        d.push(&good[..10]);
+        assert_eq!(d.next_frame(), None);
+        d.push(&good[10..]);
+        assert_eq!(d.next_frame().map(|x| x.seq), Some(43));
+        assert!(d.bad_frames >= 1);
+        assert_eq!(d.next_frame(), None);
+    }
+}

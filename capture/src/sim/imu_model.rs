@@ -1,0 +1,317 @@
+//! Error model of one simulated IMU: true `S` and `b` per full-scale range drawn from the
+//! seed, white noise, bias instability (Gauss-Markov) and random walk, ADC quantisation and
+//! saturation, device clock drift and timestamp jitter, dropped samples, magnetometer.
+//! `raw_SI = S * true_SI + b + noise`; `counts = round(raw_SI * counts_per_si)`, clipped.
+
+use nalgebra::{Matrix3, Rotation3, Vector3};
+use rand::RngExt;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::StandardNormal;
+
+use super::gimbal::rotation_from_rpy_deg;
+use super::imu_frame::{FLAG_ACCEL_SAT, FLAG_GYRO_SAT, FLAG_MAG, G0, ImuFrame, lsb_per_unit};
+use super::presets::ImuSpec;
+use super::rig_config::SimImuConfig;
+use super::truth::{ImuTruth, RangeTruth};
+
+const DEG: f64 = std::f64::consts::PI / 180.0;
+/// Correlation time of the bias-instability process, s.
+const BIAS_TAU_S: f64 = 100.0;
+
+/// Truth of one instrument at one range.
+#[derive(Debug, Clone)]
+pub struct RangeParams {
+    /// Full scale (g or deg/s).
+    pub range: u16,
+    /// Scale and misalignment.
+    pub s: Matrix3<f64>,
+    /// Bias, SI.
+    pub b: Vector3<f64>,
+    /// Counts per SI unit.
+    pub counts_per_si: f64,
+}
+
+/// One IMU's physics.
+#[derive(Debug, Clone)]
+pub struct ImuModel {
+    /// Sensor id.
+    pub id: String,
+    /// Model characteristics.
+    pub spec: ImuSpec,
+    /// Serial number.
+    pub serial: String,
+    /// Sample rate, Hz.
+    pub rate_hz: f64,
+    /// True `sensor_from_fork` (fixture = fork).
+    pub sensor_from_fork: Rotation3<f64>,
+    nominal_sensor_from_fork: Rotation3<f64>,
+    /// Lever arm in the fork frame, m.
+    pub lever_fork_m: Vector3<f64>,
+    /// Accelerometer truth per range.
+    pub accel: Vec<RangeParams>,
+    /// Gyroscope truth per range.
+    pub gyro: Vec<RangeParams>,
+    /// Current accelerometer range index.
+    pub accel_idx: usize,
+    /// Current gyroscope range index.
+    pub gyro_idx: usize,
+    /// Device clock drift, ppm.
+    pub drift_ppm: f64,
+    period_true_ns: f64,
+    period_dev_ns: f64,
+    k: u64,
+    seq: u32,
+    bias_gm: [Vector3<f64>; 2],
+    bias_rw: [Vector3<f64>; 2],
+    sigma: [f64; 2],
+    gm_phi: f64,
+    dt_s: f64,
+    drop_rate: f64,
+    bias_drift: bool,
+    /// Forced saturation (fault).
+    pub force_saturation: bool,
+    temperature_centi_c: i16,
+    rng: ChaCha8Rng,
+}
+
+fn draw_s(rng: &mut ChaCha8Rng, off: f64) -> Matrix3<f64> {
+    Matrix3::from_fn(|r, c| if r == c { rng.random_range(0.97..1.08) } else { rng.random_range(-off..off) })
+}
+
+fn perturb(rng: &mut ChaCha8Rng, base: &Matrix3<f64>) -> Matrix3<f64> {
+    Matrix3::from_fn(|r, c| base[(r, c)] + if r == c { rng.random_range(-0.004..0.004) } else { rng.random_range(-0.002..0.002) })
+}
+
+fn normal3(rng: &mut ChaCha8Rng) -> Vector3<f64> {
+    Vector3::new(rng.sample(StandardNormal), rng.sample(StandardNormal), rng.sample(StandardNormal))
+}
+
+fn quantize(raw_si: &Vector3<f64>, counts_per_si: f64, bits: u8) -> ([i16; 3], bool) {
+    let hi = f64::from((1u32 << (u32::from(bits.clamp(2, 16)) - 1)) - 1);
+    let lo = -hi - 1.0;
+    let mut sat = false;
+    let c = [0, 1, 2].map(|i| {
+        let v = (raw_si[i] * counts_per_si).round();
+        if v > hi || v < lo {
+            sat = true;
+        }
+        v.clamp(lo, hi) as i16
+    });
+    (c, sat)
+}
+
+fn to_rows(m: &Matrix3<f64>) -> [[f64; 3]; 3] {
+    [0, 1, 2].map(|r| [m[(r, 0)], m[(r, 1)], m[(r, 2)]])
+}
+
+impl ImuModel {
+    /// Build from configuration; truth drawn from `truth_rng`, noise from `noise_rng`.
+    pub fn new(cfg: &SimImuConfig, truth_rng: &mut ChaCha8Rng, noise_rng: ChaCha8Rng) -> Self {
+        let spec = cfg.preset.spec();
+        let rate_hz = cfg.sample_rate_hz.unwrap_or(spec.sample_rate_hz);
+        let r = truth_rng;
+        let base_a = draw_s(r, 0.03);
+        let base_g = draw_s(r, 0.03);
+        let ba = Vector3::new(r.random_range(-1.0..1.0), r.random_range(-1.0..1.0), r.random_range(-1.0..1.0)) * 0.025 * G0;
+        let bg = Vector3::new(r.random_range(-1.0..1.0), r.random_range(-1.0..1.0), r.random_range(-1.0..1.0)) * 0.25 * DEG;
+        let accel = spec
+            .accel_ranges_g
+            .iter()
+            .map(|&g| RangeParams {
+                range: g,
+                s: perturb(r, &base_a),
+                b: ba * r.random_range(0.8..1.2),
+                counts_per_si: lsb_per_unit(spec.adc_bits, f64::from(g)) / G0,
+            })
+            .collect();
+        let gyro = spec
+            .gyro_ranges_dps
+            .iter()
+            .map(|&d| RangeParams {
+                range: d,
+                s: perturb(r, &base_g),
+                b: bg * r.random_range(0.8..1.2),
+                counts_per_si: lsb_per_unit(spec.adc_bits, f64::from(d)) / DEG,
+            })
+            .collect();
+        let drift_ppm = cfg.clock_drift_ppm.unwrap_or_else(|| r.random_range(-1.0..=1.0) * spec.clock_drift_ppm_max);
+        let nominal = rotation_from_rpy_deg(cfg.mounting_rpy_deg);
+        let e = cfg.mounting_error_deg;
+        let err = if e > 0.0 {
+            let n: Vector3<f64> = normal3(r) * e.to_radians();
+            Rotation3::new(n)
+        } else {
+            Rotation3::identity()
+        };
+        let accel_idx = cfg.accel_range_g.and_then(|g| spec.accel_ranges_g.iter().position(|&x| x == g)).unwrap_or(0);
+        let gyro_idx = cfg.gyro_range_dps.and_then(|g| spec.gyro_ranges_dps.iter().position(|&x| x == g)).unwrap_or(0);
+        let temperature_centi_c = r.random_range(2400..2700);
+        let period_dev_ns = 1e9 / rate_hz;
+        let sigma = [spec.accel_noise_density * (rate_hz / 2.0).sqrt(), spec.gyro_noise_density * (rate_hz / 2.0).sqrt()];
+        let dt_s = 1.0 / rate_hz;
+        Self {
+            id: cfg.id.clone(),
+            serial: cfg.serial.clone(),
+            rate_hz,
+            sensor_from_fork: err * nominal,
+            nominal_sensor_from_fork: nominal,
+            lever_fork_m: Vector3::from(cfg.lever_arm_m),
+            accel,
+            gyro,
+            accel_idx,
+            gyro_idx,
+            drift_ppm,
+            period_true_ns: period_dev_ns / (1.0 + drift_ppm * 1e-6),
+            period_dev_ns,
+            k: 1,
+            seq: 0,
+            bias_gm: [Vector3::zeros(); 2],
+            bias_rw: [Vector3::zeros(); 2],
+            sigma,
+            gm_phi: (-dt_s / BIAS_TAU_S).exp(),
+            dt_s,
+            drop_rate: cfg.drop_sample_rate,
+            bias_drift: cfg.bias_drift,
+            force_saturation: false,
+            temperature_centi_c,
+            rng: noise_rng,
+            spec,
+        }
+    }
+
+    /// True time of the next sample, ns.
+    pub fn next_sample_ns(&self) -> u64 {
+        (self.k as f64 * self.period_true_ns).round() as u64
+    }
+
+    /// Current accelerometer truth.
+    pub fn accel_params(&self) -> &RangeParams {
+        &self.accel[self.accel_idx]
+    }
+
+    /// Current gyroscope truth.
+    pub fn gyro_params(&self) -> &RangeParams {
+        &self.gyro[self.gyro_idx]
+    }
+
+    /// Select the accelerometer range; false if the model lacks it.
+    pub fn set_accel_range(&mut self, g: u16) -> bool {
+        self.accel.iter().position(|p| p.range == g).map(|i| self.accel_idx = i).is_some()
+    }
+
+    /// Select the gyroscope range; false if the model lacks it.
+    pub fn set_gyro_range(&mut self, dps: u16) -> bool {
+        self.gyro.iter().position(|p| p.range == dps).map(|i| self.gyro_idx = i).is_some()
+    }
+
+    /// Noiseless raw SI readings for true specific force `f` and rate `w` (sensor frame).
+    pub fn expected_raw_si(&self, f: &Vector3<f64>, w: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
+        let a = self.accel_params();
+        let g = self.gyro_params();
+        (a.s * f + a.b, g.s * w + g.b)
+    }
+
+    /// Per-sample white-noise sigma (accel m/s^2, gyro rad/s).
+    pub fn sample_sigma(&self) -> [f64; 2] {
+        self.sigma
+    }
+
+    /// Skip the sample at `next_sample_ns` without computing it (stream off).
+    pub fn skip_sample(&mut self) {
+        self.k += 1;
+    }
+
+    /// Produce the sample due at `next_sample_ns`, given the true specific force and angular
+    /// rate in the sensor frame and the magnetic field (sensor frame, T). `None` if dropped.
+    pub fn sample(&mut self, f: &Vector3<f64>, w: &Vector3<f64>, mag_t: &Vector3<f64>) -> Option<ImuFrame> {
+        let k = self.k;
+        self.k += 1;
+        self.seq = self.seq.wrapping_add(1);
+        if self.drop_rate > 0.0 && self.rng.random::<f64>() < self.drop_rate {
+            return None;
+        }
+        if self.bias_drift {
+            let q = (1.0 - self.gm_phi * self.gm_phi).sqrt();
+            let bi = [self.spec.accel_bias_instability, self.spec.gyro_bias_instability];
+            let rw = [self.spec.accel_random_walk, self.spec.gyro_random_walk];
+            for i in 0..2 {
+                let n1 = normal3(&mut self.rng);
+                let n2 = normal3(&mut self.rng);
+                self.bias_gm[i] = self.bias_gm[i] * self.gm_phi + n1 * (bi[i] * q);
+                self.bias_rw[i] += n2 * (rw[i] * self.dt_s.sqrt());
+            }
+        }
+        let (ea, eg) = self.expected_raw_si(f, w);
+        let na = normal3(&mut self.rng) * self.sigma[0];
+        let ng = normal3(&mut self.rng) * self.sigma[1];
+        let mut ra = ea + na + self.bias_gm[0] + self.bias_rw[0];
+        let mut rg = eg + ng + self.bias_gm[1] + self.bias_rw[1];
+        let (a_range, a_cps) = (self.accel_params().range, self.accel_params().counts_per_si);
+        let (g_range, g_cps) = (self.gyro_params().range, self.gyro_params().counts_per_si);
+        if self.force_saturation {
+            ra = Vector3::repeat(2.0 * f64::from(a_range) * G0);
+            rg = Vector3::repeat(2.0 * f64::from(g_range) * DEG);
+        }
+        let bits = self.spec.adc_bits;
+        let (accel, sat_a) = quantize(&ra, a_cps, bits);
+        let (gyro, sat_g) = quantize(&rg, g_cps, bits);
+        let mag = if self.spec.has_mag {
+            quantize(mag_t, 1.0 / self.spec.mag_tesla_per_count, self.spec.mag_bits).0
+        } else {
+            [0; 3]
+        };
+        let jitter: f64 = self.rng.sample(StandardNormal);
+        let dev_ns = k as f64 * self.period_dev_ns + jitter * self.spec.timestamp_jitter_us * 1e3;
+        let flags = if self.spec.has_mag { FLAG_MAG } else { 0 }
+            | if sat_a { FLAG_ACCEL_SAT } else { 0 }
+            | if sat_g { FLAG_GYRO_SAT } else { 0 };
+        Some(ImuFrame {
+            device_time_us: (dev_ns.max(0.0) / 1e3).round() as u64,
+            seq: self.seq.wrapping_sub(1),
+            accel,
+            gyro,
+            mag,
+            accel_range_g: a_range,
+            gyro_range_dps: g_range,
+            temperature_centi_c: self.temperature_centi_c,
+            adc_bits: bits,
+            flags,
+        })
+    }
+
+    /// Ground truth of this IMU.
+    pub fn truth(&self) -> ImuTruth {
+        let range = |p: &RangeParams, unit: &str, nd: f64, bi: f64, rw: f64| RangeTruth {
+            range: p.range,
+            label: format!("{}{unit}", p.range),
+            s: to_rows(&p.s),
+            b: [p.b.x, p.b.y, p.b.z],
+            counts_per_si: p.counts_per_si,
+            noise_density: nd,
+            bias_instability: if self.bias_drift { bi } else { 0.0 },
+            random_walk: if self.bias_drift { rw } else { 0.0 },
+        };
+        let sp = &self.spec;
+        ImuTruth {
+            id: self.id.clone(),
+            model: sp.model.clone(),
+            serial: self.serial.clone(),
+            sample_rate_hz: self.rate_hz,
+            adc_bits: sp.adc_bits,
+            clock_drift_ppm: self.drift_ppm,
+            sensor_from_fixture: to_rows(self.sensor_from_fork.matrix()),
+            nominal_sensor_from_fixture: to_rows(self.nominal_sensor_from_fork.matrix()),
+            lever_arm_m: [self.lever_fork_m.x, self.lever_fork_m.y, self.lever_fork_m.z],
+            accel: self
+                .accel
+                .iter()
+                .map(|p| range(p, "g", sp.accel_noise_density, sp.accel_bias_instability, sp.accel_random_walk))
+                .collect(),
+            gyro: self
+                .gyro
+                .iter()
+                .map(|p| range(p, "dps", sp.gyro_noise_density, sp.gyro_bias_instability, sp.gyro_random_walk))
+                .collect(),
+        }
+    }
+}

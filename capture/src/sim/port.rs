@@ -1,0 +1,222 @@
+//! How devices meet byte streams: the [`Device`] trait (bytes in, bytes out, on the virtual
+//! clock), the timed output queue devices use for delayed replies, and [`SimPort`], an
+//! in-process duplex pipe to one device line of a shared [`SimRig`] that implements
+//! `std::io::Read + Write` with timeouts measured on the virtual clock.
+
+use std::collections::VecDeque;
+use std::io;
+use std::sync::{Arc, Mutex, MutexGuard};
+use std::time::Duration;
+
+use super::clock::ClockMode;
+use super::rig::SimRig;
+
+/// A simulated device on one serial line.
+pub trait Device: Send {
+    /// Host-to-device bytes arriving at `now_ns`.
+    fn on_bytes(&mut self, now_ns: u64, bytes: &[u8]);
+    /// Append the device-to-host bytes that are ready by `now_ns` to `out`.
+    fn poll_output(&mut self, now_ns: u64, out: &mut Vec<u8>);
+}
+
+/// Bytes with the virtual time from which they are available, in order.
+#[derive(Debug, Default, Clone)]
+pub struct TimedBytes {
+    bytes: VecDeque<u8>,
+    marks: VecDeque<(u64, usize)>,
+}
+
+impl TimedBytes {
+    /// Queue `data`, available from `t_ns`.
+    pub fn push(&mut self, t_ns: u64, data: &[u8]) {
+        if data.is_empty() {
+            return;
+        }
+        self.bytes.extend(data);
+        match self.marks.back_mut() {
+            Some((t, n)) if *t == t_ns => *n += data.len(),
+            _ => self.marks.push_back((t_ns, data.len())),
+        }
+    }
+
+    /// Time of the first queued byte.
+    pub fn first_time(&self) -> Option<u64> {
+        self.marks.front().map(|m| m.0)
+    }
+
+    /// Number of bytes available by `now_ns`.
+    pub fn ready_len(&self, now_ns: u64) -> usize {
+        self.marks.iter().take_while(|m| m.0 <= now_ns).map(|m| m.1).sum()
+    }
+
+    /// Move up to `max` bytes available by `now_ns` into `out`; returns the time of the
+    /// first byte moved.
+    pub fn take_ready(&mut self, now_ns: u64, max: usize, out: &mut Vec<u8>) -> Option<u64> {
+        let mut first = None;
+        let mut left = max;
+        while left > 0 {
+            let Some(&(t, n)) = self.marks.front() else { break };
+            if t > now_ns {
+                break;
+            }
+            first.get_or_insert(t);
+            let k = n.min(left);
+            out.extend(self.bytes.drain(..k));
+            left -= k;
+            if k == n {
+                self.marks.pop_front();
+            } else if let Some(m) = self.marks.front_mut() {
+                m.1 -= k;
+            }
+        }
+        first
+    }
+
+    /// Whether nothing is queued.
+    pub fn is_empty(&self) -> bool {
+        self.bytes.is_empty()
+    }
+}
+
+/// Host side of one device line of a shared simulated rig.
+///
+/// Reads block until bytes are available or the timeout expires. In fast mode waiting
+/// advances the virtual clock (so a recorder waiting for `p` simply makes time pass); in
+/// paced mode it sleeps on the wall clock. Timeouts are virtual time in both modes.
+#[derive(Debug, Clone)]
+pub struct SimPort {
+    rig: Arc<Mutex<SimRig>>,
+    line: usize,
+    timeout: Duration,
+    name: String,
+}
+
+/// How far one wait step advances the virtual clock in fast mode, ns.
+const WAIT_STEP_NS: u64 = 1_000_000;
+
+fn poisoned<T>(_: T) -> io::Error {
+    io::Error::other("simulated rig lock poisoned")
+}
+
+impl SimPort {
+    pub(crate) fn new(rig: Arc<Mutex<SimRig>>, line: usize, name: String) -> Self {
+        Self { rig, line, timeout: Duration::from_secs(1), name }
+    }
+
+    /// Line name (`xy`, `z`, `incl_fork`, `incl_base`, or the IMU id).
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// Read timeout (virtual time).
+    pub fn set_timeout(&mut self, timeout: Duration) {
+        self.timeout = timeout;
+    }
+
+    /// The read timeout.
+    pub fn timeout(&self) -> Duration {
+        self.timeout
+    }
+
+    fn lock(&self) -> io::Result<MutexGuard<'_, SimRig>> {
+        self.rig.lock().map_err(poisoned)
+    }
+
+    /// Current virtual time, ns.
+    pub fn now_ns(&self) -> io::Result<u64> {
+        Ok(self.lock()?.now_ns())
+    }
+
+    /// Read what is available, waiting up to the timeout; also returns the virtual time at
+    /// which the first returned byte became available (the host receive time).
+    /// `Ok((0, _))` means end of file (the device disconnected with EOF).
+    pub fn read_timed(&mut self, buf: &mut [u8]) -> io::Result<(usize, u64)> {
+        if buf.is_empty() {
+            return Ok((0, self.now_ns()?));
+        }
+        let timeout_ns = u64::try_from(self.timeout.as_nanos()).unwrap_or(u64::MAX);
+        let mut rig = self.lock()?;
+        let deadline = rig.now_ns().saturating_add(timeout_ns);
+        let mut tmp = Vec::with_capacity(buf.len());
+        loop {
+            if let Some(t) = rig.take_host_bytes(self.line, buf.len(), &mut tmp) {
+                buf[..tmp.len()].copy_from_slice(&tmp);
+                return Ok((tmp.len(), t));
+            }
+            if rig.line_at_eof(self.line) {
+                return Ok((0, rig.now_ns()));
+            }
+            let now = rig.now_ns();
+            if now >= deadline {
+                return Err(io::Error::new(
+                    io::ErrorKind::TimedOut,
+                    format!("sim line {}: no data within {:?}", self.name, self.timeout),
+                ));
+            }
+            match rig.clock_mode() {
+                ClockMode::Fast => {
+                    let next = rig.next_output_time(self.line).unwrap_or(u64::MAX);
+                    let step = (now + WAIT_STEP_NS).min(deadline);
+                    rig.advance_to(step.min(next.max(now + 1)));
+                }
+                ClockMode::Paced { .. } => {
+                    let target = rig.wall_target_ns().min(deadline);
+                    if target > now {
+                        rig.advance_to(target);
+                    } else {
+                        drop(rig);
+                        std::thread::sleep(Duration::from_micros(500));
+                        rig = self.lock()?;
+                    }
+                }
+            }
+        }
+    }
+}
+
+impl io::Read for SimPort {
+    fn read(&mut self, buf: &mut [u8]) -> io::Result<usize> {
+        self.read_timed(buf).map(|(n, _)| n)
+    }
+}
+
+impl io::Write for SimPort {
+    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
+        let mut rig = self.lock()?;
+        if rig.line_at_eof(self.line) {
+            return Err(io::Error::new(io::ErrorKind::BrokenPipe, format!("sim line {} closed", self.name)));
+        }
+        if let ClockMode::Paced { .. } = rig.clock_mode() {
+            let target = rig.wall_target_ns();
+            rig.advance_to(target);
+        }
+        rig.host_write(self.line, buf);
+        Ok(buf.len())
+    }
+
+    fn flush(&mut self) -> io::Result<()> {
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn timed_bytes_release_in_time_order() {
+        let mut q = TimedBytes::default();
+        q.push(10, b"ab");
+        q.push(10, b"c");
+        q.push(20, b"de");
+        assert_eq!(q.ready_len(5), 0);
+        assert_eq!(q.ready_len(15), 3);
+        let mut out = Vec::new();
+        assert_eq!(q.take_ready(15, 2, &mut out), Some(10));
+        assert_eq!(out, b"ab");
+        out.clear();
+        assert_eq!(q.take_ready(25, 10, &mut out), Some(10));
+        assert_eq!(out, b"cde");
+        assert!(q.is_empty());
+    }
+}

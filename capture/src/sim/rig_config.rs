@@ -1,0 +1,358 @@
+//! Configuration of the simulated rig (`SimRigConfig`, serde/TOML). Defaults describe the
+//! thesis rig: Z outer velocity axis (14:1, 4096 counts/rev), X and Y position axes
+//! (161:1, 3000 counts/rev, 1357.2 true counts per output degree), two inclinometers and
+//! one IMU of each preset on the fixture.
+
+use serde::{Deserialize, Serialize};
+
+use super::faults::SimFaults;
+use super::presets::ImuPreset;
+
+/// The whole simulated rig.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SimRigConfig {
+    /// Local gravity, m/s^2 (Bologna by default).
+    pub gravity_mps2: f64,
+    /// Site latitude, degrees.
+    pub latitude_deg: f64,
+    /// Physics step, microseconds.
+    pub physics_step_us: u64,
+    /// Base tilt about world x and y, degrees (the base is not perfectly level).
+    pub base_tilt_deg: [f64; 2],
+    /// Amplitude of the base wobble at 250 deg/s of Z rate, degrees (scales with rate^2).
+    pub wobble_deg_at_250dps: f64,
+    /// Drive answer latency, microseconds.
+    pub reply_latency_us: u64,
+    /// Outer gimbal (velocity axis).
+    pub z: AxisConfig,
+    /// Middle gimbal (position axis).
+    pub x: AxisConfig,
+    /// Inner gimbal (position axis; carries the fork and the fixture).
+    pub y: AxisConfig,
+    /// The two inclinometers.
+    pub inclinometer: InclinometerConfig,
+    /// IMUs on the fixture.
+    pub imus: Vec<SimImuConfig>,
+    /// Fault injection.
+    pub faults: SimFaults,
+}
+
+/// One motorised axis. A given axis section must list every field (except the optional
+/// ones): the three axes have different defaults, so partial sections would be ambiguous.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AxisConfig {
+    /// Node number of the drive on its line.
+    pub node: u8,
+    /// Gear ratio (motor turns per output turn).
+    pub gear: f64,
+    /// Encoder counts per motor revolution.
+    pub counts_per_motor_rev: f64,
+    /// True counts per output degree (absent = counts_per_motor_rev * gear / 360).
+    #[serde(default)]
+    pub true_counts_per_deg: Option<f64>,
+    /// Mechanical limits of the output, degrees (absent = unlimited).
+    #[serde(default)]
+    pub range_deg: Option<[f64; 2]>,
+    /// Output angle at encoder count 0, degrees.
+    pub zero_offset_deg: f64,
+    /// Tilt of the axis away from its nominal direction (non-orthogonality), degrees.
+    pub non_orthogonality_deg: f64,
+    /// Backlash (dead band) between motor and output, degrees.
+    pub backlash_deg: f64,
+    /// Standard deviation of the final positioning error, counts.
+    pub positioning_error_counts: f64,
+    /// Settling time after a positioning move before `p` is sent, ms.
+    pub settle_ms: f64,
+    /// Deceleration while coasting after `DI`, motor rev/s^2.
+    pub coast_decel_rev_s2: f64,
+    /// Firmware version answered to `VER`.
+    pub firmware: String,
+}
+
+impl AxisConfig {
+    fn position_axis(node: u8, range: [f64; 2]) -> Self {
+        Self {
+            node,
+            gear: 161.0,
+            counts_per_motor_rev: 3000.0,
+            true_counts_per_deg: Some(1357.2),
+            range_deg: Some(range),
+            zero_offset_deg: 0.0,
+            non_orthogonality_deg: 0.03,
+            backlash_deg: 0.01,
+            positioning_error_counts: 1.5,
+            settle_ms: 40.0,
+            coast_decel_rev_s2: 200.0,
+            firmware: "MCBL2805 3.0 sim".into(),
+        }
+    }
+
+    /// Default outer Z axis.
+    pub fn default_z() -> Self {
+        Self {
+            node: 3,
+            gear: 14.0,
+            counts_per_motor_rev: 4096.0,
+            true_counts_per_deg: None,
+            range_deg: None,
+            non_orthogonality_deg: 0.0,
+            backlash_deg: 0.0,
+            positioning_error_counts: 1.0,
+            coast_decel_rev_s2: 20.0,
+            firmware: "MCBL3006 3.0 sim".into(),
+            ..Self::position_axis(3, [0.0, 0.0])
+        }
+    }
+
+    /// Default X axis (node 2).
+    pub fn default_x() -> Self {
+        Self::position_axis(2, [-90.0, 90.0])
+    }
+
+    /// Default Y axis (node 1).
+    pub fn default_y() -> Self {
+        Self { non_orthogonality_deg: -0.02, ..Self::position_axis(1, [-90.0, 180.0]) }
+    }
+
+    /// True counts per output degree.
+    pub fn counts_per_deg(&self) -> f64 {
+        self.true_counts_per_deg.unwrap_or(self.counts_per_motor_rev * self.gear / 360.0)
+    }
+}
+
+impl Default for AxisConfig {
+    fn default() -> Self {
+        Self::default_x()
+    }
+}
+
+/// Both inclinometers.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct InclinometerConfig {
+    /// Measuring range, +/- degrees; beyond it an axis reads `OVR`.
+    pub range_deg: f64,
+    /// White noise per reading (1-sigma), degrees.
+    pub noise_deg: f64,
+    /// Largest zero offset drawn per axis, degrees.
+    pub max_offset_deg: f64,
+    /// Resolution, degrees.
+    pub resolution_deg: f64,
+    /// Stream rate at power-on, Hz.
+    pub stream_hz: f64,
+    /// Temperature reported, deg C.
+    pub temperature_c: f64,
+}
+
+impl Default for InclinometerConfig {
+    fn default() -> Self {
+        Self {
+            range_deg: 70.0,
+            noise_deg: 0.004,
+            max_offset_deg: 0.03,
+            resolution_deg: 0.01,
+            stream_hz: 10.0,
+            temperature_c: 24.6,
+        }
+    }
+}
+
+/// One IMU on the fixture.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SimImuConfig {
+    /// Sensor id (line name, topic name).
+    pub id: String,
+    /// Sensor model.
+    pub preset: ImuPreset,
+    /// Serial number answered to `ID`.
+    pub serial: String,
+    /// Sample rate, Hz (None = preset default).
+    pub sample_rate_hz: Option<f64>,
+    /// Initial accelerometer range, g (None = smallest).
+    pub accel_range_g: Option<u16>,
+    /// Initial gyroscope range, deg/s (None = smallest).
+    pub gyro_range_dps: Option<u16>,
+    /// Nominal mounting `sensor_from_fixture` as roll, pitch, yaw (deg, applied z-y-x).
+    pub mounting_rpy_deg: [f64; 3],
+    /// Mounting error drawn per seed, degrees (1-sigma per axis); 0 = exact.
+    pub mounting_error_deg: f64,
+    /// Position of the sensor in the fixture frame, from the gimbal centre, m.
+    pub lever_arm_m: [f64; 3],
+    /// Device clock drift, ppm (None = drawn from the preset spread).
+    pub clock_drift_ppm: Option<f64>,
+    /// Probability that a sample is dropped (its sequence number is skipped).
+    pub drop_sample_rate: f64,
+    /// Streaming at power-on (else waits for `GO`).
+    pub streaming_at_start: bool,
+    /// Include the slow bias processes (instability, random walk).
+    pub bias_drift: bool,
+}
+
+impl Default for SimImuConfig {
+    fn default() -> Self {
+        Self {
+            id: "imu0".into(),
+            preset: ImuPreset::Exls3,
+            serial: "SIM0001".into(),
+            sample_rate_hz: None,
+            accel_range_g: None,
+            gyro_range_dps: None,
+            mounting_rpy_deg: [0.0; 3],
+            mounting_error_deg: 0.0,
+            lever_arm_m: [0.0, 0.0, 0.02],
+            clock_drift_ppm: None,
+            drop_sample_rate: 0.0,
+            streaming_at_start: false,
+            bias_drift: true,
+        }
+    }
+}
+
+impl Default for SimRigConfig {
+    fn default() -> Self {
+        Self {
+            gravity_mps2: 9.8036,
+            latitude_deg: 44.4949,
+            physics_step_us: 500,
+            base_tilt_deg: [0.04, -0.025],
+            wobble_deg_at_250dps: 0.01,
+            reply_latency_us: 2000,
+            z: AxisConfig::default_z(),
+            x: AxisConfig::default_x(),
+            y: AxisConfig::default_y(),
+            inclinometer: InclinometerConfig::default(),
+            imus: vec![
+                SimImuConfig {
+                    id: "wavetrack".into(),
+                    preset: ImuPreset::WaveTrack,
+                    serial: "WT-0001".into(),
+                    lever_arm_m: [0.02, 0.0, 0.02],
+                    ..SimImuConfig::default()
+                },
+                SimImuConfig {
+                    id: "exls3".into(),
+                    preset: ImuPreset::Exls3,
+                    serial: "EXL-0001".into(),
+                    mounting_rpy_deg: [0.0, 0.0, 90.0],
+                    lever_arm_m: [-0.02, 0.0, 0.02],
+                    ..SimImuConfig::default()
+                },
+                SimImuConfig {
+                    id: "s4mini".into(),
+                    preset: ImuPreset::GalaxyS4Mini,
+                    serial: "S4M-0001".into(),
+                    lever_arm_m: [0.0, 0.03, 0.02],
+                    ..SimImuConfig::default()
+                },
+            ],
+            faults: SimFaults::default(),
+        }
+    }
+}
+
+impl SimRigConfig {
+    /// Parse from TOML text.
+    pub fn from_toml(text: &str) -> crate::Result<Self> {
+        toml::from_str(text).map_err(|e| crate::Error::Config {
+            path: "<sim rig config>".into(),
+            message: e.to_string(),
+        })
+    }
+
+    /// A rig with `n` EXLs3 IMUs at `rate_hz` (benchmarks and tests).
+    pub fn with_exls3_fleet(n: usize, rate_hz: f64) -> Self {
+        let imus = (0..n)
+            .map(|i| SimImuConfig {
+                id: format!("imu{i}"),
+                preset: ImuPreset::Exls3,
+                serial: format!("EXL-{i:04}"),
+                sample_rate_hz: Some(rate_hz),
+                lever_arm_m: [0.02 * (i as f64 % 3.0 - 1.0), 0.01, 0.02],
+                ..SimImuConfig::default()
+            })
+            .collect();
+        Self { imus, ..Self::default() }
+    }
+
+    /// Check the values make sense.
+    pub fn validate(&self) -> crate::Result<()> {
+        let bad = |m: String| Err(crate::Error::Invalid(format!("sim rig config: {m}")));
+        if !(9.0..10.5).contains(&self.gravity_mps2) {
+            return bad(format!("gravity_mps2: expected 9..10.5, got {}", self.gravity_mps2));
+        }
+        if self.physics_step_us == 0 || self.physics_step_us > 10_000 {
+            return bad(format!("physics_step_us: expected 1..=10000, got {}", self.physics_step_us));
+        }
+        let mut ids: Vec<&str> = self.imus.iter().map(|i| i.id.as_str()).collect();
+        ids.sort_unstable();
+        if ids.windows(2).any(|w| w[0] == w[1]) {
+            return bad("imus: ids must be unique".into());
+        }
+        for imu in &self.imus {
+            if ["xy", "z", "incl_fork", "incl_base"].contains(&imu.id.as_str()) {
+                return bad(format!("imu id {:?} clashes with a line name", imu.id));
+            }
+            let spec = imu.preset.spec();
+            let rate = imu.sample_rate_hz.unwrap_or(spec.sample_rate_hz);
+            if !(rate > 0.0 && rate <= spec.max_sample_rate_hz) {
+                return bad(format!(
+                    "imu {}: sample_rate_hz expected (0, {}], got {rate}",
+                    imu.id, spec.max_sample_rate_hz
+                ));
+            }
+            if let Some(r) = imu.accel_range_g
+                && !spec.accel_ranges_g.contains(&r)
+            {
+                return bad(format!("imu {}: accel range {r} g not in {:?}", imu.id, spec.accel_ranges_g));
+            }
+            if let Some(r) = imu.gyro_range_dps
+                && !spec.gyro_ranges_dps.contains(&r)
+            {
+                return bad(format!("imu {}: gyro range {r} dps not in {:?}", imu.id, spec.gyro_ranges_dps));
+            }
+        }
+        for (name, a) in [("x", &self.x), ("y", &self.y), ("z", &self.z)] {
+            if a.gear <= 0.0 || a.counts_per_motor_rev <= 0.0 || a.counts_per_deg() <= 0.0 {
+                return bad(format!("axis {name}: gear and counts must be positive"));
+            }
+        }
+        let nodes = [self.x.node, self.y.node];
+        if nodes[0] == nodes[1] || nodes.contains(&0) {
+            return bad(format!("x and y need distinct non-zero nodes, got {nodes:?}"));
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_the_thesis_rig_and_valid() {
+        let c = SimRigConfig::default();
+        c.validate().unwrap();
+        assert_eq!(c.x.range_deg, Some([-90.0, 90.0]));
+        assert_eq!(c.y.range_deg, Some([-90.0, 180.0]));
+        assert!((c.x.counts_per_deg() - 1357.2).abs() < 1e-9);
+        assert!((c.z.counts_per_deg() - 4096.0 * 14.0 / 360.0).abs() < 1e-9);
+        assert_eq!((c.y.node, c.x.node), (1, 2));
+        let text = toml::to_string(&c).unwrap();
+        assert_eq!(SimRigConfig::from_toml(&text).unwrap(), c);
+    }
+
+    #[test]
+    fn bad_values_are_refused() {
+        let mut c = SimRigConfig::with_exls3_fleet(2, 1000.0);
+        c.validate().unwrap();
+        c.imus[1].id = "imu0".into();
+        assert!(c.validate().is_err());
+        let mut c = SimRigConfig::default();
+        c.imus[0].accel_range_g = Some(3);
+        assert!(c.validate().is_err());
+        assert!(SimRigConfig::from_toml("nonsense = 1").is_err());
+    }
+}
