@@ -33,9 +33,13 @@ struct Expected {
 
 impl Expected {
     fn push(&mut self, topic: &str, ty: &str, log_time: u64, sequence: u32, fields: Value) {
-        self.messages.push(json!({
-            "topic": topic, "type": ty, "log_time": log_time, "sequence": sequence, "fields": fields
-        }));
+        let mut m = serde_json::Map::new();
+        m.insert("topic".into(), topic.into());
+        m.insert("type".into(), ty.into());
+        m.insert("log_time".into(), log_time.into());
+        m.insert("sequence".into(), sequence.into());
+        m.insert("fields".into(), fields);
+        self.messages.push(Value::Object(m));
     }
 }
 
