@@ -165,6 +165,8 @@ struct Pending {
 pub struct SessionReader {
     path: PathBuf,
     file: BufReader<File>,
+    /// Logical position of `file`, so forward moves can reuse its buffer.
+    file_pos: u64,
     file_len: u64,
     profile: String,
     library: String,
@@ -206,6 +208,7 @@ impl SessionReader {
         let mut r = Self {
             path,
             file: BufReader::with_capacity(64 * 1024, file),
+            file_pos: 0,
             file_len,
             profile: String::new(),
             library: String::new(),
@@ -243,10 +246,38 @@ impl SessionReader {
     }
 
     fn read_at(&mut self, offset: u64, buf: &mut [u8]) -> Result<()> {
-        self.file
-            .seek(SeekFrom::Start(offset))
-            .and_then(|_| self.file.read_exact(buf))
-            .map_err(|e| self.io_err(offset, e))
+        let r = self.read_exact_at(offset, buf);
+        r.map_err(|e| self.io_err(offset, e))
+    }
+
+    /// Seeks (keeping the read buffer when moving forward within it) and fills `buf`.
+    fn read_exact_at(&mut self, offset: u64, buf: &mut [u8]) -> std::io::Result<()> {
+        Self::read_into(&mut self.file, &mut self.file_pos, offset, buf)
+    }
+
+    fn read_into(
+        file: &mut BufReader<File>,
+        file_pos: &mut u64,
+        offset: u64,
+        buf: &mut [u8],
+    ) -> std::io::Result<()> {
+        let known = *file_pos;
+        // On error the position is unknown: force an absolute seek next time.
+        *file_pos = u64::MAX;
+        if offset != known {
+            let ahead = offset
+                .checked_sub(known)
+                .and_then(|d| i64::try_from(d).ok());
+            match ahead {
+                Some(d) => file.seek_relative(d)?,
+                None => {
+                    file.seek(SeekFrom::Start(offset))?;
+                }
+            }
+        }
+        file.read_exact(buf)?;
+        *file_pos = offset + buf.len() as u64;
+        Ok(())
     }
 
     /// Reads the opcode and length at `offset`.
@@ -716,18 +747,15 @@ impl SessionReader {
                             .with_record_length_limit(MAX_RECORD_BYTES as usize),
                     );
                     let buf = reader.insert(total as usize);
-                    self.file
-                        .seek(SeekFrom::Start(pos))
-                        .and_then(|_| self.file.read_exact(buf))
-                        .map_err(|e| {
-                            Error::io(
-                                format!(
-                                    "{}: reading the chunk at byte offset {pos}",
-                                    self.path.display()
-                                ),
-                                e,
-                            )
-                        })?;
+                    Self::read_into(&mut self.file, &mut self.file_pos, pos, buf).map_err(|e| {
+                        Error::io(
+                            format!(
+                                "{}: reading the chunk at byte offset {pos}",
+                                self.path.display()
+                            ),
+                            e,
+                        )
+                    })?;
                     reader.notify_read(total as usize);
                     self.chunk = Some(OpenChunk {
                         reader,
