@@ -1,1 +1,0 @@
-//! Placeholder; see docs/CONTRACTS.md.

@@ -1,0 +1,103 @@
+//! A text-line IMU stream (serial or TCP).
+
+use std::time::{Duration, Instant};
+
+use super::text::{Column, TextFormat};
+use super::{ImuReading, ImuSource, StreamStats};
+use crate::drivers::line_io::LineIo;
+use crate::drivers::transport::Transport;
+use crate::error::{Error, Result};
+
+/// A device printing one sample per line. It needs no commands: `start`/`stop` only
+/// reset the counters' sequence tracking, and ranges cannot be changed remotely.
+pub struct TextImu {
+    io: LineIo,
+    format: TextFormat,
+    stats: StreamStats,
+    line_counter: u32,
+    last_sequence: Option<u32>,
+}
+
+impl TextImu {
+    /// A stream over `transport`, named `device`, read with `format`.
+    pub fn new(
+        transport: Box<dyn Transport>,
+        device: impl Into<String>,
+        format: TextFormat,
+    ) -> Self {
+        Self {
+            io: LineIo::new(transport, device),
+            format,
+            stats: StreamStats::default(),
+            line_counter: 0,
+            last_sequence: None,
+        }
+    }
+
+    fn track(&mut self, seq: u32) {
+        if let Some(last) = self.last_sequence {
+            let expected = last.wrapping_add(1);
+            if seq != expected {
+                self.stats.sequence_gaps += 1;
+                let missing = seq.wrapping_sub(expected);
+                if missing < u32::MAX / 2 {
+                    self.stats.missing_samples += u64::from(missing);
+                }
+            }
+        }
+        self.last_sequence = Some(seq);
+    }
+}
+
+impl ImuSource for TextImu {
+    fn device(&self) -> &str {
+        self.io.device()
+    }
+
+    fn start(&mut self) -> Result<()> {
+        self.last_sequence = None;
+        Ok(())
+    }
+
+    fn stop(&mut self) -> Result<()> {
+        Ok(())
+    }
+
+    fn next_reading(&mut self, timeout: Duration) -> Result<Option<ImuReading>> {
+        let deadline = Instant::now() + timeout;
+        while let Some(line) = self.io.read_line(deadline)? {
+            if line.trim().is_empty() {
+                continue;
+            }
+            match self.format.parse_line(&line, self.line_counter) {
+                Ok(r) => {
+                    self.line_counter = self.line_counter.wrapping_add(1);
+                    if self.format.columns.contains(&Column::Sequence) {
+                        self.track(r.sequence);
+                    }
+                    self.stats.samples += 1;
+                    return Ok(Some(r));
+                }
+                Err(why) => {
+                    self.stats.bad_frames += 1;
+                    tracing::debug!(device = self.device(), line, why, "skipped text IMU line");
+                }
+            }
+        }
+        Ok(None)
+    }
+
+    fn set_ranges(&mut self, accel_g: Option<u16>, gyro_dps: Option<u16>) -> Result<()> {
+        if accel_g.is_none() && gyro_dps.is_none() {
+            return Ok(());
+        }
+        Err(Error::Invalid(format!(
+            "{}: a text IMU stream cannot change ranges remotely (asked accel {accel_g:?} g, gyro {gyro_dps:?} dps)",
+            self.device()
+        )))
+    }
+
+    fn stats(&self) -> StreamStats {
+        self.stats
+    }
+}

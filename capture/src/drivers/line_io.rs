@@ -1,0 +1,157 @@
+//! Line-oriented I/O over a [`Transport`], shared by the text-protocol drivers.
+//!
+//! Devices answer in lines ending `\r\n` (Faulhaber, inclinometer, CSV IMUs); a line is split
+//! on `\n` and a trailing `\r` removed. Reads wait at most until a caller-given deadline,
+//! so every driver call is bounded in time. Bytes that never form a line are bounded too:
+//! a "line" longer than [`MAX_LINE`] is a protocol error (a wrong baud rate looks like this).
+
+use std::io::{Read, Write};
+use std::time::{Duration, Instant};
+
+use super::transport::{Transport, is_timeout};
+use crate::error::{Error, Result};
+
+/// Longest accepted line, bytes.
+pub const MAX_LINE: usize = 4096;
+
+/// A transport plus a receive buffer, splitting input into lines.
+pub struct LineIo {
+    transport: Box<dyn Transport>,
+    buf: Vec<u8>,
+    device: String,
+}
+
+impl LineIo {
+    /// Wrap `transport`; `device` names the device in errors.
+    pub fn new(transport: Box<dyn Transport>, device: impl Into<String>) -> Self {
+        Self {
+            transport,
+            buf: Vec::new(),
+            device: device.into(),
+        }
+    }
+
+    /// The device name used in errors.
+    pub fn device(&self) -> &str {
+        &self.device
+    }
+
+    /// Send `bytes` completely.
+    pub fn send(&mut self, bytes: &[u8]) -> Result<()> {
+        let ctx = |e| Error::Io {
+            context: format!("writing to {}", self.device),
+            source: e,
+        };
+        self.transport.write_all(bytes).map_err(ctx)?;
+        self.transport.flush().map_err(|e| Error::Io {
+            context: format!("flushing {}", self.device),
+            source: e,
+        })
+    }
+
+    /// Take one complete line from the buffer, if there is one.
+    fn take_line(&mut self) -> Option<String> {
+        let pos = self.buf.iter().position(|&b| b == b'\n')?;
+        let mut line: Vec<u8> = self.buf.drain(..=pos).collect();
+        line.pop();
+        if line.last() == Some(&b'\r') {
+            line.pop();
+        }
+        Some(String::from_utf8_lossy(&line).into_owned())
+    }
+
+    /// Read more bytes into the buffer, waiting at most until `deadline`.
+    /// Returns the number of bytes read (0 on timeout).
+    fn fill(&mut self, deadline: Instant) -> Result<usize> {
+        let now = Instant::now();
+        if now >= deadline {
+            return Ok(0);
+        }
+        let wait = deadline - now;
+        let io_err = |e| Error::Io {
+            context: format!("reading from {}", self.device),
+            source: e,
+        };
+        self.transport.set_read_timeout(wait).map_err(io_err)?;
+        let mut chunk = [0u8; 512];
+        loop {
+            match self.transport.read(&mut chunk) {
+                Ok(0) => {
+                    return Err(Error::Io {
+                        context: format!("reading from {}", self.device),
+                        source: std::io::Error::new(
+                            std::io::ErrorKind::UnexpectedEof,
+                            "device closed the connection",
+                        ),
+                    });
+                }
+                Ok(n) => {
+                    self.buf.extend_from_slice(&chunk[..n]);
+                    return Ok(n);
+                }
+                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+                Err(e) if is_timeout(&e) => return Ok(0),
+                Err(e) => {
+                    return Err(Error::Io {
+                        context: format!("reading from {}", self.device),
+                        source: e,
+                    });
+                }
+            }
+        }
+    }
+
+    /// The next line, or `None` if none completed before `deadline`.
+    pub fn read_line(&mut self, deadline: Instant) -> Result<Option<String>> {
+        loop {
+            if let Some(line) = self.take_line() {
+                return Ok(Some(line));
+            }
+            if self.buf.len() > MAX_LINE {
+                let len = self.buf.len();
+                self.buf.clear();
+                return Err(Error::Protocol {
+                    device: self.device.clone(),
+                    message: format!(
+                        "expected lines ending in CR LF, got {len} bytes without a line end (wrong baud rate?)"
+                    ),
+                });
+            }
+            if Instant::now() >= deadline {
+                return Ok(None);
+            }
+            self.fill(deadline)?;
+        }
+    }
+
+    /// Discard buffered input and whatever arrives until the line has been quiet for `quiet`
+    /// (bounded by `max`). Used after a timeout so a late answer is not taken for the next.
+    pub fn drain(&mut self, quiet: Duration, max: Duration) -> Result<()> {
+        self.buf.clear();
+        let end = Instant::now() + max;
+        loop {
+            let now = Instant::now();
+            if now >= end {
+                break;
+            }
+            let n = self.fill((now + quiet).min(end))?;
+            self.buf.clear();
+            if n == 0 {
+                break;
+            }
+        }
+        Ok(())
+    }
+
+    /// Read raw bytes (for binary protocols): up to `out.len()`, waiting at most until
+    /// `deadline`; buffered bytes are returned first. Returns 0 on timeout.
+    pub fn read_raw(&mut self, out: &mut [u8], deadline: Instant) -> Result<usize> {
+        if self.buf.is_empty() {
+            self.fill(deadline)?;
+        }
+        let n = self.buf.len().min(out.len());
+        out[..n].copy_from_slice(&self.buf[..n]);
+        self.buf.drain(..n);
+        Ok(n)
+    }
+}

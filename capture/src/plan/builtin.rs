@@ -1,0 +1,103 @@
+//! Built-in plans: the thesis's six-position and eleven-position tests.
+//!
+//! Angles are gimbal angles `(x_deg, y_deg)` for the default chain `z, x, y` (see
+//! [`kinematics`](super::kinematics)) and a sensor with identity mounting; "X+" means the
+//! sensor's +x axis points up (it reads +1 g).
+//!
+//! | pose | `x_deg` | `y_deg` | up in fixture |
+//! |---|---|---|---|
+//! | Z+ (home) | 0 | 0 | +z |
+//! | X+ | 0 | -90 | +x |
+//! | Z- | 0 | 180 | -z |
+//! | X- | 0 | 90 | -x |
+//! | Y- | -90 | 0 | -y |
+//! | Y+ | 90 | 0 | +y |
+//!
+//! The eleven-position test adds five poses tilted 45 deg, chosen so that every axis pair is
+//! excited in both signs of z and all three axes at once:
+//!
+//! | pose | `x_deg` | `y_deg` | up in fixture (x, y, z) |
+//! |---|---|---|---|
+//! | tilt-xz | 0 | -45 | (+0.71, 0, +0.71) |
+//! | tilt-yz | 45 | 0 | (0, +0.71, +0.71) |
+//! | tilt-x-z | 0 | 135 | (-0.71, 0, -0.71) |
+//! | tilt-y-z | 45 | 180 | (0, +0.71, -0.71) |
+//! | tilt-xyz | 45 | -45 | (+0.5, +0.71, +0.5) |
+//!
+//! Spins: at each of the six faces, Z spins at 80 % of the gyroscope range in force (staying
+//! below full scale, see DOMAIN.md), both directions, 10 s each; static dwell 10 s.
+
+use super::model::{Plan, PoseSpec, SpinSpec};
+
+/// The six faces in thesis order.
+pub const SIX_POSES: [(&str, f64, f64); 6] = [
+    ("Z+", 0.0, 0.0),
+    ("X+", 0.0, -90.0),
+    ("Z-", 0.0, 180.0),
+    ("X-", 0.0, 90.0),
+    ("Y-", -90.0, 0.0),
+    ("Y+", 90.0, 0.0),
+];
+
+/// The five 45-degree tilts of the eleven-position test.
+pub const TILT_POSES: [(&str, f64, f64); 5] = [
+    ("tilt-xz", 0.0, -45.0),
+    ("tilt-yz", 45.0, 0.0),
+    ("tilt-x-z", 0.0, 135.0),
+    ("tilt-y-z", 45.0, 180.0),
+    ("tilt-xyz", 45.0, -45.0),
+];
+
+/// Names of the built-in plans.
+pub const BUILTIN_NAMES: [&str; 2] = ["six-position", "eleven-position"];
+
+fn default_spin() -> SpinSpec {
+    SpinSpec {
+        rate_dps: None,
+        rate_fraction: Some(0.8),
+        both_directions: true,
+        dwell_s: 10.0,
+    }
+}
+
+fn pose(name: &str, x: f64, y: f64, spins: Option<Vec<SpinSpec>>) -> PoseSpec {
+    PoseSpec {
+        name: name.to_string(),
+        x_deg: Some(x),
+        y_deg: Some(y),
+        up: None,
+        up_vector: None,
+        dwell_s: None,
+        spins,
+    }
+}
+
+/// The built-in plan called `name`.
+pub fn builtin(name: &str) -> Option<Plan> {
+    let mut poses: Vec<PoseSpec> = SIX_POSES
+        .iter()
+        .map(|&(n, x, y)| pose(n, x, y, None))
+        .collect();
+    let description = match name {
+        "six-position" => "Six faces (thesis order Z+, X+, Z-, X-, Y-, Y+), spins at each",
+        "eleven-position" => {
+            poses.extend(
+                TILT_POSES
+                    .iter()
+                    .map(|&(n, x, y)| pose(n, x, y, Some(Vec::new()))),
+            );
+            "Six faces plus five 45-degree tilts; spins at the six faces"
+        }
+        _ => return None,
+    };
+    Some(Plan {
+        name: name.to_string(),
+        description: description.to_string(),
+        accel_ranges_g: Vec::new(),
+        gyro_ranges_dps: Vec::new(),
+        dwell_s: 10.0,
+        spins: vec![default_spin()],
+        home_at_end: true,
+        poses,
+    })
+}

@@ -1,0 +1,90 @@
+//! Duration estimate of an expanded plan from the rig's motion profiles.
+//!
+//! - Moves: X and Y move together; each is a trapezoidal (or triangular) profile on the
+//!   motor shaft at `AC` / `DEC` (rev/s^2) up to `SP` (rpm), the distance in motor
+//!   revolutions being `delta_deg * counts_per_degree / counts_per_rev`. Each move then adds
+//!   `motion.settle_s` and, when an inclinometer closes the loop,
+//!   `motion.correction_allowance_s`.
+//! - Spins: ramp up `rate / AC`, `motion.spin_settle_s`, the dwell, ramp down `rate / DEC`
+//!   (rates as motor rev/s).
+//! - Static windows: their dwell. Range changes: `motion.range_change_s`.
+
+use std::time::Duration;
+
+use super::step::Step;
+use crate::config::{AxisConfig, RigConfig};
+
+/// Time of a move over `distance` (any unit) with top speed `v_max`, acceleration `acc` and
+/// deceleration `dec` (same unit per s, per s^2): trapezoidal when the top speed is reached,
+/// else triangular.
+pub fn trapezoid_time_s(distance: f64, v_max: f64, acc: f64, dec: f64) -> f64 {
+    let d = distance.abs();
+    if d == 0.0 || !(v_max > 0.0 && acc > 0.0 && dec > 0.0) {
+        return 0.0;
+    }
+    let ramp_d = v_max * v_max / (2.0 * acc) + v_max * v_max / (2.0 * dec);
+    if ramp_d <= d {
+        v_max / acc + v_max / dec + (d - ramp_d) / v_max
+    } else {
+        let v_peak = (2.0 * d * acc * dec / (acc + dec)).sqrt();
+        v_peak / acc + v_peak / dec
+    }
+}
+
+/// Time for `axis` to move `delta_deg`, s.
+pub fn axis_move_time_s(axis: &AxisConfig, delta_deg: f64) -> f64 {
+    trapezoid_time_s(
+        delta_deg / axis.deg_per_motor_rev(),
+        f64::from(axis.sp) / 60.0,
+        f64::from(axis.ac),
+        f64::from(axis.dec),
+    )
+}
+
+/// Time of each step, s, in order (starting from home).
+pub fn step_times_s(steps: &[Step], rig: &RigConfig) -> Vec<f64> {
+    let m = &rig.motion;
+    let correction = if rig.loop_inclinometer().is_some() {
+        m.correction_allowance_s
+    } else {
+        0.0
+    };
+    let z = &rig.axes.z;
+    let (mut x, mut y) = (0.0_f64, 0.0_f64);
+    let mut first_home = true;
+    steps
+        .iter()
+        .map(|s| match s {
+            Step::Home | Step::Move { .. } => {
+                let (tx, ty) = match s {
+                    Step::Move { x_deg, y_deg, .. } => (*x_deg, *y_deg),
+                    _ => (0.0, 0.0),
+                };
+                let t = axis_move_time_s(&rig.axes.x, tx - x)
+                    .max(axis_move_time_s(&rig.axes.y, ty - y));
+                (x, y) = (tx, ty);
+                // The first home starts from an assumed home: only the check remains.
+                let was_first =
+                    std::mem::replace(&mut first_home, false) && matches!(s, Step::Home);
+                if was_first {
+                    correction
+                } else {
+                    t + m.settle_s + correction
+                }
+            }
+            Step::Static { dwell_s, .. } => *dwell_s,
+            Step::Spin {
+                rate_dps, dwell_s, ..
+            } => {
+                let rev_s = rate_dps.abs() / z.deg_per_motor_rev();
+                rev_s / f64::from(z.ac) + m.spin_settle_s + dwell_s + rev_s / f64::from(z.dec)
+            }
+            Step::Range { .. } => m.range_change_s,
+        })
+        .collect()
+}
+
+/// Total estimated duration of `steps` on `rig`.
+pub fn estimate_steps(steps: &[Step], rig: &RigConfig) -> Duration {
+    Duration::from_secs_f64(step_times_s(steps, rig).iter().sum::<f64>().max(0.0))
+}

@@ -1,0 +1,37 @@
+//! Calibration plans: built-in and TOML, expanded to steps, with a duration estimate.
+//!
+//! A [`Plan`] lists poses — by gimbal angles (`x_deg`, `y_deg`) or by which fixture axis
+//! points up (`up = "+x"`, resolved through the rig's gimbal chain, see [`kinematics`]) —
+//! each with a static dwell and spins of the Z table (rate in deg/s or as a fraction of the
+//! gyroscope range, optionally both directions). Static windows can be repeated per
+//! accelerometer range and spins per gyroscope range. [`expand`] turns a plan into a flat
+//! list of [`Step`]s for a given rig (home, move, static, spin, range change), checking
+//! every target against the rig's limits before anything moves; [`estimate_duration`]
+//! adds up the time from the rig's motion profiles; [`render_plan`] prints the table
+//! `imurig-capture plan NAME` shows.
+//!
+//! Built-ins ([`builtin()`]): `six-position` and `eleven-position`, see [`builtin`](mod@builtin).
+//! An example file: `capture/examples/plans/custom.toml`.
+
+pub mod builtin;
+mod duration;
+pub mod kinematics;
+mod model;
+mod render;
+mod step;
+
+use std::time::Duration;
+
+pub use builtin::{BUILTIN_NAMES, builtin};
+pub use duration::{axis_move_time_s, estimate_steps, step_times_s, trapezoid_time_s};
+pub use model::{Plan, PoseSpec, SpinSpec};
+pub use render::{render_plan, render_steps};
+pub use step::{Step, expand, pose_angles};
+
+use crate::config::RigConfig;
+use crate::error::Result;
+
+/// Estimated duration of `plan` on `rig` (expands it first).
+pub fn estimate_duration(plan: &Plan, rig: &RigConfig) -> Result<Duration> {
+    Ok(estimate_steps(&expand(plan, rig)?, rig))
+}

@@ -1,0 +1,187 @@
+//! The plan file model (TOML) and loading.
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+
+/// A calibration plan: poses with static windows and spins.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Plan {
+    /// Plan name.
+    pub name: String,
+    /// Free text.
+    #[serde(default)]
+    pub description: String,
+    /// Static windows at each pose are repeated once per accelerometer range listed
+    /// (g); empty: the ranges in force (no range changes).
+    #[serde(default)]
+    pub accel_ranges_g: Vec<u16>,
+    /// Spins at each pose are repeated once per gyroscope range listed (deg/s); empty:
+    /// the ranges in force.
+    #[serde(default)]
+    pub gyro_ranges_dps: Vec<u16>,
+    /// Default static dwell, s.
+    #[serde(default = "default_dwell")]
+    pub dwell_s: f64,
+    /// Spins for poses that list none of their own.
+    #[serde(default)]
+    pub spins: Vec<SpinSpec>,
+    /// Return home at the end.
+    #[serde(default = "yes")]
+    pub home_at_end: bool,
+    /// The poses, in order.
+    pub poses: Vec<PoseSpec>,
+}
+
+fn default_dwell() -> f64 {
+    10.0
+}
+fn yes() -> bool {
+    true
+}
+
+/// One pose: by gimbal angles, or by which fixture axis points up.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PoseSpec {
+    /// Pose name (`Z+`, `tilt-45-a`, ...).
+    pub name: String,
+    /// Gimbal X angle, degrees (with `y_deg`).
+    #[serde(default)]
+    pub x_deg: Option<f64>,
+    /// Gimbal Y angle, degrees (with `x_deg`).
+    #[serde(default)]
+    pub y_deg: Option<f64>,
+    /// The fixture axis that must point up: `+x`, `-z`, ... (instead of angles).
+    #[serde(default)]
+    pub up: Option<String>,
+    /// The fixture vector that must point up (instead of angles), any length.
+    #[serde(default)]
+    pub up_vector: Option<[f64; 3]>,
+    /// Static dwell, s (default: the plan's `dwell_s`; 0 = no static window).
+    #[serde(default)]
+    pub dwell_s: Option<f64>,
+    /// Spins at this pose (default: the plan's `spins`).
+    #[serde(default)]
+    pub spins: Option<Vec<SpinSpec>>,
+}
+
+/// A spin of the Z rate table.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SpinSpec {
+    /// Rate, deg/s (positive: right-handed about world +z).
+    #[serde(default)]
+    pub rate_dps: Option<f64>,
+    /// Rate as a fraction of the gyroscope range in force (instead of `rate_dps`).
+    #[serde(default)]
+    pub rate_fraction: Option<f64>,
+    /// Also spin the other way (cancels bias and Earth rate).
+    #[serde(default = "yes")]
+    pub both_directions: bool,
+    /// Steady-rate dwell, s.
+    #[serde(default = "default_dwell")]
+    pub dwell_s: f64,
+}
+
+impl Plan {
+    /// Parse plan TOML; `path` names it in errors.
+    pub fn from_toml_str(text: &str, path: impl AsRef<Path>) -> Result<Self> {
+        let path = path.as_ref();
+        let plan: Self = toml::from_str(text).map_err(|e| Error::Config {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        })?;
+        plan.validate().map_err(|message| Error::Config {
+            path: path.to_path_buf(),
+            message,
+        })?;
+        Ok(plan)
+    }
+
+    /// Read and parse a plan file.
+    pub fn load(path: impl AsRef<Path>) -> Result<Self> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
+            context: format!("reading plan file {}", path.display()),
+            source: e,
+        })?;
+        Self::from_toml_str(&text, path)
+    }
+
+    /// A built-in plan name (`six-position`, `eleven-position`) or a plan file path.
+    pub fn resolve(name_or_path: &str) -> Result<Self> {
+        match super::builtin::builtin(name_or_path) {
+            Some(p) => Ok(p),
+            None => Self::load(name_or_path),
+        }
+    }
+
+    /// Checks that need no rig: names, how each pose is given, dwell and rates.
+    pub fn validate(&self) -> Result<(), String> {
+        if self.poses.is_empty() {
+            return Err("poses: expected at least one pose".into());
+        }
+        if !(self.dwell_s.is_finite() && self.dwell_s >= 0.0) {
+            return Err(format!("dwell_s: expected >= 0, got {}", self.dwell_s));
+        }
+        for (i, s) in self.spins.iter().enumerate() {
+            s.validate().map_err(|m| format!("spins[{i}].{m}"))?;
+        }
+        let mut names = std::collections::BTreeSet::new();
+        for (i, p) in self.poses.iter().enumerate() {
+            let f = |m: String| format!("poses[{i}] (`{}`).{m}", p.name);
+            if p.name.trim().is_empty() {
+                return Err(format!("poses[{i}].name: expected a name"));
+            }
+            if !names.insert(p.name.clone()) {
+                return Err(f("name: used twice".into()));
+            }
+            let by_angles = p.x_deg.is_some() || p.y_deg.is_some();
+            let ways = usize::from(by_angles)
+                + usize::from(p.up.is_some())
+                + usize::from(p.up_vector.is_some());
+            if ways != 1 {
+                return Err(f(
+                    "x_deg/y_deg, up, up_vector: give exactly one way to place the pose".into(),
+                ));
+            }
+            if by_angles && (p.x_deg.is_none() || p.y_deg.is_none()) {
+                return Err(f("x_deg/y_deg: give both".into()));
+            }
+            if let Some(up) = &p.up {
+                crate::config::mounting::signed_axis(up).map_err(|m| f(format!("up: {m}")))?;
+            }
+            if let Some(d) = p.dwell_s
+                && !(d.is_finite() && d >= 0.0)
+            {
+                return Err(f(format!("dwell_s: expected >= 0, got {d}")));
+            }
+            for (j, s) in p.spins.iter().flatten().enumerate() {
+                s.validate().map_err(|m| f(format!("spins[{j}].{m}")))?;
+            }
+        }
+        Ok(())
+    }
+}
+
+impl SpinSpec {
+    fn validate(&self) -> Result<(), String> {
+        match (self.rate_dps, self.rate_fraction) {
+            (Some(r), None) if r.is_finite() && r != 0.0 => {}
+            (None, Some(f)) if f.is_finite() && f > 0.0 && f <= 1.0 => {}
+            (Some(_), Some(_)) | (None, None) => {
+                return Err("rate_dps/rate_fraction: give exactly one".into());
+            }
+            (Some(r), None) => return Err(format!("rate_dps: expected a non-zero rate, got {r}")),
+            (None, Some(f)) => return Err(format!("rate_fraction: expected (0, 1], got {f}")),
+        }
+        if !(self.dwell_s.is_finite() && self.dwell_s > 0.0) {
+            return Err(format!("dwell_s: expected > 0, got {}", self.dwell_s));
+        }
+        Ok(())
+    }
+}

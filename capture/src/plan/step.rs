@@ -1,0 +1,281 @@
+//! Plan expansion into a flat list of steps.
+
+use std::fmt;
+
+use super::kinematics::angles_for_up;
+use super::model::{Plan, PoseSpec, SpinSpec};
+use crate::config::RigConfig;
+use crate::config::mounting::signed_axis;
+use crate::error::{Error, Result};
+
+/// One thing the recorder does.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Step {
+    /// Move X and Y to 0 (home, Z+ for identity mounting) and settle.
+    Home,
+    /// Move X and Y to a pose and settle (inclinometer correction included).
+    Move {
+        /// Pose name.
+        pose: String,
+        /// Target X, degrees.
+        x_deg: f64,
+        /// Target Y, degrees.
+        y_deg: f64,
+    },
+    /// Record a static window.
+    Static {
+        /// Pose name.
+        pose: String,
+        /// Dwell, s.
+        dwell_s: f64,
+        /// Accelerometer range in force, g (`None`: the initial ranges).
+        accel_range_g: Option<u16>,
+    },
+    /// Ramp Z up to a rate, record at steady rate, ramp down.
+    Spin {
+        /// Pose name.
+        pose: String,
+        /// Signed rate, deg/s.
+        rate_dps: f64,
+        /// Steady-rate dwell, s.
+        dwell_s: f64,
+        /// Gyroscope range in force, deg/s (`None`: the initial ranges).
+        gyro_range_dps: Option<u16>,
+    },
+    /// Change the IMUs' ranges (each `None`: unchanged).
+    Range {
+        /// New accelerometer range, g.
+        accel_range_g: Option<u16>,
+        /// New gyroscope range, deg/s.
+        gyro_range_dps: Option<u16>,
+    },
+}
+
+impl Step {
+    /// The `PlanStep.kind` string: `home`, `pose`, `static`, `spin`, `range`.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Self::Home => "home",
+            Self::Move { .. } => "pose",
+            Self::Static { .. } => "static",
+            Self::Spin { .. } => "spin",
+            Self::Range { .. } => "range",
+        }
+    }
+
+    /// Pose name or short description.
+    pub fn name(&self) -> String {
+        match self {
+            Self::Home => "home".into(),
+            Self::Move { pose, .. } | Self::Static { pose, .. } | Self::Spin { pose, .. } => {
+                pose.clone()
+            }
+            Self::Range {
+                accel_range_g,
+                gyro_range_dps,
+            } => match (accel_range_g, gyro_range_dps) {
+                (Some(a), Some(g)) => format!("{a}g {g}dps"),
+                (Some(a), None) => format!("{a}g"),
+                (None, Some(g)) => format!("{g}dps"),
+                (None, None) => "unchanged".into(),
+            },
+        }
+    }
+}
+
+impl fmt::Display for Step {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Home => write!(f, "home (x 0, y 0)"),
+            Self::Move { pose, x_deg, y_deg } => {
+                write!(f, "move to {pose} (x {x_deg:.2} deg, y {y_deg:.2} deg)")
+            }
+            Self::Static {
+                pose,
+                dwell_s,
+                accel_range_g,
+            } => {
+                write!(f, "static {pose} for {dwell_s} s")?;
+                if let Some(r) = accel_range_g {
+                    write!(f, " at {r} g")?;
+                }
+                Ok(())
+            }
+            Self::Spin {
+                pose,
+                rate_dps,
+                dwell_s,
+                gyro_range_dps,
+            } => {
+                write!(f, "spin {pose} at {rate_dps:+.1} deg/s for {dwell_s} s")?;
+                if let Some(r) = gyro_range_dps {
+                    write!(f, " at {r} deg/s range")?;
+                }
+                Ok(())
+            }
+            Self::Range { .. } => write!(f, "set ranges {}", self.name()),
+        }
+    }
+}
+
+fn invalid(plan: &Plan, message: impl std::fmt::Display) -> Error {
+    Error::Invalid(format!("plan {}: {message}", plan.name))
+}
+
+/// Gimbal angles of a pose on this rig (limits checked).
+pub fn pose_angles(plan: &Plan, pose: &PoseSpec, rig: &RigConfig) -> Result<(f64, f64)> {
+    let xl = rig.limits_deg("x").unwrap_or((-90.0, 90.0));
+    let yl = rig.limits_deg("y").unwrap_or((-90.0, 180.0));
+    let up = match (&pose.up, pose.up_vector, pose.x_deg, pose.y_deg) {
+        (Some(s), _, _, _) => Some(
+            signed_axis(s).map_err(|m| invalid(plan, format!("pose {}: up: {m}", pose.name)))?,
+        ),
+        (None, Some(v), _, _) => Some(v),
+        (None, None, Some(x), Some(y)) => {
+            for (axis, v, (lo, hi)) in [("x", x, xl), ("y", y, yl)] {
+                if !(v >= lo - 1e-9 && v <= hi + 1e-9) {
+                    return Err(Error::Limit {
+                        axis: format!("{axis} (plan {}, pose {})", plan.name, pose.name),
+                        target_deg: v,
+                        min_deg: lo,
+                        max_deg: hi,
+                    });
+                }
+            }
+            return Ok((x, y));
+        }
+        _ => None,
+    };
+    let up = up.ok_or_else(|| {
+        invalid(
+            plan,
+            format!("pose {}: no angles and no up axis", pose.name),
+        )
+    })?;
+    angles_for_up(&rig.chain.order, up, xl, yl).ok_or_else(|| {
+        invalid(
+            plan,
+            format!(
+                "pose {}: no gimbal angles within x {xl:?} and y {yl:?} put {up:?} up",
+                pose.name
+            ),
+        )
+    })
+}
+
+fn spin_rates(
+    plan: &Plan,
+    spin: &SpinSpec,
+    range: Option<u16>,
+    rig: &RigConfig,
+) -> Result<Vec<f64>> {
+    let rate = match (spin.rate_dps, spin.rate_fraction) {
+        (Some(r), _) => r,
+        (None, Some(f)) => {
+            let range = match range {
+                Some(r) => f64::from(r),
+                None => rig
+                    .imu_specs
+                    .iter()
+                    .map(|s| f64::from(s.gyro_range_dps))
+                    .reduce(f64::min)
+                    .ok_or_else(|| {
+                        invalid(plan, "rate_fraction needs a gyro range: the rig has no IMUs and the plan lists no gyro_ranges_dps")
+                    })?,
+            };
+            f * range
+        }
+        (None, None) => return Err(invalid(plan, "spin without a rate")),
+    };
+    let max = rig
+        .axes
+        .z
+        .max_rate_dps
+        .unwrap_or_else(|| rig.axes.z.sp_rate_dps());
+    if rate.abs() > max + 1e-9 {
+        return Err(Error::Limit {
+            axis: format!("z rate (plan {})", plan.name),
+            target_deg: rate,
+            min_deg: -max,
+            max_deg: max,
+        });
+    }
+    Ok(if spin.both_directions {
+        vec![rate, -rate]
+    } else {
+        vec![rate]
+    })
+}
+
+/// Expand `plan` into steps for `rig`: home; for each pose a move, its static windows (one
+/// per accelerometer range) and its spins (per gyroscope range, both directions); home at
+/// the end. Range steps appear only where a range changes. Every target is checked against
+/// the rig's limits here, before anything moves.
+pub fn expand(plan: &Plan, rig: &RigConfig) -> Result<Vec<Step>> {
+    plan.validate().map_err(|m| invalid(plan, m))?;
+    let mut steps = vec![Step::Home];
+    let mut accel_now: Option<u16> = None;
+    let mut gyro_now: Option<u16> = None;
+    let accel_list: Vec<Option<u16>> = if plan.accel_ranges_g.is_empty() {
+        vec![None]
+    } else {
+        plan.accel_ranges_g.iter().copied().map(Some).collect()
+    };
+    let gyro_list: Vec<Option<u16>> = if plan.gyro_ranges_dps.is_empty() {
+        vec![None]
+    } else {
+        plan.gyro_ranges_dps.iter().copied().map(Some).collect()
+    };
+    for pose in &plan.poses {
+        let (x_deg, y_deg) = pose_angles(plan, pose, rig)?;
+        steps.push(Step::Move {
+            pose: pose.name.clone(),
+            x_deg,
+            y_deg,
+        });
+        let dwell = pose.dwell_s.unwrap_or(plan.dwell_s);
+        if dwell > 0.0 {
+            for &r in &accel_list {
+                if r.is_some() && r != accel_now {
+                    steps.push(Step::Range {
+                        accel_range_g: r,
+                        gyro_range_dps: None,
+                    });
+                    accel_now = r;
+                }
+                steps.push(Step::Static {
+                    pose: pose.name.clone(),
+                    dwell_s: dwell,
+                    accel_range_g: r,
+                });
+            }
+        }
+        let spins = pose.spins.as_ref().unwrap_or(&plan.spins);
+        if spins.is_empty() {
+            continue;
+        }
+        for &r in &gyro_list {
+            if r.is_some() && r != gyro_now {
+                steps.push(Step::Range {
+                    accel_range_g: None,
+                    gyro_range_dps: r,
+                });
+                gyro_now = r;
+            }
+            for spin in spins {
+                for rate in spin_rates(plan, spin, r, rig)? {
+                    steps.push(Step::Spin {
+                        pose: pose.name.clone(),
+                        rate_dps: rate,
+                        dwell_s: spin.dwell_s,
+                        gyro_range_dps: r,
+                    });
+                }
+            }
+        }
+    }
+    if plan.home_at_end {
+        steps.push(Step::Home);
+    }
+    Ok(steps)
+}
