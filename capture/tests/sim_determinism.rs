@@ -17,7 +17,7 @@ fn run(seed: u64, chunk_ns: u64) -> (Vec<Vec<u8>>, String) {
     rig.host_write(2, b"S50\r");
     let mut t = 0;
     while t < 3_000_000_000 {
-        t += chunk_ns;
+        t = (t + chunk_ns).min(3_000_000_000);
         rig.advance_to(t);
     }
     let names = rig.line_names();
@@ -29,14 +29,14 @@ fn run(seed: u64, chunk_ns: u64) -> (Vec<Vec<u8>>, String) {
 fn same_seed_same_bytes_different_seed_different_bytes() {
     let (a, ta) = run(42, 10_000_000);
     let (b, tb) = run(42, 10_000_000);
-    assert_eq!(a, b);
-    assert_eq!(ta, tb);
+    assert!(a == b, "same seed, same bytes");
+    assert!(ta == tb, "same seed, same truth");
     assert!(a[4].len() > 46 * 400, "IMU stream present: {} bytes", a[4].len());
     assert!(!a[2].is_empty(), "inclinometer stream present");
     let (c, tc) = run(43, 10_000_000);
     assert_ne!(ta, tc);
     for i in 4..a.len() {
-        assert_ne!(a[i], c[i], "IMU line {i} differs between seeds");
+        assert!(a[i] != c[i], "IMU line {i} differs between seeds");
     }
 }
 
@@ -44,5 +44,7 @@ fn same_seed_same_bytes_different_seed_different_bytes() {
 fn chunking_the_advance_does_not_change_the_output() {
     let (a, _) = run(7, 10_000_000);
     let (b, _) = run(7, 1_234_567);
-    assert_eq!(a[4..], b[4..], "IMU byte streams are identical");
+    for i in 4..a.len() {
+        assert!(a[i] == b[i], "IMU line {i}: identical bytes ({} vs {})", a[i].len(), b[i].len());
+    }
 }

@@ -35,7 +35,8 @@ fn answer_modes_queries_and_errors() {
     assert_eq!(ask(&mut xy, "1XYZ"), "Unknown command");
     assert_eq!(ask(&mut xy, "1LA 100"), "Unknown command");
     assert_eq!(ask(&mut xy, "1LA"), "Invalid parameter");
-    assert_eq!(ask(&mut xy, "1LAabc"), "Invalid parameter");
+    assert_eq!(ask(&mut xy, "1LAabc"), "Unknown command", "letters belong to the name");
+    assert_eq!(ask(&mut xy, "1LA12x"), "Invalid parameter");
     assert_eq!(ask(&mut xy, "1SP0"), "Invalid parameter");
     assert_eq!(ask(&mut xy, "1AC30001"), "Invalid parameter");
     assert_eq!(ask(&mut xy, "1ANSW3"), "Invalid parameter");

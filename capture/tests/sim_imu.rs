@@ -75,9 +75,12 @@ fn protocol_ranges_id_and_streaming() {
         assert!((4800..5200).contains(&dt), "timestamp step {dt} us");
     }
     // while streaming, ID is refused; stop gives OK after the last whole frame
-    assert_eq!(ask(&mut p, "ID"), "");
     let mut rig = sim.lock().unwrap();
     let i = rig.line_index("exls3").unwrap();
+    rig.drain_host_bytes(i);
+    rig.host_write(i, b"ID\r");
+    let bytes = rig.drain_host_bytes(i);
+    assert!(bytes.starts_with(b"ERR\r\n"), "ID refused while streaming");
     rig.host_write(i, b"ST\r");
     let now = rig.now_ns();
     rig.advance_to(now + 10_000_000);
@@ -112,7 +115,11 @@ fn device_clock_drifts_by_the_true_ppm() {
 
 #[test]
 fn static_and_spinning_window_means_match_the_model() {
-    let cfg = SimRigConfig::default();
+    // slow bias processes off: the window means must match S * ref + b to white noise
+    let mut cfg = SimRigConfig::default();
+    for imu in &mut cfg.imus {
+        imu.bias_drift = false;
+    }
     let ids: Vec<String> = cfg.imus.iter().map(|i| i.id.clone()).collect();
     let sim = SimHandle::new(cfg, 2024).unwrap();
     let mut xy = sim.port("xy").unwrap();
@@ -216,8 +223,8 @@ fn static_and_spinning_window_means_match_the_model() {
         let ma = mean(&frames, ImuFrame::accel_mps2);
         let mg = mean(&frames, ImuFrame::gyro_radps);
         let sat = frames.iter().filter(|f| f.flags & 6 != 0).count();
-        let tg = tolerance(e.gyro_sigma_radps, e.gyro_lsb_radps, frames.len(), 2e-4);
-        let ta = tolerance(e.accel_sigma_mps2, e.accel_lsb_mps2, frames.len(), 2e-3);
+        let tg = tolerance(e.gyro_sigma_radps, e.gyro_lsb_radps, frames.len(), 0.0);
+        let ta = tolerance(e.accel_sigma_mps2, e.accel_lsb_mps2, frames.len(), 0.0);
         // the vertical sensor axis sees about 250 deg/s
         let vertical = eg.iter().map(|v| v.abs()).fold(0.0, f64::max).to_degrees();
         assert!(vertical > 235.0 && vertical < 275.0, "{id}: {vertical} deg/s");
