@@ -16,10 +16,9 @@
 //!
 //! # Example
 //! ```
-//! use std::io::Cursor;
 //! use imurig_schemas::{
 //!     Header, Imu, Message, SessionReader, SessionRecord, SessionWriter, Source,
-//!     WriterOptions, decode_imu_sample, topics,
+//!     decode_imu_sample, topics,
 //! };
 //!
 //! # fn main() -> imurig_schemas::Result<()> {
@@ -32,8 +31,9 @@
 //!     run_index: 0,
 //!     source: Source::Sim,
 //! };
-//! let dir = tempfile::tempdir().map_err(|e| imurig_schemas::Error::Io { context: "tempdir".into(), source: e })?;
-//! let path = dir.path().join("demo.mcap");
+//! let dir = std::env::temp_dir().join(format!("imurig-doc-{}", std::process::id()));
+//! # std::fs::create_dir_all(&dir).map_err(|e| imurig_schemas::Error::Io { context: "mkdir".into(), source: e })?;
+//! let path = dir.join("demo.mcap");
 //! let mut w = SessionWriter::create(&path, &session)?;
 //! let imu = Imu::new(Header::new(1_000, "imu0"), [0.0, 0.0, 9.81], [0.0, 0.0, 0.1]);
 //! w.write_imu("imu0", 5_000, 17, &imu)?;
@@ -47,7 +47,10 @@
 //! let sample = msg.imu_sample()?; // no allocation
 //! assert_eq!(sample.accel_mps2, [0.0, 0.0, 9.81]);
 //! assert_eq!(sample.frame_id, "imu0");
-//! # let _ = (Cursor::new(Vec::<u8>::new()), WriterOptions::default(), decode_imu_sample(&imu.to_cdr())?);
+//!
+//! // The same decoder works on any CDR payload.
+//! assert_eq!(decode_imu_sample(&imu.to_cdr())?.gyro_radps[2], 0.1);
+//! # let _ = std::fs::remove_dir_all(&dir);
 //! # Ok(())
 //! # }
 //! ```

@@ -527,6 +527,11 @@ impl SessionReader {
         self.version
     }
 
+    /// The MCAP header's `profile` field (always `ros2` once opened).
+    pub fn profile(&self) -> &str {
+        &self.profile
+    }
+
     /// The MCAP header's `library` field (who wrote the file).
     pub fn library(&self) -> &str {
         &self.library

@@ -63,6 +63,8 @@ fn every_type_survives_a_file() {
     let mut r = SessionReader::open(&path).unwrap();
     assert!(r.truncated().is_none());
     assert_eq!(r.format_version().to_string(), "1.0");
+    assert_eq!(r.profile(), "ros2");
+    assert!(r.library().starts_with("imurig-schemas "));
     assert_eq!(r.session().unwrap(), support::session_record());
     assert_eq!(
         SiteRecord::from_map(r.metadata(names::SITE).unwrap())
@@ -147,6 +149,13 @@ fn every_type_survives_a_file() {
     })
     .unwrap();
     assert_eq!(n, expected.len());
+}
+
+#[test]
+fn writer_and_reader_can_move_to_other_threads() {
+    fn assert_send<T: Send>() {}
+    assert_send::<SessionWriter>();
+    assert_send::<SessionReader>();
 }
 
 #[test]
