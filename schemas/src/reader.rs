@@ -22,7 +22,7 @@ use mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
 
 use crate::error::{Error, Result};
 use crate::messages::{ImuSample, Message, decode_imu_sample};
-use crate::metadata::{MetadataMap, SessionRecord, keys, names};
+use crate::metadata::{ImuRecord, MetadataMap, RigRecord, SessionRecord, SiteRecord, keys, names};
 use crate::version::{FORMAT_VERSION, FormatVersion};
 use crate::writer::{MESSAGE_ENCODING, PROFILE};
 
@@ -562,12 +562,35 @@ impl SessionReader {
 
     /// The `imurig.session` record, parsed.
     pub fn session(&self) -> Result<SessionRecord> {
-        self.metadata(names::SESSION)
-            .ok_or_else(|| Error::MissingRecord {
-                path: self.path.clone(),
-                what: format!("metadata record {}", names::SESSION),
-            })
-            .and_then(SessionRecord::from_map)
+        SessionRecord::from_map(self.required(names::SESSION)?)
+    }
+
+    fn required(&self, name: &str) -> Result<&MetadataMap> {
+        self.metadata(name).ok_or_else(|| Error::MissingRecord {
+            path: self.path.clone(),
+            what: format!("metadata record {name}"),
+        })
+    }
+
+    /// The `imurig.site` record, parsed.
+    pub fn site(&self) -> Result<SiteRecord> {
+        SiteRecord::from_map(self.required(names::SITE)?)
+    }
+
+    /// The `imurig.rig` record, parsed.
+    pub fn rig(&self) -> Result<RigRecord> {
+        RigRecord::from_map(self.required(names::RIG)?)
+    }
+
+    /// Every `imurig.imu.<sensor_id>` record, parsed, by sensor id.
+    pub fn imu_records(&self) -> Result<BTreeMap<String, ImuRecord>> {
+        let mut out = BTreeMap::new();
+        for (name, map) in &self.metadata {
+            if let Some(id) = name.strip_prefix(names::IMU_PREFIX) {
+                out.insert(id.to_owned(), ImuRecord::from_map(id, map)?);
+            }
+        }
+        Ok(out)
     }
 
     /// All attachments, in file order.

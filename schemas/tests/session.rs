@@ -11,8 +11,8 @@ use std::path::Path;
 
 use imurig_schemas::metadata::{keys, names};
 use imurig_schemas::{
-    Error, Header, Imu, InclinometerReading, JointState, MagneticField, Message, PlanStep,
-    SerialTraffic, SessionEvent, SessionReader, SessionWriter, SiteRecord, Temperature,
+    Error, Header, Imu, ImuRecord, InclinometerReading, JointState, MagneticField, Message,
+    PlanStep, SerialTraffic, SessionEvent, SessionReader, SessionWriter, SiteRecord, Temperature,
     WriterOptions, attachments, topics,
 };
 
@@ -25,6 +25,22 @@ fn imu_at(i: u32) -> Imu {
     )
 }
 
+fn imu_record() -> ImuRecord {
+    ImuRecord {
+        model: "MPU-9150".into(),
+        serial: "7".into(),
+        accel_range_g: 2,
+        gyro_range_dps: 250,
+        accel_ranges_g: vec![2, 4, 8, 16],
+        gyro_ranges_dps: vec![250, 500],
+        adc_bits: 16,
+        sample_rate_hz: 143.0,
+        accel_lsb_per_g: 16384.0,
+        gyro_lsb_per_dps: 131.072,
+        mounting: [0.0, 1.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, 1.0],
+    }
+}
+
 /// Writes every type once, plus metadata and attachments.
 fn write_all_types(path: &Path) {
     let mut w = SessionWriter::create(path, &support::session_record()).unwrap();
@@ -33,6 +49,8 @@ fn write_all_types(path: &Path) {
         latitude_deg: 44.5,
     };
     w.write_metadata(names::SITE, &site.to_map()).unwrap();
+    w.write_metadata(&names::imu("imu0"), &imu_record().to_map())
+        .unwrap();
     w.attach(
         attachments::RIG_TOML,
         attachments::MEDIA_TYPE_TOML,
