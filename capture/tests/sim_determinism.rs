@@ -1,6 +1,13 @@
 //! Same seed, same bytes; different seed, different bytes; chunking the clock advance does
 //! not change the output.
-#![allow(clippy::unwrap_used, clippy::expect_used)]
+// Tests: exact float values are set, not computed; scenario tests read top to bottom.
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::float_cmp,
+    clippy::too_many_lines,
+    clippy::field_reassign_with_default
+)]
 
 use imurig_capture::sim::{SimRig, SimRigConfig};
 
@@ -31,7 +38,11 @@ fn same_seed_same_bytes_different_seed_different_bytes() {
     let (b, tb) = run(42, 10_000_000);
     assert!(a == b, "same seed, same bytes");
     assert!(ta == tb, "same seed, same truth");
-    assert!(a[4].len() > 46 * 400, "IMU stream present: {} bytes", a[4].len());
+    assert!(
+        a[4].len() > 46 * 400,
+        "IMU stream present: {} bytes",
+        a[4].len()
+    );
     assert!(!a[2].is_empty(), "inclinometer stream present");
     let (c, tc) = run(43, 10_000_000);
     assert_ne!(ta, tc);
@@ -45,6 +56,11 @@ fn chunking_the_advance_does_not_change_the_output() {
     let (a, _) = run(7, 10_000_000);
     let (b, _) = run(7, 1_234_567);
     for i in 4..a.len() {
-        assert!(a[i] == b[i], "IMU line {i}: identical bytes ({} vs {})", a[i].len(), b[i].len());
+        assert!(
+            a[i] == b[i],
+            "IMU line {i}: identical bytes ({} vs {})",
+            a[i].len(),
+            b[i].len()
+        );
     }
 }

@@ -1,6 +1,13 @@
 //! Simulated Faulhaber drives over raw protocol strings: replies, motion profile, arrival
 //! notification, limits, velocity mode, errors.
-#![allow(clippy::unwrap_used, clippy::expect_used)]
+// Tests: exact float values are set, not computed; scenario tests read top to bottom.
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::float_cmp,
+    clippy::too_many_lines,
+    clippy::field_reassign_with_default
+)]
 
 mod sim_common;
 
@@ -20,7 +27,7 @@ fn answer_modes_queries_and_errors() {
     let mut xy = sim.port("xy").unwrap();
     // power-on: ANSW1, disabled; commands without value are not confirmed
     assert!(silent(&mut xy, "1SOR0").is_empty());
-    assert_eq!(ask(&mut xy, "1GST") , "4", "disabled, target reached");
+    assert_eq!(ask(&mut xy, "1GST"), "4", "disabled, target reached");
     assert_eq!(ask(&mut xy, "2M"), "Disabled");
     assert_eq!(ask(&mut xy, "2V100"), "Disabled");
     assert_eq!(ask(&mut xy, "1ANSW2"), "OK");
@@ -35,7 +42,11 @@ fn answer_modes_queries_and_errors() {
     assert_eq!(ask(&mut xy, "1XYZ"), "Unknown command");
     assert_eq!(ask(&mut xy, "1LA 100"), "Unknown command");
     assert_eq!(ask(&mut xy, "1LA"), "Invalid parameter");
-    assert_eq!(ask(&mut xy, "1LAabc"), "Unknown command", "letters belong to the name");
+    assert_eq!(
+        ask(&mut xy, "1LAabc"),
+        "Unknown command",
+        "letters belong to the name"
+    );
     assert_eq!(ask(&mut xy, "1LA12x"), "Invalid parameter");
     assert_eq!(ask(&mut xy, "1SP0"), "Invalid parameter");
     assert_eq!(ask(&mut xy, "1AC30001"), "Invalid parameter");
@@ -89,17 +100,31 @@ fn positioning_follows_the_trapezoid_and_notifies() {
     for &(t, pos) in &samples {
         if t < t_expected / 2.0 - 0.01 {
             let ideal = 0.5 * 20.0 * 3000.0 * t * t;
-            assert!((pos - ideal).abs() < 0.02 * ideal + 200.0, "t={t}: pos {pos} vs {ideal}");
+            assert!(
+                (pos - ideal).abs() < 0.02 * ideal + 200.0,
+                "t={t}: pos {pos} vs {ideal}"
+            );
         }
     }
-    assert_eq!(ask(&mut xy, "2GST").parse::<u32>().unwrap() & 0b110, 0b010, "moving, not reached");
+    assert_eq!(
+        ask(&mut xy, "2GST").parse::<u32>().unwrap() & 0b110,
+        0b010,
+        "moving, not reached"
+    );
     let l = read_lines(&mut xy, 1, Duration::from_secs(20));
     assert_eq!(l, vec!["p"]);
     let t_arr = (xy.now_ns().unwrap() - t0) as f64 * 1e-9;
-    assert!((t_arr - t_expected).abs() < 0.1, "arrived after {t_arr} s, expected about {t_expected}");
+    assert!(
+        (t_arr - t_expected).abs() < 0.1,
+        "arrived after {t_arr} s, expected about {t_expected}"
+    );
     let pos: i64 = ask(&mut xy, "2POS").parse().unwrap();
     assert!((pos - target).abs() <= 10, "pos {pos}");
-    assert_eq!(ask(&mut xy, "2GST").parse::<u32>().unwrap() & 0b110, 0b100, "reached, not moving");
+    assert_eq!(
+        ask(&mut xy, "2GST").parse::<u32>().unwrap() & 0b110,
+        0b100,
+        "reached, not moving"
+    );
     let deg = sim.lock().unwrap().joint_angles_deg();
     assert!((deg[0] - 90.0).abs() < 0.02, "x at {deg:?}");
     assert!(deg[1].abs() < 1e-9, "y did not move");
@@ -119,7 +144,10 @@ fn np_with_position_fires_when_passing() {
     assert_eq!(ask(&mut xy, "1M"), "OK");
     assert_eq!(read_lines(&mut xy, 1, Duration::from_secs(10)), vec!["p"]);
     let pos: i64 = ask(&mut xy, "1POS").parse().unwrap();
-    assert!((20_000..30_000).contains(&pos), "passed 20000, now at {pos}");
+    assert!(
+        (20_000..30_000).contains(&pos),
+        "passed 20000, now at {pos}"
+    );
 }
 
 #[test]
@@ -134,15 +162,24 @@ fn limits_refuse_targets_outside() {
     assert_eq!(ask(&mut xy, "2M"), "Limit", "loaded target now outside");
     assert_eq!(ask(&mut xy, "2LA-130000"), "Limit");
     assert_eq!(ask(&mut xy, "2LA100000"), "OK");
-    assert_eq!(ask(&mut xy, "2LR30000"), "Limit", "relative to the last target");
+    assert_eq!(
+        ask(&mut xy, "2LR30000"),
+        "Limit",
+        "relative to the last target"
+    );
     assert_eq!(ask(&mut xy, "2TPOS"), "100000");
     assert_eq!(ask(&mut xy, "2LL0"), "Invalid parameter");
     // velocity mode stops at the limit
     assert_eq!(ask(&mut xy, "2V3000"), "OK");
-    sim.advance_to(xy.now_ns().unwrap() + 5_000_000_000).unwrap();
+    sim.advance_to(xy.now_ns().unwrap() + 5_000_000_000)
+        .unwrap();
     let pos: i64 = ask(&mut xy, "2POS").parse().unwrap();
     assert!(pos <= 122_148 && pos > 120_000, "stopped at {pos}");
-    assert_ne!(ask(&mut xy, "2GST").parse::<u32>().unwrap() & 8, 0, "limit bit");
+    assert_ne!(
+        ask(&mut xy, "2GST").parse::<u32>().unwrap() & 8,
+        0,
+        "limit bit"
+    );
     assert_eq!(ask(&mut xy, "2GV"), "0");
 }
 
@@ -162,11 +199,17 @@ fn z_velocity_mode_reaches_rate_and_notifies() {
     assert_eq!(read_lines(&mut z, 1, Duration::from_secs(5)), vec!["v"]);
     let t = (z.now_ns().unwrap() - t0) as f64 * 1e-9;
     let t_ideal = 583.0 / 60.0 / 50.0;
-    assert!((t - t_ideal).abs() < 0.02, "reached after {t}, expected {t_ideal}");
+    assert!(
+        (t - t_ideal).abs() < 0.02,
+        "reached after {t}, expected {t_ideal}"
+    );
     assert_eq!(ask(&mut z, "3GV"), "583");
     sim.advance_to(z.now_ns().unwrap() + 1_000_000_000).unwrap();
     let rate = sim.lock().unwrap().joint_rates_dps()[2];
-    assert!((rate - 583.0 / 60.0 / 14.0 * 360.0).abs() < 0.05, "rate {rate}");
+    assert!(
+        (rate - 583.0 / 60.0 / 14.0 * 360.0).abs() < 0.05,
+        "rate {rate}"
+    );
     // V0 decelerates to a stop, DI coasts
     assert_eq!(ask(&mut z, "3V0"), "OK");
     sim.advance_to(z.now_ns().unwrap() + 300_000_000).unwrap();
@@ -177,7 +220,11 @@ fn z_velocity_mode_reaches_rate_and_notifies() {
     sim.advance_to(z.now_ns().unwrap() + 100_000_000).unwrap();
     let gv: i64 = ask(&mut z, "3GV").parse().unwrap();
     assert!(gv > 0 && gv < 1000, "coasting at {gv}");
-    assert_eq!(ask(&mut z, "3GST").parse::<u32>().unwrap() & 1, 0, "disabled");
+    assert_eq!(
+        ask(&mut z, "3GST").parse::<u32>().unwrap() & 1,
+        0,
+        "disabled"
+    );
 }
 
 #[test]
@@ -189,5 +236,9 @@ fn replies_take_the_configured_latency() {
     let mut buf = [0u8; 16];
     let (n, t) = xy.read_timed(&mut buf).unwrap();
     assert_eq!(&buf[..n], b"0\r\n");
-    assert!(t - t0 >= 2_000_000 && t - t0 <= 3_000_000, "latency {} ns", t - t0);
+    assert!(
+        t - t0 >= 2_000_000 && t - t0 <= 3_000_000,
+        "latency {} ns",
+        t - t0
+    );
 }

@@ -1,6 +1,13 @@
 //! Simulated IMUs: protocol, and static/spinning window means against `S * ref + b` within
 //! the noise the model predicts.
-#![allow(clippy::unwrap_used, clippy::expect_used)]
+// Tests: exact float values are set, not computed; scenario tests read top to bottom.
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::float_cmp,
+    clippy::too_many_lines,
+    clippy::field_reassign_with_default
+)]
 
 mod sim_common;
 
@@ -62,12 +69,20 @@ fn protocol_ranges_id_and_streaming() {
     assert_eq!(ask(&mut p, "RA8"), "OK");
     assert_eq!(ask(&mut p, "XX"), "ERR");
     assert_eq!(ask(&mut p, "GO"), "OK");
-    sim.advance_to(sim.now_ns().unwrap() + 1_000_000_000).unwrap();
+    sim.advance_to(sim.now_ns().unwrap() + 1_000_000_000)
+        .unwrap();
     let (frames, bad) = drain_frames(&sim, "exls3");
     assert_eq!(bad, 0);
-    assert!((195..=205).contains(&frames.len()), "{} frames at 200 Hz", frames.len());
+    assert!(
+        (195..=205).contains(&frames.len()),
+        "{} frames at 200 Hz",
+        frames.len()
+    );
     let f = frames[0];
-    assert_eq!((f.accel_range_g, f.gyro_range_dps, f.adc_bits), (8, 1000, 16));
+    assert_eq!(
+        (f.accel_range_g, f.gyro_range_dps, f.adc_bits),
+        (8, 1000, 16)
+    );
     assert_ne!(f.flags & FLAG_MAG, 0);
     for w in frames.windows(2) {
         assert_eq!(w[1].seq, w[0].seq + 1);
@@ -85,7 +100,11 @@ fn protocol_ranges_id_and_streaming() {
     let now = rig.now_ns();
     rig.advance_to(now + 10_000_000);
     let bytes = rig.drain_host_bytes(i);
-    assert!(bytes.ends_with(b"OK\r\n"), "{:?}", &bytes[bytes.len().saturating_sub(8)..]);
+    assert!(
+        bytes.ends_with(b"OK\r\n"),
+        "{:?}",
+        &bytes[bytes.len().saturating_sub(8)..]
+    );
     let body = &bytes[..bytes.len() - 4];
     // everything before the OK is whole frames (possibly preceded by the ERR of ID)
     let frames_part = body.strip_prefix(b"ERR\r\n".as_slice()).unwrap_or(body);
@@ -126,7 +145,14 @@ fn static_and_spinning_window_means_match_the_model() {
     setup_xy(&mut xy, 30, 3000);
     let mut ports: Vec<_> = ids.iter().map(|id| sim.port(id).unwrap()).collect();
     let window_s = 8.0;
-    let poses = [(0.0, 0.0), (90.0, 0.0), (0.0, 180.0), (-90.0, 0.0), (0.0, -90.0), (45.0, 45.0)];
+    let poses = [
+        (0.0, 0.0),
+        (90.0, 0.0),
+        (0.0, 180.0),
+        (-90.0, 0.0),
+        (0.0, -90.0),
+        (45.0, 45.0),
+    ];
     let mut checked = 0;
     for (x, y) in poses {
         move_to(&mut xy, 2, (x * CPD).round() as i64);
@@ -138,35 +164,77 @@ fn static_and_spinning_window_means_match_the_model() {
         for id in &ids {
             drain_frames(&sim, id);
         }
-        sim.advance_to(sim.now_ns().unwrap() + (window_s * 1e9) as u64).unwrap();
+        sim.advance_to(sim.now_ns().unwrap() + (window_s * 1e9) as u64)
+            .unwrap();
         let rig = sim.lock().unwrap();
         let [jx, jy, jz] = rig.joint_angles_deg();
-        assert!((jx - x).abs() < 0.05 && (jy - y).abs() < 0.05, "pose {x},{y} reached {jx},{jy}");
+        assert!(
+            (jx - x).abs() < 0.05 && (jy - y).abs() < 0.05,
+            "pose {x},{y} reached {jx},{jy}"
+        );
         let t_total = rig.now_ns() as f64 * 1e-9;
         drop(rig);
         for (i, id) in ids.iter().enumerate() {
             let (frames, bad) = drain_frames(&sim, id);
             assert_eq!(bad, 0);
             let rig = sim.lock().unwrap();
-            let e = rig.expected_raw(i, &Pose { x_deg: jx, y_deg: jy, z_deg: jz, z_rate_dps: 0.0 }).unwrap();
+            let e = rig
+                .expected_raw(
+                    i,
+                    &Pose {
+                        x_deg: jx,
+                        y_deg: jy,
+                        z_deg: jz,
+                        z_rate_dps: 0.0,
+                    },
+                )
+                .unwrap();
             let truth = rig.truth().imus[i].clone();
             drop(rig);
             let rate = truth.sample_rate_hz;
-            assert!((frames.len() as f64 - rate * window_s).abs() < 3.0, "{id}: {} frames", frames.len());
+            assert!(
+                (frames.len() as f64 - rate * window_s).abs() < 3.0,
+                "{id}: {} frames",
+                frames.len()
+            );
             let at = truth.accel_range(frames[0].accel_range_g).unwrap();
             let gt = truth.gyro_range(frames[0].gyro_range_dps).unwrap();
-            let drift = |bi: f64, rw: f64| 4.0 * (bi * (2.0 * t_total / 100.0).min(1.0).sqrt() + rw * t_total.sqrt());
+            let drift = |bi: f64, rw: f64| {
+                4.0 * (bi * (2.0 * t_total / 100.0).min(1.0).sqrt() + rw * t_total.sqrt())
+            };
             let ma = mean(&frames, ImuFrame::accel_mps2);
             let mg = mean(&frames, ImuFrame::gyro_radps);
-            let ta = tolerance(e.accel_sigma_mps2, e.accel_lsb_mps2, frames.len(), drift(at.bias_instability, at.random_walk));
-            let tg = tolerance(e.gyro_sigma_radps, e.gyro_lsb_radps, frames.len(), drift(gt.bias_instability, gt.random_walk));
+            let ta = tolerance(
+                e.accel_sigma_mps2,
+                e.accel_lsb_mps2,
+                frames.len(),
+                drift(at.bias_instability, at.random_walk),
+            );
+            let tg = tolerance(
+                e.gyro_sigma_radps,
+                e.gyro_lsb_radps,
+                frames.len(),
+                drift(gt.bias_instability, gt.random_walk),
+            );
             for k in 0..3 {
-                assert!((ma[k] - e.accel_mps2[k]).abs() < ta, "{id} pose {x},{y} accel[{k}]: mean {} vs {} (tol {ta})", ma[k], e.accel_mps2[k]);
-                assert!((mg[k] - e.gyro_radps[k]).abs() < tg, "{id} pose {x},{y} gyro[{k}]: mean {} vs {} (tol {tg})", mg[k], e.gyro_radps[k]);
+                assert!(
+                    (ma[k] - e.accel_mps2[k]).abs() < ta,
+                    "{id} pose {x},{y} accel[{k}]: mean {} vs {} (tol {ta})",
+                    ma[k],
+                    e.accel_mps2[k]
+                );
+                assert!(
+                    (mg[k] - e.gyro_radps[k]).abs() < tg,
+                    "{id} pose {x},{y} gyro[{k}]: mean {} vs {} (tol {tg})",
+                    mg[k],
+                    e.gyro_radps[k]
+                );
                 checked += 2;
             }
             // the raw reading is not the reference: S and b are visible
-            let diff: f64 = (0..3).map(|k| (e.accel_mps2[k] - e.accel_ref_mps2[k]).abs()).sum();
+            let diff: f64 = (0..3)
+                .map(|k| (e.accel_mps2[k] - e.accel_ref_mps2[k]).abs())
+                .sum();
             assert!(diff > 0.01, "{id}: raw should differ from the reference");
             // the reference itself is gravity in the sensor frame: norm g
             let norm = e.accel_ref_mps2.iter().map(|v| v * v).sum::<f64>().sqrt();
@@ -185,7 +253,8 @@ fn static_and_spinning_window_means_match_the_model() {
     for c in ["ANSW2", "EN", "AC50", "DEC50", "V583"] {
         assert_eq!(ask(&mut z, &format!("3{c}")), "OK");
     }
-    sim.advance_to(sim.now_ns().unwrap() + 2_000_000_000).unwrap();
+    sim.advance_to(sim.now_ns().unwrap() + 2_000_000_000)
+        .unwrap();
     for p in &mut ports {
         assert_eq!(ask(p, "RG500"), "OK");
         assert_eq!(ask(p, "GO"), "OK");
@@ -195,7 +264,8 @@ fn static_and_spinning_window_means_match_the_model() {
     }
     // whole turns: 249.86 deg/s, 36.02 s = 25 turns (+ a sample)
     let turns_s = 25.0 * 360.0 / (583.0 / 60.0 / 14.0 * 360.0);
-    sim.advance_to(sim.now_ns().unwrap() + (turns_s * 1e9) as u64).unwrap();
+    sim.advance_to(sim.now_ns().unwrap() + (turns_s * 1e9) as u64)
+        .unwrap();
     let rig = sim.lock().unwrap();
     let [jx, jy, _] = rig.joint_angles_deg();
     let rate = rig.joint_rates_dps()[2];
@@ -210,7 +280,15 @@ fn static_and_spinning_window_means_match_the_model() {
         let mut e0 = None;
         for a in 0..n_az {
             let e = rig
-                .expected_raw(i, &Pose { x_deg: jx, y_deg: jy, z_deg: f64::from(a) * 5.0, z_rate_dps: rate })
+                .expected_raw(
+                    i,
+                    &Pose {
+                        x_deg: jx,
+                        y_deg: jy,
+                        z_deg: f64::from(a) * 5.0,
+                        z_rate_dps: rate,
+                    },
+                )
                 .unwrap();
             for k in 0..3 {
                 ea[k] += e.accel_mps2[k] / f64::from(n_az);
@@ -227,12 +305,25 @@ fn static_and_spinning_window_means_match_the_model() {
         let ta = tolerance(e.accel_sigma_mps2, e.accel_lsb_mps2, frames.len(), 0.0);
         // the vertical sensor axis sees about 250 deg/s
         let vertical = eg.iter().map(|v| v.abs()).fold(0.0, f64::max).to_degrees();
-        assert!(vertical > 235.0 && vertical < 275.0, "{id}: {vertical} deg/s");
+        assert!(
+            vertical > 235.0 && vertical < 275.0,
+            "{id}: {vertical} deg/s"
+        );
         assert_eq!(sat, 0, "{id}: no saturation at 500 deg/s full scale");
         {
             for k in 0..3 {
-                assert!((mg[k] - eg[k]).abs() < tg, "{id} spin gyro[{k}]: {} vs {} (tol {tg})", mg[k], eg[k]);
-                assert!((ma[k] - ea[k]).abs() < ta, "{id} spin accel[{k}]: {} vs {} (tol {ta})", ma[k], ea[k]);
+                assert!(
+                    (mg[k] - eg[k]).abs() < tg,
+                    "{id} spin gyro[{k}]: {} vs {} (tol {tg})",
+                    mg[k],
+                    eg[k]
+                );
+                assert!(
+                    (ma[k] - ea[k]).abs() < ta,
+                    "{id} spin accel[{k}]: {} vs {} (tol {ta})",
+                    ma[k],
+                    ea[k]
+                );
             }
         }
         // centripetal: |f_ref| differs from g by the w^2 r effect of the lever arm
@@ -240,8 +331,14 @@ fn static_and_spinning_window_means_match_the_model() {
         let r = (lever[0] * lever[0] + lever[1] * lever[1]).sqrt();
         let w = rate.to_radians();
         let fr = e.accel_ref_mps2;
-        let horiz = ((fr.iter().map(|v| v * v).sum::<f64>()) - 9.8036f64.powi(2)).max(0.0).sqrt();
-        assert!((horiz - w * w * r).abs() < 0.05 * w * w * r, "{id}: centripetal {horiz} vs {}", w * w * r);
+        let horiz = ((fr.iter().map(|v| v * v).sum::<f64>()) - 9.8036f64.powi(2))
+            .max(0.0)
+            .sqrt();
+        assert!(
+            (horiz - w * w * r).abs() < 0.05 * w * w * r,
+            "{id}: centripetal {horiz} vs {}",
+            w * w * r
+        );
     }
 }
 

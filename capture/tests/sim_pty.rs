@@ -1,6 +1,13 @@
 //! Serving the simulated devices on pseudo-terminals: a client opens `/dev/pts/N`, talks
 //! raw protocol bytes (CR is not translated) and gets the same answers as in-process.
-#![allow(clippy::unwrap_used, clippy::expect_used)]
+// Tests: exact float values are set, not computed; scenario tests read top to bottom.
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::float_cmp,
+    clippy::too_many_lines,
+    clippy::field_reassign_with_default
+)]
 
 use std::fs::{File, OpenOptions};
 use std::io::{Read, Write};
@@ -9,7 +16,11 @@ use std::time::{Duration, Instant};
 use imurig_capture::sim::{FrameDecoder, SimRigConfig, serve_on_ptys};
 
 fn open(path: &std::path::Path) -> File {
-    OpenOptions::new().read(true).write(true).open(path).unwrap()
+    OpenOptions::new()
+        .read(true)
+        .write(true)
+        .open(path)
+        .unwrap()
 }
 
 /// Read from a blocking pty in a helper thread until `pred` holds or 5 s pass.
@@ -34,12 +45,30 @@ fn read_until(f: &File, pred: impl Fn(&[u8]) -> bool + Send + 'static) -> Vec<u8
 fn devices_answer_on_pseudo_terminals() {
     let server = serve_on_ptys(SimRigConfig::default(), 5).unwrap();
     let names: Vec<&str> = server.paths().iter().map(|(n, _)| n.as_str()).collect();
-    assert_eq!(names, ["xy", "z", "incl_fork", "incl_base", "wavetrack", "exls3", "s4mini"]);
+    assert_eq!(
+        names,
+        [
+            "xy",
+            "z",
+            "incl_fork",
+            "incl_base",
+            "wavetrack",
+            "exls3",
+            "s4mini"
+        ]
+    );
     for (_, p) in server.paths() {
-        assert!(p.to_string_lossy().starts_with("/dev/pts/"), "{}", p.display());
+        assert!(
+            p.to_string_lossy().starts_with("/dev/pts/"),
+            "{}",
+            p.display()
+        );
     }
     let snippet = server.rig_toml_snippet();
-    assert!(snippet.contains(&format!("port = \"{}\"", server.path("xy").unwrap().display())));
+    assert!(snippet.contains(&format!(
+        "port = \"{}\"",
+        server.path("xy").unwrap().display()
+    )));
     let parsed: toml::Table = toml::from_str(snippet).unwrap();
     assert!(parsed.contains_key("lines") && parsed.contains_key("imus"));
 
@@ -58,7 +87,11 @@ fn devices_answer_on_pseudo_terminals() {
     while d.next_frame().is_some() {
         n += 1;
     }
-    assert!(n >= 20 && d.bad_frames == 0, "{n} frames, {} bad", d.bad_frames);
+    assert!(
+        n >= 20 && d.bad_frames == 0,
+        "{n} frames, {} bad",
+        d.bad_frames
+    );
     // real time: 20 frames at 200 Hz took about 0.1 s of virtual time
     let t = server.handle().now_ns().unwrap();
     assert!(t < 10_000_000_000, "paced, not fast: {t}");

@@ -1,6 +1,13 @@
 //! Rig-level behaviour: inclinometers see the pose (and OVR beyond range), the base tilt and
 //! wobble, ground truth serialises, and the pure-physics helpers agree with the chain.
-#![allow(clippy::unwrap_used, clippy::expect_used)]
+// Tests: exact float values are set, not computed; scenario tests read top to bottom.
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::float_cmp,
+    clippy::too_many_lines,
+    clippy::field_reassign_with_default
+)]
 
 mod sim_common;
 
@@ -37,12 +44,19 @@ fn fork_inclinometer_follows_the_pose_and_overflows() {
     read_lines(&mut fork, 100, Duration::from_millis(1));
     let (x, y) = parse(&ask(&mut fork, "R"));
     let true_x = sim.lock().unwrap().joint_angles_deg()[0];
-    assert!((x.unwrap() - (true_x + off[0])).abs() < 0.08, "X reads {x:?}, true {true_x} + {}", off[0]);
+    assert!(
+        (x.unwrap() - (true_x + off[0])).abs() < 0.08,
+        "X reads {x:?}, true {true_x} + {}",
+        off[0]
+    );
     assert!(y.unwrap().abs() < 0.1);
     move_to(&mut xy, 2, (80.0 * 1357.2_f64).round() as i64);
     let line = ask(&mut fork, "R");
     assert!(line.starts_with("X=OVR Y="), "{line}");
-    assert!(parse(&line).1.is_some(), "the other axis still reads: {line}");
+    assert!(
+        parse(&line).1.is_some(),
+        "the other axis still reads: {line}"
+    );
     // streaming at 10 Hz by default on the base inclinometer, which sees the base tilt
     let mut base = sim.port("incl_base").unwrap();
     read_lines(&mut base, 1000, Duration::from_millis(1));
@@ -53,7 +67,10 @@ fn fork_inclinometer_follows_the_pose_and_overflows() {
     assert!((dt - 2.0).abs() < 0.15, "20 lines in {dt} s");
     let boff = truth.rig.inclinometer_offsets_deg["base"];
     let mean_x: f64 = lines.iter().map(|l| parse(l).0.unwrap()).sum::<f64>() / 20.0;
-    assert!((mean_x - (truth.rig.base_tilt_deg[0] + boff[0])).abs() < 0.01, "base X {mean_x}");
+    assert!(
+        (mean_x - (truth.rig.base_tilt_deg[0] + boff[0])).abs() < 0.01,
+        "base X {mean_x}"
+    );
 }
 
 #[test]
@@ -74,7 +91,8 @@ fn base_wobbles_while_z_spins() {
     for c in ["ANSW2", "EN", "AC50", "V583"] {
         assert_eq!(ask(&mut z, &format!("3{c}")), "OK");
     }
-    sim.advance_to(sim.now_ns().unwrap() + 1_000_000_000).unwrap();
+    sim.advance_to(sim.now_ns().unwrap() + 1_000_000_000)
+        .unwrap();
     read_lines(&mut base, 1000, Duration::from_millis(1));
     let spinning = read_lines(&mut base, 100, Duration::from_secs(3));
     assert!(spread(&spinning) > 0.3, "wobble: {}", spread(&spinning));
@@ -91,7 +109,12 @@ fn truth_round_trips_and_matches_the_thesis_magnitudes() {
     assert_eq!(back.seed, t.seed);
     assert_eq!(back.imus.len(), t.imus.len());
     for (a, b) in back.imus.iter().zip(&t.imus) {
-        for (ra, rb) in a.accel.iter().chain(&a.gyro).zip(b.accel.iter().chain(&b.gyro)) {
+        for (ra, rb) in a
+            .accel
+            .iter()
+            .chain(&a.gyro)
+            .zip(b.accel.iter().chain(&b.gyro))
+        {
             assert_eq!(ra.label, rb.label);
             for i in 0..3 {
                 assert!((ra.b[i] - rb.b[i]).abs() < 1e-12);
@@ -107,7 +130,13 @@ fn truth_round_trips_and_matches_the_thesis_magnitudes() {
     for imu in &t.imus {
         for r in imu.accel.iter().chain(&imu.gyro) {
             for i in 0..3 {
-                assert!((0.96..1.09).contains(&r.s[i][i]), "{} {} diag {}", imu.id, r.label, r.s[i][i]);
+                assert!(
+                    (0.96..1.09).contains(&r.s[i][i]),
+                    "{} {} diag {}",
+                    imu.id,
+                    r.label,
+                    r.s[i][i]
+                );
                 for j in 0..3 {
                     if i != j {
                         assert!(r.s[i][j].abs() <= 0.035);
@@ -119,11 +148,24 @@ fn truth_round_trips_and_matches_the_thesis_magnitudes() {
             assert!(r.b.iter().all(|b| b.abs() <= 0.025 * 9.80665 * 1.2 + 1e-12));
         }
         for r in &imu.gyro {
-            assert!(r.b.iter().all(|b| b.abs() <= 0.25f64.to_radians() * 1.2 + 1e-12));
+            assert!(
+                r.b.iter()
+                    .all(|b| b.abs() <= 0.25f64.to_radians() * 1.2 + 1e-12)
+            );
         }
-        assert_eq!(imu.accel.len(), imu.accel.iter().map(|r| r.range).collect::<std::collections::BTreeSet<_>>().len());
+        assert_eq!(
+            imu.accel.len(),
+            imu.accel
+                .iter()
+                .map(|r| r.range)
+                .collect::<std::collections::BTreeSet<_>>()
+                .len()
+        );
     }
-    assert_eq!(t.imus[0].accel.iter().map(|r| r.range).collect::<Vec<_>>(), vec![2, 6, 8]);
+    assert_eq!(
+        t.imus[0].accel.iter().map(|r| r.range).collect::<Vec<_>>(),
+        vec![2, 6, 8]
+    );
     // per-range truth differs (each range has its own calibration)
     assert_ne!(t.imus[1].accel[0].s, t.imus[1].accel[1].s);
 }
@@ -131,7 +173,12 @@ fn truth_round_trips_and_matches_the_thesis_magnitudes() {
 #[test]
 fn expected_reading_uses_sensor_from_world() {
     let rig = SimRig::new(SimRigConfig::default(), 3).unwrap();
-    let pose = Pose { x_deg: 90.0, y_deg: 0.0, z_deg: 0.0, z_rate_dps: 0.0 };
+    let pose = Pose {
+        x_deg: 90.0,
+        y_deg: 0.0,
+        z_deg: 0.0,
+        z_rate_dps: 0.0,
+    };
     for i in 0..rig.imu_count() {
         let e = rig.expected_raw(i, &pose).unwrap();
         let r = rig.sensor_from_world_at(i, &pose).unwrap();

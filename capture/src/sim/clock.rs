@@ -27,7 +27,12 @@ pub struct SimClock {
 impl SimClock {
     /// A clock at t = 0 in the given mode.
     pub fn new(mode: ClockMode) -> Self {
-        Self { now_ns: 0, mode, wall_origin: Instant::now(), virtual_origin_ns: 0 }
+        Self {
+            now_ns: 0,
+            mode,
+            wall_origin: Instant::now(),
+            virtual_origin_ns: 0,
+        }
     }
 
     /// Current virtual time, ns.
@@ -72,18 +77,21 @@ impl SimClock {
     /// Wall-clock duration corresponding to a virtual span (paced mode), zero in fast mode.
     pub fn wall_duration(&self, virtual_ns: u64) -> Duration {
         match self.mode {
-            ClockMode::Fast => Duration::ZERO,
             ClockMode::Paced { speed } if speed > 0.0 => {
                 Duration::from_secs_f64(virtual_ns as f64 * 1e-9 / speed)
             }
-            ClockMode::Paced { .. } => Duration::ZERO,
+            ClockMode::Fast | ClockMode::Paced { .. } => Duration::ZERO,
         }
     }
 }
 
 /// Nanoseconds from seconds (saturating at 0).
 pub fn ns_from_s(s: f64) -> u64 {
-    if s <= 0.0 { 0 } else { (s * 1e9).round() as u64 }
+    if s <= 0.0 {
+        0
+    } else {
+        (s * 1e9).round() as u64
+    }
 }
 
 #[cfg(test)]

@@ -91,6 +91,8 @@ impl SimDrive {
         }
     }
 
+    // One arm per protocol command: splitting the table would hide it.
+    #[allow(clippy::too_many_lines)]
     fn try_execute(&mut self, name: &str, arg: Option<i64>) -> Result<Reply, &'static str> {
         fn need(a: Option<i64>) -> Result<i64, &'static str> {
             a.ok_or(INVALID)
@@ -99,7 +101,11 @@ impl SimDrive {
             if a.is_some() { Err(INVALID) } else { Ok(()) }
         }
         fn in_range(a: i64, lo: i64, hi: i64) -> Result<i64, &'static str> {
-            if (lo..=hi).contains(&a) { Ok(a) } else { Err(INVALID) }
+            if (lo..=hi).contains(&a) {
+                Ok(a)
+            } else {
+                Err(INVALID)
+            }
         }
         let value = |v: i64| Ok(Reply::Value(v.to_string()));
         let m = &mut self.motor;
@@ -146,7 +152,10 @@ impl SimDrive {
                 }
                 m.start_velocity(v as f64);
             }
-            "NP" => self.notify_pos = Some(arg.map_or(PosNotify::Arrival, |n| PosNotify::Pass(n as f64))),
+            "NP" => {
+                self.notify_pos =
+                    Some(arg.map_or(PosNotify::Arrival, |n| PosNotify::Pass(n as f64)))
+            }
             "NV" => self.notify_vel = Some(need(arg)? as f64),
             "POS" => {
                 no_arg(arg)?;
@@ -257,7 +266,13 @@ pub struct FaulhaberLine {
 impl FaulhaberLine {
     /// A line with these drives; answers are delayed by `latency_ns`.
     pub fn new(drives: Vec<SimDrive>, latency_ns: u64, rng: ChaCha8Rng) -> Self {
-        Self { drives, inbuf: Vec::new(), out: TimedBytes::default(), latency_ns, rng }
+        Self {
+            drives,
+            inbuf: Vec::new(),
+            out: TimedBytes::default(),
+            latency_ns,
+            rng,
+        }
     }
 
     /// The drives on this line.
@@ -332,8 +347,8 @@ impl FaulhaberLine {
                 let fire = match n {
                     PosNotify::Arrival => ev.arrived,
                     PosNotify::Pass(p) => {
-                        let pos = d.motor.pos;
-                        pos == p || (prev_pos != pos && (prev_pos - p).signum() != (pos - p).signum())
+                        let (before, after) = (prev_pos - p, d.motor.pos - p);
+                        after.abs() < 0.5 || (before < 0.0) != (after < 0.0)
                     }
                 };
                 if fire {
@@ -362,8 +377,29 @@ impl FaulhaberLine {
 fn is_known(name: &str) -> bool {
     matches!(
         name,
-        "SOR" | "CONTMOD" | "EN" | "DI" | "AC" | "DEC" | "SP" | "LA" | "LR" | "M" | "V" | "NP" | "NV"
-            | "POS" | "TPOS" | "GV" | "GN" | "HO" | "ANSW" | "LL" | "APL" | "GST" | "VER"
+        "SOR"
+            | "CONTMOD"
+            | "EN"
+            | "DI"
+            | "AC"
+            | "DEC"
+            | "SP"
+            | "LA"
+            | "LR"
+            | "M"
+            | "V"
+            | "NP"
+            | "NV"
+            | "POS"
+            | "TPOS"
+            | "GV"
+            | "GN"
+            | "HO"
+            | "ANSW"
+            | "LL"
+            | "APL"
+            | "GST"
+            | "VER"
     )
 }
 
@@ -391,7 +427,10 @@ mod tests {
     use rand::SeedableRng;
 
     fn line() -> FaulhaberLine {
-        let drives = vec![SimDrive::new("y", &AxisConfig::default_y()), SimDrive::new("x", &AxisConfig::default_x())];
+        let drives = vec![
+            SimDrive::new("y", &AxisConfig::default_y()),
+            SimDrive::new("x", &AxisConfig::default_x()),
+        ];
         FaulhaberLine::new(drives, 0, ChaCha8Rng::seed_from_u64(3))
     }
 
@@ -405,7 +444,10 @@ mod tests {
     #[test]
     fn parse_node_name_and_argument() {
         let c = parse_command("2lr-122144");
-        assert_eq!((c.node, c.name.as_str(), c.arg), (Some(2), "LR", Ok(Some(-122_144))));
+        assert_eq!(
+            (c.node, c.name.as_str(), c.arg),
+            (Some(2), "LR", Ok(Some(-122_144)))
+        );
         assert_eq!(parse_command("1LA99999999999").arg, Err(OVERFLOW));
         assert_eq!(parse_command("1LA12x").arg, Err(INVALID));
         assert_eq!(parse_command("POS").node, None);

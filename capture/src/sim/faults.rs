@@ -68,7 +68,11 @@ impl SimFaults {
 
     /// Time from which `axis` is stalled, if ever.
     pub fn stall_time(&self, axis: &str) -> Option<f64> {
-        self.stalls.iter().filter(|s| s.axis == axis).map(|s| s.at_s).reduce(f64::min)
+        self.stalls
+            .iter()
+            .filter(|s| s.axis == axis)
+            .map(|s| s.at_s)
+            .reduce(f64::min)
     }
 
     /// Disconnect of `line`, if any (earliest).
@@ -81,12 +85,20 @@ impl SimFaults {
 
     /// Time from which the stream of `imu` stops, if ever.
     pub fn stream_stop_time(&self, imu: &str) -> Option<f64> {
-        self.stream_stops.iter().filter(|s| s.imu == imu).map(|s| s.at_s).reduce(f64::min)
+        self.stream_stops
+            .iter()
+            .filter(|s| s.imu == imu)
+            .map(|s| s.at_s)
+            .reduce(f64::min)
     }
 
     /// Time from which `imu` saturates, if ever.
     pub fn saturation_time(&self, imu: &str) -> Option<f64> {
-        self.saturations.iter().filter(|s| s.imu == imu).map(|s| s.at_s).reduce(f64::min)
+        self.saturations
+            .iter()
+            .filter(|s| s.imu == imu)
+            .map(|s| s.at_s)
+            .reduce(f64::min)
     }
 }
 

@@ -99,7 +99,8 @@ impl GimbalChain {
         let base_from_z = Rotation3::from_axis_angle(&self.z_axis, z);
         let z_from_x = Rotation3::from_axis_angle(&self.x_axis, x);
         let in_base = self.z_axis.into_inner() * zd
-            + base_from_z * (self.x_axis.into_inner() * xd + z_from_x * (self.y_axis.into_inner() * yd));
+            + base_from_z
+                * (self.x_axis.into_inner() * xd + z_from_x * (self.y_axis.into_inner() * yd));
         self.world_from_base(j) * in_base
     }
 
@@ -122,11 +123,15 @@ impl GimbalChain {
 
 /// Rotation from roll, pitch, yaw in degrees (R = Rz(yaw) * Ry(pitch) * Rx(roll)).
 pub fn rotation_from_rpy_deg(rpy: [f64; 3]) -> Rotation3<f64> {
-    Rotation3::from_euler_angles(rpy[0].to_radians(), rpy[1].to_radians(), rpy[2].to_radians())
+    Rotation3::from_euler_angles(
+        rpy[0].to_radians(),
+        rpy[1].to_radians(),
+        rpy[2].to_radians(),
+    )
 }
 
 /// Two-axis inclinometer angles (deg) of a frame whose up direction is `up` in its own
-/// coordinates: X = asin(up_y) (roll), Y = asin(-up_x) (pitch). None for an axis that the
+/// coordinates: `X = asin(up_y)` (roll), `Y = asin(-up_x)` (pitch). None for an axis that the
 /// device cannot read (beyond `range_deg`, or upside down).
 pub fn inclinometer_angles_deg(up: &Vector3<f64>, range_deg: f64) -> [Option<f64>; 2] {
     let read = |s: f64| {
@@ -138,14 +143,24 @@ pub fn inclinometer_angles_deg(up: &Vector3<f64>, range_deg: f64) -> [Option<f64
 
 #[cfg(test)]
 mod tests {
+    use super::super::rig_config::AxisConfig as AxisConfigT;
     use super::*;
 
     fn ideal() -> GimbalChain {
-        let mut c = SimRigConfig::default();
-        c.base_tilt_deg = [0.0, 0.0];
-        c.x.non_orthogonality_deg = 0.0;
-        c.y.non_orthogonality_deg = 0.0;
-        c.wobble_deg_at_250dps = 0.0;
+        let d = SimRigConfig::default();
+        let c = SimRigConfig {
+            base_tilt_deg: [0.0, 0.0],
+            x: AxisConfigT {
+                non_orthogonality_deg: 0.0,
+                ..d.x.clone()
+            },
+            y: AxisConfigT {
+                non_orthogonality_deg: 0.0,
+                ..d.y.clone()
+            },
+            wobble_deg_at_250dps: 0.0,
+            ..d
+        };
         GimbalChain::new(&c)
     }
 
@@ -154,10 +169,19 @@ mod tests {
         let g = ideal();
         let j = JointState::default();
         assert!((g.world_from_fork(&j).matrix() - nalgebra::Matrix3::identity()).norm() < 1e-12);
-        let j = JointState { angle_rad: [90f64.to_radians(), 0.0, 0.0], ..JointState::default() };
+        let j = JointState {
+            angle_rad: [90f64.to_radians(), 0.0, 0.0],
+            ..JointState::default()
+        };
         let up_in_fork = g.world_from_fork(&j).inverse() * Vector3::z();
-        assert!((up_in_fork - Vector3::new(0.0, 1.0, 0.0)).norm() < 1e-12, "{up_in_fork}");
-        let j = JointState { angle_rad: [0.0, 180f64.to_radians(), 0.0], ..JointState::default() };
+        assert!(
+            (up_in_fork - Vector3::new(0.0, 1.0, 0.0)).norm() < 1e-12,
+            "{up_in_fork}"
+        );
+        let j = JointState {
+            angle_rad: [0.0, 180f64.to_radians(), 0.0],
+            ..JointState::default()
+        };
         let up_in_fork = g.world_from_fork(&j).inverse() * Vector3::z();
         assert!((up_in_fork + Vector3::z()).norm() < 1e-12);
     }
@@ -166,7 +190,10 @@ mod tests {
     fn spinning_gives_centripetal_w2r() {
         let g = ideal();
         let w = 250f64.to_radians();
-        let j = JointState { rate_radps: [0.0, 0.0, w], ..JointState::default() };
+        let j = JointState {
+            rate_radps: [0.0, 0.0, w],
+            ..JointState::default()
+        };
         let r = g.world_from_fork(&j);
         let om = g.fork_rate_world(&j);
         let f = g.specific_force_world(&j, &r, &om, &Vector3::new(0.02, 0.0, 0.0));

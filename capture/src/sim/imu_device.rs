@@ -22,7 +22,14 @@ pub struct SimImu {
 impl SimImu {
     /// A device around `model`.
     pub fn new(model: ImuModel, streaming: bool) -> Self {
-        Self { model, streaming, stream_fault: false, inbuf: Vec::new(), out: TimedBytes::default(), frames_sent: 0 }
+        Self {
+            model,
+            streaming,
+            stream_fault: false,
+            inbuf: Vec::new(),
+            out: TimedBytes::default(),
+            frames_sent: 0,
+        }
     }
 
     /// Whether the device is streaming (after `GO`).
@@ -75,7 +82,8 @@ impl SimImu {
                 }
             }
         };
-        self.out.push(now_ns, if ok { b"OK\r\n" } else { b"ERR\r\n" });
+        self.out
+            .push(now_ns, if ok { b"OK\r\n" } else { b"ERR\r\n" });
     }
 }
 

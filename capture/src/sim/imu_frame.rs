@@ -107,7 +107,11 @@ const fn crc_table() -> [u16; 256] {
         let mut c = (i as u16) << 8;
         let mut k = 0;
         while k < 8 {
-            c = if c & 0x8000 != 0 { (c << 1) ^ 0x1021 } else { c << 1 };
+            c = if c & 0x8000 != 0 {
+                (c << 1) ^ 0x1021
+            } else {
+                c << 1
+            };
             k += 1;
         }
         t[i] = c;
@@ -247,16 +251,12 @@ impl FrameDecoder {
             if rest.len() < FRAME_LEN {
                 return None;
             }
-            match decode_frame(rest) {
-                Ok(f) => {
-                    self.start += FRAME_LEN;
-                    return Some(f);
-                }
-                Err(_) => {
-                    self.bad_frames += 1;
-                    self.start += 1;
-                }
+            if let Ok(f) = decode_frame(rest) {
+                self.start += FRAME_LEN;
+                return Some(f);
             }
+            self.bad_frames += 1;
+            self.start += 1;
         }
     }
 }

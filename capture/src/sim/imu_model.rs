@@ -75,15 +75,32 @@ pub struct ImuModel {
 }
 
 fn draw_s(rng: &mut ChaCha8Rng, off: f64) -> Matrix3<f64> {
-    Matrix3::from_fn(|r, c| if r == c { rng.random_range(0.97..1.08) } else { rng.random_range(-off..off) })
+    Matrix3::from_fn(|r, c| {
+        if r == c {
+            rng.random_range(0.97..1.08)
+        } else {
+            rng.random_range(-off..off)
+        }
+    })
 }
 
 fn perturb(rng: &mut ChaCha8Rng, base: &Matrix3<f64>) -> Matrix3<f64> {
-    Matrix3::from_fn(|r, c| base[(r, c)] + if r == c { rng.random_range(-0.004..0.004) } else { rng.random_range(-0.002..0.002) })
+    Matrix3::from_fn(|r, c| {
+        base[(r, c)]
+            + if r == c {
+                rng.random_range(-0.004..0.004)
+            } else {
+                rng.random_range(-0.002..0.002)
+            }
+    })
 }
 
 fn normal3(rng: &mut ChaCha8Rng) -> Vector3<f64> {
-    Vector3::new(rng.sample(StandardNormal), rng.sample(StandardNormal), rng.sample(StandardNormal))
+    Vector3::new(
+        rng.sample(StandardNormal),
+        rng.sample(StandardNormal),
+        rng.sample(StandardNormal),
+    )
 }
 
 fn quantize(raw_si: &Vector3<f64>, counts_per_si: f64, bits: u8) -> ([i16; 3], bool) {
@@ -112,8 +129,18 @@ impl ImuModel {
         let r = truth_rng;
         let base_a = draw_s(r, 0.03);
         let base_g = draw_s(r, 0.03);
-        let ba = Vector3::new(r.random_range(-1.0..1.0), r.random_range(-1.0..1.0), r.random_range(-1.0..1.0)) * 0.025 * G0;
-        let bg = Vector3::new(r.random_range(-1.0..1.0), r.random_range(-1.0..1.0), r.random_range(-1.0..1.0)) * 0.25 * DEG;
+        let ba = Vector3::new(
+            r.random_range(-1.0..1.0),
+            r.random_range(-1.0..1.0),
+            r.random_range(-1.0..1.0),
+        ) * 0.025
+            * G0;
+        let bg = Vector3::new(
+            r.random_range(-1.0..1.0),
+            r.random_range(-1.0..1.0),
+            r.random_range(-1.0..1.0),
+        ) * 0.25
+            * DEG;
         let accel = spec
             .accel_ranges_g
             .iter()
@@ -134,7 +161,9 @@ impl ImuModel {
                 counts_per_si: lsb_per_unit(spec.adc_bits, f64::from(d)) / DEG,
             })
             .collect();
-        let drift_ppm = cfg.clock_drift_ppm.unwrap_or_else(|| r.random_range(-1.0..=1.0) * spec.clock_drift_ppm_max);
+        let drift_ppm = cfg
+            .clock_drift_ppm
+            .unwrap_or_else(|| r.random_range(-1.0..=1.0) * spec.clock_drift_ppm_max);
         let nominal = rotation_from_rpy_deg(cfg.mounting_rpy_deg);
         let e = cfg.mounting_error_deg;
         let err = if e > 0.0 {
@@ -143,11 +172,20 @@ impl ImuModel {
         } else {
             Rotation3::identity()
         };
-        let accel_idx = cfg.accel_range_g.and_then(|g| spec.accel_ranges_g.iter().position(|&x| x == g)).unwrap_or(0);
-        let gyro_idx = cfg.gyro_range_dps.and_then(|g| spec.gyro_ranges_dps.iter().position(|&x| x == g)).unwrap_or(0);
+        let accel_idx = cfg
+            .accel_range_g
+            .and_then(|g| spec.accel_ranges_g.iter().position(|&x| x == g))
+            .unwrap_or(0);
+        let gyro_idx = cfg
+            .gyro_range_dps
+            .and_then(|g| spec.gyro_ranges_dps.iter().position(|&x| x == g))
+            .unwrap_or(0);
         let temperature_centi_c = r.random_range(2400..2700);
         let period_dev_ns = 1e9 / rate_hz;
-        let sigma = [spec.accel_noise_density * (rate_hz / 2.0).sqrt(), spec.gyro_noise_density * (rate_hz / 2.0).sqrt()];
+        let sigma = [
+            spec.accel_noise_density * (rate_hz / 2.0).sqrt(),
+            spec.gyro_noise_density * (rate_hz / 2.0).sqrt(),
+        ];
         let dt_s = 1.0 / rate_hz;
         Self {
             id: cfg.id.clone(),
@@ -196,16 +234,28 @@ impl ImuModel {
 
     /// Select the accelerometer range; false if the model lacks it.
     pub fn set_accel_range(&mut self, g: u16) -> bool {
-        self.accel.iter().position(|p| p.range == g).map(|i| self.accel_idx = i).is_some()
+        self.accel
+            .iter()
+            .position(|p| p.range == g)
+            .map(|i| self.accel_idx = i)
+            .is_some()
     }
 
     /// Select the gyroscope range; false if the model lacks it.
     pub fn set_gyro_range(&mut self, dps: u16) -> bool {
-        self.gyro.iter().position(|p| p.range == dps).map(|i| self.gyro_idx = i).is_some()
+        self.gyro
+            .iter()
+            .position(|p| p.range == dps)
+            .map(|i| self.gyro_idx = i)
+            .is_some()
     }
 
     /// Noiseless raw SI readings for true specific force `f` and rate `w` (sensor frame).
-    pub fn expected_raw_si(&self, f: &Vector3<f64>, w: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
+    pub fn expected_raw_si(
+        &self,
+        f: &Vector3<f64>,
+        w: &Vector3<f64>,
+    ) -> (Vector3<f64>, Vector3<f64>) {
         let a = self.accel_params();
         let g = self.gyro_params();
         (a.s * f + a.b, g.s * w + g.b)
@@ -223,7 +273,12 @@ impl ImuModel {
 
     /// Produce the sample due at `next_sample_ns`, given the true specific force and angular
     /// rate in the sensor frame and the magnetic field (sensor frame, T). `None` if dropped.
-    pub fn sample(&mut self, f: &Vector3<f64>, w: &Vector3<f64>, mag_t: &Vector3<f64>) -> Option<ImuFrame> {
+    pub fn sample(
+        &mut self,
+        f: &Vector3<f64>,
+        w: &Vector3<f64>,
+        mag_t: &Vector3<f64>,
+    ) -> Option<ImuFrame> {
         let k = self.k;
         self.k += 1;
         self.seq = self.seq.wrapping_add(1);
@@ -232,7 +287,10 @@ impl ImuModel {
         }
         if self.bias_drift {
             let q = (1.0 - self.gm_phi * self.gm_phi).sqrt();
-            let bi = [self.spec.accel_bias_instability, self.spec.gyro_bias_instability];
+            let bi = [
+                self.spec.accel_bias_instability,
+                self.spec.gyro_bias_instability,
+            ];
             let rw = [self.spec.accel_random_walk, self.spec.gyro_random_walk];
             for i in 0..2 {
                 let n1 = normal3(&mut self.rng);
@@ -256,7 +314,12 @@ impl ImuModel {
         let (accel, sat_a) = quantize(&ra, a_cps, bits);
         let (gyro, sat_g) = quantize(&rg, g_cps, bits);
         let mag = if self.spec.has_mag {
-            quantize(mag_t, 1.0 / self.spec.mag_tesla_per_count, self.spec.mag_bits).0
+            quantize(
+                mag_t,
+                1.0 / self.spec.mag_tesla_per_count,
+                self.spec.mag_bits,
+            )
+            .0
         } else {
             [0; 3]
         };
@@ -301,16 +364,36 @@ impl ImuModel {
             clock_drift_ppm: self.drift_ppm,
             sensor_from_fixture: to_rows(self.sensor_from_fork.matrix()),
             nominal_sensor_from_fixture: to_rows(self.nominal_sensor_from_fork.matrix()),
-            lever_arm_m: [self.lever_fork_m.x, self.lever_fork_m.y, self.lever_fork_m.z],
+            lever_arm_m: [
+                self.lever_fork_m.x,
+                self.lever_fork_m.y,
+                self.lever_fork_m.z,
+            ],
             accel: self
                 .accel
                 .iter()
-                .map(|p| range(p, "g", sp.accel_noise_density, sp.accel_bias_instability, sp.accel_random_walk))
+                .map(|p| {
+                    range(
+                        p,
+                        "g",
+                        sp.accel_noise_density,
+                        sp.accel_bias_instability,
+                        sp.accel_random_walk,
+                    )
+                })
                 .collect(),
             gyro: self
                 .gyro
                 .iter()
-                .map(|p| range(p, "dps", sp.gyro_noise_density, sp.gyro_bias_instability, sp.gyro_random_walk))
+                .map(|p| {
+                    range(
+                        p,
+                        "dps",
+                        sp.gyro_noise_density,
+                        sp.gyro_bias_instability,
+                        sp.gyro_random_walk,
+                    )
+                })
                 .collect(),
         }
     }

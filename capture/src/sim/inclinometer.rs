@@ -81,13 +81,23 @@ impl SimInclinometer {
                 Some(v) => {
                     let n: f64 = self.rng.sample(StandardNormal);
                     let q = ((v + n * self.cfg.noise_deg) / res).round() * res;
-                    let _ = write!(self.line, "{}{:05.2} ", if q < 0.0 { '-' } else { '+' }, q.abs());
+                    let _ = write!(
+                        self.line,
+                        "{}{:05.2} ",
+                        if q < 0.0 { '-' } else { '+' },
+                        q.abs()
+                    );
                 }
                 None => self.line.push_str("OVR "),
             }
         }
         let t = self.cfg.temperature_c;
-        let _ = write!(self.line, "T={}{:04.1}\r\n", if t < 0.0 { '-' } else { '+' }, t.abs());
+        let _ = write!(
+            self.line,
+            "T={}{:04.1}\r\n",
+            if t < 0.0 { '-' } else { '+' },
+            t.abs()
+        );
     }
 
     fn emit(&mut self, t_ns: u64) {
@@ -116,11 +126,13 @@ impl SimInclinometer {
             self.emit(t);
         } else if cmd == "Z" {
             let a = inclinometer_angles_deg(&self.up, self.cfg.range_deg);
-            for i in 0..2 {
-                self.zero_deg[i] = a[i].map_or(0.0, |v| v + self.offset_deg[i]);
-            }
+            self.zero_deg = [0, 1].map(|i| a[i].map_or(0.0, |v| v + self.offset_deg[i]));
             self.out.push(t, b"OK\r\n");
-        } else if let Some(hz) = cmd.strip_prefix('S').and_then(|h| h.parse::<f64>().ok()).filter(|h| (0.0..=100.0).contains(h)) {
+        } else if let Some(hz) = cmd
+            .strip_prefix('S')
+            .and_then(|h| h.parse::<f64>().ok())
+            .filter(|h| (0.0..=100.0).contains(h))
+        {
             self.stream_period_ns = period_ns(hz);
             self.next_stream_ns = now_ns + self.stream_period_ns.unwrap_or(0);
             self.out.push(t, b"OK\r\n");
@@ -158,7 +170,12 @@ mod tests {
     use rand::SeedableRng;
 
     fn dev() -> SimInclinometer {
-        let cfg = InclinometerConfig { noise_deg: 0.0, max_offset_deg: 0.0, stream_hz: 0.0, ..InclinometerConfig::default() };
+        let cfg = InclinometerConfig {
+            noise_deg: 0.0,
+            max_offset_deg: 0.0,
+            stream_hz: 0.0,
+            ..InclinometerConfig::default()
+        };
         SimInclinometer::new(&cfg, 0, ChaCha8Rng::seed_from_u64(1))
     }
 

@@ -30,6 +30,8 @@ pub struct StepEvents {
 }
 
 /// One motor with its controller state.
+// The flags mirror the drive's status bits (GST), one bool each.
+#[allow(clippy::struct_excessive_bools)]
 #[derive(Debug, Clone)]
 pub struct Motor {
     /// Motor shaft position, counts.
@@ -74,7 +76,13 @@ pub struct Motor {
 
 impl Motor {
     /// A motor at rest at 0, disabled, with the power-on defaults of the drive.
-    pub fn new(counts_per_rev: f64, backlash_counts: f64, pos_error_counts: f64, settle_s: f64, coast_rev_s2: f64) -> Self {
+    pub fn new(
+        counts_per_rev: f64,
+        backlash_counts: f64,
+        pos_error_counts: f64,
+        settle_s: f64,
+        coast_rev_s2: f64,
+    ) -> Self {
         Self {
             pos: 0.0,
             vel: 0.0,
@@ -136,7 +144,9 @@ impl Motor {
 
     /// Velocity mode at `rpm`.
     pub fn start_velocity(&mut self, rpm: f64) {
-        self.mode = MotorMode::Velocity { target_cps: rpm / 60.0 * self.counts_per_rev };
+        self.mode = MotorMode::Velocity {
+            target_cps: rpm / 60.0 * self.counts_per_rev,
+        };
         self.target_reached = false;
         self.limit_hit = false;
     }
@@ -172,7 +182,11 @@ impl Motor {
             self.vel = 0.0;
         } else if !self.enabled {
             let dv = self.coast_decel * dt;
-            self.vel = if self.vel.abs() <= dv { 0.0 } else { self.vel - dv * self.vel.signum() };
+            self.vel = if self.vel.abs() <= dv {
+                0.0
+            } else {
+                self.vel - dv * self.vel.signum()
+            };
             self.pos += self.vel * dt;
         } else {
             match self.mode {
@@ -265,7 +279,7 @@ mod tests {
         let t_arr = arrived_at.unwrap();
         assert!((t_arr - 7.02).abs() < 0.05, "arrived at {t_arr}");
         assert!(vmax_seen <= 60_000.0 + 1e-6);
-        assert_eq!(m.pos, 300_000.0);
+        assert!((m.pos - 300_000.0).abs() < 1e-9);
         assert!(m.target_reached && !m.moving());
     }
 
@@ -279,7 +293,7 @@ mod tests {
         for _ in 0..20_000 {
             m.step(0.0005, &mut rng);
         }
-        assert_eq!(m.pos, 1000.0);
+        assert!((m.pos - 1000.0).abs() < 1e-9);
         assert!((m.out_pos - 990.0).abs() < 1e-9);
     }
 }

@@ -46,7 +46,11 @@ impl TimedBytes {
 
     /// Number of bytes available by `now_ns`.
     pub fn ready_len(&self, now_ns: u64) -> usize {
-        self.marks.iter().take_while(|m| m.0 <= now_ns).map(|m| m.1).sum()
+        self.marks
+            .iter()
+            .take_while(|m| m.0 <= now_ns)
+            .map(|m| m.1)
+            .sum()
     }
 
     /// Move up to `max` bytes available by `now_ns` into `out`; returns the time of the
@@ -55,7 +59,9 @@ impl TimedBytes {
         let mut first = None;
         let mut left = max;
         while left > 0 {
-            let Some(&(t, n)) = self.marks.front() else { break };
+            let Some(&(t, n)) = self.marks.front() else {
+                break;
+            };
             if t > now_ns {
                 break;
             }
@@ -100,7 +106,12 @@ fn poisoned<T>(_: T) -> io::Error {
 
 impl SimPort {
     pub(crate) fn new(rig: Arc<Mutex<SimRig>>, line: usize, name: String) -> Self {
-        Self { rig, line, timeout: Duration::from_secs(1), name }
+        Self {
+            rig,
+            line,
+            timeout: Duration::from_secs(1),
+            name,
+        }
     }
 
     /// Line name (`xy`, `z`, `incl_fork`, `incl_base`, or the IMU id).
@@ -184,7 +195,10 @@ impl io::Write for SimPort {
     fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
         let mut rig = self.lock()?;
         if rig.line_at_eof(self.line) {
-            return Err(io::Error::new(io::ErrorKind::BrokenPipe, format!("sim line {} closed", self.name)));
+            return Err(io::Error::new(
+                io::ErrorKind::BrokenPipe,
+                format!("sim line {} closed", self.name),
+            ));
         }
         if let ClockMode::Paced { .. } = rig.clock_mode() {
             let target = rig.wall_target_ns();

@@ -1,5 +1,5 @@
-//! Sensor presets modelled on the thesis sensors: Cometa WaveTrack, EXEL EXLs3 (MPU-9150)
-//! and the Samsung Galaxy S4 mini. Noise figures are typical datasheet magnitudes.
+//! Sensor presets modelled on the thesis sensors: Cometa `WaveTrack`, EXEL `EXLs3`
+//! (MPU-9150) and the Samsung Galaxy S4 mini. Noise figures are typical datasheet magnitudes.
 
 use serde::{Deserialize, Serialize};
 
@@ -7,9 +7,9 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ImuPreset {
-    /// Cometa WaveTrack: 143 Hz, 10-bit, 2/6/8 g, 250/500/2000 deg/s.
+    /// Cometa `WaveTrack`: 143 Hz, 10-bit, 2/6/8 g, 250/500/2000 deg/s.
     WaveTrack,
-    /// EXEL EXLs3 with MPU-9150: 16-bit, up to 1 kHz, 2/4/8/16 g, 250..2000 deg/s, magnetometer.
+    /// EXEL `EXLs3` with MPU-9150: 16-bit, up to 1 kHz, 2/4/8/16 g, 250..2000 deg/s, magnetometer.
     Exls3,
     /// Samsung Galaxy S4 mini phone sensors: about 100-200 Hz, 16-bit.
     GalaxyS4Mini,

@@ -45,12 +45,17 @@ pub struct PtyServer {
 
 impl std::fmt::Debug for PtyServer {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("PtyServer").field("paths", &self.paths).finish_non_exhaustive()
+        f.debug_struct("PtyServer")
+            .field("paths", &self.paths)
+            .finish_non_exhaustive()
     }
 }
 
 fn nix_err(what: &str) -> impl Fn(nix::Error) -> Error + '_ {
-    move |e| Error::Io { context: format!("pseudo-terminal: {what}"), source: std::io::Error::from(e) }
+    move |e| Error::Io {
+        context: format!("pseudo-terminal: {what}"),
+        source: std::io::Error::from(e),
+    }
 }
 
 fn open_line() -> Result<(PtyLine, PathBuf)> {
@@ -63,7 +68,14 @@ fn open_line() -> Result<(PtyLine, PathBuf)> {
     tcsetattr(&pty.master, SetArg::TCSANOW, &mt).map_err(nix_err("tcsetattr master"))?;
     let path = ttyname(&pty.slave).map_err(nix_err("ttyname"))?;
     fcntl(&pty.master, FcntlArg::F_SETFL(OFlag::O_NONBLOCK)).map_err(nix_err("O_NONBLOCK"))?;
-    Ok((PtyLine { master: File::from(pty.master), _slave: pty.slave, pending: Vec::new() }, path))
+    Ok((
+        PtyLine {
+            master: File::from(pty.master),
+            _slave: pty.slave,
+            pending: Vec::new(),
+        },
+        path,
+    ))
 }
 
 fn preset_name(p: ImuPreset) -> &'static str {
@@ -75,10 +87,22 @@ fn preset_name(p: ImuPreset) -> &'static str {
 }
 
 fn toml_snippet(cfg: &SimRigConfig, seed: u64, paths: &[(String, PathBuf)]) -> String {
-    let p = |name: &str| paths.iter().find(|(n, _)| n == name).map_or_else(String::new, |(_, p)| p.display().to_string());
+    let p = |name: &str| {
+        paths
+            .iter()
+            .find(|(n, _)| n == name)
+            .map_or_else(String::new, |(_, p)| p.display().to_string())
+    };
     let mut s = String::new();
-    let _ = writeln!(s, "# Simulated devices (imurig sim-devices, seed {seed}); merge into the rig file.");
-    let _ = writeln!(s, "# Line `xy` carries node {} = Y and node {} = X; Z is node {}.", cfg.y.node, cfg.x.node, cfg.z.node);
+    let _ = writeln!(
+        s,
+        "# Simulated devices (imurig sim-devices, seed {seed}); merge into the rig file."
+    );
+    let _ = writeln!(
+        s,
+        "# Line `xy` carries node {} = Y and node {} = X; Z is node {}.",
+        cfg.y.node, cfg.x.node, cfg.z.node
+    );
     for line in ["xy", "z"] {
         let _ = writeln!(s, "[lines.{line}]\nport = \"{}\"\n", p(line));
     }
@@ -125,9 +149,18 @@ pub fn serve_on_ptys(config: SimRigConfig, seed: u64) -> Result<PtyServer> {
         std::thread::Builder::new()
             .name("imurig-sim-pty".into())
             .spawn(move || serve_loop(&handle, &mut lines, &stop))
-            .map_err(|e| Error::Io { context: "starting the pty thread".into(), source: e })?
+            .map_err(|e| Error::Io {
+                context: "starting the pty thread".into(),
+                source: e,
+            })?
     };
-    Ok(PtyServer { paths, rig_toml, handle, stop, thread: Some(thread) })
+    Ok(PtyServer {
+        paths,
+        rig_toml,
+        handle,
+        stop,
+        thread: Some(thread),
+    })
 }
 
 fn serve_loop(handle: &SimHandle, lines: &mut [PtyLine], stop: &AtomicBool) {
@@ -172,7 +205,10 @@ impl PtyServer {
 
     /// Path of the line called `name`.
     pub fn path(&self, name: &str) -> Option<&Path> {
-        self.paths.iter().find(|(n, _)| n == name).map(|(_, p)| p.as_path())
+        self.paths
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, p)| p.as_path())
     }
 
     /// A rig-configuration TOML snippet pointing at the pseudo-terminals.

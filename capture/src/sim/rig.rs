@@ -150,7 +150,9 @@ impl SimRig {
                 SimImu::new(model, c.streaming_at_start)
             })
             .collect();
-        let mut names: Vec<String> = ["xy", "z", "incl_fork", "incl_base"].map(String::from).to_vec();
+        let mut names: Vec<String> = ["xy", "z", "incl_fork", "incl_base"]
+            .map(String::from)
+            .to_vec();
         names.extend(cfg.imus.iter().map(|i| i.id.clone()));
         let f = &cfg.faults;
         let lines = names
@@ -170,7 +172,12 @@ impl SimRig {
         let imu_fault_ns = cfg
             .imus
             .iter()
-            .map(|i| (f.stream_stop_time(&i.id).map(ns_from_s), f.saturation_time(&i.id).map(ns_from_s)))
+            .map(|i| {
+                (
+                    f.stream_stop_time(&i.id).map(ns_from_s),
+                    f.saturation_time(&i.id).map(ns_from_s),
+                )
+            })
             .collect();
         let [ax, ay, az] = chain.axes();
         let truth = GroundTruth {
@@ -184,14 +191,21 @@ impl SimRig {
             rig: RigTruth {
                 base_tilt_deg: cfg.base_tilt_deg,
                 wobble_deg_at_250dps: cfg.wobble_deg_at_250dps,
-                axes: [("x", axis_truth(&cfg.x, ax)), ("y", axis_truth(&cfg.y, ay)), ("z", axis_truth(&cfg.z, az))]
-                    .into_iter()
-                    .map(|(k, v)| (k.to_string(), v))
-                    .collect(),
-                inclinometer_offsets_deg: [("fork", incl[0].offset_deg()), ("base", incl[1].offset_deg())]
-                    .into_iter()
-                    .map(|(k, v)| (k.to_string(), v))
-                    .collect(),
+                axes: [
+                    ("x", axis_truth(&cfg.x, ax)),
+                    ("y", axis_truth(&cfg.y, ay)),
+                    ("z", axis_truth(&cfg.z, az)),
+                ]
+                .into_iter()
+                .map(|(k, v)| (k.to_string(), v))
+                .collect(),
+                inclinometer_offsets_deg: [
+                    ("fork", incl[0].offset_deg()),
+                    ("base", incl[1].offset_deg()),
+                ]
+                .into_iter()
+                .map(|(k, v)| (k.to_string(), v))
+                .collect(),
             },
             imus: imus.iter().map(|d| d.model.truth()).collect(),
         };
@@ -280,7 +294,11 @@ impl SimRig {
 
     /// Drive of `axis` (`x`, `y`, `z`).
     pub fn drive(&self, axis: &str) -> Option<&SimDrive> {
-        if axis == "z" { self.z.drive("z") } else { self.xy.drive(axis) }
+        if axis == "z" {
+            self.z.drive("z")
+        } else {
+            self.xy.drive(axis)
+        }
     }
 
     /// True output angles of X, Y, Z now, degrees.
@@ -328,14 +346,23 @@ impl SimRig {
     fn true_sensor_inputs(&self, m: &ImuModel, j: &JointState) -> (Vector3<f64>, Vector3<f64>) {
         let wff = self.chain.world_from_fork(j);
         let omega = self.chain.fork_rate_world(j);
-        let f_world = self.chain.specific_force_world(j, &wff, &omega, &m.lever_fork_m);
+        let f_world = self
+            .chain
+            .specific_force_world(j, &wff, &omega, &m.lever_fork_m);
         let sensor_from_world = m.sensor_from_fork * wff.inverse();
-        (sensor_from_world * f_world, sensor_from_world * (omega + self.chain.earth_rate_world()))
+        (
+            sensor_from_world * f_world,
+            sensor_from_world * (omega + self.chain.earth_rate_world()),
+        )
     }
 
     fn joint_state_now(&self) -> JointState {
         let mut j = JointState::default();
-        let axes = [(&self.cfg.x, self.xy.drive("x")), (&self.cfg.y, self.xy.drive("y")), (&self.cfg.z, self.z.drive("z"))];
+        let axes = [
+            (&self.cfg.x, self.xy.drive("x")),
+            (&self.cfg.y, self.xy.drive("y")),
+            (&self.cfg.z, self.z.drive("z")),
+        ];
         for (i, (cfg, d)) in axes.into_iter().enumerate() {
             if let Some(d) = d {
                 let cpd = cfg.counts_per_deg();
@@ -406,15 +433,22 @@ impl SimRig {
                 }
                 let ts = self.imus[i].model.next_sample_ns();
                 let (j, wff, omega) = if moving {
-                    let frac = ((ts.saturating_sub(t0)) as f64 / (t_end - t0) as f64).clamp(0.0, 1.0);
+                    let frac =
+                        ((ts.saturating_sub(t0)) as f64 / (t_end - t0) as f64).clamp(0.0, 1.0);
                     let j = lerp_joints(&j0, &j1, frac);
-                    (j, self.chain.world_from_fork(&j), self.chain.fork_rate_world(&j))
+                    (
+                        j,
+                        self.chain.world_from_fork(&j),
+                        self.chain.fork_rate_world(&j),
+                    )
                 } else {
                     (j1, static_rot, omega1)
                 };
                 let imu = &mut self.imus[i];
                 let m = &imu.model;
-                let f_world = self.chain.specific_force_world(&j, &wff, &omega, &m.lever_fork_m);
+                let f_world = self
+                    .chain
+                    .specific_force_world(&j, &wff, &omega, &m.lever_fork_m);
                 let sfw = m.sensor_from_fork * wff.inverse();
                 let f = sfw * f_world;
                 let w = sfw * (omega + earth);
@@ -435,13 +469,18 @@ impl SimRig {
             match li {
                 LINE_XY => self.xy.poll_output(now, &mut buf),
                 LINE_Z => self.z.poll_output(now, &mut buf),
-                LINE_INCL_FORK | LINE_INCL_BASE => self.incl[li - LINE_INCL_FORK].poll_output(now, &mut buf),
+                LINE_INCL_FORK | LINE_INCL_BASE => {
+                    self.incl[li - LINE_INCL_FORK].poll_output(now, &mut buf)
+                }
                 _ => self.imus[li - LINE_IMU0].poll_output(now, &mut buf),
             }
             let line = &mut self.lines[li];
             if !buf.is_empty() && !line.silent {
                 if line.byte_faults {
-                    let (drop, garble) = (self.cfg.faults.drop_byte_rate, self.cfg.faults.garble_byte_rate);
+                    let (drop, garble) = (
+                        self.cfg.faults.drop_byte_rate,
+                        self.cfg.faults.garble_byte_rate,
+                    );
                     buf.retain_mut(|b| {
                         let u: f64 = line.rng.random();
                         if u < drop {
@@ -487,7 +526,9 @@ impl SimRig {
         match line {
             LINE_XY => self.xy.on_bytes(now, bytes),
             LINE_Z => self.z.on_bytes(now, bytes),
-            LINE_INCL_FORK | LINE_INCL_BASE => self.incl[line - LINE_INCL_FORK].on_bytes(now, bytes),
+            LINE_INCL_FORK | LINE_INCL_BASE => {
+                self.incl[line - LINE_INCL_FORK].on_bytes(now, bytes)
+            }
             _ => self.imus[line - LINE_IMU0].on_bytes(now, bytes),
         }
         self.collect_outputs(now);
@@ -509,7 +550,9 @@ impl SimRig {
 
     /// The line closed with end-of-file (disconnect fault) and nothing is left to read.
     pub fn line_at_eof(&self, line: usize) -> bool {
-        self.lines.get(line).is_some_and(|l| l.eof && l.host_rx.is_empty())
+        self.lines
+            .get(line)
+            .is_some_and(|l| l.eof && l.host_rx.is_empty())
     }
 
     /// Earliest time at which the device on `line` has output queued.
@@ -525,7 +568,11 @@ impl SimRig {
 
 fn pose_joints(p: &Pose) -> JointState {
     JointState {
-        angle_rad: [p.x_deg.to_radians(), p.y_deg.to_radians(), p.z_deg.to_radians()],
+        angle_rad: [
+            p.x_deg.to_radians(),
+            p.y_deg.to_radians(),
+            p.z_deg.to_radians(),
+        ],
         rate_radps: [0.0, 0.0, p.z_rate_dps.to_radians()],
         z_accel_radps2: 0.0,
     }
@@ -552,15 +599,20 @@ impl SimHandle {
 
     /// Lock the rig for direct access.
     pub fn lock(&self) -> Result<MutexGuard<'_, SimRig>> {
-        self.0.lock().map_err(|_| Error::Invalid("simulated rig lock poisoned".into()))
+        self.0
+            .lock()
+            .map_err(|_| Error::Invalid("simulated rig lock poisoned".into()))
     }
 
     /// A byte port to the device line `name` (`xy`, `z`, `incl_fork`, `incl_base`, IMU id).
     pub fn port(&self, name: &str) -> Result<SimPort> {
         let rig = self.lock()?;
-        let line = rig
-            .line_index(name)
-            .ok_or_else(|| Error::Invalid(format!("no simulated line {name:?}; expected one of {:?}", rig.line_names())))?;
+        let line = rig.line_index(name).ok_or_else(|| {
+            Error::Invalid(format!(
+                "no simulated line {name:?}; expected one of {:?}",
+                rig.line_names()
+            ))
+        })?;
         Ok(SimPort::new(Arc::clone(&self.0), line, name.to_string()))
     }
 

@@ -49,7 +49,7 @@ pub struct AxisConfig {
     pub gear: f64,
     /// Encoder counts per motor revolution.
     pub counts_per_motor_rev: f64,
-    /// True counts per output degree (absent = counts_per_motor_rev * gear / 360).
+    /// True counts per output degree (absent = `counts_per_motor_rev * gear / 360`).
     #[serde(default)]
     pub true_counts_per_deg: Option<f64>,
     /// Mechanical limits of the output, degrees (absent = unlimited).
@@ -113,12 +113,16 @@ impl AxisConfig {
 
     /// Default Y axis (node 1).
     pub fn default_y() -> Self {
-        Self { non_orthogonality_deg: -0.02, ..Self::position_axis(1, [-90.0, 180.0]) }
+        Self {
+            non_orthogonality_deg: -0.02,
+            ..Self::position_axis(1, [-90.0, 180.0])
+        }
     }
 
     /// True counts per output degree.
     pub fn counts_per_deg(&self) -> f64 {
-        self.true_counts_per_deg.unwrap_or(self.counts_per_motor_rev * self.gear / 360.0)
+        self.true_counts_per_deg
+            .unwrap_or(self.counts_per_motor_rev * self.gear / 360.0)
     }
 }
 
@@ -262,7 +266,7 @@ impl SimRigConfig {
         })
     }
 
-    /// A rig with `n` EXLs3 IMUs at `rate_hz` (benchmarks and tests).
+    /// A rig with `n` `EXLs3` IMUs at `rate_hz` (benchmarks and tests).
     pub fn with_exls3_fleet(n: usize, rate_hz: f64) -> Self {
         let imus = (0..n)
             .map(|i| SimImuConfig {
@@ -274,17 +278,26 @@ impl SimRigConfig {
                 ..SimImuConfig::default()
             })
             .collect();
-        Self { imus, ..Self::default() }
+        Self {
+            imus,
+            ..Self::default()
+        }
     }
 
     /// Check the values make sense.
     pub fn validate(&self) -> crate::Result<()> {
         let bad = |m: String| Err(crate::Error::Invalid(format!("sim rig config: {m}")));
         if !(9.0..10.5).contains(&self.gravity_mps2) {
-            return bad(format!("gravity_mps2: expected 9..10.5, got {}", self.gravity_mps2));
+            return bad(format!(
+                "gravity_mps2: expected 9..10.5, got {}",
+                self.gravity_mps2
+            ));
         }
         if self.physics_step_us == 0 || self.physics_step_us > 10_000 {
-            return bad(format!("physics_step_us: expected 1..=10000, got {}", self.physics_step_us));
+            return bad(format!(
+                "physics_step_us: expected 1..=10000, got {}",
+                self.physics_step_us
+            ));
         }
         let mut ids: Vec<&str> = self.imus.iter().map(|i| i.id.as_str()).collect();
         ids.sort_unstable();
@@ -306,12 +319,18 @@ impl SimRigConfig {
             if let Some(r) = imu.accel_range_g
                 && !spec.accel_ranges_g.contains(&r)
             {
-                return bad(format!("imu {}: accel range {r} g not in {:?}", imu.id, spec.accel_ranges_g));
+                return bad(format!(
+                    "imu {}: accel range {r} g not in {:?}",
+                    imu.id, spec.accel_ranges_g
+                ));
             }
             if let Some(r) = imu.gyro_range_dps
                 && !spec.gyro_ranges_dps.contains(&r)
             {
-                return bad(format!("imu {}: gyro range {r} dps not in {:?}", imu.id, spec.gyro_ranges_dps));
+                return bad(format!(
+                    "imu {}: gyro range {r} dps not in {:?}",
+                    imu.id, spec.gyro_ranges_dps
+                ));
             }
         }
         for (name, a) in [("x", &self.x), ("y", &self.y), ("z", &self.z)] {
@@ -321,7 +340,9 @@ impl SimRigConfig {
         }
         let nodes = [self.x.node, self.y.node];
         if nodes[0] == nodes[1] || nodes.contains(&0) {
-            return bad(format!("x and y need distinct non-zero nodes, got {nodes:?}"));
+            return bad(format!(
+                "x and y need distinct non-zero nodes, got {nodes:?}"
+            ));
         }
         Ok(())
     }

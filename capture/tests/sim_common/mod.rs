@@ -17,13 +17,20 @@ pub fn read_lines(port: &mut SimPort, n: usize, timeout: Duration) -> Vec<String
             Ok((k, _)) => text.extend_from_slice(&buf[..k]),
         }
     }
-    String::from_utf8_lossy(&text).split("\r\n").filter(|s| !s.is_empty()).map(String::from).collect()
+    String::from_utf8_lossy(&text)
+        .split("\r\n")
+        .filter(|s| !s.is_empty())
+        .map(String::from)
+        .collect()
 }
 
 /// Send `cmd` (CR appended) and return the one reply line.
 pub fn ask(port: &mut SimPort, cmd: &str) -> String {
     port.write_all(format!("{cmd}\r").as_bytes()).unwrap();
-    read_lines(port, 1, Duration::from_millis(200)).into_iter().next().unwrap_or_default()
+    read_lines(port, 1, Duration::from_millis(200))
+        .into_iter()
+        .next()
+        .unwrap_or_default()
 }
 
 /// Send `cmd` and expect no reply within 50 ms.
@@ -58,7 +65,13 @@ pub fn read_frames(port: &mut SimPort, secs: f64) -> (Vec<ImuFrame>, FrameDecode
 pub fn setup_xy(port: &mut SimPort, ac: u32, sp: u32) {
     for node in [1, 2] {
         assert_eq!(ask(port, &format!("{node}ANSW2")), "OK");
-        for cmd in ["SOR0", "EN", &format!("AC{ac}"), &format!("DEC{ac}"), &format!("SP{sp}")] {
+        for cmd in [
+            "SOR0",
+            "EN",
+            &format!("AC{ac}"),
+            &format!("DEC{ac}"),
+            &format!("SP{sp}"),
+        ] {
             assert_eq!(ask(port, &format!("{node}{cmd}")), "OK", "{node}{cmd}");
         }
     }
