@@ -564,3 +564,50 @@ fn a_writer_that_dies_loses_at_most_a_second() {
     assert!(n >= 200, "only {n} of 300 messages survived");
     assert!(last.unwrap() >= 1_990_000_000);
 }
+
+#[test]
+fn unchunked_files_are_read_too() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("flat.mcap");
+    let f = std::fs::File::create(&p).unwrap();
+    let mut w = mcap::WriteOptions::new()
+        .profile("ros2")
+        .use_chunks(false)
+        .create(std::io::BufWriter::new(f))
+        .unwrap();
+    w.write_metadata(&mcap::records::Metadata {
+        name: names::SESSION.into(),
+        metadata: session_with_version("1.0"),
+    })
+    .unwrap();
+    let schema = w
+        .add_schema(Imu::TYPE_NAME, "ros2msg", Imu::SCHEMA_TEXT.as_bytes())
+        .unwrap();
+    let ch = w
+        .add_channel(schema, "/imu/imu0", "cdr", &BTreeMap::new())
+        .unwrap();
+    for i in 0..3u32 {
+        let header = mcap::records::MessageHeader {
+            channel_id: ch,
+            sequence: i,
+            log_time: u64::from(i),
+            publish_time: u64::from(i),
+        };
+        w.write_to_known_channel(&header, &imu_at(i).to_cdr())
+            .unwrap();
+    }
+    w.finish().unwrap();
+    drop(w);
+    let bytes = std::fs::read(&p).unwrap();
+    let mut r = SessionReader::open(&p).unwrap();
+    assert_eq!(r.chunk_count(), 0);
+    let mut n = 0;
+    while let Some(m) = r.next_message().unwrap() {
+        assert_eq!(m.sequence, n);
+        assert_eq!(m.imu_sample().unwrap().gyro_radps[0], f64::from(n));
+        // Not in a chunk: the offset is the message record's own.
+        assert_eq!(bytes[m.chunk_offset as usize], 0x05);
+        n += 1;
+    }
+    assert_eq!(n, 3);
+}
