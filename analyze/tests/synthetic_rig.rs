@@ -2,6 +2,9 @@
 //! gaussian noise through the real accumulators. The key check is honesty: over 200 seeds the
 //! errors divided by the reported standard errors must have a spread near 1.
 
+// Test helpers outside #[test] functions panic on bad fixtures, which is what a test wants.
+#![allow(clippy::unwrap_used)]
+
 use imurig_analyze::fit::rig::{RigObservation, RigOptions, fit_rig};
 use imurig_analyze::fit::{CalibrationMeta, Instrument};
 use imurig_analyze::segment::WindowFlags;
@@ -14,7 +17,9 @@ use rand_distr::{Distribution, StandardNormal};
 const G: f64 = 9.80665;
 
 fn true_s() -> Matrix3<f64> {
-    Matrix3::new(1.03, 0.012, -0.021, -0.008, 0.975, 0.015, 0.018, -0.011, 1.012)
+    Matrix3::new(
+        1.03, 0.012, -0.021, -0.008, 0.975, 0.015, 0.018, -0.011, 1.012,
+    )
 }
 
 fn true_b() -> Vector3<f64> {
@@ -37,7 +42,13 @@ fn six() -> Vec<Vector3<f64>> {
 
 fn eleven() -> Vec<Vector3<f64>> {
     let mut v = six();
-    for d in [[1.0, 0.0, 1.0], [-1.0, 0.0, 1.0], [0.0, 1.0, 1.0], [0.0, -1.0, 1.0], [1.0, 1.0, 0.0]] {
+    for d in [
+        [1.0, 0.0, 1.0],
+        [-1.0, 0.0, 1.0],
+        [0.0, 1.0, 1.0],
+        [0.0, -1.0, 1.0],
+        [1.0, 1.0, 0.0],
+    ] {
         v.push(Vector3::from(d).normalize() * G);
     }
     v
@@ -122,11 +133,17 @@ fn recovers_s_and_b_within_four_standard_errors() {
         let obs = observe(&refs, 500, &mut rng);
         let fit = fit_rig(&meta(), &obs, &RigOptions::default()).unwrap();
         let e = normalized_errors(&fit.calibration);
-        assert!(e.iter().all(|x| x.abs() < 4.0), "{name}: normalized errors {e:?}");
+        assert!(
+            e.iter().all(|x| x.abs() < 4.0),
+            "{name}: normalized errors {e:?}"
+        );
         assert_eq!(fit.calibration.windows_used, refs.len());
         assert_eq!(fit.dof, 3 * refs.len() - 12);
         // The scale-factor errors themselves are small: noise 0.02-0.03 m/s^2, 500 samples.
-        assert!((fit.calibration.s_matrix() - true_s()).abs().max() < 1e-3, "{name}");
+        assert!(
+            (fit.calibration.s_matrix() - true_s()).abs().max() < 1e-3,
+            "{name}"
+        );
     }
 }
 
@@ -149,11 +166,17 @@ fn chi2_scaling_with_six_dof_inflates_the_spread() {
     // The documented reason why scaling is off by default: with 18 - 12 = 6 degrees of freedom
     // the chi-square-scaled errors follow a t distribution with spread sqrt(6/4) = 1.22 even
     // when the noise model is exactly right.
-    let opts = RigOptions { scale_by_reduced_chi2: true, ..RigOptions::default() };
+    let opts = RigOptions {
+        scale_by_reduced_chi2: true,
+        ..RigOptions::default()
+    };
     let s = spreads(&six(), 200, &opts);
     let mean_spread = s.iter().map(|x| x.1).sum::<f64>() / 12.0;
     println!("six, chi2-scaled: mean spread {mean_spread:.3}");
-    assert!(mean_spread > 1.05, "t(6) spread expected about 1.22, got {mean_spread}");
+    assert!(
+        mean_spread > 1.05,
+        "t(6) spread expected about 1.22, got {mean_spread}"
+    );
 }
 
 #[test]
@@ -172,14 +195,21 @@ fn degenerate_poses_give_the_rank_error_naming_the_parameters() {
             for p in ["S[0][1]", "S[1][1]", "S[2][1]"] {
                 assert!(undetermined.contains(&p.to_owned()), "{undetermined:?}");
             }
-            assert!(!undetermined.contains(&"S[0][0]".to_owned()), "{undetermined:?}");
+            assert!(
+                !undetermined.contains(&"S[0][0]".to_owned()),
+                "{undetermined:?}"
+            );
         }
         other => panic!("expected Undetermined, got {other:?}"),
     }
     let few = observe(&six()[..3], 100, &mut rng);
     assert!(matches!(
         fit_rig(&meta(), &few, &RigOptions::default()),
-        Err(Error::TooFewObservations { expected: 4, got: 3, .. })
+        Err(Error::TooFewObservations {
+            expected: 4,
+            got: 3,
+            ..
+        })
     ));
 }
 

@@ -1,5 +1,8 @@
 //! Segmentation from signals on a synthetic stream with known static and spin intervals.
 
+// Test helpers outside #[test] functions panic on bad fixtures, which is what a test wants.
+#![allow(clippy::unwrap_used)]
+
 use imurig_analyze::segment::{SegmenterConfig, SignalSegmenter, ThresholdMode, ThresholdSource};
 use imurig_analyze::{ClipLimits, Sample, WindowKind};
 use nalgebra::{Rotation3, Vector3};
@@ -37,14 +40,26 @@ fn generate(plan: &[Seg], seed: u64) -> (Vec<Sample>, Vec<Truth>) {
             let z: f64 = StandardNormal.sample(rng);
             z * s
         };
-        let acc = [a[0] + n(rng, 0.01), a[1] + n(rng, 0.01), a[2] + n(rng, 0.01)];
-        let gyr = [w[0] + n(rng, 0.003), w[1] + n(rng, 0.003), w[2] + n(rng, 0.003)];
+        let acc = [
+            a[0] + n(rng, 0.01),
+            a[1] + n(rng, 0.01),
+            a[2] + n(rng, 0.01),
+        ];
+        let gyr = [
+            w[0] + n(rng, 0.003),
+            w[1] + n(rng, 0.003),
+            w[2] + n(rng, 0.003),
+        ];
         out.push(Sample::new((t * 1e9).round() as i64, acc, gyr));
     };
     for seg in plan {
         match *seg {
             Seg::Still(d, secs) => {
-                truth.push(Truth { kind: WindowKind::Static, start_s: t, end_s: t + secs });
+                truth.push(Truth {
+                    kind: WindowKind::Static,
+                    start_s: t,
+                    end_s: t + secs,
+                });
                 let n = (secs * HZ) as usize;
                 for _ in 0..n {
                     push(t, d * G, Vector3::zeros(), &mut rng);
@@ -58,8 +73,13 @@ fn generate(plan: &[Seg], seed: u64) -> (Vec<Sample>, Vec<Truth>) {
                 for i in 0..n {
                     let u = i as f64 / n as f64;
                     let frac = 0.5 - 0.5 * (std::f64::consts::PI * u).cos();
-                    let rate = angle * 0.5 * std::f64::consts::PI * (std::f64::consts::PI * u).sin() / secs;
-                    let r = Rotation3::from_axis_angle(&nalgebra::Unit::new_normalize(axis), angle * frac);
+                    let rate =
+                        angle * 0.5 * std::f64::consts::PI * (std::f64::consts::PI * u).sin()
+                            / secs;
+                    let r = Rotation3::from_axis_angle(
+                        &nalgebra::Unit::new_normalize(axis),
+                        angle * frac,
+                    );
                     push(t, r * a * G, -axis * rate, &mut rng);
                     t += dt;
                 }
@@ -67,16 +87,30 @@ fn generate(plan: &[Seg], seed: u64) -> (Vec<Sample>, Vec<Truth>) {
             Seg::Spin(rate, secs) => {
                 let ramp = (HZ) as usize;
                 for i in 0..ramp {
-                    push(t, Vector3::z() * G, Vector3::z() * rate * i as f64 / ramp as f64, &mut rng);
+                    push(
+                        t,
+                        Vector3::z() * G,
+                        Vector3::z() * rate * i as f64 / ramp as f64,
+                        &mut rng,
+                    );
                     t += dt;
                 }
-                truth.push(Truth { kind: WindowKind::Spin, start_s: t, end_s: t + secs });
+                truth.push(Truth {
+                    kind: WindowKind::Spin,
+                    start_s: t,
+                    end_s: t + secs,
+                });
                 for _ in 0..(secs * HZ) as usize {
                     push(t, Vector3::z() * G, Vector3::z() * rate, &mut rng);
                     t += dt;
                 }
                 for i in 0..ramp {
-                    push(t, Vector3::z() * G, Vector3::z() * rate * (1.0 - i as f64 / ramp as f64), &mut rng);
+                    push(
+                        t,
+                        Vector3::z() * G,
+                        Vector3::z() * rate * (1.0 - i as f64 / ramp as f64),
+                        &mut rng,
+                    );
                     t += dt;
                 }
             }
@@ -111,7 +145,13 @@ fn check(cfg: SegmenterConfig, expect_source: ThresholdSource) {
     assert_eq!(out.source, expect_source);
     let found: Vec<_> = out.windows.iter().filter(|w| w.is_usable()).collect();
     for w in &out.windows {
-        println!("{:?} {:.2}..{:.2} {}", w.kind, w.start_ns as f64 * 1e-9, w.end_ns as f64 * 1e-9, w.label);
+        println!(
+            "{:?} {:.2}..{:.2} {}",
+            w.kind,
+            w.start_ns as f64 * 1e-9,
+            w.end_ns as f64 * 1e-9,
+            w.label
+        );
     }
     assert_eq!(found.len(), truth.len(), "windows {:?}", out.windows);
     // Half a moving window (101 samples) is 0.5 s: the detector is conservative by that much.
@@ -123,15 +163,28 @@ fn check(cfg: SegmenterConfig, expect_source: ThresholdSource) {
         // Inside the true interval, and no more than half a window + tolerance inside it.
         let ds = s - t.start_s;
         let de = t.end_s - e;
-        assert!(ds >= -0.01 && ds <= half + tol, "{:?} start {s} vs true {}", t.kind, t.start_s);
-        assert!(de >= -0.01 && de <= half + tol, "{:?} end {e} vs true {}", t.kind, t.end_s);
+        assert!(
+            ds >= -0.01 && ds <= half + tol,
+            "{:?} start {s} vs true {}",
+            t.kind,
+            t.start_s
+        );
+        assert!(
+            de >= -0.01 && de <= half + tol,
+            "{:?} end {e} vs true {}",
+            t.kind,
+            t.end_s
+        );
     }
 }
 
 #[test]
 fn finds_static_and_spin_windows_with_initial_static_threshold() {
     let cfg = SegmenterConfig {
-        threshold: ThresholdMode::InitialStatic { duration_s: 10.0, multiple: 6.0 },
+        threshold: ThresholdMode::InitialStatic {
+            duration_s: 10.0,
+            multiple: 6.0,
+        },
         ..SegmenterConfig::default()
     };
     check(cfg, ThresholdSource::InitialStatic);
@@ -152,10 +205,16 @@ fn flags_windows_with_clipped_samples_and_gaps() {
         }
     }
     // Drop 20 samples in the middle of the static window after the spin (41..47 s).
-    let idx = samples.iter().position(|s| s.t_ns >= 44_000_000_000).unwrap();
+    let idx = samples
+        .iter()
+        .position(|s| s.t_ns >= 44_000_000_000)
+        .unwrap();
     samples.drain(idx..idx + 20);
     let cfg = SegmenterConfig {
-        clip: Some(ClipLimits { accel: (-9.9, 9.9), gyro: (-30.0, 30.0) }),
+        clip: Some(ClipLimits {
+            accel: (-9.9, 9.9),
+            gyro: (-30.0, 30.0),
+        }),
         ..SegmenterConfig::default()
     };
     let mut seg = SignalSegmenter::new(cfg).unwrap();
@@ -167,7 +226,10 @@ fn flags_windows_with_clipped_samples_and_gaps() {
     let clipped: Vec<_> = out.windows.iter().filter(|w| w.flags.clipped > 0).collect();
     assert_eq!(clipped.len(), 1, "{:?}", out.windows);
     let c = clipped[0];
-    assert!(c.start_ns as f64 * 1e-9 > 15.0 && (c.end_ns as f64 * 1e-9) < 21.0, "{c:?}");
+    assert!(
+        c.start_ns as f64 * 1e-9 > 15.0 && (c.end_ns as f64 * 1e-9) < 21.0,
+        "{c:?}"
+    );
     assert!(!c.is_usable());
     // The gap splits its static window in two clean pieces (a window never spans a gap).
     let pieces: Vec<_> = out

@@ -79,8 +79,10 @@ pub struct GyroGravityNormFit {
     pub iterations: usize,
 }
 
-/// Predicted body-frame gravity direction after a motion.
-pub(crate) fn integrate(
+/// Predicted body-frame gravity direction after a motion: integrates `c (raw - bias)` over
+/// `samples` (trapezoid rate per interval, exponential map) and rotates `u0` (the direction
+/// before the motion) into the frame after it.
+pub fn predict_gravity_direction(
     c: &Matrix3<f64>,
     bias: &Vector3<f64>,
     samples: &[(i64, [f64; 3])],
@@ -130,7 +132,7 @@ pub fn fit_gyro_gravity_norm(
         let c = c_of(p);
         let mut r = DVector::<f64>::zeros(3 * motions.len());
         for (k, (m, (u0, u1))) in motions.iter().zip(&pairs).enumerate() {
-            let pred = integrate(&c, &b, &m.samples, u0);
+            let pred = predict_gravity_direction(&c, &b, &m.samples, u0);
             r.rows_mut(3 * k, 3).copy_from(&(u1 - pred));
         }
         r
@@ -155,7 +157,7 @@ pub fn fit_gyro_gravity_norm(
         motions
             .iter()
             .zip(&pairs)
-            .map(|(m, (u0, u1))| integrate(&c, &b, &m.samples, u0).angle(u1))
+            .map(|(m, (u0, u1))| predict_gravity_direction(&c, &b, &m.samples, u0).angle(u1))
             .collect()
     };
     let initial_angle_errors_rad = angles(&p0);

@@ -16,5 +16,8 @@ pub mod gyro;
 pub mod motions;
 
 pub use accel::{AccelGravityNormFit, GravityNormOptions, fit_accel_gravity_norm};
-pub use gyro::{GyroBias, GyroGravityNormFit, GyroGravityNormOptions, fit_gyro_gravity_norm};
+pub use gyro::{
+    GyroBias, GyroGravityNormFit, GyroGravityNormOptions, fit_gyro_gravity_norm,
+    predict_gravity_direction,
+};
 pub use motions::{GyroMotion, MotionCollector};
