@@ -79,8 +79,8 @@ pub struct RigDrivers {
 
 impl RigDrivers {
     /// Open real ports for every device.
-    pub fn open(config: &RigConfig, tap: Option<TapFn>) -> Result<Self> {
-        Self::open_with(config, tap.as_ref(), &mut open_port)
+    pub fn open(config: &RigConfig, tap: Option<&TapFn>) -> Result<Self> {
+        Self::open_with(config, tap, &mut open_port)
     }
 
     /// Open every device through `opener` (the simulator, tests).

@@ -3,8 +3,8 @@
 //! - Moves: X and Y move together; each is a trapezoidal (or triangular) profile on the
 //!   motor shaft at `AC` / `DEC` (rev/s^2) up to `SP` (rpm), the distance in motor
 //!   revolutions being `delta_deg * counts_per_degree / counts_per_rev`. Each move then adds
-//!   `motion.settle_s` and, when an inclinometer closes the loop,
-//!   `motion.correction_allowance_s`.
+//!   `motion.settle_s` (not when the pose is where the rig already is) and, when an
+//!   inclinometer closes the loop, `motion.correction_allowance_s`.
 //! - Spins: ramp up `rate / AC`, `motion.spin_settle_s`, the dwell, ramp down `rate / DEC`
 //!   (rates as motor rev/s).
 //! - Static windows: their dwell. Range changes: `motion.range_change_s`.
@@ -66,7 +66,9 @@ pub fn step_times_s(steps: &[Step], rig: &RigConfig) -> Vec<f64> {
                 // The first home starts from an assumed home: only the check remains.
                 let was_first =
                     std::mem::replace(&mut first_home, false) && matches!(s, Step::Home);
-                if was_first {
+                if was_first || t == 0.0 {
+                    // First home (assumed there) or already at the pose (Z+ right after
+                    // home): only the inclinometer check remains.
                     correction
                 } else {
                     t + m.settle_s + correction

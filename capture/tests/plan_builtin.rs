@@ -1,0 +1,293 @@
+//! Plans: built-ins, kinematics of the poses, custom files, expansion and the estimate.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::path::Path;
+
+use imurig_capture::Error;
+use imurig_capture::config::RigConfig;
+use imurig_capture::plan::kinematics::{angles_for_up, up_in_fixture};
+use imurig_capture::plan::{
+    BUILTIN_NAMES, Plan, Step, builtin, estimate_duration, expand, render_plan, trapezoid_time_s,
+};
+
+fn rig(name: &str) -> RigConfig {
+    RigConfig::load(
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("examples/rigs")
+            .join(name),
+    )
+    .unwrap()
+}
+
+fn moves(steps: &[Step]) -> Vec<(String, f64, f64)> {
+    steps
+        .iter()
+        .filter_map(|s| match s {
+            Step::Move { pose, x_deg, y_deg } => Some((pose.clone(), *x_deg, *y_deg)),
+            _ => None,
+        })
+        .collect()
+}
+
+fn near(a: [f64; 3], b: [f64; 3]) -> bool {
+    a.iter().zip(&b).all(|(x, y)| (x - y).abs() < 1e-9)
+}
+
+#[test]
+fn builtins_expand_to_the_right_pose_counts() {
+    let r = rig("sim.toml");
+    for (name, n) in [("six-position", 6), ("eleven-position", 11)] {
+        let steps = expand(&builtin(name).unwrap(), &r).unwrap();
+        assert_eq!(moves(&steps).len(), n, "{name}");
+        assert_eq!(
+            steps
+                .iter()
+                .filter(|s| matches!(s, Step::Static { .. }))
+                .count(),
+            n
+        );
+        // Spins at the six faces, both directions.
+        assert_eq!(
+            steps
+                .iter()
+                .filter(|s| matches!(s, Step::Spin { .. }))
+                .count(),
+            12
+        );
+        assert!(
+            matches!(steps.first(), Some(Step::Home)) && matches!(steps.last(), Some(Step::Home))
+        );
+    }
+    assert_eq!(BUILTIN_NAMES.len(), 2);
+    assert!(builtin("seven-position").is_none());
+    let order: Vec<String> = moves(&expand(&builtin("six-position").unwrap(), &r).unwrap())
+        .into_iter()
+        .map(|m| m.0)
+        .collect();
+    assert_eq!(order, ["Z+", "X+", "Z-", "X-", "Y-", "Y+"], "thesis order");
+}
+
+#[test]
+fn six_faces_put_the_named_axis_up() {
+    let chain = rig("sim.toml").chain.order;
+    let want = |name: &str| -> [f64; 3] {
+        let s = if name.ends_with('+') { 1.0 } else { -1.0 };
+        let mut v = [0.0; 3];
+        v[match &name[..1] {
+            "X" => 0,
+            "Y" => 1,
+            _ => 2,
+        }] = s;
+        v
+    };
+    for (name, x, y) in moves(&expand(&builtin("six-position").unwrap(), &rig("sim.toml")).unwrap())
+    {
+        let up = up_in_fixture(&chain, x, y);
+        assert!(near(up, want(&name)), "{name}: ({x}, {y}) puts {up:?} up");
+    }
+}
+
+#[test]
+fn tilted_poses_match_the_documented_table() {
+    let chain = rig("sim.toml").chain.order;
+    let h = std::f64::consts::FRAC_1_SQRT_2;
+    let table = [
+        ("tilt-xz", [h, 0.0, h]),
+        ("tilt-yz", [0.0, h, h]),
+        ("tilt-x-z", [-h, 0.0, -h]),
+        ("tilt-y-z", [0.0, h, -h]),
+        ("tilt-xyz", [0.5, h, 0.5]),
+    ];
+    let m = moves(&expand(&builtin("eleven-position").unwrap(), &rig("sim.toml")).unwrap());
+    for (name, up) in table {
+        let (_, x, y) = m.iter().find(|p| p.0 == name).unwrap();
+        let got = up_in_fixture(&chain, *x, *y);
+        assert!(near(got, up), "{name}: {got:?}");
+        // 45 degrees from the nearest face.
+        let max = got.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        assert!(max < 0.75, "{name} is not tilted: {got:?}");
+    }
+}
+
+#[test]
+fn up_axes_resolve_through_the_chain_within_limits() {
+    let lim = ((-90.0, 90.0), (-90.0, 180.0));
+    for chain in [["z", "x", "y"], ["z", "y", "x"]] {
+        let chain: Vec<String> = chain.iter().map(|s| s.to_string()).collect();
+        for up in [
+            [1.0, 0.0, 0.0],
+            [-1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.0, -1.0, 0.0],
+            [0.0, 0.0, 1.0],
+            [0.0, 0.0, -1.0],
+            [1.0, 1.0, 1.0],
+            [0.3, -0.2, 0.9],
+            [-0.5, 0.4, -0.6],
+        ] {
+            let (x, y) = angles_for_up(&chain, up, lim.0, lim.1)
+                .unwrap_or_else(|| panic!("{chain:?} {up:?}"));
+            assert!((-90.0..=90.0).contains(&x) && (-90.0..=180.0).contains(&y));
+            let n: f64 = (up[0] * up[0] + up[1] * up[1] + up[2] * up[2]).sqrt();
+            let got = up_in_fixture(&chain, x, y);
+            assert!(
+                near(got, up.map(|c| c / n)),
+                "{chain:?} {up:?}: ({x}, {y}) -> {got:?}"
+            );
+        }
+    }
+    let chain: Vec<String> = ["z", "x", "y"].iter().map(|s| s.to_string()).collect();
+    assert_eq!(
+        angles_for_up(&chain, [1.0, 0.0, 0.0], lim.0, lim.1),
+        Some((0.0, -90.0))
+    );
+    assert_eq!(
+        angles_for_up(&chain, [0.0, 0.0, -1.0], lim.0, lim.1),
+        Some((0.0, 180.0))
+    );
+    // Not every direction is reachable with X in [-90, 90] and Y in [-90, 180].
+    assert_eq!(angles_for_up(&chain, [0.3, -0.2, -0.9], lim.0, lim.1), None);
+    // -z up needs Y beyond 90 when Y may only reach 90: no solution, X cannot help either.
+    assert_eq!(
+        angles_for_up(&chain, [0.0, 0.0, -1.0], (-90.0, 90.0), (-90.0, 90.0)),
+        None
+    );
+}
+
+#[test]
+fn estimate_matches_a_hand_computation_for_one_move() {
+    let r = rig("sim.toml");
+    let plan = Plan::from_toml_str(
+        "name = \"one\"\nhome_at_end = false\n[[poses]]\nname = \"X+\"\nx_deg = 0.0\ny_deg = -90.0\ndwell_s = 10.0\nspins = []\n",
+        "one.toml",
+    )
+    .unwrap();
+    // Y moves 90 deg = 90 * 1357.2 / 3000 = 40.716 motor rev at SP 1000 rpm (16.667 rev/s),
+    // AC = DEC = 300 rev/s^2: ramps 16.667/300 s each covering 0.46296 rev apiece,
+    // cruise (40.716 - 0.92593) / 16.667 s.
+    let v: f64 = 1000.0 / 60.0;
+    let d = 90.0 * 1357.2 / 3000.0;
+    let ramp = v / 300.0;
+    let cruise = (d - v * ramp) / v;
+    let move_s = 2.0 * ramp + cruise;
+    assert!((move_s - 2.49852).abs() < 1e-4, "{move_s}");
+    // first home: correction allowance only (2 s); move + settle 1 s + correction 2 s; dwell.
+    let hand = 2.0 + (move_s + 1.0 + 2.0) + 10.0;
+    let est = estimate_duration(&plan, &r).unwrap().as_secs_f64();
+    assert!((est - hand).abs() < 1e-6, "estimate {est} vs hand {hand}");
+    // A short move never reaches SP: triangular profile.
+    let t = trapezoid_time_s(0.1, v, 300.0, 300.0);
+    assert!((t - 2.0 * (0.1f64 / 300.0).sqrt()).abs() < 1e-12, "{t}");
+}
+
+#[test]
+fn spin_time_includes_ramps_and_settle() {
+    let r = rig("sim.toml");
+    let plan = Plan::from_toml_str(
+        "name = \"spin\"\nhome_at_end = false\ndwell_s = 0.0\n[[poses]]\nname = \"Z+\"\nup = \"+z\"\nspins = [{ rate_dps = 257.142857142857, both_directions = false, dwell_s = 5.0 }]\n",
+        "spin.toml",
+    )
+    .unwrap();
+    // 257.14 deg/s = 10 motor rev/s (14:1); AC = DEC = 100 rev/s^2: 0.1 s each way.
+    // Home: correction 2 s; pose Z+ is home: no move, no settle, correction 2 s.
+    let hand = 2.0 + 2.0 + 0.1 + 1.0 + 5.0 + 0.1;
+    let est = estimate_duration(&plan, &r).unwrap().as_secs_f64();
+    let steps = expand(&plan, &r).unwrap();
+    let times = imurig_capture::plan::step_times_s(&steps, &r);
+    assert!(
+        (est - hand).abs() < 1e-6,
+        "{est} vs {hand}: {steps:?} {times:?}"
+    );
+}
+
+#[test]
+fn custom_example_expands_with_ranges() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/plans/custom.toml");
+    let plan = Plan::load(&path).unwrap();
+    let r = rig("sim.toml");
+    let steps = expand(&plan, &r).unwrap();
+    assert_eq!(moves(&steps).len(), 5);
+    // Two static windows per pose (2 g and 8 g).
+    assert_eq!(
+        steps
+            .iter()
+            .filter(|s| matches!(s, Step::Static { .. }))
+            .count(),
+        10
+    );
+    // Spins: Z+, X+, Z-: 2 ranges x 2 directions; Y+: its own spin at 2 ranges x 2; tilt: none.
+    let spins: Vec<f64> = steps
+        .iter()
+        .filter_map(|s| match s {
+            Step::Spin { rate_dps, .. } => Some(*rate_dps),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(spins.len(), 16);
+    assert!(spins.contains(&200.0) && spins.contains(&-400.0) && spins.contains(&100.0));
+    assert!(steps.iter().any(|s| matches!(
+        s,
+        Step::Range {
+            accel_range_g: Some(8),
+            ..
+        }
+    )));
+    let text = render_plan(&plan, &r).unwrap();
+    assert!(
+        text.contains("custom-example")
+            && text.contains("tilt-xz")
+            && text.contains("estimated duration"),
+        "{text}"
+    );
+    assert_eq!(text.lines().count(), steps.len() + 4);
+}
+
+#[test]
+fn out_of_limit_poses_and_rates_are_refused_at_expansion() {
+    let r = rig("sim.toml");
+    let plan = Plan::from_toml_str(
+        "name = \"bad\"\n[[poses]]\nname = \"p\"\nx_deg = 95.0\ny_deg = 0.0\n",
+        "bad.toml",
+    )
+    .unwrap();
+    assert!(matches!(expand(&plan, &r), Err(Error::Limit { .. })));
+    let plan = Plan::from_toml_str(
+        "name = \"fast\"\n[[poses]]\nname = \"p\"\nup = \"+z\"\nspins = [{ rate_dps = 1500.0, dwell_s = 1.0 }]\n",
+        "fast.toml",
+    )
+    .unwrap();
+    assert!(matches!(expand(&plan, &r), Err(Error::Limit { .. })));
+}
+
+#[test]
+fn bad_plan_files_name_the_field() {
+    for (text, want) in [
+        ("name = \"a\"\nposes = []\n", "poses"),
+        ("name = \"a\"\n[[poses]]\nname = \"p\"\n", "exactly one way"),
+        (
+            "name = \"a\"\n[[poses]]\nname = \"p\"\nx_deg = 1.0\n",
+            "give both",
+        ),
+        ("name = \"a\"\n[[poses]]\nname = \"p\"\nup = \"+w\"\n", "up"),
+        (
+            "name = \"a\"\n[[poses]]\nname = \"p\"\nup = \"+x\"\nspins = [{ dwell_s = 1.0 }]\n",
+            "rate_dps/rate_fraction",
+        ),
+        (
+            "name = \"a\"\nfoo = 1\n[[poses]]\nname = \"p\"\nup = \"+x\"\n",
+            "foo",
+        ),
+    ] {
+        match Plan::from_toml_str(text, "p.toml") {
+            Err(Error::Config { message, .. }) => {
+                assert!(message.contains(want), "`{want}` in {message}")
+            }
+            other => panic!("{text}: {other:?}"),
+        }
+    }
+    assert!(Plan::resolve("six-position").is_ok());
+    assert!(matches!(
+        Plan::resolve("/no/such/plan.toml"),
+        Err(Error::Io { .. })
+    ));
+}
