@@ -125,6 +125,31 @@ fn segmentation_finds_about_38_static_intervals() {
 }
 
 #[test]
+fn automatic_threshold_without_the_initial_rest_also_finds_the_poses() {
+    // The rule for archived data without a known initial rest: 6x the 5 % quantile.
+    let mut seg = SignalSegmenter::new(SegmenterConfig {
+        gyro_zero: [32768.0; 3],
+        spin_min_rate: 2400.0,
+        ..SegmenterConfig::default()
+    })
+    .unwrap();
+    for s in &analyse().samples {
+        seg.push(s).unwrap();
+    }
+    let out = seg.finish().unwrap();
+    let n = out
+        .windows
+        .iter()
+        .filter(|w| w.kind == WindowKind::Static)
+        .count();
+    println!(
+        "auto: {n} static intervals, threshold {:.2} (floor {:.2})",
+        out.threshold, out.noise_floor
+    );
+    assert!((36..=40).contains(&n), "got {n}");
+}
+
+#[test]
 fn gravity_norm_accel_matches_published_tedaldi_fit_and_datasheet() {
     let a = analyse();
     let meta = CalibrationMeta::new("xsens_mti", Instrument::Accelerometer, "raw");
