@@ -179,6 +179,77 @@ fn chi2_scaling_with_six_dof_inflates_the_spread() {
     );
 }
 
+/// Like [`observe`], but each window's true orientation is off by a random small rotation
+/// (positioning error, `angle_std` rad per axis) while the fit is told the nominal reference.
+fn observe_with_positioning_error(
+    refs: &[Vector3<f64>],
+    n: usize,
+    angle_std: f64,
+    rng: &mut ChaCha8Rng,
+) -> Vec<RigObservation> {
+    let (s, b, l) = (true_s(), true_b(), noise_l());
+    refs.iter()
+        .enumerate()
+        .map(|(k, r)| {
+            let tilt = nalgebra::Rotation3::new(
+                Vector3::from_fn(|_, _| StandardNormal.sample(rng)) * angle_std,
+            );
+            let clean = s * (tilt * r) + b;
+            let mut acc = Welford3::new();
+            for _ in 0..n {
+                let x = clean + l * Vector3::from_fn(|_, _| StandardNormal.sample(rng));
+                acc.push([x[0], x[1], x[2]]);
+            }
+            RigObservation {
+                label: format!("pose{k}"),
+                mean: acc.mean(),
+                cov_of_mean: acc.covariance_of_mean(),
+                reference: *r,
+                flags: WindowFlags::default(),
+            }
+        })
+        .collect()
+}
+
+#[test]
+fn positioning_error_is_honest_only_when_modelled() {
+    // 1 mrad positioning error moves the reference by ~0.01 m/s^2, seven times the noise of a
+    // 200-sample mean: ignoring it makes the reported errors far too small; modelling it with
+    // `reference_angle_std_rad` restores a spread near 1.
+    let refs = eleven();
+    let run = |opts: &RigOptions| -> (f64, f64) {
+        let mut all = Vec::new();
+        for seed in 0..200 {
+            let mut rng = ChaCha8Rng::seed_from_u64(1000 + seed);
+            let obs = observe_with_positioning_error(&refs, 200, 1e-3, &mut rng);
+            all.push(normalized_errors(
+                &fit_rig(&meta(), &obs, opts).unwrap().calibration,
+            ));
+        }
+        let n = all.len() as f64;
+        let sd: Vec<f64> = (0..12)
+            .map(|k| {
+                let m = all.iter().map(|e| e[k]).sum::<f64>() / n;
+                (all.iter().map(|e| (e[k] - m).powi(2)).sum::<f64>() / (n - 1.0)).sqrt()
+            })
+            .collect();
+        (
+            sd.iter().copied().fold(f64::INFINITY, f64::min),
+            sd.iter().copied().fold(0.0, f64::max),
+        )
+    };
+    let ignored = run(&RigOptions::default());
+    let modelled = run(&RigOptions {
+        reference_angle_std_rad: 1e-3,
+        ..RigOptions::default()
+    });
+    println!(
+        "spreads (min, max): positioning error ignored {ignored:.2?}, modelled {modelled:.2?}"
+    );
+    assert!(ignored.1 > 2.0, "{ignored:?}");
+    assert!(modelled.0 > 0.8 && modelled.1 < 1.25, "{modelled:?}");
+}
+
 #[test]
 fn degenerate_poses_give_the_rank_error_naming_the_parameters() {
     let refs = vec![

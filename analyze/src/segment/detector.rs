@@ -6,13 +6,14 @@
 //! A sample is static when ς is at most the threshold and the gyro is not spinning.
 //!
 //! **Threshold** ([`ThresholdMode`]):
-//! - `InitialStatic` (Tedaldi's rule, the default): threshold = `multiple` x the mean ς over an
-//!   initial interval of `duration_s` during which the sensor is known to be at rest.
-//! - `Auto` (when there is no initial static interval): threshold = `multiple` x the
+//! - `InitialStatic` (Tedaldi's rule; use it when the protocol guarantees an initial rest):
+//!   threshold = `multiple` x the mean ς over the first `duration_s` seconds, during which the
+//!   sensor must be at rest.
+//! - `Auto` (the default, for data without a known initial rest): threshold = `multiple` x the
 //!   `quantile` (default 5 %) of all ς values of non-spinning samples (exactly flat stretches,
 //!   ς = 0, such as saturation, are ignored). The low quantile lands in the static noise
 //!   distribution whenever at least that fraction of the session is static, which any
-//!   calibration session is.
+//!   calibration session is. On the IMU-TK Xsens session both rules find the same 38 intervals.
 //! - `Fixed`: an explicit threshold in (input units)^2.
 //!
 //! Because the threshold is only known after the initial interval (or, for `Auto`, at the end),
