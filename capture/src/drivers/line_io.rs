@@ -19,6 +19,8 @@ pub struct LineIo {
     transport: Box<dyn Transport>,
     buf: Vec<u8>,
     device: String,
+    /// The deadline a timed-out read has already waited for.
+    expired: Option<Instant>,
 }
 
 impl LineIo {
@@ -28,6 +30,7 @@ impl LineIo {
             transport,
             buf: Vec::new(),
             device: device.into(),
+            expired: None,
         }
     }
 
@@ -61,10 +64,12 @@ impl LineIo {
     }
 
     /// Read more bytes into the buffer, waiting at most until `deadline`.
-    /// Returns the number of bytes read (0 on timeout).
+    /// Returns the number of bytes read (0 on timeout). After a timeout of a transport with
+    /// exact timeouts, the deadline counts as reached (see
+    /// [`Transport::timeout_is_exact`]).
     fn fill(&mut self, deadline: Instant) -> Result<usize> {
         let now = Instant::now();
-        if now >= deadline {
+        if now >= deadline || self.expired == Some(deadline) {
             return Ok(0);
         }
         let wait = deadline - now;
@@ -90,7 +95,12 @@ impl LineIo {
                     return Ok(n);
                 }
                 Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
-                Err(e) if is_timeout(&e) => return Ok(0),
+                Err(e) if is_timeout(&e) => {
+                    if self.transport.timeout_is_exact() {
+                        self.expired = Some(deadline);
+                    }
+                    return Ok(0);
+                }
                 Err(e) => {
                     return Err(Error::Io {
                         context: format!("reading from {}", self.device),
@@ -117,7 +127,7 @@ impl LineIo {
                     ),
                 });
             }
-            if Instant::now() >= deadline {
+            if Instant::now() >= deadline || self.expired == Some(deadline) {
                 return Ok(None);
             }
             self.fill(deadline)?;
@@ -141,6 +151,11 @@ impl LineIo {
             }
         }
         Ok(())
+    }
+
+    /// True when `deadline` has passed on the host clock, or a read already waited for it.
+    pub fn deadline_passed(&self, deadline: Instant) -> bool {
+        Instant::now() >= deadline || self.expired == Some(deadline)
     }
 
     /// Read raw bytes (for binary protocols): up to `out.len()`, waiting at most until

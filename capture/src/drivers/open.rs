@@ -195,3 +195,33 @@ impl RigDrivers {
         errors
     }
 }
+
+/// The simulator line name serving `device` of `config`: the line carrying X/Y is `xy`,
+/// the line carrying Z is `z`, inclinometer `n` is `incl_<n>`, an IMU is its id.
+pub fn sim_line_name(config: &RigConfig, device: &str) -> String {
+    if config.lines.contains_key(device) {
+        if config.axes.z.line == device {
+            return "z".into();
+        }
+        return "xy".into();
+    }
+    if config.inclinometers.contains_key(device) {
+        return format!("incl_{device}");
+    }
+    device.to_string()
+}
+
+impl RigDrivers {
+    /// Open every device on the simulator `sim` (its lines named as [`sim_line_name`]).
+    pub fn open_sim(
+        config: &RigConfig,
+        sim: &crate::sim::SimHandle,
+        tap: Option<&TapFn>,
+    ) -> Result<Self> {
+        let mut opener =
+            |device: &str, _port: &PortSpec, _baud: u32| -> Result<Box<dyn Transport>> {
+                Ok(Box::new(sim.port(&sim_line_name(config, device))?))
+            };
+        Self::open_with(config, tap, &mut opener)
+    }
+}

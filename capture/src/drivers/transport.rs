@@ -6,6 +6,7 @@
 //!   `serialport` crate (built without libudev: no USB enumeration, paths only);
 //! - [`TcpTransport`]: a `std::net::TcpStream` (`tcp://host:port` in the rig file);
 //! - [`UnixStream`](std::os::unix::net::UnixStream): handy for tests and in-process peers;
+//! - [`SimPort`](crate::sim::SimPort): the simulator's in-process line (virtual-time waits);
 //! - [`BoxedTransport`]: any boxed `Read + Write + Send` whose reads already return on their
 //!   own (a simulator pipe with its own timeout, a plain file on a pty);
 //! - [`TappedTransport`]: wraps another transport and copies every byte sent and received to
@@ -27,6 +28,14 @@ use crate::error::{Error, Result};
 pub trait Transport: Read + Write + Send {
     /// Bound the wait of the following reads. `timeout` is at least one millisecond.
     fn set_read_timeout(&mut self, timeout: Duration) -> io::Result<()>;
+
+    /// True when a read that reports a timeout has waited the whole timeout last set.
+    /// Drivers then end the wait at once instead of measuring the rest on the host clock,
+    /// which is what makes them work on the simulator's virtual clock (its reads wait in
+    /// virtual time). A transport whose reads return early on their own says `false`.
+    fn timeout_is_exact(&self) -> bool {
+        true
+    }
 }
 
 /// True when `err` is a read timeout (`WouldBlock` from sockets, `TimedOut` from serial ports).
@@ -196,11 +205,25 @@ impl Transport for BoxedTransport {
             None => Ok(()),
         }
     }
+    fn timeout_is_exact(&self) -> bool {
+        self.set_timeout.is_some()
+    }
 }
 
 impl Transport for Box<dyn Transport> {
     fn set_read_timeout(&mut self, timeout: Duration) -> io::Result<()> {
         (**self).set_read_timeout(timeout)
+    }
+    fn timeout_is_exact(&self) -> bool {
+        (**self).timeout_is_exact()
+    }
+}
+
+/// The simulator's in-process line: reads wait in virtual time.
+impl Transport for crate::sim::SimPort {
+    fn set_read_timeout(&mut self, timeout: Duration) -> io::Result<()> {
+        self.set_timeout(at_least_1ms(timeout));
+        Ok(())
     }
 }
 
@@ -261,5 +284,8 @@ impl Write for TappedTransport {
 impl Transport for TappedTransport {
     fn set_read_timeout(&mut self, timeout: Duration) -> io::Result<()> {
         self.inner.set_read_timeout(timeout)
+    }
+    fn timeout_is_exact(&self) -> bool {
+        self.inner.timeout_is_exact()
     }
 }

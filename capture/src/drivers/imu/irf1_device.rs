@@ -67,7 +67,7 @@ impl Irf1Imu {
                         return Ok(t);
                     }
                     None => {
-                        if !self.pump(deadline)? && Instant::now() >= deadline {
+                        if !self.pump(deadline)? && self.io.deadline_passed(deadline) {
                             break;
                         }
                     }
@@ -119,7 +119,7 @@ impl Irf1Imu {
             if let Some(f) = self.decoder.next_frame() {
                 return Ok(Some(f));
             }
-            if !self.pump(deadline)? && Instant::now() >= deadline {
+            if !self.pump(deadline)? && self.io.deadline_passed(deadline) {
                 return Ok(None);
             }
         }
