@@ -154,7 +154,7 @@ impl SimDrive {
             }
             "NP" => {
                 self.notify_pos =
-                    Some(arg.map_or(PosNotify::Arrival, |n| PosNotify::Pass(n as f64)))
+                    Some(arg.map_or(PosNotify::Arrival, |n| PosNotify::Pass(n as f64)));
             }
             "NV" => self.notify_vel = Some(need(arg)? as f64),
             "POS" => {

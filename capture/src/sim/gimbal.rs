@@ -113,12 +113,58 @@ impl GimbalChain {
         omega_world: &Vector3<f64>,
         lever_fork_m: &Vector3<f64>,
     ) -> Vector3<f64> {
-        let p = world_from_fork * lever_fork_m;
         let zw = self.world_from_base(j) * self.z_axis.into_inner();
         let alpha = zw * j.z_accel_radps2;
-        let accel = omega_world.cross(&omega_world.cross(&p)) + alpha.cross(&p);
+        self.specific_force_at(world_from_fork, omega_world, &alpha, lever_fork_m)
+    }
+
+    /// Specific force (world frame) at `lever_fork_m` given the fork orientation, angular
+    /// velocity and angular acceleration (world frame).
+    pub fn specific_force_at(
+        &self,
+        world_from_fork: &Rotation3<f64>,
+        omega_world: &Vector3<f64>,
+        alpha_world: &Vector3<f64>,
+        lever_fork_m: &Vector3<f64>,
+    ) -> Vector3<f64> {
+        let p = world_from_fork * lever_fork_m;
+        let accel = omega_world.cross(&omega_world.cross(&p)) + alpha_world.cross(&p);
         accel + Vector3::new(0.0, 0.0, self.gravity_mps2)
     }
+
+    /// Everything the sensors need about the chain at one joint state, computed once.
+    pub fn kinematics(&self, j: &JointState) -> Kinematics {
+        let [x, y, z] = j.angle_rad;
+        let [xd, yd, zd] = j.rate_radps;
+        let world_from_base = self.world_from_base(j);
+        let base_from_z = Rotation3::from_axis_angle(&self.z_axis, z);
+        let z_from_x = Rotation3::from_axis_angle(&self.x_axis, x);
+        let x_from_fork = Rotation3::from_axis_angle(&self.y_axis, y);
+        let base_from_x = base_from_z * z_from_x;
+        let in_base = self.z_axis.into_inner() * zd
+            + base_from_z
+                * (self.x_axis.into_inner() * xd + z_from_x * (self.y_axis.into_inner() * yd));
+        let z_world = world_from_base * self.z_axis.into_inner();
+        Kinematics {
+            world_from_base,
+            world_from_fork: world_from_base * base_from_x * x_from_fork,
+            omega_world: world_from_base * in_base,
+            alpha_world: z_world * j.z_accel_radps2,
+        }
+    }
+}
+
+/// The chain evaluated at one joint state.
+#[derive(Debug, Clone, Copy)]
+pub struct Kinematics {
+    /// `world_from_base` (with wobble).
+    pub world_from_base: Rotation3<f64>,
+    /// `world_from_fork`.
+    pub world_from_fork: Rotation3<f64>,
+    /// Angular velocity of the fork, world frame, rad/s (without Earth rotation).
+    pub omega_world: Vector3<f64>,
+    /// Angular acceleration of the fork (Z only), world frame, rad/s^2.
+    pub alpha_world: Vector3<f64>,
 }
 
 /// Rotation from roll, pitch, yaw in degrees (R = Rz(yaw) * Ry(pitch) * Rx(roll)).

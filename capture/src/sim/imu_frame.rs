@@ -120,12 +120,30 @@ const fn crc_table() -> [u16; 256] {
     t
 }
 
+/// Second table for two bytes per step: `T2[x] = (T[x] << 8) ^ T[T[x] >> 8]` (the CRC is
+/// linear, so two independent lookups replace two dependent ones).
+const fn crc_table2(t: &[u16; 256]) -> [u16; 256] {
+    let mut t2 = [0u16; 256];
+    let mut i = 0;
+    while i < 256 {
+        t2[i] = (t[i] << 8) ^ t[(t[i] >> 8) as usize];
+        i += 1;
+    }
+    t2
+}
+
 static CRC_TABLE: [u16; 256] = crc_table();
+static CRC_TABLE2: [u16; 256] = crc_table2(&crc_table());
 
 /// CRC-16/CCITT-FALSE (poly 0x1021, init 0xFFFF, no reflection, xorout 0).
 pub fn crc16_ccitt_false(data: &[u8]) -> u16 {
     let mut crc: u16 = 0xFFFF;
-    for &b in data {
+    let mut pairs = data.chunks_exact(2);
+    for p in &mut pairs {
+        crc = CRC_TABLE2[usize::from((crc >> 8) as u8 ^ p[0])]
+            ^ CRC_TABLE[usize::from((crc & 0xFF) as u8 ^ p[1])];
+    }
+    for &b in pairs.remainder() {
         crc = (crc << 8) ^ CRC_TABLE[usize::from((crc >> 8) as u8 ^ b)];
     }
     crc
@@ -283,6 +301,23 @@ mod tests {
     #[test]
     fn crc_check_value() {
         assert_eq!(crc16_ccitt_false(b"123456789"), 0x29B1);
+        assert_eq!(crc16_ccitt_false(b"12345678"), bitwise_crc(b"12345678"));
+        assert_eq!(crc16_ccitt_false(b""), 0xFFFF);
+    }
+
+    fn bitwise_crc(data: &[u8]) -> u16 {
+        let mut crc: u16 = 0xFFFF;
+        for &b in data {
+            crc ^= u16::from(b) << 8;
+            for _ in 0..8 {
+                crc = if crc & 0x8000 != 0 {
+                    (crc << 1) ^ 0x1021
+                } else {
+                    crc << 1
+                };
+            }
+        }
+        crc
     }
 
     #[test]

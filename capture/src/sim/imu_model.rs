@@ -66,6 +66,7 @@ pub struct ImuModel {
     sigma: [f64; 2],
     gm_phi: f64,
     dt_s: f64,
+    bias_every: u64,
     drop_rate: f64,
     bias_drift: bool,
     /// Forced saturation (fault).
@@ -186,7 +187,9 @@ impl ImuModel {
             spec.accel_noise_density * (rate_hz / 2.0).sqrt(),
             spec.gyro_noise_density * (rate_hz / 2.0).sqrt(),
         ];
-        let dt_s = 1.0 / rate_hz;
+        // the slow bias processes are updated at about 100 Hz (every `bias_every` samples)
+        let bias_every = (rate_hz / 100.0).round().max(1.0) as u64;
+        let dt_s = bias_every as f64 / rate_hz;
         Self {
             id: cfg.id.clone(),
             serial: cfg.serial.clone(),
@@ -208,6 +211,7 @@ impl ImuModel {
             sigma,
             gm_phi: (-dt_s / BIAS_TAU_S).exp(),
             dt_s,
+            bias_every,
             drop_rate: cfg.drop_sample_rate,
             bias_drift: cfg.bias_drift,
             force_saturation: false,
@@ -285,7 +289,7 @@ impl ImuModel {
         if self.drop_rate > 0.0 && self.rng.random::<f64>() < self.drop_rate {
             return None;
         }
-        if self.bias_drift {
+        if self.bias_drift && k.is_multiple_of(self.bias_every) {
             let q = (1.0 - self.gm_phi * self.gm_phi).sqrt();
             let bi = [
                 self.spec.accel_bias_instability,

@@ -32,7 +32,7 @@ impl TimedBytes {
         if data.is_empty() {
             return;
         }
-        self.bytes.extend(data);
+        self.bytes.extend(data.iter().copied());
         match self.marks.back_mut() {
             Some((t, n)) if *t == t_ns => *n += data.len(),
             _ => self.marks.push_back((t_ns, data.len())),
@@ -67,7 +67,11 @@ impl TimedBytes {
             }
             first.get_or_insert(t);
             let k = n.min(left);
-            out.extend(self.bytes.drain(..k));
+            let (a, b) = self.bytes.as_slices();
+            let from_a = k.min(a.len());
+            out.extend_from_slice(&a[..from_a]);
+            out.extend_from_slice(&b[..k - from_a]);
+            self.bytes.drain(..k);
             left -= k;
             if k == n {
                 self.marks.pop_front();

@@ -125,6 +125,8 @@ fn axis_truth(a: &AxisConfig, dir: [f64; 3]) -> AxisTruth {
 
 impl SimRig {
     /// Build the rig from its configuration and a seed (same seed, same everything).
+    // Construction reads top to bottom: devices, lines, faults, truth.
+    #[allow(clippy::too_many_lines)]
     pub fn new(cfg: SimRigConfig, seed: u64) -> Result<Self> {
         cfg.validate()?;
         let chain = GimbalChain::new(&cfg);
@@ -413,18 +415,18 @@ impl SimRig {
         self.apply_time_faults(t_end);
         self.xy.step(t_end, dt);
         self.z.step(t_end, dt);
-        let j0 = self.joints;
         let j1 = self.joint_state_now();
         self.joints = j1;
-        self.update_inclinometers();
+        let k = self.chain.kinematics(&j1);
+        self.incl[0].set_up(k.world_from_fork.inverse() * Vector3::z());
+        self.incl[1].set_up(k.world_from_base.inverse() * Vector3::z());
         for d in &mut self.incl {
             d.step(t_end);
         }
-        let moving = j0 != j1;
-        let static_rot = self.chain.world_from_fork(&j1);
-        let omega1 = self.chain.fork_rate_world(&j1);
+        let moving = k.omega_world != Vector3::zeros();
         let mag_world = Vector3::from(MAG_WORLD_T);
         let earth = self.chain.earth_rate_world();
+        let omega = k.omega_world;
         for i in 0..self.imus.len() {
             while self.imus[i].model.next_sample_ns() <= t_end {
                 if !self.imus[i].emitting() {
@@ -432,23 +434,18 @@ impl SimRig {
                     continue;
                 }
                 let ts = self.imus[i].model.next_sample_ns();
-                let (j, wff, omega) = if moving {
-                    let frac =
-                        ((ts.saturating_sub(t0)) as f64 / (t_end - t0) as f64).clamp(0.0, 1.0);
-                    let j = lerp_joints(&j0, &j1, frac);
-                    (
-                        j,
-                        self.chain.world_from_fork(&j),
-                        self.chain.fork_rate_world(&j),
-                    )
+                // within a step the fork turns at the step's rate: rotate back from t_end
+                let wff = if moving {
+                    let back_s = t_end.saturating_sub(ts) as f64 * 1e-9;
+                    Rotation3::new(-omega * back_s) * k.world_from_fork
                 } else {
-                    (j1, static_rot, omega1)
+                    k.world_from_fork
                 };
                 let imu = &mut self.imus[i];
                 let m = &imu.model;
-                let f_world = self
-                    .chain
-                    .specific_force_world(&j, &wff, &omega, &m.lever_fork_m);
+                let f_world =
+                    self.chain
+                        .specific_force_at(&wff, &omega, &k.alpha_world, &m.lever_fork_m);
                 let sfw = m.sensor_from_fork * wff.inverse();
                 let f = sfw * f_world;
                 let w = sfw * (omega + earth);
@@ -470,7 +467,7 @@ impl SimRig {
                 LINE_XY => self.xy.poll_output(now, &mut buf),
                 LINE_Z => self.z.poll_output(now, &mut buf),
                 LINE_INCL_FORK | LINE_INCL_BASE => {
-                    self.incl[li - LINE_INCL_FORK].poll_output(now, &mut buf)
+                    self.incl[li - LINE_INCL_FORK].poll_output(now, &mut buf);
                 }
                 _ => self.imus[li - LINE_IMU0].poll_output(now, &mut buf),
             }
@@ -527,7 +524,7 @@ impl SimRig {
             LINE_XY => self.xy.on_bytes(now, bytes),
             LINE_Z => self.z.on_bytes(now, bytes),
             LINE_INCL_FORK | LINE_INCL_BASE => {
-                self.incl[line - LINE_INCL_FORK].on_bytes(now, bytes)
+                self.incl[line - LINE_INCL_FORK].on_bytes(now, bytes);
             }
             _ => self.imus[line - LINE_IMU0].on_bytes(now, bytes),
         }
@@ -575,15 +572,6 @@ fn pose_joints(p: &Pose) -> JointState {
         ],
         rate_radps: [0.0, 0.0, p.z_rate_dps.to_radians()],
         z_accel_radps2: 0.0,
-    }
-}
-
-fn lerp_joints(a: &JointState, b: &JointState, f: f64) -> JointState {
-    let l = |x: f64, y: f64| x + (y - x) * f;
-    JointState {
-        angle_rad: [0, 1, 2].map(|i| l(a.angle_rad[i], b.angle_rad[i])),
-        rate_radps: [0, 1, 2].map(|i| l(a.rate_radps[i], b.rate_radps[i])),
-        z_accel_radps2: b.z_accel_radps2,
     }
 }
 

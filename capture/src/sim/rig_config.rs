@@ -16,7 +16,8 @@ pub struct SimRigConfig {
     pub gravity_mps2: f64,
     /// Site latitude, degrees.
     pub latitude_deg: f64,
-    /// Physics step, microseconds.
+    /// Physics step, microseconds (1 ms: motors and host receive times are resolved to it;
+    /// IMU samples keep their own exact sample times within a step).
     pub physics_step_us: u64,
     /// Base tilt about world x and y, degrees (the base is not perfectly level).
     pub base_tilt_deg: [f64; 2],
@@ -220,7 +221,7 @@ impl Default for SimRigConfig {
         Self {
             gravity_mps2: 9.8036,
             latitude_deg: 44.4949,
-            physics_step_us: 500,
+            physics_step_us: 1000,
             base_tilt_deg: [0.04, -0.025],
             wobble_deg_at_250dps: 0.01,
             reply_latency_us: 2000,
