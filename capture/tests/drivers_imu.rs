@@ -136,7 +136,7 @@ fn sent(dev: &mut UnixStream) -> String {
 fn irf1_device_commands_and_stream() {
     let (mut imu, mut dev) = irf1();
     dev.write_all(b"ID=exls3,SN42\r\n").unwrap();
-    assert_eq!(imu.identify().unwrap(), ("exls3".into(), "SN42".into()));
+    assert_eq!(imu.id().unwrap(), ("exls3".into(), "SN42".into()));
     assert_eq!(sent(&mut dev), "ID\r");
     dev.write_all(b"OK\r\n").unwrap();
     imu.start().unwrap();

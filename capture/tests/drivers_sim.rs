@@ -98,7 +98,7 @@ fn irf1_imu_streams_and_changes_ranges_on_the_simulator() {
         Duration::from_millis(500),
         2,
     );
-    let (model, serial) = imu.identify().unwrap();
+    let (model, serial) = imu.id().unwrap();
     assert!(
         !model.is_empty() && serial == "EXL-0001",
         "{model} {serial}"

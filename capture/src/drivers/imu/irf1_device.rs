@@ -93,8 +93,8 @@ impl Irf1Imu {
         }
     }
 
-    /// Model and serial (`ID`, only while stopped).
-    pub fn identify(&mut self) -> Result<(String, String)> {
+    /// Model and serial (`ID`, only while stopped: a streaming device is stopped first).
+    pub fn id(&mut self) -> Result<(String, String)> {
         if self.streaming {
             self.stop()?;
         }
@@ -167,5 +167,9 @@ impl ImuSource for Irf1Imu {
 
     fn stats(&self) -> StreamStats {
         self.decoder.stats()
+    }
+
+    fn identify(&mut self) -> Result<Option<(String, String)>> {
+        self.id().map(Some)
     }
 }

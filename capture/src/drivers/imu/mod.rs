@@ -86,4 +86,8 @@ pub trait ImuSource: Send {
     fn set_ranges(&mut self, accel_g: Option<u16>, gyro_dps: Option<u16>) -> Result<()>;
     /// Loss counters so far.
     fn stats(&self) -> StreamStats;
+    /// Model and serial as the device reports them (`None` when it cannot say).
+    fn identify(&mut self) -> Result<Option<(String, String)>> {
+        Ok(None)
+    }
 }
