@@ -194,6 +194,39 @@ mod tests {
     }
 
     #[test]
+    fn motion_flag_from_window_statistics() {
+        use crate::sample::Sample;
+        let limits = MotionLimits {
+            static_accel_variance: 1e-3,
+            spin_rel_std: 0.02,
+            gyro_zero: [0.0; 3],
+        };
+        let mut quiet = WindowStats::default();
+        let mut moving = WindowStats::default();
+        let mut wobbly_spin = WindowStats::default();
+        for i in 0..100 {
+            let e = if i % 2 == 0 { 0.01 } else { -0.01 };
+            quiet.push(&Sample::new(i, [e, 0.0, 9.8], [0.0; 3]), false);
+            moving.push(
+                &Sample::new(i, [i as f64 * 0.05, 0.0, 9.8], [0.0; 3]),
+                false,
+            );
+            wobbly_spin.push(
+                &Sample::new(i, [0.0, 0.0, 9.8], [0.0, 0.0, 1.0 + 10.0 * e]),
+                false,
+            );
+        }
+        let mut w = Window::new(WindowKind::Static, 0, 99, "s");
+        flag_motion(&mut w, &quiet, &limits);
+        assert!(w.is_usable());
+        flag_motion(&mut w, &moving, &limits);
+        assert!(w.flags.motion);
+        let mut sp = Window::new(WindowKind::Spin, 0, 99, "spin");
+        flag_motion(&mut sp, &wobbly_spin, &limits);
+        assert!(sp.flags.motion, "10 % rate ripple is not a steady spin");
+    }
+
+    #[test]
     fn comparison_reports_each_kind_of_disagreement() {
         let s = 1_000_000_000;
         let markers = vec![
