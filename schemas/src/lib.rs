@@ -61,6 +61,7 @@ mod error;
 pub mod messages;
 pub mod metadata;
 pub mod reader;
+pub mod rig;
 pub mod schema_text;
 pub mod topics;
 mod version;
