@@ -11,7 +11,7 @@
 
 mod sim_common;
 
-use imurig_capture::sim::imu_frame::{FLAG_MAG, decode_frame};
+use imurig_capture::sim::imu_frame::{FLAG_GYRO_SAT, FLAG_MAG, decode_frame};
 use imurig_capture::sim::{FrameDecoder, ImuFrame, Pose, SimHandle, SimRigConfig};
 use sim_common::{ask, move_to, setup_xy};
 
@@ -344,4 +344,95 @@ fn static_and_spinning_window_means_match_the_model() {
 
 fn rig_lever(sim: &SimHandle, i: usize) -> [f64; 3] {
     sim.truth().unwrap().imus[i].lever_arm_m
+}
+
+#[test]
+fn dropped_samples_leave_sequence_gaps() {
+    let mut cfg = SimRigConfig::with_exls3_fleet(1, 500.0);
+    cfg.imus[0].drop_sample_rate = 0.1;
+    cfg.imus[0].streaming_at_start = true;
+    let sim = SimHandle::new(cfg, 12).unwrap();
+    sim.advance_to(10_000_000_000).unwrap();
+    let (frames, bad) = drain_frames(&sim, "imu0");
+    assert_eq!(bad, 0);
+    let span = frames.last().unwrap().seq - frames[0].seq + 1;
+    let lost = span as usize - frames.len();
+    let rate = lost as f64 / f64::from(span);
+    assert!((0.08..0.12).contains(&rate), "lost {lost} of {span}");
+    assert!(frames.windows(2).all(|w| w[1].seq > w[0].seq));
+}
+
+#[test]
+fn saturation_at_full_scale_follows_the_true_scale_factor() {
+    // spin at about 250 deg/s with the 250 deg/s range: a sensor whose vertical gain
+    // exceeds 1 clips, one below does not (DOMAIN.md: stay below full scale)
+    let sim = SimHandle::new(SimRigConfig::default(), 31).unwrap();
+    let mut z = sim.port("z").unwrap();
+    for c in ["ANSW2", "EN", "AC50", "V583"] {
+        assert_eq!(ask(&mut z, &format!("3{c}")), "OK");
+    }
+    sim.advance_to(2_000_000_000).unwrap();
+    let n = sim.lock().unwrap().imu_count();
+    let ids: Vec<String> = sim
+        .truth()
+        .unwrap()
+        .imus
+        .iter()
+        .map(|i| i.id.clone())
+        .collect();
+    for id in &ids {
+        let mut p = sim.port(id).unwrap();
+        let range = if id == "s4mini" { "RG500" } else { "RG250" };
+        assert_eq!(ask(&mut p, range), "OK");
+        assert_eq!(ask(&mut p, "GO"), "OK");
+    }
+    for id in &ids {
+        drain_frames(&sim, id);
+    }
+    sim.advance_to(5_000_000_000).unwrap();
+    let rig = sim.lock().unwrap();
+    let rate = rig.joint_rates_dps()[2];
+    let expected: Vec<_> = (0..n)
+        .map(|i| {
+            rig.expected_raw(
+                i,
+                &Pose {
+                    z_rate_dps: rate,
+                    ..Pose::default()
+                },
+            )
+            .unwrap()
+        })
+        .collect();
+    drop(rig);
+    let mut seen = [false; 2];
+    for (i, id) in ids.iter().enumerate() {
+        let (frames, _) = drain_frames(&sim, id);
+        let fs = f64::from(frames[0].gyro_range_dps).to_radians();
+        let peak = expected[i]
+            .gyro_radps
+            .iter()
+            .map(|v| v.abs())
+            .fold(0.0, f64::max);
+        let sat = frames
+            .iter()
+            .filter(|f| f.flags & FLAG_GYRO_SAT != 0)
+            .count();
+        let margin = 5.0 * expected[i].gyro_sigma_radps + expected[i].gyro_lsb_radps;
+        if peak > fs + margin {
+            assert!(
+                sat > frames.len() * 9 / 10,
+                "{id}: {sat} of {} saturated",
+                frames.len()
+            );
+            seen[0] = true;
+        } else if peak < fs - margin {
+            assert_eq!(sat, 0, "{id}: peak {peak} below full scale {fs}");
+            seen[1] = true;
+        }
+    }
+    assert!(
+        seen[0] && seen[1],
+        "seed chosen so one sensor clips and one does not: {seen:?}"
+    );
 }
