@@ -1,6 +1,8 @@
 //! Rig configuration: the example files parse, values land where they should, and mistakes
 //! are reported with the file and the field.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
+// Mountings parsed from axis maps are exact: compared exactly on purpose.
+#![allow(clippy::float_cmp)]
 
 use std::path::{Path, PathBuf};
 

@@ -301,9 +301,9 @@ fn two_armed_nodes_resolve_p_by_querying_positions() {
         if let Some(v) = body.strip_prefix("LA") {
             let v: i64 = v.parse().unwrap();
             if node == "1" {
-                st.0 = v
+                st.0 = v;
             } else {
-                st.1 = v
+                st.1 = v;
             }
             return vec!["OK".into()];
         }

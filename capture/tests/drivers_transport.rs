@@ -71,10 +71,13 @@ fn tcp_connect_failure_names_the_address() {
     assert!(err.to_string().contains(&addr), "{err}");
 }
 
+/// One tapped chunk: device, direction, bytes.
+type Chunk = (String, Direction, Vec<u8>);
+
 #[test]
 fn tap_sees_every_byte_both_ways() {
     let (host, mut dev) = UnixStream::pair().unwrap();
-    let seen: Arc<Mutex<Vec<(String, Direction, Vec<u8>)>>> = Arc::default();
+    let seen: Arc<Mutex<Vec<Chunk>>> = Arc::default();
     let s2 = seen.clone();
     let tap: TapFn = Arc::new(move |d: &str, dir: Direction, b: &[u8]| {
         s2.lock().unwrap().push((d.to_string(), dir, b.to_vec()));

@@ -113,7 +113,7 @@ fn tilted_poses_match_the_documented_table() {
 fn up_axes_resolve_through_the_chain_within_limits() {
     let lim = ((-90.0, 90.0), (-90.0, 180.0));
     for chain in [["z", "x", "y"], ["z", "y", "x"]] {
-        let chain: Vec<String> = chain.iter().map(|s| s.to_string()).collect();
+        let chain: Vec<String> = chain.iter().map(ToString::to_string).collect();
         for up in [
             [1.0, 0.0, 0.0],
             [-1.0, 0.0, 0.0],
@@ -136,7 +136,7 @@ fn up_axes_resolve_through_the_chain_within_limits() {
             );
         }
     }
-    let chain: Vec<String> = ["z", "x", "y"].iter().map(|s| s.to_string()).collect();
+    let chain: Vec<String> = ["z", "x", "y"].iter().map(ToString::to_string).collect();
     assert_eq!(
         angles_for_up(&chain, [1.0, 0.0, 0.0], lim.0, lim.1),
         Some((0.0, -90.0))
@@ -280,7 +280,7 @@ fn bad_plan_files_name_the_field() {
     ] {
         match Plan::from_toml_str(text, "p.toml") {
             Err(Error::Config { message, .. }) => {
-                assert!(message.contains(want), "`{want}` in {message}")
+                assert!(message.contains(want), "`{want}` in {message}");
             }
             other => panic!("{text}: {other:?}"),
         }
@@ -290,4 +290,28 @@ fn bad_plan_files_name_the_field() {
         Plan::resolve("/no/such/plan.toml"),
         Err(Error::Io { .. })
     ));
+}
+
+#[test]
+fn expected_inclinometer_readings_follow_the_chain_and_mounting() {
+    use imurig_capture::plan::kinematics::expected_inclinometer_deg;
+    let r = rig("sim.toml");
+    // Fork on the inner gimbal (y): X tilt reads on the device x axis, Y tilt on y.
+    let [ax, ay] = expected_inclinometer_deg(&r, "fork", 10.0, 0.0).unwrap();
+    assert!((ax.unwrap() - 10.0).abs() < 1e-9 && ay.unwrap().abs() < 1e-9);
+    let [ax, ay] = expected_inclinometer_deg(&r, "fork", 0.0, -20.0).unwrap();
+    assert!(ax.unwrap().abs() < 1e-9 && (ay.unwrap() + 20.0).abs() < 1e-9);
+    // Beyond the 70 deg range, or upside down: unreadable.
+    assert_eq!(
+        expected_inclinometer_deg(&r, "fork", 0.0, -90.0).unwrap()[1],
+        None
+    );
+    assert_eq!(
+        expected_inclinometer_deg(&r, "fork", 0.0, 180.0).unwrap(),
+        [None, None]
+    );
+    // The base does not tilt with the gimbals.
+    let base = expected_inclinometer_deg(&r, "base", 45.0, 45.0).unwrap();
+    assert!(base.iter().all(|a| a.unwrap().abs() < 1e-9));
+    assert!(expected_inclinometer_deg(&r, "nope", 0.0, 0.0).is_none());
 }

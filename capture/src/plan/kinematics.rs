@@ -187,3 +187,49 @@ fn clean(v: f64) -> f64 {
     let r = (v * 1e9).round() / 1e9;
     if r == 0.0 { 0.0 } else { r }
 }
+
+/// Two-axis inclinometer angles (degrees) of a device whose up direction is `up` in its own
+/// frame: `X = asin(up_y)` (roll), `Y = asin(-up_x)` (pitch), the simulator's convention
+/// (a right-handed tilt about the device x axis reads +X). `None` for an axis the device
+/// cannot read: beyond `range_deg`, or upside down.
+pub fn inclinometer_angles_deg(up: [f64; 3], range_deg: f64) -> [Option<f64>; 2] {
+    let read = |s: f64| {
+        let a = s.clamp(-1.0, 1.0).asin().to_degrees();
+        (up[2] > 0.0 && a.abs() <= range_deg).then_some(a)
+    };
+    [read(up[1]), read(-up[0])]
+}
+
+/// What inclinometer `name` of `rig` should read at gimbal angles `(x_deg, y_deg)` (Z at 0,
+/// base level, zero offsets ignored): its body's orientation from the chain, then its
+/// `x_axis`/`y_axis` mounting. `None` when there is no such inclinometer or its mounting is
+/// invalid.
+pub fn expected_inclinometer_deg(
+    rig: &crate::config::RigConfig,
+    name: &str,
+    x_deg: f64,
+    y_deg: f64,
+) -> Option<[Option<f64>; 2]> {
+    use crate::config::mounting::signed_axis;
+    let inc = rig.inclinometers.get(name)?;
+    let mut world_from_body = rot(2, 0.0);
+    if inc.mounted_on != "base" {
+        for axis in &rig.chain.order {
+            let (i, a) = match axis.as_str() {
+                "x" => (0, x_deg),
+                "y" => (1, y_deg),
+                _ => (2, 0.0),
+            };
+            world_from_body = mul(&world_from_body, &rot(i, a.to_radians()));
+            if *axis == inc.mounted_on {
+                break;
+            }
+        }
+    }
+    let up_body = apply(&transpose(&world_from_body), [0.0, 0.0, 1.0]);
+    let dx = signed_axis(&inc.x_axis).ok()?;
+    let dy = signed_axis(&inc.y_axis).ok()?;
+    let dz = cross(dx, dy);
+    let up_device = [dot(dx, up_body), dot(dy, up_body), dot(dz, up_body)];
+    Some(inclinometer_angles_deg(up_device, inc.range_deg))
+}

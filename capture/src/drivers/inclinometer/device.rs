@@ -86,7 +86,8 @@ impl Inclinometer {
                     message: "expected a reading, device answered `ERR`".to_string(),
                 });
             }
-            if !t.is_empty() {
+            // `OK` answers `S<hz>` on some devices (the simulator): not a reading, not junk.
+            if !t.is_empty() && t != "OK" {
                 self.unparsed_lines += 1;
                 tracing::debug!(
                     device = self.device(),
