@@ -67,6 +67,12 @@ fn answer_modes_queries_and_errors() {
     assert!(silent(&mut xy, "HO100").is_empty());
     assert_eq!(ask(&mut xy, "1POS"), "100");
     assert_eq!(ask(&mut xy, "2POS"), "100");
+    sim.advance_to(xy.now_ns().unwrap() + 100_000_000).unwrap();
+    let deg = sim.lock().unwrap().joint_angles_deg();
+    assert!(
+        deg[0].abs() < 1e-12 && deg[1].abs() < 1e-12,
+        "HO moves nothing: {deg:?}"
+    );
     assert!(silent(&mut xy, "POS").is_empty());
     // unknown node: nobody answers
     assert!(silent(&mut xy, "7POS").is_empty());

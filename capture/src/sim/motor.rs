@@ -67,6 +67,7 @@ pub struct Motor {
     /// Position limits (counts) and whether enabled.
     pub limits: (f64, f64, bool),
     settle_left_s: Option<f64>,
+    home_shift: f64,
     counts_per_rev: f64,
     backlash_counts: f64,
     pos_error_counts: f64,
@@ -101,6 +102,7 @@ impl Motor {
             limit_hit: false,
             limits: (f64::from(i32::MIN), f64::from(i32::MAX), false),
             settle_left_s: None,
+            home_shift: 0.0,
             counts_per_rev,
             backlash_counts,
             pos_error_counts,
@@ -156,13 +158,19 @@ impl Motor {
         self.vel != 0.0 || (self.mode == MotorMode::Position && !self.target_reached)
     }
 
-    /// Set the actual position (HO): all positions shift, nothing moves.
+    /// Set the actual position (HO): the encoder reading shifts, nothing moves.
     pub fn set_home(&mut self, counts: f64) {
         let shift = counts - self.pos;
         self.pos += shift;
         self.out_pos += shift;
         self.prev_out_pos += shift;
         self.target += shift;
+        self.home_shift += shift;
+    }
+
+    /// Output position in counts since power-on (independent of `HO`): what the physics uses.
+    pub fn physical_out_counts(&self) -> f64 {
+        self.out_pos - self.home_shift
     }
 
     fn ramp(&mut self, v_des: f64, dt: f64) {

@@ -368,7 +368,8 @@ impl SimRig {
         for (i, (cfg, d)) in axes.into_iter().enumerate() {
             if let Some(d) = d {
                 let cpd = cfg.counts_per_deg();
-                j.angle_rad[i] = (d.motor.out_pos / cpd + cfg.zero_offset_deg).to_radians();
+                j.angle_rad[i] =
+                    (d.motor.physical_out_counts() / cpd + cfg.zero_offset_deg).to_radians();
                 j.rate_radps[i] = (d.motor.out_vel / cpd).to_radians();
                 if i == 2 {
                     j.z_accel_radps2 = (d.motor.out_acc / cpd).to_radians();
