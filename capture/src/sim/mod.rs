@@ -1,14 +1,41 @@
 //! The simulated rig: physics with ground truth, and devices that speak the real byte
 //! protocols of `docs/PROTOCOLS.md`, deterministic for a seed.
 //!
+//! # Pieces
 //! - [`SimRig`] owns the physics (gimbal chain, motors, inclinometers, IMU error models) on a
-//!   virtual clock ([`SimClock`]) and the devices on their lines. [`SimRig::advance_to`]
-//!   steps it; [`SimRig::truth`] gives the [`GroundTruth`].
-//! - [`SimHandle`] shares a rig; [`SimHandle::port`] gives a [`SimPort`] (`Read + Write`,
-//!   timeouts in virtual time) per device line: `xy` (drives node 1 = Y, node 2 = X), `z`,
-//!   `incl_fork`, `incl_base`, and one per IMU id.
-//! - [`serve_on_ptys`] serves the same devices on pseudo-terminals in real time.
-//! - [`imu_frame`] holds the "IRF1" frame encoder/decoder shared with the drivers.
+//!   virtual clock ([`SimClock`], ns) and the devices on their lines.
+//!   [`SimRig::advance_to`] steps it; [`SimRig::truth`] gives the [`GroundTruth`]
+//!   ([`GroundTruth::to_json`] for the `imurig.truth` metadata record).
+//! - [`SimHandle`] shares a rig (`Arc<Mutex<SimRig>>`); [`SimHandle::port`] gives a
+//!   [`SimPort`] (`Read + Write`, timeouts in virtual time) per device line. Line names:
+//!   `xy` (drives node 1 = Y, node 2 = X), `z` (node 3), `incl_fork`, `incl_base`, and one per
+//!   IMU id (defaults `wavetrack`, `exls3`, `s4mini`).
+//! - [`serve_on_ptys`] serves the same devices on pseudo-terminals in real time
+//!   (`imurig-capture sim-devices`); [`PtyServer::paths`] and
+//!   [`PtyServer::rig_toml_snippet`] tell where.
+//! - [`imu_frame`] holds the "IRF1" frame encoder, [`decode_frame`], the resynchronising
+//!   [`FrameDecoder`] and the CRC, shared with the drivers.
+//! - [`SimFaults`] (in [`SimRigConfig::faults`]) injects byte loss/corruption, reply
+//!   delays, motor stalls, disconnects (silent or EOF), stopped IMU streams, saturation.
+//!
+//! # Time
+//! In fast mode (the default) nothing happens until someone advances the clock: a
+//! [`SimPort`] read that has no data advances virtual time itself (so a driver waiting for
+//! `p` just makes time pass, as fast as the host can compute), or the recorder calls
+//! [`SimRig::advance_to`]. In paced mode ([`ClockMode::Paced`]) virtual time follows the
+//! wall clock. Physics runs on a fixed grid (`physics_step_us`, 1 ms by default), so the
+//! output does not depend on how the advance is chunked; each IMU sample is computed at its
+//! own sample time within a step (the fork is rotated back from the step end at the step's
+//! angular rate). Host receive times are the step ends.
+//!
+//! # Model
+//! `raw_SI = S * true_SI + b + noise (+ slow bias processes)`, then
+//! `counts = round(raw_SI * counts_per_SI)` clipped to the ADC range, with `S` and `b` drawn
+//! per seed and per full-scale range. `true` is the specific force
+//! `sensor_from_world * ((0, 0, g_local) + w x (w x r) + alpha x r)` and the rate
+//! `sensor_from_world * (w_fork + earth_rate)`. [`SimRig::expected_raw`] gives the
+//! noiseless expectation at a pose and the noise the model predicts, for tests and for
+//! validating the analyzer.
 //!
 //! ```
 //! use std::io::{Read, Write};
@@ -19,6 +46,8 @@
 //! let mut buf = [0u8; 16];
 //! let n = xy.read(&mut buf).unwrap();
 //! assert_eq!(&buf[..n], b"0\r\n");
+//! let truth_json = sim.truth().unwrap().to_json().unwrap();
+//! assert!(truth_json.contains("1357.2"));
 //! ```
 
 pub mod clock;
