@@ -1,6 +1,6 @@
 //! Drivers for the rig's devices over any byte stream.
 //!
-//! - [`transport`]: the [`Transport`](transport::Transport) abstraction (serial port, TCP,
+//! - [`transport`]: the [`Transport`] abstraction (serial port, TCP,
 //!   Unix socket, any boxed stream) and a traffic tap for the `SerialTraffic` log.
 //! - [`line_io`]: line splitting with deadlines, shared by the text protocols.
 //! - [`faulhaber`]: Faulhaber motion controllers (several nodes per line), axes in degrees

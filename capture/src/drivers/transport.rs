@@ -5,7 +5,7 @@
 //! - [`SerialTransport`]: a serial port (or a pseudo-terminal opened as one) through the
 //!   `serialport` crate (built without libudev: no USB enumeration, paths only);
 //! - [`TcpTransport`]: a `std::net::TcpStream` (`tcp://host:port` in the rig file);
-//! - [`UnixStream`](std::os::unix::net::UnixStream): handy for tests and in-process peers;
+//! - [`UnixStream`]: handy for tests and in-process peers;
 //! - [`SimPort`](crate::sim::SimPort): the simulator's in-process line (virtual-time waits);
 //! - [`BoxedTransport`]: any boxed `Read + Write + Send` whose reads already return on their
 //!   own (a simulator pipe with its own timeout, a plain file on a pty);

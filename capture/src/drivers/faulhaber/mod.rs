@@ -26,6 +26,7 @@
 
 mod axis;
 mod line;
+mod notify;
 mod reply;
 
 pub use axis::{Axis, AxisParams};
