@@ -224,3 +224,18 @@ fn drivers_open_from_config_through_an_opener() {
     let err = RigDrivers::open(&cfg, None).err().unwrap();
     assert!(err.to_string().contains("--sim"), "{err}");
 }
+
+#[test]
+fn sim_table_is_passed_through_unparsed() {
+    let text = std::fs::read_to_string(examples().join("sim.toml")).unwrap()
+        + "\n[sim]\nseed = 7\nbase_tilt_deg = [0.04, -0.025]\n";
+    let cfg = RigConfig::from_toml_str(&text, "sim-plus.toml").unwrap();
+    let sim = cfg.sim.unwrap();
+    assert_eq!(sim["seed"].as_integer(), Some(7));
+    assert!(
+        RigConfig::load(examples().join("thesis.toml"))
+            .unwrap()
+            .sim
+            .is_none()
+    );
+}

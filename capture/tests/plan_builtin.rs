@@ -315,3 +315,18 @@ fn expected_inclinometer_readings_follow_the_chain_and_mounting() {
     assert!(base.iter().all(|a| a.unwrap().abs() < 1e-9));
     assert!(expected_inclinometer_deg(&r, "nope", 0.0, 0.0).is_none());
 }
+
+#[test]
+fn plans_round_trip_through_toml() {
+    for name in BUILTIN_NAMES {
+        let p = builtin(name).unwrap();
+        let text = p.to_toml().unwrap();
+        assert_eq!(Plan::from_toml_str(&text, "rt.toml").unwrap(), p, "{text}");
+    }
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/plans/custom.toml");
+    let p = Plan::load(path).unwrap();
+    assert_eq!(
+        Plan::from_toml_str(&p.to_toml().unwrap(), "rt.toml").unwrap(),
+        p
+    );
+}

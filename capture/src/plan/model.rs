@@ -112,6 +112,13 @@ impl Plan {
         Self::from_toml_str(&text, path)
     }
 
+    /// The plan as TOML (for the session's `plan.toml` attachment, also for built-ins);
+    /// [`from_toml_str`](Self::from_toml_str) reads it back to an equal plan.
+    pub fn to_toml(&self) -> Result<String> {
+        toml::to_string(self)
+            .map_err(|e| Error::Invalid(format!("plan {}: cannot write TOML: {e}", self.name)))
+    }
+
     /// A built-in plan name (`six-position`, `eleven-position`) or a plan file path.
     pub fn resolve(name_or_path: &str) -> Result<Self> {
         match super::builtin::builtin(name_or_path) {
