@@ -199,3 +199,51 @@ fn expected_reading_uses_sensor_from_world() {
     assert!(e.accel_ref_mps2[1] > 9.7, "{:?}", e.accel_ref_mps2);
     assert!(rig.sensor_from_world(0).is_some() && rig.sensor_from_world(99).is_none());
 }
+
+#[test]
+fn paced_and_passive_ports() {
+    use imurig_capture::sim::ClockMode;
+    use std::io::{Read, Write};
+    use std::time::Instant;
+
+    // paced at 20x: a 1 s virtual wait takes about 50 ms of wall time
+    let sim = SimHandle::new(SimRigConfig::default(), 4).unwrap();
+    sim.lock()
+        .unwrap()
+        .set_clock_mode(ClockMode::Paced { speed: 20.0 });
+    let mut base = sim.port("incl_base").unwrap();
+    let wall = Instant::now();
+    let lines = read_lines(&mut base, 10, Duration::from_secs(3));
+    let w = wall.elapsed().as_secs_f64();
+    assert_eq!(lines.len(), 10, "10 Hz stream");
+    assert!(w > 0.03 && w < 1.0, "wall {w} s for 1 s virtual at 20x");
+
+    // fast mode: a passive reader waits for another thread to drive the clock
+    let sim = SimHandle::new(SimRigConfig::default(), 4).unwrap();
+    let mut passive = sim.port("incl_fork").unwrap();
+    passive.set_drives_clock(false);
+    passive.set_timeout(Duration::from_millis(500));
+    let driver = sim.clone();
+    let h = std::thread::spawn(move || {
+        for k in 1..=20 {
+            std::thread::sleep(Duration::from_millis(2));
+            driver.advance_to(k * 100_000_000).unwrap();
+        }
+    });
+    let mut buf = [0u8; 64];
+    let (n, t) = passive.read_timed(&mut buf).unwrap();
+    assert!(n > 0 && t >= 100_000_000, "first line at {t}");
+    h.join().unwrap();
+    // nobody drives the clock now: the virtual timeout still applies once time moves
+    let mut z = sim.port("z").unwrap();
+    z.set_drives_clock(false);
+    z.set_timeout(Duration::from_millis(10));
+    z.write_all(b"9POS\r").unwrap();
+    let d = sim.clone();
+    let h = std::thread::spawn(move || {
+        std::thread::sleep(Duration::from_millis(20));
+        d.advance_to(3_000_000_000).unwrap();
+    });
+    assert!(z.read(&mut buf).is_err(), "no node 9: timed out");
+    h.join().unwrap();
+}

@@ -99,7 +99,11 @@ pub struct SimPort {
     line: usize,
     timeout: Duration,
     name: String,
+    drives_clock: bool,
 }
+
+/// Longest wall-clock wait of a passive port whose clock nobody advances.
+const PASSIVE_WALL_LIMIT: Duration = Duration::from_secs(5);
 
 /// How far one wait step advances the virtual clock in fast mode, ns.
 const WAIT_STEP_NS: u64 = 1_000_000;
@@ -115,7 +119,16 @@ impl SimPort {
             line,
             timeout: Duration::from_secs(1),
             name,
+            drives_clock: true,
         }
+    }
+
+    /// Whether a fast-mode read that finds no data advances the virtual clock (default
+    /// true). With several reader threads in fast mode, let one thread drive the clock and
+    /// make the others passive: a passive read waits (on the wall clock, up to 5 s) for
+    /// another thread to advance virtual time, and still times out in virtual time.
+    pub fn set_drives_clock(&mut self, drives: bool) {
+        self.drives_clock = drives;
     }
 
     /// Line name (`xy`, `z`, `incl_fork`, `incl_base`, or the IMU id).
@@ -153,6 +166,7 @@ impl SimPort {
         let mut rig = self.lock()?;
         let deadline = rig.now_ns().saturating_add(timeout_ns);
         let mut tmp = Vec::with_capacity(buf.len());
+        let wall_start = std::time::Instant::now();
         loop {
             if let Some(t) = rig.take_host_bytes(self.line, buf.len(), &mut tmp) {
                 buf[..tmp.len()].copy_from_slice(&tmp);
@@ -169,6 +183,17 @@ impl SimPort {
                 ));
             }
             match rig.clock_mode() {
+                ClockMode::Fast if !self.drives_clock => {
+                    if wall_start.elapsed() > PASSIVE_WALL_LIMIT {
+                        return Err(io::Error::new(
+                            io::ErrorKind::TimedOut,
+                            format!("sim line {}: virtual clock not advancing", self.name),
+                        ));
+                    }
+                    drop(rig);
+                    std::thread::sleep(Duration::from_micros(200));
+                    rig = self.lock()?;
+                }
                 ClockMode::Fast => {
                     let next = rig.next_output_time(self.line).unwrap_or(u64::MAX);
                     let step = (now + WAIT_STEP_NS).min(deadline);
