@@ -47,7 +47,9 @@ pub enum Error {
         timeout_ms: u64,
     },
     /// A requested motion is outside the software limits; nothing was sent.
-    #[error("axis {axis}: target {target_deg:.3} deg outside the limits [{min_deg}, {max_deg}] deg")]
+    #[error(
+        "axis {axis}: target {target_deg:.3} deg outside the limits [{min_deg}, {max_deg}] deg"
+    )]
     Limit {
         /// Axis name.
         axis: String,
