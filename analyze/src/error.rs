@@ -74,6 +74,27 @@ pub enum Error {
         /// The label that was required (e.g. `x_p`).
         label: String,
     },
+    /// Importing a text log failed: bad options, bad input (file, line and column named), or
+    /// the session could not be written; see [`crate::import::ImportError::exit_code`].
+    #[error(transparent)]
+    Import(#[from] crate::import::ImportError),
+    /// A session file cannot be read: missing, not an MCAP session, an unsupported format
+    /// version, a malformed record or message (the message names the file).
+    #[error("{path}: {message}")]
+    BadSession {
+        /// The file.
+        path: String,
+        /// What is wrong, expected versus got.
+        message: String,
+    },
+    /// Writing an output file failed.
+    #[error("writing {path}: {message}")]
+    Output {
+        /// The file.
+        path: String,
+        /// The underlying error.
+        message: String,
+    },
 }
 
 /// Result alias for this crate.

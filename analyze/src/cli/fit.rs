@@ -1,0 +1,103 @@
+//! `imurig-analyze fit`: replay, pool, fit, write the files, print the table.
+
+use std::io::IsTerminal as _;
+use std::path::PathBuf;
+
+use clap::Args;
+use rayon::prelude::*;
+
+use crate::cli::{EXIT_INCOMPLETE, EXIT_OK, MethodArg, WindowArgs, check_inputs};
+use crate::error::Result;
+use crate::output::{fit_table, write_outputs};
+use crate::pipeline::{FitOptions, fit_replays};
+use crate::replay::{SegmentSource, SessionReplay, replay_session};
+
+/// Arguments of `fit`.
+#[derive(Debug, Clone, Args)]
+#[command(after_help = "Examples:\n  \
+    imurig-analyze fit run1.mcap --out cal/\n  \
+    imurig-analyze fit run*.mcap --out cal/ --jobs 2      pool several runs of the same sensors\n  \
+    imurig-analyze fit hand.mcap --out cal/ --method gravity-norm\n\n\
+    Writes DIR/<sensor>_<instrument>_<range>.json (raw = S * ref + b; calibrated = C * (raw - b);\n\
+    C = S^-1; SI units), DIR/<sensor>_windows.csv and DIR/summary.json, and prints a table.")]
+pub struct FitArgs {
+    /// Session files (MCAP); several sessions of the same sensor are pooled into one fit.
+    #[arg(required = true, value_name = "SESSION.mcap")]
+    pub sessions: Vec<PathBuf>,
+    /// Output directory (created if missing).
+    #[arg(long, short = 'o', value_name = "DIR")]
+    pub out: PathBuf,
+    /// Fitting method.
+    #[arg(long, value_enum, default_value = "rig")]
+    pub method: MethodArg,
+    /// Where windows come from (markers fall back to signals in sessions without events).
+    #[arg(long = "from", value_enum, default_value = "markers")]
+    pub from: crate::cli::FromArg,
+    /// Margins and threads.
+    #[command(flatten)]
+    pub window: WindowArgs,
+}
+
+fn progress(n: usize) -> Option<indicatif::ProgressBar> {
+    if !std::io::stderr().is_terminal() {
+        return None;
+    }
+    let pb = indicatif::ProgressBar::new(n as u64);
+    if let Ok(style) = indicatif::ProgressStyle::with_template(
+        "{spinner} replaying {pos}/{len} sessions {wide_bar}",
+    ) {
+        pb.set_style(style);
+    }
+    Some(pb)
+}
+
+/// Runs `fit`.
+pub fn run_fit(a: &FitArgs) -> Result<u8> {
+    check_inputs(&a.sessions)?;
+    let source: SegmentSource = a.from.into();
+    let replay = a.window.replay_options(source)?;
+    let opts = FitOptions {
+        method: a.method.into(),
+        replay,
+        ..FitOptions::default()
+    };
+    let pb = progress(a.sessions.len());
+    let report = a.window.in_pool(|| -> Result<_> {
+        let sessions: Vec<Result<SessionReplay>> = a
+            .sessions
+            .par_iter()
+            .map(|p| {
+                let r = replay_session(p, &opts.replay);
+                if let Some(pb) = &pb {
+                    pb.inc(1);
+                }
+                r
+            })
+            .collect();
+        let sessions = sessions.into_iter().collect::<Result<Vec<_>>>()?;
+        Ok(fit_replays(sessions, &opts))
+    })??;
+    if let Some(pb) = pb {
+        pb.finish_and_clear();
+    }
+    for s in &report.sessions {
+        if let crate::replay::SegmentationUsed::Signals { reason } = &s.segmentation {
+            tracing::warn!("{}: windows from signals: {reason}", s.path.display());
+        }
+        for n in &s.notes {
+            tracing::warn!("{}: {n}", s.path.display());
+        }
+    }
+    let written = write_outputs(&report, &a.out)?;
+    tracing::info!("wrote {} files to {}", written.len(), a.out.display());
+    print!("{}", fit_table(&report));
+    let problems = report.problems();
+    for p in &problems {
+        tracing::warn!("{p}");
+    }
+    Ok(if problems.is_empty() {
+        EXIT_OK
+    } else {
+        EXIT_INCOMPLETE
+    })
+}

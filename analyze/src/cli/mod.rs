@@ -1,0 +1,211 @@
+//! The `imurig-analyze` command line (clap derive): `fit` and `segments`, their arguments, and
+//! [`run`], which `main.rs` calls. Results go to stdout and files, diagnostics to stderr
+//! (tracing). Exit codes (DESIGN.md): 0 ok, 1 failure, 2 bad usage or bad input, 3 completed
+//! but some data was lost or skipped.
+
+pub mod fit;
+pub mod segments;
+
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+
+use crate::error::{Error, Result};
+use crate::fit::Method;
+use crate::replay::{ReplayOptions, SegmentSource};
+
+/// Exit code: success.
+pub const EXIT_OK: u8 = 0;
+/// Exit code: failure.
+pub const EXIT_FAILURE: u8 = 1;
+/// Exit code: bad usage or bad input.
+pub const EXIT_BAD_INPUT: u8 = 2;
+/// Exit code: completed, but some data was lost or skipped.
+pub const EXIT_INCOMPLETE: u8 = 3;
+
+/// imurig analyzer: segments calibration sessions (MCAP) and fits IMU scale, misalignment and
+/// bias with honest uncertainty.
+#[derive(Debug, Parser)]
+#[command(
+    name = "imurig-analyze",
+    version,
+    after_help = "Examples:\n  \
+        imurig-analyze segments run1.mcap                  windows found from the session events\n  \
+        imurig-analyze segments run1.mcap --from both      ... and where the signals disagree\n  \
+        imurig-analyze fit run1.mcap run2.mcap --out cal/  pooled rig fit per sensor and range\n\n\
+        Exit codes: 0 ok, 1 failure, 2 bad usage or bad input, 3 completed but some data was lost\n\
+        or skipped (truncated file, dropped samples, skipped windows or fits; listed on stderr\n\
+        and in summary.json)."
+)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Fit S and b per sensor, instrument and range from one or more sessions.
+    Fit(fit::FitArgs),
+    /// Print the windows found in a session.
+    Segments(segments::SegmentsArgs),
+    // IMPORT: provided by the import module (`crate::import::{ImportArgs, run_import}`).
+    #[command(about = crate::import::IMPORT_ABOUT, after_help = crate::import::IMPORT_AFTER_HELP)]
+    /// Convert a delimited text log into a session.
+    Import(crate::import::ImportArgs),
+}
+
+/// `--method`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum MethodArg {
+    /// Known references from the rig poses (the thesis method).
+    Rig,
+    /// Rig-free: calibrated accelerometer norm = local g (accelerometer only for now).
+    GravityNorm,
+    /// Six faces (found from the rig references); accelerometer only for rig sessions.
+    Ferraris,
+}
+
+impl From<MethodArg> for Method {
+    fn from(m: MethodArg) -> Self {
+        match m {
+            MethodArg::Rig => Method::Rig,
+            MethodArg::GravityNorm => Method::GravityNorm,
+            MethodArg::Ferraris => Method::Ferraris,
+        }
+    }
+}
+
+/// `--from`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum FromArg {
+    /// Session events (falls back to signals when a session has none).
+    Markers,
+    /// The signals alone.
+    Signals,
+    /// Both, and report where they disagree.
+    Both,
+}
+
+impl From<FromArg> for SegmentSource {
+    fn from(f: FromArg) -> Self {
+        match f {
+            FromArg::Markers => SegmentSource::Markers,
+            FromArg::Signals => SegmentSource::Signals,
+            FromArg::Both => SegmentSource::Both,
+        }
+    }
+}
+
+/// Margins and flags shared by the subcommands.
+#[derive(Debug, Clone, Args)]
+pub struct WindowArgs {
+    /// Seconds cut from the start of a static window (settling after the move).
+    #[arg(long, default_value_t = 1.0, value_name = "S")]
+    pub settle_s: f64,
+    /// Seconds cut from the start of a spin window (ramp to the commanded rate).
+    #[arg(long, default_value_t = 2.0, value_name = "S")]
+    pub ramp_s: f64,
+    /// Seconds cut from the end of every window.
+    #[arg(long, default_value_t = 0.2, value_name = "S")]
+    pub tail_s: f64,
+    /// Shortest window kept after trimming, seconds (shorter ones are flagged).
+    #[arg(long, default_value_t = 1.0, value_name = "S")]
+    pub min_window_s: f64,
+    /// Worker threads (default: all cores).
+    #[arg(long, short = 'j', value_name = "N")]
+    pub jobs: Option<usize>,
+}
+
+fn ns(s: f64, name: &str) -> Result<i64> {
+    if s.is_finite() && s >= 0.0 {
+        Ok((s * 1e9).round() as i64)
+    } else {
+        Err(Error::InvalidInput {
+            name: name.to_owned(),
+            expected: "a finite number of seconds >= 0".to_owned(),
+            got: s.to_string(),
+        })
+    }
+}
+
+impl WindowArgs {
+    /// Replay options from the arguments.
+    pub fn replay_options(&self, source: SegmentSource) -> Result<ReplayOptions> {
+        let mut o = ReplayOptions {
+            source,
+            ..ReplayOptions::default()
+        };
+        o.margins.static_settle_ns = ns(self.settle_s, "--settle-s")?;
+        o.margins.spin_ramp_ns = ns(self.ramp_s, "--ramp-s")?;
+        o.margins.static_tail_ns = ns(self.tail_s, "--tail-s")?;
+        o.margins.spin_tail_ns = o.margins.static_tail_ns;
+        o.margins.min_duration_ns = ns(self.min_window_s, "--min-window-s")?;
+        Ok(o)
+    }
+
+    /// Runs `f` in a rayon pool of `--jobs` threads.
+    pub fn in_pool<T: Send>(&self, f: impl FnOnce() -> T + Send) -> Result<T> {
+        let mut b = rayon::ThreadPoolBuilder::new();
+        if let Some(n) = self.jobs {
+            if n == 0 {
+                return Err(Error::InvalidInput {
+                    name: "--jobs".to_owned(),
+                    expected: "at least 1".to_owned(),
+                    got: "0".to_owned(),
+                });
+            }
+            b = b.num_threads(n);
+        }
+        let pool = b.build().map_err(|e| Error::InvalidInput {
+            name: "--jobs".to_owned(),
+            expected: "a thread pool".to_owned(),
+            got: e.to_string(),
+        })?;
+        Ok(pool.install(f))
+    }
+}
+
+/// Exit code for an error: 2 for bad input (unreadable session, invalid argument), else 1.
+pub fn exit_code_of(e: &Error) -> u8 {
+    match e {
+        Error::BadSession { .. } | Error::InvalidInput { .. } => EXIT_BAD_INPUT,
+        Error::Import(e) => e.exit_code(),
+        _ => EXIT_FAILURE,
+    }
+}
+
+/// Runs a parsed command line; returns the exit code. Errors are printed by the caller.
+pub fn run(cli: Cli) -> Result<u8> {
+    match cli.command {
+        Command::Fit(a) => fit::run_fit(&a),
+        Command::Segments(a) => segments::run_segments(&a),
+        Command::Import(a) => {
+            let report = crate::import::run_import(&a)?;
+            print!("{report}");
+            Ok(if report.lost_data() {
+                EXIT_INCOMPLETE
+            } else {
+                EXIT_OK
+            })
+        }
+    }
+}
+
+/// Checks the session paths exist before any work, naming the first missing one.
+pub fn check_inputs(paths: &[PathBuf]) -> Result<()> {
+    for p in paths {
+        if !p.is_file() {
+            return Err(Error::BadSession {
+                path: p.display().to_string(),
+                message: if p.exists() {
+                    "not a file".to_owned()
+                } else {
+                    "no such file".to_owned()
+                },
+            });
+        }
+    }
+    Ok(())
+}

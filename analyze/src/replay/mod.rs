@@ -1,0 +1,322 @@
+//! Session replay: streams session files (MCAP) and reduces every sensor's samples to window
+//! statistics with the rig references, in bounded memory.
+//!
+//! - Windows come from the session events ([`events`]: `STATIC_BEGIN..END`,
+//!   `SPIN_BEGIN..END`, trimmed by the settle/ramp and tail margins while streaming, see
+//!   [`accumulate`]) or, for sessions without events or when asked for, from the signals alone
+//!   ([`signals`]). A session without window markers falls back to signals and says so in
+//!   [`SessionReplay::segmentation`].
+//! - Per sensor ([`sensors`]): ranges from the IMU record and `RANGE_CHANGE` events, sequence
+//!   gaps counted as dropped samples, readings near the nominal full scale counted as clipped.
+//! - References ([`references`]) from `imurig_schemas::rig`, the pose's encoder angles, the
+//!   mounting, local g and latitude.
+//! - After the pass, static windows whose accelerometer variance is far above the sensor's
+//!   typical static variance, and spins whose rate is not steady, are flagged `motion`.
+//!
+//! A truncated file is replayed up to its last complete chunk and the truncation is reported.
+//! Files are replayed in parallel by [`replay_sessions`] (rayon); within a file one sequential
+//! read serves every sensor (decompression dominates, so reading a chunk once is cheaper than
+//! a reader per sensor); the fits then run per sensor in parallel (see [`crate::pipeline`]).
+//!
+//! ```no_run
+//! use imurig_analyze::replay::{ReplayOptions, replay_session};
+//! let r = replay_session("session.mcap".as_ref(), &ReplayOptions::default())?;
+//! for w in &r.windows {
+//!     println!("{} {} n={}", w.sensor_id, w.mean.label, w.mean.accel.count());
+//! }
+//! # Ok::<(), imurig_analyze::Error>(())
+//! ```
+
+pub mod accumulate;
+pub mod events;
+pub mod references;
+pub mod sensors;
+pub mod signals;
+pub mod types;
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use imurig_schemas::SessionReader;
+use imurig_schemas::rig::GimbalChain;
+use rayon::prelude::*;
+
+use crate::error::{Error, Result};
+use crate::segment::{WindowKind, compare_windows};
+
+pub use types::{
+    PoseInfo, ReplayOptions, ReplayedWindow, SegmentSource, SegmentationUsed, SensorTotals,
+    SessionReplay, WindowOrigin,
+};
+
+use events::ClosedWindow;
+use sensors::SensorState;
+
+fn bad(path: &Path, e: &imurig_schemas::Error) -> Error {
+    Error::BadSession {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    }
+}
+
+/// Opens a session and checks it is one (exists, MCAP, `ros2` profile, known major version).
+pub fn open_session(path: &Path) -> Result<SessionReader> {
+    if !path.exists() {
+        return Err(Error::BadSession {
+            path: path.display().to_string(),
+            message: "no such file".to_owned(),
+        });
+    }
+    SessionReader::open(path).map_err(|e| bad(path, &e))
+}
+
+struct Context {
+    session_id: String,
+    site: Option<imurig_schemas::SiteRecord>,
+    imus: BTreeMap<String, imurig_schemas::ImuRecord>,
+    chain: Option<GimbalChain>,
+    notes: Vec<String>,
+}
+
+fn read_context(path: &Path, reader: &SessionReader) -> Result<Context> {
+    let session = reader.session().map_err(|e| bad(path, &e))?;
+    let mut notes = Vec::new();
+    let site = match reader.site() {
+        Ok(s) => Some(s),
+        Err(e) => {
+            notes.push(format!("no usable site record: {e}"));
+            None
+        }
+    };
+    let imus = reader.imu_records().map_err(|e| bad(path, &e))?;
+    let chain = if let Ok(rig) = reader.rig() {
+        match GimbalChain::from_rig(&rig) {
+            Ok(c) => Some(c),
+            Err(e) => {
+                notes.push(format!("rig record: {e}"));
+                None
+            }
+        }
+    } else {
+        notes.push("no imurig.rig record: assuming the default chain z, x, y".to_owned());
+        Some(GimbalChain::nominal())
+    };
+    Ok(Context {
+        session_id: session.session_id,
+        site,
+        imus,
+        chain,
+        notes,
+    })
+}
+
+fn compare_all(
+    markers: &[ReplayedWindow],
+    signals: &[ReplayedWindow],
+    tolerance_ns: i64,
+) -> BTreeMap<String, Vec<crate::segment::Disagreement>> {
+    let ids: std::collections::BTreeSet<&String> = markers
+        .iter()
+        .chain(signals)
+        .map(|w| &w.sensor_id)
+        .collect();
+    let mut out = BTreeMap::new();
+    for id in ids {
+        let pick = |ws: &[ReplayedWindow]| {
+            ws.iter()
+                .filter(|w| &w.sensor_id == id)
+                .map(|w| to_window(&w.mean))
+                .collect::<Vec<_>>()
+        };
+        out.insert(
+            id.clone(),
+            compare_windows(&pick(markers), &pick(signals), tolerance_ns),
+        );
+    }
+    out
+}
+
+/// Replays one session file.
+pub fn replay_session(path: &Path, opts: &ReplayOptions) -> Result<SessionReplay> {
+    let mut reader = open_session(path)?;
+    let Context {
+        session_id,
+        site,
+        imus,
+        chain,
+        mut notes,
+    } = read_context(path, &reader)?;
+    let initial: BTreeMap<String, SensorState> = imus
+        .iter()
+        .map(|(id, r)| {
+            (
+                id.clone(),
+                SensorState::new(id, Some(r), opts.clip_fraction),
+            )
+        })
+        .collect();
+    let mut states = initial.clone();
+    // The marker pass always runs: it also counts samples, gaps and clipping per sensor.
+    let pass =
+        events::run_marker_pass(&mut reader, &mut states, opts).map_err(|e| bad(path, &e))?;
+    notes.extend(pass.notes);
+    let segmentation = if opts.source == SegmentSource::Signals {
+        SegmentationUsed::Signals {
+            reason: "asked for (--from signals)".to_owned(),
+        }
+    } else if pass.markers_seen == 0 {
+        SegmentationUsed::Signals {
+            reason: "the session has no window markers (STATIC_/SPIN_BEGIN/END)".to_owned(),
+        }
+    } else {
+        SegmentationUsed::Markers
+    };
+    let marker_windows = pass.windows;
+    let want_signals =
+        opts.source != SegmentSource::Markers || segmentation != SegmentationUsed::Markers;
+    let signal_windows = if want_signals {
+        signals::run_signal_pass(&mut reader, &initial, &imus, opts)?
+    } else {
+        Vec::new()
+    };
+    let build = |ws: Vec<ClosedWindow>| -> Vec<ReplayedWindow> {
+        let mut out: Vec<ReplayedWindow> = ws
+            .into_iter()
+            .map(|w| to_replayed(w, &session_id, chain.as_ref(), site.as_ref(), &imus))
+            .collect();
+        flag_motion_windows(&mut out, opts);
+        out.sort_by_key(ReplayedWindow::sort_key);
+        out
+    };
+    let marker_windows = build(marker_windows);
+    let signal_windows = build(signal_windows);
+    let disagreements = if opts.source == SegmentSource::Both {
+        compare_all(&marker_windows, &signal_windows, opts.compare_tolerance_ns)
+    } else {
+        BTreeMap::new()
+    };
+    let (windows, signal_windows) = if segmentation == SegmentationUsed::Markers {
+        (marker_windows, signal_windows)
+    } else {
+        (signal_windows, Vec::new())
+    };
+    let sensors = states
+        .into_iter()
+        .map(|(id, st)| {
+            (
+                id,
+                SensorTotals {
+                    samples: st.samples,
+                    dropped: st.dropped,
+                    clipped: st.clipped,
+                    reordered: st.reordered,
+                },
+            )
+        })
+        .collect();
+    Ok(SessionReplay {
+        path: path.to_owned(),
+        session_id,
+        site,
+        imus,
+        segmentation,
+        windows,
+        signal_windows,
+        disagreements,
+        sensors,
+        truncated: reader.truncated().cloned(),
+        notes,
+    })
+}
+
+fn to_window(m: &crate::fit::WindowMean) -> crate::segment::Window {
+    let mut w = crate::segment::Window::new(m.kind, m.span_ns.0, m.span_ns.1, m.label.clone());
+    w.flags = m.flags;
+    w
+}
+
+fn to_replayed(
+    w: ClosedWindow,
+    session: &str,
+    chain: Option<&GimbalChain>,
+    site: Option<&imurig_schemas::SiteRecord>,
+    imus: &BTreeMap<String, imurig_schemas::ImuRecord>,
+) -> ReplayedWindow {
+    let markers = w.origin == WindowOrigin::Markers;
+    let refs = if markers {
+        references::references(
+            w.mean.kind,
+            w.pose.as_ref(),
+            w.spin_rate_radps,
+            chain,
+            site,
+            imus.get(&w.sensor_id),
+        )
+    } else {
+        references::References {
+            accel: None,
+            gyro: None,
+            note: Some("signal windows have no pose".to_owned()),
+        }
+    };
+    ReplayedWindow {
+        session: session.to_owned(),
+        sensor_id: w.sensor_id,
+        accel_range_g: w.accel_range_g,
+        gyro_range_dps: w.gyro_range_dps,
+        origin: w.origin,
+        step_index: markers.then_some(w.step_index),
+        marker_span_ns: markers.then_some(w.marker_span_ns),
+        mean: w.mean,
+        spin_rate_radps: w.spin_rate_radps,
+        pose: w.pose,
+        accel_reference: refs.accel,
+        gyro_reference: refs.gyro,
+        reference_note: refs.note,
+    }
+}
+
+/// Flags `motion` on static windows whose accelerometer variance magnitude exceeds
+/// `static_motion_multiple` x the median of the sensor's static windows (same accelerometer
+/// range), and on spins whose gyro standard deviation exceeds `spin_rel_std` x the rate.
+fn flag_motion_windows(ws: &mut [ReplayedWindow], opts: &ReplayOptions) {
+    let mut medians: BTreeMap<(String, u16), f64> = BTreeMap::new();
+    let mut groups: BTreeMap<(String, u16), Vec<f64>> = BTreeMap::new();
+    for w in ws
+        .iter()
+        .filter(|w| w.kind() == WindowKind::Static && w.mean.accel.count() > 1)
+    {
+        groups
+            .entry((w.sensor_id.clone(), w.accel_range_g))
+            .or_default()
+            .push(w.mean.accel.variance().norm());
+    }
+    for (k, mut v) in groups {
+        v.sort_by(f64::total_cmp);
+        medians.insert(k, v[v.len() / 2]);
+    }
+    for w in ws.iter_mut() {
+        match w.kind() {
+            WindowKind::Static => {
+                if let Some(&m) = medians.get(&(w.sensor_id.clone(), w.accel_range_g))
+                    && w.mean.accel.count() > 1
+                    && w.mean.accel.variance().norm() > opts.static_motion_multiple * m
+                {
+                    w.mean.flags.motion = true;
+                }
+            }
+            WindowKind::Spin => {
+                let rate = w.mean.gyro.mean().norm();
+                let std = w.mean.gyro.variance().norm().sqrt();
+                if w.mean.gyro.count() > 1 && std > opts.spin_rel_std * rate {
+                    w.mean.flags.motion = true;
+                }
+            }
+        }
+    }
+}
+
+/// Replays several files in parallel (rayon's current pool); results in input order.
+pub fn replay_sessions(paths: &[PathBuf], opts: &ReplayOptions) -> Vec<Result<SessionReplay>> {
+    paths.par_iter().map(|p| replay_session(p, opts)).collect()
+}
