@@ -299,6 +299,7 @@ fn positive(what: &str, s: &str) -> Result<f64, ImportError> {
 }
 
 #[cfg(test)]
+#[allow(clippy::float_cmp)] // the conversions are exact formulas
 mod tests {
     use super::*;
 
