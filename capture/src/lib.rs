@@ -6,11 +6,14 @@
 //!   over any byte stream (serial port, TCP, pseudo-terminal, in-process pipe).
 //! - [`config`]: the rig configuration (TOML).
 //! - [`plan`]: calibration plans (built-in and TOML) and their duration estimate.
+//! - [`protocol`]: byte formats shared by the simulated devices and the drivers (one IRF1
+//!   codec for both sides).
 
 pub mod config;
 pub mod drivers;
 pub mod error;
 pub mod plan;
+pub mod protocol;
 pub mod sim;
 
 pub use error::{Error, Result};

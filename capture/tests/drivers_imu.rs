@@ -7,16 +7,16 @@ use std::os::unix::net::UnixStream;
 use std::time::Duration;
 
 use imurig_capture::Error;
-use imurig_capture::drivers::imu::irf1::{FRAME_LEN, crc16_ccitt_false};
 use imurig_capture::drivers::imu::{
     AccelUnit, G0_MPS2, GyroUnit, ImuSource, Irf1Decoder, Irf1Event, Irf1Frame, Irf1Imu, MagUnit,
     TextFormat, TextImu, TimeUnit,
 };
+use imurig_capture::protocol::irf1::{FRAME_LEN, crc16_ccitt_false};
 
 fn frame(seq: u32) -> Irf1Frame {
     Irf1Frame {
-        timestamp_us: 1_000_000 + u64::from(seq) * 7000,
-        sequence: seq,
+        device_time_us: 1_000_000 + u64::from(seq) * 7000,
+        seq,
         accel: [0, 0, 16384],
         gyro: [131, -262, 0],
         mag: [100, 0, -100],
@@ -77,7 +77,7 @@ fn decoder_resyncs_after_garbage_and_bad_crc() {
     for chunk in bytes.chunks(7) {
         d.push(chunk);
         while let Some(f) = d.next_frame() {
-            got.push(f.sequence);
+            got.push(f.seq);
         }
     }
     assert_eq!(got, [1, 3]);
@@ -110,9 +110,9 @@ fn decoder_passes_text_answers_between_frames() {
     d.push(&frame(1).encode());
     d.push(b"OK\r\n");
     d.push(&frame(2).encode());
-    assert!(matches!(d.next_event(), Some(Irf1Event::Frame(f)) if f.sequence == 1));
+    assert!(matches!(d.next_event(), Some(Irf1Event::Frame(f)) if f.seq == 1));
     assert_eq!(d.next_event(), Some(Irf1Event::Text("OK".into())));
-    assert!(matches!(d.next_event(), Some(Irf1Event::Frame(f)) if f.sequence == 2));
+    assert!(matches!(d.next_event(), Some(Irf1Event::Frame(f)) if f.seq == 2));
     assert_eq!(d.next_event(), None);
 }
 

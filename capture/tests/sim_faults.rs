@@ -13,8 +13,8 @@ mod sim_common;
 use std::io::{ErrorKind, Read, Write};
 use std::time::Duration;
 
+use imurig_capture::protocol::irf1::{FLAG_ACCEL_SAT, FLAG_GYRO_SAT};
 use imurig_capture::sim::faults::{DisconnectFault, StallFault, TimedFault};
-use imurig_capture::sim::imu_frame::{FLAG_ACCEL_SAT, FLAG_GYRO_SAT};
 use imurig_capture::sim::{FrameDecoder, ImuFrame, SimFaults, SimHandle, SimRigConfig};
 use sim_common::{ask, read_frames, read_lines, setup_xy};
 

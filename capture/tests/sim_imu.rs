@@ -11,7 +11,7 @@
 
 mod sim_common;
 
-use imurig_capture::sim::imu_frame::{FLAG_GYRO_SAT, FLAG_MAG, decode_frame};
+use imurig_capture::protocol::irf1::{FLAG_GYRO_SAT, FLAG_MAG, decode_frame};
 use imurig_capture::sim::{FrameDecoder, ImuFrame, Pose, SimHandle, SimRigConfig};
 use sim_common::{ask, move_to, setup_xy};
 

@@ -9,10 +9,10 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 
 use super::gimbal::rotation_from_rpy_deg;
-use super::imu_frame::{FLAG_ACCEL_SAT, FLAG_GYRO_SAT, FLAG_MAG, G0, ImuFrame, lsb_per_unit};
 use super::presets::ImuSpec;
 use super::rig_config::SimImuConfig;
 use super::truth::{ImuTruth, RangeTruth};
+use crate::protocol::irf1::{FLAG_ACCEL_SAT, FLAG_GYRO_SAT, FLAG_MAG, G0, ImuFrame, lsb_per_unit};
 
 const DEG: f64 = std::f64::consts::PI / 180.0;
 /// Correlation time of the bias-instability process, s.
@@ -125,7 +125,7 @@ fn to_rows(m: &Matrix3<f64>) -> [[f64; 3]; 3] {
 impl ImuModel {
     /// Build from configuration; truth drawn from `truth_rng`, noise from `noise_rng`.
     pub fn new(cfg: &SimImuConfig, truth_rng: &mut ChaCha8Rng, noise_rng: ChaCha8Rng) -> Self {
-        let spec = cfg.preset.spec();
+        let spec = cfg.spec();
         let rate_hz = cfg.sample_rate_hz.unwrap_or(spec.sample_rate_hz);
         let r = truth_rng;
         let base_a = draw_s(r, 0.03);
@@ -165,7 +165,10 @@ impl ImuModel {
         let drift_ppm = cfg
             .clock_drift_ppm
             .unwrap_or_else(|| r.random_range(-1.0..=1.0) * spec.clock_drift_ppm_max);
-        let nominal = rotation_from_rpy_deg(cfg.mounting_rpy_deg);
+        let nominal = cfg.mounting_matrix.map_or_else(
+            || rotation_from_rpy_deg(cfg.mounting_rpy_deg),
+            |m| Rotation3::from_matrix_unchecked(Matrix3::from_fn(|r, c| m[r][c])),
+        );
         let e = cfg.mounting_error_deg;
         let err = if e > 0.0 {
             let n: Vector3<f64> = normal3(r) * e.to_radians();

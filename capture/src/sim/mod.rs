@@ -13,8 +13,11 @@
 //! - [`serve_on_ptys`] serves the same devices on pseudo-terminals in real time
 //!   (`imurig-capture sim-devices`); [`PtyServer::paths`] and
 //!   [`PtyServer::rig_toml_snippet`] tell where.
-//! - [`imu_frame`] holds the "IRF1" frame encoder, [`decode_frame`], the resynchronising
-//!   [`FrameDecoder`] and the CRC, shared with the drivers.
+//! - The "IRF1" frame encoder, [`decode_frame`], the resynchronising [`FrameDecoder`] and
+//!   the CRC live in [`crate::protocol::irf1`], shared with the drivers (re-exported here).
+//! - [`SimRigConfig::from_rig_config`] / [`SimHandle::from_rig`] build the simulated rig
+//!   that mirrors a rig file (same IMU ids, presets, ranges, mountings, site; `[sim]`
+//!   overrides), so `RigDrivers::open_sim` works on it.
 //! - [`SimFaults`] (in [`SimRigConfig::faults`]) injects byte loss/corruption, reply
 //!   delays, motor stalls, disconnects (silent or EOF), stopped IMU streams, saturation.
 //!
@@ -53,9 +56,9 @@
 pub mod clock;
 pub mod faulhaber;
 pub mod faults;
+pub mod from_rig;
 pub mod gimbal;
 pub mod imu_device;
-pub mod imu_frame;
 pub mod imu_model;
 pub mod inclinometer;
 pub mod motor;
@@ -66,9 +69,12 @@ pub mod rig;
 pub mod rig_config;
 pub mod truth;
 
+pub use crate::protocol::irf1::{
+    FrameDecoder, FrameError, ImuFrame, Irf1Frame, decode_frame, encode_frame,
+};
 pub use clock::{ClockMode, SimClock};
 pub use faults::SimFaults;
-pub use imu_frame::{FrameDecoder, FrameError, ImuFrame, decode_frame, encode_frame};
+pub use from_rig::SimOverrides;
 pub use port::{Device, SimPort};
 pub use presets::{ImuPreset, ImuSpec};
 pub use pty::{PtyServer, serve_on_ptys};

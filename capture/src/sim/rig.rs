@@ -11,7 +11,7 @@ use rand_chacha::ChaCha8Rng;
 use super::clock::{ClockMode, SimClock, ns_from_s};
 use super::faulhaber::{FaulhaberLine, SimDrive};
 use super::gimbal::{GimbalChain, JointState};
-use super::imu_device::SimImu;
+use super::imu_device::{CsvWriter, SimImu};
 use super::imu_model::ImuModel;
 use super::inclinometer::SimInclinometer;
 use super::port::{Device, SimPort, TimedBytes};
@@ -149,7 +149,9 @@ impl SimRig {
             .map(|(i, c)| {
                 let mut truth_rng = sub_rng(seed, 100 + i as u64);
                 let model = ImuModel::new(c, &mut truth_rng, sub_rng(seed, 200 + i as u64));
-                SimImu::new(model, c.streaming_at_start)
+                // the format was checked by `validate`
+                let csv = c.csv.as_ref().and_then(|f| CsvWriter::new(f).ok());
+                SimImu::new(model, c.streaming_at_start).with_csv(csv)
             })
             .collect();
         let mut names: Vec<String> = ["xy", "z", "incl_fork", "incl_base"]

@@ -6,7 +6,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::faults::SimFaults;
-use super::presets::ImuPreset;
+use super::presets::{ImuPreset, ImuSpec};
 
 /// The whole simulated rig.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -194,6 +194,35 @@ pub struct SimImuConfig {
     pub streaming_at_start: bool,
     /// Include the slow bias processes (instability, random walk).
     pub bias_drift: bool,
+    /// Nominal mounting as a row-major `sensor_from_fixture` rotation (the rig file's
+    /// convention); when present it replaces `mounting_rpy_deg`.
+    pub mounting_matrix: Option<[[f64; 3]; 3]>,
+    /// Accelerometer ranges the device offers, g (None = the preset's).
+    pub accel_ranges_g: Option<Vec<u16>>,
+    /// Gyroscope ranges, deg/s (None = the preset's).
+    pub gyro_ranges_dps: Option<Vec<u16>>,
+    /// ADC bits of accelerometer and gyroscope (None = the preset's).
+    pub adc_bits: Option<u8>,
+    /// Stream delimited text lines in this format instead of IRF1 frames (a phone app);
+    /// the device then ignores commands. Values are the nominal conversion of the counts.
+    pub csv: Option<crate::config::CsvConfig>,
+}
+
+impl SimImuConfig {
+    /// The preset's characteristics with this IMU's overrides (ranges, ADC bits) applied.
+    pub fn spec(&self) -> ImuSpec {
+        let mut spec = self.preset.spec();
+        if let Some(r) = &self.accel_ranges_g {
+            spec.accel_ranges_g.clone_from(r);
+        }
+        if let Some(r) = &self.gyro_ranges_dps {
+            spec.gyro_ranges_dps.clone_from(r);
+        }
+        if let Some(b) = self.adc_bits {
+            spec.adc_bits = b;
+        }
+        spec
+    }
 }
 
 impl Default for SimImuConfig {
@@ -212,6 +241,11 @@ impl Default for SimImuConfig {
             drop_sample_rate: 0.0,
             streaming_at_start: false,
             bias_drift: true,
+            mounting_matrix: None,
+            accel_ranges_g: None,
+            gyro_ranges_dps: None,
+            adc_bits: None,
+            csv: None,
         }
     }
 }
@@ -309,7 +343,25 @@ impl SimRigConfig {
             if ["xy", "z", "incl_fork", "incl_base"].contains(&imu.id.as_str()) {
                 return bad(format!("imu id {:?} clashes with a line name", imu.id));
             }
-            let spec = imu.preset.spec();
+            let spec = imu.spec();
+            if spec.accel_ranges_g.is_empty() || spec.gyro_ranges_dps.is_empty() {
+                return bad(format!("imu {}: needs at least one range each", imu.id));
+            }
+            if !(2..=16).contains(&spec.adc_bits) {
+                return bad(format!(
+                    "imu {}: adc_bits expected 2..=16, got {}",
+                    imu.id, spec.adc_bits
+                ));
+            }
+            if let Some(m) = &imu.mounting_matrix {
+                crate::config::mounting::check_rotation(m).map_err(|e| {
+                    crate::Error::Invalid(format!("imu {}: mounting_matrix: {e}", imu.id))
+                })?;
+            }
+            if let Some(csv) = &imu.csv {
+                super::imu_device::CsvWriter::new(csv)
+                    .map_err(|e| crate::Error::Invalid(format!("imu {}: csv: {e}", imu.id)))?;
+            }
             let rate = imu.sample_rate_hz.unwrap_or(spec.sample_rate_hz);
             if !(rate > 0.0 && rate <= spec.max_sample_rate_hz) {
                 return bad(format!(

@@ -1,6 +1,15 @@
 //! The "IRF1" framed binary IMU sample (46 bytes, see `docs/PROTOCOLS.md`): encoder, decoder,
-//! a resynchronising stream decoder, and CRC-16/CCITT-FALSE. Shared by the simulated IMU and
-//! the recorder's IMU driver.
+//! a resynchronising stream decoder, and CRC-16/CCITT-FALSE. The simulated IMU
+//! (`sim::imu_device`) writes it and the IMU driver (`drivers::imu::Irf1Imu`) reads it.
+//!
+//! Layout (little-endian): sync `A5 5A`, version 1, payload length 40, timestamp u64 us,
+//! sequence u32, accel/gyro/mag 3 x i16 each, accel range u16 g, gyro range u16 deg/s,
+//! temperature i16 (0.01 deg C), ADC bits u8, flags u8 (bit0 mag present, bit1 accel
+//! saturated, bit2 gyro saturated), reserved u16, CRC-16/CCITT-FALSE over bytes 2..44.
+//!
+//! The stream decoder also passes through short ASCII lines (`OK`, `ERR`, `ID=...`) that
+//! the device sends between frames in answer to commands: a line is recognised only at a
+//! frame boundary, as printable ASCII ending in `\n`, at most [`MAX_TEXT`] bytes.
 
 /// Total frame length in bytes.
 pub const FRAME_LEN: usize = 46;
@@ -16,10 +25,14 @@ pub const FLAG_MAG: u8 = 1;
 pub const FLAG_ACCEL_SAT: u8 = 2;
 /// Flag bit: gyroscope saturated in this sample.
 pub const FLAG_GYRO_SAT: u8 = 4;
+/// Longest text line accepted between frames, bytes.
+pub const MAX_TEXT: usize = 64;
+/// Magnetometer nominal scale, tesla per count (0.3 uT, the MPU-9150's AK8975).
+pub const MAG_T_PER_COUNT: f64 = 0.3e-6;
 
 /// One decoded IMU sample, raw device units.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub struct ImuFrame {
+pub struct Irf1Frame {
     /// Device clock, microseconds since device power-on.
     pub device_time_us: u64,
     /// Sequence number (+1 per sample, wraps).
@@ -42,7 +55,7 @@ pub struct ImuFrame {
     pub flags: u8,
 }
 
-impl ImuFrame {
+impl Irf1Frame {
     /// Nominal accelerometer sensitivity, counts per g.
     pub fn accel_lsb_per_g(&self) -> f64 {
         lsb_per_unit(self.adc_bits, f64::from(self.accel_range_g))
@@ -64,7 +77,20 @@ impl ImuFrame {
         let k = std::f64::consts::PI / 180.0 / self.gyro_lsb_per_dps();
         self.gyro.map(|c| f64::from(c) * k)
     }
+
+    /// Magnetometer in tesla at [`MAG_T_PER_COUNT`], when the frame says one is present.
+    pub fn mag_t(&self) -> Option<[f64; 3]> {
+        (self.flags & FLAG_MAG != 0).then(|| self.mag.map(|c| f64::from(c) * MAG_T_PER_COUNT))
+    }
+
+    /// Encode into the 46 frame bytes (same as [`encode_frame`]).
+    pub fn encode(&self) -> [u8; FRAME_LEN] {
+        encode_frame(self)
+    }
 }
+
+/// The former name of [`Irf1Frame`] on the simulator side.
+pub type ImuFrame = Irf1Frame;
 
 /// Standard gravity used by the nominal device conversion, m/s^2.
 pub const G0: f64 = 9.80665;
@@ -150,7 +176,7 @@ pub fn crc16_ccitt_false(data: &[u8]) -> u16 {
 }
 
 /// Encode a frame into its 46 bytes.
-pub fn encode_frame(f: &ImuFrame) -> [u8; FRAME_LEN] {
+pub fn encode_frame(f: &Irf1Frame) -> [u8; FRAME_LEN] {
     let mut b = [0u8; FRAME_LEN];
     b[0..2].copy_from_slice(&SYNC);
     b[2] = FRAME_VERSION;
@@ -181,7 +207,7 @@ fn u16_at(b: &[u8], o: usize) -> u16 {
 }
 
 /// Decode one frame from the start of `bytes` (at least 46 bytes).
-pub fn decode_frame(bytes: &[u8]) -> Result<ImuFrame, FrameError> {
+pub fn decode_frame(bytes: &[u8]) -> Result<Irf1Frame, FrameError> {
     if bytes.len() < FRAME_LEN {
         return Err(FrameError::TooShort(bytes.len()));
     }
@@ -204,7 +230,7 @@ pub fn decode_frame(bytes: &[u8]) -> Result<ImuFrame, FrameError> {
     t.copy_from_slice(&b[4..12]);
     let mut s = [0u8; 4];
     s.copy_from_slice(&b[12..16]);
-    Ok(ImuFrame {
+    Ok(Irf1Frame {
         device_time_us: u64::from_le_bytes(t),
         seq: u32::from_le_bytes(s),
         accel: [i16_at(b, 16), i16_at(b, 18), i16_at(b, 20)],
@@ -218,8 +244,22 @@ pub fn decode_frame(bytes: &[u8]) -> Result<ImuFrame, FrameError> {
     })
 }
 
-/// Stream decoder: feed arbitrary chunks, take whole frames out. Resynchronises on the sync
-/// bytes after garbage or a bad checksum, and counts what it skipped.
+/// What the stream decoder found next.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Irf1Event {
+    /// A frame with a valid checksum.
+    Frame(Irf1Frame),
+    /// A text line between frames (command answer), without its line end.
+    Text(String),
+}
+
+fn printable(b: u8) -> bool {
+    (0x20..=0x7E).contains(&b) || b == b'\r'
+}
+
+/// Stream decoder: feed arbitrary chunks, take whole frames (and the text lines between
+/// them) out. Resynchronises on the sync bytes after garbage or a bad checksum, and counts
+/// what it rejected and skipped.
 #[derive(Debug, Default, Clone)]
 pub struct FrameDecoder {
     buf: Vec<u8>,
@@ -250,31 +290,77 @@ impl FrameDecoder {
         &self.buf[self.start..]
     }
 
-    /// Next whole valid frame, if any.
-    pub fn next_frame(&mut self) -> Option<ImuFrame> {
+    fn skip(&mut self, n: usize) {
+        self.start += n;
+        self.skipped_bytes += n as u64;
+    }
+
+    /// The next valid frame or text line, if enough bytes are buffered.
+    pub fn next_event(&mut self) -> Option<Irf1Event> {
         loop {
             let rest = &self.buf[self.start..];
-            let pos = rest.windows(2).position(|w| w == SYNC);
-            let Some(pos) = pos else {
-                // keep a trailing 0xA5 that may start the next sync
-                let keep = usize::from(rest.last() == Some(&SYNC[0]));
-                let skip = rest.len() - keep;
-                self.skipped_bytes += skip as u64;
-                self.start += skip;
-                return None;
-            };
-            self.skipped_bytes += pos as u64;
-            self.start += pos;
-            let rest = &self.buf[self.start..];
-            if rest.len() < FRAME_LEN {
-                return None;
+            let first = *rest.first()?;
+            if first == SYNC[0] {
+                if rest.len() < 2 {
+                    return None;
+                }
+                if rest[1] != SYNC[1] {
+                    self.skip(1);
+                    continue;
+                }
+                if rest.len() >= 4 && (rest[2] != FRAME_VERSION || rest[3] != PAYLOAD_LEN) {
+                    self.bad_frames += 1;
+                    self.skip(1);
+                    continue;
+                }
+                if rest.len() < FRAME_LEN {
+                    return None;
+                }
+                if let Ok(f) = decode_frame(rest) {
+                    self.start += FRAME_LEN;
+                    return Some(Irf1Event::Frame(f));
+                }
+                self.bad_frames += 1;
+                self.skip(1);
+                continue;
             }
-            if let Ok(f) = decode_frame(rest) {
-                self.start += FRAME_LEN;
-                return Some(f);
+            if first == b'\n' {
+                self.start += 1;
+                continue;
             }
-            self.bad_frames += 1;
-            self.start += 1;
+            if !printable(first) {
+                // garbage: skip to the next sync candidate or printable byte
+                let n = rest
+                    .iter()
+                    .position(|&b| b == SYNC[0] || b == b'\n' || printable(b))
+                    .unwrap_or(rest.len());
+                self.skip(n);
+                continue;
+            }
+            // a text line candidate: printable bytes up to '\n'
+            let limit = rest.len().min(MAX_TEXT + 2);
+            match rest[..limit].iter().position(|&b| !printable(b)) {
+                Some(i) if rest[i] == b'\n' => {
+                    let text = String::from_utf8_lossy(&rest[..i]).trim().to_string();
+                    self.start += i + 1;
+                    if !text.is_empty() {
+                        return Some(Irf1Event::Text(text));
+                    }
+                }
+                Some(_) => self.skip(1),
+                None if limit > MAX_TEXT => self.skip(1),
+                None => return None,
+            }
+        }
+    }
+
+    /// Next whole valid frame, if any (text lines are consumed and dropped).
+    pub fn next_frame(&mut self) -> Option<Irf1Frame> {
+        loop {
+            match self.next_event()? {
+                Irf1Event::Frame(f) => return Some(f),
+                Irf1Event::Text(_) => {}
+            }
         }
     }
 }
@@ -283,8 +369,8 @@ impl FrameDecoder {
 mod tests {
     use super::*;
 
-    fn sample() -> ImuFrame {
-        ImuFrame {
+    fn sample() -> Irf1Frame {
+        Irf1Frame {
             device_time_us: 123_456_789,
             seq: 42,
             accel: [1, -2, 16384],
@@ -339,12 +425,27 @@ mod tests {
         let mut d = FrameDecoder::new();
         d.push(b"junk\xA5");
         d.push(&bad);
-        let good = encode_frame(&ImuFrame { seq: 43, ..f });
+        let good = encode_frame(&Irf1Frame { seq: 43, ..f });
         d.push(&good[..10]);
         assert_eq!(d.next_frame(), None);
         d.push(&good[10..]);
         assert_eq!(d.next_frame().map(|x| x.seq), Some(43));
         assert!(d.bad_frames >= 1);
         assert_eq!(d.next_frame(), None);
+    }
+
+    #[test]
+    fn text_answers_between_frames_pass_through() {
+        let mut d = FrameDecoder::new();
+        let f = sample();
+        d.push(&encode_frame(&f));
+        d.push(b"OK\r\n");
+        d.push(&encode_frame(&Irf1Frame { seq: 43, ..f }));
+        assert!(matches!(d.next_event(), Some(Irf1Event::Frame(x)) if x.seq == 42));
+        assert_eq!(d.next_event(), Some(Irf1Event::Text("OK".into())));
+        assert!(matches!(d.next_event(), Some(Irf1Event::Frame(x)) if x.seq == 43));
+        assert_eq!(d.next_event(), None);
+        assert_eq!((d.bad_frames, d.skipped_bytes), (0, 0));
+        assert_eq!(f.mag_t().map(|m| m[0]), Some(5.0 * MAG_T_PER_COUNT));
     }
 }

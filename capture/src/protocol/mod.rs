@@ -1,0 +1,12 @@
+//! Byte formats shared by the simulated devices and the drivers.
+//!
+//! One implementation per wire format, so that the simulator (which writes the bytes) and
+//! the drivers (which read them) cannot drift apart. `docs/PROTOCOLS.md` is the
+//! specification; this module is its code.
+//!
+//! - [`irf1`]: the "IRF1" framed binary IMU sample (46 bytes): [`irf1::Irf1Frame`],
+//!   [`irf1::encode_frame`], [`irf1::decode_frame`], the resynchronising stream decoder
+//!   [`irf1::FrameDecoder`] (which also passes through the text answers sent between
+//!   frames) and [`irf1::crc16_ccitt_false`].
+
+pub mod irf1;

@@ -1,0 +1,368 @@
+//! The simulated rig that mirrors a rig file: [`SimRigConfig::from_rig_config`] and
+//! [`SimHandle::from_rig`].
+//!
+//! What is taken from the file:
+//! - `[site]`: gravity and latitude.
+//! - `[axes.*]`: node, gear, counts per motor revolution, counts per degree (used as the
+//!   true value), zero offset; the mechanical range is the simulator default widened to
+//!   cover the software limits. The simulator has one line `xy` (X and Y) and one line `z`,
+//!   the chain `z, x, y` and positive directions; a file that differs is refused.
+//! - `[inclinometers.*]`: `fork` (on the innermost axis) and `base` (on `base`), axes
+//!   `+x`/`+y`, their measuring range (one range for both). The simulator always has both
+//!   lines (`incl_fork`, `incl_base`); one missing from the file is simply not opened.
+//! - `[[imus]]` (as resolved into `imu_specs`): one simulated IMU per entry with the same
+//!   id; preset from the model (`generic` and unknown models use the `exls3` physics with
+//!   the file's ranges and bits), serial (else `SIM-<id>`), sample rate, ranges, ADC bits,
+//!   initial ranges, nominal mounting = `sensor_from_fixture` (true mounting = nominal plus
+//!   a [`MOUNTING_ERROR_DEG`] error drawn per seed), lever arm `[radius_m, 0, 0.02]` m in
+//!   the fixture frame. A `csv` IMU streams text lines in its `[imus.csv]` format from
+//!   power-on (it takes no commands).
+//!
+//! Then the `[sim]` table ([`SimOverrides`], seed-independent) is applied on top.
+
+use std::collections::BTreeMap;
+
+use serde::{Deserialize, Serialize};
+
+use super::faults::SimFaults;
+use super::presets::ImuPreset;
+use super::rig::SimHandle;
+use super::rig_config::{AxisConfig, SimImuConfig, SimRigConfig};
+use crate::config::{self, ImuProtocol, ImuSpec, RigConfig};
+use crate::{Error, Result};
+
+/// Mounting error of a simulated IMU (1-sigma per axis, degrees) unless `[sim.imus.<id>]`
+/// says otherwise.
+pub const MOUNTING_ERROR_DEG: f64 = 0.1;
+
+/// Height of the sensors above the gimbal centre in the fixture frame, m (lever arm z).
+const LEVER_Z_M: f64 = 0.02;
+
+/// The `[sim]` table of a rig file: seed-independent settings applied on top of what the
+/// rest of the file says. Every key is optional; unknown keys are errors.
+///
+/// ```toml
+/// [sim]
+/// seed = 7                        # default seed for tools given none (not read here)
+/// base_tilt_deg = [0.04, -0.025]  # base not level: about world x, y
+/// wobble_deg_at_250dps = 0.01
+/// reply_latency_us = 2000         # drive answer latency
+/// physics_step_us = 1000
+/// [sim.inclinometer]              # noise_deg, max_offset_deg, resolution_deg, temperature_c
+/// noise_deg = 0.004
+/// [sim.axes.x]                    # also y, z: non_orthogonality_deg, backlash_deg,
+/// backlash_deg = 0.01             # positioning_error_counts, settle_ms, true_counts_per_deg
+/// [sim.imus.exls3-a]              # per IMU id: mounting_error_deg, clock_drift_ppm,
+/// clock_drift_ppm = 20.0          # drop_sample_rate, bias_drift, lever_arm_m
+/// [sim.faults]                    # as `SimFaults` (line names xy, z, incl_<name>, IMU ids)
+/// stream_stops = [{ imu = "exls3-b", at_s = 30.0 }]
+/// ```
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SimOverrides {
+    /// Default seed for tools that are given none (the recorder's `--sim`); not used by
+    /// [`SimRigConfig::from_rig_config`], which is seed-independent.
+    pub seed: Option<u64>,
+    /// Base tilt about world x and y, degrees.
+    pub base_tilt_deg: Option<[f64; 2]>,
+    /// Base wobble at 250 deg/s, degrees.
+    pub wobble_deg_at_250dps: Option<f64>,
+    /// Drive answer latency, microseconds.
+    pub reply_latency_us: Option<u64>,
+    /// Physics step, microseconds.
+    pub physics_step_us: Option<u64>,
+    /// Inclinometer error model.
+    pub inclinometer: InclinometerOverrides,
+    /// Axis imperfections by axis name (`x`, `y`, `z`).
+    pub axes: BTreeMap<String, AxisOverrides>,
+    /// IMU settings by IMU id.
+    pub imus: BTreeMap<String, ImuOverrides>,
+    /// Fault injection.
+    pub faults: Option<SimFaults>,
+}
+
+/// `[sim.inclinometer]`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct InclinometerOverrides {
+    /// White noise per reading, degrees.
+    pub noise_deg: Option<f64>,
+    /// Largest zero offset drawn per axis, degrees.
+    pub max_offset_deg: Option<f64>,
+    /// Resolution, degrees.
+    pub resolution_deg: Option<f64>,
+    /// Temperature reported, deg C.
+    pub temperature_c: Option<f64>,
+}
+
+/// `[sim.axes.<x|y|z>]`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct AxisOverrides {
+    /// Tilt of the axis away from nominal, degrees.
+    pub non_orthogonality_deg: Option<f64>,
+    /// Backlash, degrees.
+    pub backlash_deg: Option<f64>,
+    /// Final positioning error (1-sigma), counts.
+    pub positioning_error_counts: Option<f64>,
+    /// Settling time before `p`, ms.
+    pub settle_ms: Option<f64>,
+    /// True counts per output degree (default: the file's `counts_per_degree`).
+    pub true_counts_per_deg: Option<f64>,
+}
+
+/// `[sim.imus.<id>]`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ImuOverrides {
+    /// Mounting error (1-sigma per axis), degrees.
+    pub mounting_error_deg: Option<f64>,
+    /// Device clock drift, ppm (default: drawn per seed).
+    pub clock_drift_ppm: Option<f64>,
+    /// Probability that a sample is dropped.
+    pub drop_sample_rate: Option<f64>,
+    /// Include the slow bias processes.
+    pub bias_drift: Option<bool>,
+    /// Sensor position in the fixture frame, m (instead of `[radius_m, 0, 0.02]`).
+    pub lever_arm_m: Option<[f64; 3]>,
+}
+
+impl SimOverrides {
+    /// The `[sim]` table of `rig` (defaults when absent).
+    pub fn from_rig(rig: &RigConfig) -> Result<Self> {
+        let Some(table) = &rig.sim else {
+            return Ok(Self::default());
+        };
+        toml::Value::Table(table.clone())
+            .try_into()
+            .map_err(|e: toml::de::Error| Error::Config {
+                path: rig.source_path.clone(),
+                message: format!("[sim]: {e}"),
+            })
+    }
+
+    fn apply(&self, cfg: &mut SimRigConfig) -> std::result::Result<(), String> {
+        if let Some(v) = self.base_tilt_deg {
+            cfg.base_tilt_deg = v;
+        }
+        if let Some(v) = self.wobble_deg_at_250dps {
+            cfg.wobble_deg_at_250dps = v;
+        }
+        if let Some(v) = self.reply_latency_us {
+            cfg.reply_latency_us = v;
+        }
+        if let Some(v) = self.physics_step_us {
+            cfg.physics_step_us = v;
+        }
+        let i = &self.inclinometer;
+        let inc = &mut cfg.inclinometer;
+        set(&mut inc.noise_deg, i.noise_deg);
+        set(&mut inc.max_offset_deg, i.max_offset_deg);
+        set(&mut inc.resolution_deg, i.resolution_deg);
+        set(&mut inc.temperature_c, i.temperature_c);
+        for (name, o) in &self.axes {
+            let a = match name.as_str() {
+                "x" => &mut cfg.x,
+                "y" => &mut cfg.y,
+                "z" => &mut cfg.z,
+                other => return Err(format!("[sim.axes.{other}]: expected axis x, y or z")),
+            };
+            set(&mut a.non_orthogonality_deg, o.non_orthogonality_deg);
+            set(&mut a.backlash_deg, o.backlash_deg);
+            set(&mut a.positioning_error_counts, o.positioning_error_counts);
+            set(&mut a.settle_ms, o.settle_ms);
+            if o.true_counts_per_deg.is_some() {
+                a.true_counts_per_deg = o.true_counts_per_deg;
+            }
+        }
+        for (id, o) in &self.imus {
+            let Some(imu) = cfg.imus.iter_mut().find(|i| &i.id == id) else {
+                return Err(format!(
+                    "[sim.imus.{id}]: no IMU with id `{id}` in [[imus]]"
+                ));
+            };
+            set(&mut imu.mounting_error_deg, o.mounting_error_deg);
+            if o.clock_drift_ppm.is_some() {
+                imu.clock_drift_ppm = o.clock_drift_ppm;
+            }
+            set(&mut imu.drop_sample_rate, o.drop_sample_rate);
+            set(&mut imu.bias_drift, o.bias_drift);
+            set(&mut imu.lever_arm_m, o.lever_arm_m);
+        }
+        if let Some(f) = &self.faults {
+            cfg.faults = f.clone();
+        }
+        Ok(())
+    }
+}
+
+fn set<T>(dst: &mut T, v: Option<T>) {
+    if let Some(v) = v {
+        *dst = v;
+    }
+}
+
+/// The simulator preset imitating rig-file model `model`.
+fn sim_preset(model: &str) -> ImuPreset {
+    match config::preset(model).map(|p| p.name) {
+        Some("wave_track") => ImuPreset::WaveTrack,
+        Some("galaxy_s4_mini") => ImuPreset::GalaxyS4Mini,
+        _ => ImuPreset::Exls3,
+    }
+}
+
+fn sim_axis(
+    rig: &RigConfig,
+    name: &str,
+    default: AxisConfig,
+) -> std::result::Result<AxisConfig, String> {
+    let a = rig
+        .axes
+        .get(name)
+        .ok_or_else(|| format!("no axis `{name}`"))?;
+    if a.direction != 1 {
+        return Err(format!(
+            "axes.{name}.direction: the simulator models +1 only, got {}",
+            a.direction
+        ));
+    }
+    let range_deg = match (default.range_deg, rig.limits_deg(name)) {
+        (Some([lo, hi]), Some((min, max))) => Some([lo.min(min), hi.max(max)]),
+        (r, _) => r,
+    };
+    Ok(AxisConfig {
+        node: a.node,
+        gear: a.gear_ratio,
+        counts_per_motor_rev: a.counts_per_rev,
+        true_counts_per_deg: Some(a.counts_per_degree()),
+        range_deg,
+        zero_offset_deg: a.zero_offset_deg,
+        ..default
+    })
+}
+
+fn sim_imu(s: &ImuSpec) -> std::result::Result<SimImuConfig, String> {
+    let csv = match s.protocol {
+        ImuProtocol::Irf1 => None,
+        ImuProtocol::Csv => Some(
+            s.csv
+                .clone()
+                .ok_or_else(|| format!("imu {}: protocol csv without [imus.csv]", s.id))?,
+        ),
+    };
+    Ok(SimImuConfig {
+        id: s.id.clone(),
+        preset: sim_preset(&s.model),
+        serial: s.serial.clone().unwrap_or_else(|| format!("SIM-{}", s.id)),
+        sample_rate_hz: Some(s.sample_rate_hz),
+        accel_range_g: Some(s.accel_range_g),
+        gyro_range_dps: Some(s.gyro_range_dps),
+        mounting_rpy_deg: [0.0; 3],
+        mounting_matrix: Some(s.sensor_from_fixture),
+        mounting_error_deg: MOUNTING_ERROR_DEG,
+        lever_arm_m: [s.radius_m.unwrap_or(0.0), 0.0, LEVER_Z_M],
+        accel_ranges_g: Some(s.accel_ranges_g.clone()),
+        gyro_ranges_dps: Some(s.gyro_ranges_dps.clone()),
+        adc_bits: Some(s.adc_bits),
+        // a text stream takes no `GO`: it streams from power-on
+        streaming_at_start: csv.is_some(),
+        csv,
+        ..SimImuConfig::default()
+    })
+}
+
+fn check_inclinometers(rig: &RigConfig, cfg: &mut SimRigConfig) -> std::result::Result<(), String> {
+    let inner = rig.chain.order.last().map_or("y", String::as_str);
+    let mut range: Option<f64> = None;
+    for (name, c) in &rig.inclinometers {
+        let want = match name.as_str() {
+            "fork" => inner,
+            "base" => "base",
+            other => {
+                return Err(format!(
+                    "inclinometers.{other}: the simulator has `fork` and `base` only"
+                ));
+            }
+        };
+        if c.mounted_on != want {
+            return Err(format!(
+                "inclinometers.{name}.mounted_on: the simulator has it on `{want}`, got `{}`",
+                c.mounted_on
+            ));
+        }
+        if c.x_axis != "+x" || c.y_axis != "+y" {
+            return Err(format!(
+                "inclinometers.{name}: the simulator models x_axis = \"+x\", y_axis = \"+y\""
+            ));
+        }
+        match range {
+            Some(r) if (r - c.range_deg).abs() > 1e-9 => {
+                return Err(format!(
+                    "inclinometers.{name}.range_deg: the simulator has one range for both, \
+                     got {r} and {}",
+                    c.range_deg
+                ));
+            }
+            _ => range = Some(c.range_deg),
+        }
+    }
+    if let Some(r) = range {
+        cfg.inclinometer.range_deg = r;
+    }
+    Ok(())
+}
+
+impl SimRigConfig {
+    /// The simulated rig that mirrors `rig` (see the [module docs](self)), with its
+    /// `[sim]` table applied. Refuses, naming the field, what the simulator cannot model.
+    pub fn from_rig_config(rig: &RigConfig) -> Result<Self> {
+        let err = |message: String| Error::Config {
+            path: rig.source_path.clone(),
+            message: format!("simulating this rig: {message}"),
+        };
+        if rig.chain.order != ["z", "x", "y"] {
+            return Err(err(format!(
+                "chain.order: the simulator has [\"z\", \"x\", \"y\"], got {:?}",
+                rig.chain.order
+            )));
+        }
+        let (x, y, z) = (&rig.axes.x, &rig.axes.y, &rig.axes.z);
+        if x.line != y.line || z.line == x.line {
+            return Err(err(format!(
+                "axes: the simulator has X and Y on one line and Z on another, got x on `{}`, \
+                 y on `{}`, z on `{}`",
+                x.line, y.line, z.line
+            )));
+        }
+        if x.node == y.node {
+            return Err(err(format!("axes: x and y share node {}", x.node)));
+        }
+        let defaults = Self::default();
+        let mut cfg = Self {
+            gravity_mps2: rig.site.gravity_mps2,
+            latitude_deg: rig.site.latitude_deg,
+            x: sim_axis(rig, "x", defaults.x.clone()).map_err(err)?,
+            y: sim_axis(rig, "y", defaults.y.clone()).map_err(err)?,
+            z: sim_axis(rig, "z", defaults.z.clone()).map_err(err)?,
+            imus: rig
+                .imu_specs
+                .iter()
+                .map(sim_imu)
+                .collect::<std::result::Result<_, _>>()
+                .map_err(err)?,
+            ..defaults
+        };
+        check_inclinometers(rig, &mut cfg).map_err(err)?;
+        SimOverrides::from_rig(rig)?.apply(&mut cfg).map_err(err)?;
+        cfg.validate()?;
+        Ok(cfg)
+    }
+}
+
+impl SimHandle {
+    /// The simulated rig mirroring `rig` ([`SimRigConfig::from_rig_config`]) built for
+    /// `seed`; open the drivers on it with `RigDrivers::open_sim`.
+    pub fn from_rig(rig: &RigConfig, seed: u64) -> Result<Self> {
+        Self::new(SimRigConfig::from_rig_config(rig)?, seed)
+    }
+}
