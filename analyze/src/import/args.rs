@@ -205,7 +205,10 @@ impl ImportArgs {
                 DelimiterChoice::Fixed(d) => Some(d.to_string()),
             },
         );
-        opt("skip-lines", (self.skip_lines > 0).then(|| self.skip_lines.to_string()));
+        opt(
+            "skip-lines",
+            (self.skip_lines > 0).then(|| self.skip_lines.to_string()),
+        );
         opt("comment", self.comment.map(String::from));
         opt("columns", self.columns.clone());
         opt("time-unit", self.time_unit.map(|u| u.to_string()));
@@ -346,7 +349,11 @@ mod tests {
         assert_eq!(o.accel_unit, AccelUnit::Counts { lsb_per_g: 2048.0 });
         assert_eq!(o.latitude_deg, Some(-33.9));
         assert_eq!(o.spin_labels, Some(vec!["a".to_owned(), "b".to_owned()]));
-        assert!(o.command_line.contains("--delimiter tab"), "{}", o.command_line);
+        assert!(
+            o.command_line.contains("--delimiter tab"),
+            "{}",
+            o.command_line
+        );
         assert!(Cli::try_parse_from(["x", "in.csv", "--out", "o", "--gyro-unit", "rpm"]).is_err());
         assert!(
             Cli::try_parse_from(["x", "in.csv", "--out", "o", "--header", "--no-header"]).is_err()

@@ -192,7 +192,11 @@ impl ColumnMap {
 
     /// The comma list of canonical names, as recorded in the session.
     pub fn names(&self) -> String {
-        self.columns.iter().map(|c| c.name()).collect::<Vec<_>>().join(",")
+        self.columns
+            .iter()
+            .map(|c| c.name())
+            .collect::<Vec<_>>()
+            .join(",")
     }
 }
 
@@ -268,7 +272,15 @@ mod tests {
 
     #[test]
     fn header_aliases() {
-        let m = map_header(&["n_samples", "gyr_x", "gyr_y", "gyr_z", "acc_x", "acc_y", "acc_z"]);
+        let m = map_header(&[
+            "n_samples",
+            "gyr_x",
+            "gyr_y",
+            "gyr_z",
+            "acc_x",
+            "acc_y",
+            "acc_z",
+        ]);
         assert_eq!(m.columns[0], Column::Index);
         assert_eq!(m.columns[1], Column::Gyro(0));
         assert_eq!(m.columns[6], Column::Accel(2));
@@ -293,7 +305,12 @@ mod tests {
         assert!(e.to_string().contains("missing az"), "{e}");
         let e = ColumnMap::new(parse_column_list("ax,ay,az,ax").unwrap()).unwrap_err();
         assert!(e.to_string().contains("twice"), "{e}");
-        assert!(parse_column_list("t,bogus").unwrap_err().to_string().contains("bogus"));
+        assert!(
+            parse_column_list("t,bogus")
+                .unwrap_err()
+                .to_string()
+                .contains("bogus")
+        );
         assert!(ColumnMap::new(parse_column_list("t,_").unwrap()).is_err());
     }
 

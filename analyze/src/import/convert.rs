@@ -118,7 +118,9 @@ impl Converter {
                 }),
             }
         };
-        let vec3 = |idx: Option<[usize; 3]>, f: &dyn Fn(f64) -> f64| -> Result<Option<[f64; 3]>, RowError> {
+        let vec3 = |idx: Option<[usize; 3]>,
+                    f: &dyn Fn(f64) -> f64|
+         -> Result<Option<[f64; 3]>, RowError> {
             idx.map(|[x, y, z]| Ok([f(num(x)?), f(num(y)?), f(num(z)?)]))
                 .transpose()
         };
@@ -223,7 +225,13 @@ mod tests {
 
     fn conv(cols: &str, timing: Timing) -> Converter {
         let map = ColumnMap::new(parse_column_list(cols).unwrap()).unwrap();
-        Converter::new(map, timing, AccelUnit::G, GyroUnit::Dps, MagUnit::Microtesla)
+        Converter::new(
+            map,
+            timing,
+            AccelUnit::G,
+            GyroUnit::Dps,
+            MagUnit::Microtesla,
+        )
     }
 
     #[test]
@@ -243,7 +251,12 @@ mod tests {
         assert_eq!(e.field, Some(2));
         assert_eq!(e.message, "expected a number, got \"x\"");
         let short = StringRecord::from(vec!["11", "0"]);
-        assert!(c.convert(&short, 3).unwrap_err().message.contains("expected 7 fields"));
+        assert!(
+            c.convert(&short, 3)
+                .unwrap_err()
+                .message
+                .contains("expected 7 fields")
+        );
     }
 
     #[test]
@@ -254,7 +267,12 @@ mod tests {
         let p = c.convert(&row("8"), 1).unwrap();
         assert_eq!((p.sequence, p.stamp_ns), (8, 80_000_000));
         assert_eq!(c.index_gaps, 2);
-        assert!(c.convert(&row("8"), 2).unwrap_err().message.contains("does not increase"));
+        assert!(
+            c.convert(&row("8"), 2)
+                .unwrap_err()
+                .message
+                .contains("does not increase")
+        );
         assert!(p.gyro_radps[0].is_nan());
     }
 }

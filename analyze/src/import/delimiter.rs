@@ -61,11 +61,19 @@ impl Delimiter {
     /// Picks the delimiter for `lines` (data lines, comments already removed), or `None` when
     /// no candidate splits them consistently into two or more fields.
     pub fn sniff(lines: &[&str]) -> Option<Self> {
-        let lines: Vec<&str> = lines.iter().copied().filter(|l| !l.trim().is_empty()).collect();
+        let lines: Vec<&str> = lines
+            .iter()
+            .copied()
+            .filter(|l| !l.trim().is_empty())
+            .collect();
         if lines.is_empty() {
             return None;
         }
-        let body = if lines.len() > 1 { &lines[1..] } else { &lines[..] };
+        let body = if lines.len() > 1 {
+            &lines[1..]
+        } else {
+            &lines[..]
+        };
         let mut best: Option<(Self, f64)> = None;
         for d in Self::CANDIDATES {
             let counts: Vec<usize> = lines.iter().map(|l| d.split(l).count()).collect();
@@ -107,7 +115,10 @@ mod tests {
 
     #[test]
     fn sniffs_common_formats() {
-        let ws = ["   2.98e-02   3.3108e+04   3.33e+04", "   3.98e-02   3.3096e+04   3.34e+04"];
+        let ws = [
+            "   2.98e-02   3.3108e+04   3.33e+04",
+            "   3.98e-02   3.3096e+04   3.34e+04",
+        ];
         assert_eq!(Delimiter::sniff(&ws), Some(Delimiter::Whitespace));
         let csv = ["t,ax,ay", "1.0, 2.0, 3.0", "2.0, 2.0, 3.0"];
         assert_eq!(Delimiter::sniff(&csv), Some(Delimiter::Char(b',')));
@@ -124,8 +135,14 @@ mod tests {
     #[test]
     fn parses_the_option() {
         assert_eq!(Delimiter::parse_option("auto").unwrap(), None);
-        assert_eq!(Delimiter::parse_option("tab").unwrap(), Some(Delimiter::Char(b'\t')));
-        assert_eq!(Delimiter::parse_option(";").unwrap(), Some(Delimiter::Char(b';')));
+        assert_eq!(
+            Delimiter::parse_option("tab").unwrap(),
+            Some(Delimiter::Char(b'\t'))
+        );
+        assert_eq!(
+            Delimiter::parse_option(";").unwrap(),
+            Some(Delimiter::Char(b';'))
+        );
         assert_eq!(
             Delimiter::parse_option("whitespace").unwrap(),
             Some(Delimiter::Whitespace)

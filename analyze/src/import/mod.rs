@@ -223,7 +223,11 @@ pub fn session_id_from_path(path: &Path) -> String {
             }
         })
         .collect();
-    if id.is_empty() { "import".to_owned() } else { id }
+    if id.is_empty() {
+        "import".to_owned()
+    } else {
+        id
+    }
 }
 
 /// RFC 3339 (UTC, whole seconds) for Unix-epoch nanoseconds.
@@ -417,7 +421,11 @@ fn plan(path: &Path, what: &str, opts: &ImportOptions) -> Result<Plan, ImportErr
             return Err(ImportError::usage(format!(
                 "no time column in {what}: pass --rate HZ (time = {} / rate), or name the time \
                  column `t` in --columns",
-                if map.index.is_some() { "sample index" } else { "row number" }
+                if map.index.is_some() {
+                    "sample index"
+                } else {
+                    "row number"
+                }
             )));
         }
     };
@@ -445,7 +453,11 @@ fn partial_path(out: &Path) -> PathBuf {
     PathBuf::from(p)
 }
 
-fn import_inner(path: &Path, opts: &ImportOptions, out: &Path) -> Result<ImportReport, ImportError> {
+fn import_inner(
+    path: &Path,
+    opts: &ImportOptions,
+    out: &Path,
+) -> Result<ImportReport, ImportError> {
     let what = path.display().to_string();
     let out_what = out.display().to_string();
     let partial = partial_path(out);
@@ -501,9 +513,7 @@ fn import_to(
         let parsed = match p.converter.convert(&r, row) {
             Ok(x) => x,
             Err(e) => {
-                let column = e
-                    .field
-                    .map(|i| (i + 1, p.converter.map.columns[i].name()));
+                let column = e.field.map(|i| (i + 1, p.converter.map.columns[i].name()));
                 let at = Location {
                     path: what.to_owned(),
                     line,
@@ -618,9 +628,9 @@ fn progress_bar(path: &Path, opts: &ImportOptions) -> Option<indicatif::Progress
         Some(len),
         indicatif::ProgressDrawTarget::stderr(),
     );
-    if let Ok(style) = indicatif::ProgressStyle::with_template(
-        "importing {bar:40} {bytes}/{total_bytes} ({eta})",
-    ) {
+    if let Ok(style) =
+        indicatif::ProgressStyle::with_template("importing {bar:40} {bytes}/{total_bytes} ({eta})")
+    {
         bar.set_style(style);
     }
     Some(bar)
@@ -716,8 +726,16 @@ fn start(
         serial: String::new(),
         accel_range_g: opts.accel_range_g,
         gyro_range_dps: opts.gyro_range_dps,
-        accel_ranges_g: if opts.accel_range_g > 0 { vec![opts.accel_range_g] } else { Vec::new() },
-        gyro_ranges_dps: if opts.gyro_range_dps > 0 { vec![opts.gyro_range_dps] } else { Vec::new() },
+        accel_ranges_g: if opts.accel_range_g > 0 {
+            vec![opts.accel_range_g]
+        } else {
+            Vec::new()
+        },
+        gyro_ranges_dps: if opts.gyro_range_dps > 0 {
+            vec![opts.gyro_range_dps]
+        } else {
+            Vec::new()
+        },
         adc_bits: 0,
         sample_rate_hz: rate,
         accel_lsb_per_g: opts.accel_unit.lsb_per_g(),

@@ -88,7 +88,11 @@ impl fmt::Display for ImportReport {
             f,
             "  delimiter: {}{}",
             self.delimiter,
-            if self.delimiter_detected { " (detected)" } else { "" }
+            if self.delimiter_detected {
+                " (detected)"
+            } else {
+                ""
+            }
         )?;
         if let Some(h) = &self.header_mapping {
             writeln!(f, "  header mapping: {h}")?;

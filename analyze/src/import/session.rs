@@ -6,8 +6,8 @@
 //! samples: `*_BEGIN` just before a window's first sample, `*_END` (stamped with the window's
 //! last sample) just before the first sample after it.
 
-use std::io::BufWriter;
 use std::fs::File;
+use std::io::BufWriter;
 
 use imurig_schemas::{
     EventKind, Header, Imu, MagneticField, MetadataMap, SessionEvent, SessionWriter, Temperature,

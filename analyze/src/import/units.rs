@@ -251,14 +251,19 @@ impl TimeUnit {
 
     /// The unit a header name's suffix states (`time_ms` -> ms), if any.
     pub fn from_suffix(normalized_name: &str) -> Option<Self> {
-        [("ns", Self::Ns), ("us", Self::Us), ("ms", Self::Ms), ("s", Self::S)]
-            .into_iter()
-            .find(|(suffix, _)| {
-                normalized_name
-                    .strip_suffix(suffix)
-                    .is_some_and(|stem| matches!(stem, "t" | "time" | "timestamp" | "stamp"))
-            })
-            .map(|(_, u)| u)
+        [
+            ("ns", Self::Ns),
+            ("us", Self::Us),
+            ("ms", Self::Ms),
+            ("s", Self::S),
+        ]
+        .into_iter()
+        .find(|(suffix, _)| {
+            normalized_name
+                .strip_suffix(suffix)
+                .is_some_and(|stem| matches!(stem, "t" | "time" | "timestamp" | "stamp"))
+        })
+        .map(|(_, u)| u)
     }
 }
 
@@ -311,7 +316,13 @@ mod tests {
         let g: GyroUnit = "dps".parse().unwrap();
         assert_eq!(g.to_radps(180.0), std::f64::consts::PI);
         assert!("counts:0".parse::<GyroUnit>().is_err());
-        assert!("furlongs".parse::<AccelUnit>().unwrap_err().to_string().contains("furlongs"));
+        assert!(
+            "furlongs"
+                .parse::<AccelUnit>()
+                .unwrap_err()
+                .to_string()
+                .contains("furlongs")
+        );
         assert_eq!("gauss".parse::<MagUnit>().unwrap().to_tesla(1.0), 1e-4);
     }
 
@@ -319,7 +330,10 @@ mod tests {
     fn time_parsing() {
         assert_eq!(TimeUnit::S.parse_ns("0.0298"), Some(29_800_000));
         assert_eq!(TimeUnit::Ms.parse_ns("12"), Some(12_000_000));
-        assert_eq!(TimeUnit::Ns.parse_ns("1700000000123456789"), Some(1_700_000_000_123_456_789));
+        assert_eq!(
+            TimeUnit::Ns.parse_ns("1700000000123456789"),
+            Some(1_700_000_000_123_456_789)
+        );
         assert_eq!(TimeUnit::S.parse_ns("abc"), None);
         assert_eq!(TimeUnit::S.parse_ns("inf"), None);
         assert_eq!(TimeUnit::from_suffix("timems"), Some(TimeUnit::Ms));
