@@ -468,6 +468,8 @@ fn fit_group_rig(
             })
         }
         Err(e) => {
+            let no_ref_count = no_ref.len();
+            let no_ref_is_empty = no_ref.is_empty();
             let mut skipped = no_ref;
             for o in &obs {
                 if !o.flags.is_clean() {
@@ -477,7 +479,15 @@ fn fit_group_rig(
                     });
                 }
             }
-            Err((e.to_string(), skipped))
+            let mut reason = e.to_string();
+            if let Some(first) = skipped.first().filter(|_| !no_ref_is_empty) {
+                reason = format!(
+                    "{reason}; {} windows have no rig reference ({})",
+                    no_ref_count,
+                    first.reasons.join(", ")
+                );
+            }
+            Err((reason, skipped))
         }
     }
 }
