@@ -146,3 +146,20 @@ fn what_the_simulator_cannot_model_is_refused() {
         assert!(err.contains(field), "{field}: {err}");
     }
 }
+
+#[test]
+fn documented_sim_table_example_is_accepted() {
+    // The commented `[sim]` example at the end of sim.toml, uncommented, must load.
+    let text = sim_toml();
+    let start = text.find("# [sim]\n").expect("documented [sim] example");
+    let example: String = text[start..]
+        .lines()
+        .map(|l| l.strip_prefix("# ").unwrap_or(l.trim_start_matches('#')))
+        .collect::<Vec<_>>()
+        .join("\n");
+    let rig = RigConfig::from_toml_str(&(text.clone() + "\n" + &example), "doc.toml").unwrap();
+    let cfg = SimRigConfig::from_rig_config(&rig).unwrap();
+    assert_eq!(cfg.base_tilt_deg, [0.04, -0.025]);
+    assert_eq!(cfg.faults.stall_time("x"), Some(120.0));
+    assert_eq!(cfg.imus[1].clock_drift_ppm, Some(20.0));
+}

@@ -48,7 +48,8 @@ pub struct ImuSpec {
     pub clock_drift_ppm_max: f64,
     /// Magnetometer present.
     pub has_mag: bool,
-    /// Magnetometer sensitivity, tesla per count (0.3 uT for the MPU-9150's AK8975).
+    /// Magnetometer sensitivity, tesla per count (0.3 uT for the MPU-9150's AK8975; must be
+    /// the IRF1 scale `protocol::irf1::MAG_T_PER_COUNT` for IMUs served as IRF1).
     pub mag_tesla_per_count: f64,
     /// Magnetometer ADC bits.
     pub mag_bits: u8,
@@ -115,7 +116,9 @@ impl ImuPreset {
                 timestamp_jitter_us: 800.0,
                 clock_drift_ppm_max: 100.0,
                 has_mag: true,
-                mag_tesla_per_count: 0.15e-6,
+                // the IRF1 frame fixes 0.3 uT per count (docs/PROTOCOLS.md), so a phone
+                // served as IRF1 must use it too (its own sensor resolves 0.15 uT)
+                mag_tesla_per_count: crate::protocol::irf1::MAG_T_PER_COUNT,
                 mag_bits: 16,
             },
         }

@@ -3,7 +3,8 @@
 //! Protocol (see `docs/PROTOCOLS.md`): the device prints lines
 //! `X=+01.23 Y=-00.12 T=+24.6\r\n` (degrees with two decimals, temperature in deg C); an axis
 //! outside the measuring range reads `X=OVR`. Commands: `R` single read (one line back),
-//! `S<hz>` streaming rate (`S0` stops; not confirmed), `Z` zero (answered `OK`), anything
+//! `S<hz>` streaming rate (`S0` stops; answered `OK`, which the driver skips rather than
+//! waits for), `Z` zero (answered `OK`), anything
 //! else `ERR`.
 //!
 //! Design: line parsing is pluggable ([`LineParser`]) because real inclinometers each print
