@@ -1,0 +1,179 @@
+//! `imurig-analyze export CAL.json --format ...`: one calibration in the layout another tool
+//! reads. Every format states our convention (`raw = S * ref + b; calibrated = C * (raw - b);
+//! C = S^-1`) and the target's, and converts between them:
+//!
+//! | format | target applies | we write |
+//! |---|---|---|
+//! | [`ros`] (`imu_calib`) | `corrected = SM * raw - bias` | `SM = C`, `bias = C * b` |
+//! | [`c_header`] | `calibrated = C * (raw - b)` | `C`, `b`, an inline apply function |
+//! | [`px4`] | `corrected = (raw - OFF) .* SCALE` | `OFF = b`, `SCALE = diag(C)` (accel); gyro `OFF = b` only |
+//! | [`ardupilot`] | accel `(raw - OFFS) .* SCAL`, gyro `raw - OFFS` | `OFFS = b`, `SCAL = diag(C)` |
+//! | [`json`] | | the canonical calibration JSON, validated, pretty-printed |
+//!
+//! The autopilot formats hold a diagonal model only: the misalignment (off-diagonal `C`) is
+//! dropped, which [`export`] reports as a warning (printed to stderr by [`run_export`] and
+//! written into the file as a comment). `diag(C)` rather than `1 / diag(S)` is used because, for
+//! references spread over all directions, it is the diagonal matrix closest to `C` (least
+//! squares over the entries), so it is the best diagonal correction of `raw - b`.
+
+pub mod ardupilot;
+pub mod c_header;
+pub mod json;
+pub mod px4;
+pub mod ros;
+
+use std::path::{Path, PathBuf};
+
+use crate::error::{Error, Result};
+use crate::fit::{CONVENTION, Calibration, Instrument};
+
+/// Export formats.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ExportFormat {
+    /// ROS `imu_calib` YAML (`SM`, `bias`).
+    Ros,
+    /// C header for firmware (`static const float` C and b, include guard).
+    CHeader,
+    /// PX4 parameter file (QGroundControl format; diagonal only).
+    Px4,
+    /// ArduPilot parameter file (diagonal only).
+    Ardupilot,
+    /// The canonical calibration JSON, validated and pretty-printed.
+    Json,
+}
+
+/// Arguments of `imurig-analyze export`.
+#[derive(Debug, Clone, PartialEq, Eq, clap::Args)]
+pub struct ExportArgs {
+    /// A calibration JSON written by `imurig-analyze fit` (one sensor, instrument and range).
+    #[arg(value_name = "CAL.json")]
+    pub calibration: PathBuf,
+    /// Target format: ros (imu_calib YAML), c-header, px4, ardupilot (both diagonal only:
+    /// misalignment is dropped, with a warning) or json (canonical, validated).
+    #[arg(long, value_enum)]
+    pub format: ExportFormat,
+    /// Write here instead of stdout.
+    #[arg(long, value_name = "FILE")]
+    pub out: Option<PathBuf>,
+    /// Autopilot sensor instance (PX4 `CAL_ACC<n>`, ArduPilot `INS_ACC`, `INS_ACC2`, ...).
+    #[arg(long, default_value_t = 0)]
+    pub instance: u8,
+}
+
+/// What an export produced.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ExportOutput {
+    /// The file text.
+    pub text: String,
+    /// Warnings (also in the text as comments, except for JSON, which has no comments).
+    pub warnings: Vec<String>,
+    /// Where it was written (`None`: stdout).
+    pub path: Option<PathBuf>,
+}
+
+/// Checks that a calibration is internally consistent: our convention, finite numbers, units
+/// matching the instrument, and `C * S = I`.
+pub fn validate(cal: &Calibration) -> Result<()> {
+    if cal.convention != CONVENTION {
+        return Err(Error::invalid("convention", CONVENTION, &cal.convention));
+    }
+    if cal.units != cal.instrument.si_unit() {
+        return Err(Error::invalid("units", cal.instrument.si_unit(), &cal.units));
+    }
+    let finite = cal
+        .s
+        .iter()
+        .chain(cal.c.iter())
+        .flatten()
+        .chain(cal.b.iter())
+        .all(|v| v.is_finite());
+    if !finite {
+        return Err(Error::invalid("S, C, b", "finite numbers", "NaN or infinity"));
+    }
+    let err = (cal.c_matrix() * cal.s_matrix() - nalgebra::Matrix3::identity()).abs().max();
+    if err > 1e-6 {
+        return Err(Error::invalid("C", "the inverse of S (|C*S - I| <= 1e-6)", format!("{err:e}")));
+    }
+    Ok(())
+}
+
+/// `imurig_analyze` version and the calibration's identity, for headers.
+pub(crate) fn provenance(cal: &Calibration) -> String {
+    format!(
+        "{} {} {} ({:?} fit, {} windows, sessions: {}, residual rms {:e} {}), exported by imurig-analyze {}",
+        cal.sensor_id,
+        match cal.instrument {
+            Instrument::Accelerometer => "accelerometer",
+            Instrument::Gyroscope => "gyroscope",
+        },
+        cal.range,
+        cal.method,
+        cal.windows_used,
+        if cal.sessions.is_empty() { "-".to_owned() } else { cal.sessions.join(", ") },
+        cal.residual_rms,
+        cal.units,
+        env!("CARGO_PKG_VERSION"),
+    )
+}
+
+/// The warning of the diagonal-only formats, with the largest dropped entry.
+pub(crate) fn misalignment_warning(cal: &Calibration, target: &str) -> Option<String> {
+    let mut worst = 0.0_f64;
+    for i in 0..3 {
+        for j in 0..3 {
+            if i != j {
+                worst = worst.max(cal.c[i][j].abs());
+            }
+        }
+    }
+    (worst > 0.0).then(|| {
+        format!(
+            "{target} holds a diagonal scale only: the misalignment (off-diagonal C, largest |C_ij| = {worst:.3e}, about {:.2} mrad) is dropped",
+            worst * 1e3
+        )
+    })
+}
+
+/// Renders `cal` in `format` (pure; no I/O).
+pub fn export(cal: &Calibration, format: ExportFormat, instance: u8) -> Result<ExportOutput> {
+    validate(cal)?;
+    let (text, warnings) = match format {
+        ExportFormat::Ros => ros::render(cal),
+        ExportFormat::CHeader => (c_header::render(cal), Vec::new()),
+        ExportFormat::Px4 => px4::render(cal, instance)?,
+        ExportFormat::Ardupilot => ardupilot::render(cal, instance)?,
+        ExportFormat::Json => json::render(cal)?,
+    };
+    Ok(ExportOutput {
+        text,
+        warnings,
+        path: None,
+    })
+}
+
+/// Reads and parses a calibration JSON.
+pub fn read_calibration(path: &Path) -> Result<Calibration> {
+    let what = format!("calibration {}", path.display());
+    let text = std::fs::read_to_string(path).map_err(|e| Error::invalid(&what, "a readable file", e))?;
+    serde_json::from_str(&text).map_err(|e| Error::invalid(&what, "a calibration JSON (see docs/CONTRACTS.md)", e))
+}
+
+/// Runs `export`: reads, validates, converts; writes to `--out` or stdout; warnings to stderr.
+pub fn run_export(args: &ExportArgs) -> Result<ExportOutput> {
+    let cal = read_calibration(&args.calibration)?;
+    let mut out = export(&cal, args.format, args.instance)?;
+    for w in &out.warnings {
+        eprintln!("warning: {w}");
+    }
+    match &args.out {
+        Some(p) => {
+            std::fs::write(p, &out.text).map_err(|e| Error::Output {
+                path: p.display().to_string(),
+                message: e.to_string(),
+            })?;
+            out.path = Some(p.clone());
+        }
+        None => print!("{}", out.text),
+    }
+    Ok(out)
+}

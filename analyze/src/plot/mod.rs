@@ -1,0 +1,202 @@
+//! Report figures drawn with plotters, each written as SVG and PNG.
+//!
+//! - [`errorbars`]: percent errors per window, raw (red) versus calibrated (green), one panel
+//!   per axis, as in the thesis's error-bar plots;
+//! - [`repeat`]: repeatability error bars per matrix entry (`S - I` in ppm) and offset;
+//! - [`residuals`]: pooled-fit residuals per window and axis;
+//! - [`timeline`]: a session's gimbal angles, inclinometer, IMU norms, windows shaded.
+//!
+//! Text uses the bundled DejaVu Sans (registered once as `sans-serif` through plotters'
+//! `ab_glyph` feature), so figures look the same on every machine and need no system fonts.
+//! Every plot type implements [`Draw`] once, generic over the backend; [`render`] draws it to
+//! an SVG string and a PNG file.
+
+pub mod errorbars;
+pub mod repeat;
+pub mod residuals;
+pub mod timeline;
+
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use crate::error::{Error, Result};
+
+/// The bundled font (DejaVu Sans, license next to it in `assets/fonts/`).
+pub const FONT_TTF: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
+
+/// Registers the bundled font as `sans-serif` (once per process).
+pub fn ensure_font() -> Result<()> {
+    static REGISTERED: OnceLock<std::result::Result<(), String>> = OnceLock::new();
+    REGISTERED
+        .get_or_init(|| {
+            plotters::style::register_font("sans-serif", FontStyle::Normal, FONT_TTF)
+                .map_err(|_| "the bundled DejaVu Sans is not a valid font".to_owned())
+        })
+        .clone()
+        .map_err(|m| Error::Output {
+            path: "font".to_owned(),
+            message: m,
+        })
+}
+
+/// Result of a drawing step; plotters' errors are turned into text.
+pub type DrawResult = std::result::Result<(), String>;
+
+/// A figure that can draw itself on any plotters backend.
+pub trait Draw {
+    /// Pixel size (width, height).
+    fn size(&self) -> (u32, u32);
+    /// Draws on `root` (already cleared to white).
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult;
+}
+
+/// The files of one rendered figure and its SVG text (for inline embedding).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct RenderedPlot {
+    /// SVG file.
+    pub svg_path: PathBuf,
+    /// PNG file.
+    pub png_path: PathBuf,
+    /// The SVG document.
+    pub svg: String,
+}
+
+fn out_err(path: &Path, e: impl std::fmt::Display) -> Error {
+    Error::Output {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    }
+}
+
+/// Draws `fig` to `dir/stem.svg` and `dir/stem.png`.
+pub fn render<D: Draw>(fig: &D, dir: &Path, stem: &str) -> Result<RenderedPlot> {
+    ensure_font()?;
+    std::fs::create_dir_all(dir).map_err(|e| out_err(dir, e))?;
+    let svg_path = dir.join(format!("{stem}.svg"));
+    let png_path = dir.join(format!("{stem}.png"));
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, fig.size()).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| out_err(&svg_path, e))?;
+        fig.draw(&root).map_err(|e| out_err(&svg_path, e))?;
+        root.present().map_err(|e| out_err(&svg_path, e))?;
+    }
+    std::fs::write(&svg_path, &svg).map_err(|e| out_err(&svg_path, e))?;
+    {
+        let root = BitMapBackend::new(&png_path, fig.size()).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| out_err(&png_path, e))?;
+        fig.draw(&root).map_err(|e| out_err(&png_path, e))?;
+        root.present().map_err(|e| out_err(&png_path, e))?;
+    }
+    Ok(RenderedPlot {
+        svg_path,
+        png_path,
+        svg,
+    })
+}
+
+/// Maps any displayable error to text (for `?` inside [`Draw::draw`]).
+pub(crate) fn e2s<E: std::fmt::Display>(e: E) -> String {
+    e.to_string()
+}
+
+/// `[lo, hi]` covering the finite values with 8 % padding (a unit range when there are none
+/// or all are equal).
+pub(crate) fn padded_range(values: impl IntoIterator<Item = f64>) -> (f64, f64) {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for v in values {
+        if v.is_finite() {
+            lo = lo.min(v);
+            hi = hi.max(v);
+        }
+    }
+    if !lo.is_finite() {
+        return (0.0, 1.0);
+    }
+    if hi - lo < 1e-12 {
+        let d = if lo.abs() > 0.0 { lo.abs() * 0.1 } else { 1.0 };
+        return (lo - d, hi + d);
+    }
+    let pad = (hi - lo) * 0.08;
+    (lo - pad, hi + pad)
+}
+
+/// Label of integer tick `x` from `labels`, empty between integers.
+pub(crate) fn index_label(labels: &[String], x: f64) -> String {
+    let i = x.round();
+    if (x - i).abs() > 1e-6 || i < 0.0 {
+        return String::new();
+    }
+    labels.get(i as usize).cloned().unwrap_or_default()
+}
+
+/// Mean, and mean -/+ sample standard deviation (equal to the mean for one value).
+pub(crate) fn mean_band(values: &[f64]) -> Option<(f64, f64, f64)> {
+    let v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
+    if v.is_empty() {
+        return None;
+    }
+    let n = v.len() as f64;
+    let m = v.iter().sum::<f64>() / n;
+    let s = if v.len() > 1 {
+        (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0)).sqrt()
+    } else {
+        0.0
+    };
+    Some((m - s, m, m + s))
+}
+
+/// Splits a series at non-finite values into drawable runs.
+pub(crate) fn finite_runs(t: &[f64], v: &[f64]) -> Vec<Vec<(f64, f64)>> {
+    let mut runs = Vec::new();
+    let mut cur = Vec::new();
+    for (&x, &y) in t.iter().zip(v) {
+        if x.is_finite() && y.is_finite() {
+            cur.push((x, y));
+        } else if !cur.is_empty() {
+            runs.push(std::mem::take(&mut cur));
+        }
+    }
+    if !cur.is_empty() {
+        runs.push(cur);
+    }
+    runs
+}
+
+#[cfg(test)]
+pub(crate) mod test_util {
+    //! Crude image checks shared by the plot tests.
+
+    /// Width and height from a PNG's IHDR chunk, after checking the signature.
+    pub fn png_size(bytes: &[u8]) -> Option<(u32, u32)> {
+        let sig = [0x89, b'P', b'N', b'G', 0x0d, 0x0a, 0x1a, 0x0a];
+        if bytes.len() < 24 || bytes[..8] != sig || &bytes[12..16] != b"IHDR" {
+            return None;
+        }
+        let w = u32::from_be_bytes([bytes[16], bytes[17], bytes[18], bytes[19]]);
+        let h = u32::from_be_bytes([bytes[20], bytes[21], bytes[22], bytes[23]]);
+        Some((w, h))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn helpers() {
+        assert_eq!(padded_range([f64::NAN]), (0.0, 1.0));
+        let (lo, hi) = padded_range([1.0, 2.0]);
+        assert!(lo < 1.0 && hi > 2.0);
+        let labels = vec!["a".to_owned(), "b".to_owned()];
+        assert_eq!(index_label(&labels, 1.0), "b");
+        assert_eq!(index_label(&labels, 0.5), "");
+        assert_eq!(mean_band(&[1.0, 3.0]).unwrap().1, 2.0);
+        let runs = finite_runs(&[0.0, 1.0, 2.0, 3.0], &[1.0, f64::NAN, 2.0, 3.0]);
+        assert_eq!(runs.len(), 2);
+        assert_eq!(runs[1].len(), 2);
+    }
+}

@@ -1,0 +1,69 @@
+//! Residuals (mean minus model) of the pooled fit per window and axis, in mg or deg/s.
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use super::{Draw, DrawResult, e2s, index_label, padded_range};
+
+/// Data of one residual figure.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ResidualPlot {
+    /// Figure title.
+    pub title: String,
+    /// Window labels.
+    pub labels: Vec<String>,
+    /// Residual per window and axis, in `unit`.
+    pub residuals: Vec<[f64; 3]>,
+    /// `mg` or `deg/s`.
+    pub unit: String,
+}
+
+impl Draw for ResidualPlot {
+    fn size(&self) -> (u32, u32) {
+        (1000, 450)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult {
+        let n = self.labels.len().max(1);
+        let (lo, hi) = padded_range(self.residuals.iter().flatten().copied().chain([0.0]));
+        let mut chart = ChartBuilder::on(root)
+            .margin(10)
+            .x_label_area_size(60)
+            .y_label_area_size(70)
+            .caption(&self.title, ("sans-serif", 20))
+            .build_cartesian_2d(-0.5..(n as f64 - 0.5), lo..hi)
+            .map_err(e2s)?;
+        chart
+            .configure_mesh()
+            .x_labels(n + 1)
+            .x_label_formatter(&|x| index_label(&self.labels, *x))
+            .x_label_style(("sans-serif", 10))
+            .y_desc(format!("residual [{}]", self.unit))
+            .draw()
+            .map_err(e2s)?;
+        chart
+            .draw_series(LineSeries::new([(-0.5, 0.0), (n as f64 - 0.5, 0.0)], BLACK))
+            .map_err(e2s)?;
+        for (axis, (name, color)) in [("X", RED), ("Y", GREEN), ("Z", BLUE)].into_iter().enumerate()
+        {
+            let dx = (axis as f64 - 1.0) * 0.15;
+            chart
+                .draw_series(
+                    self.residuals
+                        .iter()
+                        .enumerate()
+                        .map(|(i, r)| Circle::new((i as f64 + dx, r[axis]), 4, color.filled())),
+                )
+                .map_err(e2s)?
+                .label(name)
+                .legend(move |(x, y)| Circle::new((x + 10, y), 4, color.filled()));
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .draw()
+            .map_err(e2s)?;
+        Ok(())
+    }
+}
