@@ -67,3 +67,6 @@ pub mod output;
 pub mod pipeline;
 pub mod replay;
 pub use pipeline::{FitOptions, FitReport, fit_sessions, quick_fit};
+pub mod export;
+pub mod plot;
+pub mod report;
