@@ -1,0 +1,277 @@
+//! The `imurig-analyze` binary: exit codes, output files and their fields, determinism across
+//! thread counts, truncated files, bad input, `segments --json`.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use common::{SessionSpec, write_session};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_imurig-analyze"))
+}
+
+fn run(args: &[&str]) -> Output {
+    bin().args(args).output().expect("run imurig-analyze")
+}
+
+fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
+fn session(dir: &Path, id: &str, seed: u64) -> PathBuf {
+    write_session(&SessionSpec::new(id, seed), &dir.join(format!("{id}.mcap")))
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().expect("utf-8 path")
+}
+
+const CONTRACT_FIELDS: [&str; 16] = [
+    "sensor_id",
+    "instrument",
+    "range",
+    "method",
+    "units",
+    "convention",
+    "S",
+    "C",
+    "b",
+    "S_std",
+    "b_std",
+    "residual_rms",
+    "windows_used",
+    "sessions",
+    "software_version",
+    "covariance",
+];
+
+fn read_json(p: &Path) -> serde_json::Value {
+    serde_json::from_slice(&std::fs::read(p).expect("read")).expect("json")
+}
+
+#[test]
+fn fit_writes_contract_json_summary_csv_and_table_with_exit_0() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let a = session(dir.path(), "run1", 21);
+    let b = session(dir.path(), "run2", 22);
+    let out = dir.path().join("cal");
+    let o = run(&["fit", s(&a), s(&b), "--out", s(&out)]);
+    assert_eq!(o.status.code(), Some(0), "stderr: {}", text(&o.stderr));
+    let stdout = text(&o.stdout);
+    for needle in [
+        "imu0",
+        "imu1",
+        "accelerometer",
+        "gyroscope",
+        "2g",
+        "500dps",
+        "S_xx",
+    ] {
+        assert!(stdout.contains(needle), "{needle} missing in\n{stdout}");
+    }
+    for (sensor, inst, range, units) in [
+        ("imu0", "accelerometer", "2g", "m/s^2"),
+        ("imu0", "gyroscope", "250dps", "rad/s"),
+        ("imu1", "accelerometer", "4g", "m/s^2"),
+        ("imu1", "gyroscope", "500dps", "rad/s"),
+    ] {
+        let v = read_json(&out.join(format!("{sensor}_{inst}_{range}.json")));
+        let obj = v.as_object().expect("object");
+        for k in CONTRACT_FIELDS {
+            assert!(obj.contains_key(k), "{sensor} {inst}: missing {k}");
+        }
+        assert_eq!(v["sensor_id"], sensor);
+        assert_eq!(v["instrument"], inst);
+        assert_eq!(v["range"], range);
+        assert_eq!(v["method"], "rig");
+        assert_eq!(v["units"], units);
+        assert_eq!(
+            v["convention"],
+            "raw = S * ref + b; calibrated = C * (raw - b); C = S^-1"
+        );
+        assert_eq!(v["sessions"], serde_json::json!(["run1", "run2"]));
+        assert_eq!(v["covariance"].as_array().expect("cov").len(), 12);
+        assert_eq!(v["S"].as_array().expect("S").len(), 3);
+        // C is the inverse of S.
+        let m = |k: &str, i: usize, j: usize| v[k][i][j].as_f64().expect("number");
+        for i in 0..3 {
+            for j in 0..3 {
+                let sc: f64 = (0..3).map(|k| m("S", i, k) * m("C", k, j)).sum();
+                let id = if i == j { 1.0 } else { 0.0 };
+                assert!((sc - id).abs() < 1e-9);
+            }
+        }
+    }
+    let summary = read_json(&out.join("summary.json"));
+    assert_eq!(summary["calibrations"].as_array().expect("list").len(), 4);
+    assert_eq!(summary["skipped_fits"].as_array().expect("list").len(), 0);
+    assert_eq!(summary["problems"].as_array().expect("list").len(), 0);
+    assert_eq!(summary["sessions"].as_array().expect("list").len(), 2);
+    assert!(summary["sessions"][0]["truncated"].is_null());
+    assert_eq!(
+        summary["calibrations"][0]["file"],
+        "imu0_accelerometer_2g.json"
+    );
+    // Window CSV: header plus (11 static x 2 instruments + 12 spins) x 2 sessions.
+    let csv = std::fs::read_to_string(out.join("imu0_windows.csv")).expect("csv");
+    let mut lines = csv.lines();
+    let header = lines.next().expect("header");
+    assert!(header.starts_with("session,step,window,kind,instrument,range"));
+    assert!(header.contains("ref_x") && header.ends_with("used,reason"));
+    assert_eq!(lines.count(), 2 * (11 * 2 + 12));
+}
+
+#[test]
+fn output_is_byte_identical_with_one_and_two_jobs() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let a = session(dir.path(), "run2", 31);
+    let b = session(dir.path(), "run1", 32);
+    let mut outs = Vec::new();
+    for jobs in ["1", "2"] {
+        let out = dir.path().join(format!("out{jobs}"));
+        // Give the files in a different order too: the output order must not depend on it.
+        let (x, y) = if jobs == "1" { (&a, &b) } else { (&b, &a) };
+        let o = run(&["fit", s(x), s(y), "--out", s(&out), "--jobs", jobs]);
+        assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+        outs.push((out, text(&o.stdout)));
+    }
+    assert_eq!(outs[0].1, outs[1].1, "stdout differs");
+    let names = |d: &Path| {
+        let mut v: Vec<String> = std::fs::read_dir(d)
+            .expect("dir")
+            .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    };
+    let n1 = names(&outs[0].0);
+    assert_eq!(n1, names(&outs[1].0));
+    assert!(n1.len() >= 7, "{n1:?}");
+    for n in &n1 {
+        if n == "summary.json" {
+            // Paths are listed in session-id order, so the summaries are identical too.
+            let x = read_json(&outs[0].0.join(n));
+            let y = read_json(&outs[1].0.join(n));
+            assert_eq!(x["calibrations"], y["calibrations"]);
+            assert_eq!(x["sessions"], y["sessions"]);
+        }
+        let x = std::fs::read(outs[0].0.join(n)).expect("read");
+        let y = std::fs::read(outs[1].0.join(n)).expect("read");
+        assert!(x == y, "{n} differs between --jobs 1 and --jobs 2");
+    }
+}
+
+#[test]
+fn a_truncated_file_exits_3_reports_the_truncation_and_still_fits() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let full = session(dir.path(), "run1", 41);
+    let bytes = std::fs::read(&full).expect("read");
+    let cut = dir.path().join("cut.mcap");
+    std::fs::write(&cut, &bytes[..bytes.len() * 7 / 10]).expect("write");
+    let out = dir.path().join("cal");
+    let o = run(&["fit", s(&cut), "--out", s(&out)]);
+    let stderr = text(&o.stderr);
+    assert_eq!(o.status.code(), Some(3), "stderr: {stderr}");
+    assert!(stderr.contains("truncated"), "{stderr}");
+    assert!(stderr.contains("cut.mcap"), "{stderr}");
+    let summary = read_json(&out.join("summary.json"));
+    let t = &summary["sessions"][0]["truncated"];
+    assert!(t.is_object(), "{summary}");
+    assert!(t["complete_chunks"].as_u64().expect("chunks") > 10);
+    let problems = summary["problems"].as_array().expect("problems");
+    assert!(
+        problems
+            .iter()
+            .any(|p| p.as_str().is_some_and(|p| p.contains("truncated")))
+    );
+    // Enough complete chunks remain for the accelerometer fits.
+    let cal = read_json(&out.join("imu0_accelerometer_2g.json"));
+    let used = cal["windows_used"].as_u64().expect("windows");
+    assert!((4..11).contains(&used), "windows used {used}");
+}
+
+#[test]
+fn missing_or_wrong_files_exit_2_naming_the_file() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let out = dir.path().join("cal");
+    let missing = dir.path().join("nope.mcap");
+    let o = run(&["fit", s(&missing), "--out", s(&out)]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o.stderr).contains("nope.mcap"), "{}", text(&o.stderr));
+
+    let not_mcap = dir.path().join("notes.mcap");
+    std::fs::write(&not_mcap, "just some text, not a session\n").expect("write");
+    let o = run(&["fit", s(&not_mcap), "--out", s(&out)]);
+    assert_eq!(o.status.code(), Some(2));
+    let e = text(&o.stderr);
+    assert!(e.contains("notes.mcap") && e.contains("not an MCAP"), "{e}");
+
+    // A newer major format version: patch the version string in the (uncompressed) metadata.
+    let good = session(dir.path(), "run1", 51);
+    let mut bytes = std::fs::read(&good).expect("read");
+    let key = b"format_version\x03\x00\x00\x001.0";
+    let at = bytes
+        .windows(key.len())
+        .position(|w| w == key)
+        .expect("version in metadata");
+    bytes[at + key.len() - 3] = b'9';
+    let newer = dir.path().join("newer.mcap");
+    std::fs::write(&newer, &bytes).expect("write");
+    let o = run(&["segments", s(&newer)]);
+    assert_eq!(o.status.code(), Some(2));
+    let e = text(&o.stderr);
+    assert!(e.contains("newer.mcap") && e.contains("9.0"), "{e}");
+
+    // Bad usage.
+    let o = run(&["fit", "--out", s(&out)]);
+    assert_eq!(o.status.code(), Some(2));
+    let o = run(&["fit", s(&good), "--out", s(&out), "--method", "magic"]);
+    assert_eq!(o.status.code(), Some(2));
+}
+
+#[test]
+fn segments_json_parses_and_lists_every_window() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let p = session(dir.path(), "run1", 61);
+    let o = run(&["segments", s(&p), "--json"]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("segments --json parses");
+    assert_eq!(v["session_id"], "run1");
+    assert_eq!(v["segmentation"]["from"], "markers");
+    let ws = v["windows"].as_array().expect("windows");
+    assert_eq!(ws.len(), 2 * (11 + 12));
+    for w in ws {
+        for k in [
+            "sensor_id",
+            "kind",
+            "label",
+            "start_s",
+            "end_s",
+            "duration_s",
+            "n",
+            "flags",
+        ] {
+            assert!(w.get(k).is_some(), "missing {k}");
+        }
+    }
+    // Table form, and markers versus signals.
+    let o = run(&["segments", s(&p), "--from", "both"]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    let t = text(&o.stdout);
+    assert!(
+        t.contains("z_up") && t.contains("signals") && t.contains("markers"),
+        "{t}"
+    );
+    let o = run(&["segments", s(&p), "--from", "both", "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("json");
+    let sig = v["signal_windows"].as_array().expect("signal windows");
+    assert!(sig.len() >= 2 * 11, "{} signal windows", sig.len());
+    assert!(
+        v["disagreements"]
+            .as_object()
+            .expect("map")
+            .contains_key("imu0")
+    );
+}
