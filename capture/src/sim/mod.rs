@@ -12,7 +12,8 @@
 //!   IMU id (defaults `wavetrack`, `exls3`, `s4mini`).
 //! - [`serve_on_ptys`] serves the same devices on pseudo-terminals in real time
 //!   (`imurig-capture sim-devices`); [`PtyServer::paths`] and
-//!   [`PtyServer::rig_toml_snippet`] tell where.
+//!   [`PtyServer::rig_toml_snippet`] tell where; [`serve_rig_on_ptys`] serves the rig a rig
+//!   file describes and gives the whole file back on the ptys ([`PtyServer::rig_toml`]).
 //! - The "IRF1" frame encoder, [`decode_frame`], the resynchronising [`FrameDecoder`] and
 //!   the CRC live in [`crate::protocol::irf1`], shared with the drivers (re-exported here).
 //! - [`SimRigConfig::from_rig_config`] / [`SimHandle::from_rig`] build the simulated rig
@@ -77,7 +78,7 @@ pub use faults::SimFaults;
 pub use from_rig::SimOverrides;
 pub use port::{Device, SimPort};
 pub use presets::{ImuPreset, ImuSpec};
-pub use pty::{PtyServer, serve_on_ptys};
+pub use pty::{PtyServer, serve_on_ptys, serve_rig_on_ptys};
 pub use rig::{ExpectedRaw, Pose, SimHandle, SimRig};
 pub use rig_config::{AxisConfig, InclinometerConfig, SimImuConfig, SimRigConfig};
 pub use truth::GroundTruth;

@@ -2,6 +2,11 @@
 //! per device line, raw mode (no CR/LF translation), the rig paced to real time on a
 //! background thread. Point a rig configuration at the reported `/dev/pts/N` paths and the
 //! real drivers talk to the simulator exactly as to hardware.
+//!
+//! [`serve_rig_on_ptys`] does that for a rig file: it simulates the rig the file describes
+//! ([`SimRigConfig::from_rig_config`]) and gives back the whole file with every port
+//! replaced by its pseudo-terminal ([`PtyServer::rig_toml`]), ready for
+//! `RigDrivers::open`.
 
 use std::fmt::Write as _;
 use std::fs::File;
@@ -19,9 +24,12 @@ use nix::sys::termios::{SetArg, cfmakeraw, tcgetattr, tcsetattr};
 use nix::unistd::ttyname;
 
 use super::clock::ClockMode;
+use super::gimbal::rotation_from_rpy_deg;
 use super::presets::ImuPreset;
 use super::rig::{SimHandle, SimRig};
 use super::rig_config::SimRigConfig;
+use crate::config::{PortSpec, RigConfig};
+use crate::drivers::open::sim_line_name;
 use crate::{Error, Result};
 
 /// Most bytes kept for a line whose reader is not reading (older bytes are dropped, as a
@@ -38,6 +46,7 @@ struct PtyLine {
 pub struct PtyServer {
     paths: Vec<(String, PathBuf)>,
     rig_toml: String,
+    rig_file: Option<String>,
     handle: SimHandle,
     stop: Arc<AtomicBool>,
     thread: Option<JoinHandle<()>>,
@@ -115,14 +124,41 @@ fn toml_snippet(cfg: &SimRigConfig, seed: u64, paths: &[(String, PathBuf)]) -> S
         );
     }
     for imu in &cfg.imus {
+        let spec = imu.spec();
+        let m = imu.mounting_matrix.unwrap_or_else(|| {
+            let r = rotation_from_rpy_deg(imu.mounting_rpy_deg);
+            let m = r.matrix();
+            // tidy: the axis maps of the presets are exact up to rounding
+            [0, 1, 2].map(|i| [0, 1, 2].map(|j| (m[(i, j)] * 1e12).round() / 1e12 + 0.0))
+        });
         let _ = writeln!(
             s,
-            "[[imus]]\nid = \"{}\"\nmodel = \"{}\"\nserial = \"{}\"\nport = \"{}\"\n",
+            "[[imus]]\nid = \"{}\"\nmodel = \"{}\"\nserial = \"{}\"\nport = \"{}\"\n\
+             protocol = \"{}\"\nsample_rate_hz = {:?}\naccel_ranges_g = {:?}\n\
+             gyro_ranges_dps = {:?}\nadc_bits = {}\nmounting_matrix = {:?}",
             imu.id,
             preset_name(imu.preset),
             imu.serial,
-            p(&imu.id)
+            p(&imu.id),
+            if imu.csv.is_some() { "csv" } else { "irf1" },
+            imu.sample_rate_hz.unwrap_or(spec.sample_rate_hz),
+            spec.accel_ranges_g,
+            spec.gyro_ranges_dps,
+            spec.adc_bits,
+            m,
         );
+        if let Some(r) = imu.accel_range_g {
+            let _ = writeln!(s, "accel_range_g = {r}");
+        }
+        if let Some(r) = imu.gyro_range_dps {
+            let _ = writeln!(s, "gyro_range_dps = {r}");
+        }
+        if let Some(csv) = &imu.csv
+            && let Ok(t) = toml::to_string(csv)
+        {
+            let _ = writeln!(s, "[imus.csv]\n{t}");
+        }
+        s.push('\n');
     }
     s
 }
@@ -157,10 +193,53 @@ pub fn serve_on_ptys(config: SimRigConfig, seed: u64) -> Result<PtyServer> {
     Ok(PtyServer {
         paths,
         rig_toml,
+        rig_file: None,
         handle,
         stop,
         thread: Some(thread),
     })
+}
+
+/// Serve the simulated rig that mirrors `rig` ([`SimRigConfig::from_rig_config`], so the
+/// IMU ids, presets, ranges and `[sim]` overrides are the file's) on pseudo-terminals, like
+/// [`serve_on_ptys`]. [`PtyServer::rig_toml`] is then the whole rig file with every port
+/// replaced by its pseudo-terminal path.
+pub fn serve_rig_on_ptys(rig: &RigConfig, seed: u64) -> Result<PtyServer> {
+    let mut server = serve_on_ptys(SimRigConfig::from_rig_config(rig)?, seed)?;
+    server.rig_file = Some(rig_file_on_ptys(rig, seed, &server.paths)?);
+    Ok(server)
+}
+
+/// `rig` as TOML with every device's port set to its pty (line names as `sim_line_name`).
+fn rig_file_on_ptys(rig: &RigConfig, seed: u64, paths: &[(String, PathBuf)]) -> Result<String> {
+    let port = |device: &str| -> Result<PortSpec> {
+        let line = sim_line_name(rig, device);
+        paths
+            .iter()
+            .find(|(n, _)| *n == line)
+            .map(|(_, p)| PortSpec::Serial(p.display().to_string()))
+            .ok_or_else(|| Error::Invalid(format!("device {device}: no simulated line {line:?}")))
+    };
+    let mut out = rig.clone();
+    for (name, l) in &mut out.lines {
+        l.port = port(name)?;
+    }
+    for (name, c) in &mut out.inclinometers {
+        c.port = port(name)?;
+    }
+    for imu in &mut out.imus {
+        imu.port = port(&imu.id)?;
+    }
+    let body = toml::to_string(&out).map_err(|e| Error::Invalid(format!("rig TOML: {e}")))?;
+    let source = if rig.source_path.as_os_str().is_empty() {
+        "<in-memory rig>".to_string()
+    } else {
+        rig.source_path.display().to_string()
+    };
+    Ok(format!(
+        "# {source} with its ports on the pseudo-terminals of imurig sim-devices (seed {seed}).\n\
+         # Comments of the original are not kept.\n\n{body}"
+    ))
 }
 
 fn serve_loop(handle: &SimHandle, lines: &mut [PtyLine], stop: &AtomicBool) {
@@ -214,6 +293,12 @@ impl PtyServer {
     /// A rig-configuration TOML snippet pointing at the pseudo-terminals.
     pub fn rig_toml_snippet(&self) -> &str {
         &self.rig_toml
+    }
+
+    /// The whole rig file with its ports on the pseudo-terminals, when served with
+    /// [`serve_rig_on_ptys`] (`None` for [`serve_on_ptys`]).
+    pub fn rig_toml(&self) -> Option<&str> {
+        self.rig_file.as_deref()
     }
 
     /// The shared rig (ground truth, virtual time).
