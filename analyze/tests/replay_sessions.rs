@@ -233,3 +233,39 @@ fn a_session_without_events_falls_back_to_signals_and_says_so() {
     let p = report.problems().join("\n");
     assert!(p.contains("no reference"), "{p}");
 }
+
+#[test]
+fn gravity_norm_fits_accel_and_gyro_of_a_session_without_events() {
+    let dir = tmp();
+    let mut spec = SessionSpec::new("archive", 4);
+    spec.with_events = false;
+    spec.sensors.truncate(1);
+    let path = write_session(&spec, &dir.path().join("noev.mcap"));
+    let opts = FitOptions {
+        method: imurig_analyze::Method::GravityNorm,
+        ..FitOptions::default()
+    };
+    let report = fit_sessions(&[path], &opts).expect("fit");
+    assert!(report.skipped_fits.is_empty(), "{:?}", report.skipped_fits);
+    assert_eq!(report.fits.len(), 2);
+    let t = &common::default_sensors()[0];
+    for f in &report.fits {
+        let c = &f.calibration;
+        assert_eq!(c.method, imurig_analyze::Method::GravityNorm);
+        let s = match c.instrument {
+            Instrument::Accelerometer => t.s_a,
+            Instrument::Gyroscope => t.s_g,
+        };
+        // Scale factors (the diagonal) do not depend on the method's frame convention.
+        for i in 0..3 {
+            let rel = (c.s[i][i] - s[(i, i)]).abs() / s[(i, i)];
+            assert!(
+                rel < 5e-3,
+                "{:?} S[{i}][{i}] = {} truth {}",
+                c.instrument,
+                c.s[i][i],
+                s[(i, i)]
+            );
+        }
+    }
+}

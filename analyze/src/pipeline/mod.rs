@@ -12,19 +12,19 @@
 //!
 //! The recorder's quick fit at the end of a session is [`quick_fit`].
 
-use std::collections::{BTreeMap, BTreeSet};
+mod methods;
+pub mod motions;
+
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use imurig_schemas::rig::earth_rate_horizontal_radps;
-use nalgebra::Vector3;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
-use crate::fit::ferraris::{FACE_LABELS, FerrarisOptions, fit_ferraris_accel};
-use crate::fit::gravity_norm::{GravityNormOptions, fit_accel_gravity_norm};
-use crate::fit::rig::{RigObservation, RigOptions, WindowResidual, fit_rig};
-use crate::fit::{Calibration, CalibrationMeta, Instrument, Method, Skipped, WindowMean};
+use crate::fit::rig::{RigOptions, WindowResidual};
+use crate::fit::{Calibration, Instrument, Method, Skipped};
 use crate::replay::sensors::{accel_range_label, gyro_range_label};
 use crate::replay::{ReplayOptions, ReplayedWindow, SessionReplay, replay_sessions};
 use crate::segment::WindowKind;
@@ -230,12 +230,43 @@ pub fn fit_replays(mut sessions: Vec<SessionReplay>, opts: &FitOptions) -> FitRe
         .iter()
         .filter_map(|s| s.site.map(|x| earth_rate_horizontal_radps(x.latitude_deg)))
         .fold(0.0, f64::max);
-    let groups: Vec<(FitKey, Vec<&ReplayedWindow>)> = groups.into_iter().collect();
+    // Gravity-norm gyroscope fits need the accelerometer fits first: a second stage.
+    let second_stage =
+        |k: &FitKey| opts.method == Method::GravityNorm && k.instrument == InstrumentKey::Gyroscope;
+    let (later, first): (Vec<_>, Vec<_>) = groups.into_iter().partition(|(k, _)| second_stage(k));
     let sessions_ref = &sessions;
-    let results: Vec<std::result::Result<FittedCalibration, SkippedFit>> = groups
+    let mut results: Vec<std::result::Result<FittedCalibration, SkippedFit>> = first
         .par_iter()
-        .map(|(key, ws)| fit_group(key, ws, sessions_ref, opts, latitude_floor))
+        .map(|(key, ws)| methods::fit_group(key, ws, sessions_ref, opts, latitude_floor))
         .collect();
+    if !later.is_empty() {
+        let accel: BTreeMap<&str, &Calibration> = results
+            .iter()
+            .filter_map(|r| r.as_ref().ok())
+            .filter(|f| f.key.instrument == InstrumentKey::Accelerometer)
+            .map(|f| (f.key.sensor_id.as_str(), &f.calibration))
+            .rev() // the first accelerometer range of a sensor wins
+            .collect();
+        let (motions, notes) = motions::collect_motions(sessions_ref);
+        let second: Vec<_> = later
+            .par_iter()
+            .map(|(key, ws)| {
+                methods::fit_group_gravity_norm_gyro(
+                    key,
+                    ws,
+                    accel.get(key.sensor_id.as_str()).copied(),
+                    &motions,
+                )
+                .map_err(|mut s| {
+                    for n in &notes {
+                        s.reason = format!("{}; {n}", s.reason);
+                    }
+                    s
+                })
+            })
+            .collect();
+        results.extend(second);
+    }
     let mut fits = Vec::new();
     let mut skipped_fits = Vec::new();
     for r in results {
@@ -244,6 +275,8 @@ pub fn fit_replays(mut sessions: Vec<SessionReplay>, opts: &FitOptions) -> FitRe
             Err(s) => skipped_fits.push(s),
         }
     }
+    fits.sort_by(|a, b| a.key.cmp(&b.key));
+    skipped_fits.sort_by(|a, b| a.key.cmp(&b.key));
     FitReport {
         method: opts.method,
         sessions,
@@ -257,238 +290,6 @@ pub fn pooled_label(w: &ReplayedWindow) -> String {
     match w.step_index {
         Some(step) => format!("{}/{step:03}/{}", w.session, w.mean.label),
         None => format!("{}/{}", w.session, w.mean.label),
-    }
-}
-
-fn relabel(w: &ReplayedWindow) -> WindowMean {
-    let mut m = w.mean.clone();
-    m.label = pooled_label(w);
-    m
-}
-
-fn gravity_of(ws: &[&ReplayedWindow], sessions: &[SessionReplay]) -> Option<f64> {
-    let ids: BTreeSet<&str> = ws.iter().map(|w| w.session.as_str()).collect();
-    let gs: Vec<f64> = sessions
-        .iter()
-        .filter(|s| ids.contains(s.session_id.as_str()))
-        .filter_map(|s| s.site.map(|x| x.gravity_mps2))
-        .collect();
-    let first = *gs.first()?;
-    gs.iter().all(|g| (g - first).abs() < 1e-9).then_some(first)
-}
-
-fn fit_group(
-    key: &FitKey,
-    ws: &[&ReplayedWindow],
-    sessions: &[SessionReplay],
-    opts: &FitOptions,
-    earth_floor: f64,
-) -> std::result::Result<FittedCalibration, SkippedFit> {
-    let session_ids: BTreeSet<String> = ws.iter().map(|w| w.session.clone()).collect();
-    let mut meta = CalibrationMeta::new(&key.sensor_id, key.instrument.instrument(), &key.range);
-    meta.sessions = session_ids.into_iter().collect();
-    let skip = |reason: String, skipped: Vec<Skipped>| SkippedFit {
-        key: key.clone(),
-        reason,
-        skipped_windows: skipped,
-    };
-    match opts.method {
-        Method::Rig => {
-            fit_group_rig(key, ws, &meta, opts, earth_floor).map_err(|(r, s)| skip(r, s))
-        }
-        Method::GravityNorm => {
-            if key.instrument == InstrumentKey::Gyroscope {
-                return Err(skip(
-                    "gravity-norm gyroscope fits need the samples between poses, which this \
-                     command does not collect yet; use --method rig for the gyroscope"
-                        .to_owned(),
-                    Vec::new(),
-                ));
-            }
-            let Some(g) = gravity_of(ws, sessions) else {
-                return Err(skip(
-                    "no single local g: the sessions lack an imurig.site record or disagree"
-                        .to_owned(),
-                    Vec::new(),
-                ));
-            };
-            let poses: Vec<WindowMean> = ws.iter().map(|w| relabel(w)).collect();
-            let o = GravityNormOptions {
-                gravity_mps2: g,
-                ..GravityNormOptions::default()
-            };
-            match fit_accel_gravity_norm(&meta, &poses, &o) {
-                Ok(f) => Ok(FittedCalibration {
-                    key: key.clone(),
-                    calibration: f.calibration,
-                    reduced_chi2: None,
-                    condition: None,
-                    residuals: Vec::new(),
-                    skipped_windows: f.skipped,
-                }),
-                Err(e) => Err(skip(e.to_string(), Vec::new())),
-            }
-        }
-        Method::Ferraris => {
-            if key.instrument == InstrumentKey::Gyroscope {
-                return Err(skip(
-                    "the ferraris gyroscope fit needs full 360-degree turns, which rig sessions \
-                     do not mark; use --method rig for the gyroscope"
-                        .to_owned(),
-                    Vec::new(),
-                ));
-            }
-            let Some(g) = gravity_of(ws, sessions) else {
-                return Err(skip(
-                    "no single local g: the sessions lack an imurig.site record or disagree"
-                        .to_owned(),
-                    Vec::new(),
-                ));
-            };
-            let faces = ferraris_faces(ws);
-            let o = FerrarisOptions {
-                gravity_mps2: g,
-                ..FerrarisOptions::default()
-            };
-            match fit_ferraris_accel(&meta, &faces, &o) {
-                Ok(c) => Ok(FittedCalibration {
-                    key: key.clone(),
-                    calibration: c,
-                    reduced_chi2: None,
-                    condition: None,
-                    residuals: Vec::new(),
-                    skipped_windows: Vec::new(),
-                }),
-                Err(e) => Err(skip(e.to_string(), Vec::new())),
-            }
-        }
-    }
-}
-
-/// Picks, for each face (sensor axis up or down, from the rig reference within 5 deg), the
-/// usable static window with the most samples, labelled with the Ferraris face names.
-fn ferraris_faces(ws: &[&ReplayedWindow]) -> Vec<WindowMean> {
-    let mut best: BTreeMap<usize, &ReplayedWindow> = BTreeMap::new();
-    let cos5 = 5f64.to_radians().cos();
-    for w in ws {
-        let (Some(r), true) = (w.accel_reference, w.mean.is_usable()) else {
-            continue;
-        };
-        let r = Vector3::from(r);
-        let n = r.norm();
-        if n == 0.0 {
-            continue;
-        }
-        for axis in 0..3 {
-            let c = r[axis] / n;
-            let face = if c >= cos5 {
-                2 * axis
-            } else if c <= -cos5 {
-                2 * axis + 1
-            } else {
-                continue;
-            };
-            let better = best
-                .get(&face)
-                .is_none_or(|b| w.mean.accel.count() > b.mean.accel.count());
-            if better {
-                best.insert(face, w);
-            }
-        }
-    }
-    best.into_iter()
-        .map(|(face, w)| {
-            let mut m = w.mean.clone();
-            FACE_LABELS[face].clone_into(&mut m.label);
-            m
-        })
-        .collect()
-}
-
-type GroupError = (String, Vec<Skipped>);
-
-fn fit_group_rig(
-    key: &FitKey,
-    ws: &[&ReplayedWindow],
-    meta: &CalibrationMeta,
-    opts: &FitOptions,
-    earth_floor: f64,
-) -> std::result::Result<FittedCalibration, GroupError> {
-    let mut obs = Vec::new();
-    let mut no_ref = Vec::new();
-    for w in ws {
-        let m = relabel(w);
-        let reference = match key.instrument {
-            InstrumentKey::Accelerometer => w.accel_reference,
-            InstrumentKey::Gyroscope => w.gyro_reference,
-        };
-        let Some(r) = reference else {
-            no_ref.push(Skipped {
-                label: m.label.clone(),
-                reasons: vec![format!(
-                    "no reference: {}",
-                    w.reference_note.as_deref().unwrap_or("unknown")
-                )],
-            });
-            continue;
-        };
-        let o = match key.instrument {
-            InstrumentKey::Accelerometer => RigObservation::accel(&m, Vector3::from(r)),
-            InstrumentKey::Gyroscope => RigObservation::gyro(&m, Vector3::from(r)),
-        };
-        obs.push(o);
-    }
-    let mut ro = match key.instrument {
-        InstrumentKey::Accelerometer => opts.rig_accel,
-        InstrumentKey::Gyroscope => {
-            let mut o = opts.rig_gyro;
-            if opts.earth_rate_floor {
-                let f = earth_floor / 2f64.sqrt();
-                for v in &mut o.mean_std_floor {
-                    *v = (*v * *v + f * f).sqrt();
-                }
-            }
-            o
-        }
-    };
-    if ro.max_condition <= 0.0 {
-        ro.max_condition = RigOptions::default().max_condition;
-    }
-    match fit_rig(meta, &obs, &ro) {
-        Ok(f) => {
-            let mut skipped = no_ref;
-            skipped.extend(f.skipped);
-            Ok(FittedCalibration {
-                key: key.clone(),
-                calibration: f.calibration,
-                reduced_chi2: f.reduced_chi2,
-                condition: Some(f.condition),
-                residuals: f.residuals,
-                skipped_windows: skipped,
-            })
-        }
-        Err(e) => {
-            let no_ref_count = no_ref.len();
-            let no_ref_is_empty = no_ref.is_empty();
-            let mut skipped = no_ref;
-            for o in &obs {
-                if !o.flags.is_clean() {
-                    skipped.push(Skipped {
-                        label: o.label.clone(),
-                        reasons: o.flags.reasons(),
-                    });
-                }
-            }
-            let mut reason = e.to_string();
-            if let Some(first) = skipped.first().filter(|_| !no_ref_is_empty) {
-                reason = format!(
-                    "{reason}; {} windows have no rig reference ({})",
-                    no_ref_count,
-                    first.reasons.join(", ")
-                );
-            }
-            Err((reason, skipped))
-        }
     }
 }
 
