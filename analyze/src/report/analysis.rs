@@ -424,11 +424,13 @@ pub fn analyse_group(
     }
 }
 
-/// Groups the input and analyses every group (in parallel, output sorted by group).
+/// Groups the input and analyses every group (in parallel, output sorted by group), with
+/// the accelerometer or gyroscope fit options.
 /// `progress` is called once per finished group.
 pub fn analyse(
     input: &ReportInput,
-    opts: &RigOptions,
+    rig_accel: &RigOptions,
+    rig_gyro: &RigOptions,
     progress: &(dyn Fn() + Sync),
 ) -> crate::Result<Vec<GroupAnalysis>> {
     let mut windows: BTreeMap<GroupKey, Vec<&SessionWindows>> = BTreeMap::new();
@@ -468,6 +470,10 @@ pub fn analyse(
             let mut sw = windows.get(&k).unwrap_or(&empty_w).clone();
             sw.sort_by(|a, b| a.session.cmp(&b.session));
             let gc = given.get(&k).unwrap_or(&empty_c);
+            let opts = match k.instrument {
+                InstrumentOrd::Accelerometer => rig_accel,
+                InstrumentOrd::Gyroscope => rig_gyro,
+            };
             let g = analyse_group(k, &sw, gc, opts);
             progress();
             g

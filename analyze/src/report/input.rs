@@ -125,6 +125,9 @@ pub struct ReportInput {
     /// Optional time series for timeline plots.
     #[serde(default)]
     pub timelines: Vec<TimelineSeries>,
+    /// Notes from whoever produced the input (truncated files, windows without references).
+    #[serde(default)]
+    pub notes: Vec<String>,
 }
 
 impl ReportInput {
@@ -133,6 +136,7 @@ impl ReportInput {
         self.sessions.extend(other.sessions);
         self.calibrations.extend(other.calibrations);
         self.timelines.extend(other.timelines);
+        self.notes.extend(other.notes);
     }
 }
 
@@ -161,6 +165,7 @@ pub fn parse_input_json(path: &Path, text: &str) -> Result<ReportInput> {
         } else if obj.contains_key("sessions")
             || obj.contains_key("calibrations")
             || obj.contains_key("timelines")
+            || obj.contains_key("notes")
         {
             input = serde_json::from_value(v.clone())
                 .map_err(|e| read_err(path, "a report input JSON", e))?;

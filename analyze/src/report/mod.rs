@@ -32,6 +32,7 @@
 //! ```
 
 pub mod analysis;
+pub mod from_replay;
 pub mod html;
 pub mod input;
 pub mod spec;
@@ -104,8 +105,10 @@ pub struct ReportSummary {
 pub struct ReportOptions {
     /// Tolerances.
     pub spec: Spec,
-    /// Rig fit options for per-session, pooled and leave-one-out fits.
-    pub rig: RigOptions,
+    /// Rig fit options of the accelerometer (per-session, pooled and leave-one-out fits).
+    pub rig_accel: RigOptions,
+    /// Rig fit options of the gyroscope (the replay adds the horizontal Earth-rate floor).
+    pub rig_gyro: RigOptions,
     /// Show progress bars on stderr.
     pub progress: bool,
 }
@@ -134,38 +137,50 @@ pub fn load_spec(path: Option<&Path>) -> Result<Spec> {
     }
 }
 
-/// Runs `report` on JSON inputs (files or directories).
+/// Runs `report`: session files (`.mcap`) are replayed (see [`from_replay`]), JSON inputs
+/// are read (see [`input`]), and the report is written to `args.out`.
 pub fn run_report(args: &ReportArgs) -> Result<ReportSummary> {
-    if let Some(p) = args
+    let mcap: Vec<PathBuf> = args
         .inputs
         .iter()
-        .find(|p| p.extension().is_some_and(|e| e == "mcap"))
-    {
-        return Err(Error::invalid(
-            "report input",
-            "JSON inputs here; session files are replayed by the CLI and passed to run_report_with",
-            p.display(),
-        ));
-    }
-    let input = input::read_json_inputs(&args.inputs)?;
-    run_report_with(args, input)
+        .filter(|p| is_mcap(p))
+        .cloned()
+        .collect();
+    let (replayed, rig_gyro) = if mcap.is_empty() {
+        (ReportInput::default(), RigOptions::default())
+    } else {
+        from_replay::replay_inputs(&mcap, !args.quiet)?
+    };
+    run_report_inner(args, replayed, rig_gyro)
 }
 
-/// Runs `report` on an input already in memory (e.g. from the session replay), plus any JSON
-/// inputs named in `args.inputs` that are not `.mcap` files.
-pub fn run_report_with(args: &ReportArgs, mut input: ReportInput) -> Result<ReportSummary> {
+/// Runs `report` on an input already in memory (e.g. built by the caller from replays) plus
+/// the JSON inputs named in `args.inputs` (`.mcap` paths there are ignored).
+pub fn run_report_with(args: &ReportArgs, extra: ReportInput) -> Result<ReportSummary> {
+    run_report_inner(args, extra, RigOptions::default())
+}
+
+fn is_mcap(p: &Path) -> bool {
+    p.extension().is_some_and(|e| e == "mcap")
+}
+
+fn run_report_inner(
+    args: &ReportArgs,
+    extra: ReportInput,
+    rig_gyro: RigOptions,
+) -> Result<ReportSummary> {
     let json: Vec<PathBuf> = args
         .inputs
         .iter()
-        .filter(|p| !p.extension().is_some_and(|e| e == "mcap"))
+        .filter(|p| !is_mcap(p))
         .cloned()
         .collect();
-    if !json.is_empty() {
-        input.extend(input::read_json_inputs(&json)?);
-    }
+    let mut input = input::read_json_inputs(&json)?;
+    input.extend(extra);
     let opts = ReportOptions {
         spec: load_spec(args.spec.as_deref())?,
-        rig: RigOptions::default(),
+        rig_accel: RigOptions::default(),
+        rig_gyro,
         progress: !args.quiet,
     };
     build_report(&input, &opts, &args.out)
@@ -213,10 +228,10 @@ pub fn build_report(input: &ReportInput, opts: &ReportOptions, out: &Path) -> Re
         keys.len()
     };
     let pb = bar(n_groups, "fitting", opts.progress);
-    let groups = analysis::analyse(input, &opts.rig, &|| pb.inc(1))?;
+    let groups = analysis::analyse(input, &opts.rig_accel, &opts.rig_gyro, &|| pb.inc(1))?;
     pb.finish_and_clear();
 
-    let mut notes: Vec<String> = Vec::new();
+    let mut notes: Vec<String> = input.notes.clone();
     for g in &groups {
         notes.extend(g.notes.iter().map(|n| format!("{}: {n}", g.key.title())));
     }

@@ -1,0 +1,152 @@
+//! The adapter from the session replay ([`crate::replay`]) to the report's input: every
+//! replayed window with a rig reference becomes a [`WindowRecord`] of its sensor, instrument and
+//! range (accelerometer: static windows; gyroscope: static and spin windows), labelled
+//! `step/label` so that rows match across sessions of the same plan.
+//!
+//! The denominators of the percent errors are the thesis's: local g (the session's site record;
+//! the reference norm without one) for static windows and the commanded rate for spins. The
+//! gyroscope fits get the same horizontal Earth-rate floor as `imurig-analyze fit` (see
+//! [`crate::pipeline`]), so the report's per-session fits match the fit command's.
+//!
+//! The replay keeps no samples (memory is bounded by the number of windows), so it provides no
+//! time series: reports made from session files have no timeline plots yet.
+
+use std::path::PathBuf;
+
+use imurig_schemas::rig::earth_rate_horizontal_radps;
+use indicatif::{ProgressBar, ProgressDrawTarget};
+
+use crate::error::Result;
+use crate::fit::Instrument;
+use crate::fit::rig::RigOptions;
+use crate::replay::sensors::{accel_range_label, gyro_range_label};
+use crate::replay::{ReplayOptions, SessionReplay, replay_sessions};
+use crate::report::input::{ReportInput, SessionWindows, WindowRecord};
+use crate::segment::WindowKind;
+use crate::stats::Welford3;
+
+fn rows(m: &nalgebra::Matrix3<f64>) -> [[f64; 3]; 3] {
+    std::array::from_fn(|i| std::array::from_fn(|j| m[(i, j)]))
+}
+
+fn record(
+    label: String,
+    kind: WindowKind,
+    stats: &Welford3,
+    reference: [f64; 3],
+    used: bool,
+    magnitude: Option<f64>,
+) -> WindowRecord {
+    let m = stats.mean();
+    WindowRecord {
+        label,
+        kind,
+        n: stats.count(),
+        mean: [m[0], m[1], m[2]],
+        cov_of_mean: rows(&stats.covariance_of_mean()),
+        reference,
+        used: used && stats.count() > 0,
+        reference_magnitude: magnitude,
+    }
+}
+
+/// Converts replayed sessions (windows and site records) into a report input.
+pub fn from_replays(sessions: &[SessionReplay]) -> ReportInput {
+    let mut input = ReportInput::default();
+    for s in sessions {
+        let mut groups: std::collections::BTreeMap<(String, u8, String), SessionWindows> =
+            std::collections::BTreeMap::new();
+        let g_local = s.site.map(|x| x.gravity_mps2);
+        let mut no_ref = 0usize;
+        for w in &s.windows {
+            let label = match w.step_index {
+                Some(step) => format!("{step:03}/{}", w.mean.label),
+                None => w.mean.label.clone(),
+            };
+            let used = w.mean.is_usable();
+            let mut push = |instrument: Instrument, range: String, rec: WindowRecord| {
+                let tag = u8::from(instrument == Instrument::Gyroscope);
+                groups
+                    .entry((w.sensor_id.clone(), tag, range.clone()))
+                    .or_insert_with(|| SessionWindows {
+                        session: s.session_id.clone(),
+                        sensor_id: w.sensor_id.clone(),
+                        instrument,
+                        range,
+                        windows: Vec::new(),
+                    })
+                    .windows
+                    .push(rec);
+            };
+            if w.kind() == WindowKind::Static {
+                match w.accel_reference {
+                    Some(r) => push(
+                        Instrument::Accelerometer,
+                        accel_range_label(w.accel_range_g),
+                        record(label.clone(), w.kind(), &w.mean.accel, r, used, g_local),
+                    ),
+                    None => no_ref += 1,
+                }
+            }
+            if let Some(r) = w.gyro_reference {
+                let magnitude =
+                    (w.kind() == WindowKind::Spin).then(|| w.spin_rate_radps.abs());
+                push(
+                    Instrument::Gyroscope,
+                    gyro_range_label(w.gyro_range_dps),
+                    record(label, w.kind(), &w.mean.gyro, r, used, magnitude),
+                );
+            }
+        }
+        if no_ref > 0 {
+            input.notes.push(format!(
+                "{}: {no_ref} static window(s) without a rig reference left out",
+                s.session_id
+            ));
+        }
+        input
+            .notes
+            .extend(s.notes.iter().map(|n| format!("{}: {n}", s.session_id)));
+        if let Some(t) = &s.truncated {
+            input
+                .notes
+                .push(format!("{}: file truncated at byte {} of {}: {}", s.session_id, t.offset, t.file_len, t.reason));
+        }
+        input.sessions.extend(groups.into_values());
+    }
+    input
+}
+
+/// Gyroscope fit options with the horizontal Earth-rate floor of the sessions' latitudes
+/// (as `imurig-analyze fit` uses).
+pub fn gyro_options(sessions: &[SessionReplay]) -> RigOptions {
+    let floor = sessions
+        .iter()
+        .filter_map(|s| s.site.map(|x| earth_rate_horizontal_radps(x.latitude_deg)))
+        .fold(0.0, f64::max)
+        / 2f64.sqrt();
+    let mut o = RigOptions::default();
+    for v in &mut o.mean_std_floor {
+        *v = (*v * *v + floor * floor).sqrt();
+    }
+    o
+}
+
+/// Replays session files (in parallel) and converts them; the first unreadable file is an
+/// error.
+pub fn replay_inputs(paths: &[PathBuf], progress: bool) -> Result<(ReportInput, RigOptions)> {
+    let pb = if progress {
+        ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr())
+    } else {
+        ProgressBar::hidden()
+    };
+    pb.set_message(format!("replaying {} session file(s)", paths.len()));
+    pb.enable_steady_tick(std::time::Duration::from_millis(200));
+    let mut sessions = Vec::with_capacity(paths.len());
+    for r in replay_sessions(paths, &ReplayOptions::default()) {
+        sessions.push(r?);
+    }
+    pb.finish_and_clear();
+    sessions.sort_by(|a, b| (&a.session_id, &a.path).cmp(&(&b.session_id, &b.path)));
+    Ok((from_replays(&sessions), gyro_options(&sessions)))
+}
