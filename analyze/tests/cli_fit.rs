@@ -255,6 +255,19 @@ fn segments_json_parses_and_lists_every_window() {
         ] {
             assert!(w.get(k).is_some(), "missing {k}");
         }
+        // The pose is recorded, inclinometer included (NaN beyond its range is JSON null).
+        let pose = &w["pose"];
+        assert_eq!(
+            pose["encoder_angles_rad"].as_array().expect("angles").len(),
+            3
+        );
+        assert_eq!(
+            pose["inclinometer_angles_rad"]
+                .as_array()
+                .expect("incl")
+                .len(),
+            2
+        );
     }
     // Table form, and markers versus signals.
     let o = run(&["segments", s(&p), "--from", "both"]);

@@ -269,3 +269,35 @@ fn gravity_norm_fits_accel_and_gyro_of_a_session_without_events() {
         }
     }
 }
+
+#[test]
+fn clipped_spins_are_flagged_and_left_out() {
+    let dir = tmp();
+    let mut spec = SessionSpec::new("run1", 8);
+    // A 150 deg/s range: the 200 deg/s spins saturate, the 100 deg/s ones do not.
+    spec.sensors[0].gyro_range_dps = 150;
+    let path = write_session(&spec, &dir.path().join("clip.mcap"));
+    let r = replay_session(&path, &ReplayOptions::default()).expect("replay");
+    assert!(r.sensors["imu0"].clipped > 0);
+    assert_eq!(r.sensors["imu1"].clipped, 0);
+    for w in r.windows.iter().filter(|w| w.sensor_id == "imu0") {
+        let fast = w.spin_rate_radps.abs() > 150f64.to_radians();
+        assert_eq!(
+            w.mean.flags.clipped > 0,
+            fast,
+            "{}: {:?}",
+            w.mean.label,
+            w.mean.flags
+        );
+    }
+    let report = fit_sessions(&[path], &FitOptions::default()).expect("fit");
+    let gyro = report
+        .fits
+        .iter()
+        .find(|f| f.key.sensor_id == "imu0" && f.calibration.instrument == Instrument::Gyroscope)
+        .expect("imu0 gyro fit from the other windows");
+    assert_eq!(gyro.key.range, "150dps");
+    assert_eq!(gyro.calibration.windows_used, POSES.len() + N_SPINS / 2);
+    assert_eq!(gyro.skipped_windows.len(), N_SPINS / 2);
+    assert!(report.problems().iter().any(|p| p.contains("clipped")));
+}

@@ -74,6 +74,9 @@ pub struct WindowJson {
     pub accel_reference_mps2: Option<[f64; 3]>,
     /// Gyroscope reference, rad/s.
     pub gyro_reference_radps: Option<[f64; 3]>,
+    /// Pose of the last `POSE_REACHED` before the window (target, encoder and inclinometer
+    /// angles); `null` for signal windows.
+    pub pose: Option<crate::replay::PoseInfo>,
 }
 
 /// The whole `--json` document.
@@ -124,6 +127,7 @@ fn window_json(w: &ReplayedWindow) -> WindowJson {
         gyro_mean_radps: v3(w.mean.gyro.mean()),
         accel_reference_mps2: w.accel_reference,
         gyro_reference_radps: w.gyro_reference,
+        pose: w.pose.clone(),
     }
 }
 
