@@ -3,7 +3,7 @@
 
 use csv::StringRecord;
 
-use super::columns::ColumnMap;
+use super::columns::{Column, ColumnMap};
 use super::units::{AccelUnit, GyroUnit, MagUnit, TimeUnit};
 
 /// Where time stamps come from.
@@ -118,52 +118,68 @@ impl Converter {
                 }),
             }
         };
-        let vec3 = |idx: Option<[usize; 3]>,
-                    f: &dyn Fn(f64) -> f64|
-         -> Result<Option<[f64; 3]>, RowError> {
-            idx.map(|[x, y, z]| Ok([f(num(x)?), f(num(y)?), f(num(z)?)]))
-                .transpose()
-        };
-        let (accel_u, gyro_u, mag_u) = (self.accel, self.gyro, self.mag);
-        let accel = vec3(self.map.accel, &|v| accel_u.to_mps2(v))?.unwrap_or([f64::NAN; 3]);
-        let gyro = vec3(self.map.gyro, &|v| gyro_u.to_radps(v))?.unwrap_or([f64::NAN; 3]);
-        let mag_t = vec3(self.map.mag, &|v| mag_u.to_tesla(v))?;
-        let temp_c = self.map.temp.map(num).transpose()?;
+        // Every field in file order, so the first bad one is the one reported.
+        let mut accel = [f64::NAN; 3];
+        let mut gyro = [f64::NAN; 3];
+        let mut mag = [f64::NAN; 3];
+        let mut temp_c = None;
+        let mut time_ns = None;
+        let mut index = None;
+        for (i, c) in self.map.columns.iter().enumerate() {
+            match *c {
+                Column::Accel(a) => accel[a as usize] = self.accel.to_mps2(num(i)?),
+                Column::Gyro(a) => gyro[a as usize] = self.gyro.to_radps(num(i)?),
+                Column::Mag(a) => mag[a as usize] = self.mag.to_tesla(num(i)?),
+                Column::Temp => temp_c = Some(num(i)?),
+                Column::Time => {
+                    let Timing::Column(unit) = self.timing else {
+                        continue;
+                    };
+                    let s = field(i);
+                    time_ns = Some(unit.parse_ns(s).ok_or_else(|| RowError {
+                        field: Some(i),
+                        message: format!("expected a time in {unit}, got {s:?}"),
+                    })?);
+                }
+                Column::Index => {
+                    if !matches!(self.timing, Timing::Index(_)) {
+                        continue;
+                    }
+                    let s = field(i);
+                    index = Some(parse_index(s).ok_or_else(|| RowError {
+                        field: Some(i),
+                        message: format!("expected a non-negative whole sample index, got {s:?}"),
+                    })?);
+                }
+                Column::Label | Column::Ignore => {}
+            }
+        }
         let label = self.map.label.map(|i| field(i).trim().to_owned());
+        let mag_t = self.map.mag.map(|_| mag);
 
-        let (stamp_ns, sequence, index) = match self.timing {
-            Timing::Column(unit) => {
-                let i = self.map.time.unwrap_or(0);
-                let s = field(i);
-                let ns = unit.parse_ns(s).ok_or_else(|| RowError {
-                    field: Some(i),
-                    message: format!("expected a time in {unit}, got {s:?}"),
-                })?;
+        let (stamp_ns, sequence) = match (self.timing, time_ns, index) {
+            (Timing::Column(unit), Some(ns), _) => {
                 if let Some(last) = self.last_ns
                     && ns < last
                 {
+                    let i = self.map.time.unwrap_or(0);
                     return Err(RowError {
                         field: Some(i),
                         message: format!(
-                            "time goes backwards: {s} {unit} after {} {unit}",
+                            "time goes backwards: {} {unit} after {} {unit}",
+                            field(i),
                             fmt_time(last, unit)
                         ),
                     });
                 }
-                (ns, row as u32, None)
+                (ns, row as u32)
             }
-            Timing::Index(rate) => {
-                let i = self.map.index.unwrap_or(0);
-                let s = field(i);
-                let idx = parse_index(s).ok_or_else(|| RowError {
-                    field: Some(i),
-                    message: format!("expected a non-negative whole sample index, got {s:?}"),
-                })?;
+            (Timing::Index(rate), _, Some(idx)) => {
                 if let Some(last) = self.last_index
                     && idx <= last
                 {
                     return Err(RowError {
-                        field: Some(i),
+                        field: self.map.index,
                         message: format!(
                             "sample index does not increase: {idx} after {last} (rows out of \
                              order? name this column `_` in --columns to use the row order \
@@ -171,9 +187,15 @@ impl Converter {
                         ),
                     });
                 }
-                (rate_ns(idx, rate), idx as u32, Some(idx))
+                (rate_ns(idx, rate), idx as u32)
             }
-            Timing::Rows(rate) => (rate_ns(row, rate), row as u32, None),
+            (Timing::Rows(rate), _, _) => (rate_ns(row, rate), row as u32),
+            _ => {
+                return Err(RowError {
+                    field: None,
+                    message: "internal: the time source has no column".to_owned(),
+                });
+            }
         };
         if let Some(idx) = index
             && let Some(last) = self.last_index

@@ -1,8 +1,9 @@
 //! Field delimiters: parsing `--delimiter` and sniffing one from the first lines of a file.
 //!
 //! Sniffing tries `,` `;` tab `|` and runs of whitespace, in that order. A candidate qualifies
-//! when it splits every sampled line into the same number (at least 2) of fields; among those
-//! the one whose fields (after the first line, which may be a header) are most often numbers
+//! when it splits at least [`SNIFF_MIN_CONSISTENCY`] of the sampled lines into the same number
+//! (at least 2) of fields; among those the one with the highest share of agreeing lines times
+//! the share of their fields (after the first line, which may be a header) that are numbers
 //! wins, and ties go to the earlier candidate. So `1.0, 2.0` is comma-separated (not
 //! whitespace) and `1.0<TAB>2.0` is tab-separated.
 
@@ -59,7 +60,7 @@ impl Delimiter {
     }
 
     /// Picks the delimiter for `lines` (data lines, comments already removed), or `None` when
-    /// no candidate splits them consistently into two or more fields.
+    /// no candidate splits most of them into the same number (two or more) of fields.
     pub fn sniff(lines: &[&str]) -> Option<Self> {
         let lines: Vec<&str> = lines
             .iter()
@@ -69,19 +70,24 @@ impl Delimiter {
         if lines.is_empty() {
             return None;
         }
-        let body = if lines.len() > 1 {
-            &lines[1..]
-        } else {
-            &lines[..]
-        };
         let mut best: Option<(Self, f64)> = None;
         for d in Self::CANDIDATES {
             let counts: Vec<usize> = lines.iter().map(|l| d.split(l).count()).collect();
-            if counts[0] < 2 || counts.iter().any(|&c| c != counts[0]) {
+            // The most common field count (the larger on a tie), and how many lines have it.
+            let mut mode = (0usize, 0usize);
+            for &c in &counts {
+                let n = counts.iter().filter(|&&x| x == c).count();
+                if n > mode.1 || (n == mode.1 && c > mode.0) {
+                    mode = (c, n);
+                }
+            }
+            let consistency = mode.1 as f64 / lines.len() as f64;
+            if mode.0 < 2 || consistency < SNIFF_MIN_CONSISTENCY {
                 continue;
             }
             let (mut numeric, mut total) = (0usize, 0usize);
-            for l in body {
+            let body = lines.iter().zip(&counts).skip(usize::from(lines.len() > 1));
+            for (l, _) in body.filter(|&(_, &c)| c == mode.0) {
                 for f in d.split(l) {
                     total += 1;
                     if f.parse::<f64>().is_ok() {
@@ -89,7 +95,7 @@ impl Delimiter {
                     }
                 }
             }
-            let score = numeric as f64 / total.max(1) as f64;
+            let score = consistency * numeric as f64 / total.max(1) as f64;
             if best.is_none_or(|(_, s)| score > s) {
                 best = Some((d, score));
             }
@@ -97,6 +103,10 @@ impl Delimiter {
         best.map(|(d, _)| d)
     }
 }
+
+/// Share of the sampled lines that must agree on the field count, so that a stray comment or
+/// one short row among the first lines does not defeat sniffing.
+pub const SNIFF_MIN_CONSISTENCY: f64 = 0.75;
 
 impl fmt::Display for Delimiter {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
@@ -129,6 +139,12 @@ mod tests {
         let pipe = ["1|2|3", "4|5|6"];
         assert_eq!(Delimiter::sniff(&pipe), Some(Delimiter::Char(b'|')));
         assert_eq!(Delimiter::sniff(&["justone", "field"]), None);
+        // One short row or stray line among many does not defeat sniffing.
+        let mut lines = vec!["t,ax,ay"; 1];
+        lines.extend(["1,2,3"; 8]);
+        lines.push("1,2");
+        lines.push("# note");
+        assert_eq!(Delimiter::sniff(&lines), Some(Delimiter::Char(b',')));
         assert_eq!(Delimiter::sniff(&[]), None);
     }
 

@@ -390,9 +390,19 @@ fn plan(path: &Path, what: &str, opts: &ImportOptions) -> Result<Plan, ImportErr
         })?;
         m.columns
     } else {
+        let text: Vec<&str> = first.iter().collect();
+        let text = text.join(" ");
+        let hint = match text.chars().next() {
+            Some(c @ ('#' | '%' | ';' | '/' | '!')) => {
+                format!("; if {c:?} starts a comment, pass --comment {c:?}")
+            }
+            _ => String::new(),
+        };
         return Err(ImportError::usage(format!(
-            "{what}: no header row found; name the file's {} columns with --columns (e.g. \
-             --columns t,ax,ay,az,gx,gy,gz; `_` ignores a column)",
+            "{what}: no header row found (line {first_line}, {:?}, is data); name the file's {} \
+             columns with --columns (e.g. --columns t,ax,ay,az,gx,gy,gz; `_` ignores a \
+             column){hint}",
+            text.chars().take(60).collect::<String>(),
             first.len()
         )));
     };

@@ -1,7 +1,11 @@
-//! Streaming row readers: the `csv` crate for single-character delimiters (quoting, trimming),
-//! a line reader for `whitespace`. Both skip `--skip-lines` lines, blank lines and comment
-//! lines, report the 1-based line number of every row, and count bytes for the progress bar.
-//! Only one row is held at a time.
+//! The streaming row reader: one line at a time, skipping `--skip-lines` lines, blank lines and
+//! comment lines (first non-blank character = `--comment`), with the exact 1-based line number
+//! of every row, and a byte count for the progress bar. Only one row is held at a time.
+//!
+//! Fields are split on the delimiter and trimmed; with a character delimiter a field may be
+//! double-quoted (`"a,b"`, `""` for a quote), as in RFC 4180, but a quoted field cannot span
+//! lines. (The `csv` crate's reader was tried first: its record positions count from the end
+//! of the previous record, so rows after comment or blank lines got the wrong line number.)
 
 use std::cell::Cell;
 use std::fs::File;
@@ -30,20 +34,14 @@ impl<R: Read> Read for Counting<R> {
 
 type Source = BufReader<Counting<File>>;
 
-enum Inner {
-    Csv(csv::Reader<Source>),
-    Lines {
-        reader: Source,
-        line: u64,
-        buf: Vec<u8>,
-    },
-}
-
 /// Rows of one file, one at a time.
 pub struct RowReader {
-    inner: Inner,
+    reader: Source,
+    delimiter: Delimiter,
+    line: u64,
+    buf: Vec<u8>,
+    field: String,
     path: String,
-    skipped_lines: u64,
     comment: Option<u8>,
     bytes: Rc<Cell<u64>>,
 }
@@ -135,28 +133,15 @@ impl RowReader {
         skip: u64,
         comment: Option<u8>,
     ) -> Result<Self, ImportError> {
-        let (mut r, bytes) = open(path, what)?;
-        let skipped_lines = skip_lines(&mut r, skip, what)?;
-        let inner = match delimiter {
-            Delimiter::Char(d) => Inner::Csv(
-                csv::ReaderBuilder::new()
-                    .delimiter(d)
-                    .has_headers(false)
-                    .flexible(true)
-                    .trim(csv::Trim::All)
-                    .comment(comment)
-                    .from_reader(r),
-            ),
-            Delimiter::Whitespace => Inner::Lines {
-                reader: r,
-                line: skipped_lines,
-                buf: Vec::new(),
-            },
-        };
+        let (mut reader, bytes) = open(path, what)?;
+        let line = skip_lines(&mut reader, skip, what)?;
         Ok(Self {
-            inner,
+            reader,
+            delimiter,
+            line,
+            buf: Vec::new(),
+            field: String::new(),
             path: what.to_owned(),
-            skipped_lines,
             comment,
             bytes,
         })
@@ -169,38 +154,127 @@ impl RowReader {
 
     /// Reads the next row into `rec`; returns its 1-based line number, or `None` at the end.
     pub fn next_row(&mut self, rec: &mut StringRecord) -> Result<Option<u64>, ImportError> {
-        match &mut self.inner {
-            Inner::Csv(r) => {
-                let ok = r.read_record(rec).map_err(|e| {
-                    let line = e.position().map_or(0, csv::Position::line);
-                    read_err(&self.path, self.skipped_lines + line, &e)
-                })?;
-                if !ok {
-                    return Ok(None);
-                }
-                let line = rec.position().map_or(0, csv::Position::line);
-                Ok(Some(self.skipped_lines + line))
+        loop {
+            self.buf.clear();
+            self.line += 1;
+            let got = self
+                .reader
+                .read_until(b'\n', &mut self.buf)
+                .map_err(|e| read_err(&self.path, self.line, &e))?;
+            if got == 0 {
+                return Ok(None);
             }
-            Inner::Lines { reader, line, buf } => loop {
-                buf.clear();
-                *line += 1;
-                let got = reader
-                    .read_until(b'\n', buf)
-                    .map_err(|e| read_err(&self.path, *line, &e))?;
-                if got == 0 {
-                    return Ok(None);
+            let s =
+                std::str::from_utf8(&self.buf).map_err(|e| read_err(&self.path, self.line, &e))?;
+            let s = s.trim_end_matches(['\n', '\r']);
+            if s.trim().is_empty() || is_comment(s, self.comment) {
+                continue;
+            }
+            rec.clear();
+            match self.delimiter {
+                Delimiter::Whitespace => {
+                    for f in s.split_whitespace() {
+                        rec.push_field(f);
+                    }
                 }
-                let s = std::str::from_utf8(buf).map_err(|e| read_err(&self.path, *line, &e))?;
-                let s = s.trim_end_matches(['\n', '\r']);
-                if s.trim().is_empty() || is_comment(s, self.comment) {
-                    continue;
+                Delimiter::Char(d) => {
+                    split_quoted(s, char::from(d), rec, &mut self.field).map_err(|message| {
+                        ImportError::Input {
+                            at: Location {
+                                path: self.path.clone(),
+                                line: self.line,
+                                column: None,
+                            },
+                            message,
+                        }
+                    })?;
                 }
-                rec.clear();
-                for f in s.split_whitespace() {
-                    rec.push_field(f);
-                }
-                return Ok(Some(*line));
-            },
+            }
+            return Ok(Some(self.line));
         }
+    }
+}
+
+/// Splits `line` on `d` into trimmed fields; a field may be double-quoted (`""` = a quote).
+fn split_quoted(
+    line: &str,
+    d: char,
+    rec: &mut StringRecord,
+    field: &mut String,
+) -> Result<(), String> {
+    let mut rest = line;
+    loop {
+        let trimmed = rest.trim_start_matches(|c: char| c != d && c.is_whitespace());
+        if let Some(q) = trimmed.strip_prefix('"') {
+            field.clear();
+            let mut chars = q.char_indices();
+            let after = loop {
+                match chars.next() {
+                    Some((i, '"')) => {
+                        if q[i + 1..].starts_with('"') {
+                            field.push('"');
+                            chars.next();
+                        } else {
+                            break &q[i + 1..];
+                        }
+                    }
+                    Some((_, c)) => field.push(c),
+                    None => {
+                        return Err(format!(
+                            "field {}: a quoted field is not closed on this line",
+                            rec.len() + 1
+                        ));
+                    }
+                }
+            };
+            rec.push_field(field.trim());
+            let after = after.trim_start_matches(|c: char| c != d && c.is_whitespace());
+            match after.strip_prefix(d) {
+                Some(r) => rest = r,
+                None if after.is_empty() => return Ok(()),
+                None => {
+                    return Err(format!(
+                        "field {}: expected a delimiter after the closing quote, got {:?}",
+                        rec.len(),
+                        after.chars().next().unwrap_or(' ')
+                    ));
+                }
+            }
+        } else if let Some((f, r)) = trimmed.split_once(d) {
+            rec.push_field(f.trim());
+            rest = r;
+        } else {
+            rec.push_field(trimmed.trim());
+            return Ok(());
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn split(line: &str, d: char) -> Result<Vec<String>, String> {
+        let mut rec = StringRecord::new();
+        let mut f = String::new();
+        split_quoted(line, d, &mut rec, &mut f)?;
+        Ok(rec.iter().map(str::to_owned).collect())
+    }
+
+    #[test]
+    fn splits_quoted_fields() {
+        assert_eq!(split("1, 2 ,3", ',').unwrap(), ["1", "2", "3"]);
+        assert_eq!(split("a,,b,", ',').unwrap(), ["a", "", "b", ""]);
+        assert_eq!(
+            split(r#" "x,y" ,"say ""hi""",3"#, ',').unwrap(),
+            ["x,y", r#"say "hi""#, "3"]
+        );
+        assert_eq!(split("1\t\t2", '\t').unwrap(), ["1", "", "2"]);
+        assert!(split(r#"1,"open"#, ',').unwrap_err().contains("not closed"));
+        assert!(
+            split(r#""a"b,1"#, ',')
+                .unwrap_err()
+                .contains("after the closing quote")
+        );
     }
 }
