@@ -9,7 +9,7 @@ pub use crate::protocol::irf1::{
     crc16_ccitt_false,
 };
 
-use super::{ImuReading, StreamStats};
+use super::{ImuReading, SequenceTracker, StreamStats};
 
 impl Irf1Frame {
     /// Nominal SI conversion: `counts / (2^(bits-1) / range)` times g0 or pi/180;
@@ -35,10 +35,8 @@ impl Irf1Frame {
 #[derive(Debug, Default)]
 pub struct Irf1Decoder {
     frames: FrameDecoder,
-    samples: u64,
-    sequence_gaps: u64,
-    missing_samples: u64,
-    last_sequence: Option<u32>,
+    stats: StreamStats,
+    sequence: SequenceTracker,
 }
 
 impl Irf1Decoder {
@@ -55,40 +53,23 @@ impl Irf1Decoder {
     /// Counters so far.
     pub fn stats(&self) -> StreamStats {
         StreamStats {
-            samples: self.samples,
             bad_frames: self.frames.bad_frames,
             skipped_bytes: self.frames.skipped_bytes,
-            sequence_gaps: self.sequence_gaps,
-            missing_samples: self.missing_samples,
+            ..self.stats
         }
     }
 
     /// Forget the sequence history (after a stop/start the device may restart counting).
     pub fn reset_sequence(&mut self) {
-        self.last_sequence = None;
-    }
-
-    fn track_sequence(&mut self, seq: u32) {
-        if let Some(last) = self.last_sequence {
-            let expected = last.wrapping_add(1);
-            if seq != expected {
-                self.sequence_gaps += 1;
-                let missing = seq.wrapping_sub(expected);
-                // A jump "backwards" (device restart) is a gap but not a count of losses.
-                if missing < u32::MAX / 2 {
-                    self.missing_samples += u64::from(missing);
-                }
-            }
-        }
-        self.last_sequence = Some(seq);
+        self.sequence.reset();
     }
 
     /// The next frame or text line, if enough bytes are buffered.
     pub fn next_event(&mut self) -> Option<Irf1Event> {
         let ev = self.frames.next_event()?;
         if let Irf1Event::Frame(f) = &ev {
-            self.track_sequence(f.seq);
-            self.samples += 1;
+            self.sequence.track(f.seq, &mut self.stats);
+            self.stats.samples += 1;
         }
         Some(ev)
     }

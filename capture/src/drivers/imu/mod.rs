@@ -70,6 +70,36 @@ pub struct StreamStats {
     pub missing_samples: u64,
 }
 
+/// Sequence-number bookkeeping shared by the IMU sources: counts discontinuities and the
+/// samples they imply are missing into [`StreamStats`].
+#[derive(Debug, Default, Clone, Copy)]
+pub(crate) struct SequenceTracker {
+    last: Option<u32>,
+}
+
+impl SequenceTracker {
+    /// Forget the history (after a stop/start the device may restart counting).
+    pub(crate) fn reset(&mut self) {
+        self.last = None;
+    }
+
+    /// Account for sample `seq`.
+    pub(crate) fn track(&mut self, seq: u32, stats: &mut StreamStats) {
+        if let Some(last) = self.last {
+            let expected = last.wrapping_add(1);
+            if seq != expected {
+                stats.sequence_gaps += 1;
+                let missing = seq.wrapping_sub(expected);
+                // A jump "backwards" (device restart) is a gap but not a count of losses.
+                if missing < u32::MAX / 2 {
+                    stats.missing_samples += u64::from(missing);
+                }
+            }
+        }
+        self.last = Some(seq);
+    }
+}
+
 /// A source of IMU samples (binary frames or text lines).
 pub trait ImuSource: Send {
     /// Device name from the rig configuration.

@@ -3,7 +3,7 @@
 use std::time::{Duration, Instant};
 
 use super::text::{Column, TextFormat};
-use super::{ImuReading, ImuSource, StreamStats};
+use super::{ImuReading, ImuSource, SequenceTracker, StreamStats};
 use crate::drivers::line_io::LineIo;
 use crate::drivers::transport::Transport;
 use crate::error::{Error, Result};
@@ -15,7 +15,7 @@ pub struct TextImu {
     format: TextFormat,
     stats: StreamStats,
     line_counter: u32,
-    last_sequence: Option<u32>,
+    sequence: SequenceTracker,
 }
 
 impl TextImu {
@@ -30,22 +30,8 @@ impl TextImu {
             format,
             stats: StreamStats::default(),
             line_counter: 0,
-            last_sequence: None,
+            sequence: SequenceTracker::default(),
         }
-    }
-
-    fn track(&mut self, seq: u32) {
-        if let Some(last) = self.last_sequence {
-            let expected = last.wrapping_add(1);
-            if seq != expected {
-                self.stats.sequence_gaps += 1;
-                let missing = seq.wrapping_sub(expected);
-                if missing < u32::MAX / 2 {
-                    self.stats.missing_samples += u64::from(missing);
-                }
-            }
-        }
-        self.last_sequence = Some(seq);
     }
 }
 
@@ -55,7 +41,7 @@ impl ImuSource for TextImu {
     }
 
     fn start(&mut self) -> Result<()> {
-        self.last_sequence = None;
+        self.sequence.reset();
         Ok(())
     }
 
@@ -73,7 +59,7 @@ impl ImuSource for TextImu {
                 Ok(r) => {
                     self.line_counter = self.line_counter.wrapping_add(1);
                     if self.format.columns.contains(&Column::Sequence) {
-                        self.track(r.sequence);
+                        self.sequence.track(r.sequence, &mut self.stats);
                     }
                     self.stats.samples += 1;
                     return Ok(Some(r));
