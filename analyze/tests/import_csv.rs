@@ -207,6 +207,8 @@ fn short_row_errors_or_is_skipped() {
     assert_eq!(r.rows_read, 20);
     assert_eq!(r.rows_skipped, 1);
     assert_eq!(r.samples_written, 19);
+    // The rate is the median step, so the gap does not bias it.
+    assert!((r.rate_hz - 100.0).abs() < 1e-6, "{}", r.rate_hz);
     assert_eq!(r.skipped.len(), 1);
     assert_eq!(r.skipped[0].line, 6);
     assert!(

@@ -582,11 +582,7 @@ fn import_to(
     };
     let samples = o.samples;
     let duration_s = o.last_log_ns as f64 * 1e-9;
-    let rate_hz = match p.converter.timing {
-        Timing::Column(_) if samples > 1 && o.last_log_ns > 0 => (samples - 1) as f64 / duration_s,
-        Timing::Column(_) => 0.0,
-        Timing::Index(r) | Timing::Rows(r) => r,
-    };
+    let rate_hz = o.rate_hz;
     let mut summary = MetadataMap::new();
     for (key, v) in [
         (import_keys::ROWS_READ, rows_read.to_string()),
@@ -753,6 +749,7 @@ fn start(
         mounting: [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0],
     };
     o.metadata(&names::imu(&opts.sensor_id), &imu.to_map())?;
+    o.rate_hz = rate;
     let map = &p.converter.map;
     let time_unit = match p.converter.timing {
         Timing::Column(u) => u.to_string(),

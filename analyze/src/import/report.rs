@@ -64,7 +64,8 @@ pub struct ImportReport {
     pub time_source: String,
     /// Log time of the last sample minus the first, seconds.
     pub duration_s: f64,
-    /// Sample rate: measured from the time column, else the given `--rate`.
+    /// Sample rate as in the IMU record: with a time column, 1 / the median step between the
+    /// first [`super::RATE_PROBE_ROWS`] time stamps (robust to gaps); else the given `--rate`.
     pub rate_hz: f64,
     /// Samples missing according to the sample-index column (gaps), 0 without one.
     pub index_gaps: u64,

@@ -38,6 +38,8 @@ pub struct Output {
     pub samples: u64,
     /// Log time of the last sample written, ns.
     pub last_log_ns: u64,
+    /// The sample rate written in the IMU record, Hz.
+    pub rate_hz: f64,
 }
 
 impl Output {
@@ -58,6 +60,7 @@ impl Output {
             windows: Vec::new(),
             samples: 0,
             last_log_ns: 0,
+            rate_hz: 0.0,
         }
     }
 
