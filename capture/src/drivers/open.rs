@@ -213,6 +213,9 @@ pub fn sim_line_name(config: &RigConfig, device: &str) -> String {
 
 impl RigDrivers {
     /// Open every device on the simulator `sim` (its lines named as [`sim_line_name`]).
+    /// Build `sim` from the same file with
+    /// [`SimHandle::from_rig`](crate::sim::SimHandle::from_rig) so that its IMU lines carry
+    /// the file's ids.
     pub fn open_sim(
         config: &RigConfig,
         sim: &crate::sim::SimHandle,
