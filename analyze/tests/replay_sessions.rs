@@ -301,3 +301,48 @@ fn clipped_spins_are_flagged_and_left_out() {
     assert_eq!(gyro.skipped_windows.len(), N_SPINS / 2);
     assert!(report.problems().iter().any(|p| p.contains("clipped")));
 }
+
+#[test]
+fn range_changes_split_windows_and_fits_by_range() {
+    let dir = tmp();
+    let mut spec = SessionSpec::new("run1", 13);
+    spec.sensors.truncate(1);
+    // After y_up (index 5, the last spin pose): 8 g and 1000 deg/s for every sensor.
+    spec.range_change = Some((5, 8, 1000));
+    let path = write_session(&spec, &dir.path().join("ranges.mcap"));
+    let r = replay_session(&path, &ReplayOptions::default()).expect("replay");
+    for w in &r.windows {
+        let after = POSES
+            .iter()
+            .position(|p| w.mean.label.starts_with(p.0))
+            .expect("pose")
+            > 5
+            || (w.kind() == WindowKind::Spin && w.mean.label.starts_with("y_up"));
+        let expected = if after { (8, 1000) } else { (2, 250) };
+        assert_eq!(
+            (w.accel_range_g, w.gyro_range_dps),
+            expected,
+            "{}",
+            w.mean.label
+        );
+    }
+    let report = fit_sessions(&[path], &FitOptions::default()).expect("fit");
+    let keys: Vec<String> = report
+        .fits
+        .iter()
+        .map(|f| f.key.range.clone())
+        .chain(report.skipped_fits.iter().map(|f| f.key.range.clone()))
+        .collect();
+    for range in ["2g", "8g", "250dps", "1000dps"] {
+        assert!(
+            keys.iter().any(|k| k == range),
+            "{range} missing in {keys:?}"
+        );
+    }
+    let a2 = report
+        .fits
+        .iter()
+        .find(|f| f.key.range == "2g")
+        .expect("2g fit from the six faces");
+    assert_eq!(a2.calibration.windows_used, 6);
+}

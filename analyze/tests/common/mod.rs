@@ -90,6 +90,9 @@ pub struct SessionSpec {
     pub spin_s: f64,
     pub with_events: bool,
     pub drop: Option<Drop>,
+    /// After the static window of this pose, a RANGE_CHANGE for every sensor (accel g, gyro
+    /// dps). The data are not rescaled: the test checks the bookkeeping.
+    pub range_change: Option<(usize, u16, u16)>,
 }
 
 impl SessionSpec {
@@ -106,6 +109,7 @@ impl SessionSpec {
             spin_s: 8.0,
             with_events: true,
             drop: None,
+            range_change: None,
         }
     }
 }
@@ -315,6 +319,14 @@ pub fn write_session(spec: &SessionSpec, path: &Path) -> std::path::PathBuf {
         }
         g.hold(&wff, &zero, spec.static_s - half);
         g.event(EventKind::StaticEnd, |e| e.pose_name = name.into());
+        if let Some((at, a, gy)) = spec.range_change
+            && at == p
+        {
+            g.event(EventKind::RangeChange, |e| {
+                e.accel_range_g = a;
+                e.gyro_range_dps = gy;
+            });
+        }
         if SPIN_POSES.contains(&p) {
             for &rate in &SPIN_RATES_DPS {
                 for dir in [1.0, -1.0] {
