@@ -76,6 +76,22 @@ fn parse_delimiter(s: &str) -> Result<DelimiterChoice, String> {
     }
 }
 
+fn parse_format(s: &str) -> Result<DelimiterChoice, String> {
+    Ok(match s {
+        "csv" => DelimiterChoice::Fixed(Delimiter::Char(b',')),
+        "tsv" => DelimiterChoice::Fixed(Delimiter::Char(b'\t')),
+        "ssv" => DelimiterChoice::Fixed(Delimiter::Char(b';')),
+        "psv" => DelimiterChoice::Fixed(Delimiter::Char(b'|')),
+        "whitespace" | "txt" => DelimiterChoice::Fixed(Delimiter::Whitespace),
+        "auto" => DelimiterChoice::Auto,
+        _ => {
+            return Err(format!(
+                "expected csv, tsv, ssv, psv, whitespace or auto, got {s:?}"
+            ));
+        }
+    })
+}
+
 fn parse_unit<T: std::str::FromStr<Err = ImportError>>(s: &str) -> Result<T, String> {
     s.parse().map_err(|e: ImportError| e.to_string())
 }
@@ -97,6 +113,11 @@ pub struct ImportArgs {
     /// tabs), or `auto` to detect it from the first lines.
     #[arg(long, value_name = "CHAR|tab|whitespace|auto", default_value = "auto", value_parser = parse_delimiter)]
     pub delimiter: DelimiterChoice,
+
+    /// Text format, a shorthand for the delimiter: `csv` (,), `tsv` (tab), `ssv` (;), `psv`
+    /// (|), `whitespace`, or `auto`.
+    #[arg(long, value_name = "csv|tsv|ssv|psv|whitespace|auto", value_parser = parse_format, conflicts_with = "delimiter")]
+    pub format: Option<DelimiterChoice>,
 
     /// Skip this many lines at the top of the file before anything else (e.g. a preamble).
     #[arg(long, value_name = "N", default_value_t = 0)]
@@ -200,7 +221,7 @@ impl ImportArgs {
         };
         opt(
             "delimiter",
-            match self.delimiter {
+            match self.format.unwrap_or(self.delimiter) {
                 DelimiterChoice::Auto => None,
                 DelimiterChoice::Fixed(d) => Some(d.to_string()),
             },
@@ -268,7 +289,7 @@ impl TryFrom<&ImportArgs> for ImportOptions {
             }
         };
         Ok(Self {
-            delimiter: match a.delimiter {
+            delimiter: match a.format.unwrap_or(a.delimiter) {
                 DelimiterChoice::Auto => None,
                 DelimiterChoice::Fixed(d) => Some(d),
             },
@@ -358,6 +379,23 @@ mod tests {
         assert!(
             Cli::try_parse_from(["x", "in.csv", "--out", "o", "--header", "--no-header"]).is_err()
         );
+        let cli = Cli::try_parse_from(["x", "in.txt", "--out", "o", "--format", "tsv"]).unwrap();
+        let o = ImportOptions::try_from(&cli.args).unwrap();
+        assert_eq!(o.delimiter, Some(Delimiter::Char(b'\t')));
+        assert!(
+            Cli::try_parse_from([
+                "x",
+                "f",
+                "--out",
+                "o",
+                "--format",
+                "csv",
+                "--delimiter",
+                ";"
+            ])
+            .is_err()
+        );
+        assert!(Cli::try_parse_from(["x", "f", "--out", "o", "--format", "xlsx"]).is_err());
     }
 
     #[test]

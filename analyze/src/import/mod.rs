@@ -505,11 +505,13 @@ fn import_to(
     let mut skipped = Vec::new();
     let mut first_stamp: Option<i64> = None;
     loop {
-        let (line, r) = if let Some(x) = p.pending.pop_front() {
-            x
+        let held;
+        let (line, r): (u64, &StringRecord) = if let Some((l, x)) = p.pending.pop_front() {
+            held = x;
+            (l, &held)
         } else {
             match p.rows.next_row(&mut rec)? {
-                Some(l) => (l, rec.clone()),
+                Some(l) => (l, &rec),
                 None => break,
             }
         };
@@ -520,7 +522,7 @@ fn import_to(
         {
             b.set_position(p.rows.bytes_read());
         }
-        let parsed = match p.converter.convert(&r, row) {
+        let parsed = match p.converter.convert(r, row) {
             Ok(x) => x,
             Err(e) => {
                 let column = e.field.map(|i| (i + 1, p.converter.map.columns[i].name()));

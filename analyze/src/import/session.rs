@@ -148,19 +148,28 @@ impl Output {
         if p.gyro_radps[0].is_nan() {
             imu.angular_velocity_covariance[0] = -1.0;
         }
-        let id = self.sensor_id.clone();
-        self.writer
-            .write_imu(&id, log_ns, p.sequence, &imu)
-            .map_err(|e| self.err(&e))?;
+        let Self {
+            writer,
+            sensor_id: id,
+            path,
+            ..
+        } = self;
+        let err = |e: imurig_schemas::Error| ImportError::Output {
+            path: path.clone(),
+            message: e.to_string(),
+        };
+        writer
+            .write_imu(id, log_ns, p.sequence, &imu)
+            .map_err(err)?;
         if let Some(m) = p.mag_t {
             let msg = MagneticField {
                 header: header.clone(),
                 magnetic_field: Vector3::from_array(m),
                 magnetic_field_covariance: [0.0; 9],
             };
-            self.writer
-                .write_mag(&id, log_ns, p.sequence, &msg)
-                .map_err(|e| self.err(&e))?;
+            writer
+                .write_mag(id, log_ns, p.sequence, &msg)
+                .map_err(err)?;
         }
         if let Some(t) = p.temp_c {
             let msg = Temperature {
@@ -168,9 +177,9 @@ impl Output {
                 temperature: t,
                 variance: 0.0,
             };
-            self.writer
-                .write_temperature(&id, log_ns, p.sequence, &msg)
-                .map_err(|e| self.err(&e))?;
+            writer
+                .write_temperature(id, log_ns, p.sequence, &msg)
+                .map_err(err)?;
         }
         self.samples += 1;
         self.last_log_ns = log_ns;
