@@ -63,6 +63,9 @@ pub enum Error {
     /// An invalid argument or state.
     #[error("{0}")]
     Invalid(String),
+    /// The operator interrupted the run (Ctrl-C).
+    #[error("interrupted by the operator ({0})")]
+    Interrupted(String),
     /// Writing the session failed.
     #[error(transparent)]
     Session(#[from] imurig_schemas::Error),

@@ -6,6 +6,8 @@
 //!   over any byte stream (serial port, TCP, pseudo-terminal, in-process pipe).
 //! - [`config`]: the rig configuration (TOML).
 //! - [`plan`]: calibration plans (built-in and TOML) and their duration estimate.
+//! - [`record`]: the recorder (execution engine, session logging, safety, summary).
+//! - [`cli`]: the `imurig-capture` command line.
 //! - [`protocol`]: byte formats shared by the simulated devices and the drivers (one IRF1
 //!   codec for both sides).
 
@@ -15,5 +17,7 @@ pub mod error;
 pub mod plan;
 pub mod protocol;
 pub mod sim;
+pub mod record;
+pub mod cli;
 
 pub use error::{Error, Result};

@@ -1,0 +1,53 @@
+//! `imurig-capture calibrate-rig`.
+
+use std::process::ExitCode;
+use std::time::Duration;
+
+use super::{CalibrateArgs, load_rig, seed_for};
+use crate::drivers::open::RigDrivers;
+use crate::error::{Error, Result};
+use crate::record::calibrate::{calibrate_rig, render, write_counts_per_degree};
+use crate::sim::SimHandle;
+
+pub(super) fn run(a: &CalibrateArgs) -> Result<ExitCode> {
+    let rig = load_rig(a.rig.rig.as_ref(), a.rig.sim)?;
+    if a.write && a.rig.rig.is_none() {
+        return Err(Error::Invalid(
+            "--write needs --rig RIG.toml (the file to update)".into(),
+        ));
+    }
+    let (mut drivers, settle) = if a.rig.sim {
+        let seed = seed_for(&rig, a.rig.seed)?;
+        let sim = SimHandle::from_rig(&rig, seed)?;
+        (RigDrivers::open_sim(&rig, &sim, None)?, Duration::ZERO)
+    } else {
+        if rig.is_simulated() {
+            return Err(Error::Invalid(format!(
+                "rig {} has `sim` ports: add --sim",
+                rig.name
+            )));
+        }
+        (
+            RigDrivers::open(&rig, None)?,
+            Duration::from_secs_f64(rig.motion.settle_s),
+        )
+    };
+    eprintln!(
+        "calibrate-rig: 3 x 10 relative moves on X and on Y, measured with the fork inclinometer"
+    );
+    let results = calibrate_rig(&rig, &mut drivers, settle)?;
+    print!("{}", render(&results));
+    if a.write {
+        let values: Vec<(&str, f64)> = results
+            .iter()
+            .map(|r| (r.axis.as_str(), r.counts_per_degree))
+            .collect();
+        let text = write_counts_per_degree(&rig.source_text, &values)?;
+        std::fs::write(&rig.source_path, text).map_err(|e| Error::Io {
+            context: format!("writing {}", rig.source_path.display()),
+            source: e,
+        })?;
+        println!("wrote counts_per_degree into {}", rig.source_path.display());
+    }
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,221 @@
+//! The `imurig-capture` command line (clap derive): `record`, `plan`, `sim-devices`,
+//! `calibrate-rig`. [`main_with`] parses the arguments, runs the command and maps the
+//! outcome to the exit codes of `DESIGN.md`: 0 ok, 1 failure, 2 bad usage or bad input, 3
+//! completed but some data was lost (said which, on stderr).
+
+mod calibrate_cmd;
+mod plan_cmd;
+mod record_cmd;
+mod sim_devices;
+
+use std::ffi::OsString;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Args, Parser, Subcommand};
+
+use crate::config::RigConfig;
+use crate::error::{Error, Result};
+
+/// The built-in simulated rig (`capture/examples/rigs/sim.toml`), used by `--sim` without
+/// `--rig`.
+pub const SIM_RIG_TOML: &str = include_str!("../../examples/rigs/sim.toml");
+
+/// Exit code: success.
+pub const EXIT_OK: u8 = 0;
+/// Exit code: failure (a device fault, an I/O error).
+pub const EXIT_FAILURE: u8 = 1;
+/// Exit code: bad usage or bad input (a rig or plan file that does not parse or fit).
+pub const EXIT_BAD_INPUT: u8 = 2;
+/// Exit code: completed, but some data was lost.
+pub const EXIT_DATA_LOST: u8 = 3;
+
+#[derive(Debug, Parser)]
+#[command(
+    name = "imurig-capture",
+    version,
+    about = "Drive a 3-gimbal IMU calibration rig (or its simulator) and record sessions",
+    long_about = "Drive a 3-gimbal IMU calibration rig (or its built-in simulator) through a \
+calibration plan and record every stream into one MCAP session file.\n\n\
+Try it without hardware:\n  \
+imurig-capture record --sim --plan eleven-position --out out/session.mcap\n\n\
+Exit codes: 0 ok, 1 failure (device fault, I/O), 2 bad usage or input, 3 completed but \
+some data was lost.",
+    after_help = "Examples:\n  \
+imurig-capture plan eleven-position --rig rig.toml      # steps and estimated duration\n  \
+imurig-capture record --sim --plan six-position --out s.mcap\n  \
+imurig-capture record --rig lab.toml --plan my-plan.toml --out run1.mcap --log-serial\n  \
+imurig-capture sim-devices --rig capture/examples/rigs/sim.toml   # serve on ptys\n  \
+imurig-capture calibrate-rig --rig lab.toml --write      # measure counts per degree"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Run a plan on the rig (or the simulator) and record a session.
+    #[command(after_help = "Examples:\n  \
+imurig-capture record --sim --plan eleven-position --out out/session.mcap\n  \
+imurig-capture record --sim --realtime --seed 3 --plan capture/examples/plans/custom.toml --out s.mcap\n  \
+imurig-capture record --rig lab.toml --plan six-position --out run1.mcap --log-serial\n\n\
+With --sim and no --rig the built-in simulated rig (four IMUs) is used. The file stays \
+readable whatever happens: on a fault or Ctrl-C the rig is stopped safely, a FAULT event \
+is written and the file is closed.")]
+    Record(RecordArgs),
+    /// Print a plan's steps and its estimated duration on a rig.
+    #[command(after_help = "Examples:\n  \
+imurig-capture plan six-position\n  \
+imurig-capture plan eleven-position --rig lab.toml\n  \
+imurig-capture plan capture/examples/plans/custom.toml")]
+    Plan(PlanArgs),
+    /// Serve the simulated devices on pseudo-terminals (real time) until Ctrl-C.
+    #[command(after_help = "Example:\n  \
+imurig-capture sim-devices --rig capture/examples/rigs/sim.toml > pty-rig.toml\n  \
+imurig-capture record --rig pty-rig.toml --plan six-position --out s.mcap   # other shell\n\n\
+Prints a rig configuration whose ports point at the pseudo-terminals on stdout; the \
+real serial drivers then talk to the simulator as to hardware.")]
+    SimDevices(SimDevicesArgs),
+    /// Measure the X and Y counts per degree with the fork inclinometer.
+    #[command(after_help = "Examples:\n  \
+imurig-capture calibrate-rig --rig lab.toml            # measure and print\n  \
+imurig-capture calibrate-rig --rig lab.toml --write    # and write into lab.toml\n  \
+imurig-capture calibrate-rig --sim --rig capture/examples/rigs/sim.toml\n\n\
+Thesis procedure: 10 relative moves each of 1000, 5000 and 10000 counts on X and on Y, \
+each measured with the fork inclinometer; degrees per count, inverted.")]
+    CalibrateRig(CalibrateArgs),
+}
+
+#[derive(Debug, Args)]
+struct RigArgs {
+    /// Rig configuration (TOML). With --sim it may be omitted: the built-in simulated rig.
+    #[arg(long, value_name = "RIG.toml")]
+    rig: Option<PathBuf>,
+    /// Use the in-process simulated rig instead of real ports.
+    #[arg(long)]
+    sim: bool,
+    /// Simulator seed (default: the rig file's [sim] seed, else 1).
+    #[arg(long, value_name = "N")]
+    seed: Option<u64>,
+}
+
+// Independent command-line switches.
+#[allow(clippy::struct_excessive_bools)]
+#[derive(Debug, Args)]
+struct RecordArgs {
+    #[command(flatten)]
+    rig: RigArgs,
+    /// Built-in plan (`six-position`, `eleven-position`) or a plan file.
+    #[arg(long, value_name = "PLAN")]
+    plan: String,
+    /// Session file to write (its directory is created).
+    #[arg(long, value_name = "SESSION.mcap")]
+    out: PathBuf,
+    /// With --sim: run the simulator in real time instead of as fast as possible.
+    #[arg(long)]
+    realtime: bool,
+    /// Log all serial traffic on /serial/<device>.
+    #[arg(long)]
+    log_serial: bool,
+    /// With --sim: do not write the simulator's ground truth (imurig.truth).
+    #[arg(long)]
+    no_truth: bool,
+    /// Skip the quick fit at the end.
+    #[arg(long)]
+    no_fit: bool,
+    /// Encoder poll rate for /rig/joints, Hz.
+    #[arg(long, default_value_t = 50.0, value_name = "HZ")]
+    joint_rate: f64,
+}
+
+#[derive(Debug, Args)]
+struct PlanArgs {
+    /// Built-in plan name or plan file.
+    name: String,
+    /// Rig configuration (default: the built-in simulated rig).
+    #[arg(long, value_name = "RIG.toml")]
+    rig: Option<PathBuf>,
+}
+
+#[derive(Debug, Args)]
+struct SimDevicesArgs {
+    /// Rig configuration the simulator mirrors (default: the built-in simulated rig).
+    #[arg(long, value_name = "RIG.toml")]
+    rig: Option<PathBuf>,
+    /// Simulator seed (default: the rig file's [sim] seed, else 1).
+    #[arg(long, value_name = "N")]
+    seed: Option<u64>,
+}
+
+#[derive(Debug, Args)]
+struct CalibrateArgs {
+    #[command(flatten)]
+    rig: RigArgs,
+    /// Write the measured counts per degree into the rig file (comments kept).
+    #[arg(long)]
+    write: bool,
+}
+
+/// Load `path`, or the built-in simulated rig when `path` is `None` and `allow_builtin`.
+pub fn load_rig(path: Option<&PathBuf>, allow_builtin: bool) -> Result<RigConfig> {
+    match path {
+        Some(p) => RigConfig::load(p),
+        None if allow_builtin => RigConfig::from_toml_str(SIM_RIG_TOML, "<built-in sim.toml>"),
+        None => Err(Error::Invalid(
+            "--rig RIG.toml is required (or --sim for the built-in simulated rig)".into(),
+        )),
+    }
+}
+
+/// The seed to use: given, else the rig's `[sim] seed`, else 1.
+pub fn seed_for(rig: &RigConfig, seed: Option<u64>) -> Result<u64> {
+    if let Some(s) = seed {
+        return Ok(s);
+    }
+    Ok(crate::sim::SimOverrides::from_rig(rig)?.seed.unwrap_or(1))
+}
+
+/// True for errors that mean bad input (exit code 2) rather than a failure.
+pub fn is_bad_input(e: &Error) -> bool {
+    matches!(
+        e,
+        Error::Config { .. } | Error::Limit { .. } | Error::Invalid(_)
+    )
+}
+
+fn exit_for(e: &Error) -> ExitCode {
+    eprintln!("imurig-capture: {e}");
+    ExitCode::from(if is_bad_input(e) {
+        EXIT_BAD_INPUT
+    } else {
+        EXIT_FAILURE
+    })
+}
+
+/// Parse `args` (program name first) and run; every outcome is an exit code.
+pub fn main_with<I, T>(args: I) -> ExitCode
+where
+    I: IntoIterator<Item = T>,
+    T: Into<OsString> + Clone,
+{
+    let cli = match Cli::try_parse_from(args) {
+        Ok(c) => c,
+        Err(e) => {
+            let code = if e.use_stderr() {
+                EXIT_BAD_INPUT
+            } else {
+                EXIT_OK
+            };
+            let _ = e.print();
+            return ExitCode::from(code);
+        }
+    };
+    let result = match cli.command {
+        Command::Record(a) => record_cmd::run(&a),
+        Command::Plan(a) => plan_cmd::run(&a),
+        Command::SimDevices(a) => sim_devices::run(&a),
+        Command::CalibrateRig(a) => calibrate_cmd::run(&a),
+    };
+    result.unwrap_or_else(|e| exit_for(&e))
+}

@@ -1,0 +1,14 @@
+//! `imurig-capture plan`.
+
+use std::process::ExitCode;
+
+use super::{PlanArgs, load_rig};
+use crate::error::Result;
+use crate::plan::{Plan, render_plan};
+
+pub(super) fn run(a: &PlanArgs) -> Result<ExitCode> {
+    let rig = load_rig(a.rig.as_ref(), true)?;
+    let plan = Plan::resolve(&a.name)?;
+    print!("{}", render_plan(&plan, &rig)?);
+    Ok(ExitCode::SUCCESS)
+}

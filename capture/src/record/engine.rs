@@ -1,0 +1,544 @@
+//! The execution engine: runs the expanded plan step by step on an opened rig, keeps every
+//! stream logged while it waits, and marks each step with session events.
+//!
+//! All waiting goes through [`Engine::wait_until`]: tick the session clock, read every
+//! stream ([`Streams::pump`]), poll the encoders for `/rig/joints` at the joint rate, check
+//! Ctrl-C, and test the condition. So nothing blocks for long while data flows, on the fast
+//! simulator (where ticks advance virtual time) and on hardware alike. Driver calls that wait
+//! for a notification (`p`, `v`) are made only once the joints show the motion is over.
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Duration;
+
+use imurig_schemas::{EventKind, Header, JointState, PlanStep, SessionEvent, SessionWriter};
+
+use super::clock::SessionClock;
+use super::fast_port::BlockingGuard;
+use super::positioning::{self, PoseResult};
+use super::progress::Progress;
+use super::streams::Streams;
+use crate::config::RigConfig;
+use crate::drivers::faulhaber::Axis;
+use crate::error::{Error, Result};
+use crate::plan::Step;
+
+/// The last encoder poll.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct JointSample {
+    /// Session time of the poll, ns.
+    pub t_ns: u64,
+    /// X, Y, Z encoder angles, degrees.
+    pub angle_deg: [f64; 3],
+    /// X, Y, Z rates from consecutive polls, deg/s.
+    pub rate_dps: [f64; 3],
+}
+
+/// The three axes.
+pub struct Axes {
+    /// X (position).
+    pub x: Axis,
+    /// Y (position).
+    pub y: Axis,
+    /// Z (velocity).
+    pub z: Axis,
+}
+
+/// Runs steps on an opened rig and writes the session.
+pub struct Engine<'a> {
+    /// Rig configuration.
+    pub rig: &'a RigConfig,
+    /// Axis drivers.
+    pub axes: Axes,
+    /// Streams being logged.
+    pub streams: Streams,
+    /// The session file.
+    pub writer: SessionWriter,
+    /// Log-time source.
+    pub clock: SessionClock,
+    /// Fast-mode flag that makes stream ports block during commands.
+    pub blocking: Option<Arc<AtomicBool>>,
+    /// Set by Ctrl-C.
+    pub stop: Arc<AtomicBool>,
+    /// Loop tick.
+    pub tick: Duration,
+    /// Encoder poll period, ns.
+    pub joint_period_ns: u64,
+    next_joint_ns: u64,
+    /// Last encoder poll.
+    pub joints: JointSample,
+    /// Index of the running step.
+    pub step_index: u32,
+    step_start_ns: u64,
+    /// Results of every pose reached, in order.
+    pub poses: Vec<PoseResult>,
+    /// Notes for the summary (range changes skipped, loop not converged, ...).
+    pub notes: Vec<String>,
+    /// Progress bar.
+    pub progress: Option<Progress>,
+    /// Number of steps.
+    pub step_count: u32,
+}
+
+pub(super) fn ns(s: f64) -> u64 {
+    if s <= 0.0 {
+        0
+    } else {
+        (s * 1e9).round() as u64
+    }
+}
+
+impl<'a> Engine<'a> {
+    /// An engine over opened parts.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        rig: &'a RigConfig,
+        axes: Axes,
+        streams: Streams,
+        writer: SessionWriter,
+        clock: SessionClock,
+        blocking: Option<Arc<AtomicBool>>,
+        stop: Arc<AtomicBool>,
+        joint_rate_hz: f64,
+    ) -> Self {
+        Self {
+            rig,
+            axes,
+            streams,
+            writer,
+            clock,
+            blocking,
+            stop,
+            tick: Duration::from_millis(10),
+            joint_period_ns: ns(1.0 / joint_rate_hz.max(1.0)),
+            next_joint_ns: 0,
+            joints: JointSample::default(),
+            step_index: 0,
+            step_start_ns: 0,
+            poses: Vec::new(),
+            notes: Vec::new(),
+            progress: None,
+            step_count: 0,
+        }
+    }
+
+    /// Now on the session clock, ns.
+    pub fn now(&self) -> Result<u64> {
+        self.clock.now_ns()
+    }
+
+    /// A guard that makes the fast stream ports block (for commands to streaming devices).
+    pub fn blocking_guard(&self) -> Option<BlockingGuard> {
+        self.blocking.as_ref().map(BlockingGuard::new)
+    }
+
+    fn check_stop(&self) -> Result<()> {
+        if self.stop.load(Ordering::Relaxed) {
+            return Err(Error::Interrupted("Ctrl-C".into()));
+        }
+        Ok(())
+    }
+
+    /// Poll the encoders and write `/rig/joints`.
+    pub fn poll_joints(&mut self) -> Result<()> {
+        let a = [
+            self.axes.x.position_deg()?,
+            self.axes.y.position_deg()?,
+            self.axes.z.position_deg()?,
+        ];
+        let t = self.now()?;
+        let prev = self.joints;
+        let dt = t.saturating_sub(prev.t_ns) as f64 * 1e-9;
+        let rate = if prev.t_ns > 0 && dt > 0.0 {
+            [0, 1, 2].map(|i| (a[i] - prev.angle_deg[i]) / dt)
+        } else {
+            [0.0; 3]
+        };
+        self.joints = JointSample {
+            t_ns: t,
+            angle_deg: a,
+            rate_dps: rate,
+        };
+        let mut msg = JointState {
+            header: Header::new(t as i64, "rig"),
+            name: self.rig.chain.order.clone(),
+            position: Vec::with_capacity(3),
+            velocity: Vec::with_capacity(3),
+            effort: Vec::new(),
+        };
+        for n in &self.rig.chain.order {
+            let i = axis_index(n);
+            msg.position.push(a[i].to_radians());
+            msg.velocity.push(rate[i].to_radians());
+        }
+        self.writer.write_joints(t, &msg)?;
+        Ok(())
+    }
+
+    /// Read the streams, poll the joints when due, update the progress bar.
+    pub fn service(&mut self) -> Result<()> {
+        let now = self.now()?;
+        self.streams.pump(now, &mut self.writer)?;
+        if now >= self.next_joint_ns {
+            self.poll_joints()?;
+            self.next_joint_ns = (self.next_joint_ns + self.joint_period_ns).max(now);
+        }
+        if let Some(p) = &self.progress {
+            p.within(
+                self.step_index as usize,
+                now.saturating_sub(self.step_start_ns) as f64 * 1e-9,
+            );
+        }
+        Ok(())
+    }
+
+    /// Keep logging until `done` holds; `what` names the wait in the timeout error.
+    pub fn wait_until(
+        &mut self,
+        what: &str,
+        timeout_s: f64,
+        mut done: impl FnMut(&Self) -> bool,
+    ) -> Result<()> {
+        let start = self.now()?;
+        let deadline = start + ns(timeout_s);
+        loop {
+            self.check_stop()?;
+            if done(self) {
+                return Ok(());
+            }
+            if self.now()? >= deadline {
+                return Err(Error::Timeout {
+                    device: "rig".into(),
+                    what: what.to_string(),
+                    timeout_ms: (timeout_s * 1e3) as u64,
+                });
+            }
+            self.clock.tick(self.tick)?;
+            self.service()?;
+        }
+    }
+
+    /// Keep logging for `seconds`.
+    pub fn dwell(&mut self, seconds: f64) -> Result<()> {
+        let end = self.now()? + ns(seconds);
+        self.wait_until("dwell", seconds + 60.0, |s| {
+            s.clock.now_ns().is_ok_and(|t| t >= end)
+        })
+    }
+
+    /// A session event at now with the joint names filled in.
+    pub fn event(&mut self, kind: EventKind, fill: impl FnOnce(&mut SessionEvent)) -> Result<()> {
+        let now = self.now()?;
+        let mut ev = SessionEvent::new(now as i64, kind, self.step_index);
+        ev.joint_names.clone_from(&self.rig.chain.order);
+        fill(&mut ev);
+        self.writer.write_event(now, &ev)?;
+        Ok(())
+    }
+
+    /// Encoder angles in chain order, rad.
+    pub fn encoder_chain_rad(&self) -> Vec<f64> {
+        self.rig
+            .chain
+            .order
+            .iter()
+            .map(|n| self.joints.angle_deg[axis_index(n)].to_radians())
+            .collect()
+    }
+
+    /// Move X and Y to `(x_deg, y_deg)` (limits checked by the drivers before sending) and
+    /// wait for arrival while logging.
+    pub fn move_xy(&mut self, x_deg: f64, y_deg: f64) -> Result<()> {
+        self.axes.x.check_limits(x_deg)?;
+        self.axes.y.check_limits(y_deg)?;
+        let from = self.joints.angle_deg;
+        self.axes.x.start_move_to(x_deg)?;
+        self.axes.y.start_move_to(y_deg)?;
+        let t = self
+            .axes
+            .x
+            .move_time_s(x_deg - from[0])
+            .max(self.axes.y.move_time_s(y_deg - from[1]));
+        let margin = self.rig.motion.move_timeout_margin_s;
+        let tol_x = 12.0 / self.axes.x.params().counts_per_degree;
+        let tol_y = 12.0 / self.axes.y.params().counts_per_degree;
+        let what = format!("move to x {x_deg:.3} deg, y {y_deg:.3} deg");
+        self.next_joint_ns = 0;
+        self.wait_until(&what, t + margin, |s| {
+            let j = s.joints;
+            (j.angle_deg[0] - x_deg).abs() <= tol_x
+                && (j.angle_deg[1] - y_deg).abs() <= tol_y
+                && j.rate_dps[0].abs() < 0.05
+                && j.rate_dps[1].abs() < 0.05
+        })?;
+        let wait = Duration::from_secs_f64(margin.max(1.0));
+        self.axes.x.wait_arrival(wait)?;
+        self.axes.y.wait_arrival(wait)?;
+        self.next_joint_ns = 0;
+        self.service()
+    }
+
+    /// Spin Z at `rate_dps` and wait until it runs at the commanded rate; returns the rate
+    /// actually commanded (the drive takes integer rpm).
+    pub fn spin_up(&mut self, rate_dps: f64) -> Result<f64> {
+        let cmd = self.axes.z.start_spin(rate_dps)?;
+        self.streams.spinning = cmd != 0.0;
+        let z = &self.rig.axes.z;
+        let from = self.joints.rate_dps[2];
+        let ramp = ((cmd - from).abs() / z.deg_per_motor_rev()) / f64::from(z.ac.min(z.dec).max(1));
+        let tol = (0.01 * cmd.abs()).max(1.0);
+        let what = format!("z reaching {cmd:.2} deg/s");
+        self.wait_until(&what, ramp + self.rig.motion.move_timeout_margin_s, |s| {
+            (s.joints.rate_dps[2] - cmd).abs() <= tol
+        })?;
+        self.axes.z.wait_rate(Duration::from_secs_f64(
+            self.rig.motion.move_timeout_margin_s,
+        ))?;
+        if cmd == 0.0 {
+            self.streams.spinning = false;
+        }
+        Ok(cmd)
+    }
+
+    /// Run one expanded step.
+    pub fn run_step(&mut self, step: &Step, first_home: bool) -> Result<()> {
+        match step {
+            Step::Home => {
+                let n = if first_home { 20 } else { 10 };
+                let r = positioning::go_to_pose(self, "home", 0.0, 0.0, n)?;
+                if first_home {
+                    // Where the fork inclinometer reads level becomes encoder zero: the
+                    // current position is `-residual` from it (the residual left within the
+                    // tolerance is measured, so it is not left in the zero).
+                    let (dx, dy) = r.residual_deg.unwrap_or((0.0, 0.0));
+                    self.axes.x.set_home(-dx)?;
+                    self.axes.y.set_home(-dy)?;
+                    self.notes.push(format!(
+                        "home: fork inclinometer level at encoder x {:+.4} deg, y {:+.4} deg; set as zero",
+                        r.encoder_deg[0] + dx,
+                        r.encoder_deg[1] + dy
+                    ));
+                    self.next_joint_ns = 0;
+                    self.service()?;
+                }
+                self.pose_reached(r)
+            }
+            Step::Move { pose, x_deg, y_deg } => {
+                let r = positioning::go_to_pose(self, pose, *x_deg, *y_deg, 10)?;
+                self.pose_reached(r)
+            }
+            Step::Static {
+                pose,
+                dwell_s,
+                accel_range_g,
+            } => {
+                let enc = self.encoder_chain_rad();
+                self.event(EventKind::StaticBegin, |e| {
+                    e.pose_name.clone_from(pose);
+                    e.encoder_angles_rad = enc;
+                    e.accel_range_g = accel_range_g.unwrap_or(0);
+                })?;
+                self.dwell(*dwell_s)?;
+                let enc = self.encoder_chain_rad();
+                self.event(EventKind::StaticEnd, |e| {
+                    e.pose_name.clone_from(pose);
+                    e.encoder_angles_rad = enc;
+                })
+            }
+            Step::Spin {
+                pose,
+                rate_dps,
+                dwell_s,
+                gyro_range_dps,
+            } => {
+                let cmd = self.spin_up(*rate_dps)?;
+                self.dwell(self.rig.motion.spin_settle_s)?;
+                let enc = self.encoder_chain_rad();
+                self.event(EventKind::SpinBegin, |e| {
+                    e.pose_name.clone_from(pose);
+                    e.encoder_angles_rad = enc;
+                    e.spin_rate_radps = cmd.to_radians();
+                    e.gyro_range_dps = gyro_range_dps.unwrap_or(0);
+                })?;
+                self.dwell(*dwell_s)?;
+                let enc = self.encoder_chain_rad();
+                let measured = self.joints.rate_dps[2];
+                self.event(EventKind::SpinEnd, |e| {
+                    e.pose_name.clone_from(pose);
+                    e.encoder_angles_rad = enc;
+                    e.spin_rate_radps = cmd.to_radians();
+                    e.message = format!("encoder rate {measured:.3} deg/s");
+                })?;
+                self.spin_up(0.0)?;
+                Ok(())
+            }
+            Step::Range {
+                accel_range_g,
+                gyro_range_dps,
+            } => self.change_ranges(*accel_range_g, *gyro_range_dps),
+        }
+    }
+
+    fn pose_reached(&mut self, r: PoseResult) -> Result<()> {
+        let target: Vec<f64> = self
+            .rig
+            .chain
+            .order
+            .iter()
+            .map(|n| match n.as_str() {
+                "x" => r.target_deg[0].to_radians(),
+                "y" => r.target_deg[1].to_radians(),
+                _ => self.joints.angle_deg[2].to_radians(),
+            })
+            .collect();
+        let enc = self.encoder_chain_rad();
+        let incl: Vec<f64> = r
+            .inclinometer_deg
+            .iter()
+            .map(|v| v.map_or(f64::NAN, f64::to_radians))
+            .collect();
+        let msg = r.describe();
+        let name = r.name.clone();
+        self.event(EventKind::PoseReached, |e| {
+            e.pose_name = name;
+            e.target_angles_rad = target;
+            e.encoder_angles_rad = enc;
+            e.inclinometer_angles_rad = incl;
+            e.message = msg;
+        })?;
+        let mut r = r;
+        r.encoder_deg = [self.joints.angle_deg[0], self.joints.angle_deg[1]];
+        self.poses.push(r);
+        Ok(())
+    }
+
+    fn change_ranges(&mut self, accel: Option<u16>, gyro: Option<u16>) -> Result<()> {
+        let specs = self.rig.imu_specs.clone();
+        for spec in &specs {
+            let a = accel.filter(|r| spec.accel_ranges_g.contains(r));
+            let g = gyro.filter(|r| spec.gyro_ranges_dps.contains(r));
+            let mut skipped = Vec::new();
+            if accel.is_some() && a.is_none() {
+                skipped.push(format!(
+                    "accel {accel:?} g not in {:?}",
+                    spec.accel_ranges_g
+                ));
+            }
+            if gyro.is_some() && g.is_none() {
+                skipped.push(format!(
+                    "gyro {gyro:?} dps not in {:?}",
+                    spec.gyro_ranges_dps
+                ));
+            }
+            let Some(stream) = self.streams.imus.iter_mut().find(|s| s.id == spec.id) else {
+                continue;
+            };
+            let result = if a.is_some() || g.is_some() {
+                let _guard = self.blocking.as_ref().map(BlockingGuard::new);
+                stream.source.set_ranges(a, g)
+            } else {
+                Ok(())
+            };
+            match result {
+                Ok(()) if a.is_some() || g.is_some() => {
+                    let id = spec.id.clone();
+                    self.event(EventKind::RangeChange, |e| {
+                        e.sensor_id = id;
+                        e.accel_range_g = a.unwrap_or(0);
+                        e.gyro_range_dps = g.unwrap_or(0);
+                    })?;
+                }
+                Ok(()) => {}
+                Err(Error::Invalid(m)) => skipped.push(m),
+                Err(e) => return Err(e),
+            }
+            if !skipped.is_empty() {
+                let note = format!("{}: range change skipped ({})", spec.id, skipped.join("; "));
+                let msg = note.clone();
+                let id = spec.id.clone();
+                self.event(EventKind::Note, |e| {
+                    e.sensor_id = id;
+                    e.message = msg;
+                })?;
+                self.notes.push(note);
+            }
+        }
+        self.service()
+    }
+
+    /// Publish the `PlanStep` of step `index` and update the progress bar.
+    pub fn begin_step(&mut self, index: usize, step: &Step) -> Result<()> {
+        self.step_index = index as u32;
+        self.step_start_ns = self.now()?;
+        let (targets, rate, dwell, ar, gr) = match step {
+            Step::Home => (Some((0.0, 0.0)), 0.0, 0.0, 0, 0),
+            Step::Move { x_deg, y_deg, .. } => (Some((*x_deg, *y_deg)), 0.0, 0.0, 0, 0),
+            Step::Static {
+                dwell_s,
+                accel_range_g,
+                ..
+            } => (None, 0.0, *dwell_s, accel_range_g.unwrap_or(0), 0),
+            Step::Spin {
+                rate_dps,
+                dwell_s,
+                gyro_range_dps,
+                ..
+            } => (
+                None,
+                rate_dps.to_radians(),
+                *dwell_s,
+                0,
+                gyro_range_dps.unwrap_or(0),
+            ),
+            Step::Range {
+                accel_range_g,
+                gyro_range_dps,
+            } => (
+                None,
+                0.0,
+                0.0,
+                accel_range_g.unwrap_or(0),
+                gyro_range_dps.unwrap_or(0),
+            ),
+        };
+        let target_angles_rad = targets.map_or_else(Vec::new, |(x, y)| {
+            self.rig
+                .chain
+                .order
+                .iter()
+                .map(|n| match n.as_str() {
+                    "x" => x.to_radians(),
+                    "y" => y.to_radians(),
+                    _ => f64::NAN,
+                })
+                .collect()
+        });
+        let msg = PlanStep {
+            index: index as u32,
+            count: self.step_count,
+            kind: step.kind().to_string(),
+            name: step.name(),
+            joint_names: self.rig.chain.order.clone(),
+            target_angles_rad,
+            spin_rate_radps: rate,
+            dwell_s: dwell,
+            accel_range_g: ar,
+            gyro_range_dps: gr,
+        };
+        let now = self.step_start_ns;
+        self.writer.write_plan_step(now, &msg)?;
+        if let Some(p) = &self.progress {
+            p.step(index, self.step_count as usize, &step.to_string());
+        }
+        Ok(())
+    }
+}
+
+/// Index of an axis name in `[x, y, z]`.
+pub fn axis_index(name: &str) -> usize {
+    match name {
+        "x" => 0,
+        "y" => 1,
+        _ => 2,
+    }
+}

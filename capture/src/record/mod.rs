@@ -1,0 +1,418 @@
+//! The recorder: drives the rig through an expanded plan and logs every stream and every
+//! step into one MCAP session (`imurig-capture record`).
+//!
+//! - [`record()`] opens the drivers (real ports, or the in-process simulator), writes the
+//!   session metadata and attachments ([`session`]), starts the streams ([`streams`]), runs
+//!   the steps ([`engine`], [`positioning`]) and ends with a safe stop and a summary
+//!   ([`summary`], with the analyzer's quick fit, [`quick_fit`]).
+//! - Time: [`clock::SessionClock`]. On the fast simulator one thread advances the virtual
+//!   clock in ticks and reads every stream after each tick through non-blocking ports
+//!   ([`fast_port`]), so the file is the same for the same seed. On hardware (and on
+//!   `sim-devices` pseudo-terminals) the same loop sleeps between ticks and reads each
+//!   stream with a short timeout; the message kinds are the same in both modes.
+//! - Safety ([`safety`]): limits are checked before anything is sent (plan expansion and
+//!   the axis drivers); on any error, lost device, timeout or Ctrl-C the recorder spins Z
+//!   down, stops X and Y, disables the drives, writes a `FAULT` event with the reason,
+//!   closes the file and reports the fault.
+//! - [`calibrate`]: the rig self-calibration of counts per degree (`calibrate-rig`).
+//!
+//! ```no_run
+//! use imurig_capture::config::RigConfig;
+//! use imurig_capture::plan::Plan;
+//! use imurig_capture::record::{RecordOptions, RigSource, record};
+//! use imurig_capture::sim::SimHandle;
+//! # fn main() -> imurig_capture::Result<()> {
+//! let rig = RigConfig::load("capture/examples/rigs/sim.toml")?;
+//! let plan = Plan::resolve("six-position")?;
+//! let sim = SimHandle::from_rig(&rig, 7)?;
+//! let out = record(&rig, &plan, RigSource::Sim { handle: sim, realtime: false },
+//!                  &RecordOptions::new("session.mcap", "six-position"))?;
+//! println!("{}", out.summary.render());
+//! # Ok(()) }
+//! ```
+
+pub mod calibrate;
+pub mod clock;
+pub mod engine;
+pub mod fast_port;
+pub mod positioning;
+pub mod progress;
+pub mod quick_fit;
+pub mod safety;
+pub mod session;
+pub mod streams;
+pub mod summary;
+
+use std::collections::{BTreeMap, VecDeque};
+use std::path::PathBuf;
+use std::sync::atomic::AtomicBool;
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+use imurig_schemas::{EventKind, Source, WriterOptions};
+
+use crate::config::{PortSpec, RigConfig};
+use crate::drivers::Transport;
+use crate::drivers::open::{RigDrivers, sim_line_name};
+use crate::error::Result;
+use crate::plan::{Plan, expand, step_times_s};
+use crate::sim::{ClockMode, SimHandle};
+
+use clock::SessionClock;
+use engine::{Axes, Engine};
+use fast_port::{BlockingGuard, FastPort};
+use session::{SessionInfo, create_session};
+use streams::{ImuStream, InclStream, Streams, serial_tap};
+use summary::{ImuSummary, Summary};
+
+/// Where the devices are.
+pub enum RigSource {
+    /// The in-process simulated rig.
+    Sim {
+        /// The simulator (built from the rig file).
+        handle: SimHandle,
+        /// Pace it to the wall clock (`--realtime`).
+        realtime: bool,
+    },
+    /// Real ports (serial paths, `tcp://`, or `sim-devices` pseudo-terminals).
+    Hardware,
+}
+
+/// Settings of one recording.
+// Independent on/off switches of the command line, not a state machine.
+#[allow(clippy::struct_excessive_bools)]
+#[derive(Debug, Clone)]
+pub struct RecordOptions {
+    /// Session file to write.
+    pub out: PathBuf,
+    /// Plan name or path, as given (metadata).
+    pub plan_label: String,
+    /// Log serial traffic on `/serial/<device>`.
+    pub log_serial: bool,
+    /// Write the simulator's ground truth as `imurig.truth`.
+    pub write_truth: bool,
+    /// Encoder poll rate for `/rig/joints`, Hz.
+    pub joint_rate_hz: f64,
+    /// Show the progress bar (only when stderr is a terminal).
+    pub progress: bool,
+    /// Run the analyzer's quick fit at the end.
+    pub quick_fit: bool,
+    /// Fraction of samples an IMU may lose before the run counts as "data lost".
+    pub lost_threshold: f64,
+    /// Session start time override (Unix seconds), for reproducible files.
+    pub start_unix_s: Option<u64>,
+}
+
+impl RecordOptions {
+    /// Defaults for writing `out` with plan `plan_label`.
+    pub fn new(out: impl Into<PathBuf>, plan_label: &str) -> Self {
+        Self {
+            out: out.into(),
+            plan_label: plan_label.to_string(),
+            log_serial: false,
+            write_truth: true,
+            joint_rate_hz: 50.0,
+            progress: true,
+            quick_fit: true,
+            lost_threshold: 0.001,
+            start_unix_s: None,
+        }
+    }
+}
+
+/// What a recording produced.
+#[derive(Debug, Clone)]
+pub struct RecordOutcome {
+    /// The session file (complete and readable, also after a fault).
+    pub path: PathBuf,
+    /// The fault that ended the run early, if any.
+    pub fault: Option<String>,
+    /// Data lost beyond the threshold (exit code 3), one line per IMU.
+    pub data_lost: Vec<String>,
+    /// The summary.
+    pub summary: Summary,
+}
+
+struct Opened {
+    drivers: RigDrivers,
+    clock: SessionClock,
+    blocking: Option<Arc<AtomicBool>>,
+    serial: Option<streams::SerialBuffer>,
+    poll_timeout: Duration,
+}
+
+fn open_rig(rig: &RigConfig, source: &RigSource, log_serial: bool) -> Result<Opened> {
+    let clock = match source {
+        RigSource::Sim { handle, realtime } => {
+            if *realtime {
+                handle
+                    .lock()?
+                    .set_clock_mode(ClockMode::Paced { speed: 1.0 });
+            }
+            SessionClock::Virtual {
+                sim: handle.clone(),
+                paced: *realtime,
+            }
+        }
+        RigSource::Hardware => SessionClock::wall(),
+    };
+    let serial = log_serial.then(|| Arc::new(Mutex::new(Vec::new())));
+    let tap = serial
+        .as_ref()
+        .map(|b| serial_tap(clock.clone(), b.clone()));
+    let (drivers, blocking, poll_timeout) = match source {
+        RigSource::Sim { handle, realtime } => {
+            let blocking = Arc::new(AtomicBool::new(false));
+            let fast = !*realtime;
+            let mut opener =
+                |device: &str, _port: &PortSpec, _baud: u32| -> Result<Box<dyn Transport>> {
+                    let line = sim_line_name(rig, device);
+                    if rig.lines.contains_key(device) {
+                        Ok(Box::new(handle.port(&line)?))
+                    } else {
+                        Ok(Box::new(FastPort::open(handle, &line, blocking.clone())?))
+                    }
+                };
+            let d = RigDrivers::open_with(rig, tap.as_ref(), &mut opener)?;
+            // In fast mode stream reads never wait; a long host deadline keeps them
+            // deterministic (they return at once either way).
+            let t = if fast {
+                Duration::from_secs(1)
+            } else {
+                Duration::from_millis(2)
+            };
+            (d, Some(blocking), t)
+        }
+        RigSource::Hardware => (
+            RigDrivers::open(rig, tap.as_ref())?,
+            None,
+            Duration::from_millis(2),
+        ),
+    };
+    Ok(Opened {
+        drivers,
+        clock,
+        blocking,
+        serial,
+        poll_timeout,
+    })
+}
+
+/// Record `plan` on `rig`. Errors before the session file exists (a plan outside the limits,
+/// a device that cannot be opened) are returned as errors; a fault during the run is
+/// reported in [`RecordOutcome::fault`] with the file closed and readable.
+// The simulator handle is moved in: the recording owns the rig it drives.
+#[allow(clippy::too_many_lines, clippy::needless_pass_by_value)]
+pub fn record(
+    rig: &RigConfig,
+    plan: &Plan,
+    source: RigSource,
+    opts: &RecordOptions,
+) -> Result<RecordOutcome> {
+    let wall = Instant::now();
+    // Every target is checked against the limits here, before anything is opened.
+    let steps = expand(plan, rig)?;
+    let times = step_times_s(&steps, rig);
+    let stop = safety::install_ctrlc();
+    let truth = match (&source, opts.write_truth) {
+        (RigSource::Sim { handle, .. }, true) => Some(handle.truth()?.to_json()?),
+        _ => None,
+    };
+    let src_kind = match source {
+        RigSource::Sim { .. } => Source::Sim,
+        RigSource::Hardware => Source::Rig,
+    };
+    let fast = matches!(
+        source,
+        RigSource::Sim {
+            realtime: false,
+            ..
+        }
+    );
+    let mut o = open_rig(rig, &source, opts.log_serial)?;
+    if let Err(e) = o.drivers.init_axes() {
+        let _ = o.drivers.safe_stop(Duration::from_secs(30));
+        return Err(e);
+    }
+    let blocking = o.blocking.clone();
+    let guard = |b: &Option<Arc<AtomicBool>>| b.as_ref().map(BlockingGuard::new);
+    let mut serials = BTreeMap::new();
+    let mut imus = Vec::new();
+    for spec in &rig.imu_specs {
+        let Some(mut src) = o.drivers.imus.remove(&spec.id) else {
+            continue;
+        };
+        if spec.serial.is_none() {
+            let _g = guard(&blocking);
+            if let Ok(Some((_model, serial))) = src.identify() {
+                serials.insert(spec.id.clone(), serial);
+            }
+        }
+        imus.push(ImuStream::new(spec.id.clone(), src));
+    }
+    let info = match opts.start_unix_s {
+        Some(t) => SessionInfo::at(rig, &opts.plan_label, src_kind, t),
+        None => SessionInfo::now(rig, &opts.plan_label, src_kind),
+    };
+    let writer = create_session(
+        &opts.out,
+        rig,
+        plan,
+        &info,
+        &serials,
+        truth.as_deref(),
+        WriterOptions {
+            sync_chunks: !fast,
+            ..WriterOptions::default()
+        },
+    );
+    let writer = match writer {
+        Ok(w) => w,
+        Err(e) => {
+            let _ = o.drivers.safe_stop(Duration::from_secs(30));
+            return Err(e);
+        }
+    };
+    let mut inclinometers = Vec::new();
+    for (name, dev) in std::mem::take(&mut o.drivers.inclinometers) {
+        inclinometers.push(InclStream {
+            name,
+            device: dev,
+            readings: 0,
+        });
+    }
+    let streams = Streams {
+        imus,
+        inclinometers,
+        poll_timeout: o.poll_timeout,
+        loop_name: rig.loop_inclinometer().map(|(n, _)| n.to_string()),
+        loop_readings: VecDeque::new(),
+        base_static: (0.0, 0.0, 0),
+        base_spin_max_deg: 0.0,
+        serial: o.serial.clone(),
+        spinning: false,
+    };
+    let axes = Axes {
+        x: o.drivers.x.clone(),
+        y: o.drivers.y.clone(),
+        z: o.drivers.z.clone(),
+    };
+    let mut e = Engine::new(
+        rig,
+        axes,
+        streams,
+        writer,
+        o.clock.clone(),
+        blocking.clone(),
+        stop,
+        opts.joint_rate_hz,
+    );
+    e.step_count = steps.len() as u32;
+    e.progress = Some(progress::Progress::new(&times, opts.progress));
+    let t0 = e.now()?;
+    let mut steps_run = 0;
+    let run = (|| -> Result<()> {
+        start_streams(&mut e, rig)?;
+        let label = opts.plan_label.clone();
+        let n = steps.len();
+        e.event(EventKind::SessionBegin, |ev| {
+            ev.message = format!("plan {label}, {n} steps");
+        })?;
+        e.service()?;
+        for (i, step) in steps.iter().enumerate() {
+            e.begin_step(i, step)?;
+            e.run_step(step, i == 0)?;
+            steps_run = i + 1;
+        }
+        Ok(())
+    })();
+    if let Some(p) = &e.progress {
+        p.finish();
+    }
+    let fault = run.err().map(|err| err.to_string());
+    let stop_errors = safety::shut_down(&mut e, &o.drivers, fault.as_deref());
+    let session_s = e.now().unwrap_or(t0).saturating_sub(t0) as f64 * 1e-9;
+    let mut summary = build_summary(&e, rig, opts, session_s);
+    summary.steps_run = steps_run;
+    summary.steps_planned = steps.len();
+    summary.wall_s = wall.elapsed().as_secs_f64();
+    let mut fault = fault;
+    if !stop_errors.is_empty() {
+        let all = stop_errors.join("; ");
+        summary
+            .warnings
+            .push(format!("safe stop met errors: {all}"));
+        if fault.is_none() {
+            fault = Some(format!("safe stop at the end met errors: {all}"));
+        }
+    }
+    let Engine { writer, .. } = e;
+    if let Err(err) = writer.finish() {
+        let msg = format!("closing the session file: {err}");
+        fault = Some(fault.map_or(msg.clone(), |f| format!("{f}; {msg}")));
+    }
+    if opts.quick_fit && fault.is_none() {
+        let (fits, problems) = quick_fit::quick_fit_lines(&opts.out);
+        summary.fits = fits;
+        summary.fit_problems = problems;
+    }
+    summary.fault.clone_from(&fault);
+    summary.derive_warnings(5.0 * rig.motion.tolerance_deg, opts.lost_threshold);
+    let data_lost = summary.data_lost(opts.lost_threshold);
+    Ok(RecordOutcome {
+        path: opts.out.clone(),
+        fault,
+        data_lost,
+        summary,
+    })
+}
+
+fn start_streams(e: &mut Engine<'_>, rig: &RigConfig) -> Result<()> {
+    for s in &mut e.streams.inclinometers {
+        let hz = rig.inclinometers.get(&s.name).map_or(10, |c| c.stream_hz);
+        s.device.start_streaming(hz)?;
+    }
+    let _g = e.blocking_guard();
+    for s in &mut e.streams.imus {
+        s.source.start()?;
+    }
+    Ok(())
+}
+
+fn build_summary(e: &Engine<'_>, rig: &RigConfig, opts: &RecordOptions, session_s: f64) -> Summary {
+    let imus = e
+        .streams
+        .imus
+        .iter()
+        .map(|s| {
+            let st = s.source.stats();
+            let rate = rig.imu(&s.id).map_or(0.0, |i| i.sample_rate_hz);
+            let gap_end = s
+                .tally
+                .last_ns
+                .map_or(0, |t| e.now().unwrap_or(t).saturating_sub(t));
+            ImuSummary {
+                id: s.id.clone(),
+                samples: s.tally.samples,
+                missing: st.missing_samples,
+                bad_frames: st.bad_frames,
+                saturated_in_spin: s.tally.saturated_in_spin,
+                saturated_static: s.tally.saturated_static,
+                longest_gap_s: s.tally.longest_gap_ns.max(gap_end) as f64 * 1e-9,
+                expected: rate * session_s,
+            }
+        })
+        .collect();
+    let (bx, by, bn) = e.streams.base_static;
+    Summary {
+        path: opts.out.display().to_string(),
+        plan: opts.plan_label.clone(),
+        session_s,
+        imus,
+        poses: e.poses.clone(),
+        base_mean_deg: (bn > 0).then(|| [bx / bn as f64, by / bn as f64]),
+        base_spin_max_deg: (bn > 0).then_some(e.streams.base_spin_max_deg),
+        notes: e.notes.clone(),
+        ..Summary::default()
+    }
+}

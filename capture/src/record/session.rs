@@ -1,0 +1,178 @@
+//! Opening the session file: the metadata records of `docs/CONTRACTS.md` (session, site, rig
+//! with the whole configuration, one record per IMU, the simulator's ground truth when asked)
+//! and the `rig.toml` / `plan.toml` attachments, all before the first message.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::time::{SystemTime, UNIX_EPOCH};
+
+use imurig_schemas::metadata::{MetadataMap, keys, names};
+use imurig_schemas::{
+    ImuRecord, RigRecord, SessionRecord, SessionWriter, SiteRecord, Source, WriterOptions,
+    attachments,
+};
+
+use crate::config::{ImuSpec, RigConfig};
+use crate::error::Result;
+use crate::plan::Plan;
+
+/// Identity of one session.
+#[derive(Debug, Clone)]
+pub struct SessionInfo {
+    /// Unique id.
+    pub session_id: String,
+    /// RFC 3339 start time.
+    pub start_time: String,
+    /// Plan name or path as given.
+    pub plan_label: String,
+    /// Index of this run in a series.
+    pub run_index: u32,
+    /// `rig` or `sim`.
+    pub source: Source,
+}
+
+impl SessionInfo {
+    /// A session starting now (id from the time and the rig name).
+    pub fn now(rig: &RigConfig, plan_label: &str, source: Source) -> Self {
+        let secs = SystemTime::now()
+            .duration_since(UNIX_EPOCH)
+            .map_or(0, |d| d.as_secs());
+        Self::at(rig, plan_label, source, secs)
+    }
+
+    /// A session starting at `unix_s` (deterministic ids for tests).
+    pub fn at(rig: &RigConfig, plan_label: &str, source: Source, unix_s: u64) -> Self {
+        let start_time = rfc3339(unix_s);
+        let compact: String = start_time.chars().filter(char::is_ascii_digit).collect();
+        Self {
+            session_id: format!("{}-{compact}", rig.name),
+            start_time,
+            plan_label: plan_label.to_string(),
+            run_index: 0,
+            source,
+        }
+    }
+}
+
+/// `unix_s` as `YYYY-MM-DDThh:mm:ssZ` (proleptic Gregorian, UTC).
+pub fn rfc3339(unix_s: u64) -> String {
+    let days = (unix_s / 86_400) as i64;
+    let rem = unix_s % 86_400;
+    // Howard Hinnant's civil_from_days.
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z - era * 146_097;
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let y = yoe + era * 400;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = doy - (153 * mp + 2) / 5 + 1;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 };
+    let y = if m <= 2 { y + 1 } else { y };
+    format!(
+        "{y:04}-{m:02}-{d:02}T{:02}:{:02}:{:02}Z",
+        rem / 3600,
+        rem / 60 % 60,
+        rem % 60
+    )
+}
+
+/// The `imurig.imu.<id>` record of a resolved IMU (`serial` as identified when known).
+pub fn imu_record(spec: &ImuSpec, serial: &str) -> ImuRecord {
+    let mut mounting = [0.0; 9];
+    for (i, v) in spec.sensor_from_fixture.iter().flatten().enumerate() {
+        mounting[i] = *v;
+    }
+    ImuRecord {
+        model: spec.model.clone(),
+        serial: serial.to_string(),
+        accel_range_g: spec.accel_range_g,
+        gyro_range_dps: spec.gyro_range_dps,
+        accel_ranges_g: spec.accel_ranges_g.clone(),
+        gyro_ranges_dps: spec.gyro_ranges_dps.clone(),
+        adc_bits: u32::from(spec.adc_bits),
+        sample_rate_hz: spec.sample_rate_hz,
+        accel_lsb_per_g: spec.accel_lsb_per_g,
+        gyro_lsb_per_dps: spec.gyro_lsb_per_dps,
+        mounting,
+    }
+}
+
+/// Create the session file and write every metadata record and both attachments.
+/// `serials` maps sensor ids to identified serial numbers (else the configured one).
+pub fn create_session(
+    out: &Path,
+    rig: &RigConfig,
+    plan: &Plan,
+    info: &SessionInfo,
+    serials: &BTreeMap<String, String>,
+    truth_json: Option<&str>,
+    options: WriterOptions,
+) -> Result<SessionWriter> {
+    let record = SessionRecord {
+        session_id: info.session_id.clone(),
+        start_time: info.start_time.clone(),
+        software: "imurig-capture".into(),
+        software_version: env!("CARGO_PKG_VERSION").into(),
+        plan: info.plan_label.clone(),
+        run_index: info.run_index,
+        source: info.source,
+    };
+    let mut w = SessionWriter::create_with_options(out, &record, options)?;
+    w.write_metadata(
+        names::SITE,
+        &SiteRecord {
+            gravity_mps2: rig.site.gravity_mps2,
+            latitude_deg: rig.site.latitude_deg,
+        }
+        .to_map(),
+    )?;
+    w.write_metadata(
+        names::RIG,
+        &RigRecord {
+            name: rig.name.clone(),
+            joints: rig.chain.order.clone(),
+            config_toml: rig.source_text.clone(),
+        }
+        .to_map(),
+    )?;
+    for spec in &rig.imu_specs {
+        let serial = serials
+            .get(&spec.id)
+            .cloned()
+            .or_else(|| spec.serial.clone())
+            .unwrap_or_default();
+        w.write_metadata(&names::imu(&spec.id), &imu_record(spec, &serial).to_map())?;
+    }
+    if let Some(json) = truth_json {
+        let mut m = MetadataMap::new();
+        m.insert(keys::truth::JSON.to_string(), json.to_string());
+        w.write_metadata(names::TRUTH, &m)?;
+    }
+    w.attach(
+        attachments::RIG_TOML,
+        attachments::MEDIA_TYPE_TOML,
+        0,
+        rig.source_text.as_bytes(),
+    )?;
+    let plan_toml = plan.to_toml()?;
+    w.attach(
+        attachments::PLAN_TOML,
+        attachments::MEDIA_TYPE_TOML,
+        0,
+        plan_toml.as_bytes(),
+    )?;
+    Ok(w)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::rfc3339;
+
+    #[test]
+    fn rfc3339_formats_known_instants() {
+        assert_eq!(rfc3339(0), "1970-01-01T00:00:00Z");
+        assert_eq!(rfc3339(951_782_400), "2000-02-29T00:00:00Z");
+        assert_eq!(rfc3339(1_798_761_599), "2026-12-31T23:59:59Z");
+    }
+}

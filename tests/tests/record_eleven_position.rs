@@ -1,0 +1,208 @@
+//! End to end: the recorder runs an eleven-position plan with gyro spins at two rates on the
+//! simulated four-IMU rig (fast mode), writes a session, and the analyzer's `rig` fit of that
+//! file recovers every sensor's true `S` and `b` within the uncertainty it reports.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::too_many_lines)]
+
+use std::fmt::Write as _;
+use std::time::Instant;
+
+use imurig_capture::cli::SIM_RIG_TOML;
+use imurig_capture::config::RigConfig;
+use imurig_capture::plan::builtin::{SIX_POSES, TILT_POSES};
+use imurig_capture::plan::{Plan, PoseSpec, SpinSpec};
+use imurig_capture::record::{RecordOptions, RigSource, record};
+use imurig_capture::sim::SimHandle;
+use imurig_schemas::{EventKind, SessionEvent, SessionReader, topics};
+use nalgebra::Matrix3;
+
+/// Eleven poses (six faces, five 45-degree tilts), short dwells to keep the debug build
+/// quick, spins at 100 and 200 deg/s (both directions) at the six faces.
+fn plan() -> Plan {
+    let spins = vec![
+        SpinSpec {
+            rate_dps: Some(100.0),
+            rate_fraction: None,
+            both_directions: true,
+            dwell_s: 4.0,
+        },
+        SpinSpec {
+            rate_dps: Some(200.0),
+            rate_fraction: None,
+            both_directions: true,
+            dwell_s: 4.0,
+        },
+    ];
+    let pose = |(name, x, y): (&str, f64, f64), spins: Option<Vec<SpinSpec>>| PoseSpec {
+        name: name.to_string(),
+        x_deg: Some(x),
+        y_deg: Some(y),
+        up: None,
+        up_vector: None,
+        dwell_s: None,
+        spins,
+    };
+    let mut poses: Vec<PoseSpec> = SIX_POSES.iter().map(|&p| pose(p, None)).collect();
+    poses.extend(TILT_POSES.iter().map(|&p| pose(p, Some(Vec::new()))));
+    Plan {
+        name: "eleven-position-short".into(),
+        description: "test: eleven poses, spins at two rates".into(),
+        accel_ranges_g: Vec::new(),
+        gyro_ranges_dps: Vec::new(),
+        dwell_s: 5.0,
+        spins,
+        home_at_end: true,
+        poses,
+    }
+}
+
+/// The simulated rig with ideal geometry: level base, orthogonal axes, no backlash, no
+/// inclinometer zero offsets. With these a real rig leaves errors of a few hundredths of a
+/// degree that no calibration can see (see `imurig_schemas::rig`), which the fit's white-noise
+/// standard errors do not include; the test checks the recorder and the fit at the noise level.
+/// The slow bias processes are off too: with them the bias wanders away from the truth's
+/// constant `b` by more than the white noise allows over a four-minute session.
+const IDEAL_GEOMETRY: &str = "
+[sim]
+base_tilt_deg = [0.0, 0.0]
+wobble_deg_at_250dps = 0.0
+[sim.inclinometer]
+max_offset_deg = 0.0
+[sim.axes.x]
+non_orthogonality_deg = 0.0
+backlash_deg = 0.0
+[sim.axes.y]
+non_orthogonality_deg = 0.0
+backlash_deg = 0.0
+[sim.axes.z]
+non_orthogonality_deg = 0.0
+[sim.imus.exls3-a]
+bias_drift = false
+[sim.imus.exls3-b]
+bias_drift = false
+[sim.imus.wavetrack1]
+bias_drift = false
+[sim.imus.phone]
+bias_drift = false
+";
+
+fn mat(m: &[[f64; 3]; 3]) -> Matrix3<f64> {
+    Matrix3::from_fn(|i, j| m[i][j])
+}
+
+#[test]
+fn eleven_position_session_fits_the_simulators_truth() {
+    let text = format!("{SIM_RIG_TOML}{IDEAL_GEOMETRY}");
+    let rig = RigConfig::from_toml_str(&text, "sim-ideal.toml").unwrap();
+    assert_eq!(rig.imu_specs.len(), 4);
+    let sim = SimHandle::from_rig(&rig, 11).unwrap();
+    let truth = sim.truth().unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("eleven.mcap");
+    let mut opts = RecordOptions::new(&out, "eleven-position-short");
+    opts.progress = false;
+    opts.quick_fit = false;
+    opts.start_unix_s = Some(1_800_000_000);
+    let t = Instant::now();
+    let outcome = record(
+        &rig,
+        &plan(),
+        RigSource::Sim {
+            handle: sim,
+            realtime: false,
+        },
+        &opts,
+    )
+    .unwrap();
+    let wall = t.elapsed().as_secs_f64();
+    let summary = &outcome.summary;
+    eprintln!("{}", summary.render());
+    eprintln!(
+        "fast mode: {:.1} s of session time in {wall:.1} s wall",
+        summary.session_s
+    );
+    assert!(outcome.fault.is_none(), "{:?}", outcome.fault);
+    assert!(outcome.data_lost.is_empty(), "{:?}", outcome.data_lost);
+    assert_eq!(summary.steps_run, summary.steps_planned);
+    // 11 poses + 2 homes, each reached within tolerance where the inclinometer reads.
+    assert_eq!(summary.poses.len(), 13);
+    for p in &summary.poses {
+        assert!(p.within_tolerance, "{p:?}");
+    }
+
+    // The file: events mark every step; 24 spins at two rates, 11 static windows.
+    let mut r = SessionReader::open(&out).unwrap();
+    assert!(r.truncated().is_none());
+    let mut kinds = std::collections::BTreeMap::new();
+    let mut rates = std::collections::BTreeSet::new();
+    let mut imu_msgs = 0u64;
+    while let Some(m) = r.next_message().unwrap() {
+        if m.topic() == topics::SESSION_EVENTS {
+            let ev: SessionEvent = m.decode().unwrap();
+            *kinds.entry(format!("{:?}", ev.kind)).or_insert(0) += 1;
+            if ev.kind == EventKind::SpinBegin {
+                rates.insert((ev.spin_rate_radps.to_degrees().abs() / 10.0).round() as i64);
+            }
+        } else if m.topic().starts_with("/imu/") && !m.topic().ends_with("mag") {
+            imu_msgs += 1;
+        }
+    }
+    assert_eq!(kinds["StaticBegin"], 11, "{kinds:?}");
+    assert_eq!(kinds["SpinBegin"], 24, "{kinds:?}");
+    assert_eq!(kinds["PoseReached"], 13, "{kinds:?}");
+    assert_eq!(kinds["SessionBegin"], 1);
+    assert_eq!(kinds["SessionEnd"], 1);
+    assert!(!kinds.contains_key("Fault"));
+    assert_eq!(rates.into_iter().collect::<Vec<_>>(), vec![10, 20]);
+    assert!(imu_msgs > 50_000, "{imu_msgs}");
+
+    // The analyzer's quick fit (rig method) against the truth.
+    let report = imurig_analyze::quick_fit(&out).unwrap();
+    assert_eq!(report.fits.len(), 8, "problems: {:?}", report.problems());
+    let mut worst: f64 = 0.0;
+    let mut failures = Vec::new();
+    for f in &report.fits {
+        let c = &f.calibration;
+        let imu = truth.imu(&c.sensor_id).unwrap();
+        let accel = c.units.contains("s^2");
+        let rt = if accel {
+            imu.accel.iter().find(|r| r.label == c.range)
+        } else {
+            imu.gyro.iter().find(|r| r.label == c.range)
+        }
+        .unwrap_or_else(|| panic!("no truth for {} {}", c.sensor_id, c.range));
+        // The fit knows only the nominal mounting: it sees S * true_from_nominal.
+        let eff = mat(&rt.s)
+            * mat(&imu.sensor_from_fixture)
+            * mat(&imu.nominal_sensor_from_fixture).transpose();
+        let mut line = format!("{} {}:", c.sensor_id, c.range);
+        for i in 0..3 {
+            for j in 0..3 {
+                let z = (c.s[i][j] - eff[(i, j)]) / c.s_std[i][j];
+                worst = worst.max(z.abs());
+                let _ = write!(line, " S{i}{j} {z:+.1}");
+                if z.abs() >= 5.0 {
+                    failures.push(format!(
+                        "{} {} S[{i}][{j}]: fit {} truth {} std {} ({z:.1} sigma)",
+                        c.sensor_id,
+                        c.range,
+                        c.s[i][j],
+                        eff[(i, j)],
+                        c.s_std[i][j]
+                    ));
+                }
+            }
+            let z = (c.b[i] - rt.b[i]) / c.b_std[i];
+            worst = worst.max(z.abs());
+            let _ = write!(line, " b{i} {z:+.1}");
+            if z.abs() >= 5.0 {
+                failures.push(format!(
+                    "{} {} b[{i}]: fit {} truth {} std {} ({z:.1} sigma)",
+                    c.sensor_id, c.range, c.b[i], rt.b[i], c.b_std[i]
+                ));
+            }
+        }
+        eprintln!("{line}");
+    }
+    eprintln!("largest |fit - truth| = {worst:.2} reported standard errors");
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
