@@ -281,6 +281,38 @@ fn time_rules() {
 }
 
 #[test]
+fn start_time_from_epoch_column() {
+    let d = Dir::new();
+    let f = d.file(
+        "epoch.csv",
+        "timestamp_ns,ax,ay,az\n1700000000000000000,0,0,1\n1700000000010000000,0,0,1\n",
+    );
+    let r = import_file(&f, &ImportOptions::default(), d.out()).unwrap();
+    assert_eq!(r.time_source, "column t (ns)");
+    let rd = SessionReader::open(d.out()).unwrap();
+    assert_eq!(rd.session().unwrap().start_time, "2023-11-14T22:13:20Z");
+    let first = imu(&d.out())[1].0;
+    assert_eq!(first, 10_000_000, "log time starts at 0");
+    assert_eq!(
+        imurig_analyze::import::rfc3339_from_unix_ns(951_782_400_000_000_000),
+        "2000-02-29T00:00:00Z"
+    );
+    assert_eq!(
+        imurig_analyze::import::rfc3339_from_unix_ns(0),
+        "1970-01-01T00:00:00Z"
+    );
+    // A relative clock says nothing about the date; --start-time sets it.
+    let f = d.file("rel.csv", "t,ax,ay,az\n0,0,0,1\n0.01,0,0,1\n");
+    let opts = ImportOptions {
+        start_time: Some("2021-06-01T12:00:00Z".into()),
+        ..ImportOptions::default()
+    };
+    import_file(&f, &opts, d.out()).unwrap();
+    let rd = SessionReader::open(d.out()).unwrap();
+    assert_eq!(rd.session().unwrap().start_time, "2021-06-01T12:00:00Z");
+}
+
+#[test]
 fn header_rules() {
     let d = Dir::new();
     // No header and no --columns: usage error naming the field count.

@@ -253,6 +253,37 @@ pub fn rfc3339_from_unix_ns(ns: i64) -> String {
     )
 }
 
+/// `YYYY-MM-DDTHH:MM:SS[.frac](Z|+HH:MM|-HH:MM)`.
+fn is_rfc3339(t: &str) -> bool {
+    let b = t.as_bytes();
+    let digits =
+        |r: std::ops::Range<usize>| b.get(r).is_some_and(|s| s.iter().all(u8::is_ascii_digit));
+    if b.len() < 20
+        || !(digits(0..4) && digits(5..7) && digits(8..10) && digits(11..13))
+        || !(digits(14..16) && digits(17..19))
+        || b[4] != b'-'
+        || b[7] != b'-'
+        || !matches!(b[10], b'T' | b't')
+        || b[13] != b':'
+        || b[16] != b':'
+    {
+        return false;
+    }
+    let mut rest = &t[19..];
+    if let Some(frac) = rest.strip_prefix('.') {
+        let n = frac.bytes().take_while(u8::is_ascii_digit).count();
+        if n == 0 {
+            return false;
+        }
+        rest = &frac[n..];
+    }
+    match rest.as_bytes() {
+        [b'Z' | b'z'] => true,
+        [b'+' | b'-', h1, h2, b':', m1, m2] => [h1, h2, m1, m2].iter().all(|c| c.is_ascii_digit()),
+        _ => false,
+    }
+}
+
 /// Unix seconds of 2000-01-01 and 2100-01-01: a time column in this range is taken as epoch time.
 const EPOCH_RANGE_S: (i64, i64) = (946_684_800, 4_102_444_800);
 /// Start time written when the file does not say.
@@ -294,6 +325,13 @@ fn validate(opts: &ImportOptions) -> Result<(), ImportError> {
             "--latitude: expected degrees in [-90, 90], got {l}"
         )));
     }
+    if let Some(t) = &opts.start_time
+        && !is_rfc3339(t)
+    {
+        return Err(ImportError::usage(format!(
+            "--start-time: expected RFC 3339 like 2026-01-31T12:00:00Z, got {t:?}"
+        )));
+    }
     if opts.sensor_id.is_empty() || opts.sensor_id.contains('/') {
         return Err(ImportError::usage(format!(
             "--sensor-id: expected a non-empty name without '/', got {:?}",
@@ -301,6 +339,20 @@ fn validate(opts: &ImportOptions) -> Result<(), ImportError> {
         )));
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rfc3339_check() {
+        assert!(is_rfc3339("2026-01-31T12:00:00Z"));
+        assert!(is_rfc3339("2026-01-31T12:00:00.123+01:00"));
+        assert!(!is_rfc3339("2026-01-31 12:00"));
+        assert!(!is_rfc3339("yesterday"));
+        assert!(!is_rfc3339("2026-01-31T12:00:00"));
+    }
 }
 
 #[allow(clippy::too_many_lines)] // the decisions in the order the user reads them
