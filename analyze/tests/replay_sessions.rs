@@ -346,3 +346,44 @@ fn range_changes_split_windows_and_fits_by_range() {
         .expect("2g fit from the six faces");
     assert_eq!(a2.calibration.windows_used, 6);
 }
+
+/// End to end (generator -> file -> replay -> references -> fit), the reported standard errors
+/// are honest: the normalized errors have a spread near 1 for both instruments.
+#[test]
+fn normalized_errors_have_unit_spread_end_to_end() {
+    let dir = tmp();
+    let truth = common::default_sensors();
+    let mut z2 = [0.0f64; 2];
+    let mut n = [0usize; 2];
+    for seed in 0..8u64 {
+        let spec = SessionSpec::new(&format!("s{seed}"), 100 + seed);
+        let path = write_session(&spec, &dir.path().join(format!("s{seed}.mcap")));
+        let report = fit_sessions(&[path], &FitOptions::default()).expect("fit");
+        assert_eq!(report.fits.len(), 4);
+        for f in &report.fits {
+            let c = &f.calibration;
+            let t = truth.iter().find(|t| t.id == c.sensor_id).expect("sensor");
+            let (k, s, b) = match c.instrument {
+                Instrument::Accelerometer => (0, t.s_a, t.b_a),
+                Instrument::Gyroscope => (1, t.s_g, t.b_g),
+            };
+            for i in 0..3 {
+                for j in 0..3 {
+                    z2[k] += ((c.s[i][j] - s[(i, j)]) / c.s_std[i][j]).powi(2);
+                }
+                z2[k] += ((c.b[i] - b[i]) / c.b_std[i]).powi(2);
+                n[k] += 4;
+            }
+        }
+    }
+    let rms = [(z2[0] / n[0] as f64).sqrt(), (z2[1] / n[1] as f64).sqrt()];
+    eprintln!(
+        "normalized error spread: accel {:.3}, gyro {:.3}",
+        rms[0], rms[1]
+    );
+    // 192 values each: the spread of a unit normal sample is within about 0.1 of 1.
+    assert!((0.75..1.25).contains(&rms[0]), "accel spread {}", rms[0]);
+    // The gyro windows carry the horizontal Earth-rate floor (a bound, correlated between
+    // windows); measured about 1.09 here, 1.07 with no horizontal Earth rate at all.
+    assert!((0.6..1.25).contains(&rms[1]), "gyro spread {}", rms[1]);
+}

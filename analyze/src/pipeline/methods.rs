@@ -197,7 +197,7 @@ fn fit_group_rig(
         InstrumentKey::Gyroscope => {
             let mut o = opts.rig_gyro;
             if opts.earth_rate_floor {
-                let f = earth_floor / 2f64.sqrt();
+                let f = earth_floor;
                 for v in &mut o.mean_std_floor {
                     *v = (*v * *v + f * f).sqrt();
                 }

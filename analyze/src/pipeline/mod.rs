@@ -5,9 +5,13 @@
 //!
 //! **Error budget of the `rig` gyroscope fit.** The references leave out the horizontal Earth
 //! rate (`7.292115e-5 cos(latitude)` rad/s, direction set by the unknown heading; see
-//! `imurig_schemas::rig`). It enters every gyro window as an error of up to that size, so each
-//! gyro window mean gets a standard-deviation floor of `cos(latitude) x 7.292115e-5 / sqrt(2)`
-//! per axis (the RMS of one component of a horizontal vector of unknown azimuth). The
+//! `imurig_schemas::rig`). It enters every gyro window as an error of up to that size per axis,
+//! so each gyro window mean gets a standard-deviation floor of `cos(latitude) x 7.292115e-5`
+//! per axis (a bound on any component, whatever the heading and pose). The errors it causes
+//! are correlated between windows (one fixed vector seen from each pose), which a per-window
+//! floor cannot represent exactly; end to end over 8 seeds (`tests/replay_sessions.rs`) the
+//! normalized gyro errors then have a spread of about 1.09 (1.07 without any horizontal Earth
+//! rate), the accelerometer's about 1.04. The
 //! accelerometer fit has no floor by default ([`RigOptions`]).
 //!
 //! The recorder's quick fit at the end of a session is [`quick_fit`].
