@@ -78,6 +78,9 @@ pub struct Engine<'a> {
     pub progress: Option<Progress>,
     /// Number of steps.
     pub step_count: u32,
+    /// While Z should turn steadily: the commanded rate, deg/s (checked at every poll).
+    pub spin_expect_dps: Option<f64>,
+    spin_off_since_ns: Option<u64>,
 }
 
 pub(super) fn ns(s: f64) -> u64 {
@@ -119,6 +122,8 @@ impl<'a> Engine<'a> {
             notes: Vec::new(),
             progress: None,
             step_count: 0,
+            spin_expect_dps: None,
+            spin_off_since_ns: None,
         }
     }
 
@@ -182,12 +187,39 @@ impl<'a> Engine<'a> {
         if now >= self.next_joint_ns {
             self.poll_joints()?;
             self.next_joint_ns = (self.next_joint_ns + self.joint_period_ns).max(now);
+            self.check_spin()?;
         }
         if let Some(p) = &self.progress {
             p.within(
                 self.step_index as usize,
                 now.saturating_sub(self.step_start_ns) as f64 * 1e-9,
             );
+        }
+        Ok(())
+    }
+
+    /// A steady spin whose encoder rate stays off the commanded rate (by more than 2 % or
+    /// 1 deg/s) for half a second is a fault: a stalled or slipping Z.
+    fn check_spin(&mut self) -> Result<()> {
+        let Some(cmd) = self.spin_expect_dps else {
+            self.spin_off_since_ns = None;
+            return Ok(());
+        };
+        let rate = self.joints.rate_dps[2];
+        if (rate - cmd).abs() <= (0.02 * cmd.abs()).max(1.0) {
+            self.spin_off_since_ns = None;
+            return Ok(());
+        }
+        let t = self.joints.t_ns;
+        let since = *self.spin_off_since_ns.get_or_insert(t);
+        if t.saturating_sub(since) >= 500_000_000 {
+            return Err(Error::Protocol {
+                device: format!("axis z (line {})", self.rig.axes.z.line),
+                message: format!(
+                    "expected a steady {cmd:.2} deg/s, the encoder shows {rate:.2} deg/s for {:.1} s (stalled?)",
+                    t.saturating_sub(since) as f64 * 1e-9
+                ),
+            });
         }
         Ok(())
     }
@@ -352,6 +384,7 @@ impl<'a> Engine<'a> {
                 gyro_range_dps,
             } => {
                 let cmd = self.spin_up(*rate_dps)?;
+                self.spin_expect_dps = Some(cmd);
                 self.dwell(self.rig.motion.spin_settle_s)?;
                 let enc = self.encoder_chain_rad();
                 self.event(EventKind::SpinBegin, |e| {
@@ -369,6 +402,7 @@ impl<'a> Engine<'a> {
                     e.spin_rate_radps = cmd.to_radians();
                     e.message = format!("encoder rate {measured:.3} deg/s");
                 })?;
+                self.spin_expect_dps = None;
                 self.spin_up(0.0)?;
                 Ok(())
             }
