@@ -341,20 +341,6 @@ fn validate(opts: &ImportOptions) -> Result<(), ImportError> {
     Ok(())
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn rfc3339_check() {
-        assert!(is_rfc3339("2026-01-31T12:00:00Z"));
-        assert!(is_rfc3339("2026-01-31T12:00:00.123+01:00"));
-        assert!(!is_rfc3339("2026-01-31 12:00"));
-        assert!(!is_rfc3339("yesterday"));
-        assert!(!is_rfc3339("2026-01-31T12:00:00"));
-    }
-}
-
 #[allow(clippy::too_many_lines)] // the decisions in the order the user reads them
 fn plan(path: &Path, what: &str, opts: &ImportOptions) -> Result<Plan, ImportError> {
     validate(opts)?;
@@ -839,4 +825,18 @@ fn start(
     }
     o.metadata(IMPORT_RECORD, &rec)?;
     Ok(o)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rfc3339_check() {
+        assert!(is_rfc3339("2026-01-31T12:00:00Z"));
+        assert!(is_rfc3339("2026-01-31T12:00:00.123+01:00"));
+        assert!(!is_rfc3339("2026-01-31 12:00"));
+        assert!(!is_rfc3339("yesterday"));
+        assert!(!is_rfc3339("2026-01-31T12:00:00"));
+    }
 }
