@@ -224,6 +224,41 @@ fn short_row_errors_or_is_skipped() {
 }
 
 #[test]
+fn skipped_rows_listed_up_to_ten() {
+    let d = Dir::new();
+    let mut text = String::from("t,ax,ay,az\n");
+    for i in 0..40 {
+        if i % 2 == 1 && i < 31 {
+            text.push_str(&format!("{}.0,1,nan,3\n", i));
+        } else {
+            text.push_str(&format!("{}.0,1,2,3\n", i));
+        }
+    }
+    let f = d.file("many.csv", &text);
+    let opts = ImportOptions {
+        skip_bad_rows: true,
+        ..ImportOptions::default()
+    };
+    let r = import_file(&f, &opts, d.out()).unwrap();
+    assert_eq!(
+        (r.rows_read, r.rows_skipped, r.samples_written),
+        (40, 15, 25)
+    );
+    assert_eq!(r.skipped.len(), 10);
+    assert_eq!(r.skipped[0].line, 3);
+    assert_eq!(
+        r.skipped[0].reason,
+        "column 3 (\"ay\"): expected a finite number, got \"nan\""
+    );
+    assert!(r.to_string().contains("... and 5 more"), "{r}");
+    let rd = SessionReader::open(d.out()).unwrap();
+    let sum = rd
+        .metadata(imurig_analyze::import::IMPORT_SUMMARY_RECORD)
+        .unwrap();
+    assert_eq!(sum[imurig_analyze::import::import_keys::ROWS_SKIPPED], "15");
+}
+
+#[test]
 fn time_rules() {
     let d = Dir::new();
     // No time column and no --rate: usage error.
