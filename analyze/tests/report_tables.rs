@@ -1,6 +1,7 @@
 //! The report's repeatability and percent-error tables against values computed independently
 //! here from per-session fits (3 synthetic sessions with known S and b).
-#![allow(clippy::unwrap_used, clippy::expect_used)]
+// Tests read long: each builds a report and checks many of its numbers in one place.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::too_many_lines)]
 
 mod report_common;
 
@@ -21,7 +22,9 @@ fn fit_in_test(sessions: &[&SessionWindows]) -> Calibration {
     let obs: Vec<RigObservation> = sessions
         .iter()
         .flat_map(|s| s.windows.iter().map(move |w| (s, w)))
-        .filter(|(_, w)| w.used && (first.instrument == Instrument::Gyroscope || w.kind == WindowKind::Static))
+        .filter(|(_, w)| {
+            w.used && (first.instrument == Instrument::Gyroscope || w.kind == WindowKind::Static)
+        })
         .map(|(s, w)| RigObservation {
             label: format!("{}/{}", s.session, w.label),
             mean: Vector3::from(w.mean),
@@ -30,7 +33,9 @@ fn fit_in_test(sessions: &[&SessionWindows]) -> Calibration {
             flags: WindowFlags::default(),
         })
         .collect();
-    fit_rig(&meta, &obs, &RigOptions::default()).unwrap().calibration
+    fit_rig(&meta, &obs, &RigOptions::default())
+        .unwrap()
+        .calibration
 }
 
 fn three_sessions(sensor: &str, bias_shift: f64) -> Vec<SessionWindows> {
@@ -39,8 +44,22 @@ fn three_sessions(sensor: &str, bias_shift: f64) -> Vec<SessionWindows> {
         // Bias drifts a little from run to run, so the std is not only noise.
         let drift = Vector3::new(1.0, -0.5, 0.25) * (k as f64 * 0.004);
         let ba = b_accel() + Vector3::repeat(bias_shift) + drift;
-        out.push(accel_session(id, sensor, &s_accel(), &ba, 2e-3, 10 + k as u64));
-        out.push(gyro_session(id, sensor, &s_gyro(), &(b_gyro() + drift * 0.01), 2e-4, 20 + k as u64));
+        out.push(accel_session(
+            id,
+            sensor,
+            &s_accel(),
+            &ba,
+            2e-3,
+            10 + k as u64,
+        ));
+        out.push(gyro_session(
+            id,
+            sensor,
+            &s_gyro(),
+            &(b_gyro() + drift * 0.01),
+            2e-4,
+            20 + k as u64,
+        ));
     }
     out
 }
@@ -75,15 +94,33 @@ fn repeatability_matches_mean_and_std_of_per_session_fits() {
     let (header, rows) = read_csv(&out.join("tables/repeatability.csv"));
     assert_eq!(
         header,
-        ["sensor_id", "instrument", "range", "quantity", "row", "col", "n", "mean", "std", "unit"]
+        [
+            "sensor_id",
+            "instrument",
+            "range",
+            "quantity",
+            "row",
+            "col",
+            "n",
+            "mean",
+            "std",
+            "unit"
+        ]
     );
     let mut got: BTreeMap<(String, String, String, String), (f64, f64)> = BTreeMap::new();
     for r in &rows {
         assert_eq!(r[6], "3");
-        got.insert((r[1].clone(), r[3].clone(), r[4].clone(), r[5].clone()), (f(&r[7]), f(&r[8])));
+        got.insert(
+            (r[1].clone(), r[3].clone(), r[4].clone(), r[5].clone()),
+            (f(&r[7]), f(&r[8])),
+        );
     }
     for instrument in [Instrument::Accelerometer, Instrument::Gyroscope] {
-        let name = if instrument == Instrument::Accelerometer { "accelerometer" } else { "gyroscope" };
+        let name = if instrument == Instrument::Accelerometer {
+            "accelerometer"
+        } else {
+            "gyroscope"
+        };
         let cals: Vec<Calibration> = sessions
             .iter()
             .filter(|s| s.instrument == instrument)
@@ -91,12 +128,20 @@ fn repeatability_matches_mean_and_std_of_per_session_fits() {
             .collect();
         assert_eq!(cals.len(), 3);
         let key = |q: &str, r: usize, c: Option<usize>| {
-            (name.to_owned(), q.to_owned(), r.to_string(), c.map(|c| c.to_string()).unwrap_or_default())
+            (
+                name.to_owned(),
+                q.to_owned(),
+                r.to_string(),
+                c.map(|c| c.to_string()).unwrap_or_default(),
+            )
         };
         let check = |q: &str, r: usize, c: Option<usize>, values: Vec<f64>| {
             let (m, s) = mean_std(&values);
             let (gm, gs) = got[&key(q, r, c)];
-            assert!(close(gm, m, 1e-9), "{name} {q}[{r}][{c:?}] mean {gm} vs {m}");
+            assert!(
+                close(gm, m, 1e-9),
+                "{name} {q}[{r}][{c:?}] mean {gm} vs {m}"
+            );
             assert!(close(gs, s, 1e-7), "{name} {q}[{r}][{c:?}] std {gs} vs {s}");
         };
         for r in 0..3 {
@@ -104,26 +149,53 @@ fn repeatability_matches_mean_and_std_of_per_session_fits() {
                 check("S", r, Some(c), cals.iter().map(|k| k.s[r][c]).collect());
                 check("C", r, Some(c), cals.iter().map(|k| k.c[r][c]).collect());
                 if r != c {
-                    check("misalignment", r, Some(c), cals.iter().map(|k| k.s[r][c] * 1e3).collect());
+                    check(
+                        "misalignment",
+                        r,
+                        Some(c),
+                        cals.iter().map(|k| k.s[r][c] * 1e3).collect(),
+                    );
                 }
             }
             check("b", r, None, cals.iter().map(|k| k.b[r]).collect());
-            check("scale_error", r, Some(r), cals.iter().map(|k| (k.s[r][r] - 1.0) * 1e6).collect());
+            check(
+                "scale_error",
+                r,
+                Some(r),
+                cals.iter().map(|k| (k.s[r][r] - 1.0) * 1e6).collect(),
+            );
             let to_unit = |v: f64| match instrument {
                 Instrument::Accelerometer => v / 9.80665 * 1000.0,
                 Instrument::Gyroscope => v.to_degrees(),
             };
-            check("bias", r, None, cals.iter().map(|k| to_unit(k.b[r])).collect());
+            check(
+                "bias",
+                r,
+                None,
+                cals.iter().map(|k| to_unit(k.b[r])).collect(),
+            );
         }
         // The fits find the truth, and the std reflects the injected drift (not zero).
         let (_, sb) = mean_std(&cals.iter().map(|k| k.b[0]).collect::<Vec<_>>());
-        assert!(sb > 1e-4 * if instrument == Instrument::Accelerometer { 10.0 } else { 0.1 }, "{sb}");
+        assert!(
+            sb > 1e-4
+                * if instrument == Instrument::Accelerometer {
+                    10.0
+                } else {
+                    0.1
+                },
+            "{sb}"
+        );
     }
     // The thesis-form table shows "mean ± std" cells.
     let (h, t) = read_csv(&out.join("tables/repeat_s_imu0_accelerometer_2g.csv"));
     assert_eq!(h, ["axis", "S[.,x]", "S[.,y]", "S[.,z]", "b [mg]"]);
     assert_eq!(t.len(), 3);
-    assert!(t[0][1].starts_with("1.02") && t[0][1].contains(" ± "), "{}", t[0][1]);
+    assert!(
+        t[0][1].starts_with("1.02") && t[0][1].contains(" ± "),
+        "{}",
+        t[0][1]
+    );
 }
 
 #[test]
@@ -132,22 +204,50 @@ fn percent_errors_are_leave_one_session_out_and_match_the_definition() {
     let sessions = three_sessions("imu0", 0.0);
     let out = run(dir.path(), &write_input(dir.path(), &sessions), None);
     let (header, rows) = read_csv(&out.join("tables/percent_errors.csv"));
-    assert_eq!(header[..7], ["sensor_id", "instrument", "range", "session", "window", "kind", "magnitude"]);
-    let got: BTreeMap<(String, String, String), &Vec<String>> =
-        rows.iter().map(|r| ((r[1].clone(), r[3].clone(), r[4].clone()), r)).collect();
+    assert_eq!(
+        header[..7],
+        [
+            "sensor_id",
+            "instrument",
+            "range",
+            "session",
+            "window",
+            "kind",
+            "magnitude"
+        ]
+    );
+    let got: BTreeMap<(String, String, String), &Vec<String>> = rows
+        .iter()
+        .map(|r| ((r[1].clone(), r[3].clone(), r[4].clone()), r))
+        .collect();
     // 11 poses x 3 sessions (accelerometer) + 6 spins x 3 sessions (gyroscope).
     assert_eq!(rows.len(), 33 + 18);
     let mut loo_vs_in_sample = 0.0_f64;
     for instrument in [Instrument::Accelerometer, Instrument::Gyroscope] {
-        let name = if instrument == Instrument::Accelerometer { "accelerometer" } else { "gyroscope" };
-        let group: Vec<&SessionWindows> = sessions.iter().filter(|s| s.instrument == instrument).collect();
+        let name = if instrument == Instrument::Accelerometer {
+            "accelerometer"
+        } else {
+            "gyroscope"
+        };
+        let group: Vec<&SessionWindows> = sessions
+            .iter()
+            .filter(|s| s.instrument == instrument)
+            .collect();
         let pooled = fit_in_test(&group);
         for (k, s) in group.iter().enumerate() {
-            let others: Vec<&SessionWindows> =
-                group.iter().enumerate().filter(|(j, _)| *j != k).map(|(_, s)| *s).collect();
+            let others: Vec<&SessionWindows> = group
+                .iter()
+                .enumerate()
+                .filter(|(j, _)| *j != k)
+                .map(|(_, s)| *s)
+                .collect();
             let loo = fit_in_test(&others);
             for w in &s.windows {
-                let row_kind = if instrument == Instrument::Accelerometer { WindowKind::Static } else { WindowKind::Spin };
+                let row_kind = if instrument == Instrument::Accelerometer {
+                    WindowKind::Static
+                } else {
+                    WindowKind::Spin
+                };
                 let key = (name.to_owned(), s.session.clone(), w.label.clone());
                 if w.kind != row_kind {
                     assert!(!got.contains_key(&key), "{key:?} should not be a row");
@@ -161,8 +261,16 @@ fn percent_errors_are_leave_one_session_out_and_match_the_definition() {
                 for a in 0..3 {
                     let raw = 100.0 * (w.mean[a] - w.reference[a]).abs() / mag;
                     let c = 100.0 * (cal[a] - w.reference[a]).abs() / mag;
-                    assert!(close(f(&r[7 + a]), raw, 1e-9), "{key:?} raw {a}: {} vs {raw}", r[7 + a]);
-                    assert!(close(f(&r[10 + a]), c, 1e-6), "{key:?} cal {a}: {} vs {c}", r[10 + a]);
+                    assert!(
+                        close(f(&r[7 + a]), raw, 1e-9),
+                        "{key:?} raw {a}: {} vs {raw}",
+                        r[7 + a]
+                    );
+                    assert!(
+                        close(f(&r[10 + a]), c, 1e-6),
+                        "{key:?} cal {a}: {} vs {c}",
+                        r[10 + a]
+                    );
                     let i = 100.0 * (ins[a] - w.reference[a]).abs() / mag;
                     loo_vs_in_sample = loo_vs_in_sample.max((c - i).abs());
                 }
@@ -174,9 +282,18 @@ fn percent_errors_are_leave_one_session_out_and_match_the_definition() {
     // The calibrated column is really out of sample.
     assert!(loo_vs_in_sample > 1e-6, "{loo_vs_in_sample}");
     // Calibration helps: raw errors of percent size, calibrated well below.
-    let raw_max = rows.iter().flat_map(|r| (7..10).map(|i| f(&r[i]))).fold(0.0, f64::max);
-    let cal_max = rows.iter().flat_map(|r| (10..13).map(|i| f(&r[i]))).fold(0.0, f64::max);
-    assert!(raw_max > 2.0 && cal_max < 0.2, "raw {raw_max} cal {cal_max}");
+    let raw_max = rows
+        .iter()
+        .flat_map(|r| (7..10).map(|i| f(&r[i])))
+        .fold(0.0, f64::max);
+    let cal_max = rows
+        .iter()
+        .flat_map(|r| (10..13).map(|i| f(&r[i])))
+        .fold(0.0, f64::max);
+    assert!(
+        raw_max > 2.0 && cal_max < 0.2,
+        "raw {raw_max} cal {cal_max}"
+    );
     // The per-group table says leave-one-session-out in its header.
     let (h, _) = read_csv(&out.join("tables/percent_imu0_gyroscope_250dps.csv"));
     assert!(h[5].contains("leave-one-session-out"), "{h:?}");
@@ -186,9 +303,16 @@ fn percent_errors_are_leave_one_session_out_and_match_the_definition() {
 fn a_single_session_is_in_sample_and_labelled_so() {
     let dir = tempfile::tempdir().unwrap();
     let s = accel_session("only", "imu0", &s_accel(), &b_accel(), 2e-3, 5);
-    let out = run(dir.path(), &write_input(dir.path(), std::slice::from_ref(&s)), None);
+    let out = run(
+        dir.path(),
+        &write_input(dir.path(), std::slice::from_ref(&s)),
+        None,
+    );
     let (h, rows) = read_csv(&out.join("tables/percent_imu0_accelerometer_2g.csv"));
-    assert!(h[5].contains("in-sample") && h[7].contains("in-sample"), "{h:?}");
+    assert!(
+        h[5].contains("in-sample") && h[7].contains("in-sample"),
+        "{h:?}"
+    );
     let cal = fit_in_test(&[&s]);
     for (r, w) in rows.iter().zip(&s.windows) {
         assert_eq!(r[1], w.label);
@@ -213,7 +337,11 @@ fn flagged_windows_are_left_out_and_noted() {
     let out = run(dir.path(), &write_input(dir.path(), &sessions), None);
     let (_, rows) = read_csv(&out.join("tables/percent_errors.csv"));
     let label = &sessions[0].windows[3].label;
-    assert!(!rows.iter().any(|r| r[3] == "s1" && &r[4] == label && r[1] == "accelerometer"));
+    assert!(
+        !rows
+            .iter()
+            .any(|r| r[3] == "s1" && &r[4] == label && r[1] == "accelerometer")
+    );
     assert_eq!(rows.iter().filter(|r| r[1] == "accelerometer").count(), 32);
     let html = std::fs::read_to_string(out.join("report.html")).unwrap();
     assert!(html.contains("s1: 1 flagged window(s) left out"));
@@ -231,16 +359,29 @@ fn fleet_verdict_follows_the_spec_file() {
     assert_eq!(h.last().unwrap(), "verdict");
     assert_eq!(rows.len(), 4);
     assert!(rows.iter().all(|r| r[12] == "PASS"), "{rows:?}");
-    let bias_imu1 = f(&rows.iter().find(|r| r[0] == "imu1" && r[1] == "accelerometer").unwrap()[6]);
-    assert!((bias_imu1 - (0.6 + 0.18 + 0.004) / 9.80665 * 1000.0).abs() < 2.0, "{bias_imu1}");
+    let bias_imu1 = f(&rows
+        .iter()
+        .find(|r| r[0] == "imu1" && r[1] == "accelerometer")
+        .unwrap()[6]);
+    assert!(
+        (bias_imu1 - (0.6 + 0.18 + 0.004) / 9.80665 * 1000.0).abs() < 2.0,
+        "{bias_imu1}"
+    );
 
     let spec = dir.path().join("tight.toml");
-    std::fs::write(&spec, "[accelerometer]\nmax_bias_mg = 40.0\n[gyroscope]\nmax_scale_error_ppm = 1000.0\n").unwrap();
+    std::fs::write(
+        &spec,
+        "[accelerometer]\nmax_bias_mg = 40.0\n[gyroscope]\nmax_scale_error_ppm = 1000.0\n",
+    )
+    .unwrap();
     let dir2 = tempfile::tempdir().unwrap();
     let out = run(dir2.path(), &input, Some(&spec));
     let (_, rows) = read_csv(&out.join("tables/fleet.csv"));
     let verdict = |sensor: &str, inst: &str| {
-        rows.iter().find(|r| r[0] == sensor && r[1] == inst).unwrap()[12].clone()
+        rows.iter()
+            .find(|r| r[0] == sensor && r[1] == inst)
+            .unwrap()[12]
+            .clone()
     };
     assert_eq!(verdict("imu0", "accelerometer"), "PASS");
     assert_eq!(verdict("imu1", "accelerometer"), "FAIL: bias");
@@ -255,15 +396,26 @@ fn calibration_jsons_alone_give_repeatability_and_a_fleet_row() {
     let cal_dir = dir.path().join("fits");
     std::fs::create_dir_all(&cal_dir).unwrap();
     let mut s00 = Vec::new();
-    for (k, s) in sessions.iter().filter(|s| s.instrument == Instrument::Accelerometer).enumerate() {
+    for (k, s) in sessions
+        .iter()
+        .filter(|s| s.instrument == Instrument::Accelerometer)
+        .enumerate()
+    {
         let c = fit_in_test(&[s]);
         s00.push(c.s[0][0]);
-        std::fs::write(cal_dir.join(format!("imu0_accel_{k}.json")), serde_json::to_string_pretty(&c).unwrap()).unwrap();
+        std::fs::write(
+            cal_dir.join(format!("imu0_accel_{k}.json")),
+            serde_json::to_string_pretty(&c).unwrap(),
+        )
+        .unwrap();
     }
     std::fs::write(cal_dir.join("summary.json"), "{\"not\": \"a calibration\"}").unwrap();
     let out = run(dir.path(), &cal_dir, None);
     let (_, rows) = read_csv(&out.join("tables/repeatability.csv"));
-    let r = rows.iter().find(|r| r[3] == "S" && r[4] == "0" && r[5] == "0").unwrap();
+    let r = rows
+        .iter()
+        .find(|r| r[3] == "S" && r[4] == "0" && r[5] == "0")
+        .unwrap();
     let (m, s) = mean_std(&s00);
     assert!(close(f(&r[7]), m, 1e-12) && close(f(&r[8]), s, 1e-9));
     let (_, pe) = read_csv(&out.join("tables/percent_errors.csv"));

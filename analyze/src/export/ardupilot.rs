@@ -1,19 +1,24 @@
-//! ArduPilot parameter file (`NAME,VALUE` lines, `#` comments, as Mission Planner saves and
+//! `ArduPilot` parameter file (`NAME,VALUE` lines, `#` comments, as Mission Planner saves and
 //! loads them).
 //!
-//! ArduPilot's IMU backend corrects the accelerometer as `(raw - INS_ACCOFFS) .* INS_ACCSCAL`
+//! `ArduPilot`'s IMU backend corrects the accelerometer as `(raw - INS_ACCOFFS) .* INS_ACCSCAL`
 //! (offsets first, then scaling, in the sensor frame before the board rotation) and the gyro as
 //! `raw - INS_GYROFFS`; offsets in m/s^2 and rad/s. So `OFFS = b`, `SCAL = diag(C)`, and the
-//! gyro scale (ArduPilot has no gyro scale parameter) is dropped with a warning. Instance 0
+//! gyro scale (`ArduPilot` has no gyro scale parameter) is dropped with a warning. Instance 0
 //! is `INS_ACCOFFS_X` / `INS_GYROFFS_X`, instance 1 `INS_ACC2OFFS_X` / `INS_GYR2OFFS_X`,
 //! instance 2 `INS_ACC3...` / `INS_GYR3...`.
 
 use crate::error::{Error, Result};
 use crate::fit::{Calibration, Instrument};
+use std::fmt::Write as _;
 
 /// Parameter names and values in file order.
 pub fn params(cal: &Calibration, instance: u8) -> Vec<(String, f64)> {
-    let n = if instance == 0 { String::new() } else { (instance + 1).to_string() };
+    let n = if instance == 0 {
+        String::new()
+    } else {
+        (instance + 1).to_string()
+    };
     let mut out = Vec::new();
     match cal.instrument {
         Instrument::Accelerometer => {
@@ -25,7 +30,11 @@ pub fn params(cal: &Calibration, instance: u8) -> Vec<(String, f64)> {
             }
         }
         Instrument::Gyroscope => {
-            let stem = if instance == 0 { "INS_GYROFFS".to_owned() } else { format!("INS_GYR{n}OFFS") };
+            let stem = if instance == 0 {
+                "INS_GYROFFS".to_owned()
+            } else {
+                format!("INS_GYR{n}OFFS")
+            };
             for (k, a) in ["X", "Y", "Z"].iter().enumerate() {
                 out.push((format!("{stem}_{a}"), cal.b[k]));
             }
@@ -37,12 +46,20 @@ pub fn params(cal: &Calibration, instance: u8) -> Vec<(String, f64)> {
 /// The file text and warnings.
 pub fn render(cal: &Calibration, instance: u8) -> Result<(String, Vec<String>)> {
     if instance > 2 {
-        return Err(Error::invalid("instance", "0..=2 (ArduPilot has three IMU slots)", instance));
+        return Err(Error::invalid(
+            "instance",
+            "0..=2 (ArduPilot has three IMU slots)",
+            instance,
+        ));
     }
-    let mut warnings: Vec<String> = super::misalignment_warning(cal, "ArduPilot").into_iter().collect();
+    let mut warnings: Vec<String> = super::misalignment_warning(cal, "ArduPilot")
+        .into_iter()
+        .collect();
     match cal.instrument {
         Instrument::Gyroscope => {
-            let worst = (0..3).map(|k| (cal.c[k][k] - 1.0).abs()).fold(0.0, f64::max);
+            let worst = (0..3)
+                .map(|k| (cal.c[k][k] - 1.0).abs())
+                .fold(0.0, f64::max);
             warnings.push(format!(
                 "ArduPilot has no gyroscope scale parameter: the gyro scale correction (largest |C_ii - 1| = {:.0} ppm) is dropped, only offsets are written",
                 worst * 1e6
@@ -50,7 +67,9 @@ pub fn render(cal: &Calibration, instance: u8) -> Result<(String, Vec<String>)> 
         }
         Instrument::Accelerometer => {
             if (0..3).any(|k| !(0.8..=1.2).contains(&cal.c[k][k])) {
-                warnings.push("an INS_ACCSCAL value is outside ArduPilot's accepted 0.8..1.2".to_owned());
+                warnings.push(
+                    "an INS_ACCSCAL value is outside ArduPilot's accepted 0.8..1.2".to_owned(),
+                );
             }
         }
     }
@@ -62,10 +81,10 @@ pub fn render(cal: &Calibration, instance: u8) -> Result<(String, Vec<String>)> 
         cal.units
     );
     for w in &warnings {
-        text.push_str(&format!("# WARNING: {w}\n"));
+        let _ = writeln!(text, "# WARNING: {w}");
     }
     for (name, v) in params(cal, instance) {
-        text.push_str(&format!("{name},{v:.9}\n"));
+        let _ = writeln!(text, "{name},{v:.9}");
     }
     Ok((text, warnings))
 }

@@ -13,7 +13,13 @@ pub fn prefix(cal: &Calibration) -> String {
     let raw = format!("IMURIG_{}_{}_{}", cal.sensor_id, instr, cal.range);
     let mut s: String = raw
         .chars()
-        .map(|c| if c.is_ascii_alphanumeric() { c.to_ascii_uppercase() } else { '_' })
+        .map(|c| {
+            if c.is_ascii_alphanumeric() {
+                c.to_ascii_uppercase()
+            } else {
+                '_'
+            }
+        })
         .collect();
     if s.starts_with(|c: char| c.is_ascii_digit()) {
         s.insert(0, '_');

@@ -34,9 +34,9 @@ pub enum ExportFormat {
     Ros,
     /// C header for firmware (`static const float` C and b, include guard).
     CHeader,
-    /// PX4 parameter file (QGroundControl format; diagonal only).
+    /// PX4 parameter file (`QGroundControl` format; diagonal only).
     Px4,
-    /// ArduPilot parameter file (diagonal only).
+    /// `ArduPilot` parameter file (diagonal only).
     Ardupilot,
     /// The canonical calibration JSON, validated and pretty-printed.
     Json,
@@ -48,14 +48,14 @@ pub struct ExportArgs {
     /// A calibration JSON written by `imurig-analyze fit` (one sensor, instrument and range).
     #[arg(value_name = "CAL.json")]
     pub calibration: PathBuf,
-    /// Target format: ros (imu_calib YAML), c-header, px4, ardupilot (both diagonal only:
+    /// Target format: ros (`imu_calib` YAML), c-header, px4, ardupilot (both diagonal only:
     /// misalignment is dropped, with a warning) or json (canonical, validated).
     #[arg(long, value_enum)]
     pub format: ExportFormat,
     /// Write here instead of stdout.
     #[arg(long, value_name = "FILE")]
     pub out: Option<PathBuf>,
-    /// Autopilot sensor instance (PX4 `CAL_ACC<n>`, ArduPilot `INS_ACC`, `INS_ACC2`, ...).
+    /// Autopilot sensor instance (PX4 `CAL_ACC<n>`, `ArduPilot` `INS_ACC`, `INS_ACC2`, ...).
     #[arg(long, default_value_t = 0)]
     pub instance: u8,
 }
@@ -78,7 +78,11 @@ pub fn validate(cal: &Calibration) -> Result<()> {
         return Err(Error::invalid("convention", CONVENTION, &cal.convention));
     }
     if cal.units != cal.instrument.si_unit() {
-        return Err(Error::invalid("units", cal.instrument.si_unit(), &cal.units));
+        return Err(Error::invalid(
+            "units",
+            cal.instrument.si_unit(),
+            &cal.units,
+        ));
     }
     let finite = cal
         .s
@@ -88,11 +92,21 @@ pub fn validate(cal: &Calibration) -> Result<()> {
         .chain(cal.b.iter())
         .all(|v| v.is_finite());
     if !finite {
-        return Err(Error::invalid("S, C, b", "finite numbers", "NaN or infinity"));
+        return Err(Error::invalid(
+            "S, C, b",
+            "finite numbers",
+            "NaN or infinity",
+        ));
     }
-    let err = (cal.c_matrix() * cal.s_matrix() - nalgebra::Matrix3::identity()).abs().max();
+    let err = (cal.c_matrix() * cal.s_matrix() - nalgebra::Matrix3::identity())
+        .abs()
+        .max();
     if err > 1e-6 {
-        return Err(Error::invalid("C", "the inverse of S (|C*S - I| <= 1e-6)", format!("{err:e}")));
+        return Err(Error::invalid(
+            "C",
+            "the inverse of S (|C*S - I| <= 1e-6)",
+            format!("{err:e}"),
+        ));
     }
     Ok(())
 }
@@ -109,7 +123,11 @@ pub(crate) fn provenance(cal: &Calibration) -> String {
         cal.range,
         cal.method,
         cal.windows_used,
-        if cal.sessions.is_empty() { "-".to_owned() } else { cal.sessions.join(", ") },
+        if cal.sessions.is_empty() {
+            "-".to_owned()
+        } else {
+            cal.sessions.join(", ")
+        },
         cal.residual_rms,
         cal.units,
         env!("CARGO_PKG_VERSION"),
@@ -154,8 +172,10 @@ pub fn export(cal: &Calibration, format: ExportFormat, instance: u8) -> Result<E
 /// Reads and parses a calibration JSON.
 pub fn read_calibration(path: &Path) -> Result<Calibration> {
     let what = format!("calibration {}", path.display());
-    let text = std::fs::read_to_string(path).map_err(|e| Error::invalid(&what, "a readable file", e))?;
-    serde_json::from_str(&text).map_err(|e| Error::invalid(&what, "a calibration JSON (see docs/CONTRACTS.md)", e))
+    let text =
+        std::fs::read_to_string(path).map_err(|e| Error::invalid(&what, "a readable file", e))?;
+    serde_json::from_str(&text)
+        .map_err(|e| Error::invalid(&what, "a calibration JSON (see docs/CONTRACTS.md)", e))
 }
 
 /// Runs `export`: reads, validates, converts; writes to `--out` or stdout; warnings to stderr.

@@ -1,4 +1,4 @@
-//! PX4 parameter file in QGroundControl's format (`Vehicle-Id Component-Id Name Value Type`,
+//! PX4 parameter file in `QGroundControl`'s format (`Vehicle-Id Component-Id Name Value Type`,
 //! tab-separated, type 9 = float).
 //!
 //! PX4 corrects a sensor as `(raw - offset) .* scale` (`sensor_calibration` library,
@@ -11,6 +11,7 @@
 
 use crate::error::{Error, Result};
 use crate::fit::{Calibration, Instrument};
+use std::fmt::Write as _;
 
 /// Parameter names and values in file order.
 pub fn params(cal: &Calibration, instance: u8) -> Vec<(String, f64)> {
@@ -33,11 +34,19 @@ pub fn params(cal: &Calibration, instance: u8) -> Vec<(String, f64)> {
 /// The file text and warnings.
 pub fn render(cal: &Calibration, instance: u8) -> Result<(String, Vec<String>)> {
     if instance > 3 {
-        return Err(Error::invalid("instance", "0..=3 (PX4 has four calibration slots)", instance));
+        return Err(Error::invalid(
+            "instance",
+            "0..=3 (PX4 has four calibration slots)",
+            instance,
+        ));
     }
-    let mut warnings: Vec<String> = super::misalignment_warning(cal, "PX4").into_iter().collect();
+    let mut warnings: Vec<String> = super::misalignment_warning(cal, "PX4")
+        .into_iter()
+        .collect();
     if cal.instrument == Instrument::Gyroscope {
-        let worst = (0..3).map(|k| (cal.c[k][k] - 1.0).abs()).fold(0.0, f64::max);
+        let worst = (0..3)
+            .map(|k| (cal.c[k][k] - 1.0).abs())
+            .fold(0.0, f64::max);
         warnings.push(format!(
             "PX4 has no gyroscope scale parameters: the gyro scale correction (largest |C_ii - 1| = {:.0} ppm) is dropped, only offsets are written",
             worst * 1e6
@@ -52,11 +61,11 @@ pub fn render(cal: &Calibration, instance: u8) -> Result<(String, Vec<String>)> 
         cal.units
     );
     for w in &warnings {
-        text.push_str(&format!("# WARNING: {w}\n"));
+        let _ = writeln!(text, "# WARNING: {w}");
     }
     text.push_str("#\n# Vehicle-Id\tComponent-Id\tName\tValue\tType\n");
     for (name, v) in params(cal, instance) {
-        text.push_str(&format!("1\t1\t{name}\t{v:.18}\t9\n"));
+        let _ = writeln!(text, "1\t1\t{name}\t{v:.18}\t9");
     }
     Ok((text, warnings))
 }

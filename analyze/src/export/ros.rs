@@ -8,16 +8,23 @@
 //! warning.
 
 use crate::fit::{Calibration, Instrument};
+use std::fmt::Write as _;
 
 fn list(v: &[f64]) -> String {
-    v.iter().map(|x| format!("{x}")).collect::<Vec<_>>().join(", ")
+    v.iter()
+        .map(|x| format!("{x}"))
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 /// The YAML text and warnings.
 pub fn render(cal: &Calibration) -> (String, Vec<String>) {
     let c = cal.c_matrix();
     let bias = c * cal.b_vector();
-    let sm: Vec<f64> = (0..3).flat_map(|i| (0..3).map(move |j| (i, j))).map(|(i, j)| c[(i, j)]).collect();
+    let sm: Vec<f64> = (0..3)
+        .flat_map(|i| (0..3).map(move |j| (i, j)))
+        .map(|(i, j)| c[(i, j)])
+        .collect();
     let mut warnings = Vec::new();
     if cal.instrument == Instrument::Gyroscope {
         warnings.push(
@@ -32,9 +39,9 @@ pub fn render(cal: &Calibration) -> (String, Vec<String>) {
         cal.units
     );
     for w in &warnings {
-        text.push_str(&format!("# WARNING: {w}\n"));
+        let _ = writeln!(text, "# WARNING: {w}");
     }
-    text.push_str(&format!("SM: [{}]\n", list(&sm)));
-    text.push_str(&format!("bias: [{}]\n", list(&[bias[0], bias[1], bias[2]])));
+    let _ = writeln!(text, "SM: [{}]", list(&sm));
+    let _ = writeln!(text, "bias: [{}]", list(&[bias[0], bias[1], bias[2]]));
     (text, warnings)
 }

@@ -5,7 +5,7 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::{Draw, DrawResult, e2s, index_label, mean_band, padded_range};
+use super::{Draw, DrawResult, e2s, mean_band, padded_range, thinned_label};
 
 /// Data of one percent-error figure.
 #[derive(Debug, Clone, PartialEq)]
@@ -30,9 +30,7 @@ impl Draw for PercentErrorPlot {
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult {
-        let titled = root
-            .titled(&self.title, ("sans-serif", 22))
-            .map_err(e2s)?;
+        let titled = root.titled(&self.title, ("sans-serif", 22)).map_err(e2s)?;
         let panels = titled.split_evenly((3, 1));
         let n = self.labels.len().max(1);
         for (axis, area) in panels.iter().enumerate() {
@@ -43,6 +41,8 @@ impl Draw for PercentErrorPlot {
                 .copied()
                 .chain([0.0]);
             let (_, hi) = padded_range(all);
+            // Head room for the legend.
+            let hi = hi * 1.3;
             let mut chart = ChartBuilder::on(area)
                 .margin(8)
                 .x_label_area_size(40)
@@ -53,7 +53,7 @@ impl Draw for PercentErrorPlot {
             chart
                 .configure_mesh()
                 .x_labels(n + 1)
-                .x_label_formatter(&|x| index_label(&self.labels, *x))
+                .x_label_formatter(&|x| thinned_label(&self.labels, *x, 24))
                 .y_desc("percent error [%]")
                 .label_style(("sans-serif", 12))
                 .draw()
@@ -82,8 +82,12 @@ impl Draw for PercentErrorPlot {
                     )
                     .map_err(e2s)?;
             }
+            if axis > 0 {
+                continue;
+            }
             chart
                 .configure_series_labels()
+                .position(SeriesLabelPosition::UpperRight)
                 .background_style(WHITE.mix(0.8))
                 .border_style(BLACK)
                 .label_font(("sans-serif", 12))

@@ -6,7 +6,7 @@
 //! - [`residuals`]: pooled-fit residuals per window and axis;
 //! - [`timeline`]: a session's gimbal angles, inclinometer, IMU norms, windows shaded.
 //!
-//! Text uses the bundled DejaVu Sans (registered once as `sans-serif` through plotters'
+//! Text uses the bundled `DejaVu Sans` (registered once as `sans-serif` through plotters'
 //! `ab_glyph` feature), so figures look the same on every machine and need no system fonts.
 //! Every plot type implements [`Draw`] once, generic over the backend; [`render`] draws it to
 //! an SVG string and a PNG file.
@@ -24,7 +24,7 @@ use plotters::prelude::*;
 
 use crate::error::{Error, Result};
 
-/// The bundled font (DejaVu Sans, license next to it in `assets/fonts/`).
+/// The bundled font (`DejaVu Sans`, license next to it in `assets/fonts/`).
 pub const FONT_TTF: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
 
 /// Registers the bundled font as `sans-serif` (once per process).
@@ -133,6 +133,17 @@ pub(crate) fn index_label(labels: &[String], x: f64) -> String {
     labels.get(i as usize).cloned().unwrap_or_default()
 }
 
+/// Like [`index_label`], but with more than `max` labels only every k-th is shown (k chosen so
+/// that at most `max` remain), so long window lists stay readable.
+pub(crate) fn thinned_label(labels: &[String], x: f64, max: usize) -> String {
+    let step = labels.len().div_ceil(max.max(1)).max(1);
+    let i = x.round();
+    if i < 0.0 || !(i as usize).is_multiple_of(step) {
+        return String::new();
+    }
+    index_label(labels, x)
+}
+
 /// Mean, and mean -/+ sample standard deviation (equal to the mean for one value).
 pub(crate) fn mean_band(values: &[f64]) -> Option<(f64, f64, f64)> {
     let v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
@@ -194,7 +205,7 @@ mod tests {
         let labels = vec!["a".to_owned(), "b".to_owned()];
         assert_eq!(index_label(&labels, 1.0), "b");
         assert_eq!(index_label(&labels, 0.5), "");
-        assert_eq!(mean_band(&[1.0, 3.0]).unwrap().1, 2.0);
+        assert!((mean_band(&[1.0, 3.0]).unwrap().1 - 2.0).abs() < 1e-15);
         let runs = finite_runs(&[0.0, 1.0, 2.0, 3.0], &[1.0, f64::NAN, 2.0, 3.0]);
         assert_eq!(runs.len(), 2);
         assert_eq!(runs[1].len(), 2);

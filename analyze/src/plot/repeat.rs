@@ -1,26 +1,49 @@
-//! Repeatability error bars per matrix entry: `S - I` in ppm (diagonal: scale error,
-//! off-diagonal: misalignment in micro-radians) and the offset `b` in mg or deg/s; marker = mean
-//! over sessions, bar = +/- one sample standard deviation.
+//! Repeatability error bars per matrix entry: for each entry of `S` (ppm) and of the offset `b`
+//! (mg or deg/s), every session's deviation from the mean over sessions (dots) and the bar
+//! +/- one sample standard deviation around zero. The absolute values are in the tables; the
+//! plot shows the spread, which is what repeatability is about.
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::{Draw, DrawResult, e2s, index_label, padded_range};
 
-/// One entry: name, mean, standard deviation (0 when unknown).
-pub type Entry = (String, f64, f64);
+/// One entry: its name and the value of every session (display units).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Entry {
+    /// `Sxy`, `bz`, ...
+    pub name: String,
+    /// One value per session.
+    pub values: Vec<f64>,
+}
 
 /// Data of one repeatability figure.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RepeatabilityPlot {
     /// Figure title.
     pub title: String,
-    /// The nine entries of `S - I`, ppm.
-    pub s_minus_i_ppm: Vec<Entry>,
+    /// The nine entries of `S`, in ppm.
+    pub s_ppm: Vec<Entry>,
     /// The three offsets in `b_unit`.
     pub b: Vec<Entry>,
     /// `mg` or `deg/s`.
     pub b_unit: String,
+}
+
+/// Deviations from the mean and the sample standard deviation (0 for one value).
+fn spread(values: &[f64]) -> (Vec<f64>, f64) {
+    let n = values.len() as f64;
+    if values.is_empty() {
+        return (Vec::new(), 0.0);
+    }
+    let m = values.iter().sum::<f64>() / n;
+    let dev: Vec<f64> = values.iter().map(|v| v - m).collect();
+    let s = if values.len() > 1 {
+        (dev.iter().map(|d| d * d).sum::<f64>() / (n - 1.0)).sqrt()
+    } else {
+        0.0
+    };
+    (dev, s)
 }
 
 fn panel<DB: DrawingBackend>(
@@ -29,11 +52,12 @@ fn panel<DB: DrawingBackend>(
     y_desc: &str,
     entries: &[Entry],
 ) -> DrawResult {
-    let labels: Vec<String> = entries.iter().map(|e| e.0.clone()).collect();
+    let labels: Vec<String> = entries.iter().map(|e| e.name.clone()).collect();
+    let spreads: Vec<(Vec<f64>, f64)> = entries.iter().map(|e| spread(&e.values)).collect();
     let (lo, hi) = padded_range(
-        entries
+        spreads
             .iter()
-            .flat_map(|e| [e.1 - e.2, e.1 + e.2])
+            .flat_map(|(d, s)| d.iter().copied().chain([-s, *s]))
             .chain([0.0]),
     );
     let n = entries.len().max(1);
@@ -53,17 +77,21 @@ fn panel<DB: DrawingBackend>(
         .draw()
         .map_err(e2s)?;
     chart
-        .draw_series(entries.iter().enumerate().map(|(i, e)| {
-            ErrorBar::new_vertical(i as f64, e.1 - e.2, e.1, e.1 + e.2, BLUE.filled(), 10)
-        }))
+        .draw_series(
+            spreads.iter().enumerate().map(|(i, (_, s))| {
+                ErrorBar::new_vertical(i as f64, -s, 0.0, *s, BLUE.filled(), 14)
+            }),
+        )
         .map_err(e2s)?;
     chart
-        .draw_series(
-            entries
-                .iter()
-                .enumerate()
-                .map(|(i, e)| Circle::new((i as f64, e.1), 4, BLUE.filled())),
-        )
+        .draw_series(spreads.iter().enumerate().flat_map(|(i, (d, _))| {
+            let k = d.len().max(1) as f64;
+            d.iter().enumerate().map(move |(j, v)| {
+                // Spread the sessions' dots a little sideways so they do not hide each other.
+                let x = i as f64 + (j as f64 - (k - 1.0) / 2.0) * 0.08;
+                Circle::new((x, *v), 3, BLACK.filled())
+            })
+        }))
         .map_err(e2s)?;
     Ok(())
 }
@@ -74,12 +102,15 @@ impl Draw for RepeatabilityPlot {
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult {
-        let titled = root
-            .titled(&self.title, ("sans-serif", 20))
-            .map_err(e2s)?;
+        let titled = root.titled(&self.title, ("sans-serif", 20)).map_err(e2s)?;
         let (left, right) = titled.split_horizontally(760);
-        panel(&left, "S - I", "ppm", &self.s_minus_i_ppm)?;
-        panel(&right, "offset b", &self.b_unit, &self.b)?;
+        panel(
+            &left,
+            "S: deviation from the mean over sessions",
+            "ppm",
+            &self.s_ppm,
+        )?;
+        panel(&right, "b: deviation from the mean", &self.b_unit, &self.b)?;
         Ok(())
     }
 }

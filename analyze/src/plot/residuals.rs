@@ -3,7 +3,7 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::{Draw, DrawResult, e2s, index_label, padded_range};
+use super::{Draw, DrawResult, e2s, padded_range, thinned_label};
 
 /// Data of one residual figure.
 #[derive(Debug, Clone, PartialEq)]
@@ -20,15 +20,16 @@ pub struct ResidualPlot {
 
 impl Draw for ResidualPlot {
     fn size(&self) -> (u32, u32) {
-        (1000, 450)
+        (1100, 480)
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult {
         let n = self.labels.len().max(1);
         let (lo, hi) = padded_range(self.residuals.iter().flatten().copied().chain([0.0]));
+        let hi = hi + (hi - lo) * 0.25;
         let mut chart = ChartBuilder::on(root)
             .margin(10)
-            .x_label_area_size(60)
+            .x_label_area_size(50)
             .y_label_area_size(70)
             .caption(&self.title, ("sans-serif", 20))
             .build_cartesian_2d(-0.5..(n as f64 - 0.5), lo..hi)
@@ -36,15 +37,18 @@ impl Draw for ResidualPlot {
         chart
             .configure_mesh()
             .x_labels(n + 1)
-            .x_label_formatter(&|x| index_label(&self.labels, *x))
+            .x_label_formatter(&|x| thinned_label(&self.labels, *x, 10))
             .x_label_style(("sans-serif", 10))
+            .x_desc("window (every label shown up to 10 windows, then every k-th)")
             .y_desc(format!("residual [{}]", self.unit))
             .draw()
             .map_err(e2s)?;
         chart
             .draw_series(LineSeries::new([(-0.5, 0.0), (n as f64 - 0.5, 0.0)], BLACK))
             .map_err(e2s)?;
-        for (axis, (name, color)) in [("X", RED), ("Y", GREEN), ("Z", BLUE)].into_iter().enumerate()
+        for (axis, (name, color)) in [("X", RED), ("Y", GREEN), ("Z", BLUE)]
+            .into_iter()
+            .enumerate()
         {
             let dx = (axis as f64 - 1.0) * 0.15;
             chart
@@ -60,6 +64,7 @@ impl Draw for ResidualPlot {
         }
         chart
             .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
             .background_style(WHITE.mix(0.8))
             .border_style(BLACK)
             .draw()

@@ -62,11 +62,9 @@ impl TimelinePlot<'_> {
                     .draw_series(LineSeries::new(run, color.stroke_width(2)))
                     .map_err(e2s)?;
                 if first {
-                    drawn
-                        .label(s.name.clone())
-                        .legend(move |(x, y)| {
-                            PathElement::new([(x, y), (x + 16, y)], color.stroke_width(2))
-                        });
+                    drawn.label(s.name.clone()).legend(move |(x, y)| {
+                        PathElement::new([(x, y), (x + 16, y)], color.stroke_width(2))
+                    });
                     first = false;
                 }
             }
@@ -90,9 +88,7 @@ impl Draw for TimelinePlot<'_> {
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult {
-        let titled = root
-            .titled(&self.title, ("sans-serif", 20))
-            .map_err(e2s)?;
+        let titled = root.titled(&self.title, ("sans-serif", 20)).map_err(e2s)?;
         let panels = titled.split_evenly((4, 1));
         let s = self.series;
         let norms_a = [NamedSeries {
@@ -121,33 +117,68 @@ mod tests {
     #[test]
     fn synthetic_timeline_renders_valid_svg_and_png() {
         let t: Vec<f64> = (0..600).map(|k| f64::from(k) * 0.1).collect();
-        let x: Vec<f64> = t.iter().map(|&t| if t < 20.0 { 0.0 } else { 90.0 }).collect();
+        let x: Vec<f64> = t
+            .iter()
+            .map(|&t| if t < 20.0 { 0.0 } else { 90.0 })
+            .collect();
         let z: Vec<f64> = t.iter().map(|&t| (t * 25.0) % 360.0).collect();
         // The inclinometer cannot read near 90 deg: NaN there.
-        let incl: Vec<f64> = x.iter().map(|&a| if a > 80.0 { f64::NAN } else { a }).collect();
+        let incl: Vec<f64> = x
+            .iter()
+            .map(|&a| if a > 80.0 { f64::NAN } else { a })
+            .collect();
         let series = TimelineSeries {
             session: "s1".into(),
             sensor_id: "imu0".into(),
             t_s: t.clone(),
             joints_deg: vec![
-                NamedSeries { name: "x".into(), values: x },
-                NamedSeries { name: "z".into(), values: z },
+                NamedSeries {
+                    name: "x".into(),
+                    values: x,
+                },
+                NamedSeries {
+                    name: "z".into(),
+                    values: z,
+                },
             ],
-            inclinometer_deg: vec![NamedSeries { name: "fork x".into(), values: incl }],
+            inclinometer_deg: vec![NamedSeries {
+                name: "fork x".into(),
+                values: incl,
+            }],
             accel_norm_g: t.iter().map(|_| 1.0).collect(),
-            gyro_norm_dps: t.iter().map(|&t| if t > 40.0 { 250.0 } else { 0.1 }).collect(),
+            gyro_norm_dps: t
+                .iter()
+                .map(|&t| if t > 40.0 { 250.0 } else { 0.1 })
+                .collect(),
             windows: vec![
-                TimelineWindow { start_s: 5.0, end_s: 15.0, kind: WindowKind::Static, label: "z_p".into() },
-                TimelineWindow { start_s: 42.0, end_s: 58.0, kind: WindowKind::Spin, label: "spin".into() },
+                TimelineWindow {
+                    start_s: 5.0,
+                    end_s: 15.0,
+                    kind: WindowKind::Static,
+                    label: "z_p".into(),
+                },
+                TimelineWindow {
+                    start_s: 42.0,
+                    end_s: 58.0,
+                    kind: WindowKind::Spin,
+                    label: "spin".into(),
+                },
             ],
         };
         let dir = tempfile::tempdir().unwrap();
-        let fig = TimelinePlot { title: "timeline".into(), series: &series };
+        let fig = TimelinePlot {
+            title: "timeline".into(),
+            series: &series,
+        };
         let r = render(&fig, dir.path(), "timeline").unwrap();
         let png = std::fs::read(&r.png_path).unwrap();
         assert_eq!(png_size(&png), Some((1100, 900)));
         let svg = std::fs::read_to_string(&r.svg_path).unwrap();
-        assert!(svg.trim_start().starts_with("<svg"), "{}", &svg[..40.min(svg.len())]);
+        assert!(
+            svg.trim_start().starts_with("<svg"),
+            "{}",
+            &svg[..40.min(svg.len())]
+        );
         assert!(svg.trim_end().ends_with("</svg>"));
         // Two shaded windows in each of four panels, and the legend text.
         assert!(svg.contains("fork x"));

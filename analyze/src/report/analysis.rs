@@ -136,6 +136,7 @@ impl MeanStd {
     }
 
     /// The same statistics after `x -> a * x + c`.
+    #[must_use]
     pub fn affine(self, a: f64, c: f64) -> Self {
         Self {
             n: self.n,
@@ -403,13 +404,16 @@ pub fn analyse_group(
             }
         }
     }
-    let repeatability =
-        (!session_cals.is_empty()).then(|| Repeatability::of(&session_cals.iter().collect::<Vec<_>>()));
+    let repeatability = (!session_cals.is_empty())
+        .then(|| Repeatability::of(&session_cals.iter().collect::<Vec<_>>()));
     let fleet_cal = pooled
         .as_ref()
         .map(|f| f.calibration.clone())
         .or_else(|| session_cals.first().cloned());
-    let residuals = pooled.as_ref().map(|f| f.residuals.clone()).unwrap_or_default();
+    let residuals = pooled
+        .as_ref()
+        .map(|f| f.residuals.clone())
+        .unwrap_or_default();
     GroupAnalysis {
         key,
         sessions: sessions.iter().map(|s| s.session.clone()).collect(),

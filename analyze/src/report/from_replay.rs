@@ -89,8 +89,7 @@ pub fn from_replays(sessions: &[SessionReplay]) -> ReportInput {
                 }
             }
             if let Some(r) = w.gyro_reference {
-                let magnitude =
-                    (w.kind() == WindowKind::Spin).then(|| w.spin_rate_radps.abs());
+                let magnitude = (w.kind() == WindowKind::Spin).then(|| w.spin_rate_radps.abs());
                 push(
                     Instrument::Gyroscope,
                     gyro_range_label(w.gyro_range_dps),
@@ -108,9 +107,10 @@ pub fn from_replays(sessions: &[SessionReplay]) -> ReportInput {
             .notes
             .extend(s.notes.iter().map(|n| format!("{}: {n}", s.session_id)));
         if let Some(t) = &s.truncated {
-            input
-                .notes
-                .push(format!("{}: file truncated at byte {} of {}: {}", s.session_id, t.offset, t.file_len, t.reason));
+            input.notes.push(format!(
+                "{}: file truncated at byte {} of {}: {}",
+                s.session_id, t.offset, t.file_len, t.reason
+            ));
         }
         input.sessions.extend(groups.into_values());
     }

@@ -43,13 +43,8 @@ pub struct WindowRecord {
 impl WindowRecord {
     /// The percent-error denominator.
     pub fn magnitude(&self) -> f64 {
-        self.reference_magnitude.unwrap_or_else(|| {
-            self.reference
-                .iter()
-                .map(|v| v * v)
-                .sum::<f64>()
-                .sqrt()
-        })
+        self.reference_magnitude
+            .unwrap_or_else(|| self.reference.iter().map(|v| v * v).sum::<f64>().sqrt())
     }
 }
 

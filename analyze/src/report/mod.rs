@@ -39,6 +39,7 @@ pub mod spec;
 pub mod table;
 pub mod tables;
 
+use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -46,7 +47,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use crate::error::{Error, Result};
 use crate::fit::rig::RigOptions;
 use crate::plot::errorbars::PercentErrorPlot;
-use crate::plot::repeat::RepeatabilityPlot;
+use crate::plot::repeat::{Entry as RepeatEntry, RepeatabilityPlot};
 use crate::plot::residuals::ResidualPlot;
 use crate::plot::timeline::TimelinePlot;
 use crate::plot::{RenderedPlot, render};
@@ -140,12 +141,7 @@ pub fn load_spec(path: Option<&Path>) -> Result<Spec> {
 /// Runs `report`: session files (`.mcap`) are replayed (see [`from_replay`]), JSON inputs
 /// are read (see [`input`]), and the report is written to `args.out`.
 pub fn run_report(args: &ReportArgs) -> Result<ReportSummary> {
-    let mcap: Vec<PathBuf> = args
-        .inputs
-        .iter()
-        .filter(|p| is_mcap(p))
-        .cloned()
-        .collect();
+    let mcap: Vec<PathBuf> = args.inputs.iter().filter(|p| is_mcap(p)).cloned().collect();
     let (replayed, rig_gyro) = if mcap.is_empty() {
         (ReportInput::default(), RigOptions::default())
     } else {
@@ -201,7 +197,13 @@ fn bar(len: usize, msg: &'static str, show: bool) -> ProgressBar {
 }
 
 /// Computes, renders and writes the whole report into `out`.
-pub fn build_report(input: &ReportInput, opts: &ReportOptions, out: &Path) -> Result<ReportSummary> {
+// One linear assembly of the document in section order; splitting it would scatter that order.
+#[allow(clippy::too_many_lines)]
+pub fn build_report(
+    input: &ReportInput,
+    opts: &ReportOptions,
+    out: &Path,
+) -> Result<ReportSummary> {
     if input.sessions.is_empty() && input.calibrations.is_empty() {
         return Err(Error::invalid(
             "report input",
@@ -218,9 +220,19 @@ pub fn build_report(input: &ReportInput, opts: &ReportOptions, out: &Path) -> Re
         let mut keys: Vec<(String, String, String)> = input
             .sessions
             .iter()
-            .map(|s| (s.sensor_id.clone(), format!("{:?}", s.instrument), s.range.clone()))
+            .map(|s| {
+                (
+                    s.sensor_id.clone(),
+                    format!("{:?}", s.instrument),
+                    s.range.clone(),
+                )
+            })
             .chain(input.calibrations.iter().map(|c| {
-                (c.sensor_id.clone(), format!("{:?}", c.instrument), c.range.clone())
+                (
+                    c.sensor_id.clone(),
+                    format!("{:?}", c.instrument),
+                    c.range.clone(),
+                )
             }))
             .collect();
         keys.sort();
@@ -295,7 +307,10 @@ pub fn build_report(input: &ReportInput, opts: &ReportOptions, out: &Path) -> Re
     }
     let mut timeline_parts = Vec::new();
     for ts in &input.timelines {
-        let stem = format!("timeline_{}", slug(&format!("{}_{}", ts.session, ts.sensor_id)));
+        let stem = format!(
+            "timeline_{}",
+            slug(&format!("{}_{}", ts.session, ts.sensor_id))
+        );
         let p = TimelinePlot {
             title: format!("Session {} ({})", ts.session, ts.sensor_id),
             series: ts,
@@ -353,7 +368,7 @@ pub fn build_report(input: &ReportInput, opts: &ReportOptions, out: &Path) -> Re
         Section {
             id: "repeatability".into(),
             title: "Repeatability".into(),
-            intro: "Mean and sample standard deviation of every entry over the per-session fits, in the thesis's table form; the error-bar plot shows S - I in ppm and b.".into(),
+            intro: "Mean and sample standard deviation of every entry over the per-session fits, in the thesis's table form; the plot shows each session's deviation from the mean (dots) and +/- one standard deviation (bars) per entry of S (ppm) and b.".into(),
             parts: repeat_parts,
         },
         Section {
@@ -404,7 +419,9 @@ pub fn build_report(input: &ReportInput, opts: &ReportOptions, out: &Path) -> Re
     sections.push(Section {
         id: "data".into(),
         title: "Machine-readable tables and spec".into(),
-        intro: "Every table is also in tables/ as CSV and Markdown; plots in plots/ as SVG and PNG.".into(),
+        intro:
+            "Every table is also in tables/ as CSV and Markdown; plots in plots/ as SVG and PNG."
+                .into(),
         parts: vec![
             Part {
                 id: "data-repeatability".into(),
@@ -466,7 +483,7 @@ fn markdown(subtitle: &str, tables: &[Table], plots: &[RenderedPlot], out: &Path
     md.push_str("## Figures\n\n");
     for p in plots {
         let rel = p.svg_path.strip_prefix(out).unwrap_or(&p.svg_path);
-        md.push_str(&format!("![{}]({})\n\n", rel.display(), rel.display()));
+        let _ = writeln!(md, "![{}]({})\n", rel.display(), rel.display());
     }
     md
 }
@@ -510,31 +527,37 @@ fn percent_plot(g: &GroupAnalysis) -> PercentErrorPlot {
 }
 
 fn repeat_plot(g: &GroupAnalysis) -> Option<RepeatabilityPlot> {
-    let r = g.repeatability.as_ref()?;
+    if g.session_cals.is_empty() {
+        return None;
+    }
     let i = g.key.instrument();
     let ax = ["x", "y", "z"];
-    let mut s_entries = Vec::new();
+    let mut s_ppm = Vec::new();
     for row in 0..3 {
         for col in 0..3 {
-            let id = if row == col { 1e6 } else { 0.0 };
-            let m = r.s[row][col].affine(1e6, -id);
-            s_entries.push((format!("S{}{}", ax[row], ax[col]), m.mean, m.std.unwrap_or(0.0)));
+            s_ppm.push(RepeatEntry {
+                name: format!("S{}{}", ax[row], ax[col]),
+                values: g.session_cals.iter().map(|c| c.s[row][col] * 1e6).collect(),
+            });
         }
     }
-    let a = to_display(i, 1.0);
     let b = (0..3)
-        .map(|k| {
-            let m = r.b[k].affine(a, 0.0);
-            (format!("b{}", ax[k]), m.mean, m.std.unwrap_or(0.0))
+        .map(|k| RepeatEntry {
+            name: format!("b{}", ax[k]),
+            values: g
+                .session_cals
+                .iter()
+                .map(|c| to_display(i, c.b[k]))
+                .collect(),
         })
         .collect();
     Some(RepeatabilityPlot {
         title: format!(
             "Repeatability over {} session(s): {}",
-            r.s[0][0].n,
+            g.session_cals.len(),
             g.key.title()
         ),
-        s_minus_i_ppm: s_entries,
+        s_ppm,
         b,
         b_unit: display_unit(i).to_owned(),
     })

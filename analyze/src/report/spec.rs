@@ -14,17 +14,17 @@ pub const DEFAULT_SPEC_TOML: &str = include_str!("../../assets/spec_default.toml
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct AccelTolerances {
-    /// Largest |S_ii - 1|, ppm.
+    /// Largest `|S_ii - 1|`, ppm.
     pub max_scale_error_ppm: Option<f64>,
-    /// Largest |S_ij|, i != j, mrad.
+    /// Largest `|S_ij|`, i != j, mrad.
     pub max_misalignment_mrad: Option<f64>,
-    /// Largest |b_i|, mg.
+    /// Largest `|b_i|`, mg.
     pub max_bias_mg: Option<f64>,
     /// Fit residual RMS, mg.
     pub max_residual_mg: Option<f64>,
-    /// Largest standard deviation of S_ii over sessions, ppm.
+    /// Largest standard deviation of `S_ii` over sessions, ppm.
     pub max_repeatability_scale_ppm: Option<f64>,
-    /// Largest standard deviation of b_i over sessions, mg.
+    /// Largest standard deviation of `b_i` over sessions, mg.
     pub max_repeatability_bias_mg: Option<f64>,
     /// Largest calibrated percent error, %.
     pub max_calibrated_percent_error: Option<f64>,
@@ -34,17 +34,17 @@ pub struct AccelTolerances {
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GyroTolerances {
-    /// Largest |S_ii - 1|, ppm.
+    /// Largest `|S_ii - 1|`, ppm.
     pub max_scale_error_ppm: Option<f64>,
-    /// Largest |S_ij|, i != j, mrad.
+    /// Largest `|S_ij|`, i != j, mrad.
     pub max_misalignment_mrad: Option<f64>,
-    /// Largest |b_i|, deg/s.
+    /// Largest `|b_i|`, deg/s.
     pub max_bias_dps: Option<f64>,
     /// Fit residual RMS, deg/s.
     pub max_residual_dps: Option<f64>,
-    /// Largest standard deviation of S_ii over sessions, ppm.
+    /// Largest standard deviation of `S_ii` over sessions, ppm.
     pub max_repeatability_scale_ppm: Option<f64>,
-    /// Largest standard deviation of b_i over sessions, deg/s.
+    /// Largest standard deviation of `b_i` over sessions, deg/s.
     pub max_repeatability_bias_dps: Option<f64>,
     /// Largest calibrated percent error, %.
     pub max_calibrated_percent_error: Option<f64>,

@@ -73,7 +73,11 @@ impl Table {
         let _ = writeln!(
             out,
             "| {} |",
-            self.header.iter().map(|h| esc(h)).collect::<Vec<_>>().join(" | ")
+            self.header
+                .iter()
+                .map(|h| esc(h))
+                .collect::<Vec<_>>()
+                .join(" | ")
         );
         let _ = writeln!(out, "|{}|", vec!["---"; self.header.len()].join("|"));
         for r in &self.rows {

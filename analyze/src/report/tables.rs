@@ -4,15 +4,17 @@
 //! CSVs (`repeatability`, `percent_errors`) with full-precision numbers.
 
 use crate::fit::Instrument;
-use crate::report::analysis::{
-    GroupAnalysis, MeanStd, display_unit, instrument_name, to_display,
-};
+use crate::report::analysis::{GroupAnalysis, MeanStd, display_unit, instrument_name, to_display};
 use crate::report::spec::{Limits, Spec};
 use crate::report::table::Table;
 
 /// Full-precision number (shortest round-trip text); empty for NaN.
 pub fn num(v: f64) -> String {
-    if v.is_nan() { String::new() } else { format!("{v}") }
+    if v.is_nan() {
+        String::new()
+    } else {
+        format!("{v}")
+    }
 }
 
 fn opt(v: Option<f64>) -> String {
@@ -33,17 +35,17 @@ const AXL: [&str; 3] = ["x", "y", "z"];
 /// The fleet metrics of one group, in display units.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FleetRow {
-    /// Largest |S_ii - 1|, ppm.
+    /// Largest `|S_ii - 1|`, ppm.
     pub scale_ppm: Option<f64>,
-    /// Largest |S_ij|, mrad.
+    /// Largest `|S_ij|`, mrad.
     pub misalignment_mrad: Option<f64>,
-    /// Largest |b_i|, mg or deg/s.
+    /// Largest `|b_i|`, mg or deg/s.
     pub bias: Option<f64>,
     /// Residual RMS, mg or deg/s.
     pub residual: Option<f64>,
-    /// Largest std of S_ii over sessions, ppm.
+    /// Largest std of `S_ii` over sessions, ppm.
     pub repeat_scale_ppm: Option<f64>,
-    /// Largest std of b_i over sessions, mg or deg/s.
+    /// Largest std of `b_i` over sessions, mg or deg/s.
     pub repeat_bias: Option<f64>,
     /// Largest calibrated percent error.
     pub calibrated_percent: Option<f64>,
@@ -73,8 +75,10 @@ pub fn fleet_row(g: &GroupAnalysis, limits: &Limits) -> FleetRow {
     let bias = cal.and_then(|c| max_of(c.b.iter().map(|b| to_display(i, *b).abs())));
     let residual = cal.map(|c| to_display(i, c.residual_rms));
     let rep = g.repeatability.as_ref();
-    let repeat_scale_ppm = rep.and_then(|r| max_of((0..3).filter_map(|k| r.s[k][k].std.map(|s| s * 1e6))));
-    let repeat_bias = rep.and_then(|r| max_of(r.b.iter().filter_map(|b| b.std.map(|s| to_display(i, s)))));
+    let repeat_scale_ppm =
+        rep.and_then(|r| max_of((0..3).filter_map(|k| r.s[k][k].std.map(|s| s * 1e6))));
+    let repeat_bias =
+        rep.and_then(|r| max_of(r.b.iter().filter_map(|b| b.std.map(|s| to_display(i, s)))));
     let calibrated_percent = max_of(g.percent.iter().filter_map(|r| r.cal).flatten());
     let mut failed = Vec::new();
     if cal.is_none() {
@@ -85,9 +89,17 @@ pub fn fleet_row(g: &GroupAnalysis, limits: &Limits) -> FleetRow {
         ("misalignment", misalignment_mrad, limits.misalignment_mrad),
         ("bias", bias, limits.bias),
         ("residual", residual, limits.residual),
-        ("repeatability scale", repeat_scale_ppm, limits.repeat_scale_ppm),
+        (
+            "repeatability scale",
+            repeat_scale_ppm,
+            limits.repeat_scale_ppm,
+        ),
         ("repeatability bias", repeat_bias, limits.repeat_bias),
-        ("calibrated error", calibrated_percent, limits.calibrated_percent),
+        (
+            "calibrated error",
+            calibrated_percent,
+            limits.calibrated_percent,
+        ),
     ] {
         if let (Some(v), Some(l)) = (value, limit)
             && v > l
@@ -169,11 +181,11 @@ pub fn fleet_table(groups: &[GroupAnalysis], spec: &Spec) -> (Table, Vec<FleetRo
 }
 
 fn fmt1(v: Option<f64>) -> String {
-    v.map(|v| format!("{v:.1}")).unwrap_or_else(|| "n/a".to_owned())
+    v.map_or_else(|| "n/a".to_owned(), |v| format!("{v:.1}"))
 }
 
 fn fmt3(v: Option<f64>) -> String {
-    v.map(|v| format!("{v:.3}")).unwrap_or_else(|| "n/a".to_owned())
+    v.map_or_else(|| "n/a".to_owned(), |v| format!("{v:.3}"))
 }
 
 /// The long repeatability CSV of all groups.
@@ -182,7 +194,15 @@ pub fn repeatability_long(groups: &[GroupAnalysis]) -> Table {
         "repeatability",
         "Repeatability, all entries (machine-readable)",
         &[
-            "sensor_id", "instrument", "range", "quantity", "row", "col", "n", "mean", "std",
+            "sensor_id",
+            "instrument",
+            "range",
+            "quantity",
+            "row",
+            "col",
+            "n",
+            "mean",
+            "std",
             "unit",
         ],
     )
@@ -222,11 +242,23 @@ pub fn repeatability_long(groups: &[GroupAnalysis]) -> Table {
             push("b", row, None, r.b[row], i.si_unit());
         }
         for k in 0..3 {
-            push("scale_error", k, Some(k), r.s[k][k].affine(1e6, -1e6), "ppm");
+            push(
+                "scale_error",
+                k,
+                Some(k),
+                r.s[k][k].affine(1e6, -1e6),
+                "ppm",
+            );
         }
         for row in 0..3 {
             for col in (0..3).filter(|c| *c != row) {
-                push("misalignment", row, Some(col), r.s[row][col].affine(1e3, 0.0), "mrad");
+                push(
+                    "misalignment",
+                    row,
+                    Some(col),
+                    r.s[row][col].affine(1e3, 0.0),
+                    "mrad",
+                );
             }
         }
         let a = to_display(i, 1.0);
@@ -237,6 +269,8 @@ pub fn repeatability_long(groups: &[GroupAnalysis]) -> Table {
     t
 }
 
+// The loops index the axis-name arrays and the 3x3 statistics together.
+#[allow(clippy::needless_range_loop)]
 /// The thesis-form tables of one group: `S` with the offset column, `C`, and the summary.
 pub fn repeatability_tables(g: &GroupAnalysis) -> Vec<Table> {
     let Some(r) = &g.repeatability else {
@@ -256,9 +290,7 @@ pub fn repeatability_tables(g: &GroupAnalysis) -> Vec<Table> {
         format!("Repeatability of S and b: {}", g.key.title()),
         &["axis", "S[.,x]", "S[.,y]", "S[.,z]", &format!("b [{unit}]")],
     )
-    .with_note(format!(
-        "mean ± sample std over {who}; raw = S * ref + b."
-    ));
+    .with_note(format!("mean ± sample std over {who}; raw = S * ref + b."));
     let mut c = Table::new(
         format!("repeat_c_{}", g.key.slug()),
         format!("Repeatability of C = S^-1: {}", g.key.title()),
@@ -292,7 +324,8 @@ pub fn repeatability_tables(g: &GroupAnalysis) -> Vec<Table> {
         sum.push(vec![
             q,
             format!("{:.d$}", m.mean),
-            m.std.map_or_else(|| "n/a".to_owned(), |s| format!("{s:.d$}")),
+            m.std
+                .map_or_else(|| "n/a".to_owned(), |s| format!("{s:.d$}")),
             u.to_owned(),
         ]);
     };
@@ -315,7 +348,12 @@ pub fn repeatability_tables(g: &GroupAnalysis) -> Vec<Table> {
         }
     }
     for k in 0..3 {
-        add(format!("bias {}", AX[k]), r.b[k].affine(a, 0.0), digits_b, unit);
+        add(
+            format!("bias {}", AX[k]),
+            r.b[k].affine(a, 0.0),
+            digits_b,
+            unit,
+        );
     }
     vec![s, c, sum]
 }
@@ -378,8 +416,20 @@ pub fn percent_long(groups: &[GroupAnalysis]) -> Table {
         "percent_errors",
         "Percent errors, all windows (machine-readable)",
         &[
-            "sensor_id", "instrument", "range", "session", "window", "kind", "magnitude",
-            "raw_x", "raw_y", "raw_z", "cal_x", "cal_y", "cal_z", "calibration",
+            "sensor_id",
+            "instrument",
+            "range",
+            "session",
+            "window",
+            "kind",
+            "magnitude",
+            "raw_x",
+            "raw_y",
+            "raw_z",
+            "cal_x",
+            "cal_y",
+            "cal_z",
+            "calibration",
         ],
     )
     .with_note(
@@ -431,7 +481,8 @@ pub fn residual_table(g: &GroupAnalysis) -> Option<Table> {
     .with_note(format!(
         "mean minus model; residual rms {:.4} {u}; reduced chi-square {}",
         to_display(i, f.calibration.residual_rms),
-        f.reduced_chi2.map_or_else(|| "n/a (no dof)".to_owned(), |c| format!("{c:.3}"))
+        f.reduced_chi2
+            .map_or_else(|| "n/a (no dof)".to_owned(), |c| format!("{c:.3}"))
     ));
     for r in &g.residuals {
         t.push(vec![

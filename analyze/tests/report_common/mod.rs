@@ -45,7 +45,9 @@ pub fn accel_session(
         .into_iter()
         .map(|(label, u)| {
             let r = u * G;
-            let m = s * r + b + Vector3::new(n.sample(&mut rng), n.sample(&mut rng), n.sample(&mut rng));
+            let m = s * r
+                + b
+                + Vector3::new(n.sample(&mut rng), n.sample(&mut rng), n.sample(&mut rng));
             WindowRecord {
                 label,
                 kind: WindowKind::Static,
@@ -87,7 +89,9 @@ pub fn gyro_session(
             (WindowKind::Static, u * earth, "static", None),
             (WindowKind::Spin, u * rate, "spin", Some(rate)),
         ] {
-            let m = s * r + b + Vector3::new(n.sample(&mut rng), n.sample(&mut rng), n.sample(&mut rng));
+            let m = s * r
+                + b
+                + Vector3::new(n.sample(&mut rng), n.sample(&mut rng), n.sample(&mut rng));
             windows.push(WindowRecord {
                 label: format!("{k:02}_{label}_{tag}"),
                 kind,
@@ -114,7 +118,9 @@ pub fn diag(v: f64) -> [[f64; 3]; 3] {
 }
 
 pub fn s_accel() -> Matrix3<f64> {
-    Matrix3::new(1.021, 0.012, -0.008, 0.004, 0.978, 0.015, -0.006, 0.009, 1.034)
+    Matrix3::new(
+        1.021, 0.012, -0.008, 0.004, 0.978, 0.015, -0.006, 0.009, 1.034,
+    )
 }
 
 pub fn b_accel() -> Vector3<f64> {
