@@ -4,6 +4,7 @@
 
 #![allow(clippy::unwrap_used, clippy::float_cmp)] // tests: panics are failures; conversions are exact
 
+use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use clap::Parser;
@@ -229,9 +230,9 @@ fn skipped_rows_listed_up_to_ten() {
     let mut text = String::from("t,ax,ay,az\n");
     for i in 0..40 {
         if i % 2 == 1 && i < 31 {
-            text.push_str(&format!("{}.0,1,nan,3\n", i));
+            writeln!(text, "{i}.0,1,nan,3").unwrap();
         } else {
-            text.push_str(&format!("{}.0,1,2,3\n", i));
+            writeln!(text, "{i}.0,1,2,3").unwrap();
         }
     }
     let f = d.file("many.csv", &text);
@@ -407,7 +408,7 @@ fn mag_temp_and_label_windows() {
     let mut text = String::from("t,ax,ay,az,gx,gy,gz,mx,my,mz,temp,pose\n");
     let labels = ["", "up", "up", "up", "spin_z", "spin_z", "", "down", "down"];
     for (i, l) in labels.iter().enumerate() {
-        text.push_str(&format!("{i},0,0,1,0,0,90,20,-5,40,25.5,{l}\n"));
+        writeln!(text, "{i},0,0,1,0,0,90,20,-5,40,25.5,{l}").unwrap();
     }
     let f = d.file("labels.csv", &text);
     let opts = ImportOptions {

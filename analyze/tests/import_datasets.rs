@@ -120,7 +120,7 @@ fn example_ferraris_session_from_header_mapping() {
         assert_eq!(m.seq as u64, n);
         assert_eq!(m.stamp_ns, (n as f64 * 1e9 / 102.4).round() as i64);
     }
-    assert_eq!(got.imu[0].gyro[0], -0.6103515625 * DEG_TO_RAD);
+    assert_eq!(got.imu[0].gyro[0], -0.610_351_562_5 * DEG_TO_RAD);
     assert!(got.imu.iter().enumerate().all(|(i, m)| m.seq as usize == i));
     assert_eq!(got.imu[0].log_ns, 0);
     assert_eq!(
