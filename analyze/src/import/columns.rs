@@ -61,15 +61,35 @@ impl Column {
     /// - temperature: `temp`, `temperature`, `tempc`, `temperaturec`;
     /// - label: `label`, `part`, `pose`, `segment`, `section`, `phase`, `annotation`;
     /// - `_`, `ignore`, `skip`: ignored.
+    ///
+    /// A sensor or temperature name may end in a unit (`gyro_x_dps`, `acc_z_mps2`,
+    /// `temp_degC`); the unit is *not* taken from it: say it with `--accel-unit` etc.
     pub fn from_name(name: &str) -> Option<Self> {
         let raw = name.trim();
         if raw == "_" {
             return Some(Self::Ignore);
         }
         let n = normalize(raw);
-        let col = match n.as_str() {
+        if let Some(c) = Self::from_normalized(&n) {
+            return Some(c);
+        }
+        // `gyro_x_dps`, `acc_x_mps2`, `temp_degc`: a unit suffix after a sensor column name.
+        // (The unit itself still comes from the options, not from the name.)
+        UNIT_SUFFIXES.iter().find_map(|suffix| {
+            let stem = n.strip_suffix(suffix).filter(|s| !s.is_empty())?;
+            Self::from_normalized(stem).filter(|c| {
+                matches!(
+                    c,
+                    Self::Accel(_) | Self::Gyro(_) | Self::Mag(_) | Self::Temp
+                )
+            })
+        })
+    }
+
+    fn from_normalized(n: &str) -> Option<Self> {
+        let col = match n {
             "t" | "time" | "timestamp" | "stamp" => Self::Time,
-            _ if super::units::TimeUnit::from_suffix(&n).is_some() => Self::Time,
+            _ if super::units::TimeUnit::from_suffix(n).is_some() => Self::Time,
             "n" | "nsamples" | "samples" | "sample" | "sampleindex" | "index" | "idx"
             | "counter" | "seq" | "frame" => Self::Index,
             "temp" | "temperature" | "tempc" | "temperaturec" => Self::Temp,
@@ -94,6 +114,12 @@ impl Column {
         Some(col)
     }
 }
+
+/// Unit suffixes accepted after a sensor column's name (normalised spelling).
+const UNIT_SUFFIXES: [&str; 16] = [
+    "dps", "degs", "degps", "rads", "radps", "mps2", "ms2", "mss", "g", "ut", "nt", "gauss", "mg",
+    "degc", "c", "raw",
+];
 
 /// Lowercase, without a bracketed unit, letters and digits only.
 pub fn normalize(name: &str) -> String {
@@ -291,6 +317,12 @@ mod tests {
         assert_eq!(Column::from_name("part"), Some(Column::Label));
         assert_eq!(Column::from_name("wibble"), None);
         assert_eq!(Column::from_name("x"), None);
+        assert_eq!(Column::from_name("gyro_x_dps"), Some(Column::Gyro(0)));
+        assert_eq!(Column::from_name("acc_z_mps2"), Some(Column::Accel(2)));
+        assert_eq!(Column::from_name("mag_y_uT"), Some(Column::Mag(1)));
+        assert_eq!(Column::from_name("temp_degC"), Some(Column::Temp));
+        assert_eq!(Column::from_name("accx_raw"), Some(Column::Accel(0)));
+        assert_eq!(Column::from_name("label_g"), None);
     }
 
     #[test]
