@@ -117,14 +117,14 @@ pub fn from_replays(sessions: &[SessionReplay]) -> ReportInput {
     input
 }
 
-/// Gyroscope fit options with the horizontal Earth-rate floor of the sessions' latitudes
-/// (as `imurig-analyze fit` uses).
+/// Gyroscope fit options with the horizontal Earth-rate floor of the sessions' latitudes, as
+/// `imurig-analyze fit` uses it (per-axis standard-deviation floor = the largest horizontal
+/// Earth rate, see [`crate::pipeline`]; `tests/report_sessions.rs` checks that the two agree).
 pub fn gyro_options(sessions: &[SessionReplay]) -> RigOptions {
     let floor = sessions
         .iter()
         .filter_map(|s| s.site.map(|x| earth_rate_horizontal_radps(x.latitude_deg)))
-        .fold(0.0, f64::max)
-        / 2f64.sqrt();
+        .fold(0.0, f64::max);
     let mut o = RigOptions::default();
     for v in &mut o.mean_std_floor {
         *v = (*v * *v + floor * floor).sqrt();
