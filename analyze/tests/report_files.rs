@@ -210,8 +210,39 @@ fn without_time_series_the_report_says_so() {
             .iter()
             .any(|n| n.contains("timeline plots omitted"))
     );
+    // Missing time series is information, not lost data; the stdout summary ends with the path.
+    assert!(!summary.lost_data(), "{:?}", summary.problems);
+    let text = summary.to_string();
+    assert!(
+        text.trim_end()
+            .ends_with(&format!("report: {}", summary.html.display())),
+        "{text}"
+    );
+    assert!(text.contains("imu0 accelerometer 2g: PASS"), "{text}");
     let html = std::fs::read_to_string(&summary.html).unwrap();
     assert!(html.contains("No time series were given"));
+}
+
+#[test]
+fn flagged_windows_count_as_lost_data() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut s = accel_session("a", "imu0", &s_accel(), &b_accel(), 2e-3, 1);
+    s.windows[0].used = false;
+    let p = dir.path().join("w.json");
+    std::fs::write(&p, serde_json::to_string(&s).unwrap()).unwrap();
+    let summary = run_report(&ReportArgs {
+        inputs: vec![p],
+        out: dir.path().join("o"),
+        spec: None,
+        quiet: true,
+    })
+    .unwrap();
+    assert!(summary.lost_data());
+    assert!(
+        summary
+            .to_string()
+            .contains("skipped: imu0 accelerometer 2g: a: 1 flagged window(s) left out")
+    );
 }
 
 #[test]

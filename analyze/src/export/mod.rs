@@ -27,6 +27,24 @@ use std::path::{Path, PathBuf};
 use crate::error::{Error, Result};
 use crate::fit::{CONVENTION, Calibration, Instrument};
 
+/// One-line help of the `export` subcommand.
+pub const EXPORT_ABOUT: &str = "Write a calibration for ROS imu_calib, firmware (C header), PX4, ArduPilot or as canonical JSON";
+
+/// Extended help of the `export` subcommand.
+pub const EXPORT_AFTER_HELP: &str = "\
+Our convention: raw = S * ref + b; calibrated = C * (raw - b); C = S^-1. Each format converts:
+  ros        imu_calib YAML: corrected = SM * raw - bias, so SM = C and bias = C * b
+  c-header   static const float C[3][3] and B[3], an apply function, include guard
+  px4        CAL_ACC<n>_XOFF.. = b, CAL_ACC<n>_XSCALE.. = diag(C); gyro: CAL_GYRO<n>_XOFF.. only
+  ardupilot  INS_ACCOFFS_X.. = b, INS_ACCSCAL_X.. = diag(C); gyro: INS_GYROFFS_X.. only
+  json       the calibration itself, validated (convention, units, C = S^-1) and pretty-printed
+px4 and ardupilot hold a diagonal model: the misalignment is dropped, with a warning on stderr
+and in the file.
+
+Examples:
+  imurig-analyze export cal/imu0_accelerometer_2g.json --format ros --out imu_calib.yaml
+  imurig-analyze export cal/imu0_accelerometer_2g.json --format px4 --instance 1";
+
 /// Export formats.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum ExportFormat {

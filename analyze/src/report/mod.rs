@@ -97,9 +97,72 @@ pub struct ReportSummary {
     pub passed: usize,
     /// Groups failing the spec.
     pub failed: usize,
-    /// Things the operator should know (failed fits, skipped windows, missing timelines).
+    /// Everything the Notes section lists (problems and information).
     pub notes: Vec<String>,
+    /// The subset of `notes` that means data was lost or skipped (flagged windows, failed
+    /// fits, truncated files, windows without references): exit code 3.
+    pub problems: Vec<String>,
+    /// Fleet verdict per group: (`imu0 accelerometer 2g`, `PASS` or `FAIL: ...`).
+    pub verdicts: Vec<(String, String)>,
 }
+
+impl ReportSummary {
+    /// True when some data was lost or skipped (the CLI's exit code 3).
+    pub fn lost_data(&self) -> bool {
+        !self.problems.is_empty()
+    }
+}
+
+/// The stdout summary: verdicts, problems, and the path of the report last.
+impl std::fmt::Display for ReportSummary {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        writeln!(
+            f,
+            "{} group(s): {} pass, {} fail",
+            self.groups, self.passed, self.failed
+        )?;
+        for (g, v) in &self.verdicts {
+            writeln!(f, "  {g}: {v}")?;
+        }
+        for p in &self.problems {
+            writeln!(f, "skipped: {p}")?;
+        }
+        writeln!(
+            f,
+            "tables: {} files, plots: {} files in {}",
+            self.tables.len(),
+            self.plots.len(),
+            self.out.display()
+        )?;
+        writeln!(f, "report: {}", self.html.display())
+    }
+}
+
+/// One-line help of the `report` subcommand.
+pub const REPORT_ABOUT: &str = "Repeatability, percent-error tables, fleet pass/fail, plots and an HTML report from sessions or fits";
+
+/// Extended help of the `report` subcommand.
+pub const REPORT_AFTER_HELP: &str = "\
+Inputs: session files (.mcap, replayed like `fit` does), JSON window means (report inputs),
+calibration JSONs from `fit` (repeatability and fleet only), or directories of JSON files.
+
+What you get in --out DIR:
+  report.html   one self-contained file: fleet overview, repeatability (mean ± std of every
+                entry of S, C and b over sessions), percent errors per pose/spin raw vs
+                calibrated (thesis definition), residuals, notes; plots inline
+  report.md     the same tables in Markdown
+  tables/       every table as CSV and Markdown (repeatability.csv, percent_errors.csv, fleet.csv ...)
+  plots/        every plot as SVG and PNG
+
+Honesty: with several sessions the calibrated percent errors of each session use the
+calibration fitted on the other sessions (leave-one-session-out); with one session they are
+in-sample and the tables say so.
+
+Examples:
+  imurig-analyze report run1.mcap run2.mcap run3.mcap --out report/
+  imurig-analyze report cal/ --out report/ --spec my_tolerances.toml
+
+Exit codes: 0 ok, 1 failure, 2 bad input, 3 report written but some data was skipped (listed).";
 
 /// Options of [`build_report`].
 #[derive(Debug, Clone, PartialEq)]
@@ -247,6 +310,7 @@ pub fn build_report(
     for g in &groups {
         notes.extend(g.notes.iter().map(|n| format!("{}: {n}", g.key.title())));
     }
+    let problems = notes.clone();
     let (fleet, fleet_rows) = tables::fleet_table(&groups, &opts.spec);
     let passed = fleet_rows.iter().filter(|r| r.verdict == "PASS").count();
 
@@ -471,6 +535,12 @@ pub fn build_report(
         passed,
         failed: fleet_rows.len() - passed,
         notes,
+        problems,
+        verdicts: groups
+            .iter()
+            .zip(&fleet_rows)
+            .map(|(g, r)| (g.key.title(), r.verdict.clone()))
+            .collect(),
     })
 }
 

@@ -161,10 +161,7 @@ pub fn fleet_table(groups: &[GroupAnalysis], spec: &Spec) -> (Table, Vec<FleetRo
             g.key.sensor_id.clone(),
             instrument_name(i).to_owned(),
             g.key.range.clone(),
-            g.repeatability
-                .as_ref()
-                .map_or(0, |r| r.s[0][0].n)
-                .to_string(),
+            g.sessions.len().max(g.session_cals.len()).to_string(),
             fmt1(r.scale_ppm),
             fmt3(r.misalignment_mrad),
             fmt3(r.bias),
