@@ -157,10 +157,26 @@ struct CalibrateArgs {
     write: bool,
 }
 
+/// An input file that cannot be read is bad input (exit code 2), not a device failure.
+pub fn as_input(e: Error) -> Error {
+    match e {
+        Error::Io { context, source } => Error::Config {
+            path: PathBuf::from(context),
+            message: source.to_string(),
+        },
+        other => other,
+    }
+}
+
+/// A plan by built-in name or file; an unreadable file is bad input.
+pub fn load_plan(name: &str) -> Result<crate::plan::Plan> {
+    crate::plan::Plan::resolve(name).map_err(as_input)
+}
+
 /// Load `path`, or the built-in simulated rig when `path` is `None` and `allow_builtin`.
 pub fn load_rig(path: Option<&PathBuf>, allow_builtin: bool) -> Result<RigConfig> {
     match path {
-        Some(p) => RigConfig::load(p),
+        Some(p) => RigConfig::load(p).map_err(as_input),
         None if allow_builtin => RigConfig::from_toml_str(SIM_RIG_TOML, "<built-in sim.toml>"),
         None => Err(Error::Invalid(
             "--rig RIG.toml is required (or --sim for the built-in simulated rig)".into(),

@@ -4,11 +4,11 @@ use std::process::ExitCode;
 
 use super::{PlanArgs, load_rig};
 use crate::error::Result;
-use crate::plan::{Plan, render_plan};
+use crate::plan::render_plan;
 
 pub(super) fn run(a: &PlanArgs) -> Result<ExitCode> {
     let rig = load_rig(a.rig.as_ref(), true)?;
-    let plan = Plan::resolve(&a.name)?;
+    let plan = super::load_plan(&a.name)?;
     print!("{}", render_plan(&plan, &rig)?);
     Ok(ExitCode::SUCCESS)
 }

@@ -4,7 +4,7 @@ use std::process::ExitCode;
 
 use super::{EXIT_DATA_LOST, EXIT_FAILURE, RecordArgs, load_rig, seed_for};
 use crate::error::{Error, Result};
-use crate::plan::{Plan, estimate_duration};
+use crate::plan::estimate_duration;
 use crate::record::{RecordOptions, RigSource, record};
 use crate::sim::SimHandle;
 
@@ -21,7 +21,7 @@ pub(super) fn run(a: &RecordArgs) -> Result<ExitCode> {
             rig.name
         )));
     }
-    let plan = Plan::resolve(&a.plan)?;
+    let plan = super::load_plan(&a.plan)?;
     if let Some(dir) = a.out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(|e| Error::Io {
             context: format!("creating {}", dir.display()),

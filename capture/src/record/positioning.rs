@@ -176,6 +176,10 @@ pub fn go_to_pose(
             .unwrap_or([None, None])
     };
     let expected = expect(x_deg, y_deg);
+    let readable = readable(
+        expected,
+        e.rig.loop_inclinometer().map_or(70.0, |(_, c)| c.range_deg),
+    );
     let mut result = PoseResult {
         name: name.to_string(),
         target_deg: [x_deg, y_deg],
@@ -189,10 +193,10 @@ pub fn go_to_pose(
     if loop_name.is_none() {
         return Ok(result);
     }
-    let readable = readable(
-        expected,
-        e.rig.loop_inclinometer().map_or(70.0, |(_, c)| c.range_deg),
-    );
+    if !readable {
+        // Recorded for the file, but not compared: the encoder is trusted here.
+        result.expected_incl_deg = [None, None];
+    }
     let (mut cx, mut cy) = (x_deg, y_deg);
     loop {
         let m = read_loop(e, n_avg)?;
