@@ -1,6 +1,8 @@
 //! The `imurig-analyze` binary: exit codes, output files and their fields, determinism across
 //! thread counts, truncated files, bad input, `segments --json`.
 
+#![allow(clippy::expect_used)] // test helpers outside #[test] functions
+
 mod common;
 
 use std::path::{Path, PathBuf};

@@ -2,6 +2,8 @@
 //! pooled over two sessions), event windows found and trimmed, dropped samples counted and
 //! flagged, and the signal fallback for sessions without events.
 
+#![allow(clippy::expect_used)] // test helpers outside #[test] functions
+
 mod common;
 
 use std::path::PathBuf;

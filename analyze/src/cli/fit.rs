@@ -33,6 +33,16 @@ pub struct FitArgs {
     /// Where windows come from (markers fall back to signals in sessions without events).
     #[arg(long = "from", value_enum, default_value = "markers")]
     pub from: crate::cli::FromArg,
+    /// `ferraris`: signed turns of each `x_rot`/`y_rot`/`z_rot` window about its axis
+    /// (right-handed; imucal's default direction is -1). Turns are integrated over the whole
+    /// window, margins are not cut from them.
+    #[arg(
+        long,
+        default_value_t = 1.0,
+        allow_negative_numbers = true,
+        value_name = "N"
+    )]
+    pub turns: f64,
     /// Margins and threads.
     #[command(flatten)]
     pub window: WindowArgs,
@@ -59,6 +69,7 @@ pub fn run_fit(a: &FitArgs) -> Result<u8> {
     let opts = FitOptions {
         method: a.method.into(),
         replay,
+        ferraris_turns: [a.turns; 3],
         ..FitOptions::default()
     };
     let pb = progress(a.sessions.len());

@@ -4,7 +4,9 @@ use std::collections::{BTreeMap, BTreeSet};
 
 use nalgebra::Vector3;
 
-use crate::fit::ferraris::{FACE_LABELS, FerrarisOptions, fit_ferraris_accel};
+use crate::fit::ferraris::{
+    FACE_LABELS, FerrarisOptions, RotationIntegral, TURN_LABELS, fit_ferraris, fit_ferraris_accel,
+};
 use crate::fit::gravity_norm::{
     GravityNormOptions, GyroBias, GyroGravityNormOptions, GyroMotion, fit_accel_gravity_norm,
     fit_gyro_gravity_norm,
@@ -84,14 +86,6 @@ pub(crate) fn fit_group(
             }
         }
         Method::Ferraris => {
-            if key.instrument == InstrumentKey::Gyroscope {
-                return Err(skip(
-                    "the ferraris gyroscope fit needs full 360-degree turns, which rig sessions \
-                     do not mark; use --method rig for the gyroscope"
-                        .to_owned(),
-                    Vec::new(),
-                ));
-            }
             let Some(g) = gravity_of(ws, sessions) else {
                 return Err(skip(
                     "no single local g: the sessions lack an imurig.site record or disagree"
@@ -102,9 +96,20 @@ pub(crate) fn fit_group(
             let faces = ferraris_faces(ws);
             let o = FerrarisOptions {
                 gravity_mps2: g,
-                ..FerrarisOptions::default()
+                turns: opts.ferraris_turns,
             };
-            match fit_ferraris_accel(&meta, &faces, &o) {
+            let result = if key.instrument == InstrumentKey::Gyroscope {
+                let turns = ferraris_turns(ws);
+                let accel_meta = CalibrationMeta::new(
+                    &key.sensor_id,
+                    crate::fit::Instrument::Accelerometer,
+                    "unused",
+                );
+                fit_ferraris(&accel_meta, &meta, &faces, &turns, &o).map(|f| f.gyro)
+            } else {
+                fit_ferraris_accel(&meta, &faces, &o)
+            };
+            match result {
                 Ok(c) => Ok(FittedCalibration {
                     key: key.clone(),
                     calibration: c,
@@ -119,13 +124,44 @@ pub(crate) fn fit_group(
     }
 }
 
-/// Picks, for each face (sensor axis up or down, from the rig reference within 5 deg), the
+/// The usable spin windows whose marker name is a Ferraris turn label (`x_rot`, ...), as turn
+/// integrals over the whole untrimmed window (the longest per label).
+fn ferraris_turns(ws: &[&ReplayedWindow]) -> Vec<RotationIntegral> {
+    let mut best: BTreeMap<&str, &RotationIntegral> = BTreeMap::new();
+    for w in ws {
+        let Some(t) = w.turn.as_ref() else { continue };
+        if !TURN_LABELS.contains(&t.label.as_str()) || w.mean.flags.dropped > 0 {
+            continue;
+        }
+        if best
+            .get(t.label.as_str())
+            .is_none_or(|b| t.samples > b.samples)
+        {
+            best.insert(t.label.as_str(), t);
+        }
+    }
+    best.into_values().cloned().collect()
+}
+
+/// Picks, for each face (sensor axis up or down: from the rig reference within 5 deg, or,
+/// without a reference, from a window already labelled with a face name such as `x_p`), the
 /// usable static window with the most samples, labelled with the Ferraris face names.
 fn ferraris_faces(ws: &[&ReplayedWindow]) -> Vec<WindowMean> {
     let mut best: BTreeMap<usize, &ReplayedWindow> = BTreeMap::new();
     let cos5 = 5f64.to_radians().cos();
     for w in ws {
-        let (Some(r), true) = (w.accel_reference, w.mean.is_usable()) else {
+        if w.kind() != WindowKind::Static || !w.mean.is_usable() {
+            continue;
+        }
+        let Some(r) = w.accel_reference else {
+            if let Some(face) = FACE_LABELS.iter().position(|l| *l == w.mean.label) {
+                let better = best
+                    .get(&face)
+                    .is_none_or(|b| w.mean.accel.count() > b.mean.accel.count());
+                if better {
+                    best.insert(face, w);
+                }
+            }
             continue;
         };
         let r = Vector3::from(r);

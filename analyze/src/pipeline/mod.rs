@@ -46,6 +46,9 @@ pub struct FitOptions {
     pub rig_gyro: RigOptions,
     /// Add the horizontal Earth-rate floor to the gyro windows (see the module docs).
     pub earth_rate_floor: bool,
+    /// `ferraris`: signed number of turns of the `x_rot`, `y_rot`, `z_rot` windows about
+    /// +x, +y, +z (right-handed).
+    pub ferraris_turns: [f64; 3],
 }
 
 impl Default for FitOptions {
@@ -56,6 +59,7 @@ impl Default for FitOptions {
             rig_accel: RigOptions::default(),
             rig_gyro: RigOptions::default(),
             earth_rate_floor: true,
+            ferraris_turns: [1.0; 3],
         }
     }
 }

@@ -12,6 +12,7 @@ use imurig_schemas::topics::{self, TopicKind};
 use imurig_schemas::{EventKind, SessionEvent, SessionReader};
 
 use crate::fit::WindowMean;
+use crate::fit::ferraris::RotationIntegral;
 use crate::replay::accumulate::WindowAccumulator;
 use crate::replay::sensors::SensorState;
 use crate::replay::types::{PoseInfo, ReplayOptions, WindowOrigin};
@@ -39,6 +40,9 @@ pub struct ClosedWindow {
     pub pose: Option<PoseInfo>,
     /// Always markers here.
     pub origin: WindowOrigin,
+    /// Spin windows: the gyro integral over the whole, untrimmed window (for Ferraris turns),
+    /// labelled with the marker's pose name.
+    pub turn: Option<RotationIntegral>,
 }
 
 struct OpenWindow {
@@ -48,7 +52,9 @@ struct OpenWindow {
     label: String,
     rate_radps: f64,
     pose: Option<PoseInfo>,
-    per_sensor: BTreeMap<String, (WindowAccumulator, u16, u16)>,
+    per_sensor: BTreeMap<String, (WindowAccumulator, u16, u16, Option<RotationIntegral>)>,
+    /// The marker's pose name (the turn label for Ferraris).
+    name: String,
 }
 
 /// Result of the marker pass.
@@ -62,14 +68,19 @@ pub struct MarkerPass {
     pub notes: Vec<String>,
 }
 
-fn label_of(kind: WindowKind, ev: &SessionEvent, pose: Option<&PoseInfo>) -> String {
-    let name = if ev.pose_name.is_empty() {
+fn base_name(ev: &SessionEvent, pose: Option<&PoseInfo>) -> String {
+    if ev.pose_name.is_empty() {
         pose.map_or_else(|| format!("step{}", ev.step_index), |p| p.name.clone())
     } else {
         ev.pose_name.clone()
-    };
+    }
+}
+
+fn label_of(kind: WindowKind, ev: &SessionEvent, pose: Option<&PoseInfo>) -> String {
+    let name = base_name(ev, pose);
     match kind {
         WindowKind::Static => name,
+        WindowKind::Spin if ev.spin_rate_radps == 0.0 => name,
         WindowKind::Spin => format!("{name}@{:+.0}dps", ev.spin_rate_radps.to_degrees()),
     }
 }
@@ -108,6 +119,7 @@ impl MarkerPass {
             },
             pose: pose.cloned(),
             per_sensor: BTreeMap::new(),
+            name: base_name(ev, pose),
         });
     }
 
@@ -128,7 +140,7 @@ impl MarkerPass {
             return;
         };
         let m = &opts.margins;
-        for (sensor, (acc, ar, gr)) in w.per_sensor {
+        for (sensor, (acc, ar, gr, turn)) in w.per_sensor {
             let (stats, (start, end)) = acc.close(t);
             let mut window = Window::new(kind, start, end.max(start), w.label.clone());
             if end - start < m.min_duration_ns {
@@ -144,6 +156,7 @@ impl MarkerPass {
                 spin_rate_radps: w.rate_radps,
                 pose: w.pose.clone(),
                 origin: WindowOrigin::Markers,
+                turn,
             });
         }
     }
@@ -163,14 +176,22 @@ impl MarkerPass {
             WindowKind::Spin => (m.spin_ramp_ns, m.spin_tail_ns),
         };
         let begin = w.begin_ns;
+        let spin = w.kind == WindowKind::Spin;
+        let name = &w.name;
         let entry = w.per_sensor.entry(st.id.clone()).or_insert_with(|| {
             (
                 WindowAccumulator::new(begin, head, tail),
                 st.accel_range_g,
                 st.gyro_range_dps,
+                spin.then(|| RotationIntegral::new(name.clone())),
             )
         });
         entry.0.push(s, clipped, gap);
+        if let Some(turn) = &mut entry.3
+            && s.t_ns >= begin
+        {
+            turn.push(s.t_ns, s.gyro);
+        }
     }
 }
 

@@ -273,6 +273,7 @@ fn to_replayed(
         accel_reference: refs.accel,
         gyro_reference: refs.gyro,
         reference_note: refs.note,
+        turn: w.turn,
     }
 }
 

@@ -205,5 +205,6 @@ fn closed(
         spin_rate_radps: 0.0,
         pose: None,
         origin: WindowOrigin::Signals,
+        turn: None,
     }
 }

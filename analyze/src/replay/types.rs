@@ -114,6 +114,9 @@ pub struct ReplayedWindow {
     pub gyro_reference: Option<[f64; 3]>,
     /// Why there is no reference, when there is none.
     pub reference_note: Option<String>,
+    /// Spin marker windows: the raw gyro integrated over the whole untrimmed window, labelled
+    /// with the marker's pose name (Ferraris turns such as `x_rot`).
+    pub turn: Option<crate::fit::ferraris::RotationIntegral>,
 }
 
 impl ReplayedWindow {

@@ -1,10 +1,12 @@
 //! In-test session generator: writes a session with known `S` and `b` per sensor, an
 //! eleven-position pose set plus spins at two rates in both directions about three sensor axes,
-//! session events (POSE_REACHED with encoder angles, STATIC_/SPIN_BEGIN/END), gaussian noise and
-//! optional dropped samples. Kinematics are computed here with nalgebra, independently of
+//! session events (`POSE_REACHED` with encoder angles, `STATIC_`/`SPIN_BEGIN`/`END`), gaussian
+//! noise and optional dropped samples. Kinematics are computed here with nalgebra, independently of
 //! `imurig_schemas::rig`, following the simulator (`world_from_fork = Rz(z) Rx(x) Ry(y)`,
 //! Earth rate `(0, cos(lat), sin(lat)) * 7.292115e-5` with world y north).
 #![allow(dead_code)]
+// Test support: a failed write is a failed test.
+#![allow(clippy::expect_used)]
 
 use std::path::Path;
 
@@ -31,7 +33,7 @@ pub struct SensorTruth {
     /// Per-sample noise std, m/s^2 and rad/s.
     pub noise_a: f64,
     pub noise_g: f64,
-    /// sensor_from_fixture.
+    /// `sensor_from_fixture`.
     pub mounting: Matrix3<f64>,
     pub accel_range_g: u16,
     pub gyro_range_dps: u16,
@@ -90,7 +92,7 @@ pub struct SessionSpec {
     pub spin_s: f64,
     pub with_events: bool,
     pub drop: Option<Drop>,
-    /// After the static window of this pose, a RANGE_CHANGE for every sensor (accel g, gyro
+    /// After the static window of this pose, a `RANGE_CHANGE` for every sensor (accel g, gyro
     /// dps). The data are not rescaled: the test checks the bookkeeping.
     pub range_change: Option<(usize, u16, u16)>,
 }
@@ -232,6 +234,7 @@ impl Gen<'_> {
 }
 
 /// Writes the session; returns the path.
+#[allow(clippy::too_many_lines)] // one linear script of the session
 pub fn write_session(spec: &SessionSpec, path: &Path) -> std::path::PathBuf {
     let rec = SessionRecord {
         session_id: spec.session_id.clone(),
