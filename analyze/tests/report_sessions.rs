@@ -10,6 +10,7 @@ use std::collections::BTreeMap;
 
 use common::{SessionSpec, write_session};
 use imurig_analyze::fit::Calibration;
+use imurig_analyze::output::write_outputs;
 use imurig_analyze::pipeline::{FitOptions, fit_sessions};
 use imurig_analyze::report::{ReportArgs, run_report};
 use report_common::{close, mean_std, read_csv};
@@ -91,4 +92,55 @@ fn report_from_session_files_matches_the_fit_command_per_session() {
     );
     let html = std::fs::read_to_string(&summary.html).unwrap();
     assert!(html.contains("No time series were given"));
+}
+
+#[test]
+fn report_from_a_fit_directory_reads_the_windows_csvs() {
+    let dir = tempfile::tempdir().unwrap();
+    let paths: Vec<_> = [("a1", 21), ("a2", 22)]
+        .iter()
+        .map(|(id, seed)| {
+            let mut spec = SessionSpec::new(id, *seed);
+            spec.sensors.truncate(1);
+            write_session(&spec, &dir.path().join(format!("{id}.mcap")))
+        })
+        .collect();
+    let fit_dir = dir.path().join("cal");
+    std::fs::create_dir_all(&fit_dir).unwrap();
+    let rep = fit_sessions(&paths, &FitOptions::default()).unwrap();
+    write_outputs(&rep, &fit_dir).unwrap();
+    let from_dir = run_report(&ReportArgs {
+        inputs: vec![fit_dir],
+        out: dir.path().join("r_dir"),
+        spec: None,
+        quiet: true,
+    })
+    .unwrap();
+    let from_mcap = run_report(&ReportArgs {
+        inputs: paths,
+        out: dir.path().join("r_mcap"),
+        spec: None,
+        quiet: true,
+    })
+    .unwrap();
+    assert_eq!(from_dir.groups, from_mcap.groups);
+    let (_, a) = read_csv(&from_dir.out.join("tables/percent_errors.csv"));
+    let (_, b) = read_csv(&from_mcap.out.join("tables/percent_errors.csv"));
+    assert_eq!(a.len(), b.len());
+    assert!(!a.is_empty());
+    for (x, y) in a.iter().zip(&b) {
+        // Same rows in the same order. Raw percent errors agree but for the denominator: the
+        // CSV route divides spins by the reference norm, which includes the vertical Earth
+        // rate (~4e-5 relative at 100 deg/s), not by the commanded rate. The calibrated ones
+        // agree closely (the CSV has no cross-axis covariances, so the weights differ).
+        assert_eq!(x[..6], y[..6]);
+        for k in 7..10 {
+            let (p, q): (f64, f64) = (x[k].parse().unwrap(), y[k].parse().unwrap());
+            assert!((p - q).abs() < 1e-4 * (1.0 + q.abs()), "{x:?} vs {y:?}");
+        }
+        for k in 10..13 {
+            let (p, q): (f64, f64) = (x[k].parse().unwrap(), y[k].parse().unwrap());
+            assert!((p - q).abs() < 0.02, "{x:?} vs {y:?}");
+        }
+    }
 }

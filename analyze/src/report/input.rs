@@ -7,6 +7,14 @@
 //! [`ReportInput`] object; a [`Calibration`] JSON (from `imurig-analyze fit`) is recognised by
 //! its `convention` field and feeds the repeatability and fleet tables only (it carries no
 //! window means, so no percent errors).
+//!
+//! A `fit` output directory is read through its `<sensor>_windows.csv` files (window means,
+//! per-axis sample standard deviations, references, used flag): each becomes
+//! [`SessionWindows`] per session, instrument and range, with `cov_of_mean = diag(std^2) / n`
+//! (the CSV has no cross-axis covariances, so weights differ slightly from the fit command's)
+//! and the reference norm as the percent-error denominator. The calibration JSONs next to such
+//! CSVs are the pooled fits of the same windows and are not read again. Session files give the
+//! exact figures; the CSV route is for when only a fit directory is at hand.
 
 use std::path::{Path, PathBuf};
 
@@ -203,16 +211,169 @@ pub fn json_files_in(dir: &Path) -> Result<Vec<PathBuf>> {
     Ok(files)
 }
 
-/// Reads JSON inputs from files and directories (see [`parse_input_json`]). MCAP files are
-/// not read here: they go through the session replay.
+/// `<sensor>_windows.csv` files of a directory, sorted.
+pub fn windows_csvs_in(dir: &Path) -> Result<Vec<PathBuf>> {
+    let entries = std::fs::read_dir(dir).map_err(|e| read_err(dir, "a readable directory", e))?;
+    let mut files = Vec::new();
+    for e in entries {
+        let p = e
+            .map_err(|e| read_err(dir, "a readable directory", e))?
+            .path();
+        if p.is_file()
+            && p.file_name()
+                .and_then(|n| n.to_str())
+                .is_some_and(|n| n.ends_with("_windows.csv"))
+        {
+            files.push(p);
+        }
+    }
+    files.sort();
+    Ok(files)
+}
+
+/// Parses a fit command's `<sensor>_windows.csv` (sensor id from the file name).
+// One column-by-column reading of the CSV layout of `crate::output::windows_csv`.
+#[allow(clippy::too_many_lines)]
+pub fn parse_windows_csv(path: &Path, text: &str) -> Result<ReportInput> {
+    let sensor = path
+        .file_name()
+        .and_then(|n| n.to_str())
+        .and_then(|n| n.strip_suffix("_windows.csv"))
+        .ok_or_else(|| read_err(path, "a file named <sensor>_windows.csv", path.display()))?
+        .to_owned();
+    let mut rd = csv::Reader::from_reader(text.as_bytes());
+    let header: Vec<String> = rd
+        .headers()
+        .map_err(|e| read_err(path, "a CSV header", e))?
+        .iter()
+        .map(str::to_owned)
+        .collect();
+    let col = |name: &str| {
+        header
+            .iter()
+            .position(|h| h == name)
+            .ok_or_else(|| read_err(path, &format!("a `{name}` column"), header.join(",")))
+    };
+    let c: Vec<usize> = [
+        "session",
+        "step",
+        "window",
+        "kind",
+        "instrument",
+        "range",
+        "n",
+        "mean_x",
+        "mean_y",
+        "mean_z",
+        "std_x",
+        "std_y",
+        "std_z",
+        "ref_x",
+        "ref_y",
+        "ref_z",
+        "used",
+    ]
+    .iter()
+    .map(|n| col(n))
+    .collect::<Result<_>>()?;
+    let mut groups: std::collections::BTreeMap<(String, String, String), SessionWindows> =
+        std::collections::BTreeMap::new();
+    let mut no_ref = 0usize;
+    for (line, rec) in rd.records().enumerate() {
+        let rec = rec.map_err(|e| read_err(path, "CSV rows", e))?;
+        let get = |k: usize| rec.get(c[k]).unwrap_or("");
+        let bad = |what: &str, got: &str| {
+            read_err(path, &format!("{what} on data row {}", line + 1), got)
+        };
+        let num = |k: usize| -> Result<f64> {
+            get(k).parse::<f64>().map_err(|_| bad("a number", get(k)))
+        };
+        if get(13).is_empty() {
+            no_ref += 1;
+            continue;
+        }
+        let instrument = match get(4) {
+            "accelerometer" => Instrument::Accelerometer,
+            "gyroscope" => Instrument::Gyroscope,
+            other => return Err(bad("accelerometer or gyroscope", other)),
+        };
+        let kind = match get(3) {
+            "static" => WindowKind::Static,
+            "spin" => WindowKind::Spin,
+            other => return Err(bad("static or spin", other)),
+        };
+        let n: u64 = get(6).parse().map_err(|_| bad("a sample count", get(6)))?;
+        let mean = [num(7)?, num(8)?, num(9)?];
+        let std = [num(10)?, num(11)?, num(12)?];
+        let reference = [num(13)?, num(14)?, num(15)?];
+        let nf = (n.max(1)) as f64;
+        let mut cov = [[0.0; 3]; 3];
+        for k in 0..3 {
+            cov[k][k] = std[k] * std[k] / nf;
+        }
+        let label = if get(1).is_empty() {
+            get(2).to_owned()
+        } else {
+            let step: u32 = get(1).parse().map_err(|_| bad("a plan step", get(1)))?;
+            format!("{step:03}/{}", get(2))
+        };
+        let key = (get(0).to_owned(), get(4).to_owned(), get(5).to_owned());
+        groups
+            .entry(key)
+            .or_insert_with(|| SessionWindows {
+                session: get(0).to_owned(),
+                sensor_id: sensor.clone(),
+                instrument,
+                range: get(5).to_owned(),
+                windows: Vec::new(),
+            })
+            .windows
+            .push(WindowRecord {
+                label,
+                kind,
+                n,
+                mean,
+                cov_of_mean: cov,
+                reference,
+                used: get(16) == "yes" && n > 0,
+                reference_magnitude: None,
+            });
+    }
+    let mut input = ReportInput {
+        sessions: groups.into_values().collect(),
+        ..ReportInput::default()
+    };
+    if no_ref > 0 {
+        input.notes.push(format!(
+            "{}: {no_ref} window row(s) without a rig reference left out",
+            path.display()
+        ));
+    }
+    Ok(input)
+}
+
+/// Reads JSON inputs and fit directories (see the module docs). MCAP files are not read here:
+/// they go through the session replay.
 pub fn read_json_inputs(paths: &[PathBuf]) -> Result<ReportInput> {
     let mut all = ReportInput::default();
     for p in paths {
-        let files = if p.is_dir() {
-            json_files_in(p)?
+        let mut files = Vec::new();
+        if p.is_dir() {
+            let csvs = windows_csvs_in(p)?;
+            if csvs.is_empty() {
+                files = json_files_in(p)?;
+            }
+            for f in csvs {
+                let text =
+                    std::fs::read_to_string(&f).map_err(|e| read_err(&f, "a readable file", e))?;
+                all.extend(parse_windows_csv(&f, &text)?);
+            }
+        } else if p.extension().is_some_and(|e| e == "csv") {
+            let text = std::fs::read_to_string(p).map_err(|e| read_err(p, "a readable file", e))?;
+            all.extend(parse_windows_csv(p, &text)?);
         } else {
-            vec![p.clone()]
-        };
+            files.push(p.clone());
+        }
         for f in files {
             let text =
                 std::fs::read_to_string(&f).map_err(|e| read_err(&f, "a readable file", e))?;
