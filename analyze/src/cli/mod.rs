@@ -63,7 +63,7 @@ pub enum MethodArg {
     Rig,
     /// Rig-free: calibrated accelerometer norm = local g (accelerometer only for now).
     GravityNorm,
-    /// Six faces (found from the rig references); accelerometer only for rig sessions.
+    /// Six faces (from the rig references or `x_p`.. labels) plus `x_rot`.. full turns.
     Ferraris,
 }
 
