@@ -4,7 +4,8 @@
 //! and CSV copies of every table.
 //!
 //! - [`input`]: what the report reads ([`SessionWindows`] per session/sensor/instrument/range,
-//!   optional [`TimelineSeries`], calibrations from `fit`), and JSON loading.
+//!   optional [`TimelineSeries`], calibrations from `fit`), JSON and fit-directory loading.
+//! - [`from_replay`]: session files through the replay into [`ReportInput`].
 //! - [`analysis`]: per-session fits, repeatability, pooled fit, percent errors.
 //! - [`spec`]: the tolerance spec (default `analyze/assets/spec_default.toml`).
 //! - [`tables`], [`table`]: the tables and their CSV / Markdown / HTML renderings.
@@ -27,6 +28,7 @@
 //!     spec: None,
 //!     quiet: true,
 //! };
+//! // Writes report/report.html, report.md, tables/ and plots/.
 //! let summary = run_report(&args).unwrap();
 //! println!("{}", summary.html.display());
 //! ```
@@ -60,10 +62,10 @@ use table::{Table, slug};
 /// Arguments of `imurig-analyze report`.
 #[derive(Debug, Clone, PartialEq, Eq, clap::Args)]
 pub struct ReportArgs {
-    /// Inputs: report-input JSON files (window means per session and sensor, as the session
-    /// replay writes them), calibration JSONs from `imurig-analyze fit` (one per session:
-    /// repeatability and fleet only), or directories holding such files. Session files
-    /// (.mcap) are replayed first by the caller (see `report::run_report_with`).
+    /// Inputs: session files (.mcap, replayed as `fit` does), a `fit` output directory (its
+    /// `<sensor>_windows.csv` files), calibration JSONs from `fit` (one per session:
+    /// repeatability and fleet only), report-input JSON files (window means per session and
+    /// sensor), or directories holding such JSON files.
     #[arg(required = true, value_name = "INPUT")]
     pub inputs: Vec<PathBuf>,
     /// Output directory (created): report.html, report.md, tables/, plots/.
@@ -143,8 +145,9 @@ pub const REPORT_ABOUT: &str = "Repeatability, percent-error tables, fleet pass/
 
 /// Extended help of the `report` subcommand.
 pub const REPORT_AFTER_HELP: &str = "\
-Inputs: session files (.mcap, replayed like `fit` does), JSON window means (report inputs),
-calibration JSONs from `fit` (repeatability and fleet only), or directories of JSON files.
+Inputs: session files (.mcap, replayed like `fit` does), a `fit` output directory (read through
+its <sensor>_windows.csv files), calibration JSONs from `fit` (repeatability and fleet only),
+JSON window means (report inputs), or directories of JSON files.
 
 What you get in --out DIR:
   report.html   one self-contained file: fleet overview, repeatability (mean ± std of every
