@@ -469,7 +469,7 @@ impl<'a> Engine<'a> {
             };
             let result = if a.is_some() || g.is_some() {
                 let _guard = self.blocking.as_ref().map(BlockingGuard::new);
-                stream.source.set_ranges(a, g)
+                stream.source.with_source(|src| src.set_ranges(a, g))
             } else {
                 Ok(())
             };

@@ -8,8 +8,10 @@
 //! - Time: [`clock::SessionClock`]. On the fast simulator one thread advances the virtual
 //!   clock in ticks and reads every stream after each tick through non-blocking ports
 //!   ([`fast_port`]), so the file is the same for the same seed. On hardware (and on
-//!   `sim-devices` pseudo-terminals) the same loop sleeps between ticks and reads each
-//!   stream with a short timeout; the message kinds are the same in both modes.
+//!   `sim-devices` pseudo-terminals) each IMU has a reader thread that stamps samples on
+//!   arrival and feeds a channel ([`imu_reader`]); the loop, the one writer of the file,
+//!   sleeps between ticks, drains the channels and reads the inclinometers with a short
+//!   timeout. The message kinds are the same in both modes.
 //! - Safety ([`safety`]): limits are checked before anything is sent (plan expansion and
 //!   the axis drivers); on any error, lost device, timeout or Ctrl-C the recorder spins Z
 //!   down, stops X and Y, disables the drives, writes a `FAULT` event with the reason,
@@ -35,6 +37,7 @@ pub mod calibrate;
 pub mod clock;
 pub mod engine;
 pub mod fast_port;
+pub mod imu_reader;
 pub mod positioning;
 pub mod progress;
 pub mod quick_fit;
@@ -248,7 +251,12 @@ pub fn record(
                 serials.insert(spec.id.clone(), serial);
             }
         }
-        imus.push(ImuStream::new(spec.id.clone(), src));
+        let reader = if matches!(source, RigSource::Hardware) {
+            imu_reader::ImuReader::threaded(&spec.id, src, o.clock.clone())?
+        } else {
+            imu_reader::ImuReader::inline(&spec.id, src)
+        };
+        imus.push(ImuStream::new(spec.id.clone(), reader));
     }
     let info = match opts.start_unix_s {
         Some(t) => SessionInfo::at(rig, &opts.plan_label, src_kind, t),
@@ -332,7 +340,7 @@ pub fn record(
     let fault = run.err().map(|err| err.to_string());
     let stop_errors = safety::shut_down(&mut e, &o.drivers, fault.as_deref());
     let session_s = e.now().unwrap_or(t0).saturating_sub(t0) as f64 * 1e-9;
-    let mut summary = build_summary(&e, rig, opts, session_s);
+    let mut summary = build_summary(&mut e, rig, opts, session_s);
     summary.steps_run = steps_run;
     summary.steps_planned = steps.len();
     summary.wall_s = wall.elapsed().as_secs_f64();
@@ -374,23 +382,26 @@ fn start_streams(e: &mut Engine<'_>, rig: &RigConfig) -> Result<()> {
     }
     let _g = e.blocking_guard();
     for s in &mut e.streams.imus {
-        s.source.start()?;
+        s.source.with_source(|src| src.start())?;
     }
     Ok(())
 }
 
-fn build_summary(e: &Engine<'_>, rig: &RigConfig, opts: &RecordOptions, session_s: f64) -> Summary {
+fn build_summary(
+    e: &mut Engine<'_>,
+    rig: &RigConfig,
+    opts: &RecordOptions,
+    session_s: f64,
+) -> Summary {
+    let now = e.now().unwrap_or(0);
     let imus = e
         .streams
         .imus
-        .iter()
+        .iter_mut()
         .map(|s| {
             let st = s.source.stats();
             let rate = rig.imu(&s.id).map_or(0.0, |i| i.sample_rate_hz);
-            let gap_end = s
-                .tally
-                .last_ns
-                .map_or(0, |t| e.now().unwrap_or(t).saturating_sub(t));
+            let gap_end = s.tally.last_ns.map_or(0, |t| now.saturating_sub(t));
             ImuSummary {
                 id: s.id.clone(),
                 samples: s.tally.samples,

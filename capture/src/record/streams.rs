@@ -16,12 +16,13 @@ use imurig_schemas::{
     Temperature, Time, Vector3,
 };
 
-use crate::drivers::imu::{ImuReading, ImuSource};
+use crate::drivers::imu::ImuReading;
 use crate::drivers::inclinometer::{Inclinometer, InclinometerReading};
 use crate::drivers::{Direction, TapFn};
 use crate::error::Result;
 
 use super::clock::SessionClock;
+use super::imu_reader::ImuReader;
 
 /// Counters of one IMU stream.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -42,8 +43,8 @@ pub struct ImuTally {
 pub struct ImuStream {
     /// Sensor id.
     pub id: String,
-    /// The driver.
-    pub source: Box<dyn ImuSource>,
+    /// The driver and how it is read.
+    pub source: ImuReader,
     /// Counters.
     pub tally: ImuTally,
     next_temperature_ns: u64,
@@ -121,8 +122,8 @@ fn incl_message(name: &str, now_ns: u64, r: &InclinometerReading) -> InclMsg {
 }
 
 impl ImuStream {
-    /// Wrap a started or not yet started source.
-    pub fn new(id: String, source: Box<dyn ImuSource>) -> Self {
+    /// Wrap a source.
+    pub fn new(id: String, source: ImuReader) -> Self {
         Self {
             id,
             source,
@@ -135,32 +136,32 @@ impl ImuStream {
 impl Streams {
     /// Read everything available now and write it with log time `now_ns`.
     pub fn pump(&mut self, now_ns: u64, w: &mut SessionWriter) -> Result<()> {
+        let mut batch = Vec::new();
         for s in &mut self.imus {
-            // Bounded: a stream cannot starve the loop.
-            for _ in 0..10_000 {
-                let Some(r) = s.source.next_reading(self.poll_timeout)? else {
-                    break;
-                };
-                let msg = imu_message(&s.id, now_ns, &r);
-                w.write_imu(&s.id, now_ns, r.sequence, &msg)?;
+            batch.clear();
+            s.source.drain(now_ns, self.poll_timeout, &mut batch)?;
+            for (t_ns, r) in &batch {
+                let t_ns = *t_ns;
+                let msg = imu_message(&s.id, t_ns, r);
+                w.write_imu(&s.id, t_ns, r.sequence, &msg)?;
                 if let Some(m) = r.mag_t {
                     let mag = MagneticField {
                         header: msg.header.clone(),
                         magnetic_field: Vector3::from_array(m),
                         magnetic_field_covariance: [0.0; 9],
                     };
-                    w.write_mag(&s.id, now_ns, r.sequence, &mag)?;
+                    w.write_mag(&s.id, t_ns, r.sequence, &mag)?;
                 }
                 if let Some(t) = r.temperature_c
-                    && now_ns >= s.next_temperature_ns
+                    && t_ns >= s.next_temperature_ns
                 {
                     let temp = Temperature {
                         header: msg.header.clone(),
                         temperature: t,
                         variance: 0.0,
                     };
-                    w.write_temperature(&s.id, now_ns, r.sequence, &temp)?;
-                    s.next_temperature_ns = now_ns + 1_000_000_000;
+                    w.write_temperature(&s.id, t_ns, r.sequence, &temp)?;
+                    s.next_temperature_ns = t_ns + 1_000_000_000;
                 }
                 let t = &mut s.tally;
                 t.samples += 1;
@@ -173,8 +174,8 @@ impl Streams {
                 }
                 t.longest_gap_ns = t
                     .longest_gap_ns
-                    .max(now_ns.saturating_sub(t.last_ns.unwrap_or(0)));
-                t.last_ns = Some(now_ns);
+                    .max(t_ns.saturating_sub(t.last_ns.unwrap_or(0)));
+                t.last_ns = Some(t_ns);
             }
         }
         for s in &mut self.inclinometers {
