@@ -206,3 +206,69 @@ fn eleven_position_session_fits_the_simulators_truth() {
     eprintln!("largest |fit - truth| = {worst:.2} reported standard errors");
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
+
+/// The same session on the realistic simulated rig (`sim.toml` as shipped: base tilt,
+/// axis non-orthogonality, backlash, inclinometer zero offsets, bias drift). Those leave
+/// rig-geometry errors of a few hundredths of a degree that the fit's white-noise standard
+/// errors do not contain, so this checks absolute bounds instead of standard errors and
+/// prints both. Ignored by default (another 20 s in a debug build):
+/// `cargo test -p imurig-tests --test record_eleven_position -- --ignored --nocapture`.
+#[test]
+#[ignore = "slow; reports the geometry-limited accuracy"]
+fn eleven_position_on_the_realistic_rig_is_geometry_limited() {
+    let rig = RigConfig::from_toml_str(SIM_RIG_TOML, "sim.toml").unwrap();
+    let sim = SimHandle::from_rig(&rig, 11).unwrap();
+    let truth = sim.truth().unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("real.mcap");
+    let mut opts = RecordOptions::new(&out, "eleven-position-short");
+    opts.progress = false;
+    opts.quick_fit = false;
+    let o = record(
+        &rig,
+        &plan(),
+        RigSource::Sim {
+            handle: sim,
+            realtime: false,
+        },
+        &opts,
+    )
+    .unwrap();
+    assert!(o.fault.is_none());
+    let report = imurig_analyze::quick_fit(&out).unwrap();
+    assert_eq!(report.fits.len(), 8);
+    let (mut max_z, mut max_ds, mut max_db_a, mut max_db_g) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    for f in &report.fits {
+        let c = &f.calibration;
+        let imu = truth.imu(&c.sensor_id).unwrap();
+        let accel = c.units.contains("s^2");
+        let rt = if accel { &imu.accel } else { &imu.gyro }
+            .iter()
+            .find(|r| r.label == c.range)
+            .unwrap();
+        let eff = mat(&rt.s)
+            * mat(&imu.sensor_from_fixture)
+            * mat(&imu.nominal_sensor_from_fixture).transpose();
+        for i in 0..3 {
+            for j in 0..3 {
+                let d = c.s[i][j] - eff[(i, j)];
+                max_ds = max_ds.max(d.abs());
+                max_z = max_z.max((d / c.s_std[i][j]).abs());
+            }
+            let d = c.b[i] - rt.b[i];
+            max_z = max_z.max((d / c.b_std[i]).abs());
+            if accel {
+                max_db_a = max_db_a.max(d.abs());
+            } else {
+                max_db_g = max_db_g.max(d.abs());
+            }
+        }
+    }
+    eprintln!(
+        "realistic rig: max |dS| {max_ds:.2e}, max |db| accel {max_db_a:.2e} m/s^2, gyro {max_db_g:.2e} rad/s, max {max_z:.1} reported standard errors"
+    );
+    // About 0.05 deg of geometry (1e-3 rad) in S, 1.5 mg in accel b, 0.03 deg/s in gyro b.
+    assert!(max_ds < 2e-3, "{max_ds}");
+    assert!(max_db_a < 0.015, "{max_db_a}");
+    assert!(max_db_g < 5e-4, "{max_db_g}");
+}
