@@ -290,3 +290,46 @@ fn segments_json_parses_and_lists_every_window() {
             .contains_key("imu0")
     );
 }
+
+#[test]
+fn windows_csv_marks_only_the_flagged_windows_and_exit_is_3() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let mut spec = SessionSpec::new("run1", 71);
+    spec.drop = Some(common::Drop {
+        sensor: "imu1".into(),
+        pose: 2,
+        count: 4,
+    });
+    let p = write_session(&spec, &dir.path().join("gap.mcap"));
+    let out = dir.path().join("cal");
+    let o = run(&["fit", s(&p), "--out", s(&out)]);
+    assert_eq!(o.status.code(), Some(3), "{}", text(&o.stderr));
+    assert!(
+        text(&o.stderr).contains("4 samples dropped"),
+        "{}",
+        text(&o.stderr)
+    );
+    let rows = |sensor: &str| -> Vec<csv::StringRecord> {
+        let mut r = csv::Reader::from_path(out.join(format!("{sensor}_windows.csv"))).expect("csv");
+        r.records().map(|x| x.expect("row")).collect()
+    };
+    let unused = |rows: &[csv::StringRecord]| -> Vec<String> {
+        rows.iter()
+            .filter(|r| &r[18] != "yes")
+            .map(|r| format!("{} {} {}", &r[2], &r[4], &r[19]))
+            .collect()
+    };
+    assert!(
+        unused(&rows("imu0")).is_empty(),
+        "{:?}",
+        unused(&rows("imu0"))
+    );
+    let u1 = unused(&rows("imu1"));
+    assert_eq!(
+        u1,
+        vec![
+            "z_down accelerometer 4 dropped samples".to_owned(),
+            "z_down gyroscope 4 dropped samples".to_owned()
+        ]
+    );
+}

@@ -50,6 +50,12 @@ pub enum Command {
     Fit(fit::FitArgs),
     /// Print the windows found in a session.
     Segments(segments::SegmentsArgs),
+    /// Reports from sessions or `fit` outputs (provided by `crate::report`).
+    #[command(about = crate::report::REPORT_ABOUT, after_help = crate::report::REPORT_AFTER_HELP)]
+    Report(crate::report::ReportArgs),
+    /// Calibration in another tool's format (provided by `crate::export`).
+    #[command(about = crate::export::EXPORT_ABOUT, after_help = crate::export::EXPORT_AFTER_HELP)]
+    Export(crate::export::ExportArgs),
     // IMPORT: provided by the import module (`crate::import::{ImportArgs, run_import}`).
     #[command(about = crate::import::IMPORT_ABOUT, after_help = crate::import::IMPORT_AFTER_HELP)]
     /// Convert a delimited text log into a session.
@@ -181,6 +187,29 @@ pub fn run(cli: Cli) -> Result<u8> {
     match cli.command {
         Command::Fit(a) => fit::run_fit(&a),
         Command::Segments(a) => segments::run_segments(&a),
+        Command::Report(a) => {
+            let summary = crate::report::run_report(&a)?;
+            print!("{summary}");
+            for p in &summary.problems {
+                tracing::warn!("{p}");
+            }
+            Ok(if summary.lost_data() {
+                EXIT_INCOMPLETE
+            } else {
+                EXIT_OK
+            })
+        }
+        Command::Export(a) => {
+            let out = crate::export::run_export(&a)?;
+            for w in &out.warnings {
+                tracing::warn!("{w}");
+            }
+            match &out.path {
+                Some(p) => tracing::info!("wrote {}", p.display()),
+                None => print!("{}", out.text),
+            }
+            Ok(EXIT_OK)
+        }
         Command::Import(a) => {
             let report = crate::import::run_import(&a)?;
             print!("{report}");

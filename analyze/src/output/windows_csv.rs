@@ -96,11 +96,16 @@ pub fn windows_csv(report: &FitReport) -> Result<BTreeMap<String, Vec<u8>>> {
             by_sensor.entry(&w.sensor_id).or_default().push(w);
         }
     }
-    let mut skipped: BTreeMap<String, Vec<String>> = BTreeMap::new();
+    // Reasons a fit left a window out, by (sensor, instrument, pooled label).
+    let mut skipped: BTreeMap<(String, &str, String), Vec<String>> = BTreeMap::new();
     for f in &report.fits {
         for s in &f.skipped_windows {
             skipped
-                .entry(s.label.clone())
+                .entry((
+                    f.key.sensor_id.clone(),
+                    f.key.instrument.as_str(),
+                    s.label.clone(),
+                ))
                 .or_default()
                 .extend(s.reasons.iter().cloned());
         }
@@ -114,7 +119,12 @@ pub fn windows_csv(report: &FitReport) -> Result<BTreeMap<String, Vec<u8>>> {
         };
         wr.write_record(HEADER).map_err(err)?;
         for w in ws {
-            let sk = skipped.get(&pooled_label(w)).map(Vec::as_slice);
+            let label = pooled_label(w);
+            let sk = |inst: &'static str| {
+                skipped
+                    .get(&(w.sensor_id.clone(), inst, label.clone()))
+                    .map(Vec::as_slice)
+            };
             if w.kind() == WindowKind::Static {
                 wr.write_record(row(
                     w,
@@ -122,7 +132,7 @@ pub fn windows_csv(report: &FitReport) -> Result<BTreeMap<String, Vec<u8>>> {
                     accel_range_label(w.accel_range_g),
                     &w.mean.accel,
                     w.accel_reference,
-                    sk,
+                    sk("accelerometer"),
                 ))
                 .map_err(err)?;
             }
@@ -132,7 +142,7 @@ pub fn windows_csv(report: &FitReport) -> Result<BTreeMap<String, Vec<u8>>> {
                 gyro_range_label(w.gyro_range_dps),
                 &w.mean.gyro,
                 w.gyro_reference,
-                sk,
+                sk("gyroscope"),
             ))
             .map_err(err)?;
         }
