@@ -389,3 +389,71 @@ fn normalized_errors_have_unit_spread_end_to_end() {
     // windows); measured about 1.09 here, 1.07 with no horizontal Earth rate at all.
     assert!((0.6..1.25).contains(&rms[1]), "gyro spread {}", rms[1]);
 }
+
+#[test]
+fn nan_samples_leave_their_window_out_and_an_unrecorded_instrument_is_a_note() {
+    let dir = tmp();
+    let mut spec = SessionSpec::new("run1", 17);
+    spec.nan = Some(Drop {
+        sensor: "imu0".into(),
+        pose: 4,
+        count: 3,
+    });
+    let path = write_session(&spec, &dir.path().join("nan.mcap"));
+    let report = fit_sessions(&[path], &FitOptions::default()).expect("fit");
+    let accel = report
+        .fits
+        .iter()
+        .find(|f| {
+            f.key.sensor_id == "imu0" && f.calibration.instrument == Instrument::Accelerometer
+        })
+        .expect("fit from the finite windows");
+    assert_eq!(accel.calibration.windows_used, POSES.len() - 1);
+    assert!(accel.calibration.s.iter().flatten().all(|v| v.is_finite()));
+    let label = POSES[4].0;
+    assert!(
+        accel.skipped_windows.iter().any(|s| s.label.ends_with(label)
+            && s.reasons.iter().any(|r| r.contains("non-finite"))),
+        "{:?}",
+        accel.skipped_windows
+    );
+    // The gyro of the same windows is finite and fully used.
+    let gyro = report
+        .fits
+        .iter()
+        .find(|f| f.key.sensor_id == "imu0" && f.calibration.instrument == Instrument::Gyroscope)
+        .expect("gyro");
+    assert_eq!(gyro.calibration.windows_used, POSES.len() + N_SPINS);
+    assert!(report.problems().iter().any(|p| p.contains("non-finite")));
+
+    // An accelerometer that is NaN throughout (a gyro-only import) is not a failed fit.
+    let mut spec = SessionSpec::new("gyro-only", 18);
+    spec.sensors.truncate(1);
+    spec.nan = Some(Drop {
+        sensor: "imu0".into(),
+        pose: 0,
+        count: u64::MAX,
+    });
+    let path = write_session(&spec, &dir.path().join("gyro_only.mcap"));
+    let report = fit_sessions(&[path], &FitOptions::default()).expect("fit");
+    assert!(
+        report
+            .fits
+            .iter()
+            .all(|f| f.calibration.instrument == Instrument::Gyroscope),
+        "{:?}",
+        report.fits.iter().map(|f| &f.key).collect::<Vec<_>>()
+    );
+    assert!(
+        report
+            .notes
+            .iter()
+            .any(|n| n.contains("accelerometer") && n.contains("not recorded"))
+    );
+    assert!(
+        report
+            .skipped_fits
+            .iter()
+            .all(|f| f.key.instrument != imurig_analyze::pipeline::InstrumentKey::Accelerometer)
+    );
+}

@@ -99,6 +99,9 @@ pub fn run_fit(a: &FitArgs) -> Result<u8> {
             tracing::warn!("{}: {n}", s.path.display());
         }
     }
+    for n in &report.notes {
+        tracing::info!("{n}");
+    }
     let written = write_outputs(&report, &a.out)?;
     tracing::info!("wrote {} files to {}", written.len(), a.out.display());
     print!("{}", fit_table(&report));

@@ -84,6 +84,8 @@ pub struct Summary {
     pub skipped_fits: Vec<SkippedFit>,
     /// Data lost or skipped, one line each (exit code 3 when not empty).
     pub problems: Vec<String>,
+    /// Information that is not a loss (e.g. an instrument not recorded).
+    pub notes: Vec<String>,
 }
 
 /// Builds the summary of a fit.
@@ -128,5 +130,6 @@ pub fn summary_of(r: &FitReport) -> Summary {
             .collect(),
         skipped_fits: r.skipped_fits.clone(),
         problems: r.problems(),
+        notes: r.notes.clone(),
     }
 }

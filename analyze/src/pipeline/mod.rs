@@ -143,6 +143,8 @@ pub struct FitReport {
     pub fits: Vec<FittedCalibration>,
     /// Fits that failed, sorted by key.
     pub skipped_fits: Vec<SkippedFit>,
+    /// Information that is not a loss, e.g. an instrument a session did not record.
+    pub notes: Vec<String>,
 }
 
 impl FitReport {
@@ -234,6 +236,7 @@ pub fn fit_replays(mut sessions: Vec<SessionReplay>, opts: &FitOptions) -> FitRe
             groups.entry(gyro).or_default().push(w);
         }
     }
+    let (groups, pre_skipped, notes) = split_non_finite(groups);
     let latitude_floor = sessions
         .iter()
         .filter_map(|s| s.site.map(|x| earth_rate_horizontal_radps(x.latitude_deg)))
@@ -279,8 +282,18 @@ pub fn fit_replays(mut sessions: Vec<SessionReplay>, opts: &FitOptions) -> FitRe
     let mut skipped_fits = Vec::new();
     for r in results {
         match r {
-            Ok(f) => fits.push(f),
-            Err(s) => skipped_fits.push(s),
+            Ok(mut f) => {
+                if let Some(p) = pre_skipped.get(&f.key) {
+                    f.skipped_windows.extend(p.iter().cloned());
+                }
+                fits.push(f);
+            }
+            Err(mut s) => {
+                if let Some(p) = pre_skipped.get(&s.key) {
+                    s.skipped_windows.extend(p.iter().cloned());
+                }
+                skipped_fits.push(s);
+            }
         }
     }
     fits.sort_by(|a, b| a.key.cmp(&b.key));
@@ -290,7 +303,57 @@ pub fn fit_replays(mut sessions: Vec<SessionReplay>, opts: &FitOptions) -> FitRe
         sessions,
         fits,
         skipped_fits,
+        notes,
     }
+}
+
+type Groups<'a> = BTreeMap<FitKey, Vec<&'a ReplayedWindow>>;
+
+fn finite_for(w: &ReplayedWindow, instrument: InstrumentKey) -> bool {
+    let acc = match instrument {
+        InstrumentKey::Accelerometer => &w.mean.accel,
+        InstrumentKey::Gyroscope => &w.mean.gyro,
+    };
+    acc.count() == 0
+        || (acc.mean().iter().all(|v| v.is_finite())
+            && acc.covariance().iter().all(|v| v.is_finite()))
+}
+
+/// Leaves out windows with non-finite statistics (NaN or infinite samples) as skipped windows;
+/// a group none of whose windows has finite data is an instrument the sessions did not record
+/// (imports write NaN for absent columns): no fit, a note.
+fn split_non_finite(
+    groups: Groups<'_>,
+) -> (Groups<'_>, BTreeMap<FitKey, Vec<Skipped>>, Vec<String>) {
+    let mut kept = BTreeMap::new();
+    let mut skipped: BTreeMap<FitKey, Vec<Skipped>> = BTreeMap::new();
+    let mut notes = Vec::new();
+    for (key, ws) in groups {
+        let (good, bad): (Vec<_>, Vec<_>) =
+            ws.into_iter().partition(|w| finite_for(w, key.instrument));
+        if good.is_empty() {
+            notes.push(format!(
+                "{} {} {}: not recorded (no finite samples); no fit",
+                key.sensor_id,
+                key.instrument.as_str(),
+                key.range
+            ));
+            continue;
+        }
+        if !bad.is_empty() {
+            skipped.insert(
+                key.clone(),
+                bad.iter()
+                    .map(|w| Skipped {
+                        label: pooled_label(w),
+                        reasons: vec!["non-finite samples (NaN or infinite)".to_owned()],
+                    })
+                    .collect(),
+            );
+        }
+        kept.insert(key, good);
+    }
+    (kept, skipped, notes)
 }
 
 /// Label of a window inside a pooled fit: `session/step/label`.

@@ -95,6 +95,8 @@ pub struct SessionSpec {
     /// After the static window of this pose, a `RANGE_CHANGE` for every sensor (accel g, gyro
     /// dps). The data are not rescaled: the test checks the bookkeeping.
     pub range_change: Option<(usize, u16, u16)>,
+    /// NaN accelerometer readings (count samples) in one static window of one sensor.
+    pub nan: Option<Drop>,
 }
 
 impl SessionSpec {
@@ -112,6 +114,7 @@ impl SessionSpec {
             with_events: true,
             drop: None,
             range_change: None,
+            nan: None,
         }
     }
 }
@@ -152,6 +155,8 @@ struct Gen<'a> {
     seq: Vec<u32>,
     /// Remaining samples to drop per sensor.
     dropping: Vec<u64>,
+    /// Remaining NaN accelerometer samples per sensor.
+    nans: Vec<u64>,
     step: u32,
 }
 
@@ -177,7 +182,11 @@ impl Gen<'_> {
                     z * sd
                 })
             };
-            let a = s.s_a * (sfw * f_world) + s.b_a + noise(&mut self.rng, s.noise_a);
+            let mut a = s.s_a * (sfw * f_world) + s.b_a + noise(&mut self.rng, s.noise_a);
+            if self.nans[k] > 0 {
+                self.nans[k] -= 1;
+                a[0] = f64::NAN;
+            }
             let g = s.s_g * (sfw * w_world) + s.b_g + noise(&mut self.rng, s.noise_g);
             let seq = self.seq[k];
             self.seq[k] = seq.wrapping_add(1);
@@ -292,6 +301,7 @@ pub fn write_session(spec: &SessionSpec, path: &Path) -> std::path::PathBuf {
         t_ns: 1_000_000_000,
         seq: vec![0; spec.sensors.len()],
         dropping: vec![0; spec.sensors.len()],
+        nans: vec![0; spec.sensors.len()],
         step: 0,
     };
     g.event(EventKind::SessionBegin, |_| {});
@@ -319,6 +329,12 @@ pub fn write_session(spec: &SessionSpec, path: &Path) -> std::path::PathBuf {
             && let Some(k) = spec.sensors.iter().position(|s| s.id == d.sensor)
         {
             g.dropping[k] = d.count;
+        }
+        if let Some(d) = &spec.nan
+            && d.pose == p
+            && let Some(k) = spec.sensors.iter().position(|s| s.id == d.sensor)
+        {
+            g.nans[k] = d.count;
         }
         g.hold(&wff, &zero, spec.static_s - half);
         g.event(EventKind::StaticEnd, |e| e.pose_name = name.into());
