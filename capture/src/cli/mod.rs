@@ -118,7 +118,11 @@ struct RecordArgs {
     /// Log all serial traffic on /serial/<device>.
     #[arg(long)]
     log_serial: bool,
-    /// With --sim: do not write the simulator's ground truth (imurig.truth).
+    /// With --sim: write the simulator's ground truth as metadata `imurig.truth` (the
+    /// default in sim mode; `--no-truth` leaves it out).
+    #[arg(long, conflicts_with = "no_truth")]
+    write_truth: bool,
+    /// With --sim: do not write the simulator's ground truth.
     #[arg(long)]
     no_truth: bool,
     /// Skip the quick fit at the end.

@@ -52,7 +52,8 @@ pub(super) fn run(a: &RecordArgs) -> Result<ExitCode> {
     );
     let mut opts = RecordOptions::new(&a.out, &a.plan);
     opts.log_serial = a.log_serial;
-    opts.write_truth = !a.no_truth;
+    // Ground truth exists only in sim mode; there it is written unless --no-truth.
+    opts.write_truth = a.write_truth || !a.no_truth;
     opts.quick_fit = !a.no_fit;
     opts.joint_rate_hz = a.joint_rate;
     let out = record(&rig, &plan, source, &opts)?;
