@@ -179,3 +179,49 @@ fn help_teaches_with_examples() {
     assert!(h.contains("record --sim --plan eleven-position"), "{h}");
     assert!(h.contains("--log-serial"));
 }
+
+#[test]
+fn ctrl_c_stops_the_rig_and_closes_the_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let plan = dir.path().join("short.toml");
+    std::fs::write(&plan, SHORT_PLAN).unwrap();
+    let out = dir.path().join("s.mcap");
+    let child = Command::new(BIN)
+        .args([
+            "record",
+            "--sim",
+            "--realtime",
+            "--no-fit",
+            "--plan",
+            plan.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_secs(4));
+    let kill = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o.stderr));
+    let err = text(&o.stderr);
+    assert!(err.contains("interrupted by the operator"), "{err}");
+    // The file is complete and ends with FAULT and SESSION_END.
+    let mut r = imurig_schemas::SessionReader::open(&out).unwrap();
+    assert!(r.truncated().is_none());
+    let mut kinds = Vec::new();
+    while let Some(m) = r.next_message().unwrap() {
+        if m.topic() == imurig_schemas::topics::SESSION_EVENTS {
+            kinds.push(m.decode::<imurig_schemas::SessionEvent>().unwrap().kind);
+        }
+    }
+    let n = kinds.len();
+    assert!(n >= 3, "{kinds:?}");
+    assert_eq!(kinds[n - 2], imurig_schemas::EventKind::Fault);
+    assert_eq!(kinds[n - 1], imurig_schemas::EventKind::SessionEnd);
+}
