@@ -333,3 +333,34 @@ fn windows_csv_marks_only_the_flagged_windows_and_exit_is_3() {
         ]
     );
 }
+
+#[test]
+fn an_empty_file_or_a_session_without_imu_samples_exits_2() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let out = dir.path().join("cal");
+    let empty = dir.path().join("empty.mcap");
+    std::fs::write(&empty, b"").expect("write");
+    let o = run(&["fit", s(&empty), "--out", s(&out)]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        text(&o.stderr).contains("empty.mcap"),
+        "{}",
+        text(&o.stderr)
+    );
+
+    let mut spec = SessionSpec::new("no-imu", 81);
+    spec.sensors.clear();
+    let p = write_session(&spec, &dir.path().join("no_imu.mcap"));
+    for args in [
+        vec!["fit", s(&p), "--out", s(&out)],
+        vec!["segments", s(&p)],
+    ] {
+        let o = run(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        let e = text(&o.stderr);
+        assert!(
+            e.contains("no_imu.mcap") && e.contains("no IMU topic"),
+            "{e}"
+        );
+    }
+}

@@ -35,6 +35,7 @@ pub mod signals;
 pub mod types;
 
 use std::collections::BTreeMap;
+use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use imurig_schemas::SessionReader;
@@ -136,6 +137,41 @@ fn compare_all(
     out
 }
 
+/// Fails with [`Error::BadSession`] when no sensor has a single sample (no IMU topic, or a
+/// file truncated before its first complete chunk).
+fn check_has_samples(
+    path: &Path,
+    reader: &SessionReader,
+    states: &BTreeMap<String, SensorState>,
+) -> Result<()> {
+    if states.values().any(|st| st.samples > 0) {
+        return Ok(());
+    }
+    let mut message = if states.is_empty() {
+        "expected IMU samples on /imu/<sensor_id> topics, got no IMU topic".to_owned()
+    } else {
+        format!(
+            "expected IMU samples, got none on {}",
+            states
+                .keys()
+                .map(|id| imurig_schemas::topics::imu(id))
+                .collect::<Vec<_>>()
+                .join(", ")
+        )
+    };
+    if let Some(t) = reader.truncated() {
+        let _ = write!(
+            message,
+            " (the file is truncated at byte {}: {})",
+            t.offset, t.reason
+        );
+    }
+    Err(Error::BadSession {
+        path: path.display().to_string(),
+        message,
+    })
+}
+
 /// Replays one session file.
 pub fn replay_session(path: &Path, opts: &ReplayOptions) -> Result<SessionReplay> {
     let mut reader = open_session(path)?;
@@ -171,6 +207,7 @@ pub fn replay_session(path: &Path, opts: &ReplayOptions) -> Result<SessionReplay
     } else {
         SegmentationUsed::Markers
     };
+    check_has_samples(path, &reader, &states)?;
     let marker_windows = pass.windows;
     let want_signals =
         opts.source != SegmentSource::Markers || segmentation != SegmentationUsed::Markers;
