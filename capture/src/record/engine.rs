@@ -296,13 +296,37 @@ impl<'a> Engine<'a> {
         let tol_y = 12.0 / self.axes.y.params().counts_per_degree;
         let what = format!("move to x {x_deg:.3} deg, y {y_deg:.3} deg");
         self.next_joint_ns = 0;
-        self.wait_until(&what, t + margin, |s| {
+        let waited = self.wait_until(&what, t + margin, |s| {
             let j = s.joints;
             (j.angle_deg[0] - x_deg).abs() <= tol_x
                 && (j.angle_deg[1] - y_deg).abs() <= tol_y
                 && j.rate_dps[0].abs() < 0.05
                 && j.rate_dps[1].abs() < 0.05
-        })?;
+        });
+        if let Err(Error::Timeout { .. }) = waited {
+            // Say where the axes are and what the drives report.
+            let j = self.joints.angle_deg;
+            let sx = self
+                .axes
+                .x
+                .status()
+                .map_or_else(|e| e.to_string(), |s| s.to_string());
+            let sy = self
+                .axes
+                .y
+                .status()
+                .map_or_else(|e| e.to_string(), |s| s.to_string());
+            return Err(Error::Protocol {
+                device: format!("axes x, y (line {})", self.rig.axes.x.line),
+                message: format!(
+                    "{what}: expected arrival within {:.1} s, encoders at x {:.3} deg, y {:.3} deg; drive status x {sx}, y {sy}",
+                    t + margin,
+                    j[0],
+                    j[1]
+                ),
+            });
+        }
+        waited?;
         let wait = Duration::from_secs_f64(margin.max(1.0));
         self.axes.x.wait_arrival(wait)?;
         self.axes.y.wait_arrival(wait)?;
