@@ -245,7 +245,14 @@ impl<'a> Engine<'a> {
                     timeout_ms: (timeout_s * 1e3) as u64,
                 });
             }
-            self.clock.tick(self.tick)?;
+            // Land the tick on the next encoder poll, so the joints keep their rate.
+            let until_poll = self.next_joint_ns.saturating_sub(self.now()?);
+            let dt = if until_poll > 0 {
+                self.tick.min(Duration::from_nanos(until_poll))
+            } else {
+                self.tick
+            };
+            self.clock.tick(dt)?;
             self.service()?;
         }
     }
