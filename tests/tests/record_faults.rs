@@ -121,3 +121,30 @@ fn disconnected_imu_is_a_fault() {
     assert!(fault_message(&events).contains("exls3-b"));
     assert_safe(&sim);
 }
+
+#[test]
+fn a_drive_line_that_stops_answering_is_a_fault_and_the_others_are_disabled() {
+    // The Z line goes silent during the static window at Z+ (Z is not spinning then).
+    let (out, sim, events) = run(r#"disconnects = [{ line = "z", at_s = 6.0 }]"#);
+    let fault = out.fault.clone().expect("a fault");
+    assert!(fault.contains("drive_z"), "{fault}");
+    assert!(fault_message(&events).contains("drive_z"));
+    // X and Y are reachable: stopped and disabled. Z cannot be told anything any more; the
+    // summary says the safe stop could not reach it.
+    let rig = sim.lock().unwrap();
+    for axis in ["x", "y"] {
+        assert!(
+            !rig.drive(axis).unwrap().motor.enabled,
+            "drive {axis} still enabled"
+        );
+    }
+    assert!(rig.drive("z").unwrap().motor.out_vel.abs() < 1.0);
+    assert!(
+        out.summary
+            .warnings
+            .iter()
+            .any(|w| w.contains("safe stop met errors") && w.contains("drive_z")),
+        "{:?}",
+        out.summary.warnings
+    );
+}
