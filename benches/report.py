@@ -33,6 +33,12 @@ def best(paths):
     return b
 
 
+def median_cpu(paths):
+    """Median of user + sys seconds over the runs."""
+    v = sorted(t["user"] + t["sys"] for t in (read_time(p) for p in paths) if t)
+    return v[len(v) // 2] if v else float("nan")
+
+
 def fit_agreement(py_json, fit_dir):
     """Largest |S_python - S_imurig| and |b_python - b_imurig| over the fits both made."""
     try:
@@ -90,7 +96,14 @@ def main():
             f"{base['wall']:.2f} s = {base_rate:.2f} M msg/s ({base['cpu']:.0f}% CPU)", "", None)
         row("analyzer end to end (`imurig-analyze fit`, all files)",
             f"{fit['wall']:.2f} s = {fit_rate:.2f} M msg/s", "", None)
-        row("analyzer / read limit throughput", f"{100 * ratio:.0f} %", ">= 70 %", ratio >= 0.70)
+        row("analyzer / read limit throughput (best wall times)", f"{100 * ratio:.0f} %", ">= 70 %",
+            ratio >= 0.70)
+        # Less sensitive to the load of a shared machine: CPU seconds per run (median).
+        cpu_b = median_cpu(glob.glob(f"{out}/baseline.*.time"))
+        cpu_f = median_cpu(glob.glob(f"{out}/fit.[0-9]*.time"))
+        row("read limit / analyzer CPU time (user+sys, median of runs)",
+            f"{cpu_b:.2f} s / {cpu_f:.2f} s = {100 * cpu_b / cpu_f:.0f} %", "(same, load-robust)",
+            None)
         row("analyzer peak memory (max RSS, all files)", f"{fit['rss_max_mb']:.1f} MB", "< 100 MB",
             fit["rss_max_mb"] < 100)
         row("analyzer CPU (all files)", f"{fit['cpu']:.0f} % (of 200 % on 2 cores)",

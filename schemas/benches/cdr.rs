@@ -32,10 +32,10 @@ fn cdr(c: &mut Criterion) {
         });
     });
     g.bench_function("decode_owned", |b| {
-        b.iter(|| Imu::from_cdr(black_box(&bytes)).map(|m| m.linear_acceleration.z))
+        b.iter(|| Imu::from_cdr(black_box(&bytes)).map(|m| m.linear_acceleration.z));
     });
     g.bench_function("decode_imu_sample", |b| {
-        b.iter(|| decode_imu_sample(black_box(&bytes)).map(|s| s.accel_mps2[2]))
+        b.iter(|| decode_imu_sample(black_box(&bytes)).map(|s| s.accel_mps2[2]));
     });
     g.finish();
 }
