@@ -213,6 +213,8 @@ fn a_session_without_events_falls_back_to_signals_and_says_so() {
     let dir = tmp();
     let mut spec = SessionSpec::new("archive", 3);
     spec.with_events = false;
+    // Receive times in bursts: the signal pass must use the regular device stamps.
+    spec.bursty_log_time = true;
     spec.sensors.truncate(1);
     let path = write_session(&spec, &dir.path().join("noev.mcap"));
     let r = replay_session(&path, &ReplayOptions::default()).expect("replay");

@@ -10,6 +10,7 @@ use rayon::prelude::*;
 use crate::fit::WindowMean;
 use crate::fit::gravity_norm::{GyroMotion, MotionCollector};
 use crate::pipeline::methods::relabel;
+use crate::replay::sensors::DeviceClock;
 use crate::replay::{SessionReplay, open_session};
 use crate::sample::Sample;
 use crate::segment::WindowKind;
@@ -24,6 +25,8 @@ fn session_motions(s: &SessionReplay) -> Result<BTreeMap<String, Vec<GyroMotion>
         .map(|(id, ws)| (id.to_owned(), MotionCollector::new(&ws)))
         .collect();
     let mut reader = open_session(&s.path).map_err(|e| e.to_string())?;
+    // Device stamps on the session clock: regular where receive times come in bursts.
+    let mut clocks: BTreeMap<String, DeviceClock> = BTreeMap::new();
     loop {
         let msg = match reader.next_message() {
             Ok(Some(m)) => m,
@@ -36,11 +39,9 @@ fn session_motions(s: &SessionReplay) -> Result<BTreeMap<String, Vec<GyroMotion>
             let x = msg
                 .imu_sample()
                 .map_err(|e| format!("{}: {e}", s.path.display()))?;
-            c.push(&Sample::new(
-                msg.log_time_ns as i64,
-                x.accel_mps2,
-                x.gyro_radps,
-            ));
+            let clock = clocks.entry(id.to_owned()).or_default();
+            let t = clock.time(x.stamp_ns(), msg.log_time_ns as i64);
+            c.push(&Sample::new(t, x.accel_mps2, x.gyro_radps));
         }
     }
     Ok(collectors

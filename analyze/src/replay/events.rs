@@ -161,10 +161,12 @@ impl MarkerPass {
         }
     }
 
+    #[allow(clippy::too_many_arguments)] // one sample and its context
     fn sample(
         slot: &mut Option<OpenWindow>,
         st: &SensorState,
         s: &Sample,
+        device_t_ns: i64,
         clipped: bool,
         gap: u64,
         opts: &ReplayOptions,
@@ -190,7 +192,7 @@ impl MarkerPass {
         if let Some(turn) = &mut entry.3
             && s.t_ns >= begin
         {
-            turn.push(s.t_ns, s.gyro);
+            turn.push(device_t_ns, s.gyro);
         }
     }
 }
@@ -218,14 +220,15 @@ pub fn run_marker_pass(
                     continue;
                 };
                 let sample = Sample::new(msg.log_time_ns as i64, s.accel_mps2, s.gyro_radps);
+                let device_t = st.clock.time(s.stamp_ns(), sample.t_ns);
                 let gap = st.sequence(msg.sequence);
                 st.samples += 1;
                 let clipped = st.is_clipped(&sample);
                 if clipped {
                     st.clipped += 1;
                 }
-                MarkerPass::sample(&mut open_static, st, &sample, clipped, gap, opts);
-                MarkerPass::sample(&mut open_spin, st, &sample, clipped, gap, opts);
+                MarkerPass::sample(&mut open_static, st, &sample, device_t, clipped, gap, opts);
+                MarkerPass::sample(&mut open_spin, st, &sample, device_t, clipped, gap, opts);
             }
             Some(TopicKind::SessionEvents) => {
                 let ev: SessionEvent = msg.decode()?;

@@ -129,10 +129,22 @@ fn compare_all(
                 .map(|w| to_window(&w.mean))
                 .collect::<Vec<_>>()
         };
-        out.insert(
-            id.clone(),
-            compare_windows(&pick(markers), &pick(signals), tolerance_ns),
-        );
+        // A signal window reaching beyond its marker window (rest before the begin marker,
+        // margins cut from the marker) is expected; only a signal window that starts later or
+        // ends earlier than the marker one says the marker claims rest or a steady spin where
+        // the signals disagree.
+        let d: Vec<_> = compare_windows(&pick(markers), &pick(signals), tolerance_ns)
+            .into_iter()
+            .filter(|d| match d {
+                crate::segment::Disagreement::Boundary {
+                    start_shift_ns,
+                    end_shift_ns,
+                    ..
+                } => *start_shift_ns > tolerance_ns || *end_shift_ns < -tolerance_ns,
+                _ => true,
+            })
+            .collect();
+        out.insert(id.clone(), d);
     }
     out
 }

@@ -26,6 +26,31 @@ pub fn gyro_range_label(dps: u16) -> String {
     }
 }
 
+/// Maps a sensor's device time stamps (`header.stamp`) onto the session clock: the offset of
+/// the first sample (log time minus stamp) is added to every stamp, and the result never goes
+/// backwards. Host receive times (MCAP log time) arrive in bursts when a serial driver reads
+/// several frames at once (intervals of 0, 10, 16 ms for a 100 Hz sensor), which looks like
+/// missing samples to a detector and jitters integrals; the device clock is regular. Used by
+/// the signal segmenter, the gravity-norm motions and the Ferraris turn integrals; marker
+/// windows select samples by log time, the clock of the events.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct DeviceClock {
+    offset_ns: Option<i64>,
+    last_ns: i64,
+}
+
+impl DeviceClock {
+    /// Session-clock time of a sample with device stamp `stamp_ns` received at `log_ns`.
+    pub fn time(&mut self, stamp_ns: i64, log_ns: i64) -> i64 {
+        let offset = *self
+            .offset_ns
+            .get_or_insert_with(|| log_ns.saturating_sub(stamp_ns));
+        let t = stamp_ns.saturating_add(offset).max(self.last_ns);
+        self.last_ns = t;
+        t
+    }
+}
+
 /// One sensor's running state.
 #[derive(Debug, Clone)]
 pub struct SensorState {
@@ -46,6 +71,8 @@ pub struct SensorState {
     pub clipped: u64,
     /// Samples whose sequence number went backwards (reordered or repeated).
     pub reordered: u64,
+    /// Device clock mapped onto the session clock.
+    pub clock: DeviceClock,
 }
 
 impl SensorState {
@@ -61,6 +88,7 @@ impl SensorState {
             dropped: 0,
             clipped: 0,
             reordered: 0,
+            clock: DeviceClock::default(),
         }
     }
 
@@ -115,6 +143,15 @@ mod tests {
         assert_eq!(s.sequence(1), 0);
         assert_eq!(s.reordered, 1);
         assert_eq!(s.dropped, 2);
+    }
+
+    #[test]
+    fn device_clock_follows_stamps_from_the_first_offset_and_never_goes_back() {
+        let mut c = DeviceClock::default();
+        assert_eq!(c.time(1_000, 5_000), 5_000);
+        assert_eq!(c.time(11_000, 5_000), 15_000); // burst: same log time, stamp advances
+        assert_eq!(c.time(21_000, 31_000), 25_000);
+        assert_eq!(c.time(20_000, 31_000), 25_000); // a stamp going back is held
     }
 
     #[test]

@@ -4,7 +4,8 @@
 //! the second routes the samples into the windows found with a [`WindowBinner`]. Memory is the
 //! segmenter's moving window plus the windows' accumulators.
 //!
-//! Times are MCAP log times (the session clock, as for markers). Signal windows carry no pose,
+//! Times are the sensors' device stamps mapped onto the session clock
+//! ([`super::sensors::DeviceClock`]): regular where the host receive times come in bursts. Signal windows carry no pose,
 //! so they have no rig references: they serve `gravity-norm` and the comparison with markers.
 
 use std::collections::BTreeMap;
@@ -102,11 +103,8 @@ pub fn run_signal_pass(
                 if gap > 0 {
                     seg.push_dropped(gap);
                 }
-                seg.push(&Sample::new(
-                    msg.log_time_ns as i64,
-                    s.accel_mps2,
-                    s.gyro_radps,
-                ))?;
+                let t = st.clock.time(s.stamp_ns(), msg.log_time_ns as i64);
+                seg.push(&Sample::new(t, s.accel_mps2, s.gyro_radps))?;
             }
             Some(TopicKind::SessionEvents) => {
                 let ev: SessionEvent = msg.decode().map_err(|e| schema_err(&path, &e))?;
@@ -165,7 +163,7 @@ fn bin_pass(
             let Some(st) = states.get_mut(id) else {
                 continue;
             };
-            let t = msg.log_time_ns as i64;
+            let t = st.clock.time(s.stamp_ns(), msg.log_time_ns as i64);
             let gap = st.sequence(msg.sequence);
             if gap > 0 {
                 bin.add_dropped(t, gap);

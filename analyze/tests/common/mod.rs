@@ -97,6 +97,9 @@ pub struct SessionSpec {
     pub range_change: Option<(usize, u16, u16)>,
     /// NaN accelerometer readings (count samples) in one static window of one sensor.
     pub nan: Option<Drop>,
+    /// Host receive times in 16 ms bursts (as a serial driver delivers them); header stamps
+    /// stay regular.
+    pub bursty_log_time: bool,
 }
 
 impl SessionSpec {
@@ -115,6 +118,7 @@ impl SessionSpec {
             drop: None,
             range_change: None,
             nan: None,
+            bursty_log_time: false,
         }
     }
 }
@@ -199,8 +203,14 @@ impl Gen<'_> {
                 [a[0], a[1], a[2]],
                 [g[0], g[1], g[2]],
             );
+            let burst = 16_000_000;
+            let log = if self.spec.bursty_log_time {
+                (self.t_ns / burst + 1) * burst
+            } else {
+                self.t_ns
+            };
             self.w
-                .write_imu(&s.id, self.t_ns as u64, seq, &imu)
+                .write_imu(&s.id, log as u64, seq, &imu)
                 .expect("write imu");
         }
         self.t_ns += self.period_ns();
