@@ -32,8 +32,7 @@ pub struct SimInclinometer {
 impl SimInclinometer {
     /// An inclinometer with a zero offset drawn from `rng`.
     pub fn new(cfg: &InclinometerConfig, latency_ns: u64, mut rng: ChaCha8Rng) -> Self {
-        let m = cfg.max_offset_deg;
-        let offset_deg = [rng.random_range(-m..=m), rng.random_range(-m..=m)];
+        let offset_deg = Self::draw_offset_deg(cfg, &mut rng);
         let stream_period_ns = period_ns(cfg.stream_hz);
         Self {
             cfg: cfg.clone(),
@@ -48,6 +47,20 @@ impl SimInclinometer {
             rng,
             line: String::with_capacity(40),
         }
+    }
+
+    /// The same inclinometer with its zero offset replaced (an offset drawn from a separate
+    /// truth seed, while `rng` of [`Self::new`] keeps driving the noise).
+    #[must_use]
+    pub fn with_offset_deg(mut self, offset_deg: [f64; 2]) -> Self {
+        self.offset_deg = offset_deg;
+        self
+    }
+
+    /// A zero offset drawn from `rng` as [`Self::new`] draws it.
+    pub fn draw_offset_deg(cfg: &InclinometerConfig, rng: &mut ChaCha8Rng) -> [f64; 2] {
+        let m = cfg.max_offset_deg;
+        [rng.random_range(-m..=m), rng.random_range(-m..=m)]
     }
 
     /// The true zero offset (deg) of the X and Y readings.

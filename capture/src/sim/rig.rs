@@ -138,16 +138,27 @@ impl SimRig {
         );
         let z = FaulhaberLine::new(vec![SimDrive::new("z", &cfg.z)], latency, sub_rng(seed, 2));
         let incl_latency = ns_from_s(cfg.faults.reply_delay_ms * 1e-3);
-        let incl = [
-            SimInclinometer::new(&cfg.inclinometer, incl_latency, sub_rng(seed, 3)),
-            SimInclinometer::new(&cfg.inclinometer, incl_latency, sub_rng(seed, 4)),
-        ];
+        // The sensors' truth comes from the truth seed (the run seed unless one is set),
+        // their noise from the run seed.
+        let truth_seed = cfg.truth_seed.unwrap_or(seed);
+        let incl = [3, 4].map(|tag| {
+            let dev = SimInclinometer::new(&cfg.inclinometer, incl_latency, sub_rng(seed, tag));
+            if cfg.truth_seed.is_some() {
+                let offset = SimInclinometer::draw_offset_deg(
+                    &cfg.inclinometer,
+                    &mut sub_rng(truth_seed, tag),
+                );
+                dev.with_offset_deg(offset)
+            } else {
+                dev
+            }
+        });
         let imus: Vec<SimImu> = cfg
             .imus
             .iter()
             .enumerate()
             .map(|(i, c)| {
-                let mut truth_rng = sub_rng(seed, 100 + i as u64);
+                let mut truth_rng = sub_rng(truth_seed, 100 + i as u64);
                 let model = ImuModel::new(c, &mut truth_rng, sub_rng(seed, 200 + i as u64));
                 // the format was checked by `validate`
                 let csv = c.csv.as_ref().and_then(|f| CsvWriter::new(f).ok());
@@ -621,5 +632,55 @@ impl SimHandle {
     /// Ground truth (a copy).
     pub fn truth(&self) -> Result<GroundTruth> {
         Ok(self.lock()?.truth().clone())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Two seconds of bytes from every IMU line of a rig built for (`truth_seed`, `seed`).
+    fn run(truth_seed: Option<u64>, seed: u64) -> (GroundTruth, Vec<Vec<u8>>) {
+        let mut cfg = SimRigConfig {
+            truth_seed,
+            ..SimRigConfig::default()
+        };
+        for imu in &mut cfg.imus {
+            imu.streaming_at_start = true;
+        }
+        let mut rig = SimRig::new(cfg, seed).unwrap();
+        rig.advance_to(2_000_000_000);
+        let bytes = (0..rig.imu_count())
+            .map(|i| rig.drain_host_bytes(LINE_IMU0 + i))
+            .collect();
+        (rig.truth().clone(), bytes)
+    }
+
+    #[test]
+    fn a_truth_seed_keeps_the_sensors_and_changes_the_noise() {
+        let (t1, b1) = run(Some(42), 1);
+        let (t2, b2) = run(Some(42), 2);
+        // Same hardware: every IMU's S, b, mounting, drift, and the inclinometer offsets.
+        assert_eq!(t1.imus, t2.imus);
+        assert_eq!(t1.rig, t2.rig);
+        assert_eq!((t1.seed, t2.seed), (1, 2));
+        // Different noise: the sample streams differ (same length, different bytes).
+        for (a, b) in b1.iter().zip(&b2) {
+            assert!(a.len() > 100, "{}", a.len());
+            assert_ne!(a, b);
+        }
+        // Without a truth seed the run seed draws the sensors too.
+        let (t3, _) = run(None, 1);
+        let (t4, _) = run(None, 2);
+        assert_ne!(t3.imus, t4.imus);
+        assert_ne!(
+            t3.rig.inclinometer_offsets_deg,
+            t4.rig.inclinometer_offsets_deg
+        );
+        // A truth seed equal to the run seed is the default rig.
+        let (t5, b5) = run(Some(1), 1);
+        let (_, b3) = run(None, 1);
+        assert_eq!(t5.imus, t3.imus);
+        assert_eq!(b5, b3);
     }
 }

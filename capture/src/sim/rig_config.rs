@@ -37,6 +37,11 @@ pub struct SimRigConfig {
     pub imus: Vec<SimImuConfig>,
     /// Fault injection.
     pub faults: SimFaults,
+    /// Seed of the "hardware": the IMUs' true `S`, `b`, mounting errors, clock drifts and
+    /// the inclinometers' zero offsets. `None` = the run seed (one seed drives everything).
+    /// With a fixed truth seed, rigs built with different run seeds hold the same sensors
+    /// while noise and positioning errors differ (repeated runs of one fleet).
+    pub truth_seed: Option<u64>,
 }
 
 /// One motorised axis. A given axis section must list every field (except the optional
@@ -288,6 +293,7 @@ impl Default for SimRigConfig {
                 },
             ],
             faults: SimFaults::default(),
+            truth_seed: None,
         }
     }
 }
