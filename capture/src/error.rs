@@ -69,4 +69,7 @@ pub enum Error {
     /// Writing the session failed.
     #[error(transparent)]
     Session(#[from] imurig_schemas::Error),
+    /// The analyzer failed on sessions this crate recorded (`demo`).
+    #[error("analysis: {0}")]
+    Analyze(#[from] imurig_analyze::Error),
 }

@@ -7,17 +7,19 @@
 //! - [`config`]: the rig configuration (TOML).
 //! - [`plan`]: calibration plans (built-in and TOML) and their duration estimate.
 //! - [`record`]: the recorder (execution engine, session logging, safety, summary).
+//! - [`demo`]: a simulated fleet recorded, fitted and reported in one command.
 //! - [`cli`]: the `imurig-capture` command line.
 //! - [`protocol`]: byte formats shared by the simulated devices and the drivers (one IRF1
 //!   codec for both sides).
 
+pub mod cli;
 pub mod config;
+pub mod demo;
 pub mod drivers;
 pub mod error;
 pub mod plan;
 pub mod protocol;
-pub mod sim;
 pub mod record;
-pub mod cli;
+pub mod sim;
 
 pub use error::{Error, Result};

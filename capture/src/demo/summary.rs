@@ -1,0 +1,187 @@
+//! The demo's closing summary: per sensor, instrument and range, the pooled fit's diagonal
+//! of `S` and its `b` (with the fit's standard errors) next to the simulator's truth, and the
+//! run-to-run standard deviation of the per-run fits (repeatability).
+//!
+//! The truth compared with is what the fit can see: the fit knows only the nominal mounting,
+//! so the effective `S` is `S_true * sensor_from_fixture_true * nominal^T` (the mounting
+//! error, 0.1 deg per axis, appears as misalignment; it changes the diagonal only to second
+//! order).
+
+use std::fmt::Write as _;
+
+use imurig_analyze::Instrument;
+use imurig_analyze::pipeline::FitReport;
+use nalgebra::Matrix3;
+
+use crate::sim::GroundTruth;
+
+/// One compared entry (a diagonal element of `S` or a component of `b`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct EntryCompare {
+    /// `Sxx`, `bx`, ...
+    pub name: String,
+    /// Pooled fit, SI.
+    pub fit: f64,
+    /// Its reported standard error, SI.
+    pub std: f64,
+    /// The simulator's value (effective `S`, true `b`), SI.
+    pub truth: f64,
+    /// Sample standard deviation of the per-run fits (None with fewer than two runs), SI.
+    pub run_std: Option<f64>,
+}
+
+impl EntryCompare {
+    /// `|fit - truth|` in reported standard errors.
+    pub fn z(&self) -> f64 {
+        if self.std > 0.0 {
+            (self.fit - self.truth).abs() / self.std
+        } else {
+            f64::INFINITY
+        }
+    }
+}
+
+/// One sensor, instrument and range.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GroupCompare {
+    /// Sensor id.
+    pub sensor_id: String,
+    /// Instrument.
+    pub instrument: Instrument,
+    /// Range label.
+    pub range: String,
+    /// Windows in the pooled fit.
+    pub windows: usize,
+    /// Runs with a per-run fit of this group.
+    pub runs: usize,
+    /// `Sxx, Syy, Szz, bx, by, bz`.
+    pub entries: Vec<EntryCompare>,
+}
+
+fn mat(m: &[[f64; 3]; 3]) -> Matrix3<f64> {
+    Matrix3::from_fn(|i, j| m[i][j])
+}
+
+fn sample_std(v: &[f64]) -> Option<f64> {
+    if v.len() < 2 {
+        return None;
+    }
+    let n = v.len() as f64;
+    let mean = v.iter().sum::<f64>() / n;
+    Some((v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt())
+}
+
+/// Compares the pooled fits with the truth and the per-run fits with each other. Groups
+/// without a truth entry (a sensor the simulator does not know) are left out.
+pub fn compare(
+    pooled: &FitReport,
+    per_run: &[FitReport],
+    truth: &GroundTruth,
+) -> Vec<GroupCompare> {
+    let mut out = Vec::new();
+    for f in &pooled.fits {
+        let c = &f.calibration;
+        let Some(imu) = truth.imu(&c.sensor_id) else {
+            continue;
+        };
+        let ranges = match c.instrument {
+            Instrument::Accelerometer => &imu.accel,
+            Instrument::Gyroscope => &imu.gyro,
+        };
+        let Some(rt) = ranges.iter().find(|r| r.label == c.range) else {
+            continue;
+        };
+        let eff = mat(&rt.s)
+            * mat(&imu.sensor_from_fixture)
+            * mat(&imu.nominal_sensor_from_fixture).transpose();
+        let runs: Vec<_> = per_run
+            .iter()
+            .filter_map(|r| r.fits.iter().find(|g| g.key == f.key))
+            .map(|g| &g.calibration)
+            .collect();
+        let mut entries = Vec::with_capacity(6);
+        for (k, axis) in ["x", "y", "z"].iter().enumerate() {
+            let vals: Vec<f64> = runs.iter().map(|r| r.s[k][k]).collect();
+            entries.push(EntryCompare {
+                name: format!("S{axis}{axis}"),
+                fit: c.s[k][k],
+                std: c.s_std[k][k],
+                truth: eff[(k, k)],
+                run_std: sample_std(&vals),
+            });
+        }
+        for (k, axis) in ["x", "y", "z"].iter().enumerate() {
+            let vals: Vec<f64> = runs.iter().map(|r| r.b[k]).collect();
+            entries.push(EntryCompare {
+                name: format!("b{axis}"),
+                fit: c.b[k],
+                std: c.b_std[k],
+                truth: rt.b[k],
+                run_std: sample_std(&vals),
+            });
+        }
+        out.push(GroupCompare {
+            sensor_id: c.sensor_id.clone(),
+            instrument: c.instrument,
+            range: c.range.clone(),
+            windows: c.windows_used,
+            runs: runs.len(),
+            entries,
+        });
+    }
+    out
+}
+
+/// Display scale and unit of `b`: mg for the accelerometer, deg/s for the gyroscope.
+fn b_display(i: Instrument) -> (f64, &'static str) {
+    match i {
+        Instrument::Accelerometer => (1e3 / crate::protocol::irf1::G0, "mg"),
+        Instrument::Gyroscope => (180.0 / std::f64::consts::PI, "deg/s"),
+    }
+}
+
+/// The summary as text: one block per group, one line per entry.
+pub fn render(groups: &[GroupCompare]) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "fitted (pooled over the runs, +/- reported standard error) vs the simulator's truth; \
+         run-to-run = std of the per-run fits"
+    );
+    for g in groups {
+        let inst = match g.instrument {
+            Instrument::Accelerometer => "accelerometer",
+            Instrument::Gyroscope => "gyroscope",
+        };
+        let _ = writeln!(
+            s,
+            "{} {inst} {}: {} windows, {} run(s)",
+            g.sensor_id, g.range, g.windows, g.runs
+        );
+        let _ = writeln!(
+            s,
+            "  {:<4} {:>24} {:>12} {:>8} {:>12}",
+            "", "fitted", "true", "|d|/std", "run-to-run"
+        );
+        let (scale, unit) = b_display(g.instrument);
+        for e in &g.entries {
+            let (k, u) = if e.name.starts_with('S') {
+                (1.0, "")
+            } else {
+                (scale, unit)
+            };
+            let run = e
+                .run_std
+                .map_or_else(|| "-".to_owned(), |v| format!("{:.6}", v * k));
+            let fitted = format!("{:+.6} +/- {:.6}", e.fit * k, e.std * k);
+            let _ = writeln!(
+                s,
+                "  {:<4} {fitted:>24} {:>+12.6} {:>8.1} {run:>12} {u}",
+                e.name,
+                e.truth * k,
+                e.z()
+            );
+        }
+    }
+    s
+}
