@@ -8,8 +8,9 @@
 //! gyroscope fits get the same horizontal Earth-rate floor as `imurig-analyze fit` (see
 //! [`crate::pipeline`]), so the report's per-session fits match the fit command's.
 //!
-//! The replay keeps no samples (memory is bounded by the number of windows), so it provides no
-//! time series: reports made from session files have no timeline plots yet.
+//! The replay keeps no samples (memory is bounded by the number of windows), so the time
+//! series of the timeline plots come from a second, decimating pass over each file
+//! ([`add_timelines`], see [`crate::report::timeline`]).
 
 use std::path::PathBuf;
 
@@ -149,4 +150,32 @@ pub fn replay_inputs(paths: &[PathBuf], progress: bool) -> Result<(ReportInput, 
     pb.finish_and_clear();
     sessions.sort_by(|a, b| (&a.session_id, &a.path).cmp(&(&b.session_id, &b.path)));
     Ok((from_replays(&sessions), gyro_options(&sessions)))
+}
+
+/// Adds one timeline per session file (in parallel, in input order), showing the first IMU in
+/// id order; a file whose timeline cannot be read gets a note instead.
+pub fn add_timelines(input: &mut ReportInput, paths: &[PathBuf]) {
+    use rayon::prelude::*;
+    let results: Vec<_> = paths
+        .par_iter()
+        .map(|p| {
+            crate::report::timeline::collect_timeline(
+                p,
+                None,
+                crate::report::timeline::TARGET_POINTS,
+            )
+        })
+        .collect();
+    let mut timelines = Vec::new();
+    for (p, r) in paths.iter().zip(results) {
+        match r {
+            Ok(Some(t)) => timelines.push(t),
+            Ok(None) => {}
+            Err(e) => input
+                .notes
+                .push(format!("{}: no timeline: {e}", p.display())),
+        }
+    }
+    timelines.sort_by(|a, b| a.session.cmp(&b.session));
+    input.timelines.extend(timelines);
 }

@@ -6,6 +6,8 @@
 //! - [`input`]: what the report reads ([`SessionWindows`] per session/sensor/instrument/range,
 //!   optional [`TimelineSeries`], calibrations from `fit`), JSON and fit-directory loading.
 //! - [`from_replay`]: session files through the replay into [`ReportInput`].
+//! - [`timeline`]: a decimating second pass over each session file for the timeline plot
+//!   (joint angles, inclinometers, one IMU's norms, the event windows; about 2000 points).
 //! - [`analysis`]: per-session fits, repeatability, pooled fit, percent errors.
 //! - [`spec`]: the tolerance spec (default `analyze/assets/spec_default.toml`).
 //! - [`tables`], [`table`]: the tables and their CSV / Markdown / HTML renderings.
@@ -40,6 +42,7 @@ pub mod input;
 pub mod spec;
 pub mod table;
 pub mod tables;
+pub mod timeline;
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -211,7 +214,9 @@ pub fn run_report(args: &ReportArgs) -> Result<ReportSummary> {
     let (replayed, rig_gyro) = if mcap.is_empty() {
         (ReportInput::default(), RigOptions::default())
     } else {
-        from_replay::replay_inputs(&mcap, !args.quiet)?
+        let (mut input, opts) = from_replay::replay_inputs(&mcap, !args.quiet)?;
+        from_replay::add_timelines(&mut input, &mcap);
+        (input, opts)
     };
     run_report_inner(args, replayed, rig_gyro)
 }
