@@ -90,8 +90,28 @@ fn report_from_session_files_matches_the_fit_command_per_session() {
             .filter(|r| r[3] == "run1")
             .all(|r| r[13] == "fit on run2+run3")
     );
+    // Session files get timelines from a second, decimating pass: one plot per session.
     let html = std::fs::read_to_string(&summary.html).unwrap();
-    assert!(html.contains("No time series were given"));
+    assert!(!html.contains("No time series were given"));
+    for id in ["run1", "run2", "run3"] {
+        let svg = summary
+            .plots
+            .iter()
+            .find(|p| {
+                let name = p.file_name().unwrap().to_string_lossy();
+                name.starts_with(&format!("timeline_{id}")) && name.ends_with(".svg")
+            })
+            .unwrap_or_else(|| panic!("no timeline plot of {id}: {:?}", summary.plots));
+        let text = std::fs::read_to_string(svg).unwrap();
+        assert!(text.contains("|accel|") && text.contains("|gyro|"));
+        assert!(html.contains(&format!("Session {id} (")));
+    }
+    assert!(
+        !summary
+            .notes
+            .iter()
+            .any(|n| n.contains("timeline plots omitted"))
+    );
 }
 
 #[test]
