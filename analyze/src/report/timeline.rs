@@ -31,8 +31,9 @@ use crate::segment::WindowKind;
 /// Points kept per session (at most).
 pub const TARGET_POINTS: usize = 2000;
 
-/// A joint turning faster than this (deg/s) is left out of its angle series (the Z spins).
-pub const FAST_JOINT_DPS: f64 = 90.0;
+/// The `z` joint turning faster than this (deg/s) is left out of its angle series (spins and
+/// their ramps): the panel shows where Z stands.
+pub const FAST_JOINT_DPS: f64 = 5.0;
 
 /// Standard gravity for the norm in g, m/s^2.
 const G0: f64 = 9.80665;
