@@ -138,8 +138,10 @@ def main():
     # simulator
     sp = r.get("sim_speedup", "")
     if sp:
-        row("simulator fast mode, 8 IMUs at 1 kHz + drives + inclinometers",
-            f"{float(sp):.0f}x real time", ">= 200x", float(sp) >= 200)
+        cpu = r.get("sim_cpu_s")
+        by_cpu = f"; 60 s / {float(cpu):.2f} CPU s = {60 / float(cpu):.0f}x" if cpu else ""
+        row("simulator fast mode, 8 IMUs at 1 kHz + drives + inclinometers (best of runs)",
+            f"{float(sp):.0f}x real time{by_cpu}", ">= 200x", float(sp) >= 200)
     # recorder
     rt = read_time(f"{out}/recorder/record.time")
     if rt and "recorder_samples" in r:

@@ -143,9 +143,18 @@ fi
 # --- simulator --------------------------------------------------------------------------
 note "simulator speed, 8 IMUs at 1 kHz (load $(load))"
 put load_sim "$(load)"
-cargo test --release --quiet -p imurig-capture --test sim_speed -- --ignored --nocapture \
-    eight_imus_at_1khz >"$out/sim_speed.txt" 2>&1 || true
-put sim_speedup "$(sed -n 's/.*speed-up: \([0-9.]*\)x.*/\1/p' "$out/sim_speed.txt" | head -1)"
+# The ignored test of capture/tests/sim_speed.rs, run BENCH_REPS times (it measures 60 s of
+# virtual time in about a second of wall time, so one run is at the mercy of the load); the
+# best wall-clock speed-up is reported, and 60 s / CPU seconds of the process as well.
+sim_test="$(cargo test --release -p imurig-capture --test sim_speed --no-run 2>&1 |
+    sed -n 's|.*(\(.*target/release/deps/sim_speed-[0-9a-f]*\)).*|\1|p' | tail -1)"
+rm -f "$out"/sim_speed.*
+for i in $(seq "$reps"); do
+    timed "$out/sim_speed.$i.time" "$sim_test" --ignored --nocapture eight_imus_at_1khz \
+        >"$out/sim_speed.$i.txt" 2>&1 || true
+done
+put sim_speedup "$(sed -n 's/.*speed-up: \([0-9.]*\)x.*/\1/p' "$out"/sim_speed.*.txt | sort -g | tail -1)"
+put sim_cpu_s "$(for f in "$out"/sim_speed.*.time; do tail -1 "$f" | awk '{print $2 + $3}'; done | sort -g | head -1)"
 
 # --- bench time -------------------------------------------------------------------------
 "$capture" plan "$here/data/eleven-two-rates.toml" --rig "$rig8" >"$out/plan-eleven-two-rates.txt"
