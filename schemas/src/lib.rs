@@ -74,7 +74,9 @@ pub use messages::{
     Message, PlanStep, Quaternion, SerialTraffic, SessionEvent, Temperature, Time, Vector3,
     decode_imu_sample,
 };
-pub use metadata::{ImuRecord, MetadataMap, RigRecord, SessionRecord, SiteRecord, Source};
+pub use metadata::{
+    ImuRecord, MetadataMap, RigGeometry, RigRecord, SessionRecord, SiteRecord, Source,
+};
 pub use reader::{AttachmentInfo, ChannelInfo, RawMessage, SessionReader, TruncationInfo};
 pub use version::{FORMAT_VERSION, FormatVersion};
 pub use writer::{SessionWriter, WriterOptions};

@@ -67,6 +67,18 @@ pub mod keys {
         pub const JOINTS: &str = "joints";
         /// The whole rig TOML.
         pub const CONFIG_TOML: &str = "config_toml";
+        /// (1.1, optional) Standard deviation of a common rotation of the reference frame
+        /// (the level the fork inclinometer sets at home), degrees per axis.
+        pub const FRAME_STD_DEG: &str = "frame_std_deg";
+        /// (1.1, optional) Standard deviation of the spin (Z) axis direction relative to the
+        /// gravity frame (base tilt, Z non-orthogonality not measured), degrees per axis.
+        pub const SPIN_AXIS_STD_DEG: &str = "spin_axis_std_deg";
+        /// (1.1, optional) Standard deviation of each pose's own, independent pointing error
+        /// (positioning tolerance, backlash), degrees.
+        pub const POINTING_STD_DEG: &str = "pointing_std_deg";
+        /// (1.1, optional) The recorder writes `SPIN_BEGIN` this many seconds after Z reached
+        /// the commanded rate: the spin window holds no ramp, readers need no ramp margin.
+        pub const SPIN_SETTLED_S: &str = "spin_settled_s";
     }
     /// Keys of `imurig.imu.<sensor_id>`.
     pub mod imu {
@@ -297,6 +309,67 @@ impl RigRecord {
     }
 }
 
+/// The optional geometry keys of `imurig.rig` (format 1.1): the rig's stated uncertainty of
+/// its reference geometry and its window-marker policy. A 1.0 file has none of them: every
+/// field is `None` and readers apply their defaults.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct RigGeometry {
+    /// [`keys::rig::FRAME_STD_DEG`].
+    pub frame_std_deg: Option<f64>,
+    /// [`keys::rig::SPIN_AXIS_STD_DEG`].
+    pub spin_axis_std_deg: Option<f64>,
+    /// [`keys::rig::POINTING_STD_DEG`].
+    pub pointing_std_deg: Option<f64>,
+    /// [`keys::rig::SPIN_SETTLED_S`].
+    pub spin_settled_s: Option<f64>,
+}
+
+impl RigGeometry {
+    /// The keys that are set, to merge into the `imurig.rig` map.
+    pub fn to_map(&self) -> MetadataMap {
+        use keys::rig as k;
+        let mut m = MetadataMap::new();
+        for (key, v) in [
+            (k::FRAME_STD_DEG, self.frame_std_deg),
+            (k::SPIN_AXIS_STD_DEG, self.spin_axis_std_deg),
+            (k::POINTING_STD_DEG, self.pointing_std_deg),
+            (k::SPIN_SETTLED_S, self.spin_settled_s),
+        ] {
+            if let Some(v) = v {
+                put(&mut m, key, v);
+            }
+        }
+        m
+    }
+
+    /// Reads the keys from an `imurig.rig` map; a missing key is `None`, a key that is not a
+    /// finite, non-negative number is an error.
+    pub fn from_map(m: &MetadataMap) -> Result<Self> {
+        use keys::rig as k;
+        let opt = |key: &str| -> Result<Option<f64>> {
+            if !m.contains_key(key) {
+                return Ok(None);
+            }
+            let v: f64 = parse(m, names::RIG, key)?;
+            if v.is_finite() && v >= 0.0 {
+                Ok(Some(v))
+            } else {
+                Err(Error::Metadata {
+                    record: names::RIG.to_owned(),
+                    key: key.to_owned(),
+                    message: format!("expected a finite number >= 0, got {v}"),
+                })
+            }
+        };
+        Ok(Self {
+            frame_std_deg: opt(k::FRAME_STD_DEG)?,
+            spin_axis_std_deg: opt(k::SPIN_AXIS_STD_DEG)?,
+            pointing_std_deg: opt(k::POINTING_STD_DEG)?,
+            spin_settled_s: opt(k::SPIN_SETTLED_S)?,
+        })
+    }
+}
+
 /// `imurig.imu.<sensor_id>`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ImuRecord {
@@ -386,7 +459,7 @@ mod tests {
             source: Source::Sim,
         };
         let m = s.to_map();
-        assert_eq!(m[keys::session::FORMAT_VERSION], "1.0");
+        assert_eq!(m[keys::session::FORMAT_VERSION], "1.1");
         assert_eq!(SessionRecord::from_map(&m).unwrap(), s);
         let site = SiteRecord {
             gravity_mps2: 9.80665,
@@ -399,6 +472,23 @@ mod tests {
             config_toml: "a = 1\n".into(),
         };
         assert_eq!(RigRecord::from_map(&rig.to_map()).unwrap(), rig);
+        // A 1.0 rig record has no geometry keys: all None.
+        assert_eq!(
+            RigGeometry::from_map(&rig.to_map()).unwrap(),
+            RigGeometry::default()
+        );
+        let geo = RigGeometry {
+            frame_std_deg: Some(0.03),
+            spin_axis_std_deg: Some(0.05),
+            pointing_std_deg: None,
+            spin_settled_s: Some(1.0),
+        };
+        let mut m = rig.to_map();
+        m.extend(geo.to_map());
+        assert_eq!(RigRecord::from_map(&m).unwrap(), rig);
+        assert_eq!(RigGeometry::from_map(&m).unwrap(), geo);
+        m.insert(keys::rig::FRAME_STD_DEG.into(), "-1".into());
+        assert!(RigGeometry::from_map(&m).is_err());
         let imu = ImuRecord {
             model: "MPU-9150".into(),
             serial: "42".into(),

@@ -22,7 +22,9 @@ use mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
 
 use crate::error::{Error, Result};
 use crate::messages::{ImuSample, Message, decode_imu_sample};
-use crate::metadata::{ImuRecord, MetadataMap, RigRecord, SessionRecord, SiteRecord, keys, names};
+use crate::metadata::{
+    ImuRecord, MetadataMap, RigGeometry, RigRecord, SessionRecord, SiteRecord, keys, names,
+};
 use crate::version::{FORMAT_VERSION, FormatVersion};
 use crate::writer::{MESSAGE_ENCODING, PROFILE};
 
@@ -580,6 +582,13 @@ impl SessionReader {
     /// The `imurig.rig` record, parsed.
     pub fn rig(&self) -> Result<RigRecord> {
         RigRecord::from_map(self.required(names::RIG)?)
+    }
+
+    /// The optional geometry keys of the `imurig.rig` record (format 1.1); all `None` for a
+    /// 1.0 file or a session without a rig record.
+    pub fn rig_geometry(&self) -> Result<RigGeometry> {
+        self.metadata(names::RIG)
+            .map_or_else(|| Ok(RigGeometry::default()), RigGeometry::from_map)
     }
 
     /// Every `imurig.imu.<sensor_id>` record, parsed, by sensor id.

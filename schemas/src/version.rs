@@ -13,8 +13,9 @@ pub struct FormatVersion {
     pub minor: u32,
 }
 
-/// The version this crate writes: 1.0.
-pub const FORMAT_VERSION: FormatVersion = FormatVersion { major: 1, minor: 0 };
+/// The version this crate writes: 1.1 (1.1 added the optional geometry keys of `imurig.rig`;
+/// 1.0 files read the same, with those keys missing).
+pub const FORMAT_VERSION: FormatVersion = FormatVersion { major: 1, minor: 1 };
 
 impl FormatVersion {
     /// Parses `major.minor`.
@@ -44,8 +45,9 @@ mod tests {
 
     #[test]
     fn parse_and_display() {
-        assert_eq!(FormatVersion::parse("1.0"), Some(FORMAT_VERSION));
-        assert_eq!(FORMAT_VERSION.to_string(), "1.0");
+        assert_eq!(FormatVersion::parse("1.1"), Some(FORMAT_VERSION));
+        assert_eq!(FORMAT_VERSION.to_string(), "1.1");
+        assert!(FormatVersion::parse("1.0").unwrap().is_readable());
         assert_eq!(
             FormatVersion::parse("2.13"),
             Some(FormatVersion {

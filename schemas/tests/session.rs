@@ -80,7 +80,7 @@ fn every_type_survives_a_file() {
     write_all_types(&path);
     let mut r = SessionReader::open(&path).unwrap();
     assert!(r.truncated().is_none());
-    assert_eq!(r.format_version().to_string(), "1.0");
+    assert_eq!(r.format_version().to_string(), "1.1");
     assert_eq!(r.profile(), "ros2");
     assert!(r.library().starts_with("imurig-schemas "));
     assert_eq!(r.session().unwrap(), support::session_record());
