@@ -35,9 +35,10 @@
 //! # Model
 //! `raw_SI = S * true_SI + b + noise (+ slow bias processes)`, then
 //! `counts = round(raw_SI * counts_per_SI)` clipped to the ADC range, with `S` and `b` drawn
-//! per seed and per full-scale range. `true` is the specific force
-//! `sensor_from_world * ((0, 0, g_local) + w x (w x r) + alpha x r)` and the rate
-//! `sensor_from_world * (w_fork + earth_rate)`. [`SimRig::expected_raw`] gives the
+//! per seed and per full-scale range (from [`SimRigConfig::truth_seed`] when set, so that
+//! rigs built with different run seeds hold the same sensors with different noise). `true`
+//! is the specific force `sensor_from_world * ((0, 0, g_local) + w x (w x r) + alpha x r)`
+//! and the rate `sensor_from_world * (w_fork + earth_rate)`. [`SimRig::expected_raw`] gives the
 //! noiseless expectation at a pose and the noise the model predicts, for tests and for
 //! validating the analyzer.
 //!
