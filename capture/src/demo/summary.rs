@@ -183,5 +183,11 @@ pub fn render(groups: &[GroupCompare]) -> String {
             );
         }
     }
+    let _ = writeln!(
+        s,
+        "|d|/std above 3 is expected here: the standard errors are white noise only; the rig's \
+         geometry (base tilt, axis non-orthogonality, inclinometer offsets: a few 0.01 deg) \
+         and the sensors' slow bias processes (the truth is the constant part of b) are not in them"
+    );
     s
 }
