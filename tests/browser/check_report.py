@@ -10,7 +10,10 @@ Checks, each of which can fail:
 Prints 'N passed, M failed' and exits non-zero when anything failed.
 """
 
+import struct
 import sys
+import xml.etree.ElementTree as ET
+import zlib
 from pathlib import Path
 
 from playwright.sync_api import sync_playwright
@@ -25,6 +28,42 @@ ARGS = [
     "--disable-component-update",
     "--disable-sync",
 ]
+
+
+def png_problem(path: Path) -> str | None:
+    """Strict PNG check: signature, every chunk's CRC, IHDR first, IEND last, IDAT inflates."""
+    data = path.read_bytes()
+    if data[:8] != b"\x89PNG\r\n\x1a\n":
+        return "bad signature"
+    pos, names, idat = 8, [], b""
+    while pos + 12 <= len(data):
+        (length,) = struct.unpack(">I", data[pos : pos + 4])
+        name = data[pos + 4 : pos + 8]
+        body = data[pos + 8 : pos + 8 + length]
+        if len(body) != length or pos + 12 + length > len(data):
+            return f"chunk {name!r} truncated"
+        (crc,) = struct.unpack(">I", data[pos + 8 + length : pos + 12 + length])
+        if zlib.crc32(name + body) != crc:
+            return f"chunk {name!r} CRC mismatch"
+        names.append(name)
+        if name == b"IDAT":
+            idat += body
+        pos += 12 + length
+    if not names or names[0] != b"IHDR" or names[-1] != b"IEND":
+        return f"chunks {names[:3]}...{names[-1:]} (want IHDR first, IEND last)"
+    try:
+        zlib.decompress(idat)
+    except zlib.error as e:
+        return f"image data does not inflate: {e}"
+    return None
+
+
+def svg_problem(path: Path) -> str | None:
+    try:
+        root = ET.parse(path).getroot()
+    except ET.ParseError as e:
+        return f"not XML: {e}"
+    return None if root.tag.endswith("svg") else f"root element {root.tag}"
 
 
 def main() -> int:
@@ -82,19 +121,32 @@ def main() -> int:
             (report_dir / "plots").glob("*.svg")
         )
         check(len(plots) > 0, "plots directory has plot files")
-        for plot in plots:
+        # Load every plot file as an <img> from a file:// page next to them (a blank page
+        # may not load local files), and wait for each to decode.
+        probe = report_dir / ".image_check.html"
+        probe.write_text(
+            "<html><body>"
+            + "".join(f'<img src="plots/{q.name}">' for q in plots)
+            + "</body></html>"
+        )
+        try:
             problems.clear()
             img = browser.new_page()
             img.on("console", lambda m: problems.append(m.text) if m.type == "error" else None)
-            img.set_content(f'<img id="p" src="{plot.as_uri()}">')
+            img.goto(probe.as_uri())
             img.wait_for_load_state("load")
-            w = img.evaluate(
-                "() => new Promise(r => { const i = document.getElementById('p');"
-                " if (i.complete) r(i.naturalWidth);"
-                " else { i.onload = () => r(i.naturalWidth); i.onerror = () => r(0); } })"
+            widths = img.evaluate(
+                "() => Promise.all([...document.images].map(i => i.decode()"
+                ".then(() => i.naturalWidth, () => 0)))"
             )
-            check(w > 0 and not problems, f"{plot.name} is a valid image (width {w}, {problems})")
             img.close()
+        finally:
+            probe.unlink()
+        check(not problems, f"plot files load without console errors: {problems}")
+        for plot, w in zip(plots, widths):
+            check(w > 0, f"{plot.name} decodes in Chromium (width {w})")
+            problem = png_problem(plot) if plot.suffix == ".png" else svg_problem(plot)
+            check(problem is None, f"{plot.name} is a well-formed file: {problem}")
         browser.close()
 
     print(f"{passed} passed, {failed} failed")
