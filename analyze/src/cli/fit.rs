@@ -9,7 +9,7 @@ use rayon::prelude::*;
 use crate::cli::{EXIT_INCOMPLETE, EXIT_OK, MethodArg, WindowArgs, check_inputs};
 use crate::error::Result;
 use crate::output::{fit_table, write_outputs};
-use crate::pipeline::{FitOptions, fit_replays};
+use crate::pipeline::{FitOptions, GeometryOverride, fit_replays};
 use crate::replay::{SegmentSource, SessionReplay, replay_session};
 
 /// Arguments of `fit`.
@@ -43,9 +43,32 @@ pub struct FitArgs {
         value_name = "N"
     )]
     pub turns: f64,
+    /// `rig`: standard deviation of a rotation of the reference frame common to all windows,
+    /// degrees per axis (overrides the sessions' `frame_std_deg`; imports state none: 0).
+    #[arg(long, value_name = "DEG")]
+    pub frame_std_deg: Option<f64>,
+    /// `rig`: standard deviation of the spin axis against the gravity frame, degrees per axis
+    /// (gyroscope only; overrides the sessions' `spin_axis_std_deg`).
+    #[arg(long, value_name = "DEG")]
+    pub spin_axis_std_deg: Option<f64>,
+    /// `rig`: standard deviation of each pose's independent pointing error, degrees
+    /// (overrides the sessions' `pointing_std_deg`).
+    #[arg(long, value_name = "DEG")]
+    pub pointing_std_deg: Option<f64>,
     /// Margins and threads.
     #[command(flatten)]
     pub window: WindowArgs,
+}
+
+fn std_deg(v: Option<f64>, name: &str) -> Result<Option<f64>> {
+    match v {
+        Some(d) if !(d.is_finite() && d >= 0.0) => Err(crate::error::Error::InvalidInput {
+            name: name.to_owned(),
+            expected: "a finite number of degrees >= 0".to_owned(),
+            got: d.to_string(),
+        }),
+        v => Ok(v),
+    }
 }
 
 fn progress(n: usize) -> Option<indicatif::ProgressBar> {
@@ -70,6 +93,11 @@ pub fn run_fit(a: &FitArgs) -> Result<u8> {
         method: a.method.into(),
         replay,
         ferraris_turns: [a.turns; 3],
+        geometry: GeometryOverride {
+            frame_std_deg: std_deg(a.frame_std_deg, "--frame-std-deg")?,
+            spin_axis_std_deg: std_deg(a.spin_axis_std_deg, "--spin-axis-std-deg")?,
+            pointing_std_deg: std_deg(a.pointing_std_deg, "--pointing-std-deg")?,
+        },
         ..FitOptions::default()
     };
     let pb = progress(a.sessions.len());

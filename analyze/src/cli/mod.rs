@@ -110,9 +110,10 @@ pub struct WindowArgs {
     /// Seconds cut from the start of a static window (settling after the move).
     #[arg(long, default_value_t = 1.0, value_name = "S")]
     pub settle_s: f64,
-    /// Seconds cut from the start of a spin window (ramp to the commanded rate).
-    #[arg(long, default_value_t = 2.0, value_name = "S")]
-    pub ramp_s: f64,
+    /// Seconds cut from the start of a spin window (ramp to the commanded rate) [default: 2;
+    /// 0 for recorder sessions, whose SPIN_BEGIN already follows the ramp and settle time].
+    #[arg(long, value_name = "S")]
+    pub ramp_s: Option<f64>,
     /// Seconds cut from the end of every window.
     #[arg(long, default_value_t = 0.2, value_name = "S")]
     pub tail_s: f64,
@@ -144,7 +145,10 @@ impl WindowArgs {
             ..ReplayOptions::default()
         };
         o.margins.static_settle_ns = ns(self.settle_s, "--settle-s")?;
-        o.margins.spin_ramp_ns = ns(self.ramp_s, "--ramp-s")?;
+        if let Some(r) = self.ramp_s {
+            o.margins.spin_ramp_ns = ns(r, "--ramp-s")?;
+            o.spin_ramp_from_session = false;
+        }
         o.margins.static_tail_ns = ns(self.tail_s, "--tail-s")?;
         o.margins.spin_tail_ns = o.margins.static_tail_ns;
         o.margins.min_duration_ns = ns(self.min_window_s, "--min-window-s")?;

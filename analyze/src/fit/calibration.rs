@@ -109,8 +109,37 @@ pub struct Calibration {
     pub sessions: Vec<String>,
     /// Version of this crate.
     pub software_version: String,
-    /// 12x12 covariance, order: `S` row-major, then `b`.
+    /// 12x12 covariance, order: `S` row-major, then `b` (the total uncertainty).
     pub covariance: Vec<Vec<f64>>,
+    /// `rig` method: the statistical part of `S_std` (noise, floors, per-pose pointing).
+    #[serde(
+        rename = "S_std_stat",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub s_std_stat: Option<[[f64; 3]; 3]>,
+    /// `rig` method: the systematic part of `S_std` (common reference-frame rotation);
+    /// `S_std^2 = S_std_stat^2 + S_std_sys^2`.
+    #[serde(rename = "S_std_sys", default, skip_serializing_if = "Option::is_none")]
+    pub s_std_sys: Option<[[f64; 3]; 3]>,
+    /// `rig` method: the statistical part of `b_std`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub b_std_stat: Option<[f64; 3]>,
+    /// `rig` method: the systematic part of `b_std`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub b_std_sys: Option<[f64; 3]>,
+}
+
+fn stds(cov: &SMatrix<f64, 12, 12>) -> ([[f64; 3]; 3], [f64; 3]) {
+    let std = |k: usize| cov[(k, k)].max(0.0).sqrt();
+    (
+        [
+            [std(0), std(1), std(2)],
+            [std(3), std(4), std(5)],
+            [std(6), std(7), std(8)],
+        ],
+        [std(9), std(10), std(11)],
+    )
 }
 
 impl Calibration {
@@ -127,7 +156,7 @@ impl Calibration {
         let c = s.try_inverse().ok_or_else(|| Error::Singular {
             what: format!("S of {}", meta.sensor_id),
         })?;
-        let std = |k: usize| cov[(k, k)].max(0.0).sqrt();
+        let (s_std, b_std) = stds(cov);
         Ok(Self {
             sensor_id: meta.sensor_id.clone(),
             instrument: meta.instrument,
@@ -138,12 +167,8 @@ impl Calibration {
             s: to_rows(s),
             c: to_rows(&c),
             b: [b[0], b[1], b[2]],
-            s_std: [
-                [std(0), std(1), std(2)],
-                [std(3), std(4), std(5)],
-                [std(6), std(7), std(8)],
-            ],
-            b_std: [std(9), std(10), std(11)],
+            s_std,
+            b_std,
             residual_rms,
             windows_used,
             sessions: meta.sessions.clone(),
@@ -151,7 +176,21 @@ impl Calibration {
             covariance: (0..12)
                 .map(|i| (0..12).map(|j| cov[(i, j)]).collect())
                 .collect(),
+            s_std_stat: None,
+            s_std_sys: None,
+            b_std_stat: None,
+            b_std_sys: None,
         })
+    }
+
+    /// Records the split of the total covariance into its statistical and systematic parts.
+    pub(crate) fn set_budget(&mut self, stat: &SMatrix<f64, 12, 12>, sys: &SMatrix<f64, 12, 12>) {
+        let (s, b) = stds(stat);
+        self.s_std_stat = Some(s);
+        self.b_std_stat = Some(b);
+        let (s, b) = stds(sys);
+        self.s_std_sys = Some(s);
+        self.b_std_sys = Some(b);
     }
 
     /// `S` as a matrix.

@@ -19,6 +19,18 @@
 //! makes the reported error itself noisy. The reduced chi-square is always reported; a value far
 //! above 1 means the noise model misses something (positioning error, drift) and then
 //! `scale_by_reduced_chi2 = true` gives the more honest, larger errors.
+//!
+//! **Systematic reference-frame term (`frame_std_rad`).** A small rotation `theta` of the
+//! reference frame common to every window (the level the fork inclinometer set at home, the
+//! spin axis against gravity) turns the true references into `R r` with `R = I + [theta]x`
+//! for all windows at once, so the fit returns `S_est = S R = S (I + [theta]x)` and the same
+//! `b`: no residual shows it and no amount of data averages it away. With
+//! `theta ~ N(0, frame_std^2 I)` its covariance is `J J^T frame_std^2`, where column `k` of
+//! the 12x3 `J` is `S K_k` row-major (with `K_k = [e_k]x`) and zero for `b`. It is added to
+//! the statistical covariance (`covariance`, `S_std`, `b_std` are the total; the parts are in
+//! `S_std_stat`/`S_std_sys`, `b_std_stat`/`b_std_sys`). For `S` near `I` every off-diagonal
+//! entry of `S` gets a standard deviation of `frame_std`, the diagonal and `b` none (scale
+//! errors are second order, `theta^2 / 2`).
 
 use nalgebra::{DMatrix, DVector, Matrix3, SMatrix, Vector3};
 use serde::{Deserialize, Serialize};
@@ -88,6 +100,11 @@ pub struct RigOptions {
     pub scale_by_reduced_chi2: bool,
     /// Largest accepted condition number of the equilibrated, whitened design matrix.
     pub max_condition: f64,
+    /// Standard deviation per axis of a rotation of the reference frame common to every
+    /// window (rad); propagated into the covariance as a systematic term (see the module
+    /// docs). 0 = none.
+    #[serde(default)]
+    pub frame_std_rad: f64,
 }
 
 impl Default for RigOptions {
@@ -97,8 +114,27 @@ impl Default for RigOptions {
             reference_angle_std_rad: 0.0,
             scale_by_reduced_chi2: false,
             max_condition: 1e6,
+            frame_std_rad: 0.0,
         }
     }
+}
+
+/// The 12x12 covariance of `(S row-major, b)` from a common reference-frame rotation with
+/// standard deviation `frame_std_rad` per axis: `S_est = S (I + [theta]x)`, so
+/// `d vec(S) = J theta` with column `k` of `J` = `vec(S [e_k]x)`; `b` is unaffected.
+pub fn frame_covariance(s: &Matrix3<f64>, frame_std_rad: f64) -> SMatrix<f64, 12, 12> {
+    let mut j = SMatrix::<f64, 12, 3>::zeros();
+    for k in 0..3 {
+        let mut e = Vector3::zeros();
+        e[k] = 1.0;
+        let d = s * e.cross_matrix();
+        for r in 0..3 {
+            for c in 0..3 {
+                j[(3 * r + c, k)] = d[(r, c)];
+            }
+        }
+    }
+    j * j.transpose() * frame_std_rad.powi(2)
 }
 
 /// Residual of one window.
@@ -302,7 +338,11 @@ pub fn fit_rig(
         cov12 *= r;
     }
     let rms = (sq / (3 * used.len()) as f64).sqrt();
-    let calibration = Calibration::from_parts(meta, Method::Rig, &s, &b, &cov12, rms, used.len())?;
+    let sys = frame_covariance(&s, opts.frame_std_rad.max(0.0));
+    let total = cov12 + sys;
+    let mut calibration =
+        Calibration::from_parts(meta, Method::Rig, &s, &b, &total, rms, used.len())?;
+    calibration.set_budget(&cov12, &sys);
     Ok(RigFit {
         calibration,
         residuals,
@@ -311,4 +351,106 @@ pub fn fit_rig(
         dof,
         condition,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fit::Instrument;
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+    use rand_distr::{Distribution, StandardNormal};
+
+    #[test]
+    fn frame_term_has_the_analytic_size() {
+        let sigma = 5e-4;
+        let c = frame_covariance(&Matrix3::identity(), sigma);
+        for i in 0..3 {
+            for j in 0..3 {
+                let v = c[(3 * i + j, 3 * i + j)];
+                if i == j {
+                    assert!(v.abs() < 1e-30, "diagonal S[{i}][{j}]: {v}");
+                } else {
+                    assert!(
+                        (v.sqrt() - sigma).abs() < 1e-15,
+                        "S[{i}][{j}]: {}",
+                        v.sqrt()
+                    );
+                }
+            }
+            assert!(c[(9 + i, 9 + i)].abs() < 1e-30, "b");
+        }
+        // One rotation about z moves S[0][1] by -theta_z and S[1][0] by +theta_z.
+        assert!((c[(1, 3)] + sigma * sigma).abs() < 1e-20);
+        // With a scale of 1.1 on the first row, that row's entries scale with it.
+        let s = Matrix3::new(1.1, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0);
+        let c = frame_covariance(&s, sigma);
+        assert!((c[(1, 1)].sqrt() - 1.1 * sigma).abs() < 1e-15);
+    }
+
+    fn observations(theta: Vector3<f64>, rng: &mut ChaCha8Rng) -> Vec<RigObservation> {
+        let s = Matrix3::new(1.02, 0.01, -0.02, 0.0, 0.98, 0.015, 0.01, 0.0, 1.01);
+        let b = Vector3::new(0.1, -0.2, 0.05);
+        let rot = nalgebra::Rotation3::new(theta);
+        let noise = 1e-3; // std of each window mean
+        let mut refs = Vec::new();
+        for i in 0..3 {
+            refs.push(Vector3::ith(i, 9.8));
+            refs.push(Vector3::ith(i, -9.8));
+        }
+        refs.push(Vector3::new(1.0, 1.0, 1.0).normalize() * 9.8);
+        refs.iter()
+            .enumerate()
+            .map(|(k, r)| {
+                let n = Vector3::from_fn(|_, _| StandardNormal.sample(rng)) * noise;
+                RigObservation {
+                    label: format!("w{k}"),
+                    mean: s * (rot * r) + b + n,
+                    cov_of_mean: Matrix3::identity() * noise * noise,
+                    reference: *r,
+                    flags: WindowFlags::default(),
+                }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_common_frame_rotation_is_honest_only_with_the_frame_term() {
+        // A 1 mrad common rotation is invisible in the residuals and far above the noise
+        // (1e-3 / 9.8 ~ 1e-4 in S): without the term the off-diagonal errors are ~10 reported
+        // standard errors; with it their spread is near 1.
+        let sigma = 1e-3;
+        let meta = CalibrationMeta::new("imu", Instrument::Accelerometer, "2g");
+        let truth_s = Matrix3::new(1.02, 0.01, -0.02, 0.0, 0.98, 0.015, 0.01, 0.0, 1.01);
+        let spread = |opts: &RigOptions| {
+            let mut rng = ChaCha8Rng::seed_from_u64(5);
+            let mut sq = 0.0;
+            let mut n = 0.0;
+            for _ in 0..300 {
+                let theta = Vector3::from_fn(|_, _| StandardNormal.sample(&mut rng)) * sigma;
+                let obs = observations(theta, &mut rng);
+                let fit = fit_rig(&meta, &obs, opts).unwrap();
+                let c = &fit.calibration;
+                for i in 0..3 {
+                    for j in (0..3).filter(|&j| j != i) {
+                        let z = (c.s[i][j] - truth_s[(i, j)]) / c.s_std[i][j];
+                        sq += z * z;
+                        n += 1.0;
+                    }
+                }
+                assert!(
+                    fit.reduced_chi2.unwrap() < 5.0,
+                    "invisible in the residuals"
+                );
+            }
+            (sq / n).sqrt()
+        };
+        let without = spread(&RigOptions::default());
+        let with = spread(&RigOptions {
+            frame_std_rad: sigma,
+            ..RigOptions::default()
+        });
+        assert!(without > 5.0, "{without}");
+        assert!((with - 1.0).abs() < 0.1, "{with}");
+    }
 }

@@ -14,7 +14,7 @@ use crate::fit::gravity_norm::{
 use crate::fit::rig::{RigObservation, RigOptions, fit_rig};
 use crate::fit::{Calibration, CalibrationMeta, Method, Skipped, WindowMean};
 use crate::pipeline::{
-    FitKey, FitOptions, FittedCalibration, InstrumentKey, SkippedFit, pooled_label,
+    FitKey, FitOptions, FittedCalibration, GeometryBudget, InstrumentKey, SkippedFit, pooled_label,
 };
 use crate::replay::{ReplayedWindow, SessionReplay};
 use crate::segment::WindowKind;
@@ -51,7 +51,13 @@ pub(crate) fn fit_group(
     };
     match opts.method {
         Method::Rig => {
-            fit_group_rig(key, ws, &meta, opts, earth_floor).map_err(|(r, s)| skip(r, s))
+            let ids: BTreeSet<&str> = ws.iter().map(|w| w.session.as_str()).collect();
+            let pooled: Vec<&SessionReplay> = sessions
+                .iter()
+                .filter(|s| ids.contains(s.session_id.as_str()))
+                .collect();
+            let budget = GeometryBudget::of(&pooled, &opts.geometry);
+            fit_group_rig(key, ws, &meta, opts, earth_floor, &budget).map_err(|(r, s)| skip(r, s))
         }
         Method::GravityNorm => {
             if key.instrument == InstrumentKey::Gyroscope {
@@ -203,6 +209,7 @@ fn fit_group_rig(
     meta: &CalibrationMeta,
     opts: &FitOptions,
     earth_floor: f64,
+    budget: &GeometryBudget,
 ) -> std::result::Result<FittedCalibration, GroupError> {
     let mut obs = Vec::new();
     let mut no_ref = Vec::new();
@@ -229,7 +236,11 @@ fn fit_group_rig(
         obs.push(o);
     }
     let mut ro = match key.instrument {
-        InstrumentKey::Accelerometer => opts.rig_accel,
+        InstrumentKey::Accelerometer => {
+            let mut o = opts.rig_accel;
+            o.frame_std_rad = o.frame_std_rad.hypot(budget.frame_std_rad);
+            o
+        }
         InstrumentKey::Gyroscope => {
             let mut o = opts.rig_gyro;
             if opts.earth_rate_floor {
@@ -238,9 +249,13 @@ fn fit_group_rig(
                     *v = (*v * *v + f * f).sqrt();
                 }
             }
+            o.frame_std_rad = o
+                .frame_std_rad
+                .hypot(budget.frame_std_rad.hypot(budget.spin_axis_std_rad));
             o
         }
     };
+    ro.reference_angle_std_rad = ro.reference_angle_std_rad.hypot(budget.pointing_std_rad);
     if ro.max_condition <= 0.0 {
         ro.max_condition = RigOptions::default().max_condition;
     }

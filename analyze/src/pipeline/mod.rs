@@ -14,6 +14,18 @@
 //! rate), the accelerometer's about 1.04. The
 //! accelerometer fit has no floor by default ([`RigOptions`]).
 //!
+//! **Geometry budget of the `rig` fit** (see the README, "Uncertainty budget"). Each session
+//! may state its rig's geometry uncertainty in `imurig.rig` (format 1.1: `frame_std_deg`,
+//! `spin_axis_std_deg`, `pointing_std_deg`; the recorder writes them from the rig file's
+//! `[geometry]`). [`FitOptions::geometry`] overrides them (`--frame-std-deg`, ...). A session
+//! that states none (1.0 files, imports) contributes 0. Pooled sessions use the largest value.
+//! - `pointing_std_deg` -> [`RigOptions::reference_angle_std_rad`] of both fits: an
+//!   independent random tilt of every window's reference, in the weights.
+//! - `frame_std_deg` -> [`RigOptions::frame_std_rad`] of the accelerometer fit: a rotation of
+//!   the reference frame common to all windows, a systematic covariance term.
+//! - gyroscope: `sqrt(frame_std^2 + spin_axis_std^2)` as its common-frame term (the spin axis
+//!   against the gravity frame adds to the frame error the gyro sees).
+//!
 //! The recorder's quick fit at the end of a session is [`quick_fit`].
 
 mod methods;
@@ -49,6 +61,53 @@ pub struct FitOptions {
     /// `ferraris`: signed number of turns of the `x_rot`, `y_rot`, `z_rot` windows about
     /// +x, +y, +z (right-handed).
     pub ferraris_turns: [f64; 3],
+    /// Geometry uncertainty overriding what the sessions state (see the module docs).
+    pub geometry: GeometryOverride,
+}
+
+/// Geometry uncertainty given on the command line, degrees (1-sigma); `None` = what the
+/// sessions state (0 where they state nothing).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct GeometryOverride {
+    /// Common reference-frame rotation, per axis (`--frame-std-deg`).
+    pub frame_std_deg: Option<f64>,
+    /// Spin axis against the gravity frame, per axis (`--spin-axis-std-deg`).
+    pub spin_axis_std_deg: Option<f64>,
+    /// Independent pointing error of each pose (`--pointing-std-deg`).
+    pub pointing_std_deg: Option<f64>,
+}
+
+/// The geometry budget a fit uses, radians.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct GeometryBudget {
+    /// Common reference-frame rotation, per axis.
+    pub frame_std_rad: f64,
+    /// Spin axis against the gravity frame, per axis.
+    pub spin_axis_std_rad: f64,
+    /// Independent pointing error of each window.
+    pub pointing_std_rad: f64,
+}
+
+impl GeometryBudget {
+    /// The budget of a fit pooling `sessions`: the override where given, else the largest
+    /// value the sessions state (0 when none states it).
+    pub fn of(sessions: &[&SessionReplay], over: &GeometryOverride) -> Self {
+        let pick = |o: Option<f64>, f: fn(&imurig_schemas::RigGeometry) -> Option<f64>| {
+            o.unwrap_or_else(|| {
+                sessions
+                    .iter()
+                    .filter_map(|s| f(&s.geometry))
+                    .fold(0.0, f64::max)
+            })
+            .max(0.0)
+            .to_radians()
+        };
+        Self {
+            frame_std_rad: pick(over.frame_std_deg, |g| g.frame_std_deg),
+            spin_axis_std_rad: pick(over.spin_axis_std_deg, |g| g.spin_axis_std_deg),
+            pointing_std_rad: pick(over.pointing_std_deg, |g| g.pointing_std_deg),
+        }
+    }
 }
 
 impl Default for FitOptions {
@@ -60,6 +119,7 @@ impl Default for FitOptions {
             rig_gyro: RigOptions::default(),
             earth_rate_floor: true,
             ferraris_turns: [1.0; 3],
+            geometry: GeometryOverride::default(),
         }
     }
 }

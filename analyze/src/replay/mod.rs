@@ -76,6 +76,7 @@ struct Context {
     site: Option<imurig_schemas::SiteRecord>,
     imus: BTreeMap<String, imurig_schemas::ImuRecord>,
     chain: Option<GimbalChain>,
+    geometry: imurig_schemas::RigGeometry,
     notes: Vec<String>,
 }
 
@@ -102,11 +103,19 @@ fn read_context(path: &Path, reader: &SessionReader) -> Result<Context> {
         notes.push("no imurig.rig record: assuming the default chain z, x, y".to_owned());
         Some(GimbalChain::nominal())
     };
+    let geometry = match reader.rig_geometry() {
+        Ok(g) => g,
+        Err(e) => {
+            notes.push(format!("rig geometry keys ignored: {e}"));
+            imurig_schemas::RigGeometry::default()
+        }
+    };
     Ok(Context {
         session_id: session.session_id,
         site,
         imus,
         chain,
+        geometry,
         notes,
     })
 }
@@ -192,8 +201,23 @@ pub fn replay_session(path: &Path, opts: &ReplayOptions) -> Result<SessionReplay
         site,
         imus,
         chain,
+        geometry,
         mut notes,
     } = read_context(path, &reader)?;
+    // The recorder's spin windows begin after the ramp and its settle time: no ramp margin.
+    let session_opts;
+    let opts = if opts.spin_ramp_from_session && geometry.spin_settled_s.is_some() {
+        session_opts = ReplayOptions {
+            margins: crate::segment::Margins {
+                spin_ramp_ns: 0,
+                ..opts.margins
+            },
+            ..opts.clone()
+        };
+        &session_opts
+    } else {
+        opts
+    };
     let initial: BTreeMap<String, SensorState> = imus
         .iter()
         .map(|(id, r)| {
@@ -267,6 +291,7 @@ pub fn replay_session(path: &Path, opts: &ReplayOptions) -> Result<SessionReplay
         path: path.to_owned(),
         session_id,
         site,
+        geometry,
         imus,
         segmentation,
         windows,

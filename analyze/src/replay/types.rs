@@ -4,7 +4,7 @@
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
-use imurig_schemas::{ImuRecord, SiteRecord, TruncationInfo};
+use imurig_schemas::{ImuRecord, RigGeometry, SiteRecord, TruncationInfo};
 use serde::{Deserialize, Serialize};
 
 use crate::fit::WindowMean;
@@ -42,6 +42,11 @@ pub struct ReplayOptions {
     pub signal_window_s: f64,
     /// Boundary shift accepted silently when markers and signals are compared, ns.
     pub compare_tolerance_ns: i64,
+    /// Follow the session's marker policy: a session whose `imurig.rig` record states
+    /// `spin_settled_s` (the recorder writes `SPIN_BEGIN` after the ramp and that settle
+    /// time) gets no spin ramp margin; other sessions get `margins.spin_ramp_ns`. Set to
+    /// false when a ramp margin was asked for explicitly (`--ramp-s`).
+    pub spin_ramp_from_session: bool,
 }
 
 impl Default for ReplayOptions {
@@ -54,6 +59,7 @@ impl Default for ReplayOptions {
             spin_rel_std: 0.05,
             signal_window_s: 1.0,
             compare_tolerance_ns: 1_500_000_000,
+            spin_ramp_from_session: true,
         }
     }
 }
@@ -171,6 +177,9 @@ pub struct SessionReplay {
     pub session_id: String,
     /// Site record, if present.
     pub site: Option<SiteRecord>,
+    /// The rig's stated geometry uncertainty and marker policy (`imurig.rig`, format 1.1);
+    /// all `None` for 1.0 files, imports and sessions without a rig record.
+    pub geometry: RigGeometry,
     /// IMU records by sensor id.
     pub imus: BTreeMap<String, ImuRecord>,
     /// Which segmentation the windows come from.
