@@ -2,8 +2,8 @@
 //! spins at 100 and 200 deg/s in both directions at the six faces (two rates, below the
 //! smallest gyroscope range of the fleet, 250 deg/s).
 
-use crate::plan::builtin::{SIX_POSES, TILT_POSES};
-use crate::plan::{Plan, PoseSpec, SpinSpec};
+use crate::plan::builtin::eleven_position_poses;
+use crate::plan::{Plan, SpinSpec};
 
 /// Spin rates of the demo, deg/s.
 pub const SPIN_RATES_DPS: [f64; 2] = [100.0, 200.0];
@@ -27,17 +27,7 @@ pub fn demo_plan(quick: bool) -> Plan {
             dwell_s: dwell,
         })
         .collect();
-    let pose = |&(name, x, y): &(&str, f64, f64), spins: Option<Vec<SpinSpec>>| PoseSpec {
-        name: name.to_string(),
-        x_deg: Some(x),
-        y_deg: Some(y),
-        up: None,
-        up_vector: None,
-        dwell_s: None,
-        spins,
-    };
-    let mut poses: Vec<PoseSpec> = SIX_POSES.iter().map(|p| pose(p, None)).collect();
-    poses.extend(TILT_POSES.iter().map(|p| pose(p, Some(Vec::new()))));
+    let poses = eleven_position_poses();
     Plan {
         name: if quick {
             "demo-eleven-position-quick".into()

@@ -72,22 +72,37 @@ fn pose(name: &str, x: f64, y: f64, spins: Option<Vec<SpinSpec>>) -> PoseSpec {
     }
 }
 
-/// The built-in plan called `name`.
-pub fn builtin(name: &str) -> Option<Plan> {
-    let mut poses: Vec<PoseSpec> = SIX_POSES
+/// The six faces as poses, each spinning with the plan's spins.
+fn six_face_poses() -> Vec<PoseSpec> {
+    SIX_POSES
         .iter()
         .map(|&(n, x, y)| pose(n, x, y, None))
-        .collect();
-    let description = match name {
-        "six-position" => "Six faces (thesis order Z+, X+, Z-, X-, Y-, Y+), spins at each",
-        "eleven-position" => {
-            poses.extend(
-                TILT_POSES
-                    .iter()
-                    .map(|&(n, x, y)| pose(n, x, y, Some(Vec::new()))),
-            );
-            "Six faces plus five 45-degree tilts; spins at the six faces"
-        }
+        .collect()
+}
+
+/// The eleven-position test's poses: the six faces (spinning with the plan's spins), then the
+/// five tilts (no spins).
+pub fn eleven_position_poses() -> Vec<PoseSpec> {
+    let mut poses = six_face_poses();
+    poses.extend(
+        TILT_POSES
+            .iter()
+            .map(|&(n, x, y)| pose(n, x, y, Some(Vec::new()))),
+    );
+    poses
+}
+
+/// The built-in plan called `name`.
+pub fn builtin(name: &str) -> Option<Plan> {
+    let (poses, description) = match name {
+        "six-position" => (
+            six_face_poses(),
+            "Six faces (thesis order Z+, X+, Z-, X-, Y-, Y+), spins at each",
+        ),
+        "eleven-position" => (
+            eleven_position_poses(),
+            "Six faces plus five 45-degree tilts; spins at the six faces",
+        ),
         _ => return None,
     };
     Some(Plan {
