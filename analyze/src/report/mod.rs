@@ -351,13 +351,7 @@ pub fn build_report(
             let t = tables::percent_table(g);
             let p = percent_plot(g);
             let r = render(&p, &plots_dir, &format!("percent_{s}"))?;
-            percent_parts.push(Part {
-                id: format!("percent-{s}"),
-                title: g.key.title(),
-                tables: vec![t.clone()],
-                figures: vec![(p.title.clone(), r.svg.clone())],
-                ..Part::default()
-            });
+            percent_parts.push(table_figure_part("percent", g, &t, &p.title, &r));
             plots.push(r);
             all_tables.push(t);
         }
@@ -365,13 +359,7 @@ pub fn build_report(
         if let Some(t) = tables::residual_table(g) {
             let p = residual_plot(g);
             let r = render(&p, &plots_dir, &format!("residuals_{s}"))?;
-            residual_parts.push(Part {
-                id: format!("residuals-{s}"),
-                title: g.key.title(),
-                tables: vec![t.clone()],
-                figures: vec![(p.title.clone(), r.svg.clone())],
-                ..Part::default()
-            });
+            residual_parts.push(table_figure_part("residuals", g, &t, &p.title, &r));
             plots.push(r);
             all_tables.push(t);
         }
@@ -550,6 +538,23 @@ pub fn build_report(
             .map(|(g, r)| (g.key.title(), r.verdict.clone()))
             .collect(),
     })
+}
+
+/// A part about group `g` (anchor `{kind}-{slug}`) with one table and one figure.
+fn table_figure_part(
+    kind: &str,
+    g: &GroupAnalysis,
+    table: &Table,
+    caption: &str,
+    plot: &RenderedPlot,
+) -> Part {
+    Part {
+        id: format!("{kind}-{}", g.key.slug()),
+        title: g.key.title(),
+        tables: vec![table.clone()],
+        figures: vec![(caption.to_string(), plot.svg.clone())],
+        ..Part::default()
+    }
 }
 
 fn markdown(subtitle: &str, tables: &[Table], plots: &[RenderedPlot], out: &Path) -> String {
