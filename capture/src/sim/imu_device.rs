@@ -229,19 +229,32 @@ impl SimImu {
     }
 }
 
+/// Longest command line kept, bytes; more are dropped until the CR.
+const MAX_LINE: usize = 64;
+
+/// Appends `bytes` to the pending command `inbuf` and returns the lines each CR completes
+/// (lossy UTF-8, CR dropped); bytes beyond [`MAX_LINE`] in a line are dropped. Shared by the
+/// simulated IMU and inclinometer.
+pub(super) fn take_cr_lines(inbuf: &mut Vec<u8>, bytes: &[u8]) -> Vec<String> {
+    let mut lines = Vec::new();
+    for &b in bytes {
+        if b == b'\r' {
+            lines.push(String::from_utf8_lossy(inbuf).into_owned());
+            inbuf.clear();
+        } else if inbuf.len() < MAX_LINE {
+            inbuf.push(b);
+        }
+    }
+    lines
+}
+
 impl Device for SimImu {
     fn on_bytes(&mut self, now_ns: u64, bytes: &[u8]) {
         if self.csv.is_some() {
             return;
         }
-        for &b in bytes {
-            if b == b'\r' {
-                let line = String::from_utf8_lossy(&self.inbuf).into_owned();
-                self.inbuf.clear();
-                self.handle(now_ns, &line);
-            } else if self.inbuf.len() < 64 {
-                self.inbuf.push(b);
-            }
+        for line in take_cr_lines(&mut self.inbuf, bytes) {
+            self.handle(now_ns, &line);
         }
     }
 

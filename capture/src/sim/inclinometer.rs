@@ -10,6 +10,7 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 
 use super::gimbal::inclinometer_angles_deg;
+use super::imu_device::take_cr_lines;
 use super::port::{Device, TimedBytes};
 use super::rig_config::InclinometerConfig;
 
@@ -161,14 +162,8 @@ fn period_ns(hz: f64) -> Option<u64> {
 
 impl Device for SimInclinometer {
     fn on_bytes(&mut self, now_ns: u64, bytes: &[u8]) {
-        for &b in bytes {
-            if b == b'\r' {
-                let line = String::from_utf8_lossy(&self.inbuf).into_owned();
-                self.inbuf.clear();
-                self.handle(now_ns, &line);
-            } else if self.inbuf.len() < 64 {
-                self.inbuf.push(b);
-            }
+        for line in take_cr_lines(&mut self.inbuf, bytes) {
+            self.handle(now_ns, &line);
         }
     }
 
