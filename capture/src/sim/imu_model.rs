@@ -104,6 +104,36 @@ fn normal3(rng: &mut ChaCha8Rng) -> Vector3<f64> {
     )
 }
 
+/// Uniform in [-1, 1) on each axis.
+fn uniform3(rng: &mut ChaCha8Rng) -> Vector3<f64> {
+    Vector3::new(
+        rng.random_range(-1.0..1.0),
+        rng.random_range(-1.0..1.0),
+        rng.random_range(-1.0..1.0),
+    )
+}
+
+/// Per full scale `ranges` (g or deg/s, `si_per_unit` SI each): `base` perturbed, bias `b`
+/// times a factor in [0.8, 1.2), and the ADC counts per SI unit.
+fn range_params(
+    rng: &mut ChaCha8Rng,
+    ranges: &[u16],
+    base: &Matrix3<f64>,
+    b: &Vector3<f64>,
+    adc_bits: u8,
+    si_per_unit: f64,
+) -> Vec<RangeParams> {
+    ranges
+        .iter()
+        .map(|&range| RangeParams {
+            range,
+            s: perturb(rng, base),
+            b: b * rng.random_range(0.8..1.2),
+            counts_per_si: lsb_per_unit(adc_bits, f64::from(range)) / si_per_unit,
+        })
+        .collect()
+}
+
 fn quantize(raw_si: &Vector3<f64>, counts_per_si: f64, bits: u8) -> ([i16; 3], bool) {
     let hi = f64::from((1u32 << (u32::from(bits.clamp(2, 16)) - 1)) - 1);
     let lo = -hi - 1.0;
@@ -130,38 +160,10 @@ impl ImuModel {
         let r = truth_rng;
         let base_a = draw_s(r, 0.03);
         let base_g = draw_s(r, 0.03);
-        let ba = Vector3::new(
-            r.random_range(-1.0..1.0),
-            r.random_range(-1.0..1.0),
-            r.random_range(-1.0..1.0),
-        ) * 0.025
-            * G0;
-        let bg = Vector3::new(
-            r.random_range(-1.0..1.0),
-            r.random_range(-1.0..1.0),
-            r.random_range(-1.0..1.0),
-        ) * 0.25
-            * DEG;
-        let accel = spec
-            .accel_ranges_g
-            .iter()
-            .map(|&g| RangeParams {
-                range: g,
-                s: perturb(r, &base_a),
-                b: ba * r.random_range(0.8..1.2),
-                counts_per_si: lsb_per_unit(spec.adc_bits, f64::from(g)) / G0,
-            })
-            .collect();
-        let gyro = spec
-            .gyro_ranges_dps
-            .iter()
-            .map(|&d| RangeParams {
-                range: d,
-                s: perturb(r, &base_g),
-                b: bg * r.random_range(0.8..1.2),
-                counts_per_si: lsb_per_unit(spec.adc_bits, f64::from(d)) / DEG,
-            })
-            .collect();
+        let ba = uniform3(r) * 0.025 * G0;
+        let bg = uniform3(r) * 0.25 * DEG;
+        let accel = range_params(r, &spec.accel_ranges_g, &base_a, &ba, spec.adc_bits, G0);
+        let gyro = range_params(r, &spec.gyro_ranges_dps, &base_g, &bg, spec.adc_bits, DEG);
         let drift_ppm = cfg
             .clock_drift_ppm
             .unwrap_or_else(|| r.random_range(-1.0..=1.0) * spec.clock_drift_ppm_max);
