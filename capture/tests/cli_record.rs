@@ -40,6 +40,21 @@ fn sim_rig_with(dir: &Path, extra: &str) -> String {
     p.display().to_string()
 }
 
+/// `record --sim` of `plan` to `out` on the rig of [`sim_rig_with`]`(dir, extra)`.
+fn record_sim_rig_with(dir: &Path, extra: &str, plan: &Path, out: &Path) -> Output {
+    let rig = sim_rig_with(dir, extra);
+    run(&[
+        "record",
+        "--sim",
+        "--rig",
+        &rig,
+        "--plan",
+        plan.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ])
+}
+
 #[test]
 fn plan_prints_steps_and_duration() {
     let o = run(&["plan", "eleven-position"]);
@@ -127,20 +142,12 @@ fn a_fault_exits_1_and_lost_data_exits_3() {
     let plan = dir.path().join("short.toml");
     std::fs::write(&plan, SHORT_PLAN).unwrap();
     let out = dir.path().join("s.mcap");
-    let rig = sim_rig_with(
+    let o = record_sim_rig_with(
         dir.path(),
         "[sim.faults]\nstalls = [{ axis = \"x\", at_s = 1.0 }]",
+        &plan,
+        &out,
     );
-    let o = run(&[
-        "record",
-        "--sim",
-        "--rig",
-        &rig,
-        "--plan",
-        plan.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
     assert_eq!(o.status.code(), Some(1), "{}", text(&o.stderr));
     let err = text(&o.stderr);
     assert!(
@@ -149,20 +156,12 @@ fn a_fault_exits_1_and_lost_data_exits_3() {
     );
     assert!(text(&o.stdout).contains("FAULT:"));
 
-    let rig = sim_rig_with(
+    let o = record_sim_rig_with(
         dir.path(),
         "[sim.faults]\nstream_stops = [{ imu = \"exls3-b\", at_s = 4.0 }]",
+        &plan,
+        &out,
     );
-    let o = run(&[
-        "record",
-        "--sim",
-        "--rig",
-        &rig,
-        "--plan",
-        plan.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
     assert_eq!(o.status.code(), Some(3), "{}", text(&o.stderr));
     let err = text(&o.stderr);
     assert!(
