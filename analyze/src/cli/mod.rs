@@ -111,7 +111,7 @@ pub struct WindowArgs {
     #[arg(long, default_value_t = 1.0, value_name = "S")]
     pub settle_s: f64,
     /// Seconds cut from the start of a spin window (ramp to the commanded rate) [default: 2;
-    /// 0 for recorder sessions, whose SPIN_BEGIN already follows the ramp and settle time].
+    /// 0 for recorder sessions, whose `SPIN_BEGIN` already follows the ramp and settle time].
     #[arg(long, value_name = "S")]
     pub ramp_s: Option<f64>,
     /// Seconds cut from the end of every window.

@@ -193,6 +193,16 @@ fn check_has_samples(
     })
 }
 
+/// The options for one session: the recorder's spin windows begin after the ramp and its
+/// settle time (`spin_settled_s`), so they get no ramp margin unless one was asked for.
+fn session_options(opts: &ReplayOptions, geometry: &imurig_schemas::RigGeometry) -> ReplayOptions {
+    let mut o = opts.clone();
+    if opts.spin_ramp_from_session && geometry.spin_settled_s.is_some() {
+        o.margins.spin_ramp_ns = 0;
+    }
+    o
+}
+
 /// Replays one session file.
 pub fn replay_session(path: &Path, opts: &ReplayOptions) -> Result<SessionReplay> {
     let mut reader = open_session(path)?;
@@ -204,20 +214,7 @@ pub fn replay_session(path: &Path, opts: &ReplayOptions) -> Result<SessionReplay
         geometry,
         mut notes,
     } = read_context(path, &reader)?;
-    // The recorder's spin windows begin after the ramp and its settle time: no ramp margin.
-    let session_opts;
-    let opts = if opts.spin_ramp_from_session && geometry.spin_settled_s.is_some() {
-        session_opts = ReplayOptions {
-            margins: crate::segment::Margins {
-                spin_ramp_ns: 0,
-                ..opts.margins
-            },
-            ..opts.clone()
-        };
-        &session_opts
-    } else {
-        opts
-    };
+    let opts = &session_options(opts, &geometry);
     let initial: BTreeMap<String, SensorState> = imus
         .iter()
         .map(|(id, r)| {
