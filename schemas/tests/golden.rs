@@ -32,46 +32,42 @@ fn check<M: Message + PartialEq + std::fmt::Debug>(sample: &M, golden: &[&str]) 
     );
 }
 
-const TIME: &[&str] = &["000100000c00000035a49a14"];
+/// `golden!(test: T = sample, NAME = [hex lines])`: the constant `NAME` holds the golden
+/// bytes of `sample`, and `test` checks them with [`check`].
+macro_rules! golden {
+    ($test:ident: $ty:ty = $sample:expr, $hex:ident = [$($line:literal),* $(,)?]) => {
+        const $hex: &[&str] = &[$($line),*];
 
-#[test]
-fn golden_time() {
-    check::<Time>(&support::time(), TIME);
+        #[test]
+        fn $test() {
+            check::<$ty>(&$sample, $hex);
+        }
+    };
 }
 
-const HEADER: &[&str] = &["000100000c00000035a49a1405000000", "696d753000"];
+golden!(golden_time: Time = support::time(), TIME = ["000100000c00000035a49a14"]);
 
-#[test]
-fn golden_header() {
-    check::<Header>(&support::header(), HEADER);
-}
+golden!(golden_header: Header = support::header(), HEADER = [
+    "000100000c00000035a49a1405000000",
+    "696d753000",
+]);
 
-const VECTOR3: &[&str] = &[
+golden!(golden_vector3: Vector3 = support::vector3(), VECTOR3 = [
     "00010000000000000000f83f00000000",
     "000002c005a3923a019d2340",
-];
+]);
 
-#[test]
-fn golden_vector3() {
-    check::<Vector3>(&support::vector3(), VECTOR3);
-}
-
-const QUATERNION: &[&str] = &[
+golden!(golden_quaternion: Quaternion = support::quaternion(), QUATERNION = [
     "00010000000000000000000000000000",
     "00000000000000000000000000000000",
     "0000f03f",
-];
-
-#[test]
-fn golden_quaternion() {
-    check::<Quaternion>(&support::quaternion(), QUATERNION);
-}
+]);
 
 // header.stamp sec=1 nanosec=2 | frame_id len 5 "imu0\0" (payload offset 8..17) |
 // 7 bytes padding to offset 24 | orientation x y z = 0, w = 1.0 | orientation_covariance
 // [-1, 0 x 8] | angular_velocity (0.001, 0.002, -0.003) | 9 zeros | linear_acceleration
 // (0.125, -0.5, 9.75) | 9 zeros. 4 + 24 + 4*8 + 9*8 + 2*(3*8 + 9*8) = 324 bytes.
-const IMU: &[&str] = &[
+golden!(golden_imu: Imu = support::imu(), IMU = [
     "00010000010000000200000005000000",
     "696d7530000000000000000000000000",
     "00000000000000000000000000000000",
@@ -93,14 +89,9 @@ const IMU: &[&str] = &[
     "00000000000000000000000000000000",
     "00000000000000000000000000000000",
     "00000000",
-];
+]);
 
-#[test]
-fn golden_imu() {
-    check::<Imu>(&support::imu(), IMU);
-}
-
-const MAGNETIC_FIELD: &[&str] = &[
+golden!(golden_magnetic_field: MagneticField = support::magnetic_field(), MAGNETIC_FIELD = [
     "000100000c00000035a49a1402000000",
     "61000000f168e388b5f8f43e8dedb5a0",
     "f7c6d0be0fd6ff39cc97073f00000000",
@@ -109,25 +100,15 @@ const MAGNETIC_FIELD: &[&str] = &[
     "00000000000000000000000000000000",
     "00000000000000000000000000000000",
     "00000000",
-];
+]);
 
-#[test]
-fn golden_magnetic_field() {
-    check::<MagneticField>(&support::magnetic_field(), MAGNETIC_FIELD);
-}
-
-const TEMPERATURE: &[&str] = &[
+golden!(golden_temperature: Temperature = support::temperature(), TEMPERATURE = [
     "000100000c00000035a49a1405000000",
     "696d7531000000000000000000000000",
     "00803840000000000000d03f",
-];
+]);
 
-#[test]
-fn golden_temperature() {
-    check::<Temperature>(&support::temperature(), TEMPERATURE);
-}
-
-const JOINT_STATE: &[&str] = &[
+golden!(golden_joint_state: JointState = support::joint_state(), JOINT_STATE = [
     "000100000c00000035a49a1401000000",
     "00000000030000000200000078000000",
     "0200000079000000020000007a000000",
@@ -135,33 +116,26 @@ const JOINT_STATE: &[&str] = &[
     "0000f0bf000000000000084003000000",
     "00000000000000000000000000000000",
     "000000008aad84fa0a74114000000000",
-];
+]);
 
-#[test]
-fn golden_joint_state() {
-    check::<JointState>(&support::joint_state(), JOINT_STATE);
-}
-
-const INCLINOMETER_READING: &[&str] = &[
-    "000100000c00000035a49a1405000000",
-    "666f726b00000000000000007b14ae47",
-    "e17a843f7b14ae47e17a94bf01000000",
-    "00000000000000000000354014000000",
-    "583d2b3030302e353720593d2d303031",
-    "2e313500",
-];
-
-#[test]
-fn golden_inclinometer_reading() {
-    check::<InclinometerReading>(&support::inclinometer_reading(), INCLINOMETER_READING);
-}
+golden!(
+    golden_inclinometer_reading: InclinometerReading = support::inclinometer_reading(),
+    INCLINOMETER_READING = [
+        "000100000c00000035a49a1405000000",
+        "666f726b00000000000000007b14ae47",
+        "e17a843f7b14ae47e17a94bf01000000",
+        "00000000000000000000354014000000",
+        "583d2b3030302e353720593d2d303031",
+        "2e313500",
+    ]
+);
 
 // stamp 3 s 4 ns | kind 1 at offset 8, pad 3 | step_index 5 at 12 | pose_name len 3 "X+\0",
 // pad 1 | joint_names count 2 at 24: "x\0" pad 2, "y\0" pad 2 | target count 2 at 44, pad 4,
 // 1.5 and 0.0 at 48 | encoder count 1 at 64, pad 4, 1.25 at 72 | inclinometer count 0 at 80 |
 // pad 4, spin -2.0 at 88 | sensor_id len 5 "imu0\0" at 96, pad 1 | accel 4 at 106 |
 // gyro 500 at 108 | message len 3 "ok\0" at 112.
-const SESSION_EVENT: &[&str] = &[
+golden!(golden_session_event: SessionEvent = support::session_event(), SESSION_EVENT = [
     "00010000030000000400000001000000",
     "0500000003000000582b000002000000",
     "02000000780000000200000079000000",
@@ -170,37 +144,22 @@ const SESSION_EVENT: &[&str] = &[
     "0000f43f000000000000000000000000",
     "000000c005000000696d753000000400",
     "f4010000030000006f6b00",
-];
+]);
 
-#[test]
-fn golden_session_event() {
-    check::<SessionEvent>(&support::session_event(), SESSION_EVENT);
-}
-
-const SERIAL_TRAFFIC: &[&str] = &[
+golden!(golden_serial_traffic: SerialTraffic = support::serial_traffic(), SERIAL_TRAFFIC = [
     "00010000070000000800000008000000",
     "64726976655f7a00000000000b000000",
     "324c522d3132323134340d",
-];
+]);
 
-#[test]
-fn golden_serial_traffic() {
-    check::<SerialTraffic>(&support::serial_traffic(), SERIAL_TRAFFIC);
-}
-
-const PLAN_STEP: &[&str] = &[
+golden!(golden_plan_step: PlanStep = support::plan_step(), PLAN_STEP = [
     "00010000020000000b00000005000000",
     "7370696e00000000080000005a2b2073",
     "70696e00020000000200000078000000",
     "02000000790000000200000000000000",
     "00000000000000000000f83f00000000",
     "0000114000000000000024400000fa00",
-];
-
-#[test]
-fn golden_plan_step() {
-    check::<PlanStep>(&support::plan_step(), PLAN_STEP);
-}
+]);
 
 #[test]
 fn imu_golden_has_the_hand_checked_layout() {
