@@ -54,6 +54,20 @@ fn strip_xml_decl(svg: &str) -> &str {
     s
 }
 
+/// `<li><a href="#id">title</a>`, the `</li>` left to the caller.
+fn toc_link(out: &mut String, id: &str, title: &str) {
+    let _ = write!(out, "<li><a href=\"#{id}\">{}</a>", html_escape(title));
+}
+
+/// `<section id="id">` and its `<h{level}>` heading.
+fn open_section(out: &mut String, level: u8, id: &str, title: &str) {
+    let _ = writeln!(
+        out,
+        "<section id=\"{id}\">\n<h{level}>{}</h{level}>",
+        html_escape(title)
+    );
+}
+
 /// Renders the whole document.
 pub fn render(title: &str, subtitle: &str, sections: &[Section]) -> String {
     let mut out = String::new();
@@ -69,21 +83,12 @@ pub fn render(title: &str, subtitle: &str, sections: &[Section]) -> String {
     );
     out.push_str("<nav id=\"toc\">\n<h2>Contents</h2>\n<ul>\n");
     for s in sections {
-        let _ = write!(
-            out,
-            "<li><a href=\"#{}\">{}</a>",
-            s.id,
-            html_escape(&s.title)
-        );
+        toc_link(&mut out, &s.id, &s.title);
         if !s.parts.is_empty() {
             out.push_str("\n<ul>\n");
             for p in &s.parts {
-                let _ = writeln!(
-                    out,
-                    "<li><a href=\"#{}\">{}</a></li>",
-                    p.id,
-                    html_escape(&p.title)
-                );
+                toc_link(&mut out, &p.id, &p.title);
+                out.push_str("</li>\n");
             }
             out.push_str("</ul>\n");
         }
@@ -91,22 +96,12 @@ pub fn render(title: &str, subtitle: &str, sections: &[Section]) -> String {
     }
     out.push_str("</ul>\n</nav>\n");
     for s in sections {
-        let _ = writeln!(
-            out,
-            "<section id=\"{}\">\n<h2>{}</h2>",
-            s.id,
-            html_escape(&s.title)
-        );
+        open_section(&mut out, 2, &s.id, &s.title);
         if !s.intro.is_empty() {
             let _ = writeln!(out, "<p>{}</p>", html_escape(&s.intro));
         }
         for p in &s.parts {
-            let _ = writeln!(
-                out,
-                "<section id=\"{}\">\n<h3>{}</h3>",
-                p.id,
-                html_escape(&p.title)
-            );
+            open_section(&mut out, 3, &p.id, &p.title);
             for para in &p.paragraphs {
                 let _ = writeln!(out, "<p>{}</p>", html_escape(para));
             }
