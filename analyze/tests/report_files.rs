@@ -5,8 +5,10 @@
 
 mod report_common;
 
+use std::path::Path;
+
 use imurig_analyze::report::input::{NamedSeries, ReportInput, TimelineSeries, TimelineWindow};
-use imurig_analyze::report::{ReportArgs, run_report};
+use imurig_analyze::report::{ReportArgs, ReportSummary, SessionWindows, run_report};
 use imurig_analyze::segment::WindowKind;
 use nalgebra::Vector3;
 use report_common::*;
@@ -191,19 +193,24 @@ fn every_file_is_valid_and_the_html_links_every_section() {
     );
 }
 
+/// The report of the one session `s`, written to `dir/w.json`, into `dir/o`.
+fn report_of_one_session(dir: &Path, s: &SessionWindows) -> ReportSummary {
+    let p = dir.join("w.json");
+    std::fs::write(&p, serde_json::to_string(s).unwrap()).unwrap();
+    run_report(&ReportArgs {
+        inputs: vec![p],
+        out: dir.join("o"),
+        spec: None,
+        quiet: true,
+    })
+    .unwrap()
+}
+
 #[test]
 fn without_time_series_the_report_says_so() {
     let dir = tempfile::tempdir().unwrap();
     let s = accel_session("a", "imu0", &s_accel(), &b_accel(), 2e-3, 1);
-    let p = dir.path().join("w.json");
-    std::fs::write(&p, serde_json::to_string(&s).unwrap()).unwrap();
-    let summary = run_report(&ReportArgs {
-        inputs: vec![p],
-        out: dir.path().join("o"),
-        spec: None,
-        quiet: true,
-    })
-    .unwrap();
+    let summary = report_of_one_session(dir.path(), &s);
     assert!(
         summary
             .notes
@@ -228,15 +235,7 @@ fn flagged_windows_count_as_lost_data() {
     let dir = tempfile::tempdir().unwrap();
     let mut s = accel_session("a", "imu0", &s_accel(), &b_accel(), 2e-3, 1);
     s.windows[0].used = false;
-    let p = dir.path().join("w.json");
-    std::fs::write(&p, serde_json::to_string(&s).unwrap()).unwrap();
-    let summary = run_report(&ReportArgs {
-        inputs: vec![p],
-        out: dir.path().join("o"),
-        spec: None,
-        quiet: true,
-    })
-    .unwrap();
+    let summary = report_of_one_session(dir.path(), &s);
     assert!(summary.lost_data());
     assert!(
         summary
