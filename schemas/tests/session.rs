@@ -263,6 +263,20 @@ fn record_end(bytes: &[u8], offset: u64) -> u64 {
     offset + 9 + u64::from_le_bytes(bytes[o + 1..o + 9].try_into().unwrap())
 }
 
+/// [`write_all_types`] to `path`; returns the file's bytes and the offset of the chunk holding
+/// its first message.
+fn write_all_types_first_chunk(path: &Path) -> (Vec<u8>, u64) {
+    write_all_types(path);
+    let bytes = std::fs::read(path).unwrap();
+    let first = SessionReader::open(path)
+        .unwrap()
+        .next_message()
+        .unwrap()
+        .unwrap()
+        .chunk_offset;
+    (bytes, first)
+}
+
 #[test]
 fn a_file_cut_at_any_byte_reads_every_complete_chunk() {
     let dir = tempfile::tempdir().unwrap();
@@ -358,12 +372,8 @@ fn a_file_cut_at_any_byte_reads_every_complete_chunk() {
 fn zero_filled_tail_counts_as_truncation() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("z.mcap");
-    write_all_types(&path);
-    let mut bytes = std::fs::read(&path).unwrap();
+    let (mut bytes, first) = write_all_types_first_chunk(&path);
     // Keep the data section up to the first chunk's end, then zeros (what a power cut can leave).
-    let mut r = SessionReader::open(&path).unwrap();
-    let first = r.next_message().unwrap().unwrap().chunk_offset;
-    drop(r);
     let end = record_end(&bytes, first) as usize;
     for b in &mut bytes[end..] {
         *b = 0;
@@ -487,11 +497,7 @@ fn a_malformed_message_names_file_topic_and_offset() {
 fn a_corrupt_chunk_is_an_error_with_its_offset() {
     let dir = tempfile::tempdir().unwrap();
     let p = dir.path().join("crc.mcap");
-    write_all_types(&p);
-    let mut bytes = std::fs::read(&p).unwrap();
-    let mut r = SessionReader::open(&p).unwrap();
-    let off = r.next_message().unwrap().unwrap().chunk_offset;
-    drop(r);
+    let (mut bytes, off) = write_all_types_first_chunk(&p);
     // Flip a byte in the middle of the compressed data of the first chunk.
     let mid = (off + (record_end(&bytes, off) - off) / 2) as usize;
     bytes[mid] ^= 0xff;
