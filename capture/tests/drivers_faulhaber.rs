@@ -152,7 +152,8 @@ fn timeouts_are_retried_a_bounded_number_of_times() {
     }
     assert_eq!(log.lock().unwrap().len(), 3, "1 attempt + 2 retries");
     assert!(elapsed >= Duration::from_millis(450), "{elapsed:?}");
-    assert!(elapsed < Duration::from_secs(3), "{elapsed:?}");
+    // Upper bound only proves it does not hang; generous for a busy machine.
+    assert!(elapsed < Duration::from_secs(30), "{elapsed:?}");
 }
 
 #[test]

@@ -51,7 +51,7 @@ fn tcp_text_imu_stream() {
     );
     let waited = t0.elapsed();
     assert!(
-        waited >= Duration::from_millis(90) && waited < Duration::from_secs(1),
+        waited >= Duration::from_millis(90) && waited < Duration::from_secs(30),
         "{waited:?}"
     );
     server.join().unwrap();

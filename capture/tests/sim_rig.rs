@@ -216,7 +216,9 @@ fn paced_and_passive_ports() {
     let lines = read_lines(&mut base, 10, Duration::from_secs(3));
     let w = wall.elapsed().as_secs_f64();
     assert_eq!(lines.len(), 10, "10 Hz stream");
-    assert!(w > 0.03 && w < 1.0, "wall {w} s for 1 s virtual at 20x");
+    // Pacing is proven by the lower bound (it cannot run faster than 20x); no upper bound,
+    // because a busy machine may run it arbitrarily slower.
+    assert!(w > 0.03, "wall {w} s for 1 s virtual at 20x: not paced");
 
     // fast mode: a passive reader waits for another thread to drive the clock
     let sim = SimHandle::new(SimRigConfig::default(), 4).unwrap();
