@@ -1,7 +1,12 @@
 //! End to end: the recorder runs an eleven-position plan with gyro spins at two rates on the
 //! simulated four-IMU rig (fast mode), writes a session, and the analyzer's `rig` fit of that
 //! file recovers every sensor's true `S` and `b` within the uncertainty it reports.
-#![allow(clippy::unwrap_used, clippy::expect_used, clippy::too_many_lines)]
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::too_many_lines,
+    clippy::needless_range_loop
+)]
 
 use std::fmt::Write as _;
 use std::time::Instant;
@@ -60,8 +65,16 @@ fn plan() -> Plan {
 /// degree that no calibration can see (see `imurig_schemas::rig`), which the fit's white-noise
 /// standard errors do not include; the test checks the recorder and the fit at the noise level.
 /// The slow bias processes are off too: with them the bias wanders away from the truth's
-/// constant `b` by more than the white noise allows over a four-minute session.
+/// constant `b` by more than the white noise allows over a four-minute session. The rig file
+/// states the geometry budget to match: no pointing or spin-axis error, and a frame known to
+/// the fork inclinometer's 0.01 deg resolution (homing levels the fork to a quantized reading:
+/// uniform within +/-0.005 deg, 1-sigma 0.01 / sqrt(12) = 0.003 deg), which a gyro's
+/// misalignment resolves at the white-noise level.
 const IDEAL_GEOMETRY: &str = "
+[geometry]
+frame_std_deg = 0.003
+spin_axis_std_deg = 0.0
+pointing_std_deg = 0.0
 [sim]
 base_tilt_deg = [0.0, 0.0]
 wobble_deg_at_250dps = 0.0
@@ -207,20 +220,65 @@ fn eleven_position_session_fits_the_simulators_truth() {
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
-/// The same session on the realistic simulated rig (`sim.toml` as shipped: base tilt,
-/// axis non-orthogonality, backlash, inclinometer zero offsets, bias drift). Those leave
-/// rig-geometry errors of a few hundredths of a degree that the fit's white-noise standard
-/// errors do not contain, so this checks absolute bounds instead of standard errors and
-/// prints both. Ignored by default (another 20 s in a debug build):
-/// `cargo test -p imurig-tests --test record_eleven_position -- --ignored --nocapture`.
+/// The largest |fit - truth| / allowed over every parameter of every fit, and a line per fit.
+/// `S` is compared against `S * M_true * M_nominal^T` (the fit knows only the nominal
+/// mounting); the allowance of `S` is its reported (total) standard error; the allowance of
+/// `b` is the reported standard error with the sensor's own bias drift over the session in
+/// quadrature (the truth's `b` is the constant part; the simulated bias wanders by its
+/// instability and random walk, `sqrt(bi^2 + rw^2 T / 3)` for the session mean over `T`
+/// seconds: a property of the sensor the rig fit does not model, see analyze's README).
+fn worst_normalized(
+    report: &imurig_analyze::pipeline::FitReport,
+    truth: &imurig_capture::sim::truth::GroundTruth,
+    session_s: f64,
+) -> (f64, Vec<String>) {
+    let mut worst: f64 = 0.0;
+    let mut lines = Vec::new();
+    for f in &report.fits {
+        let c = &f.calibration;
+        let imu = truth.imu(&c.sensor_id).unwrap();
+        let accel = c.units.contains("s^2");
+        let rt = if accel { &imu.accel } else { &imu.gyro }
+            .iter()
+            .find(|r| r.label == c.range)
+            .unwrap();
+        let eff = mat(&rt.s)
+            * mat(&imu.sensor_from_fixture)
+            * mat(&imu.nominal_sensor_from_fixture).transpose();
+        let drift = (rt.bias_instability.powi(2) + rt.random_walk.powi(2) * session_s / 3.0).sqrt();
+        let mut line = format!("{} {}:", c.sensor_id, c.range);
+        for i in 0..3 {
+            for j in 0..3 {
+                let z = (c.s[i][j] - eff[(i, j)]) / c.s_std[i][j];
+                worst = worst.max(z.abs());
+                let _ = write!(line, " S{i}{j} {z:+.1}");
+            }
+        }
+        for i in 0..3 {
+            let z = (c.b[i] - rt.b[i]) / c.b_std[i].hypot(drift);
+            worst = worst.max(z.abs());
+            let _ = write!(line, " b{i} {z:+.1}");
+        }
+        lines.push(line);
+    }
+    (worst, lines)
+}
+
+/// The same session on the simulated rig as shipped (`sim.toml`: base tilt 0.04/-0.025 deg,
+/// inclinometer zero offsets up to 0.03 deg, axis non-orthogonality, backlash, 0.1 deg
+/// mounting errors, bias drift). The rig's geometry errors are a few hundredths of a degree,
+/// ~100 times the white-noise standard errors; the recorder writes the rig's geometry budget
+/// (`[geometry]` defaults: frame 0.03 deg, spin axis 0.06 deg, pointing 0.05 deg) into the
+/// session and the fit adds it, so every parameter must land within 4 reported (total)
+/// standard errors. Without the budget the same fit is off by tens of standard errors.
 #[test]
-#[ignore = "slow; reports the geometry-limited accuracy"]
-fn eleven_position_on_the_realistic_rig_is_geometry_limited() {
+fn eleven_position_on_the_shipped_rig_is_within_the_total_uncertainty() {
+    use imurig_analyze::pipeline::{FitOptions, GeometryOverride, fit_sessions};
     let rig = RigConfig::from_toml_str(SIM_RIG_TOML, "sim.toml").unwrap();
     let sim = SimHandle::from_rig(&rig, 11).unwrap();
     let truth = sim.truth().unwrap();
     let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("real.mcap");
+    let out = dir.path().join("shipped.mcap");
     let mut opts = RecordOptions::new(&out, "eleven-position-short");
     opts.progress = false;
     opts.quick_fit = false;
@@ -235,9 +293,24 @@ fn eleven_position_on_the_realistic_rig_is_geometry_limited() {
     )
     .unwrap();
     assert!(o.fault.is_none());
+    let session_s = o.summary.session_s;
+
+    // The session states the rig's geometry budget and its spin-marker policy (format 1.1).
+    let r = SessionReader::open(&out).unwrap();
+    assert_eq!(r.format_version().to_string(), "1.1");
+    let geo = r.rig_geometry().unwrap();
+    assert_eq!(geo.frame_std_deg, Some(0.03));
+    assert_eq!(geo.spin_axis_std_deg, Some(0.06));
+    assert_eq!(geo.pointing_std_deg, Some(0.05));
+    assert_eq!(geo.spin_settled_s, Some(rig.motion.spin_settle_s));
+
     let report = imurig_analyze::quick_fit(&out).unwrap();
-    assert_eq!(report.fits.len(), 8);
-    let (mut max_z, mut max_ds, mut max_db_a, mut max_db_g) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    assert_eq!(report.fits.len(), 8, "problems: {:?}", report.problems());
+    let (worst, lines) = worst_normalized(&report, &truth, session_s);
+    for l in &lines {
+        eprintln!("{l}");
+    }
+    let (mut max_ds, mut max_db_a, mut max_db_g) = (0.0f64, 0.0f64, 0.0f64);
     for f in &report.fits {
         let c = &f.calibration;
         let imu = truth.imu(&c.sensor_id).unwrap();
@@ -249,26 +322,66 @@ fn eleven_position_on_the_realistic_rig_is_geometry_limited() {
         let eff = mat(&rt.s)
             * mat(&imu.sensor_from_fixture)
             * mat(&imu.nominal_sensor_from_fixture).transpose();
+        let (sys, stat) = (c.s_std_sys.unwrap(), c.s_std_stat.unwrap());
         for i in 0..3 {
             for j in 0..3 {
-                let d = c.s[i][j] - eff[(i, j)];
-                max_ds = max_ds.max(d.abs());
-                max_z = max_z.max((d / c.s_std[i][j]).abs());
+                max_ds = max_ds.max((c.s[i][j] - eff[(i, j)]).abs());
+                // total^2 = stat^2 + sys^2.
+                let t = stat[i][j].hypot(sys[i][j]);
+                assert!((t - c.s_std[i][j]).abs() <= 1e-9 * c.s_std[i][j], "{t}");
             }
-            let d = c.b[i] - rt.b[i];
-            max_z = max_z.max((d / c.b_std[i]).abs());
+            let d = (c.b[i] - rt.b[i]).abs();
             if accel {
-                max_db_a = max_db_a.max(d.abs());
+                max_db_a = max_db_a.max(d);
             } else {
-                max_db_g = max_db_g.max(d.abs());
+                max_db_g = max_db_g.max(d);
             }
+        }
+        // The systematic term has its analytic size: off-diagonal std = frame std x the
+        // row's scale (S near I); accelerometer 0.03 deg, gyroscope hypot(0.03, 0.06) deg.
+        let frame = if accel {
+            0.03f64.to_radians()
+        } else {
+            0.03f64.hypot(0.06).to_radians()
+        };
+        for i in 0..3 {
+            for j in (0..3).filter(|&j| j != i) {
+                let want = frame * c.s[i][i].abs();
+                assert!(
+                    (sys[i][j] - want).abs() < 0.05 * want,
+                    "{} {} S_std_sys[{i}][{j}] {} vs {want}",
+                    c.sensor_id,
+                    c.range,
+                    sys[i][j]
+                );
+            }
+            assert!(sys[i][i] < 0.1 * frame, "diagonal: second order only");
         }
     }
     eprintln!(
-        "realistic rig: max |dS| {max_ds:.2e}, max |db| accel {max_db_a:.2e} m/s^2, gyro {max_db_g:.2e} rad/s, max {max_z:.1} reported standard errors"
+        "shipped rig: max |dS| {max_ds:.2e}, max |db| accel {max_db_a:.2e} m/s^2, gyro {max_db_g:.2e} rad/s; largest error {worst:.2} total standard errors"
     );
     // About 0.05 deg of geometry (1e-3 rad) in S, 1.5 mg in accel b, 0.03 deg/s in gyro b.
     assert!(max_ds < 2e-3, "{max_ds}");
     assert!(max_db_a < 0.015, "{max_db_a}");
     assert!(max_db_g < 5e-4, "{max_db_g}");
+    assert!(
+        worst < 4.0,
+        "largest error {worst:.2} total standard errors:\n{}",
+        lines.join("\n")
+    );
+
+    // The same fit without the geometry budget: the white-noise errors are dishonest.
+    let zero = FitOptions {
+        geometry: GeometryOverride {
+            frame_std_deg: Some(0.0),
+            spin_axis_std_deg: Some(0.0),
+            pointing_std_deg: Some(0.0),
+        },
+        ..FitOptions::default()
+    };
+    let bare = fit_sessions(&[out], &zero).unwrap();
+    let (bare_worst, _) = worst_normalized(&bare, &truth, session_s);
+    eprintln!("without the geometry budget: largest error {bare_worst:.1} standard errors");
+    assert!(bare_worst > 20.0, "{bare_worst}");
 }

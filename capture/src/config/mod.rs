@@ -16,6 +16,7 @@
 
 mod axes;
 mod devices;
+pub mod geometry;
 pub mod mounting;
 mod port;
 mod validate;
@@ -31,6 +32,7 @@ pub use axes::{Axes, AxisConfig, ChainConfig, LineConfig, MotionConfig};
 pub use devices::{
     CsvConfig, ImuConfig, ImuPreset, ImuProtocol, ImuSpec, InclinometerConfig, PRESETS, preset,
 };
+pub use geometry::{GeometryBudgetDeg, GeometryConfig};
 pub use port::PortSpec;
 
 use crate::error::{Error, Result};
@@ -75,6 +77,9 @@ pub struct RigConfig {
     /// IMUs on the fixture, as written.
     #[serde(default)]
     pub imus: Vec<ImuConfig>,
+    /// The rig's stated geometry uncertainty (written into the session).
+    #[serde(default)]
+    pub geometry: GeometryConfig,
     /// Simulator settings (only for `sim` ports), passed to the simulator unparsed.
     #[serde(default)]
     pub sim: Option<toml::Table>,
@@ -109,10 +114,12 @@ impl RigConfig {
         })?;
         cfg.source_path = path.to_path_buf();
         cfg.source_text = text.to_string();
-        validate::validate(&mut cfg).map_err(|message| Error::Config {
-            path: path.to_path_buf(),
-            message,
-        })?;
+        validate::validate(&mut cfg)
+            .and_then(|()| cfg.geometry.validate())
+            .map_err(|message| Error::Config {
+                path: path.to_path_buf(),
+                message,
+            })?;
         Ok(cfg)
     }
 

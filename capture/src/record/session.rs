@@ -8,8 +8,8 @@ use std::time::{SystemTime, UNIX_EPOCH};
 
 use imurig_schemas::metadata::{MetadataMap, keys, names};
 use imurig_schemas::{
-    ImuRecord, RigRecord, SessionRecord, SessionWriter, SiteRecord, Source, WriterOptions,
-    attachments,
+    ImuRecord, RigGeometry, RigRecord, SessionRecord, SessionWriter, SiteRecord, Source,
+    WriterOptions, attachments,
 };
 
 use crate::config::{ImuSpec, RigConfig};
@@ -98,6 +98,29 @@ pub fn imu_record(spec: &ImuSpec, serial: &str) -> ImuRecord {
     }
 }
 
+/// The `imurig.rig` record: name, chain, the whole file, and (format 1.1) the geometry
+/// budget of `[geometry]` with its defaults applied and the spin marker policy (the engine
+/// writes `SPIN_BEGIN` after the ramp and `motion.spin_settle_s`).
+pub fn rig_map(rig: &RigConfig) -> MetadataMap {
+    let mut m = RigRecord {
+        name: rig.name.clone(),
+        joints: rig.chain.order.clone(),
+        config_toml: rig.source_text.clone(),
+    }
+    .to_map();
+    let b = rig.geometry.budget(rig.motion.tolerance_deg);
+    m.extend(
+        RigGeometry {
+            frame_std_deg: Some(b.frame_std_deg),
+            spin_axis_std_deg: Some(b.spin_axis_std_deg),
+            pointing_std_deg: Some(b.pointing_std_deg),
+            spin_settled_s: Some(rig.motion.spin_settle_s),
+        }
+        .to_map(),
+    );
+    m
+}
+
 /// Create the session file and write every metadata record and both attachments.
 /// `serials` maps sensor ids to identified serial numbers (else the configured one).
 pub fn create_session(
@@ -127,15 +150,7 @@ pub fn create_session(
         }
         .to_map(),
     )?;
-    w.write_metadata(
-        names::RIG,
-        &RigRecord {
-            name: rig.name.clone(),
-            joints: rig.chain.order.clone(),
-            config_toml: rig.source_text.clone(),
-        }
-        .to_map(),
-    )?;
+    w.write_metadata(names::RIG, &rig_map(rig))?;
     for spec in &rig.imu_specs {
         let serial = serials
             .get(&spec.id)
