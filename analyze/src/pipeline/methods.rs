@@ -203,6 +203,42 @@ fn ferraris_faces(ws: &[&ReplayedWindow]) -> Vec<WindowMean> {
 
 type GroupError = (String, Vec<Skipped>);
 
+/// The `rig` fit options for one instrument: the caller's options plus the horizontal
+/// Earth-rate floor (gyroscope, when enabled) and the sessions' geometry budget (common frame,
+/// spin axis, per-window pointing). `imurig-analyze fit` and `report` both use this, so their
+/// standard errors agree.
+pub fn rig_options(
+    instrument: InstrumentKey,
+    opts: &FitOptions,
+    earth_floor: f64,
+    budget: &GeometryBudget,
+) -> RigOptions {
+    let mut ro = match instrument {
+        InstrumentKey::Accelerometer => {
+            let mut o = opts.rig_accel;
+            o.frame_std_rad = o.frame_std_rad.hypot(budget.frame_std_rad);
+            o
+        }
+        InstrumentKey::Gyroscope => {
+            let mut o = opts.rig_gyro;
+            if opts.earth_rate_floor {
+                for v in &mut o.mean_std_floor {
+                    *v = v.hypot(earth_floor);
+                }
+            }
+            o.frame_std_rad = o
+                .frame_std_rad
+                .hypot(budget.frame_std_rad.hypot(budget.spin_axis_std_rad));
+            o
+        }
+    };
+    ro.reference_angle_std_rad = ro.reference_angle_std_rad.hypot(budget.pointing_std_rad);
+    if ro.max_condition <= 0.0 {
+        ro.max_condition = RigOptions::default().max_condition;
+    }
+    ro
+}
+
 fn fit_group_rig(
     key: &FitKey,
     ws: &[&ReplayedWindow],
@@ -235,30 +271,7 @@ fn fit_group_rig(
         };
         obs.push(o);
     }
-    let mut ro = match key.instrument {
-        InstrumentKey::Accelerometer => {
-            let mut o = opts.rig_accel;
-            o.frame_std_rad = o.frame_std_rad.hypot(budget.frame_std_rad);
-            o
-        }
-        InstrumentKey::Gyroscope => {
-            let mut o = opts.rig_gyro;
-            if opts.earth_rate_floor {
-                let f = earth_floor;
-                for v in &mut o.mean_std_floor {
-                    *v = (*v * *v + f * f).sqrt();
-                }
-            }
-            o.frame_std_rad = o
-                .frame_std_rad
-                .hypot(budget.frame_std_rad.hypot(budget.spin_axis_std_rad));
-            o
-        }
-    };
-    ro.reference_angle_std_rad = ro.reference_angle_std_rad.hypot(budget.pointing_std_rad);
-    if ro.max_condition <= 0.0 {
-        ro.max_condition = RigOptions::default().max_condition;
-    }
+    let ro = rig_options(key.instrument, opts, earth_floor, budget);
     match fit_rig(meta, &obs, &ro) {
         Ok(f) => {
             let mut skipped = no_ref;

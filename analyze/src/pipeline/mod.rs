@@ -28,7 +28,7 @@
 //!
 //! The recorder's quick fit at the end of a session is [`quick_fit`].
 
-mod methods;
+pub mod methods;
 pub mod motions;
 
 use std::collections::BTreeMap;
@@ -86,6 +86,15 @@ pub struct GeometryBudget {
     pub spin_axis_std_rad: f64,
     /// Independent pointing error of each window.
     pub pointing_std_rad: f64,
+}
+
+/// The largest horizontal Earth rate over the sessions' latitudes, rad/s: the per-axis floor
+/// of a gyroscope window mean (the heading, and so the horizontal part, is unknown).
+pub fn earth_rate_floor(sessions: &[SessionReplay]) -> f64 {
+    sessions
+        .iter()
+        .filter_map(|s| s.site.map(|x| earth_rate_horizontal_radps(x.latitude_deg)))
+        .fold(0.0, f64::max)
 }
 
 impl GeometryBudget {
@@ -297,10 +306,7 @@ pub fn fit_replays(mut sessions: Vec<SessionReplay>, opts: &FitOptions) -> FitRe
         }
     }
     let (groups, pre_skipped, notes) = split_non_finite(groups);
-    let latitude_floor = sessions
-        .iter()
-        .filter_map(|s| s.site.map(|x| earth_rate_horizontal_radps(x.latitude_deg)))
-        .fold(0.0, f64::max);
+    let latitude_floor = earth_rate_floor(&sessions);
     // Gravity-norm gyroscope fits need the accelerometer fits first: a second stage.
     let second_stage =
         |k: &FitKey| opts.method == Method::GravityNorm && k.instrument == InstrumentKey::Gyroscope;

@@ -14,12 +14,13 @@
 
 use std::path::PathBuf;
 
-use imurig_schemas::rig::earth_rate_horizontal_radps;
 use indicatif::{ProgressBar, ProgressDrawTarget};
 
 use crate::error::Result;
 use crate::fit::Instrument;
 use crate::fit::rig::RigOptions;
+use crate::pipeline::methods;
+use crate::pipeline::{FitOptions, GeometryBudget, InstrumentKey, earth_rate_floor};
 use crate::replay::sensors::{accel_range_label, gyro_range_label};
 use crate::replay::{ReplayOptions, SessionReplay, replay_sessions};
 use crate::report::input::{ReportInput, SessionWindows, WindowRecord};
@@ -118,24 +119,26 @@ pub fn from_replays(sessions: &[SessionReplay]) -> ReportInput {
     input
 }
 
-/// Gyroscope fit options with the horizontal Earth-rate floor of the sessions' latitudes, as
-/// `imurig-analyze fit` uses it (per-axis standard-deviation floor = the largest horizontal
-/// Earth rate, see [`crate::pipeline`]; `tests/report_sessions.rs` checks that the two agree).
-pub fn gyro_options(sessions: &[SessionReplay]) -> RigOptions {
-    let floor = sessions
-        .iter()
-        .filter_map(|s| s.site.map(|x| earth_rate_horizontal_radps(x.latitude_deg)))
-        .fold(0.0, f64::max);
-    let mut o = RigOptions::default();
-    for v in &mut o.mean_std_floor {
-        *v = (*v * *v + floor * floor).sqrt();
-    }
-    o
+/// The `rig` fit options (accelerometer, gyroscope) that `imurig-analyze fit` uses for these
+/// sessions: the same function builds them ([`crate::pipeline::methods::rig_options`]: Earth-rate
+/// floor and the sessions' geometry budget), so the report's fits agree with `fit`'s.
+pub fn rig_options(sessions: &[SessionReplay]) -> (RigOptions, RigOptions) {
+    let opts = FitOptions::default();
+    let refs: Vec<&SessionReplay> = sessions.iter().collect();
+    let budget = GeometryBudget::of(&refs, &opts.geometry);
+    let floor = earth_rate_floor(sessions);
+    (
+        methods::rig_options(InstrumentKey::Accelerometer, &opts, floor, &budget),
+        methods::rig_options(InstrumentKey::Gyroscope, &opts, floor, &budget),
+    )
 }
 
 /// Replays session files (in parallel) and converts them; the first unreadable file is an
 /// error.
-pub fn replay_inputs(paths: &[PathBuf], progress: bool) -> Result<(ReportInput, RigOptions)> {
+pub fn replay_inputs(
+    paths: &[PathBuf],
+    progress: bool,
+) -> Result<(ReportInput, (RigOptions, RigOptions))> {
     let pb = if progress {
         ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr())
     } else {
@@ -149,7 +152,7 @@ pub fn replay_inputs(paths: &[PathBuf], progress: bool) -> Result<(ReportInput, 
     }
     pb.finish_and_clear();
     sessions.sort_by(|a, b| (&a.session_id, &a.path).cmp(&(&b.session_id, &b.path)));
-    Ok((from_replays(&sessions), gyro_options(&sessions)))
+    Ok((from_replays(&sessions), rig_options(&sessions)))
 }
 
 /// Adds one timeline per session file (in parallel, in input order), showing the first IMU in

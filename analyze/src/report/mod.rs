@@ -211,20 +211,23 @@ pub fn load_spec(path: Option<&Path>) -> Result<Spec> {
 /// are read (see [`input`]), and the report is written to `args.out`.
 pub fn run_report(args: &ReportArgs) -> Result<ReportSummary> {
     let mcap: Vec<PathBuf> = args.inputs.iter().filter(|p| is_mcap(p)).cloned().collect();
-    let (replayed, rig_gyro) = if mcap.is_empty() {
-        (ReportInput::default(), RigOptions::default())
+    let (replayed, rig) = if mcap.is_empty() {
+        (
+            ReportInput::default(),
+            (RigOptions::default(), RigOptions::default()),
+        )
     } else {
         let (mut input, opts) = from_replay::replay_inputs(&mcap, !args.quiet)?;
         from_replay::add_timelines(&mut input, &mcap);
         (input, opts)
     };
-    run_report_inner(args, replayed, rig_gyro)
+    run_report_inner(args, replayed, rig)
 }
 
 /// Runs `report` on an input already in memory (e.g. built by the caller from replays) plus
 /// the JSON inputs named in `args.inputs` (`.mcap` paths there are ignored).
 pub fn run_report_with(args: &ReportArgs, extra: ReportInput) -> Result<ReportSummary> {
-    run_report_inner(args, extra, RigOptions::default())
+    run_report_inner(args, extra, (RigOptions::default(), RigOptions::default()))
 }
 
 fn is_mcap(p: &Path) -> bool {
@@ -234,7 +237,7 @@ fn is_mcap(p: &Path) -> bool {
 fn run_report_inner(
     args: &ReportArgs,
     extra: ReportInput,
-    rig_gyro: RigOptions,
+    (rig_accel, rig_gyro): (RigOptions, RigOptions),
 ) -> Result<ReportSummary> {
     let json: Vec<PathBuf> = args
         .inputs
@@ -246,7 +249,7 @@ fn run_report_inner(
     input.extend(extra);
     let opts = ReportOptions {
         spec: load_spec(args.spec.as_deref())?,
-        rig_accel: RigOptions::default(),
+        rig_accel,
         rig_gyro,
         progress: !args.quiet,
     };
