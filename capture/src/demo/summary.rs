@@ -185,9 +185,10 @@ pub fn render(groups: &[GroupCompare]) -> String {
     }
     let _ = writeln!(
         s,
-        "|d|/std above 3 is expected here: the standard errors are white noise only; the rig's \
-         geometry (base tilt, axis non-orthogonality, inclinometer offsets: a few 0.01 deg) \
-         and the sensors' slow bias processes (the truth is the constant part of b) are not in them"
+        "the standard errors hold white noise and the rig's stated geometry budget (which \
+         matters for the off-diagonal entries, not shown), but not the sensors' slow bias \
+         processes (bias instability, random walk): the truth is the constant part of b, so a \
+         gyro bias can sit several std away (see analyze/README.md, Uncertainty budget)"
     );
     s
 }
