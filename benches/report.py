@@ -98,11 +98,11 @@ def main():
             f"{fit['wall']:.2f} s = {fit_rate:.2f} M msg/s", "", None)
         row("analyzer / read limit throughput (best wall times)", f"{100 * ratio:.0f} %", ">= 70 %",
             ratio >= 0.70)
-        # Less sensitive to the load of a shared machine: CPU seconds per run (median).
+        # CPU seconds per run (median); on this VM they also grow with the load.
         cpu_b = median_cpu(glob.glob(f"{out}/baseline.*.time"))
         cpu_f = median_cpu(glob.glob(f"{out}/fit.[0-9]*.time"))
         row("read limit / analyzer CPU time (user+sys, median of runs)",
-            f"{cpu_b:.2f} s / {cpu_f:.2f} s = {100 * cpu_b / cpu_f:.0f} %", "(same, load-robust)",
+            f"{cpu_b:.2f} s / {cpu_f:.2f} s = {100 * cpu_b / cpu_f:.0f} %", "(reference)",
             None)
         row("analyzer peak memory (max RSS, all files)", f"{fit['rss_max_mb']:.1f} MB", "< 100 MB",
             fit["rss_max_mb"] < 100)
