@@ -30,24 +30,7 @@ fn s(p: &Path) -> &str {
     p.to_str().expect("utf-8 path")
 }
 
-const CONTRACT_FIELDS: [&str; 16] = [
-    "sensor_id",
-    "instrument",
-    "range",
-    "method",
-    "units",
-    "convention",
-    "S",
-    "C",
-    "b",
-    "S_std",
-    "b_std",
-    "residual_rms",
-    "windows_used",
-    "sessions",
-    "software_version",
-    "covariance",
-];
+use imurig_analyze::fit::calibration::CONTRACT_FIELDS;
 
 fn read_json(p: &Path) -> serde_json::Value {
     serde_json::from_slice(&std::fs::read(p).expect("read")).expect("json")

@@ -10,32 +10,9 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
-use imurig_capture::sim::{SimRig, SimRigConfig};
-
-fn moving_rig(imus: usize) -> SimRig {
-    let mut cfg = SimRigConfig::with_exls3_fleet(imus, 1000.0);
-    for imu in &mut cfg.imus {
-        imu.streaming_at_start = true;
-    }
-    let mut rig = SimRig::new(cfg, 1).unwrap();
-    for cmd in [
-        "2EN",
-        "2AC30",
-        "2SP3000",
-        "2LA122148",
-        "2M",
-        "1EN",
-        "1LA-50000",
-        "1M",
-    ] {
-        rig.host_write(0, format!("{cmd}\r").as_bytes());
-    }
-    for cmd in ["3EN", "3AC50", "3V583"] {
-        rig.host_write(1, format!("{cmd}\r").as_bytes());
-    }
-    rig.host_write(2, b"S20\r");
-    rig
-}
+#[path = "../tests/sim_load/mod.rs"]
+mod sim_load;
+use sim_load::moving_rig;
 
 fn sim_step(c: &mut Criterion) {
     let mut g = c.benchmark_group("sim_fast_1s_virtual");

@@ -6,30 +6,11 @@
 
 use std::time::Instant;
 
-use imurig_capture::sim::{SimRig, SimRigConfig};
+mod sim_load;
+use sim_load::moving_rig;
 
 fn speedup(virtual_s: u64) -> f64 {
-    let mut cfg = SimRigConfig::with_exls3_fleet(8, 1000.0);
-    for imu in &mut cfg.imus {
-        imu.streaming_at_start = true;
-    }
-    let mut rig = SimRig::new(cfg, 1).unwrap();
-    for cmd in [
-        "2EN",
-        "2AC30",
-        "2SP3000",
-        "2LA122148",
-        "2M",
-        "1EN",
-        "1LA-50000",
-        "1M",
-    ] {
-        rig.host_write(0, format!("{cmd}\r").as_bytes());
-    }
-    for cmd in ["3EN", "3AC50", "3V583"] {
-        rig.host_write(1, format!("{cmd}\r").as_bytes());
-    }
-    rig.host_write(2, b"S20\r");
+    let mut rig = moving_rig(8);
     let lines = rig.line_names().len();
     let t0 = Instant::now();
     let mut bytes = 0usize;

@@ -73,6 +73,27 @@ impl CalibrationMeta {
     }
 }
 
+/// The JSON fields every calibration file carries (docs/CONTRACTS.md); a reader may rely on
+/// each of them. Methods may add optional fields (e.g. `S_std_stat` of `rig`).
+pub const CONTRACT_FIELDS: [&str; 16] = [
+    "sensor_id",
+    "instrument",
+    "range",
+    "method",
+    "units",
+    "convention",
+    "S",
+    "C",
+    "b",
+    "S_std",
+    "b_std",
+    "residual_rms",
+    "windows_used",
+    "sessions",
+    "software_version",
+    "covariance",
+];
+
 /// One calibration per sensor, instrument and range.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Calibration {
@@ -251,27 +272,10 @@ mod tests {
             .unwrap();
         let v: serde_json::Value = serde_json::to_value(&cal).unwrap();
         let keys: Vec<&str> = v.as_object().unwrap().keys().map(String::as_str).collect();
-        for k in [
-            "sensor_id",
-            "instrument",
-            "range",
-            "method",
-            "units",
-            "convention",
-            "S",
-            "C",
-            "b",
-            "S_std",
-            "b_std",
-            "residual_rms",
-            "windows_used",
-            "sessions",
-            "software_version",
-            "covariance",
-        ] {
+        for k in CONTRACT_FIELDS {
             assert!(keys.contains(&k), "missing {k}");
         }
-        assert_eq!(keys.len(), 16);
+        assert_eq!(keys.len(), CONTRACT_FIELDS.len());
         assert_eq!(v["method"], "rig");
         assert_eq!(v["instrument"], "accelerometer");
         let truth = Vector3::new(0.0, 0.0, 9.81);
