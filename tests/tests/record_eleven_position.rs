@@ -15,7 +15,7 @@ use imurig_capture::cli::SIM_RIG_TOML;
 use imurig_capture::config::RigConfig;
 use imurig_capture::plan::builtin::{SIX_POSES, TILT_POSES};
 use imurig_capture::plan::{Plan, PoseSpec, SpinSpec};
-use imurig_capture::record::{RecordOptions, RigSource, record};
+use imurig_capture::record::{RecordOptions, RecordOutcome, RigSource, record};
 use imurig_capture::sim::SimHandle;
 use imurig_schemas::{EventKind, SessionEvent, SessionReader, topics};
 use nalgebra::Matrix3;
@@ -98,6 +98,31 @@ bias_drift = false
 bias_drift = false
 ";
 
+/// Records the short eleven-position plan on `sim` in fast mode, without the quick fit.
+fn record_fast(
+    rig: &RigConfig,
+    sim: SimHandle,
+    out: &std::path::Path,
+    start_unix_s: Option<u64>,
+) -> RecordOutcome {
+    let mut opts = RecordOptions::new(out, "eleven-position-short");
+    opts.progress = false;
+    opts.quick_fit = false;
+    if start_unix_s.is_some() {
+        opts.start_unix_s = start_unix_s;
+    }
+    record(
+        rig,
+        &plan(),
+        RigSource::Sim {
+            handle: sim,
+            realtime: false,
+        },
+        &opts,
+    )
+    .unwrap()
+}
+
 fn mat(m: &[[f64; 3]; 3]) -> Matrix3<f64> {
     Matrix3::from_fn(|i, j| m[i][j])
 }
@@ -111,21 +136,8 @@ fn eleven_position_session_fits_the_simulators_truth() {
     let truth = sim.truth().unwrap();
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("eleven.mcap");
-    let mut opts = RecordOptions::new(&out, "eleven-position-short");
-    opts.progress = false;
-    opts.quick_fit = false;
-    opts.start_unix_s = Some(1_800_000_000);
     let t = Instant::now();
-    let outcome = record(
-        &rig,
-        &plan(),
-        RigSource::Sim {
-            handle: sim,
-            realtime: false,
-        },
-        &opts,
-    )
-    .unwrap();
+    let outcome = record_fast(&rig, sim, &out, Some(1_800_000_000));
     let wall = t.elapsed().as_secs_f64();
     let summary = &outcome.summary;
     eprintln!("{}", summary.render());
@@ -279,19 +291,7 @@ fn eleven_position_on_the_shipped_rig_is_within_the_total_uncertainty() {
     let truth = sim.truth().unwrap();
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("shipped.mcap");
-    let mut opts = RecordOptions::new(&out, "eleven-position-short");
-    opts.progress = false;
-    opts.quick_fit = false;
-    let o = record(
-        &rig,
-        &plan(),
-        RigSource::Sim {
-            handle: sim,
-            realtime: false,
-        },
-        &opts,
-    )
-    .unwrap();
+    let o = record_fast(&rig, sim, &out, None);
     assert!(o.fault.is_none());
     let session_s = o.summary.session_s;
 
