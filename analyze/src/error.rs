@@ -87,6 +87,10 @@ pub enum Error {
         /// What is wrong, expected versus got.
         message: String,
     },
+    /// The session reader refused a file; its error names the file once (and the byte
+    /// offset, the topic), so nothing is added here.
+    #[error(transparent)]
+    Session(#[from] SessionError),
     /// Writing an output file failed.
     #[error("writing {path}: {message}")]
     Output {
@@ -95,6 +99,35 @@ pub enum Error {
         /// The underlying error.
         message: String,
     },
+}
+
+/// A session-reader error shared between clones of [`Error`] (the reader's error owns an
+/// `std::io::Error`, which cannot be cloned). Two are equal when they read the same.
+#[derive(Debug, Clone)]
+pub struct SessionError(pub std::sync::Arc<imurig_schemas::Error>);
+
+impl std::fmt::Display for SessionError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        self.0.fmt(f)
+    }
+}
+
+impl std::error::Error for SessionError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        std::error::Error::source(&*self.0)
+    }
+}
+
+impl PartialEq for SessionError {
+    fn eq(&self, other: &Self) -> bool {
+        std::sync::Arc::ptr_eq(&self.0, &other.0) || self.0.to_string() == other.0.to_string()
+    }
+}
+
+impl From<imurig_schemas::Error> for Error {
+    fn from(e: imurig_schemas::Error) -> Self {
+        Self::Session(SessionError(std::sync::Arc::new(e)))
+    }
 }
 
 /// Result alias for this crate.

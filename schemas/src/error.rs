@@ -1,13 +1,14 @@
 //! The one error type of the session-format crate.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// Result alias for this crate.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
 /// Everything that can go wrong while encoding, writing or reading a session.
 ///
-/// Reader errors name the file, and where it applies the topic and the byte offset.
+/// Reader errors name the file exactly once, and where it applies the topic and the byte
+/// offset: a caller adds no file name of its own.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum Error {
@@ -97,8 +98,10 @@ pub enum Error {
         topic: String,
     },
     /// A topic carries a different type than expected.
-    #[error("topic {topic}: expected type {expected}, got {found}")]
+    #[error("{}topic {topic}: expected type {expected}, got {found}", file_prefix(.path.as_ref()))]
     WrongType {
+        /// The file, when read from one (the reader fills it in; `None` for the writer).
+        path: Option<PathBuf>,
         /// The topic.
         topic: String,
         /// The type asked for.
@@ -107,8 +110,10 @@ pub enum Error {
         found: String,
     },
     /// A metadata record lacks a key or holds a value that does not parse.
-    #[error("metadata record {record}: key {key}: {message}")]
+    #[error("{}metadata record {record}: key {key}: {message}", file_prefix(.path.as_ref()))]
     Metadata {
+        /// The file, when read from one (the reader fills it in, see [`Error::in_file`]).
+        path: Option<PathBuf>,
         /// Record name.
         record: String,
         /// Key.
@@ -121,7 +126,26 @@ pub enum Error {
     WriterClosed(&'static str),
 }
 
+/// `"<file>: "`, or nothing for an error not tied to a file.
+fn file_prefix(path: Option<&PathBuf>) -> String {
+    path.map(|p| format!("{}: ", p.display()))
+        .unwrap_or_default()
+}
+
 impl Error {
+    /// Names `path` in an error that does not name a file yet ([`Error::WrongType`],
+    /// [`Error::Metadata`]); every other variant is returned unchanged. The reader calls this
+    /// so that each of its errors names the file exactly once: callers add no file of their own.
+    #[must_use]
+    pub fn in_file(mut self, file: &Path) -> Self {
+        if let Self::WrongType { path, .. } | Self::Metadata { path, .. } = &mut self
+            && path.is_none()
+        {
+            *path = Some(file.to_owned());
+        }
+        self
+    }
+
     pub(crate) fn io(context: impl Into<String>, source: std::io::Error) -> Self {
         Self::Io {
             context: context.into(),

@@ -138,6 +138,7 @@ fn get<'m>(map: &'m MetadataMap, record: &str, key: &str) -> Result<&'m str> {
     map.get(key)
         .map(String::as_str)
         .ok_or_else(|| Error::Metadata {
+            path: None,
             record: record.to_owned(),
             key: key.to_owned(),
             message: "missing".to_owned(),
@@ -147,6 +148,7 @@ fn get<'m>(map: &'m MetadataMap, record: &str, key: &str) -> Result<&'m str> {
 fn parse<T: std::str::FromStr>(map: &MetadataMap, record: &str, key: &str) -> Result<T> {
     let v = get(map, record, key)?;
     v.trim().parse().map_err(|_| Error::Metadata {
+        path: None,
         record: record.to_owned(),
         key: key.to_owned(),
         message: format!("expected a {}, got {v:?}", std::any::type_name::<T>()),
@@ -161,6 +163,7 @@ fn parse_list<T: std::str::FromStr>(map: &MetadataMap, record: &str, key: &str) 
     v.split(',')
         .map(|s| {
             s.trim().parse().map_err(|_| Error::Metadata {
+                path: None,
                 record: record.to_owned(),
                 key: key.to_owned(),
                 message: format!(
@@ -232,6 +235,7 @@ impl SessionRecord {
             "import" => Source::Import,
             other => {
                 return Err(Error::Metadata {
+                    path: None,
                     record: r.to_owned(),
                     key: k::SOURCE.to_owned(),
                     message: format!("expected rig, sim or import, got {other:?}"),
@@ -355,6 +359,7 @@ impl RigGeometry {
                 Ok(Some(v))
             } else {
                 Err(Error::Metadata {
+                    path: None,
                     record: names::RIG.to_owned(),
                     key: key.to_owned(),
                     message: format!("expected a finite number >= 0, got {v}"),
@@ -423,6 +428,7 @@ impl ImuRecord {
         let r = record.as_str();
         let mounting: Vec<f64> = parse_list(m, r, k::MOUNTING)?;
         let mounting: [f64; 9] = mounting.try_into().map_err(|v: Vec<f64>| Error::Metadata {
+            path: None,
             record: record.clone(),
             key: k::MOUNTING.to_owned(),
             message: format!("expected 9 numbers, got {}", v.len()),

@@ -109,6 +109,7 @@ impl<'a> RawMessage<'a> {
     fn check_type(&self, type_name: &str) -> Result<()> {
         if self.channel.schema_name != type_name {
             return Err(Error::WrongType {
+                path: Some(self.path.to_owned()),
                 topic: self.channel.topic.clone(),
                 expected: type_name.to_owned(),
                 found: self.channel.schema_name.clone(),
@@ -116,6 +117,7 @@ impl<'a> RawMessage<'a> {
         }
         if self.channel.message_encoding != MESSAGE_ENCODING {
             return Err(self.malformed(Error::WrongType {
+                path: None,
                 topic: self.channel.topic.clone(),
                 expected: format!("message encoding {MESSAGE_ENCODING}"),
                 found: self.channel.message_encoding.clone(),
@@ -564,7 +566,7 @@ impl SessionReader {
 
     /// The `imurig.session` record, parsed.
     pub fn session(&self) -> Result<SessionRecord> {
-        SessionRecord::from_map(self.required(names::SESSION)?)
+        SessionRecord::from_map(self.required(names::SESSION)?).map_err(|e| e.in_file(&self.path))
     }
 
     fn required(&self, name: &str) -> Result<&MetadataMap> {
@@ -576,12 +578,12 @@ impl SessionReader {
 
     /// The `imurig.site` record, parsed.
     pub fn site(&self) -> Result<SiteRecord> {
-        SiteRecord::from_map(self.required(names::SITE)?)
+        SiteRecord::from_map(self.required(names::SITE)?).map_err(|e| e.in_file(&self.path))
     }
 
     /// The `imurig.rig` record, parsed.
     pub fn rig(&self) -> Result<RigRecord> {
-        RigRecord::from_map(self.required(names::RIG)?)
+        RigRecord::from_map(self.required(names::RIG)?).map_err(|e| e.in_file(&self.path))
     }
 
     /// The optional geometry keys of the `imurig.rig` record (format 1.1); all `None` for a
@@ -589,6 +591,7 @@ impl SessionReader {
     pub fn rig_geometry(&self) -> Result<RigGeometry> {
         self.metadata(names::RIG)
             .map_or_else(|| Ok(RigGeometry::default()), RigGeometry::from_map)
+            .map_err(|e| e.in_file(&self.path))
     }
 
     /// Every `imurig.imu.<sensor_id>` record, parsed, by sensor id.
@@ -596,7 +599,8 @@ impl SessionReader {
         let mut out = BTreeMap::new();
         for (name, map) in &self.metadata {
             if let Some(id) = name.strip_prefix(names::IMU_PREFIX) {
-                out.insert(id.to_owned(), ImuRecord::from_map(id, map)?);
+                let record = ImuRecord::from_map(id, map).map_err(|e| e.in_file(&self.path))?;
+                out.insert(id.to_owned(), record);
             }
         }
         Ok(out)

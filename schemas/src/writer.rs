@@ -161,6 +161,7 @@ impl<W: Write + Seek> SessionWriter<W> {
         if let Some(&(id, ty)) = self.channels.get(topic) {
             if ty != M::TYPE_NAME {
                 return Err(Error::WrongType {
+                    path: None,
                     topic: topic.to_owned(),
                     expected: ty.to_owned(),
                     found: M::TYPE_NAME.to_owned(),

@@ -9,7 +9,7 @@ use rayon::prelude::*;
 use crate::cli::{EXIT_INCOMPLETE, EXIT_OK, MethodArg, WindowArgs, check_inputs};
 use crate::error::Result;
 use crate::output::{fit_table, write_outputs};
-use crate::pipeline::{FitOptions, GeometryOverride, fit_replays};
+use crate::pipeline::{FitOptions, GeometryOverride, check_sessions_once, fit_replays};
 use crate::replay::{SegmentSource, SessionReplay, replay_session};
 
 /// Arguments of `fit`.
@@ -114,6 +114,7 @@ pub fn run_fit(a: &FitArgs) -> Result<u8> {
             })
             .collect();
         let sessions = sessions.into_iter().collect::<Result<Vec<_>>>()?;
+        check_sessions_once(&sessions)?;
         Ok(fit_replays(sessions, &opts))
     })??;
     if let Some(pb) = pb {

@@ -180,7 +180,7 @@ impl WindowArgs {
 /// Exit code for an error: 2 for bad input (unreadable session, invalid argument), else 1.
 pub fn exit_code_of(e: &Error) -> u8 {
     match e {
-        Error::BadSession { .. } | Error::InvalidInput { .. } => EXIT_BAD_INPUT,
+        Error::BadSession { .. } | Error::Session(_) | Error::InvalidInput { .. } => EXIT_BAD_INPUT,
         Error::Import(e) => e.exit_code(),
         _ => EXIT_FAILURE,
     }

@@ -217,7 +217,8 @@ pub struct FitReport {
 }
 
 impl FitReport {
-    /// Data lost or skipped (truncated files, dropped samples, skipped windows, failed fits),
+    /// Data lost or skipped (truncated files, streams that stopped mid-session, dropped
+    /// samples, skipped windows, failed fits),
     /// one line each; empty when everything was used. A non-empty list means exit code 3.
     pub fn problems(&self) -> Vec<String> {
         let mut out = Vec::new();
@@ -231,6 +232,9 @@ impl FitReport {
                     t.reason,
                     t.complete_chunks
                 ));
+            }
+            for stop in s.stopped_streams() {
+                out.push(format!("{}: {stop}", s.path.display()));
             }
             for (id, tot) in &s.sensors {
                 if tot.dropped > 0 {
@@ -274,13 +278,59 @@ pub fn quick_fit(path: &Path) -> Result<FitReport> {
 }
 
 /// Replays `paths` in parallel and fits every sensor, instrument and range, pooling sessions.
-/// A file that cannot be read is an error ([`Error::BadSession`], naming the file).
+/// A file that cannot be read is an error ([`Error::Session`] or [`Error::BadSession`],
+/// naming the file).
+/// A session given twice (by its `imurig.session` `session_id`) is refused
+/// ([`check_sessions_once`]).
 pub fn fit_sessions(paths: &[PathBuf], opts: &FitOptions) -> Result<FitReport> {
     let mut sessions = Vec::with_capacity(paths.len());
     for r in replay_sessions(paths, &opts.replay) {
         sessions.push(r?);
     }
+    check_sessions_once(&sessions)?;
     Ok(fit_replays(sessions, opts))
+}
+
+/// The first session id met twice among `items` within the same group `G` (the same session
+/// in two groups is fine), with the two items carrying it. `fit` ([`check_sessions_once`])
+/// and `report` (per sensor, instrument and range) refuse a session given twice through it:
+/// pooled twice, its windows would count double and shrink the uncertainty for nothing.
+pub fn repeated_session<'a, G: Ord, T>(
+    items: impl IntoIterator<Item = (G, &'a str, T)>,
+) -> Option<(G, &'a str, T, T)> {
+    let mut seen: BTreeMap<(G, &'a str), T> = BTreeMap::new();
+    for (group, id, item) in items {
+        match seen.entry((group, id)) {
+            std::collections::btree_map::Entry::Occupied(e) => {
+                let ((group, id), first) = e.remove_entry();
+                return Some((group, id, first, item));
+            }
+            std::collections::btree_map::Entry::Vacant(e) => {
+                e.insert(item);
+            }
+        }
+    }
+    None
+}
+
+/// Refuses replayed sessions that hold the same session twice (the same file given twice, or
+/// a copy): [`Error::InvalidInput`] naming the session id and both files.
+pub fn check_sessions_once(sessions: &[SessionReplay]) -> Result<()> {
+    let items = sessions
+        .iter()
+        .map(|s| ((), s.session_id.as_str(), s.path.as_path()));
+    match repeated_session(items) {
+        None => Ok(()),
+        Some(((), id, first, second)) => Err(Error::invalid(
+            "sessions",
+            "each session once (told apart by the session_id of imurig.session)",
+            format!(
+                "session {id} twice: {} and {}",
+                first.display(),
+                second.display()
+            ),
+        )),
+    }
 }
 
 /// Fits already replayed sessions.
@@ -432,5 +482,5 @@ pub fn pooled_label(w: &ReplayedWindow) -> String {
 
 /// Convenience for callers holding an [`Error`] from this module: true when it is bad input.
 pub fn is_bad_input(e: &Error) -> bool {
-    matches!(e, Error::BadSession { .. })
+    matches!(e, Error::BadSession { .. } | Error::Session(_))
 }

@@ -66,6 +66,8 @@ pub struct MarkerPass {
     pub markers_seen: usize,
     /// Notes for the operator.
     pub notes: Vec<String>,
+    /// Log times of the first and last message of any topic, ns.
+    pub log_span_ns: Option<(i64, i64)>,
 }
 
 fn base_name(ev: &SessionEvent, pose: Option<&PoseInfo>) -> String {
@@ -197,6 +199,11 @@ impl MarkerPass {
     }
 }
 
+/// `span` widened to hold `t` (log times are not guaranteed to be sorted across chunks).
+fn span_with(span: Option<(i64, i64)>, t: i64) -> (i64, i64) {
+    span.map_or((t, t), |(a, b)| (a.min(t), b.max(t)))
+}
+
 /// Runs the marker pass over the whole (complete part of the) file. `sensors` holds a state
 /// per IMU record and gains one per new `/imu/<id>` topic.
 pub fn run_marker_pass(
@@ -210,6 +217,8 @@ pub fn run_marker_pass(
     let mut open_spin: Option<OpenWindow> = None;
     let clip_fraction = opts.clip_fraction;
     while let Some(msg) = reader.next_message()? {
+        let log_ns = msg.log_time_ns as i64;
+        pass.log_span_ns = Some(span_with(pass.log_span_ns, log_ns));
         match topics::parse(msg.topic()) {
             Some(TopicKind::Imu(id)) => {
                 let s = msg.imu_sample()?;
@@ -223,6 +232,7 @@ pub fn run_marker_pass(
                 let device_t = st.clock.time(s.stamp_ns(), sample.t_ns);
                 let gap = st.sequence(msg.sequence);
                 st.samples += 1;
+                st.span_ns = Some(span_with(st.span_ns, log_ns));
                 let clipped = st.is_clipped(&sample);
                 if clipped {
                     st.clipped += 1;

@@ -13,7 +13,8 @@
 //! - After the pass, static windows whose accelerometer variance is far above the sensor's
 //!   typical static variance, and spins whose rate is not steady, are flagged `motion`.
 //!
-//! A truncated file is replayed up to its last complete chunk and the truncation is reported.
+//! A truncated file is replayed up to its last complete chunk and the truncation is reported;
+//! one cut before its first complete window is an error naming the file and the cut.
 //! Files are replayed in parallel by [`replay_sessions`] (rayon); within a file one sequential
 //! read serves every sensor (decompression dominates, so reading a chunk once is cheaper than
 //! a reader per sensor); the fits then run per sensor in parallel (see [`crate::pipeline`]).
@@ -53,13 +54,6 @@ pub use types::{
 use events::ClosedWindow;
 use sensors::SensorState;
 
-fn bad(path: &Path, e: &imurig_schemas::Error) -> Error {
-    Error::BadSession {
-        path: path.display().to_string(),
-        message: e.to_string(),
-    }
-}
-
 /// Opens a session and checks it is one (exists, MCAP, `ros2` profile, known major version).
 pub fn open_session(path: &Path) -> Result<SessionReader> {
     if !path.exists() {
@@ -68,7 +62,7 @@ pub fn open_session(path: &Path) -> Result<SessionReader> {
             message: "no such file".to_owned(),
         });
     }
-    SessionReader::open(path).map_err(|e| bad(path, &e))
+    SessionReader::open(path).map_err(Error::from)
 }
 
 struct Context {
@@ -80,8 +74,8 @@ struct Context {
     notes: Vec<String>,
 }
 
-fn read_context(path: &Path, reader: &SessionReader) -> Result<Context> {
-    let session = reader.session().map_err(|e| bad(path, &e))?;
+fn read_context(reader: &SessionReader) -> Result<Context> {
+    let session = reader.session().map_err(Error::from)?;
     let mut notes = Vec::new();
     let site = match reader.site() {
         Ok(s) => Some(s),
@@ -90,7 +84,7 @@ fn read_context(path: &Path, reader: &SessionReader) -> Result<Context> {
             None
         }
     };
-    let imus = reader.imu_records().map_err(|e| bad(path, &e))?;
+    let imus = reader.imu_records().map_err(Error::from)?;
     let chain = if let Ok(rig) = reader.rig() {
         match GimbalChain::from_rig(&rig) {
             Ok(c) => Some(c),
@@ -193,6 +187,22 @@ fn check_has_samples(
     })
 }
 
+/// A truncated file that holds too little to fit: names the file, where it is cut and why
+/// that is not enough.
+fn cut_short(
+    path: &Path,
+    t: &imurig_schemas::TruncationInfo,
+    why: impl std::fmt::Display,
+) -> Error {
+    Error::BadSession {
+        path: path.display().to_string(),
+        message: format!(
+            "truncated at byte {} of {} ({}) after {} complete chunk(s): {why}",
+            t.offset, t.file_len, t.reason, t.complete_chunks
+        ),
+    }
+}
+
 /// The options for one session: the recorder's spin windows begin after the ramp and its
 /// settle time (`spin_settled_s`), so they get no ramp margin unless one was asked for.
 fn session_options(opts: &ReplayOptions, geometry: &imurig_schemas::RigGeometry) -> ReplayOptions {
@@ -213,7 +223,7 @@ pub fn replay_session(path: &Path, opts: &ReplayOptions) -> Result<SessionReplay
         chain,
         geometry,
         mut notes,
-    } = read_context(path, &reader)?;
+    } = read_context(&reader)?;
     let opts = &session_options(opts, &geometry);
     let initial: BTreeMap<String, SensorState> = imus
         .iter()
@@ -226,9 +236,9 @@ pub fn replay_session(path: &Path, opts: &ReplayOptions) -> Result<SessionReplay
         .collect();
     let mut states = initial.clone();
     // The marker pass always runs: it also counts samples, gaps and clipping per sensor.
-    let pass =
-        events::run_marker_pass(&mut reader, &mut states, opts).map_err(|e| bad(path, &e))?;
+    let pass = events::run_marker_pass(&mut reader, &mut states, opts).map_err(Error::from)?;
     notes.extend(pass.notes);
+    let log_span_ns = pass.log_span_ns;
     let segmentation = if opts.source == SegmentSource::Signals {
         SegmentationUsed::Signals {
             reason: "asked for (--from signals)".to_owned(),
@@ -245,7 +255,12 @@ pub fn replay_session(path: &Path, opts: &ReplayOptions) -> Result<SessionReplay
     let want_signals =
         opts.source != SegmentSource::Markers || segmentation != SegmentationUsed::Markers;
     let signal_windows = if want_signals {
-        signals::run_signal_pass(&mut reader, &initial, &imus, opts)?
+        signals::run_signal_pass(&mut reader, &initial, &imus, opts).map_err(|e| {
+            match reader.truncated() {
+                Some(t) => cut_short(path, t, format!("no window found before the cut: {e}")),
+                None => e,
+            }
+        })?
     } else {
         Vec::new()
     };
@@ -270,6 +285,15 @@ pub fn replay_session(path: &Path, opts: &ReplayOptions) -> Result<SessionReplay
     } else {
         (signal_windows, Vec::new())
     };
+    if let Some(t) = reader.truncated()
+        && windows.is_empty()
+    {
+        return Err(cut_short(
+            path,
+            t,
+            "no complete window before the cut, nothing to fit",
+        ));
+    }
     let sensors = states
         .into_iter()
         .map(|(id, st)| {
@@ -280,6 +304,7 @@ pub fn replay_session(path: &Path, opts: &ReplayOptions) -> Result<SessionReplay
                     dropped: st.dropped,
                     clipped: st.clipped,
                     reordered: st.reordered,
+                    span_ns: st.span_ns,
                 },
             )
         })
@@ -295,6 +320,7 @@ pub fn replay_session(path: &Path, opts: &ReplayOptions) -> Result<SessionReplay
         signal_windows,
         disagreements,
         sensors,
+        log_span_ns,
         truncated: reader.truncated().cloned(),
         notes,
     })

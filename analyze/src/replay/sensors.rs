@@ -73,6 +73,8 @@ pub struct SensorState {
     pub reordered: u64,
     /// Device clock mapped onto the session clock.
     pub clock: DeviceClock,
+    /// Log times of the first and last sample, ns.
+    pub span_ns: Option<(i64, i64)>,
 }
 
 impl SensorState {
@@ -89,6 +91,7 @@ impl SensorState {
             clipped: 0,
             reordered: 0,
             clock: DeviceClock::default(),
+            span_ns: None,
         }
     }
 

@@ -45,13 +45,6 @@ fn config_for(
     cfg
 }
 
-fn schema_err(path: &std::path::Path, e: &imurig_schemas::Error) -> Error {
-    Error::BadSession {
-        path: path.display().to_string(),
-        message: e.to_string(),
-    }
-}
-
 /// Range changes per sensor: `(time, accel g, gyro dps)` after each change.
 type RangeLog = BTreeMap<String, Vec<(i64, u16, u16)>>;
 
@@ -62,7 +55,6 @@ pub fn run_signal_pass(
     imus: &BTreeMap<String, ImuRecord>,
     opts: &ReplayOptions,
 ) -> Result<Vec<ClosedWindow>> {
-    let path = reader.path().to_owned();
     let mut states = initial.clone();
     let mut segs: BTreeMap<String, SignalSegmenter> = BTreeMap::new();
     let mut ranges: RangeLog = BTreeMap::new();
@@ -71,11 +63,11 @@ pub fn run_signal_pass(
         let msg = match reader.next_message() {
             Ok(Some(m)) => m,
             Ok(None) => break,
-            Err(e) => return Err(schema_err(&path, &e)),
+            Err(e) => return Err(e.into()),
         };
         match topics::parse(msg.topic()) {
             Some(TopicKind::Imu(id)) => {
-                let s = msg.imu_sample().map_err(|e| schema_err(&path, &e))?;
+                let s = msg.imu_sample().map_err(Error::from)?;
                 if !states.contains_key(id) {
                     states.insert(
                         id.to_owned(),
@@ -107,7 +99,7 @@ pub fn run_signal_pass(
                 seg.push(&Sample::new(t, s.accel_mps2, s.gyro_radps))?;
             }
             Some(TopicKind::SessionEvents) => {
-                let ev: SessionEvent = msg.decode().map_err(|e| schema_err(&path, &e))?;
+                let ev: SessionEvent = msg.decode().map_err(Error::from)?;
                 if ev.kind == EventKind::RangeChange {
                     for (id, st) in &mut states {
                         if ev.sensor_id.is_empty() || *id == ev.sensor_id {
@@ -140,17 +132,16 @@ fn bin_pass(
     ranges: &RangeLog,
     opts: &ReplayOptions,
 ) -> Result<Vec<ClosedWindow>> {
-    let path = reader.path().to_owned();
     let mut states = initial.clone();
     reader.rewind();
     loop {
         let msg = match reader.next_message() {
             Ok(Some(m)) => m,
             Ok(None) => break,
-            Err(e) => return Err(schema_err(&path, &e)),
+            Err(e) => return Err(e.into()),
         };
         if let Some(TopicKind::Imu(id)) = topics::parse(msg.topic()) {
-            let s = msg.imu_sample().map_err(|e| schema_err(&path, &e))?;
+            let s = msg.imu_sample().map_err(Error::from)?;
             let Some(bin) = binners.get_mut(id) else {
                 continue;
             };

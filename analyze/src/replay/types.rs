@@ -153,6 +153,9 @@ pub struct SensorTotals {
     pub clipped: u64,
     /// Samples whose sequence went backwards.
     pub reordered: u64,
+    /// Log times of the sensor's first and last sample, ns (`None` without samples).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub span_ns: Option<(i64, i64)>,
 }
 
 /// Which segmentation produced a session's windows.
@@ -192,8 +195,44 @@ pub struct SessionReplay {
     pub disagreements: BTreeMap<String, Vec<Disagreement>>,
     /// Totals per sensor.
     pub sensors: BTreeMap<String, SensorTotals>,
+    /// Log times of the first and last message of any topic, ns (`None` for no message): the
+    /// session's extent, against which each sensor's stream is checked
+    /// ([`SessionReplay::stopped_streams`]).
+    pub log_span_ns: Option<(i64, i64)>,
     /// Where the file stops, if it is truncated.
     pub truncated: Option<TruncationInfo>,
     /// Things worth telling the operator (faults, unmatched markers, missing records).
     pub notes: Vec<String>,
+}
+
+/// A sensor stream that ends more than this before the session's last message has stopped
+/// mid-session (the recorder stops the streams last, right before `SESSION_END`), 2 s.
+pub const STREAM_END_TOLERANCE_NS: i64 = 2_000_000_000;
+
+impl SessionReplay {
+    /// Sensors whose stream ended more than [`STREAM_END_TOLERANCE_NS`] before the session's
+    /// last message, one line each naming the sensor, when its stream ended and the session
+    /// end (seconds from the first message). Windows after the stop have no samples of it:
+    /// data lost (exit code 3).
+    pub fn stopped_streams(&self) -> Vec<String> {
+        let Some((start, end)) = self.log_span_ns else {
+            return Vec::new();
+        };
+        let secs = |t: i64| (t - start) as f64 * 1e-9;
+        self.sensors
+            .iter()
+            .filter_map(|(id, tot)| {
+                let (_, last) = tot.span_ns?;
+                (end - last > STREAM_END_TOLERANCE_NS).then(|| {
+                    format!(
+                        "sensor {id}: stream stopped at {:.1} s, {:.1} s before the session end \
+                         ({:.1} s); later windows have no samples of it",
+                        secs(last),
+                        secs(end) - secs(last),
+                        secs(end)
+                    )
+                })
+            })
+            .collect()
+    }
 }

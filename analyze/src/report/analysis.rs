@@ -437,22 +437,25 @@ pub fn analyse(
     rig_gyro: &RigOptions,
     progress: &(dyn Fn() + Sync),
 ) -> crate::Result<Vec<GroupAnalysis>> {
+    let key_of = |s: &SessionWindows| GroupKey {
+        sensor_id: s.sensor_id.clone(),
+        instrument: s.instrument.into(),
+        range: s.range.clone(),
+    };
+    let items = input
+        .sessions
+        .iter()
+        .map(|s| (key_of(s), s.session.as_str(), ()));
+    if let Some((key, id, (), ())) = crate::pipeline::repeated_session(items) {
+        return Err(crate::Error::invalid(
+            "report input",
+            "one window set per session, sensor, instrument and range",
+            format!("session {id} twice for {}", key.title()),
+        ));
+    }
     let mut windows: BTreeMap<GroupKey, Vec<&SessionWindows>> = BTreeMap::new();
     for s in &input.sessions {
-        let key = GroupKey {
-            sensor_id: s.sensor_id.clone(),
-            instrument: s.instrument.into(),
-            range: s.range.clone(),
-        };
-        let list = windows.entry(key.clone()).or_default();
-        if list.iter().any(|o| o.session == s.session) {
-            return Err(crate::Error::invalid(
-                "report input",
-                "one window set per session, sensor, instrument and range",
-                format!("session {} twice for {}", s.session, key.title()),
-            ));
-        }
-        list.push(s);
+        windows.entry(key_of(s)).or_default().push(s);
     }
     let mut given: BTreeMap<GroupKey, Vec<&Calibration>> = BTreeMap::new();
     for c in &input.calibrations {

@@ -114,6 +114,11 @@ pub fn from_replays(sessions: &[SessionReplay]) -> ReportInput {
                 s.session_id, t.offset, t.file_len, t.reason
             ));
         }
+        input.notes.extend(
+            s.stopped_streams()
+                .into_iter()
+                .map(|n| format!("{}: {n}", s.session_id)),
+        );
         input.sessions.extend(groups.into_values());
     }
     input

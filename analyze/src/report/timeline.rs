@@ -286,13 +286,6 @@ impl TimelineCollector {
     }
 }
 
-fn bad(path: &Path, e: &imurig_schemas::Error) -> Error {
-    Error::BadSession {
-        path: path.display().to_string(),
-        message: e.to_string(),
-    }
-}
-
 /// Reads the timeline of one session file: the norms of `sensor` (else the first IMU in id
 /// order), at most `target` points. `None` when the file has no IMU topic.
 pub fn collect_timeline(
@@ -301,7 +294,7 @@ pub fn collect_timeline(
     target: usize,
 ) -> Result<Option<TimelineSeries>> {
     let mut reader = crate::replay::open_session(path)?;
-    let session = reader.session().map_err(|e| bad(path, &e))?.session_id;
+    let session = reader.session().map_err(Error::from)?.session_id;
     let mut ids: Vec<String> = reader
         .channels()
         .values()
@@ -338,7 +331,7 @@ pub fn collect_timeline(
         }
         Ok(())
     })();
-    run.map_err(|e| bad(path, &e))?;
+    run.map_err(Error::from)?;
     Ok(Some(c.finish(&session)))
 }
 

@@ -100,6 +100,9 @@ pub struct SessionSpec {
     /// Host receive times in 16 ms bursts (as a serial driver delivers them); header stamps
     /// stay regular.
     pub bursty_log_time: bool,
+    /// The stream of this sensor stops at this time, s from the start (its samples are not
+    /// written from then on; the session and the other sensors go on).
+    pub stream_stop: Option<(String, f64)>,
 }
 
 impl SessionSpec {
@@ -119,6 +122,7 @@ impl SessionSpec {
             range_change: None,
             nan: None,
             bursty_log_time: false,
+            stream_stop: None,
         }
     }
 }
@@ -196,6 +200,12 @@ impl Gen<'_> {
             self.seq[k] = seq.wrapping_add(1);
             if self.dropping[k] > 0 {
                 self.dropping[k] -= 1;
+                continue;
+            }
+            if let Some((id, at_s)) = &self.spec.stream_stop
+                && *id == s.id
+                && self.t_ns as f64 >= at_s * 1e9
+            {
                 continue;
             }
             let imu = Imu::new(
