@@ -437,3 +437,71 @@ fn run_export_reads_the_file_and_writes_out() {
     .unwrap_err();
     assert!(e.to_string().contains("cal.json"), "{e}");
 }
+
+const ALL_FORMATS: [ExportFormat; 5] = [
+    ExportFormat::Ros,
+    ExportFormat::CHeader,
+    ExportFormat::Px4,
+    ExportFormat::Ardupilot,
+    ExportFormat::Json,
+];
+
+#[test]
+fn non_finite_numbers_are_an_error_in_every_format_never_written() {
+    type Spoil = fn(&mut Calibration);
+    let spoils: [(&str, Spoil); 5] = [
+        ("b", |c| c.b[1] = f64::NAN),
+        ("residual_rms", |c| c.residual_rms = f64::NAN),
+        ("S_std", |c| c.s_std[2][2] = f64::INFINITY),
+        ("b_std", |c| c.b_std[0] = f64::NEG_INFINITY),
+        ("covariance", |c| c.covariance[3][4] = f64::NAN),
+    ];
+    for (field, spoil) in spoils {
+        let mut cal = accel();
+        spoil(&mut cal);
+        for format in ALL_FORMATS {
+            let e = export(&cal, format, 0).unwrap_err().to_string();
+            assert!(e.contains(field) && e.contains("finite"), "{format:?}: {e}");
+        }
+    }
+}
+
+#[test]
+fn numbers_a_format_cannot_hold_are_an_error() {
+    // b beyond a 32-bit float: fine as a double (ROS YAML, JSON), not as a C float or an
+    // autopilot parameter.
+    let mut cal = accel();
+    cal.b = [1e39, 0.0, 0.0];
+    for format in [
+        ExportFormat::CHeader,
+        ExportFormat::Px4,
+        ExportFormat::Ardupilot,
+    ] {
+        let e = export(&cal, format, 0).unwrap_err().to_string();
+        assert!(e.contains("32-bit float"), "{format:?}: {e}");
+    }
+    for format in [ExportFormat::Ros, ExportFormat::Json] {
+        let out = export(&cal, format, 0).unwrap();
+        assert!(!out.text.contains("inf") && !out.text.contains("NaN"));
+    }
+    // ROS writes bias = C * b: finite inputs whose product overflows.
+    let mut cal = accel();
+    cal.s = [[1e-300, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+    cal.c = [[1e300, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+    cal.b = [1e300, 0.0, 0.0];
+    let e = export(&cal, ExportFormat::Ros, 0).unwrap_err().to_string();
+    assert!(e.contains("bias = C * b") && e.contains("finite"), "{e}");
+}
+
+#[test]
+fn a_sensor_id_unsafe_in_a_file_is_refused() {
+    for id in ["imu\n#define X", "a/b", "imu 0", ""] {
+        let mut cal = accel();
+        cal.sensor_id = id.into();
+        for format in ALL_FORMATS {
+            let e = export(&cal, format, 0).unwrap_err().to_string();
+            assert!(e.contains("sensor_id"), "{format:?}: {e}");
+            assert!(!e.contains('\n'), "{e:?}");
+        }
+    }
+}

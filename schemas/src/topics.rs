@@ -85,7 +85,49 @@ pub fn parse(topic: &str) -> Option<TopicKind<'_>> {
 }
 
 fn valid(name: &str) -> Option<&str> {
-    (!name.is_empty() && !name.contains('/')).then_some(name)
+    check_name(name).is_ok().then_some(name)
+}
+
+/// Longest sensor id or device name, bytes.
+pub const MAX_NAME_LEN: usize = 64;
+
+/// A sensor id or device name that is not safe in a topic (`/imu/<id>`) or a file name
+/// (`<id>_windows.csv`, export files).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("expected 1 to {MAX_NAME_LEN} of the characters A-Z a-z 0-9 _ -, got {name:?} ({why})")]
+pub struct NameError {
+    /// The name as given (printed escaped: control characters cannot reach a terminal).
+    pub name: String,
+    /// What is wrong with it.
+    pub why: &'static str,
+}
+
+/// Checks a sensor id or device name (an IMU id, a drive line, an inclinometer): 1 to
+/// [`MAX_NAME_LEN`] ASCII letters, digits, `_` or `-`. Everything that puts a name into a topic
+/// or a file name checks it here: no slash, newline, tab, control or non-ASCII character gets
+/// through, and [`parse`] refuses topics whose name would fail.
+pub fn check_name(name: &str) -> Result<(), NameError> {
+    let why = if name.is_empty() {
+        "empty"
+    } else if name.len() > MAX_NAME_LEN {
+        "too long"
+    } else if let Some(c) = name
+        .chars()
+        .find(|c| !(c.is_ascii_alphanumeric() || *c == '_' || *c == '-'))
+    {
+        match c {
+            '/' => "a slash",
+            c if c.is_whitespace() => "white space",
+            c if c.is_control() => "a control character",
+            _ => "a character outside the set",
+        }
+    } else {
+        return Ok(());
+    };
+    Err(NameError {
+        name: name.to_owned(),
+        why,
+    })
 }
 
 #[cfg(test)]
@@ -115,5 +157,29 @@ mod tests {
         assert_eq!(parse("/imu/"), None);
         assert_eq!(parse("/imu/a/b"), None);
         assert_eq!(parse("/other"), None);
+        assert_eq!(parse("/imu/a\nb"), None);
+        assert_eq!(parse("/rig/inclinometer/a b"), None);
+    }
+
+    #[test]
+    fn names_are_checked_against_the_safe_set() {
+        for ok in ["imu0", "exls3-b", "Drive_Z", &"a".repeat(MAX_NAME_LEN)] {
+            assert_eq!(check_name(ok), Ok(()), "{ok}");
+        }
+        for (bad, why) in [
+            ("", "empty"),
+            ("a/b", "a slash"),
+            ("a\nb", "white space"),
+            ("a\tb", "white space"),
+            ("a\u{7}b", "a control character"),
+            ("imu.0", "a character outside the set"),
+            ("imü", "a character outside the set"),
+        ] {
+            let e = check_name(bad).unwrap_err();
+            assert_eq!(e.why, why, "{bad:?}");
+            assert!(!e.to_string().contains('\n'), "{e}");
+        }
+        let long = "a".repeat(MAX_NAME_LEN + 1);
+        assert_eq!(check_name(&long).unwrap_err().why, "too long");
     }
 }

@@ -89,9 +89,34 @@ pub struct ExportOutput {
     pub path: Option<PathBuf>,
 }
 
-/// Checks that a calibration is internally consistent: our convention, finite numbers, units
-/// matching the instrument, and `C * S = I`.
+/// Fails on the first number of `values` that is NaN, infinite or, when `float32` (a C
+/// `float`, a PX4 or `ArduPilot` parameter), beyond the range of a 32-bit float.
+fn check_numbers<'a>(
+    field: &str,
+    values: impl IntoIterator<Item = &'a f64>,
+    float32: bool,
+) -> Result<()> {
+    for v in values {
+        if !v.is_finite() {
+            return Err(Error::invalid(field, "finite numbers", v));
+        }
+        if float32 && v.abs() > f64::from(f32::MAX) {
+            return Err(Error::invalid(
+                field,
+                "numbers within the range of a 32-bit float (|v| <= 3.4e38)",
+                v,
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Checks that a calibration is internally consistent: our convention, a sensor id safe in a
+/// file ([`imurig_schemas::topics::check_name`]), finite numbers (every field), units matching
+/// the instrument, and `C * S = I`.
 pub fn validate(cal: &Calibration) -> Result<()> {
+    imurig_schemas::topics::check_name(&cal.sensor_id)
+        .map_err(|e| Error::invalid("sensor_id", "a safe sensor id", e))?;
     if cal.convention != CONVENTION {
         return Err(Error::invalid("convention", CONVENTION, &cal.convention));
     }
@@ -102,20 +127,21 @@ pub fn validate(cal: &Calibration) -> Result<()> {
             &cal.units,
         ));
     }
-    let finite = cal
-        .s
-        .iter()
-        .chain(cal.c.iter())
-        .flatten()
-        .chain(cal.b.iter())
-        .all(|v| v.is_finite());
-    if !finite {
-        return Err(Error::invalid(
-            "S, C, b",
-            "finite numbers",
-            "NaN or infinity",
-        ));
-    }
+    check_numbers("S", cal.s.iter().flatten(), false)?;
+    check_numbers("C", cal.c.iter().flatten(), false)?;
+    check_numbers("b", &cal.b, false)?;
+    check_numbers("S_std", cal.s_std.iter().flatten(), false)?;
+    check_numbers("b_std", &cal.b_std, false)?;
+    check_numbers("residual_rms", [&cal.residual_rms], false)?;
+    check_numbers("covariance", cal.covariance.iter().flatten(), false)?;
+    check_numbers(
+        "S_std_stat",
+        cal.s_std_stat.iter().flatten().flatten(),
+        false,
+    )?;
+    check_numbers("S_std_sys", cal.s_std_sys.iter().flatten().flatten(), false)?;
+    check_numbers("b_std_stat", cal.b_std_stat.iter().flatten(), false)?;
+    check_numbers("b_std_sys", cal.b_std_sys.iter().flatten(), false)?;
     let err = (cal.c_matrix() * cal.s_matrix() - nalgebra::Matrix3::identity())
         .abs()
         .max();
@@ -170,6 +196,29 @@ pub(crate) fn misalignment_warning(cal: &Calibration, target: &str) -> Option<St
     })
 }
 
+/// Checks the numbers `format` writes, derived ones included (`C * b` for ROS), are finite
+/// and, for the formats that store 32-bit floats, within their range: no `NaN`, `inf` or
+/// overflowing literal ever reaches a file.
+fn check_written(cal: &Calibration, format: ExportFormat, instance: u8) -> Result<()> {
+    match format {
+        ExportFormat::Ros => {
+            let bias = cal.c_matrix() * cal.b_vector();
+            check_numbers("bias = C * b", bias.iter(), false)
+        }
+        ExportFormat::CHeader => {
+            check_numbers("C", cal.c.iter().flatten(), true)?;
+            check_numbers("b", &cal.b, true)
+        }
+        ExportFormat::Px4 => px4::params(cal, instance)
+            .iter()
+            .try_for_each(|(name, v)| check_numbers(name, [v], true)),
+        ExportFormat::Ardupilot => ardupilot::params(cal, instance)
+            .iter()
+            .try_for_each(|(name, v)| check_numbers(name, [v], true)),
+        ExportFormat::Json => Ok(()),
+    }
+}
+
 /// Renders `cal` in `format` (pure; no I/O).
 pub fn export(cal: &Calibration, format: ExportFormat, instance: u8) -> Result<ExportOutput> {
     validate(cal)?;
@@ -180,6 +229,8 @@ pub fn export(cal: &Calibration, format: ExportFormat, instance: u8) -> Result<E
         ExportFormat::Ardupilot => ardupilot::render(cal, instance)?,
         ExportFormat::Json => json::render(cal)?,
     };
+    // After rendering, which checks the instance the parameter names are built from.
+    check_written(cal, format, instance)?;
     Ok(ExportOutput {
         text,
         warnings,

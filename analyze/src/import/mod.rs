@@ -332,12 +332,8 @@ fn validate(opts: &ImportOptions) -> Result<(), ImportError> {
             "--start-time: expected RFC 3339 like 2026-01-31T12:00:00Z, got {t:?}"
         )));
     }
-    if opts.sensor_id.is_empty() || opts.sensor_id.contains('/') {
-        return Err(ImportError::usage(format!(
-            "--sensor-id: expected a non-empty name without '/', got {:?}",
-            opts.sensor_id
-        )));
-    }
+    imurig_schemas::topics::check_name(&opts.sensor_id)
+        .map_err(|e| ImportError::usage(format!("--sensor-id: {e}")))?;
     Ok(())
 }
 

@@ -1,6 +1,8 @@
 //! The streaming row reader: one line at a time, skipping `--skip-lines` lines, blank lines and
 //! comment lines (first non-blank character = `--comment`), with the exact 1-based line number
-//! of every row, and a byte count for the progress bar. Only one row is held at a time.
+//! of every row, and a byte count for the progress bar. Only one row is held at a time, and
+//! a line is read only up to [`MAX_LINE_BYTES`]: a longer one (a binary file, a log without
+//! newlines) is an error naming its line, whatever its length, after at most that much memory.
 //!
 //! Fields are split on the delimiter and trimmed; with a character delimiter a field may be
 //! double-quoted (`"a,b"`, `""` for a quote), as in RFC 4180, but a quoted field cannot span
@@ -62,6 +64,40 @@ fn open(path: &Path, what: &str) -> Result<(Source, Rc<Cell<u64>>), ImportError>
     Ok((r, bytes))
 }
 
+/// Longest line read, bytes (1 MiB): rows of a text log are far shorter.
+pub const MAX_LINE_BYTES: usize = 1 << 20;
+
+/// Reads one line (with its `\n`) into `buf`, at most [`MAX_LINE_BYTES`] of it; returns the
+/// bytes read (0 at the end of the file). Line `line` of `path` longer than that is an error.
+fn read_line(
+    r: &mut Source,
+    buf: &mut Vec<u8>,
+    path: &str,
+    line: u64,
+) -> Result<usize, ImportError> {
+    buf.clear();
+    let limit = MAX_LINE_BYTES as u64 + 1;
+    let got = r
+        .by_ref()
+        .take(limit)
+        .read_until(b'\n', buf)
+        .map_err(|e| read_err(path, line, &e))?;
+    if buf.len() > MAX_LINE_BYTES && buf.last() != Some(&b'\n') {
+        return Err(ImportError::Input {
+            at: Location {
+                path: path.to_owned(),
+                line,
+                column: None,
+            },
+            message: format!(
+                "line longer than {MAX_LINE_BYTES} bytes (the limit of one row); not a text \
+                 log with one sample per line?"
+            ),
+        });
+    }
+    Ok(got)
+}
+
 fn read_err(path: &str, line: u64, e: &dyn std::fmt::Display) -> ImportError {
     ImportError::Input {
         at: Location {
@@ -77,11 +113,7 @@ fn read_err(path: &str, line: u64, e: &dyn std::fmt::Display) -> ImportError {
 fn skip_lines(r: &mut Source, n: u64, path: &str) -> Result<u64, ImportError> {
     let mut buf = Vec::new();
     for i in 0..n {
-        buf.clear();
-        let got = r
-            .read_until(b'\n', &mut buf)
-            .map_err(|e| read_err(path, i + 1, &e))?;
-        if got == 0 {
+        if read_line(r, &mut buf, path, i + 1)? == 0 {
             return Ok(i);
         }
     }
@@ -102,12 +134,8 @@ pub fn preview(
     let mut buf = Vec::new();
     let mut line = skip;
     while out.len() < max {
-        buf.clear();
         line += 1;
-        if r.read_until(b'\n', &mut buf)
-            .map_err(|e| read_err(what, line, &e))?
-            == 0
-        {
+        if read_line(&mut r, &mut buf, what, line)? == 0 {
             break;
         }
         let s = String::from_utf8_lossy(&buf);
@@ -155,13 +183,8 @@ impl RowReader {
     /// Reads the next row into `rec`; returns its 1-based line number, or `None` at the end.
     pub fn next_row(&mut self, rec: &mut StringRecord) -> Result<Option<u64>, ImportError> {
         loop {
-            self.buf.clear();
             self.line += 1;
-            let got = self
-                .reader
-                .read_until(b'\n', &mut self.buf)
-                .map_err(|e| read_err(&self.path, self.line, &e))?;
-            if got == 0 {
+            if read_line(&mut self.reader, &mut self.buf, &self.path, self.line)? == 0 {
                 return Ok(None);
             }
             let s =

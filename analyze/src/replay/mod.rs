@@ -152,6 +152,32 @@ fn compare_all(
     out
 }
 
+/// Fails with [`Error::BadSession`] on a sensor id (an `imurig.imu.<id>` record or an
+/// `/imu/<id>` topic) outside the safe set of [`imurig_schemas::topics::check_name`]: ids
+/// become file names (`<id>_windows.csv`, exports) and table rows.
+fn check_sensor_names(path: &Path, reader: &SessionReader) -> Result<()> {
+    use imurig_schemas::topics::{IMU_PREFIX, check_name};
+    let records = reader
+        .metadata_records()
+        .iter()
+        .filter_map(|(n, _)| n.strip_prefix(imurig_schemas::metadata::names::IMU_PREFIX));
+    let topics = reader.channels().values().filter_map(|c| {
+        let rest = c.topic.strip_prefix(IMU_PREFIX)?;
+        Some(
+            rest.strip_suffix("/mag")
+                .or_else(|| rest.strip_suffix("/temperature"))
+                .unwrap_or(rest),
+        )
+    });
+    for id in records.chain(topics) {
+        check_name(id).map_err(|e| Error::BadSession {
+            path: path.display().to_string(),
+            message: format!("sensor id: {e}"),
+        })?;
+    }
+    Ok(())
+}
+
 /// Fails with [`Error::BadSession`] when no sensor has a single sample (no IMU topic, or a
 /// file truncated before its first complete chunk).
 fn check_has_samples(
@@ -216,6 +242,7 @@ fn session_options(opts: &ReplayOptions, geometry: &imurig_schemas::RigGeometry)
 /// Replays one session file.
 pub fn replay_session(path: &Path, opts: &ReplayOptions) -> Result<SessionReplay> {
     let mut reader = open_session(path)?;
+    check_sensor_names(path, &reader)?;
     let Context {
         session_id,
         site,

@@ -113,7 +113,7 @@ fn default_mag_unit() -> String {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ImuConfig {
-    /// Sensor id (topic `/imu/<id>`): lowercase letters, digits, `_`, `-`.
+    /// Sensor id (topic `/imu/<id>`): 1 to 64 lowercase letters, digits, `_`, `-`.
     pub id: String,
     /// Model or preset name (`wave_track`, `exls3`, `galaxy_s4_mini`, `generic`; the
     /// simulator's preset names). Unknown names use `generic`.

@@ -54,6 +54,8 @@ pub(super) fn validate(cfg: &mut RigConfig) -> Check {
     validate_inclinometers(cfg)?;
     let mut specs = Vec::new();
     for (i, imu) in cfg.imus.iter().enumerate() {
+        // The id becomes a topic and file names: checked first, and named once.
+        imurig_schemas::topics::check_name(&imu.id).map_err(|e| format!("imus[{i}].id: {e}"))?;
         let spec = resolve_imu(imu).map_err(|m| format!("imus[{i}] (id `{}`): {m}", imu.id))?;
         if specs.iter().any(|s: &ImuSpec| s.id == spec.id) {
             return Err(format!("imus[{i}].id: `{}` is used twice", spec.id));
@@ -211,6 +213,8 @@ fn validate_devices(cfg: &RigConfig) -> Check {
     let names = cfg.device_names();
     let mut seen = BTreeSet::new();
     for n in &names {
+        // Device names become topics (`/serial/<device>`, `/rig/inclinometer/<name>`).
+        imurig_schemas::topics::check_name(n).map_err(|e| format!("device name: {e}"))?;
         if !seen.insert(n.clone()) {
             return Err(format!(
                 "device name `{n}` is used twice (lines, inclinometers and IMU ids share one namespace)"
@@ -254,16 +258,8 @@ fn ranges(field: &str, given: Option<&Vec<u16>>, preset: &[u16]) -> Result<Vec<u
 }
 
 fn resolve_imu(c: &ImuConfig) -> Result<ImuSpec, String> {
-    if c.id.is_empty()
-        || !c
-            .id
-            .chars()
-            .all(|ch| ch.is_ascii_lowercase() || ch.is_ascii_digit() || ch == '_' || ch == '-')
-    {
-        return Err(format!(
-            "id: expected lowercase letters, digits, `_` or `-`, got `{}`",
-            c.id
-        ));
+    if c.id.chars().any(|ch| ch.is_ascii_uppercase()) {
+        return Err("id: expected lowercase letters, digits, `_` or `-`, got capitals".into());
     }
     let p = preset(&c.model)
         .or_else(|| preset("generic"))

@@ -346,6 +346,8 @@ impl SimRigConfig {
             return bad("imus: ids must be unique".into());
         }
         for imu in &self.imus {
+            imurig_schemas::topics::check_name(&imu.id)
+                .map_err(|e| crate::Error::Invalid(format!("sim rig config: imus.id: {e}")))?;
             if ["xy", "z", "incl_fork", "incl_base"].contains(&imu.id.as_str()) {
                 return bad(format!("imu id {:?} clashes with a line name", imu.id));
             }
