@@ -239,3 +239,53 @@ fn sim_table_is_passed_through_unparsed() {
             .is_none()
     );
 }
+
+#[test]
+fn ids_and_device_names_outside_the_safe_set_are_refused_naming_them() {
+    for (from, to, field) in [
+        ("id = \"wavetrack1\"", "id = \"wave\\ntrack\"", "imus[0].id"),
+        ("id = \"wavetrack1\"", "id = \"wave\\ttrack\"", "imus[0].id"),
+        ("id = \"wavetrack1\"", "id = \"a/b\"", "imus[0].id"),
+        ("id = \"wavetrack1\"", "id = \"\"", "imus[0].id"),
+        ("id = \"wavetrack1\"", "id = \"w\\u0007\"", "imus[0].id"),
+        ("[lines.drive_z]", "[lines.\"drive z\"]", "device name"),
+        (
+            "[inclinometers.fork]",
+            "[inclinometers.\"fo/rk\"]",
+            "device name",
+        ),
+    ] {
+        let text = thesis_text().replace(from, to);
+        let text = if from.starts_with("[lines") {
+            text.replace("line = \"drive_z\"", "line = \"drive z\"")
+        } else {
+            text
+        };
+        let msg = config_error(&text);
+        assert!(msg.starts_with(field), "{to}: {msg}");
+        assert!(msg.contains("A-Z a-z 0-9 _ -"), "{to}: {msg}");
+        assert!(!msg.contains('\n') && !msg.contains('\t'), "{msg:?}");
+    }
+    let long = format!("id = \"{}\"", "w".repeat(65));
+    let msg = config_error(&thesis_text().replace("id = \"wavetrack1\"", &long));
+    assert!(
+        msg.starts_with("imus[0].id") && msg.contains("too long"),
+        "{msg}"
+    );
+    // 64 characters are fine.
+    let ok = format!("id = \"{}\"", "w".repeat(64));
+    RigConfig::from_toml_str(
+        &thesis_text().replace("id = \"wavetrack1\"", &ok),
+        "ok.toml",
+    )
+    .unwrap();
+}
+
+#[test]
+fn spin_rate_limits_must_be_positive_and_finite() {
+    for v in ["-100.0", "nan", "inf", "0.0"] {
+        let text = thesis_text().replace("max_rate_dps = 1000.0", &format!("max_rate_dps = {v}"));
+        let msg = config_error(&text);
+        assert!(msg.starts_with("axes.z.max_rate_dps"), "{v}: {msg}");
+    }
+}

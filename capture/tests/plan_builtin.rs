@@ -330,3 +330,71 @@ fn plans_round_trip_through_toml() {
         p
     );
 }
+
+#[test]
+fn dwell_times_that_overflow_or_make_no_sense_are_refused() {
+    let plan = |top: &str, pose: &str, spin: &str| {
+        format!(
+            "name = \"d\"\n{top}\n[[poses]]\nname = \"p\"\nup = \"+z\"\n{pose}\n\
+             spins = [{{ rate_dps = 100.0{spin} }}]\n"
+        )
+    };
+    for v in ["1e300", "-1.0", "nan", "inf", "86401.0"] {
+        for (text, field) in [
+            (plan(&format!("dwell_s = {v}"), "", ""), "dwell_s"),
+            (
+                plan("", &format!("dwell_s = {v}"), ""),
+                "poses[0] (`p`).dwell_s",
+            ),
+            (
+                plan("", "", &format!(", dwell_s = {v}")),
+                "poses[0] (`p`).spins[0].dwell_s",
+            ),
+        ] {
+            match Plan::from_toml_str(&text, "d.toml") {
+                Err(Error::Config { path, message }) => {
+                    assert_eq!(path, Path::new("d.toml"));
+                    assert!(
+                        message.starts_with(field) && message.contains("expected seconds in"),
+                        "{v}: {message}"
+                    );
+                }
+                other => panic!("{v}: expected a Config error, got {other:?}"),
+            }
+        }
+    }
+    // A spin needs a positive dwell; a static window may be 0 (none) up to one day.
+    assert!(Plan::from_toml_str(&plan("", "", ", dwell_s = 0.0"), "d.toml").is_err());
+    let p = Plan::from_toml_str(&plan("dwell_s = 86400.0", "", ""), "d.toml").unwrap();
+    let d = estimate_duration(&p, &rig("sim.toml")).unwrap();
+    assert!(d.as_secs() >= 86_400);
+}
+
+#[test]
+fn a_range_no_imu_offers_is_refused_at_expansion() {
+    let r = rig("sim.toml");
+    for (line, want) in [
+        ("accel_ranges_g = [2, 3]", "accel_ranges_g: no IMU of rig"),
+        (
+            "gyro_ranges_dps = [250, 123]",
+            "gyro_ranges_dps: no IMU of rig",
+        ),
+    ] {
+        let text = format!(
+            "name = \"r\"\n{line}\n[[poses]]\nname = \"p\"\nup = \"+z\"\nspins = [{{ rate_dps = 100.0, dwell_s = 1.0 }}]\n"
+        );
+        let plan = Plan::from_toml_str(&text, "r.toml").unwrap();
+        let e = expand(&plan, &r).unwrap_err().to_string();
+        assert!(e.contains(want), "{e}");
+        let unit = if line.starts_with("accel") {
+            "3 g"
+        } else {
+            "123 deg/s"
+        };
+        assert!(e.contains(&format!("offers {unit}")), "{e}");
+        assert!(e.contains("exls3-a"), "lists what the IMUs offer: {e}");
+    }
+    // Ranges some IMU offers expand (the custom example uses 2/8 g and 250/500 deg/s).
+    let text = "name = \"r\"\naccel_ranges_g = [2, 8]\n[[poses]]\nname = \"p\"\nup = \"+z\"\n";
+    expand(&Plan::from_toml_str(text, "r.toml").unwrap(), &r).unwrap();
+}

@@ -163,3 +163,92 @@ fn documented_sim_table_example_is_accepted() {
     assert_eq!(cfg.faults.stall_time("x"), Some(120.0));
     assert_eq!(cfg.imus[1].clock_drift_ppm, Some(20.0));
 }
+
+#[test]
+fn unknown_fault_knobs_and_out_of_range_rates_are_refused_naming_the_field() {
+    let refused = |sim: &str| -> String {
+        let text = sim_toml() + sim;
+        match RigConfig::from_toml_str(&text, "faulty.toml") {
+            Err(e) => e.to_string(),
+            Ok(rig) => SimRigConfig::from_rig_config(&rig).unwrap_err().to_string(),
+        }
+    };
+    // Misspelt knobs, at the top of [sim.faults] and inside a fault entry.
+    for (sim, knob) in [
+        ("\n[sim.faults]\ndrop_bytes_rate = 0.1\n", "drop_bytes_rate"),
+        (
+            "\n[sim.faults]\nstream_stops = [{ imu = \"phone\", at = 3.0 }]\n",
+            "at",
+        ),
+        (
+            "\n[sim.faults]\nstal = [{ axis = \"x\", at_s = 1.0 }]\n",
+            "stal",
+        ),
+    ] {
+        let e = refused(sim);
+        assert!(
+            e.starts_with("faulty.toml: [sim]") && e.contains(&format!("`{knob}`")),
+            "{sim}: {e}"
+        );
+    }
+    for (sim, field) in [
+        (
+            "\n[sim.faults]\ndrop_byte_rate = 1.5\n",
+            "faults.drop_byte_rate",
+        ),
+        (
+            "\n[sim.faults]\ngarble_byte_rate = -0.5\n",
+            "faults.garble_byte_rate",
+        ),
+        (
+            "\n[sim.faults]\ndrop_byte_rate = nan\n",
+            "faults.drop_byte_rate",
+        ),
+        (
+            "\n[sim.faults]\nreply_delay_ms = inf\n",
+            "faults.reply_delay_ms",
+        ),
+        (
+            "\n[sim.faults]\nstream_stops = [{ imu = \"nope\", at_s = 3.0 }]\n",
+            "faults.stream_stops[0].imu",
+        ),
+        (
+            "\n[sim.faults]\nstalls = [{ axis = \"x\", at_s = -1.0 }]\n",
+            "faults.stalls[0].at_s",
+        ),
+        (
+            "\n[sim.faults]\ndisconnects = [{ line = \"drive_z\", at_s = 1.0 }]\n",
+            "faults.disconnects[0].line",
+        ),
+        (
+            "\n[sim.imus.phone]\ndrop_sample_rate = 2.0\n",
+            "imus.phone.drop_sample_rate",
+        ),
+        (
+            "\n[sim.imus.phone]\nclock_drift_ppm = inf\n",
+            "imus.phone.clock_drift_ppm",
+        ),
+        (
+            "\n[sim]\nwobble_deg_at_250dps = -1.0\n",
+            "wobble_deg_at_250dps",
+        ),
+        ("\n[sim.axes.x]\nbacklash_deg = nan\n", "x.backlash_deg"),
+        (
+            "\n[sim.inclinometer]\nnoise_deg = -0.1\n",
+            "inclinometer.noise_deg",
+        ),
+    ] {
+        let e = refused(sim);
+        assert!(
+            e.starts_with("faulty.toml: simulating this rig: ")
+                && e.contains(&format!("{field}: expected")),
+            "{sim}: {e}"
+        );
+    }
+    // In range: accepted.
+    let ok = sim_toml()
+        + "\n[sim.faults]\ndrop_byte_rate = 1.0\nreply_delay_ms = 0.0\n\
+           disconnects = [{ line = \"incl_fork\", at_s = 0.0 }]\n";
+    let rig = RigConfig::from_toml_str(&ok, "ok.toml").unwrap();
+    SimRigConfig::from_rig_config(&rig).unwrap();
+}

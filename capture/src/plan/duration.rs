@@ -88,5 +88,7 @@ pub fn step_times_s(steps: &[Step], rig: &RigConfig) -> Vec<f64> {
 
 /// Total estimated duration of `steps` on `rig`.
 pub fn estimate_steps(steps: &[Step], rig: &RigConfig) -> Duration {
-    Duration::from_secs_f64(step_times_s(steps, rig).iter().sum::<f64>().max(0.0))
+    // Validated plans bound every dwell; the saturation only guards the conversion.
+    Duration::try_from_secs_f64(step_times_s(steps, rig).iter().sum::<f64>().max(0.0))
+        .unwrap_or(Duration::MAX)
 }

@@ -36,6 +36,19 @@ pub struct Plan {
     pub poses: Vec<PoseSpec>,
 }
 
+/// Longest dwell of one static window or spin, s (one day): a longer one is a typo (and
+/// `1e300` would overflow the duration estimate and the recorder's timers).
+pub const MAX_DWELL_S: f64 = 86_400.0;
+
+/// `None` when `dwell` lies within `[0, MAX_DWELL_S]` (`> 0` when `positive`), else what is
+/// wrong with `field`.
+fn dwell_problem(field: &str, dwell: f64, positive: bool) -> Option<String> {
+    let low_ok = if positive { dwell > 0.0 } else { dwell >= 0.0 };
+    let low = if positive { "(0" } else { "[0" };
+    (!(dwell.is_finite() && low_ok && dwell <= MAX_DWELL_S))
+        .then(|| format!("{field}: expected seconds in {low}, {MAX_DWELL_S}], got {dwell}"))
+}
+
 fn default_dwell() -> f64 {
     10.0
 }
@@ -132,8 +145,8 @@ impl Plan {
         if self.poses.is_empty() {
             return Err("poses: expected at least one pose".into());
         }
-        if !(self.dwell_s.is_finite() && self.dwell_s >= 0.0) {
-            return Err(format!("dwell_s: expected >= 0, got {}", self.dwell_s));
+        if let Some(m) = dwell_problem("dwell_s", self.dwell_s, false) {
+            return Err(m);
         }
         for (i, s) in self.spins.iter().enumerate() {
             s.validate().map_err(|m| format!("spins[{i}].{m}"))?;
@@ -162,10 +175,8 @@ impl Plan {
             if let Some(up) = &p.up {
                 crate::config::mounting::signed_axis(up).map_err(|m| f(format!("up: {m}")))?;
             }
-            if let Some(d) = p.dwell_s
-                && !(d.is_finite() && d >= 0.0)
-            {
-                return Err(f(format!("dwell_s: expected >= 0, got {d}")));
+            if let Some(m) = p.dwell_s.and_then(|d| dwell_problem("dwell_s", d, false)) {
+                return Err(f(m));
             }
             for (j, s) in p.spins.iter().flatten().enumerate() {
                 s.validate().map_err(|m| f(format!("spins[{j}].{m}")))?;
@@ -186,9 +197,6 @@ impl SpinSpec {
             (Some(r), None) => return Err(format!("rate_dps: expected a non-zero rate, got {r}")),
             (None, Some(f)) => return Err(format!("rate_fraction: expected (0, 1], got {f}")),
         }
-        if !(self.dwell_s.is_finite() && self.dwell_s > 0.0) {
-            return Err(format!("dwell_s: expected > 0, got {}", self.dwell_s));
-        }
-        Ok(())
+        dwell_problem("dwell_s", self.dwell_s, true).map_or(Ok(()), Err)
     }
 }

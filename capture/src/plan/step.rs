@@ -207,12 +207,51 @@ fn spin_rates(
     })
 }
 
+/// Refuses a plan range that no IMU of the rig offers (`accel_ranges_g`, `gyro_ranges_dps`):
+/// the range change would fail mid-run on every sensor.
+fn check_ranges_offered(plan: &Plan, rig: &RigConfig) -> Result<()> {
+    type Offered = fn(&crate::config::ImuSpec) -> &[u16];
+    let lists: [(&str, &str, &[u16], Offered); 2] = [
+        ("accel_ranges_g", "g", &plan.accel_ranges_g, |s| {
+            &s.accel_ranges_g
+        }),
+        ("gyro_ranges_dps", "deg/s", &plan.gyro_ranges_dps, |s| {
+            &s.gyro_ranges_dps
+        }),
+    ];
+    for (field, unit, wanted, offered) in lists {
+        for r in wanted {
+            if !rig.imu_specs.iter().any(|s| offered(s).contains(r)) {
+                let have: Vec<String> = rig
+                    .imu_specs
+                    .iter()
+                    .map(|s| format!("{} {:?}", s.id, offered(s)))
+                    .collect();
+                return Err(invalid(
+                    plan,
+                    format!(
+                        "{field}: no IMU of rig {} offers {r} {unit} (offered: {})",
+                        rig.name,
+                        if have.is_empty() {
+                            "no IMUs".to_owned()
+                        } else {
+                            have.join(", ")
+                        }
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
 /// Expand `plan` into steps for `rig`: home; for each pose a move, its static windows (one
 /// per accelerometer range) and its spins (per gyroscope range, both directions); home at
 /// the end. Range steps appear only where a range changes. Every target is checked against
 /// the rig's limits here, before anything moves.
 pub fn expand(plan: &Plan, rig: &RigConfig) -> Result<Vec<Step>> {
     plan.validate().map_err(|m| invalid(plan, m))?;
+    check_ranges_offered(plan, rig)?;
     let mut steps = vec![Step::Home];
     let mut accel_now: Option<u16> = None;
     let mut gyro_now: Option<u16> = None;

@@ -59,7 +59,101 @@ pub struct TimedFault {
     pub at_s: f64,
 }
 
+/// Longest fault delay accepted, ms (one minute: beyond it a reply is simply lost).
+pub const MAX_REPLY_DELAY_MS: f64 = 60_000.0;
+
+/// The drive and inclinometer lines of the simulator (the IMU lines are named by their ids).
+pub const RIG_LINES: [&str; 4] = ["xy", "z", "incl_fork", "incl_base"];
+
+fn invalid(field: &str, message: impl std::fmt::Display) -> crate::Error {
+    crate::Error::Invalid(format!("faults.{field}: {message}"))
+}
+
+fn probability(field: &str, v: f64) -> crate::Result<()> {
+    if (0.0..=1.0).contains(&v) {
+        Ok(())
+    } else {
+        Err(invalid(
+            field,
+            format!("expected a probability in [0, 1], got {v}"),
+        ))
+    }
+}
+
+fn time_s(field: &str, v: f64) -> crate::Result<()> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err(invalid(field, format!("expected a time >= 0 s, got {v}")))
+    }
+}
+
 impl SimFaults {
+    /// Checks every knob, naming the field (`faults.<knob>`): probabilities in `[0, 1]`, times
+    /// and delays finite and `>= 0` (delays at most [`MAX_REPLY_DELAY_MS`]), axes `x`, `y`,
+    /// `z`, lines among [`RIG_LINES`] and `imus`, IMUs among `imus`. Unknown knob names are
+    /// refused when parsing (`deny_unknown_fields`).
+    pub fn validate(&self, imus: &[&str]) -> crate::Result<()> {
+        probability("drop_byte_rate", self.drop_byte_rate)?;
+        probability("garble_byte_rate", self.garble_byte_rate)?;
+        let d = self.reply_delay_ms;
+        if !(d.is_finite() && (0.0..=MAX_REPLY_DELAY_MS).contains(&d)) {
+            return Err(invalid(
+                "reply_delay_ms",
+                format!("expected 0 to {MAX_REPLY_DELAY_MS} ms, got {d}"),
+            ));
+        }
+        let line_ok = |l: &str| RIG_LINES.contains(&l) || imus.contains(&l);
+        let lines = || {
+            format!(
+                "{} or an IMU id ({})",
+                RIG_LINES.join(", "),
+                imus.join(", ")
+            )
+        };
+        for (i, l) in self.byte_fault_lines.iter().enumerate() {
+            if !line_ok(l) {
+                return Err(invalid(
+                    &format!("byte_fault_lines[{i}]"),
+                    format!("expected {}, got {l:?}", lines()),
+                ));
+            }
+        }
+        for (i, f) in self.stalls.iter().enumerate() {
+            if !["x", "y", "z"].contains(&f.axis.as_str()) {
+                return Err(invalid(
+                    &format!("stalls[{i}].axis"),
+                    format!("expected x, y or z, got {:?}", f.axis),
+                ));
+            }
+            time_s(&format!("stalls[{i}].at_s"), f.at_s)?;
+        }
+        for (i, f) in self.disconnects.iter().enumerate() {
+            if !line_ok(&f.line) {
+                return Err(invalid(
+                    &format!("disconnects[{i}].line"),
+                    format!("expected {}, got {:?}", lines(), f.line),
+                ));
+            }
+            time_s(&format!("disconnects[{i}].at_s"), f.at_s)?;
+        }
+        for (name, list) in [
+            ("stream_stops", &self.stream_stops),
+            ("saturations", &self.saturations),
+        ] {
+            for (i, f) in list.iter().enumerate() {
+                if !imus.contains(&f.imu.as_str()) {
+                    return Err(invalid(
+                        &format!("{name}[{i}].imu"),
+                        format!("expected an IMU id ({}), got {:?}", imus.join(", "), f.imu),
+                    ));
+                }
+                time_s(&format!("{name}[{i}].at_s"), f.at_s)?;
+            }
+        }
+        Ok(())
+    }
+
     /// Whether byte faults apply to `line`.
     pub fn byte_faults_on(&self, line: &str) -> bool {
         (self.drop_byte_rate > 0.0 || self.garble_byte_rate > 0.0)
@@ -119,5 +213,48 @@ mod tests {
         assert_eq!(f.stall_time("x"), Some(1.0));
         assert_eq!(f.stall_time("y"), None);
         assert!(f.disconnect("z").is_some_and(|d| d.eof));
+        f.validate(&["imu0"]).unwrap();
+    }
+
+    #[test]
+    fn out_of_range_knobs_are_refused_naming_the_field() {
+        let imus = ["imu0"];
+        for (text, field) in [
+            ("drop_byte_rate = 1.5", "faults.drop_byte_rate"),
+            ("garble_byte_rate = -0.1", "faults.garble_byte_rate"),
+            ("drop_byte_rate = nan", "faults.drop_byte_rate"),
+            ("reply_delay_ms = inf", "faults.reply_delay_ms"),
+            ("reply_delay_ms = -1.0", "faults.reply_delay_ms"),
+            (
+                "byte_fault_lines = [\"nope\"]",
+                "faults.byte_fault_lines[0]",
+            ),
+            (
+                "stalls = [{axis = \"w\", at_s = 1.0}]",
+                "faults.stalls[0].axis",
+            ),
+            (
+                "stalls = [{axis = \"x\", at_s = -1.0}]",
+                "faults.stalls[0].at_s",
+            ),
+            (
+                "disconnects = [{line = \"q\", at_s = 1.0}]",
+                "faults.disconnects[0].line",
+            ),
+            (
+                "stream_stops = [{imu = \"imu9\", at_s = 1.0}]",
+                "faults.stream_stops[0].imu",
+            ),
+            (
+                "saturations = [{imu = \"imu0\", at_s = nan}]",
+                "faults.saturations[0].at_s",
+            ),
+        ] {
+            let f: SimFaults = toml::from_str(text).unwrap();
+            let e = f.validate(&imus).unwrap_err().to_string();
+            assert!(e.starts_with(&format!("{field}: expected")), "{text}: {e}");
+        }
+        let e = toml::from_str::<SimFaults>("drop_bytes_rate = 0.1").unwrap_err();
+        assert!(e.to_string().contains("drop_bytes_rate"), "{e}");
     }
 }

@@ -354,7 +354,11 @@ impl SimRigConfig {
         };
         check_inclinometers(rig, &mut cfg).map_err(err)?;
         SimOverrides::from_rig(rig)?.apply(&mut cfg).map_err(err)?;
-        cfg.validate()?;
+        // Name the rig file in what the simulator's own checks refuse.
+        cfg.validate().map_err(|e| match e {
+            Error::Invalid(m) => err(m),
+            e => e,
+        })?;
         Ok(cfg)
     }
 }

@@ -325,6 +325,73 @@ impl SimRigConfig {
         }
     }
 
+    /// Rates, probabilities and error sizes: finite, in range, naming the field.
+    fn validate_rates(&self) -> crate::Result<()> {
+        let bad = |field: String, expected: &str, got: f64| {
+            Err(crate::Error::Invalid(format!(
+                "sim rig config: {field}: expected {expected}, got {got}"
+            )))
+        };
+        let non_negative = |field: String, v: f64| {
+            if v.is_finite() && v >= 0.0 {
+                Ok(())
+            } else {
+                bad(field, "a finite number >= 0", v)
+            }
+        };
+        non_negative("wobble_deg_at_250dps".into(), self.wobble_deg_at_250dps)?;
+        for (k, v) in self.base_tilt_deg.iter().enumerate() {
+            if !(v.is_finite() && v.abs() <= 10.0) {
+                return bad(format!("base_tilt_deg[{k}]"), "degrees in [-10, 10]", *v);
+            }
+        }
+        let inc = &self.inclinometer;
+        non_negative("inclinometer.noise_deg".into(), inc.noise_deg)?;
+        non_negative("inclinometer.max_offset_deg".into(), inc.max_offset_deg)?;
+        non_negative("inclinometer.resolution_deg".into(), inc.resolution_deg)?;
+        if !(inc.stream_hz.is_finite() && inc.stream_hz > 0.0) {
+            return bad("inclinometer.stream_hz".into(), "a rate > 0", inc.stream_hz);
+        }
+        for (name, a) in [("x", &self.x), ("y", &self.y), ("z", &self.z)] {
+            let f = |field: &str| format!("{name}.{field}");
+            non_negative(f("backlash_deg"), a.backlash_deg)?;
+            non_negative(f("positioning_error_counts"), a.positioning_error_counts)?;
+            non_negative(f("settle_ms"), a.settle_ms)?;
+            if !a.non_orthogonality_deg.is_finite() {
+                return bad(
+                    f("non_orthogonality_deg"),
+                    "a finite number",
+                    a.non_orthogonality_deg,
+                );
+            }
+            if !(a.coast_decel_rev_s2.is_finite() && a.coast_decel_rev_s2 > 0.0) {
+                return bad(f("coast_decel_rev_s2"), "a rate > 0", a.coast_decel_rev_s2);
+            }
+        }
+        for imu in &self.imus {
+            let f = |field: &str| format!("imus.{}.{field}", imu.id);
+            if !(0.0..=1.0).contains(&imu.drop_sample_rate) {
+                return bad(
+                    f("drop_sample_rate"),
+                    "a probability in [0, 1]",
+                    imu.drop_sample_rate,
+                );
+            }
+            non_negative(f("mounting_error_deg"), imu.mounting_error_deg)?;
+            if let Some(d) = imu.clock_drift_ppm
+                && !(d.is_finite() && d.abs() <= 1000.0)
+            {
+                return bad(f("clock_drift_ppm"), "ppm in [-1000, 1000]", d);
+            }
+            for (k, v) in imu.lever_arm_m.iter().enumerate() {
+                if !(v.is_finite() && v.abs() <= 1.0) {
+                    return bad(f(&format!("lever_arm_m[{k}]")), "metres in [-1, 1]", *v);
+                }
+            }
+        }
+        Ok(())
+    }
+
     /// Check the values make sense.
     pub fn validate(&self) -> crate::Result<()> {
         let bad = |m: String| Err(crate::Error::Invalid(format!("sim rig config: {m}")));
@@ -332,6 +399,12 @@ impl SimRigConfig {
             return bad(format!(
                 "gravity_mps2: expected 9..10.5, got {}",
                 self.gravity_mps2
+            ));
+        }
+        if !(-90.0..=90.0).contains(&self.latitude_deg) {
+            return bad(format!(
+                "latitude_deg: expected [-90, 90], got {}",
+                self.latitude_deg
             ));
         }
         if self.physics_step_us == 0 || self.physics_step_us > 10_000 {
@@ -395,10 +468,17 @@ impl SimRigConfig {
             }
         }
         for (name, a) in [("x", &self.x), ("y", &self.y), ("z", &self.z)] {
-            if a.gear <= 0.0 || a.counts_per_motor_rev <= 0.0 || a.counts_per_deg() <= 0.0 {
+            let positive = |v: f64| v.is_finite() && v > 0.0;
+            if !(positive(a.gear)
+                && positive(a.counts_per_motor_rev)
+                && positive(a.counts_per_deg()))
+            {
                 return bad(format!("axis {name}: gear and counts must be positive"));
             }
         }
+        let imu_ids: Vec<&str> = self.imus.iter().map(|i| i.id.as_str()).collect();
+        self.faults.validate(&imu_ids)?;
+        self.validate_rates()?;
         let nodes = [self.x.node, self.y.node];
         if nodes[0] == nodes[1] || nodes.contains(&0) {
             return bad(format!(
