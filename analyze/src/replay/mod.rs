@@ -263,7 +263,7 @@ pub fn replay_session(path: &Path, opts: &ReplayOptions) -> Result<SessionReplay
         .collect();
     let mut states = initial.clone();
     // The marker pass always runs: it also counts samples, gaps and clipping per sensor.
-    let pass = events::run_marker_pass(&mut reader, &mut states, opts).map_err(Error::from)?;
+    let pass = events::run_marker_pass(&mut reader, &mut states, opts)?;
     notes.extend(pass.notes);
     let log_span_ns = pass.log_span_ns;
     let segmentation = if opts.source == SegmentSource::Signals {
@@ -323,18 +323,7 @@ pub fn replay_session(path: &Path, opts: &ReplayOptions) -> Result<SessionReplay
     }
     let sensors = states
         .into_iter()
-        .map(|(id, st)| {
-            (
-                id,
-                SensorTotals {
-                    samples: st.samples,
-                    dropped: st.dropped,
-                    clipped: st.clipped,
-                    reordered: st.reordered,
-                    span_ns: st.span_ns,
-                },
-            )
-        })
+        .map(|(id, st)| (id, st.totals()))
         .collect();
     Ok(SessionReplay {
         path: path.to_owned(),

@@ -95,6 +95,17 @@ impl SensorState {
         }
     }
 
+    /// The totals a replay reports.
+    pub fn totals(&self) -> super::SensorTotals {
+        super::SensorTotals {
+            samples: self.samples,
+            dropped: self.dropped,
+            clipped: self.clipped,
+            reordered: self.reordered,
+            span_ns: self.span_ns,
+        }
+    }
+
     /// Applies a range change (0 = unchanged).
     pub fn set_ranges(&mut self, accel_range_g: u16, gyro_range_dps: u16) {
         if accel_range_g != 0 {
