@@ -111,3 +111,19 @@ fn sensor_ids_outside_the_safe_set_are_refused_naming_the_id() {
         import_file(&f, &opts, &out).unwrap();
     }
 }
+
+#[test]
+fn a_session_that_cannot_be_written_names_the_file_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = log(dir.path(), "log.csv", None);
+    let out = dir.path().join("no_such_dir").join("x.mcap");
+    let e = import_err(import_file(&f, &ImportOptions::default(), &out).unwrap_err());
+    assert_eq!(e.exit_code(), 1);
+    assert!(matches!(e, ImportError::Write(_)), "{e:?}");
+    let msg = e.to_string();
+    assert_eq!(msg.matches("x.mcap").count(), 1, "{msg}");
+    assert!(
+        msg.starts_with("creating ") && msg.contains("x.mcap.partial"),
+        "{msg}"
+    );
+}

@@ -34,8 +34,8 @@ pub const EXIT_INCOMPLETE: u8 = 3;
         imurig-analyze segments run1.mcap --from both      ... and where the signals disagree\n  \
         imurig-analyze fit run1.mcap run2.mcap --out cal/  pooled rig fit per sensor and range\n\n\
         Exit codes: 0 ok, 1 failure, 2 bad usage or bad input, 3 completed but some data was lost\n\
-        or skipped (truncated file, dropped samples, skipped windows or fits; listed on stderr\n\
-        and in summary.json)."
+        or skipped (truncated file, a sensor stream that stopped mid-session, dropped samples,\n\
+        skipped windows or fits; listed on stderr and in summary.json)."
 )]
 pub struct Cli {
     /// What to do.

@@ -23,8 +23,8 @@ impl fmt::Display for Location {
     }
 }
 
-/// Everything that can go wrong in an import. All but [`ImportError::Output`] are the user's
-/// to fix (exit code 2, see [`ImportError::exit_code`]).
+/// Everything that can go wrong in an import. All but [`ImportError::Output`] and
+/// [`ImportError::Write`] are the user's to fix (exit code 2, see [`ImportError::exit_code`]).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ImportError {
     /// The options are inconsistent or incomplete (e.g. no time column and no `--rate`).
@@ -57,7 +57,11 @@ pub enum ImportError {
         /// Expected versus got.
         message: String,
     },
-    /// Writing the session failed.
+    /// The session writer failed; its error names the file it writes once (the
+    /// `<out>.partial` file renamed into place at the end), so nothing is added here.
+    #[error(transparent)]
+    Write(#[from] crate::error::SessionError),
+    /// Putting the written session into place failed.
     #[error("{path}: writing the session: {message}")]
     Output {
         /// The session file.
@@ -79,8 +83,14 @@ impl ImportError {
     /// input, 1 when the session could not be written.
     pub fn exit_code(&self) -> u8 {
         match self {
-            Self::Output { .. } => 1,
+            Self::Output { .. } | Self::Write(_) => 1,
             _ => 2,
         }
+    }
+}
+
+impl From<imurig_schemas::Error> for ImportError {
+    fn from(e: imurig_schemas::Error) -> Self {
+        Self::Write(crate::error::SessionError(std::sync::Arc::new(e)))
     }
 }

@@ -588,7 +588,7 @@ fn import_to(
         } else {
             probe.push((line, parsed));
             if probe.len() >= RATE_PROBE_ROWS {
-                let mut o = start(opts, what, partial, out_what, &p, &probe, &mut notes)?;
+                let mut o = start(opts, what, partial, &p, &probe, &mut notes)?;
                 for (l, s) in probe.drain(..) {
                     o.sample(&s, l)?;
                 }
@@ -610,7 +610,7 @@ fn import_to(
                 ),
             });
         }
-        let mut o = start(opts, what, partial, out_what, &p, &probe, &mut notes)?;
+        let mut o = start(opts, what, partial, &p, &probe, &mut notes)?;
         for (l, s) in probe.drain(..) {
             o.sample(&s, l)?;
         }
@@ -698,7 +698,6 @@ fn start(
     opts: &ImportOptions,
     what: &str,
     partial: &Path,
-    out_what: &str,
     p: &Plan,
     probe: &[(u64, Parsed)],
     notes: &mut Vec<String>,
@@ -733,12 +732,7 @@ fn start(
         sync_chunks: false,
         ..WriterOptions::default()
     };
-    let writer = SessionWriter::create_with_options(partial, &session, wopts).map_err(|e| {
-        ImportError::Output {
-            path: out_what.to_owned(),
-            message: e.to_string(),
-        }
-    })?;
+    let writer = SessionWriter::create_with_options(partial, &session, wopts)?;
     let spin: Box<dyn Fn(&str) -> bool> = match &opts.spin_labels {
         Some(list) => {
             let list = list.clone();
@@ -746,7 +740,7 @@ fn start(
         }
         None => Box::new(|l: &str| l.ends_with("rot")),
     };
-    let mut o = session::Output::new(writer, out_what.to_owned(), opts.sensor_id.clone(), spin);
+    let mut o = session::Output::new(writer, opts.sensor_id.clone(), spin);
     let gravity = opts.gravity_mps2.unwrap_or_else(|| {
         notes.push(format!(
             "--gravity not given: the site record says standard gravity {} m/s^2",

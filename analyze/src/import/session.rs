@@ -27,7 +27,6 @@ struct OpenWindow {
 /// The session being written.
 pub struct Output {
     writer: SessionWriter<BufWriter<File>>,
-    path: String,
     sensor_id: String,
     t0_ns: Option<i64>,
     spin: Box<dyn Fn(&str) -> bool>,
@@ -46,13 +45,11 @@ impl Output {
     /// Wraps a writer whose metadata has been written.
     pub fn new(
         writer: SessionWriter<BufWriter<File>>,
-        path: String,
         sensor_id: String,
         spin: Box<dyn Fn(&str) -> bool>,
     ) -> Self {
         Self {
             writer,
-            path,
             sensor_id,
             t0_ns: None,
             spin,
@@ -64,18 +61,11 @@ impl Output {
         }
     }
 
-    fn err(&self, e: &imurig_schemas::Error) -> ImportError {
-        ImportError::Output {
-            path: self.path.clone(),
-            message: e.to_string(),
-        }
-    }
-
     /// Writes a metadata record.
     pub fn metadata(&mut self, name: &str, map: &MetadataMap) -> Result<(), ImportError> {
         self.writer
             .write_metadata(name, map)
-            .map_err(|e| self.err(&e))
+            .map_err(ImportError::from)
     }
 
     fn close_window(&mut self) -> Result<(), ImportError> {
@@ -105,7 +95,7 @@ impl Output {
         } else {
             "imported from a label column".to_owned()
         };
-        self.writer.write_event(at, &e).map_err(|e| self.err(&e))
+        self.writer.write_event(at, &e).map_err(ImportError::from)
     }
 
     /// Writes one sample (and opens or closes label windows); `line` is its line in the file.
@@ -151,13 +141,9 @@ impl Output {
         let Self {
             writer,
             sensor_id: id,
-            path,
             ..
         } = self;
-        let err = |e: imurig_schemas::Error| ImportError::Output {
-            path: path.clone(),
-            message: e.to_string(),
-        };
+        let err = ImportError::from;
         writer
             .write_imu(id, log_ns, p.sequence, &imu)
             .map_err(err)?;
@@ -201,15 +187,9 @@ impl Output {
         self.close_window()?;
         self.metadata(summary_name, summary)?;
         let Self {
-            writer,
-            path,
-            windows,
-            ..
+            writer, windows, ..
         } = self;
-        writer.finish().map_err(|e| ImportError::Output {
-            path,
-            message: e.to_string(),
-        })?;
+        writer.finish()?;
         Ok(windows)
     }
 }

@@ -516,5 +516,18 @@ mod tests {
         c.imus[0].accel_range_g = Some(3);
         assert!(c.validate().is_err());
         assert!(SimRigConfig::from_toml("nonsense = 1").is_err());
+        for id in ["", "a b", "a/b", "a\nb"] {
+            let mut c = SimRigConfig::default();
+            c.imus[0].id = id.into();
+            let e = c.validate().unwrap_err().to_string();
+            assert!(
+                e.contains("imus.id") && e.contains(&format!("{id:?}")),
+                "{e}"
+            );
+        }
+        let mut c = SimRigConfig::default();
+        c.faults.drop_byte_rate = 2.0;
+        let e = c.validate().unwrap_err().to_string();
+        assert!(e.contains("faults.drop_byte_rate"), "{e}");
     }
 }
