@@ -121,6 +121,13 @@ fn every_type_survives_a_file() {
                 assert_eq!(m.imu_sample().unwrap().accel_mps2, [0.125, -0.5, 9.75]);
                 let e = m.decode::<SessionEvent>().unwrap_err();
                 assert!(matches!(e, Error::WrongType { .. }), "{e}");
+                // Reader errors name the file, once.
+                let file = path.display().to_string();
+                assert_eq!(e.to_string().matches(&file).count(), 1, "{e}");
+                assert!(
+                    e.to_string()
+                        .starts_with(&format!("{file}: topic /imu/imu0"))
+                );
             }
             "/imu/imu0/mag" => assert_eq!(
                 m.decode::<MagneticField>().unwrap(),
@@ -616,4 +623,30 @@ fn unchunked_files_are_read_too() {
         n += 1;
     }
     assert_eq!(n, 3);
+}
+
+#[test]
+fn metadata_errors_of_the_reader_name_the_file_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("bad_site.mcap");
+    let mut w = SessionWriter::create(&path, &support::session_record()).unwrap();
+    let mut site = imurig_schemas::MetadataMap::new();
+    site.insert("gravity_mps2".into(), "heavy".into());
+    w.write_metadata(names::SITE, &site).unwrap();
+    w.finish().unwrap();
+    let r = SessionReader::open(&path).unwrap();
+    let e = r.site().unwrap_err();
+    let file = path.display().to_string();
+    let text = e.to_string();
+    assert_eq!(text.matches(&file).count(), 1, "{text}");
+    assert!(
+        text.starts_with(&format!("{file}: metadata record imurig.site")),
+        "{text}"
+    );
+    // The same error from the record parser alone (no file) names none.
+    let bare = SiteRecord::from_map(r.metadata(names::SITE).unwrap()).unwrap_err();
+    assert!(
+        bare.to_string().starts_with("metadata record imurig.site"),
+        "{bare}"
+    );
 }
