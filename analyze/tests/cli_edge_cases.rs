@@ -148,6 +148,20 @@ fn a_stream_that_stops_mid_session_warns_naming_the_sensor_and_exits_3() {
             .is_some_and(|p| p.contains("imu1: stream stopped"))),
         "{problems:?}"
     );
+    // `report` lists it among what was skipped, and exits 3 too.
+    let o = run(&[
+        "report",
+        s(&path),
+        "--out",
+        s(&dir.path().join("rep")),
+        "--quiet",
+    ]);
+    assert_eq!(o.status.code(), Some(3), "{}", text(&o.stderr));
+    let stdout = text(&o.stdout);
+    assert!(
+        stdout.contains("skipped: run1: sensor imu1: stream stopped at"),
+        "{stdout}"
+    );
     // The full session: no such warning.
     let full = session(dir.path(), "run2", 82);
     let o = run(&["fit", s(&full), "--out", s(&dir.path().join("cal2"))]);
