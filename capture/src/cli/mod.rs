@@ -1,7 +1,9 @@
 //! The `imurig-capture` command line (clap derive): `record`, `plan`, `sim-devices`,
 //! `calibrate-rig`, `demo`. [`main_with`] parses the arguments, runs the command and maps the
-//! outcome to the exit codes of `DESIGN.md`: 0 ok, 1 failure, 2 bad usage or bad input, 3
-//! completed but some data was lost (said which, on stderr).
+//! outcome to the exit codes of `docs/CONTRACTS.md`: 0 ok, 1 failure (the rig stopped and
+//! disabled, read back from every drive), 2 bad usage or bad input, 3 completed but some
+//! data was lost (said which, on stderr), 4 the rig may still be moving (a drive did not
+//! confirm rest and disable; stderr names it and says what to do).
 
 mod calibrate_cmd;
 mod demo;
@@ -30,6 +32,9 @@ pub const EXIT_FAILURE: u8 = 1;
 pub const EXIT_BAD_INPUT: u8 = 2;
 /// Exit code: completed, but some data was lost.
 pub const EXIT_DATA_LOST: u8 = 3;
+/// Exit code: the rig may still be moving: a drive did not confirm that it is at rest and
+/// disabled after the safe stop (stderr names it).
+pub const EXIT_RIG_MAY_MOVE: u8 = 4;
 
 #[derive(Debug, Parser)]
 #[command(
@@ -40,8 +45,9 @@ pub const EXIT_DATA_LOST: u8 = 3;
 calibration plan and record every stream into one MCAP session file.\n\n\
 Try it without hardware:\n  \
 imurig-capture record --sim --plan eleven-position --out out/session.mcap\n\n\
-Exit codes: 0 ok, 1 failure (device fault, I/O), 2 bad usage or input, 3 completed but \
-some data was lost.",
+Exit codes: 0 ok, 1 failure (device fault, I/O, signal; the rig stopped), 2 bad usage or \
+input, 3 completed but some data was lost, 4 the rig may still be moving (a drive did not \
+confirm the stop).",
     after_help = "Examples:\n  \
 imurig-capture plan eleven-position --rig rig.toml      # steps and estimated duration\n  \
 imurig-capture record --sim --plan six-position --out s.mcap\n  \
@@ -63,8 +69,10 @@ imurig-capture record --sim --plan eleven-position --out out/session.mcap\n  \
 imurig-capture record --sim --realtime --seed 3 --plan capture/examples/plans/custom.toml --out s.mcap\n  \
 imurig-capture record --rig lab.toml --plan six-position --out run1.mcap --log-serial\n\n\
 With --sim and no --rig the built-in simulated rig (four IMUs) is used. The file stays \
-readable whatever happens: on a fault or Ctrl-C the rig is stopped safely, a FAULT event \
-is written and the file is closed.")]
+readable whatever happens: on a fault or a signal (SIGINT, SIGTERM, SIGHUP, SIGQUIT; a \
+second one skips the wait for rest) the rig is stopped safely, a FAULT event is written \
+and the file is closed. Z spins as bounded moves ([motion] spin_horizon_s ahead, 8 s by \
+default), so it comes to rest by itself if the recorder is killed.")]
     Record(RecordArgs),
     /// Print a plan's steps and its estimated duration on a rig.
     #[command(after_help = "Examples:\n  \

@@ -1,14 +1,25 @@
-//! `imurig-capture record`.
+//! `imurig-capture record`: installs the stop-signal handlers first (a `kill` during the
+//! start-up is not lost), records, and maps the outcome to an exit code. "Stopped and
+//! disabled" is said only for drives that read it back; a drive that did not is named with
+//! what to do, and the exit code is 4 (the rig may still be moving).
 
+use std::io::Write as _;
 use std::process::ExitCode;
 
-use super::{EXIT_DATA_LOST, EXIT_FAILURE, RecordArgs, load_rig, seed_for};
+use super::{EXIT_DATA_LOST, EXIT_FAILURE, EXIT_RIG_MAY_MOVE, RecordArgs, load_rig, seed_for};
 use crate::error::{Error, Result};
 use crate::plan::estimate_duration;
-use crate::record::{RecordOptions, RigSource, record};
+use crate::record::safety::install_signal_handlers;
+use crate::record::{RecordOptions, RecordOutcome, RigSource, record};
 use crate::sim::SimHandle;
 
+/// Write a line to stderr; a closed terminal (SIGHUP) must not turn into a panic.
+fn say(text: &str) {
+    let _ = writeln!(std::io::stderr(), "{text}");
+}
+
 pub(super) fn run(a: &RecordArgs) -> Result<ExitCode> {
+    let stop = install_signal_handlers();
     if a.realtime && !a.rig.sim {
         return Err(Error::Invalid(
             "--realtime paces the simulator: it needs --sim".into(),
@@ -30,11 +41,11 @@ pub(super) fn run(a: &RecordArgs) -> Result<ExitCode> {
     }
     let source = if a.rig.sim {
         let seed = seed_for(&rig, a.rig.seed)?;
-        eprintln!(
+        say(&format!(
             "simulated rig {} (seed {seed}, {})",
             rig.name,
             if a.realtime { "real time" } else { "fast" }
-        );
+        ));
         RigSource::Sim {
             handle: SimHandle::from_rig(&rig, seed)?,
             realtime: a.realtime,
@@ -43,34 +54,64 @@ pub(super) fn run(a: &RecordArgs) -> Result<ExitCode> {
         RigSource::Hardware
     };
     let est = estimate_duration(&plan, &rig)?;
-    eprintln!(
+    say(&format!(
         "recording plan {} ({} poses, estimated {:.0} s of rig time) to {}",
         plan.name,
         plan.poses.len(),
         est.as_secs_f64(),
         a.out.display()
-    );
+    ));
     let mut opts = RecordOptions::new(&a.out, &a.plan);
     opts.log_serial = a.log_serial;
     // Ground truth exists only in sim mode; there it is written unless --no-truth.
     opts.write_truth = a.write_truth || !a.no_truth;
     opts.quick_fit = !a.no_fit;
     opts.joint_rate_hz = a.joint_rate;
+    opts.stop = Some(stop);
     let out = record(&rig, &plan, source, &opts)?;
-    println!("{}", out.summary.render());
-    if let Some(f) = &out.fault {
-        eprintln!(
-            "imurig-capture: recording stopped: {f}\n  the rig was stopped and its drives disabled; {} is closed and readable up to the fault",
-            out.path.display()
+    let _ = writeln!(std::io::stdout(), "{}", out.summary.render());
+    Ok(ExitCode::from(report(&out)))
+}
+
+/// Say on stderr how the run ended and what the drives read back; the exit code.
+fn report(out: &RecordOutcome) -> u8 {
+    let unconfirmed = out.unconfirmed();
+    if !unconfirmed.is_empty() {
+        let mut text = format!(
+            "imurig-capture: THE RIG MAY STILL BE MOVING: {}",
+            out.fault.as_deref().unwrap_or("the safe stop was not confirmed")
         );
-        return Ok(ExitCode::from(EXIT_FAILURE));
+        for d in &out.drives {
+            text.push_str(&format!("\n  {d}"));
+        }
+        for d in &unconfirmed {
+            text.push_str(&format!(
+                "\n  switch off the drive power of axis {} ({}) and check that it has stopped before going near the rig",
+                d.axis, d.drive
+            ));
+        }
+        text.push_str(&format!(
+            "\n  {} is closed and readable up to the fault",
+            out.path.display()
+        ));
+        say(&text);
+        return EXIT_RIG_MAY_MOVE;
+    }
+    if let Some(f) = &out.fault {
+        let axes: Vec<&str> = out.drives.iter().map(|d| d.axis.as_str()).collect();
+        say(&format!(
+            "imurig-capture: recording stopped: {f}\n  every drive ({}) read back at rest and disabled; {} is closed and readable up to the fault",
+            axes.join(", "),
+            out.path.display()
+        ));
+        return EXIT_FAILURE;
     }
     if !out.data_lost.is_empty() {
-        eprintln!(
+        say(&format!(
             "imurig-capture: completed, but data was lost:\n  {}",
             out.data_lost.join("\n  ")
-        );
-        return Ok(ExitCode::from(EXIT_DATA_LOST));
+        ));
+        return EXIT_DATA_LOST;
     }
-    Ok(ExitCode::SUCCESS)
+    0
 }

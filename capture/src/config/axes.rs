@@ -165,6 +165,11 @@ pub struct MotionConfig {
     /// Added to the computed move time before a move counts as timed out, s.
     #[serde(default = "default_move_margin")]
     pub move_timeout_margin_s: f64,
+    /// Z spins as positioning moves to a target this far ahead at the spin rate, s,
+    /// extended while the recorder lives: Z comes to rest by itself this long after the
+    /// recorder dies.
+    #[serde(default = "default_spin_horizon")]
+    pub spin_horizon_s: f64,
 }
 
 fn default_tolerance() -> f64 {
@@ -188,6 +193,9 @@ fn default_range_change() -> f64 {
 fn default_move_margin() -> f64 {
     10.0
 }
+fn default_spin_horizon() -> f64 {
+    8.0
+}
 
 impl Default for MotionConfig {
     fn default() -> Self {
@@ -199,6 +207,7 @@ impl Default for MotionConfig {
             max_corrections: default_max_corrections(),
             range_change_s: default_range_change(),
             move_timeout_margin_s: default_move_margin(),
+            spin_horizon_s: default_spin_horizon(),
         }
     }
 }

@@ -4,12 +4,16 @@
 //! there. [`RigDrivers::open_with`] takes an opener callback instead, so the simulator (or a
 //! test) supplies the transport for each device by name. An optional tap copies all traffic
 //! to the `SerialTraffic` log.
+//!
+//! [`RigDrivers::safe_stop_report`] brings every drive to rest and disables it, and reports per
+//! drive what the drive itself read back ([`StopReport`]): only a drive that answered 0 rpm
+//! and a disabled status counts as stopped.
 
 use std::collections::BTreeMap;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use super::faulhaber::{
-    Axis, AxisParams, DriveSetup, FaulhaberLine, LineOptions, SharedLine, shared,
+    Axis, AxisParams, DriveSetup, DriveStatus, FaulhaberLine, LineOptions, SharedLine, shared,
 };
 use super::imu::{ImuSource, Irf1Imu, TextImu};
 use super::inclinometer::{Inclinometer, parser_by_name};
@@ -174,25 +178,167 @@ impl RigDrivers {
         self.z.init()
     }
 
-    /// Best-effort safe stop: `V0` on every axis (Z decelerates, X/Y stop where they are),
-    /// wait for Z to stop, then `DI` on every drive. Returns the errors met (empty = all
-    /// went well); never stops early.
+    /// [`safe_stop_report`](Self::safe_stop_report) without a skip, as a list of errors:
+    /// those met on the way, and one per drive that did not confirm rest and disable
+    /// (empty = every drive read back at rest and disabled).
     pub fn safe_stop(&self, spin_down: Duration) -> Vec<Error> {
+        let report = self.safe_stop_report(spin_down, &|| false);
+        let mut errors = report.errors;
+        for d in report.drives.iter().filter(|d| !d.confirmed()) {
+            errors.push(Error::Protocol {
+                device: d.drive.clone(),
+                message: format!("safe stop not confirmed: {d}"),
+            });
+        }
+        errors
+    }
+
+    /// Best-effort safe stop: `V0` on every axis (Z decelerates, X/Y stop where they are),
+    /// wait until every reachable drive reports 0 rpm (at most `spin_down`; skipped as soon
+    /// as `skip_wait()` holds), `DI` on every drive, then read back `GV` and `GST` of each.
+    /// Never stops early; the report says which drives confirmed rest and disable.
+    pub fn safe_stop_report(
+        &self,
+        spin_down: Duration,
+        skip_wait: &dyn Fn() -> bool,
+    ) -> StopReport {
+        let axes = [&self.z, &self.x, &self.y];
         let mut errors = Vec::new();
-        for axis in [&self.z, &self.x, &self.y] {
+        let mut reachable = [true; 3];
+        for (i, axis) in axes.iter().enumerate() {
             if let Err(e) = axis.start_spin(0.0) {
+                reachable[i] = false;
                 errors.push(e);
             }
         }
-        if let Err(e) = self.z.wait_rate(spin_down) {
-            errors.push(e);
-        }
-        for axis in [&self.z, &self.x, &self.y] {
+        wait_for_rest(&axes, &mut reachable, spin_down, skip_wait, &mut errors);
+        for axis in axes {
             if let Err(e) = axis.disable() {
                 errors.push(e);
             }
         }
-        errors
+        let drives = axes.iter().map(|a| confirm_stop(a)).collect();
+        StopReport { errors, drives }
+    }
+}
+
+/// How often the safe stop polls the drives while they come to rest.
+const REST_POLL: Duration = Duration::from_millis(20);
+
+fn wait_for_rest(
+    axes: &[&Axis; 3],
+    reachable: &mut [bool; 3],
+    spin_down: Duration,
+    skip_wait: &dyn Fn() -> bool,
+    errors: &mut Vec<Error>,
+) {
+    let deadline = Instant::now() + spin_down;
+    loop {
+        if skip_wait() {
+            tracing::warn!("safe stop: second signal, not waiting for the drives to come to rest");
+            return;
+        }
+        let mut moving = false;
+        for (i, axis) in axes.iter().enumerate() {
+            if !reachable[i] {
+                continue;
+            }
+            match axis.velocity_rpm() {
+                Ok(0) => {}
+                Ok(_) => moving = true,
+                Err(e) => {
+                    reachable[i] = false;
+                    errors.push(e);
+                }
+            }
+        }
+        if !moving {
+            return;
+        }
+        if Instant::now() >= deadline {
+            errors.push(Error::Timeout {
+                device: "rig".into(),
+                what: "the drives coming to rest after V0".into(),
+                timeout_ms: spin_down.as_millis() as u64,
+            });
+            return;
+        }
+        std::thread::sleep(REST_POLL);
+    }
+}
+
+/// Read back one drive after `DI`: at rest (`GV` = 0) and disabled (`GST` bit 0 clear).
+fn confirm_stop(axis: &Axis) -> DriveStop {
+    let rpm = axis.velocity_rpm();
+    let status = axis.status();
+    let problem = match (&rpm, &status) {
+        (Err(e), _) | (_, Err(e)) => Some(format!("no answer to the read-back: {e}")),
+        (Ok(v), _) if *v != 0 => Some(format!("still turning at {v} rpm")),
+        (_, Ok(st)) if st.enabled() => Some(format!("still enabled (status {st})")),
+        _ => None,
+    };
+    DriveStop {
+        axis: axis.name().to_string(),
+        drive: axis.describe_drive(),
+        rpm: rpm.ok(),
+        status: status.ok(),
+        problem,
+    }
+}
+
+/// What the safe stop read back from one drive.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DriveStop {
+    /// Axis name (`x`, `y`, `z`).
+    pub axis: String,
+    /// Line and node (`drive_z node 3`).
+    pub drive: String,
+    /// `GV` after `DI`, motor rpm (`None`: no answer).
+    pub rpm: Option<i64>,
+    /// `GST` after `DI` (`None`: no answer).
+    pub status: Option<DriveStatus>,
+    /// Why the stop is not confirmed; `None` = at rest and disabled, read back.
+    pub problem: Option<String>,
+}
+
+impl DriveStop {
+    /// The drive answered 0 rpm and a disabled status.
+    pub fn confirmed(&self) -> bool {
+        self.problem.is_none()
+    }
+}
+
+impl std::fmt::Display for DriveStop {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match (&self.problem, self.status) {
+            (None, Some(st)) => write!(
+                f,
+                "axis {} ({}): at rest (0 rpm) and disabled (status {st}), read back",
+                self.axis, self.drive
+            ),
+            (Some(p), _) => write!(
+                f,
+                "axis {} ({}): NOT confirmed at rest and disabled: {p}",
+                self.axis, self.drive
+            ),
+            (None, None) => write!(f, "axis {} ({}): no status", self.axis, self.drive),
+        }
+    }
+}
+
+/// The outcome of [`RigDrivers::safe_stop_report`].
+#[derive(Debug)]
+pub struct StopReport {
+    /// Errors met on the way (commands not answered, the wait timing out).
+    pub errors: Vec<Error>,
+    /// The read-back of every drive (Z, X, Y).
+    pub drives: Vec<DriveStop>,
+}
+
+impl StopReport {
+    /// Drives that did not confirm rest and disable.
+    pub fn unconfirmed(&self) -> impl Iterator<Item = &DriveStop> {
+        self.drives.iter().filter(|d| !d.confirmed())
     }
 }
 

@@ -3,12 +3,20 @@
 //!
 //! All waiting goes through [`Engine::wait_until`]: tick the session clock, read every
 //! stream ([`Streams::pump`]), poll the encoders for `/rig/joints` at the joint rate, check
-//! Ctrl-C, and test the condition. So nothing blocks for long while data flows, on the fast
+//! for a stop request (a signal, [`StopRequest`]), extend a bounded spin, and test the
+//! condition. So nothing blocks for long while data flows, on the fast
 //! simulator (where ticks advance virtual time) and on hardware alike. Driver calls that wait
 //! for a notification (`p`, `v`) are made only once the joints show the motion is over.
+//!
+//! Spins are bounded ([`Engine::spin_up`]): Z runs a positioning move at the spin rate to a
+//! target `motion.spin_horizon_s` ahead, and every encoder poll that is due for it moves the
+//! target on ([`SpinLease`]). Should the recorder die, Z reaches its last target and comes
+//! to rest by itself within the horizon. The steady rate is the same as in velocity mode
+//! (the drive cruises at `SP`, the same integer rpm), and the stall check still compares
+//! the encoder rate with it.
 
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 use std::time::Duration;
 
 use imurig_schemas::{EventKind, Header, JointState, PlanStep, SessionEvent, SessionWriter};
@@ -17,6 +25,7 @@ use super::clock::SessionClock;
 use super::fast_port::BlockingGuard;
 use super::positioning::{self, PoseResult};
 use super::progress::Progress;
+use super::safety::StopRequest;
 use super::streams::Streams;
 use crate::config::RigConfig;
 use crate::drivers::faulhaber::Axis;
@@ -44,6 +53,15 @@ pub struct Axes {
     pub z: Axis,
 }
 
+/// A bounded spin in progress: the commanded rate and when its target moves on next.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpinLease {
+    /// Commanded output rate, deg/s.
+    pub cmd_dps: f64,
+    /// Session time of the next extension, ns.
+    pub next_ns: u64,
+}
+
 /// Runs steps on an opened rig and writes the session.
 pub struct Engine<'a> {
     /// Rig configuration.
@@ -58,8 +76,8 @@ pub struct Engine<'a> {
     pub clock: SessionClock,
     /// Fast-mode flag that makes stream ports block during commands.
     pub blocking: Option<Arc<AtomicBool>>,
-    /// Set by Ctrl-C.
-    pub stop: Arc<AtomicBool>,
+    /// Stop requests (signals).
+    pub stop: Arc<StopRequest>,
     /// Loop tick.
     pub tick: Duration,
     /// Encoder poll period, ns.
@@ -81,6 +99,8 @@ pub struct Engine<'a> {
     /// While Z should turn steadily: the commanded rate, deg/s (checked at every poll).
     pub spin_expect_dps: Option<f64>,
     spin_off_since_ns: Option<u64>,
+    /// The bounded spin whose target the loop keeps moving on, if Z spins.
+    pub spin_lease: Option<SpinLease>,
 }
 
 pub(super) fn ns(s: f64) -> u64 {
@@ -101,7 +121,7 @@ impl<'a> Engine<'a> {
         writer: SessionWriter,
         clock: SessionClock,
         blocking: Option<Arc<AtomicBool>>,
-        stop: Arc<AtomicBool>,
+        stop: Arc<StopRequest>,
         joint_rate_hz: f64,
     ) -> Self {
         Self {
@@ -124,6 +144,7 @@ impl<'a> Engine<'a> {
             step_count: 0,
             spin_expect_dps: None,
             spin_off_since_ns: None,
+            spin_lease: None,
         }
     }
 
@@ -138,8 +159,8 @@ impl<'a> Engine<'a> {
     }
 
     fn check_stop(&self) -> Result<()> {
-        if self.stop.load(Ordering::Relaxed) {
-            return Err(Error::Interrupted("Ctrl-C".into()));
+        if self.stop.requested() {
+            return Err(Error::Interrupted(self.stop.reason().into()));
         }
         Ok(())
     }
@@ -187,6 +208,7 @@ impl<'a> Engine<'a> {
         if now >= self.next_joint_ns {
             self.poll_joints()?;
             self.next_joint_ns = (self.next_joint_ns + self.joint_period_ns).max(now);
+            self.extend_spin()?;
             self.check_spin()?;
         }
         if let Some(p) = &self.progress {
@@ -195,6 +217,35 @@ impl<'a> Engine<'a> {
                 now.saturating_sub(self.step_start_ns) as f64 * 1e-9,
             );
         }
+        Ok(())
+    }
+
+    /// The horizon of bounded spins, s (`motion.spin_horizon_s`).
+    pub fn spin_horizon_s(&self) -> f64 {
+        self.rig.motion.spin_horizon_s
+    }
+
+    /// How often a bounded spin's target moves on: every second, or four times per
+    /// horizon when that is shorter.
+    fn spin_extend_period_ns(&self) -> u64 {
+        ns((self.spin_horizon_s() / 4.0).min(1.0))
+    }
+
+    /// Move the bounded spin's target on when due (from the encoder angle just polled).
+    fn extend_spin(&mut self) -> Result<()> {
+        let Some(lease) = self.spin_lease else {
+            return Ok(());
+        };
+        let t = self.joints.t_ns;
+        if t < lease.next_ns {
+            return Ok(());
+        }
+        let h = self.spin_horizon_s();
+        self.axes
+            .z
+            .extend_spin(lease.cmd_dps, self.joints.angle_deg[2], h)?;
+        let next_ns = t + self.spin_extend_period_ns();
+        self.spin_lease = Some(SpinLease { next_ns, ..lease });
         Ok(())
     }
 
@@ -342,9 +393,20 @@ impl<'a> Engine<'a> {
     }
 
     /// Spin Z at `rate_dps` and wait until it runs at the commanded rate; returns the rate
-    /// actually commanded (the drive takes integer rpm).
+    /// actually commanded (the drive takes integer rpm). A non-zero rate is a bounded spin
+    /// (a move to `spin_horizon_s` ahead, extended by the loop); zero is `V0`.
     pub fn spin_up(&mut self, rate_dps: f64) -> Result<f64> {
-        let cmd = self.axes.z.start_spin(rate_dps)?;
+        self.spin_lease = None;
+        let cmd = if rate_dps == 0.0 {
+            self.axes.z.start_spin(0.0)?
+        } else {
+            let from = self.axes.z.position_deg()?;
+            let h = self.spin_horizon_s();
+            let cmd = self.axes.z.start_bounded_spin(rate_dps, from, h)?;
+            let next_ns = self.now()? + self.spin_extend_period_ns();
+            self.spin_lease = (cmd != 0.0).then_some(SpinLease { cmd_dps: cmd, next_ns });
+            cmd
+        };
         self.streams.spinning = cmd != 0.0;
         let z = &self.rig.axes.z;
         let from = self.joints.rate_dps[2];

@@ -13,9 +13,12 @@
 //!   sleeps between ticks, drains the channels and reads the inclinometers with a short
 //!   timeout. The message kinds are the same in both modes.
 //! - Safety ([`safety`]): limits are checked before anything is sent (plan expansion and
-//!   the axis drivers); on any error, lost device, timeout or Ctrl-C the recorder spins Z
-//!   down, stops X and Y, disables the drives, writes a `FAULT` event with the reason,
-//!   closes the file and reports the fault.
+//!   the axis drivers); on any error, lost device, timeout or stop signal (SIGINT, SIGTERM,
+//!   SIGHUP, SIGQUIT) the recorder writes a `FAULT` event with the reason, spins Z down,
+//!   stops X and Y, disables the drives, reads back from each drive that it is at rest and
+//!   disabled, closes the file and reports the fault and every drive it could not confirm
+//!   ([`RecordOutcome::unconfirmed`]). Z spins as bounded moves, so it also comes to rest
+//!   when the recorder is killed outright.
 //! - [`calibrate`]: the rig self-calibration of counts per degree (`calibrate-rig`).
 //!
 //! ```no_run
@@ -56,14 +59,15 @@ use imurig_schemas::{EventKind, Source, WriterOptions};
 
 use crate::config::{PortSpec, RigConfig};
 use crate::drivers::Transport;
-use crate::drivers::open::{RigDrivers, sim_line_name};
-use crate::error::Result;
+use crate::drivers::open::{DriveStop, RigDrivers, sim_line_name};
+use crate::error::{Error, Result};
 use crate::plan::{Plan, expand, step_times_s};
 use crate::sim::{ClockMode, SimHandle};
 
 use clock::SessionClock;
 use engine::{Axes, Engine};
 use fast_port::{BlockingGuard, FastPort};
+use safety::StopRequest;
 use session::{SessionInfo, create_session};
 use streams::{ImuStream, InclStream, Streams, serial_tap};
 use summary::{ImuSummary, Summary};
@@ -104,6 +108,9 @@ pub struct RecordOptions {
     pub lost_threshold: f64,
     /// Session start time override (Unix seconds), for reproducible files.
     pub start_unix_s: Option<u64>,
+    /// Stop requests to obey; `None`: the process-wide signal handlers
+    /// ([`safety::install_signal_handlers`]), cleared at the start of the run.
+    pub stop: Option<Arc<StopRequest>>,
 }
 
 impl RecordOptions {
@@ -119,6 +126,7 @@ impl RecordOptions {
             quick_fit: true,
             lost_threshold: 0.001,
             start_unix_s: None,
+            stop: None,
         }
     }
 }
@@ -134,6 +142,24 @@ pub struct RecordOutcome {
     pub data_lost: Vec<String>,
     /// The summary.
     pub summary: Summary,
+    /// What each drive read back after the safe stop (Z, X, Y).
+    pub drives: Vec<DriveStop>,
+}
+
+impl RecordOutcome {
+    /// Drives that did not confirm rest and disable: the rig may still be moving.
+    pub fn unconfirmed(&self) -> Vec<&DriveStop> {
+        self.drives.iter().filter(|d| !d.confirmed()).collect()
+    }
+}
+
+/// Safe-stop the drives on an early exit (before the session file exists) and log every
+/// drive that did not confirm.
+fn stop_early(drivers: &RigDrivers, stop: &StopRequest) {
+    let report = drivers.safe_stop_report(Duration::from_secs(30), &|| stop.urgent());
+    for d in report.unconfirmed() {
+        tracing::error!("safe stop: {d}");
+    }
 }
 
 struct Opened {
@@ -216,7 +242,20 @@ pub fn record(
     // Every target is checked against the limits here, before anything is opened.
     let steps = expand(plan, rig)?;
     let times = step_times_s(&steps, rig);
-    let stop = safety::install_ctrlc();
+    let stop = match &opts.stop {
+        Some(s) => Arc::clone(s),
+        None => {
+            let s = safety::install_signal_handlers();
+            s.clear();
+            s
+        }
+    };
+    let horizon = rig.motion.spin_horizon_s;
+    if !horizon.is_finite() || horizon < 0.5 {
+        return Err(Error::Invalid(format!(
+            "motion.spin_horizon_s = {horizon}: must be at least 0.5 s"
+        )));
+    }
     let truth = match (&source, opts.write_truth) {
         (RigSource::Sim { handle, .. }, true) => Some(handle.truth()?.to_json()?),
         _ => None,
@@ -234,7 +273,7 @@ pub fn record(
     );
     let mut o = open_rig(rig, &source, opts.log_serial)?;
     if let Err(e) = o.drivers.init_axes() {
-        let _ = o.drivers.safe_stop(Duration::from_secs(30));
+        stop_early(&o.drivers, &stop);
         return Err(e);
     }
     let blocking = o.blocking.clone();
@@ -277,7 +316,7 @@ pub fn record(
     let writer = match writer {
         Ok(w) => w,
         Err(e) => {
-            let _ = o.drivers.safe_stop(Duration::from_secs(30));
+            stop_early(&o.drivers, &stop);
             return Err(e);
         }
     };
@@ -338,7 +377,8 @@ pub fn record(
         p.finish();
     }
     let fault = run.err().map(|err| err.to_string());
-    let stop_errors = safety::shut_down(&mut e, &o.drivers, fault.as_deref());
+    let ended = safety::shut_down(&mut e, &o.drivers, fault.as_deref());
+    let stop_errors = ended.errors;
     let session_s = e.now().unwrap_or(t0).saturating_sub(t0) as f64 * 1e-9;
     let mut summary = build_summary(&mut e, rig, opts, session_s);
     summary.steps_run = steps_run;
@@ -352,6 +392,18 @@ pub fn record(
             .push(format!("safe stop met errors: {all}"));
         if fault.is_none() {
             fault = Some(format!("safe stop at the end met errors: {all}"));
+        }
+    }
+    let unconfirmed: Vec<String> = ended
+        .stop
+        .unconfirmed()
+        .map(ToString::to_string)
+        .collect();
+    if !unconfirmed.is_empty() {
+        let all = unconfirmed.join("; ");
+        summary.warnings.push(format!("safe stop: {all}"));
+        if fault.is_none() {
+            fault = Some(format!("safe stop at the end could not confirm: {all}"));
         }
     }
     let Engine { writer, .. } = e;
@@ -372,6 +424,7 @@ pub fn record(
         fault,
         data_lost,
         summary,
+        drives: ended.stop.drives,
     })
 }
 

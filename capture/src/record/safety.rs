@@ -1,32 +1,119 @@
-//! Leaving the rig safe: Ctrl-C sets a flag the recorder's loop checks, and every end of a
-//! run (normal or not) goes through [`shut_down`]: a `FAULT` event with the reason (when
-//! there is one), `V0` on every axis (Z decelerates, X and Y stop where they are), wait for Z
-//! to stop, `DI` on every drive, stop the IMU streams, log what is still buffered, and a
-//! `SESSION_END` event. The caller then closes the file.
+//! Leaving the rig safe.
+//!
+//! - Signals: SIGINT, SIGTERM, SIGHUP and SIGQUIT (Ctrl-C, `kill`, a closed terminal, a
+//!   systemd stop, Ctrl-\) are caught by one thread ([`install_signal_handlers`], the
+//!   `signal-hook` iterator; SIGQUIT no longer dumps core) and counted in a
+//!   [`StopRequest`] that the recorder's loop checks. The first one ends the run through
+//!   [`shut_down`]; a second one makes the safe stop skip its wait for the drives to come
+//!   to rest (the stops and `DI` are still sent).
+//! - Every end of a run (normal or not) goes through [`shut_down`]: a `FAULT` event with the
+//!   reason (when there is one), `V0` on every axis (Z decelerates, X and Y stop where they
+//!   are), wait for the drives to report 0 rpm, `DI` on every drive, read back `GV` and
+//!   `GST` of each drive (a `NOTE` event per drive says what it answered), stop the IMU
+//!   streams, log what is still buffered, and a `SESSION_END` event. The caller then closes
+//!   the file. Only drives that read back at rest and disabled count as stopped.
+//! - A recorder killed outright (`kill -9`) cannot stop anything; Z then stops by itself,
+//!   because it spins as bounded moves (see `Engine::spin_up`).
 
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::io::Write as _;
+use std::sync::atomic::{AtomicI32, AtomicUsize, Ordering};
 use std::sync::{Arc, OnceLock};
 use std::time::Duration;
 
 use imurig_schemas::EventKind;
+use signal_hook::consts::{SIGHUP, SIGINT, SIGQUIT, SIGTERM};
+use signal_hook::iterator::Signals;
 
 use super::engine::Engine;
-use crate::drivers::open::RigDrivers;
+use crate::drivers::open::{RigDrivers, StopReport};
 
-static CTRL_C: OnceLock<Arc<AtomicBool>> = OnceLock::new();
+/// The signals that run the safe stop.
+pub const STOP_SIGNALS: [i32; 4] = [SIGINT, SIGTERM, SIGHUP, SIGQUIT];
 
-/// The process-wide Ctrl-C flag (the handler is installed once), cleared for a new run.
-pub fn install_ctrlc() -> Arc<AtomicBool> {
-    let flag = CTRL_C.get_or_init(|| {
-        let f = Arc::new(AtomicBool::new(false));
-        let h = Arc::clone(&f);
-        if let Err(e) = ctrlc::set_handler(move || h.store(true, Ordering::SeqCst)) {
-            tracing::warn!("cannot install the Ctrl-C handler: {e}");
+/// Stop requests (signals) received since the last [`clear`](Self::clear).
+#[derive(Debug, Default)]
+pub struct StopRequest {
+    count: AtomicUsize,
+    last: AtomicI32,
+}
+
+impl StopRequest {
+    /// Record one request for `signal` (a signal number; 0 for a request without one).
+    pub fn request(&self, signal: i32) {
+        self.last.store(signal, Ordering::SeqCst);
+        self.count.fetch_add(1, Ordering::SeqCst);
+    }
+
+    /// At least one request arrived.
+    pub fn requested(&self) -> bool {
+        self.count.load(Ordering::SeqCst) > 0
+    }
+
+    /// A second request arrived: skip the waiting of the safe stop.
+    pub fn urgent(&self) -> bool {
+        self.count.load(Ordering::SeqCst) > 1
+    }
+
+    /// Forget earlier requests.
+    pub fn clear(&self) {
+        self.count.store(0, Ordering::SeqCst);
+        self.last.store(0, Ordering::SeqCst);
+    }
+
+    /// The last signal's name (`SIGTERM`), or `stop request` without one.
+    pub fn reason(&self) -> &'static str {
+        signal_name(self.last.load(Ordering::SeqCst))
+    }
+}
+
+/// `SIGINT (Ctrl-C)`, `SIGTERM`, ... for the stop signals.
+pub fn signal_name(signal: i32) -> &'static str {
+    match signal {
+        SIGINT => "SIGINT (Ctrl-C)",
+        SIGTERM => "SIGTERM",
+        SIGHUP => "SIGHUP",
+        SIGQUIT => "SIGQUIT",
+        _ => "stop request",
+    }
+}
+
+static STOP: OnceLock<Arc<StopRequest>> = OnceLock::new();
+
+/// The process-wide stop request, fed by the signal thread (installed on the first call;
+/// later calls return the same request, not cleared).
+pub fn install_signal_handlers() -> Arc<StopRequest> {
+    let req = STOP.get_or_init(|| {
+        let req = Arc::new(StopRequest::default());
+        match Signals::new(STOP_SIGNALS) {
+            Ok(mut signals) => {
+                let r = Arc::clone(&req);
+                let spawned = std::thread::Builder::new()
+                    .name("signals".into())
+                    .spawn(move || {
+                        for sig in signals.forever() {
+                            r.request(sig);
+                            let what = if r.urgent() {
+                                "again: stopping the drives without waiting for rest"
+                            } else {
+                                "stopping the rig safely (again to skip the wait)"
+                            };
+                            // stderr may be gone (SIGHUP): never panic on it.
+                            let _ = writeln!(
+                                std::io::stderr(),
+                                "imurig-capture: {} received, {what}",
+                                signal_name(sig)
+                            );
+                        }
+                    });
+                if let Err(e) = spawned {
+                    tracing::error!("cannot start the signal thread: {e}");
+                }
+            }
+            Err(e) => tracing::error!("cannot install the signal handlers: {e}"),
         }
-        f
+        req
     });
-    flag.store(false, Ordering::SeqCst);
-    Arc::clone(flag)
+    Arc::clone(req)
 }
 
 /// How long Z may take to spin down from its highest rate, plus the move margin.
@@ -37,19 +124,36 @@ pub fn spin_down_time(e: &Engine<'_>) -> Duration {
     Duration::from_secs_f64(s + e.rig.motion.move_timeout_margin_s)
 }
 
-/// End the run safely; returns the errors the safe stop met (empty = all went well).
-pub fn shut_down(e: &mut Engine<'_>, drivers: &RigDrivers, fault: Option<&str>) -> Vec<String> {
+/// What [`shut_down`] met: errors on the way and the read-back of every drive.
+#[derive(Debug)]
+pub struct ShutDown {
+    /// Errors of the safe stop and of the last events, as text.
+    pub errors: Vec<String>,
+    /// The safe stop's report.
+    pub stop: StopReport,
+}
+
+/// End the run safely.
+pub fn shut_down(e: &mut Engine<'_>, drivers: &RigDrivers, fault: Option<&str>) -> ShutDown {
     if let Some(reason) = fault {
         let r = reason.to_string();
         if let Err(err) = e.event(EventKind::Fault, |ev| ev.message = r) {
             tracing::error!("cannot log the FAULT event: {err}");
         }
     }
-    let mut errors: Vec<String> = drivers
-        .safe_stop(spin_down_time(e))
-        .into_iter()
-        .map(|err| err.to_string())
-        .collect();
+    e.spin_lease = None;
+    let stop_req = Arc::clone(&e.stop);
+    let stop = drivers.safe_stop_report(spin_down_time(e), &|| stop_req.urgent());
+    let mut errors: Vec<String> = stop.errors.iter().map(ToString::to_string).collect();
+    for d in &stop.drives {
+        let msg = format!("safe stop: {d}");
+        if !d.confirmed() {
+            tracing::error!("{msg}");
+        }
+        if let Err(err) = e.event(EventKind::Note, |ev| ev.message = msg) {
+            errors.push(format!("logging the safe stop: {err}"));
+        }
+    }
     e.streams.spinning = false;
     {
         let _g = e.blocking_guard();
@@ -65,13 +169,17 @@ pub fn shut_down(e: &mut Engine<'_>, drivers: &RigDrivers, fault: Option<&str>) 
     {
         tracing::warn!("reading the last buffered data: {err}");
     }
+    let unconfirmed = stop.unconfirmed().count();
     let msg = match fault {
         Some(r) => format!("aborted: {r}"),
+        None if unconfirmed > 0 => {
+            format!("completed; {unconfirmed} drive(s) not confirmed at rest and disabled")
+        }
         None if errors.is_empty() => "completed".to_string(),
         None => "completed; safe stop met errors".to_string(),
     };
     if let Err(err) = e.event(EventKind::SessionEnd, |ev| ev.message = msg) {
         errors.push(format!("logging SESSION_END: {err}"));
     }
-    errors
+    ShutDown { errors, stop }
 }

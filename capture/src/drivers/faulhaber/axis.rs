@@ -3,6 +3,12 @@
 //! Conversion: `angle_deg = direction * counts / counts_per_degree + zero_offset_deg`,
 //! and motor rpm from an output rate: `rpm = direction * rate_dps * 60 * counts_per_degree
 //! / counts_per_rev` (for Z, 250 deg/s * 60 * 14 / 360 = 583.3 rpm, as in the thesis).
+//!
+//! Bounded spins ([`Axis::start_bounded_spin`], [`Axis::extend_spin`]): instead of velocity
+//! mode (`V<rpm>`, which turns until told otherwise), Z spins as a positioning move with
+//! maximum speed `SP` = the spin rpm to a target a fixed time ahead at that rate. The
+//! recorder moves the target on while it lives; if it dies, the drive reaches the last
+//! target and decelerates to rest by itself.
 
 use std::sync::MutexGuard;
 use std::time::Duration;
@@ -171,6 +177,16 @@ impl Axis {
     /// Start spinning at `rate_dps` (velocity mode) and arm the `v` notification.
     /// Returns the rate actually commanded (the drive takes integer rpm).
     pub fn start_spin(&self, rate_dps: f64) -> Result<f64> {
+        self.check_rate(rate_dps)?;
+        let rpm = self.rpm_for(rate_dps);
+        let node = self.params.node;
+        let mut line = self.lock()?;
+        line.notify_velocity(node, rpm)?;
+        line.set_velocity(node, rpm)?;
+        Ok(self.rate_for(rpm))
+    }
+
+    fn check_rate(&self, rate_dps: f64) -> Result<()> {
         let max = self.params.max_rate_dps;
         if !rate_dps.is_finite() || rate_dps.abs() > max {
             return Err(Error::Limit {
@@ -180,12 +196,37 @@ impl Axis {
                 max_deg: max,
             });
         }
+        Ok(())
+    }
+
+    /// Start a bounded spin at `rate_dps` from the axis angle `from_deg`: arm the `v`
+    /// notification, `SP` = |rpm|, then a positioning move to the angle reached after
+    /// `horizon_s` at the commanded rate. Returns the rate actually commanded (integer
+    /// rpm, the same as [`start_spin`](Self::start_spin) would command). A zero rate is
+    /// `V0` (decelerate to rest).
+    pub fn start_bounded_spin(&self, rate_dps: f64, from_deg: f64, horizon_s: f64) -> Result<f64> {
+        self.check_rate(rate_dps)?;
         let rpm = self.rpm_for(rate_dps);
+        if rpm == 0 {
+            return self.start_spin(0.0);
+        }
+        let cmd = self.rate_for(rpm);
+        let target = self.counts_for(from_deg + cmd * horizon_s);
         let node = self.params.node;
         let mut line = self.lock()?;
         line.notify_velocity(node, rpm)?;
-        line.set_velocity(node, rpm)?;
-        Ok(self.rate_for(rpm))
+        line.set_max_speed(node, rpm)?;
+        line.retarget(node, target)?;
+        Ok(cmd)
+    }
+
+    /// Move the target of a bounded spin at `cmd_dps` (as returned by
+    /// [`start_bounded_spin`](Self::start_bounded_spin)) to `horizon_s` ahead of
+    /// `from_deg`. The drive keeps its speed.
+    pub fn extend_spin(&self, cmd_dps: f64, from_deg: f64, horizon_s: f64) -> Result<()> {
+        let target = self.counts_for(from_deg + cmd_dps * horizon_s);
+        let node = self.params.node;
+        self.lock()?.retarget(node, target)
     }
 
     /// Wait until the spin started by [`start_spin`](Self::start_spin) reaches its rate;
@@ -219,6 +260,21 @@ impl Axis {
     pub fn disable(&self) -> Result<()> {
         let node = self.params.node;
         self.lock()?.disable(node)
+    }
+
+    /// Actual velocity, motor rpm, as the drive reports it (`GV`).
+    pub fn velocity_rpm(&self) -> Result<i64> {
+        let node = self.params.node;
+        self.lock()?.velocity_rpm(node)
+    }
+
+    /// The line's device name and the node, for messages (`drive_z node 3`).
+    pub fn describe_drive(&self) -> String {
+        let line = self
+            .line
+            .lock()
+            .map_or_else(|_| "?".to_string(), |l| l.device().to_string());
+        format!("{line} node {}", self.params.node)
     }
 
     /// Time a trapezoidal move of `delta_deg` takes with this axis's profile, seconds.

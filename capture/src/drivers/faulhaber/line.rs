@@ -375,4 +375,21 @@ impl FaulhaberLine {
         }
         self.command(node, &format!("V{rpm}"))
     }
+
+    /// Maximum speed `SP<rpm>` (magnitude): the cruise speed of positioning moves.
+    pub fn set_max_speed(&mut self, node: u8, rpm: i64) -> Result<()> {
+        self.command(node, &format!("SP{}", rpm.unsigned_abs()))
+    }
+
+    /// Start (or re-target, while it runs) a positioning move to `counts` without arming
+    /// `p`: `LA<counts>`, `M`. A running move keeps its speed towards the new target.
+    pub fn retarget(&mut self, node: u8, counts: i64) -> Result<()> {
+        if i32::try_from(counts).is_err() {
+            return Err(Error::Invalid(format!(
+                "target {counts} counts outside the drive's i32 range"
+            )));
+        }
+        self.command(node, &format!("LA{counts}"))?;
+        self.command(node, "M")
+    }
 }
