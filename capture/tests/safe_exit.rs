@@ -1,0 +1,463 @@
+//! Safe to leave running: a real `imurig-capture record` child process is stopped by
+//! SIGTERM, SIGHUP, SIGINT or SIGQUIT at seeded random moments, or killed outright
+//! (`kill -9`) during a spin, and the drives are checked by their own answers:
+//!
+//! - signals, in-process simulator (`record --sim --realtime`): exit code 1, the file
+//!   complete with FAULT and SESSION_END, and every drive's read-back (`GV` = 0, `GST`
+//!   disabled, logged as a NOTE by the recorder) at rest and disabled;
+//! - signals, simulated devices on pseudo-terminals served by this test process (what
+//!   `sim-devices` runs): the same, and after the recorder has exited this test opens the
+//!   drive lines itself and asks every drive `GV` and `GST`;
+//! - a second signal skips the wait for rest but the stops and `DI` still reach every drive;
+//! - `kill -9` during a spin, on pseudo-terminals: Z (default spin horizon, 8 s) reads 0 rpm
+//!   over its line within 10 s of the kill, 20 runs out of 20.
+//!
+//! Runs are concurrent (a few child processes at a time) to keep the wall time short.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::io::{Read, Write};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+use imurig_capture::cli::SIM_RIG_TOML;
+use imurig_capture::config::RigConfig;
+use imurig_capture::sim::pty::{PtyServer, serve_rig_on_ptys};
+use imurig_schemas::{EventKind, SessionEvent, SessionReader, topics};
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+const BIN: &str = env!("CARGO_BIN_EXE_imurig-capture");
+
+/// Home, a static window, a 200 deg/s spin, a tilt, home: about 14 s of rig time.
+const PLAN: &str = r#"
+name = "safe-exit"
+dwell_s = 1.0
+[[poses]]
+name = "Z+"
+x_deg = 0.0
+y_deg = 0.0
+spins = [{ rate_dps = 200.0, both_directions = false, dwell_s = 6.0 }]
+[[poses]]
+name = "tilt"
+x_deg = 20.0
+y_deg = -10.0
+spins = []
+"#;
+
+/// The simulated rig with one IMU and short settle times (the spin horizon is the default).
+fn light_rig_toml() -> String {
+    let mut t: toml::Table = toml::from_str(SIM_RIG_TOML).unwrap();
+    let first = t["imus"].as_array().unwrap()[0].clone();
+    t.insert("imus".into(), toml::Value::Array(vec![first]));
+    let m = t["motion"].as_table_mut().unwrap();
+    m.insert("settle_s".into(), toml::Value::Float(0.3));
+    m.insert("spin_settle_s".into(), toml::Value::Float(0.3));
+    toml::to_string(&t).unwrap()
+}
+
+fn light_rig() -> RigConfig {
+    let rig = RigConfig::from_toml_str(&light_rig_toml(), "light.toml").unwrap();
+    assert!(
+        (rig.motion.spin_horizon_s - 8.0).abs() < 1e-12,
+        "default horizon"
+    );
+    rig
+}
+
+struct Dir {
+    _tmp: tempfile::TempDir,
+    path: PathBuf,
+}
+
+fn dir_with(files: &[(&str, &str)]) -> Dir {
+    let tmp = tempfile::tempdir().unwrap();
+    let path = tmp.path().to_path_buf();
+    for (name, text) in files {
+        std::fs::write(path.join(name), text).unwrap();
+    }
+    Dir { _tmp: tmp, path }
+}
+
+/// `record` on the in-process simulator in real time.
+fn spawn_sim(dir: &Path) -> Child {
+    Command::new(BIN)
+        .args(["record", "--sim", "--realtime", "--no-fit", "--seed", "4"])
+        .arg("--rig")
+        .arg(dir.join("rig.toml"))
+        .arg("--plan")
+        .arg(dir.join("plan.toml"))
+        .arg("--out")
+        .arg(dir.join("s.mcap"))
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap()
+}
+
+/// `record` on real ports (the pseudo-terminals of a [`PtyServer`]).
+fn spawn_pty(dir: &Path) -> Child {
+    Command::new(BIN)
+        .args(["record", "--no-fit"])
+        .arg("--rig")
+        .arg(dir.join("rig.toml"))
+        .arg("--plan")
+        .arg(dir.join("plan.toml"))
+        .arg("--out")
+        .arg(dir.join("s.mcap"))
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap()
+}
+
+fn send(child: &Child, signal: &str) {
+    let ok = Command::new("kill")
+        .args(["-s", signal, &child.id().to_string()])
+        .status()
+        .unwrap()
+        .success();
+    assert!(ok, "kill -s {signal}");
+}
+
+fn stderr_of(child: &mut Child) -> String {
+    let mut s = String::new();
+    child
+        .stderr
+        .take()
+        .unwrap()
+        .read_to_string(&mut s)
+        .unwrap();
+    s
+}
+
+/// The session's events; the file must be complete (summary and footer).
+fn events(path: &Path) -> Vec<SessionEvent> {
+    let mut r = SessionReader::open(path).unwrap();
+    assert!(r.truncated().is_none(), "{:?}", r.truncated());
+    let mut ev = Vec::new();
+    while let Some(m) = r.next_message().unwrap() {
+        if m.topic() == topics::SESSION_EVENTS {
+            ev.push(m.decode::<SessionEvent>().unwrap());
+        }
+    }
+    ev
+}
+
+/// FAULT naming the signal, SESSION_END last, and the recorder's read-back NOTE of every
+/// drive; returns the read-back lines.
+fn check_file(path: &Path, signal_name: &str) -> Vec<String> {
+    let ev = events(path);
+    let faults: Vec<&SessionEvent> = ev.iter().filter(|e| e.kind == EventKind::Fault).collect();
+    assert_eq!(faults.len(), 1, "{ev:?}");
+    assert!(
+        faults[0].message.contains(signal_name),
+        "{}",
+        faults[0].message
+    );
+    let last = ev.last().unwrap();
+    assert_eq!(last.kind, EventKind::SessionEnd);
+    assert!(last.message.starts_with("aborted"), "{}", last.message);
+    let notes: Vec<String> = ev
+        .iter()
+        .filter(|e| e.kind == EventKind::Note && e.message.starts_with("safe stop: axis"))
+        .map(|e| e.message.clone())
+        .collect();
+    for axis in ["x", "y", "z"] {
+        assert!(
+            notes
+                .iter()
+                .any(|n| n.starts_with(&format!("safe stop: axis {axis} "))),
+            "no read-back of {axis}: {notes:?}"
+        );
+    }
+    notes
+}
+
+/// A probe on one drive line: what this test asks the drives itself.
+struct Probe {
+    port: Box<dyn serialport::SerialPort>,
+}
+
+impl Probe {
+    fn open(path: &Path) -> Self {
+        let mut port = serialport::new(path.to_string_lossy(), 9600)
+            .timeout(Duration::from_millis(100))
+            .open()
+            .unwrap();
+        // Drop whatever the recorder's last commands left unread on the line.
+        let mut buf = [0u8; 256];
+        while port.read(&mut buf).is_ok_and(|n| n > 0) {}
+        Self { port }
+    }
+
+    /// `<node><cmd>`: the first integer line that comes back (notifications and stray
+    /// `OK`s are skipped).
+    fn query(&mut self, node: u8, cmd: &str) -> i64 {
+        self.port
+            .write_all(format!("{node}{cmd}\r").as_bytes())
+            .unwrap();
+        let deadline = Instant::now() + Duration::from_secs(2);
+        let mut line = Vec::new();
+        let mut b = [0u8; 1];
+        while Instant::now() < deadline {
+            match self.port.read(&mut b) {
+                Ok(1) if b[0] == b'\n' => {
+                    let text = String::from_utf8_lossy(&line).trim().to_string();
+                    line.clear();
+                    if let Ok(v) = text.parse::<i64>() {
+                        return v;
+                    }
+                }
+                Ok(1) => line.push(b[0]),
+                _ => {}
+            }
+        }
+        panic!("no answer to {node}{cmd}");
+    }
+}
+
+/// Nodes of the rig: (axis, line in the pty server, node).
+const NODES: [(&str, &str, u8); 3] = [("z", "z", 3), ("x", "xy", 2), ("y", "xy", 1)];
+
+/// Ask every drive `GV` and `GST` over its pseudo-terminal: at rest and disabled.
+fn assert_drives_at_rest_and_disabled(server: &PtyServer, run: usize) {
+    for (axis, line, node) in NODES {
+        let mut p = Probe::open(server.path(line).unwrap());
+        let gv = p.query(node, "GV");
+        let gst = p.query(node, "GST");
+        assert_eq!(gv, 0, "run {run}: axis {axis} answers GV {gv}");
+        assert_eq!(gst & 1, 0, "run {run}: axis {axis} still enabled (GST {gst})");
+    }
+}
+
+fn pick_signal(rng: &mut ChaCha8Rng, i: usize) -> (&'static str, &'static str) {
+    if i % 6 == 5 {
+        return ("QUIT", "SIGQUIT");
+    }
+    match rng.random_range(0..3) {
+        0 => ("TERM", "SIGTERM"),
+        1 => ("HUP", "SIGHUP"),
+        _ => ("INT", "SIGINT"),
+    }
+}
+
+/// One signal run on the in-process simulator; returns the read-back lines.
+fn signal_run_sim(i: usize, signal: &str, name: &str, delay: Duration) -> Vec<String> {
+    let dir = dir_with(&[("rig.toml", &light_rig_toml()), ("plan.toml", PLAN)]);
+    let mut child = spawn_sim(&dir.path);
+    std::thread::sleep(delay);
+    assert!(
+        child.try_wait().unwrap().is_none(),
+        "run {i}: ended before the signal"
+    );
+    send(&child, signal);
+    let err = stderr_of(&mut child);
+    let code = child.wait().unwrap().code();
+    assert_eq!(code, Some(1), "run {i} ({name} after {delay:?}):\n{err}");
+    assert!(err.contains("read back at rest and disabled"), "{err}");
+    let notes = check_file(&dir.path.join("s.mcap"), name);
+    for n in &notes {
+        assert!(n.contains("at rest (0 rpm) and disabled"), "run {i}: {n}");
+    }
+    notes
+}
+
+#[test]
+fn twenty_signals_on_the_in_process_simulator_stop_and_disable_every_drive() {
+    let mut rng = ChaCha8Rng::seed_from_u64(12);
+    let runs: Vec<(usize, &str, &str, Duration)> = (0..20)
+        .map(|i| {
+            let (sig, name) = pick_signal(&mut rng, i);
+            // Start-up, homing, the spin and the tilt: the whole plan is about 14 s.
+            let d = Duration::from_secs_f64(rng.random_range(0.3..10.0));
+            (i, sig, name, d)
+        })
+        .collect();
+    let t0 = Instant::now();
+    for batch in runs.chunks(10) {
+        std::thread::scope(|s| {
+            let hs: Vec<_> = batch
+                .iter()
+                .map(|&(i, sig, name, d)| s.spawn(move || signal_run_sim(i, sig, name, d)))
+                .collect();
+            for h in hs {
+                h.join().unwrap();
+            }
+        });
+    }
+    eprintln!(
+        "20/20 signal runs (in-process simulator) exited 1 with every drive read back at rest and disabled, {:.1} s",
+        t0.elapsed().as_secs_f64()
+    );
+}
+
+/// One signal run on pseudo-terminals; the drives are asked by this test after the exit.
+fn signal_run_pty(i: usize, signal: &str, name: &str, delay: Duration) {
+    let server = serve_rig_on_ptys(&light_rig(), 20 + i as u64).unwrap();
+    let dir = dir_with(&[("rig.toml", server.rig_toml().unwrap()), ("plan.toml", PLAN)]);
+    let mut child = spawn_pty(&dir.path);
+    std::thread::sleep(delay);
+    assert!(child.try_wait().unwrap().is_none(), "run {i}: ended early");
+    send(&child, signal);
+    let err = stderr_of(&mut child);
+    let code = child.wait().unwrap().code();
+    assert_eq!(code, Some(1), "run {i} ({name} after {delay:?}):\n{err}");
+    check_file(&dir.path.join("s.mcap"), name);
+    assert_drives_at_rest_and_disabled(&server, i);
+    // And the simulator's own state agrees.
+    let rig = server.handle().lock().unwrap();
+    for (axis, _, _) in NODES {
+        let d = rig.drive(axis).unwrap();
+        assert!(!d.motor.enabled && d.motor.vel == 0.0, "run {i}: {axis}");
+    }
+    drop(rig);
+    server.stop();
+}
+
+#[test]
+fn signals_over_pseudo_terminals_leave_every_drive_at_rest_and_disabled_by_its_own_answer() {
+    let mut rng = ChaCha8Rng::seed_from_u64(34);
+    let runs: Vec<(usize, &str, &str, Duration)> = (0..6)
+        .map(|i| {
+            let (sig, name) = pick_signal(&mut rng, i);
+            let d = Duration::from_secs_f64(rng.random_range(0.5..10.0));
+            (i, sig, name, d)
+        })
+        .collect();
+    std::thread::scope(|s| {
+        let hs: Vec<_> = runs
+            .iter()
+            .map(|&(i, sig, name, d)| s.spawn(move || signal_run_pty(i, sig, name, d)))
+            .collect();
+        for h in hs {
+            h.join().unwrap();
+        }
+    });
+    eprintln!("6/6 signal runs over ptys: every drive answered GV 0 and a disabled GST");
+}
+
+#[test]
+fn a_second_signal_skips_the_wait_but_every_drive_is_still_stopped_and_disabled() {
+    let server = serve_rig_on_ptys(&light_rig(), 41).unwrap();
+    let dir = dir_with(&[("rig.toml", server.rig_toml().unwrap()), ("plan.toml", PLAN)]);
+    let mut child = spawn_pty(&dir.path);
+    wait_for_spin(&server, &mut child, 0);
+    std::thread::sleep(Duration::from_millis(500));
+    send(&child, "TERM");
+    send(&child, "TERM");
+    let err = stderr_of(&mut child);
+    let code = child.wait().unwrap().code();
+    // Without the wait Z may still coast when it is read back: then the recorder must say
+    // so (exit code 4, naming the drive); otherwise it is a plain fault stop.
+    match code {
+        Some(4) => assert!(
+            err.contains("THE RIG MAY STILL BE MOVING")
+                && err.contains("switch off the drive power of axis z"),
+            "{err}"
+        ),
+        Some(1) => assert!(err.contains("read back at rest and disabled"), "{err}"),
+        other => panic!("exit {other:?}\n{err}"),
+    }
+    let notes = check_file(&dir.path.join("s.mcap"), "SIGTERM");
+    for n in &notes {
+        // DI reached every drive: each is read back disabled or still coasting (DI sent).
+        assert!(
+            n.contains("and disabled") || n.contains("still turning"),
+            "{n}"
+        );
+    }
+    // The stops were sent: every drive is disabled and Z comes to rest (it coasts).
+    let t0 = Instant::now();
+    loop {
+        let mut p = Probe::open(server.path("z").unwrap());
+        if p.query(3, "GV") == 0 {
+            break;
+        }
+        assert!(t0.elapsed() < Duration::from_secs(10), "z does not stop");
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    assert_drives_at_rest_and_disabled(&server, 0);
+    server.stop();
+}
+
+/// Wait until the simulated Z turns at the plan's 200 deg/s (simulator truth).
+fn wait_for_spin(server: &PtyServer, child: &mut Child, run: usize) {
+    let t0 = Instant::now();
+    loop {
+        let rpm = server.handle().lock().unwrap().drive("z").unwrap().motor.rpm();
+        // 200 deg/s * 60 * 14 / 360 = 466.7 -> 467 rpm
+        if (rpm.abs() - 467.0).abs() < 1.0 {
+            return;
+        }
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "run {run}: the recorder ended before the spin"
+        );
+        assert!(
+            t0.elapsed() < Duration::from_secs(120),
+            "run {run}: no spin"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+/// One `kill -9` run: seconds from the kill to the first `GV` = 0 answer of Z.
+fn kill9_run(i: usize, delay: Duration) -> f64 {
+    let server = serve_rig_on_ptys(&light_rig(), 60 + i as u64).unwrap();
+    let dir = dir_with(&[("rig.toml", server.rig_toml().unwrap()), ("plan.toml", PLAN)]);
+    let mut child = spawn_pty(&dir.path);
+    wait_for_spin(&server, &mut child, i);
+    std::thread::sleep(delay);
+    let rpm = server.handle().lock().unwrap().drive("z").unwrap().motor.rpm();
+    assert!(rpm.abs() > 400.0, "run {i}: z not spinning at the kill ({rpm})");
+    child.kill().unwrap();
+    let killed = Instant::now();
+    child.wait().unwrap();
+    let mut p = Probe::open(server.path("z").unwrap());
+    let at_rest = loop {
+        if p.query(3, "GV") == 0 {
+            break killed.elapsed().as_secs_f64();
+        }
+        assert!(
+            killed.elapsed() < Duration::from_secs(10),
+            "run {i}: z still turning 10 s after kill -9"
+        );
+        std::thread::sleep(Duration::from_millis(100));
+    };
+    assert!(at_rest <= 10.0, "run {i}: at rest after {at_rest:.2} s");
+    // It stays at rest (the drive reached its last target; nothing restarts it).
+    std::thread::sleep(Duration::from_millis(300));
+    assert_eq!(p.query(3, "GV"), 0, "run {i}");
+    server.stop();
+    at_rest
+}
+
+#[test]
+fn z_comes_to_rest_within_10_s_after_kill_9_during_a_spin() {
+    let mut rng = ChaCha8Rng::seed_from_u64(99);
+    // Kill anywhere in the first 3.5 s of the steady spin (it lasts 0.3 + 6 s).
+    let delays: Vec<Duration> = (0..20)
+        .map(|_| Duration::from_secs_f64(rng.random_range(0.0..3.5)))
+        .collect();
+    let mut times = Vec::new();
+    for (b, batch) in delays.chunks(5).enumerate() {
+        std::thread::scope(|s| {
+            let hs: Vec<_> = batch
+                .iter()
+                .enumerate()
+                .map(|(k, &d)| s.spawn(move || kill9_run(b * 5 + k, d)))
+                .collect();
+            for h in hs {
+                times.push(h.join().unwrap());
+            }
+        });
+    }
+    let max = times.iter().copied().fold(0.0, f64::max);
+    let min = times.iter().copied().fold(f64::INFINITY, f64::min);
+    eprintln!(
+        "kill -9: {}/20 runs Z at rest within 10 s; after {min:.2} .. {max:.2} s",
+        times.len()
+    );
+    assert_eq!(times.len(), 20);
+}
