@@ -247,10 +247,12 @@ fn signal_run_sim(i: usize, signal: &str, name: &str, delay: Duration) -> Vec<St
     let dir = dir_with(&[("rig.toml", &light_rig_toml()), ("plan.toml", PLAN)]);
     let mut child = spawn_sim(&dir.path);
     std::thread::sleep(delay);
-    assert!(
-        child.try_wait().unwrap().is_none(),
-        "run {i}: ended before the signal"
-    );
+    if let Some(st) = child.try_wait().unwrap() {
+        panic!(
+            "run {i}: ended ({st}) before the signal:\n{}",
+            stderr_of(&mut child)
+        );
+    }
     send(&child, signal);
     let err = stderr_of(&mut child);
     let code = child.wait().unwrap().code();
@@ -348,6 +350,7 @@ fn a_second_signal_skips_the_wait_but_every_drive_is_still_stopped_and_disabled(
     send(&child, "TERM");
     let err = stderr_of(&mut child);
     let code = child.wait().unwrap().code();
+    eprintln!("second signal: exit {code:?}\n{err}");
     // Without the wait Z may still coast when it is read back: then the recorder must say
     // so (exit code 4, naming the drive); otherwise it is a plain fault stop.
     match code {

@@ -273,7 +273,14 @@ fn confirm_stop(axis: &Axis) -> DriveStop {
     let status = axis.status();
     let problem = match (&rpm, &status) {
         (Err(e), _) | (_, Err(e)) => Some(format!("no answer to the read-back: {e}")),
-        (Ok(v), _) if *v != 0 => Some(format!("still turning at {v} rpm")),
+        (Ok(v), Ok(st)) if *v != 0 => Some(format!(
+            "still turning at {v} rpm ({})",
+            if st.enabled() {
+                "enabled"
+            } else {
+                "disabled, coasting"
+            }
+        )),
         (_, Ok(st)) if st.enabled() => Some(format!("still enabled (status {st})")),
         _ => None,
     };
