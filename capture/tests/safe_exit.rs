@@ -277,7 +277,7 @@ fn twenty_signals_on_the_in_process_simulator_stop_and_disable_every_drive() {
         })
         .collect();
     let t0 = Instant::now();
-    for batch in runs.chunks(10) {
+    for batch in runs.chunks(5) {
         std::thread::scope(|s| {
             let hs: Vec<_> = batch
                 .iter()
@@ -327,15 +327,17 @@ fn signals_over_pseudo_terminals_leave_every_drive_at_rest_and_disabled_by_its_o
             (i, sig, name, d)
         })
         .collect();
-    std::thread::scope(|s| {
-        let hs: Vec<_> = runs
-            .iter()
-            .map(|&(i, sig, name, d)| s.spawn(move || signal_run_pty(i, sig, name, d)))
-            .collect();
-        for h in hs {
-            h.join().unwrap();
-        }
-    });
+    for batch in runs.chunks(3) {
+        std::thread::scope(|s| {
+            let hs: Vec<_> = batch
+                .iter()
+                .map(|&(i, sig, name, d)| s.spawn(move || signal_run_pty(i, sig, name, d)))
+                .collect();
+            for h in hs {
+                h.join().unwrap();
+            }
+        });
+    }
     eprintln!("6/6 signal runs over ptys: every drive answered GV 0 and a disabled GST");
 }
 

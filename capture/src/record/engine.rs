@@ -15,6 +15,7 @@
 //! (the drive cruises at `SP`, the same integer rpm), and the stall check still compares
 //! the encoder rate with it.
 
+use std::collections::VecDeque;
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 use std::time::Duration;
@@ -99,9 +100,14 @@ pub struct Engine<'a> {
     /// While Z should turn steadily: the commanded rate, deg/s (checked at every poll).
     pub spin_expect_dps: Option<f64>,
     spin_off_since_ns: Option<u64>,
+    /// Z encoder polls of the last half second of a steady spin: (t ns, deg).
+    spin_window: VecDeque<(u64, f64)>,
     /// The bounded spin whose target the loop keeps moving on, if Z spins.
     pub spin_lease: Option<SpinLease>,
 }
+
+/// The window of encoder polls the stall check averages over, ns.
+const SPIN_WINDOW_NS: u64 = 500_000_000;
 
 pub(super) fn ns(s: f64) -> u64 {
     if s <= 0.0 {
@@ -144,6 +150,7 @@ impl<'a> Engine<'a> {
             step_count: 0,
             spin_expect_dps: None,
             spin_off_since_ns: None,
+            spin_window: VecDeque::new(),
             spin_lease: None,
         }
     }
@@ -249,19 +256,38 @@ impl<'a> Engine<'a> {
         Ok(())
     }
 
-    /// A steady spin whose encoder rate stays off the commanded rate (by more than 2 % or
-    /// 1 deg/s) for half a second is a fault: a stalled or slipping Z.
+    /// A steady spin whose encoder rate, averaged over the last half second of polls, stays
+    /// off the commanded rate (by more than 2 % or 1 deg/s) for half a second is a fault: a
+    /// stalled or slipping Z. The average makes the check immune to the jitter of host time
+    /// stamps between consecutive polls (a busy host), not to a real stall.
     fn check_spin(&mut self) -> Result<()> {
         let Some(cmd) = self.spin_expect_dps else {
             self.spin_off_since_ns = None;
+            self.spin_window.clear();
             return Ok(());
         };
-        let rate = self.joints.rate_dps[2];
+        let t = self.joints.t_ns;
+        let a = self.joints.angle_deg[2];
+        self.spin_window.push_back((t, a));
+        while self.spin_window.len() > 2
+            && self
+                .spin_window
+                .get(1)
+                .is_some_and(|&(t1, _)| t.saturating_sub(t1) >= SPIN_WINDOW_NS)
+        {
+            self.spin_window.pop_front();
+        }
+        let Some(&(t0, a0)) = self.spin_window.front() else {
+            return Ok(());
+        };
+        if t.saturating_sub(t0) < SPIN_WINDOW_NS / 2 {
+            return Ok(());
+        }
+        let rate = (a - a0) / (t.saturating_sub(t0) as f64 * 1e-9);
         if (rate - cmd).abs() <= (0.02 * cmd.abs()).max(1.0) {
             self.spin_off_since_ns = None;
             return Ok(());
         }
-        let t = self.joints.t_ns;
         let since = *self.spin_off_since_ns.get_or_insert(t);
         if t.saturating_sub(since) >= 500_000_000 {
             return Err(Error::Protocol {
