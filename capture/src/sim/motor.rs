@@ -1,6 +1,11 @@
 //! Motor model of one Faulhaber drive: trapezoidal positioning profile with AC/DEC/SP,
 //! velocity mode, coasting when disabled, settling, positioning error, backlash between
 //! motor and output, stalls and position limits. Units inside: counts, counts/s, counts/s^2.
+//!
+//! A new target loaded and started (`LA`, `M`) while a positioning move runs takes over
+//! from the current speed (no stop in between); the move cruises at `SP` and decelerates
+//! to rest at the target. This is what makes the recorder's bounded spins work: Z cruises
+//! at the spin rate as long as the target keeps moving on, and stops by itself otherwise.
 
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
@@ -289,6 +294,48 @@ mod tests {
         assert!(vmax_seen <= 60_000.0 + 1e-6);
         assert!((m.pos - 300_000.0).abs() < 1e-9);
         assert!(m.target_reached && !m.moving());
+    }
+
+    #[test]
+    fn retargeting_a_running_move_keeps_the_speed_and_the_end_decelerates_to_rest() {
+        // A bounded spin: cruise at SP towards a target, moved on while running.
+        let mut rng = ChaCha8Rng::seed_from_u64(2);
+        let mut m = Motor::new(4096.0, 0.0, 0.0, 0.0, 100.0);
+        m.enabled = true;
+        m.set_acc_rev_s2(100.0);
+        m.set_dec_rev_s2(100.0);
+        m.set_speed_rpm(467.0);
+        let vmax = 467.0 / 60.0 * 4096.0;
+        m.target = 3.0 * vmax; // 3 s ahead
+        m.start_move();
+        let dt = 0.001;
+        for _ in 0..1000 {
+            m.step(dt, &mut rng);
+        }
+        assert!((m.vel - vmax).abs() < 1e-6, "cruising: {}", m.vel);
+        for _ in 0..5 {
+            m.target = m.pos + 3.0 * vmax;
+            m.start_move();
+            for _ in 0..1000 {
+                m.step(dt, &mut rng);
+                assert!((m.vel - vmax).abs() < 1e-6, "speed kept: {}", m.vel);
+            }
+        }
+        // Nobody moves the target on: rest after 3 s plus half the deceleration time.
+        m.target = m.pos + 3.0 * vmax;
+        m.start_move();
+        let mut t = 0.0;
+        while m.vel != 0.0 && t < 10.0 {
+            m.step(dt, &mut rng);
+            t += dt;
+        }
+        let expect = 3.0 + vmax / m.dec / 2.0;
+        assert!((t - expect).abs() < 0.01, "at rest after {t} s, expected {expect}");
+        for _ in 0..1000 {
+            m.step(dt, &mut rng);
+        }
+        assert_eq!(m.vel, 0.0);
+        assert!(m.target_reached);
     }
 
     #[test]
