@@ -3,7 +3,7 @@
 //! (`kill -9`) during a spin, and the drives are checked by their own answers:
 //!
 //! - signals, in-process simulator (`record --sim --realtime`): exit code 1, the file
-//!   complete with FAULT and SESSION_END, and every drive's read-back (`GV` = 0, `GST`
+//!   complete with `FAULT` and `SESSION_END`, and every drive's read-back (`GV` = 0, `GST`
 //!   disabled, logged as a NOTE by the recorder) at rest and disabled;
 //! - signals, simulated devices on pseudo-terminals served by this test process (what
 //!   `sim-devices` runs): the same, and after the recorder has exited this test opens the
@@ -122,12 +122,7 @@ fn send(child: &Child, signal: &str) {
 
 fn stderr_of(child: &mut Child) -> String {
     let mut s = String::new();
-    child
-        .stderr
-        .take()
-        .unwrap()
-        .read_to_string(&mut s)
-        .unwrap();
+    child.stderr.take().unwrap().read_to_string(&mut s).unwrap();
     s
 }
 
@@ -144,7 +139,7 @@ fn events(path: &Path) -> Vec<SessionEvent> {
     ev
 }
 
-/// FAULT naming the signal, SESSION_END last, and the recorder's read-back NOTE of every
+/// `FAULT` naming the signal, `SESSION_END` last, and the recorder's read-back NOTE of every
 /// drive; returns the read-back lines.
 fn check_file(path: &Path, signal_name: &str) -> Vec<String> {
     let ev = events(path);
@@ -227,7 +222,11 @@ fn assert_drives_at_rest_and_disabled(server: &PtyServer, run: usize) {
         let gv = p.query(node, "GV");
         let gst = p.query(node, "GST");
         assert_eq!(gv, 0, "run {run}: axis {axis} answers GV {gv}");
-        assert_eq!(gst & 1, 0, "run {run}: axis {axis} still enabled (GST {gst})");
+        assert_eq!(
+            gst & 1,
+            0,
+            "run {run}: axis {axis} still enabled (GST {gst})"
+        );
     }
 }
 
@@ -297,7 +296,10 @@ fn twenty_signals_on_the_in_process_simulator_stop_and_disable_every_drive() {
 /// One signal run on pseudo-terminals; the drives are asked by this test after the exit.
 fn signal_run_pty(i: usize, signal: &str, name: &str, delay: Duration) {
     let server = serve_rig_on_ptys(&light_rig(), 20 + i as u64).unwrap();
-    let dir = dir_with(&[("rig.toml", server.rig_toml().unwrap()), ("plan.toml", PLAN)]);
+    let dir = dir_with(&[
+        ("rig.toml", server.rig_toml().unwrap()),
+        ("plan.toml", PLAN),
+    ]);
     let mut child = spawn_pty(&dir.path);
     std::thread::sleep(delay);
     assert!(child.try_wait().unwrap().is_none(), "run {i}: ended early");
@@ -344,7 +346,10 @@ fn signals_over_pseudo_terminals_leave_every_drive_at_rest_and_disabled_by_its_o
 #[test]
 fn a_second_signal_skips_the_wait_but_every_drive_is_still_stopped_and_disabled() {
     let server = serve_rig_on_ptys(&light_rig(), 41).unwrap();
-    let dir = dir_with(&[("rig.toml", server.rig_toml().unwrap()), ("plan.toml", PLAN)]);
+    let dir = dir_with(&[
+        ("rig.toml", server.rig_toml().unwrap()),
+        ("plan.toml", PLAN),
+    ]);
     let mut child = spawn_pty(&dir.path);
     wait_for_spin(&server, &mut child, 0);
     std::thread::sleep(Duration::from_millis(500));
@@ -390,7 +395,14 @@ fn a_second_signal_skips_the_wait_but_every_drive_is_still_stopped_and_disabled(
 fn wait_for_spin(server: &PtyServer, child: &mut Child, run: usize) {
     let t0 = Instant::now();
     loop {
-        let rpm = server.handle().lock().unwrap().drive("z").unwrap().motor.rpm();
+        let rpm = server
+            .handle()
+            .lock()
+            .unwrap()
+            .drive("z")
+            .unwrap()
+            .motor
+            .rpm();
         // 200 deg/s * 60 * 14 / 360 = 466.7 -> 467 rpm
         if (rpm.abs() - 467.0).abs() < 1.0 {
             return;
@@ -410,12 +422,25 @@ fn wait_for_spin(server: &PtyServer, child: &mut Child, run: usize) {
 /// One `kill -9` run: seconds from the kill to the first `GV` = 0 answer of Z.
 fn kill9_run(i: usize, delay: Duration) -> f64 {
     let server = serve_rig_on_ptys(&light_rig(), 60 + i as u64).unwrap();
-    let dir = dir_with(&[("rig.toml", server.rig_toml().unwrap()), ("plan.toml", PLAN)]);
+    let dir = dir_with(&[
+        ("rig.toml", server.rig_toml().unwrap()),
+        ("plan.toml", PLAN),
+    ]);
     let mut child = spawn_pty(&dir.path);
     wait_for_spin(&server, &mut child, i);
     std::thread::sleep(delay);
-    let rpm = server.handle().lock().unwrap().drive("z").unwrap().motor.rpm();
-    assert!(rpm.abs() > 400.0, "run {i}: z not spinning at the kill ({rpm})");
+    let rpm = server
+        .handle()
+        .lock()
+        .unwrap()
+        .drive("z")
+        .unwrap()
+        .motor
+        .rpm();
+    assert!(
+        rpm.abs() > 400.0,
+        "run {i}: z not spinning at the kill ({rpm})"
+    );
     child.kill().unwrap();
     let killed = Instant::now();
     child.wait().unwrap();

@@ -144,21 +144,25 @@ fn a_bounded_spin_keeps_its_speed_when_moved_on_and_stops_by_itself_at_the_horiz
     let rig = sim_rig("");
     let (sim, d) = sim_drivers(&rig);
     let h = 8.0;
-    let cmd = d.z.start_bounded_spin(200.0, d.z.position_deg().unwrap(), h).unwrap();
+    let cmd =
+        d.z.start_bounded_spin(200.0, d.z.position_deg().unwrap(), h)
+            .unwrap();
     assert!((cmd - 200.0).abs() < 0.2, "{cmd}");
     advance(&sim, 1.0);
     let cruise = z_rpm(&sim);
     assert_eq!(cruise, d.z.rpm_for(200.0) as f64, "cruising at SP");
     // Move the target on a few times: the speed never changes.
     for _ in 0..3 {
-        d.z.extend_spin(cmd, d.z.position_deg().unwrap(), h).unwrap();
+        d.z.extend_spin(cmd, d.z.position_deg().unwrap(), h)
+            .unwrap();
         for _ in 0..10 {
             advance(&sim, 0.1);
             assert_eq!(z_rpm(&sim), cruise);
         }
     }
     // The last extension; then nobody talks to the drive any more.
-    d.z.extend_spin(cmd, d.z.position_deg().unwrap(), h).unwrap();
+    d.z.extend_spin(cmd, d.z.position_deg().unwrap(), h)
+        .unwrap();
     let last = sim.now_ns().unwrap();
     let mut rest_at = None;
     for _ in 0..100 {
@@ -177,6 +181,24 @@ fn a_bounded_spin_keeps_its_speed_when_moved_on_and_stops_by_itself_at_the_horiz
     assert_eq!(z_rpm(&sim), 0.0);
     assert!(d.z.status().unwrap().enabled());
     assert!(d.safe_stop(std::time::Duration::from_secs(5)).is_empty());
+}
+
+/// The event kinds of a complete session, and the texts of its notes.
+fn kinds_and_notes(path: &std::path::Path) -> (Vec<EventKind>, Vec<String>) {
+    let mut r = SessionReader::open(path).unwrap();
+    assert!(r.truncated().is_none());
+    let mut kinds = Vec::new();
+    let mut notes = Vec::new();
+    while let Some(m) = r.next_message().unwrap() {
+        if m.topic() == topics::SESSION_EVENTS {
+            let e = m.decode::<SessionEvent>().unwrap();
+            if e.kind == EventKind::Note {
+                notes.push(e.message.clone());
+            }
+            kinds.push(e.kind);
+        }
+    }
+    (kinds, notes)
 }
 
 #[test]
@@ -211,21 +233,15 @@ fn a_z_line_that_dies_mid_spin_exits_4_naming_the_drive_and_z_stops_by_itself() 
         err.contains("axis z (drive_z node 3): NOT confirmed"),
         "{err}"
     );
-    assert!(err.contains("switch off the drive power of axis z"), "{err}");
-    assert!(!err.contains("switch off the drive power of axis x"), "{err}");
-    let mut r = SessionReader::open(&out).unwrap();
-    assert!(r.truncated().is_none());
-    let mut kinds = Vec::new();
-    let mut notes = Vec::new();
-    while let Some(m) = r.next_message().unwrap() {
-        if m.topic() == topics::SESSION_EVENTS {
-            let e = m.decode::<SessionEvent>().unwrap();
-            if e.kind == EventKind::Note {
-                notes.push(e.message.clone());
-            }
-            kinds.push(e.kind);
-        }
-    }
+    assert!(
+        err.contains("switch off the drive power of axis z"),
+        "{err}"
+    );
+    assert!(
+        !err.contains("switch off the drive power of axis x"),
+        "{err}"
+    );
+    let (kinds, notes) = kinds_and_notes(&out);
     assert!(
         kinds.contains(&EventKind::SpinBegin) && kinds.contains(&EventKind::Fault),
         "{kinds:?} {notes:?}"
@@ -266,7 +282,10 @@ fn a_z_line_that_dies_mid_spin_exits_4_naming_the_drive_and_z_stops_by_itself() 
     let back = sim.now_ns().unwrap() as f64 * 1e-9;
     let rpm = z_rpm(&sim);
     eprintln!("recording returned at {back:.2} s, z at {rpm} rpm");
-    assert!(rpm > 200.0, "z still spinning when the recorder gave up: {rpm}");
+    assert!(
+        rpm > 200.0,
+        "z still spinning when the recorder gave up: {rpm}"
+    );
     let died = 12e9 as u64;
     let mut rest_at = None;
     while sim.now_ns().unwrap() < died + 12_000_000_000 {

@@ -3,6 +3,7 @@
 //! disabled" is said only for drives that read it back; a drive that did not is named with
 //! what to do, and the exit code is 4 (the rig may still be moving).
 
+use std::fmt::Write as _;
 use std::io::Write as _;
 use std::process::ExitCode;
 
@@ -79,21 +80,25 @@ fn report(out: &RecordOutcome) -> u8 {
     if !unconfirmed.is_empty() {
         let mut text = format!(
             "imurig-capture: THE RIG MAY STILL BE MOVING: {}",
-            out.fault.as_deref().unwrap_or("the safe stop was not confirmed")
+            out.fault
+                .as_deref()
+                .unwrap_or("the safe stop was not confirmed")
         );
         for d in &out.drives {
-            text.push_str(&format!("\n  {d}"));
+            let _ = write!(text, "\n  {d}");
         }
         for d in &unconfirmed {
-            text.push_str(&format!(
+            let _ = write!(
+                text,
                 "\n  switch off the drive power of axis {} ({}) and check that it has stopped before going near the rig",
                 d.axis, d.drive
-            ));
+            );
         }
-        text.push_str(&format!(
+        let _ = write!(
+            text,
             "\n  {} is closed and readable up to the fault",
             out.path.display()
-        ));
+        );
         say(&text);
         return EXIT_RIG_MAY_MOVE;
     }

@@ -430,7 +430,10 @@ impl<'a> Engine<'a> {
             let h = self.spin_horizon_s();
             let cmd = self.axes.z.start_bounded_spin(rate_dps, from, h)?;
             let next_ns = self.now()? + self.spin_extend_period_ns();
-            self.spin_lease = (cmd != 0.0).then_some(SpinLease { cmd_dps: cmd, next_ns });
+            self.spin_lease = (cmd != 0.0).then_some(SpinLease {
+                cmd_dps: cmd,
+                next_ns,
+            });
             cmd
         };
         self.streams.spinning = cmd != 0.0;

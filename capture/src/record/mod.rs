@@ -242,13 +242,12 @@ pub fn record(
     // Every target is checked against the limits here, before anything is opened.
     let steps = expand(plan, rig)?;
     let times = step_times_s(&steps, rig);
-    let stop = match &opts.stop {
-        Some(s) => Arc::clone(s),
-        None => {
-            let s = safety::install_signal_handlers();
-            s.clear();
-            s
-        }
+    let stop = if let Some(s) = &opts.stop {
+        Arc::clone(s)
+    } else {
+        let s = safety::install_signal_handlers();
+        s.clear();
+        s
     };
     let horizon = rig.motion.spin_horizon_s;
     if !horizon.is_finite() || horizon < 0.5 {
@@ -394,11 +393,7 @@ pub fn record(
             fault = Some(format!("safe stop at the end met errors: {all}"));
         }
     }
-    let unconfirmed: Vec<String> = ended
-        .stop
-        .unconfirmed()
-        .map(ToString::to_string)
-        .collect();
+    let unconfirmed: Vec<String> = ended.stop.unconfirmed().map(ToString::to_string).collect();
     if !unconfirmed.is_empty() {
         let all = unconfirmed.join("; ");
         summary.warnings.push(format!("safe stop: {all}"));

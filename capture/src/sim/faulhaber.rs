@@ -1,6 +1,10 @@
 //! Simulated Faulhaber MCBL/MCDC drives speaking the ASCII protocol of `docs/PROTOCOLS.md`.
 //! A [`FaulhaberLine`] is one serial line with one or more drives told apart by node number
 //! (thesis: node 1 = Y, node 2 = X on one line; Z alone on another).
+//!
+//! `M` during a running positioning move re-targets it from the current speed, and a move
+//! that reaches its target decelerates to rest ([`super::motor`]), as on a real drive: the
+//! recorder's bounded spins of Z rely on both.
 
 use rand_chacha::ChaCha8Rng;
 

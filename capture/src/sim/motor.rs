@@ -330,12 +330,14 @@ mod tests {
             t += dt;
         }
         let expect = 3.0 + vmax / m.dec / 2.0;
-        assert!((t - expect).abs() < 0.01, "at rest after {t} s, expected {expect}");
+        assert!(
+            (t - expect).abs() < 0.01,
+            "at rest after {t} s, expected {expect}"
+        );
         for _ in 0..1000 {
             m.step(dt, &mut rng);
         }
-        assert_eq!(m.vel, 0.0);
-        assert!(m.target_reached);
+        assert!(m.vel == 0.0 && m.target_reached, "{}", m.vel);
     }
 
     #[test]
