@@ -4,7 +4,7 @@
 //!
 //! - signals, in-process simulator (`record --sim --realtime`): exit code 1, the file
 //!   complete with `FAULT` and `SESSION_END`, and every drive's read-back (`GV` = 0, `GST`
-//!   disabled, logged as a NOTE by the recorder) at rest and disabled;
+//!   disabled, logged by the recorder in the `SESSION_END` message) at rest and disabled;
 //! - signals, simulated devices on pseudo-terminals served by this test process (what
 //!   `sim-devices` runs): the same, and after the recorder has exited this test opens the
 //!   drive lines itself and asks every drive `GV` and `GST`;
@@ -139,7 +139,7 @@ fn events(path: &Path) -> Vec<SessionEvent> {
     ev
 }
 
-/// `FAULT` naming the signal, `SESSION_END` last, and the recorder's read-back NOTE of every
+/// `FAULT` naming the signal, `SESSION_END` last with the recorder's read-back of every
 /// drive; returns the read-back lines.
 fn check_file(path: &Path, signal_name: &str) -> Vec<String> {
     let ev = events(path);
@@ -153,10 +153,12 @@ fn check_file(path: &Path, signal_name: &str) -> Vec<String> {
     let last = ev.last().unwrap();
     assert_eq!(last.kind, EventKind::SessionEnd);
     assert!(last.message.starts_with("aborted"), "{}", last.message);
-    let notes: Vec<String> = ev
-        .iter()
-        .filter(|e| e.kind == EventKind::Note && e.message.starts_with("safe stop: axis"))
-        .map(|e| e.message.clone())
+    // The read-back of every drive: one line each in the SESSION_END message.
+    let notes: Vec<String> = last
+        .message
+        .lines()
+        .filter(|l| l.starts_with("safe stop: axis"))
+        .map(str::to_string)
         .collect();
     for axis in ["x", "y", "z"] {
         assert!(

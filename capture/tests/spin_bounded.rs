@@ -183,7 +183,7 @@ fn a_bounded_spin_keeps_its_speed_when_moved_on_and_stops_by_itself_at_the_horiz
     assert!(d.safe_stop(std::time::Duration::from_secs(5)).is_empty());
 }
 
-/// The event kinds of a complete session, and the texts of its notes.
+/// The event kinds of a complete session, and the lines of its `SESSION_END` message.
 fn kinds_and_notes(path: &std::path::Path) -> (Vec<EventKind>, Vec<String>) {
     let mut r = SessionReader::open(path).unwrap();
     assert!(r.truncated().is_none());
@@ -192,8 +192,8 @@ fn kinds_and_notes(path: &std::path::Path) -> (Vec<EventKind>, Vec<String>) {
     while let Some(m) = r.next_message().unwrap() {
         if m.topic() == topics::SESSION_EVENTS {
             let e = m.decode::<SessionEvent>().unwrap();
-            if e.kind == EventKind::Note {
-                notes.push(e.message.clone());
+            if e.kind == EventKind::SessionEnd {
+                notes.extend(e.message.lines().map(str::to_string));
             }
             kinds.push(e.kind);
         }

@@ -9,9 +9,10 @@
 //! - Every end of a run (normal or not) goes through [`shut_down`]: a `FAULT` event with the
 //!   reason (when there is one), `V0` on every axis (Z decelerates, X and Y stop where they
 //!   are), wait for the drives to report 0 rpm, `DI` on every drive, read back `GV` and
-//!   `GST` of each drive (a `NOTE` event per drive says what it answered), stop the IMU
-//!   streams, log what is still buffered, and a `SESSION_END` event. The caller then closes
-//!   the file. Only drives that read back at rest and disabled count as stopped.
+//!   `GST` of each drive, stop the IMU streams, log what is still buffered, and a
+//!   `SESSION_END` event whose message has one more line per drive saying what it answered
+//!   (`safe stop: axis z (drive_z node 3): at rest (0 rpm) and disabled ...`). The caller
+//!   then closes the file. Only drives that read back at rest and disabled count as stopped.
 //! - A recorder killed outright (`kill -9`) cannot stop anything; Z then stops by itself,
 //!   because it spins as bounded moves (see `Engine::spin_up`).
 
@@ -145,13 +146,14 @@ pub fn shut_down(e: &mut Engine<'_>, drivers: &RigDrivers, fault: Option<&str>) 
     let stop_req = Arc::clone(&e.stop);
     let stop = drivers.safe_stop_report(spin_down_time(e), &|| stop_req.urgent());
     let mut errors: Vec<String> = stop.errors.iter().map(ToString::to_string).collect();
-    for d in &stop.drives {
-        let msg = format!("safe stop: {d}");
+    let readback: Vec<String> = stop
+        .drives
+        .iter()
+        .map(|d| format!("safe stop: {d}"))
+        .collect();
+    for (d, line) in stop.drives.iter().zip(&readback) {
         if !d.confirmed() {
-            tracing::error!("{msg}");
-        }
-        if let Err(err) = e.event(EventKind::Note, |ev| ev.message = msg) {
-            errors.push(format!("logging the safe stop: {err}"));
+            tracing::error!("{line}");
         }
     }
     e.streams.spinning = false;
@@ -178,6 +180,10 @@ pub fn shut_down(e: &mut Engine<'_>, drivers: &RigDrivers, fault: Option<&str>) 
         None if errors.is_empty() => "completed".to_string(),
         None => "completed; safe stop met errors".to_string(),
     };
+    let msg = std::iter::once(msg)
+        .chain(readback)
+        .collect::<Vec<_>>()
+        .join("\n");
     if let Err(err) = e.event(EventKind::SessionEnd, |ev| ev.message = msg) {
         errors.push(format!("logging SESSION_END: {err}"));
     }
