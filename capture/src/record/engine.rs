@@ -42,6 +42,8 @@ pub struct JointSample {
     pub angle_deg: [f64; 3],
     /// X, Y, Z rates from consecutive polls, deg/s.
     pub rate_dps: [f64; 3],
+    /// Session time of each axis's answer (X, Y, Z), ns: the rates use these.
+    pub t_axis_ns: [u64; 3],
 }
 
 /// The three axes.
@@ -174,23 +176,34 @@ impl<'a> Engine<'a> {
 
     /// Poll the encoders and write `/rig/joints`.
     pub fn poll_joints(&mut self) -> Result<()> {
-        let a = [
-            self.axes.x.position_deg()?,
-            self.axes.y.position_deg()?,
-            self.axes.z.position_deg()?,
-        ];
-        let t = self.now()?;
+        // Z first (its rate is the gyro reference and the stall check), each axis stamped
+        // as soon as it answered.
+        let mut a = [0.0; 3];
+        let mut ts = [0u64; 3];
+        for i in [2, 0, 1] {
+            let axis = match i {
+                0 => &self.axes.x,
+                1 => &self.axes.y,
+                _ => &self.axes.z,
+            };
+            a[i] = axis.position_deg()?;
+            ts[i] = self.now()?;
+        }
+        let t = ts[1];
         let prev = self.joints;
-        let dt = t.saturating_sub(prev.t_ns) as f64 * 1e-9;
-        let rate = if prev.t_ns > 0 && dt > 0.0 {
-            [0, 1, 2].map(|i| (a[i] - prev.angle_deg[i]) / dt)
-        } else {
-            [0.0; 3]
-        };
+        let rate = [0, 1, 2].map(|i| {
+            let dt = ts[i].saturating_sub(prev.t_axis_ns[i]) as f64 * 1e-9;
+            if prev.t_axis_ns[i] > 0 && dt > 0.0 {
+                (a[i] - prev.angle_deg[i]) / dt
+            } else {
+                0.0
+            }
+        });
         self.joints = JointSample {
             t_ns: t,
             angle_deg: a,
             rate_dps: rate,
+            t_axis_ns: ts,
         };
         let mut msg = JointState {
             header: Header::new(t as i64, "rig"),
@@ -256,34 +269,28 @@ impl<'a> Engine<'a> {
         Ok(())
     }
 
-    /// A steady spin whose encoder rate, averaged over the last half second of polls, stays
-    /// off the commanded rate (by more than 2 % or 1 deg/s) for half a second is a fault: a
-    /// stalled or slipping Z. The average makes the check immune to the jitter of host time
-    /// stamps between consecutive polls (a busy host), not to a real stall.
+    /// A steady spin whose encoder rate (the median of the poll-to-poll rates of the last
+    /// half second) stays off the commanded rate (by more than 2 % or 1 deg/s) for half a
+    /// second is a fault: a stalled or slipping Z. The median ignores the odd poll whose host
+    /// time stamp came late (a busy host), not a real stall, which slows every poll.
     fn check_spin(&mut self) -> Result<()> {
         let Some(cmd) = self.spin_expect_dps else {
             self.spin_off_since_ns = None;
             self.spin_window.clear();
             return Ok(());
         };
-        let t = self.joints.t_ns;
-        let a = self.joints.angle_deg[2];
-        self.spin_window.push_back((t, a));
-        while self.spin_window.len() > 2
-            && self
-                .spin_window
-                .get(1)
-                .is_some_and(|&(t1, _)| t.saturating_sub(t1) >= SPIN_WINDOW_NS)
+        let t = self.joints.t_axis_ns[2];
+        self.spin_window.push_back((t, self.joints.angle_deg[2]));
+        while self
+            .spin_window
+            .front()
+            .is_some_and(|&(t0, _)| t.saturating_sub(t0) > SPIN_WINDOW_NS)
         {
             self.spin_window.pop_front();
         }
-        let Some(&(t0, a0)) = self.spin_window.front() else {
+        let Some(rate) = median_rate(&self.spin_window) else {
             return Ok(());
         };
-        if t.saturating_sub(t0) < SPIN_WINDOW_NS / 2 {
-            return Ok(());
-        }
-        let rate = (a - a0) / (t.saturating_sub(t0) as f64 * 1e-9);
         if (rate - cmd).abs() <= (0.02 * cmd.abs()).max(1.0) {
             self.spin_off_since_ns = None;
             return Ok(());
@@ -688,6 +695,21 @@ impl<'a> Engine<'a> {
         }
         Ok(())
     }
+}
+
+/// The median of the rates between consecutive `(t ns, deg)` polls, deg/s.
+fn median_rate(polls: &VecDeque<(u64, f64)>) -> Option<f64> {
+    let mut rates: Vec<f64> = polls
+        .iter()
+        .zip(polls.iter().skip(1))
+        .filter(|(a, b)| b.0 > a.0)
+        .map(|(a, b)| (b.1 - a.1) / ((b.0 - a.0) as f64 * 1e-9))
+        .collect();
+    if rates.is_empty() {
+        return None;
+    }
+    rates.sort_by(f64::total_cmp);
+    Some(rates[rates.len() / 2])
 }
 
 /// Index of an axis name in `[x, y, z]`.
