@@ -111,7 +111,7 @@ fn steady_spin_rate_is_the_commanded_rate_and_the_target_moves_on() {
         );
         // Commanded: 100 deg/s -> 233 rpm -> 99.857 deg/s; the drive cruises at exactly that.
         assert!((mean - cmd).abs() < 1e-3 * cmd.abs(), "{mean} vs {cmd}");
-        // Every poll within 1 % (the stall check allows 2 %): no dips at the extensions.
+        // Every poll within 1 %: no dips at the extensions.
         assert!(worst < 0.01 * cmd.abs(), "{worst}");
         // The target was moved on about once a second during the spin.
         let n = z_moves.iter().filter(|&&t| t >= b && t <= e).count();

@@ -270,9 +270,10 @@ impl<'a> Engine<'a> {
     }
 
     /// A steady spin whose encoder rate (the median of the poll-to-poll rates of the last
-    /// half second) stays off the commanded rate (by more than 2 % or 1 deg/s) for half a
+    /// half second) stays off the commanded rate (by more than 5 % or 1 deg/s) for half a
     /// second is a fault: a stalled or slipping Z. The median ignores the odd poll whose host
-    /// time stamp came late (a busy host), not a real stall, which slows every poll.
+    /// time stamp came late, and the 5 % the skew of host time stamps on a starved host (seen
+    /// up to about 2 % with ten recorders on two cores); a stall or a slip slows every poll.
     fn check_spin(&mut self) -> Result<()> {
         let Some(cmd) = self.spin_expect_dps else {
             self.spin_off_since_ns = None;
@@ -291,7 +292,7 @@ impl<'a> Engine<'a> {
         let Some(rate) = median_rate(&self.spin_window) else {
             return Ok(());
         };
-        if (rate - cmd).abs() <= (0.02 * cmd.abs()).max(1.0) {
+        if (rate - cmd).abs() <= (0.05 * cmd.abs()).max(1.0) {
             self.spin_off_since_ns = None;
             return Ok(());
         }
