@@ -8,6 +8,8 @@
 //! - signals, simulated devices on pseudo-terminals served by this test process (what
 //!   `sim-devices` runs): the same, and after the recorder has exited this test opens the
 //!   drive lines itself and asks every drive `GV` and `GST`;
+//! - the same against a separate `imurig-capture sim-devices` process, which itself ends
+//!   cleanly on SIGTERM afterwards;
 //! - a second signal skips the wait for rest but the stops and `DI` still reach every drive;
 //! - `kill -9` during a spin, on pseudo-terminals: Z (default spin horizon, 8 s) reads 0 rpm
 //!   over its line within 10 s of the kill, 20 runs out of 20.
@@ -15,13 +17,15 @@
 //! Runs are concurrent (a few child processes at a time) to keep the wall time short.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+use std::io::BufRead as _;
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
+use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use imurig_capture::cli::SIM_RIG_TOML;
-use imurig_capture::config::RigConfig;
+use imurig_capture::config::{PortSpec, RigConfig};
 use imurig_capture::sim::pty::{PtyServer, serve_rig_on_ptys};
 use imurig_schemas::{EventKind, SessionEvent, SessionReader, topics};
 use rand::{RngExt, SeedableRng};
@@ -343,6 +347,105 @@ fn signals_over_pseudo_terminals_leave_every_drive_at_rest_and_disabled_by_its_o
         });
     }
     eprintln!("6/6 signal runs over ptys: every drive answered GV 0 and a disabled GST");
+}
+
+/// `imurig-capture sim-devices` on the light rig: the child and the rig file it printed.
+// The child is handed to the caller, which ends it and waits for it.
+#[allow(clippy::zombie_processes)]
+fn spawn_sim_devices(dir: &Path, seed: u64) -> (Child, String) {
+    let mut child = Command::new(BIN)
+        .args(["sim-devices", "--seed", &seed.to_string()])
+        .arg("--rig")
+        .arg(dir.join("light.toml"))
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let text = Arc::new(Mutex::new(String::new()));
+    let out = child.stdout.take().unwrap();
+    let sink = Arc::clone(&text);
+    std::thread::spawn(move || {
+        for line in std::io::BufReader::new(out).lines() {
+            let Ok(line) = line else { break };
+            let mut t = sink.lock().unwrap();
+            t.push_str(&line);
+            t.push('\n');
+        }
+    });
+    let t0 = Instant::now();
+    loop {
+        let t = text.lock().unwrap().clone();
+        if let Ok(cfg) = RigConfig::from_toml_str(&t, "pty.toml")
+            && cfg.imus.len() == 1
+            && !cfg.is_simulated()
+        {
+            return (child, t);
+        }
+        assert!(
+            t0.elapsed() < Duration::from_secs(30),
+            "sim-devices printed:\n{t}"
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
+}
+
+fn pty_path(cfg: &RigConfig, line: &str) -> PathBuf {
+    match &cfg.lines[line].port {
+        PortSpec::Serial(p) => PathBuf::from(p),
+        other => panic!("{other:?}"),
+    }
+}
+
+/// One signal run against a `sim-devices` process; the drives are asked over its ptys.
+fn signal_run_sim_devices(i: usize, signal: &str, name: &str, delay: Duration) {
+    let dir = dir_with(&[("light.toml", &light_rig_toml()), ("plan.toml", PLAN)]);
+    let (mut devices, rig_text) = spawn_sim_devices(&dir.path, 80 + i as u64);
+    std::fs::write(dir.path.join("rig.toml"), &rig_text).unwrap();
+    let cfg = RigConfig::from_toml_str(&rig_text, "pty.toml").unwrap();
+    let mut child = spawn_pty(&dir.path);
+    std::thread::sleep(delay);
+    assert!(child.try_wait().unwrap().is_none(), "run {i}: ended early");
+    send(&child, signal);
+    let err = stderr_of(&mut child);
+    let code = child.wait().unwrap().code();
+    assert_eq!(code, Some(1), "run {i} ({name} after {delay:?}):\n{err}");
+    check_file(&dir.path.join("s.mcap"), name);
+    for (axis, line, node) in [
+        ("z", "drive_z", 3),
+        ("x", "drives_xy", 2),
+        ("y", "drives_xy", 1),
+    ] {
+        let mut p = Probe::open(&pty_path(&cfg, line));
+        let gv = p.query(node, "GV");
+        let gst = p.query(node, "GST");
+        assert_eq!(gv, 0, "run {i}: axis {axis} answers GV {gv}");
+        assert_eq!(gst & 1, 0, "run {i}: axis {axis} enabled (GST {gst})");
+    }
+    send(&devices, "TERM");
+    let derr = stderr_of(&mut devices);
+    assert_eq!(devices.wait().unwrap().code(), Some(0), "{derr}");
+    assert!(derr.contains("sim-devices: stopped"), "{derr}");
+}
+
+#[test]
+fn signals_with_a_sim_devices_process_leave_its_drives_at_rest_and_disabled() {
+    let runs = [
+        (0, "TERM", "SIGTERM", 7.0),
+        (1, "HUP", "SIGHUP", 9.5),
+        (2, "QUIT", "SIGQUIT", 4.0),
+    ];
+    std::thread::scope(|s| {
+        let hs: Vec<_> = runs
+            .iter()
+            .map(|&(i, sig, name, d)| {
+                s.spawn(move || signal_run_sim_devices(i, sig, name, Duration::from_secs_f64(d)))
+            })
+            .collect();
+        for h in hs {
+            h.join().unwrap();
+        }
+    });
+    eprintln!("3/3 signal runs against sim-devices: every drive answered GV 0 and a disabled GST");
 }
 
 #[test]

@@ -94,9 +94,9 @@ pub fn install_signal_handlers() -> Arc<StopRequest> {
                         for sig in signals.forever() {
                             r.request(sig);
                             let what = if r.urgent() {
-                                "again: stopping the drives without waiting for rest"
+                                "again: not waiting any more"
                             } else {
-                                "stopping the rig safely (again to skip the wait)"
+                                "stopping (a second signal skips the waiting)"
                             };
                             // stderr may be gone (SIGHUP): never panic on it.
                             let _ = writeln!(
