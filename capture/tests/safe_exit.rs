@@ -130,6 +130,16 @@ fn stderr_of(child: &mut Child) -> String {
     s
 }
 
+/// The recorder must still be running when the signal is sent (else say why not).
+fn ensure_running(child: &mut Child, run: usize) {
+    if let Some(st) = child.try_wait().unwrap() {
+        panic!(
+            "run {run}: ended ({st}) before the signal:\n{}",
+            stderr_of(child)
+        );
+    }
+}
+
 /// The session's events; the file must be complete (summary and footer).
 fn events(path: &Path) -> Vec<SessionEvent> {
     let mut r = SessionReader::open(path).unwrap();
@@ -252,12 +262,7 @@ fn signal_run_sim(i: usize, signal: &str, name: &str, delay: Duration) -> Vec<St
     let dir = dir_with(&[("rig.toml", &light_rig_toml()), ("plan.toml", PLAN)]);
     let mut child = spawn_sim(&dir.path);
     std::thread::sleep(delay);
-    if let Some(st) = child.try_wait().unwrap() {
-        panic!(
-            "run {i}: ended ({st}) before the signal:\n{}",
-            stderr_of(&mut child)
-        );
-    }
+    ensure_running(&mut child, i);
     send(&child, signal);
     let err = stderr_of(&mut child);
     let code = child.wait().unwrap().code();
@@ -308,7 +313,7 @@ fn signal_run_pty(i: usize, signal: &str, name: &str, delay: Duration) {
     ]);
     let mut child = spawn_pty(&dir.path);
     std::thread::sleep(delay);
-    assert!(child.try_wait().unwrap().is_none(), "run {i}: ended early");
+    ensure_running(&mut child, i);
     send(&child, signal);
     let err = stderr_of(&mut child);
     let code = child.wait().unwrap().code();
@@ -404,7 +409,7 @@ fn signal_run_sim_devices(i: usize, signal: &str, name: &str, delay: Duration) {
     let cfg = RigConfig::from_toml_str(&rig_text, "pty.toml").unwrap();
     let mut child = spawn_pty(&dir.path);
     std::thread::sleep(delay);
-    assert!(child.try_wait().unwrap().is_none(), "run {i}: ended early");
+    ensure_running(&mut child, i);
     send(&child, signal);
     let err = stderr_of(&mut child);
     let code = child.wait().unwrap().code();
@@ -534,6 +539,7 @@ fn kill9_run(i: usize, delay: Duration) -> f64 {
     let mut child = spawn_pty(&dir.path);
     wait_for_spin(&server, &mut child, i);
     std::thread::sleep(delay);
+    ensure_running(&mut child, i);
     let rpm = server
         .handle()
         .lock()
