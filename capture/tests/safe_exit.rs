@@ -287,7 +287,7 @@ fn twenty_signals_on_the_in_process_simulator_stop_and_disable_every_drive() {
         })
         .collect();
     let t0 = Instant::now();
-    for batch in runs.chunks(5) {
+    for batch in runs.chunks(4) {
         std::thread::scope(|s| {
             let hs: Vec<_> = batch
                 .iter()
@@ -582,12 +582,12 @@ fn z_comes_to_rest_within_10_s_after_kill_9_during_a_spin() {
         .map(|_| Duration::from_secs_f64(rng.random_range(0.0..3.5)))
         .collect();
     let mut times = Vec::new();
-    for (b, batch) in delays.chunks(5).enumerate() {
+    for (b, batch) in delays.chunks(4).enumerate() {
         std::thread::scope(|s| {
             let hs: Vec<_> = batch
                 .iter()
                 .enumerate()
-                .map(|(k, &d)| s.spawn(move || kill9_run(b * 5 + k, d)))
+                .map(|(k, &d)| s.spawn(move || kill9_run(b * 4 + k, d)))
                 .collect();
             for h in hs {
                 times.push(h.join().unwrap());

@@ -7,7 +7,9 @@ use std::fmt::Write as _;
 use std::io::Write as _;
 use std::process::ExitCode;
 
-use super::{EXIT_DATA_LOST, EXIT_FAILURE, EXIT_RIG_MAY_MOVE, RecordArgs, load_rig, seed_for};
+use super::{
+    EXIT_DATA_LOST, EXIT_FAILURE, EXIT_OK, EXIT_RIG_MAY_MOVE, RecordArgs, load_rig, seed_for,
+};
 use crate::error::{Error, Result};
 use crate::plan::estimate_duration;
 use crate::record::safety::install_signal_handlers;
@@ -118,5 +120,5 @@ fn report(out: &RecordOutcome) -> u8 {
         ));
         return EXIT_DATA_LOST;
     }
-    0
+    EXIT_OK
 }
