@@ -102,14 +102,14 @@ pub struct Engine<'a> {
     /// While Z should turn steadily: the commanded rate, deg/s (checked at every poll).
     pub spin_expect_dps: Option<f64>,
     spin_off_since_ns: Option<u64>,
-    /// Z encoder polls of the last half second of a steady spin: (t ns, deg).
+    /// Z encoder polls of the last second of a steady spin: (t ns, deg).
     spin_window: VecDeque<(u64, f64)>,
     /// The bounded spin whose target the loop keeps moving on, if Z spins.
     pub spin_lease: Option<SpinLease>,
 }
 
-/// The window of encoder polls the stall check averages over, ns.
-const SPIN_WINDOW_NS: u64 = 500_000_000;
+/// The window of Z encoder polls the stall check looks at, ns.
+const SPIN_WINDOW_NS: u64 = 1_000_000_000;
 
 pub(super) fn ns(s: f64) -> u64 {
     if s <= 0.0 {
@@ -269,11 +269,11 @@ impl<'a> Engine<'a> {
         Ok(())
     }
 
-    /// A steady spin whose encoder rate (the median of the poll-to-poll rates of the last
-    /// half second) stays off the commanded rate (by more than 5 % or 1 deg/s) for half a
-    /// second is a fault: a stalled or slipping Z. The median ignores the odd poll whose host
-    /// time stamp came late, and the 5 % the skew of host time stamps on a starved host (seen
-    /// up to about 2 % with ten recorders on two cores); a stall or a slip slows every poll.
+    /// A steady spin whose encoder rate stays off the commanded rate (by more than 3 % or
+    /// 1 deg/s) for half a second is a fault: a stalled or slipping Z. The rate is the
+    /// median of the slopes between the Z polls of the last second that are at least 0.4 s
+    /// apart (Theil-Sen): the jitter of host time stamps on a busy host (a poll answered
+    /// late, a loop that polls less often) moves it little, a stall or a slip moves it all.
     fn check_spin(&mut self) -> Result<()> {
         let Some(cmd) = self.spin_expect_dps else {
             self.spin_off_since_ns = None;
@@ -289,10 +289,10 @@ impl<'a> Engine<'a> {
         {
             self.spin_window.pop_front();
         }
-        let Some(rate) = median_rate(&self.spin_window) else {
+        let Some(rate) = robust_rate(&self.spin_window) else {
             return Ok(());
         };
-        if (rate - cmd).abs() <= (0.05 * cmd.abs()).max(1.0) {
+        if (rate - cmd).abs() <= (0.03 * cmd.abs()).max(1.0) {
             self.spin_off_since_ns = None;
             return Ok(());
         }
@@ -698,14 +698,20 @@ impl<'a> Engine<'a> {
     }
 }
 
-/// The median of the rates between consecutive `(t ns, deg)` polls, deg/s.
-fn median_rate(polls: &VecDeque<(u64, f64)>) -> Option<f64> {
-    let mut rates: Vec<f64> = polls
-        .iter()
-        .zip(polls.iter().skip(1))
-        .filter(|(a, b)| b.0 > a.0)
-        .map(|(a, b)| (b.1 - a.1) / ((b.0 - a.0) as f64 * 1e-9))
-        .collect();
+/// Shortest separation of two polls whose slope counts in [`robust_rate`], ns.
+const SPIN_PAIR_NS: u64 = 400_000_000;
+
+/// The median of the slopes between `(t ns, deg)` polls at least [`SPIN_PAIR_NS`] apart,
+/// deg/s; `None` while the polls span less than that.
+fn robust_rate(polls: &VecDeque<(u64, f64)>) -> Option<f64> {
+    let mut rates = Vec::new();
+    for (i, a) in polls.iter().enumerate() {
+        for b in polls.iter().skip(i + 1) {
+            if b.0.saturating_sub(a.0) >= SPIN_PAIR_NS {
+                rates.push((b.1 - a.1) / ((b.0 - a.0) as f64 * 1e-9));
+            }
+        }
+    }
     if rates.is_empty() {
         return None;
     }
@@ -719,5 +725,42 @@ pub fn axis_index(name: &str) -> usize {
         "x" => 0,
         "y" => 1,
         _ => 2,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn polls(rate: impl Fn(f64) -> f64, late: impl Fn(usize) -> f64) -> VecDeque<(u64, f64)> {
+        // 50 Hz polls over 1 s; the angle integrates `rate`, the stamp comes `late(i)` s late.
+        let mut a = 0.0;
+        (0..=50)
+            .map(|i| {
+                let t = i as f64 * 0.02;
+                if i > 0 {
+                    a += rate(t) * 0.02;
+                }
+                (ns(t + late(i)), a)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_stall_check_rate_ignores_late_stamps_but_not_a_stall() {
+        let steady = polls(|_| 200.0, |_| 0.0);
+        assert!((robust_rate(&steady).unwrap() - 200.0).abs() < 1e-9);
+        // Every fourth answer stamped 60 ms late (a busy host): consecutive polls would
+        // show rates off by up to 300 %.
+        let late = polls(|_| 200.0, |i| if i % 4 == 0 { 0.06 } else { 0.0 });
+        let r = robust_rate(&late).unwrap();
+        assert!((r - 200.0).abs() < 0.03 * 200.0, "{r}");
+        // Stalled for the last 0.6 s of the window: far off.
+        let stalled = polls(|t| if t < 0.4 { 200.0 } else { 0.0 }, |_| 0.0);
+        let r = robust_rate(&stalled).unwrap();
+        assert!(r < 0.5 * 200.0, "{r}");
+        // Too short a span: no verdict yet.
+        let short: VecDeque<(u64, f64)> = steady.iter().take(10).copied().collect();
+        assert!(robust_rate(&short).is_none());
     }
 }
