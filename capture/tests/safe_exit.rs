@@ -14,14 +14,15 @@
 //! - `kill -9` during a spin, on pseudo-terminals: Z (default spin horizon, 8 s) reads 0 rpm
 //!   over its line within 10 s of the kill, 20 runs out of 20.
 //!
-//! Runs are concurrent (a few child processes at a time) to keep the wall time short.
+//! Runs are concurrent ([`MAX_RUNS`] recorders at a time over all tests) to keep the wall
+//! time short.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::io::BufRead as _;
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
-use std::sync::{Arc, Mutex};
+use std::sync::{Arc, Condvar, Mutex};
 use std::time::{Duration, Instant};
 
 use imurig_capture::cli::SIM_RIG_TOML;
@@ -32,6 +33,36 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 const BIN: &str = env!("CARGO_BIN_EXE_imurig-capture");
+
+/// At most this many recorder runs at once over all the tests of this file: more starve
+/// the real-time simulators on a two-core machine (their drives then really turn unevenly,
+/// and the recorder's stall check rightly stops the run).
+const MAX_RUNS: usize = 5;
+
+static RUNS: (Mutex<usize>, Condvar) = (Mutex::new(0), Condvar::new());
+
+/// A slot for one run; released on drop.
+struct Slot;
+
+fn slot() -> Slot {
+    let (m, cv) = &RUNS;
+    let mut n = m.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+    while *n >= MAX_RUNS {
+        n = cv
+            .wait(n)
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
+    }
+    *n += 1;
+    Slot
+}
+
+impl Drop for Slot {
+    fn drop(&mut self) {
+        let (m, cv) = &RUNS;
+        *m.lock().unwrap_or_else(std::sync::PoisonError::into_inner) -= 1;
+        cv.notify_one();
+    }
+}
 
 /// Home, a static window, a 200 deg/s spin, a tilt, home: about 14 s of rig time.
 const PLAN: &str = r#"
@@ -259,6 +290,7 @@ fn pick_signal(rng: &mut ChaCha8Rng, i: usize) -> (&'static str, &'static str) {
 
 /// One signal run on the in-process simulator; returns the read-back lines.
 fn signal_run_sim(i: usize, signal: &str, name: &str, delay: Duration) -> Vec<String> {
+    let _slot = slot();
     let dir = dir_with(&[("rig.toml", &light_rig_toml()), ("plan.toml", PLAN)]);
     let mut child = spawn_sim(&dir.path);
     std::thread::sleep(delay);
@@ -287,7 +319,7 @@ fn twenty_signals_on_the_in_process_simulator_stop_and_disable_every_drive() {
         })
         .collect();
     let t0 = Instant::now();
-    for batch in runs.chunks(4) {
+    for batch in runs.chunks(20) {
         std::thread::scope(|s| {
             let hs: Vec<_> = batch
                 .iter()
@@ -306,6 +338,7 @@ fn twenty_signals_on_the_in_process_simulator_stop_and_disable_every_drive() {
 
 /// One signal run on pseudo-terminals; the drives are asked by this test after the exit.
 fn signal_run_pty(i: usize, signal: &str, name: &str, delay: Duration) {
+    let _slot = slot();
     let server = serve_rig_on_ptys(&light_rig(), 20 + i as u64).unwrap();
     let dir = dir_with(&[
         ("rig.toml", server.rig_toml().unwrap()),
@@ -340,7 +373,7 @@ fn signals_over_pseudo_terminals_leave_every_drive_at_rest_and_disabled_by_its_o
             (i, sig, name, d)
         })
         .collect();
-    for batch in runs.chunks(3) {
+    for batch in runs.chunks(6) {
         std::thread::scope(|s| {
             let hs: Vec<_> = batch
                 .iter()
@@ -403,6 +436,7 @@ fn pty_path(cfg: &RigConfig, line: &str) -> PathBuf {
 
 /// One signal run against a `sim-devices` process; the drives are asked over its ptys.
 fn signal_run_sim_devices(i: usize, signal: &str, name: &str, delay: Duration) {
+    let _slot = slot();
     let dir = dir_with(&[("light.toml", &light_rig_toml()), ("plan.toml", PLAN)]);
     let (mut devices, rig_text) = spawn_sim_devices(&dir.path, 80 + i as u64);
     std::fs::write(dir.path.join("rig.toml"), &rig_text).unwrap();
@@ -455,6 +489,7 @@ fn signals_with_a_sim_devices_process_leave_its_drives_at_rest_and_disabled() {
 
 #[test]
 fn a_second_signal_skips_the_wait_but_every_drive_is_still_stopped_and_disabled() {
+    let _slot = slot();
     let server = serve_rig_on_ptys(&light_rig(), 41).unwrap();
     let dir = dir_with(&[
         ("rig.toml", server.rig_toml().unwrap()),
@@ -531,6 +566,7 @@ fn wait_for_spin(server: &PtyServer, child: &mut Child, run: usize) {
 
 /// One `kill -9` run: seconds from the kill to the first `GV` = 0 answer of Z.
 fn kill9_run(i: usize, delay: Duration) -> f64 {
+    let _slot = slot();
     let server = serve_rig_on_ptys(&light_rig(), 60 + i as u64).unwrap();
     let dir = dir_with(&[
         ("rig.toml", server.rig_toml().unwrap()),
@@ -582,12 +618,12 @@ fn z_comes_to_rest_within_10_s_after_kill_9_during_a_spin() {
         .map(|_| Duration::from_secs_f64(rng.random_range(0.0..3.5)))
         .collect();
     let mut times = Vec::new();
-    for (b, batch) in delays.chunks(4).enumerate() {
+    for (b, batch) in delays.chunks(20).enumerate() {
         std::thread::scope(|s| {
             let hs: Vec<_> = batch
                 .iter()
                 .enumerate()
-                .map(|(k, &d)| s.spawn(move || kill9_run(b * 4 + k, d)))
+                .map(|(k, &d)| s.spawn(move || kill9_run(b * 20 + k, d)))
                 .collect();
             for h in hs {
                 times.push(h.join().unwrap());
