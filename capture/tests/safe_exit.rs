@@ -234,12 +234,21 @@ impl Probe {
     }
 
     /// `<node><cmd>`: the first integer line that comes back (notifications and stray
-    /// `OK`s are skipped).
+    /// `OK`s are skipped); asked again after a second without one, five times at most.
     fn query(&mut self, node: u8, cmd: &str) -> i64 {
+        for _ in 0..5 {
+            if let Some(v) = self.ask(node, cmd) {
+                return v;
+            }
+        }
+        panic!("no answer to {node}{cmd} in 5 attempts");
+    }
+
+    fn ask(&mut self, node: u8, cmd: &str) -> Option<i64> {
         self.port
             .write_all(format!("{node}{cmd}\r").as_bytes())
             .unwrap();
-        let deadline = Instant::now() + Duration::from_secs(2);
+        let deadline = Instant::now() + Duration::from_secs(1);
         let mut line = Vec::new();
         let mut b = [0u8; 1];
         while Instant::now() < deadline {
@@ -248,14 +257,14 @@ impl Probe {
                     let text = String::from_utf8_lossy(&line).trim().to_string();
                     line.clear();
                     if let Ok(v) = text.parse::<i64>() {
-                        return v;
+                        return Some(v);
                     }
                 }
                 Ok(1) => line.push(b[0]),
                 _ => {}
             }
         }
-        panic!("no answer to {node}{cmd}");
+        None
     }
 }
 
@@ -552,10 +561,7 @@ fn wait_for_spin(server: &PtyServer, child: &mut Child, run: usize) {
         if (rpm.abs() - 467.0).abs() < 1.0 {
             return;
         }
-        assert!(
-            child.try_wait().unwrap().is_none(),
-            "run {run}: the recorder ended before the spin"
-        );
+        ensure_running(child, run);
         assert!(
             t0.elapsed() < Duration::from_secs(120),
             "run {run}: no spin"
