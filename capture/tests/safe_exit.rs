@@ -37,7 +37,7 @@ const BIN: &str = env!("CARGO_BIN_EXE_imurig-capture");
 /// At most this many recorder runs at once over all the tests of this file: more starve
 /// the real-time simulators on a two-core machine (their drives then really turn unevenly,
 /// and the recorder's stall check rightly stops the run).
-const MAX_RUNS: usize = 5;
+const MAX_RUNS: usize = 4;
 
 static RUNS: (Mutex<usize>, Condvar) = (Mutex::new(0), Condvar::new());
 
@@ -80,7 +80,8 @@ y_deg = -10.0
 spins = []
 "#;
 
-/// The simulated rig with one IMU and short settle times (the spin horizon is the default).
+/// The simulated rig with one IMU, short settle times and a 2 ms physics step (the spin
+/// horizon is the default).
 fn light_rig_toml() -> String {
     let mut t: toml::Table = toml::from_str(SIM_RIG_TOML).unwrap();
     let first = t["imus"].as_array().unwrap()[0].clone();
@@ -88,6 +89,10 @@ fn light_rig_toml() -> String {
     let m = t["motion"].as_table_mut().unwrap();
     m.insert("settle_s".into(), toml::Value::Float(0.3));
     m.insert("spin_settle_s".into(), toml::Value::Float(0.3));
+    // A coarser physics step: several real-time simulators share two cores.
+    let mut sim = toml::Table::new();
+    sim.insert("physics_step_us".into(), toml::Value::Integer(2000));
+    t.insert("sim".into(), toml::Value::Table(sim));
     toml::to_string(&t).unwrap()
 }
 

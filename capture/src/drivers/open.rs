@@ -243,7 +243,7 @@ fn wait_for_rest(
             if !reachable[i] {
                 continue;
             }
-            match axis.velocity_rpm() {
+            match read_back(|| axis.velocity_rpm()) {
                 Ok(0) => {}
                 Ok(_) => moving = true,
                 Err(e) => {
@@ -267,10 +267,23 @@ fn wait_for_rest(
     }
 }
 
+/// A read-only query, asked up to three times: a late answer to an earlier command (a
+/// line that timed out once) must not make a drive count as unconfirmed.
+fn read_back<T>(mut query: impl FnMut() -> Result<T>) -> Result<T> {
+    let mut last = query();
+    for _ in 0..2 {
+        if last.is_ok() {
+            break;
+        }
+        last = query();
+    }
+    last
+}
+
 /// Read back one drive after `DI`: at rest (`GV` = 0) and disabled (`GST` bit 0 clear).
 fn confirm_stop(axis: &Axis) -> DriveStop {
-    let rpm = axis.velocity_rpm();
-    let status = axis.status();
+    let rpm = read_back(|| axis.velocity_rpm());
+    let status = read_back(|| axis.status());
     let problem = match (&rpm, &status) {
         (Err(e), _) | (_, Err(e)) => Some(format!("no answer to the read-back: {e}")),
         (Ok(v), Ok(st)) if *v != 0 => Some(format!(
