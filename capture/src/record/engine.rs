@@ -3,12 +3,21 @@
 //!
 //! All waiting goes through [`Engine::wait_until`]: tick the session clock, read every
 //! stream ([`Streams::pump`]), poll the encoders for `/rig/joints` at the joint rate, check
-//! Ctrl-C, and test the condition. So nothing blocks for long while data flows, on the fast
+//! for a stop request (a signal, [`StopRequest`]), extend a bounded spin, and test the
+//! condition. So nothing blocks for long while data flows, on the fast
 //! simulator (where ticks advance virtual time) and on hardware alike. Driver calls that wait
 //! for a notification (`p`, `v`) are made only once the joints show the motion is over.
+//!
+//! Spins are bounded ([`Engine::spin_up`]): Z runs a positioning move at the spin rate to a
+//! target `motion.spin_horizon_s` ahead, and every encoder poll that is due for it moves the
+//! target on ([`SpinLease`]). Should the recorder die, Z reaches its last target and comes
+//! to rest by itself within the horizon. The steady rate is the same as in velocity mode
+//! (the drive cruises at `SP`, the same integer rpm), and the stall check still compares
+//! the encoder rate with it.
 
+use std::collections::VecDeque;
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 use std::time::Duration;
 
 use imurig_schemas::{EventKind, Header, JointState, PlanStep, SessionEvent, SessionWriter};
@@ -17,6 +26,7 @@ use super::clock::SessionClock;
 use super::fast_port::BlockingGuard;
 use super::positioning::{self, PoseResult};
 use super::progress::Progress;
+use super::safety::StopRequest;
 use super::streams::Streams;
 use crate::config::RigConfig;
 use crate::drivers::faulhaber::Axis;
@@ -32,6 +42,8 @@ pub struct JointSample {
     pub angle_deg: [f64; 3],
     /// X, Y, Z rates from consecutive polls, deg/s.
     pub rate_dps: [f64; 3],
+    /// Session time of each axis's answer (X, Y, Z), ns: the rates use these.
+    pub t_axis_ns: [u64; 3],
 }
 
 /// The three axes.
@@ -42,6 +54,15 @@ pub struct Axes {
     pub y: Axis,
     /// Z (velocity).
     pub z: Axis,
+}
+
+/// A bounded spin in progress: the commanded rate and when its target moves on next.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpinLease {
+    /// Commanded output rate, deg/s.
+    pub cmd_dps: f64,
+    /// Session time of the next extension, ns.
+    pub next_ns: u64,
 }
 
 /// Runs steps on an opened rig and writes the session.
@@ -58,8 +79,8 @@ pub struct Engine<'a> {
     pub clock: SessionClock,
     /// Fast-mode flag that makes stream ports block during commands.
     pub blocking: Option<Arc<AtomicBool>>,
-    /// Set by Ctrl-C.
-    pub stop: Arc<AtomicBool>,
+    /// Stop requests (signals).
+    pub stop: Arc<StopRequest>,
     /// Loop tick.
     pub tick: Duration,
     /// Encoder poll period, ns.
@@ -81,7 +102,14 @@ pub struct Engine<'a> {
     /// While Z should turn steadily: the commanded rate, deg/s (checked at every poll).
     pub spin_expect_dps: Option<f64>,
     spin_off_since_ns: Option<u64>,
+    /// Z encoder polls of the last second of a steady spin: (t ns, deg).
+    spin_window: VecDeque<(u64, f64)>,
+    /// The bounded spin whose target the loop keeps moving on, if Z spins.
+    pub spin_lease: Option<SpinLease>,
 }
+
+/// The window of Z encoder polls the stall check looks at, ns.
+const SPIN_WINDOW_NS: u64 = 1_000_000_000;
 
 pub(super) fn ns(s: f64) -> u64 {
     if s <= 0.0 {
@@ -101,7 +129,7 @@ impl<'a> Engine<'a> {
         writer: SessionWriter,
         clock: SessionClock,
         blocking: Option<Arc<AtomicBool>>,
-        stop: Arc<AtomicBool>,
+        stop: Arc<StopRequest>,
         joint_rate_hz: f64,
     ) -> Self {
         Self {
@@ -124,6 +152,8 @@ impl<'a> Engine<'a> {
             step_count: 0,
             spin_expect_dps: None,
             spin_off_since_ns: None,
+            spin_window: VecDeque::new(),
+            spin_lease: None,
         }
     }
 
@@ -138,31 +168,42 @@ impl<'a> Engine<'a> {
     }
 
     fn check_stop(&self) -> Result<()> {
-        if self.stop.load(Ordering::Relaxed) {
-            return Err(Error::Interrupted("Ctrl-C".into()));
+        if self.stop.requested() {
+            return Err(Error::Interrupted(self.stop.reason().into()));
         }
         Ok(())
     }
 
     /// Poll the encoders and write `/rig/joints`.
     pub fn poll_joints(&mut self) -> Result<()> {
-        let a = [
-            self.axes.x.position_deg()?,
-            self.axes.y.position_deg()?,
-            self.axes.z.position_deg()?,
-        ];
-        let t = self.now()?;
+        // Z first (its rate is the gyro reference and the stall check), each axis stamped
+        // as soon as it answered.
+        let mut a = [0.0; 3];
+        let mut ts = [0u64; 3];
+        for i in [2, 0, 1] {
+            let axis = match i {
+                0 => &self.axes.x,
+                1 => &self.axes.y,
+                _ => &self.axes.z,
+            };
+            a[i] = axis.position_deg()?;
+            ts[i] = self.now()?;
+        }
+        let t = ts[1];
         let prev = self.joints;
-        let dt = t.saturating_sub(prev.t_ns) as f64 * 1e-9;
-        let rate = if prev.t_ns > 0 && dt > 0.0 {
-            [0, 1, 2].map(|i| (a[i] - prev.angle_deg[i]) / dt)
-        } else {
-            [0.0; 3]
-        };
+        let rate = [0, 1, 2].map(|i| {
+            let dt = ts[i].saturating_sub(prev.t_axis_ns[i]) as f64 * 1e-9;
+            if prev.t_axis_ns[i] > 0 && dt > 0.0 {
+                (a[i] - prev.angle_deg[i]) / dt
+            } else {
+                0.0
+            }
+        });
         self.joints = JointSample {
             t_ns: t,
             angle_deg: a,
             rate_dps: rate,
+            t_axis_ns: ts,
         };
         let mut msg = JointState {
             header: Header::new(t as i64, "rig"),
@@ -187,6 +228,7 @@ impl<'a> Engine<'a> {
         if now >= self.next_joint_ns {
             self.poll_joints()?;
             self.next_joint_ns = (self.next_joint_ns + self.joint_period_ns).max(now);
+            self.extend_spin()?;
             self.check_spin()?;
         }
         if let Some(p) = &self.progress {
@@ -198,19 +240,62 @@ impl<'a> Engine<'a> {
         Ok(())
     }
 
-    /// A steady spin whose encoder rate stays off the commanded rate (by more than 2 % or
-    /// 1 deg/s) for half a second is a fault: a stalled or slipping Z.
+    /// The horizon of bounded spins, s (`motion.spin_horizon_s`).
+    pub fn spin_horizon_s(&self) -> f64 {
+        self.rig.motion.spin_horizon_s
+    }
+
+    /// How often a bounded spin's target moves on: every second, or four times per
+    /// horizon when that is shorter.
+    fn spin_extend_period_ns(&self) -> u64 {
+        ns((self.spin_horizon_s() / 4.0).min(1.0))
+    }
+
+    /// Move the bounded spin's target on when due (from the encoder angle just polled).
+    fn extend_spin(&mut self) -> Result<()> {
+        let Some(lease) = self.spin_lease else {
+            return Ok(());
+        };
+        let t = self.joints.t_ns;
+        if t < lease.next_ns {
+            return Ok(());
+        }
+        let h = self.spin_horizon_s();
+        self.axes
+            .z
+            .extend_spin(lease.cmd_dps, self.joints.angle_deg[2], h)?;
+        let next_ns = t + self.spin_extend_period_ns();
+        self.spin_lease = Some(SpinLease { next_ns, ..lease });
+        Ok(())
+    }
+
+    /// A steady spin whose encoder rate stays off the commanded rate (by more than 3 % or
+    /// 1 deg/s) for half a second is a fault: a stalled or slipping Z. The rate is the
+    /// median of the slopes between the Z polls of the last second that are at least 0.4 s
+    /// apart (Theil-Sen): the jitter of host time stamps on a busy host (a poll answered
+    /// late, a loop that polls less often) moves it little, a stall or a slip moves it all.
     fn check_spin(&mut self) -> Result<()> {
         let Some(cmd) = self.spin_expect_dps else {
             self.spin_off_since_ns = None;
+            self.spin_window.clear();
             return Ok(());
         };
-        let rate = self.joints.rate_dps[2];
-        if (rate - cmd).abs() <= (0.02 * cmd.abs()).max(1.0) {
+        let t = self.joints.t_axis_ns[2];
+        self.spin_window.push_back((t, self.joints.angle_deg[2]));
+        while self
+            .spin_window
+            .front()
+            .is_some_and(|&(t0, _)| t.saturating_sub(t0) > SPIN_WINDOW_NS)
+        {
+            self.spin_window.pop_front();
+        }
+        let Some(rate) = robust_rate(&self.spin_window) else {
+            return Ok(());
+        };
+        if (rate - cmd).abs() <= (0.03 * cmd.abs()).max(1.0) {
             self.spin_off_since_ns = None;
             return Ok(());
         }
-        let t = self.joints.t_ns;
         let since = *self.spin_off_since_ns.get_or_insert(t);
         if t.saturating_sub(since) >= 500_000_000 {
             return Err(Error::Protocol {
@@ -342,9 +427,23 @@ impl<'a> Engine<'a> {
     }
 
     /// Spin Z at `rate_dps` and wait until it runs at the commanded rate; returns the rate
-    /// actually commanded (the drive takes integer rpm).
+    /// actually commanded (the drive takes integer rpm). A non-zero rate is a bounded spin
+    /// (a move to `spin_horizon_s` ahead, extended by the loop); zero is `V0`.
     pub fn spin_up(&mut self, rate_dps: f64) -> Result<f64> {
-        let cmd = self.axes.z.start_spin(rate_dps)?;
+        self.spin_lease = None;
+        let cmd = if rate_dps == 0.0 {
+            self.axes.z.start_spin(0.0)?
+        } else {
+            let from = self.axes.z.position_deg()?;
+            let h = self.spin_horizon_s();
+            let cmd = self.axes.z.start_bounded_spin(rate_dps, from, h)?;
+            let next_ns = self.now()? + self.spin_extend_period_ns();
+            self.spin_lease = (cmd != 0.0).then_some(SpinLease {
+                cmd_dps: cmd,
+                next_ns,
+            });
+            cmd
+        };
         self.streams.spinning = cmd != 0.0;
         let z = &self.rig.axes.z;
         let from = self.joints.rate_dps[2];
@@ -599,11 +698,69 @@ impl<'a> Engine<'a> {
     }
 }
 
+/// Shortest separation of two polls whose slope counts in [`robust_rate`], ns.
+const SPIN_PAIR_NS: u64 = 400_000_000;
+
+/// The median of the slopes between `(t ns, deg)` polls at least [`SPIN_PAIR_NS`] apart,
+/// deg/s; `None` while the polls span less than that.
+fn robust_rate(polls: &VecDeque<(u64, f64)>) -> Option<f64> {
+    let mut rates = Vec::new();
+    for (i, a) in polls.iter().enumerate() {
+        for b in polls.iter().skip(i + 1) {
+            if b.0.saturating_sub(a.0) >= SPIN_PAIR_NS {
+                rates.push((b.1 - a.1) / ((b.0 - a.0) as f64 * 1e-9));
+            }
+        }
+    }
+    if rates.is_empty() {
+        return None;
+    }
+    rates.sort_by(f64::total_cmp);
+    Some(rates[rates.len() / 2])
+}
+
 /// Index of an axis name in `[x, y, z]`.
 pub fn axis_index(name: &str) -> usize {
     match name {
         "x" => 0,
         "y" => 1,
         _ => 2,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn polls(rate: impl Fn(f64) -> f64, late: impl Fn(usize) -> f64) -> VecDeque<(u64, f64)> {
+        // 50 Hz polls over 1 s; the angle integrates `rate`, the stamp comes `late(i)` s late.
+        let mut a = 0.0;
+        (0..=50)
+            .map(|i| {
+                let t = i as f64 * 0.02;
+                if i > 0 {
+                    a += rate(t) * 0.02;
+                }
+                (ns(t + late(i)), a)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_stall_check_rate_ignores_late_stamps_but_not_a_stall() {
+        let steady = polls(|_| 200.0, |_| 0.0);
+        assert!((robust_rate(&steady).unwrap() - 200.0).abs() < 1e-9);
+        // Every fourth answer stamped 60 ms late (a busy host): consecutive polls would
+        // show rates off by up to 300 %.
+        let late = polls(|_| 200.0, |i| if i % 4 == 0 { 0.06 } else { 0.0 });
+        let r = robust_rate(&late).unwrap();
+        assert!((r - 200.0).abs() < 0.03 * 200.0, "{r}");
+        // Stalled for the last 0.6 s of the window: far off.
+        let stalled = polls(|t| if t < 0.4 { 200.0 } else { 0.0 }, |_| 0.0);
+        let r = robust_rate(&stalled).unwrap();
+        assert!(r < 0.5 * 200.0, "{r}");
+        // Too short a span: no verdict yet.
+        let short: VecDeque<(u64, f64)> = steady.iter().take(10).copied().collect();
+        assert!(robust_rate(&short).is_none());
     }
 }
