@@ -175,8 +175,9 @@ fn a_late_answer_after_a_timeout_is_not_taken_for_the_retry() {
 }
 
 #[test]
-fn start_move_is_not_retried() {
-    // LA and NP are confirmed, M never: the driver must not send M twice.
+fn a_lost_m_confirmation_resends_m_but_never_the_target() {
+    // LA and NP are confirmed, M never: M (same loaded target, harmless) is re-sent a
+    // bounded number of times, LA is not.
     let (host, log, _h) = peer(|cmd| {
         if cmd.ends_with('M') {
             Vec::new()
@@ -188,7 +189,107 @@ fn start_move_is_not_retried() {
     let err = l.start_absolute(2, 1000).unwrap_err();
     assert!(matches!(err, Error::Timeout { .. }), "{err:?}");
     let cmds = log.lock().unwrap().clone();
-    assert_eq!(cmds, ["2LA1000", "2NP", "2M"]);
+    assert_eq!(cmds, ["2LA1000", "2NP", "2M", "2M", "2M"]);
+    assert_eq!(l.resyncs(), 2);
+}
+
+#[test]
+fn a_damaged_answer_is_requeried() {
+    // The first POS answer lost a byte into a NUL, the first EN confirmation lost its K.
+    let mut n = 0;
+    let (host, log, _h) = peer(move |cmd| {
+        n += 1;
+        match (cmd, n) {
+            ("2POS", 1) => vec!["1221\u{0}44".into()],
+            ("2POS", _) => vec!["122144".into()],
+            ("2EN", 3) => vec!["O".into()],
+            _ => vec!["OK".into()],
+        }
+    });
+    let mut l = line(host);
+    assert_eq!(l.query_int(2, "POS").unwrap(), 122_144);
+    l.command(2, "EN").unwrap();
+    assert_eq!(
+        log.lock().unwrap().as_slice(),
+        ["2POS", "2POS", "2EN", "2EN"]
+    );
+    assert_eq!(l.resyncs(), 2);
+}
+
+#[test]
+fn a_line_that_only_sends_garbage_is_a_protocol_error_with_escaped_bytes() {
+    let (host, log, _h) = peer(|_| vec!["0\r0".into()]);
+    let mut l = line(host);
+    let err = l.query_int(2, "POS").unwrap_err();
+    let msg = err.to_string();
+    assert!(matches!(err, Error::Protocol { .. }), "{err:?}");
+    assert!(
+        msg.contains("`0\\r0`") && !msg.contains('\r') && msg.contains("2POS"),
+        "{msg}"
+    );
+    assert_eq!(log.lock().unwrap().len(), 3, "1 attempt + 2 retries");
+}
+
+#[test]
+fn a_lost_lr_confirmation_is_checked_with_tpos_not_resent() {
+    // LR is taken but its OK is lost: TPOS shows it, LR is not sent again.
+    let mut target = 500;
+    let (host, log, _h) = peer(move |cmd| {
+        if let Some(d) = cmd.strip_prefix("2LR") {
+            target += d.parse::<i64>().unwrap();
+            return Vec::new();
+        }
+        match cmd {
+            "2TPOS" => vec![target.to_string()],
+            _ => vec!["OK".into()],
+        }
+    });
+    let mut l = line(host);
+    l.command(2, "LR100").unwrap();
+    assert_eq!(log.lock().unwrap().as_slice(), ["2TPOS", "2LR100", "2TPOS"]);
+    // LR never arrives the first time (nothing changes): TPOS says so, LR is re-sent.
+    let mut first = true;
+    let mut target = 0;
+    let (host, log, _h) = peer(move |cmd| {
+        if let Some(d) = cmd.strip_prefix("2LR") {
+            if std::mem::take(&mut first) {
+                return Vec::new();
+            }
+            target += d.parse::<i64>().unwrap();
+            return vec!["OK".into()];
+        }
+        vec![target.to_string()]
+    });
+    let mut l = line(host);
+    l.command(2, "LR-7").unwrap();
+    assert_eq!(
+        log.lock().unwrap().as_slice(),
+        ["2TPOS", "2LR-7", "2TPOS", "2LR-7"]
+    );
+}
+
+#[test]
+fn a_position_that_jumps_at_rest_is_reread() {
+    // At rest the drive reads 1000; one answer lost a digit (`100`).
+    let mut n = 0;
+    let (host, log, _h) = peer(move |_| {
+        n += 1;
+        vec![if n == 2 { "100".into() } else { "1000".into() }]
+    });
+    let mut l = line(host);
+    assert_eq!(l.position(2).unwrap(), 1000);
+    assert_eq!(l.position(2).unwrap(), 1000);
+    assert_eq!(log.lock().unwrap().len(), 3);
+    // Reads that keep disagreeing at rest are an error, not a guess.
+    let mut n = 0;
+    let (host, _log, _h) = peer(move |_| {
+        n += 1;
+        vec![(n * 1000).to_string()]
+    });
+    let mut l = line(host);
+    l.position(2).unwrap();
+    let err = l.position(2).unwrap_err();
+    assert!(err.to_string().contains("disagree"), "{err}");
 }
 
 #[test]

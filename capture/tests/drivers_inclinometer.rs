@@ -130,3 +130,20 @@ fn streaming_reads_and_zero() {
         .unwrap();
     inc.zero().unwrap();
 }
+
+#[test]
+fn damaged_stream_lines_are_rejected_counted_and_kept_escaped() {
+    let (mut inc, mut dev) = device(Box::new(DefaultParser));
+    // The bug report's lines (a dropped byte each), a garbled one, then a good one.
+    dev.write_all(
+        b"X=+00.50 Y=-0001 T=+24.6\r\nX=+00.1 Y=-00.12 T=+24.6\r\nX=+00.50 Y=\x00-00.12 T=+24.6\r\nOK\r\nX=+00.50 Y=-00.12 T=+24.6\r\n",
+    )
+    .unwrap();
+    let r = inc
+        .next_reading(Duration::from_millis(100))
+        .unwrap()
+        .unwrap();
+    assert!(close(r.angle_x_rad, 0.5) && close(r.angle_y_rad, -0.12));
+    assert_eq!(inc.rejected_lines(), 3, "OK is not a rejected line");
+    assert_eq!(inc.last_rejected(), Some("X=+00.50 Y=\\x00-00.12 T=+24.6"));
+}

@@ -4,6 +4,11 @@
 //! on `\n` and a trailing `\r` removed. Reads wait at most until a caller-given deadline,
 //! so every driver call is bounded in time. Bytes that never form a line are bounded too:
 //! a "line" longer than [`MAX_LINE`] is a protocol error (a wrong baud rate looks like this).
+//!
+//! Noisy lines: [`LineIo::discard_partial`] drops an unfinished line (the tail of an answer
+//! whose line end was lost would otherwise be glued to the front of the next answer), and
+//! [`escape`] makes a received line safe to print in an error or FAULT message (control
+//! bytes as `\r`, `\n`, `\t`, `\xNN`).
 
 use std::io::{Read, Write};
 use std::time::{Duration, Instant};
@@ -13,6 +18,29 @@ use crate::error::{Error, Result};
 
 /// Longest accepted line, bytes.
 pub const MAX_LINE: usize = 4096;
+
+/// `text` with control characters escaped (`\r`, `\n`, `\t`, `\\`, `\xNN`; a byte that
+/// was not UTF-8, received as U+FFFD, as `\u{fffd}`), for error messages.
+pub fn escape(text: &str) -> String {
+    use std::fmt::Write as _;
+    let mut out = String::with_capacity(text.len());
+    for c in text.chars() {
+        match c {
+            '\r' => out.push_str("\\r"),
+            '\n' => out.push_str("\\n"),
+            '\t' => out.push_str("\\t"),
+            '\\' => out.push_str("\\\\"),
+            c if c.is_ascii_control() => {
+                let _ = write!(out, "\\x{:02x}", u32::from(c));
+            }
+            c if c.is_ascii() => out.push(c),
+            c => {
+                let _ = write!(out, "\\u{{{:x}}}", u32::from(c));
+            }
+        }
+    }
+    out
+}
 
 /// A transport plus a receive buffer, splitting input into lines.
 pub struct LineIo {
@@ -50,6 +78,23 @@ impl LineIo {
             context: format!("flushing {}", self.device),
             source: e,
         })
+    }
+
+    /// The complete lines already received (without waiting), in order.
+    pub fn buffered_lines(&mut self) -> Vec<String> {
+        std::iter::from_fn(|| self.take_line()).collect()
+    }
+
+    /// Drop an unfinished line at the end of the buffer; returns how many bytes went.
+    pub fn discard_partial(&mut self) -> usize {
+        let keep = self
+            .buf
+            .iter()
+            .rposition(|&b| b == b'\n')
+            .map_or(0, |p| p + 1);
+        let n = self.buf.len() - keep;
+        self.buf.truncate(keep);
+        n
     }
 
     /// Take one complete line from the buffer, if there is one.
@@ -168,5 +213,18 @@ impl LineIo {
         out[..n].copy_from_slice(&self.buf[..n]);
         self.buf.drain(..n);
         Ok(n)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::escape;
+
+    #[test]
+    fn escape_shows_control_bytes() {
+        assert_eq!(escape("0\r0"), "0\\r0");
+        assert_eq!(escape("a\0b\x1b\n\t\\"), "a\\x00b\\x1b\\n\\t\\\\");
+        assert_eq!(escape("12\u{fffd}"), "12\\u{fffd}");
+        assert_eq!(escape("X=+01.23"), "X=+01.23");
     }
 }

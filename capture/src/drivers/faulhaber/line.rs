@@ -4,8 +4,8 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-use super::reply::{DriveStatus, Reply};
-use crate::drivers::line_io::LineIo;
+use super::reply::{DriveStatus, Reply, parse_int};
+use crate::drivers::line_io::{LineIo, escape};
 use crate::drivers::transport::Transport;
 use crate::error::{Error, Result};
 
@@ -80,12 +80,47 @@ pub struct FaulhaberLine {
     pub(super) targets: BTreeMap<u8, i64>,
     /// Notifications that arrived with nothing armed.
     pub(super) stray_notifications: u64,
+    /// Requests re-sent after a timeout or a damaged answer.
+    pub(super) resyncs: u64,
+    /// Last accepted `POS` per node (for the at-rest consistency check).
+    pub(super) last_pos: BTreeMap<u8, i64>,
+    /// Nodes with a move or spin in progress (their `POS` changes between reads).
+    pub(super) moving: BTreeSet<u8>,
 }
 
-/// Requests whose repetition does not change the outcome.
-fn retryable(cmd: &str) -> bool {
-    let upper = cmd.to_ascii_uppercase();
-    !(upper.starts_with("LR") || upper == "M")
+/// `LR<n>`: a relative target, whose repetition would move twice.
+fn is_relative(cmd: &str) -> bool {
+    cmd.get(..2).is_some_and(|p| p.eq_ignore_ascii_case("LR"))
+}
+
+/// What a request waits for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Want {
+    /// `OK`.
+    Ok,
+    /// Any printable value.
+    Value,
+    /// A decimal integer ([`parse_int`]).
+    Int,
+}
+
+/// Why one attempt got no valid answer.
+#[derive(Debug, Clone, PartialEq)]
+enum Miss {
+    /// Nothing within the reply timeout.
+    Timeout,
+    /// A line that is not a valid answer to the request (escaped for messages).
+    Mismatch(String),
+}
+
+impl Want {
+    fn describe(self) -> &'static str {
+        match self {
+            Self::Ok => "`OK`",
+            Self::Value => "a value",
+            Self::Int => "a decimal integer",
+        }
+    }
 }
 
 impl FaulhaberLine {
@@ -106,6 +141,9 @@ impl FaulhaberLine {
             reached_v: BTreeSet::new(),
             targets: BTreeMap::new(),
             stray_notifications: 0,
+            resyncs: 0,
+            last_pos: BTreeMap::new(),
+            moving: BTreeSet::new(),
         }
     }
 
@@ -124,6 +162,11 @@ impl FaulhaberLine {
         self.stray_notifications
     }
 
+    /// Requests re-sent after a timeout or a damaged answer (diagnostics).
+    pub fn resyncs(&self) -> u64 {
+        self.resyncs
+    }
+
     pub(super) fn protocol(&self, message: String) -> Error {
         Error::Protocol {
             device: self.io.device().to_string(),
@@ -139,97 +182,184 @@ impl FaulhaberLine {
         }
     }
 
-    /// Read lines until the line has been quiet for one reply timeout (at most three),
-    /// keeping notifications and dropping anything else: a late answer to a timed-out
-    /// request must not be taken for the answer to its retry.
-    fn drain_stale(&mut self) -> Result<()> {
-        let quiet = self.opts.reply_timeout;
-        let end = Instant::now() + quiet * 3;
+    /// Read lines until the line has been quiet for `quiet` (at most three reply
+    /// timeouts), keeping notifications and dropping anything else: a late or damaged
+    /// answer to a request must not be taken for the answer to its retry.
+    fn drain_stale(&mut self, quiet: Duration) -> Result<()> {
+        let end = Instant::now() + self.opts.reply_timeout * 3;
         loop {
             let now = Instant::now();
             if now >= end {
-                return Ok(());
+                break;
             }
             match self.io.read_line((now + quiet).min(end))? {
-                None => return Ok(()),
+                None => break,
                 Some(line) => {
                     let r = Reply::classify(&line);
                     self.note(&r);
                 }
             }
         }
+        self.io.discard_partial();
+        Ok(())
     }
 
-    /// Send `node` + `cmd` and wait for its answer: `OK` when `want_value` is false, a value
-    /// otherwise. Notifications met on the way are recorded.
-    fn transact(&mut self, node: u8, cmd: &str, want_value: bool) -> Result<String> {
-        if cmd.is_empty() || cmd.chars().any(char::is_whitespace) {
+    /// Before a request: take the lines already received (notifications are kept, stale
+    /// answers dropped) and drop an unfinished line, so the answer read next is this
+    /// request's.
+    fn flush_input(&mut self) {
+        for line in self.io.buffered_lines() {
+            let r = Reply::classify(&line);
+            if matches!(r, Reply::PositionReached | Reply::VelocityReached) {
+                self.note(&r);
+            } else if r != Reply::Empty {
+                tracing::debug!(device = self.device(), line = %escape(&line), "stale line dropped");
+            }
+        }
+        if self.io.discard_partial() > 0 {
+            tracing::debug!(device = self.device(), "unfinished line dropped");
+        }
+    }
+
+    /// One attempt: send `text` and read until a valid answer, a damaged or unexpected
+    /// line ([`Miss::Mismatch`]) or the reply timeout. An error line is an error.
+    fn attempt(&mut self, text: &str, want: Want) -> Result<std::result::Result<String, Miss>> {
+        self.flush_input();
+        self.io.send(format!("{text}\r").as_bytes())?;
+        let deadline = Instant::now() + self.opts.reply_timeout;
+        while let Some(line) = self.io.read_line(deadline)? {
+            let reply = Reply::classify(&line);
+            match (reply, want) {
+                (r @ (Reply::PositionReached | Reply::VelocityReached), _) => self.note(&r),
+                (Reply::Empty, _) => {}
+                (Reply::Ok, Want::Ok) => return Ok(Ok(String::new())),
+                (Reply::Value(v), Want::Value) => return Ok(Ok(v)),
+                (Reply::Value(v), Want::Int) if parse_int(&v).is_some() => return Ok(Ok(v)),
+                (Reply::Error(e), _) => {
+                    return Err(self.protocol(format!(
+                        "command `{text}`: expected {}, drive answered `{e}`",
+                        want.describe()
+                    )));
+                }
+                _ => return Ok(Err(Miss::Mismatch(escape(&line)))),
+            }
+        }
+        Ok(Err(Miss::Timeout))
+    }
+
+    /// The error after every attempt of `text` failed.
+    fn no_answer(&self, text: &str, want: Want, attempts: u32, last: &Miss) -> Error {
+        match last {
+            Miss::Timeout => Error::Timeout {
+                device: self.device().to_string(),
+                what: format!("`{text}` ({attempts} attempt(s))"),
+                timeout_ms: self.opts.reply_timeout.as_millis() as u64,
+            },
+            Miss::Mismatch(got) => {
+                let hint = if want == Want::Ok {
+                    "; is the drive in answer mode 2?"
+                } else {
+                    ""
+                };
+                self.protocol(format!(
+                    "command `{text}`: expected {}, got `{got}` ({attempts} attempt(s), no valid answer; noisy line?{hint})",
+                    want.describe()
+                ))
+            }
+        }
+    }
+
+    /// Send `node` + `cmd` and wait for its answer, resynchronising after a timeout or a
+    /// damaged answer: drain the line until quiet, then re-send (every request but `LR` is
+    /// safe to repeat: queries, settings, `LA`, `M` to the same loaded target), at most
+    /// `retries` times. Notifications met on the way are recorded.
+    fn transact(&mut self, node: u8, cmd: &str, want: Want) -> Result<String> {
+        if cmd.is_empty() || cmd.chars().any(|c| c.is_whitespace() || c.is_control()) {
             return Err(Error::Invalid(format!(
-                "Faulhaber command must be non-empty without whitespace, got {cmd:?}"
+                "Faulhaber command must be non-empty without whitespace, got `{}`",
+                escape(cmd)
             )));
         }
         let text = format!("{node}{cmd}");
-        let attempts = if retryable(cmd) {
-            self.opts.retries + 1
-        } else {
-            1
-        };
+        if is_relative(cmd) {
+            return self.transact_relative(node, cmd, &text);
+        }
+        let attempts = self.opts.retries + 1;
+        let mut last = Miss::Timeout;
         for attempt in 0..attempts {
             if attempt > 0 {
-                tracing::warn!(device = self.device(), command = %text, attempt, "retrying after timeout");
-                self.drain_stale()?;
+                self.resync(&text, &last)?;
             }
-            self.io.send(format!("{text}\r").as_bytes())?;
-            let deadline = Instant::now() + self.opts.reply_timeout;
-            while let Some(line) = self.io.read_line(deadline)? {
-                let reply = Reply::classify(&line);
-                match reply {
-                    Reply::PositionReached | Reply::VelocityReached => self.note(&reply),
-                    Reply::Empty => {}
-                    Reply::Ok if !want_value => return Ok(String::new()),
-                    Reply::Value(v) if want_value => return Ok(v),
-                    Reply::Error(e) => {
-                        return Err(self.protocol(format!(
-                            "command `{text}`: expected {}, drive answered `{e}`",
-                            if want_value { "a value" } else { "OK" }
-                        )));
-                    }
-                    Reply::Ok => {
-                        return Err(
-                            self.protocol(format!("query `{text}`: expected a value, got `OK`"))
-                        );
-                    }
-                    Reply::Value(v) => {
-                        return Err(self.protocol(format!(
-                            "command `{text}`: expected `OK`, got `{v}` (is the drive in answer mode 2?)"
-                        )));
-                    }
-                }
+            match self.attempt(&text, want)? {
+                Ok(v) => return Ok(v),
+                Err(miss) => last = miss,
             }
         }
-        Err(Error::Timeout {
-            device: self.device().to_string(),
-            what: format!("`{text}` ({attempts} attempt(s))"),
-            timeout_ms: self.opts.reply_timeout.as_millis() as u64,
-        })
+        Err(self.no_answer(&text, want, attempts, &last))
+    }
+
+    /// Wait out what is still in flight after `miss`: one reply timeout of quiet after a
+    /// timeout (a late answer), a fifth of it after a damaged answer (its tail).
+    fn resync(&mut self, text: &str, miss: &Miss) -> Result<()> {
+        self.resyncs += 1;
+        let quiet = match miss {
+            Miss::Timeout => self.opts.reply_timeout,
+            Miss::Mismatch(_) => self.opts.reply_timeout / 5,
+        };
+        tracing::warn!(device = self.device(), command = %text, ?miss, "resynchronising and re-sending");
+        self.drain_stale(quiet)
+    }
+
+    /// `LR<n>` is never sent twice blindly: the target (`TPOS`) is read before; when the
+    /// confirmation is lost, `TPOS` tells whether the drive took it (done), did not
+    /// (sent again), or holds something else (an error).
+    fn transact_relative(&mut self, node: u8, cmd: &str, text: &str) -> Result<String> {
+        let delta = cmd.get(2..).and_then(parse_int).ok_or_else(|| {
+            Error::Invalid(format!("`{}`: LR takes a decimal integer", escape(text)))
+        })?;
+        let before = self.target_position(node)?;
+        let attempts = self.opts.retries + 1;
+        let mut last = Miss::Timeout;
+        for attempt in 0..attempts {
+            if attempt > 0 {
+                self.resync(text, &last)?;
+                let now = self.target_position(node)?;
+                if now == before + delta {
+                    return Ok(String::new());
+                }
+                if now != before {
+                    return Err(self.protocol(format!(
+                        "command `{text}`: confirmation lost and the target is {now} counts, neither {before} (not taken) nor {} (taken)",
+                        before + delta
+                    )));
+                }
+            }
+            match self.attempt(text, Want::Ok)? {
+                Ok(v) => return Ok(v),
+                Err(miss) => last = miss,
+            }
+        }
+        Err(self.no_answer(text, Want::Ok, attempts, &last))
     }
 
     /// Send a command that answers `OK` (e.g. `EN`, `LA1000`).
     pub fn command(&mut self, node: u8, cmd: &str) -> Result<()> {
-        self.transact(node, cmd, false).map(|_| ())
+        self.transact(node, cmd, Want::Ok).map(|_| ())
     }
 
     /// Send a query and return its value text (e.g. `POS` -> `"122144"`).
     pub fn query(&mut self, node: u8, cmd: &str) -> Result<String> {
-        self.transact(node, cmd, true)
+        self.transact(node, cmd, Want::Value)
     }
 
-    /// Send a query whose value is a decimal integer.
+    /// Send a query whose value is a decimal integer (strictly: a damaged answer is
+    /// re-queried like a lost one).
     pub fn query_int(&mut self, node: u8, cmd: &str) -> Result<i64> {
-        let v = self.query(node, cmd)?;
-        v.trim().parse::<i64>().map_err(|_| {
+        let v = self.transact(node, cmd, Want::Int)?;
+        parse_int(&v).ok_or_else(|| {
             self.protocol(format!(
-                "query `{node}{cmd}`: expected a decimal integer, got `{v}`"
+                "query `{node}{cmd}`: expected a decimal integer, got `{}`",
+                escape(&v)
             ))
         })
     }
@@ -289,12 +419,45 @@ impl FaulhaberLine {
     pub fn disable(&mut self, node: u8) -> Result<()> {
         self.armed_p.remove(&node);
         self.armed_v.remove(&node);
+        // It may coast: no longer at rest as far as position reads go.
+        self.moving.insert(node);
         self.command(node, "DI")
     }
 
-    /// Actual position, counts.
+    /// Actual position, counts. At rest (no move or spin in progress) the position does
+    /// not jump, so a read that moved by more than `arrival_tolerance_counts` since the
+    /// last one is checked by re-reading ([`Self::confirm_position`]): the protocol has no
+    /// checksum and a lost digit still reads as a number.
     pub fn position(&mut self, node: u8) -> Result<i64> {
-        self.query_int(node, "POS")
+        let v = self.query_int(node, "POS")?;
+        let tol = self.opts.arrival_tolerance_counts;
+        let v = match self.last_pos.get(&node) {
+            Some(&last) if !self.moving.contains(&node) && (v - last).abs() > tol => {
+                self.confirm_position(node, last, v)?
+            }
+            _ => v,
+        };
+        self.last_pos.insert(node, v);
+        Ok(v)
+    }
+
+    /// Re-read `POS` of a node at rest whose read `first` jumped from `last`: a read that
+    /// agrees with `last` or with an earlier read (within the arrival tolerance) is taken;
+    /// after `retries + 1` re-reads that all disagree, a protocol error.
+    fn confirm_position(&mut self, node: u8, last: i64, first: i64) -> Result<i64> {
+        let tol = self.opts.arrival_tolerance_counts;
+        let mut reads = vec![first];
+        for _ in 0..=self.opts.retries {
+            self.resyncs += 1;
+            let v = self.query_int(node, "POS")?;
+            if (v - last).abs() <= tol || reads.iter().any(|r| (v - r).abs() <= tol) {
+                return Ok(v);
+            }
+            reads.push(v);
+        }
+        Err(self.protocol(format!(
+            "node {node}: position reads at rest disagree (last {last} counts, then {reads:?}); noisy line?"
+        )))
     }
 
     /// Target position, counts.
@@ -329,6 +492,7 @@ impl FaulhaberLine {
             None => self.command(node, "HO"),
         }?;
         self.targets.insert(node, counts.unwrap_or(0));
+        self.last_pos.insert(node, counts.unwrap_or(0));
         Ok(())
     }
 
@@ -343,6 +507,7 @@ impl FaulhaberLine {
         self.command(node, "NP")?;
         self.arrived.remove(&node);
         self.armed_p.insert(node, counts);
+        self.moving.insert(node);
         if let Err(e) = self.command(node, "M") {
             self.armed_p.remove(&node);
             return Err(e);
@@ -373,6 +538,7 @@ impl FaulhaberLine {
                 "velocity {rpm} rpm outside the i32 range"
             )));
         }
+        self.moving.insert(node);
         self.command(node, &format!("V{rpm}"))
     }
 }

@@ -1,5 +1,10 @@
 //! Arrival and velocity notifications (`p`, `v`) of a [`FaulhaberLine`]: waiting for
 //! them, resolving which node a notification belongs to, and the polling fallback.
+//!
+//! On a noisy line a `p` or `v` can be lost or damaged (a damaged one is just an
+//! unexpected line): the polling fallback then finds the arrival. A confirmed arrival (or
+//! a spin confirmed stopped) marks the node at rest again for the position check of
+//! `FaulhaberLine::position`.
 
 use std::time::{Duration, Instant};
 
@@ -61,7 +66,9 @@ impl FaulhaberLine {
         loop {
             self.resolve_p()?;
             if self.arrived.remove(&node) {
-                return self.position(node);
+                let pos = self.position(node)?;
+                self.moving.remove(&node);
+                return Ok(pos);
             }
             if !self.armed_p.contains_key(&node) {
                 // Notification already consumed elsewhere or never armed: poll.
@@ -95,6 +102,7 @@ impl FaulhaberLine {
                 || (st.target_reached() && !st.moving())
             {
                 self.armed_p.remove(&node);
+                self.moving.remove(&node);
                 tracing::warn!(
                     device = self.device(),
                     node,
@@ -162,7 +170,11 @@ impl FaulhaberLine {
         loop {
             self.resolve_v()?;
             if self.reached_v.remove(&node) {
-                return self.velocity_rpm(node);
+                let gv = self.velocity_rpm(node)?;
+                if rpm == 0 {
+                    self.moving.remove(&node);
+                }
+                return Ok(gv);
             }
             match self.io.read_line(deadline)? {
                 None => break,
@@ -177,6 +189,9 @@ impl FaulhaberLine {
             let gv = self.velocity_rpm(node)?;
             if (gv - rpm).abs() <= self.opts.velocity_tolerance_rpm {
                 self.armed_v.remove(&node);
+                if rpm == 0 {
+                    self.moving.remove(&node);
+                }
                 return Ok(gv);
             }
             if Instant::now() >= end {

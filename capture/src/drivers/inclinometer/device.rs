@@ -1,10 +1,14 @@
 //! The inclinometer device: single reads, streaming, zeroing.
+//!
+//! Every line that is not a reading (by the strict parser), not `OK` and not empty is
+//! rejected and counted ([`Inclinometer::rejected_lines`]); the last one is kept, escaped,
+//! for the messages ([`Inclinometer::last_rejected`]). A damaged line is never a reading.
 
 use std::time::{Duration, Instant};
 
 use super::InclinometerReading;
 use super::parser::LineParser;
-use crate::drivers::line_io::LineIo;
+use crate::drivers::line_io::{LineIo, escape};
 use crate::drivers::transport::Transport;
 use crate::error::{Error, Result};
 
@@ -15,6 +19,7 @@ pub struct Inclinometer {
     timeout: Duration,
     retries: u32,
     unparsed_lines: u64,
+    last_rejected: Option<String>,
 }
 
 impl Inclinometer {
@@ -32,6 +37,7 @@ impl Inclinometer {
             timeout,
             retries,
             unparsed_lines: 0,
+            last_rejected: None,
         }
     }
 
@@ -40,9 +46,20 @@ impl Inclinometer {
         self.io.device()
     }
 
-    /// Lines that were neither a reading nor an expected answer (diagnostics).
+    /// Lines that were neither a reading nor an expected answer: damaged readings, junk
+    /// (the same count as [`Self::rejected_lines`]).
     pub fn unparsed_lines(&self) -> u64 {
         self.unparsed_lines
+    }
+
+    /// Lines rejected as not matching the device format exactly.
+    pub fn rejected_lines(&self) -> u64 {
+        self.unparsed_lines
+    }
+
+    /// The last rejected line, control bytes escaped.
+    pub fn last_rejected(&self) -> Option<&str> {
+        self.last_rejected.as_deref()
     }
 
     fn timeout_err(&self, what: &str, attempts: u32) -> Error {
@@ -79,7 +96,7 @@ impl Inclinometer {
             if let Some(r) = self.parser.parse(&line) {
                 return Ok(Some(r));
             }
-            let t = line.trim();
+            let t = line.trim_matches(' ');
             if t == "ERR" {
                 return Err(Error::Protocol {
                     device: self.device().to_string(),
@@ -89,11 +106,13 @@ impl Inclinometer {
             // `OK` answers `S<hz>` on some devices (the simulator): not a reading, not junk.
             if !t.is_empty() && t != "OK" {
                 self.unparsed_lines += 1;
+                let shown = escape(&line);
                 tracing::debug!(
                     device = self.device(),
-                    line = t,
-                    "unparsed inclinometer line"
+                    line = shown.as_str(),
+                    "rejected inclinometer line"
                 );
+                self.last_rejected = Some(shown);
             }
         }
         Ok(None)
