@@ -574,3 +574,38 @@ fn spin_sets_velocity_and_waits_for_v() {
     assert!((rate - 249.857).abs() < 1e-3, "{rate}");
     assert_eq!(log.lock().unwrap().as_slice(), ["3NV583", "3V583", "3GV"]);
 }
+
+#[test]
+fn a_moving_position_that_loses_a_digit_is_reread() {
+    // The drive moves (+50 counts per read); the third answer lost a digit.
+    let mut n = 0;
+    let (host, log, _h) = peer(move |cmd| {
+        if !cmd.ends_with("POS") {
+            return vec!["OK".into()];
+        }
+        n += 1;
+        let pos = 120_000 + 50 * n;
+        vec![if n == 3 {
+            (pos / 10).to_string()
+        } else {
+            pos.to_string()
+        }]
+    });
+    let mut l = line(host);
+    l.start_absolute(2, 200_000).unwrap();
+    assert_eq!(l.position(2).unwrap(), 120_050);
+    assert_eq!(l.position(2).unwrap(), 120_100);
+    assert_eq!(
+        l.position(2).unwrap(),
+        120_200,
+        "the damaged 12015 is re-read"
+    );
+    assert_eq!(l.position(2).unwrap(), 120_250);
+    let polls = log
+        .lock()
+        .unwrap()
+        .iter()
+        .filter(|c| c.ends_with("POS"))
+        .count();
+    assert_eq!(polls, 5);
+}

@@ -184,6 +184,7 @@ impl<'a> Engine<'a> {
     pub fn service(&mut self) -> Result<()> {
         let now = self.now()?;
         self.streams.pump(now, &mut self.writer)?;
+        self.streams.sync_line_notes(&mut self.notes);
         if now >= self.next_joint_ns {
             self.poll_joints()?;
             self.next_joint_ns = (self.next_joint_ns + self.joint_period_ns).max(now);

@@ -8,10 +8,32 @@
 //! check repeats up to `motion.max_corrections` times or until every readable axis is
 //! within `motion.tolerance_deg`. Where the inclinometer cannot read at all (beyond its
 //! range, upside down: the 90-degree faces) the encoder is trusted.
+//!
+//! Noisy lines: the driver already rejects lines that do not match the device format.
+//! What is left is screened before the loop uses it ([`screen`]):
+//! - a reading that disagrees with what the encoders predict by more than
+//!   [`plausibility_bound_deg`] (`max(0.5 deg, 25 x motion.tolerance_deg)`) is rejected: the
+//!   loop corrects errors of a few tolerances, so a settled reading that far from the
+//!   encoders is a line fault (a lost sign, a digit garbled into another digit), not the
+//!   rig. The check starts once the encoder zero is established (from the second pose on:
+//!   the first pose, normally the first home, is where the zero is set);
+//! - a reading farther than [`spread_bound_deg`] (`2 x motion.tolerance_deg`) from the
+//!   per-axis median of its window is rejected (a smaller garbled digit);
+//! - at a pose where the loop can read, an axis reading `OVR` is rejected.
+//!
+//! Rejected readings are counted on the inclinometer (summary note) and announced in a
+//! `NOTE` session event per pose. When a window of `3 n + 10` readings does not hold `n`
+//! plausible ones, or readings stop arriving, the run stops with a FAULT naming the
+//! inclinometer. A pose the loop can read that is still not within tolerance after
+//! `motion.max_corrections` corrections is a FAULT as well (except the first home, whose
+//! residual becomes the encoder zero): never a silently bad pose.
+
+use imurig_schemas::EventKind;
 
 use super::engine::Engine;
+use crate::config::RigConfig;
 use crate::drivers::inclinometer::InclinometerReading;
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::plan::kinematics::expected_inclinometer_deg;
 
 /// What the recorder achieved at one pose.
@@ -142,19 +164,189 @@ pub fn readable(expected: [Option<f64>; 2], range_deg: f64) -> bool {
     up_z2 > 0.0 && up_z2.sqrt().acos().to_degrees() <= range_deg
 }
 
-/// Average `n` fresh readings of the loop inclinometer (waiting for them while logging).
-fn read_loop(e: &mut Engine<'_>, n: usize) -> Result<[Option<f64>; 2]> {
+/// Largest disagreement (deg, per axis) between a settled loop reading and the reading
+/// the encoders predict: `max(0.5, 25 x motion.tolerance_deg)`.
+pub fn plausibility_bound_deg(rig: &RigConfig) -> f64 {
+    (25.0 * rig.motion.tolerance_deg).max(0.5)
+}
+
+/// Largest distance (deg, per axis) of a reading from the median of its window:
+/// `2 x motion.tolerance_deg`.
+pub fn spread_bound_deg(rig: &RigConfig) -> f64 {
+    2.0 * rig.motion.tolerance_deg
+}
+
+/// How the readings of one window are screened.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Screen {
+    /// The reading the encoders predict (None: no encoder check yet).
+    pub predicted: Option<[Option<f64>; 2]>,
+    /// Bound against the prediction, deg.
+    pub bound_deg: f64,
+    /// Bound against the window median, deg.
+    pub spread_deg: f64,
+    /// Both axes must read (a pose where the loop uses the inclinometer).
+    pub need_both: bool,
+}
+
+fn median(mut v: Vec<f64>) -> Option<f64> {
+    if v.is_empty() {
+        return None;
+    }
+    v.sort_by(f64::total_cmp);
+    let m = v.len() / 2;
+    Some(if v.len() % 2 == 1 {
+        v[m]
+    } else {
+        0.5 * (v[m - 1] + v[m])
+    })
+}
+
+fn axis_deg(r: &InclinometerReading, i: usize) -> Option<f64> {
+    match i {
+        0 => r.x_valid.then(|| r.angle_x_rad.to_degrees()),
+        _ => r.y_valid.then(|| r.angle_y_rad.to_degrees()),
+    }
+}
+
+/// The readings of `window` that pass `screen`, and how many were rejected.
+pub fn screen(
+    window: &[InclinometerReading],
+    screen: &Screen,
+) -> (Vec<InclinometerReading>, usize) {
+    let near_prediction = |r: &InclinometerReading| {
+        (0..2).all(
+            |i| match (axis_deg(r, i), screen.predicted.and_then(|p| p[i])) {
+                (None, _) => !screen.need_both,
+                (Some(v), Some(p)) => (v - p).abs() <= screen.bound_deg,
+                (Some(_), None) => true,
+            },
+        )
+    };
+    let first: Vec<&InclinometerReading> = window.iter().filter(|r| near_prediction(r)).collect();
+    let med = [0, 1].map(|i| median(first.iter().filter_map(|r| axis_deg(r, i)).collect()));
+    let kept: Vec<InclinometerReading> = first
+        .into_iter()
+        .filter(|r| {
+            (0..2).all(|i| match (axis_deg(r, i), med[i]) {
+                (Some(v), Some(m)) => (v - m).abs() <= screen.spread_deg,
+                _ => true,
+            })
+        })
+        .cloned()
+        .collect();
+    let rejected = window.len() - kept.len();
+    (kept, rejected)
+}
+
+/// The loop inclinometer's name, for messages.
+fn loop_device(e: &Engine<'_>) -> String {
+    e.rig
+        .loop_inclinometer()
+        .map_or_else(|| "loop".to_string(), |(n, _)| n.to_string())
+}
+
+/// The FAULT when the loop inclinometer does not deliver: names the device and says what
+/// its line did.
+fn starved(e: &mut Engine<'_>, pose: &str, detail: &str) -> Error {
+    let name = loop_device(e);
+    let (lines, last) = e.streams.loop_stream().map_or((0, None), |s| {
+        (
+            s.device.rejected_lines(),
+            s.device.last_rejected().map(str::to_string),
+        )
+    });
+    let last = last.map_or_else(String::new, |l| format!(", last `{l}`"));
+    Error::Protocol {
+        device: format!("{name} inclinometer"),
+        message: format!(
+            "pose {pose}: {detail}; {lines} damaged line(s) rejected so far{last} (noisy or lost line?)"
+        ),
+    }
+}
+
+/// Average `n` plausible fresh readings of the loop inclinometer (waiting for them while
+/// logging); returns the mean and the number of readings rejected on the way.
+fn read_loop(
+    e: &mut Engine<'_>,
+    pose: &str,
+    n: usize,
+    sc: &Screen,
+) -> Result<([Option<f64>; 2], usize)> {
     let since = e.now()?;
     let hz = e
         .rig
         .loop_inclinometer()
         .map_or(10.0, |(_, c)| f64::from(c.stream_hz.max(1)));
-    let timeout = n as f64 / hz * 3.0 + 2.0;
-    e.wait_until("fork inclinometer readings", timeout, |s| {
-        s.streams.loop_readings_since(since).len() >= n
-    })?;
-    let r = e.streams.loop_readings_since(since);
-    Ok(mean_deg(&r[..n.min(r.len())]))
+    let limit = 3 * n + 10;
+    let mut need = n;
+    loop {
+        let have = e.streams.loop_readings_since(since).len();
+        let timeout = (need - have.min(need)) as f64 / hz * 3.0 + 2.0;
+        let what = format!("{} inclinometer readings", loop_device(e));
+        let waited = e.wait_until(&what, timeout, |s| {
+            s.streams.loop_readings_since(since).len() >= need
+        });
+        if let Err(Error::Timeout { .. }) = waited {
+            let got = e.streams.loop_readings_since(since).len();
+            let detail = format!("expected {need} readings within {timeout:.1} s, got {got}");
+            return Err(starved(e, pose, &detail));
+        }
+        waited?;
+        let window = e.streams.loop_readings_since(since);
+        let (kept, rejected) = screen(&window, sc);
+        if kept.len() >= n || window.len() >= limit {
+            if let Some(s) = e.streams.loop_stream() {
+                s.device.note_implausible(rejected as u64);
+            }
+        }
+        if kept.len() >= n {
+            return Ok((mean_deg(&kept), rejected));
+        }
+        if window.len() >= limit {
+            let detail = format!(
+                "only {} of {} readings plausible (within {:.2} deg of the encoders' prediction and {:.3} deg of each other), {n} needed",
+                kept.len(),
+                window.len(),
+                sc.bound_deg,
+                sc.spread_deg
+            );
+            return Err(starved(e, pose, &detail));
+        }
+        need = window.len() + (n - kept.len());
+    }
+}
+
+/// The screen for a window read now: predicted from the encoders once the zero is set.
+fn screen_now(e: &Engine<'_>, loop_name: &str, readable: bool) -> Screen {
+    let homed = !e.poses.is_empty();
+    let enc = e.joints.angle_deg;
+    Screen {
+        predicted: homed
+            .then(|| expected_inclinometer_deg(e.rig, loop_name, enc[0], enc[1]))
+            .flatten(),
+        bound_deg: plausibility_bound_deg(e.rig),
+        spread_deg: spread_bound_deg(e.rig),
+        need_both: readable,
+    }
+}
+
+/// A `NOTE` event (and a log line) when readings were rejected at a pose.
+fn note_rejections(e: &mut Engine<'_>, pose: &str, rejected: usize) -> Result<()> {
+    if rejected == 0 {
+        return Ok(());
+    }
+    let name = loop_device(e);
+    let msg = format!(
+        "pose {pose}: {rejected} {name} inclinometer reading(s) rejected as implausible (bound {:.2} deg from the encoders, {:.3} deg from the window median)",
+        plausibility_bound_deg(e.rig),
+        spread_bound_deg(e.rig)
+    );
+    tracing::warn!("{msg}");
+    e.event(EventKind::Note, |ev| {
+        ev.pose_name = pose.to_string();
+        ev.message = msg;
+    })
 }
 
 /// Move to a pose, settle, and close the loop on the inclinometer where it can read.
@@ -190,16 +382,20 @@ pub fn go_to_pose(
         within_tolerance: true,
         residual_deg: None,
     };
-    if loop_name.is_none() {
+    let Some(loop_name) = loop_name else {
         return Ok(result);
-    }
+    };
     if !readable {
         // Recorded for the file, but not compared: the encoder is trusted here.
         result.expected_incl_deg = [None, None];
     }
+    let first_pose = e.poses.is_empty();
     let (mut cx, mut cy) = (x_deg, y_deg);
+    let mut rejected = 0;
     loop {
-        let m = read_loop(e, n_avg)?;
+        let sc = screen_now(e, &loop_name, readable);
+        let (m, r) = read_loop(e, name, n_avg, &sc)?;
+        rejected += r;
         result.inclinometer_deg = m;
         if !readable {
             break;
@@ -208,11 +404,8 @@ pub fn go_to_pose(
         result.within_tolerance = err.iter().flatten().all(|v| v.abs() <= tol);
         let rig = e.rig;
         let ln = loop_name.clone();
-        let exp = move |x: f64, y: f64| {
-            ln.as_deref()
-                .and_then(|n| expected_inclinometer_deg(rig, n, x, y))
-                .unwrap_or([None, None])
-        };
+        let exp =
+            move |x: f64, y: f64| expected_inclinometer_deg(rig, &ln, x, y).unwrap_or([None, None]);
         let step = correction(exp, x_deg, y_deg, err);
         result.residual_deg = step;
         if result.within_tolerance || result.corrections >= e.rig.motion.max_corrections {
@@ -228,7 +421,14 @@ pub fn go_to_pose(
         result.corrections += 1;
     }
     result.encoder_deg = [e.joints.angle_deg[0], e.joints.angle_deg[1]];
+    note_rejections(e, name, rejected)?;
     if readable && !result.within_tolerance {
+        if !first_pose {
+            return Err(Error::Protocol {
+                device: format!("{loop_name} inclinometer"),
+                message: format!("pose {name}: {} (tolerance {tol} deg)", result.describe()),
+            });
+        }
         e.notes.push(format!("pose {name}: {}", result.describe()));
     }
     Ok(result)

@@ -6,6 +6,11 @@
 //! `poll_timeout`, so one pump costs a few milliseconds per device. Each IMU sample becomes a
 //! `sensor_msgs/Imu` on `/imu/<id>` with the MCAP sequence = the device sequence number and
 //! the header stamp = the device clock; the log time is the loop's receive time.
+//!
+//! Inclinometer lines that do not match the device format exactly are rejected by the
+//! driver (never logged as readings); the loop inclinometer's readings are screened for
+//! plausibility where the positioning loop consumes them (`positioning`). Both counts are
+//! kept per inclinometer and reported in the summary notes ([`Streams::sync_line_notes`]).
 
 use std::collections::VecDeque;
 use std::sync::{Arc, Mutex};
@@ -23,6 +28,10 @@ use crate::error::Result;
 
 use super::clock::SessionClock;
 use super::imu_reader::ImuReader;
+
+/// Loop-inclinometer readings kept for the positioning loop (more than it asks for at
+/// once, rejected readings included: `3 n + 10` with n = 20 at the first home).
+pub const LOOP_READINGS_KEPT: usize = 128;
 
 /// Counters of one IMU stream.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -187,7 +196,7 @@ impl Streams {
                 s.readings += 1;
                 if self.loop_name.as_deref() == Some(s.name.as_str()) {
                     self.loop_readings.push_back((now_ns, r.clone()));
-                    while self.loop_readings.len() > 64 {
+                    while self.loop_readings.len() > LOOP_READINGS_KEPT {
                         self.loop_readings.pop_front();
                     }
                 }
@@ -219,6 +228,34 @@ impl Streams {
             w.write_serial(t, &msg)?;
         }
         Ok(())
+    }
+
+    /// The stream of the loop inclinometer.
+    pub fn loop_stream(&mut self) -> Option<&mut InclStream> {
+        let name = self.loop_name.as_deref()?;
+        self.inclinometers.iter_mut().find(|s| s.name == name)
+    }
+
+    /// Keep one summary note per inclinometer with rejected lines or readings up to date
+    /// (replaced in `notes` when its counts change; nothing to do otherwise).
+    pub fn sync_line_notes(&mut self, notes: &mut Vec<String>) {
+        for s in &mut self.inclinometers {
+            if !s.device.take_counts_changed() {
+                continue;
+            }
+            let note = super::summary::inclinometer_line_note(
+                &s.name,
+                s.readings,
+                s.device.rejected_lines(),
+                s.device.implausible_readings(),
+                s.device.last_rejected(),
+            );
+            let prefix = super::summary::inclinometer_note_prefix(&s.name);
+            match notes.iter_mut().find(|n| n.starts_with(&prefix)) {
+                Some(n) => *n = note,
+                None => notes.push(note),
+            }
+        }
     }
 
     /// The loop inclinometer readings logged at or after `since_ns`.

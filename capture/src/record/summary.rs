@@ -2,6 +2,11 @@
 //! achieved poses (target versus encoder versus inclinometer), the quick fit per sensor with
 //! its residuals, and warnings (saturation during a spin, a base that is not level, an IMU
 //! that stopped, data lost).
+//!
+//! Line faults on the inclinometers (lines rejected as damaged, readings rejected as
+//! implausible) are counted per inclinometer and shown as one note each
+//! ([`inclinometer_line_note`]); a line so noisy that the positioning loop cannot get valid
+//! readings is a FAULT, not a note.
 
 use std::fmt::Write as _;
 
@@ -94,6 +99,28 @@ pub struct Summary {
     pub warnings: Vec<String>,
     /// The fault that ended the run.
     pub fault: Option<String>,
+}
+
+/// The start of the note of inclinometer `name` (to find and replace it).
+pub fn inclinometer_note_prefix(name: &str) -> String {
+    format!("inclinometer {name}: line faults: ")
+}
+
+/// The summary note of inclinometer `name`: readings logged, lines rejected as not
+/// matching the device format (with the last one, escaped), readings rejected as
+/// implausible against the encoders.
+pub fn inclinometer_line_note(
+    name: &str,
+    readings: u64,
+    rejected_lines: u64,
+    implausible: u64,
+    last_rejected: Option<&str>,
+) -> String {
+    let last = last_rejected.map_or_else(String::new, |l| format!(" (last `{l}`)"));
+    format!(
+        "{}{rejected_lines} damaged line(s) rejected{last}, {implausible} implausible reading(s) rejected; {readings} readings logged",
+        inclinometer_note_prefix(name)
+    )
 }
 
 fn opt(v: Option<f64>, prec: usize) -> String {

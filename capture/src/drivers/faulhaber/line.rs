@@ -93,6 +93,21 @@ fn is_relative(cmd: &str) -> bool {
     cmd.get(..2).is_some_and(|p| p.eq_ignore_ascii_case("LR"))
 }
 
+/// Two re-reads of a moving drive agree within this many arrival tolerances (2000 counts
+/// with the default 10: X/Y at full speed move about 1000 counts in a 20 ms round trip).
+const MOVING_SLACK_TOL: i64 = 200;
+
+/// Whether a moving drive's read `b` is plausible after `a`: within `slack`, or the same
+/// sign with a magnitude ratio in [0.6, 1/0.6]. Dropping one digit from a number of two or
+/// more digits leaves at most half its magnitude; dropping its sign flips it.
+fn moved_plausibly(a: i64, b: i64, slack: i64) -> bool {
+    if (a - b).abs() <= slack {
+        return true;
+    }
+    let (fa, fb) = (a as f64, b as f64);
+    a.signum() == b.signum() && (0.6..=1.0 / 0.6).contains(&(fb / fa))
+}
+
 /// What a request waits for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Want {
@@ -424,39 +439,69 @@ impl FaulhaberLine {
         self.command(node, "DI")
     }
 
-    /// Actual position, counts. At rest (no move or spin in progress) the position does
-    /// not jump, so a read that moved by more than `arrival_tolerance_counts` since the
-    /// last one is checked by re-reading ([`Self::confirm_position`]): the protocol has no
-    /// checksum and a lost digit still reads as a number.
+    /// Actual position, counts, guarded against answers damaged into another number
+    /// (the protocol has no checksum; a lost digit still reads as a number):
+    /// - at rest (no move or spin in progress) the position does not jump, so a read more
+    ///   than `arrival_tolerance_counts` from the last one is re-read;
+    /// - while moving, a read that moved implausibly since the last one
+    ///   ([`moved_plausibly`]: a lost digit or sign) is re-read.
+    ///
+    /// A re-read that is plausible against the last position, or that agrees closely with
+    /// an earlier re-read (a real jump, e.g. after a long gap between reads), is taken;
+    /// after `retries + 1` re-reads that all disagree, a protocol error.
     pub fn position(&mut self, node: u8) -> Result<i64> {
         let v = self.query_int(node, "POS")?;
         let tol = self.opts.arrival_tolerance_counts;
-        let v = match self.last_pos.get(&node) {
-            Some(&last) if !self.moving.contains(&node) && (v - last).abs() > tol => {
-                self.confirm_position(node, last, v)?
+        let v = match self.last_pos.get(&node).copied() {
+            Some(last) if self.moving.contains(&node) => {
+                let slack = tol * MOVING_SLACK_TOL;
+                if moved_plausibly(last, v, slack) {
+                    v
+                } else {
+                    self.confirm_position(
+                        node,
+                        v,
+                        |r| moved_plausibly(last, r, slack),
+                        |a, b| {
+                            let d = (a - b).abs();
+                            d <= slack && d <= (10 * tol).max(a.abs().max(b.abs()) / 20)
+                        },
+                    )?
+                }
             }
+            Some(last) if (v - last).abs() > tol => self.confirm_position(
+                node,
+                v,
+                |r| (r - last).abs() <= tol,
+                |a, b| (a - b).abs() <= tol,
+            )?,
             _ => v,
         };
         self.last_pos.insert(node, v);
         Ok(v)
     }
 
-    /// Re-read `POS` of a node at rest whose read `first` jumped from `last`: a read that
-    /// agrees with `last` or with an earlier read (within the arrival tolerance) is taken;
-    /// after `retries + 1` re-reads that all disagree, a protocol error.
-    fn confirm_position(&mut self, node: u8, last: i64, first: i64) -> Result<i64> {
-        let tol = self.opts.arrival_tolerance_counts;
+    /// Re-read `POS` after the suspicious read `first`: a read `ok` by itself, or
+    /// `agree`ing with an earlier read, is taken.
+    fn confirm_position(
+        &mut self,
+        node: u8,
+        first: i64,
+        ok: impl Fn(i64) -> bool,
+        agree: impl Fn(i64, i64) -> bool,
+    ) -> Result<i64> {
         let mut reads = vec![first];
         for _ in 0..=self.opts.retries {
             self.resyncs += 1;
             let v = self.query_int(node, "POS")?;
-            if (v - last).abs() <= tol || reads.iter().any(|r| (v - r).abs() <= tol) {
+            if ok(v) || reads.iter().any(|&r| agree(v, r)) {
                 return Ok(v);
             }
             reads.push(v);
         }
+        let last = self.last_pos.get(&node).copied().unwrap_or_default();
         Err(self.protocol(format!(
-            "node {node}: position reads at rest disagree (last {last} counts, then {reads:?}); noisy line?"
+            "node {node}: position reads disagree (last {last} counts, then {reads:?}); noisy line?"
         )))
     }
 

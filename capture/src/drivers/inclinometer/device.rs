@@ -20,6 +20,8 @@ pub struct Inclinometer {
     retries: u32,
     unparsed_lines: u64,
     last_rejected: Option<String>,
+    implausible: u64,
+    counts_changed: bool,
 }
 
 impl Inclinometer {
@@ -38,6 +40,8 @@ impl Inclinometer {
             retries,
             unparsed_lines: 0,
             last_rejected: None,
+            implausible: 0,
+            counts_changed: false,
         }
     }
 
@@ -55,6 +59,25 @@ impl Inclinometer {
     /// Lines rejected as not matching the device format exactly.
     pub fn rejected_lines(&self) -> u64 {
         self.unparsed_lines
+    }
+
+    /// Count `n` readings that parsed but that the consumer rejected as implausible (the
+    /// recorder's check against the encoders, `record::positioning`).
+    pub fn note_implausible(&mut self, n: u64) {
+        if n > 0 {
+            self.implausible += n;
+            self.counts_changed = true;
+        }
+    }
+
+    /// Readings rejected as implausible by the consumer ([`Self::note_implausible`]).
+    pub fn implausible_readings(&self) -> u64 {
+        self.implausible
+    }
+
+    /// True once after any rejection count changed (for reporting only on change).
+    pub fn take_counts_changed(&mut self) -> bool {
+        std::mem::take(&mut self.counts_changed)
     }
 
     /// The last rejected line, control bytes escaped.
@@ -106,6 +129,7 @@ impl Inclinometer {
             // `OK` answers `S<hz>` on some devices (the simulator): not a reading, not junk.
             if !t.is_empty() && t != "OK" {
                 self.unparsed_lines += 1;
+                self.counts_changed = true;
                 let shown = escape(&line);
                 tracing::debug!(
                     device = self.device(),

@@ -1,0 +1,383 @@
+//! Noisy lines: the real recorder on the simulated rig (fast mode) with bytes lost, garbled
+//! or delayed on every line (drives, inclinometers, IMUs). Over many seeds, each session
+//! either completes with every pose within the positioning tolerance, judged by the
+//! simulator's TRUE gimbal angles (not by what the recorder says), or stops with a FAULT
+//! that names the line. Zero silent bad poses.
+//!
+//! How a pose is judged: a watcher thread samples the simulator's true joint angles while
+//! the recorder runs; every sample inside a `STATIC_BEGIN`..`STATIC_END` window is compared
+//! with the ideal joint angles of that pose, i.e. the angles at which the simulator's
+//! noise-free fork inclinometer (its true zero offset included, computed from the true
+//! gimbal chain: base tilt, axis non-orthogonality) reads what the recorder expects at the
+//! target. The last pose is also checked after the run, on the rig at rest (X and Y stay
+//! where they stopped), which does not depend on the watcher's timing.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+use imurig_capture::cli::SIM_RIG_TOML;
+use imurig_capture::config::RigConfig;
+use imurig_capture::plan::Plan;
+use imurig_capture::plan::kinematics::expected_inclinometer_deg;
+use imurig_capture::record::{RecordOptions, RecordOutcome, RigSource, record};
+use imurig_capture::sim::SimHandle;
+use imurig_capture::sim::gimbal::{GimbalChain, JointState, inclinometer_angles_deg};
+use imurig_schemas::{EventKind, SessionEvent, SessionReader, topics};
+use nalgebra::Vector3;
+
+/// Home, a short spin (the Z line), two tilted poses the fork inclinometer can read.
+const PLAN: &str = r#"
+name = "noisy-lines"
+dwell_s = 2.0
+[[poses]]
+name = "Z+"
+x_deg = 0.0
+y_deg = 0.0
+spins = [{ rate_dps = 100.0, both_directions = false, dwell_s = 2.0 }]
+[[poses]]
+name = "tilt-a"
+x_deg = 30.0
+y_deg = -20.0
+spins = []
+[[poses]]
+name = "tilt-b"
+x_deg = -40.0
+y_deg = 35.0
+spins = []
+"#;
+
+/// Lines whose name a FAULT must carry (rig-file device names).
+const LINES: [&str; 8] = [
+    "drives_xy",
+    "drive_z",
+    "fork",
+    "base",
+    "exls3-a",
+    "exls3-b",
+    "wavetrack1",
+    "phone",
+];
+
+/// One static window, judged on the simulator's truth.
+#[derive(Debug, Clone)]
+struct PoseCheck {
+    name: String,
+    /// Largest |true - ideal| over X and Y and over the samples, degrees.
+    max_err_deg: f64,
+    samples: usize,
+}
+
+#[derive(Debug)]
+struct SeedResult {
+    seed: u64,
+    fault: Option<String>,
+    poses: Vec<PoseCheck>,
+    /// The final pose on the rig at rest after the run (completed runs only).
+    final_err_deg: Option<f64>,
+    wall_s: f64,
+}
+
+/// The simulator's truth needed to judge a pose.
+struct Truth {
+    chain: GimbalChain,
+    offset_deg: [f64; 2],
+    range_deg: f64,
+}
+
+impl Truth {
+    fn new(sim: &SimHandle) -> Self {
+        let rig = sim.lock().unwrap();
+        Self {
+            chain: GimbalChain::new(rig.config()),
+            offset_deg: rig.truth().rig.inclinometer_offsets_deg["fork"],
+            range_deg: rig.config().inclinometer.range_deg,
+        }
+    }
+
+    /// Noise-free fork reading at true joint angles `j` (degrees).
+    fn reading(&self, j: [f64; 3]) -> [f64; 2] {
+        let js = JointState {
+            angle_rad: j.map(f64::to_radians),
+            ..JointState::default()
+        };
+        let up = self.chain.world_from_fork(&js).inverse() * Vector3::z();
+        let a = inclinometer_angles_deg(&up, self.range_deg);
+        [0, 1].map(|i| a[i].expect("test poses are readable") + self.offset_deg[i])
+    }
+
+    /// The true X, Y at which the fork reads `want` (Newton from `j`), degrees.
+    fn ideal(&self, j: [f64; 3], want: [f64; 2]) -> [f64; 2] {
+        let (mut x, mut y) = (j[0], j[1]);
+        for _ in 0..8 {
+            let f = |x: f64, y: f64| {
+                let r = self.reading([x, y, j[2]]);
+                [r[0] - want[0], r[1] - want[1]]
+            };
+            let h = 1e-3;
+            let f0 = f(x, y);
+            let fx = f(x + h, y);
+            let fy = f(x, y + h);
+            let a = [(fx[0] - f0[0]) / h, (fy[0] - f0[0]) / h];
+            let b = [(fx[1] - f0[1]) / h, (fy[1] - f0[1]) / h];
+            let det = a[0] * b[1] - a[1] * b[0];
+            x -= (f0[0] * b[1] - a[1] * f0[1]) / det;
+            y -= (a[0] * f0[1] - f0[0] * b[0]) / det;
+        }
+        [x, y]
+    }
+
+    /// Largest |true - ideal| of X and Y at true joints `j` for pose target `t`.
+    fn error_deg(&self, rig: &RigConfig, j: [f64; 3], t: [f64; 2]) -> f64 {
+        let e = expected_inclinometer_deg(rig, "fork", t[0], t[1]).unwrap();
+        let want = [e[0].unwrap(), e[1].unwrap()];
+        let ideal = self.ideal(j, want);
+        (j[0] - ideal[0]).abs().max((j[1] - ideal[1]).abs())
+    }
+}
+
+fn rig_with(faults: &str) -> RigConfig {
+    let text = format!("{SIM_RIG_TOML}\n[sim.faults]\n{faults}\n");
+    RigConfig::from_toml_str(&text, "sim-noisy.toml").unwrap()
+}
+
+/// Sample (virtual time, true joint angles) until `done`.
+fn watch(sim: SimHandle, done: Arc<AtomicBool>) -> Vec<(u64, [f64; 3])> {
+    let mut out: Vec<(u64, [f64; 3])> = Vec::new();
+    while !done.load(Ordering::Relaxed) {
+        {
+            let rig = sim.lock().unwrap();
+            let t = rig.now_ns();
+            if out.last().is_none_or(|(l, _)| *l != t) {
+                out.push((t, rig.joint_angles_deg()));
+            }
+        }
+        std::thread::sleep(Duration::from_micros(200));
+    }
+    out
+}
+
+fn events(path: &std::path::Path) -> Vec<SessionEvent> {
+    let mut r = SessionReader::open(path).unwrap();
+    assert!(r.truncated().is_none(), "{:?}", r.truncated());
+    let mut ev = Vec::new();
+    while let Some(m) = r.next_message().unwrap() {
+        if m.topic() == topics::SESSION_EVENTS {
+            ev.push(m.decode::<SessionEvent>().unwrap());
+        }
+    }
+    ev
+}
+
+/// Target X, Y of the last `POSE_REACHED` named `pose` before `t_ns`.
+fn target_of(ev: &[SessionEvent], rig: &RigConfig, pose: &str, t_ns: i64) -> Option<[f64; 2]> {
+    let e = ev
+        .iter()
+        .filter(|e| e.kind == EventKind::PoseReached && e.pose_name == pose)
+        .rfind(|e| e.stamp.as_ns() <= t_ns)?;
+    let ix = rig.chain.order.iter().position(|n| n == "x")?;
+    let iy = rig.chain.order.iter().position(|n| n == "y")?;
+    Some([
+        e.target_angles_rad[ix].to_degrees(),
+        e.target_angles_rad[iy].to_degrees(),
+    ])
+}
+
+fn judge(
+    rig: &RigConfig,
+    truth: &Truth,
+    ev: &[SessionEvent],
+    samples: &[(u64, [f64; 3])],
+) -> Vec<PoseCheck> {
+    let mut out = Vec::new();
+    for (i, b) in ev.iter().enumerate() {
+        if b.kind != EventKind::StaticBegin {
+            continue;
+        }
+        let Some(end) = ev[i..].iter().find(|e| e.kind == EventKind::StaticEnd) else {
+            continue;
+        };
+        let (t0, t1) = (b.stamp.as_ns(), end.stamp.as_ns());
+        let target = target_of(ev, rig, &b.pose_name, t0).expect("a pose before a static");
+        let inside: Vec<&(u64, [f64; 3])> = samples
+            .iter()
+            .filter(|(t, _)| (t0..=t1).contains(&(*t as i64)))
+            .collect();
+        let max_err_deg = inside
+            .iter()
+            .map(|(_, j)| truth.error_deg(rig, *j, target))
+            .fold(0.0, f64::max);
+        out.push(PoseCheck {
+            name: b.pose_name.clone(),
+            max_err_deg,
+            samples: inside.len(),
+        });
+    }
+    out
+}
+
+fn run_seed(rig: &RigConfig, plan: &Plan, seed: u64) -> SeedResult {
+    let wall = Instant::now();
+    let sim = SimHandle::from_rig(rig, seed).unwrap();
+    let truth = Truth::new(&sim);
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("noisy.mcap");
+    let mut opts = RecordOptions::new(&out, "noisy-lines");
+    opts.progress = false;
+    opts.quick_fit = false;
+    opts.start_unix_s = Some(1_700_000_000);
+    let done = Arc::new(AtomicBool::new(false));
+    let watcher = {
+        let (sim, done) = (sim.clone(), done.clone());
+        std::thread::spawn(move || watch(sim, done))
+    };
+    let outcome: RecordOutcome = record(
+        rig,
+        plan,
+        RigSource::Sim {
+            handle: sim.clone(),
+            realtime: false,
+        },
+        &opts,
+    )
+    .unwrap();
+    done.store(true, Ordering::Relaxed);
+    let samples = watcher.join().unwrap();
+    let ev = events(&out);
+    let poses = judge(rig, &truth, &ev, &samples);
+    let final_err_deg = outcome.fault.is_none().then(|| {
+        let last = ev
+            .iter()
+            .rfind(|e| e.kind == EventKind::PoseReached)
+            .expect("a completed run reached its poses");
+        let target = target_of(&ev, rig, &last.pose_name, i64::MAX).unwrap();
+        let j = sim.lock().unwrap().joint_angles_deg();
+        truth.error_deg(rig, j, target)
+    });
+    if let Some(f) = &outcome.fault {
+        let faults: Vec<&SessionEvent> = ev.iter().filter(|e| e.kind == EventKind::Fault).collect();
+        assert_eq!(faults.len(), 1, "seed {seed}: one FAULT event");
+        assert_eq!(&faults[0].message, f, "seed {seed}");
+    }
+    SeedResult {
+        seed,
+        fault: outcome.fault,
+        poses,
+        final_err_deg,
+        wall_s: wall.elapsed().as_secs_f64(),
+    }
+}
+
+/// Run `seeds` with `faults` on a few threads.
+fn run_case(faults: &str, seeds: std::ops::Range<u64>) -> Vec<SeedResult> {
+    let rig = Arc::new(rig_with(faults));
+    let plan = Arc::new(Plan::from_toml_str(PLAN, "noisy-lines.toml").unwrap());
+    let queue = Arc::new(Mutex::new(seeds.collect::<Vec<_>>()));
+    let results = Arc::new(Mutex::new(Vec::new()));
+    let threads: Vec<_> = (0..2)
+        .map(|_| {
+            let (rig, plan, queue, results) =
+                (rig.clone(), plan.clone(), queue.clone(), results.clone());
+            std::thread::spawn(move || {
+                loop {
+                    let Some(seed) = queue.lock().unwrap().pop() else {
+                        return;
+                    };
+                    let r = run_seed(&rig, &plan, seed);
+                    results.lock().unwrap().push(r);
+                }
+            })
+        })
+        .collect();
+    for t in threads {
+        t.join().unwrap();
+    }
+    let mut r = std::mem::take(&mut *results.lock().unwrap());
+    r.sort_by_key(|s| s.seed);
+    r
+}
+
+/// The bound a true pose is held to: the positioning tolerance, plus what the recorder
+/// cannot see of it: the mean of 10 readings of a 0.01-deg-resolution device with
+/// 0.004 deg noise is itself uncertain by about 0.002 deg (3 sigma plus quantisation).
+fn pose_bound_deg(rig: &RigConfig) -> f64 {
+    rig.motion.tolerance_deg + 0.003
+}
+
+/// Print the figures and assert: no silent bad pose, every FAULT names a line.
+fn check(label: &str, faults: &str, results: &[SeedResult]) -> (usize, usize, f64) {
+    let rig = rig_with(faults);
+    let bound = pose_bound_deg(&rig);
+    let mut completed = 0;
+    let mut faulted = 0;
+    let mut worst: f64 = 0.0;
+    for r in results {
+        let max = r
+            .poses
+            .iter()
+            .map(|p| p.max_err_deg)
+            .chain(r.final_err_deg)
+            .fold(0.0, f64::max);
+        eprintln!(
+            "{label} seed {:>2}: {:>5.1} s wall, {} poses checked ({} samples), max true error {max:.4} deg, {}",
+            r.seed,
+            r.wall_s,
+            r.poses.len(),
+            r.poses.iter().map(|p| p.samples).sum::<usize>(),
+            r.fault.as_deref().unwrap_or("completed")
+        );
+        match &r.fault {
+            None => {
+                completed += 1;
+                worst = worst.max(max);
+                for p in &r.poses {
+                    assert!(
+                        p.max_err_deg <= bound,
+                        "{label} seed {}: SILENT BAD POSE {} off by {:.4} deg (bound {bound:.3})",
+                        r.seed,
+                        p.name,
+                        p.max_err_deg
+                    );
+                }
+                let f = r.final_err_deg.unwrap();
+                assert!(
+                    f <= bound,
+                    "{label} seed {}: SILENT BAD final pose, off by {f:.4} deg",
+                    r.seed
+                );
+            }
+            Some(f) => {
+                faulted += 1;
+                assert!(
+                    LINES.iter().any(|l| f.contains(l)),
+                    "{label} seed {}: FAULT names no line: {f}",
+                    r.seed
+                );
+                // Poses reached before the fault were good too.
+                for p in &r.poses {
+                    assert!(
+                        p.max_err_deg <= bound,
+                        "{label} seed {}: bad pose {} ({:.4} deg) before the fault",
+                        r.seed,
+                        p.name,
+                        p.max_err_deg
+                    );
+                }
+            }
+        }
+    }
+    eprintln!(
+        "{label}: {completed} completed within tolerance (max true pose error {worst:.4} deg), {faulted} stopped with a FAULT naming the line, 0 silent bad poses"
+    );
+    (completed, faulted, worst)
+}
+
+#[test]
+fn one_percent_byte_loss_on_every_line() {
+    let faults = "drop_byte_rate = 0.01";
+    let r = run_case(faults, 0..20);
+    let (completed, _, _) = check("1% loss", faults, &r);
+    // The point of resynchronisation: most sessions survive 1 % loss.
+    assert!(completed >= 10, "only {completed} of 20 completed");
+}
