@@ -16,7 +16,7 @@ type Log = Arc<Mutex<Vec<String>>>;
 
 /// A fake device: reads CR-terminated commands, logs them, answers with `handler`'s lines
 /// (each sent with CR LF; an entry "" sends nothing, an entry starting with "!sleep:<ms>"
-/// waits).
+/// waits, one starting with "!raw:" is sent as it is, without a line end).
 fn peer<F>(mut handler: F) -> (UnixStream, Log, JoinHandle<()>)
 where
     F: FnMut(&str) -> Vec<String> + Send + 'static,
@@ -41,6 +41,10 @@ where
             for line in handler(&cmd) {
                 if let Some(ms) = line.strip_prefix("!sleep:") {
                     std::thread::sleep(Duration::from_millis(ms.parse().unwrap()));
+                } else if let Some(raw) = line.strip_prefix("!raw:") {
+                    if dev.write_all(raw.as_bytes()).is_err() {
+                        return;
+                    }
                 } else if !line.is_empty()
                     && dev.write_all(format!("{line}\r\n").as_bytes()).is_err()
                 {
@@ -227,7 +231,26 @@ fn a_line_that_only_sends_garbage_is_a_protocol_error_with_escaped_bytes() {
         msg.contains("`0\\r0`") && !msg.contains('\r') && msg.contains("2POS"),
         "{msg}"
     );
-    assert_eq!(log.lock().unwrap().len(), 3, "1 attempt + 2 retries");
+    // A damaged answer proves the drive answers: 2 retries + 2 more than for silence.
+    assert_eq!(log.lock().unwrap().len(), 7, "1 attempt + 6 retries");
+}
+
+#[test]
+fn a_reply_that_lost_its_line_end_is_not_silence() {
+    // `122144\r` without `\n`, then the good answer: re-queried after a short quiet
+    // time, not after the full reply timeout.
+    let mut n = 0;
+    let (host, _log, _h) = peer(move |_| {
+        n += 1;
+        vec![if n == 1 {
+            "!raw:122144\r".into()
+        } else {
+            "122144".into()
+        }]
+    });
+    let mut l = line(host);
+    assert_eq!(l.query_int(2, "POS").unwrap(), 122_144);
+    assert_eq!(l.resyncs(), 1);
 }
 
 #[test]
@@ -280,12 +303,12 @@ fn a_position_that_jumps_at_rest_is_reread() {
     assert_eq!(l.position(2).unwrap(), 1000);
     assert_eq!(l.position(2).unwrap(), 1000);
     assert_eq!(log.lock().unwrap().len(), 3);
-    // Reads that keep disagreeing at rest are an error, not a guess.
-    let mut n = 0;
-    let (host, _log, _h) = peer(move |_| {
-        n += 1;
-        vec![(n * 1000).to_string()]
-    });
+    // Reads that keep disagreeing at rest are an error, not a guess (a steady progression
+    // would be a drive that really moves; these are not one).
+    let mut reads = [1000, 7000, 2000, 9000, 3000, 8000, 2500, 9500, 1500, 7500]
+        .into_iter()
+        .map(|v: i64| v.to_string());
+    let (host, _log, _h) = peer(move |_| vec![reads.next().unwrap_or_else(|| "5".into())]);
     let mut l = line(host);
     l.position(2).unwrap();
     let err = l.position(2).unwrap_err();

@@ -5,12 +5,15 @@
 //! that names the line. Zero silent bad poses.
 //!
 //! How a pose is judged: a watcher thread samples the simulator's true joint angles while
-//! the recorder runs; every sample inside a `STATIC_BEGIN`..`STATIC_END` window is compared
-//! with the ideal joint angles of that pose, i.e. the angles at which the simulator's
-//! noise-free fork inclinometer (its true zero offset included, computed from the true
-//! gimbal chain: base tilt, axis non-orthogonality) reads what the recorder expects at the
-//! target. The last pose is also checked after the run, on the rig at rest (X and Y stay
-//! where they stopped), which does not depend on the watcher's timing.
+//! the recorder runs. For every sample inside a `STATIC_BEGIN`..`STATIC_END` window the
+//! reading of a noise-free fork inclinometer at those TRUE angles is computed from the
+//! simulator's truth (true gimbal chain: base tilt, axis non-orthogonality; the device's
+//! true zero offset) and compared with what the recorder expects at the target: that is
+//! the space `motion.tolerance_deg` is defined in (the loop stops when every readable axis
+//! reads within it). The gimbal-angle error (true angles minus the angles at which that
+//! reading would be exact) is printed too; it is larger by the inverse slope of the
+//! reading at tilted poses. The last pose is also checked after the run, on the rig at rest
+//! (X and Y stay where they stopped), which does not depend on the watcher's timing.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -30,12 +33,12 @@ use nalgebra::Vector3;
 /// Home, a short spin (the Z line), two tilted poses the fork inclinometer can read.
 const PLAN: &str = r#"
 name = "noisy-lines"
-dwell_s = 2.0
+dwell_s = 1.0
 [[poses]]
 name = "Z+"
 x_deg = 0.0
 y_deg = 0.0
-spins = [{ rate_dps = 100.0, both_directions = false, dwell_s = 2.0 }]
+spins = [{ rate_dps = 100.0, both_directions = false, dwell_s = 1.0 }]
 [[poses]]
 name = "tilt-a"
 x_deg = 30.0
@@ -64,8 +67,10 @@ const LINES: [&str; 8] = [
 #[derive(Debug, Clone)]
 struct PoseCheck {
     name: String,
-    /// Largest |true - ideal| over X and Y and over the samples, degrees.
+    /// Largest true reading error over X and Y and over the samples, degrees.
     max_err_deg: f64,
+    /// Largest |true - ideal| gimbal angle over X and Y and over the samples, degrees.
+    max_gimbal_err_deg: f64,
     samples: usize,
 }
 
@@ -128,12 +133,17 @@ impl Truth {
         [x, y]
     }
 
-    /// Largest |true - ideal| of X and Y at true joints `j` for pose target `t`.
-    fn error_deg(&self, rig: &RigConfig, j: [f64; 3], t: [f64; 2]) -> f64 {
+    /// The true error at true joints `j` for pose target `t`, degrees: in the space the
+    /// positioning tolerance is defined in, the largest |noise-free fork reading - expected
+    /// reading| over X and Y; and in gimbal angles, the largest |true - ideal|.
+    fn error_deg(&self, rig: &RigConfig, j: [f64; 3], t: [f64; 2]) -> (f64, f64) {
         let e = expected_inclinometer_deg(rig, "fork", t[0], t[1]).unwrap();
         let want = [e[0].unwrap(), e[1].unwrap()];
+        let r = self.reading(j);
+        let incl = (r[0] - want[0]).abs().max((r[1] - want[1]).abs());
         let ideal = self.ideal(j, want);
-        (j[0] - ideal[0]).abs().max((j[1] - ideal[1]).abs())
+        let gimbal = (j[0] - ideal[0]).abs().max((j[1] - ideal[1]).abs());
+        (incl, gimbal)
     }
 }
 
@@ -153,7 +163,7 @@ fn watch(sim: SimHandle, done: Arc<AtomicBool>) -> Vec<(u64, [f64; 3])> {
                 out.push((t, rig.joint_angles_deg()));
             }
         }
-        std::thread::sleep(Duration::from_micros(200));
+        std::thread::sleep(Duration::from_millis(2));
     }
     out
 }
@@ -204,13 +214,14 @@ fn judge(
             .iter()
             .filter(|(t, _)| (t0..=t1).contains(&(*t as i64)))
             .collect();
-        let max_err_deg = inside
+        let errs: Vec<(f64, f64)> = inside
             .iter()
             .map(|(_, j)| truth.error_deg(rig, *j, target))
-            .fold(0.0, f64::max);
+            .collect();
         out.push(PoseCheck {
             name: b.pose_name.clone(),
-            max_err_deg,
+            max_err_deg: errs.iter().map(|e| e.0).fold(0.0, f64::max),
+            max_gimbal_err_deg: errs.iter().map(|e| e.1).fold(0.0, f64::max),
             samples: inside.len(),
         });
     }
@@ -253,7 +264,7 @@ fn run_seed(rig: &RigConfig, plan: &Plan, seed: u64) -> SeedResult {
             .expect("a completed run reached its poses");
         let target = target_of(&ev, rig, &last.pose_name, i64::MAX).unwrap();
         let j = sim.lock().unwrap().joint_angles_deg();
-        truth.error_deg(rig, j, target)
+        truth.error_deg(rig, j, target).0
     });
     if let Some(f) = &outcome.fault {
         let faults: Vec<&SessionEvent> = ev.iter().filter(|e| e.kind == EventKind::Fault).collect();
@@ -319,8 +330,13 @@ fn check(label: &str, faults: &str, results: &[SeedResult]) -> (usize, usize, f6
             .map(|p| p.max_err_deg)
             .chain(r.final_err_deg)
             .fold(0.0, f64::max);
+        let gimbal = r
+            .poses
+            .iter()
+            .map(|p| p.max_gimbal_err_deg)
+            .fold(0.0, f64::max);
         eprintln!(
-            "{label} seed {:>2}: {:>5.1} s wall, {} poses checked ({} samples), max true error {max:.4} deg, {}",
+            "{label} seed {:>2}: {:>5.1} s wall, {} poses checked ({} samples), max true error {max:.4} deg (gimbal {gimbal:.4} deg), {}",
             r.seed,
             r.wall_s,
             r.poses.len(),
@@ -367,10 +383,27 @@ fn check(label: &str, faults: &str, results: &[SeedResult]) -> (usize, usize, f6
             }
         }
     }
+    // The watcher must actually have seen the poses (it samples on its own thread).
+    let windows: Vec<&PoseCheck> = results.iter().flat_map(|r| &r.poses).collect();
+    let seen = windows.iter().filter(|p| p.samples > 0).count();
+    assert!(
+        seen * 5 >= windows.len() * 4,
+        "{label}: only {seen} of {} static windows sampled",
+        windows.len()
+    );
     eprintln!(
         "{label}: {completed} completed within tolerance (max true pose error {worst:.4} deg), {faulted} stopped with a FAULT naming the line, 0 silent bad poses"
     );
     (completed, faulted, worst)
+}
+
+#[test]
+fn clean_lines_complete_within_tolerance() {
+    // The baseline, and a check of the judge: without faults every session completes and
+    // every pose is within the bound.
+    let r = run_case("", 100..102);
+    let (completed, _, _) = check("clean", "", &r);
+    assert_eq!(completed, 2);
 }
 
 #[test]
@@ -379,5 +412,71 @@ fn one_percent_byte_loss_on_every_line() {
     let r = run_case(faults, 0..20);
     let (completed, _, _) = check("1% loss", faults, &r);
     // The point of resynchronisation: most sessions survive 1 % loss.
-    assert!(completed >= 10, "only {completed} of 20 completed");
+    assert!(completed >= 15, "only {completed} of 20 completed");
+}
+
+#[test]
+fn one_percent_garbled_bytes_on_every_line() {
+    let faults = "garble_byte_rate = 0.01";
+    let r = run_case(faults, 20..40);
+    let (completed, _, _) = check("1% garble", faults, &r);
+    assert!(completed >= 12, "only {completed} of 20 completed");
+}
+
+#[test]
+fn light_and_heavy_loss() {
+    let light = "drop_byte_rate = 0.001";
+    let r = run_case(light, 40..44);
+    let (completed, _, _) = check("0.1% loss", light, &r);
+    assert!(completed >= 3, "only {completed} of 4 completed");
+    // 2 %: sessions may stop; none may end with a bad pose.
+    let heavy = "drop_byte_rate = 0.02";
+    let r = run_case(heavy, 48..52);
+    check("2% loss", heavy, &r);
+}
+
+#[test]
+fn delayed_replies_with_loss_and_garble() {
+    // Every drive and inclinometer reply 150 ms late (under the 500 ms reply timeout).
+    let faults = "reply_delay_ms = 150.0\ndrop_byte_rate = 0.005\ngarble_byte_rate = 0.005";
+    let r = run_case(faults, 56..60);
+    let (completed, _, _) = check("150 ms delay + 0.5% loss + 0.5% garble", faults, &r);
+    assert!(completed >= 3, "only {completed} of 4 completed");
+}
+
+#[test]
+fn replies_later_than_the_timeout_end_with_the_line_named_and_the_rig_at_rest() {
+    // 700 ms late, after the 500 ms reply timeout: every request times out or is answered
+    // by the late reply of its previous attempt. Either the drives cannot be initialised
+    // (an error before the session) or the run stops with a FAULT; both name a drive line,
+    // and the drives end disabled (commands reach them; only the answers are late).
+    let rig = rig_with("reply_delay_ms = 700.0");
+    let plan = Plan::from_toml_str(PLAN, "noisy-lines.toml").unwrap();
+    let sim = SimHandle::from_rig(&rig, 1).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let mut opts = RecordOptions::new(dir.path().join("late.mcap"), "noisy-lines");
+    opts.progress = false;
+    opts.quick_fit = false;
+    let outcome = record(
+        &rig,
+        &plan,
+        RigSource::Sim {
+            handle: sim.clone(),
+            realtime: false,
+        },
+        &opts,
+    );
+    let msg = match outcome {
+        Err(e) => e.to_string(),
+        Ok(o) => o.fault.expect("a FAULT"),
+    };
+    assert!(
+        msg.contains("drives_xy") || msg.contains("drive_z"),
+        "{msg}"
+    );
+    let rig = sim.lock().unwrap();
+    for axis in ["x", "y", "z"] {
+        assert!(!rig.drive(axis).unwrap().motor.enabled, "{axis} enabled");
+    }
+    assert!(rig.drive("z").unwrap().motor.out_vel.abs() < 1.0);
 }

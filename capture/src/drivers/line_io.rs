@@ -85,6 +85,17 @@ impl LineIo {
         std::iter::from_fn(|| self.take_line()).collect()
     }
 
+    /// The unfinished line at the end of the buffer, if any (bytes that arrived without
+    /// their line end: a reply whose `\n` was lost).
+    pub fn partial(&self) -> Option<String> {
+        let start = self
+            .buf
+            .iter()
+            .rposition(|&b| b == b'\n')
+            .map_or(0, |p| p + 1);
+        (start < self.buf.len()).then(|| String::from_utf8_lossy(&self.buf[start..]).into_owned())
+    }
+
     /// Drop an unfinished line at the end of the buffer; returns how many bytes went.
     pub fn discard_partial(&mut self) -> usize {
         let keep = self

@@ -108,6 +108,17 @@ fn moved_plausibly(a: i64, b: i64, slack: i64) -> bool {
     a.signum() == b.signum() && (0.6..=1.0 / 0.6).contains(&(fb / fa))
 }
 
+/// Whether `v` continues the last two `reads` in a steady motion (same direction, steps
+/// within a quarter of each other): a moving drive read back to back, which damaged
+/// answers do not imitate.
+fn progresses(reads: &[i64], v: i64) -> bool {
+    let [.., a, b] = reads else {
+        return false;
+    };
+    let (s1, s2) = (b - a, v - b);
+    s1 != 0 && s1.signum() == s2.signum() && (s2 - s1).abs() <= s1.abs().max(s2.abs()) / 4
+}
+
 /// What a request waits for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Want {
@@ -259,7 +270,18 @@ impl FaulhaberLine {
                 _ => return Ok(Err(Miss::Mismatch(escape(&line)))),
             }
         }
-        Ok(Err(Miss::Timeout))
+        // Bytes without their line end: an answer whose `\n` was lost, not silence.
+        Ok(Err(self
+            .io
+            .partial()
+            .map_or(Miss::Timeout, |p| Miss::Mismatch(escape(&p)))))
+    }
+
+    /// Whether another attempt is allowed after `timeouts` timeouts and `damaged` damaged
+    /// answers: `retries` for timeouts (a silent drive is soon a fault), `2 retries + 2`
+    /// for damaged answers (the drive is there and answering; only the line is noisy).
+    fn may_retry(&self, timeouts: u32, damaged: u32) -> bool {
+        timeouts <= self.opts.retries && damaged <= 2 * self.opts.retries + 2
     }
 
     /// The error after every attempt of `text` failed.
@@ -286,8 +308,8 @@ impl FaulhaberLine {
 
     /// Send `node` + `cmd` and wait for its answer, resynchronising after a timeout or a
     /// damaged answer: drain the line until quiet, then re-send (every request but `LR` is
-    /// safe to repeat: queries, settings, `LA`, `M` to the same loaded target), at most
-    /// `retries` times. Notifications met on the way are recorded.
+    /// safe to repeat: queries, settings, `LA`, `M` to the same loaded target), within the
+    /// budget of [`Self::may_retry`]. Notifications met on the way are recorded.
     fn transact(&mut self, node: u8, cmd: &str, want: Want) -> Result<String> {
         if cmd.is_empty() || cmd.chars().any(|c| c.is_whitespace() || c.is_control()) {
             return Err(Error::Invalid(format!(
@@ -299,18 +321,22 @@ impl FaulhaberLine {
         if is_relative(cmd) {
             return self.transact_relative(node, cmd, &text);
         }
-        let attempts = self.opts.retries + 1;
-        let mut last = Miss::Timeout;
-        for attempt in 0..attempts {
-            if attempt > 0 {
-                self.resync(&text, &last)?;
-            }
+        let (mut timeouts, mut damaged) = (0, 0);
+        loop {
             match self.attempt(&text, want)? {
                 Ok(v) => return Ok(v),
-                Err(miss) => last = miss,
+                Err(miss) => {
+                    match miss {
+                        Miss::Timeout => timeouts += 1,
+                        Miss::Mismatch(_) => damaged += 1,
+                    }
+                    if !self.may_retry(timeouts, damaged) {
+                        return Err(self.no_answer(&text, want, timeouts + damaged, &miss));
+                    }
+                    self.resync(&text, &miss)?;
+                }
             }
         }
-        Err(self.no_answer(&text, want, attempts, &last))
     }
 
     /// Wait out what is still in flight after `miss`: one reply timeout of quiet after a
@@ -333,28 +359,31 @@ impl FaulhaberLine {
             Error::Invalid(format!("`{}`: LR takes a decimal integer", escape(text)))
         })?;
         let before = self.target_position(node)?;
-        let attempts = self.opts.retries + 1;
-        let mut last = Miss::Timeout;
-        for attempt in 0..attempts {
-            if attempt > 0 {
-                self.resync(text, &last)?;
-                let now = self.target_position(node)?;
-                if now == before + delta {
-                    return Ok(String::new());
-                }
-                if now != before {
-                    return Err(self.protocol(format!(
-                        "command `{text}`: confirmation lost and the target is {now} counts, neither {before} (not taken) nor {} (taken)",
-                        before + delta
-                    )));
-                }
-            }
-            match self.attempt(text, Want::Ok)? {
+        let (mut timeouts, mut damaged) = (0, 0);
+        loop {
+            let miss = match self.attempt(text, Want::Ok)? {
                 Ok(v) => return Ok(v),
-                Err(miss) => last = miss,
+                Err(miss) => miss,
+            };
+            match miss {
+                Miss::Timeout => timeouts += 1,
+                Miss::Mismatch(_) => damaged += 1,
+            }
+            if !self.may_retry(timeouts, damaged) {
+                return Err(self.no_answer(text, Want::Ok, timeouts + damaged, &miss));
+            }
+            self.resync(text, &miss)?;
+            let now = self.target_position(node)?;
+            if now == before + delta {
+                return Ok(String::new());
+            }
+            if now != before {
+                return Err(self.protocol(format!(
+                    "command `{text}`: confirmation lost and the target is {now} counts, neither {before} (not taken) nor {} (taken)",
+                    before + delta
+                )));
             }
         }
-        Err(self.no_answer(text, Want::Ok, attempts, &last))
     }
 
     /// Send a command that answers `OK` (e.g. `EN`, `LA1000`).
@@ -446,9 +475,11 @@ impl FaulhaberLine {
     /// - while moving, a read that moved implausibly since the last one
     ///   ([`moved_plausibly`]: a lost digit or sign) is re-read.
     ///
-    /// A re-read that is plausible against the last position, or that agrees closely with
-    /// an earlier re-read (a real jump, e.g. after a long gap between reads), is taken;
-    /// after `retries + 1` re-reads that all disagree, a protocol error.
+    /// A re-read that is plausible against the last position, that agrees closely with an
+    /// earlier re-read (a real jump, e.g. after a long gap between reads) or that continues
+    /// a steady progression of the re-reads (a drive that really moves) is taken; after
+    /// `2 retries + 2` re-reads (the budget of damaged answers) that all disagree, a
+    /// protocol error.
     pub fn position(&mut self, node: u8) -> Result<i64> {
         let v = self.query_int(node, "POS")?;
         let tol = self.opts.arrival_tolerance_counts;
@@ -481,8 +512,8 @@ impl FaulhaberLine {
         Ok(v)
     }
 
-    /// Re-read `POS` after the suspicious read `first`: a read `ok` by itself, or
-    /// `agree`ing with an earlier read, is taken.
+    /// Re-read `POS` after the suspicious read `first`: a read `ok` by itself,
+    /// `agree`ing with an earlier read, or continuing a steady progression, is taken.
     fn confirm_position(
         &mut self,
         node: u8,
@@ -491,10 +522,10 @@ impl FaulhaberLine {
         agree: impl Fn(i64, i64) -> bool,
     ) -> Result<i64> {
         let mut reads = vec![first];
-        for _ in 0..=self.opts.retries {
+        for _ in 0..=2 * self.opts.retries + 1 {
             self.resyncs += 1;
             let v = self.query_int(node, "POS")?;
-            if ok(v) || reads.iter().any(|&r| agree(v, r)) {
+            if ok(v) || reads.iter().any(|&r| agree(v, r)) || progresses(&reads, v) {
                 return Ok(v);
             }
             reads.push(v);
