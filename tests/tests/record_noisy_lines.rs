@@ -153,7 +153,7 @@ fn rig_with(faults: &str) -> RigConfig {
 }
 
 /// Sample (virtual time, true joint angles) until `done`.
-fn watch(sim: SimHandle, done: Arc<AtomicBool>) -> Vec<(u64, [f64; 3])> {
+fn watch(sim: &SimHandle, done: &AtomicBool) -> Vec<(u64, [f64; 3])> {
     let mut out: Vec<(u64, [f64; 3])> = Vec::new();
     while !done.load(Ordering::Relaxed) {
         {
@@ -241,7 +241,7 @@ fn run_seed(rig: &RigConfig, plan: &Plan, seed: u64) -> SeedResult {
     let done = Arc::new(AtomicBool::new(false));
     let watcher = {
         let (sim, done) = (sim.clone(), done.clone());
-        std::thread::spawn(move || watch(sim, done))
+        std::thread::spawn(move || watch(&sim, &done))
     };
     let outcome: RecordOutcome = record(
         rig,

@@ -295,10 +295,10 @@ fn read_loop(
         waited?;
         let window = e.streams.loop_readings_since(since);
         let (kept, rejected) = screen(&window, sc);
-        if kept.len() >= n || window.len() >= limit {
-            if let Some(s) = e.streams.loop_stream() {
-                s.device.note_implausible(rejected as u64);
-            }
+        if (kept.len() >= n || window.len() >= limit)
+            && let Some(s) = e.streams.loop_stream()
+        {
+            s.device.note_implausible(rejected as u64);
         }
         if kept.len() >= n {
             return Ok((mean_deg(&kept), rejected));
