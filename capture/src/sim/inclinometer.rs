@@ -1,6 +1,10 @@
 //! Simulated two-axis serial inclinometer (protocol in `docs/PROTOCOLS.md`): streams
 //! `X=+01.23 Y=-00.12 T=+24.6` lines at a set rate, answers `R`, `S<hz>`, `Z`; noise, zero
 //! offset, 0.01 deg resolution and `OVR` beyond the measuring range.
+//!
+//! The line is printed exactly as the driver's strict parser expects (sign always, two
+//! integer digits and two decimals for angles, two and one for the temperature); the
+//! format has no checksum. A unit test holds both sides to it.
 
 use std::fmt::Write as _;
 
@@ -205,6 +209,33 @@ mod tests {
         d.set_up(Vector3::new(a.sin(), 0.0, a.cos()));
         assert_eq!(talk(&mut d, 0, "R\r"), "X=+00.00 Y=OVR T=+24.6\r\n");
         assert_eq!(talk(&mut d, 0, "Q\r"), "ERR\r\n");
+    }
+
+    #[test]
+    fn every_printed_line_passes_the_strict_driver_parser() {
+        use crate::drivers::inclinometer::{DefaultParser, LineParser};
+        let cfg = InclinometerConfig {
+            noise_deg: 0.3,
+            stream_hz: 0.0,
+            temperature_c: -4.3,
+            ..InclinometerConfig::default()
+        };
+        let mut d = SimInclinometer::new(&cfg, 0, ChaCha8Rng::seed_from_u64(9));
+        let mut both = 0;
+        for i in 0..400 {
+            let (a, b) = (f64::from(i) * 0.7, f64::from(i) * 0.31);
+            let up = Vector3::new(a.sin() * b.cos(), a.cos() * b.cos(), b.sin());
+            d.set_up(up.normalize());
+            let out = talk(&mut d, 0, "R\r");
+            let line = out.strip_suffix("\r\n").unwrap();
+            let r = DefaultParser.parse(line).unwrap_or_else(|| panic!("{line:?}"));
+            let want = d.true_reading_deg();
+            assert_eq!(r.x_valid, want[0].is_some(), "{line}");
+            assert_eq!(r.y_valid, want[1].is_some(), "{line}");
+            assert_eq!(r.temperature_c, Some(-4.3), "{line}");
+            both += usize::from(r.x_valid && r.y_valid);
+        }
+        assert!(both > 50, "{both} lines with both axes");
     }
 
     #[test]
