@@ -1,4 +1,14 @@
 //! One serial line with one or more Faulhaber drives: the single reader of that line.
+//!
+//! Every request goes through one transaction that survives a noisy line (the rules are in
+//! `docs/PROTOCOLS.md`, "Faulhaber: resynchronisation"): input left over from earlier
+//! requests is taken first (notifications kept, stale answers and unfinished lines
+//! dropped); answers are classified strictly; a damaged or missing answer is followed by a
+//! drain until the line is quiet and a re-send, within a bounded budget (separate for
+//! timeouts and damaged answers), then a protocol error with the received bytes escaped.
+//! `LR` is never re-sent blindly (checked with `TPOS`). Positions are re-read when they jump
+//! at rest or move implausibly (a digit or sign lost on the wire) — see
+//! [`FaulhaberLine::position`].
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::sync::{Arc, Mutex};
