@@ -483,7 +483,8 @@ impl FaulhaberLine {
     /// - at rest (no move or spin in progress) the position does not jump, so a read more
     ///   than `arrival_tolerance_counts` from the last one is re-read;
     /// - while moving, a read that moved implausibly since the last one
-    ///   ([`moved_plausibly`]: a lost digit or sign) is re-read.
+    ///   (sign flipped, or magnitude ratio outside [0.6, 1/0.6], beyond a slack: a lost
+    ///   digit or sign) is re-read.
     ///
     /// A re-read that is plausible against the last position, that agrees closely with an
     /// earlier re-read (a real jump, e.g. after a long gap between reads) or that continues
