@@ -287,7 +287,10 @@ fn read_loop(
         let waited = e.wait_until(&what, timeout, |s| {
             s.streams.loop_readings_since(since).len() >= need
         });
-        if let Err(Error::Timeout { .. }) = waited {
+        // Only this wait's own timeout (a driver's timeout met while waiting is its own
+        // fault and names its line).
+        if matches!(&waited, Err(Error::Timeout { device, what: w, .. }) if device == "rig" && *w == what)
+        {
             let got = e.streams.loop_readings_since(since).len();
             let detail = format!("expected {need} readings within {timeout:.1} s, got {got}");
             return Err(starved(e, pose, &detail));

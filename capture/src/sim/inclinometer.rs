@@ -228,7 +228,9 @@ mod tests {
             d.set_up(up.normalize());
             let out = talk(&mut d, 0, "R\r");
             let line = out.strip_suffix("\r\n").unwrap();
-            let r = DefaultParser.parse(line).unwrap_or_else(|| panic!("{line:?}"));
+            let r = DefaultParser
+                .parse(line)
+                .unwrap_or_else(|| panic!("{line:?}"));
             let want = d.true_reading_deg();
             assert_eq!(r.x_valid, want[0].is_some(), "{line}");
             assert_eq!(r.y_valid, want[1].is_some(), "{line}");
