@@ -101,36 +101,37 @@ impl Truth {
         }
     }
 
-    /// Noise-free fork reading at true joint angles `j` (degrees).
-    fn reading(&self, j: [f64; 3]) -> [f64; 2] {
+    /// Noise-free fork reading at true joint angles `j` (degrees); None where it cannot
+    /// read (a pose far off the test's readable targets).
+    fn reading(&self, j: [f64; 3]) -> Option<[f64; 2]> {
         let js = JointState {
             angle_rad: j.map(f64::to_radians),
             ..JointState::default()
         };
         let up = self.chain.world_from_fork(&js).inverse() * Vector3::z();
         let a = inclinometer_angles_deg(&up, self.range_deg);
-        [0, 1].map(|i| a[i].expect("test poses are readable") + self.offset_deg[i])
+        Some([a[0]? + self.offset_deg[0], a[1]? + self.offset_deg[1]])
     }
 
     /// The true X, Y at which the fork reads `want` (Newton from `j`), degrees.
-    fn ideal(&self, j: [f64; 3], want: [f64; 2]) -> [f64; 2] {
+    fn ideal(&self, j: [f64; 3], want: [f64; 2]) -> Option<[f64; 2]> {
         let (mut x, mut y) = (j[0], j[1]);
         for _ in 0..8 {
             let f = |x: f64, y: f64| {
-                let r = self.reading([x, y, j[2]]);
-                [r[0] - want[0], r[1] - want[1]]
+                let r = self.reading([x, y, j[2]])?;
+                Some([r[0] - want[0], r[1] - want[1]])
             };
             let h = 1e-3;
-            let f0 = f(x, y);
-            let fx = f(x + h, y);
-            let fy = f(x, y + h);
+            let f0 = f(x, y)?;
+            let fx = f(x + h, y)?;
+            let fy = f(x, y + h)?;
             let a = [(fx[0] - f0[0]) / h, (fy[0] - f0[0]) / h];
             let b = [(fx[1] - f0[1]) / h, (fy[1] - f0[1]) / h];
             let det = a[0] * b[1] - a[1] * b[0];
             x -= (f0[0] * b[1] - a[1] * f0[1]) / det;
             y -= (a[0] * f0[1] - f0[0] * b[0]) / det;
         }
-        [x, y]
+        Some([x, y])
     }
 
     /// The true error at true joints `j` for pose target `t`, degrees: in the space the
@@ -139,10 +140,13 @@ impl Truth {
     fn error_deg(&self, rig: &RigConfig, j: [f64; 3], t: [f64; 2]) -> (f64, f64) {
         let e = expected_inclinometer_deg(rig, "fork", t[0], t[1]).unwrap();
         let want = [e[0].unwrap(), e[1].unwrap()];
-        let r = self.reading(j);
-        let incl = (r[0] - want[0]).abs().max((r[1] - want[1]).abs());
-        let ideal = self.ideal(j, want);
-        let gimbal = (j[0] - ideal[0]).abs().max((j[1] - ideal[1]).abs());
+        // A pose where the fork cannot even read is as bad as it gets.
+        let incl = self.reading(j).map_or(f64::INFINITY, |r| {
+            (r[0] - want[0]).abs().max((r[1] - want[1]).abs())
+        });
+        let gimbal = self.ideal(j, want).map_or(f64::INFINITY, |i| {
+            (j[0] - i[0]).abs().max((j[1] - i[1]).abs())
+        });
         (incl, gimbal)
     }
 }
