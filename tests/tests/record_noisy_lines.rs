@@ -12,8 +12,13 @@
 //! the space `motion.tolerance_deg` is defined in (the loop stops when every readable axis
 //! reads within it). The gimbal-angle error (true angles minus the angles at which that
 //! reading would be exact) is printed too; it is larger by the inverse slope of the
-//! reading at tilted poses. The last pose is also checked after the run, on the rig at rest
-//! (X and Y stay where they stopped), which does not depend on the watcher's timing.
+//! reading at tilted poses. The last pose (the plan's final home, which also shows whether
+//! the encoder zero found at the first home was right) is also checked after the run, on
+//! the rig at rest (X and Y stay where they stopped), which does not depend on the
+//! watcher's timing.
+//!
+//! Known and accepted: the IMU drivers do not resynchronise their text commands yet, so a
+//! damaged `OK` to `GO` ends a session at the start with a FAULT naming the IMU.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -81,6 +86,8 @@ struct SeedResult {
     poses: Vec<PoseCheck>,
     /// The final pose on the rig at rest after the run (completed runs only).
     final_err_deg: Option<f64>,
+    /// Damaged fork lines the summary note reports (None: no note).
+    fork_rejected: Option<u64>,
     wall_s: f64,
 }
 
@@ -275,8 +282,13 @@ fn run_seed(rig: &RigConfig, plan: &Plan, seed: u64) -> SeedResult {
         assert_eq!(faults.len(), 1, "seed {seed}: one FAULT event");
         assert_eq!(&faults[0].message, f, "seed {seed}");
     }
+    let fork_rejected = outcome.summary.notes.iter().find_map(|n| {
+        let rest = n.strip_prefix("inclinometer fork: line faults: ")?;
+        rest.split(' ').next()?.parse().ok()
+    });
     SeedResult {
         seed,
+        fork_rejected,
         fault: outcome.fault,
         poses,
         final_err_deg,
@@ -412,6 +424,10 @@ fn clean_lines_complete_within_tolerance() {
     let r = run_case("", 100..102);
     let (completed, _, _) = check("clean", "", &r);
     assert_eq!(completed, 2);
+    assert!(
+        r.iter().all(|s| s.fork_rejected.is_none()),
+        "no line faults, no note"
+    );
 }
 
 #[test]
@@ -421,6 +437,15 @@ fn one_percent_byte_loss_on_every_line() {
     let (completed, _, _) = check("1% loss", faults, &r);
     // The point of resynchronisation: most sessions survive 1 % loss.
     assert!(completed >= 15, "only {completed} of 20 completed");
+    // Damaged fork lines were met, rejected and reported in the summary.
+    for s in r.iter().filter(|s| s.fault.is_none()) {
+        assert!(
+            s.fork_rejected.is_some_and(|n| n > 0),
+            "seed {}: {:?}",
+            s.seed,
+            s.fork_rejected
+        );
+    }
 }
 
 #[test]

@@ -460,6 +460,47 @@ mod tests {
         assert!(correction(|_, _| [None, None], 0.0, 0.0, [None, None]).is_none());
     }
 
+    fn at(x_deg: f64, y_deg: f64) -> InclinometerReading {
+        InclinometerReading {
+            angle_x_rad: x_deg.to_radians(),
+            angle_y_rad: y_deg.to_radians(),
+            x_valid: true,
+            y_valid: true,
+            temperature_c: None,
+            raw_line: String::new(),
+        }
+    }
+
+    #[test]
+    fn screen_rejects_readings_far_from_the_encoders_or_the_window() {
+        let sc = Screen {
+            predicted: Some([Some(10.0), Some(-5.0)]),
+            bound_deg: 0.5,
+            spread_deg: 0.04,
+            need_both: true,
+        };
+        let mut w: Vec<InclinometerReading> = (0..8)
+            .map(|i| at(10.01 + 0.002 * f64::from(i), -5.0))
+            .collect();
+        w.push(at(-10.01, -5.0)); // a lost sign: far from the encoders
+        w.push(at(10.31, -5.0)); // a garbled tenths digit: far from the others
+        let mut ovr = at(10.01, 0.0);
+        ovr.y_valid = false; // OVR where the loop must read
+        w.push(ovr);
+        let (kept, rejected) = screen(&w, &sc);
+        assert_eq!((kept.len(), rejected), (8, 3));
+        let m = mean_deg(&kept);
+        assert!((m[0].unwrap() - 10.017).abs() < 1e-9, "{m:?}");
+        // Before the encoder zero is known only the window check applies.
+        let sc = Screen {
+            predicted: None,
+            ..sc
+        };
+        let w = [at(1.0, 1.0), at(1.01, 1.0), at(1.0, 1.01), at(3.0, 1.0)];
+        let (kept, rejected) = screen(&w, &sc);
+        assert_eq!((kept.len(), rejected), (3, 1));
+    }
+
     #[test]
     fn mean_needs_every_reading_valid() {
         let r = |x: f64, xv: bool| InclinometerReading {
