@@ -147,3 +147,18 @@ fn damaged_stream_lines_are_rejected_counted_and_kept_escaped() {
     assert_eq!(inc.rejected_lines(), 3, "OK is not a rejected line");
     assert_eq!(inc.last_rejected(), Some("X=+00.50 Y=\\x00-00.12 T=+24.6"));
 }
+
+#[test]
+fn zero_is_resent_after_a_damaged_ok() {
+    let (mut inc, mut dev) = device(Box::new(DefaultParser));
+    let h = std::thread::spawn(move || {
+        let mut cmd = [0u8; 2];
+        dev.read_exact(&mut cmd).unwrap();
+        dev.write_all(b"O\x00\r\n").unwrap();
+        dev.read_exact(&mut cmd).unwrap();
+        dev.write_all(b"OK\r\n").unwrap();
+        cmd
+    });
+    inc.zero().unwrap();
+    assert_eq!(&h.join().unwrap(), b"Z\r");
+}

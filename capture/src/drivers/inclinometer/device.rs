@@ -188,22 +188,33 @@ impl Inclinometer {
         })
     }
 
-    /// Zero the device at its current angles (`Z`, answered `OK`).
+    /// Zero the device at its current angles (`Z`, answered `OK`). Re-sent after a lost
+    /// or damaged `OK` (zeroing again at the same angles is the same zero), at most
+    /// `retries` times, the line drained in between.
     pub fn zero(&mut self) -> Result<()> {
-        self.io.send(b"Z\r")?;
-        let deadline = Instant::now() + self.timeout;
-        while let Some(line) = self.io.read_line(deadline)? {
-            match line.trim() {
-                "OK" => return Ok(()),
-                "ERR" => {
-                    return Err(Error::Protocol {
-                        device: self.device().to_string(),
-                        message: "command `Z`: expected OK, device answered `ERR`".to_string(),
-                    });
+        let attempts = self.retries + 1;
+        for attempt in 0..attempts {
+            if attempt > 0 {
+                self.io.drain(
+                    Duration::from_millis(30),
+                    self.timeout.max(Duration::from_millis(100)),
+                )?;
+            }
+            self.io.send(b"Z\r")?;
+            let deadline = Instant::now() + self.timeout;
+            while let Some(line) = self.io.read_line(deadline)? {
+                match line.trim() {
+                    "OK" => return Ok(()),
+                    "ERR" => {
+                        return Err(Error::Protocol {
+                            device: self.device().to_string(),
+                            message: "command `Z`: expected OK, device answered `ERR`".to_string(),
+                        });
+                    }
+                    _ => {}
                 }
-                _ => {}
             }
         }
-        Err(self.timeout_err("`Z` (zero)", 1))
+        Err(self.timeout_err("`Z` (zero)", attempts))
     }
 }
