@@ -174,7 +174,12 @@ fn watch(sim: &SimHandle, done: &AtomicBool) -> Vec<(u64, [f64; 3])> {
                 out.push((t, rig.joint_angles_deg()));
             }
         }
-        std::thread::sleep(Duration::from_micros(50));
+        // About as many samples per virtual second in both builds (debug runs ~10x slower).
+        std::thread::sleep(if cfg!(debug_assertions) {
+            Duration::from_micros(500)
+        } else {
+            Duration::from_micros(50)
+        });
     }
     out
 }
