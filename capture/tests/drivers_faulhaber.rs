@@ -16,7 +16,7 @@ type Log = Arc<Mutex<Vec<String>>>;
 
 /// A fake device: reads CR-terminated commands, logs them, answers with `handler`'s lines
 /// (each sent with CR LF; an entry "" sends nothing, an entry starting with "!sleep:<ms>"
-/// waits).
+/// waits, one starting with "!raw:" is sent as it is, without a line end).
 fn peer<F>(mut handler: F) -> (UnixStream, Log, JoinHandle<()>)
 where
     F: FnMut(&str) -> Vec<String> + Send + 'static,
@@ -41,6 +41,10 @@ where
             for line in handler(&cmd) {
                 if let Some(ms) = line.strip_prefix("!sleep:") {
                     std::thread::sleep(Duration::from_millis(ms.parse().unwrap()));
+                } else if let Some(raw) = line.strip_prefix("!raw:") {
+                    if dev.write_all(raw.as_bytes()).is_err() {
+                        return;
+                    }
                 } else if !line.is_empty()
                     && dev.write_all(format!("{line}\r\n").as_bytes()).is_err()
                 {
@@ -175,8 +179,9 @@ fn a_late_answer_after_a_timeout_is_not_taken_for_the_retry() {
 }
 
 #[test]
-fn start_move_is_not_retried() {
-    // LA and NP are confirmed, M never: the driver must not send M twice.
+fn a_lost_m_confirmation_resends_m_but_never_the_target() {
+    // LA and NP are confirmed, M never: M (same loaded target, harmless) is re-sent a
+    // bounded number of times, LA is not.
     let (host, log, _h) = peer(|cmd| {
         if cmd.ends_with('M') {
             Vec::new()
@@ -188,7 +193,126 @@ fn start_move_is_not_retried() {
     let err = l.start_absolute(2, 1000).unwrap_err();
     assert!(matches!(err, Error::Timeout { .. }), "{err:?}");
     let cmds = log.lock().unwrap().clone();
-    assert_eq!(cmds, ["2LA1000", "2NP", "2M"]);
+    assert_eq!(cmds, ["2LA1000", "2NP", "2M", "2M", "2M"]);
+    assert_eq!(l.resyncs(), 2);
+}
+
+#[test]
+fn a_damaged_answer_is_requeried() {
+    // The first POS answer lost a byte into a NUL, the first EN confirmation lost its K.
+    let mut n = 0;
+    let (host, log, _h) = peer(move |cmd| {
+        n += 1;
+        match (cmd, n) {
+            ("2POS", 1) => vec!["1221\u{0}44".into()],
+            ("2POS", _) => vec!["122144".into()],
+            ("2EN", 3) => vec!["O".into()],
+            _ => vec!["OK".into()],
+        }
+    });
+    let mut l = line(host);
+    assert_eq!(l.query_int(2, "POS").unwrap(), 122_144);
+    l.command(2, "EN").unwrap();
+    assert_eq!(
+        log.lock().unwrap().as_slice(),
+        ["2POS", "2POS", "2EN", "2EN"]
+    );
+    assert_eq!(l.resyncs(), 2);
+}
+
+#[test]
+fn a_line_that_only_sends_garbage_is_a_protocol_error_with_escaped_bytes() {
+    let (host, log, _h) = peer(|_| vec!["0\r0".into()]);
+    let mut l = line(host);
+    let err = l.query_int(2, "POS").unwrap_err();
+    let msg = err.to_string();
+    assert!(matches!(err, Error::Protocol { .. }), "{err:?}");
+    assert!(
+        msg.contains("`0\\r0`") && !msg.contains('\r') && msg.contains("2POS"),
+        "{msg}"
+    );
+    // A damaged answer proves the drive answers: 2 retries + 2 more than for silence.
+    assert_eq!(log.lock().unwrap().len(), 7, "1 attempt + 6 retries");
+}
+
+#[test]
+fn a_reply_that_lost_its_line_end_is_not_silence() {
+    // `122144\r` without `\n`, then the good answer: re-queried after a short quiet
+    // time, not after the full reply timeout.
+    let mut n = 0;
+    let (host, _log, _h) = peer(move |_| {
+        n += 1;
+        vec![if n == 1 {
+            "!raw:122144\r".into()
+        } else {
+            "122144".into()
+        }]
+    });
+    let mut l = line(host);
+    assert_eq!(l.query_int(2, "POS").unwrap(), 122_144);
+    assert_eq!(l.resyncs(), 1);
+}
+
+#[test]
+fn a_lost_lr_confirmation_is_checked_with_tpos_not_resent() {
+    // LR is taken but its OK is lost: TPOS shows it, LR is not sent again.
+    let mut target = 500;
+    let (host, log, _h) = peer(move |cmd| {
+        if let Some(d) = cmd.strip_prefix("2LR") {
+            target += d.parse::<i64>().unwrap();
+            return Vec::new();
+        }
+        match cmd {
+            "2TPOS" => vec![target.to_string()],
+            _ => vec!["OK".into()],
+        }
+    });
+    let mut l = line(host);
+    l.command(2, "LR100").unwrap();
+    assert_eq!(log.lock().unwrap().as_slice(), ["2TPOS", "2LR100", "2TPOS"]);
+    // LR never arrives the first time (nothing changes): TPOS says so, LR is re-sent.
+    let mut first = true;
+    let mut target = 0;
+    let (host, log, _h) = peer(move |cmd| {
+        if let Some(d) = cmd.strip_prefix("2LR") {
+            if std::mem::take(&mut first) {
+                return Vec::new();
+            }
+            target += d.parse::<i64>().unwrap();
+            return vec!["OK".into()];
+        }
+        vec![target.to_string()]
+    });
+    let mut l = line(host);
+    l.command(2, "LR-7").unwrap();
+    assert_eq!(
+        log.lock().unwrap().as_slice(),
+        ["2TPOS", "2LR-7", "2TPOS", "2LR-7"]
+    );
+}
+
+#[test]
+fn a_position_that_jumps_at_rest_is_reread() {
+    // At rest the drive reads 1000; one answer lost a digit (`100`).
+    let mut n = 0;
+    let (host, log, _h) = peer(move |_| {
+        n += 1;
+        vec![if n == 2 { "100".into() } else { "1000".into() }]
+    });
+    let mut l = line(host);
+    assert_eq!(l.position(2).unwrap(), 1000);
+    assert_eq!(l.position(2).unwrap(), 1000);
+    assert_eq!(log.lock().unwrap().len(), 3);
+    // Reads that keep disagreeing at rest are an error, not a guess (a steady progression
+    // would be a drive that really moves; these are not one).
+    let mut reads = [1000, 7000, 2000, 9000, 3000, 8000, 2500, 9500, 1500, 7500]
+        .into_iter()
+        .map(|v: i64| v.to_string());
+    let (host, _log, _h) = peer(move |_| vec![reads.next().unwrap_or_else(|| "5".into())]);
+    let mut l = line(host);
+    l.position(2).unwrap();
+    let err = l.position(2).unwrap_err();
+    assert!(err.to_string().contains("disagree"), "{err}");
 }
 
 #[test]
@@ -472,4 +596,39 @@ fn spin_sets_velocity_and_waits_for_v() {
     let rate = z.wait_rate(Duration::from_secs(1)).unwrap();
     assert!((rate - 249.857).abs() < 1e-3, "{rate}");
     assert_eq!(log.lock().unwrap().as_slice(), ["3NV583", "3V583", "3GV"]);
+}
+
+#[test]
+fn a_moving_position_that_loses_a_digit_is_reread() {
+    // The drive moves (+50 counts per read); the third answer lost a digit.
+    let mut n = 0;
+    let (host, log, _h) = peer(move |cmd| {
+        if !cmd.ends_with("POS") {
+            return vec!["OK".into()];
+        }
+        n += 1;
+        let pos = 120_000 + 50 * n;
+        vec![if n == 3 {
+            (pos / 10).to_string()
+        } else {
+            pos.to_string()
+        }]
+    });
+    let mut l = line(host);
+    l.start_absolute(2, 200_000).unwrap();
+    assert_eq!(l.position(2).unwrap(), 120_050);
+    assert_eq!(l.position(2).unwrap(), 120_100);
+    assert_eq!(
+        l.position(2).unwrap(),
+        120_200,
+        "the damaged 12015 is re-read"
+    );
+    assert_eq!(l.position(2).unwrap(), 120_250);
+    let polls = log
+        .lock()
+        .unwrap()
+        .iter()
+        .filter(|c| c.ends_with("POS"))
+        .count();
+    assert_eq!(polls, 5);
 }

@@ -1,10 +1,14 @@
 //! The inclinometer device: single reads, streaming, zeroing.
+//!
+//! Every line that is not a reading (by the strict parser), not `OK` and not empty is
+//! rejected and counted ([`Inclinometer::rejected_lines`]); the last one is kept, escaped,
+//! for the messages ([`Inclinometer::last_rejected`]). A damaged line is never a reading.
 
 use std::time::{Duration, Instant};
 
 use super::InclinometerReading;
 use super::parser::LineParser;
-use crate::drivers::line_io::LineIo;
+use crate::drivers::line_io::{LineIo, escape};
 use crate::drivers::transport::Transport;
 use crate::error::{Error, Result};
 
@@ -15,6 +19,9 @@ pub struct Inclinometer {
     timeout: Duration,
     retries: u32,
     unparsed_lines: u64,
+    last_rejected: Option<String>,
+    implausible: u64,
+    counts_changed: bool,
 }
 
 impl Inclinometer {
@@ -32,6 +39,9 @@ impl Inclinometer {
             timeout,
             retries,
             unparsed_lines: 0,
+            last_rejected: None,
+            implausible: 0,
+            counts_changed: false,
         }
     }
 
@@ -40,9 +50,39 @@ impl Inclinometer {
         self.io.device()
     }
 
-    /// Lines that were neither a reading nor an expected answer (diagnostics).
+    /// Lines that were neither a reading nor an expected answer: damaged readings, junk
+    /// (the same count as [`Self::rejected_lines`]).
     pub fn unparsed_lines(&self) -> u64 {
         self.unparsed_lines
+    }
+
+    /// Lines rejected as not matching the device format exactly.
+    pub fn rejected_lines(&self) -> u64 {
+        self.unparsed_lines
+    }
+
+    /// Count `n` readings that parsed but that the consumer rejected as implausible (the
+    /// recorder's check against the encoders, `record::positioning`).
+    pub fn note_implausible(&mut self, n: u64) {
+        if n > 0 {
+            self.implausible += n;
+            self.counts_changed = true;
+        }
+    }
+
+    /// Readings rejected as implausible by the consumer ([`Self::note_implausible`]).
+    pub fn implausible_readings(&self) -> u64 {
+        self.implausible
+    }
+
+    /// True once after any rejection count changed (for reporting only on change).
+    pub fn take_counts_changed(&mut self) -> bool {
+        std::mem::take(&mut self.counts_changed)
+    }
+
+    /// The last rejected line, control bytes escaped.
+    pub fn last_rejected(&self) -> Option<&str> {
+        self.last_rejected.as_deref()
     }
 
     fn timeout_err(&self, what: &str, attempts: u32) -> Error {
@@ -79,7 +119,7 @@ impl Inclinometer {
             if let Some(r) = self.parser.parse(&line) {
                 return Ok(Some(r));
             }
-            let t = line.trim();
+            let t = line.trim_matches(' ');
             if t == "ERR" {
                 return Err(Error::Protocol {
                     device: self.device().to_string(),
@@ -89,11 +129,14 @@ impl Inclinometer {
             // `OK` answers `S<hz>` on some devices (the simulator): not a reading, not junk.
             if !t.is_empty() && t != "OK" {
                 self.unparsed_lines += 1;
+                self.counts_changed = true;
+                let shown = escape(&line);
                 tracing::debug!(
                     device = self.device(),
-                    line = t,
-                    "unparsed inclinometer line"
+                    line = shown.as_str(),
+                    "rejected inclinometer line"
                 );
+                self.last_rejected = Some(shown);
             }
         }
         Ok(None)
@@ -145,22 +188,33 @@ impl Inclinometer {
         })
     }
 
-    /// Zero the device at its current angles (`Z`, answered `OK`).
+    /// Zero the device at its current angles (`Z`, answered `OK`). Re-sent after a lost
+    /// or damaged `OK` (zeroing again at the same angles is the same zero), at most
+    /// `retries` times, the line drained in between.
     pub fn zero(&mut self) -> Result<()> {
-        self.io.send(b"Z\r")?;
-        let deadline = Instant::now() + self.timeout;
-        while let Some(line) = self.io.read_line(deadline)? {
-            match line.trim() {
-                "OK" => return Ok(()),
-                "ERR" => {
-                    return Err(Error::Protocol {
-                        device: self.device().to_string(),
-                        message: "command `Z`: expected OK, device answered `ERR`".to_string(),
-                    });
+        let attempts = self.retries + 1;
+        for attempt in 0..attempts {
+            if attempt > 0 {
+                self.io.drain(
+                    Duration::from_millis(30),
+                    self.timeout.max(Duration::from_millis(100)),
+                )?;
+            }
+            self.io.send(b"Z\r")?;
+            let deadline = Instant::now() + self.timeout;
+            while let Some(line) = self.io.read_line(deadline)? {
+                match line.trim() {
+                    "OK" => return Ok(()),
+                    "ERR" => {
+                        return Err(Error::Protocol {
+                            device: self.device().to_string(),
+                            message: "command `Z`: expected OK, device answered `ERR`".to_string(),
+                        });
+                    }
+                    _ => {}
                 }
-                _ => {}
             }
         }
-        Err(self.timeout_err("`Z` (zero)", 1))
+        Err(self.timeout_err("`Z` (zero)", attempts))
     }
 }
