@@ -9,7 +9,9 @@
 //!
 //! The stream decoder also passes through short ASCII lines (`OK`, `ERR`, `ID=...`) that
 //! the device sends between frames in answer to commands: a line is recognised only at a
-//! frame boundary, as printable ASCII ending in `\n`, at most [`MAX_TEXT`] bytes.
+//! frame boundary, as printable ASCII ending in `\n`, at most [`MAX_TEXT`] bytes (not
+//! counting a trailing `\r`). A longer printable run is skipped whole, up to the next byte
+//! that is not printable, so no tail of it can pass for an answer.
 
 /// Total frame length in bytes.
 pub const FRAME_LEN: usize = 46;
@@ -268,6 +270,8 @@ pub struct FrameDecoder {
     pub bad_frames: u64,
     /// Bytes skipped while searching for sync.
     pub skipped_bytes: u64,
+    /// Inside a printable run longer than [`MAX_TEXT`]: skip it up to its end.
+    discarding: bool,
 }
 
 impl FrameDecoder {
@@ -300,6 +304,23 @@ impl FrameDecoder {
         loop {
             let rest = &self.buf[self.start..];
             let first = *rest.first()?;
+            if !printable(first) {
+                self.discarding = false;
+            } else if self.discarding {
+                // the rest of an over-long line: up to the next byte that is not printable
+                match rest.iter().position(|&b| !printable(b)) {
+                    Some(n) => {
+                        self.discarding = false;
+                        self.skip(n);
+                        continue;
+                    }
+                    None => {
+                        let n = rest.len();
+                        self.skip(n);
+                        return None;
+                    }
+                }
+            }
             if first == SYNC[0] {
                 if rest.len() < 2 {
                     return None;
@@ -341,14 +362,19 @@ impl FrameDecoder {
             let limit = rest.len().min(MAX_TEXT + 2);
             match rest[..limit].iter().position(|&b| !printable(b)) {
                 Some(i) if rest[i] == b'\n' => {
-                    let text = String::from_utf8_lossy(&rest[..i]).trim().to_string();
+                    let line = &rest[..i];
+                    if line.strip_suffix(b"\r").unwrap_or(line).len() > MAX_TEXT {
+                        self.skip(i);
+                        continue;
+                    }
+                    let text = String::from_utf8_lossy(line).trim().to_string();
                     self.start += i + 1;
                     if !text.is_empty() {
                         return Some(Irf1Event::Text(text));
                     }
                 }
                 Some(_) => self.skip(1),
-                None if limit > MAX_TEXT => self.skip(1),
+                None if limit > MAX_TEXT + 1 => self.discarding = true,
                 None => return None,
             }
         }
@@ -447,5 +473,45 @@ mod tests {
         assert_eq!(d.next_event(), None);
         assert_eq!((d.bad_frames, d.skipped_bytes), (0, 0));
         assert_eq!(f.mag_t().map(|m| m[0]), Some(5.0 * MAG_T_PER_COUNT));
+    }
+
+    /// Found by the `irf1_decode` fuzz target: the last 65 bytes of an over-long printable
+    /// line came out as a text answer (and a line of `MAX_TEXT + 1` bytes was accepted).
+    #[test]
+    fn no_tail_of_an_over_long_line_passes_for_an_answer() {
+        let long = format!("{}OK\n", "h".repeat(80));
+        let at_limit = format!("{}\r\n", "x".repeat(MAX_TEXT));
+        let one_over = format!("{}\n", "y".repeat(MAX_TEXT + 1));
+        let stream = [
+            long.as_bytes(),
+            at_limit.as_bytes(),
+            one_over.as_bytes(),
+            b"OK\r\n",
+        ]
+        .concat();
+        for chunk in [1, 7, 64, stream.len()] {
+            let mut d = FrameDecoder::new();
+            let mut events = Vec::new();
+            for c in stream.chunks(chunk) {
+                d.push(c);
+                events.extend(std::iter::from_fn(|| d.next_event()));
+            }
+            assert_eq!(
+                events,
+                [
+                    Irf1Event::Text("x".repeat(MAX_TEXT)),
+                    Irf1Event::Text("OK".into())
+                ],
+                "chunks of {chunk}"
+            );
+            assert_eq!(
+                d.skipped_bytes,
+                (long.len() - 1 + one_over.len() - 1) as u64
+            );
+            // a frame right after an over-long line is still found
+            d.push("z".repeat(100).as_bytes());
+            d.push(&encode_frame(&sample()));
+            assert!(matches!(d.next_event(), Some(Irf1Event::Frame(_))));
+        }
     }
 }
