@@ -16,9 +16,10 @@ fn drain(d: &mut FrameDecoder, events: &mut Vec<Irf1Event>) {
     while let Some(e) = d.next_event() {
         events.push(e);
     }
-    // After draining, only a partial frame or a partial text line may stay buffered.
+    // After draining, only a partial frame or a partial text line (with its `\r`) may stay
+    // buffered.
     assert!(
-        d.pending().len() <= MAX_TEXT.max(FRAME_LEN),
+        d.pending().len() <= (MAX_TEXT + 1).max(FRAME_LEN),
         "{} bytes left pending",
         d.pending().len()
     );
