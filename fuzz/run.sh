@@ -6,6 +6,7 @@
 #   fuzz/run.sh irf1_decode ...      only these
 #   FUZZ_SECONDS=300 fuzz/run.sh csv_import
 #
+# Seeds come from corpus/<target>/, a dictionary from dict/<target>.dict when there is one.
 # Per target it prints the inputs tried (libFuzzer's stat::number_of_executed_units), the
 # executions per second, the corpus size and the peak RSS. Memory is bounded at 512 MB
 # (-rss_limit_mb, -malloc_limit_mb), one input at 10 s (-timeout). Exit status 1 when any
@@ -31,37 +32,43 @@ max_len() {
 for t in "${targets[@]}"; do max_len "$t" >/dev/null; done
 
 # The flags cargo-fuzz passes for `--sanitizer none`, all of them stable: SanitizerCoverage
-# (inline 8-bit counters, PC table, comparison tracing) for libFuzzer, `cfg(fuzzing)`, debug
-# assertions and overflow checks. An explicit --target keeps them off build scripts and
+# (inline 8-bit counters, PC table, comparison tracing, stack depth) for libFuzzer, no branch
+# folding (more edges to tell apart), `cfg(fuzzing)`, debug assertions; and overflow checks. An explicit --target keeps them off build scripts and
 # proc macros (which would otherwise fail to link without libFuzzer).
 triple=$(rustc -vV | sed -n 's/^host: //p')
 export RUSTFLAGS="-Cpasses=sancov-module -Cllvm-args=-sanitizer-coverage-level=4 \
 -Cllvm-args=-sanitizer-coverage-inline-8bit-counters -Cllvm-args=-sanitizer-coverage-pc-table \
--Cllvm-args=-sanitizer-coverage-trace-compares --cfg fuzzing -Cdebug-assertions -Coverflow-checks"
+-Cllvm-args=-sanitizer-coverage-trace-compares -Cllvm-args=-sanitizer-coverage-stack-depth \
+-Cllvm-args=-simplifycfg-branch-fold-threshold=0 --cfg fuzzing -Cdebug-assertions -Coverflow-checks"
 bins=()
 for t in "${targets[@]}"; do bins+=(--bin "$t"); done
 build_start=$(date +%s)
 cargo build --release --locked --target "$triple" "${bins[@]}"
 echo "fuzz build: $(( $(date +%s) - build_start )) s"
 
+mkdir -p work
 bin_dir="target/$triple/release"
+# csv_import and session_reader write a file per input: keep those in memory when possible.
+if [ -d /dev/shm ] && [ -w /dev/shm ]; then tmp_base=/dev/shm; else tmp_base="$PWD/work"; fi
 failed=0
 summary=()
 for t in "${targets[@]}"; do
   work="work/$t"
-  rm -rf "$work/tmp"
-  mkdir -p "$work/corpus" "$work/tmp" "artifacts/$t"
+  tmp=$(mktemp -d "$tmp_base/imurig-fuzz-$t.XXXXXX")
+  mkdir -p "$work/corpus" "artifacts/$t"
   log="$work/log"
   echo "fuzz: $t for ${seconds} s (max_len $(max_len "$t"))"
+  dict=()
+  if [ -f "dict/$t.dict" ]; then dict=(-dict="dict/$t.dict"); fi
   rc=0
   # New inputs go to work/<target>/corpus (the first directory); corpus/<target> holds the
   # committed seeds and is only read.
-  TMPDIR="$PWD/$work/tmp" "$bin_dir/$t" \
+  TMPDIR="$tmp" "$bin_dir/$t" \
     -max_total_time="$seconds" -max_len="$(max_len "$t")" \
     -rss_limit_mb=512 -malloc_limit_mb=512 -timeout=10 \
-    -print_final_stats=1 -artifact_prefix="artifacts/$t/" \
+    -print_final_stats=1 -artifact_prefix="artifacts/$t/" "${dict[@]}" \
     "$work/corpus" "corpus/$t" >"$log" 2>&1 || rc=$?
-  rm -rf "$work/tmp"
+  rm -rf "$tmp"
   stat() { sed -n "s/^stat::$1: *//p" "$log" | tail -n 1; }
   units=$(stat number_of_executed_units)
   line=$(printf '%-20s inputs tried %10s  exec/s %7s  corpus +%-5s peak RSS %4s MB' \
