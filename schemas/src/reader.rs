@@ -163,6 +163,22 @@ struct Pending {
     record_offset: u64,
 }
 
+/// True when an attachment record's body holds its header (two times, name, media type,
+/// data length) and a CRC after it. `mcap::parse_record` slices `body[header..len - 4]`
+/// without checking that, and panics on a shorter record (found by the `session_reader` fuzz
+/// target).
+fn attachment_fits(body: &[u8]) -> bool {
+    let string_end = |at: usize| -> Option<usize> {
+        let len = body.get(at..at.checked_add(4)?)?;
+        let len = u32::from_le_bytes(len.try_into().ok()?);
+        at.checked_add(4)?.checked_add(usize::try_from(len).ok()?)
+    };
+    string_end(16)
+        .and_then(string_end)
+        .and_then(|header_end| header_end.checked_add(8 + 4))
+        .is_some_and(|end| end <= body.len())
+}
+
 /// Reads one session file. See the module documentation.
 pub struct SessionReader {
     path: PathBuf,
@@ -390,6 +406,14 @@ impl SessionReader {
                 }
                 op::ATTACHMENT => {
                     let body = self.read_body(pos, rec_len)?;
+                    if !attachment_fits(&body) {
+                        return Err(self.malformed(
+                            pos,
+                            format!(
+                                "attachment record of {rec_len} bytes is too short for its header, data length and CRC"
+                            ),
+                        ));
+                    }
                     if let Record::Attachment { header, data, .. } =
                         self.parse(pos, opcode, &body)?
                     {

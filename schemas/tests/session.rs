@@ -617,3 +617,42 @@ fn unchunked_files_are_read_too() {
     }
     assert_eq!(n, 3);
 }
+
+/// Found by the `session_reader` fuzz target: an attachment record too short to hold a CRC
+/// after its header made `mcap::parse_record` panic (slice index out of range) inside
+/// `SessionReader::open`.
+#[test]
+fn an_attachment_record_without_room_for_its_crc_is_malformed_not_a_panic() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("short_attachment.mcap");
+    let record = |opcode: u8, body: &[u8]| {
+        let mut r = vec![opcode];
+        r.extend_from_slice(&(body.len() as u64).to_le_bytes());
+        r.extend_from_slice(body);
+        r
+    };
+    let string = |s: &str| [&(s.len() as u32).to_le_bytes()[..], s.as_bytes()].concat();
+    let header = [string("ros2"), string("test")].concat();
+    // log and create time, empty name and media type, data length 0; then 0 or 2 of the
+    // CRC's 4 bytes
+    for crc_bytes in [0, 2] {
+        let attachment = [
+            &[0u8; 16][..],
+            &string(""),
+            &string(""),
+            &0u64.to_le_bytes(),
+            &vec![0u8; crc_bytes],
+        ]
+        .concat();
+        let file = [
+            &b"\x89MCAP0\r\n"[..],
+            &record(0x01, &header),
+            &record(0x09, &attachment),
+        ]
+        .concat();
+        std::fs::write(&path, file).unwrap();
+        let err = SessionReader::open(&path).unwrap_err();
+        assert!(matches!(err, Error::Malformed { .. }), "{err}");
+        assert!(err.to_string().contains("attachment record"), "{err}");
+    }
+}
