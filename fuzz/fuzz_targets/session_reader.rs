@@ -50,9 +50,20 @@ fuzz_target!(|data: &[u8]| {
     let Ok(mut r) = SessionReader::open(p) else {
         return;
     };
-    let _ = (r.format_version(), r.profile(), r.library(), r.chunk_count());
+    let _ = (
+        r.format_version(),
+        r.profile(),
+        r.library(),
+        r.chunk_count(),
+    );
     let _ = format!("{:?}", r.truncated());
-    let _ = (r.session(), r.site(), r.rig(), r.rig_geometry(), r.imu_records());
+    let _ = (
+        r.session(),
+        r.site(),
+        r.rig(),
+        r.rig_geometry(),
+        r.imu_records(),
+    );
     for (name, _) in r.metadata_records().to_vec() {
         let _ = r.metadata(&name);
     }

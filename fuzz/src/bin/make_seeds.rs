@@ -21,7 +21,9 @@ use imurig_schemas::{
 };
 
 fn corpus(target: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_MANIFEST_DIR")).join("corpus").join(target);
+    let d = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("corpus")
+        .join(target);
     fs::create_dir_all(&d).unwrap();
     d
 }
@@ -104,13 +106,20 @@ fn faulhaber() {
         "Unknown command\r\nInvalid parameter\r\n1500\r\nOK\r\nOverflow\r\nDisabled\r\nLimit\r\n",
     );
     // stray notifications, home, velocity mode
-    seed("stray", &[10, 11, 15], "p\r\nv\r\nOK\r\n\r\nOK\r\nOK\r\n3\r\n");
+    seed(
+        "stray",
+        &[10, 11, 15],
+        "p\r\nv\r\nOK\r\n\r\nOK\r\nOK\r\n3\r\n",
+    );
 }
 
 fn inclinometer() {
     let seed = |name: &str, text: &str| put("inclinometer_parse", name, text.as_bytes());
     seed("default", "X=+01.23 Y=-00.12 T=+24.6\r\n");
-    seed("overrange", "X=OVR Y=-00.12 T=+24.6\r\nX=+12.00 Y=OVR T=-03.5\r\n");
+    seed(
+        "overrange",
+        "X=OVR Y=-00.12 T=+24.6\r\nX=+12.00 Y=OVR T=-03.5\r\n",
+    );
     seed("csv", "1.5,-0.25,24.1\r\n-0.01;0.02\r\n3.0\t4.0\t22\r\n");
     seed(
         "key_value",
@@ -199,7 +208,11 @@ fn sessions() {
     let bytes = w.finish().unwrap().into_inner();
     put("session_reader", "writer_chunked.mcap", &bytes);
     // The same, cut in the middle (a recording that was interrupted).
-    put("session_reader", "writer_truncated.mcap", &bytes[..bytes.len() / 2]);
+    put(
+        "session_reader",
+        "writer_truncated.mcap",
+        &bytes[..bytes.len() / 2],
+    );
 
     // 2. A session made by the CSV import (site, IMU and import records, label windows).
     let dir = std::env::temp_dir().join(format!("imurig-make-seeds-{}", std::process::id()));
