@@ -308,18 +308,14 @@ impl FrameDecoder {
                 self.discarding = false;
             } else if self.discarding {
                 // the rest of an over-long line: up to the next byte that is not printable
-                match rest.iter().position(|&b| !printable(b)) {
-                    Some(n) => {
-                        self.discarding = false;
-                        self.skip(n);
-                        continue;
-                    }
-                    None => {
-                        let n = rest.len();
-                        self.skip(n);
-                        return None;
-                    }
+                if let Some(n) = rest.iter().position(|&b| !printable(b)) {
+                    self.discarding = false;
+                    self.skip(n);
+                    continue;
                 }
+                let n = rest.len();
+                self.skip(n);
+                return None;
             }
             if first == SYNC[0] {
                 if rest.len() < 2 {
