@@ -9,7 +9,7 @@
 # Seeds come from corpus/<target>/, a dictionary from dict/<target>.dict when there is one.
 # Per target it prints the inputs tried (libFuzzer's stat::number_of_executed_units), the
 # executions per second, the corpus size and the peak RSS. Memory is bounded at 512 MB
-# (-rss_limit_mb, -malloc_limit_mb), one input at 10 s (-timeout). Exit status 1 when any
+# (-rss_limit_mb), one input at 10 s (-timeout). Exit status 1 when any
 # target crashed, panicked, ran out of memory or timed out; the input that did it is kept
 # under fuzz/artifacts/<target>/ and its path printed.
 set -euo pipefail
