@@ -9,15 +9,13 @@
 //!    against them. Timeouts end at once (the transport says its timeouts are exact), so a
 //!    run takes microseconds. Errors are expected; panics are bugs.
 //!
-//! Known and not fixed yet (found by this target; see `fuzz/README.md`): a drive value near
-//! the i64 limits overflows `(gv - rpm).abs()` and `(pos - target).abs()` in
-//! `faulhaber/notify.rs` and `last_target + delta` in `FaulhaberLine::start_relative`. Until
-//! they are fixed, part 2 skips inputs that hold a decimal number of 19 or more digits (no
-//! smaller number can overflow there); `FUZZ_KNOWN_BUGS=1` includes them.
+//! Found by this target and fixed: a drive value near the i64 limits overflowed
+//! `(gv - rpm).abs()` and `(pos - target).abs()` in `faulhaber/notify.rs` and
+//! `last_target + delta` in `FaulhaberLine::start_relative`; the inputs are kept in
+//! `fuzz/known/faulhaber_reply/` and in the seed corpus, so every run replays them.
 #![no_main]
 
 use std::io::{self, Read, Write};
-use std::sync::OnceLock;
 use std::time::Duration;
 
 use imurig_capture::drivers::faulhaber::{
@@ -72,23 +70,8 @@ fn classify_lines(bytes: &[u8]) {
     }
 }
 
-/// True when `bytes` hold a run of 19 or more ASCII digits (|value| >= 10^18).
-fn has_huge_number(bytes: &[u8]) -> bool {
-    bytes
-        .split(|b| !b.is_ascii_digit())
-        .any(|digits| digits.len() >= 19)
-}
-
-fn include_known_bugs() -> bool {
-    static INCLUDE: OnceLock<bool> = OnceLock::new();
-    *INCLUDE.get_or_init(|| std::env::var_os("FUZZ_KNOWN_BUGS").is_some_and(|v| v == "1"))
-}
-
 fuzz_target!(|data: &[u8]| {
     classify_lines(data);
-    if has_huge_number(data) && !include_known_bugs() {
-        return;
-    }
 
     let Some((&n, rest)) = data.split_first() else {
         return;

@@ -614,7 +614,12 @@ impl FaulhaberLine {
     /// Start a move by `delta` counts from the last target (like `LR`, but sent as `LA`
     /// so that a retried request cannot move twice).
     pub fn start_relative(&mut self, node: u8, delta: i64) -> Result<()> {
-        let target = self.last_target(node)? + delta;
+        let last = self.last_target(node)?;
+        let target = last.checked_add(delta).ok_or_else(|| {
+            self.protocol(format!(
+                "node {node}: relative move of {delta} counts from {last} overflows"
+            ))
+        })?;
         self.start_absolute(node, target)
     }
 
@@ -643,6 +648,9 @@ impl FaulhaberLine {
             )));
         }
         self.command(node, &format!("LA{counts}"))?;
-        self.command(node, "M")
+        self.command(node, "M")?;
+        // A bounded spin moves fast: its position reads follow the moving-drive rules.
+        self.moving.insert(node);
+        Ok(())
     }
 }

@@ -46,7 +46,7 @@ impl FaulhaberLine {
 
     fn is_at_target(&mut self, node: u8, target: i64) -> Result<bool> {
         let pos = self.position(node)?;
-        if (pos - target).abs() <= self.opts.arrival_tolerance_counts {
+        if pos.abs_diff(target) <= self.opts.arrival_tolerance_counts.unsigned_abs() {
             return Ok(true);
         }
         let st = self.status(node)?;
@@ -98,7 +98,7 @@ impl FaulhaberLine {
         loop {
             let pos = self.position(node)?;
             let st = self.status(node)?;
-            if (pos - target).abs() <= self.opts.arrival_tolerance_counts
+            if pos.abs_diff(target) <= self.opts.arrival_tolerance_counts.unsigned_abs()
                 || (st.target_reached() && !st.moving())
             {
                 self.armed_p.remove(&node);
@@ -150,7 +150,7 @@ impl FaulhaberLine {
                 let armed: Vec<(u8, i64)> = self.armed_v.iter().map(|(&n, &t)| (n, t)).collect();
                 for (node, rpm) in armed {
                     let gv = self.velocity_rpm(node)?;
-                    if (gv - rpm).abs() <= self.opts.velocity_tolerance_rpm {
+                    if gv.abs_diff(rpm) <= self.opts.velocity_tolerance_rpm.unsigned_abs() {
                         self.armed_v.remove(&node);
                         self.reached_v.insert(node);
                     }
@@ -187,7 +187,7 @@ impl FaulhaberLine {
         let end = Instant::now() + self.opts.poll_grace;
         loop {
             let gv = self.velocity_rpm(node)?;
-            if (gv - rpm).abs() <= self.opts.velocity_tolerance_rpm {
+            if gv.abs_diff(rpm) <= self.opts.velocity_tolerance_rpm.unsigned_abs() {
                 self.armed_v.remove(&node);
                 if rpm == 0 {
                     self.moving.remove(&node);
