@@ -76,7 +76,7 @@ fi
 
 note "building release binaries (load $(load))"
 cargo build --release --quiet -p imurig-capture -p imurig-analyze --bins
-cargo build --release --quiet -p imurig-analyze --example read_baseline
+cargo build --release --quiet -p imurig-pipeline --example read_baseline
 capture="$root/target/release/imurig-capture"
 analyze="$root/target/release/imurig-analyze"
 baseline="$root/target/release/examples/read_baseline"

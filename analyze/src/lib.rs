@@ -1,72 +1,18 @@
-//! # imurig-analyze: the numeric core of the imurig analyzer
+//! # imurig-analyze: the analyzer's command line
 //!
-//! Turns IMU sample streams into calibrations `raw = S * ref + b` (with `C = S^-1`) and honest
-//! uncertainties. It needs no hardware: the session replay (MCAP) and the command line sit on
-//! top of this API.
+//! One job: the `imurig-analyze` binary's command line (clap): `fit`, `segments`, `report`,
+//! `export` and `import`, their options, and [`cli::run`], which `main.rs` calls. This is the
+//! only analyzer crate that parses arguments; the work is done by `imurig-core` (numbers),
+//! `imurig-pipeline` (sessions, fits, outputs, export, import) and `imurig-report` (plots and
+//! the HTML report), which take plain option structs.
 //!
-//! - [`stats`]: Welford accumulators per window (mergeable), flag counters, a sample binner.
-//! - [`segment`]: the [`Window`] type, a streaming static/spin segmenter from signals alone
-//!   (Tedaldi 2014 moving variance), margin trimming of marker windows, motion flags, and the
-//!   comparison of marker and signal windows.
-//! - [`fit`]: `rig` (weighted linear least squares with 12x12 covariance), `gravity-norm`
-//!   (Tedaldi 2014, rig-free) and `ferraris` (six faces plus three turns), all returning a
-//!   [`Calibration`] or an [`Error`] that says what the data cannot determine.
-//!
-//! ## Example: a rig fit on synthetic six-position window means
+//! ## Example
 //! ```
-//! use imurig_analyze::fit::rig::{RigObservation, RigOptions, fit_rig};
-//! use imurig_analyze::fit::{CalibrationMeta, Instrument};
-//! use imurig_analyze::segment::WindowFlags;
-//! use nalgebra::{Matrix3, Vector3};
+//! use clap::Parser as _;
+//! use imurig_analyze::cli::{Cli, Command};
 //!
-//! let s = Matrix3::new(1.02, 0.01, -0.02, 0.005, 0.98, 0.01, 0.0, 0.015, 1.01);
-//! let b = Vector3::new(0.2, -0.1, 0.05);
-//! let g = 9.80665;
-//! let poses = [(0, g), (0, -g), (1, g), (1, -g), (2, g), (2, -g)];
-//! let obs: Vec<RigObservation> = poses
-//!     .iter()
-//!     .enumerate()
-//!     .map(|(k, &(axis, v))| {
-//!         let reference = Vector3::ith(axis, v);
-//!         // A tiny deterministic "noise" so the fit has something to explain.
-//!         let mean = s * reference + b + Vector3::repeat(1e-4 * (k as f64 - 2.5));
-//!         RigObservation {
-//!             label: format!("pose{k}"),
-//!             mean,
-//!             cov_of_mean: Matrix3::identity() * 1e-8,
-//!             reference,
-//!             flags: WindowFlags::default(),
-//!         }
-//!     })
-//!     .collect();
-//! let meta = CalibrationMeta::new("imu0", Instrument::Accelerometer, "2g");
-//! let fit = fit_rig(&meta, &obs, &RigOptions::default()).unwrap();
-//! let cal = &fit.calibration;
-//! assert!((cal.s_matrix() - s).abs().max() < 1e-3);
-//! assert!((cal.b_vector() - b).abs().max() < 1e-3);
-//! // Correct a raw reading back to the reference.
-//! let raw = s * Vector3::new(0.0, 0.0, g) + b;
-//! let out = cal.apply([raw[0], raw[1], raw[2]]);
-//! assert!((out[2] - g).abs() < 1e-2);
+//! let cli = Cli::parse_from(["imurig-analyze", "segments", "run1.mcap", "--from", "both"]);
+//! assert!(matches!(cli.command, Command::Segments(_)));
 //! ```
 
-pub mod error;
-pub mod fit;
-pub mod sample;
-pub mod segment;
-pub mod stats;
-
-pub use error::{Error, Result};
-pub use fit::{Calibration, CalibrationMeta, Instrument, Method, WindowMean};
-pub use sample::{ClipLimits, Sample};
-pub use segment::{Window, WindowFlags, WindowKind};
-pub use stats::{Welford3, WindowBinner, WindowStats};
 pub mod cli;
-pub mod import;
-pub mod output;
-pub mod pipeline;
-pub mod replay;
-pub use pipeline::{FitOptions, FitReport, fit_sessions, quick_fit};
-pub mod export;
-pub mod plot;
-pub mod report;

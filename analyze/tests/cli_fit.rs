@@ -30,7 +30,7 @@ fn s(p: &Path) -> &str {
     p.to_str().expect("utf-8 path")
 }
 
-use imurig_analyze::fit::calibration::CONTRACT_FIELDS;
+use imurig_core::fit::calibration::CONTRACT_FIELDS;
 
 fn read_json(p: &Path) -> serde_json::Value {
     serde_json::from_slice(&std::fs::read(p).expect("read")).expect("json")

@@ -9,10 +9,10 @@
     clippy::float_cmp
 )]
 
-use imurig_analyze::export::{ExportArgs, ExportFormat, export, run_export};
-use imurig_analyze::fit::rig::{RigObservation, RigOptions, fit_rig};
-use imurig_analyze::fit::{Calibration, CalibrationMeta, Instrument};
-use imurig_analyze::segment::WindowFlags;
+use imurig_core::fit::rig::{RigObservation, RigOptions, fit_rig};
+use imurig_core::fit::{Calibration, CalibrationMeta, Instrument};
+use imurig_core::segment::WindowFlags;
+use imurig_pipeline::export::{ExportArgs, ExportFormat, export, run_export};
 use nalgebra::{Matrix3, Vector3};
 
 fn calibration(instrument: Instrument, s: Matrix3<f64>, b: Vector3<f64>) -> Calibration {

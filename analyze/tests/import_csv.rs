@@ -8,11 +8,10 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use clap::Parser;
-use imurig_analyze::import::columns::parse_column_list;
-use imurig_analyze::import::units::{DEG_TO_RAD, G0, GyroUnit, TimeUnit};
-use imurig_analyze::import::{
-    Delimiter, HeaderMode, ImportArgs, ImportError, ImportOptions, import_file, run_import,
-};
+use imurig_analyze::cli::import::{ImportArgs, run_import};
+use imurig_pipeline::import::columns::parse_column_list;
+use imurig_pipeline::import::units::{DEG_TO_RAD, G0, GyroUnit, TimeUnit};
+use imurig_pipeline::import::{Delimiter, HeaderMode, ImportError, ImportOptions, import_file};
 use imurig_schemas::{EventKind, MagneticField, SessionEvent, SessionReader, Temperature, topics};
 
 struct Dir(tempfile::TempDir);
@@ -62,9 +61,9 @@ fn imu(path: &Path) -> Vec<(u64, u32, [f64; 3], [f64; 3])> {
     v
 }
 
-fn import_err(e: imurig_analyze::Error) -> ImportError {
+fn import_err(e: imurig_pipeline::Error) -> ImportError {
     match e {
-        imurig_analyze::Error::Import(e) => e,
+        imurig_pipeline::Error::Import(e) => e,
         other => panic!("expected an import error, got {other}"),
     }
 }
@@ -254,9 +253,12 @@ fn skipped_rows_listed_up_to_ten() {
     assert!(r.to_string().contains("... and 5 more"), "{r}");
     let rd = SessionReader::open(d.out()).unwrap();
     let sum = rd
-        .metadata(imurig_analyze::import::IMPORT_SUMMARY_RECORD)
+        .metadata(imurig_pipeline::import::IMPORT_SUMMARY_RECORD)
         .unwrap();
-    assert_eq!(sum[imurig_analyze::import::import_keys::ROWS_SKIPPED], "15");
+    assert_eq!(
+        sum[imurig_pipeline::import::import_keys::ROWS_SKIPPED],
+        "15"
+    );
 }
 
 #[test]
@@ -330,11 +332,11 @@ fn start_time_from_epoch_column() {
     let first = imu(&d.out())[1].0;
     assert_eq!(first, 10_000_000, "log time starts at 0");
     assert_eq!(
-        imurig_analyze::import::rfc3339_from_unix_ns(951_782_400_000_000_000),
+        imurig_pipeline::import::rfc3339_from_unix_ns(951_782_400_000_000_000),
         "2000-02-29T00:00:00Z"
     );
     assert_eq!(
-        imurig_analyze::import::rfc3339_from_unix_ns(0),
+        imurig_pipeline::import::rfc3339_from_unix_ns(0),
         "1970-01-01T00:00:00Z"
     );
     // A relative clock says nothing about the date; --start-time sets it.
@@ -501,8 +503,8 @@ fn clap_front_end_runs_an_import() {
     let r = run_import(&cli.args).unwrap();
     assert_eq!(r.samples_written, 20);
     let rd = SessionReader::open(&out).unwrap();
-    let cmd = &rd.metadata(imurig_analyze::import::IMPORT_RECORD).unwrap()
-        [imurig_analyze::import::import_keys::COMMAND_LINE];
+    let cmd = &rd.metadata(imurig_pipeline::import::IMPORT_RECORD).unwrap()
+        [imurig_pipeline::import::import_keys::COMMAND_LINE];
     assert!(
         cmd.contains("--gyro-unit dps") && cmd.contains("--gravity 9.8"),
         "{cmd}"

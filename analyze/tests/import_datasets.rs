@@ -6,8 +6,8 @@
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
-use imurig_analyze::import::units::{AccelUnit, DEG_TO_RAD, G0, GyroUnit};
-use imurig_analyze::import::{
+use imurig_pipeline::import::units::{AccelUnit, DEG_TO_RAD, G0, GyroUnit};
+use imurig_pipeline::import::{
     Column, Delimiter, IMPORT_RECORD, IMPORT_SUMMARY_RECORD, ImportOptions, import_file,
     import_keys,
 };
@@ -156,7 +156,7 @@ fn annotated_session_labels_become_windows() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("a.mcap");
     let cols =
-        imurig_analyze::import::columns::parse_column_list("label,_,ax,ay,az,gx,gy,gz").unwrap();
+        imurig_pipeline::import::columns::parse_column_list("label,_,ax,ay,az,gx,gy,gz").unwrap();
     assert_eq!(cols[1], Column::Ignore);
     let opts = ImportOptions {
         columns: Some(cols),
@@ -266,7 +266,7 @@ fn xsens_whitespace_ascii_without_header() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("x.mcap");
     let opts = ImportOptions {
-        columns: Some(imurig_analyze::import::columns::parse_column_list("t,ax,ay,az").unwrap()),
+        columns: Some(imurig_pipeline::import::columns::parse_column_list("t,ax,ay,az").unwrap()),
         accel_unit: AccelUnit::Counts { lsb_per_g: 4060.0 },
         gravity_mps2: Some(9.81744),
         latitude_deg: Some(45.4),

@@ -6,8 +6,8 @@
 use std::io::Write as _;
 use std::path::PathBuf;
 
-use imurig_analyze::import::rows::MAX_LINE_BYTES;
-use imurig_analyze::import::{ImportError, ImportOptions, import_file};
+use imurig_pipeline::import::rows::MAX_LINE_BYTES;
+use imurig_pipeline::import::{ImportError, ImportOptions, import_file};
 
 fn log(dir: &std::path::Path, name: &str, long_line_at: Option<(usize, usize)>) -> PathBuf {
     let p = dir.join(name);
@@ -30,9 +30,9 @@ fn log(dir: &std::path::Path, name: &str, long_line_at: Option<(usize, usize)>) 
     p
 }
 
-fn import_err(e: imurig_analyze::Error) -> ImportError {
+fn import_err(e: imurig_pipeline::Error) -> ImportError {
     match e {
-        imurig_analyze::Error::Import(e) => e,
+        imurig_pipeline::Error::Import(e) => e,
         other => panic!("expected an import error, got {other}"),
     }
 }

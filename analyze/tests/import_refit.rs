@@ -8,11 +8,11 @@
 
 use std::path::PathBuf;
 
-use imurig_analyze::Method;
-use imurig_analyze::import::columns::parse_column_list;
-use imurig_analyze::import::units::{AccelUnit, G0};
-use imurig_analyze::import::{ImportOptions, import_file};
-use imurig_analyze::pipeline::{FitOptions, InstrumentKey, fit_sessions};
+use imurig_core::Method;
+use imurig_pipeline::import::columns::parse_column_list;
+use imurig_pipeline::import::units::{AccelUnit, G0};
+use imurig_pipeline::import::{ImportOptions, import_file};
+use imurig_pipeline::pipeline::{FitOptions, InstrumentKey, fit_sessions};
 
 #[test]
 fn imported_xsens_log_refits_to_the_published_accelerometer_result() {

@@ -9,10 +9,10 @@ mod common;
 use std::path::PathBuf;
 
 use common::{Drop, POSES, SPIN_POSES, SPIN_RATES_DPS, SessionSpec, write_session};
-use imurig_analyze::Instrument;
-use imurig_analyze::pipeline::{FitOptions, fit_sessions};
-use imurig_analyze::replay::{ReplayOptions, SegmentationUsed, WindowOrigin, replay_session};
-use imurig_analyze::segment::WindowKind;
+use imurig_core::Instrument;
+use imurig_core::segment::WindowKind;
+use imurig_pipeline::pipeline::{FitOptions, fit_sessions};
+use imurig_pipeline::replay::{ReplayOptions, SegmentationUsed, WindowOrigin, replay_session};
 
 fn tmp() -> tempfile::TempDir {
     tempfile::tempdir().expect("tempdir")
@@ -246,7 +246,7 @@ fn gravity_norm_fits_accel_and_gyro_of_a_session_without_events() {
     spec.sensors.truncate(1);
     let path = write_session(&spec, &dir.path().join("noev.mcap"));
     let opts = FitOptions {
-        method: imurig_analyze::Method::GravityNorm,
+        method: imurig_core::Method::GravityNorm,
         ..FitOptions::default()
     };
     let report = fit_sessions(&[path], &opts).expect("fit");
@@ -255,7 +255,7 @@ fn gravity_norm_fits_accel_and_gyro_of_a_session_without_events() {
     let t = &common::default_sensors()[0];
     for f in &report.fits {
         let c = &f.calibration;
-        assert_eq!(c.method, imurig_analyze::Method::GravityNorm);
+        assert_eq!(c.method, imurig_core::Method::GravityNorm);
         let s = match c.instrument {
             Instrument::Accelerometer => t.s_a,
             Instrument::Gyroscope => t.s_g,
@@ -456,6 +456,6 @@ fn nan_samples_leave_their_window_out_and_an_unrecorded_instrument_is_a_note() {
         report
             .skipped_fits
             .iter()
-            .all(|f| f.key.instrument != imurig_analyze::pipeline::InstrumentKey::Accelerometer)
+            .all(|f| f.key.instrument != imurig_pipeline::pipeline::InstrumentKey::Accelerometer)
     );
 }

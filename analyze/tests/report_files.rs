@@ -7,9 +7,9 @@ mod report_common;
 
 use std::path::Path;
 
-use imurig_analyze::report::input::{NamedSeries, ReportInput, TimelineSeries, TimelineWindow};
-use imurig_analyze::report::{ReportArgs, ReportSummary, SessionWindows, run_report};
-use imurig_analyze::segment::WindowKind;
+use imurig_core::segment::WindowKind;
+use imurig_report::input::{NamedSeries, ReportInput, TimelineSeries, TimelineWindow};
+use imurig_report::{ReportArgs, ReportSummary, SessionWindows, run_report};
 use nalgebra::Vector3;
 use report_common::*;
 

@@ -9,10 +9,10 @@ mod report_common;
 use std::collections::BTreeMap;
 
 use common::{SessionSpec, write_session};
-use imurig_analyze::fit::Calibration;
-use imurig_analyze::output::write_outputs;
-use imurig_analyze::pipeline::{FitOptions, fit_sessions};
-use imurig_analyze::report::{ReportArgs, run_report};
+use imurig_core::fit::Calibration;
+use imurig_pipeline::output::write_outputs;
+use imurig_pipeline::pipeline::{FitOptions, fit_sessions};
+use imurig_report::{ReportArgs, run_report};
 use report_common::{close, mean_std, read_csv};
 
 #[test]

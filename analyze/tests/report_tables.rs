@@ -8,10 +8,10 @@ mod report_common;
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use imurig_analyze::fit::rig::{RigObservation, RigOptions, fit_rig};
-use imurig_analyze::fit::{Calibration, CalibrationMeta, Instrument};
-use imurig_analyze::report::{ReportArgs, SessionWindows, run_report};
-use imurig_analyze::segment::{WindowFlags, WindowKind};
+use imurig_core::fit::rig::{RigObservation, RigOptions, fit_rig};
+use imurig_core::fit::{Calibration, CalibrationMeta, Instrument};
+use imurig_core::segment::{WindowFlags, WindowKind};
+use imurig_report::{ReportArgs, SessionWindows, run_report};
 use nalgebra::{Matrix3, Vector3};
 use report_common::*;
 

@@ -71,5 +71,8 @@ pub enum Error {
     Session(#[from] imurig_schemas::Error),
     /// The analyzer failed on sessions this crate recorded (`demo`).
     #[error("analysis: {0}")]
-    Analyze(#[from] imurig_analyze::Error),
+    Analyze(#[from] imurig_pipeline::Error),
+    /// The report on sessions this crate recorded failed (`demo`).
+    #[error("analysis: {0}")]
+    Report(#[from] imurig_report::Error),
 }

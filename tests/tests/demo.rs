@@ -7,9 +7,9 @@
 
 use std::path::Path;
 
-use imurig_analyze::Instrument;
 use imurig_capture::demo::{DemoOptions, run_demo};
 use imurig_capture::sim::GroundTruth;
+use imurig_core::Instrument;
 use imurig_schemas::metadata::{keys, names};
 use imurig_schemas::{SessionReader, topics};
 use nalgebra::Matrix3;
@@ -90,7 +90,7 @@ fn quick_demo_reports_two_runs_of_the_same_fleet_and_recovers_the_truth() {
     assert!(html.starts_with("<!DOCTYPE html>") || html.starts_with("<!doctype html>"));
     assert_eq!(out.pooled.fits.len(), 8, "{:?}", out.pooled.problems());
     for f in &out.pooled.fits {
-        let name = imurig_analyze::output::calibration_file_name(&f.key);
+        let name = imurig_pipeline::output::calibration_file_name(&f.key);
         assert!(out_dir.join("fits").join(&name).is_file(), "{name}");
         for k in 1..=2 {
             assert!(out_dir.join(format!("fits/run-{k}/{name}")).is_file());

@@ -181,7 +181,7 @@ fn eleven_position_session_fits_the_simulators_truth() {
     assert!(imu_msgs > 50_000, "{imu_msgs}");
 
     // The analyzer's quick fit (rig method) against the truth.
-    let report = imurig_analyze::quick_fit(&out).unwrap();
+    let report = imurig_pipeline::quick_fit(&out).unwrap();
     assert_eq!(report.fits.len(), 8, "problems: {:?}", report.problems());
     let mut worst: f64 = 0.0;
     let mut failures = Vec::new();
@@ -240,7 +240,7 @@ fn eleven_position_session_fits_the_simulators_truth() {
 /// instability and random walk, `sqrt(bi^2 + rw^2 T / 3)` for the session mean over `T`
 /// seconds: a property of the sensor the rig fit does not model, see analyze's README).
 fn worst_normalized(
-    report: &imurig_analyze::pipeline::FitReport,
+    report: &imurig_pipeline::pipeline::FitReport,
     truth: &imurig_capture::sim::truth::GroundTruth,
     session_s: f64,
 ) -> (f64, Vec<String>) {
@@ -285,7 +285,7 @@ fn worst_normalized(
 /// standard errors. Without the budget the same fit is off by tens of standard errors.
 #[test]
 fn eleven_position_on_the_shipped_rig_is_within_the_total_uncertainty() {
-    use imurig_analyze::pipeline::{FitOptions, GeometryOverride, fit_sessions};
+    use imurig_pipeline::pipeline::{FitOptions, GeometryOverride, fit_sessions};
     let rig = RigConfig::from_toml_str(SIM_RIG_TOML, "sim.toml").unwrap();
     let sim = SimHandle::from_rig(&rig, 11).unwrap();
     let truth = sim.truth().unwrap();
@@ -304,7 +304,7 @@ fn eleven_position_on_the_shipped_rig_is_within_the_total_uncertainty() {
     assert_eq!(geo.pointing_std_deg, Some(0.05));
     assert_eq!(geo.spin_settled_s, Some(rig.motion.spin_settle_s));
 
-    let report = imurig_analyze::quick_fit(&out).unwrap();
+    let report = imurig_pipeline::quick_fit(&out).unwrap();
     assert_eq!(report.fits.len(), 8, "problems: {:?}", report.problems());
     let (worst, lines) = worst_normalized(&report, &truth, session_s);
     for l in &lines {

@@ -7,10 +7,10 @@ use clap::Args;
 use rayon::prelude::*;
 
 use crate::cli::{EXIT_INCOMPLETE, EXIT_OK, MethodArg, WindowArgs, check_inputs};
-use crate::error::Result;
-use crate::output::{fit_table, write_outputs};
-use crate::pipeline::{FitOptions, GeometryOverride, check_sessions_once, fit_replays};
-use crate::replay::{SegmentSource, SessionReplay, replay_session};
+use imurig_pipeline::output::{fit_table, write_outputs};
+use imurig_pipeline::pipeline::{FitOptions, GeometryOverride, check_sessions_once, fit_replays};
+use imurig_pipeline::replay::{SegmentSource, SessionReplay, replay_session};
+use imurig_report::Result;
 
 /// Arguments of `fit`.
 #[derive(Debug, Clone, Args)]
@@ -62,11 +62,11 @@ pub struct FitArgs {
 
 fn std_deg(v: Option<f64>, name: &str) -> Result<Option<f64>> {
     match v {
-        Some(d) if !(d.is_finite() && d >= 0.0) => Err(crate::error::Error::InvalidInput {
-            name: name.to_owned(),
-            expected: "a finite number of degrees >= 0".to_owned(),
-            got: d.to_string(),
-        }),
+        Some(d) if !(d.is_finite() && d >= 0.0) => Err(imurig_report::Error::invalid(
+            name,
+            "a finite number of degrees >= 0",
+            d,
+        )),
         v => Ok(v),
     }
 }
@@ -102,7 +102,7 @@ pub fn run_fit(a: &FitArgs) -> Result<u8> {
     };
     let pb = progress(a.sessions.len());
     let report = a.window.in_pool(|| -> Result<_> {
-        let sessions: Vec<Result<SessionReplay>> = a
+        let sessions: Vec<imurig_pipeline::Result<SessionReplay>> = a
             .sessions
             .par_iter()
             .map(|p| {
@@ -113,7 +113,9 @@ pub fn run_fit(a: &FitArgs) -> Result<u8> {
                 r
             })
             .collect();
-        let sessions = sessions.into_iter().collect::<Result<Vec<_>>>()?;
+        let sessions = sessions
+            .into_iter()
+            .collect::<imurig_pipeline::Result<Vec<_>>>()?;
         check_sessions_once(&sessions)?;
         Ok(fit_replays(sessions, &opts))
     })??;
@@ -121,7 +123,7 @@ pub fn run_fit(a: &FitArgs) -> Result<u8> {
         pb.finish_and_clear();
     }
     for s in &report.sessions {
-        if let crate::replay::SegmentationUsed::Signals { reason } = &s.segmentation {
+        if let imurig_pipeline::replay::SegmentationUsed::Signals { reason } = &s.segmentation {
             tracing::warn!("{}: windows from signals: {reason}", s.path.display());
         }
         for n in &s.notes {

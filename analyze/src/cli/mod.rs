@@ -3,16 +3,20 @@
 //! (tracing). Exit codes (DESIGN.md): 0 ok, 1 failure, 2 bad usage or bad input, 3 completed
 //! but some data was lost or skipped.
 
+pub mod export;
 pub mod fit;
+pub mod import;
+pub mod report;
 pub mod segments;
 
 use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
-use crate::error::{Error, Result};
-use crate::fit::Method;
-use crate::replay::{ReplayOptions, SegmentSource};
+use imurig_core::fit::Method;
+use imurig_pipeline::Error as PipelineError;
+use imurig_pipeline::replay::{ReplayOptions, SegmentSource};
+use imurig_report::{Error, Result};
 
 /// Exit code: success.
 pub const EXIT_OK: u8 = 0;
@@ -50,16 +54,16 @@ pub enum Command {
     Fit(fit::FitArgs),
     /// Print the windows found in a session.
     Segments(segments::SegmentsArgs),
-    /// Reports from sessions or `fit` outputs (provided by `crate::report`).
-    #[command(about = crate::report::REPORT_ABOUT, after_help = crate::report::REPORT_AFTER_HELP)]
-    Report(crate::report::ReportArgs),
-    /// Calibration in another tool's format (provided by `crate::export`).
-    #[command(about = crate::export::EXPORT_ABOUT, after_help = crate::export::EXPORT_AFTER_HELP)]
-    Export(crate::export::ExportArgs),
-    // IMPORT: provided by the import module (`crate::import::{ImportArgs, run_import}`).
-    #[command(about = crate::import::IMPORT_ABOUT, after_help = crate::import::IMPORT_AFTER_HELP)]
+    /// Reports from sessions or `fit` outputs (provided by `imurig_report`).
+    #[command(about = report::REPORT_ABOUT, after_help = report::REPORT_AFTER_HELP)]
+    Report(report::ReportCommand),
+    /// Calibration in another tool's format (provided by `imurig_pipeline::export`).
+    #[command(about = export::EXPORT_ABOUT, after_help = export::EXPORT_AFTER_HELP)]
+    Export(export::ExportCommand),
+    // IMPORT: options in `import`, the work in `imurig_pipeline::import`.
+    #[command(about = import::IMPORT_ABOUT, after_help = import::IMPORT_AFTER_HELP)]
     /// Convert a delimited text log into a session.
-    Import(crate::import::ImportArgs),
+    Import(import::ImportArgs),
 }
 
 /// `--method`.
@@ -129,11 +133,7 @@ fn ns(s: f64, name: &str) -> Result<i64> {
     if s.is_finite() && s >= 0.0 {
         Ok((s * 1e9).round() as i64)
     } else {
-        Err(Error::InvalidInput {
-            name: name.to_owned(),
-            expected: "a finite number of seconds >= 0".to_owned(),
-            got: s.to_string(),
-        })
+        Err(Error::invalid(name, "a finite number of seconds >= 0", s))
     }
 }
 
@@ -160,19 +160,13 @@ impl WindowArgs {
         let mut b = rayon::ThreadPoolBuilder::new();
         if let Some(n) = self.jobs {
             if n == 0 {
-                return Err(Error::InvalidInput {
-                    name: "--jobs".to_owned(),
-                    expected: "at least 1".to_owned(),
-                    got: "0".to_owned(),
-                });
+                return Err(Error::invalid("--jobs", "at least 1", "0"));
             }
             b = b.num_threads(n);
         }
-        let pool = b.build().map_err(|e| Error::InvalidInput {
-            name: "--jobs".to_owned(),
-            expected: "a thread pool".to_owned(),
-            got: e.to_string(),
-        })?;
+        let pool = b
+            .build()
+            .map_err(|e| Error::invalid("--jobs", "a thread pool", e))?;
         Ok(pool.install(f))
     }
 }
@@ -180,8 +174,8 @@ impl WindowArgs {
 /// Exit code for an error: 2 for bad input (unreadable session, invalid argument), else 1.
 pub fn exit_code_of(e: &Error) -> u8 {
     match e {
-        Error::BadSession { .. } | Error::Session(_) | Error::InvalidInput { .. } => EXIT_BAD_INPUT,
-        Error::Import(e) => e.exit_code(),
+        Error::Pipeline(PipelineError::Import(e)) => e.exit_code(),
+        Error::Pipeline(e) if e.is_bad_input() => EXIT_BAD_INPUT,
         _ => EXIT_FAILURE,
     }
 }
@@ -192,7 +186,7 @@ pub fn run(cli: Cli) -> Result<u8> {
         Command::Fit(a) => fit::run_fit(&a),
         Command::Segments(a) => segments::run_segments(&a),
         Command::Report(a) => {
-            let summary = crate::report::run_report(&a)?;
+            let summary = imurig_report::run_report(&a.into())?;
             print!("{summary}");
             for p in &summary.problems {
                 tracing::warn!("{p}");
@@ -204,7 +198,7 @@ pub fn run(cli: Cli) -> Result<u8> {
             })
         }
         Command::Export(a) => {
-            let out = crate::export::run_export(&a)?;
+            let out = imurig_pipeline::export::run_export(&a.into())?;
             for w in &out.warnings {
                 tracing::warn!("{w}");
             }
@@ -215,7 +209,7 @@ pub fn run(cli: Cli) -> Result<u8> {
             Ok(EXIT_OK)
         }
         Command::Import(a) => {
-            let report = crate::import::run_import(&a)?;
+            let report = import::run_import(&a)?;
             print!("{report}");
             Ok(if report.lost_data() {
                 EXIT_INCOMPLETE
@@ -230,14 +224,15 @@ pub fn run(cli: Cli) -> Result<u8> {
 pub fn check_inputs(paths: &[PathBuf]) -> Result<()> {
     for p in paths {
         if !p.is_file() {
-            return Err(Error::BadSession {
+            return Err(PipelineError::BadSession {
                 path: p.display().to_string(),
                 message: if p.exists() {
                     "not a file".to_owned()
                 } else {
                     "no such file".to_owned()
                 },
-            });
+            }
+            .into());
         }
     }
     Ok(())

@@ -7,12 +7,12 @@ use clap::Args;
 use serde::Serialize;
 
 use crate::cli::{EXIT_INCOMPLETE, EXIT_OK, FromArg, WindowArgs, check_inputs};
-use crate::error::{Error, Result};
-use crate::output::segments_table;
-use crate::replay::{
+use imurig_core::segment::{Disagreement, WindowFlags, WindowKind};
+use imurig_pipeline::output::segments_table;
+use imurig_pipeline::replay::{
     ReplayedWindow, SegmentationUsed, SensorTotals, SessionReplay, WindowOrigin, replay_session,
 };
-use crate::segment::{Disagreement, WindowFlags, WindowKind};
+use imurig_report::{Error, Result};
 
 /// Arguments of `segments`.
 #[derive(Debug, Clone, Args)]
@@ -76,7 +76,7 @@ pub struct WindowJson {
     pub gyro_reference_radps: Option<[f64; 3]>,
     /// Pose of the last `POSE_REACHED` before the window (target, encoder and inclinometer
     /// angles); `null` for signal windows.
-    pub pose: Option<crate::replay::PoseInfo>,
+    pub pose: Option<imurig_pipeline::replay::PoseInfo>,
 }
 
 /// The whole `--json` document.

@@ -2,9 +2,9 @@
 //! known `S` and `b` with seeded noise, and the test's own independent computations.
 #![allow(dead_code, clippy::unwrap_used, clippy::expect_used)]
 
-use imurig_analyze::fit::Instrument;
-use imurig_analyze::report::{SessionWindows, WindowRecord};
-use imurig_analyze::segment::WindowKind;
+use imurig_core::fit::Instrument;
+use imurig_core::segment::WindowKind;
+use imurig_report::{SessionWindows, WindowRecord};
 use nalgebra::{Matrix3, Vector3};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;

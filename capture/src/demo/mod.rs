@@ -34,9 +34,9 @@ use std::io::IsTerminal as _;
 use std::path::PathBuf;
 use std::time::{Instant, SystemTime, UNIX_EPOCH};
 
-use imurig_analyze::pipeline::{FitOptions, FitReport, fit_replays};
-use imurig_analyze::replay::{ReplayOptions, replay_sessions};
-use imurig_analyze::report::{ReportArgs, ReportSummary, run_report};
+use imurig_pipeline::pipeline::{FitOptions, FitReport, fit_replays};
+use imurig_pipeline::replay::{ReplayOptions, replay_sessions};
+use imurig_report::{ReportArgs, ReportSummary, run_report};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use crate::cli::SIM_RIG_TOML;
@@ -297,17 +297,17 @@ pub fn run_demo(opts: &DemoOptions) -> Result<DemoOutcome> {
     let fit_opts = FitOptions::default();
     let replays = replay_sessions(&paths, &ReplayOptions::default())
         .into_iter()
-        .collect::<imurig_analyze::Result<Vec<_>>>()?;
+        .collect::<imurig_pipeline::Result<Vec<_>>>()?;
     let fits_dir = opts.out.join("fits");
     let per_run: Vec<FitReport> = replays
         .iter()
         .map(|r| fit_replays(vec![r.clone()], &fit_opts))
         .collect();
     for (k, r) in per_run.iter().enumerate() {
-        imurig_analyze::output::write_outputs(r, &fits_dir.join(format!("run-{}", k + 1)))?;
+        imurig_pipeline::output::write_outputs(r, &fits_dir.join(format!("run-{}", k + 1)))?;
     }
     let pooled = fit_replays(replays, &fit_opts);
-    imurig_analyze::output::write_outputs(&pooled, &fits_dir)?;
+    imurig_pipeline::output::write_outputs(&pooled, &fits_dir)?;
     data_lost.extend(pooled.problems());
     let compare = summary::compare(&pooled, &per_run, &truth);
 

@@ -9,8 +9,8 @@
 
 use std::fmt::Write as _;
 
-use imurig_analyze::Instrument;
-use imurig_analyze::pipeline::FitReport;
+use imurig_core::Instrument;
+use imurig_pipeline::pipeline::FitReport;
 use nalgebra::Matrix3;
 
 use crate::sim::GroundTruth;

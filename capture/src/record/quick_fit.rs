@@ -1,5 +1,5 @@
 //! The quick fit shown at the end of a session: the analyzer's `rig` method on the finished
-//! file ([`imurig_analyze::quick_fit`]), reduced to one line per sensor, instrument and range.
+//! file ([`imurig_pipeline::quick_fit`]), reduced to one line per sensor, instrument and range.
 
 use std::path::Path;
 
@@ -8,7 +8,7 @@ use super::summary::FitLine;
 /// Fit lines and problems (skipped windows, failed fits) for `path`; an unreadable file
 /// gives one problem line.
 pub fn quick_fit_lines(path: &Path) -> (Vec<FitLine>, Vec<String>) {
-    match imurig_analyze::quick_fit(path) {
+    match imurig_pipeline::quick_fit(path) {
         Ok(report) => {
             let lines = report
                 .fits

@@ -1,0 +1,103 @@
+//! The pipeline's error type: the numeric core's errors, plus what reading sessions, importing
+//! text logs and writing files can add. Every message says what was expected and what was found.
+
+use thiserror::Error;
+
+/// Everything that can go wrong replaying, fitting, writing, exporting or importing.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum Error {
+    /// A fit, the segmenter or the statistics refused the data (the core's message as is).
+    #[error(transparent)]
+    Core(#[from] imurig_core::Error),
+    /// An input value is outside its valid domain (a file that is not a calibration, an
+    /// option out of range, two sessions with one id).
+    #[error("invalid input {name}: expected {expected}, got {got}")]
+    InvalidInput {
+        /// Name of the argument, field or file.
+        name: String,
+        /// What is valid.
+        expected: String,
+        /// What was given.
+        got: String,
+    },
+    /// Importing a text log failed: bad options, bad input (file, line and column named), or
+    /// the session could not be written; see [`crate::import::ImportError::exit_code`].
+    #[error(transparent)]
+    Import(#[from] crate::import::ImportError),
+    /// A session file cannot be read: missing, not an MCAP session, an unsupported format
+    /// version, a malformed record or message (the message names the file).
+    #[error("{path}: {message}")]
+    BadSession {
+        /// The file.
+        path: String,
+        /// What is wrong, expected versus got.
+        message: String,
+    },
+    /// The session reader refused a file; its error names the file once (and the byte
+    /// offset, the topic), so nothing is added here.
+    #[error(transparent)]
+    Session(#[from] SessionError),
+    /// Writing an output file failed.
+    #[error("writing {path}: {message}")]
+    Output {
+        /// The file.
+        path: String,
+        /// The underlying error.
+        message: String,
+    },
+}
+
+/// A session-reader error shared between clones of [`Error`] (the reader's error owns an
+/// `std::io::Error`, which cannot be cloned). Two are equal when they read the same.
+#[derive(Debug, Clone)]
+pub struct SessionError(pub std::sync::Arc<imurig_schemas::Error>);
+
+impl std::fmt::Display for SessionError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        self.0.fmt(f)
+    }
+}
+
+impl std::error::Error for SessionError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        std::error::Error::source(&*self.0)
+    }
+}
+
+impl PartialEq for SessionError {
+    fn eq(&self, other: &Self) -> bool {
+        std::sync::Arc::ptr_eq(&self.0, &other.0) || self.0.to_string() == other.0.to_string()
+    }
+}
+
+impl From<imurig_schemas::Error> for Error {
+    fn from(e: imurig_schemas::Error) -> Self {
+        Self::Session(SessionError(std::sync::Arc::new(e)))
+    }
+}
+
+/// Result alias for this crate.
+pub type Result<T> = std::result::Result<T, Error>;
+
+impl Error {
+    /// Shorthand for [`Error::InvalidInput`].
+    pub fn invalid(name: &str, expected: &str, got: impl std::fmt::Display) -> Self {
+        Error::InvalidInput {
+            name: name.to_owned(),
+            expected: expected.to_owned(),
+            got: got.to_string(),
+        }
+    }
+
+    /// True for the errors that mean bad input (an unreadable session, an invalid argument or
+    /// value), which the CLI maps to exit code 2.
+    pub fn is_bad_input(&self) -> bool {
+        matches!(
+            self,
+            Error::BadSession { .. }
+                | Error::Session(_)
+                | Error::InvalidInput { .. }
+                | Error::Core(imurig_core::Error::InvalidInput { .. })
+        )
+    }
+}

@@ -1,0 +1,95 @@
+//! The rig references of a marker window, from `imurig_schemas::rig`: gravity (static) and
+//! rate (spin, static) in the sensor frame, from the pose's encoder angles, the sensor's
+//! mounting, local g and latitude.
+
+use imurig_schemas::rig::{self, GimbalChain};
+use imurig_schemas::{ImuRecord, SiteRecord};
+
+use crate::replay::types::PoseInfo;
+use imurig_core::segment::WindowKind;
+
+/// References of one window, or why there are none.
+#[derive(Debug, Clone, PartialEq)]
+pub struct References {
+    /// Specific force, m/s^2 (static windows only).
+    pub accel: Option<[f64; 3]>,
+    /// Rate, rad/s.
+    pub gyro: Option<[f64; 3]>,
+    /// Why one is missing.
+    pub note: Option<String>,
+}
+
+impl References {
+    fn none(note: impl Into<String>) -> Self {
+        Self {
+            accel: None,
+            gyro: None,
+            note: Some(note.into()),
+        }
+    }
+}
+
+/// Computes the references of a window of `kind` at `pose` spinning at `rate_radps`.
+pub fn references(
+    kind: WindowKind,
+    pose: Option<&PoseInfo>,
+    rate_radps: f64,
+    chain: Option<&GimbalChain>,
+    site: Option<&SiteRecord>,
+    imu: Option<&ImuRecord>,
+) -> References {
+    let Some(pose) = pose else {
+        return References::none("no POSE_REACHED event before the window");
+    };
+    let Some(site) = site else {
+        return References::none("no imurig.site record (local g, latitude)");
+    };
+    let Some(imu) = imu else {
+        return References::none("no imurig.imu record for the sensor (mounting)");
+    };
+    let Some(chain) = chain else {
+        return References::none("the imurig.rig joints do not form a gimbal chain");
+    };
+    if pose.joint_names.len() != pose.encoder_angles_rad.len() {
+        return References::none(format!(
+            "POSE_REACHED has {} joint names but {} encoder angles",
+            pose.joint_names.len(),
+            pose.encoder_angles_rad.len()
+        ));
+    }
+    let angles: Vec<(&str, f64)> = pose
+        .joint_names
+        .iter()
+        .map(String::as_str)
+        .zip(pose.encoder_angles_rad.iter().copied())
+        .collect();
+    let wff = match chain.world_from_fixture(&angles) {
+        Ok(m) => m,
+        Err(e) => return References::none(e.to_string()),
+    };
+    let sfw = rig::sensor_from_world(&rig::mounting(imu), &wff);
+    match kind {
+        WindowKind::Static => References {
+            accel: Some(rig::static_reference(&sfw, site.gravity_mps2)),
+            gyro: Some(rig::static_rate_reference(&sfw, site.latitude_deg)),
+            note: None,
+        },
+        WindowKind::Spin => {
+            let axis = match chain.spin_axis_world(&angles) {
+                Ok(Some(a)) => a,
+                Ok(None) => return References::none("the gimbal chain has no z joint to spin"),
+                Err(e) => return References::none(e.to_string()),
+            };
+            References {
+                accel: None,
+                gyro: Some(rig::spin_reference(
+                    &sfw,
+                    rate_radps,
+                    &axis,
+                    site.latitude_deg,
+                )),
+                note: None,
+            }
+        }
+    }
+}

@@ -1,0 +1,512 @@
+//! The numbers behind the report, per sensor, instrument and range ("group"):
+//!
+//! - **per-session fits** (`fit_rig` on each session's windows) and their **repeatability**:
+//!   mean and sample standard deviation (n - 1) of every entry of `S`, `C` and `b`;
+//! - the **pooled fit** on all sessions' windows (the fleet table's parameters and residuals);
+//! - **percent errors** as the thesis defines them: per window and axis
+//!   `100 * |mean - ideal| / magnitude`, raw and calibrated. With two or more sessions each
+//!   session's windows are corrected with the calibration fitted on the *other* sessions
+//!   (leave-one-session-out), so the calibrated column is an honest out-of-sample figure; with
+//!   one session the calibration is fitted on the same windows (in-sample, labelled so).
+//!
+//! Accelerometer fits and rows use static windows only (data taken while spinning carries
+//! centripetal acceleration); gyroscope fits use static and spin windows, and its percent-error
+//! rows are the spins (a static gyro window's ideal is ~0, so a percent of it is meaningless).
+
+use std::collections::BTreeMap;
+
+use nalgebra::{Matrix3, Vector3};
+use rayon::prelude::*;
+
+use crate::input::{ReportInput, SessionWindows, WindowRecord};
+use imurig_core::fit::rig::{RigFit, RigObservation, RigOptions, WindowResidual, fit_rig};
+use imurig_core::fit::{Calibration, CalibrationMeta, Instrument};
+use imurig_core::segment::{WindowFlags, WindowKind};
+
+/// Standard gravity, for mg.
+pub const G0_MPS2: f64 = 9.80665;
+
+/// Sensor, instrument and range.
+#[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct GroupKey {
+    /// Sensor id.
+    pub sensor_id: String,
+    /// Instrument (`accelerometer` sorts before `gyroscope`).
+    pub instrument: InstrumentOrd,
+    /// Range label.
+    pub range: String,
+}
+
+/// [`Instrument`] with an order (accelerometer first).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum InstrumentOrd {
+    /// Accelerometer.
+    Accelerometer,
+    /// Gyroscope.
+    Gyroscope,
+}
+
+impl From<Instrument> for InstrumentOrd {
+    fn from(i: Instrument) -> Self {
+        match i {
+            Instrument::Accelerometer => Self::Accelerometer,
+            Instrument::Gyroscope => Self::Gyroscope,
+        }
+    }
+}
+
+impl GroupKey {
+    /// The instrument.
+    pub fn instrument(&self) -> Instrument {
+        match self.instrument {
+            InstrumentOrd::Accelerometer => Instrument::Accelerometer,
+            InstrumentOrd::Gyroscope => Instrument::Gyroscope,
+        }
+    }
+
+    /// `imu0_accelerometer_2g`, used for file names and anchors.
+    pub fn slug(&self) -> String {
+        crate::table::slug(&format!(
+            "{}_{}_{}",
+            self.sensor_id,
+            instrument_name(self.instrument()),
+            self.range
+        ))
+    }
+
+    /// `imu0 accelerometer 2g`.
+    pub fn title(&self) -> String {
+        format!(
+            "{} {} {}",
+            self.sensor_id,
+            instrument_name(self.instrument()),
+            self.range
+        )
+    }
+}
+
+/// `accelerometer` or `gyroscope`.
+pub fn instrument_name(i: Instrument) -> &'static str {
+    match i {
+        Instrument::Accelerometer => "accelerometer",
+        Instrument::Gyroscope => "gyroscope",
+    }
+}
+
+/// Display unit of biases and residuals: `mg` or `deg/s`.
+pub fn display_unit(i: Instrument) -> &'static str {
+    match i {
+        Instrument::Accelerometer => "mg",
+        Instrument::Gyroscope => "deg/s",
+    }
+}
+
+/// SI (m/s^2 or rad/s) to the display unit (mg or deg/s).
+pub fn to_display(i: Instrument, v: f64) -> f64 {
+    match i {
+        Instrument::Accelerometer => v / G0_MPS2 * 1000.0,
+        Instrument::Gyroscope => v.to_degrees(),
+    }
+}
+
+/// Mean and sample standard deviation of one quantity over sessions.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MeanStd {
+    /// Sessions.
+    pub n: usize,
+    /// Mean.
+    pub mean: f64,
+    /// Sample standard deviation (n - 1); `None` with fewer than two values.
+    pub std: Option<f64>,
+}
+
+impl MeanStd {
+    /// Of a list of values.
+    pub fn of(values: &[f64]) -> Self {
+        let n = values.len();
+        let mean = if n == 0 {
+            f64::NAN
+        } else {
+            values.iter().sum::<f64>() / n as f64
+        };
+        let std = (n >= 2).then(|| {
+            (values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt()
+        });
+        Self { n, mean, std }
+    }
+
+    /// The same statistics after `x -> a * x + c`.
+    #[must_use]
+    pub fn affine(self, a: f64, c: f64) -> Self {
+        Self {
+            n: self.n,
+            mean: a * self.mean + c,
+            std: self.std.map(|s| s * a.abs()),
+        }
+    }
+}
+
+/// Repeatability of one group over its per-session calibrations.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Repeatability {
+    /// Sessions that entered (sorted).
+    pub sessions: Vec<String>,
+    /// Per entry of `S`.
+    pub s: [[MeanStd; 3]; 3],
+    /// Per entry of `C`.
+    pub c: [[MeanStd; 3]; 3],
+    /// Per entry of `b`, SI.
+    pub b: [MeanStd; 3],
+}
+
+impl Repeatability {
+    /// From per-session calibrations (at least one).
+    pub fn of(cals: &[&Calibration]) -> Self {
+        let entry = |f: &dyn Fn(&Calibration) -> f64| {
+            MeanStd::of(&cals.iter().map(|c| f(c)).collect::<Vec<_>>())
+        };
+        let mat = |pick: fn(&Calibration) -> [[f64; 3]; 3]| {
+            std::array::from_fn(|i| std::array::from_fn(|j| entry(&|c| pick(c)[i][j])))
+        };
+        let mut sessions: Vec<String> = cals.iter().flat_map(|c| c.sessions.clone()).collect();
+        sessions.sort();
+        sessions.dedup();
+        Self {
+            sessions,
+            s: mat(|c| c.s),
+            c: mat(|c| c.c),
+            b: std::array::from_fn(|i| entry(&|c| c.b[i])),
+        }
+    }
+}
+
+/// How the calibrated column of a percent-error row was obtained.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum CalSource {
+    /// Fitted on the other sessions (listed).
+    LeaveOneOut(Vec<String>),
+    /// Fitted on the same windows.
+    InSample,
+    /// No calibration could be fitted (the reason).
+    Unavailable(String),
+}
+
+impl CalSource {
+    /// Text for the tables.
+    pub fn describe(&self) -> String {
+        match self {
+            CalSource::LeaveOneOut(s) => format!("fit on {}", s.join("+")),
+            CalSource::InSample => "in-sample".to_owned(),
+            CalSource::Unavailable(why) => format!("none: {why}"),
+        }
+    }
+}
+
+/// One row of a percent-error table.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PercentRow {
+    /// Session id.
+    pub session: String,
+    /// Window label.
+    pub label: String,
+    /// Static or spin.
+    pub kind: WindowKind,
+    /// Denominator, SI.
+    pub magnitude: f64,
+    /// Raw percent error per axis.
+    pub raw: [f64; 3],
+    /// Calibrated percent error per axis.
+    pub cal: Option<[f64; 3]>,
+    /// Where the calibration came from.
+    pub source: CalSource,
+}
+
+/// Everything computed for one group.
+#[derive(Debug, Clone)]
+pub struct GroupAnalysis {
+    /// The group.
+    pub key: GroupKey,
+    /// Sessions with window means (sorted).
+    pub sessions: Vec<String>,
+    /// Per-session fits (from windows) or given calibrations; failures are in `notes`.
+    pub session_cals: Vec<Calibration>,
+    /// Pooled fit on all sessions' windows.
+    pub pooled: Option<RigFit>,
+    /// The calibration the fleet table describes: the pooled fit, or the first given one.
+    pub fleet_cal: Option<Calibration>,
+    /// Repeatability over `session_cals` (present with at least one).
+    pub repeatability: Option<Repeatability>,
+    /// Percent-error rows.
+    pub percent: Vec<PercentRow>,
+    /// True when the calibrated column is in-sample (single session).
+    pub in_sample: bool,
+    /// Residuals of the pooled fit (SI).
+    pub residuals: Vec<WindowResidual>,
+    /// Things the reader should know (failed fits, skipped windows).
+    pub notes: Vec<String>,
+}
+
+fn fit_windows(
+    key: &GroupKey,
+    sessions: &[&SessionWindows],
+    opts: &RigOptions,
+) -> crate::Result<RigFit> {
+    let instrument = key.instrument();
+    let mut meta = CalibrationMeta::new(key.sensor_id.clone(), instrument, key.range.clone());
+    meta.sessions = sessions.iter().map(|s| s.session.clone()).collect();
+    let obs: Vec<RigObservation> = sessions
+        .iter()
+        .flat_map(|s| {
+            s.windows
+                .iter()
+                .filter(|w| fit_eligible(instrument, w))
+                .map(move |w| RigObservation {
+                    label: if sessions_len_gt1(sessions) {
+                        format!("{}/{}", s.session, w.label)
+                    } else {
+                        w.label.clone()
+                    },
+                    mean: Vector3::from(w.mean),
+                    cov_of_mean: from_rows(&w.cov_of_mean),
+                    reference: Vector3::from(w.reference),
+                    flags: WindowFlags::default(),
+                })
+        })
+        .collect();
+    Ok(fit_rig(&meta, &obs, opts)?)
+}
+
+fn sessions_len_gt1(s: &[&SessionWindows]) -> bool {
+    s.len() > 1
+}
+
+fn fit_eligible(instrument: Instrument, w: &WindowRecord) -> bool {
+    w.used && (instrument == Instrument::Gyroscope || w.kind == WindowKind::Static)
+}
+
+fn row_eligible(instrument: Instrument, w: &WindowRecord) -> bool {
+    w.used
+        && match instrument {
+            Instrument::Accelerometer => w.kind == WindowKind::Static,
+            Instrument::Gyroscope => w.kind == WindowKind::Spin,
+        }
+}
+
+fn from_rows(r: &[[f64; 3]; 3]) -> Matrix3<f64> {
+    Matrix3::new(
+        r[0][0], r[0][1], r[0][2], r[1][0], r[1][1], r[1][2], r[2][0], r[2][1], r[2][2],
+    )
+}
+
+/// Percent error per axis of `value` against `reference` over `magnitude`.
+pub fn percent_error(value: &[f64; 3], reference: &[f64; 3], magnitude: f64) -> [f64; 3] {
+    std::array::from_fn(|i| 100.0 * (value[i] - reference[i]).abs() / magnitude)
+}
+
+fn rows_of(
+    instrument: Instrument,
+    s: &SessionWindows,
+    cal: Option<&Calibration>,
+    source: &CalSource,
+) -> Vec<PercentRow> {
+    s.windows
+        .iter()
+        .filter(|w| row_eligible(instrument, w))
+        .map(|w| {
+            let m = w.magnitude();
+            PercentRow {
+                session: s.session.clone(),
+                label: w.label.clone(),
+                kind: w.kind,
+                magnitude: m,
+                raw: percent_error(&w.mean, &w.reference, m),
+                cal: cal.map(|c| percent_error(&c.apply(w.mean), &w.reference, m)),
+                source: source.clone(),
+            }
+        })
+        .collect()
+}
+
+/// Analyses one group.
+pub fn analyse_group(
+    key: GroupKey,
+    sessions: &[&SessionWindows],
+    given: &[&Calibration],
+    opts: &RigOptions,
+) -> GroupAnalysis {
+    let instrument = key.instrument();
+    let mut notes = Vec::new();
+    let mut session_cals = Vec::new();
+    for s in sessions {
+        let skipped = s.windows.iter().filter(|w| !w.used).count();
+        if skipped > 0 {
+            notes.push(format!(
+                "{}: {skipped} flagged window(s) left out",
+                s.session
+            ));
+        }
+        match fit_windows(&key, &[*s], opts) {
+            Ok(f) => session_cals.push(f.calibration),
+            Err(e) => notes.push(format!("{}: per-session fit failed: {e}", s.session)),
+        }
+    }
+    if sessions.is_empty() {
+        session_cals.extend(given.iter().map(|c| (*c).clone()));
+    } else if !given.is_empty() {
+        notes.push(format!(
+            "{} given calibration(s) ignored: window means of this sensor take precedence",
+            given.len()
+        ));
+    }
+    let pooled = if sessions.is_empty() {
+        None
+    } else {
+        match fit_windows(&key, sessions, opts) {
+            Ok(f) => Some(f),
+            Err(e) => {
+                notes.push(format!("pooled fit failed: {e}"));
+                None
+            }
+        }
+    };
+    let in_sample = sessions.len() == 1;
+    let mut percent = Vec::new();
+    for (k, s) in sessions.iter().enumerate() {
+        if in_sample {
+            let cal = pooled.as_ref().map(|f| &f.calibration);
+            let source = if cal.is_some() {
+                CalSource::InSample
+            } else {
+                CalSource::Unavailable("fit failed".to_owned())
+            };
+            percent.extend(rows_of(instrument, s, cal, &source));
+        } else {
+            let others: Vec<&SessionWindows> = sessions
+                .iter()
+                .enumerate()
+                .filter(|(j, _)| *j != k)
+                .map(|(_, s)| *s)
+                .collect();
+            match fit_windows(&key, &others, opts) {
+                Ok(f) => {
+                    let source =
+                        CalSource::LeaveOneOut(others.iter().map(|o| o.session.clone()).collect());
+                    percent.extend(rows_of(instrument, s, Some(&f.calibration), &source));
+                }
+                Err(e) => {
+                    notes.push(format!(
+                        "{}: leave-one-out fit on the other sessions failed: {e}",
+                        s.session
+                    ));
+                    let source = CalSource::Unavailable("leave-one-out fit failed".to_owned());
+                    percent.extend(rows_of(instrument, s, None, &source));
+                }
+            }
+        }
+    }
+    let repeatability = (!session_cals.is_empty())
+        .then(|| Repeatability::of(&session_cals.iter().collect::<Vec<_>>()));
+    let fleet_cal = pooled
+        .as_ref()
+        .map(|f| f.calibration.clone())
+        .or_else(|| session_cals.first().cloned());
+    let residuals = pooled
+        .as_ref()
+        .map(|f| f.residuals.clone())
+        .unwrap_or_default();
+    GroupAnalysis {
+        key,
+        sessions: sessions.iter().map(|s| s.session.clone()).collect(),
+        session_cals,
+        pooled,
+        fleet_cal,
+        repeatability,
+        percent,
+        in_sample,
+        residuals,
+        notes,
+    }
+}
+
+/// Groups the input and analyses every group (in parallel, output sorted by group), with
+/// the accelerometer or gyroscope fit options.
+/// `progress` is called once per finished group.
+pub fn analyse(
+    input: &ReportInput,
+    rig_accel: &RigOptions,
+    rig_gyro: &RigOptions,
+    progress: &(dyn Fn() + Sync),
+) -> crate::Result<Vec<GroupAnalysis>> {
+    let key_of = |s: &SessionWindows| GroupKey {
+        sensor_id: s.sensor_id.clone(),
+        instrument: s.instrument.into(),
+        range: s.range.clone(),
+    };
+    let items = input
+        .sessions
+        .iter()
+        .map(|s| (key_of(s), s.session.as_str(), ()));
+    if let Some((key, id, (), ())) = imurig_pipeline::pipeline::repeated_session(items) {
+        return Err(crate::Error::invalid(
+            "report input",
+            "one window set per session, sensor, instrument and range",
+            format!("session {id} twice for {}", key.title()),
+        ));
+    }
+    let mut windows: BTreeMap<GroupKey, Vec<&SessionWindows>> = BTreeMap::new();
+    for s in &input.sessions {
+        windows.entry(key_of(s)).or_default().push(s);
+    }
+    let mut given: BTreeMap<GroupKey, Vec<&Calibration>> = BTreeMap::new();
+    for c in &input.calibrations {
+        let key = GroupKey {
+            sensor_id: c.sensor_id.clone(),
+            instrument: c.instrument.into(),
+            range: c.range.clone(),
+        };
+        given.entry(key).or_default().push(c);
+    }
+    let mut keys: Vec<GroupKey> = windows.keys().chain(given.keys()).cloned().collect();
+    keys.sort();
+    keys.dedup();
+    let empty_w: Vec<&SessionWindows> = Vec::new();
+    let empty_c: Vec<&Calibration> = Vec::new();
+    Ok(keys
+        .into_par_iter()
+        .map(|k| {
+            let mut sw = windows.get(&k).unwrap_or(&empty_w).clone();
+            sw.sort_by(|a, b| a.session.cmp(&b.session));
+            let gc = given.get(&k).unwrap_or(&empty_c);
+            let opts = match k.instrument {
+                InstrumentOrd::Accelerometer => rig_accel,
+                InstrumentOrd::Gyroscope => rig_gyro,
+            };
+            let g = analyse_group(k, &sw, gc, opts);
+            progress();
+            g
+        })
+        .collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn mean_std_is_the_sample_estimate() {
+        let m = MeanStd::of(&[1.0, 2.0, 3.0]);
+        assert!((m.mean - 2.0).abs() < 1e-15);
+        assert!((m.std.unwrap() - 1.0).abs() < 1e-15);
+        assert_eq!(MeanStd::of(&[5.0]).std, None);
+        let a = m.affine(-1e6, 1e6);
+        assert!((a.mean + 1e6).abs() < 1e-6 && (a.std.unwrap() - 1e6).abs() < 1e-6);
+    }
+
+    #[test]
+    fn percent_error_follows_the_thesis_definition() {
+        let p = percent_error(&[0.1, -0.2, 9.9], &[0.0, 0.0, 9.8], 9.8);
+        assert!((p[0] - 100.0 * 0.1 / 9.8).abs() < 1e-12);
+        assert!((p[1] - 100.0 * 0.2 / 9.8).abs() < 1e-12);
+        assert!((p[2] - 100.0 * 0.1 / 9.8).abs() < 1e-9);
+    }
+}

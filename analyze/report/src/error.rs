@@ -1,0 +1,42 @@
+//! The report's error type: the pipeline's errors (reading sessions and fits), plus what
+//! drawing plots, reading report inputs and specs and writing the report can add.
+
+use thiserror::Error;
+
+/// Everything that can go wrong building a report.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum Error {
+    /// Replaying, fitting or reading inputs failed (the pipeline's message as is).
+    #[error(transparent)]
+    Pipeline(#[from] imurig_pipeline::Error),
+    /// Writing a report file or drawing a plot failed.
+    #[error("writing {path}: {message}")]
+    Output {
+        /// The file.
+        path: String,
+        /// The underlying error.
+        message: String,
+    },
+}
+
+impl From<imurig_core::Error> for Error {
+    fn from(e: imurig_core::Error) -> Self {
+        Self::Pipeline(e.into())
+    }
+}
+
+impl From<imurig_schemas::Error> for Error {
+    fn from(e: imurig_schemas::Error) -> Self {
+        Self::Pipeline(e.into())
+    }
+}
+
+/// Result alias for this crate.
+pub type Result<T> = std::result::Result<T, Error>;
+
+impl Error {
+    /// Shorthand for an invalid-input error (the pipeline's [`imurig_pipeline::Error::InvalidInput`]).
+    pub fn invalid(name: &str, expected: &str, got: impl std::fmt::Display) -> Self {
+        Self::Pipeline(imurig_pipeline::Error::invalid(name, expected, got))
+    }
+}

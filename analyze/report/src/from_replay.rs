@@ -1,0 +1,183 @@
+//! The adapter from the session replay ([`imurig_pipeline::replay`]) to the report's input: every
+//! replayed window with a rig reference becomes a [`WindowRecord`] of its sensor, instrument and
+//! range (accelerometer: static windows; gyroscope: static and spin windows), labelled
+//! `step/label` so that rows match across sessions of the same plan.
+//!
+//! The denominators of the percent errors are the thesis's: local g (the session's site record;
+//! the reference norm without one) for static windows and the commanded rate for spins. The
+//! gyroscope fits get the same horizontal Earth-rate floor as `imurig-analyze fit` (see
+//! [`imurig_pipeline::pipeline`]), so the report's per-session fits match the fit command's.
+//!
+//! The replay keeps no samples (memory is bounded by the number of windows), so the time
+//! series of the timeline plots come from a second, decimating pass over each file
+//! ([`add_timelines`], see [`crate::timeline`]).
+
+use std::path::PathBuf;
+
+use indicatif::{ProgressBar, ProgressDrawTarget};
+
+use crate::error::Result;
+use crate::input::{ReportInput, SessionWindows, WindowRecord};
+use imurig_core::fit::Instrument;
+use imurig_core::fit::rig::RigOptions;
+use imurig_core::segment::WindowKind;
+use imurig_core::stats::Welford3;
+use imurig_pipeline::pipeline::methods;
+use imurig_pipeline::pipeline::{FitOptions, GeometryBudget, InstrumentKey, earth_rate_floor};
+use imurig_pipeline::replay::sensors::{accel_range_label, gyro_range_label};
+use imurig_pipeline::replay::{ReplayOptions, SessionReplay, replay_sessions};
+
+fn rows(m: &nalgebra::Matrix3<f64>) -> [[f64; 3]; 3] {
+    std::array::from_fn(|i| std::array::from_fn(|j| m[(i, j)]))
+}
+
+fn record(
+    label: String,
+    kind: WindowKind,
+    stats: &Welford3,
+    reference: [f64; 3],
+    used: bool,
+    magnitude: Option<f64>,
+) -> WindowRecord {
+    let m = stats.mean();
+    WindowRecord {
+        label,
+        kind,
+        n: stats.count(),
+        mean: [m[0], m[1], m[2]],
+        cov_of_mean: rows(&stats.covariance_of_mean()),
+        reference,
+        used: used && stats.count() > 0,
+        reference_magnitude: magnitude,
+    }
+}
+
+/// Converts replayed sessions (windows and site records) into a report input.
+pub fn from_replays(sessions: &[SessionReplay]) -> ReportInput {
+    let mut input = ReportInput::default();
+    for s in sessions {
+        let mut groups: std::collections::BTreeMap<(String, u8, String), SessionWindows> =
+            std::collections::BTreeMap::new();
+        let g_local = s.site.map(|x| x.gravity_mps2);
+        let mut no_ref = 0usize;
+        for w in &s.windows {
+            let label = match w.step_index {
+                Some(step) => format!("{step:03}/{}", w.mean.label),
+                None => w.mean.label.clone(),
+            };
+            let used = w.mean.is_usable();
+            let mut push = |instrument: Instrument, range: String, rec: WindowRecord| {
+                let tag = u8::from(instrument == Instrument::Gyroscope);
+                groups
+                    .entry((w.sensor_id.clone(), tag, range.clone()))
+                    .or_insert_with(|| SessionWindows {
+                        session: s.session_id.clone(),
+                        sensor_id: w.sensor_id.clone(),
+                        instrument,
+                        range,
+                        windows: Vec::new(),
+                    })
+                    .windows
+                    .push(rec);
+            };
+            if w.kind() == WindowKind::Static {
+                match w.accel_reference {
+                    Some(r) => push(
+                        Instrument::Accelerometer,
+                        accel_range_label(w.accel_range_g),
+                        record(label.clone(), w.kind(), &w.mean.accel, r, used, g_local),
+                    ),
+                    None => no_ref += 1,
+                }
+            }
+            if let Some(r) = w.gyro_reference {
+                let magnitude = (w.kind() == WindowKind::Spin).then(|| w.spin_rate_radps.abs());
+                push(
+                    Instrument::Gyroscope,
+                    gyro_range_label(w.gyro_range_dps),
+                    record(label, w.kind(), &w.mean.gyro, r, used, magnitude),
+                );
+            }
+        }
+        if no_ref > 0 {
+            input.notes.push(format!(
+                "{}: {no_ref} static window(s) without a rig reference left out",
+                s.session_id
+            ));
+        }
+        input
+            .notes
+            .extend(s.notes.iter().map(|n| format!("{}: {n}", s.session_id)));
+        if let Some(t) = &s.truncated {
+            input.notes.push(format!(
+                "{}: file truncated at byte {} of {}: {}",
+                s.session_id, t.offset, t.file_len, t.reason
+            ));
+        }
+        input.notes.extend(
+            s.stopped_streams()
+                .into_iter()
+                .map(|n| format!("{}: {n}", s.session_id)),
+        );
+        input.sessions.extend(groups.into_values());
+    }
+    input
+}
+
+/// The `rig` fit options (accelerometer, gyroscope) that `imurig-analyze fit` uses for these
+/// sessions: the same function builds them ([`imurig_pipeline::pipeline::methods::rig_options`]: Earth-rate
+/// floor and the sessions' geometry budget), so the report's fits agree with `fit`'s.
+pub fn rig_options(sessions: &[SessionReplay]) -> (RigOptions, RigOptions) {
+    let opts = FitOptions::default();
+    let refs: Vec<&SessionReplay> = sessions.iter().collect();
+    let budget = GeometryBudget::of(&refs, &opts.geometry);
+    let floor = earth_rate_floor(sessions);
+    (
+        methods::rig_options(InstrumentKey::Accelerometer, &opts, floor, &budget),
+        methods::rig_options(InstrumentKey::Gyroscope, &opts, floor, &budget),
+    )
+}
+
+/// Replays session files (in parallel) and converts them; the first unreadable file is an
+/// error.
+pub fn replay_inputs(
+    paths: &[PathBuf],
+    progress: bool,
+) -> Result<(ReportInput, (RigOptions, RigOptions))> {
+    let pb = if progress {
+        ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr())
+    } else {
+        ProgressBar::hidden()
+    };
+    pb.set_message(format!("replaying {} session file(s)", paths.len()));
+    pb.enable_steady_tick(std::time::Duration::from_millis(200));
+    let mut sessions = Vec::with_capacity(paths.len());
+    for r in replay_sessions(paths, &ReplayOptions::default()) {
+        sessions.push(r?);
+    }
+    pb.finish_and_clear();
+    sessions.sort_by(|a, b| (&a.session_id, &a.path).cmp(&(&b.session_id, &b.path)));
+    Ok((from_replays(&sessions), rig_options(&sessions)))
+}
+
+/// Adds one timeline per session file (in parallel, in input order), showing the first IMU in
+/// id order; a file whose timeline cannot be read gets a note instead.
+pub fn add_timelines(input: &mut ReportInput, paths: &[PathBuf]) {
+    use rayon::prelude::*;
+    let results: Vec<_> = paths
+        .par_iter()
+        .map(|p| crate::timeline::collect_timeline(p, None, crate::timeline::TARGET_POINTS))
+        .collect();
+    let mut timelines = Vec::new();
+    for (p, r) in paths.iter().zip(results) {
+        match r {
+            Ok(Some(t)) => timelines.push(t),
+            Ok(None) => {}
+            Err(e) => input
+                .notes
+                .push(format!("{}: no timeline: {e}", p.display())),
+        }
+    }
+    timelines.sort_by(|a, b| a.session.cmp(&b.session));
+    input.timelines.extend(timelines);
+}

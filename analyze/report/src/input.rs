@@ -1,0 +1,384 @@
+//! What the report reads: per-session, per-sensor window means with their rig references
+//! ([`SessionWindows`]), optional decimated time series for the timeline plot
+//! ([`TimelineSeries`]), and calibrations from earlier `fit` runs.
+//!
+//! These are plain serde types so a replay, a notebook or a test can produce them. On disk a
+//! report input is a JSON file holding one [`SessionWindows`], an array of them, or a
+//! [`ReportInput`] object; a [`Calibration`] JSON (from `imurig-analyze fit`) is recognised by
+//! its `convention` field and feeds the repeatability and fleet tables only (it carries no
+//! window means, so no percent errors).
+//!
+//! A `fit` output directory is read through its `<sensor>_windows.csv` files (window means,
+//! per-axis sample standard deviations, references, used flag): each becomes
+//! [`SessionWindows`] per session, instrument and range, with `cov_of_mean = diag(std^2) / n`
+//! (the CSV has no cross-axis covariances, so weights differ slightly from the fit command's)
+//! and the reference norm as the percent-error denominator. The calibration JSONs next to such
+//! CSVs are the pooled fits of the same windows and are not read again. Session files give the
+//! exact figures; the CSV route is for when only a fit directory is at hand.
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+use imurig_core::fit::{Calibration, Instrument};
+use imurig_core::segment::WindowKind;
+
+/// One window of one sensor and instrument, reduced to its mean and reference.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct WindowRecord {
+    /// Window label (pose or spin name); rows of the percent-error tables are matched across
+    /// sessions by label.
+    pub label: String,
+    /// Static or spin.
+    pub kind: WindowKind,
+    /// Samples averaged.
+    pub n: u64,
+    /// Mean raw reading, SI (m/s^2 or rad/s, nominal device conversion).
+    pub mean: [f64; 3],
+    /// Covariance of the mean (sample covariance / n), SI squared.
+    pub cov_of_mean: [[f64; 3]; 3],
+    /// Reference in the sensor frame, SI: specific force (static) or rate vector (spin).
+    pub reference: [f64; 3],
+    /// False for flagged windows (clipped, dropped, motion, short): left out of fits and tables.
+    pub used: bool,
+    /// The magnitude the percent error divides by (local g, or the commanded rate), SI; when
+    /// absent the norm of `reference` is used.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reference_magnitude: Option<f64>,
+}
+
+impl WindowRecord {
+    /// The percent-error denominator.
+    pub fn magnitude(&self) -> f64 {
+        self.reference_magnitude
+            .unwrap_or_else(|| self.reference.iter().map(|v| v * v).sum::<f64>().sqrt())
+    }
+}
+
+/// The windows of one sensor, instrument and range in one session.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SessionWindows {
+    /// Session id.
+    pub session: String,
+    /// Sensor id.
+    pub sensor_id: String,
+    /// Accelerometer or gyroscope.
+    pub instrument: Instrument,
+    /// Range label, e.g. `"2g"` or `"250dps"`.
+    pub range: String,
+    /// Windows in session order. Accelerometer: static windows. Gyroscope: spin windows
+    /// (the percent-error rows) and static windows (they pin the bias).
+    pub windows: Vec<WindowRecord>,
+}
+
+/// A span of the timeline shaded as a window.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TimelineWindow {
+    /// Start, s from the session start.
+    pub start_s: f64,
+    /// End, s.
+    pub end_s: f64,
+    /// Static or spin.
+    pub kind: WindowKind,
+    /// Label.
+    pub label: String,
+}
+
+/// A named series sampled at [`TimelineSeries::t_s`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct NamedSeries {
+    /// Name (`x`, `y`, `z`, `fork x`, ...).
+    pub name: String,
+    /// Values, one per time stamp (NaN where there is no reading).
+    pub values: Vec<f64>,
+}
+
+/// Decimated time series of one session and sensor for the timeline plot.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TimelineSeries {
+    /// Session id.
+    pub session: String,
+    /// Sensor whose norms are shown.
+    pub sensor_id: String,
+    /// Time stamps, s from the session start.
+    pub t_s: Vec<f64>,
+    /// Gimbal angles, degrees.
+    pub joints_deg: Vec<NamedSeries>,
+    /// Inclinometer angles, degrees (NaN where it cannot read).
+    pub inclinometer_deg: Vec<NamedSeries>,
+    /// Accelerometer norm, g.
+    pub accel_norm_g: Vec<f64>,
+    /// Gyroscope norm, deg/s.
+    pub gyro_norm_dps: Vec<f64>,
+    /// Windows to shade.
+    pub windows: Vec<TimelineWindow>,
+}
+
+/// Everything one report is built from.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct ReportInput {
+    /// Window means per session, sensor, instrument and range.
+    #[serde(default)]
+    pub sessions: Vec<SessionWindows>,
+    /// Calibrations fitted elsewhere (one per session each), used for repeatability and the
+    /// fleet table when no window means of that sensor are given.
+    #[serde(default)]
+    pub calibrations: Vec<Calibration>,
+    /// Optional time series for timeline plots.
+    #[serde(default)]
+    pub timelines: Vec<TimelineSeries>,
+    /// Notes from whoever produced the input (truncated files, windows without references).
+    #[serde(default)]
+    pub notes: Vec<String>,
+}
+
+impl ReportInput {
+    /// Appends another input.
+    pub fn extend(&mut self, other: ReportInput) {
+        self.sessions.extend(other.sessions);
+        self.calibrations.extend(other.calibrations);
+        self.timelines.extend(other.timelines);
+        self.notes.extend(other.notes);
+    }
+}
+
+fn read_err(path: &Path, expected: &str, got: impl std::fmt::Display) -> Error {
+    Error::invalid(&format!("report input {}", path.display()), expected, got)
+}
+
+/// Parses one JSON file: a [`ReportInput`], a [`SessionWindows`], an array of them, or a
+/// [`Calibration`].
+pub fn parse_input_json(path: &Path, text: &str) -> Result<ReportInput> {
+    let value: serde_json::Value =
+        serde_json::from_str(text).map_err(|e| read_err(path, "valid JSON", e))?;
+    let one = |v: serde_json::Value| -> Result<ReportInput> {
+        let Some(obj) = v.as_object() else {
+            return Err(read_err(path, "a JSON object", v));
+        };
+        let mut input = ReportInput::default();
+        if obj.contains_key("convention") {
+            let cal: Calibration = serde_json::from_value(v.clone())
+                .map_err(|e| read_err(path, "a calibration JSON", e))?;
+            input.calibrations.push(cal);
+        } else if obj.contains_key("windows") && obj.contains_key("session") {
+            let sw: SessionWindows = serde_json::from_value(v.clone())
+                .map_err(|e| read_err(path, "session windows JSON", e))?;
+            input.sessions.push(sw);
+        } else if obj.contains_key("sessions")
+            || obj.contains_key("calibrations")
+            || obj.contains_key("timelines")
+            || obj.contains_key("notes")
+        {
+            input = serde_json::from_value(v.clone())
+                .map_err(|e| read_err(path, "a report input JSON", e))?;
+        } else {
+            return Err(read_err(
+                path,
+                "a calibration, session windows or report input object",
+                "an object without `convention`, `windows` or `sessions`",
+            ));
+        }
+        Ok(input)
+    };
+    match value {
+        serde_json::Value::Array(items) => {
+            let mut all = ReportInput::default();
+            for v in items {
+                all.extend(one(v)?);
+            }
+            Ok(all)
+        }
+        v => one(v),
+    }
+}
+
+/// JSON files a directory contributes, sorted; `summary.json` (the fit command's index) is
+/// skipped because the calibrations it lists are read directly.
+pub fn json_files_in(dir: &Path) -> Result<Vec<PathBuf>> {
+    let entries = std::fs::read_dir(dir).map_err(|e| read_err(dir, "a readable directory", e))?;
+    let mut files = Vec::new();
+    for e in entries {
+        let e = e.map_err(|e| read_err(dir, "a readable directory", e))?;
+        let p = e.path();
+        let is_json = p.extension().is_some_and(|x| x == "json");
+        let is_summary = p.file_name().is_some_and(|n| n == "summary.json");
+        if p.is_file() && is_json && !is_summary {
+            files.push(p);
+        }
+    }
+    files.sort();
+    Ok(files)
+}
+
+/// `<sensor>_windows.csv` files of a directory, sorted.
+pub fn windows_csvs_in(dir: &Path) -> Result<Vec<PathBuf>> {
+    let entries = std::fs::read_dir(dir).map_err(|e| read_err(dir, "a readable directory", e))?;
+    let mut files = Vec::new();
+    for e in entries {
+        let p = e
+            .map_err(|e| read_err(dir, "a readable directory", e))?
+            .path();
+        if p.is_file()
+            && p.file_name()
+                .and_then(|n| n.to_str())
+                .is_some_and(|n| n.ends_with("_windows.csv"))
+        {
+            files.push(p);
+        }
+    }
+    files.sort();
+    Ok(files)
+}
+
+/// Parses a fit command's `<sensor>_windows.csv` (sensor id from the file name).
+// One column-by-column reading of the CSV layout of `imurig_pipeline::output::windows_csv`.
+#[allow(clippy::too_many_lines)]
+pub fn parse_windows_csv(path: &Path, text: &str) -> Result<ReportInput> {
+    let sensor = path
+        .file_name()
+        .and_then(|n| n.to_str())
+        .and_then(|n| n.strip_suffix("_windows.csv"))
+        .ok_or_else(|| read_err(path, "a file named <sensor>_windows.csv", path.display()))?
+        .to_owned();
+    let mut rd = csv::Reader::from_reader(text.as_bytes());
+    let header: Vec<String> = rd
+        .headers()
+        .map_err(|e| read_err(path, "a CSV header", e))?
+        .iter()
+        .map(str::to_owned)
+        .collect();
+    let col = |name: &str| {
+        header
+            .iter()
+            .position(|h| h == name)
+            .ok_or_else(|| read_err(path, &format!("a `{name}` column"), header.join(",")))
+    };
+    let c: Vec<usize> = [
+        "session",
+        "step",
+        "window",
+        "kind",
+        "instrument",
+        "range",
+        "n",
+        "mean_x",
+        "mean_y",
+        "mean_z",
+        "std_x",
+        "std_y",
+        "std_z",
+        "ref_x",
+        "ref_y",
+        "ref_z",
+        "used",
+    ]
+    .iter()
+    .map(|n| col(n))
+    .collect::<Result<_>>()?;
+    let mut groups: std::collections::BTreeMap<(String, String, String), SessionWindows> =
+        std::collections::BTreeMap::new();
+    let mut no_ref = 0usize;
+    for (line, rec) in rd.records().enumerate() {
+        let rec = rec.map_err(|e| read_err(path, "CSV rows", e))?;
+        let get = |k: usize| rec.get(c[k]).unwrap_or("");
+        let bad = |what: &str, got: &str| {
+            read_err(path, &format!("{what} on data row {}", line + 1), got)
+        };
+        let num = |k: usize| -> Result<f64> {
+            get(k).parse::<f64>().map_err(|_| bad("a number", get(k)))
+        };
+        if get(13).is_empty() {
+            no_ref += 1;
+            continue;
+        }
+        let instrument = match get(4) {
+            "accelerometer" => Instrument::Accelerometer,
+            "gyroscope" => Instrument::Gyroscope,
+            other => return Err(bad("accelerometer or gyroscope", other)),
+        };
+        let kind = match get(3) {
+            "static" => WindowKind::Static,
+            "spin" => WindowKind::Spin,
+            other => return Err(bad("static or spin", other)),
+        };
+        let n: u64 = get(6).parse().map_err(|_| bad("a sample count", get(6)))?;
+        let mean = [num(7)?, num(8)?, num(9)?];
+        let std = [num(10)?, num(11)?, num(12)?];
+        let reference = [num(13)?, num(14)?, num(15)?];
+        let nf = (n.max(1)) as f64;
+        let mut cov = [[0.0; 3]; 3];
+        for k in 0..3 {
+            cov[k][k] = std[k] * std[k] / nf;
+        }
+        let label = if get(1).is_empty() {
+            get(2).to_owned()
+        } else {
+            let step: u32 = get(1).parse().map_err(|_| bad("a plan step", get(1)))?;
+            format!("{step:03}/{}", get(2))
+        };
+        let key = (get(0).to_owned(), get(4).to_owned(), get(5).to_owned());
+        groups
+            .entry(key)
+            .or_insert_with(|| SessionWindows {
+                session: get(0).to_owned(),
+                sensor_id: sensor.clone(),
+                instrument,
+                range: get(5).to_owned(),
+                windows: Vec::new(),
+            })
+            .windows
+            .push(WindowRecord {
+                label,
+                kind,
+                n,
+                mean,
+                cov_of_mean: cov,
+                reference,
+                used: get(16) == "yes" && n > 0,
+                reference_magnitude: None,
+            });
+    }
+    let mut input = ReportInput {
+        sessions: groups.into_values().collect(),
+        ..ReportInput::default()
+    };
+    if no_ref > 0 {
+        input.notes.push(format!(
+            "{}: {no_ref} window row(s) without a rig reference left out",
+            path.display()
+        ));
+    }
+    Ok(input)
+}
+
+/// Reads JSON inputs and fit directories (see the module docs). MCAP files are not read here:
+/// they go through the session replay.
+pub fn read_json_inputs(paths: &[PathBuf]) -> Result<ReportInput> {
+    let mut all = ReportInput::default();
+    for p in paths {
+        let mut files = Vec::new();
+        if p.is_dir() {
+            let csvs = windows_csvs_in(p)?;
+            if csvs.is_empty() {
+                files = json_files_in(p)?;
+            }
+            for f in csvs {
+                let text =
+                    std::fs::read_to_string(&f).map_err(|e| read_err(&f, "a readable file", e))?;
+                all.extend(parse_windows_csv(&f, &text)?);
+            }
+        } else if p.extension().is_some_and(|e| e == "csv") {
+            let text = std::fs::read_to_string(p).map_err(|e| read_err(p, "a readable file", e))?;
+            all.extend(parse_windows_csv(p, &text)?);
+        } else {
+            files.push(p.clone());
+        }
+        for f in files {
+            let text =
+                std::fs::read_to_string(&f).map_err(|e| read_err(&f, "a readable file", e))?;
+            all.extend(parse_input_json(&f, &text)?);
+        }
+    }
+    Ok(all)
+}
