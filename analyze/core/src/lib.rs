@@ -7,7 +7,7 @@
 //! JSON other tools read (docs/CONTRACTS.md) and the fit options and window types are read from
 //! and written to the pipeline's files.
 //!
-//! - [`stats`]: Welford accumulators per window (mergeable), flag counters, a sample binner.
+//! - [`stats`]: Welford accumulators per window (mergeable) and flag counters.
 //! - [`segment`]: the [`Window`] type, a streaming static/spin segmenter from signals alone
 //!   (Tedaldi 2014 moving variance), margin trimming of marker windows, motion flags, and the
 //!   comparison of marker and signal windows.
@@ -62,5 +62,5 @@ pub mod stats;
 pub use error::{Error, Result};
 pub use fit::{Calibration, CalibrationMeta, Instrument, Method, WindowMean};
 pub use sample::{ClipLimits, Sample};
-pub use segment::{Window, WindowFlags, WindowKind};
-pub use stats::{Welford3, WindowBinner, WindowStats};
+pub use segment::{Window, WindowBinner, WindowFlags, WindowKind};
+pub use stats::{Welford3, WindowStats};

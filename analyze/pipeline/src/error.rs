@@ -3,6 +3,8 @@
 
 use thiserror::Error;
 
+pub use crate::session_error::SessionError;
+
 /// Everything that can go wrong replaying, fitting, writing, exporting or importing.
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum Error {
@@ -45,29 +47,6 @@ pub enum Error {
         /// The underlying error.
         message: String,
     },
-}
-
-/// A session-reader error shared between clones of [`Error`] (the reader's error owns an
-/// `std::io::Error`, which cannot be cloned). Two are equal when they read the same.
-#[derive(Debug, Clone)]
-pub struct SessionError(pub std::sync::Arc<imurig_schemas::Error>);
-
-impl std::fmt::Display for SessionError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        self.0.fmt(f)
-    }
-}
-
-impl std::error::Error for SessionError {
-    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
-        std::error::Error::source(&*self.0)
-    }
-}
-
-impl PartialEq for SessionError {
-    fn eq(&self, other: &Self) -> bool {
-        std::sync::Arc::ptr_eq(&self.0, &other.0) || self.0.to_string() == other.0.to_string()
-    }
 }
 
 impl From<imurig_schemas::Error> for Error {

@@ -246,9 +246,9 @@ fn bar(len: usize, msg: &'static str, show: bool) -> ProgressBar {
     pb
 }
 
-/// Computes, renders and writes the whole report into `out`.
-// One linear assembly of the document in section order; splitting it would scatter that order.
-#[allow(clippy::too_many_lines)]
+/// Computes, renders and writes the whole report into `out`: fits the groups, renders every
+/// plot and table (`render_group`, `render_timeline`), writes the tables, then assembles
+/// the document in section order (`sections`) and writes the HTML and Markdown.
 pub fn build_report(
     input: &ReportInput,
     opts: &ReportOptions,
@@ -266,30 +266,7 @@ pub fn build_report(
     for d in [out, &tables_dir, &plots_dir] {
         std::fs::create_dir_all(d).map_err(|e| out_err(d, e))?;
     }
-    let n_groups = {
-        let mut keys: Vec<(String, String, String)> = input
-            .sessions
-            .iter()
-            .map(|s| {
-                (
-                    s.sensor_id.clone(),
-                    format!("{:?}", s.instrument),
-                    s.range.clone(),
-                )
-            })
-            .chain(input.calibrations.iter().map(|c| {
-                (
-                    c.sensor_id.clone(),
-                    format!("{:?}", c.instrument),
-                    c.range.clone(),
-                )
-            }))
-            .collect();
-        keys.sort();
-        keys.dedup();
-        keys.len()
-    };
-    let pb = bar(n_groups, "fitting", opts.progress);
+    let pb = bar(count_groups(input), "fitting", opts.progress);
     let groups = analysis::analyse(input, &opts.rig_accel, &opts.rig_gyro, &|| pb.inc(1))?;
     pb.finish_and_clear();
 
@@ -298,90 +275,36 @@ pub fn build_report(
         notes.extend(g.notes.iter().map(|n| format!("{}: {n}", g.key.title())));
     }
     let problems = notes.clone();
+    if input.timelines.is_empty() {
+        notes.push("no time series given: timeline plots omitted".to_owned());
+    }
     let (fleet, fleet_rows) = tables::fleet_table(&groups, &opts.spec);
     let passed = fleet_rows.iter().filter(|r| r.verdict == "PASS").count();
 
-    let n_plots = groups.len() * 3 + input.timelines.len();
-    let pb = bar(n_plots, "plotting", opts.progress);
-    let mut all_tables = vec![fleet.clone()];
-    let mut plots: Vec<RenderedPlot> = Vec::new();
-    let mut repeat_parts = Vec::new();
-    let mut percent_parts = Vec::new();
-    let mut residual_parts = Vec::new();
+    let pb = bar(
+        groups.len() * 3 + input.timelines.len(),
+        "plotting",
+        opts.progress,
+    );
+    let mut r = Rendered {
+        tables: vec![fleet.clone()],
+        ..Rendered::default()
+    };
     for g in &groups {
-        let s = g.key.slug();
-        let rt = tables::repeatability_tables(g);
-        let mut part = Part {
-            id: format!("repeat-{s}"),
-            title: g.key.title(),
-            tables: rt.clone(),
-            ..Part::default()
-        };
-        all_tables.extend(rt);
-        if let Some(p) = repeat_plot(g) {
-            let r = render(&p, &plots_dir, &format!("repeat_{s}"))?;
-            part.figures.push((p.title.clone(), r.svg.clone()));
-            plots.push(r);
-        }
-        pb.inc(1);
-        repeat_parts.push(part);
-
-        if !g.percent.is_empty() {
-            let t = tables::percent_table(g);
-            let p = percent_plot(g);
-            let r = render(&p, &plots_dir, &format!("percent_{s}"))?;
-            percent_parts.push(table_figure_part("percent", g, &t, &p.title, &r));
-            plots.push(r);
-            all_tables.push(t);
-        }
-        pb.inc(1);
-        if let Some(t) = tables::residual_table(g) {
-            let p = residual_plot(g);
-            let r = render(&p, &plots_dir, &format!("residuals_{s}"))?;
-            residual_parts.push(table_figure_part("residuals", g, &t, &p.title, &r));
-            plots.push(r);
-            all_tables.push(t);
-        }
-        pb.inc(1);
+        render_group(g, &plots_dir, &mut r, &pb)?;
     }
-    let mut timeline_parts = Vec::new();
     for ts in &input.timelines {
-        let stem = format!(
-            "timeline_{}",
-            slug(&format!("{}_{}", ts.session, ts.sensor_id))
-        );
-        let p = TimelinePlot {
-            title: format!("Session {} ({})", ts.session, ts.sensor_id),
-            series: ts,
-        };
-        let r = render(&p, &plots_dir, &stem)?;
-        timeline_parts.push(Part {
-            id: stem.replace('_', "-"),
-            title: p.title.clone(),
-            figures: vec![(
-                "gimbal angles, inclinometer, IMU norms; static windows blue, spins orange"
-                    .to_owned(),
-                r.svg.clone(),
-            )],
-            ..Part::default()
-        });
-        plots.push(r);
+        render_timeline(ts, &plots_dir, &mut r)?;
         pb.inc(1);
     }
     pb.finish_and_clear();
-    let long_r = tables::repeatability_long(&groups);
-    let long_p = tables::percent_long(&groups);
-    all_tables.push(long_r.clone());
-    all_tables.push(long_p.clone());
-
-    let mut table_files = Vec::new();
-    for t in &all_tables {
-        for (ext, text) in [("csv", t.to_csv()), ("md", t.to_markdown())] {
-            let p = tables_dir.join(format!("{}.{ext}", t.id));
-            write(&p, &text)?;
-            table_files.push(p);
-        }
-    }
+    let long = (
+        tables::repeatability_long(&groups),
+        tables::percent_long(&groups),
+    );
+    r.tables.push(long.0.clone());
+    r.tables.push(long.1.clone());
+    let table_files = write_tables(&r.tables, &tables_dir)?;
 
     let sessions: std::collections::BTreeSet<&str> =
         input.sessions.iter().map(|s| s.session.as_str()).collect();
@@ -392,7 +315,168 @@ pub fn build_report(
         sessions.len(),
         fleet_rows.len() - passed
     );
-    let mut sections = vec![
+    let html_path = out.join("report.html");
+    let md_path = out.join("report.md");
+    write(&md_path, &markdown(&subtitle, &r.tables, &r.plots, out))?;
+    let plot_files = r
+        .plots
+        .iter()
+        .flat_map(|p| [p.svg_path.clone(), p.png_path.clone()])
+        .collect();
+    let sections = sections(&fleet, r, &notes, &long, &opts.spec);
+    write(
+        &html_path,
+        &html::render("IMU calibration report", &subtitle, &sections),
+    )?;
+    Ok(ReportSummary {
+        out: out.to_path_buf(),
+        html: html_path,
+        markdown: md_path,
+        tables: table_files,
+        plots: plot_files,
+        groups: groups.len(),
+        passed,
+        failed: fleet_rows.len() - passed,
+        notes,
+        problems,
+        verdicts: groups
+            .iter()
+            .zip(&fleet_rows)
+            .map(|(g, r)| (g.key.title(), r.verdict.clone()))
+            .collect(),
+    })
+}
+
+/// The number of (sensor, instrument, range) groups in `input`, for the progress bar.
+fn count_groups(input: &ReportInput) -> usize {
+    let mut keys: Vec<(String, String, String)> = input
+        .sessions
+        .iter()
+        .map(|s| {
+            (
+                s.sensor_id.clone(),
+                format!("{:?}", s.instrument),
+                s.range.clone(),
+            )
+        })
+        .chain(input.calibrations.iter().map(|c| {
+            (
+                c.sensor_id.clone(),
+                format!("{:?}", c.instrument),
+                c.range.clone(),
+            )
+        }))
+        .collect();
+    keys.sort();
+    keys.dedup();
+    keys.len()
+}
+
+/// Every table and plot rendered so far, and the document parts that show them.
+#[derive(Default)]
+struct Rendered {
+    tables: Vec<Table>,
+    plots: Vec<RenderedPlot>,
+    repeat: Vec<Part>,
+    percent: Vec<Part>,
+    residuals: Vec<Part>,
+    timelines: Vec<Part>,
+}
+
+/// Renders one group's repeatability, percent-error and residual tables and plots into `r`.
+fn render_group(
+    g: &GroupAnalysis,
+    plots_dir: &Path,
+    r: &mut Rendered,
+    pb: &ProgressBar,
+) -> Result<()> {
+    let s = g.key.slug();
+    let rt = tables::repeatability_tables(g);
+    let mut part = Part {
+        id: format!("repeat-{s}"),
+        title: g.key.title(),
+        tables: rt.clone(),
+        ..Part::default()
+    };
+    r.tables.extend(rt);
+    if let Some(p) = repeat_plot(g) {
+        let rp = render(&p, plots_dir, &format!("repeat_{s}"))?;
+        part.figures.push((p.title.clone(), rp.svg.clone()));
+        r.plots.push(rp);
+    }
+    pb.inc(1);
+    r.repeat.push(part);
+
+    if !g.percent.is_empty() {
+        let t = tables::percent_table(g);
+        let p = percent_plot(g);
+        let rp = render(&p, plots_dir, &format!("percent_{s}"))?;
+        r.percent
+            .push(table_figure_part("percent", g, &t, &p.title, &rp));
+        r.plots.push(rp);
+        r.tables.push(t);
+    }
+    pb.inc(1);
+    if let Some(t) = tables::residual_table(g) {
+        let p = residual_plot(g);
+        let rp = render(&p, plots_dir, &format!("residuals_{s}"))?;
+        r.residuals
+            .push(table_figure_part("residuals", g, &t, &p.title, &rp));
+        r.plots.push(rp);
+        r.tables.push(t);
+    }
+    pb.inc(1);
+    Ok(())
+}
+
+/// Renders one session's timeline plot into `r`.
+fn render_timeline(ts: &TimelineSeries, plots_dir: &Path, r: &mut Rendered) -> Result<()> {
+    let stem = format!(
+        "timeline_{}",
+        slug(&format!("{}_{}", ts.session, ts.sensor_id))
+    );
+    let p = TimelinePlot {
+        title: format!("Session {} ({})", ts.session, ts.sensor_id),
+        series: ts,
+    };
+    let rp = render(&p, plots_dir, &stem)?;
+    r.timelines.push(Part {
+        id: stem.replace('_', "-"),
+        title: p.title.clone(),
+        figures: vec![(
+            "gimbal angles, inclinometer, IMU norms; static windows blue, spins orange".to_owned(),
+            rp.svg.clone(),
+        )],
+        ..Part::default()
+    });
+    r.plots.push(rp);
+    Ok(())
+}
+
+/// Writes every table as CSV and Markdown into `dir`; returns the files.
+fn write_tables(tables: &[Table], dir: &Path) -> Result<Vec<PathBuf>> {
+    let mut files = Vec::new();
+    for t in tables {
+        for (ext, text) in [("csv", t.to_csv()), ("md", t.to_markdown())] {
+            let p = dir.join(format!("{}.{ext}", t.id));
+            write(&p, &text)?;
+            files.push(p);
+        }
+    }
+    Ok(files)
+}
+
+/// The document's sections in order: fleet, repeatability, percent errors, residuals,
+/// timelines, notes, machine-readable data. `long` holds the long-form repeatability and
+/// percent-error tables.
+fn sections(
+    fleet: &Table,
+    r: Rendered,
+    notes: &[String],
+    long: &(Table, Table),
+    spec: &Spec,
+) -> Vec<Section> {
+    vec![
         Section {
             id: "fleet".into(),
             title: "Fleet overview".into(),
@@ -408,35 +492,38 @@ pub fn build_report(
             id: "repeatability".into(),
             title: "Repeatability".into(),
             intro: "Mean and sample standard deviation of every entry over the per-session fits, in the thesis's table form; the plot shows each session's deviation from the mean (dots) and +/- one standard deviation (bars) per entry of S (ppm) and b.".into(),
-            parts: repeat_parts,
+            parts: r.repeat,
         },
         Section {
             id: "percent-errors".into(),
             title: "Percent errors".into(),
             intro: "Per window and axis, 100 * |mean measured - ideal| / reference magnitude, raw (red) and calibrated (green). With several sessions the calibrated column is leave-one-session-out; with one it is in-sample and labelled so.".into(),
-            parts: percent_parts,
+            parts: r.percent,
         },
         Section {
             id: "residuals".into(),
             title: "Residuals".into(),
             intro: "Window mean minus model of the fit on all sessions.".into(),
-            parts: residual_parts,
+            parts: r.residuals,
         },
         Section {
             id: "timelines".into(),
             title: "Session timelines".into(),
-            intro: if timeline_parts.is_empty() {
+            intro: if r.timelines.is_empty() {
                 "No time series were given to this report (the replay did not provide them), so there are no timeline plots.".into()
             } else {
                 String::new()
             },
-            parts: timeline_parts,
+            parts: r.timelines,
         },
-    ];
-    if input.timelines.is_empty() {
-        notes.push("no time series given: timeline plots omitted".to_owned());
-    }
-    sections.push(Section {
+        notes_section(notes),
+        data_section(long, spec),
+    ]
+}
+
+/// The Notes section: skipped windows, failed fits, missing data.
+fn notes_section(notes: &[String]) -> Section {
+    Section {
         id: "notes".into(),
         title: "Notes".into(),
         intro: if notes.is_empty() {
@@ -450,12 +537,16 @@ pub fn build_report(
             vec![Part {
                 id: "notes-list".into(),
                 title: "Skipped windows, failed fits, missing data".into(),
-                paragraphs: notes.clone(),
+                paragraphs: notes.to_vec(),
                 ..Part::default()
             }]
         },
-    });
-    sections.push(Section {
+    }
+}
+
+/// The section pointing to the machine-readable tables and showing the spec used.
+fn data_section((long_r, long_p): &(Table, Table), spec: &Spec) -> Section {
+    Section {
         id: "data".into(),
         title: "Machine-readable tables and spec".into(),
         intro:
@@ -483,40 +574,11 @@ pub fn build_report(
             Part {
                 id: "data-spec".into(),
                 title: "Tolerance spec used".into(),
-                pre: toml::to_string(&opts.spec).ok(),
+                pre: toml::to_string(spec).ok(),
                 ..Part::default()
             },
         ],
-    });
-    let html_path = out.join("report.html");
-    write(
-        &html_path,
-        &html::render("IMU calibration report", &subtitle, &sections),
-    )?;
-    let md_path = out.join("report.md");
-    write(&md_path, &markdown(&subtitle, &all_tables, &plots, out))?;
-    let mut plot_files = Vec::new();
-    for p in &plots {
-        plot_files.push(p.svg_path.clone());
-        plot_files.push(p.png_path.clone());
     }
-    Ok(ReportSummary {
-        out: out.to_path_buf(),
-        html: html_path,
-        markdown: md_path,
-        tables: table_files,
-        plots: plot_files,
-        groups: groups.len(),
-        passed,
-        failed: fleet_rows.len() - passed,
-        notes,
-        problems,
-        verdicts: groups
-            .iter()
-            .zip(&fleet_rows)
-            .map(|(g, r)| (g.key.title(), r.verdict.clone()))
-            .collect(),
-    })
 }
 
 /// A part about group `g` (anchor `{kind}-{slug}`) with one table and one figure.

@@ -1,15 +1,18 @@
-//! Segmentation: the [`Window`] type, the streaming signal segmenter ([`detector`]), and the
+//! Segmentation: the [`Window`] type, the streaming signal segmenter ([`detector`]), the
+//! [`binner`] that accumulates statistics per window, and the
 //! tools for marker-based windows ([`markers`]: margin trimming, motion flags, and the comparison
 //! of marker windows with signal windows).
 //!
 //! A window with clipped samples, dropped samples, detected motion or too little remaining
 //! duration is *flagged*: the fits leave it out and list it.
 
+pub mod binner;
 pub mod detector;
 pub mod markers;
 
 use serde::{Deserialize, Serialize};
 
+pub use binner::WindowBinner;
 pub use detector::{
     Segmentation, SegmenterConfig, SignalSegmenter, ThresholdMode, ThresholdSource,
 };

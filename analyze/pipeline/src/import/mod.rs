@@ -54,12 +54,12 @@ pub mod columns;
 pub mod convert;
 pub mod delimiter;
 pub mod error;
+mod plan;
 pub mod report;
 pub mod rows;
 pub mod session;
 pub mod units;
 
-use std::collections::VecDeque;
 use std::fmt::Write as _;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -76,7 +76,8 @@ pub use error::{ImportError, Location};
 pub use report::{ImportReport, ImportedWindow, SkippedRow};
 use units::{AccelUnit, GyroUnit, MagUnit, TimeUnit};
 
-use convert::{Converter, Parsed, Timing};
+use convert::{Parsed, Timing};
+use plan::{Plan, plan};
 
 /// Metadata record describing how the session was imported.
 pub const IMPORT_RECORD: &str = "imurig.import";
@@ -294,199 +295,6 @@ pub fn import_file(
     out: impl AsRef<Path>,
 ) -> crate::Result<ImportReport> {
     Ok(import_inner(path.as_ref(), opts, out.as_ref())?)
-}
-
-struct Plan {
-    delimiter: Delimiter,
-    delimiter_detected: bool,
-    header_mapping: Option<String>,
-    converter: Converter,
-    time_source: String,
-    pending: VecDeque<(u64, StringRecord)>,
-    rows: rows::RowReader,
-    notes: Vec<String>,
-}
-
-fn validate(opts: &ImportOptions) -> Result<(), ImportError> {
-    let pos = |name: &str, v: Option<f64>| match v {
-        Some(x) if !(x.is_finite() && x > 0.0) => Err(ImportError::usage(format!(
-            "{name}: expected a positive number, got {x}"
-        ))),
-        _ => Ok(()),
-    };
-    pos("--rate", opts.rate_hz)?;
-    pos("--gravity", opts.gravity_mps2)?;
-    if let Some(l) = opts.latitude_deg
-        && !(-90.0..=90.0).contains(&l)
-    {
-        return Err(ImportError::usage(format!(
-            "--latitude: expected degrees in [-90, 90], got {l}"
-        )));
-    }
-    if let Some(t) = &opts.start_time
-        && !is_rfc3339(t)
-    {
-        return Err(ImportError::usage(format!(
-            "--start-time: expected RFC 3339 like 2026-01-31T12:00:00Z, got {t:?}"
-        )));
-    }
-    imurig_schemas::topics::check_name(&opts.sensor_id)
-        .map_err(|e| ImportError::usage(format!("--sensor-id: {e}")))?;
-    Ok(())
-}
-
-#[allow(clippy::too_many_lines)] // the decisions in the order the user reads them
-fn plan(path: &Path, what: &str, opts: &ImportOptions) -> Result<Plan, ImportError> {
-    validate(opts)?;
-    let mut notes = Vec::new();
-    let (delimiter, delimiter_detected) = if let Some(d) = opts.delimiter {
-        (d, false)
-    } else {
-        let preview = rows::preview(path, what, opts.skip_lines, opts.comment, 20)?;
-        let lines: Vec<&str> = preview.iter().map(String::as_str).collect();
-        if lines.is_empty() {
-            return Err(ImportError::File {
-                path: what.to_owned(),
-                message: "expected data lines, got none (empty file, or everything skipped or \
-                          commented out)"
-                    .to_owned(),
-            });
-        }
-        let d = Delimiter::sniff(&lines).ok_or_else(|| ImportError::File {
-            path: what.to_owned(),
-            message: "cannot detect the delimiter: no candidate (, ; tab | whitespace) splits \
-                      the first lines into the same number of fields; pass --delimiter"
-                .to_owned(),
-        })?;
-        (d, true)
-    };
-    let mut rows = rows::RowReader::open(path, what, delimiter, opts.skip_lines, opts.comment)?;
-    let mut rec = StringRecord::new();
-    let Some(first_line) = rows.next_row(&mut rec)? else {
-        return Err(ImportError::File {
-            path: what.to_owned(),
-            message: "expected data rows, got none".to_owned(),
-        });
-    };
-    let first = rec.clone();
-    let mut pending = VecDeque::new();
-    let is_header = match opts.header {
-        HeaderMode::Yes => true,
-        HeaderMode::No => false,
-        HeaderMode::Auto => {
-            let second = rows.next_row(&mut rec)?;
-            let fields: Vec<&str> = first.iter().collect();
-            let h = match second {
-                Some(_) => {
-                    let s: Vec<&str> = rec.iter().collect();
-                    columns::looks_like_header(&fields, Some(&s))
-                }
-                None => columns::looks_like_header(&fields, None),
-            };
-            if let Some(l) = second {
-                pending.push_back((l, rec.clone()));
-            }
-            h
-        }
-    };
-    if !is_header {
-        pending.push_front((first_line, first.clone()));
-    }
-    let mut header_mapping = None;
-    let cols = if let Some(cols) = &opts.columns {
-        if is_header && first.len() != cols.len() {
-            return Err(ImportError::usage(format!(
-                "--columns names {} columns, but the header row (line {first_line}) has {} \
-                 fields",
-                cols.len(),
-                first.len()
-            )));
-        }
-        cols.clone()
-    } else if is_header {
-        let fields: Vec<&str> = first.iter().collect();
-        let m = columns::map_header(&fields);
-        if !m.unknown.is_empty() {
-            notes.push(format!(
-                "header columns not recognised, ignored: {}",
-                m.unknown.join(", ")
-            ));
-        }
-        let desc = m.description.clone();
-        header_mapping = Some(desc.clone());
-        columns::ColumnMap::new(m.columns.clone()).map_err(|e| {
-            ImportError::usage(format!(
-                "the header row (line {first_line}) does not map cleanly ({desc}): {e}; name \
-                 the columns with --columns"
-            ))
-        })?;
-        m.columns
-    } else {
-        let text: Vec<&str> = first.iter().collect();
-        let text = text.join(" ");
-        let hint = match text.chars().next() {
-            Some(c @ ('#' | '%' | ';' | '/' | '!')) => {
-                format!("; if {c:?} starts a comment, pass --comment {c:?}")
-            }
-            _ => String::new(),
-        };
-        return Err(ImportError::usage(format!(
-            "{what}: no header row found (line {first_line}, {:?}, is data); name the file's {} \
-             columns with --columns (e.g. --columns t,ax,ay,az,gx,gy,gz; `_` ignores a \
-             column){hint}",
-            text.chars().take(60).collect::<String>(),
-            first.len()
-        )));
-    };
-    let map = columns::ColumnMap::new(cols)?;
-    let timing = match (map.time, map.index, opts.rate_hz) {
-        (Some(i), _, None) => {
-            let suffix = header_mapping
-                .as_ref()
-                .and_then(|_| first.get(i))
-                .and_then(|n| TimeUnit::from_suffix(&columns::normalize(n)));
-            let unit = opts.time_unit.or(suffix).unwrap_or(TimeUnit::S);
-            if opts.time_unit.is_none() && suffix.is_some() {
-                notes.push(format!("time unit {unit} taken from the header name"));
-            }
-            Timing::Column(unit)
-        }
-        (Some(_), _, Some(_)) => {
-            return Err(ImportError::usage(
-                "--rate conflicts with the time column `t`: time stamps come from the column; \
-                 to use --rate instead, name that column `_` in --columns",
-            ));
-        }
-        (None, Some(_), Some(r)) => Timing::Index(r),
-        (None, None, Some(r)) => Timing::Rows(r),
-        (None, _, None) => {
-            return Err(ImportError::usage(format!(
-                "no time column in {what}: pass --rate HZ (time = {} / rate), or name the time \
-                 column `t` in --columns",
-                if map.index.is_some() {
-                    "sample index"
-                } else {
-                    "row number"
-                }
-            )));
-        }
-    };
-    let time_source = match timing {
-        Timing::Column(u) => format!("column t ({u})"),
-        Timing::Index(r) => format!("sample-index column n at {r} Hz"),
-        Timing::Rows(r) => format!("row number at {r} Hz"),
-    };
-    let converter = Converter::new(map, timing, opts.accel_unit, opts.gyro_unit, opts.mag_unit);
-    Ok(Plan {
-        delimiter,
-        delimiter_detected,
-        header_mapping,
-        converter,
-        time_source,
-        pending,
-        rows,
-        notes,
-    })
 }
 
 fn partial_path(out: &Path) -> PathBuf {

@@ -19,8 +19,8 @@ use crate::replay::sensors::{STANDARD_GRAVITY_MPS2, SensorState};
 use crate::replay::types::{ReplayOptions, WindowOrigin};
 use imurig_core::fit::WindowMean;
 use imurig_core::sample::{ClipLimits, Sample};
+use imurig_core::segment::WindowBinner;
 use imurig_core::segment::{SegmenterConfig, SignalSegmenter};
-use imurig_core::stats::WindowBinner;
 use imurig_core::stats::WindowStats;
 
 fn config_for(
