@@ -76,6 +76,8 @@ fn timeline() -> TimelineSeries {
     }
 }
 
+// Long on purpose: one report is built once and every file it wrote is checked in turn;
+// splitting the checks would build it again for each.
 #[test]
 fn every_file_is_valid_and_the_html_links_every_section() {
     let dir = tempfile::tempdir().unwrap();

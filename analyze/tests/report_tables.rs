@@ -86,6 +86,8 @@ fn f(s: &str) -> f64 {
     s.parse().unwrap()
 }
 
+// Long on purpose: the per-session fits are computed once and every entry of the
+// repeatability table is compared with them; splitting would refit for each check.
 #[test]
 fn repeatability_matches_mean_and_std_of_per_session_fits() {
     let dir = tempfile::tempdir().unwrap();

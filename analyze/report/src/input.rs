@@ -232,7 +232,9 @@ pub fn windows_csvs_in(dir: &Path) -> Result<Vec<PathBuf>> {
 }
 
 /// Parses a fit command's `<sensor>_windows.csv` (sensor id from the file name).
-// One column-by-column reading of the CSV layout of `imurig_pipeline::output::windows_csv`.
+// Long on purpose: one column-by-column reading of the CSV layout that
+// `imurig_pipeline::output::windows_csv` writes, in that layout's order, so the two can be
+// compared side by side.
 #[allow(clippy::too_many_lines)]
 pub fn parse_windows_csv(path: &Path, text: &str) -> Result<ReportInput> {
     let sensor = path

@@ -263,7 +263,9 @@ impl Gen<'_> {
 }
 
 /// Writes the session; returns the path.
-#[allow(clippy::too_many_lines)] // one linear script of the session
+// Long on purpose: one linear script of the session, record after record in file order, so a
+// test reads it as the session it writes.
+#[allow(clippy::too_many_lines)]
 pub fn write_session(spec: &SessionSpec, path: &Path) -> std::path::PathBuf {
     let rec = SessionRecord {
         session_id: spec.session_id.clone(),

@@ -246,13 +246,8 @@ fn whiten(
     Ok((a, y, whiteners))
 }
 
-/// Fits `raw = S * ref + b` to the usable observations.
-pub fn fit_rig(
-    meta: &CalibrationMeta,
-    obs: &[RigObservation],
-    opts: &RigOptions,
-) -> Result<RigFit> {
-    let what = format!("rig fit of {} {:?}", meta.sensor_id, meta.instrument);
+/// The clean observations, and the flagged ones as [`Skipped`] entries.
+fn split_usable(obs: &[RigObservation]) -> (Vec<&RigObservation>, Vec<Skipped>) {
     let mut skipped = Vec::new();
     let mut used = Vec::new();
     for o in obs {
@@ -262,6 +257,17 @@ pub fn fit_rig(
             skipped.push(skipped_of(&o.label, &o.flags, false));
         }
     }
+    (used, skipped)
+}
+
+/// Fits `raw = S * ref + b` to the usable observations.
+pub fn fit_rig(
+    meta: &CalibrationMeta,
+    obs: &[RigObservation],
+    opts: &RigOptions,
+) -> Result<RigFit> {
+    let what = format!("rig fit of {} {:?}", meta.sensor_id, meta.instrument);
+    let (used, skipped) = split_usable(obs);
     // 4 windows give 12 equations; fewer can never determine 12 unknowns.
     if used.len() < 4 {
         return Err(Error::TooFewObservations {

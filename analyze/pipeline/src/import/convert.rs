@@ -90,7 +90,10 @@ impl Converter {
 
     /// Converts `rec`, the data row with 0-based index `row`. On error nothing is updated,
     /// so a skipped row does not disturb the checks of the next one.
-    #[allow(clippy::too_many_lines)] // one field after another; splitting hides the order
+    // Long on purpose: the per-row hot path reads one field after another in the file's
+    // column order and checks each as it goes; splitting it would hide that order and pass
+    // the half-built row between helpers for every row of the file.
+    #[allow(clippy::too_many_lines)]
     pub fn convert(&mut self, rec: &StringRecord, row: u64) -> Result<Parsed, RowError> {
         let expected = self.map.columns.len();
         if rec.len() != expected {

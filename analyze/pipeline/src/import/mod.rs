@@ -76,7 +76,7 @@ pub use error::{ImportError, Location};
 pub use report::{ImportReport, ImportedWindow, SkippedRow};
 use units::{AccelUnit, GyroUnit, MagUnit, TimeUnit};
 
-use convert::{Parsed, Timing};
+use convert::{Parsed, RowError, Timing};
 use plan::{Plan, plan};
 
 /// Metadata record describing how the session was imported.
@@ -327,7 +327,7 @@ fn import_inner(
     }
 }
 
-#[allow(clippy::too_many_lines)] // one linear pass: read, convert, write, report
+/// Reads, converts and writes every row, then finishes the session ([`finish`]).
 fn import_to(
     path: &Path,
     what: &str,
@@ -365,26 +365,7 @@ fn import_to(
         let parsed = match p.converter.convert(r, row) {
             Ok(x) => x,
             Err(e) => {
-                let column = e.field.map(|i| (i + 1, p.converter.map.columns[i].name()));
-                let at = Location {
-                    path: what.to_owned(),
-                    line,
-                    column,
-                };
-                if !opts.skip_bad_rows {
-                    return Err(ImportError::Input {
-                        at,
-                        message: e.message,
-                    });
-                }
-                rows_skipped += 1;
-                if skipped.len() < report::MAX_LISTED_SKIPS {
-                    let reason = match &at.column {
-                        Some((i, n)) => format!("column {i} ({n:?}): {}", e.message),
-                        None => e.message,
-                    };
-                    skipped.push(SkippedRow { line, reason });
-                }
+                bad_row(e, line, what, &p, opts, &mut rows_skipped, &mut skipped)?;
                 continue;
             }
         };
@@ -422,13 +403,77 @@ fn import_to(
         }
         o
     };
+    finish(
+        o,
+        p,
+        Rows {
+            read: rows_read,
+            skipped: rows_skipped,
+            listed: skipped,
+        },
+        what,
+        out_what,
+        notes,
+    )
+}
+
+/// A row that does not convert: the error, or under `--skip-bad-rows` one more skipped row
+/// (listed up to [`report::MAX_LISTED_SKIPS`]).
+fn bad_row(
+    e: RowError,
+    line: u64,
+    what: &str,
+    p: &Plan,
+    opts: &ImportOptions,
+    rows_skipped: &mut u64,
+    skipped: &mut Vec<SkippedRow>,
+) -> Result<(), ImportError> {
+    let column = e.field.map(|i| (i + 1, p.converter.map.columns[i].name()));
+    let at = Location {
+        path: what.to_owned(),
+        line,
+        column,
+    };
+    if !opts.skip_bad_rows {
+        return Err(ImportError::Input {
+            at,
+            message: e.message,
+        });
+    }
+    *rows_skipped += 1;
+    if skipped.len() < report::MAX_LISTED_SKIPS {
+        let reason = match &at.column {
+            Some((i, n)) => format!("column {i} ({n:?}): {}", e.message),
+            None => e.message,
+        };
+        skipped.push(SkippedRow { line, reason });
+    }
+    Ok(())
+}
+
+/// Rows read, skipped (`--skip-bad-rows`), and the skipped rows listed in the report.
+struct Rows {
+    read: u64,
+    skipped: u64,
+    listed: Vec<SkippedRow>,
+}
+
+/// Writes the summary record, closes the session and builds the report.
+fn finish(
+    o: session::Output,
+    p: Plan,
+    rows: Rows,
+    what: &str,
+    out_what: &str,
+    mut notes: Vec<String>,
+) -> Result<ImportReport, ImportError> {
     let samples = o.samples;
     let duration_s = o.last_log_ns as f64 * 1e-9;
     let rate_hz = o.rate_hz;
     let mut summary = MetadataMap::new();
     for (key, v) in [
-        (import_keys::ROWS_READ, rows_read.to_string()),
-        (import_keys::ROWS_SKIPPED, rows_skipped.to_string()),
+        (import_keys::ROWS_READ, rows.read.to_string()),
+        (import_keys::ROWS_SKIPPED, rows.skipped.to_string()),
         (import_keys::SAMPLES_WRITTEN, samples.to_string()),
         (import_keys::SEGMENTS_WRITTEN, o.window_count().to_string()),
         (import_keys::DURATION_S, duration_s.to_string()),
@@ -437,17 +482,18 @@ fn import_to(
         summary.insert(key.to_owned(), v);
     }
     let windows = o.finish(IMPORT_SUMMARY_RECORD, &summary)?;
-    if rows_skipped > 0 {
+    if rows.skipped > 0 {
         notes.push(format!(
-            "{rows_skipped} bad rows skipped (--skip-bad-rows); they show as sequence gaps"
+            "{} bad rows skipped (--skip-bad-rows); they show as sequence gaps",
+            rows.skipped
         ));
     }
     Ok(ImportReport {
         input: what.to_owned(),
         output: out_what.to_owned(),
-        rows_read,
-        rows_skipped,
-        skipped,
+        rows_read: rows.read,
+        rows_skipped: rows.skipped,
+        skipped: rows.listed,
         samples_written: samples,
         segments_written: windows.len() as u64,
         windows,
@@ -499,7 +545,6 @@ fn probe_rate(probe: &[(u64, Parsed)]) -> f64 {
 }
 
 /// Creates the writer and writes every metadata record, once the probe rows are in.
-#[allow(clippy::too_many_lines)] // one metadata record after another
 fn start(
     opts: &ImportOptions,
     what: &str,
@@ -508,31 +553,7 @@ fn start(
     probe: &[(u64, Parsed)],
     notes: &mut Vec<String>,
 ) -> Result<session::Output, ImportError> {
-    let first_ns = probe.first().map_or(0, |(_, s)| s.stamp_ns);
-    let start_time = if let Some(t) = &opts.start_time {
-        t.clone()
-    } else if matches!(p.converter.timing, Timing::Column(_))
-        && (EPOCH_RANGE_S.0..EPOCH_RANGE_S.1).contains(&first_ns.div_euclid(1_000_000_000))
-    {
-        rfc3339_from_unix_ns(first_ns)
-    } else {
-        notes.push(format!(
-            "start time unknown: wrote {UNKNOWN_START_TIME} (pass --start-time)"
-        ));
-        UNKNOWN_START_TIME.to_owned()
-    };
-    let session = SessionRecord {
-        session_id: opts
-            .session_id
-            .clone()
-            .unwrap_or_else(|| session_id_from_path(Path::new(what))),
-        start_time,
-        software: "imurig-analyze".to_owned(),
-        software_version: env!("CARGO_PKG_VERSION").to_owned(),
-        plan: "import".to_owned(),
-        run_index: 0,
-        source: Source::Import,
-    };
+    let session = session_record(opts, what, p, probe, notes);
     let wopts = WriterOptions {
         // An import can be re-run; no fsync per chunk.
         sync_chunks: false,
@@ -563,7 +584,54 @@ fn start(
         Timing::Column(_) => probe_rate(probe),
         Timing::Index(r) | Timing::Rows(r) => r,
     };
-    let imu = ImuRecord {
+    let imu = imu_record(opts, rate);
+    o.metadata(&names::imu(&opts.sensor_id), &imu.to_map())?;
+    o.rate_hz = rate;
+    let rec = import_record(opts, what, p);
+    o.metadata(IMPORT_RECORD, &rec)?;
+    Ok(o)
+}
+
+/// The session record: the id from `--session-id` or the file name, the start time from
+/// `--start-time`, an epoch time column, or unknown (noted).
+fn session_record(
+    opts: &ImportOptions,
+    what: &str,
+    p: &Plan,
+    probe: &[(u64, Parsed)],
+    notes: &mut Vec<String>,
+) -> SessionRecord {
+    let first_ns = probe.first().map_or(0, |(_, s)| s.stamp_ns);
+    let start_time = if let Some(t) = &opts.start_time {
+        t.clone()
+    } else if matches!(p.converter.timing, Timing::Column(_))
+        && (EPOCH_RANGE_S.0..EPOCH_RANGE_S.1).contains(&first_ns.div_euclid(1_000_000_000))
+    {
+        rfc3339_from_unix_ns(first_ns)
+    } else {
+        notes.push(format!(
+            "start time unknown: wrote {UNKNOWN_START_TIME} (pass --start-time)"
+        ));
+        UNKNOWN_START_TIME.to_owned()
+    };
+    SessionRecord {
+        session_id: opts
+            .session_id
+            .clone()
+            .unwrap_or_else(|| session_id_from_path(Path::new(what))),
+        start_time,
+        software: "imurig-analyze".to_owned(),
+        software_version: env!("CARGO_PKG_VERSION").to_owned(),
+        plan: "import".to_owned(),
+        run_index: 0,
+        source: Source::Import,
+    }
+}
+
+/// The IMU record of the imported sensor: model `imported`, the measured `rate`, the nominal
+/// sensitivities of `counts:` units, identity mounting.
+fn imu_record(opts: &ImportOptions, rate: f64) -> ImuRecord {
+    ImuRecord {
         model: "imported".to_owned(),
         serial: String::new(),
         accel_range_g: opts.accel_range_g,
@@ -583,9 +651,12 @@ fn start(
         accel_lsb_per_g: opts.accel_unit.lsb_per_g(),
         gyro_lsb_per_dps: opts.gyro_unit.lsb_per_dps(),
         mounting: [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0],
-    };
-    o.metadata(&names::imu(&opts.sensor_id), &imu.to_map())?;
-    o.rate_hz = rate;
+    }
+}
+
+/// The [`IMPORT_RECORD`]: how the file was read (source, columns, header mapping, units,
+/// delimiter, time source, command line).
+fn import_record(opts: &ImportOptions, what: &str, p: &Plan) -> MetadataMap {
     let map = &p.converter.map;
     let time_unit = match p.converter.timing {
         Timing::Column(u) => u.to_string(),
@@ -619,8 +690,7 @@ fn start(
     ] {
         rec.insert(key.to_owned(), v);
     }
-    o.metadata(IMPORT_RECORD, &rec)?;
-    Ok(o)
+    rec
 }
 
 #[cfg(test)]

@@ -239,6 +239,22 @@ fn session_options(opts: &ReplayOptions, geometry: &imurig_schemas::RigGeometry)
     o
 }
 
+/// Which windows a session's fit uses: the markers, unless signals were asked for or the
+/// session has no markers.
+fn segmentation_used(source: SegmentSource, markers_seen: usize) -> SegmentationUsed {
+    if source == SegmentSource::Signals {
+        SegmentationUsed::Signals {
+            reason: "asked for (--from signals)".to_owned(),
+        }
+    } else if markers_seen == 0 {
+        SegmentationUsed::Signals {
+            reason: "the session has no window markers (STATIC_/SPIN_BEGIN/END)".to_owned(),
+        }
+    } else {
+        SegmentationUsed::Markers
+    }
+}
+
 /// Replays one session file.
 pub fn replay_session(path: &Path, opts: &ReplayOptions) -> Result<SessionReplay> {
     let mut reader = open_session(path)?;
@@ -266,17 +282,7 @@ pub fn replay_session(path: &Path, opts: &ReplayOptions) -> Result<SessionReplay
     let pass = events::run_marker_pass(&mut reader, &mut states, opts)?;
     notes.extend(pass.notes);
     let log_span_ns = pass.log_span_ns;
-    let segmentation = if opts.source == SegmentSource::Signals {
-        SegmentationUsed::Signals {
-            reason: "asked for (--from signals)".to_owned(),
-        }
-    } else if pass.markers_seen == 0 {
-        SegmentationUsed::Signals {
-            reason: "the session has no window markers (STATIC_/SPIN_BEGIN/END)".to_owned(),
-        }
-    } else {
-        SegmentationUsed::Markers
-    };
+    let segmentation = segmentation_used(opts.source, pass.markers_seen);
     check_has_samples(path, &reader, &states)?;
     let marker_windows = pass.windows;
     let want_signals =
