@@ -7,7 +7,7 @@
 use std::collections::BTreeMap;
 use std::error::Error;
 
-use imurig_schemas::metadata::names;
+use imurig_schemas::metadata::{MetadataMap, names};
 use imurig_schemas::{
     Direction, EventKind, Header, Imu, ImuRecord, InclinometerReading, JointState, MagneticField,
     PlanStep, RigRecord, SerialTraffic, SessionEvent, SessionRecord, SessionWriter, SiteRecord,
@@ -27,6 +27,17 @@ fn vec3(v: Vector3) -> Value {
     json!({"x": v.x, "y": v.y, "z": v.z})
 }
 
+/// The rig configuration attached to the session and recorded in its rig record.
+const RIG_TOML: &str = "name = \"bologna\"\njoints = [\"z\", \"x\", \"y\"]\n";
+/// The plan attached to the session.
+const PLAN_TOML: &str = "name = \"six-position\"\n[[step]]\nkind = \"pose\"\n";
+
+type Res<T> = Result<T, Box<dyn Error>>;
+
+fn joints() -> Vec<String> {
+    vec!["z".to_owned(), "x".to_owned(), "y".to_owned()]
+}
+
 struct Expected {
     messages: Vec<Value>,
 }
@@ -43,12 +54,48 @@ impl Expected {
     }
 }
 
-#[allow(clippy::too_many_lines)]
-fn main() -> Result<(), Box<dyn Error>> {
+fn main() -> Res<()> {
     let args: Vec<String> = std::env::args().collect();
     let [_, out, json_out] = args.as_slice() else {
         return Err("usage: write_sample_session OUT.mcap EXPECTED.json".into());
     };
+    let (mut w, metadata) = create(out)?;
+    let mut exp = Expected {
+        messages: Vec::new(),
+    };
+    write_plan_and_event(&mut w, &mut exp)?;
+    write_samples(&mut w, &mut exp)?;
+    let mut end = SessionEvent::new(3_100_000_000, EventKind::SessionEnd, 5);
+    end.spin_rate_radps = -4.363_323_129_985_824;
+    end.accel_range_g = 16;
+    end.gyro_range_dps = 2000;
+    w.write_event(3_100_000_000, &end)?;
+    exp.push(
+        topics::SESSION_EVENTS,
+        "imurig_msgs/msg/SessionEvent",
+        3_100_000_000,
+        1,
+        event_json(&end),
+    );
+    w.finish()?;
+
+    let attachments_json = json!([
+        {"name": attachments::RIG_TOML, "media_type": attachments::MEDIA_TYPE_TOML, "text": RIG_TOML},
+        {"name": attachments::PLAN_TOML, "media_type": attachments::MEDIA_TYPE_TOML, "text": PLAN_TOML},
+    ]);
+    let doc = json!({
+        "profile": "ros2",
+        "messages": exp.messages,
+        "metadata": metadata,
+        "attachments": attachments_json,
+    });
+    std::fs::write(json_out, serde_json::to_string_pretty(&doc)?)?;
+    Ok(())
+}
+
+/// Creates the session with its metadata records and attachments; returns the writer and the
+/// metadata a reader must find.
+fn create(out: &str) -> Res<(SessionWriter, BTreeMap<String, MetadataMap>)> {
     let session = SessionRecord {
         session_id: "interop-0001".into(),
         start_time: "2026-12-13T14:00:00Z".into(),
@@ -62,11 +109,10 @@ fn main() -> Result<(), Box<dyn Error>> {
         gravity_mps2: 9.80537,
         latitude_deg: 44.4949,
     };
-    let rig_toml = "name = \"bologna\"\njoints = [\"z\", \"x\", \"y\"]\n";
     let rig = RigRecord {
         name: "bologna".into(),
         joints: vec!["z".into(), "x".into(), "y".into()],
-        config_toml: rig_toml.into(),
+        config_toml: RIG_TOML.into(),
     };
     let imu_rec = ImuRecord {
         model: "MPU-9150".into(),
@@ -81,7 +127,6 @@ fn main() -> Result<(), Box<dyn Error>> {
         gyro_lsb_per_dps: 131.0,
         mounting: [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0],
     };
-    let plan_toml = "name = \"six-position\"\n[[step]]\nkind = \"pose\"\n";
 
     let mut w = SessionWriter::create(out, &session)?;
     let mut metadata = BTreeMap::new();
@@ -98,20 +143,21 @@ fn main() -> Result<(), Box<dyn Error>> {
         attachments::RIG_TOML,
         attachments::MEDIA_TYPE_TOML,
         0,
-        rig_toml.as_bytes(),
+        RIG_TOML.as_bytes(),
     )?;
     w.attach(
         attachments::PLAN_TOML,
         attachments::MEDIA_TYPE_TOML,
         0,
-        plan_toml.as_bytes(),
+        PLAN_TOML.as_bytes(),
     )?;
 
-    let mut exp = Expected {
-        messages: Vec::new(),
-    };
-    let joints = vec!["z".to_owned(), "x".to_owned(), "y".to_owned()];
+    Ok((w, metadata))
+}
 
+/// The first plan step and a pose-reached event.
+fn write_plan_and_event(w: &mut SessionWriter, exp: &mut Expected) -> Res<()> {
+    let joints = joints();
     let plan = PlanStep {
         index: 0,
         count: 6,
@@ -147,17 +193,6 @@ fn main() -> Result<(), Box<dyn Error>> {
     event.sensor_id = "imu0".into();
     event.message = "pose reached, écart 0.01°".into();
     w.write_event(2_000, &event)?;
-    let event_json = |e: &SessionEvent| {
-        json!({
-            "stamp": time(e.stamp), "kind": e.kind.to_u8(), "step_index": e.step_index,
-            "pose_name": e.pose_name, "joint_names": e.joint_names,
-            "target_angles_rad": e.target_angles_rad, "encoder_angles_rad": e.encoder_angles_rad,
-            "inclinometer_angles_rad": e.inclinometer_angles_rad,
-            "spin_rate_radps": e.spin_rate_radps, "sensor_id": e.sensor_id,
-            "accel_range_g": e.accel_range_g, "gyro_range_dps": e.gyro_range_dps,
-            "message": e.message,
-        })
-    };
     exp.push(
         topics::SESSION_EVENTS,
         "imurig_msgs/msg/SessionEvent",
@@ -166,6 +201,23 @@ fn main() -> Result<(), Box<dyn Error>> {
         event_json(&event),
     );
 
+    Ok(())
+}
+
+fn event_json(e: &SessionEvent) -> Value {
+    json!({
+        "stamp": time(e.stamp), "kind": e.kind.to_u8(), "step_index": e.step_index,
+        "pose_name": e.pose_name, "joint_names": e.joint_names,
+        "target_angles_rad": e.target_angles_rad, "encoder_angles_rad": e.encoder_angles_rad,
+        "inclinometer_angles_rad": e.inclinometer_angles_rad,
+        "spin_rate_radps": e.spin_rate_radps, "sensor_id": e.sensor_id,
+        "accel_range_g": e.accel_range_g, "gyro_range_dps": e.gyro_range_dps,
+        "message": e.message,
+    })
+}
+
+/// 3 s of 100 Hz IMU data, and every 50th sample the slower streams.
+fn write_samples(w: &mut SessionWriter, exp: &mut Expected) -> Res<()> {
     // 3 s of 100 Hz data: several chunks.
     for i in 0..300u32 {
         let log = 10_000_000 + u64::from(i) * 10_000_000;
@@ -194,122 +246,117 @@ fn main() -> Result<(), Box<dyn Error>> {
             }),
         );
         if i % 50 == 0 {
-            let mag = MagneticField {
-                header: Header::new(stamp_ns, "imu0"),
-                magnetic_field: Vector3 {
-                    x: 2.1e-5,
-                    y: -3.0e-6 * fi,
-                    z: 4.4e-5,
-                },
-                magnetic_field_covariance: [0.0; 9],
-            };
-            w.write_mag("imu0", log, seq, &mag)?;
-            exp.push(
-                &topics::imu_mag("imu0"),
-                "sensor_msgs/msg/MagneticField",
-                log,
-                seq,
-                json!({
-                    "header": header(&mag.header), "magnetic_field": vec3(mag.magnetic_field),
-                    "magnetic_field_covariance": mag.magnetic_field_covariance,
-                }),
-            );
-            let temp = Temperature {
-                header: Header::new(stamp_ns, "imu0"),
-                temperature: 25.0 + 0.5 * fi,
-                variance: 0.0,
-            };
-            w.write_temperature("imu0", log, seq, &temp)?;
-            exp.push(&topics::imu_temperature("imu0"), "sensor_msgs/msg/Temperature", log, seq, json!({
-                "header": header(&temp.header), "temperature": temp.temperature, "variance": temp.variance,
-            }));
-            let js = JointState {
-                header: Header::new(log as i64, "rig"),
-                name: joints.clone(),
-                position: vec![0.1 * fi, -0.05, 1.5],
-                velocity: vec![0.0, 0.0, 4.363_323_129_985_824],
-                effort: vec![],
-            };
-            let seq_js = i / 50;
-            w.write_joints(log, &js)?;
-            exp.push(
-                topics::RIG_JOINTS,
-                "sensor_msgs/msg/JointState",
-                log,
-                seq_js,
-                json!({
-                    "header": header(&js.header), "name": js.name, "position": js.position,
-                    "velocity": js.velocity, "effort": js.effort,
-                }),
-            );
-            let inc = InclinometerReading {
-                header: Header::new(log as i64, "fork"),
-                angle_x_rad: 0.001 * fi,
-                angle_y_rad: -0.002,
-                x_valid: true,
-                y_valid: i % 100 == 0,
-                temperature_c: 21.5,
-                raw_line: format!("X={:+07.3} Y=-000.115", 0.057 * fi),
-            };
-            w.write_inclinometer("fork", log, &inc)?;
-            exp.push(
-                &topics::inclinometer("fork"),
-                "imurig_msgs/msg/InclinometerReading",
-                log,
-                seq_js,
-                json!({
-                    "header": header(&inc.header), "angle_x_rad": inc.angle_x_rad,
-                    "angle_y_rad": inc.angle_y_rad, "x_valid": inc.x_valid, "y_valid": inc.y_valid,
-                    "temperature_c": inc.temperature_c, "raw_line": inc.raw_line,
-                }),
-            );
-            let serial = SerialTraffic {
-                stamp: Time::from_ns(log as i64),
-                device: "drives_xy".into(),
-                direction: if i % 100 == 0 {
-                    Direction::Tx
-                } else {
-                    Direction::Rx
-                },
-                data: format!("2LR-{}\r", 1000 + i).into_bytes(),
-            };
-            w.write_serial(log, &serial)?;
-            exp.push(
-                &topics::serial("drives_xy"),
-                "imurig_msgs/msg/SerialTraffic",
-                log,
-                seq_js,
-                json!({
-                    "stamp": time(serial.stamp), "device": serial.device,
-                    "direction": serial.direction.to_u8(), "data": serial.data,
-                }),
-            );
+            write_slow_streams(w, exp, i, log, stamp_ns, seq)?;
         }
     }
-    let mut end = SessionEvent::new(3_100_000_000, EventKind::SessionEnd, 5);
-    end.spin_rate_radps = -4.363_323_129_985_824;
-    end.accel_range_g = 16;
-    end.gyro_range_dps = 2000;
-    w.write_event(3_100_000_000, &end)?;
-    exp.push(
-        topics::SESSION_EVENTS,
-        "imurig_msgs/msg/SessionEvent",
-        3_100_000_000,
-        1,
-        event_json(&end),
-    );
-    w.finish()?;
+    Ok(())
+}
 
-    let attachments_json = json!([
-        {"name": attachments::RIG_TOML, "media_type": attachments::MEDIA_TYPE_TOML, "text": rig_toml},
-        {"name": attachments::PLAN_TOML, "media_type": attachments::MEDIA_TYPE_TOML, "text": plan_toml},
-    ]);
-    let doc = json!({
-        "profile": "ros2",
-        "messages": exp.messages,
-        "metadata": metadata,
-        "attachments": attachments_json,
-    });
-    std::fs::write(json_out, serde_json::to_string_pretty(&doc)?)?;
+/// Magnetometer and temperature at sample `i`, then the rig streams.
+fn write_slow_streams(
+    w: &mut SessionWriter,
+    exp: &mut Expected,
+    i: u32,
+    log: u64,
+    stamp_ns: i64,
+    seq: u32,
+) -> Res<()> {
+    let fi = f64::from(i);
+    let mag = MagneticField {
+        header: Header::new(stamp_ns, "imu0"),
+        magnetic_field: Vector3 {
+            x: 2.1e-5,
+            y: -3.0e-6 * fi,
+            z: 4.4e-5,
+        },
+        magnetic_field_covariance: [0.0; 9],
+    };
+    w.write_mag("imu0", log, seq, &mag)?;
+    exp.push(
+        &topics::imu_mag("imu0"),
+        "sensor_msgs/msg/MagneticField",
+        log,
+        seq,
+        json!({
+            "header": header(&mag.header), "magnetic_field": vec3(mag.magnetic_field),
+            "magnetic_field_covariance": mag.magnetic_field_covariance,
+        }),
+    );
+    let temp = Temperature {
+        header: Header::new(stamp_ns, "imu0"),
+        temperature: 25.0 + 0.5 * fi,
+        variance: 0.0,
+    };
+    w.write_temperature("imu0", log, seq, &temp)?;
+    exp.push(&topics::imu_temperature("imu0"), "sensor_msgs/msg/Temperature", log, seq, json!({
+        "header": header(&temp.header), "temperature": temp.temperature, "variance": temp.variance,
+    }));
+    write_rig_streams(w, exp, i, log)
+}
+
+/// Joint states, an inclinometer reading and serial traffic at sample `i`.
+fn write_rig_streams(w: &mut SessionWriter, exp: &mut Expected, i: u32, log: u64) -> Res<()> {
+    let fi = f64::from(i);
+    let js = JointState {
+        header: Header::new(log as i64, "rig"),
+        name: joints(),
+        position: vec![0.1 * fi, -0.05, 1.5],
+        velocity: vec![0.0, 0.0, 4.363_323_129_985_824],
+        effort: vec![],
+    };
+    let seq_js = i / 50;
+    w.write_joints(log, &js)?;
+    exp.push(
+        topics::RIG_JOINTS,
+        "sensor_msgs/msg/JointState",
+        log,
+        seq_js,
+        json!({
+            "header": header(&js.header), "name": js.name, "position": js.position,
+            "velocity": js.velocity, "effort": js.effort,
+        }),
+    );
+    let inc = InclinometerReading {
+        header: Header::new(log as i64, "fork"),
+        angle_x_rad: 0.001 * fi,
+        angle_y_rad: -0.002,
+        x_valid: true,
+        y_valid: i.is_multiple_of(100),
+        temperature_c: 21.5,
+        raw_line: format!("X={:+07.3} Y=-000.115", 0.057 * fi),
+    };
+    w.write_inclinometer("fork", log, &inc)?;
+    exp.push(
+        &topics::inclinometer("fork"),
+        "imurig_msgs/msg/InclinometerReading",
+        log,
+        seq_js,
+        json!({
+            "header": header(&inc.header), "angle_x_rad": inc.angle_x_rad,
+            "angle_y_rad": inc.angle_y_rad, "x_valid": inc.x_valid, "y_valid": inc.y_valid,
+            "temperature_c": inc.temperature_c, "raw_line": inc.raw_line,
+        }),
+    );
+    let serial = SerialTraffic {
+        stamp: Time::from_ns(log as i64),
+        device: "drives_xy".into(),
+        direction: if i.is_multiple_of(100) {
+            Direction::Tx
+        } else {
+            Direction::Rx
+        },
+        data: format!("2LR-{}\r", 1000 + i).into_bytes(),
+    };
+    w.write_serial(log, &serial)?;
+    exp.push(
+        &topics::serial("drives_xy"),
+        "imurig_msgs/msg/SerialTraffic",
+        log,
+        seq_js,
+        json!({
+            "stamp": time(serial.stamp), "device": serial.device,
+            "direction": serial.direction.to_u8(), "data": serial.data,
+        }),
+    );
     Ok(())
 }

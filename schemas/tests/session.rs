@@ -73,6 +73,8 @@ fn write_all_types(path: &Path) {
     w.finish().unwrap();
 }
 
+// Long on purpose: one file with every message type is read back once, and each type is
+// checked in the one match over its topics; splitting would write and reopen it per type.
 #[test]
 fn every_type_survives_a_file() {
     let dir = tempfile::tempdir().unwrap();
