@@ -3,7 +3,7 @@
 
 use thiserror::Error;
 
-pub use crate::session_error::SessionError;
+pub use crate::shared::{SessionError, SourceError};
 
 /// Everything that can go wrong replaying, fitting, writing, exporting or importing.
 #[derive(Debug, Error, Clone, PartialEq)]
@@ -40,12 +40,12 @@ pub enum Error {
     #[error(transparent)]
     Session(#[from] SessionError),
     /// Writing an output file failed.
-    #[error("writing {path}: {message}")]
+    #[error("writing {path}: {source}")]
     Output {
         /// The file.
         path: String,
-        /// The underlying error.
-        message: String,
+        /// The underlying error (I/O, JSON, CSV).
+        source: SourceError,
     },
 }
 

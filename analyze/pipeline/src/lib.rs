@@ -47,7 +47,7 @@ pub mod import;
 pub mod output;
 pub mod pipeline;
 pub mod replay;
-pub mod session_error;
+pub mod shared;
 
 pub use error::{Error, Result};
 pub use pipeline::{FitOptions, FitReport, fit_sessions, quick_fit};

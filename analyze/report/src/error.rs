@@ -3,6 +3,8 @@
 
 use thiserror::Error;
 
+pub use imurig_pipeline::error::SourceError;
+
 /// Everything that can go wrong building a report.
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum Error {
@@ -10,14 +12,21 @@ pub enum Error {
     #[error(transparent)]
     Pipeline(#[from] imurig_pipeline::Error),
     /// Writing a report file or drawing a plot failed.
-    #[error("writing {path}: {message}")]
+    #[error("writing {path}: {source}")]
     Output {
-        /// The file.
+        /// The file (or `font` for the bundled font).
         path: String,
-        /// The underlying error.
-        message: String,
+        /// The underlying error (I/O, drawing, the font).
+        source: SourceError,
     },
 }
+
+/// A drawing step failed. plotters' errors are generic over the backend's error type and
+/// borrow nothing `'static` in general, so a [`crate::plot::Draw`] implementation keeps
+/// their text; the renderer adds the file.
+#[derive(Debug, Clone, PartialEq, Eq, Error)]
+#[error("{0}")]
+pub struct DrawError(pub String);
 
 impl From<imurig_core::Error> for Error {
     fn from(e: imurig_core::Error) -> Self {

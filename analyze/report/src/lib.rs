@@ -56,6 +56,7 @@ use std::path::{Path, PathBuf};
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
+use crate::error::SourceError;
 pub use crate::error::{Error, Result};
 use crate::plot::errorbars::PercentErrorPlot;
 use crate::plot::repeat::{Entry as RepeatEntry, RepeatabilityPlot};
@@ -159,10 +160,10 @@ pub struct ReportOptions {
     pub progress: bool,
 }
 
-fn out_err(path: &Path, e: impl std::fmt::Display) -> Error {
+fn out_err(path: &Path, e: impl std::error::Error + Send + Sync + 'static) -> Error {
     Error::Output {
         path: path.display().to_string(),
-        message: e.to_string(),
+        source: SourceError::new(e),
     }
 }
 

@@ -69,15 +69,22 @@ pub enum DelimiterChoice {
     Fixed(Delimiter),
 }
 
-fn parse_delimiter(s: &str) -> Result<DelimiterChoice, String> {
-    match Delimiter::parse_option(s) {
-        Ok(Some(d)) => Ok(DelimiterChoice::Fixed(d)),
-        Ok(None) => Ok(DelimiterChoice::Auto),
-        Err(e) => Err(e.to_string()),
-    }
+fn parse_delimiter(s: &str) -> Result<DelimiterChoice, ImportError> {
+    Ok(match Delimiter::parse_option(s)? {
+        Some(d) => DelimiterChoice::Fixed(d),
+        None => DelimiterChoice::Auto,
+    })
 }
 
-fn parse_format(s: &str) -> Result<DelimiterChoice, String> {
+/// `--format` names a format that does not exist.
+#[derive(Debug, thiserror::Error)]
+#[error("expected csv, tsv, ssv, psv, whitespace or auto, got {got:?}")]
+pub struct UnknownFormat {
+    /// What was given.
+    pub got: String,
+}
+
+fn parse_format(s: &str) -> Result<DelimiterChoice, UnknownFormat> {
     Ok(match s {
         "csv" => DelimiterChoice::Fixed(Delimiter::Char(b',')),
         "tsv" => DelimiterChoice::Fixed(Delimiter::Char(b'\t')),
@@ -86,15 +93,13 @@ fn parse_format(s: &str) -> Result<DelimiterChoice, String> {
         "whitespace" | "txt" => DelimiterChoice::Fixed(Delimiter::Whitespace),
         "auto" => DelimiterChoice::Auto,
         _ => {
-            return Err(format!(
-                "expected csv, tsv, ssv, psv, whitespace or auto, got {s:?}"
-            ));
+            return Err(UnknownFormat { got: s.to_owned() });
         }
     })
 }
 
-fn parse_unit<T: std::str::FromStr<Err = ImportError>>(s: &str) -> Result<T, String> {
-    s.parse().map_err(|e: ImportError| e.to_string())
+fn parse_unit<T: std::str::FromStr<Err = ImportError>>(s: &str) -> Result<T, ImportError> {
+    s.parse()
 }
 
 /// Options of `imurig-analyze import FILE --out SESSION.mcap`.

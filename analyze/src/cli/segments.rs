@@ -165,7 +165,7 @@ pub fn run_segments(a: &SegmentsArgs) -> Result<u8> {
     if a.json {
         let s = serde_json::to_string_pretty(&segments_json(&r)).map_err(|e| Error::Output {
             path: "stdout".to_owned(),
-            message: e.to_string(),
+            source: imurig_report::error::SourceError::new(e),
         })?;
         println!("{s}");
     } else {

@@ -236,7 +236,7 @@ pub fn run_export(args: &ExportArgs) -> Result<ExportOutput> {
         Some(p) => {
             std::fs::write(p, &out.text).map_err(|e| Error::Output {
                 path: p.display().to_string(),
-                message: e.to_string(),
+                source: crate::error::SourceError::new(e),
             })?;
             out.path = Some(p.clone());
         }

@@ -60,7 +60,7 @@ pub enum ImportError {
     /// The session writer failed; its error names the file it writes once (the
     /// `<out>.partial` file renamed into place at the end), so nothing is added here.
     #[error(transparent)]
-    Write(#[from] crate::session_error::SessionError),
+    Write(#[from] crate::shared::SessionError),
     /// Putting the written session into place failed.
     #[error("{path}: writing the session: {message}")]
     Output {
@@ -91,6 +91,6 @@ impl ImportError {
 
 impl From<imurig_schemas::Error> for ImportError {
     fn from(e: imurig_schemas::Error) -> Self {
-        Self::Write(crate::session_error::SessionError(std::sync::Arc::new(e)))
+        Self::Write(crate::shared::SessionError(std::sync::Arc::new(e)))
     }
 }

@@ -29,14 +29,14 @@ pub fn calibration_file_name(key: &FitKey) -> String {
 pub(crate) fn write_file(path: &Path, bytes: &[u8]) -> Result<()> {
     std::fs::write(path, bytes).map_err(|e| Error::Output {
         path: path.display().to_string(),
-        message: e.to_string(),
+        source: crate::error::SourceError::new(e),
     })
 }
 
 pub(crate) fn to_json<T: serde::Serialize>(path: &Path, v: &T) -> Result<Vec<u8>> {
     let mut s = serde_json::to_string_pretty(v).map_err(|e| Error::Output {
         path: path.display().to_string(),
-        message: e.to_string(),
+        source: crate::error::SourceError::new(e),
     })?;
     s.push('\n');
     Ok(s.into_bytes())
@@ -46,7 +46,7 @@ pub(crate) fn to_json<T: serde::Serialize>(path: &Path, v: &T) -> Result<Vec<u8>
 pub fn write_outputs(report: &FitReport, dir: &Path) -> Result<Vec<PathBuf>> {
     std::fs::create_dir_all(dir).map_err(|e| Error::Output {
         path: dir.display().to_string(),
-        message: e.to_string(),
+        source: crate::error::SourceError::new(e),
     })?;
     let mut written = Vec::new();
     for f in &report.fits {

@@ -115,7 +115,7 @@ pub fn windows_csv(report: &FitReport) -> Result<BTreeMap<String, Vec<u8>>> {
         let mut wr = csv::Writer::from_writer(Vec::new());
         let err = |e: csv::Error| Error::Output {
             path: format!("{sensor}_windows.csv"),
-            message: e.to_string(),
+            source: crate::error::SourceError::new(e),
         };
         wr.write_record(HEADER).map_err(err)?;
         for w in ws {
@@ -148,7 +148,7 @@ pub fn windows_csv(report: &FitReport) -> Result<BTreeMap<String, Vec<u8>>> {
         }
         let bytes = wr.into_inner().map_err(|e| Error::Output {
             path: format!("{sensor}_windows.csv"),
-            message: e.to_string(),
+            source: crate::error::SourceError::new(e),
         })?;
         out.insert(sensor.to_owned(), bytes);
     }

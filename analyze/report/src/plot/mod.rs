@@ -22,28 +22,28 @@ use std::sync::OnceLock;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use crate::error::{Error, Result};
+use crate::error::{DrawError, Error, Result, SourceError};
 
 /// The bundled font (`DejaVu Sans`, license next to it in `assets/fonts/`).
 pub const FONT_TTF: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
 
 /// Registers the bundled font as `sans-serif` (once per process).
 pub fn ensure_font() -> Result<()> {
-    static REGISTERED: OnceLock<std::result::Result<(), String>> = OnceLock::new();
+    static REGISTERED: OnceLock<std::result::Result<(), DrawError>> = OnceLock::new();
     REGISTERED
         .get_or_init(|| {
             plotters::style::register_font("sans-serif", FontStyle::Normal, FONT_TTF)
-                .map_err(|_| "the bundled DejaVu Sans is not a valid font".to_owned())
+                .map_err(|_| DrawError("the bundled DejaVu Sans is not a valid font".to_owned()))
         })
         .clone()
-        .map_err(|m| Error::Output {
+        .map_err(|e| Error::Output {
             path: "font".to_owned(),
-            message: m,
+            source: SourceError::new(e),
         })
 }
 
-/// Result of a drawing step; plotters' errors are turned into text.
-pub type DrawResult = std::result::Result<(), String>;
+/// Result of a drawing step; plotters' errors are kept as [`DrawError`] text.
+pub type DrawResult = std::result::Result<(), DrawError>;
 
 /// A figure that can draw itself on any plotters backend.
 pub trait Draw {
@@ -64,10 +64,10 @@ pub struct RenderedPlot {
     pub svg: String,
 }
 
-fn out_err(path: &Path, e: impl std::fmt::Display) -> Error {
+fn out_err(path: &Path, e: impl std::error::Error + Send + Sync + 'static) -> Error {
     Error::Output {
         path: path.display().to_string(),
-        message: e.to_string(),
+        source: SourceError::new(e),
     }
 }
 
@@ -98,9 +98,9 @@ pub fn render<D: Draw>(fig: &D, dir: &Path, stem: &str) -> Result<RenderedPlot> 
     })
 }
 
-/// Maps any displayable error to text (for `?` inside [`Draw::draw`]).
-pub(crate) fn e2s<E: std::fmt::Display>(e: E) -> String {
-    e.to_string()
+/// Maps a plotters error to a [`DrawError`] (for `?` inside [`Draw::draw`]).
+pub(crate) fn e2s<E: std::fmt::Display>(e: E) -> DrawError {
+    DrawError(e.to_string())
 }
 
 /// `[lo, hi]` covering the finite values with 8 % padding (a unit range when there are none
