@@ -127,6 +127,8 @@ fn mat(m: &[[f64; 3]; 3]) -> Matrix3<f64> {
     Matrix3::from_fn(|i, j| m[i][j])
 }
 
+// Long on purpose: one recorded session is fitted once and every sensor,
+// instrument and parameter is compared with the simulator's truth in turn.
 #[test]
 fn eleven_position_session_fits_the_simulators_truth() {
     let text = format!("{SIM_RIG_TOML}{IDEAL_GEOMETRY}");
@@ -283,6 +285,8 @@ fn worst_normalized(
 /// (`[geometry]` defaults: frame 0.03 deg, spin axis 0.06 deg, pointing 0.05 deg) into the
 /// session and the fit adds it, so every parameter must land within 4 reported (total)
 /// standard errors. Without the budget the same fit is off by tens of standard errors.
+// Long on purpose: one recording is fitted with and without the geometry budget and both
+// fits are checked against the truth; splitting would record the session twice.
 #[test]
 fn eleven_position_on_the_shipped_rig_is_within_the_total_uncertainty() {
     use imurig_pipeline::pipeline::{FitOptions, GeometryOverride, fit_sessions};
