@@ -7,9 +7,9 @@ mod report_common;
 
 use std::path::Path;
 
-use imurig_analyze::report::input::{NamedSeries, ReportInput, TimelineSeries, TimelineWindow};
-use imurig_analyze::report::{ReportArgs, ReportSummary, SessionWindows, run_report};
-use imurig_analyze::segment::WindowKind;
+use imurig_core::segment::WindowKind;
+use imurig_report::input::{NamedSeries, ReportInput, TimelineSeries, TimelineWindow};
+use imurig_report::{ReportArgs, ReportSummary, SessionWindows, run_report};
 use nalgebra::Vector3;
 use report_common::*;
 
@@ -76,6 +76,8 @@ fn timeline() -> TimelineSeries {
     }
 }
 
+// Long on purpose: one report is built once and every file it wrote is checked in turn;
+// splitting the checks would build it again for each.
 #[test]
 fn every_file_is_valid_and_the_html_links_every_section() {
     let dir = tempfile::tempdir().unwrap();

@@ -8,10 +8,10 @@ mod report_common;
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use imurig_analyze::fit::rig::{RigObservation, RigOptions, fit_rig};
-use imurig_analyze::fit::{Calibration, CalibrationMeta, Instrument};
-use imurig_analyze::report::{ReportArgs, SessionWindows, run_report};
-use imurig_analyze::segment::{WindowFlags, WindowKind};
+use imurig_core::fit::rig::{RigObservation, RigOptions, fit_rig};
+use imurig_core::fit::{Calibration, CalibrationMeta, Instrument};
+use imurig_core::segment::{WindowFlags, WindowKind};
+use imurig_report::{ReportArgs, SessionWindows, run_report};
 use nalgebra::{Matrix3, Vector3};
 use report_common::*;
 
@@ -86,6 +86,8 @@ fn f(s: &str) -> f64 {
     s.parse().unwrap()
 }
 
+// Long on purpose: the per-session fits are computed once and every entry of the
+// repeatability table is compared with them; splitting would refit for each check.
 #[test]
 fn repeatability_matches_mean_and_std_of_per_session_fits() {
     let dir = tempfile::tempdir().unwrap();

@@ -127,6 +127,8 @@ fn mat(m: &[[f64; 3]; 3]) -> Matrix3<f64> {
     Matrix3::from_fn(|i, j| m[i][j])
 }
 
+// Long on purpose: one recorded session is fitted once and every sensor,
+// instrument and parameter is compared with the simulator's truth in turn.
 #[test]
 fn eleven_position_session_fits_the_simulators_truth() {
     let text = format!("{SIM_RIG_TOML}{IDEAL_GEOMETRY}");
@@ -181,7 +183,7 @@ fn eleven_position_session_fits_the_simulators_truth() {
     assert!(imu_msgs > 50_000, "{imu_msgs}");
 
     // The analyzer's quick fit (rig method) against the truth.
-    let report = imurig_analyze::quick_fit(&out).unwrap();
+    let report = imurig_pipeline::quick_fit(&out).unwrap();
     assert_eq!(report.fits.len(), 8, "problems: {:?}", report.problems());
     let mut worst: f64 = 0.0;
     let mut failures = Vec::new();
@@ -240,7 +242,7 @@ fn eleven_position_session_fits_the_simulators_truth() {
 /// instability and random walk, `sqrt(bi^2 + rw^2 T / 3)` for the session mean over `T`
 /// seconds: a property of the sensor the rig fit does not model, see analyze's README).
 fn worst_normalized(
-    report: &imurig_analyze::pipeline::FitReport,
+    report: &imurig_pipeline::pipeline::FitReport,
     truth: &imurig_capture::sim::truth::GroundTruth,
     session_s: f64,
 ) -> (f64, Vec<String>) {
@@ -283,9 +285,11 @@ fn worst_normalized(
 /// (`[geometry]` defaults: frame 0.03 deg, spin axis 0.06 deg, pointing 0.05 deg) into the
 /// session and the fit adds it, so every parameter must land within 4 reported (total)
 /// standard errors. Without the budget the same fit is off by tens of standard errors.
+// Long on purpose: one recording is fitted with and without the geometry budget and both
+// fits are checked against the truth; splitting would record the session twice.
 #[test]
 fn eleven_position_on_the_shipped_rig_is_within_the_total_uncertainty() {
-    use imurig_analyze::pipeline::{FitOptions, GeometryOverride, fit_sessions};
+    use imurig_pipeline::pipeline::{FitOptions, GeometryOverride, fit_sessions};
     let rig = RigConfig::from_toml_str(SIM_RIG_TOML, "sim.toml").unwrap();
     let sim = SimHandle::from_rig(&rig, 11).unwrap();
     let truth = sim.truth().unwrap();
@@ -304,7 +308,7 @@ fn eleven_position_on_the_shipped_rig_is_within_the_total_uncertainty() {
     assert_eq!(geo.pointing_std_deg, Some(0.05));
     assert_eq!(geo.spin_settled_s, Some(rig.motion.spin_settle_s));
 
-    let report = imurig_analyze::quick_fit(&out).unwrap();
+    let report = imurig_pipeline::quick_fit(&out).unwrap();
     assert_eq!(report.fits.len(), 8, "problems: {:?}", report.problems());
     let (worst, lines) = worst_normalized(&report, &truth, session_s);
     for l in &lines {
