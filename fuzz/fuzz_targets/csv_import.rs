@@ -1,4 +1,4 @@
-//! The analyzer's CSV/text import (`imurig_analyze::import::import_file`) on arbitrary text.
+//! The analyzer's CSV/text import (`imurig_pipeline::import::import_file`) on arbitrary text.
 //!
 //! Input: byte 0 picks options (header mode, `--skip-bad-rows`, delimiter or sniffing,
 //! `--rate`, `#` comments, gyro unit), the rest is the file. The file is written to a
@@ -10,8 +10,8 @@
 use std::path::PathBuf;
 use std::sync::OnceLock;
 
-use imurig_analyze::import::units::GyroUnit;
-use imurig_analyze::import::{Delimiter, HeaderMode, ImportOptions, import_file};
+use imurig_pipeline::import::units::GyroUnit;
+use imurig_pipeline::import::{Delimiter, HeaderMode, ImportOptions, import_file};
 use imurig_schemas::{SessionReader, topics};
 use libfuzzer_sys::fuzz_target;
 
