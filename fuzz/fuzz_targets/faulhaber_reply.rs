@@ -65,7 +65,7 @@ fn classify_lines(bytes: &[u8]) {
                 }
             }
             Reply::Error(e) => assert_eq!(e, line.trim()),
-            Reply::Ok | Reply::PositionReached | Reply::VelocityReached => {}
+            Reply::Ok | Reply::PositionReached | Reply::VelocityReached | Reply::Garbled(_) => {}
         }
     }
 }

@@ -12,9 +12,9 @@ use std::fs;
 use std::io::Cursor;
 use std::path::{Path, PathBuf};
 
+use imurig_capture::protocol::irf1::{FLAG_MAG, Irf1Frame, encode_frame};
 use imurig_pipeline::import::units::GyroUnit;
 use imurig_pipeline::import::{ImportOptions, import_file};
-use imurig_capture::protocol::irf1::{FLAG_MAG, Irf1Frame, encode_frame};
 use imurig_schemas::{
     EventKind, Header, Imu, Message, SessionEvent, SessionRecord, SessionWriter, Source,
     WriterOptions,
