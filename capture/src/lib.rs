@@ -10,7 +10,7 @@
 //! - [`demo`]: a simulated fleet recorded, fitted and reported in one command.
 //! - [`cli`]: the `imurig-capture` command line.
 //! - [`protocol`]: byte formats shared by the simulated devices and the drivers (one IRF1
-//!   codec for both sides).
+//!   codec for both sides) and the `Transport` trait; the crate `imurig-protocol`.
 
 pub mod cli;
 pub mod config;
@@ -18,8 +18,10 @@ pub mod demo;
 pub mod drivers;
 pub mod error;
 pub mod plan;
-pub mod protocol;
 pub mod record;
 pub mod sim;
 
 pub use error::{Error, Result};
+/// The byte formats and the `Transport` trait, from their own crate (`imurig-protocol`);
+/// re-exported so that `imurig_capture::protocol::...` paths keep working.
+pub use imurig_protocol as protocol;

@@ -9,7 +9,7 @@ use std::time::Duration;
 use imurig_capture::Error;
 use imurig_capture::drivers::imu::{
     AccelUnit, G0_MPS2, GyroUnit, ImuSource, Irf1Decoder, Irf1Event, Irf1Frame, Irf1Imu, MagUnit,
-    TextFormat, TextImu, TimeUnit,
+    TextFormat, TextImu, TimeUnit, ToReading,
 };
 use imurig_capture::protocol::irf1::{FRAME_LEN, crc16_ccitt_false};
 

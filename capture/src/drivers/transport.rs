@@ -1,12 +1,14 @@
 //! Byte transports: the one thing every driver talks through.
 //!
-//! A [`Transport`] is anything that is `Read + Write + Send` and can bound how long a read
+//! The trait lives in [`imurig_protocol::transport`] (below both the drivers and the
+//! simulator) and is re-exported here. A [`Transport`] is anything that is `Read + Write + Send` and can bound how long a read
 //! waits. Implementations:
 //! - [`SerialTransport`]: a serial port (or a pseudo-terminal opened as one) through the
 //!   `serialport` crate (built without libudev: no USB enumeration, paths only);
 //! - [`TcpTransport`]: a `std::net::TcpStream` (`tcp://host:port` in the rig file);
-//! - [`UnixStream`]: handy for tests and in-process peers;
-//! - [`SimPort`](crate::sim::SimPort): the simulator's in-process line (virtual-time waits);
+//! - `UnixStream`: handy for tests and in-process peers (implemented in the protocol crate);
+//! - the simulator's in-process line (`SimPort`, virtual-time waits) implements the trait
+//!   on the simulator side;
 //! - [`BoxedTransport`]: any boxed `Read + Write + Send` whose reads already return on their
 //!   own (a simulator pipe with its own timeout, a plain file on a pty);
 //! - [`TappedTransport`]: wraps another transport and copies every byte sent and received to
@@ -18,37 +20,12 @@
 
 use std::io::{self, Read, Write};
 use std::net::TcpStream;
-use std::os::unix::net::UnixStream;
+
 use std::sync::Arc;
 use std::time::Duration;
 
 use crate::error::{Error, Result};
-
-/// A byte stream to one device (or one shared line) with a bounded read wait.
-pub trait Transport: Read + Write + Send {
-    /// Bound the wait of the following reads. `timeout` is at least one millisecond.
-    fn set_read_timeout(&mut self, timeout: Duration) -> io::Result<()>;
-
-    /// True when a read that reports a timeout has waited the whole timeout last set.
-    /// Drivers then end the wait at once instead of measuring the rest on the host clock,
-    /// which is what makes them work on the simulator's virtual clock (its reads wait in
-    /// virtual time). A transport whose reads return early on their own says `false`.
-    fn timeout_is_exact(&self) -> bool {
-        true
-    }
-}
-
-/// True when `err` is a read timeout (`WouldBlock` from sockets, `TimedOut` from serial ports).
-pub fn is_timeout(err: &io::Error) -> bool {
-    matches!(
-        err.kind(),
-        io::ErrorKind::WouldBlock | io::ErrorKind::TimedOut
-    )
-}
-
-fn at_least_1ms(timeout: Duration) -> Duration {
-    timeout.max(Duration::from_millis(1))
-}
+pub use imurig_protocol::transport::{Transport, at_least_1ms, is_timeout};
 
 /// A serial port (RS-232 adapter, or a pseudo-terminal opened as a serial port).
 pub struct SerialTransport {
@@ -145,12 +122,6 @@ impl Transport for TcpTransport {
     }
 }
 
-impl Transport for UnixStream {
-    fn set_read_timeout(&mut self, timeout: Duration) -> io::Result<()> {
-        UnixStream::set_read_timeout(self, Some(at_least_1ms(timeout)))
-    }
-}
-
 /// Something that reads and writes bytes and can be sent to another thread.
 pub trait ReadWrite: Read + Write + Send {}
 impl<T: Read + Write + Send> ReadWrite for T {}
@@ -207,23 +178,6 @@ impl Transport for BoxedTransport {
     }
     fn timeout_is_exact(&self) -> bool {
         self.set_timeout.is_some()
-    }
-}
-
-impl Transport for Box<dyn Transport> {
-    fn set_read_timeout(&mut self, timeout: Duration) -> io::Result<()> {
-        (**self).set_read_timeout(timeout)
-    }
-    fn timeout_is_exact(&self) -> bool {
-        (**self).timeout_is_exact()
-    }
-}
-
-/// The simulator's in-process line: reads wait in virtual time.
-impl Transport for crate::sim::SimPort {
-    fn set_read_timeout(&mut self, timeout: Duration) -> io::Result<()> {
-        self.set_timeout(at_least_1ms(timeout));
-        Ok(())
     }
 }
 

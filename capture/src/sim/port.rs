@@ -242,6 +242,14 @@ impl io::Write for SimPort {
     }
 }
 
+/// The simulator's in-process line: reads wait in virtual time.
+impl imurig_protocol::transport::Transport for SimPort {
+    fn set_read_timeout(&mut self, timeout: Duration) -> io::Result<()> {
+        self.set_timeout(imurig_protocol::transport::at_least_1ms(timeout));
+        Ok(())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

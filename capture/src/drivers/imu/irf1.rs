@@ -11,10 +11,16 @@ pub use crate::protocol::irf1::{
 
 use super::{ImuReading, SequenceTracker, StreamStats};
 
-impl Irf1Frame {
+/// The driver-side conversion of a decoded frame (the frame type lives in the protocol
+/// crate, so the conversion into the drivers' [`ImuReading`] is an extension trait).
+pub trait ToReading {
     /// Nominal SI conversion: `counts / (2^(bits-1) / range)` times g0 or pi/180;
     /// magnetometer counts become tesla at [`MAG_T_PER_COUNT`] when present.
-    pub fn to_reading(&self) -> ImuReading {
+    fn to_reading(&self) -> ImuReading;
+}
+
+impl ToReading for Irf1Frame {
+    fn to_reading(&self) -> ImuReading {
         ImuReading {
             device_time_ns: Some(self.device_time_us.saturating_mul(1000)),
             sequence: self.seq,

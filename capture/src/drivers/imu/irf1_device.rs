@@ -3,7 +3,7 @@
 use std::collections::VecDeque;
 use std::time::{Duration, Instant};
 
-use super::irf1::{Irf1Decoder, Irf1Event, Irf1Frame};
+use super::irf1::{Irf1Decoder, Irf1Event, Irf1Frame, ToReading};
 use super::{ImuReading, ImuSource, StreamStats};
 use crate::drivers::line_io::LineIo;
 use crate::drivers::transport::Transport;

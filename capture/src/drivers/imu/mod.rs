@@ -20,7 +20,7 @@ mod text_device;
 
 use std::time::Duration;
 
-pub use irf1::{Irf1Decoder, Irf1Event, Irf1Frame};
+pub use irf1::{Irf1Decoder, Irf1Event, Irf1Frame, ToReading};
 pub use irf1_device::Irf1Imu;
 pub use text::{AccelUnit, Column, GyroUnit, MagUnit, TextFormat, TimeUnit};
 pub use text_device::TextImu;

@@ -1,4 +1,5 @@
-//! Byte formats shared by the simulated devices and the drivers.
+//! Byte formats shared by the simulated devices and the drivers, and the byte-stream
+//! abstraction ([`transport::Transport`]) both sides speak over.
 //!
 //! One implementation per wire format, so that the simulator (which writes the bytes) and
 //! the drivers (which read them) cannot drift apart. `docs/PROTOCOLS.md` is the
@@ -9,4 +10,8 @@
 //!   [`irf1::FrameDecoder`] (which also passes through the text answers sent between
 //!   frames) and [`irf1::crc16_ccitt_false`].
 
+//! - [`transport`]: the [`transport::Transport`] trait (a byte stream with a bounded read
+//!   wait), implemented by the drivers' real lines and by the simulator's ports.
+
 pub mod irf1;
+pub mod transport;
