@@ -5,6 +5,9 @@
 //! - [`drivers`]: drivers for the real devices (Faulhaber drives, inclinometers, IMU streams)
 //!   over any byte stream (serial port, TCP, pseudo-terminal, in-process pipe).
 //! - [`config`]: the rig configuration (TOML).
+//! - [`rig_io`]: a rig configuration mapped onto opened drivers (real ports or the
+//!   simulator's lines), and the safe stop of all of them.
+//! - [`motion`]: motion-profile maths (trapezoid move time) below the drivers and the plan.
 //! - [`plan`]: calibration plans (built-in and TOML) and their duration estimate.
 //! - [`record`]: the recorder (execution engine, session logging, safety, summary).
 //! - [`demo`]: a simulated fleet recorded, fitted and reported in one command.
@@ -17,8 +20,10 @@ pub mod config;
 pub mod demo;
 pub mod drivers;
 pub mod error;
+pub mod motion;
 pub mod plan;
 pub mod record;
+pub mod rig_io;
 pub mod sim;
 
 pub use error::{Error, Result};

@@ -202,7 +202,7 @@ fn ports_parse() {
 
 #[test]
 fn drivers_open_from_config_through_an_opener() {
-    use imurig_capture::drivers::open::RigDrivers;
+    use imurig_capture::rig_io::RigDrivers;
     use std::collections::BTreeMap;
     use std::os::unix::net::UnixStream;
     let cfg = RigConfig::load(examples().join("sim.toml")).unwrap();

@@ -9,7 +9,7 @@ use imurig_capture::config::RigConfig;
 use imurig_capture::drivers::faulhaber::{Axis, FaulhaberLine, LineOptions, shared};
 use imurig_capture::drivers::imu::{ImuSource, Irf1Imu};
 use imurig_capture::drivers::inclinometer::{DefaultParser, Inclinometer};
-use imurig_capture::drivers::open::axis_params;
+use imurig_capture::rig_io::axis_params;
 use imurig_capture::sim::{SimHandle, SimRigConfig};
 
 fn rig() -> RigConfig {

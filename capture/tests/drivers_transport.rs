@@ -11,10 +11,10 @@ use std::time::{Duration, Instant};
 use imurig_capture::config::RigConfig;
 use imurig_capture::drivers::imu::{ImuSource, TextFormat, TextImu};
 use imurig_capture::drivers::line_io::LineIo;
-use imurig_capture::drivers::open::{RigDrivers, sim_line_name};
 use imurig_capture::drivers::transport::{
     BoxedTransport, Direction, TapFn, TappedTransport, TcpTransport,
 };
+use imurig_capture::rig_io::{RigDrivers, sim_line_name};
 
 #[test]
 fn tcp_text_imu_stream() {

@@ -6,7 +6,7 @@ use std::path::Path;
 use std::time::Duration;
 
 use imurig_capture::config::RigConfig;
-use imurig_capture::drivers::open::RigDrivers;
+use imurig_capture::rig_io::RigDrivers;
 use imurig_capture::sim::{ImuPreset, SimHandle, SimRigConfig};
 
 fn sim_toml() -> String {

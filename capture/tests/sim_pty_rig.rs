@@ -7,7 +7,7 @@ use std::path::Path;
 use std::time::Duration;
 
 use imurig_capture::config::{PortSpec, RigConfig};
-use imurig_capture::drivers::open::RigDrivers;
+use imurig_capture::rig_io::RigDrivers;
 use imurig_capture::sim::serve_rig_on_ptys;
 
 #[test]

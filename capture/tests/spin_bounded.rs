@@ -15,9 +15,9 @@ use std::process::Command;
 
 use imurig_capture::cli::SIM_RIG_TOML;
 use imurig_capture::config::RigConfig;
-use imurig_capture::drivers::open::RigDrivers;
 use imurig_capture::plan::Plan;
 use imurig_capture::record::{RecordOptions, RigSource, record};
+use imurig_capture::rig_io::RigDrivers;
 use imurig_capture::sim::SimHandle;
 use imurig_schemas::{
     Direction, EventKind, JointState, SerialTraffic, SessionEvent, SessionReader, topics,

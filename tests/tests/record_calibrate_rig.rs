@@ -8,8 +8,8 @@ use std::time::Duration;
 
 use imurig_capture::cli::SIM_RIG_TOML;
 use imurig_capture::config::RigConfig;
-use imurig_capture::drivers::open::RigDrivers;
 use imurig_capture::record::calibrate::{calibrate_rig, render, write_counts_per_degree};
+use imurig_capture::rig_io::RigDrivers;
 use imurig_capture::sim::SimHandle;
 
 #[test]

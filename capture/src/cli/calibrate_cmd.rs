@@ -4,9 +4,9 @@ use std::process::ExitCode;
 use std::time::Duration;
 
 use super::{CalibrateArgs, load_rig, seed_for};
-use crate::drivers::open::RigDrivers;
 use crate::error::{Error, Result};
 use crate::record::calibrate::{calibrate_rig, render, write_counts_per_degree};
+use crate::rig_io::RigDrivers;
 use crate::sim::SimHandle;
 
 pub(super) fn run(a: &CalibrateArgs) -> Result<ExitCode> {

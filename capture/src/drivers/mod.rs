@@ -18,7 +18,6 @@ pub mod faulhaber;
 pub mod imu;
 pub mod inclinometer;
 pub mod line_io;
-pub mod open;
 pub mod transport;
 
 pub use transport::{Direction, TapFn, Transport};

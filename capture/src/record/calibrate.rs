@@ -17,8 +17,8 @@ use std::time::Duration;
 use crate::config::RigConfig;
 use crate::drivers::faulhaber::Axis;
 use crate::drivers::inclinometer::Inclinometer;
-use crate::drivers::open::RigDrivers;
 use crate::error::{Error, Result};
+use crate::rig_io::RigDrivers;
 
 /// Step sizes of the thesis, counts.
 pub const STEPS_COUNTS: [i64; 3] = [1000, 5000, 10000];

@@ -59,9 +59,9 @@ use imurig_schemas::{EventKind, Source, WriterOptions};
 
 use crate::config::{PortSpec, RigConfig};
 use crate::drivers::Transport;
-use crate::drivers::open::{DriveStop, RigDrivers, sim_line_name};
 use crate::error::{Error, Result};
 use crate::plan::{Plan, expand, step_times_s};
+use crate::rig_io::{DriveStop, RigDrivers, sim_line_name};
 use crate::sim::{ClockMode, SimHandle};
 
 use clock::SessionClock;

@@ -26,7 +26,7 @@ use signal_hook::consts::{SIGHUP, SIGINT, SIGQUIT, SIGTERM};
 use signal_hook::iterator::Signals;
 
 use super::engine::Engine;
-use crate::drivers::open::{RigDrivers, StopReport};
+use crate::rig_io::{RigDrivers, StopReport};
 
 /// The signals that run the safe stop.
 pub const STOP_SIGNALS: [i32; 4] = [SIGINT, SIGTERM, SIGHUP, SIGQUIT];

@@ -370,3 +370,18 @@ impl SimHandle {
         Self::new(SimRigConfig::from_rig_config(rig)?, seed)
     }
 }
+
+/// The simulator line name serving `device` of `config`: the line carrying X/Y is `xy`,
+/// the line carrying Z is `z`, inclinometer `n` is `incl_<n>`, an IMU is its id.
+pub fn sim_line_name(config: &RigConfig, device: &str) -> String {
+    if config.lines.contains_key(device) {
+        if config.axes.z.line == device {
+            return "z".into();
+        }
+        return "xy".into();
+    }
+    if config.inclinometers.contains_key(device) {
+        return format!("incl_{device}");
+    }
+    device.to_string()
+}

@@ -24,12 +24,12 @@ use nix::sys::termios::{SetArg, cfmakeraw, tcgetattr, tcsetattr};
 use nix::unistd::ttyname;
 
 use super::clock::ClockMode;
+use super::from_rig::sim_line_name;
 use super::gimbal::rotation_from_rpy_deg;
 use super::presets::ImuPreset;
 use super::rig::{SimHandle, SimRig};
 use super::rig_config::SimRigConfig;
 use crate::config::{PortSpec, RigConfig};
-use crate::drivers::open::sim_line_name;
 use crate::{Error, Result};
 
 /// Most bytes kept for a line whose reader is not reading (older bytes are dropped, as a

@@ -280,7 +280,7 @@ impl Axis {
     /// Time a trapezoidal move of `delta_deg` takes with this axis's profile, seconds.
     pub fn move_time_s(&self, delta_deg: f64) -> f64 {
         let p = &self.params;
-        crate::plan::trapezoid_time_s(
+        crate::motion::trapezoid_time_s(
             delta_deg.abs() * p.counts_per_degree / p.counts_per_rev,
             f64::from(p.setup.sp) / 60.0,
             f64::from(p.setup.ac),

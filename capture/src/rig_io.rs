@@ -1,5 +1,8 @@
 //! Opening every driver of a rig configuration.
 //!
+//! This sits above the drivers, the configuration and the simulator (it maps the one onto
+//! the others), so that the drivers themselves know neither the rig file nor the simulator.
+//!
 //! [`RigDrivers::open`] opens real ports (serial paths, `tcp://`); a `sim` port is refused
 //! there. [`RigDrivers::open_with`] takes an opener callback instead, so the simulator (or a
 //! test) supplies the transport for each device by name. An optional tap copies all traffic
@@ -12,14 +15,15 @@
 use std::collections::BTreeMap;
 use std::time::{Duration, Instant};
 
-use super::faulhaber::{
+use crate::config::{ImuProtocol, PortSpec, RigConfig};
+use crate::drivers::faulhaber::{
     Axis, AxisParams, DriveSetup, DriveStatus, FaulhaberLine, LineOptions, SharedLine, shared,
 };
-use super::imu::{ImuSource, Irf1Imu, TextImu};
-use super::inclinometer::{Inclinometer, parser_by_name};
-use super::transport::{SerialTransport, TapFn, TappedTransport, TcpTransport, Transport};
-use crate::config::{ImuProtocol, PortSpec, RigConfig};
+use crate::drivers::imu::{ImuSource, Irf1Imu, TextImu};
+use crate::drivers::inclinometer::{Inclinometer, parser_by_name};
+use crate::drivers::transport::{SerialTransport, TapFn, TappedTransport, TcpTransport, Transport};
 use crate::error::{Error, Result};
+pub use crate::sim::from_rig::sim_line_name;
 
 /// Open a real endpoint. `sim` is refused: the simulator must supply it.
 pub fn open_port(device: &str, port: &PortSpec, baud: u32) -> Result<Box<dyn Transport>> {
@@ -360,21 +364,6 @@ impl StopReport {
     pub fn unconfirmed(&self) -> impl Iterator<Item = &DriveStop> {
         self.drives.iter().filter(|d| !d.confirmed())
     }
-}
-
-/// The simulator line name serving `device` of `config`: the line carrying X/Y is `xy`,
-/// the line carrying Z is `z`, inclinometer `n` is `incl_<n>`, an IMU is its id.
-pub fn sim_line_name(config: &RigConfig, device: &str) -> String {
-    if config.lines.contains_key(device) {
-        if config.axes.z.line == device {
-            return "z".into();
-        }
-        return "xy".into();
-    }
-    if config.inclinometers.contains_key(device) {
-        return format!("incl_{device}");
-    }
-    device.to_string()
 }
 
 impl RigDrivers {
