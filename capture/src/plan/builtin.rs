@@ -28,6 +28,19 @@
 //! below full scale, see DOMAIN.md), both directions, 10 s each; static dwell 10 s.
 
 use super::model::{Plan, PoseSpec, SpinSpec};
+use crate::error::Result;
+
+// `resolve` lives here, not in `model`, so that the plan model does not import the built-ins
+// (the built-ins are made of the model).
+impl Plan {
+    /// A built-in plan name (`six-position`, `eleven-position`) or a plan file path.
+    pub fn resolve(name_or_path: &str) -> Result<Self> {
+        match builtin(name_or_path) {
+            Some(p) => Ok(p),
+            None => Self::load(name_or_path),
+        }
+    }
+}
 
 /// The six faces in thesis order.
 pub const SIX_POSES: [(&str, f64, f64); 6] = [

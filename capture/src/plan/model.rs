@@ -132,14 +132,6 @@ impl Plan {
             .map_err(|e| Error::Invalid(format!("plan {}: cannot write TOML: {e}", self.name)))
     }
 
-    /// A built-in plan name (`six-position`, `eleven-position`) or a plan file path.
-    pub fn resolve(name_or_path: &str) -> Result<Self> {
-        match super::builtin::builtin(name_or_path) {
-            Some(p) => Ok(p),
-            None => Self::load(name_or_path),
-        }
-    }
-
     /// Checks that need no rig: names, how each pose is given, dwell and rates.
     pub fn validate(&self) -> Result<(), String> {
         if self.poses.is_empty() {

@@ -8,8 +8,8 @@
 
 use rand_chacha::ChaCha8Rng;
 
+use super::device::{Device, TimedBytes};
 use super::motor::{Motor, MotorMode};
-use super::port::{Device, TimedBytes};
 use super::rig_config::AxisConfig;
 
 #[derive(Debug, Clone, Copy, PartialEq)]

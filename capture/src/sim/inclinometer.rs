@@ -13,9 +13,9 @@ use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 
+use super::device::{Device, TimedBytes};
 use super::gimbal::inclinometer_angles_deg;
 use super::imu_device::take_cr_lines;
-use super::port::{Device, TimedBytes};
 use super::rig_config::InclinometerConfig;
 
 /// One inclinometer.

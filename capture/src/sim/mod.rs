@@ -56,6 +56,8 @@
 //! ```
 
 pub mod clock;
+pub mod csv_writer;
+pub mod device;
 pub mod faulhaber;
 pub mod faults;
 pub mod from_rig;
@@ -75,9 +77,10 @@ pub use crate::protocol::irf1::{
     FrameDecoder, FrameError, ImuFrame, Irf1Frame, decode_frame, encode_frame,
 };
 pub use clock::{ClockMode, SimClock};
+pub use device::Device;
 pub use faults::SimFaults;
 pub use from_rig::SimOverrides;
-pub use port::{Device, SimPort};
+pub use port::SimPort;
 pub use presets::{ImuPreset, ImuSpec};
 pub use pty::{PtyServer, serve_on_ptys, serve_rig_on_ptys};
 pub use rig::{ExpectedRaw, Pose, SimHandle, SimRig};

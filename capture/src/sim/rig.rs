@@ -9,12 +9,12 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use super::clock::{ClockMode, SimClock, ns_from_s};
+use super::device::{Device, TimedBytes};
 use super::faulhaber::{FaulhaberLine, SimDrive};
 use super::gimbal::{GimbalChain, JointState};
 use super::imu_device::{CsvWriter, SimImu};
 use super::imu_model::ImuModel;
 use super::inclinometer::SimInclinometer;
-use super::port::{Device, SimPort, TimedBytes};
 use super::rig_config::{AxisConfig, SimRigConfig};
 use super::truth::{AxisTruth, GroundTruth, RigTruth, SiteTruth};
 use crate::{Error, Result};
@@ -591,7 +591,7 @@ fn pose_joints(p: &Pose) -> JointState {
 
 /// A rig shared between ports (and threads).
 #[derive(Debug, Clone)]
-pub struct SimHandle(Arc<Mutex<SimRig>>);
+pub struct SimHandle(pub(super) Arc<Mutex<SimRig>>);
 
 impl SimHandle {
     /// Build and share a rig.
@@ -604,18 +604,6 @@ impl SimHandle {
         self.0
             .lock()
             .map_err(|_| Error::Invalid("simulated rig lock poisoned".into()))
-    }
-
-    /// A byte port to the device line `name` (`xy`, `z`, `incl_fork`, `incl_base`, IMU id).
-    pub fn port(&self, name: &str) -> Result<SimPort> {
-        let rig = self.lock()?;
-        let line = rig.line_index(name).ok_or_else(|| {
-            Error::Invalid(format!(
-                "no simulated line {name:?}; expected one of {:?}",
-                rig.line_names()
-            ))
-        })?;
-        Ok(SimPort::new(Arc::clone(&self.0), line, name.to_string()))
     }
 
     /// Advance the virtual clock.

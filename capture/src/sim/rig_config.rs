@@ -440,7 +440,7 @@ impl SimRigConfig {
                 })?;
             }
             if let Some(csv) = &imu.csv {
-                super::imu_device::CsvWriter::new(csv)
+                super::csv_writer::CsvWriter::new(csv)
                     .map_err(|e| crate::Error::Invalid(format!("imu {}: csv: {e}", imu.id)))?;
             }
             let rate = imu.sample_rate_hz.unwrap_or(spec.sample_rate_hz);
