@@ -376,7 +376,7 @@ pub fn record(
         p.finish();
     }
     let fault = run.err().map(|err| err.to_string());
-    let ended = safety::shut_down(&mut e, &o.drivers, fault.as_deref());
+    let ended = engine::shut_down(&mut e, &o.drivers, fault.as_deref());
     let stop_errors = ended.errors;
     let session_s = e.now().unwrap_or(t0).saturating_sub(t0) as f64 * 1e-9;
     let mut summary = build_summary(&mut e, rig, opts, session_s);

@@ -15,6 +15,11 @@
 //! (the drive cruises at `SP`, the same integer rpm), and the stall check still compares
 //! the encoder rate with it.
 
+mod pose;
+pub mod safe_stop;
+
+pub use safe_stop::{ShutDown, shut_down, spin_down_time};
+
 use std::collections::VecDeque;
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
@@ -24,7 +29,7 @@ use imurig_schemas::{EventKind, Header, JointState, PlanStep, SessionEvent, Sess
 
 use super::clock::SessionClock;
 use super::fast_port::BlockingGuard;
-use super::positioning::{self, PoseResult};
+use super::positioning::PoseResult;
 use super::progress::Progress;
 use super::safety::StopRequest;
 use super::streams::Streams;
@@ -468,7 +473,7 @@ impl<'a> Engine<'a> {
         match step {
             Step::Home => {
                 let n = if first_home { 20 } else { 10 };
-                let r = positioning::go_to_pose(self, "home", 0.0, 0.0, n)?;
+                let r = pose::go_to_pose(self, "home", 0.0, 0.0, n)?;
                 if first_home {
                     // Where the fork inclinometer reads level becomes encoder zero: the
                     // current position is `-residual` from it (the residual left within the
@@ -487,7 +492,7 @@ impl<'a> Engine<'a> {
                 self.pose_reached(r)
             }
             Step::Move { pose, x_deg, y_deg } => {
-                let r = positioning::go_to_pose(self, pose, *x_deg, *y_deg, 10)?;
+                let r = pose::go_to_pose(self, pose, *x_deg, *y_deg, 10)?;
                 self.pose_reached(r)
             }
             Step::Static {
