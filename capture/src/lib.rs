@@ -10,14 +10,12 @@
 //! - [`motion`]: motion-profile maths (trapezoid move time) below the drivers and the plan.
 //! - [`plan`]: calibration plans (built-in and TOML) and their duration estimate.
 //! - [`record`]: the recorder (execution engine, session logging, safety, summary).
-//! - [`demo`]: a simulated fleet recorded, fitted and reported in one command.
 //! - [`cli`]: the `imurig-capture` command line.
 //! - [`protocol`]: byte formats shared by the simulated devices and the drivers (one IRF1
 //!   codec for both sides) and the `Transport` trait; the crate `imurig-protocol`.
 
 pub mod cli;
 pub mod config;
-pub mod demo;
 pub mod drivers;
 pub mod error;
 pub mod motion;

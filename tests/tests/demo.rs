@@ -1,4 +1,4 @@
-//! `imurig-capture demo --quick` end to end (through the library the CLI calls): two runs of
+//! `imurig-demo --quick` end to end (through the library the CLI calls): two runs of
 //! the simulated four-IMU fleet are recorded, fitted and reported; the report and every plot
 //! file exist and are valid images, the report has a session timeline per run, the runs hold
 //! the same simulated sensors (same ground truth, different noise), and the pooled fits
@@ -8,8 +8,8 @@
 use std::path::Path;
 
 use imurig_analyze::Instrument;
-use imurig_capture::demo::{DemoOptions, run_demo};
 use imurig_capture::sim::GroundTruth;
+use imurig_demo::{DemoOptions, run_demo};
 use imurig_schemas::metadata::{keys, names};
 use imurig_schemas::{SessionReader, topics};
 use nalgebra::Matrix3;

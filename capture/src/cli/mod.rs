@@ -1,12 +1,11 @@
 //! The `imurig-capture` command line (clap derive): `record`, `plan`, `sim-devices`,
-//! `calibrate-rig`, `demo`. [`main_with`] parses the arguments, runs the command and maps the
+//! `calibrate-rig` (the simulated-fleet demo is the separate `imurig-demo` binary). [`main_with`] parses the arguments, runs the command and maps the
 //! outcome to the exit codes of `docs/CONTRACTS.md`: 0 ok, 1 failure (the rig stopped and
 //! disabled, read back from every drive), 2 bad usage or bad input, 3 completed but some
 //! data was lost (said which, on stderr), 4 the rig may still be moving (a drive did not
 //! confirm rest and disable; stderr names it and says what to do).
 
 mod calibrate_cmd;
-mod demo;
 mod plan_cmd;
 mod record_cmd;
 mod sim_devices;
@@ -53,8 +52,8 @@ imurig-capture plan eleven-position --rig rig.toml      # steps and estimated du
 imurig-capture record --sim --plan six-position --out s.mcap\n  \
 imurig-capture record --rig lab.toml --plan my-plan.toml --out run1.mcap --log-serial\n  \
 imurig-capture sim-devices --rig capture/examples/rigs/sim.toml   # serve on ptys\n  \
-imurig-capture calibrate-rig --rig lab.toml --write      # measure counts per degree\n  \
-imurig-capture demo --out out/demo                       # simulated fleet -> HTML report"
+imurig-capture calibrate-rig --rig lab.toml --write      # measure counts per degree\n\n\
+The simulated fleet -> HTML report demo is its own binary: imurig-demo --out out/demo"
 )]
 struct Cli {
     #[command(subcommand)]
@@ -95,16 +94,6 @@ imurig-capture calibrate-rig --sim --rig capture/examples/rigs/sim.toml\n\n\
 Thesis procedure: 10 relative moves each of 1000, 5000 and 10000 counts on X and on Y, \
 each measured with the fork inclinometer; degrees per count, inverted.")]
     CalibrateRig(CalibrateArgs),
-    /// Simulated fleet: record several runs of four IMUs, fit and report them in one go.
-    #[command(after_help = "Examples:\n  \
-imurig-capture demo --out out/demo                  # 3 runs, about 7 min of rig time each\n  \
-imurig-capture demo --out out/demo --quick          # 2 runs, 4 s dwells\n  \
-imurig-capture demo --out out/demo --runs 5 --seed 7\n\n\
-Writes DIR/sessions/run-<k>.mcap, DIR/fits/ (pooled fit; DIR/fits/run-<k>/ per run) and \
-DIR/report/ (report.html, report.md, tables/, plots/), prints fitted versus true S and b \
-per sensor with the run-to-run spread, and ends with the path of DIR/report/report.html. \
-The runs are of the same simulated sensors (same true S and b), with new noise each run.")]
-    Demo(DemoArgs),
 }
 
 #[derive(Debug, Args)]
@@ -170,25 +159,6 @@ struct SimDevicesArgs {
     /// Simulator seed (default: the rig file's [sim] seed, else 1).
     #[arg(long, value_name = "N")]
     seed: Option<u64>,
-}
-
-#[derive(Debug, Args)]
-struct DemoArgs {
-    /// Output directory (created): sessions/, fits/, report/.
-    #[arg(long, value_name = "DIR")]
-    out: PathBuf,
-    /// Runs of the fleet (default 3; 2 with --quick).
-    #[arg(long, value_name = "N")]
-    runs: Option<usize>,
-    /// Seed of the fleet's sensors (run k draws its noise from seed * 1000 + k).
-    #[arg(long, default_value_t = 1, value_name = "S")]
-    seed: u64,
-    /// Shorter dwells (4 s instead of 10 s) and 2 runs by default: for tests.
-    #[arg(long)]
-    quick: bool,
-    /// No progress on stderr.
-    #[arg(long)]
-    quiet: bool,
 }
 
 #[derive(Debug, Args)]
@@ -275,7 +245,6 @@ where
         Command::Plan(a) => plan_cmd::run(&a),
         Command::SimDevices(a) => sim_devices::run(&a),
         Command::CalibrateRig(a) => calibrate_cmd::run(&a),
-        Command::Demo(a) => demo::run(&a),
     };
     result.unwrap_or_else(|e| exit_for(&e))
 }

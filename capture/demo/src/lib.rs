@@ -1,4 +1,8 @@
-//! `imurig-capture demo`: a simulated fleet recorded and reported in one go.
+//! `imurig-demo`: a simulated fleet recorded and reported in one go.
+//!
+//! Its own crate (not part of the recorder): it sits on top of the recorder, the simulator
+//! and the analyzer with its report, so that `imurig-capture` links none of the report's
+//! plotting.
 //!
 //! The built-in simulated rig (`capture/examples/rigs/sim.toml`: four IMUs of three models)
 //! runs the demo plan ([`plan::demo_plan`]: eleven positions, spins at two rates) `runs`
@@ -13,14 +17,14 @@
 //! ```
 //!
 //! **Same sensors in every run.** The rig is built with a fixed truth seed
-//! ([`crate::sim::SimRigConfig::truth_seed`] = `seed`): the IMUs keep their true `S`, `b`,
+//! ([`imurig_capture::sim::SimRigConfig::truth_seed`] = `seed`): the IMUs keep their true `S`, `b`,
 //! mounting errors and clock drifts and the inclinometers their zero offsets across runs,
 //! while each run's own seed (`seed * 1000 + k`) draws new noise and positioning errors,
 //! as repeated runs of one fleet on a real rig would. [`run_demo`] checks that every run's
 //! ground truth holds the same sensors.
 //!
 //! ```no_run
-//! use imurig_capture::demo::{DemoOptions, run_demo};
+//! use imurig_demo::{DemoOptions, run_demo};
 //! let out = run_demo(&DemoOptions::new("out/demo"))?;
 //! println!("{}", out.html.display());
 //! # Ok::<(), imurig_capture::Error>(())
@@ -39,12 +43,12 @@ use imurig_analyze::replay::{ReplayOptions, replay_sessions};
 use imurig_analyze::report::{ReportArgs, ReportSummary, run_report};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-use crate::cli::SIM_RIG_TOML;
-use crate::config::RigConfig;
-use crate::error::{Error, Result};
-use crate::plan::estimate_duration;
-use crate::record::{RecordOptions, RigSource, record};
-use crate::sim::{GroundTruth, SimHandle, SimRigConfig};
+use imurig_capture::cli::SIM_RIG_TOML;
+use imurig_capture::config::RigConfig;
+use imurig_capture::plan::estimate_duration;
+use imurig_capture::record::{RecordOptions, RigSource, record};
+use imurig_capture::sim::{GroundTruth, SimHandle, SimRigConfig};
+use imurig_capture::{Error, Result};
 
 pub use summary::{EntryCompare, GroupCompare};
 

@@ -1,24 +1,17 @@
-//! `imurig-capture demo` through the binary: the summary on stdout ends with the path of the
+//! `imurig-demo` through the binary: the summary on stdout ends with the path of the
 //! report, progress goes to stderr, and the exit codes follow DESIGN.md.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::process::Command;
 
-const BIN: &str = env!("CARGO_BIN_EXE_imurig-capture");
+const BIN: &str = env!("CARGO_BIN_EXE_imurig-demo");
 
 #[test]
 fn quick_demo_prints_the_summary_and_ends_with_the_report_path() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("demo");
     let o = Command::new(BIN)
-        .args([
-            "demo",
-            "--out",
-            out.to_str().unwrap(),
-            "--quick",
-            "--runs",
-            "1",
-        ])
+        .args(["--out", out.to_str().unwrap(), "--quick", "--runs", "1"])
         .output()
         .unwrap();
     let stdout = String::from_utf8_lossy(&o.stdout);
@@ -49,11 +42,11 @@ fn quick_demo_prints_the_summary_and_ends_with_the_report_path() {
 fn zero_runs_is_bad_usage() {
     let dir = tempfile::tempdir().unwrap();
     let o = Command::new(BIN)
-        .args(["demo", "--out", dir.path().to_str().unwrap(), "--runs", "0"])
+        .args(["--out", dir.path().to_str().unwrap(), "--runs", "0"])
         .output()
         .unwrap();
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("--runs"));
-    let o = Command::new(BIN).args(["demo"]).output().unwrap();
+    let o = Command::new(BIN).output().unwrap();
     assert_eq!(o.status.code(), Some(2), "--out is required");
 }

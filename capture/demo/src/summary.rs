@@ -13,7 +13,7 @@ use imurig_analyze::Instrument;
 use imurig_analyze::pipeline::FitReport;
 use nalgebra::Matrix3;
 
-use crate::sim::GroundTruth;
+use imurig_capture::sim::GroundTruth;
 
 /// One compared entry (a diagonal element of `S` or a component of `b`).
 #[derive(Debug, Clone, PartialEq)]
@@ -135,7 +135,7 @@ pub fn compare(
 /// Display scale and unit of `b`: mg for the accelerometer, deg/s for the gyroscope.
 fn b_display(i: Instrument) -> (f64, &'static str) {
     match i {
-        Instrument::Accelerometer => (1e3 / crate::protocol::irf1::G0, "mg"),
+        Instrument::Accelerometer => (1e3 / imurig_capture::protocol::irf1::G0, "mg"),
         Instrument::Gyroscope => (180.0 / std::f64::consts::PI, "deg/s"),
     }
 }

@@ -2,8 +2,8 @@
 //! spins at 100 and 200 deg/s in both directions at the six faces (two rates, below the
 //! smallest gyroscope range of the fleet, 250 deg/s).
 
-use crate::plan::builtin::eleven_position_poses;
-use crate::plan::{Plan, SpinSpec};
+use imurig_capture::plan::builtin::eleven_position_poses;
+use imurig_capture::plan::{Plan, SpinSpec};
 
 /// Spin rates of the demo, deg/s.
 pub const SPIN_RATES_DPS: [f64; 2] = [100.0, 200.0];
