@@ -132,6 +132,7 @@ fn device_clock_drifts_by_the_true_ppm() {
     assert_eq!(sim.truth().unwrap().imus[0].clock_drift_ppm, 80.0);
 }
 
+// Long: one simulated rig, its static windows and then a spin checked on it in turn.
 #[test]
 fn static_and_spinning_window_means_match_the_model() {
     // slow bias processes off: the window means must match S * ref + b to white noise

@@ -199,7 +199,7 @@ pub fn run_seed(seed: u64, k: usize) -> u64 {
 /// Records the runs, fits them, writes the report. Errors before anything was recorded
 /// (bad options, an output directory that cannot be made) and analysis failures are errors;
 /// faults of single runs are listed in [`DemoOutcome::faults`].
-// Record, check, fit, report, in that order.
+// Long on purpose: record, check, fit, report, in that order, read top to bottom.
 #[allow(clippy::too_many_lines)]
 pub fn run_demo(opts: &DemoOptions) -> Result<DemoOutcome> {
     if opts.runs == 0 {

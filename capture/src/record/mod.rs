@@ -230,6 +230,7 @@ fn open_rig(rig: &RigConfig, source: &RigSource, log_serial: bool) -> Result<Ope
 /// Record `plan` on `rig`. Errors before the session file exists (a plan outside the limits,
 /// a device that cannot be opened) are returned as errors; a fault during the run is
 /// reported in [`RecordOutcome::fault`] with the file closed and readable.
+// Long: the whole run (open, session, engine, safe stop, summary) in the order it happens.
 // The simulator handle is moved in: the recording owns the rig it drives.
 #[allow(clippy::too_many_lines, clippy::needless_pass_by_value)]
 pub fn record(

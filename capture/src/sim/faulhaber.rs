@@ -95,7 +95,7 @@ impl SimDrive {
         }
     }
 
-    // One arm per protocol command: splitting the table would hide it.
+    // Long: one arm per protocol command; splitting the table would hide it.
     #[allow(clippy::too_many_lines)]
     fn try_execute(&mut self, name: &str, arg: Option<i64>) -> Result<Reply, &'static str> {
         fn need(a: Option<i64>) -> Result<i64, &'static str> {

@@ -125,7 +125,7 @@ fn axis_truth(a: &AxisConfig, dir: [f64; 3]) -> AxisTruth {
 
 impl SimRig {
     /// Build the rig from its configuration and a seed (same seed, same everything).
-    // Construction reads top to bottom: devices, lines, faults, truth.
+    // Long: construction reads top to bottom: devices, lines, faults, truth.
     #[allow(clippy::too_many_lines)]
     pub fn new(cfg: SimRigConfig, seed: u64) -> Result<Self> {
         cfg.validate()?;
