@@ -6,7 +6,8 @@
    B (`crate::...`, `super::...`, `self::...` resolved to absolute module paths). A strongly
    connected set of two or more children is a circle.
 2. Forbidden arrows between named modules (for example: the drivers never import the
-   simulator).
+   simulator), also across crates (a module naming another crate, `imurig_sim::...`), and
+   crates that must depend on no crate of ours (the protocol crate).
 3. No source file over MAX_FILE_LINES lines.
 4. No function over MAX_FN_LINES lines unless the `//` comment block right above it (above
    its attributes) says why it is long: the block must contain the word "long".
@@ -30,6 +31,18 @@ FORBIDDEN = [
     ("capture", "drivers", "sim"),
     ("capture", "protocol", "sim"),
     ("capture", "protocol", "drivers"),
+]
+
+# (crate directory, module prefix, crate name that module must not name): arrows between
+# crates, for when a module of one crate must not reach into another crate at all.
+FORBIDDEN_EXTERN = [
+    ("capture", "drivers", "imurig_sim"),
+]
+
+# (crate directory, dependency prefix): crates that must not depend on any crate of ours
+# whose package name starts with the prefix (the protocol crate sits below everything).
+FORBIDDEN_DEPS = [
+    ("capture/protocol", "imurig-"),
 ]
 
 USE_RE = re.compile(r"\b(crate|super|self)((?:::[A-Za-z_][A-Za-z0-9_]*)+)")
@@ -207,6 +220,30 @@ def forbidden(root: Path) -> list[str]:
     return findings
 
 
+def forbidden_extern(root: Path) -> list[str]:
+    findings = []
+    for crate_dir, frm, to in FORBIDDEN_EXTERN:
+        src = root / crate_dir / "src"
+        if not src.is_dir():
+            continue
+        pat = re.compile(r"\b" + re.escape(to) + r"::")
+        for f in sorted(src.rglob("*.rs")):
+            cur = module_path(src, f)
+            if tuple(cur[:1]) != (frm,):
+                continue
+            if pat.search(strip_comments_and_strings(f.read_text(encoding="utf-8"))):
+                findings.append(f"{crate_dir}: module {'::'.join(cur)} imports {to} (forbidden: {frm} -> {to})")
+    for crate_dir, prefix in FORBIDDEN_DEPS:
+        toml = root / crate_dir / "Cargo.toml"
+        if not toml.is_file():
+            continue
+        for line in toml.read_text(encoding="utf-8").split("\n"):
+            name = line.split("=")[0].strip().strip('"').split(".")[0]
+            if name.startswith(prefix) and "=" in line and not line.lstrip().startswith("name"):
+                findings.append(f"{crate_dir}: depends on {name} (forbidden: nothing of ours below it)")
+    return findings
+
+
 def long_functions(f: Path, lines: list[str]) -> list[str]:
     findings = []
     clean = strip_comments_and_strings("\n".join(lines)).split("\n")
@@ -257,6 +294,7 @@ def main() -> int:
             srcs.append(src)
             findings += circles(str(toml.parent.relative_to(root)) or ".", src)
     findings += forbidden(root)
+    findings += forbidden_extern(root)
     for src in srcs:
         for f in sorted(src.parent.rglob("*.rs")):
             rel = f.relative_to(root)
