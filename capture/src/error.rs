@@ -72,7 +72,12 @@ pub enum Error {
     /// The analyzer failed on sessions this crate recorded (`demo`).
     #[error("analysis: {0}")]
     Analyze(#[from] imurig_pipeline::Error),
-    /// The report on sessions this crate recorded failed (`demo`).
-    #[error("analysis: {0}")]
-    Report(#[from] imurig_report::Error),
+    /// The report on sessions this crate recorded failed (`imurig-demo`). Boxed so that the
+    /// recorder does not link the report crate (and plotters); the source is kept.
+    #[error("analysis: {source}")]
+    Report {
+        /// The report's error.
+        #[source]
+        source: Box<dyn std::error::Error + Send + Sync>,
+    },
 }

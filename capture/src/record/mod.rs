@@ -59,9 +59,9 @@ use imurig_schemas::{EventKind, Source, WriterOptions};
 
 use crate::config::{PortSpec, RigConfig};
 use crate::drivers::Transport;
-use crate::drivers::open::{DriveStop, RigDrivers, sim_line_name};
 use crate::error::{Error, Result};
 use crate::plan::{Plan, expand, step_times_s};
+use crate::rig_io::{DriveStop, RigDrivers, sim_line_name};
 use crate::sim::{ClockMode, SimHandle};
 
 use clock::SessionClock;
@@ -230,6 +230,7 @@ fn open_rig(rig: &RigConfig, source: &RigSource, log_serial: bool) -> Result<Ope
 /// Record `plan` on `rig`. Errors before the session file exists (a plan outside the limits,
 /// a device that cannot be opened) are returned as errors; a fault during the run is
 /// reported in [`RecordOutcome::fault`] with the file closed and readable.
+// Long: the whole run (open, session, engine, safe stop, summary) in the order it happens.
 // The simulator handle is moved in: the recording owns the rig it drives.
 #[allow(clippy::too_many_lines, clippy::needless_pass_by_value)]
 pub fn record(
@@ -376,7 +377,7 @@ pub fn record(
         p.finish();
     }
     let fault = run.err().map(|err| err.to_string());
-    let ended = safety::shut_down(&mut e, &o.drivers, fault.as_deref());
+    let ended = engine::shut_down(&mut e, &o.drivers, fault.as_deref());
     let stop_errors = ended.errors;
     let session_s = e.now().unwrap_or(t0).saturating_sub(t0) as f64 * 1e-9;
     let mut summary = build_summary(&mut e, rig, opts, session_s);

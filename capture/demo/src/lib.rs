@@ -1,4 +1,8 @@
-//! `imurig-capture demo`: a simulated fleet recorded and reported in one go.
+//! `imurig-demo`: a simulated fleet recorded and reported in one go.
+//!
+//! Its own crate (not part of the recorder): it sits on top of the recorder, the simulator
+//! and the analyzer with its report, so that `imurig-capture` links none of the report's
+//! plotting.
 //!
 //! The built-in simulated rig (`capture/examples/rigs/sim.toml`: four IMUs of three models)
 //! runs the demo plan ([`plan::demo_plan`]: eleven positions, spins at two rates) `runs`
@@ -13,14 +17,14 @@
 //! ```
 //!
 //! **Same sensors in every run.** The rig is built with a fixed truth seed
-//! ([`crate::sim::SimRigConfig::truth_seed`] = `seed`): the IMUs keep their true `S`, `b`,
+//! ([`imurig_capture::sim::SimRigConfig::truth_seed`] = `seed`): the IMUs keep their true `S`, `b`,
 //! mounting errors and clock drifts and the inclinometers their zero offsets across runs,
 //! while each run's own seed (`seed * 1000 + k`) draws new noise and positioning errors,
 //! as repeated runs of one fleet on a real rig would. [`run_demo`] checks that every run's
 //! ground truth holds the same sensors.
 //!
 //! ```no_run
-//! use imurig_capture::demo::{DemoOptions, run_demo};
+//! use imurig_demo::{DemoOptions, run_demo};
 //! let out = run_demo(&DemoOptions::new("out/demo"))?;
 //! println!("{}", out.html.display());
 //! # Ok::<(), imurig_capture::Error>(())
@@ -39,12 +43,12 @@ use imurig_pipeline::replay::{ReplayOptions, replay_sessions};
 use imurig_report::{ReportArgs, ReportSummary, run_report};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-use crate::cli::SIM_RIG_TOML;
-use crate::config::RigConfig;
-use crate::error::{Error, Result};
-use crate::plan::estimate_duration;
-use crate::record::{RecordOptions, RigSource, record};
-use crate::sim::{GroundTruth, SimHandle, SimRigConfig};
+use imurig_capture::cli::SIM_RIG_TOML;
+use imurig_capture::config::RigConfig;
+use imurig_capture::plan::estimate_duration;
+use imurig_capture::record::{RecordOptions, RigSource, record};
+use imurig_capture::sim::{GroundTruth, SimHandle, SimRigConfig};
+use imurig_capture::{Error, Result};
 
 pub use summary::{EntryCompare, GroupCompare};
 
@@ -195,7 +199,7 @@ pub fn run_seed(seed: u64, k: usize) -> u64 {
 /// Records the runs, fits them, writes the report. Errors before anything was recorded
 /// (bad options, an output directory that cannot be made) and analysis failures are errors;
 /// faults of single runs are listed in [`DemoOutcome::faults`].
-// Record, check, fit, report, in that order.
+// Long on purpose: record, check, fit, report, in that order, read top to bottom.
 #[allow(clippy::too_many_lines)]
 pub fn run_demo(opts: &DemoOptions) -> Result<DemoOutcome> {
     if opts.runs == 0 {
@@ -319,6 +323,9 @@ pub fn run_demo(opts: &DemoOptions) -> Result<DemoOutcome> {
         out: opts.out.join("report"),
         spec: None,
         quiet: !show,
+    })
+    .map_err(|e| Error::Report {
+        source: Box::new(e),
     })?;
     for p in &report.problems {
         let line = format!("report: {p}");
