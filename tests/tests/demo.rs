@@ -62,6 +62,8 @@ fn png_size(bytes: &[u8]) -> Option<(u32, u32)> {
     Some((be(16), be(20)))
 }
 
+// Long on purpose: one demo run (the expensive part) is checked end to end in one place:
+// files, plots, shared truth across runs and the pooled fits.
 #[test]
 fn quick_demo_reports_two_runs_of_the_same_fleet_and_recovers_the_truth() {
     let dir = tempfile::tempdir().unwrap();
