@@ -154,6 +154,43 @@ pub fn mat_vec(a: &Mat3, v: &[f64; 3]) -> [f64; 3] {
     ]
 }
 
+/// `a . b`.
+pub fn dot(a: &[f64; 3], b: &[f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// `a x b`.
+pub fn cross(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+/// The nominal chain product: `R_j0(a0) * R_j1(a1) * ...` for joints `(axis, angle_rad)`
+/// given outermost first (the identity for none). [`GimbalChain::world_from_fixture`] and
+/// the recorder's planner both evaluate the chain with this function.
+pub fn chain_product<I: IntoIterator<Item = (Axis, f64)>>(joints: I) -> Mat3 {
+    let mut r = IDENTITY;
+    for (axis, angle) in joints {
+        r = mat_mul(&r, &axis_rotation(axis, angle));
+    }
+    r
+}
+
+/// Two-axis inclinometer angles (degrees) of a device whose up direction is `up` (unit
+/// vector) in its own frame: `X = asin(up_y)` (roll), `Y = asin(-up_x)` (pitch), so a
+/// right-handed tilt about the device x axis reads +X. `None` for an axis the device cannot
+/// read: beyond `range_deg`, or upside down (`up_z <= 0`).
+pub fn inclinometer_angles_deg(up: &[f64; 3], range_deg: f64) -> [Option<f64>; 2] {
+    let read = |s: f64| {
+        let a = s.clamp(-1.0, 1.0).asin().to_degrees();
+        (up[2] > 0.0 && a.abs() <= range_deg).then_some(a)
+    };
+    [read(up[1]), read(-up[0])]
+}
+
 /// The 9 row-major numbers of a metadata `mounting` as a matrix.
 pub fn mat_from_row_major(m: &[f64; 9]) -> Mat3 {
     [[m[0], m[1], m[2]], [m[3], m[4], m[5]], [m[6], m[7], m[8]]]
@@ -253,11 +290,9 @@ impl GimbalChain {
     /// angle; names outside the chain are an error (nothing is guessed).
     pub fn world_from_fixture(&self, angles: &[(&str, f64)]) -> Result<Mat3, RigError> {
         let a = self.angles_in_order(angles)?;
-        let mut r = IDENTITY;
-        for ((_, axis), angle) in self.joints.iter().zip(a) {
-            r = mat_mul(&r, &axis_rotation(*axis, angle));
-        }
-        Ok(r)
+        Ok(chain_product(
+            self.joints.iter().map(|(_, axis)| *axis).zip(a),
+        ))
     }
 
     /// The `z` gimbal's rotation axis in the world frame at these angles (the joints outside it

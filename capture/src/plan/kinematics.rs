@@ -11,81 +11,46 @@
 //! the simulator: `(x, y) = (0, -90)` puts fixture +x up, `(0, 90)` puts
 //! -x up, `(0, 180)` puts -z up, `(90, 0)` puts +y up and `(-90, 0)` puts -y up.
 
-/// A 3x3 row-major matrix.
-pub type Mat3 = [[f64; 3]; 3];
+//!
+//! The maths is the nominal chain of [`imurig_schemas::rig`], the same code the analyzer
+//! evaluates its references with; this module only adds the planner's degree-based helpers
+//! and the inverse (angles for a wanted up axis).
 
-/// Right-handed rotation by `angle_rad` about coordinate axis `axis` (0 = x, 1 = y, 2 = z).
-pub fn rot(axis: usize, angle_rad: f64) -> Mat3 {
-    let (s, c) = angle_rad.sin_cos();
-    match axis {
-        0 => [[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]],
-        1 => [[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]],
-        _ => [[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]],
-    }
-}
+use imurig_schemas::rig::{
+    self, Axis, Mat3, axis_rotation, chain_product, cross, dot, mat_vec, transpose,
+};
 
-/// Matrix product.
-pub fn mul(a: &Mat3, b: &Mat3) -> Mat3 {
-    let mut m = [[0.0; 3]; 3];
-    for i in 0..3 {
-        for j in 0..3 {
-            m[i][j] = (0..3).map(|k| a[i][k] * b[k][j]).sum();
-        }
-    }
-    m
-}
-
-/// Matrix times vector.
-pub fn apply(a: &Mat3, v: [f64; 3]) -> [f64; 3] {
-    [0, 1, 2].map(|i| (0..3).map(|k| a[i][k] * v[k]).sum())
-}
-
-/// Transpose.
-pub fn transpose(a: &Mat3) -> Mat3 {
-    [0, 1, 2].map(|i| [0, 1, 2].map(|j| a[j][i]))
-}
-
-fn axis_index(name: &str) -> Option<usize> {
+/// The joint of chain entry `name` with its angle in radians, from gimbal angles in degrees
+/// (a name other than `x` or `y` is the Z rate table).
+fn joint(name: &str, x_deg: f64, y_deg: f64, z_deg: f64) -> (Axis, f64) {
     match name {
-        "x" => Some(0),
-        "y" => Some(1),
-        "z" => Some(2),
+        "x" => (Axis::X, x_deg.to_radians()),
+        "y" => (Axis::Y, y_deg.to_radians()),
+        _ => (Axis::Z, z_deg.to_radians()),
+    }
+}
+
+fn axis_of(name: &str) -> Option<Axis> {
+    match name {
+        "x" => Some(Axis::X),
+        "y" => Some(Axis::Y),
+        "z" => Some(Axis::Z),
         _ => None,
     }
 }
 
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-
-/// `world_from_fixture` for gimbal angles (degrees) `x`, `y`, `z` and `chain` (outer first).
+/// `world_from_fixture` for gimbal angles (degrees) `x`, `y`, `z` and `chain` (outer first):
+/// [`imurig_schemas::rig::chain_product`] of the chain's joints.
 pub fn world_from_fixture(chain: &[String], x_deg: f64, y_deg: f64, z_deg: f64) -> Mat3 {
-    let mut m = rot(2, 0.0);
-    for name in chain {
-        let (i, a) = match name.as_str() {
-            "x" => (0, x_deg),
-            "y" => (1, y_deg),
-            _ => (2, z_deg),
-        };
-        m = mul(&m, &rot(i, a.to_radians()));
-    }
-    m
+    chain_product(chain.iter().map(|n| joint(n, x_deg, y_deg, z_deg)))
 }
 
 /// The fixture-frame unit vector that points up at gimbal angles `(x, y)` (Z at 0):
 /// what an identity-mounted accelerometer reads, divided by g.
 pub fn up_in_fixture(chain: &[String], x_deg: f64, y_deg: f64) -> [f64; 3] {
-    apply(
+    mat_vec(
         &transpose(&world_from_fixture(chain, x_deg, y_deg, 0.0)),
-        [0.0, 0.0, 1.0],
+        &[0.0, 0.0, 1.0],
     )
 }
 
@@ -109,7 +74,7 @@ pub fn angles_for_up(
     x_limits: (f64, f64),
     y_limits: (f64, f64),
 ) -> Option<(f64, f64)> {
-    let n = dot(up, up).sqrt();
+    let n = dot(&up, &up).sqrt();
     if !(n.is_finite() && n > 0.0) {
         return None;
     }
@@ -124,19 +89,17 @@ pub fn angles_for_up(
     let [outer, inner] = tilts.as_slice() else {
         return None;
     };
-    let (ia, ib) = (axis_index(outer)?, axis_index(inner)?);
-    let mut a = [0.0; 3];
-    a[ia] = 1.0;
-    let mut b = [0.0; 3];
-    b[ib] = 1.0;
+    let (ia, ib) = (axis_of(outer)?, axis_of(inner)?);
+    let a = ia.unit();
+    let b = ib.unit();
     let z = [0.0, 0.0, 1.0];
     // Need R_a(alpha) R_b(beta) u = z. Rotation about b keeps b.u, so b . R_a(-alpha) z = b.u:
     // A cos(alpha) + B sin(alpha) = k.
-    let ab = dot(a, b);
-    let az = dot(a, z);
-    let coef_a = dot(b, z) - ab * az;
-    let coef_b = -dot(b, cross(a, z));
-    let k = dot(b, u) - ab * az;
+    let ab = dot(&a, &b);
+    let az = dot(&a, &z);
+    let coef_a = dot(&b, &z) - ab * az;
+    let coef_b = -dot(&b, &cross(&a, &z));
+    let k = dot(&b, &u) - ab * az;
     let r = coef_a.hypot(coef_b);
     let mut candidates = Vec::new();
     if r < 1e-12 {
@@ -156,13 +119,13 @@ pub fn angles_for_up(
     let mut best: Option<(f64, f64, f64)> = None;
     for alpha in candidates {
         // v = R_a(-alpha) z, then beta rotates u onto v about b.
-        let v = apply(&rot(ia, -alpha), z);
-        let u_perp = [0, 1, 2].map(|i| u[i] - b[i] * dot(b, u));
-        let v_perp = [0, 1, 2].map(|i| v[i] - b[i] * dot(b, v));
-        let beta = if dot(u_perp, u_perp) < 1e-18 {
+        let v = mat_vec(&axis_rotation(ia, -alpha), &z);
+        let u_perp = [0, 1, 2].map(|i| u[i] - b[i] * dot(&b, &u));
+        let v_perp = [0, 1, 2].map(|i| v[i] - b[i] * dot(&b, &v));
+        let beta = if dot(&u_perp, &u_perp) < 1e-18 {
             0.0
         } else {
-            dot(b, cross(u_perp, v_perp)).atan2(dot(u_perp, v_perp))
+            dot(&b, &cross(&u_perp, &v_perp)).atan2(dot(&u_perp, &v_perp))
         };
         let (ad, bd) = (wrap_deg(alpha.to_degrees()), wrap_deg(beta.to_degrees()));
         // Each angle may also be expressed +/- 360 to fit asymmetric limits (Y to 180).
@@ -189,15 +152,10 @@ fn clean(v: f64) -> f64 {
 }
 
 /// Two-axis inclinometer angles (degrees) of a device whose up direction is `up` in its own
-/// frame: `X = asin(up_y)` (roll), `Y = asin(-up_x)` (pitch), the simulator's convention
-/// (a right-handed tilt about the device x axis reads +X). `None` for an axis the device
-/// cannot read: beyond `range_deg`, or upside down.
+/// frame: [`imurig_schemas::rig::inclinometer_angles_deg`], the convention the simulator's
+/// inclinometers read by too.
 pub fn inclinometer_angles_deg(up: [f64; 3], range_deg: f64) -> [Option<f64>; 2] {
-    let read = |s: f64| {
-        let a = s.clamp(-1.0, 1.0).asin().to_degrees();
-        (up[2] > 0.0 && a.abs() <= range_deg).then_some(a)
-    };
-    [read(up[1]), read(-up[0])]
+    rig::inclinometer_angles_deg(&up, range_deg)
 }
 
 /// What inclinometer `name` of `rig` should read at gimbal angles `(x_deg, y_deg)` (Z at 0,
@@ -212,24 +170,69 @@ pub fn expected_inclinometer_deg(
 ) -> Option<[Option<f64>; 2]> {
     use crate::config::mounting::signed_axis;
     let inc = rig.inclinometers.get(name)?;
-    let mut world_from_body = rot(2, 0.0);
-    if inc.mounted_on != "base" {
-        for axis in &rig.chain.order {
-            let (i, a) = match axis.as_str() {
-                "x" => (0, x_deg),
-                "y" => (1, y_deg),
-                _ => (2, 0.0),
-            };
-            world_from_body = mul(&world_from_body, &rot(i, a.to_radians()));
-            if *axis == inc.mounted_on {
-                break;
+    // The joints from the base out to the one the inclinometer sits on.
+    let carried = if inc.mounted_on == "base" {
+        0
+    } else {
+        rig.chain
+            .order
+            .iter()
+            .position(|axis| *axis == inc.mounted_on)
+            .map_or(rig.chain.order.len(), |i| i + 1)
+    };
+    let world_from_body = chain_product(
+        rig.chain.order[..carried]
+            .iter()
+            .map(|n| joint(n, x_deg, y_deg, 0.0)),
+    );
+    let up_body = mat_vec(&transpose(&world_from_body), &[0.0, 0.0, 1.0]);
+    let dx = signed_axis(&inc.x_axis).ok()?;
+    let dy = signed_axis(&inc.y_axis).ok()?;
+    let dz = cross(&dx, &dy);
+    let up_device = [dot(&dx, &up_body), dot(&dy, &up_body), dot(&dz, &up_body)];
+    Some(inclinometer_angles_deg(up_device, inc.range_deg))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use imurig_schemas::rig::GimbalChain;
+
+    /// The planner and the analyzer (which evaluates its references with
+    /// `GimbalChain::world_from_fixture`) give the same nominal orientation, bit for bit.
+    #[test]
+    fn planner_and_analyzer_share_the_nominal_orientation() {
+        let chains: [[&str; 3]; 3] = [["z", "x", "y"], ["x", "y", "z"], ["y", "z", "x"]];
+        let angles = [
+            (0.0, 0.0, 0.0),
+            (90.0, 0.0, 0.0),
+            (0.0, -90.0, 0.0),
+            (37.5, 180.0, -12.25),
+            (-135.0, 45.0, 270.0),
+        ];
+        for names in chains {
+            let chain: Vec<String> = names.iter().map(|n| (*n).to_owned()).collect();
+            let analyzer = GimbalChain::from_names(&names).unwrap();
+            for (x, y, z) in angles {
+                let planned = world_from_fixture(&chain, x, y, z);
+                let nominal = analyzer
+                    .world_from_fixture(&[
+                        ("x", f64::to_radians(x)),
+                        ("y", f64::to_radians(y)),
+                        ("z", f64::to_radians(z)),
+                    ])
+                    .unwrap();
+                assert_eq!(planned, nominal, "chain {names:?} at ({x}, {y}, {z})");
             }
         }
     }
-    let up_body = apply(&transpose(&world_from_body), [0.0, 0.0, 1.0]);
-    let dx = signed_axis(&inc.x_axis).ok()?;
-    let dy = signed_axis(&inc.y_axis).ok()?;
-    let dz = cross(dx, dy);
-    let up_device = [dot(dx, up_body), dot(dy, up_body), dot(dz, up_body)];
-    Some(inclinometer_angles_deg(up_device, inc.range_deg))
+
+    #[test]
+    fn up_in_fixture_matches_the_module_doc() {
+        let chain: Vec<String> = ["z", "x", "y"].iter().map(|n| (*n).to_owned()).collect();
+        let close = |a: [f64; 3], b: [f64; 3]| a.iter().zip(b).all(|(p, q)| (p - q).abs() < 1e-12);
+        assert!(close(up_in_fixture(&chain, 0.0, -90.0), [1.0, 0.0, 0.0]));
+        assert!(close(up_in_fixture(&chain, 90.0, 0.0), [0.0, 1.0, 0.0]));
+        assert!(close(up_in_fixture(&chain, 0.0, 180.0), [0.0, 0.0, -1.0]));
+    }
 }

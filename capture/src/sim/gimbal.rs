@@ -6,8 +6,8 @@ use nalgebra::{Rotation3, Unit, Vector3};
 
 use super::rig_config::SimRigConfig;
 
-/// Earth rotation rate, rad/s.
-pub const EARTH_RATE_RADPS: f64 = 7.292_115e-5;
+/// Earth rotation rate, rad/s (the one constant of [`imurig_schemas::rig`]).
+pub use imurig_schemas::rig::EARTH_RATE_RADPS;
 
 /// Joint angles (rad) and rates (rad/s) of the chain, output side.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -178,13 +178,10 @@ pub fn rotation_from_rpy_deg(rpy: [f64; 3]) -> Rotation3<f64> {
 
 /// Two-axis inclinometer angles (deg) of a frame whose up direction is `up` in its own
 /// coordinates: `X = asin(up_y)` (roll), `Y = asin(-up_x)` (pitch). None for an axis that the
-/// device cannot read (beyond `range_deg`, or upside down).
+/// device cannot read (beyond `range_deg`, or upside down). The nominal reading model of
+/// [`imurig_schemas::rig::inclinometer_angles_deg`], which the planner predicts with too.
 pub fn inclinometer_angles_deg(up: &Vector3<f64>, range_deg: f64) -> [Option<f64>; 2] {
-    let read = |s: f64| {
-        let a = s.clamp(-1.0, 1.0).asin().to_degrees();
-        (up.z > 0.0 && a.abs() <= range_deg).then_some(a)
-    };
-    [read(up.y), read(-up.x)]
+    imurig_schemas::rig::inclinometer_angles_deg(&[up.x, up.y, up.z], range_deg)
 }
 
 #[cfg(test)]
