@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 
 use clap::Parser;
 use imurig_analyze::import::columns::parse_column_list;
-use imurig_analyze::import::units::{DEG_TO_RAD, G0, GyroUnit, TimeUnit};
+use imurig_analyze::import::units::{DEG_TO_RAD, GyroUnit, STANDARD_GRAVITY_MPS2, TimeUnit};
 use imurig_analyze::import::{
     Delimiter, HeaderMode, ImportArgs, ImportError, ImportOptions, import_file, run_import,
 };
@@ -443,7 +443,13 @@ fn mag_temp_and_label_windows() {
             imu0 = Some((s.accel_mps2, s.gyro_radps));
         }
     }
-    assert_eq!(imu0, Some(([0.0, 0.0, G0], [0.0, 0.0, 90.0 * DEG_TO_RAD])));
+    assert_eq!(
+        imu0,
+        Some((
+            [0.0, 0.0, STANDARD_GRAVITY_MPS2],
+            [0.0, 0.0, 90.0 * DEG_TO_RAD]
+        ))
+    );
     assert_eq!(mags.len(), 9);
     // microtesla to tesla: v * 1e-6, exactly.
     assert_eq!(

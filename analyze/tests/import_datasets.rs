@@ -6,7 +6,7 @@
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
-use imurig_analyze::import::units::{AccelUnit, DEG_TO_RAD, G0, GyroUnit};
+use imurig_analyze::import::units::{AccelUnit, DEG_TO_RAD, GyroUnit, STANDARD_GRAVITY_MPS2};
 use imurig_analyze::import::{
     Column, Delimiter, IMPORT_RECORD, IMPORT_SUMMARY_RECORD, ImportOptions, import_file,
     import_keys,
@@ -201,7 +201,11 @@ fn annotated_session_labels_become_windows() {
         let m = &got.imu[k];
         assert_eq!(
             m.accel,
-            [f(2) / 2048.0 * G0, f(3) / 2048.0 * G0, f(4) / 2048.0 * G0]
+            [
+                f(2) / 2048.0 * STANDARD_GRAVITY_MPS2,
+                f(3) / 2048.0 * STANDARD_GRAVITY_MPS2,
+                f(4) / 2048.0 * STANDARD_GRAVITY_MPS2
+            ]
         );
         let g = |i: usize| f(i) / 16.384 * DEG_TO_RAD;
         assert_eq!(m.gyro, [g(5), g(6), g(7)]);
@@ -289,7 +293,7 @@ fn xsens_whitespace_ascii_without_header() {
     let last = fields(lines[lines.len() - 1]);
     let got = read(&out, "xsens");
     assert_eq!(got.imu.len(), 51175);
-    let conv = |v: f64| v / 4060.0 * G0;
+    let conv = |v: f64| v / 4060.0 * STANDARD_GRAVITY_MPS2;
     let m0 = &got.imu[0];
     assert_eq!(m0.accel, [conv(first[1]), conv(first[2]), conv(first[3])]);
     assert_eq!(m0.stamp_ns, (first[0] * 1e9).round() as i64);

@@ -10,7 +10,7 @@ use std::path::PathBuf;
 
 use imurig_analyze::Method;
 use imurig_analyze::import::columns::parse_column_list;
-use imurig_analyze::import::units::{AccelUnit, G0};
+use imurig_analyze::import::units::{AccelUnit, STANDARD_GRAVITY_MPS2};
 use imurig_analyze::import::{ImportOptions, import_file};
 use imurig_analyze::pipeline::{FitOptions, InstrumentKey, fit_sessions};
 
@@ -55,7 +55,7 @@ fn imported_xsens_log_refits_to_the_published_accelerometer_result() {
     // counts per m/s^2 = S_ii * (LSB per g) / g0.
     let s = cal.s_matrix();
     for (i, want) in [414.422, 412.031, 414.620].into_iter().enumerate() {
-        let got = s[(i, i)] * lsb_per_g / G0;
+        let got = s[(i, i)] * lsb_per_g / STANDARD_GRAVITY_MPS2;
         assert!((got / want - 1.0).abs() < 5e-4, "axis {i}: {got} vs {want}");
     }
 }

@@ -8,8 +8,8 @@ use std::time::Duration;
 
 use imurig_capture::Error;
 use imurig_capture::drivers::imu::{
-    AccelUnit, G0_MPS2, GyroUnit, ImuSource, Irf1Decoder, Irf1Event, Irf1Frame, Irf1Imu, MagUnit,
-    TextFormat, TextImu, TimeUnit,
+    AccelUnit, GyroUnit, ImuSource, Irf1Decoder, Irf1Event, Irf1Frame, Irf1Imu, MagUnit,
+    STANDARD_GRAVITY_MPS2, TextFormat, TextImu, TimeUnit,
 };
 use imurig_capture::protocol::irf1::{FRAME_LEN, crc16_ccitt_false};
 
@@ -50,7 +50,7 @@ fn frame_layout_is_the_documented_one() {
 fn nominal_conversion_to_si() {
     let r = frame(0).to_reading();
     // 16384 counts at 2 g, 16 bits: 16384 / (32768 / 2) = 1 g.
-    assert!((r.accel_mps2[2] - G0_MPS2).abs() < 1e-12);
+    assert!((r.accel_mps2[2] - STANDARD_GRAVITY_MPS2).abs() < 1e-12);
     // 131 counts at 250 dps: 131 / 131.072 deg/s.
     assert!((r.gyro_radps[0] - 131.0 / (32768.0 / 250.0) * PI / 180.0).abs() < 1e-15);
     assert_eq!(r.device_time_ns, Some(1_000_000_000));
@@ -203,7 +203,7 @@ fn csv_column_map_and_units() {
     let r = f.parse_line("1500.5,0,0,1,90,0,-180,xx,23.5", 7).unwrap();
     assert_eq!(r.device_time_ns, Some(1_500_500_000));
     assert_eq!(r.sequence, 7);
-    assert!((r.accel_mps2[2] - G0_MPS2).abs() < 1e-12);
+    assert!((r.accel_mps2[2] - STANDARD_GRAVITY_MPS2).abs() < 1e-12);
     assert!((r.gyro_radps[0] - PI / 2.0).abs() < 1e-12);
     assert!((r.gyro_radps[2] + PI).abs() < 1e-12);
     assert_eq!(r.temperature_c, Some(23.5));
@@ -225,7 +225,7 @@ fn csv_column_map_and_units() {
     let r = f.parse_line("42 10 -16384 0 0 131 0 0 0.5 0 0", 0).unwrap();
     assert_eq!(r.sequence, 42);
     assert_eq!(r.device_time_ns, Some(10_000));
-    assert!((r.accel_mps2[0] + G0_MPS2).abs() < 1e-12);
+    assert!((r.accel_mps2[0] + STANDARD_GRAVITY_MPS2).abs() < 1e-12);
     assert!((r.gyro_radps[0] - PI / 180.0).abs() < 1e-15);
     assert!((r.mag_t.unwrap()[0] - 0.5e-4).abs() < 1e-15);
 }

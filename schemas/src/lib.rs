@@ -64,6 +64,7 @@ pub mod reader;
 pub mod rig;
 pub mod schema_text;
 pub mod topics;
+pub mod units;
 mod version;
 pub mod writer;
 

@@ -80,7 +80,7 @@ pub struct FerrarisOptions {
 impl Default for FerrarisOptions {
     fn default() -> Self {
         Self {
-            gravity_mps2: 9.80665,
+            gravity_mps2: imurig_schemas::units::STANDARD_GRAVITY_MPS2,
             turns: [1.0; 3],
         }
     }

@@ -262,7 +262,7 @@ mod tests {
         let r = StringRecord::from(vec!["10", "0", "0", "1", "180", "0", "0"]);
         let p = c.convert(&r, 0).unwrap();
         assert_eq!(p.stamp_ns, 10_000_000);
-        assert_eq!(p.accel_mps2[2], crate::import::units::G0);
+        assert_eq!(p.accel_mps2[2], crate::import::units::STANDARD_GRAVITY_MPS2);
         assert_eq!(p.gyro_radps[0], std::f64::consts::PI);
         let back = StringRecord::from(vec!["9", "0", "0", "1", "0", "0", "0"]);
         let e = c.convert(&back, 1).unwrap_err();

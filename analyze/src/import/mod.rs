@@ -744,9 +744,9 @@ fn start(
     let gravity = opts.gravity_mps2.unwrap_or_else(|| {
         notes.push(format!(
             "--gravity not given: the site record says standard gravity {} m/s^2",
-            units::G0
+            units::STANDARD_GRAVITY_MPS2
         ));
-        units::G0
+        units::STANDARD_GRAVITY_MPS2
     });
     let site = SiteRecord {
         gravity_mps2: gravity,

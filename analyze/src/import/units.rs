@@ -6,16 +6,16 @@
 //! | option | file value `v` | written (SI) |
 //! |---|---|---|
 //! | `--accel-unit mps2` | m/s^2 | `v` |
-//! | `--accel-unit g` | g | `v * G0` |
-//! | `--accel-unit counts:L` | counts, `L` LSB per g | `v / L * G0` |
+//! | `--accel-unit g` | g | `v * STANDARD_GRAVITY_MPS2` |
+//! | `--accel-unit counts:L` | counts, `L` LSB per g | `v / L * STANDARD_GRAVITY_MPS2` |
 //! | `--gyro-unit radps` | rad/s | `v` |
 //! | `--gyro-unit dps` | deg/s | `v * DEG_TO_RAD` |
 //! | `--gyro-unit counts:L` | counts, `L` LSB per deg/s | `v / L * DEG_TO_RAD` |
 //! | `--mag-unit ut` (default) | microtesla | `v * 1e-6` (also `t`, `nt`, `gauss`, `mgauss`) |
 //! | `--time-unit s` (default) | seconds | nanoseconds |
 //!
-//! `G0` is standard gravity (9.80665 m/s^2, the definition of the unit g), never local
-//! gravity; `DEG_TO_RAD` is `PI / 180`.
+//! `STANDARD_GRAVITY_MPS2` is standard gravity (9.80665 m/s^2, the definition of the unit
+//! g), never local gravity; `DEG_TO_RAD` is `PI / 180` (both from `imurig_schemas::units`).
 //!
 //! For `counts:` units the session holds the *nominal* conversion only (counts over the nominal
 //! sensitivity, in SI), like the recorder's sessions. The fitted scale matrix `S` then absorbs
@@ -27,10 +27,7 @@ use std::fmt;
 
 use super::error::ImportError;
 
-/// Standard gravity, m/s^2: the value of one g.
-pub const G0: f64 = 9.806_65;
-/// Degrees to radians.
-pub const DEG_TO_RAD: f64 = std::f64::consts::PI / 180.0;
+pub use imurig_schemas::units::{DEG_TO_RAD, STANDARD_GRAVITY_MPS2};
 
 /// Unit of the accelerometer columns.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -51,8 +48,8 @@ impl AccelUnit {
     pub fn to_mps2(self, v: f64) -> f64 {
         match self {
             Self::Mps2 => v,
-            Self::G => v * G0,
-            Self::Counts { lsb_per_g } => v / lsb_per_g * G0,
+            Self::G => v * STANDARD_GRAVITY_MPS2,
+            Self::Counts { lsb_per_g } => v / lsb_per_g * STANDARD_GRAVITY_MPS2,
         }
     }
 
@@ -311,8 +308,11 @@ mod tests {
     #[test]
     fn conversions_are_the_documented_formulas() {
         let a: AccelUnit = "counts:2048".parse().unwrap();
-        assert_eq!(a.to_mps2(-2052.0), -2052.0 / 2048.0 * G0);
-        assert_eq!("g".parse::<AccelUnit>().unwrap().to_mps2(1.0), G0);
+        assert_eq!(a.to_mps2(-2052.0), -2052.0 / 2048.0 * STANDARD_GRAVITY_MPS2);
+        assert_eq!(
+            "g".parse::<AccelUnit>().unwrap().to_mps2(1.0),
+            STANDARD_GRAVITY_MPS2
+        );
         let g: GyroUnit = "dps".parse().unwrap();
         assert_eq!(g.to_radps(180.0), std::f64::consts::PI);
         assert!("counts:0".parse::<GyroUnit>().is_err());

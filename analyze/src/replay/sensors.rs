@@ -6,7 +6,7 @@ use imurig_schemas::ImuRecord;
 use crate::sample::Sample;
 
 /// Standard gravity used to turn a range in g into m/s^2 (the nominal device conversion).
-pub const STANDARD_GRAVITY_MPS2: f64 = 9.806_65;
+pub use imurig_schemas::units::STANDARD_GRAVITY_MPS2;
 
 /// Range label of an accelerometer range, e.g. `"2g"`; `"unknown"` for 0.
 pub fn accel_range_label(g: u16) -> String {

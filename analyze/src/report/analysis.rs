@@ -23,8 +23,7 @@ use crate::fit::{Calibration, CalibrationMeta, Instrument};
 use crate::report::input::{ReportInput, SessionWindows, WindowRecord};
 use crate::segment::{WindowFlags, WindowKind};
 
-/// Standard gravity, for mg.
-pub const G0_MPS2: f64 = 9.80665;
+use imurig_schemas::units::STANDARD_GRAVITY_MPS2;
 
 /// Sensor, instrument and range.
 #[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord, Hash)]
@@ -104,7 +103,7 @@ pub fn display_unit(i: Instrument) -> &'static str {
 /// SI (m/s^2 or rad/s) to the display unit (mg or deg/s).
 pub fn to_display(i: Instrument, v: f64) -> f64 {
     match i {
-        Instrument::Accelerometer => v / G0_MPS2 * 1000.0,
+        Instrument::Accelerometer => v / STANDARD_GRAVITY_MPS2 * 1000.0,
         Instrument::Gyroscope => v.to_degrees(),
     }
 }

@@ -35,8 +35,7 @@ pub const TARGET_POINTS: usize = 2000;
 /// their ramps): the panel shows where Z stands.
 pub const FAST_JOINT_DPS: f64 = 5.0;
 
-/// Standard gravity for the norm in g, m/s^2.
-const G0: f64 = 9.80665;
+use imurig_schemas::units::STANDARD_GRAVITY_MPS2;
 
 /// Initial bin width, ns.
 const INITIAL_BIN_NS: u64 = 10_000_000;
@@ -196,7 +195,7 @@ impl TimelineCollector {
     pub fn imu(&mut self, log_time_ns: u64, accel_mps2: [f64; 3], gyro_radps: [f64; 3]) {
         let k = self.bin(log_time_ns as i64);
         let norm = |v: [f64; 3]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
-        self.accel.push(k, norm(accel_mps2) / G0);
+        self.accel.push(k, norm(accel_mps2) / STANDARD_GRAVITY_MPS2);
         self.gyro.push(k, norm(gyro_radps).to_degrees());
     }
 
@@ -356,7 +355,11 @@ mod tests {
         // 600 s at 100 Hz: accel norm 1 g then 2 g; joints at 50 Hz; x steps at 300 s.
         for k in 0..60_000u64 {
             let t = k * 10_000_000;
-            let a = if k < 30_000 { G0 } else { 2.0 * G0 };
+            let a = if k < 30_000 {
+                STANDARD_GRAVITY_MPS2
+            } else {
+                2.0 * STANDARD_GRAVITY_MPS2
+            };
             c.imu(t, [0.0, 0.0, a], [0.0, 0.0, 0.1]);
             if k % 2 == 0 {
                 let ts = t as f64 * 1e-9;

@@ -135,7 +135,7 @@ pub fn compare(
 /// Display scale and unit of `b`: mg for the accelerometer, deg/s for the gyroscope.
 fn b_display(i: Instrument) -> (f64, &'static str) {
     match i {
-        Instrument::Accelerometer => (1e3 / crate::protocol::irf1::G0, "mg"),
+        Instrument::Accelerometer => (1e3 / crate::protocol::irf1::STANDARD_GRAVITY_MPS2, "mg"),
         Instrument::Gyroscope => (180.0 / std::f64::consts::PI, "deg/s"),
     }
 }

@@ -68,7 +68,7 @@ impl Irf1Frame {
 
     /// Accelerometer in m/s^2 by the nominal conversion (g0 = 9.80665).
     pub fn accel_mps2(&self) -> [f64; 3] {
-        let k = G0 / self.accel_lsb_per_g();
+        let k = STANDARD_GRAVITY_MPS2 / self.accel_lsb_per_g();
         self.accel.map(|c| f64::from(c) * k)
     }
 
@@ -93,7 +93,7 @@ impl Irf1Frame {
 pub type ImuFrame = Irf1Frame;
 
 /// Standard gravity used by the nominal device conversion, m/s^2.
-pub const G0: f64 = 9.80665;
+pub use imurig_schemas::units::STANDARD_GRAVITY_MPS2;
 
 /// Counts per unit of full scale: `2^(bits-1) / range`.
 pub fn lsb_per_unit(adc_bits: u8, range: f64) -> f64 {
@@ -413,7 +413,7 @@ mod tests {
         assert_eq!(&b[0..4], &[0xA5, 0x5A, 1, 40]);
         assert_eq!(b[40], 16);
         assert_eq!(decode_frame(&b), Ok(f));
-        assert!((f.accel_mps2()[2] - G0).abs() < 1e-9);
+        assert!((f.accel_mps2()[2] - STANDARD_GRAVITY_MPS2).abs() < 1e-9);
     }
 
     #[test]

@@ -83,7 +83,7 @@ impl CsvWriter {
             "ns" => 1e3,
             u => return Err(format!("time_unit `{u}`")),
         };
-        let g0 = crate::protocol::irf1::G0;
+        let g0 = crate::protocol::irf1::STANDARD_GRAVITY_MPS2;
         let accel_per_mps2 = match cfg.accel_unit.as_str() {
             "mps2" => 1.0,
             "g" => 1.0 / g0,

@@ -12,7 +12,9 @@ use super::gimbal::rotation_from_rpy_deg;
 use super::presets::ImuSpec;
 use super::rig_config::SimImuConfig;
 use super::truth::{ImuTruth, RangeTruth};
-use crate::protocol::irf1::{FLAG_ACCEL_SAT, FLAG_GYRO_SAT, FLAG_MAG, G0, ImuFrame, lsb_per_unit};
+use crate::protocol::irf1::{
+    FLAG_ACCEL_SAT, FLAG_GYRO_SAT, FLAG_MAG, ImuFrame, STANDARD_GRAVITY_MPS2, lsb_per_unit,
+};
 
 const DEG: f64 = std::f64::consts::PI / 180.0;
 /// Correlation time of the bias-instability process, s.
@@ -160,9 +162,16 @@ impl ImuModel {
         let r = truth_rng;
         let base_a = draw_s(r, 0.03);
         let base_g = draw_s(r, 0.03);
-        let ba = uniform3(r) * 0.025 * G0;
+        let ba = uniform3(r) * 0.025 * STANDARD_GRAVITY_MPS2;
         let bg = uniform3(r) * 0.25 * DEG;
-        let accel = range_params(r, &spec.accel_ranges_g, &base_a, &ba, spec.adc_bits, G0);
+        let accel = range_params(
+            r,
+            &spec.accel_ranges_g,
+            &base_a,
+            &ba,
+            spec.adc_bits,
+            STANDARD_GRAVITY_MPS2,
+        );
         let gyro = range_params(r, &spec.gyro_ranges_dps, &base_g, &bg, spec.adc_bits, DEG);
         let drift_ppm = cfg
             .clock_drift_ppm
@@ -316,7 +325,7 @@ impl ImuModel {
         let (a_range, a_cps) = (self.accel_params().range, self.accel_params().counts_per_si);
         let (g_range, g_cps) = (self.gyro_params().range, self.gyro_params().counts_per_si);
         if self.force_saturation {
-            ra = Vector3::repeat(2.0 * f64::from(a_range) * G0);
+            ra = Vector3::repeat(2.0 * f64::from(a_range) * STANDARD_GRAVITY_MPS2);
             rg = Vector3::repeat(2.0 * f64::from(g_range) * DEG);
         }
         let bits = self.spec.adc_bits;

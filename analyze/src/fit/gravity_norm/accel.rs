@@ -22,7 +22,7 @@ pub struct GravityNormOptions {
 impl Default for GravityNormOptions {
     fn default() -> Self {
         Self {
-            gravity_mps2: 9.80665,
+            gravity_mps2: imurig_schemas::units::STANDARD_GRAVITY_MPS2,
             max_iterations: 200,
             max_condition: 1e8,
         }

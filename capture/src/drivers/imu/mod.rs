@@ -28,7 +28,7 @@ pub use text_device::TextImu;
 use crate::error::Result;
 
 /// Standard gravity used by the nominal conversion (not local g).
-pub const G0_MPS2: f64 = 9.80665;
+pub use imurig_schemas::units::STANDARD_GRAVITY_MPS2;
 
 /// One IMU sample in SI units (nominal device conversion).
 #[derive(Debug, Clone, PartialEq)]

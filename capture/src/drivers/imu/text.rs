@@ -8,7 +8,7 @@
 
 use std::f64::consts::PI;
 
-use super::{G0_MPS2, ImuReading};
+use super::{ImuReading, STANDARD_GRAVITY_MPS2};
 
 /// One field of a text line.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -108,8 +108,8 @@ impl AccelUnit {
     fn to_mps2(self, v: f64) -> f64 {
         match self {
             Self::Mps2 => v,
-            Self::G => v * G0_MPS2,
-            Self::Counts(lsb) => v / lsb * G0_MPS2,
+            Self::G => v * STANDARD_GRAVITY_MPS2,
+            Self::Counts(lsb) => v / lsb * STANDARD_GRAVITY_MPS2,
         }
     }
 }
@@ -308,7 +308,7 @@ impl TextFormat {
             r.mag_t = Some(mag);
         }
         let near = |x: f64, full: f64| full > 0.0 && x.abs() >= 0.999 * full;
-        let a_full = f64::from(self.accel_range_g) * G0_MPS2;
+        let a_full = f64::from(self.accel_range_g) * STANDARD_GRAVITY_MPS2;
         let g_full = f64::from(self.gyro_range_dps) * PI / 180.0;
         r.accel_saturated = r.accel_mps2.iter().any(|&a| near(a, a_full));
         r.gyro_saturated = r.gyro_radps.iter().any(|&w| near(w, g_full));
