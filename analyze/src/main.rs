@@ -30,7 +30,7 @@ fn main() -> ExitCode {
         Ok(c) => c,
         Err(e) => {
             eprintln!("error: {e:#}");
-            ExitCode::from(1)
+            ExitCode::from(imurig_schemas::exit::FAILURE)
         }
     }
 }

@@ -21,7 +21,7 @@ fn main() -> ExitCode {
         Ok(code) => code,
         Err(e) => {
             eprintln!("imurig-capture: {e:#}");
-            ExitCode::from(1)
+            ExitCode::from(imurig_schemas::exit::FAILURE)
         }
     }
 }

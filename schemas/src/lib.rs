@@ -58,6 +58,7 @@
 pub mod attachments;
 pub mod cdr;
 mod error;
+pub mod exit;
 pub mod messages;
 pub mod metadata;
 pub mod reader;

@@ -6,7 +6,9 @@ use std::path::PathBuf;
 use clap::Args;
 use rayon::prelude::*;
 
-use crate::cli::{EXIT_INCOMPLETE, EXIT_OK, MethodArg, WindowArgs, check_inputs};
+use imurig_schemas::exit;
+
+use crate::cli::{MethodArg, WindowArgs, check_inputs};
 use crate::error::Result;
 use crate::output::{fit_table, write_outputs};
 use crate::pipeline::{FitOptions, GeometryOverride, check_sessions_once, fit_replays};
@@ -139,8 +141,8 @@ pub fn run_fit(a: &FitArgs) -> Result<u8> {
         tracing::warn!("{p}");
     }
     Ok(if problems.is_empty() {
-        EXIT_OK
+        exit::OK
     } else {
-        EXIT_INCOMPLETE
+        exit::DATA_LOST
     })
 }

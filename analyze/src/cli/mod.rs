@@ -1,7 +1,7 @@
 //! The `imurig-analyze` command line (clap derive): `fit` and `segments`, their arguments, and
 //! [`run`], which `main.rs` calls. Results go to stdout and files, diagnostics to stderr
-//! (tracing). Exit codes (DESIGN.md): 0 ok, 1 failure, 2 bad usage or bad input, 3 completed
-//! but some data was lost or skipped.
+//! (tracing). Exit codes are [`imurig_schemas::exit`] (table in `docs/CONTRACTS.md`): 0 ok,
+//! 1 failure, 2 bad usage or bad input, 3 completed but some data was lost or skipped.
 
 pub mod fit;
 pub mod segments;
@@ -14,14 +14,7 @@ use crate::error::{Error, Result};
 use crate::fit::Method;
 use crate::replay::{ReplayOptions, SegmentSource};
 
-/// Exit code: success.
-pub const EXIT_OK: u8 = 0;
-/// Exit code: failure.
-pub const EXIT_FAILURE: u8 = 1;
-/// Exit code: bad usage or bad input.
-pub const EXIT_BAD_INPUT: u8 = 2;
-/// Exit code: completed, but some data was lost or skipped.
-pub const EXIT_INCOMPLETE: u8 = 3;
+use imurig_schemas::exit;
 
 /// imurig analyzer: segments calibration sessions (MCAP) and fits IMU scale, misalignment and
 /// bias with honest uncertainty.
@@ -180,9 +173,11 @@ impl WindowArgs {
 /// Exit code for an error: 2 for bad input (unreadable session, invalid argument), else 1.
 pub fn exit_code_of(e: &Error) -> u8 {
     match e {
-        Error::BadSession { .. } | Error::Session(_) | Error::InvalidInput { .. } => EXIT_BAD_INPUT,
+        Error::BadSession { .. } | Error::Session(_) | Error::InvalidInput { .. } => {
+            exit::BAD_INPUT
+        }
         Error::Import(e) => e.exit_code(),
-        _ => EXIT_FAILURE,
+        _ => exit::FAILURE,
     }
 }
 
@@ -198,9 +193,9 @@ pub fn run(cli: Cli) -> Result<u8> {
                 tracing::warn!("{p}");
             }
             Ok(if summary.lost_data() {
-                EXIT_INCOMPLETE
+                exit::DATA_LOST
             } else {
-                EXIT_OK
+                exit::OK
             })
         }
         Command::Export(a) => {
@@ -212,15 +207,15 @@ pub fn run(cli: Cli) -> Result<u8> {
                 Some(p) => tracing::info!("wrote {}", p.display()),
                 None => print!("{}", out.text),
             }
-            Ok(EXIT_OK)
+            Ok(exit::OK)
         }
         Command::Import(a) => {
             let report = crate::import::run_import(&a)?;
             print!("{report}");
             Ok(if report.lost_data() {
-                EXIT_INCOMPLETE
+                exit::DATA_LOST
             } else {
-                EXIT_OK
+                exit::OK
             })
         }
     }

@@ -6,7 +6,9 @@ use std::path::PathBuf;
 use clap::Args;
 use serde::Serialize;
 
-use crate::cli::{EXIT_INCOMPLETE, EXIT_OK, FromArg, WindowArgs, check_inputs};
+use imurig_schemas::exit;
+
+use crate::cli::{FromArg, WindowArgs, check_inputs};
 use crate::error::{Error, Result};
 use crate::output::segments_table;
 use crate::replay::{
@@ -192,5 +194,9 @@ pub fn run_segments(a: &SegmentsArgs) -> Result<u8> {
             incomplete = true;
         }
     }
-    Ok(if incomplete { EXIT_INCOMPLETE } else { EXIT_OK })
+    Ok(if incomplete {
+        exit::DATA_LOST
+    } else {
+        exit::OK
+    })
 }

@@ -79,12 +79,12 @@ impl ImportError {
         }
     }
 
-    /// The process exit code this error calls for (see `DESIGN.md`): 2 for bad usage or bad
-    /// input, 1 when the session could not be written.
+    /// The process exit code this error calls for ([`imurig_schemas::exit`]): bad usage or
+    /// bad input (2), or failure (1) when the session could not be written.
     pub fn exit_code(&self) -> u8 {
         match self {
-            Self::Output { .. } | Self::Write(_) => 1,
-            _ => 2,
+            Self::Output { .. } | Self::Write(_) => imurig_schemas::exit::FAILURE,
+            _ => imurig_schemas::exit::BAD_INPUT,
         }
     }
 }

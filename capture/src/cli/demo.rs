@@ -5,7 +5,9 @@
 
 use std::process::ExitCode;
 
-use super::{DemoArgs, EXIT_DATA_LOST, EXIT_FAILURE};
+use imurig_schemas::exit;
+
+use super::DemoArgs;
 use crate::demo::{DemoOptions, run_demo};
 use crate::error::Result;
 
@@ -27,14 +29,14 @@ pub(super) fn run(a: &DemoArgs) -> Result<ExitCode> {
                 "imurig-capture: demo completed, but some data was lost or skipped:\n  {}",
                 out.data_lost.join("\n  ")
             );
-            ExitCode::from(EXIT_DATA_LOST)
+            ExitCode::from(exit::DATA_LOST)
         }
     } else {
         eprintln!(
             "imurig-capture: demo: run(s) stopped early:\n  {}",
             out.faults.join("\n  ")
         );
-        ExitCode::from(EXIT_FAILURE)
+        ExitCode::from(exit::FAILURE)
     };
     println!("{}", out.html.display());
     Ok(code)

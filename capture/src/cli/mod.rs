@@ -24,17 +24,7 @@ use crate::error::{Error, Result};
 /// `--rig`.
 pub const SIM_RIG_TOML: &str = include_str!("../../examples/rigs/sim.toml");
 
-/// Exit code: success.
-pub const EXIT_OK: u8 = 0;
-/// Exit code: failure (a device fault, an I/O error).
-pub const EXIT_FAILURE: u8 = 1;
-/// Exit code: bad usage or bad input (a rig or plan file that does not parse or fit).
-pub const EXIT_BAD_INPUT: u8 = 2;
-/// Exit code: completed, but some data was lost.
-pub const EXIT_DATA_LOST: u8 = 3;
-/// Exit code: the rig may still be moving: a drive did not confirm that it is at rest and
-/// disabled after the safe stop (stderr names it).
-pub const EXIT_RIG_MAY_MOVE: u8 = 4;
+use imurig_schemas::exit;
 
 #[derive(Debug, Parser)]
 #[command(
@@ -246,9 +236,9 @@ pub fn is_bad_input(e: &Error) -> bool {
 fn exit_for(e: &Error) -> ExitCode {
     eprintln!("imurig-capture: {e}");
     ExitCode::from(if is_bad_input(e) {
-        EXIT_BAD_INPUT
+        exit::BAD_INPUT
     } else {
-        EXIT_FAILURE
+        exit::FAILURE
     })
 }
 
@@ -262,9 +252,9 @@ where
         Ok(c) => c,
         Err(e) => {
             let code = if e.use_stderr() {
-                EXIT_BAD_INPUT
+                exit::BAD_INPUT
             } else {
-                EXIT_OK
+                exit::OK
             };
             let _ = e.print();
             return ExitCode::from(code);

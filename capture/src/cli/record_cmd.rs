@@ -7,9 +7,9 @@ use std::fmt::Write as _;
 use std::io::Write as _;
 use std::process::ExitCode;
 
-use super::{
-    EXIT_DATA_LOST, EXIT_FAILURE, EXIT_OK, EXIT_RIG_MAY_MOVE, RecordArgs, load_rig, seed_for,
-};
+use imurig_schemas::exit;
+
+use super::{RecordArgs, load_rig, seed_for};
 use crate::error::{Error, Result};
 use crate::plan::estimate_duration;
 use crate::record::safety::install_signal_handlers;
@@ -102,7 +102,7 @@ fn report(out: &RecordOutcome) -> u8 {
             out.path.display()
         );
         say(&text);
-        return EXIT_RIG_MAY_MOVE;
+        return exit::RIG_MAY_BE_MOVING;
     }
     if let Some(f) = &out.fault {
         let axes: Vec<&str> = out.drives.iter().map(|d| d.axis.as_str()).collect();
@@ -111,14 +111,14 @@ fn report(out: &RecordOutcome) -> u8 {
             axes.join(", "),
             out.path.display()
         ));
-        return EXIT_FAILURE;
+        return exit::FAILURE;
     }
     if !out.data_lost.is_empty() {
         say(&format!(
             "imurig-capture: completed, but data was lost:\n  {}",
             out.data_lost.join("\n  ")
         ));
-        return EXIT_DATA_LOST;
+        return exit::DATA_LOST;
     }
-    EXIT_OK
+    exit::OK
 }
