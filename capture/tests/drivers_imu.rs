@@ -287,3 +287,20 @@ fn text_stream_skips_headers_and_counts_them() {
     ));
     imu.set_ranges(None, None).unwrap();
 }
+
+/// The text driver reads unit spellings with `imurig_schemas::units::parse_unit`, so it
+/// accepts the importer's spellings too (the full list is tested in `imurig-schemas`).
+#[test]
+fn text_units_accept_the_shared_spellings() {
+    use imurig_schemas::units::{TextUnit, UnitGroup, parse_unit};
+    for s in ["mps2", "m/s^2", "M/S2", " si "] {
+        assert_eq!(AccelUnit::parse(s), Some(AccelUnit::Mps2), "{s}");
+        assert_eq!(parse_unit(UnitGroup::Accel, s), Ok(TextUnit::Si));
+    }
+    assert_eq!(GyroUnit::parse("deg/s"), Some(GyroUnit::Dps));
+    assert_eq!(GyroUnit::parse("rad/s"), Some(GyroUnit::Radps));
+    assert_eq!(MagUnit::parse("mgauss"), Some(MagUnit::Milligauss));
+    assert_eq!(MagUnit::parse("Tesla"), Some(MagUnit::T));
+    assert_eq!(AccelUnit::parse("counts:0"), None);
+    assert_eq!(GyroUnit::parse("g"), None);
+}

@@ -28,6 +28,7 @@ use std::fmt;
 use super::error::ImportError;
 
 pub use imurig_schemas::units::{DEG_TO_RAD, STANDARD_GRAVITY_MPS2};
+use imurig_schemas::units::{TextUnit, UnitError, UnitGroup, parse_unit};
 
 /// Unit of the accelerometer columns.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -76,17 +77,13 @@ impl std::str::FromStr for AccelUnit {
     type Err = ImportError;
 
     fn from_str(s: &str) -> Result<Self, ImportError> {
-        match s.trim().to_ascii_lowercase().as_str() {
-            "mps2" | "m/s^2" | "m/s2" | "si" => Ok(Self::Mps2),
-            "g" => Ok(Self::G),
-            other => match other.strip_prefix("counts:") {
-                Some(l) => Ok(Self::Counts {
-                    lsb_per_g: positive("--accel-unit counts:LSB_PER_G", l)?,
-                }),
-                None => Err(ImportError::usage(format!(
-                    "--accel-unit: expected mps2, g or counts:LSB_PER_G (e.g. counts:2048), got {s:?}"
-                ))),
-            },
+        match spelled(UnitGroup::Accel, "--accel-unit counts:LSB_PER_G", s)? {
+            Some(TextUnit::Si) => Ok(Self::Mps2),
+            Some(TextUnit::G) => Ok(Self::G),
+            Some(TextUnit::Counts(lsb_per_g)) => Ok(Self::Counts { lsb_per_g }),
+            _ => Err(ImportError::usage(format!(
+                "--accel-unit: expected mps2, g or counts:LSB_PER_G (e.g. counts:2048), got {s:?}"
+            ))),
         }
     }
 }
@@ -138,17 +135,13 @@ impl std::str::FromStr for GyroUnit {
     type Err = ImportError;
 
     fn from_str(s: &str) -> Result<Self, ImportError> {
-        match s.trim().to_ascii_lowercase().as_str() {
-            "radps" | "rad/s" | "si" => Ok(Self::Radps),
-            "dps" | "deg/s" => Ok(Self::Dps),
-            other => match other.strip_prefix("counts:") {
-                Some(l) => Ok(Self::Counts {
-                    lsb_per_dps: positive("--gyro-unit counts:LSB_PER_DPS", l)?,
-                }),
-                None => Err(ImportError::usage(format!(
-                    "--gyro-unit: expected radps, dps or counts:LSB_PER_DPS (e.g. counts:16.384), got {s:?}"
-                ))),
-            },
+        match spelled(UnitGroup::Gyro, "--gyro-unit counts:LSB_PER_DPS", s)? {
+            Some(TextUnit::Si) => Ok(Self::Radps),
+            Some(TextUnit::Dps) => Ok(Self::Dps),
+            Some(TextUnit::Counts(lsb_per_dps)) => Ok(Self::Counts { lsb_per_dps }),
+            _ => Err(ImportError::usage(format!(
+                "--gyro-unit: expected radps, dps or counts:LSB_PER_DPS (e.g. counts:16.384), got {s:?}"
+            ))),
         }
     }
 }
@@ -197,12 +190,12 @@ impl std::str::FromStr for MagUnit {
     type Err = ImportError;
 
     fn from_str(s: &str) -> Result<Self, ImportError> {
-        match s.trim().to_ascii_lowercase().as_str() {
-            "t" | "tesla" => Ok(Self::Tesla),
-            "ut" | "microtesla" => Ok(Self::Microtesla),
-            "nt" | "nanotesla" => Ok(Self::Nanotesla),
-            "gauss" | "g" => Ok(Self::Gauss),
-            "mgauss" | "mg" => Ok(Self::Milligauss),
+        match spelled(UnitGroup::Mag, "--mag-unit", s)? {
+            Some(TextUnit::Si) => Ok(Self::Tesla),
+            Some(TextUnit::Microtesla) => Ok(Self::Microtesla),
+            Some(TextUnit::Nanotesla) => Ok(Self::Nanotesla),
+            Some(TextUnit::Gauss) => Ok(Self::Gauss),
+            Some(TextUnit::Milligauss) => Ok(Self::Milligauss),
             _ => Err(ImportError::usage(format!(
                 "--mag-unit: expected t, ut, nt, gauss or mgauss, got {s:?}"
             ))),
@@ -279,11 +272,11 @@ impl std::str::FromStr for TimeUnit {
     type Err = ImportError;
 
     fn from_str(s: &str) -> Result<Self, ImportError> {
-        match s.trim().to_ascii_lowercase().as_str() {
-            "s" | "sec" => Ok(Self::S),
-            "ms" => Ok(Self::Ms),
-            "us" => Ok(Self::Us),
-            "ns" => Ok(Self::Ns),
+        match spelled(UnitGroup::Time, "--time-unit", s)? {
+            Some(TextUnit::Si) => Ok(Self::S),
+            Some(TextUnit::Ms) => Ok(Self::Ms),
+            Some(TextUnit::Us) => Ok(Self::Us),
+            Some(TextUnit::Ns) => Ok(Self::Ns),
             _ => Err(ImportError::usage(format!(
                 "--time-unit: expected s, ms, us or ns, got {s:?}"
             ))),
@@ -291,11 +284,19 @@ impl std::str::FromStr for TimeUnit {
     }
 }
 
-fn positive(what: &str, s: &str) -> Result<f64, ImportError> {
-    match s.trim().parse::<f64>() {
-        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
-        _ => Err(ImportError::usage(format!(
-            "{what}: expected a positive number, got {s:?}"
+/// The unit `s` spells for `group` ([`imurig_schemas::units::parse_unit`], the spellings the
+/// recorder's text driver accepts too); `None` when it is no spelling of the group (the caller
+/// words that error), an error naming `counts_option` for a bad `counts:` sensitivity.
+fn spelled(
+    group: UnitGroup,
+    counts_option: &str,
+    s: &str,
+) -> Result<Option<TextUnit>, ImportError> {
+    match parse_unit(group, s) {
+        Ok(unit) => Ok(Some(unit)),
+        Err(UnitError::Unknown { .. }) => Ok(None),
+        Err(UnitError::BadCounts(l)) => Err(ImportError::usage(format!(
+            "{counts_option}: expected a positive number, got {l:?}"
         ))),
     }
 }

@@ -389,7 +389,7 @@ pub(crate) fn text_format(
     })?;
     let mag = MagUnit::parse(&csv.mag_unit).ok_or_else(|| {
         format!(
-            "csv.mag_unit: expected t, ut, nt or gauss, got `{}`",
+            "csv.mag_unit: expected t, ut, nt, gauss or mgauss, got `{}`",
             csv.mag_unit
         )
     })?;

@@ -3,10 +3,14 @@
 //! A [`TextFormat`] names each field of a line (`t,ax,ay,az,gx,gy,gz`; `_` skips a field;
 //! optional `seq`, `mx,my,mz`, `temp`) and the unit of each group:
 //! time `s|ms|us|ns`; accelerometer `mps2|g|counts:<LSB per g>`; gyroscope
-//! `radps|dps|counts:<LSB per deg/s>`; magnetometer `t|ut|nt|gauss`. Lines that do not parse
-//! (headers, banners) are rejected with a reason; the stream counts and skips them.
+//! `radps|dps|counts:<LSB per deg/s>`; magnetometer `t|ut|nt|gauss|mgauss` (the full list of
+//! spellings, shared with the analyzer's importer, is [`imurig_schemas::units::TextUnit`]).
+//! Lines that do not parse (headers, banners) are rejected with a reason; the stream counts
+//! and skips them.
 
 use std::f64::consts::PI;
+
+use imurig_schemas::units::{TextUnit, UnitGroup, parse_unit};
 
 use super::{ImuReading, STANDARD_GRAVITY_MPS2};
 
@@ -64,13 +68,13 @@ pub enum TimeUnit {
 }
 
 impl TimeUnit {
-    /// Parse `s`, `ms`, `us`, `ns`.
+    /// Parse a time unit ([`imurig_schemas::units::TextUnit`] lists the spellings).
     pub fn parse(s: &str) -> Option<Self> {
-        Some(match s.trim() {
-            "s" => Self::S,
-            "ms" => Self::Ms,
-            "us" => Self::Us,
-            "ns" => Self::Ns,
+        Some(match parse_unit(UnitGroup::Time, s).ok()? {
+            TextUnit::Si => Self::S,
+            TextUnit::Ms => Self::Ms,
+            TextUnit::Us => Self::Us,
+            TextUnit::Ns => Self::Ns,
             _ => return None,
         })
     }
@@ -96,14 +100,14 @@ pub enum AccelUnit {
 }
 
 impl AccelUnit {
-    /// Parse `mps2`, `g`, `counts:<lsb_per_g>`.
+    /// Parse an accelerometer unit ([`imurig_schemas::units::TextUnit`] lists the spellings).
     pub fn parse(s: &str) -> Option<Self> {
-        let s = s.trim();
-        match s {
-            "mps2" => Some(Self::Mps2),
-            "g" => Some(Self::G),
-            _ => counts(s).map(Self::Counts),
-        }
+        Some(match parse_unit(UnitGroup::Accel, s).ok()? {
+            TextUnit::Si => Self::Mps2,
+            TextUnit::G => Self::G,
+            TextUnit::Counts(lsb) => Self::Counts(lsb),
+            _ => return None,
+        })
     }
     fn to_mps2(self, v: f64) -> f64 {
         match self {
@@ -126,14 +130,14 @@ pub enum GyroUnit {
 }
 
 impl GyroUnit {
-    /// Parse `radps`, `dps`, `counts:<lsb_per_dps>`.
+    /// Parse a gyroscope unit ([`imurig_schemas::units::TextUnit`] lists the spellings).
     pub fn parse(s: &str) -> Option<Self> {
-        let s = s.trim();
-        match s {
-            "radps" => Some(Self::Radps),
-            "dps" => Some(Self::Dps),
-            _ => counts(s).map(Self::Counts),
-        }
+        Some(match parse_unit(UnitGroup::Gyro, s).ok()? {
+            TextUnit::Si => Self::Radps,
+            TextUnit::Dps => Self::Dps,
+            TextUnit::Counts(lsb) => Self::Counts(lsb),
+            _ => return None,
+        })
     }
     fn to_radps(self, v: f64) -> f64 {
         match self {
@@ -155,16 +159,19 @@ pub enum MagUnit {
     Nt,
     /// Gauss (1e-4 T).
     Gauss,
+    /// Milligauss (1e-7 T).
+    Milligauss,
 }
 
 impl MagUnit {
-    /// Parse `t`, `ut`, `nt`, `gauss`.
+    /// Parse a magnetometer unit ([`imurig_schemas::units::TextUnit`] lists the spellings).
     pub fn parse(s: &str) -> Option<Self> {
-        Some(match s.trim() {
-            "t" => Self::T,
-            "ut" => Self::Ut,
-            "nt" => Self::Nt,
-            "gauss" => Self::Gauss,
+        Some(match parse_unit(UnitGroup::Mag, s).ok()? {
+            TextUnit::Si => Self::T,
+            TextUnit::Microtesla => Self::Ut,
+            TextUnit::Nanotesla => Self::Nt,
+            TextUnit::Gauss => Self::Gauss,
+            TextUnit::Milligauss => Self::Milligauss,
             _ => return None,
         })
     }
@@ -174,13 +181,9 @@ impl MagUnit {
             Self::Ut => v * 1e-6,
             Self::Nt => v * 1e-9,
             Self::Gauss => v * 1e-4,
+            Self::Milligauss => v * 1e-7,
         }
     }
-}
-
-fn counts(s: &str) -> Option<f64> {
-    let lsb: f64 = s.strip_prefix("counts:")?.trim().parse().ok()?;
-    (lsb.is_finite() && lsb > 0.0).then_some(lsb)
 }
 
 /// How to read one text line.
