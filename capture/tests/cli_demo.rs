@@ -1,5 +1,5 @@
 //! `imurig-capture demo` through the binary: the summary on stdout ends with the path of the
-//! report, progress goes to stderr, and the exit codes follow DESIGN.md.
+//! report, progress goes to stderr, and the exit codes follow `docs/CONTRACTS.md`.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::process::Command;

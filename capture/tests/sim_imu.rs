@@ -365,7 +365,7 @@ fn dropped_samples_leave_sequence_gaps() {
 #[test]
 fn saturation_at_full_scale_follows_the_true_scale_factor() {
     // spin at about 250 deg/s with the 250 deg/s range: a sensor whose vertical gain
-    // exceeds 1 clips, one below does not (DOMAIN.md: stay below full scale)
+    // exceeds 1 clips, one below does not (hence plans stay below full scale)
     let sim = SimHandle::new(SimRigConfig::default(), 31).unwrap();
     let mut z = sim.port("z").unwrap();
     for c in ["ANSW2", "EN", "AC50", "V583"] {

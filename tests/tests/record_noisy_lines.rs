@@ -174,7 +174,8 @@ fn watch(sim: &SimHandle, done: &AtomicBool) -> Vec<(u64, [f64; 3])> {
                 out.push((t, rig.joint_angles_deg()));
             }
         }
-        // About as many samples per virtual second in both builds (debug runs ~10x slower).
+        // About as many samples per virtual second in both builds (debug runs slower; the
+        // measured ratio is in benches/README.md).
         std::thread::sleep(if cfg!(debug_assertions) {
             Duration::from_micros(500)
         } else {

@@ -25,7 +25,7 @@
 //! | tilt-xyz | 45 | -45 | (+0.5, +0.71, +0.5) |
 //!
 //! Spins: at each of the six faces, Z spins at 80 % of the gyroscope range in force (staying
-//! below full scale, see DOMAIN.md), both directions, 10 s each; static dwell 10 s.
+//! below full scale, so no sample clips), both directions, 10 s each; static dwell 10 s.
 
 use super::model::{Plan, PoseSpec, SpinSpec};
 
