@@ -74,7 +74,7 @@ impl Irf1Frame {
 
     /// Gyroscope in rad/s by the nominal conversion.
     pub fn gyro_radps(&self) -> [f64; 3] {
-        let k = std::f64::consts::PI / 180.0 / self.gyro_lsb_per_dps();
+        let k = imurig_schemas::units::DEG_TO_RAD / self.gyro_lsb_per_dps();
         self.gyro.map(|c| f64::from(c) * k)
     }
 

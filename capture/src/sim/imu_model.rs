@@ -3,6 +3,7 @@
 //! saturation, device clock drift and timestamp jitter, dropped samples, magnetometer.
 //! `raw_SI = S * true_SI + b + noise`; `counts = round(raw_SI * counts_per_si)`, clipped.
 
+use imurig_schemas::units::DEG_TO_RAD;
 use nalgebra::{Matrix3, Rotation3, Vector3};
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
@@ -16,7 +17,6 @@ use crate::protocol::irf1::{
     FLAG_ACCEL_SAT, FLAG_GYRO_SAT, FLAG_MAG, ImuFrame, STANDARD_GRAVITY_MPS2, lsb_per_unit,
 };
 
-const DEG: f64 = std::f64::consts::PI / 180.0;
 /// Correlation time of the bias-instability process, s.
 const BIAS_TAU_S: f64 = 100.0;
 
@@ -163,7 +163,7 @@ impl ImuModel {
         let base_a = draw_s(r, 0.03);
         let base_g = draw_s(r, 0.03);
         let ba = uniform3(r) * 0.025 * STANDARD_GRAVITY_MPS2;
-        let bg = uniform3(r) * 0.25 * DEG;
+        let bg = uniform3(r) * 0.25 * DEG_TO_RAD;
         let accel = range_params(
             r,
             &spec.accel_ranges_g,
@@ -172,7 +172,14 @@ impl ImuModel {
             spec.adc_bits,
             STANDARD_GRAVITY_MPS2,
         );
-        let gyro = range_params(r, &spec.gyro_ranges_dps, &base_g, &bg, spec.adc_bits, DEG);
+        let gyro = range_params(
+            r,
+            &spec.gyro_ranges_dps,
+            &base_g,
+            &bg,
+            spec.adc_bits,
+            DEG_TO_RAD,
+        );
         let drift_ppm = cfg
             .clock_drift_ppm
             .unwrap_or_else(|| r.random_range(-1.0..=1.0) * spec.clock_drift_ppm_max);
@@ -326,7 +333,7 @@ impl ImuModel {
         let (g_range, g_cps) = (self.gyro_params().range, self.gyro_params().counts_per_si);
         if self.force_saturation {
             ra = Vector3::repeat(2.0 * f64::from(a_range) * STANDARD_GRAVITY_MPS2);
-            rg = Vector3::repeat(2.0 * f64::from(g_range) * DEG);
+            rg = Vector3::repeat(2.0 * f64::from(g_range) * DEG_TO_RAD);
         }
         let bits = self.spec.adc_bits;
         let (accel, sat_a) = quantize(&ra, a_cps, bits);

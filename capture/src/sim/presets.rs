@@ -1,6 +1,7 @@
 //! Sensor presets modelled on the thesis sensors: Cometa `WaveTrack`, EXEL `EXLs3`
 //! (MPU-9150) and the Samsung Galaxy S4 mini. Noise figures are typical datasheet magnitudes.
 
+use imurig_schemas::units::{DEG_TO_RAD, STANDARD_GRAVITY_MPS2};
 use serde::{Deserialize, Serialize};
 
 /// Which sensor model a simulated IMU imitates.
@@ -55,8 +56,8 @@ pub struct ImuSpec {
     pub mag_bits: u8,
 }
 
-const DEG: f64 = std::f64::consts::PI / 180.0;
-const MG: f64 = 9.80665e-3;
+/// One milli-g, m/s^2.
+const MG: f64 = STANDARD_GRAVITY_MPS2 / 1000.0;
 
 impl ImuPreset {
     /// The nominal characteristics of this model.
@@ -70,11 +71,11 @@ impl ImuPreset {
                 accel_ranges_g: vec![2, 6, 8],
                 gyro_ranges_dps: vec![250, 500, 2000],
                 accel_noise_density: 0.3 * MG,
-                gyro_noise_density: 0.03 * DEG,
+                gyro_noise_density: 0.03 * DEG_TO_RAD,
                 accel_bias_instability: 0.05 * MG,
-                gyro_bias_instability: 0.005 * DEG,
+                gyro_bias_instability: 0.005 * DEG_TO_RAD,
                 accel_random_walk: 0.002 * MG,
-                gyro_random_walk: 0.0005 * DEG,
+                gyro_random_walk: 0.0005 * DEG_TO_RAD,
                 timestamp_jitter_us: 150.0,
                 clock_drift_ppm_max: 50.0,
                 has_mag: false,
@@ -89,11 +90,11 @@ impl ImuPreset {
                 accel_ranges_g: vec![2, 4, 8, 16],
                 gyro_ranges_dps: vec![250, 500, 1000, 2000],
                 accel_noise_density: 0.4 * MG,
-                gyro_noise_density: 0.005 * DEG,
+                gyro_noise_density: 0.005 * DEG_TO_RAD,
                 accel_bias_instability: 0.04 * MG,
-                gyro_bias_instability: 0.002 * DEG,
+                gyro_bias_instability: 0.002 * DEG_TO_RAD,
                 accel_random_walk: 0.001 * MG,
-                gyro_random_walk: 0.0002 * DEG,
+                gyro_random_walk: 0.0002 * DEG_TO_RAD,
                 timestamp_jitter_us: 20.0,
                 clock_drift_ppm_max: 30.0,
                 has_mag: true,
@@ -108,11 +109,11 @@ impl ImuPreset {
                 accel_ranges_g: vec![2, 4, 8],
                 gyro_ranges_dps: vec![500, 2000],
                 accel_noise_density: 0.25 * MG,
-                gyro_noise_density: 0.01 * DEG,
+                gyro_noise_density: 0.01 * DEG_TO_RAD,
                 accel_bias_instability: 0.1 * MG,
-                gyro_bias_instability: 0.01 * DEG,
+                gyro_bias_instability: 0.01 * DEG_TO_RAD,
                 accel_random_walk: 0.003 * MG,
-                gyro_random_walk: 0.001 * DEG,
+                gyro_random_walk: 0.001 * DEG_TO_RAD,
                 timestamp_jitter_us: 800.0,
                 clock_drift_ppm_max: 100.0,
                 has_mag: true,
