@@ -10,7 +10,6 @@
 //! With the default chain `z, x, y` (Z outer, X middle, Y inner carrying the fork), as in
 //! the simulator: `(x, y) = (0, -90)` puts fixture +x up, `(0, 90)` puts
 //! -x up, `(0, 180)` puts -z up, `(90, 0)` puts +y up and `(-90, 0)` puts -y up.
-
 //!
 //! The maths is the nominal chain of [`imurig_schemas::rig`], the same code the analyzer
 //! evaluates its references with; this module only adds the planner's degree-based helpers
@@ -27,15 +26,6 @@ fn joint(name: &str, x_deg: f64, y_deg: f64, z_deg: f64) -> (Axis, f64) {
         "x" => (Axis::X, x_deg.to_radians()),
         "y" => (Axis::Y, y_deg.to_radians()),
         _ => (Axis::Z, z_deg.to_radians()),
-    }
-}
-
-fn axis_of(name: &str) -> Option<Axis> {
-    match name {
-        "x" => Some(Axis::X),
-        "y" => Some(Axis::Y),
-        "z" => Some(Axis::Z),
-        _ => None,
     }
 }
 
@@ -89,7 +79,7 @@ pub fn angles_for_up(
     let [outer, inner] = tilts.as_slice() else {
         return None;
     };
-    let (ia, ib) = (axis_of(outer)?, axis_of(inner)?);
+    let (ia, ib) = (Axis::from_name(outer).ok()?, Axis::from_name(inner).ok()?);
     let a = ia.unit();
     let b = ib.unit();
     let z = [0.0, 0.0, 1.0];
