@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use clap::Parser;
 use imurig_analyze::cli::import::{ImportArgs, run_import};
 use imurig_pipeline::import::columns::parse_column_list;
-use imurig_pipeline::import::units::{DEG_TO_RAD, G0, GyroUnit, TimeUnit};
+use imurig_pipeline::import::units::{DEG_TO_RAD, GyroUnit, STANDARD_GRAVITY_MPS2, TimeUnit};
 use imurig_pipeline::import::{Delimiter, HeaderMode, ImportError, ImportOptions, import_file};
 use imurig_schemas::{EventKind, MagneticField, SessionEvent, SessionReader, Temperature, topics};
 
@@ -445,7 +445,13 @@ fn mag_temp_and_label_windows() {
             imu0 = Some((s.accel_mps2, s.gyro_radps));
         }
     }
-    assert_eq!(imu0, Some(([0.0, 0.0, G0], [0.0, 0.0, 90.0 * DEG_TO_RAD])));
+    assert_eq!(
+        imu0,
+        Some((
+            [0.0, 0.0, STANDARD_GRAVITY_MPS2],
+            [0.0, 0.0, 90.0 * DEG_TO_RAD]
+        ))
+    );
     assert_eq!(mags.len(), 9);
     // microtesla to tesla: v * 1e-6, exactly.
     assert_eq!(

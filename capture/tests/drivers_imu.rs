@@ -8,8 +8,8 @@ use std::time::Duration;
 
 use imurig_capture::Error;
 use imurig_capture::drivers::imu::{
-    AccelUnit, G0_MPS2, GyroUnit, ImuSource, Irf1Decoder, Irf1Event, Irf1Frame, Irf1Imu, MagUnit,
-    TextFormat, TextImu, TimeUnit, ToReading,
+    AccelUnit, GyroUnit, ImuSource, Irf1Decoder, Irf1Event, Irf1Frame, Irf1Imu, MagUnit,
+    STANDARD_GRAVITY_MPS2, TextFormat, TextImu, TimeUnit, ToReading,
 };
 use imurig_capture::protocol::irf1::{FRAME_LEN, crc16_ccitt_false};
 
@@ -50,7 +50,7 @@ fn frame_layout_is_the_documented_one() {
 fn nominal_conversion_to_si() {
     let r = frame(0).to_reading();
     // 16384 counts at 2 g, 16 bits: 16384 / (32768 / 2) = 1 g.
-    assert!((r.accel_mps2[2] - G0_MPS2).abs() < 1e-12);
+    assert!((r.accel_mps2[2] - STANDARD_GRAVITY_MPS2).abs() < 1e-12);
     // 131 counts at 250 dps: 131 / 131.072 deg/s.
     assert!((r.gyro_radps[0] - 131.0 / (32768.0 / 250.0) * PI / 180.0).abs() < 1e-15);
     assert_eq!(r.device_time_ns, Some(1_000_000_000));
@@ -203,7 +203,7 @@ fn csv_column_map_and_units() {
     let r = f.parse_line("1500.5,0,0,1,90,0,-180,xx,23.5", 7).unwrap();
     assert_eq!(r.device_time_ns, Some(1_500_500_000));
     assert_eq!(r.sequence, 7);
-    assert!((r.accel_mps2[2] - G0_MPS2).abs() < 1e-12);
+    assert!((r.accel_mps2[2] - STANDARD_GRAVITY_MPS2).abs() < 1e-12);
     assert!((r.gyro_radps[0] - PI / 2.0).abs() < 1e-12);
     assert!((r.gyro_radps[2] + PI).abs() < 1e-12);
     assert_eq!(r.temperature_c, Some(23.5));
@@ -225,7 +225,7 @@ fn csv_column_map_and_units() {
     let r = f.parse_line("42 10 -16384 0 0 131 0 0 0.5 0 0", 0).unwrap();
     assert_eq!(r.sequence, 42);
     assert_eq!(r.device_time_ns, Some(10_000));
-    assert!((r.accel_mps2[0] + G0_MPS2).abs() < 1e-12);
+    assert!((r.accel_mps2[0] + STANDARD_GRAVITY_MPS2).abs() < 1e-12);
     assert!((r.gyro_radps[0] - PI / 180.0).abs() < 1e-15);
     assert!((r.mag_t.unwrap()[0] - 0.5e-4).abs() < 1e-15);
 }
@@ -286,4 +286,21 @@ fn text_stream_skips_headers_and_counts_them() {
         Err(Error::Invalid(_))
     ));
     imu.set_ranges(None, None).unwrap();
+}
+
+/// The text driver reads unit spellings with `imurig_schemas::units::parse_unit`, so it
+/// accepts the importer's spellings too (the full list is tested in `imurig-schemas`).
+#[test]
+fn text_units_accept_the_shared_spellings() {
+    use imurig_schemas::units::{TextUnit, UnitGroup, parse_unit};
+    for s in ["mps2", "m/s^2", "M/S2", " si "] {
+        assert_eq!(AccelUnit::parse(s), Some(AccelUnit::Mps2), "{s}");
+        assert_eq!(parse_unit(UnitGroup::Accel, s), Ok(TextUnit::Si));
+    }
+    assert_eq!(GyroUnit::parse("deg/s"), Some(GyroUnit::Dps));
+    assert_eq!(GyroUnit::parse("rad/s"), Some(GyroUnit::Radps));
+    assert_eq!(MagUnit::parse("mgauss"), Some(MagUnit::Milligauss));
+    assert_eq!(MagUnit::parse("Tesla"), Some(MagUnit::T));
+    assert_eq!(AccelUnit::parse("counts:0"), None);
+    assert_eq!(GyroUnit::parse("g"), None);
 }

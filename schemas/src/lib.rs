@@ -58,12 +58,14 @@
 pub mod attachments;
 pub mod cdr;
 mod error;
+pub mod exit;
 pub mod messages;
 pub mod metadata;
 pub mod reader;
 pub mod rig;
 pub mod schema_text;
 pub mod topics;
+pub use imurig_units as units;
 mod version;
 pub mod writer;
 

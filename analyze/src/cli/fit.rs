@@ -6,7 +6,9 @@ use std::path::PathBuf;
 use clap::Args;
 use rayon::prelude::*;
 
-use crate::cli::{EXIT_INCOMPLETE, EXIT_OK, MethodArg, WindowArgs, check_inputs};
+use imurig_schemas::exit;
+
+use crate::cli::{MethodArg, WindowArgs, check_inputs};
 use imurig_pipeline::output::{fit_table, write_outputs};
 use imurig_pipeline::pipeline::{FitOptions, GeometryOverride, check_sessions_once, fit_replays};
 use imurig_pipeline::replay::{SegmentSource, SessionReplay, replay_session};
@@ -141,8 +143,8 @@ pub fn run_fit(a: &FitArgs) -> Result<u8> {
         tracing::warn!("{p}");
     }
     Ok(if problems.is_empty() {
-        EXIT_OK
+        exit::OK
     } else {
-        EXIT_INCOMPLETE
+        exit::DATA_LOST
     })
 }

@@ -8,8 +8,9 @@ use std::process::ExitCode;
 
 use clap::Parser;
 use imurig_capture::Result;
-use imurig_capture::cli::{EXIT_BAD_INPUT, EXIT_DATA_LOST, EXIT_FAILURE, EXIT_OK, is_bad_input};
+use imurig_capture::cli::is_bad_input;
 use imurig_demo::{DemoOptions, run_demo};
+use imurig_schemas::exit;
 use tracing_subscriber::EnvFilter;
 
 /// Simulated fleet: record several runs of four IMUs, fit and report them in one go.
@@ -63,14 +64,14 @@ fn run(a: &DemoArgs) -> Result<ExitCode> {
                 "imurig-demo: demo completed, but some data was lost or skipped:\n  {}",
                 out.data_lost.join("\n  ")
             );
-            ExitCode::from(EXIT_DATA_LOST)
+            ExitCode::from(exit::DATA_LOST)
         }
     } else {
         eprintln!(
             "imurig-demo: run(s) stopped early:\n  {}",
             out.faults.join("\n  ")
         );
-        ExitCode::from(EXIT_FAILURE)
+        ExitCode::from(exit::FAILURE)
     };
     println!("{}", out.html.display());
     Ok(code)
@@ -84,15 +85,15 @@ fn main() -> ExitCode {
         .try_init()
     {
         eprintln!("imurig-demo: setting up logging: {e}");
-        return ExitCode::from(EXIT_FAILURE);
+        return ExitCode::from(exit::FAILURE);
     }
     let args = match DemoArgs::try_parse() {
         Ok(a) => a,
         Err(e) => {
             let code = if e.use_stderr() {
-                EXIT_BAD_INPUT
+                exit::BAD_INPUT
             } else {
-                EXIT_OK
+                exit::OK
             };
             let _ = e.print();
             return ExitCode::from(code);
@@ -101,9 +102,9 @@ fn main() -> ExitCode {
     run(&args).unwrap_or_else(|e| {
         eprintln!("imurig-demo: {e}");
         ExitCode::from(if is_bad_input(&e) {
-            EXIT_BAD_INPUT
+            exit::BAD_INPUT
         } else {
-            EXIT_FAILURE
+            exit::FAILURE
         })
     })
 }
