@@ -7,7 +7,7 @@
    connected set of two or more children is a circle.
 2. Forbidden arrows between named modules (for example: the drivers never import the
    simulator), also across crates (a module naming another crate, `imurig_sim::...`), and
-   crates that must depend on no crate of ours but the session format (the protocol crate).
+   crates that must depend on no crate of ours but the units crate (the protocol crate).
 3. No source file over MAX_FILE_LINES lines.
 4. No function over MAX_FN_LINES lines unless the `//` comment block right above it (above
    its attributes) says why it is long: the block must contain the word "long".
@@ -41,7 +41,7 @@ FORBIDDEN_EXTERN = [
 
 # (crate directory, dependency prefix): crates that must not depend on any crate of ours
 # whose package name starts with the prefix (the protocol crate sits below everything but
-# the session-format crate, whose units it uses).
+# the units crate).
 FORBIDDEN_DEPS = [
     ("capture/protocol", prefix)
     for prefix in ("imurig-capture", "imurig-sim", "imurig-demo", "imurig-core",
