@@ -302,6 +302,22 @@ fn pick_signal(rng: &mut ChaCha8Rng, i: usize) -> (&'static str, &'static str) {
     }
 }
 
+/// Runs `f` on every item in its own thread (the number of recorders at once is bounded by
+/// [`slot`]) and returns the results in order; a panic in any run fails the test.
+fn run_concurrently<T: Sync, R: Send>(items: &[T], f: impl Fn(usize, &T) -> R + Sync) -> Vec<R> {
+    std::thread::scope(|s| {
+        let hs: Vec<_> = items
+            .iter()
+            .enumerate()
+            .map(|(k, item)| {
+                let f = &f;
+                s.spawn(move || f(k, item))
+            })
+            .collect();
+        hs.into_iter().map(|h| h.join().unwrap()).collect()
+    })
+}
+
 /// One signal run on the in-process simulator; returns the read-back lines.
 fn signal_run_sim(i: usize, signal: &str, name: &str, delay: Duration) -> Vec<String> {
     let _slot = slot();
@@ -333,17 +349,9 @@ fn twenty_signals_on_the_in_process_simulator_stop_and_disable_every_drive() {
         })
         .collect();
     let t0 = Instant::now();
-    for batch in runs.chunks(20) {
-        std::thread::scope(|s| {
-            let hs: Vec<_> = batch
-                .iter()
-                .map(|&(i, sig, name, d)| s.spawn(move || signal_run_sim(i, sig, name, d)))
-                .collect();
-            for h in hs {
-                h.join().unwrap();
-            }
-        });
-    }
+    run_concurrently(&runs, |_, &(i, sig, name, d)| {
+        signal_run_sim(i, sig, name, d)
+    });
     eprintln!(
         "20/20 signal runs (in-process simulator) exited 1 with every drive read back at rest and disabled, {:.1} s",
         t0.elapsed().as_secs_f64()
@@ -387,17 +395,9 @@ fn signals_over_pseudo_terminals_leave_every_drive_at_rest_and_disabled_by_its_o
             (i, sig, name, d)
         })
         .collect();
-    for batch in runs.chunks(6) {
-        std::thread::scope(|s| {
-            let hs: Vec<_> = batch
-                .iter()
-                .map(|&(i, sig, name, d)| s.spawn(move || signal_run_pty(i, sig, name, d)))
-                .collect();
-            for h in hs {
-                h.join().unwrap();
-            }
-        });
-    }
+    run_concurrently(&runs, |_, &(i, sig, name, d)| {
+        signal_run_pty(i, sig, name, d);
+    });
     eprintln!("6/6 signal runs over ptys: every drive answered GV 0 and a disabled GST");
 }
 
@@ -487,16 +487,8 @@ fn signals_with_a_sim_devices_process_leave_its_drives_at_rest_and_disabled() {
         (1, "HUP", "SIGHUP", 9.5),
         (2, "QUIT", "SIGQUIT", 4.0),
     ];
-    std::thread::scope(|s| {
-        let hs: Vec<_> = runs
-            .iter()
-            .map(|&(i, sig, name, d)| {
-                s.spawn(move || signal_run_sim_devices(i, sig, name, Duration::from_secs_f64(d)))
-            })
-            .collect();
-        for h in hs {
-            h.join().unwrap();
-        }
+    run_concurrently(&runs, |_, &(i, sig, name, d)| {
+        signal_run_sim_devices(i, sig, name, Duration::from_secs_f64(d));
     });
     eprintln!("3/3 signal runs against sim-devices: every drive answered GV 0 and a disabled GST");
 }
@@ -628,19 +620,7 @@ fn z_comes_to_rest_within_10_s_after_kill_9_during_a_spin() {
     let delays: Vec<Duration> = (0..20)
         .map(|_| Duration::from_secs_f64(rng.random_range(0.0..3.5)))
         .collect();
-    let mut times = Vec::new();
-    for (b, batch) in delays.chunks(20).enumerate() {
-        std::thread::scope(|s| {
-            let hs: Vec<_> = batch
-                .iter()
-                .enumerate()
-                .map(|(k, &d)| s.spawn(move || kill9_run(b * 20 + k, d)))
-                .collect();
-            for h in hs {
-                times.push(h.join().unwrap());
-            }
-        });
-    }
+    let times = run_concurrently(&delays, |k, &d| kill9_run(k, d));
     let max = times.iter().copied().fold(0.0, f64::max);
     let min = times.iter().copied().fold(f64::INFINITY, f64::min);
     eprintln!(
