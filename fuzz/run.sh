@@ -5,6 +5,9 @@
 #   fuzz/run.sh                      all targets, FUZZ_SECONDS (default 30) each
 #   fuzz/run.sh irf1_decode ...      only these
 #   FUZZ_SECONDS=300 fuzz/run.sh csv_import
+#   FUZZ_RUNS=200000 FUZZ_SEED=1 fuzz/run.sh   a fixed number of inputs from a fixed seed:
+#                                    the same inputs every time (what CI runs, so a CI
+#                                    failure is reproducible and not a matter of luck)
 #
 # Seeds come from corpus/<target>/, a dictionary from dict/<target>.dict when there is one.
 # Per target it prints the inputs tried (libFuzzer's stat::number_of_executed_units), the
@@ -16,6 +19,10 @@ set -euo pipefail
 cd "$(dirname "$0")"
 
 seconds=${FUZZ_SECONDS:-30}
+runs=${FUZZ_RUNS:-}
+seed=${FUZZ_SEED:-0}  # libFuzzer: 0 picks a seed from the clock
+if [ -n "$runs" ]; then budget=(-runs="$runs"); what="$runs inputs, seed $seed"; else
+  budget=(-max_total_time="$seconds"); what="$seconds s"; fi
 all=(irf1_decode faulhaber_reply inclinometer_parse csv_import session_reader)
 if [ $# -gt 0 ]; then targets=("$@"); else targets=("${all[@]}"); fi
 
@@ -57,14 +64,14 @@ for t in "${targets[@]}"; do
   tmp=$(mktemp -d "$tmp_base/imurig-fuzz-$t.XXXXXX")
   mkdir -p "$work/corpus" "artifacts/$t"
   log="$work/log"
-  echo "fuzz: $t for ${seconds} s (max_len $(max_len "$t"))"
+  echo "fuzz: $t for $what (max_len $(max_len "$t"))"
   dict=()
   if [ -f "dict/$t.dict" ]; then dict=(-dict="dict/$t.dict"); fi
   rc=0
   # New inputs go to work/<target>/corpus (the first directory); corpus/<target> holds the
   # committed seeds and is only read.
   TMPDIR="$tmp" "$bin_dir/$t" \
-    -max_total_time="$seconds" -max_len="$(max_len "$t")" \
+    "${budget[@]}" -seed="$seed" -max_len="$(max_len "$t")" \
     -rss_limit_mb=512 -malloc_limit_mb=512 -timeout=10 \
     -print_final_stats=1 -artifact_prefix="artifacts/$t/" "${dict[@]}" \
     "$work/corpus" "corpus/$t" >"$log" 2>&1 || rc=$?
@@ -90,6 +97,6 @@ for t in "${targets[@]}"; do
 done
 
 echo
-echo "fuzz summary (${seconds} s per target):"
+echo "fuzz summary ($what per target):"
 printf '  %s\n' "${summary[@]}"
 exit "$failed"

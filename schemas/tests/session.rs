@@ -691,3 +691,89 @@ fn an_attachment_record_without_room_for_its_crc_is_malformed_not_a_panic() {
         assert!(err.to_string().contains("attachment record"), "{err}");
     }
 }
+
+/// Found by the `session_reader` fuzz target: in an uncompressed chunk, a record whose
+/// length runs past the chunk's records made mcap's `LinearReader` subtract past zero
+/// (a panic with overflow checks, a wrapped length without them).
+#[test]
+fn a_record_running_past_its_uncompressed_chunk_is_malformed_not_a_panic() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("overrun.mcap");
+    let f = std::fs::File::create(&path).unwrap();
+    let mut w = mcap::WriteOptions::new()
+        .profile("ros2")
+        .compression(None)
+        .create(std::io::BufWriter::new(f))
+        .unwrap();
+    w.write_metadata(&mcap::records::Metadata {
+        name: names::SESSION.into(),
+        metadata: support::session_record().to_map(),
+    })
+    .unwrap();
+    let schema = w
+        .add_schema(Imu::TYPE_NAME, "ros2msg", Imu::SCHEMA_TEXT.as_bytes())
+        .unwrap();
+    let ch = w
+        .add_channel(schema, "/imu/imu0", "cdr", &BTreeMap::new())
+        .unwrap();
+    for i in 0..3u32 {
+        let header = mcap::records::MessageHeader {
+            channel_id: ch,
+            sequence: i,
+            log_time: u64::from(i),
+            publish_time: u64::from(i),
+        };
+        w.write_to_known_channel(&header, &imu_at(i).to_cdr())
+            .unwrap();
+    }
+    w.finish().unwrap();
+    drop(w);
+    let clean = std::fs::read(&path).unwrap();
+    // The first chunk record: walk the top-level records after the 8-byte magic.
+    let u64_at = |b: &[u8], i: usize| u64::from_le_bytes(b[i..i + 8].try_into().unwrap());
+    let mut pos = 8;
+    while clean[pos] != 0x06 {
+        pos += 9 + usize::try_from(u64_at(&clean, pos + 1)).unwrap();
+    }
+    let body = pos + 9;
+    let compression_len = u32::from_le_bytes(clean[body + 28..body + 32].try_into().unwrap());
+    assert_eq!(compression_len, 0, "the test needs an uncompressed chunk");
+    let records_len = u64_at(&clean, body + 32);
+    let first_record = body + 40;
+    // Each of the chunk's records in turn claims to run 1 and 1000 bytes past the chunk end.
+    let mut at = first_record;
+    let mut tried = 0;
+    while at < first_record + usize::try_from(records_len).unwrap() {
+        let len = u64_at(&clean, at + 1);
+        for over in [1u64, 1000] {
+            let mut bytes = clean.clone();
+            let left = records_len - (at - first_record) as u64 - 9;
+            bytes[at + 1..at + 9].copy_from_slice(&(left + over).to_le_bytes());
+            bytes[body + 24..body + 28].copy_from_slice(&0u32.to_le_bytes()); // no CRC check
+            std::fs::write(&path, &bytes).unwrap();
+            let outcome = SessionReader::open(&path).and_then(|mut r| {
+                while r.next_message()?.is_some() {}
+                Ok(())
+            });
+            let err = outcome.expect_err("an overrunning record must be an error");
+            assert!(matches!(err, Error::Malformed { .. }), "{err}");
+            tried += 1;
+        }
+        at += 9 + usize::try_from(len).unwrap();
+    }
+    assert!(tried >= 6, "only {tried} records tried");
+    // The chunk declares fewer record bytes than it holds: its last record overruns the
+    // declared records although the bytes are there.
+    for short in [1u64, 9, 20] {
+        let mut bytes = clean.clone();
+        bytes[body + 32..body + 40].copy_from_slice(&(records_len - short).to_le_bytes());
+        bytes[body + 24..body + 28].copy_from_slice(&0u32.to_le_bytes());
+        std::fs::write(&path, &bytes).unwrap();
+        let outcome = SessionReader::open(&path).and_then(|mut r| {
+            while r.next_message()?.is_some() {}
+            Ok(())
+        });
+        let err = outcome.expect_err("records past the declared length must be an error");
+        assert!(matches!(err, Error::Malformed { .. }), "{err}");
+    }
+}

@@ -527,6 +527,9 @@ impl SessionReader {
                             e,
                         )
                     })?;
+                    if let Some(why) = scan::uncompressed_chunk_overrun(&buf[..total as usize]) {
+                        return Err(self.malformed(pos, format!("bad chunk: {why}")));
+                    }
                     reader.notify_read(total as usize);
                     self.chunk = Some(OpenChunk {
                         reader,

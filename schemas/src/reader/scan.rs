@@ -31,6 +31,61 @@ fn attachment_fits(body: &[u8]) -> bool {
         .is_some_and(|end| end <= body.len())
 }
 
+/// Where an uncompressed chunk's records do not tile its declared records field: `None` when
+/// every record (opcode, length, body) ends inside it, else what overran. `chunk` is the
+/// whole chunk record, prefix included. mcap's `LinearReader` subtracts each record's length
+/// from the bytes left unchecked and overflows on a record that runs past the declared
+/// records while the chunk record still holds the bytes (found by the `session_reader` fuzz
+/// target). Compressed chunks are not walked here: their records are checked against the
+/// decompressed size by the decoder.
+pub(super) fn uncompressed_chunk_overrun(chunk: &[u8]) -> Option<String> {
+    let u64_at = |at: usize| -> Option<u64> {
+        Some(u64::from_le_bytes(
+            chunk.get(at..at.checked_add(8)?)?.try_into().ok()?,
+        ))
+    };
+    let body = usize::try_from(RECORD_PREFIX).ok()?;
+    // start time, end time, uncompressed size, uncompressed CRC, then the compression string
+    let compression_at = body + 8 + 8 + 8 + 4;
+    let compression_len = u32::from_le_bytes(
+        chunk
+            .get(compression_at..compression_at + 4)?
+            .try_into()
+            .ok()?,
+    );
+    if compression_len != 0 {
+        return None;
+    }
+    let records_len = u64_at(compression_at + 4)?;
+    let records_at = compression_at + 4 + 8;
+    let available = (chunk.len() - records_at.min(chunk.len())) as u64;
+    if records_len > available {
+        return Some(format!(
+            "chunk declares {records_len} bytes of records but holds {available}"
+        ));
+    }
+    let mut left = records_len;
+    let mut at = records_at;
+    while left > 0 {
+        if left < RECORD_PREFIX {
+            return Some(format!(
+                "{left} bytes after the last whole record in the chunk"
+            ));
+        }
+        let len = u64_at(at + 1)?;
+        if len > left - RECORD_PREFIX {
+            return Some(format!(
+                "record at {} in the chunk claims {len} bytes, {} are left",
+                at - records_at,
+                left - RECORD_PREFIX
+            ));
+        }
+        left -= RECORD_PREFIX + len;
+        at += usize::try_from(RECORD_PREFIX + len).ok()?;
+    }
+    None
+}
+
 impl SessionReader {
     pub(super) fn read_at(&mut self, offset: u64, buf: &mut [u8]) -> Result<()> {
         let r = self.read_exact_at(offset, buf);
