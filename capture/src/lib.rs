@@ -10,6 +10,8 @@
 //! - [`motion`]: motion-profile maths (trapezoid move time) below the drivers and the plan.
 //! - [`plan`]: calibration plans (built-in and TOML) and their duration estimate.
 //! - [`record`]: the recorder (execution engine, session logging, safety, summary).
+//! - [`write_cal`]: write-back of fitted calibrations into sensors that store them (check,
+//!   write, read back, compare, store, apply on board).
 //! - [`cli`]: the `imurig-capture` command line.
 //! - [`protocol`]: byte formats shared by the simulated devices and the drivers (one IRF1
 //!   codec for both sides) and the `Transport` trait; the crate `imurig-protocol`.
@@ -23,6 +25,7 @@ pub mod plan;
 pub mod record;
 pub mod rig_io;
 pub mod sim;
+pub mod write_cal;
 
 pub use error::{Error, Result};
 /// The byte formats and the `Transport` trait, from their own crate (`imurig-protocol`);

@@ -24,6 +24,10 @@ pub mod names {
     pub const IMU_PREFIX: &str = "imurig.imu.";
     /// Simulator ground truth (only when asked for).
     pub const TRUTH: &str = "imurig.truth";
+    /// Calibrations written into the sensors before the run and applied on board: one key
+    /// per sensor id, the value a comma list of banks (`accelerometer 2g,gyroscope 250dps`).
+    /// Absent when nothing was written.
+    pub const ONBOARD_CALIBRATION: &str = "imurig.onboard_calibration";
 
     /// `imurig.imu.<sensor_id>`.
     pub fn imu(sensor_id: &str) -> String {

@@ -13,6 +13,7 @@
 //! - [`output`]: calibration JSONs, `<sensor>_windows.csv`, `summary.json`, the stdout table.
 //! - [`export`]: one calibration for ROS, a C header, PX4, `ArduPilot` or canonical JSON.
 //! - [`import`]: delimited text logs to a session.
+//! - [`verify`]: a calibration against an independent fit of a verification run.
 //! - [`error`]: the crate's [`Error`] (wraps [`imurig_core::Error`]).
 //!
 //! ## Example: export a calibration for ROS
@@ -48,6 +49,7 @@ pub mod output;
 pub mod pipeline;
 pub mod replay;
 pub mod shared;
+pub mod verify;
 
 pub use error::{Error, Result};
 pub use pipeline::{FitOptions, FitReport, fit_sessions, quick_fit};

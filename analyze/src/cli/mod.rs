@@ -1,4 +1,5 @@
-//! The `imurig-analyze` command line (clap derive): `fit` and `segments`, their arguments, and
+//! The `imurig-analyze` command line (clap derive): `fit`, `segments`, `verify`, `report`,
+//! `export`, `import`, their arguments, and
 //! [`run`], which `main.rs` calls. Results go to stdout and files, diagnostics to stderr
 //! (tracing). Exit codes are [`imurig_schemas::exit`] (table in `docs/CONTRACTS.md`): 0 ok,
 //! 1 failure, 2 bad usage or bad input, 3 completed but some data was lost or skipped.
@@ -8,6 +9,7 @@ pub mod fit;
 pub mod import;
 pub mod report;
 pub mod segments;
+pub mod verify;
 
 use std::path::PathBuf;
 
@@ -57,6 +59,8 @@ pub enum Command {
     #[command(about = import::IMPORT_ABOUT, after_help = import::IMPORT_AFTER_HELP)]
     /// Convert a delimited text log into a session.
     Import(import::ImportArgs),
+    /// Check calibrations out of sample against a verification run.
+    Verify(verify::VerifyArgs),
 }
 
 /// `--method`.
@@ -178,6 +182,7 @@ pub fn run(cli: Cli) -> Result<u8> {
     match cli.command {
         Command::Fit(a) => fit::run_fit(&a),
         Command::Segments(a) => segments::run_segments(&a),
+        Command::Verify(a) => verify::run_verify(&a),
         Command::Report(a) => {
             let summary = imurig_report::run_report(&a.into())?;
             print!("{summary}");

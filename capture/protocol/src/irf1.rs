@@ -5,7 +5,7 @@
 //! Layout (little-endian): sync `A5 5A`, version 1, payload length 40, timestamp u64 us,
 //! sequence u32, accel/gyro/mag 3 x i16 each, accel range u16 g, gyro range u16 deg/s,
 //! temperature i16 (0.01 deg C), ADC bits u8, flags u8 (bit0 mag present, bit1 accel
-//! saturated, bit2 gyro saturated), reserved u16, CRC-16/CCITT-FALSE over bytes 2..44.
+//! saturated, bit2 gyro saturated, bit3/bit4 accel/gyro calibrated on board), reserved u16, CRC-16/CCITT-FALSE over bytes 2..44.
 //!
 //! The stream decoder also passes through short ASCII lines (`OK`, `ERR`, `ID=...`) that
 //! the device sends between frames in answer to commands: a line is recognised only at a
@@ -27,6 +27,10 @@ pub const FLAG_MAG: u8 = 1;
 pub const FLAG_ACCEL_SAT: u8 = 2;
 /// Flag bit: gyroscope saturated in this sample.
 pub const FLAG_GYRO_SAT: u8 = 4;
+/// Flag bit: the accelerometer values are calibrated on board (stored `C`, `b` applied).
+pub const FLAG_ACCEL_CAL: u8 = 8;
+/// Flag bit: the gyroscope values are calibrated on board.
+pub const FLAG_GYRO_CAL: u8 = 16;
 /// Longest text line accepted between frames, bytes.
 pub const MAX_TEXT: usize = 64;
 /// Magnetometer nominal scale, tesla per count (0.3 uT, the MPU-9150's AK8975).

@@ -9,9 +9,11 @@
 //!   [`irf1::encode_frame`], [`irf1::decode_frame`], the resynchronising stream decoder
 //!   [`irf1::FrameDecoder`] (which also passes through the text answers sent between
 //!   frames) and [`irf1::crc16_ccitt_false`].
-
+//! - [`calreg`]: the calibration-register commands of the simulated IRF1 IMU (`CW`, `CR`,
+//!   `CS`, `CE`), values as `f32` bit patterns so that a read-back compares exactly.
 //! - [`transport`]: the [`transport::Transport`] trait (a byte stream with a bounded read
 //!   wait), implemented by the drivers' real lines and by the simulator's ports.
 
+pub mod calreg;
 pub mod irf1;
 pub mod transport;

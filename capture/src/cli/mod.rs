@@ -1,5 +1,5 @@
 //! The `imurig-capture` command line (clap derive): `record`, `plan`, `sim-devices`,
-//! `calibrate-rig` (the simulated-fleet demo is the separate `imurig-demo` binary). [`main_with`] parses the arguments, runs the command and maps the
+//! `calibrate-rig`, `write-cal` (the simulated-fleet demo is the separate `imurig-demo` binary). [`main_with`] parses the arguments, runs the command and maps the
 //! outcome to the exit codes of `docs/CONTRACTS.md`: 0 ok, 1 failure (the rig stopped and
 //! disabled, read back from every drive), 2 bad usage or bad input, 3 completed but some
 //! data was lost (said which, on stderr), 4 the rig may still be moving (a drive did not
@@ -9,6 +9,7 @@ mod calibrate_cmd;
 mod plan_cmd;
 mod record_cmd;
 mod sim_devices;
+mod write_cal_cmd;
 
 use std::ffi::OsString;
 use std::path::PathBuf;
@@ -42,7 +43,8 @@ imurig-capture plan eleven-position --rig rig.toml      # steps and estimated du
 imurig-capture record --sim --plan six-position --out s.mcap\n  \
 imurig-capture record --rig lab.toml --plan my-plan.toml --out run1.mcap --log-serial\n  \
 imurig-capture sim-devices --rig capture/examples/rigs/sim.toml   # serve on ptys\n  \
-imurig-capture calibrate-rig --rig lab.toml --write      # measure counts per degree\n\n\
+imurig-capture calibrate-rig --rig lab.toml --write      # measure counts per degree\n  \
+imurig-capture write-cal cal/exls3-a_*.json --rig lab.toml   # into the sensor's memory\n\n\
 The simulated fleet -> HTML report demo is its own binary: imurig-demo --out out/demo"
 )]
 struct Cli {
@@ -84,6 +86,31 @@ imurig-capture calibrate-rig --sim --rig capture/examples/rigs/sim.toml\n\n\
 Thesis procedure: 10 relative moves each of 1000, 5000 and 10000 counts on X and on Y, \
 each measured with the fork inclinometer; degrees per count, inverted.")]
     CalibrateRig(CalibrateArgs),
+    /// Write fitted calibrations into the sensors' memory, read them back, store and apply.
+    #[command(after_help = "Examples:\n  \
+imurig-capture write-cal cal/exls3-a_*.json --rig lab.toml --dry-run   # what would be sent\n  \
+imurig-capture write-cal cal/exls3-a_*.json --rig lab.toml\n  \
+imurig-capture record --sim --write-cal cal/exls3-a_*.json --plan verify --out verify.mcap\n\n\
+Each FIT is a calibration result of `imurig-analyze fit` (one sensor, instrument and range). \
+The sensor id must be in the rig, the range offered by the sensor, the values finite and C's \
+diagonal positive. Per sensor every register is written, read back and compared bit for bit \
+(the device stores f32); only when all match are they stored (CS) and applied on board (CE1). \
+Sensors whose protocol has no calibration memory (text streams) are refused: apply their \
+fit in the analyzer (`imurig-analyze verify --fits`). With --sim the in-process simulator \
+forgets the calibration when the command ends: to record with it, use `record --write-cal`.")]
+    WriteCal(WriteCalArgs),
+}
+
+#[derive(Debug, Args)]
+struct WriteCalArgs {
+    /// Calibration results (fit JSON files of `imurig-analyze fit`).
+    #[arg(required = true, value_name = "FIT.json")]
+    fits: Vec<PathBuf>,
+    #[command(flatten)]
+    rig: RigArgs,
+    /// Check the files and print the commands; open no device.
+    #[arg(long)]
+    dry_run: bool,
 }
 
 #[derive(Debug, Args)]
@@ -130,6 +157,11 @@ struct RecordArgs {
     /// Encoder poll rate for /rig/joints, Hz.
     #[arg(long, default_value_t = 50.0, value_name = "HZ")]
     joint_rate: f64,
+    /// Write these calibrations (fit JSON files) into the sensors before the run, verified by
+    /// read-back, and record with them applied on board (a verification run; see
+    /// `write-cal`).
+    #[arg(long, value_name = "FIT.json", num_args = 1..)]
+    write_cal: Vec<PathBuf>,
 }
 
 #[derive(Debug, Args)]
@@ -235,6 +267,7 @@ where
         Command::Plan(a) => plan_cmd::run(&a),
         Command::SimDevices(a) => sim_devices::run(&a),
         Command::CalibrateRig(a) => calibrate_cmd::run(&a),
+        Command::WriteCal(a) => write_cal_cmd::run(&a),
     };
     result.unwrap_or_else(|e| exit_for(&e))
 }

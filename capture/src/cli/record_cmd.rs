@@ -36,6 +36,7 @@ pub(super) fn run(a: &RecordArgs) -> Result<ExitCode> {
         )));
     }
     let plan = super::load_plan(&a.plan)?;
+    let write_cal = crate::write_cal::load_fits(&a.write_cal, &rig)?;
     if let Some(dir) = a.out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(|e| Error::Io {
             context: format!("creating {}", dir.display()),
@@ -70,6 +71,7 @@ pub(super) fn run(a: &RecordArgs) -> Result<ExitCode> {
     opts.write_truth = a.write_truth || !a.no_truth;
     opts.quick_fit = !a.no_fit;
     opts.joint_rate_hz = a.joint_rate;
+    opts.write_cal = write_cal;
     opts.stop = Some(stop);
     let out = record(&rig, &plan, source, &opts)?;
     let _ = writeln!(std::io::stdout(), "{}", out.summary.render());

@@ -24,6 +24,20 @@
 //! | tilt-y-z | 45 | 180 | (0, +0.71, -0.71) |
 //! | tilt-xyz | 45 | -45 | (+0.5, +0.71, +0.5) |
 //!
+//! The verification plan (`verify`) records what the calibration plans never visit: seven
+//! poses at 20-60 deg tilts with every sign of every axis up, four of them spinning at half
+//! the gyroscope range (not the 80 % of the calibration plans), both directions:
+//!
+//! | pose | `x_deg` | `y_deg` | up in fixture (x, y, z) | spins |
+//! |---|---|---|---|---|
+//! | v-x30 | 0 | -30 | (+0.50, 0, +0.87) | yes |
+//! | v-y60 | 60 | 0 | (0, +0.87, +0.50) | yes |
+//! | v-30-120 | 30 | 120 | (-0.75, +0.50, -0.43) | yes |
+//! | v-30-60 | -30 | -60 | (+0.75, -0.50, +0.43) | no |
+//! | v-60-150 | -60 | 150 | (-0.25, -0.87, -0.43) | yes |
+//! | v-20-45 | 20 | 45 | (-0.66, +0.34, +0.66) | no |
+//! | v-20-100 | -20 | 100 | (-0.93, -0.34, -0.16) | no |
+//!
 //! Spins: at each of the six faces, Z spins at 80 % of the gyroscope range in force (staying
 //! below full scale, so no sample clips), both directions, 10 s each; static dwell 10 s.
 
@@ -61,8 +75,19 @@ pub const TILT_POSES: [(&str, f64, f64); 5] = [
     ("tilt-xyz", 45.0, -45.0),
 ];
 
+/// The verification plan's poses and whether each spins.
+pub const VERIFY_POSES: [(&str, f64, f64, bool); 7] = [
+    ("v-x30", 0.0, -30.0, true),
+    ("v-y60", 60.0, 0.0, true),
+    ("v-30-120", 30.0, 120.0, true),
+    ("v-30-60", -30.0, -60.0, false),
+    ("v-60-150", -60.0, 150.0, true),
+    ("v-20-45", 20.0, 45.0, false),
+    ("v-20-100", -20.0, 100.0, false),
+];
+
 /// Names of the built-in plans.
-pub const BUILTIN_NAMES: [&str; 2] = ["six-position", "eleven-position"];
+pub const BUILTIN_NAMES: [&str; 3] = ["six-position", "eleven-position", "verify"];
 
 fn default_spin() -> SpinSpec {
     SpinSpec {
@@ -116,6 +141,7 @@ pub fn builtin(name: &str) -> Option<Plan> {
             eleven_position_poses(),
             "Six faces plus five 45-degree tilts; spins at the six faces",
         ),
+        "verify" => return Some(verify_plan()),
         _ => return None,
     };
     Some(Plan {
@@ -128,4 +154,27 @@ pub fn builtin(name: &str) -> Option<Plan> {
         home_at_end: true,
         poses,
     })
+}
+
+/// The verification plan: poses and spin rates the calibration plans do not use.
+fn verify_plan() -> Plan {
+    let spin = SpinSpec {
+        rate_fraction: Some(0.5),
+        ..default_spin()
+    };
+    Plan {
+        name: "verify".to_string(),
+        description: "Verification: seven 20-60 degree tilts the calibration plans never \
+                      visit; spins at half the gyroscope range at four of them"
+            .to_string(),
+        accel_ranges_g: Vec::new(),
+        gyro_ranges_dps: Vec::new(),
+        dwell_s: 10.0,
+        spins: vec![spin],
+        home_at_end: true,
+        poses: VERIFY_POSES
+            .iter()
+            .map(|&(n, x, y, spins)| pose(n, x, y, if spins { None } else { Some(Vec::new()) }))
+            .collect(),
+    }
 }

@@ -108,6 +108,10 @@ pub struct RecordOptions {
     pub lost_threshold: f64,
     /// Session start time override (Unix seconds), for reproducible files.
     pub start_unix_s: Option<u64>,
+    /// Calibrations to write into the sensors (and apply on board) before the run: a
+    /// verification run records calibrated streams. Recorded as metadata
+    /// `imurig.onboard_calibration`.
+    pub write_cal: Vec<crate::write_cal::BankWrite>,
     /// Stop requests to obey; `None`: the process-wide signal handlers
     /// ([`safety::install_signal_handlers`]), cleared at the start of the run.
     pub stop: Option<Arc<StopRequest>>,
@@ -126,6 +130,7 @@ impl RecordOptions {
             quick_fit: true,
             lost_threshold: 0.001,
             start_unix_s: None,
+            write_cal: Vec::new(),
             stop: None,
         }
     }
@@ -278,6 +283,18 @@ pub fn record(
     }
     let blocking = o.blocking.clone();
     let guard = |b: &Option<Arc<AtomicBool>>| b.as_ref().map(BlockingGuard::new);
+    let written = if opts.write_cal.is_empty() {
+        Vec::new()
+    } else {
+        let _g = guard(&blocking);
+        match crate::write_cal::write_all(&mut o.drivers.imus, &opts.write_cal) {
+            Ok(w) => w,
+            Err(e) => {
+                stop_early(&o.drivers, &stop);
+                return Err(e);
+            }
+        }
+    };
     let mut serials = BTreeMap::new();
     let mut imus = Vec::new();
     for spec in &rig.imu_specs {
@@ -313,6 +330,16 @@ pub fn record(
             ..WriterOptions::default()
         },
     );
+    let writer = writer.and_then(|mut w| {
+        if !written.is_empty() {
+            let m = written
+                .iter()
+                .map(|s| (s.sensor.clone(), s.banks.join(",")))
+                .collect();
+            w.write_metadata(imurig_schemas::metadata::names::ONBOARD_CALIBRATION, &m)?;
+        }
+        Ok(w)
+    });
     let writer = match writer {
         Ok(w) => w,
         Err(e) => {

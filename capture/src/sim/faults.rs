@@ -24,6 +24,9 @@ pub struct SimFaults {
     pub stream_stops: Vec<TimedFault>,
     /// IMUs whose accelerometer and gyroscope saturate (read full scale).
     pub saturations: Vec<TimedFault>,
+    /// IMUs whose first calibration-register write arrives with one bit flipped (a bit
+    /// error in transit that still parses; the read-back must catch it).
+    pub cal_write_corruptions: Vec<String>,
 }
 
 /// A motor stall.
@@ -149,6 +152,14 @@ impl SimFaults {
                     ));
                 }
                 time_s(&format!("{name}[{i}].at_s"), f.at_s)?;
+            }
+        }
+        for (i, id) in self.cal_write_corruptions.iter().enumerate() {
+            if !imus.contains(&id.as_str()) {
+                return Err(invalid(
+                    &format!("cal_write_corruptions[{i}]"),
+                    format!("expected an IMU id ({}), got {id:?}", imus.join(", ")),
+                ));
             }
         }
         Ok(())

@@ -1,10 +1,14 @@
 //! Simulated IMU on its own line: streams "IRF1" frames (see [`crate::protocol::irf1`]) and
-//! answers the text commands `RA<g>`, `RG<dps>`, `GO`, `ST`, `ID` with `OK`/`ERR`; or, with
+//! answers the text commands `RA<g>`, `RG<dps>`, `GO`, `ST`, `ID` with `OK`/`ERR`, and the
+//! calibration-register commands of [`crate::protocol::calreg`] (memory and on-board
+//! correction in [`super::onboard_cal`]); or, with
 //! a [`CsvWriter`] (in [`super::csv_writer`]), streams delimited text lines (a phone app) and ignores commands.
 
 pub use super::csv_writer::CsvWriter;
 use super::device::{Device, TimedBytes};
 use super::imu_model::ImuModel;
+use super::onboard_cal::{Answer, OnboardCal};
+use crate::protocol::calreg::{self, Instrument};
 use crate::protocol::irf1::{ImuFrame, encode_frame};
 
 /// One IMU device: the error model plus the serial protocol.
@@ -21,6 +25,8 @@ pub struct SimImu {
     pub frames_sent: u64,
     csv: Option<CsvWriter>,
     line: String,
+    /// Calibration memory (IRF1 devices only; a text stream ignores commands).
+    pub cal: OnboardCal,
 }
 
 impl SimImu {
@@ -35,6 +41,7 @@ impl SimImu {
             frames_sent: 0,
             csv: None,
             line: String::new(),
+            cal: OnboardCal::default(),
         }
     }
 
@@ -62,7 +69,9 @@ impl SimImu {
             w.write_line(frame, self.model.spec.mag_tesla_per_count, &mut self.line);
             self.out.push(t_ns, self.line.as_bytes());
         } else {
-            self.out.push(t_ns, &encode_frame(frame));
+            let mut frame = *frame;
+            self.cal.apply(&mut frame);
+            self.out.push(t_ns, &encode_frame(&frame));
         }
         self.frames_sent += 1;
     }
@@ -75,6 +84,20 @@ impl SimImu {
     fn handle(&mut self, now_ns: u64, cmd: &str) {
         let cmd = cmd.trim_matches('\n').trim().to_ascii_uppercase();
         if cmd.is_empty() {
+            return;
+        }
+        if let Some(c) = calreg::parse_command(&cmd) {
+            let model = &self.model;
+            let offers = |i: Instrument, range: u16| match i {
+                Instrument::Accel => model.accel.iter().any(|r| r.range == range),
+                Instrument::Gyro => model.gyro.iter().any(|r| r.range == range),
+            };
+            let answer = match self.cal.handle(c, self.streaming, offers) {
+                Answer::Ok => "OK".to_string(),
+                Answer::Err => "ERR".to_string(),
+                Answer::Text(t) => t,
+            };
+            self.out.push(now_ns, format!("{answer}\r\n").as_bytes());
             return;
         }
         let ok = match cmd.as_str() {

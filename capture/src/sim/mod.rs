@@ -66,6 +66,7 @@ pub mod imu_device;
 pub mod imu_model;
 pub mod inclinometer;
 pub mod motor;
+pub mod onboard_cal;
 pub mod port;
 pub mod presets;
 pub mod pty;

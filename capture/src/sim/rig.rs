@@ -162,7 +162,9 @@ impl SimRig {
                 let model = ImuModel::new(c, &mut truth_rng, sub_rng(seed, 200 + i as u64));
                 // the format was checked by `validate`
                 let csv = c.csv.as_ref().and_then(|f| CsvWriter::new(f).ok());
-                SimImu::new(model, c.streaming_at_start).with_csv(csv)
+                let mut imu = SimImu::new(model, c.streaming_at_start).with_csv(csv);
+                imu.cal.corrupt_next_write = cfg.faults.cal_write_corruptions.contains(&c.id);
+                imu
             })
             .collect();
         let mut names: Vec<String> = ["xy", "z", "incl_fork", "incl_base"]

@@ -1,13 +1,15 @@
-//! An IMU speaking IRF1 frames plus the text commands `RA`, `RG`, `GO`, `ST`, `ID`.
+//! An IMU speaking IRF1 frames plus the text commands `RA`, `RG`, `GO`, `ST`, `ID`, and the
+//! calibration registers (`CW`, `CR`, `CS`, `CE`) behind [`CalibrationMemory`].
 
 use std::collections::VecDeque;
 use std::time::{Duration, Instant};
 
 use super::irf1::{Irf1Decoder, Irf1Event, Irf1Frame, ToReading};
-use super::{ImuReading, ImuSource, StreamStats};
+use super::{CalibrationMemory, ImuReading, ImuSource, Instrument, StreamStats};
 use crate::drivers::line_io::LineIo;
 use crate::drivers::transport::Transport;
 use crate::error::{Error, Result};
+use crate::protocol::calreg;
 
 /// An IRF1 IMU on its own line.
 pub struct Irf1Imu {
@@ -171,5 +173,53 @@ impl ImuSource for Irf1Imu {
 
     fn identify(&mut self) -> Result<Option<(String, String)>> {
         self.id().map(Some)
+    }
+
+    fn calibration_memory(&mut self) -> Option<&mut dyn CalibrationMemory> {
+        Some(self)
+    }
+}
+
+impl Irf1Imu {
+    fn stopped(&mut self) -> Result<()> {
+        if self.streaming {
+            self.stop()?;
+        }
+        Ok(())
+    }
+}
+
+impl CalibrationMemory for Irf1Imu {
+    fn write_bank(&mut self, instrument: Instrument, range: u16, values: &[f32; 12]) -> Result<()> {
+        self.stopped()?;
+        for (reg, v) in (0u8..).zip(values) {
+            self.command_ok(&calreg::write_command(instrument, range, reg, *v))?;
+        }
+        Ok(())
+    }
+
+    fn read_bank(&mut self, instrument: Instrument, range: u16) -> Result<[f32; 12]> {
+        self.stopped()?;
+        let mut out = [0f32; 12];
+        for (reg, slot) in (0u8..).zip(out.iter_mut()) {
+            let cmd = calreg::read_command(instrument, range, reg);
+            let answer = self.request(&cmd, true)?;
+            let bits = calreg::parse_read_answer(&answer).ok_or_else(|| Error::Protocol {
+                device: self.device().to_string(),
+                message: format!("command `{cmd}`: expected `CR=<8 hex digits>`, got `{answer}`"),
+            })?;
+            *slot = f32::from_bits(bits);
+        }
+        Ok(out)
+    }
+
+    fn store(&mut self) -> Result<()> {
+        self.stopped()?;
+        self.command_ok("CS")
+    }
+
+    fn enable(&mut self, on: bool) -> Result<()> {
+        self.stopped()?;
+        self.command_ok(if on { "CE1" } else { "CE0" })
     }
 }

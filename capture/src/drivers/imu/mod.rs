@@ -11,7 +11,8 @@
 //! - [`text`]: one sample per line with a column map (`t,ax,ay,az,gx,gy,gz`, `_` skips) and
 //!   unit scales, for phones and microcontrollers printing CSV over serial or TCP.
 //!
-//! Both implement [`ImuSource`], so the recorder reads any IMU the same way.
+//! Both implement [`ImuSource`], so the recorder reads any IMU the same way. A device that
+//! can store a calibration also offers [`CalibrationMemory`] (the IRF1 IMU does).
 
 pub mod irf1;
 mod irf1_device;
@@ -26,6 +27,7 @@ pub use text::{AccelUnit, Column, GyroUnit, MagUnit, TextFormat, TimeUnit};
 pub use text_device::TextImu;
 
 use crate::error::Result;
+pub use crate::protocol::calreg::Instrument;
 
 /// Standard gravity used by the nominal conversion (not local g).
 pub use imurig_schemas::units::STANDARD_GRAVITY_MPS2;
@@ -120,4 +122,24 @@ pub trait ImuSource: Send {
     fn identify(&mut self) -> Result<Option<(String, String)>> {
         Ok(None)
     }
+    /// The device's calibration memory, when it can store a calibration and apply it on
+    /// board (`None`: it cannot; the analyzer applies the correction instead).
+    fn calibration_memory(&mut self) -> Option<&mut dyn CalibrationMemory> {
+        None
+    }
+}
+
+/// A device that stores `C` and `b` per instrument and range and applies them on board.
+/// The device-specific part of write-back: the procedure (write, read back, compare, store,
+/// enable) is [`crate::write_cal`]'s.
+pub trait CalibrationMemory {
+    /// Writes the 12 registers (`C` row-major, then `b` in SI) of one bank. The device
+    /// must be stopped.
+    fn write_bank(&mut self, instrument: Instrument, range: u16, values: &[f32; 12]) -> Result<()>;
+    /// Reads the 12 registers of one bank back.
+    fn read_bank(&mut self, instrument: Instrument, range: u16) -> Result<[f32; 12]>;
+    /// Makes the written banks permanent.
+    fn store(&mut self) -> Result<()>;
+    /// Applies (true) or bypasses (false) the stored calibration in the stream.
+    fn enable(&mut self, on: bool) -> Result<()>;
 }
