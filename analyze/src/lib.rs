@@ -1,7 +1,7 @@
 //! # imurig-analyze: the analyzer's command line
 //!
-//! One job: the `imurig-analyze` binary's command line (clap): `fit`, `segments`, `report`,
-//! `export` and `import`, their options, and [`cli::run`], which `main.rs` calls. This is the
+//! One job: the `imurig-analyze` binary's command line (clap): `fit`, `segments`, `verify`,
+//! `certificate`, `report`, `export` and `import`, their options, and [`cli::run`], which `main.rs` calls. This is the
 //! only analyzer crate that parses arguments; the work is done by `imurig-core` (numbers),
 //! `imurig-pipeline` (sessions, fits, outputs, export, import) and `imurig-report` (plots and
 //! the HTML report), which take plain option structs.

@@ -64,6 +64,7 @@ pub mod metadata;
 pub mod reader;
 pub mod rig;
 pub mod schema_text;
+pub mod time;
 pub mod topics;
 pub use imurig_units as units;
 mod version;

@@ -19,7 +19,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use nalgebra::{Matrix3, Vector3};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use imurig_core::fit::{Calibration, Instrument};
 
@@ -33,7 +33,7 @@ pub type CalibrationSet = BTreeMap<(String, String, String), (PathBuf, Calibrati
 pub const PASS_SIGMA: f64 = 3.0;
 
 /// One quantity with its predicted standard deviation and normalized error.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Checked {
     /// The out-of-sample error.
     pub value: f64,
@@ -57,7 +57,7 @@ impl Checked {
 }
 
 /// The verification of one bank.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct BankVerification {
     /// Sensor id.
     pub sensor_id: String,

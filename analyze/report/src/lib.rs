@@ -14,6 +14,7 @@
 //! - [`spec`]: the tolerance spec (default `analyze/report/assets/spec_default.toml`).
 //! - [`tables`], [`table`]: the tables and their CSV / Markdown / HTML renderings.
 //! - [`html`]: the HTML document.
+//! - [`certificate`]: one sensor's calibration certificate (print-ready HTML).
 //! - [`plot`]: the plots (plotters, SVG and PNG); this is the only imurig crate that links
 //!   plotters.
 //! - [`error`]: the crate's [`Error`] (wraps [`imurig_pipeline::Error`]).
@@ -41,6 +42,7 @@
 //! ```
 
 pub mod analysis;
+pub mod certificate;
 pub mod error;
 pub mod from_replay;
 pub mod html;

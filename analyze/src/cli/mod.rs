@@ -1,9 +1,11 @@
-//! The `imurig-analyze` command line (clap derive): `fit`, `segments`, `verify`, `report`,
+//! The `imurig-analyze` command line (clap derive): `fit`, `segments`, `verify`,
+//! `certificate`, `report`,
 //! `export`, `import`, their arguments, and
 //! [`run`], which `main.rs` calls. Results go to stdout and files, diagnostics to stderr
 //! (tracing). Exit codes are [`imurig_schemas::exit`] (table in `docs/CONTRACTS.md`): 0 ok,
 //! 1 failure, 2 bad usage or bad input, 3 completed but some data was lost or skipped.
 
+pub mod certificate;
 pub mod export;
 pub mod fit;
 pub mod import;
@@ -61,6 +63,8 @@ pub enum Command {
     Import(import::ImportArgs),
     /// Check calibrations out of sample against a verification run.
     Verify(verify::VerifyArgs),
+    /// One sensor's calibration certificate (HTML, print-ready).
+    Certificate(certificate::CertificateArgs),
 }
 
 /// `--method`.
@@ -183,6 +187,7 @@ pub fn run(cli: Cli) -> Result<u8> {
         Command::Fit(a) => fit::run_fit(&a),
         Command::Segments(a) => segments::run_segments(&a),
         Command::Verify(a) => verify::run_verify(&a),
+        Command::Certificate(a) => certificate::run_certificate(&a),
         Command::Report(a) => {
             let summary = imurig_report::run_report(&a.into())?;
             print!("{summary}");
