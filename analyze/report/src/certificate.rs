@@ -3,14 +3,20 @@
 //! method, the results with their uncertainties, the out-of-sample verification, the
 //! software version and the SHA-256 of every input file.
 //!
-//! This module only renders; the command line gathers the inputs
-//! ([`CertificateInput`]) from the fit files, the sessions and `verification.json`.
+//! [`gather`] reads the inputs ([`CertificateInput`]) from the fit files, the sessions and
+//! `verification.json` and hashes them; [`render_certificate`] renders.
 
 use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use sha2::{Digest, Sha256};
 
 use imurig_core::fit::Calibration;
-use imurig_pipeline::verify::BankVerification;
+use imurig_pipeline::error::SourceError;
+use imurig_pipeline::verify::{BankVerification, read_calibrations};
+use imurig_schemas::SessionReader;
 
+use crate::error::{Error, Result};
 use crate::table::html_escape;
 
 /// Everything a certificate states.
@@ -243,4 +249,167 @@ pub fn render_certificate(c: &CertificateInput) -> String {
     }
     out.push_str("</table>\n</body></html>\n");
     out
+}
+
+fn io(path: &Path, e: impl std::error::Error + Send + Sync + 'static) -> Error {
+    Error::Output {
+        path: path.display().to_string(),
+        source: SourceError::new(e),
+    }
+}
+
+fn sha256(path: &Path) -> Result<String> {
+    let mut f = std::fs::File::open(path).map_err(|e| {
+        Error::invalid(
+            "input file",
+            "a readable file",
+            format!("{}: {e}", path.display()),
+        )
+    })?;
+    let mut h = Sha256::new();
+    std::io::copy(&mut f, &mut h).map_err(|e| io(path, e))?;
+    Ok(format!("{:x}", h.finalize()))
+}
+
+/// `(item, value)` rows of the certificate's rig table.
+type Rows = Vec<(String, String)>;
+
+/// The rig's name, its counts per degree (from its attached configuration) and geometry budget.
+fn rig_state(r: &SessionReader) -> Result<(Option<String>, Rows)> {
+    let Ok(rig) = r.rig() else {
+        return Ok((None, Vec::new()));
+    };
+    let mut rows = Vec::new();
+    if let Ok(cfg) = rig.config_toml.parse::<toml::Table>() {
+        for axis in ["x", "y", "z"] {
+            let v = cfg
+                .get("axes")
+                .and_then(|a| a.get(axis))
+                .and_then(|a| a.get("counts_per_degree"));
+            rows.push((
+                format!("axis {axis}: counts per degree"),
+                v.map_or_else(
+                    || "nominal (from the gear ratio)".to_string(),
+                    ToString::to_string,
+                ),
+            ));
+        }
+    }
+    let g = r.rig_geometry()?;
+    for (k, v) in [
+        ("reference frame std (deg)", g.frame_std_deg),
+        ("spin axis std (deg)", g.spin_axis_std_deg),
+        ("pointing std per pose (deg)", g.pointing_std_deg),
+    ] {
+        rows.push((
+            k.to_string(),
+            v.map_or_else(|| "not stated".into(), |d| format!("{d}")),
+        ));
+    }
+    Ok((Some(rig.name), rows))
+}
+
+/// What to certify: the files [`gather`] reads.
+#[derive(Debug, Clone, Default)]
+pub struct CertificateRequest {
+    /// Directory of the calibrations (`imurig-analyze fit --out`).
+    pub fits: PathBuf,
+    /// The sensor.
+    pub sensor: String,
+    /// The calibration sessions (model, serial, date and rig come from them).
+    pub sessions: Vec<PathBuf>,
+    /// `verification.json` of `imurig-analyze verify`.
+    pub verification: Option<PathBuf>,
+}
+
+/// Reads and hashes every input of a certificate.
+pub fn gather(r: &CertificateRequest) -> Result<CertificateInput> {
+    let set = read_calibrations(&r.fits)?;
+    let mut input = CertificateInput {
+        sensor_id: r.sensor.clone(),
+        software_version: env!("CARGO_PKG_VERSION").to_string(),
+        issued: std::env::var("SOURCE_DATE_EPOCH")
+            .ok()
+            .and_then(|s| s.parse().ok())
+            .or_else(|| {
+                std::time::SystemTime::now()
+                    .duration_since(std::time::UNIX_EPOCH)
+                    .ok()
+                    .map(|d| d.as_secs())
+            })
+            .map_or_else(String::new, imurig_schemas::time::rfc3339),
+        ..CertificateInput::default()
+    };
+    for ((sensor, _, _), (path, cal)) in &set {
+        if sensor == &r.sensor {
+            input
+                .inputs
+                .push((path.display().to_string(), sha256(path)?));
+            input.calibrations.push(cal.clone());
+        }
+    }
+    if input.calibrations.is_empty() {
+        let known: std::collections::BTreeSet<&str> =
+            set.keys().map(|(s, _, _)| s.as_str()).collect();
+        return Err(Error::invalid(
+            "--sensor",
+            &format!("a sensor with calibrations in {}", r.fits.display()),
+            format!(
+                "{} (there: {})",
+                r.sensor,
+                known.into_iter().collect::<Vec<_>>().join(", ")
+            ),
+        ));
+    }
+    for p in &r.sessions {
+        let session = SessionReader::open(p)?;
+        input.session_dates.push(session.session()?.start_time);
+        if let Some(imu) = session.imu_records()?.remove(&r.sensor) {
+            input.model = Some(imu.model);
+            input.serial = Some(imu.serial).filter(|s| !s.is_empty());
+        }
+        if input.rig.is_none() {
+            (input.rig, input.rig_state) = rig_state(&session)?;
+        }
+        input.inputs.push((p.display().to_string(), sha256(p)?));
+    }
+    if let Some(v) = &r.verification {
+        let text = std::fs::read_to_string(v).map_err(|e| {
+            Error::invalid(
+                "--verification",
+                "a readable verification.json",
+                format!("{}: {e}", v.display()),
+            )
+        })?;
+        let parsed: serde_json::Value = serde_json::from_str(&text).map_err(|e| {
+            Error::invalid(
+                "--verification",
+                "the JSON of `imurig-analyze verify`",
+                format!("{}: {e}", v.display()),
+            )
+        })?;
+        let banks: Vec<BankVerification> = serde_json::from_value(parsed["banks"].clone())
+            .map_err(|e| {
+                Error::invalid(
+                    "--verification",
+                    "a `banks` list",
+                    format!("{}: {e}", v.display()),
+                )
+            })?;
+        input.verification = banks
+            .into_iter()
+            .filter(|b| b.sensor_id == r.sensor)
+            .collect();
+        input.inputs.push((v.display().to_string(), sha256(v)?));
+    }
+    Ok(input)
+}
+
+/// Gathers, renders and writes the certificate to `out`.
+pub fn write_certificate(r: &CertificateRequest, out: &Path) -> Result<()> {
+    let html = render_certificate(&gather(r)?);
+    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|e| io(dir, e))?;
+    }
+    std::fs::write(out, html).map_err(|e| io(out, e))
 }

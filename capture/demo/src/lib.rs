@@ -14,6 +14,9 @@
 //! DIR/fits/run-<k>/           the fit of each run alone
 //! DIR/report/report.html      imurig-analyze report over the sessions (and report.md,
 //!                             tables/, plots/)
+//! DIR/verify/                 the pooled calibrations written into the sensors, a
+//!                             verification run and its out-of-sample check ([`verify`])
+//! DIR/certificates/           one calibration certificate per sensor
 //! ```
 //!
 //! **Same sensors in every run.** The rig is built with a fixed truth seed
@@ -32,6 +35,7 @@
 
 pub mod plan;
 pub mod summary;
+pub mod verify;
 
 use std::fmt::Write as _;
 use std::io::IsTerminal as _;
@@ -116,6 +120,8 @@ pub struct DemoOutcome {
     pub report: ReportSummary,
     /// `DIR/report/report.html`.
     pub html: PathBuf,
+    /// The verification run and its check.
+    pub verification: verify::Verification,
     /// Faults of runs that stopped early (exit code 1).
     pub faults: Vec<String>,
     /// Data lost or skipped (exit code 3), one line each.
@@ -149,7 +155,20 @@ impl DemoOutcome {
         for (g, v) in &self.report.verdicts {
             let _ = writeln!(s, "  {g}: {v}");
         }
+        let v = &self.verification;
+        let _ = write!(
+            s,
+            "verification: calibrations written into the IRF1 sensors (read back, stored, applied \
+             on board), then a run on poses and spin rates the calibration never saw:\n{}",
+            imurig_pipeline::verify::verify_table(&v.banks)
+        );
+        for n in &v.not_verified {
+            let _ = writeln!(s, "  not verified: {n}");
+        }
         let _ = writeln!(s, "fits: {}", self.fits_dir.display());
+        if let Some(dir) = v.certificates.first().and_then(|c| c.parent()) {
+            let _ = writeln!(s, "certificates: {}", dir.display());
+        }
         s
     }
 }
@@ -318,6 +337,7 @@ pub fn run_demo(opts: &DemoOptions) -> Result<DemoOutcome> {
     if show {
         eprintln!("reporting ...");
     }
+    let paths_for_certificates = paths.clone();
     let report = run_report(&ReportArgs {
         inputs: paths,
         out: opts.out.join("report"),
@@ -333,6 +353,18 @@ pub fn run_demo(opts: &DemoOptions) -> Result<DemoOutcome> {
             data_lost.push(line);
         }
     }
+    if show {
+        eprintln!("verifying: write-back, a verification run, certificates ...");
+    }
+    let verification = verify::run_verification(
+        &rig,
+        &cfg,
+        run_seed(opts.seed, opts.runs + 1),
+        base_unix + opts.runs as u64 * 3600,
+        &fits_dir,
+        &paths_for_certificates,
+        &opts.out,
+    )?;
     let html = report.html.clone();
     Ok(DemoOutcome {
         runs,
@@ -343,6 +375,7 @@ pub fn run_demo(opts: &DemoOptions) -> Result<DemoOutcome> {
         fits_dir,
         report,
         html,
+        verification,
         faults,
         data_lost,
         record_wall_s,
