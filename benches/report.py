@@ -130,6 +130,19 @@ def main():
             f"{py_t['cpu']:.0f}% CPU, {py_t['rss_mb']:.0f} MB)", "", None)
         row("imurig on the same file(s)", f"{fit_py['wall']:.2f} s ({fit_py['cpu']:.0f}% CPU)", "", None)
         row("imurig speed-up over Python", f"{speedup:.0f}x", ">= 20x", speedup >= 20)
+        ex_t = read_time(f"{out}/python-expert.time")
+        if ex_t:
+            ex_speedup = ex_t["wall"] / fit_py["wall"]
+            row("Python expert pipeline (raw messages, numpy bulk decode, vectorized windows)",
+                f"{ex_t['wall']:.1f} s ({py_t['wall'] / ex_t['wall']:.1f}x the idiomatic one, "
+                f"{ex_t['cpu']:.0f}% CPU, {ex_t['rss_mb']:.0f} MB)", "", None)
+            row("imurig speed-up over the expert Python pipeline", f"{ex_speedup:.0f}x", ">= 50x",
+                ex_speedup >= 50)
+            ex_agree = fit_agreement(f"{out}/python-expert-fits.json", f"{out}/fit-py")
+            if ex_agree:
+                n, ds, db = ex_agree
+                notes.append(f"expert Python and imurig fits agree on {n} fits: max |dS| = {ds:.1e}, "
+                             f"max |db| = {db:.1e}")
         agree = fit_agreement(f"{out}/python-fits.json", f"{out}/fit-py")
         if agree:
             n, ds, db = agree

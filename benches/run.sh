@@ -134,6 +134,9 @@ if [[ ${BENCH_SKIP_PYTHON:-0} != 1 ]]; then
     put load_python "$(load)"
     timed "$out/python.time" "$venv/bin/python" "$here/python_pipeline.py" "${py_in[@]}" \
         --out "$out/python-fits.json" >"$out/python.json"
+    note "Python expert pipeline (raw messages, numpy bulk decode) on the same file(s) (load $(load))"
+    timed "$out/python-expert.time" "$venv/bin/python" "$here/python_expert.py" "${py_in[@]}" \
+        --out "$out/python-expert-fits.json" >"$out/python-expert.json"
     for i in $(seq "$reps"); do
         rm -rf "$out/fit-py"
         timed "$out/fit-py.$i.time" "$analyze" fit "${py_in[@]}" --out "$out/fit-py" >/dev/null 2>&1 || true
