@@ -13,6 +13,7 @@
 //! - [`output`]: calibration JSONs, `<sensor>_windows.csv`, `summary.json`, the stdout table.
 //! - [`export`]: one calibration for ROS, a C header, PX4, `ArduPilot` or canonical JSON.
 //! - [`import`]: delimited text logs to a session.
+//! - [`fleet`]: manifests, shards of them per array task, resumable per-session results.
 //! - [`verify`]: a calibration against an independent fit of a verification run.
 //! - [`error`]: the crate's [`Error`] (wraps [`imurig_core::Error`]).
 //!
@@ -44,6 +45,7 @@
 
 pub mod error;
 pub mod export;
+pub mod fleet;
 pub mod import;
 pub mod output;
 pub mod pipeline;

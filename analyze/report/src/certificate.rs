@@ -9,8 +9,6 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use sha2::{Digest, Sha256};
-
 use imurig_core::fit::Calibration;
 use imurig_pipeline::error::SourceError;
 use imurig_pipeline::verify::{BankVerification, read_calibrations};
@@ -258,19 +256,6 @@ fn io(path: &Path, e: impl std::error::Error + Send + Sync + 'static) -> Error {
     }
 }
 
-fn sha256(path: &Path) -> Result<String> {
-    let mut f = std::fs::File::open(path).map_err(|e| {
-        Error::invalid(
-            "input file",
-            "a readable file",
-            format!("{}: {e}", path.display()),
-        )
-    })?;
-    let mut h = Sha256::new();
-    std::io::copy(&mut f, &mut h).map_err(|e| io(path, e))?;
-    Ok(format!("{:x}", h.finalize()))
-}
-
 /// `(item, value)` rows of the certificate's rig table.
 type Rows = Vec<(String, String)>;
 
@@ -342,9 +327,10 @@ pub fn gather(r: &CertificateRequest) -> Result<CertificateInput> {
     };
     for ((sensor, _, _), (path, cal)) in &set {
         if sensor == &r.sensor {
-            input
-                .inputs
-                .push((path.display().to_string(), sha256(path)?));
+            input.inputs.push((
+                path.display().to_string(),
+                imurig_pipeline::fleet::sha256_file(path)?,
+            ));
             input.calibrations.push(cal.clone());
         }
     }
@@ -371,7 +357,10 @@ pub fn gather(r: &CertificateRequest) -> Result<CertificateInput> {
         if input.rig.is_none() {
             (input.rig, input.rig_state) = rig_state(&session)?;
         }
-        input.inputs.push((p.display().to_string(), sha256(p)?));
+        input.inputs.push((
+            p.display().to_string(),
+            imurig_pipeline::fleet::sha256_file(p)?,
+        ));
     }
     if let Some(v) = &r.verification {
         let text = std::fs::read_to_string(v).map_err(|e| {
@@ -400,7 +389,10 @@ pub fn gather(r: &CertificateRequest) -> Result<CertificateInput> {
             .into_iter()
             .filter(|b| b.sensor_id == r.sensor)
             .collect();
-        input.inputs.push((v.display().to_string(), sha256(v)?));
+        input.inputs.push((
+            v.display().to_string(),
+            imurig_pipeline::fleet::sha256_file(v)?,
+        ));
     }
     Ok(input)
 }

@@ -21,6 +21,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
+use imurig_core::fit::rig::RigOptions;
 use imurig_core::fit::{Calibration, Instrument};
 use imurig_core::segment::WindowKind;
 
@@ -131,6 +132,12 @@ pub struct ReportInput {
     /// Notes from whoever produced the input (truncated files, windows without references).
     #[serde(default)]
     pub notes: Vec<String>,
+    /// The `rig` fit options (accelerometer, gyroscope) the sessions' own metadata gives
+    /// (geometry budget, Earth-rate floor): what a report made from the session files would
+    /// use, so that a report reduced from saved inputs fits exactly the same way. `None`:
+    /// plain fits.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rig_options: Option<(RigOptions, RigOptions)>,
 }
 
 impl ReportInput {
@@ -140,6 +147,15 @@ impl ReportInput {
         self.calibrations.extend(other.calibrations);
         self.timelines.extend(other.timelines);
         self.notes.extend(other.notes);
+        match (self.rig_options, other.rig_options) {
+            (None, theirs) => self.rig_options = theirs,
+            (Some(ours), Some(theirs)) if ours != theirs => self.notes.push(
+                "the inputs state different rig fit options (geometry budget, Earth-rate \
+                 floor): the first input's are used"
+                    .to_string(),
+            ),
+            _ => {}
+        }
     }
 }
 

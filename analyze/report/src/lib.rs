@@ -226,6 +226,14 @@ fn run_report_inner(
         .collect();
     let mut input = input::read_json_inputs(&json)?;
     input.extend(extra);
+    // Saved inputs carry the options their sessions gave; session files replayed here give
+    // them directly.
+    let (rig_accel, rig_gyro) = match input.rig_options {
+        Some(saved) if (rig_accel, rig_gyro) == (RigOptions::default(), RigOptions::default()) => {
+            saved
+        }
+        _ => (rig_accel, rig_gyro),
+    };
     let opts = ReportOptions {
         spec: load_spec(args.spec.as_deref())?,
         rig_accel,

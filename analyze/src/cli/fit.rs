@@ -19,13 +19,24 @@ use imurig_report::Result;
 #[command(after_help = "Examples:\n  \
     imurig-analyze fit run1.mcap --out cal/\n  \
     imurig-analyze fit run*.mcap --out cal/ --jobs 2      pool several runs of the same sensors\n  \
-    imurig-analyze fit hand.mcap --out cal/ --method gravity-norm\n\n\
+    imurig-analyze fit hand.mcap --out cal/ --method gravity-norm\n  \
+    imurig-analyze fit --manifest fleet.txt --shard env/4 --out results/   one array task\n  \
+    imurig-analyze report results/report-inputs --out report/            the reduction\n\n\
     Writes DIR/<sensor>_<instrument>_<range>.json (raw = S * ref + b; calibrated = C * (raw - b);\n\
     C = S^-1; SI units), DIR/<sensor>_windows.csv and DIR/summary.json, and prints a table.")]
 pub struct FitArgs {
     /// Session files (MCAP); several sessions of the same sensor are pooled into one fit.
-    #[arg(required = true, value_name = "SESSION.mcap")]
+    #[arg(required_unless_present = "manifest", value_name = "SESSION.mcap")]
     pub sessions: Vec<PathBuf>,
+    /// A fleet: a text file of session paths, each fitted on its own into
+    /// DIR/sessions/<k>-<name>/ (skipped when already there for the same input and version),
+    /// with DIR/report-inputs/ for `report` to reduce over.
+    #[arg(long, value_name = "FILE", conflicts_with = "sessions")]
+    pub manifest: Option<PathBuf>,
+    /// With --manifest: this task's share, I/N (0 <= I < N), or env/N to take I from
+    /// `SLURM_ARRAY_TASK_ID` or `JOB_COMPLETION_INDEX`.
+    #[arg(long, value_name = "I/N", requires = "manifest")]
+    pub shard: Option<String>,
     /// Output directory (created if missing).
     #[arg(long, short = 'o', value_name = "DIR")]
     pub out: PathBuf,
@@ -88,7 +99,9 @@ fn progress(n: usize) -> Option<indicatif::ProgressBar> {
 
 /// Runs `fit`.
 pub fn run_fit(a: &FitArgs) -> Result<u8> {
-    check_inputs(&a.sessions)?;
+    if a.manifest.is_none() {
+        check_inputs(&a.sessions)?;
+    }
     let source: SegmentSource = a.from.into();
     let replay = a.window.replay_options(source)?;
     let opts = FitOptions {
@@ -102,6 +115,11 @@ pub fn run_fit(a: &FitArgs) -> Result<u8> {
         },
         ..FitOptions::default()
     };
+    if let Some(m) = &a.manifest {
+        return a
+            .window
+            .in_pool(|| crate::cli::fleet::run_shard(m, a.shard.as_deref(), &a.out, &opts))?;
+    }
     let pb = progress(a.sessions.len());
     let report = a.window.in_pool(|| -> Result<_> {
         let sessions: Vec<imurig_pipeline::Result<SessionReplay>> = a

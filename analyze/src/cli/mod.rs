@@ -8,6 +8,7 @@
 pub mod certificate;
 pub mod export;
 pub mod fit;
+pub mod fleet;
 pub mod import;
 pub mod report;
 pub mod segments;

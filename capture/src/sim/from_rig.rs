@@ -44,6 +44,7 @@ const LEVER_Z_M: f64 = 0.02;
 /// ```toml
 /// [sim]
 /// seed = 7                        # default seed for tools given none (not read here)
+/// truth_seed = 1                  # the sensors' truth from this seed: every run, same fleet
 /// base_tilt_deg = [0.04, -0.025]  # base not level: about world x, y
 /// wobble_deg_at_250dps = 0.01
 /// reply_latency_us = 2000         # drive answer latency
@@ -63,6 +64,10 @@ pub struct SimOverrides {
     /// Default seed for tools that are given none (the recorder's `--sim`); not used by
     /// [`SimRigConfig::from_rig_config`], which is seed-independent.
     pub seed: Option<u64>,
+    /// Seed of the sensors' and the rig's truth (S, b, mounting errors, clock drifts,
+    /// inclinometer offsets) instead of the run seed: runs with different `--seed` are then
+    /// repeated runs of one fleet (new noise, same sensors).
+    pub truth_seed: Option<u64>,
     /// Base tilt about world x and y, degrees.
     pub base_tilt_deg: Option<[f64; 2]>,
     /// Base wobble at 250 deg/s, degrees.
@@ -142,6 +147,9 @@ impl SimOverrides {
     }
 
     fn apply(&self, cfg: &mut SimRigConfig) -> std::result::Result<(), String> {
+        if self.truth_seed.is_some() {
+            cfg.truth_seed = self.truth_seed;
+        }
         if let Some(v) = self.base_tilt_deg {
             cfg.base_tilt_deg = v;
         }
