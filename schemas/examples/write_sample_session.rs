@@ -8,6 +8,7 @@ use std::collections::BTreeMap;
 use std::error::Error;
 
 use imurig_schemas::metadata::{MetadataMap, names};
+use imurig_schemas::writer::{OFFERED_QOS_PROFILES, QOS_KEY};
 use imurig_schemas::{
     Direction, EventKind, Header, Imu, ImuRecord, InclinometerReading, JointState, MagneticField,
     PlanStep, RigRecord, SerialTraffic, SessionEvent, SessionRecord, SessionWriter, SiteRecord,
@@ -27,6 +28,14 @@ fn vec3(v: Vector3) -> Value {
     json!({"x": v.x, "y": v.y, "z": v.z})
 }
 
+/// The sample's IMU: a dashed id, as in the rig files, so that the topic shows the ROS 2
+/// token (`/imu/exls3_a`) and the channel metadata the original.
+const SENSOR: &str = "exls3-a";
+
+/// The session start, Unix epoch ns (2026-12-13T14:00:00Z): file log times are this plus
+/// the session times the writer is given.
+const START_NS: u64 = 1_797_170_400_000_000_000;
+
 /// The rig configuration attached to the session and recorded in its rig record.
 const RIG_TOML: &str = "name = \"bologna\"\njoints = [\"z\", \"x\", \"y\"]\n";
 /// The plan attached to the session.
@@ -40,6 +49,7 @@ fn joints() -> Vec<String> {
 
 struct Expected {
     messages: Vec<Value>,
+    channels: BTreeMap<String, MetadataMap>,
 }
 
 impl Expected {
@@ -47,10 +57,21 @@ impl Expected {
         let mut m = serde_json::Map::new();
         m.insert("topic".into(), topic.into());
         m.insert("type".into(), ty.into());
-        m.insert("log_time".into(), log_time.into());
+        m.insert("log_time".into(), (START_NS + log_time).into());
         m.insert("sequence".into(), sequence.into());
         m.insert("fields".into(), fields);
         self.messages.push(Value::Object(m));
+        let mut meta = MetadataMap::new();
+        meta.insert(QOS_KEY.to_owned(), OFFERED_QOS_PROFILES.to_owned());
+        if let Some(name) = topics::parse(topic).and_then(topics::name_of_builder) {
+            let name = if name == topics::ros_token(SENSOR) {
+                SENSOR
+            } else {
+                name
+            };
+            meta.insert(topics::CHANNEL_NAME_KEY.to_owned(), name.to_owned());
+        }
+        self.channels.insert(topic.to_owned(), meta);
     }
 }
 
@@ -62,6 +83,7 @@ fn main() -> Res<()> {
     let (mut w, metadata) = create(out)?;
     let mut exp = Expected {
         messages: Vec::new(),
+        channels: BTreeMap::new(),
     };
     write_plan_and_event(&mut w, &mut exp)?;
     write_samples(&mut w, &mut exp)?;
@@ -86,6 +108,8 @@ fn main() -> Res<()> {
     let doc = json!({
         "profile": "ros2",
         "messages": exp.messages,
+        "channels": exp.channels,
+        "start_time_ns": START_NS,
         "metadata": metadata,
         "attachments": attachments_json,
     });
@@ -99,6 +123,7 @@ fn create(out: &str) -> Res<(SessionWriter, BTreeMap<String, MetadataMap>)> {
     let session = SessionRecord {
         session_id: "interop-0001".into(),
         start_time: "2026-12-13T14:00:00Z".into(),
+        start_time_ns: START_NS,
         software: "imurig-schemas/write_sample_session".into(),
         software_version: env!("CARGO_PKG_VERSION").into(),
         plan: "six-position".into(),
@@ -134,7 +159,7 @@ fn create(out: &str) -> Res<(SessionWriter, BTreeMap<String, MetadataMap>)> {
     for (name, map) in [
         (names::SITE.to_owned(), site.to_map()),
         (names::RIG.to_owned(), rig.to_map()),
-        (names::imu("imu0"), imu_rec.to_map()),
+        (names::imu(SENSOR), imu_rec.to_map()),
     ] {
         w.write_metadata(&name, &map)?;
         metadata.insert(name, map);
@@ -190,7 +215,7 @@ fn write_plan_and_event(w: &mut SessionWriter, exp: &mut Expected) -> Res<()> {
     event.target_angles_rad = vec![0.0, 0.0, 0.0];
     event.encoder_angles_rad = vec![1e-4, -2e-4, 3e-4];
     event.inclinometer_angles_rad = vec![0.0005, -0.00025];
-    event.sensor_id = "imu0".into();
+    event.sensor_id = SENSOR.into();
     event.message = "pose reached, écart 0.01°".into();
     w.write_event(2_000, &event)?;
     exp.push(
@@ -224,14 +249,14 @@ fn write_samples(w: &mut SessionWriter, exp: &mut Expected) -> Res<()> {
         let stamp_ns = 5_000_000_000 + i64::from(i) * 10_000_000 + 123;
         let fi = f64::from(i);
         let imu = Imu::new(
-            Header::new(stamp_ns, "imu0"),
+            Header::new(stamp_ns, SENSOR),
             [0.01 * fi, -0.02 * fi, 9.80537 + 1e-3 * fi],
             [1e-3 * fi, -1e-3, 0.25],
         );
         let seq = 40_000 + i;
-        w.write_imu("imu0", log, seq, &imu)?;
+        w.write_imu(SENSOR, log, seq, &imu)?;
         exp.push(
-            &topics::imu("imu0"),
+            &topics::imu(SENSOR),
             "sensor_msgs/msg/Imu",
             log,
             seq,
@@ -263,7 +288,7 @@ fn write_slow_streams(
 ) -> Res<()> {
     let fi = f64::from(i);
     let mag = MagneticField {
-        header: Header::new(stamp_ns, "imu0"),
+        header: Header::new(stamp_ns, SENSOR),
         magnetic_field: Vector3 {
             x: 2.1e-5,
             y: -3.0e-6 * fi,
@@ -271,9 +296,9 @@ fn write_slow_streams(
         },
         magnetic_field_covariance: [0.0; 9],
     };
-    w.write_mag("imu0", log, seq, &mag)?;
+    w.write_mag(SENSOR, log, seq, &mag)?;
     exp.push(
-        &topics::imu_mag("imu0"),
+        &topics::imu_mag(SENSOR),
         "sensor_msgs/msg/MagneticField",
         log,
         seq,
@@ -283,12 +308,12 @@ fn write_slow_streams(
         }),
     );
     let temp = Temperature {
-        header: Header::new(stamp_ns, "imu0"),
+        header: Header::new(stamp_ns, SENSOR),
         temperature: 25.0 + 0.5 * fi,
         variance: 0.0,
     };
-    w.write_temperature("imu0", log, seq, &temp)?;
-    exp.push(&topics::imu_temperature("imu0"), "sensor_msgs/msg/Temperature", log, seq, json!({
+    w.write_temperature(SENSOR, log, seq, &temp)?;
+    exp.push(&topics::imu_temperature(SENSOR), "sensor_msgs/msg/Temperature", log, seq, json!({
         "header": header(&temp.header), "temperature": temp.temperature, "variance": temp.variance,
     }));
     write_rig_streams(w, exp, i, log)

@@ -71,7 +71,7 @@ pub enum Error {
     },
     /// The session was written by a newer, incompatible major version of the format.
     #[error(
-        "{path}: session format version {found}, this reader supports major version {supported_major}"
+        "{path}: session format version {found}, this reader supports major versions 1 to {supported_major}"
     )]
     UnsupportedVersion {
         /// The file.
@@ -120,6 +120,17 @@ pub enum Error {
         key: String,
         /// Expected versus got.
         message: String,
+    },
+    /// Two different names map to the same ROS 2 topic (e.g. `a-b` and `a_b` are both
+    /// `/imu/a_b`): the second one is refused, so that reading maps every topic back to one name.
+    #[error("topic {topic}: already written for {first:?}, refusing {second:?} (same ROS 2 name)")]
+    NameClash {
+        /// The topic.
+        topic: String,
+        /// The name it was registered for.
+        first: String,
+        /// The name refused.
+        second: String,
     },
     /// The writer was used after `finish()` or after a failed write.
     #[error("session writer: {0}")]

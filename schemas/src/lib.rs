@@ -25,6 +25,7 @@
 //! let session = SessionRecord {
 //!     session_id: "demo".into(),
 //!     start_time: "2026-01-01T00:00:00Z".into(),
+//!     start_time_ns: 1_767_225_600_000_000_000,
 //!     software: "doc".into(),
 //!     software_version: "0".into(),
 //!     plan: "none".into(),
@@ -79,6 +80,8 @@ pub use messages::{
 pub use metadata::{
     ImuRecord, MetadataMap, RigGeometry, RigRecord, SessionRecord, SiteRecord, Source,
 };
-pub use reader::{AttachmentInfo, ChannelInfo, RawMessage, SessionReader, TruncationInfo};
+pub use reader::{
+    AttachmentInfo, ChannelInfo, RawMessage, ReadOptions, SessionReader, TruncationInfo,
+};
 pub use version::{FORMAT_VERSION, FormatVersion};
 pub use writer::{SessionWriter, WriterOptions};

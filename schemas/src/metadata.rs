@@ -41,6 +41,9 @@ pub mod keys {
         pub const SESSION_ID: &str = "session_id";
         /// RFC 3339 start time.
         pub const START_TIME: &str = "start_time";
+        /// (2.0) The session start as Unix epoch nanoseconds: every log time in the file is
+        /// this plus the session time. Missing (1.x) = 0: log times are session times.
+        pub const START_TIME_NS: &str = "start_time_ns";
         /// Software that wrote the file.
         pub const SOFTWARE: &str = "software";
         /// Its version.
@@ -197,6 +200,9 @@ pub struct SessionRecord {
     pub session_id: String,
     /// RFC 3339 start time.
     pub start_time: String,
+    /// (2.0) The session start, Unix epoch ns: the writer adds it to every log time, the
+    /// reader subtracts it. 0 when unknown (and for 1.x files).
+    pub start_time_ns: u64,
     /// Software that wrote the file (e.g. `imurig-capture`).
     pub software: String,
     /// Its version.
@@ -217,6 +223,7 @@ impl SessionRecord {
         put(&mut m, k::FORMAT_VERSION, FORMAT_VERSION);
         put(&mut m, k::SESSION_ID, &self.session_id);
         put(&mut m, k::START_TIME, &self.start_time);
+        put(&mut m, k::START_TIME_NS, self.start_time_ns);
         put(&mut m, k::SOFTWARE, &self.software);
         put(&mut m, k::SOFTWARE_VERSION, &self.software_version);
         put(&mut m, k::PLAN, &self.plan);
@@ -245,6 +252,11 @@ impl SessionRecord {
         Ok(Self {
             session_id: get(m, r, k::SESSION_ID)?.to_owned(),
             start_time: get(m, r, k::START_TIME)?.to_owned(),
+            start_time_ns: if m.contains_key(k::START_TIME_NS) {
+                parse(m, r, k::START_TIME_NS)?
+            } else {
+                0
+            },
             software: get(m, r, k::SOFTWARE)?.to_owned(),
             software_version: get(m, r, k::SOFTWARE_VERSION)?.to_owned(),
             plan: get(m, r, k::PLAN)?.to_owned(),
@@ -458,6 +470,7 @@ mod tests {
         let s = SessionRecord {
             session_id: "s1".into(),
             start_time: "2026-01-01T00:00:00Z".into(),
+            start_time_ns: 1_767_225_600_000_000_000,
             software: "imurig-capture".into(),
             software_version: "0.1.0".into(),
             plan: "six".into(),
@@ -465,8 +478,12 @@ mod tests {
             source: Source::Sim,
         };
         let m = s.to_map();
-        assert_eq!(m[keys::session::FORMAT_VERSION], "1.1");
+        assert_eq!(m[keys::session::FORMAT_VERSION], "2.0");
         assert_eq!(SessionRecord::from_map(&m).unwrap(), s);
+        // A 1.x record has no start_time_ns: log times are session times.
+        let mut old = m.clone();
+        old.remove(keys::session::START_TIME_NS);
+        assert_eq!(SessionRecord::from_map(&old).unwrap().start_time_ns, 0);
         let site = SiteRecord {
             gravity_mps2: 9.80665,
             latitude_deg: 44.49,

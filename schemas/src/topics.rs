@@ -1,4 +1,9 @@
 //! Topic names (see `docs/CONTRACTS.md`). Every topic string is built here and nowhere else.
+//!
+//! Since format 2.0 every topic is a valid ROS 2 name: a sensor id or device name becomes a
+//! topic token by [`ros_token`] (`exls3-a` -> `exls3_a`), and the writer keeps the original
+//! name in the channel's metadata ([`CHANNEL_NAME_KEY`]), from which [`parse_channel`] maps it
+//! back. 1.x files, whose topics hold the names as they are, parse the same way.
 
 /// Prefix of the per-IMU topics.
 pub const IMU_PREFIX: &str = "/imu/";
@@ -13,29 +18,113 @@ pub const SESSION_PLAN: &str = "/session/plan";
 /// Prefix of the serial-traffic topics.
 pub const SERIAL_PREFIX: &str = "/serial/";
 
-/// `/imu/<sensor_id>`: `sensor_msgs/msg/Imu`.
+/// Channel metadata key holding the sensor id or device name a topic token was made from
+/// (format 2.0; e.g. `exls3-a` for `/imu/exls3_a`).
+pub const CHANNEL_NAME_KEY: &str = "imurig.name";
+
+/// The ROS 2 topic token of a sensor id or device name: `-` becomes `_`, runs of `_` become
+/// one, leading and trailing `_` go, and a token that would start with a digit (or be empty)
+/// gets the prefix `id_` (an empty one is `id`). The result holds only `A-Z a-z 0-9 _`, never `__`, never starts
+/// with a digit or `_` and never ends with `_` (the ROS 2 topic name rules). Different names
+/// can share a token (`a-b`, `a_b`); the writer refuses a second name on the same topic.
+pub fn ros_token(name: &str) -> String {
+    let mut out = String::with_capacity(name.len() + 3);
+    for c in name.chars() {
+        let c = if c.is_ascii_alphanumeric() { c } else { '_' };
+        if c == '_' && (out.is_empty() || out.ends_with('_')) {
+            continue;
+        }
+        out.push(c);
+    }
+    while out.ends_with('_') {
+        out.pop();
+    }
+    if out.is_empty() {
+        out.push_str("id");
+    } else if out.starts_with(|c: char| c.is_ascii_digit()) {
+        out.insert_str(0, "id_");
+    }
+    out
+}
+
+/// Whether `topic` follows the ROS 2 topic name rules for a fully qualified name: starts with
+/// `/`, tokens of `A-Z a-z 0-9 _` separated by single `/`, no token starting with a digit, no
+/// `__`, no trailing `/` or `_`.
+pub fn is_ros2_topic(topic: &str) -> bool {
+    let Some(rest) = topic.strip_prefix('/') else {
+        return false;
+    };
+    !rest.is_empty()
+        && !rest.contains("__")
+        && rest.split('/').all(|t| {
+            !t.is_empty()
+                && t.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
+                && !t.starts_with(|c: char| c.is_ascii_digit())
+                && !t.ends_with('_')
+        })
+}
+
+/// `/imu/<token>`: `sensor_msgs/msg/Imu`.
 pub fn imu(sensor_id: &str) -> String {
-    format!("{IMU_PREFIX}{sensor_id}")
+    format!("{IMU_PREFIX}{}", ros_token(sensor_id))
 }
 
-/// `/imu/<sensor_id>/mag`: `sensor_msgs/msg/MagneticField`.
+/// `/imu/<token>/mag`: `sensor_msgs/msg/MagneticField`.
 pub fn imu_mag(sensor_id: &str) -> String {
-    format!("{IMU_PREFIX}{sensor_id}/mag")
+    format!("{IMU_PREFIX}{}/mag", ros_token(sensor_id))
 }
 
-/// `/imu/<sensor_id>/temperature`: `sensor_msgs/msg/Temperature`.
+/// `/imu/<token>/temperature`: `sensor_msgs/msg/Temperature`.
 pub fn imu_temperature(sensor_id: &str) -> String {
-    format!("{IMU_PREFIX}{sensor_id}/temperature")
+    format!("{IMU_PREFIX}{}/temperature", ros_token(sensor_id))
 }
 
-/// `/rig/inclinometer/<name>`: `imurig_msgs/msg/InclinometerReading`.
+/// `/rig/inclinometer/<token>`: `imurig_msgs/msg/InclinometerReading`.
 pub fn inclinometer(name: &str) -> String {
-    format!("{INCLINOMETER_PREFIX}{name}")
+    format!("{INCLINOMETER_PREFIX}{}", ros_token(name))
 }
 
-/// `/serial/<device>`: `imurig_msgs/msg/SerialTraffic`.
+/// `/serial/<token>`: `imurig_msgs/msg/SerialTraffic`.
 pub fn serial(device: &str) -> String {
-    format!("{SERIAL_PREFIX}{device}")
+    format!("{SERIAL_PREFIX}{}", ros_token(device))
+}
+
+/// The name a topic's token stands for, for the channel metadata: `Some(name)` when the
+/// topic carries one (IMU, inclinometer and serial topics).
+pub fn name_of_builder(kind: TopicKind<'_>) -> Option<&str> {
+    match kind {
+        TopicKind::Imu(n)
+        | TopicKind::ImuMag(n)
+        | TopicKind::ImuTemperature(n)
+        | TopicKind::Inclinometer(n)
+        | TopicKind::Serial(n) => Some(n),
+        TopicKind::RigJoints | TopicKind::SessionEvents | TopicKind::SessionPlan => None,
+    }
+}
+
+/// Parses a channel's topic and puts back the original name kept in its metadata
+/// ([`CHANNEL_NAME_KEY`]): `/imu/exls3_a` with `imurig.name = exls3-a` is
+/// `Imu("exls3-a")`. Without the key (1.x files) this is [`parse`]. A kept name that is not
+/// a safe name, or whose token is not the topic's, is ignored (the topic's token is used).
+pub fn parse_channel<'a>(topic: &'a str, original: Option<&'a str>) -> Option<TopicKind<'a>> {
+    let kind = parse(topic)?;
+    let Some(orig) = original.filter(|o| check_name(o).is_ok()) else {
+        return Some(kind);
+    };
+    let Some(token) = name_of_builder(kind) else {
+        return Some(kind);
+    };
+    if ros_token(orig) != token {
+        return Some(kind);
+    }
+    Some(match kind {
+        TopicKind::Imu(_) => TopicKind::Imu(orig),
+        TopicKind::ImuMag(_) => TopicKind::ImuMag(orig),
+        TopicKind::ImuTemperature(_) => TopicKind::ImuTemperature(orig),
+        TopicKind::Inclinometer(_) => TopicKind::Inclinometer(orig),
+        TopicKind::Serial(_) => TopicKind::Serial(orig),
+        other => other,
+    })
 }
 
 /// What a topic is, parsed from its name.
@@ -159,6 +248,78 @@ mod tests {
         assert_eq!(parse("/other"), None);
         assert_eq!(parse("/imu/a\nb"), None);
         assert_eq!(parse("/rig/inclinometer/a b"), None);
+    }
+
+    #[test]
+    fn ros_tokens_are_valid_ros2_names() {
+        for (name, token) in [
+            ("imu0", "imu0"),
+            ("exls3-a", "exls3_a"),
+            ("a--b", "a_b"),
+            ("a_-_b", "a_b"),
+            ("-x-", "x"),
+            ("0imu", "id_0imu"),
+            ("---", "id"),
+            ("Drive_Z", "Drive_Z"),
+        ] {
+            assert_eq!(ros_token(name), token, "{name}");
+        }
+        for name in [
+            "imu0", "exls3-a", "a--b", "-x-", "0imu", "Drive_Z", "x-", "---",
+        ] {
+            for t in [
+                imu(name),
+                imu_mag(name),
+                imu_temperature(name),
+                inclinometer(name),
+                serial(name),
+            ] {
+                assert!(is_ros2_topic(&t), "{t}");
+            }
+        }
+        for t in [RIG_JOINTS, SESSION_EVENTS, SESSION_PLAN] {
+            assert!(is_ros2_topic(t), "{t}");
+        }
+        for bad in [
+            "/imu/exls3-a",
+            "imu",
+            "/imu/",
+            "/a//b",
+            "/a__b",
+            "/0a",
+            "/a_",
+        ] {
+            assert!(!is_ros2_topic(bad), "{bad}");
+        }
+    }
+
+    #[test]
+    fn channel_names_map_back() {
+        let t = imu("exls3-a");
+        assert_eq!(t, "/imu/exls3_a");
+        assert_eq!(
+            parse_channel(&t, Some("exls3-a")),
+            Some(TopicKind::Imu("exls3-a"))
+        );
+        assert_eq!(parse_channel(&t, None), Some(TopicKind::Imu("exls3_a")));
+        // 1.x topics hold the name itself.
+        assert_eq!(
+            parse_channel("/imu/exls3-a", None),
+            Some(TopicKind::Imu("exls3-a"))
+        );
+        // A kept name that does not make the topic's token is ignored.
+        assert_eq!(
+            parse_channel(&t, Some("other")),
+            Some(TopicKind::Imu("exls3_a"))
+        );
+        assert_eq!(
+            parse_channel(&serial("drive-z"), Some("drive-z")),
+            Some(TopicKind::Serial("drive-z"))
+        );
+        assert_eq!(
+            parse_channel(RIG_JOINTS, Some("x")),
+            Some(TopicKind::RigJoints)
+        );
     }
 
     #[test]

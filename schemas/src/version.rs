@@ -13,9 +13,20 @@ pub struct FormatVersion {
     pub minor: u32,
 }
 
-/// The version this crate writes: 1.1 (1.1 added the optional geometry keys of `imurig.rig`;
-/// 1.0 files read the same, with those keys missing).
-pub const FORMAT_VERSION: FormatVersion = FormatVersion { major: 1, minor: 1 };
+/// The version this crate writes: 2.0.
+///
+/// - 2.0: ROS 2-valid topic names (sensor ids and device names as [`crate::topics::ros_token`]
+///   with the original in the channel metadata), `offered_qos_profiles` channel metadata, and
+///   log times in Unix epoch nanoseconds (`start_time_ns` of `imurig.session` + session time).
+/// - 1.1 added the optional geometry keys of `imurig.rig`; 1.0 files read the same, with those
+///   keys missing.
+///
+/// This crate reads every 1.x and 2.x file: a 1.x file's topics hold the names as they are
+/// and its log times count from the session start (`start_time_ns` = 0).
+pub const FORMAT_VERSION: FormatVersion = FormatVersion { major: 2, minor: 0 };
+
+/// The oldest major version this crate reads.
+pub const OLDEST_READABLE_MAJOR: u32 = 1;
 
 impl FormatVersion {
     /// Parses `major.minor`.
@@ -27,9 +38,15 @@ impl FormatVersion {
         })
     }
 
-    /// Whether a reader of this crate's major version can read `self`.
+    /// Whether this crate can read `self`: majors [`OLDEST_READABLE_MAJOR`] to
+    /// [`FORMAT_VERSION`]'s.
     pub fn is_readable(self) -> bool {
-        self.major == FORMAT_VERSION.major
+        (OLDEST_READABLE_MAJOR..=FORMAT_VERSION.major).contains(&self.major)
+    }
+
+    /// Whether topics carry ROS 2 tokens and log times count from the Unix epoch (2.0 on).
+    pub fn has_epoch_times(self) -> bool {
+        self.major >= 2
     }
 }
 
@@ -45,9 +62,12 @@ mod tests {
 
     #[test]
     fn parse_and_display() {
-        assert_eq!(FormatVersion::parse("1.1"), Some(FORMAT_VERSION));
-        assert_eq!(FORMAT_VERSION.to_string(), "1.1");
+        assert_eq!(FormatVersion::parse("2.0"), Some(FORMAT_VERSION));
+        assert_eq!(FORMAT_VERSION.to_string(), "2.0");
         assert!(FormatVersion::parse("1.0").unwrap().is_readable());
+        assert!(FormatVersion::parse("1.1").unwrap().is_readable());
+        assert!(FormatVersion::parse("2.0").unwrap().is_readable());
+        assert!(!FormatVersion::parse("0.9").unwrap().is_readable());
         assert_eq!(
             FormatVersion::parse("2.13"),
             Some(FormatVersion {
@@ -57,7 +77,7 @@ mod tests {
         );
         assert_eq!(FormatVersion::parse("1"), None);
         assert_eq!(FormatVersion::parse("a.b"), None);
-        assert!(!FormatVersion::parse("2.0").unwrap().is_readable());
+        assert!(!FormatVersion::parse("3.0").unwrap().is_readable());
         assert!(FormatVersion::parse("1.7").unwrap().is_readable());
     }
 }

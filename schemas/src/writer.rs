@@ -1,7 +1,12 @@
 //! [`SessionWriter`]: writes a session MCAP file.
 //!
 //! - profile `ros2`, message encoding `cdr`, schema encoding `ros2msg`;
-//! - a schema and a channel per topic, registered on the topic's first message;
+//! - a schema and a channel per topic, registered on the topic's first message; every
+//!   channel carries `offered_qos_profiles` ([`OFFERED_QOS_PROFILES`], as rosbag2's MCAP
+//!   storage plugin writes it) and, for topics made from a sensor id or device name, the
+//!   original name under [`topics::CHANNEL_NAME_KEY`];
+//! - log times (and attachment times) in Unix epoch nanoseconds: the callers give session
+//!   times and the writer adds [`SessionRecord::start_time_ns`];
 //! - the `imurig.session` metadata record right after the MCAP header (so a truncated file
 //!   still says what it is and which format version it uses);
 //! - zstd chunks, closed when the log times in the chunk span [`WriterOptions::chunk_span_ns`]
@@ -35,6 +40,30 @@ pub const PROFILE: &str = "ros2";
 pub const MESSAGE_ENCODING: &str = "cdr";
 /// Schema encoding of every schema.
 pub const SCHEMA_ENCODING: &str = "ros2msg";
+
+/// Channel metadata key of the QoS profiles (the MCAP `ros2` profile requires it).
+pub const QOS_KEY: &str = "offered_qos_profiles";
+
+/// The `offered_qos_profiles` value of every channel: one profile, in the YAML form rosbag2
+/// (Humble's `rosbag2_storage_mcap`, metadata version 8, read by every later distribution)
+/// writes for a topic recorded from a publisher: history and depth unknown to discovery
+/// (`3`, `0`), reliable (`1`), volatile (`2`), automatic liveliness (`1`), infinite deadline,
+/// lifespan and lease duration (`RMW_DURATION_INFINITE` as seconds and nanoseconds).
+pub const OFFERED_QOS_PROFILES: &str = "- history: 3
+  depth: 0
+  reliability: 1
+  durability: 2
+  deadline:
+    sec: 9223372036
+    nsec: 854775807
+  lifespan:
+    sec: 9223372036
+    nsec: 854775807
+  liveliness: 1
+  liveliness_lease_duration:
+    sec: 9223372036
+    nsec: 854775807
+  avoid_ros_namespace_conventions: false";
 
 /// Tunables of [`SessionWriter`].
 #[derive(Debug, Clone)]
@@ -72,8 +101,8 @@ struct OpenChunk {
 /// to finish it (errors are then lost).
 pub struct SessionWriter<W: Write + Seek = BufWriter<File>> {
     mcap: Option<mcap::Writer<W>>,
-    /// topic -> (channel id, type name)
-    channels: BTreeMap<String, (u16, &'static str)>,
+    /// topic -> (channel id, type name, original name)
+    channels: BTreeMap<String, (u16, &'static str, Option<String>)>,
     schemas: BTreeMap<&'static str, u16>,
     sequences: BTreeMap<String, u32>,
     chunk: OpenChunk,
@@ -81,6 +110,8 @@ pub struct SessionWriter<W: Write + Seek = BufWriter<File>> {
     sync: Option<File>,
     cdr: CdrWriter,
     what: String,
+    /// [`SessionRecord::start_time_ns`], added to every log time.
+    origin_ns: u64,
 }
 
 impl SessionWriter<BufWriter<File>> {
@@ -146,6 +177,7 @@ impl<W: Write + Seek> SessionWriter<W> {
             sync: None,
             cdr: CdrWriter::new(),
             what,
+            origin_ns: session.start_time_ns,
         };
         w.write_metadata(names::SESSION, &session.to_map())?;
         Ok(w)
@@ -157,8 +189,18 @@ impl<W: Write + Seek> SessionWriter<W> {
             .ok_or(Error::WriterClosed("already finished"))
     }
 
-    fn channel<M: Message>(&mut self, topic: &str) -> Result<u16> {
-        if let Some(&(id, ty)) = self.channels.get(topic) {
+    fn channel<M: Message>(&mut self, topic: &str, name: Option<&str>) -> Result<u16> {
+        if let Some((id, ty, first)) = self.channels.get(topic) {
+            if let (Some(first), Some(second)) = (first, name)
+                && first != second
+            {
+                return Err(Error::NameClash {
+                    topic: topic.to_owned(),
+                    first: first.clone(),
+                    second: second.to_owned(),
+                });
+            }
+            let (id, ty) = (*id, *ty);
             if ty != M::TYPE_NAME {
                 return Err(Error::WrongType {
                     path: None,
@@ -180,15 +222,24 @@ impl<W: Write + Seek> SessionWriter<W> {
             self.schemas.insert(M::TYPE_NAME, id);
             id
         };
+        let mut meta = BTreeMap::new();
+        meta.insert(QOS_KEY.to_owned(), OFFERED_QOS_PROFILES.to_owned());
+        if let Some(n) = name {
+            meta.insert(topics::CHANNEL_NAME_KEY.to_owned(), n.to_owned());
+        }
         let id = self
             .mcap()?
-            .add_channel(schema_id, topic, MESSAGE_ENCODING, &BTreeMap::new())
+            .add_channel(schema_id, topic, MESSAGE_ENCODING, &meta)
             .map_err(|e| Error::mcap(what, e))?;
-        self.channels.insert(topic.to_owned(), (id, M::TYPE_NAME));
+        self.channels.insert(
+            topic.to_owned(),
+            (id, M::TYPE_NAME, name.map(str::to_owned)),
+        );
         Ok(id)
     }
 
-    /// Writes `msg` on `topic`. `log_time_ns` is the host receive time; `sequence` is the
+    /// Writes `msg` on `topic`. `log_time_ns` is the host receive time on the session clock
+    /// (ns since the session start; the file holds `start_time_ns` + it); `sequence` is the
     /// device's sequence number (or a per-topic counter for host-generated topics).
     pub fn write<M: Message>(
         &mut self,
@@ -197,14 +248,26 @@ impl<W: Write + Seek> SessionWriter<W> {
         sequence: u32,
         msg: &M,
     ) -> Result<()> {
-        let channel_id = self.channel::<M>(topic)?;
+        self.write_named(topic, None, log_time_ns, sequence, msg)
+    }
+
+    fn write_named<M: Message>(
+        &mut self,
+        topic: &str,
+        name: Option<&str>,
+        log_time_ns: u64,
+        sequence: u32,
+        msg: &M,
+    ) -> Result<()> {
+        let channel_id = self.channel::<M>(topic, name)?;
         self.cdr.reset();
         msg.encode(&mut self.cdr);
+        let file_time = self.origin_ns.saturating_add(log_time_ns);
         let header = MessageHeader {
             channel_id,
             sequence,
-            log_time: log_time_ns,
-            publish_time: log_time_ns,
+            log_time: file_time,
+            publish_time: file_time,
         };
         let len = self.cdr.as_bytes().len() as u64;
         let Self {
@@ -253,7 +316,13 @@ impl<W: Write + Seek> SessionWriter<W> {
         sequence: u32,
         msg: &Imu,
     ) -> Result<()> {
-        self.write(&topics::imu(sensor_id), log_time_ns, sequence, msg)
+        self.write_named(
+            &topics::imu(sensor_id),
+            Some(sensor_id),
+            log_time_ns,
+            sequence,
+            msg,
+        )
     }
 
     /// `/imu/<sensor_id>/mag`.
@@ -264,7 +333,13 @@ impl<W: Write + Seek> SessionWriter<W> {
         sequence: u32,
         msg: &MagneticField,
     ) -> Result<()> {
-        self.write(&topics::imu_mag(sensor_id), log_time_ns, sequence, msg)
+        self.write_named(
+            &topics::imu_mag(sensor_id),
+            Some(sensor_id),
+            log_time_ns,
+            sequence,
+            msg,
+        )
     }
 
     /// `/imu/<sensor_id>/temperature`.
@@ -275,8 +350,9 @@ impl<W: Write + Seek> SessionWriter<W> {
         sequence: u32,
         msg: &Temperature,
     ) -> Result<()> {
-        self.write(
+        self.write_named(
             &topics::imu_temperature(sensor_id),
+            Some(sensor_id),
             log_time_ns,
             sequence,
             msg,
@@ -298,7 +374,7 @@ impl<W: Write + Seek> SessionWriter<W> {
     ) -> Result<()> {
         let topic = topics::inclinometer(name);
         let seq = self.next_sequence(&topic);
-        self.write(&topic, log_time_ns, seq, msg)
+        self.write_named(&topic, Some(name), log_time_ns, seq, msg)
     }
 
     /// `/session/events`; sequence = per-topic counter.
@@ -317,7 +393,7 @@ impl<W: Write + Seek> SessionWriter<W> {
     pub fn write_serial(&mut self, log_time_ns: u64, msg: &SerialTraffic) -> Result<()> {
         let topic = topics::serial(&msg.device);
         let seq = self.next_sequence(&topic);
-        self.write(&topic, log_time_ns, seq, msg)
+        self.write_named(&topic, Some(&msg.device), log_time_ns, seq, msg)
     }
 
     /// Writes a metadata record (ends the open chunk). Write them before the first message
@@ -335,6 +411,7 @@ impl<W: Write + Seek> SessionWriter<W> {
     }
 
     /// Writes an attachment (ends the open chunk), e.g. [`crate::attachments::RIG_TOML`].
+    /// `log_time_ns` is a session time, like a message's.
     pub fn attach(
         &mut self,
         name: &str,
@@ -343,6 +420,7 @@ impl<W: Write + Seek> SessionWriter<W> {
         data: &[u8],
     ) -> Result<()> {
         let what = format!("{}: writing attachment {name}", self.what);
+        let log_time_ns = self.origin_ns.saturating_add(log_time_ns);
         self.mcap()?
             .attach(&mcap::Attachment {
                 log_time: log_time_ns,

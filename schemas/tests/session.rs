@@ -82,7 +82,7 @@ fn every_type_survives_a_file() {
     write_all_types(&path);
     let mut r = SessionReader::open(&path).unwrap();
     assert!(r.truncated().is_none());
-    assert_eq!(r.format_version().to_string(), "1.1");
+    assert_eq!(r.format_version().to_string(), "2.0");
     assert_eq!(r.profile(), "ros2");
     assert!(r.library().starts_with("imurig-schemas "));
     assert_eq!(r.session().unwrap(), support::session_record());
@@ -441,20 +441,35 @@ fn session_with_version(v: &str) -> BTreeMap<String, String> {
 #[test]
 fn versions_profiles_and_missing_records_are_checked() {
     let dir = tempfile::tempdir().unwrap();
-    let p = dir.path().join("v2.mcap");
+    let p = dir.path().join("v3.mcap");
     let good = imu_at(1).to_cdr();
-    forged(&p, "ros2", Some(session_with_version("2.0")), &good);
+    forged(&p, "ros2", Some(session_with_version("3.0")), &good);
     let e = SessionReader::open(&p).unwrap_err();
     assert!(matches!(e, Error::UnsupportedVersion { .. }), "{e}");
     let msg = e.to_string();
     assert!(
-        msg.contains("v2.mcap") && msg.contains("2.0") && msg.contains("major version 1"),
+        msg.contains("v3.mcap") && msg.contains("3.0") && msg.contains("major versions 1 to 2"),
         "{msg}"
     );
 
+    // A 1.x file still reads: its log times are session times (no start_time_ns applied,
+    // even if the key were there) and its topic holds the sensor id as it is.
     forged(&p, "ros2", Some(session_with_version("1.9")), &good);
-    let r = SessionReader::open(&p).unwrap();
+    let mut r = SessionReader::open(&p).unwrap();
     assert_eq!(r.format_version().minor, 9);
+    assert_eq!(r.start_time_ns(), 0);
+    let m = r.next_message().unwrap().unwrap();
+    assert_eq!((m.log_time_ns, m.file_log_time_ns), (1, 1));
+    assert_eq!(m.kind(), Some(topics::TopicKind::Imu("imu0")));
+
+    // A 2.x file's log times are epoch times; the reader gives session times.
+    forged(&p, "ros2", Some(session_with_version("2.0")), &good);
+    let mut r = SessionReader::open(&p).unwrap();
+    let start = support::session_record().start_time_ns;
+    assert_eq!(r.start_time_ns(), start);
+    let m = r.next_message().unwrap().unwrap();
+    assert_eq!(m.file_log_time_ns, 1);
+    assert_eq!(m.log_time_ns, 0, "saturates before the start");
 
     forged(&p, "ros2", Some(session_with_version("one")), &good);
     assert!(matches!(

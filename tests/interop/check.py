@@ -9,10 +9,16 @@ Prints one line per failure and a summary line `N passed, M failed`; exits 1 on 
 
 import json
 import math
+import re
 import sys
 
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
+
+
+# A fully qualified ROS 2 topic name: tokens of letters, digits and `_`, not starting with a
+# digit, not ending with `_`, separated by single slashes (`__` is checked apart).
+ROS2_TOPIC = re.compile(r"(/[A-Za-z_][A-Za-z0-9_]*(?<!_))+")
 
 
 def plain(value):
@@ -93,6 +99,18 @@ def main():
             schema = summary.schemas[channel.schema_id]
             encodings.add((channel.message_encoding, schema.encoding))
         check("encodings", diff([["cdr", "ros2msg"]], [list(e) for e in sorted(encodings)]))
+
+        # Format 2.0: ROS 2 topic names, QoS and the original names in the channel metadata.
+        got_channels = {c.topic: dict(c.metadata) for c in summary.channels.values()}
+        check("channel metadata", diff(expected["channels"], got_channels))
+        check("ROS 2 topic names", (f"{t!r} is not a ROS 2 name" for t in got_channels if not ROS2_TOPIC.fullmatch(t) or "__" in t))
+        stats = summary.statistics
+        check(
+            "epoch log times",
+            []
+            if stats.message_start_time >= expected["start_time_ns"]
+            else [f"first log time {stats.message_start_time} before the session start"],
+        )
 
         got_messages = []
         for schema, channel, message, decoded in reader.iter_decoded_messages(log_time_order=False):

@@ -28,7 +28,9 @@ def main(path):
                 if not all(math.isfinite(v) for v in (a.x, a.y, a.z)):
                     print(f"non-finite acceleration on {channel.topic}", file=sys.stderr)
                     return 1
-                if decoded.header.frame_id != channel.topic.split("/")[2]:
+                # Format 2.0: the topic holds the ROS 2 token, the channel metadata the id.
+                sensor_id = channel.metadata.get("imurig.name", channel.topic.split("/")[2])
+                if decoded.header.frame_id != sensor_id:
                     print(f"frame_id {decoded.header.frame_id!r} on {channel.topic}", file=sys.stderr)
                     return 1
                 checks += 1

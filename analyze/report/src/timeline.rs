@@ -21,7 +21,7 @@
 
 use std::path::Path;
 
-use imurig_schemas::topics::{self, TopicKind};
+use imurig_schemas::topics::TopicKind;
 use imurig_schemas::{EventKind, InclinometerReading, JointState, SessionEvent};
 
 use crate::error::{Error, Result};
@@ -297,7 +297,7 @@ pub fn collect_timeline(
     let mut ids: Vec<String> = reader
         .channels()
         .values()
-        .filter_map(|c| match topics::parse(&c.topic) {
+        .filter_map(|c| match c.kind() {
             Some(TopicKind::Imu(id)) => Some(id.to_owned()),
             _ => None,
         })
@@ -314,7 +314,7 @@ pub fn collect_timeline(
     let run = (|| -> imurig_schemas::Result<()> {
         while let Some(m) = reader.next_message()? {
             c.touch(m.log_time_ns);
-            match topics::parse(m.topic()) {
+            match m.kind() {
                 Some(TopicKind::Imu(id)) if id == sensor_id => {
                     let s = m.imu_sample()?;
                     c.imu(m.log_time_ns, s.accel_mps2, s.gyro_radps);

@@ -270,6 +270,7 @@ pub fn write_session(spec: &SessionSpec, path: &Path) -> std::path::PathBuf {
     let rec = SessionRecord {
         session_id: spec.session_id.clone(),
         start_time: "2026-01-01T00:00:00Z".into(),
+        start_time_ns: 1_767_225_600_000_000_000,
         software: "imurig-analyze-tests".into(),
         software_version: "0".into(),
         plan: "eleven+spins".into(),

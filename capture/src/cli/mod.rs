@@ -130,6 +130,10 @@ struct RecordArgs {
     /// Encoder poll rate for /rig/joints, Hz.
     #[arg(long, default_value_t = 50.0, value_name = "HZ")]
     joint_rate: f64,
+    /// Session start as Unix seconds (default: now). Log times in the file are this plus
+    /// the session clock; fix it for byte-identical simulated sessions.
+    #[arg(long, value_name = "UNIX_S")]
+    start_unix_s: Option<u64>,
 }
 
 #[derive(Debug, Args)]

@@ -70,6 +70,7 @@ pub(super) fn run(a: &RecordArgs) -> Result<ExitCode> {
     opts.write_truth = a.write_truth || !a.no_truth;
     opts.quick_fit = !a.no_fit;
     opts.joint_rate_hz = a.joint_rate;
+    opts.start_unix_s = a.start_unix_s;
     opts.stop = Some(stop);
     let out = record(&rig, &plan, source, &opts)?;
     let _ = writeln!(std::io::stdout(), "{}", out.summary.render());

@@ -23,6 +23,9 @@ pub struct SessionInfo {
     pub session_id: String,
     /// RFC 3339 start time.
     pub start_time: String,
+    /// The same instant, Unix epoch ns: the session clock's zero, so that the file's log
+    /// times are epoch times (`start_time_ns` of `imurig.session`).
+    pub start_time_ns: u64,
     /// Plan name or path as given.
     pub plan_label: String,
     /// Index of this run in a series.
@@ -47,6 +50,7 @@ impl SessionInfo {
         Self {
             session_id: format!("{}-{compact}", rig.name),
             start_time,
+            start_time_ns: unix_s.saturating_mul(1_000_000_000),
             plan_label: plan_label.to_string(),
             run_index: 0,
             source,
@@ -135,6 +139,7 @@ pub fn create_session(
     let record = SessionRecord {
         session_id: info.session_id.clone(),
         start_time: info.start_time.clone(),
+        start_time_ns: info.start_time_ns,
         software: "imurig-capture".into(),
         software_version: env!("CARGO_PKG_VERSION").into(),
         plan: info.plan_label.clone(),

@@ -167,6 +167,7 @@ fn session_record() -> SessionRecord {
     SessionRecord {
         session_id: "seed".into(),
         start_time: "2026-01-01T00:00:00Z".into(),
+        start_time_ns: 1_767_225_600_000_000_000,
         software: "make_seeds".into(),
         software_version: "0".into(),
         plan: "none".into(),

@@ -25,10 +25,14 @@ use crate::messages::{ImuSample, Message, decode_imu_sample};
 use crate::metadata::{
     ImuRecord, MetadataMap, RigGeometry, RigRecord, SessionRecord, SiteRecord, names,
 };
+use crate::topics::{self, TopicKind};
 use crate::version::{FORMAT_VERSION, FormatVersion};
 use crate::writer::MESSAGE_ENCODING;
 
+mod foreign;
 mod scan;
+
+pub use foreign::ReadOptions;
 
 const MAGIC: &[u8; 8] = b"\x89MCAP0\r\n";
 /// Largest record (or chunk) this reader loads. Our writer's chunks are about 4 MiB.
@@ -64,6 +68,36 @@ pub struct ChannelInfo {
     pub schema_encoding: String,
     /// Message encoding, `cdr` for our files.
     pub message_encoding: String,
+    /// A `sensor_msgs/msg/Imu` topic outside `/imu/<id>` in a file not written by imurig
+    /// ([`SessionReader::open_any`]): the sensor id it is read as (`/camera/imu` ->
+    /// `camera_imu`).
+    pub imu_alias: Option<String>,
+    /// An IMU topic left out by [`ReadOptions::imu_topics`]: [`Self::kind`] is `None`.
+    pub ignored: bool,
+    /// The channel's metadata (2.0: `offered_qos_profiles` and, for topics made from a
+    /// name, [`topics::CHANNEL_NAME_KEY`]).
+    pub metadata: BTreeMap<String, String>,
+}
+
+impl ChannelInfo {
+    /// The sensor id or device name kept for this topic (format 2.0), if any.
+    pub fn original_name(&self) -> Option<&str> {
+        self.metadata
+            .get(topics::CHANNEL_NAME_KEY)
+            .map(String::as_str)
+    }
+
+    /// What the topic is, with the original name put back (see [`topics::parse_channel`]),
+    /// or the IMU alias of a foreign topic; `None` for an ignored or unknown topic.
+    pub fn kind(&self) -> Option<TopicKind<'_>> {
+        if self.ignored {
+            return None;
+        }
+        if let Some(alias) = &self.imu_alias {
+            return Some(TopicKind::Imu(alias));
+        }
+        topics::parse_channel(&self.topic, self.original_name())
+    }
 }
 
 /// An attachment, loaded at open.
@@ -73,9 +107,9 @@ pub struct AttachmentInfo {
     pub name: String,
     /// Media type, e.g. `application/toml`.
     pub media_type: String,
-    /// Log time, ns.
+    /// Log time on the session clock, ns (the file holds `start_time_ns` + it).
     pub log_time_ns: u64,
-    /// Creation time, ns.
+    /// Creation time on the session clock, ns.
     pub create_time_ns: u64,
     /// Content.
     pub data: Vec<u8>,
@@ -87,10 +121,13 @@ pub struct AttachmentInfo {
 pub struct RawMessage<'a> {
     /// The channel (topic and type).
     pub channel: &'a ChannelInfo,
-    /// Host receive time, ns.
+    /// Host receive time on the session clock: ns since the session start (the file's log
+    /// time minus [`SessionReader::start_time_ns`]; for 1.x files the file's log time).
     pub log_time_ns: u64,
-    /// Publish time, ns (equal to the log time in our files).
+    /// Publish time on the session clock (equal to the log time in our files).
     pub publish_time_ns: u64,
+    /// The log time as stored in the file: Unix epoch ns for 2.x files.
+    pub file_log_time_ns: u64,
     /// MCAP sequence: the device's sequence number.
     pub sequence: u32,
     /// The CDR payload, encapsulation header included.
@@ -106,6 +143,11 @@ impl<'a> RawMessage<'a> {
     /// The topic.
     pub fn topic(&self) -> &'a str {
         &self.channel.topic
+    }
+
+    /// What the topic is, with the original name put back ([`ChannelInfo::kind`]).
+    pub fn kind(&self) -> Option<TopicKind<'a>> {
+        self.channel.kind()
     }
 
     fn check_type(&self, type_name: &str) -> Result<()> {
@@ -177,6 +219,7 @@ pub struct SessionReader {
     profile: String,
     library: String,
     version: FormatVersion,
+    origin_ns: u64,
     metadata: Vec<(String, MetadataMap)>,
     attachments: Vec<AttachmentInfo>,
     schemas: BTreeMap<u16, (String, String)>,
@@ -188,6 +231,8 @@ pub struct SessionReader {
     pos: u64,
     chunk: Option<OpenChunk>,
     msg: Vec<u8>,
+    options: ReadOptions,
+    foreign: bool,
 }
 
 impl std::fmt::Debug for SessionReader {
@@ -204,7 +249,14 @@ impl SessionReader {
     /// Opens a session: checks the header, the profile and the format version, loads the
     /// metadata and attachments, and finds where the file stops being complete.
     pub fn open(path: impl AsRef<Path>) -> Result<Self> {
-        let path = path.as_ref().to_owned();
+        let mut r = Self::load(path.as_ref(), ReadOptions::default())?;
+        r.check_version()?;
+        Ok(r)
+    }
+
+    /// Opens the file and walks its records (no version check).
+    fn load(path: &Path, options: ReadOptions) -> Result<Self> {
+        let path = path.to_owned();
         let file =
             File::open(&path).map_err(|e| Error::io(format!("opening {}", path.display()), e))?;
         let file_len = file
@@ -219,6 +271,7 @@ impl SessionReader {
             profile: String::new(),
             library: String::new(),
             version: FORMAT_VERSION,
+            origin_ns: 0,
             metadata: Vec::new(),
             attachments: Vec::new(),
             schemas: BTreeMap::new(),
@@ -230,9 +283,10 @@ impl SessionReader {
             pos: MAGIC.len() as u64,
             chunk: None,
             msg: Vec::new(),
+            options,
+            foreign: false,
         };
         r.scan()?;
-        r.check_version()?;
         Ok(r)
     }
 
@@ -259,6 +313,12 @@ impl SessionReader {
     /// The format version found in the file (same major as [`FORMAT_VERSION`]).
     pub fn format_version(&self) -> FormatVersion {
         self.version
+    }
+
+    /// The session start as Unix epoch ns (`start_time_ns` of `imurig.session`), which the
+    /// reader subtracts from every log time; 0 for 1.x files.
+    pub fn start_time_ns(&self) -> u64 {
+        self.origin_ns
     }
 
     /// The MCAP header's `profile` field (always `ros2` once opened).
@@ -387,8 +447,9 @@ impl SessionReader {
         };
         Ok(Some(RawMessage {
             channel,
-            log_time_ns: p.log_time_ns,
-            publish_time_ns: p.publish_time_ns,
+            log_time_ns: p.log_time_ns.saturating_sub(self.origin_ns),
+            publish_time_ns: p.publish_time_ns.saturating_sub(self.origin_ns),
+            file_log_time_ns: p.log_time_ns,
             sequence: p.sequence,
             data: &self.msg[MESSAGE_HEADER..],
             chunk_offset: p.chunk_offset,

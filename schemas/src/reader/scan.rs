@@ -272,6 +272,7 @@ impl SessionReader {
                         ),
                     ));
                 };
+                let (imu_alias, ignored) = self.imu_role(&c.topic, &schema_name, offset)?;
                 self.channels.insert(
                     c.id,
                     ChannelInfo {
@@ -280,6 +281,9 @@ impl SessionReader {
                         schema_name,
                         schema_encoding,
                         message_encoding: c.message_encoding,
+                        imu_alias,
+                        ignored,
+                        metadata: c.metadata,
                     },
                 );
             }
@@ -319,7 +323,25 @@ impl SessionReader {
                 supported_major: FORMAT_VERSION.major,
             });
         };
+        let origin = if version.has_epoch_times() {
+            match map.get(keys::session::START_TIME_NS) {
+                None => 0,
+                Some(v) => v.trim().parse::<u64>().map_err(|_| Error::Metadata {
+                    path: Some(self.path.clone()),
+                    record: names::SESSION.to_owned(),
+                    key: keys::session::START_TIME_NS.to_owned(),
+                    message: format!("expected Unix epoch nanoseconds, got {v:?}"),
+                })?,
+            }
+        } else {
+            0
+        };
         self.version = version;
+        self.origin_ns = origin;
+        for a in &mut self.attachments {
+            a.log_time_ns = a.log_time_ns.saturating_sub(origin);
+            a.create_time_ns = a.create_time_ns.saturating_sub(origin);
+        }
         Ok(())
     }
 }

@@ -151,6 +151,7 @@ pub fn session_record() -> SessionRecord {
     SessionRecord {
         session_id: "test-session".into(),
         start_time: "2026-12-13T14:00:00Z".into(),
+        start_time_ns: 1_797_170_400_000_000_000,
         software: "imurig-schemas-tests".into(),
         software_version: "0.1.0".into(),
         plan: "six".into(),

@@ -55,6 +55,7 @@ pub mod convert;
 pub mod delimiter;
 pub mod error;
 mod plan;
+pub mod plausible;
 pub mod report;
 pub mod rows;
 pub mod session;
@@ -553,6 +554,7 @@ fn start(
     probe: &[(u64, Parsed)],
     notes: &mut Vec<String>,
 ) -> Result<session::Output, ImportError> {
+    plausible::check_units(probe, opts.accel_unit, opts.gyro_unit, what)?;
     let session = session_record(opts, what, p, probe, notes);
     let wopts = WriterOptions {
         // An import can be re-run; no fsync per chunk.
@@ -620,6 +622,8 @@ fn session_record(
             .clone()
             .unwrap_or_else(|| session_id_from_path(Path::new(what))),
         start_time,
+        // Imported log times keep the source's clock (epoch when its time column is).
+        start_time_ns: 0,
         software: "imurig-analyze".to_owned(),
         software_version: env!("CARGO_PKG_VERSION").to_owned(),
         plan: "import".to_owned(),

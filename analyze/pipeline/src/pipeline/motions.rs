@@ -4,7 +4,7 @@
 
 use std::collections::BTreeMap;
 
-use imurig_schemas::topics::{self, TopicKind};
+use imurig_schemas::topics::TopicKind;
 use rayon::prelude::*;
 
 use crate::pipeline::methods::relabel;
@@ -33,7 +33,7 @@ fn session_motions(s: &SessionReplay) -> Result<BTreeMap<String, Vec<GyroMotion>
             Ok(None) => break,
             Err(e) => return Err(format!("{}: {e}", s.path.display())),
         };
-        if let Some(TopicKind::Imu(id)) = topics::parse(msg.topic())
+        if let Some(TopicKind::Imu(id)) = msg.kind()
             && let Some(c) = collectors.get_mut(id)
         {
             let x = msg

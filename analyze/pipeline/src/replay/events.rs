@@ -8,7 +8,7 @@
 
 use std::collections::BTreeMap;
 
-use imurig_schemas::topics::{self, TopicKind};
+use imurig_schemas::topics::TopicKind;
 use imurig_schemas::{EventKind, SessionEvent, SessionReader};
 
 use crate::replay::accumulate::WindowAccumulator;
@@ -219,7 +219,7 @@ pub fn run_marker_pass(
     while let Some(msg) = reader.next_message()? {
         let log_ns = msg.log_time_ns as i64;
         pass.log_span_ns = Some(span_with(pass.log_span_ns, log_ns));
-        match topics::parse(msg.topic()) {
+        match msg.kind() {
             Some(TopicKind::Imu(id)) => {
                 let s = msg.imu_sample()?;
                 if !sensors.contains_key(id) {

@@ -10,7 +10,7 @@
 
 use std::collections::BTreeMap;
 
-use imurig_schemas::topics::{self, TopicKind};
+use imurig_schemas::topics::TopicKind;
 use imurig_schemas::{EventKind, ImuRecord, SessionEvent, SessionReader};
 
 use crate::error::{Error, Result};
@@ -65,7 +65,7 @@ pub fn run_signal_pass(
             Ok(None) => break,
             Err(e) => return Err(e.into()),
         };
-        match topics::parse(msg.topic()) {
+        match msg.kind() {
             Some(TopicKind::Imu(id)) => {
                 let s = msg.imu_sample().map_err(Error::from)?;
                 if !states.contains_key(id) {
@@ -140,7 +140,7 @@ fn bin_pass(
             Ok(None) => break,
             Err(e) => return Err(e.into()),
         };
-        if let Some(TopicKind::Imu(id)) = topics::parse(msg.topic()) {
+        if let Some(TopicKind::Imu(id)) = msg.kind() {
             let s = msg.imu_sample().map_err(Error::from)?;
             let Some(bin) = binners.get_mut(id) else {
                 continue;
