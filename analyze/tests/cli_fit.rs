@@ -196,7 +196,7 @@ fn missing_or_wrong_files_exit_2_naming_the_file() {
     // A newer major format version: patch the version string in the (uncompressed) metadata.
     let good = session(dir.path(), "run1", 51);
     let mut bytes = std::fs::read(&good).expect("read");
-    let key = b"format_version\x03\x00\x00\x001.1";
+    let key = b"format_version\x03\x00\x00\x002.0";
     let at = bytes
         .windows(key.len())
         .position(|w| w == key)
@@ -207,7 +207,7 @@ fn missing_or_wrong_files_exit_2_naming_the_file() {
     let o = run(&["segments", s(&newer)]);
     assert_eq!(o.status.code(), Some(2));
     let e = text(&o.stderr);
-    assert!(e.contains("newer.mcap") && e.contains("9.1"), "{e}");
+    assert!(e.contains("newer.mcap") && e.contains("9.0"), "{e}");
 
     // Bad usage.
     let o = run(&["fit", "--out", s(&out)]);

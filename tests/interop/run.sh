@@ -1,7 +1,10 @@
 #!/usr/bin/env bash
 # Interop check: a session written by imurig-schemas must open and decode, field by field,
 # with the Python `mcap` reader and `mcap-ros2-support` (the readers ROS 2 users and notebooks
-# use). Exits non-zero on any mismatch.
+# use), and with the independent `rosbags` reader as a valid ROS 2 bag (names, QoS, epoch
+# times). A ROS 2 bag written by `rosbags` (not by us: sensor_msgs/msg/Imu on /camera/imu,
+# static poses, no imurig metadata) must then be fitted by `imurig-analyze fit`.
+# Exits non-zero on any mismatch.
 #
 #   tests/interop/run.sh            (from anywhere in the repository)
 set -euo pipefail
@@ -13,7 +16,7 @@ venv="$here/.venv"
 if [[ ! -x "$venv/bin/python" ]]; then
     python3 -m venv "$venv"
 fi
-"$venv/bin/python" -m pip install --quiet --disable-pip-version-check mcap mcap-ros2-support
+"$venv/bin/python" -m pip install --quiet --disable-pip-version-check mcap mcap-ros2-support rosbags
 
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
@@ -22,3 +25,16 @@ trap 'rm -rf "$work"' EXIT
     "$work/session.mcap" "$work/expected.json")
 
 "$venv/bin/python" "$here/check.py" "$work/session.mcap" "$work/expected.json"
+"$venv/bin/python" "$here/check_rosbags.py" "$work/session.mcap" "$work/expected.json"
+
+# Someone else's bag: a rosbag2 directory (metadata.yaml + MCAP) written by rosbags.
+"$venv/bin/python" "$here/write_foreign_bag.py" "$work/foreign_bag" "$work/foreign_truth.json"
+(cd "$root" && cargo build --quiet -p imurig-analyze)
+"$root/target/debug/imurig-analyze" fit "$work/foreign_bag" --topic /camera/imu \
+    --out "$work/foreign_cal" 2>"$work/foreign_fit.log" || {
+    cat "$work/foreign_fit.log" >&2
+    echo "FAIL imurig-analyze fit on the rosbags bag" >&2
+    exit 1
+}
+"$venv/bin/python" "$here/check_foreign_fit.py" "$work/foreign_cal" "$work/foreign_truth.json" \
+    "$work/foreign_fit.log"

@@ -10,6 +10,7 @@ use imurig_schemas::exit;
 
 use crate::cli::{MethodArg, WindowArgs, check_inputs};
 use imurig_pipeline::output::{fit_table, write_outputs};
+use imurig_pipeline::pipeline::choose::method_for;
 use imurig_pipeline::pipeline::{FitOptions, GeometryOverride, check_sessions_once, fit_replays};
 use imurig_pipeline::replay::{SegmentSource, SessionReplay, replay_session};
 use imurig_report::Result;
@@ -19,7 +20,8 @@ use imurig_report::Result;
 #[command(after_help = "Examples:\n  \
     imurig-analyze fit run1.mcap --out cal/\n  \
     imurig-analyze fit run*.mcap --out cal/ --jobs 2      pool several runs of the same sensors\n  \
-    imurig-analyze fit hand.mcap --out cal/ --method gravity-norm\n\n\
+    imurig-analyze fit hand.mcap --out cal/ --method gravity-norm\n  \
+    imurig-analyze fit bag_dir/ --topic /camera/imu --out cal/   any rosbag2 / ROS 2 MCAP\n\n\
     Writes DIR/<sensor>_<instrument>_<range>.json (raw = S * ref + b; calibrated = C * (raw - b);\n\
     C = S^-1; SI units), DIR/<sensor>_windows.csv and DIR/summary.json, and prints a table.")]
 pub struct FitArgs {
@@ -29,9 +31,10 @@ pub struct FitArgs {
     /// Output directory (created if missing).
     #[arg(long, short = 'o', value_name = "DIR")]
     pub out: PathBuf,
-    /// Fitting method.
-    #[arg(long, value_enum, default_value = "rig")]
-    pub method: MethodArg,
+    /// Fitting method [default: from the data: rig references -> rig; Ferraris face or
+    /// turn labels -> ferraris; otherwise gravity-norm; the choice is printed].
+    #[arg(long, value_enum)]
+    pub method: Option<MethodArg>,
     /// Where windows come from (markers fall back to signals in sessions without events).
     #[arg(long = "from", value_enum, default_value = "markers")]
     pub from: crate::cli::FromArg,
@@ -60,6 +63,14 @@ pub struct FitArgs {
     /// Margins and threads.
     #[command(flatten)]
     pub window: WindowArgs,
+}
+
+fn method_name(m: imurig_core::fit::Method) -> &'static str {
+    match m {
+        imurig_core::fit::Method::Rig => "rig",
+        imurig_core::fit::Method::GravityNorm => "gravity-norm",
+        imurig_core::fit::Method::Ferraris => "ferraris",
+    }
 }
 
 fn std_deg(v: Option<f64>, name: &str) -> Result<Option<f64>> {
@@ -91,8 +102,8 @@ pub fn run_fit(a: &FitArgs) -> Result<u8> {
     check_inputs(&a.sessions)?;
     let source: SegmentSource = a.from.into();
     let replay = a.window.replay_options(source)?;
-    let opts = FitOptions {
-        method: a.method.into(),
+    let mut opts = FitOptions {
+        method: a.method.map_or(imurig_core::fit::Method::Rig, Into::into),
         replay,
         ferraris_turns: [a.turns; 3],
         geometry: GeometryOverride {
@@ -119,6 +130,14 @@ pub fn run_fit(a: &FitArgs) -> Result<u8> {
             .into_iter()
             .collect::<imurig_pipeline::Result<Vec<_>>>()?;
         check_sessions_once(&sessions)?;
+        if a.method.is_none() {
+            let (method, why) = method_for(&sessions);
+            tracing::info!(
+                "method: {} (chosen from the data: {why}; --method to override)",
+                method_name(method)
+            );
+            opts.method = method;
+        }
         Ok(fit_replays(sessions, &opts))
     })??;
     if let Some(pb) = pb {

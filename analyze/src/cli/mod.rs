@@ -120,6 +120,10 @@ pub struct WindowArgs {
     /// Worker threads (default: all cores).
     #[arg(long, short = 'j', value_name = "N")]
     pub jobs: Option<usize>,
+    /// Read only this `sensor_msgs/msg/Imu` topic (repeat for several; default: all). Any
+    /// ROS 2 MCAP file or rosbag2 directory is read, imurig metadata or not.
+    #[arg(long = "topic", value_name = "TOPIC")]
+    pub topics: Vec<String>,
 }
 
 fn ns(s: f64, name: &str) -> Result<i64> {
@@ -145,6 +149,7 @@ impl WindowArgs {
         o.margins.static_tail_ns = ns(self.tail_s, "--tail-s")?;
         o.margins.spin_tail_ns = o.margins.static_tail_ns;
         o.margins.min_duration_ns = ns(self.min_window_s, "--min-window-s")?;
+        o.imu_topics.clone_from(&self.topics);
         Ok(o)
     }
 
@@ -213,14 +218,18 @@ pub fn run(cli: Cli) -> Result<u8> {
     }
 }
 
-/// Checks the session paths exist before any work, naming the first missing one.
+/// Checks the session paths exist (files, or rosbag2 directories) before any work, naming
+/// the first missing one.
 pub fn check_inputs(paths: &[PathBuf]) -> Result<()> {
     for p in paths {
-        if !p.is_file() {
+        let bag_dir = p.is_dir()
+            && p.join(imurig_pipeline::replay::source::ROSBAG2_METADATA)
+                .is_file();
+        if !p.is_file() && !bag_dir {
             return Err(PipelineError::BadSession {
                 path: p.display().to_string(),
                 message: if p.exists() {
-                    "not a file".to_owned()
+                    "not a file (nor a rosbag2 directory with metadata.yaml)".to_owned()
                 } else {
                     "no such file".to_owned()
                 },

@@ -28,6 +28,7 @@
 //!
 //! The recorder's quick fit at the end of a session is [`quick_fit`].
 
+pub mod choose;
 pub mod methods;
 pub mod motions;
 

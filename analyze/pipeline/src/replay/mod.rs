@@ -33,6 +33,7 @@ pub mod events;
 pub mod references;
 pub mod sensors;
 pub mod signals;
+pub mod source;
 pub mod types;
 
 use std::collections::BTreeMap;
@@ -54,15 +55,10 @@ pub use types::{
 use events::ClosedWindow;
 use sensors::SensorState;
 
-/// Opens a session and checks it is one (exists, MCAP, `ros2` profile, known major version).
+/// Opens a session (exists, MCAP, `ros2` profile, known major version), any other ROS 2
+/// MCAP file, or a rosbag2 directory ([`source::open_input`]), reading every IMU topic.
 pub fn open_session(path: &Path) -> Result<SessionReader> {
-    if !path.exists() {
-        return Err(Error::BadSession {
-            path: path.display().to_string(),
-            message: "no such file".to_owned(),
-        });
-    }
-    SessionReader::open(path).map_err(Error::from)
+    source::open_input(path, &[])
 }
 
 struct Context {
@@ -74,7 +70,39 @@ struct Context {
     notes: Vec<String>,
 }
 
-fn read_context(reader: &SessionReader) -> Result<Context> {
+/// The context of a file imurig did not write: no rig, standard gravity, the file name as
+/// the session id.
+fn foreign_context(path: &Path, reader: &SessionReader) -> Context {
+    let name = path
+        .file_stem()
+        .map_or_else(|| "bag".into(), |s| s.to_string_lossy().into_owned());
+    let topics = reader.imu_topics();
+    Context {
+        session_id: name,
+        site: Some(imurig_schemas::SiteRecord {
+            gravity_mps2: imurig_schemas::units::STANDARD_GRAVITY_MPS2,
+            latitude_deg: 0.0,
+        }),
+        imus: BTreeMap::new(),
+        chain: None,
+        geometry: imurig_schemas::RigGeometry::default(),
+        notes: vec![format!(
+            "not an imurig session (no imurig.session record): read as plain ROS 2 data \
+             (IMU topics: {}); no rig references, standard gravity {} m/s^2 and latitude 0 assumed",
+            if topics.is_empty() {
+                "none".to_owned()
+            } else {
+                topics.join(", ")
+            },
+            imurig_schemas::units::STANDARD_GRAVITY_MPS2
+        )],
+    }
+}
+
+fn read_context(path: &Path, reader: &SessionReader) -> Result<Context> {
+    if reader.is_foreign() {
+        return Ok(foreign_context(path, reader));
+    }
     let session = reader.session().map_err(Error::from)?;
     let mut notes = Vec::new();
     let site = match reader.site() {
@@ -257,7 +285,7 @@ fn segmentation_used(source: SegmentSource, markers_seen: usize) -> Segmentation
 
 /// Replays one session file.
 pub fn replay_session(path: &Path, opts: &ReplayOptions) -> Result<SessionReplay> {
-    let mut reader = open_session(path)?;
+    let mut reader = source::open_input(path, &opts.imu_topics)?;
     check_sensor_names(path, &reader)?;
     let Context {
         session_id,
@@ -266,7 +294,7 @@ pub fn replay_session(path: &Path, opts: &ReplayOptions) -> Result<SessionReplay
         chain,
         geometry,
         mut notes,
-    } = read_context(&reader)?;
+    } = read_context(path, &reader)?;
     let opts = &session_options(opts, &geometry);
     let initial: BTreeMap<String, SensorState> = imus
         .iter()

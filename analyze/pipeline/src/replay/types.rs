@@ -47,6 +47,8 @@ pub struct ReplayOptions {
     /// time) gets no spin ramp margin; other sessions get `margins.spin_ramp_ns`. Set to
     /// false when a ramp margin was asked for explicitly (`--ramp-s`).
     pub spin_ramp_from_session: bool,
+    /// IMU topics to read (`--topic`, exact names); empty: every `sensor_msgs/msg/Imu` topic.
+    pub imu_topics: Vec<String>,
 }
 
 impl Default for ReplayOptions {
@@ -60,6 +62,7 @@ impl Default for ReplayOptions {
             signal_window_s: 1.0,
             compare_tolerance_ns: 1_500_000_000,
             spin_ramp_from_session: true,
+            imu_topics: Vec::new(),
         }
     }
 }
