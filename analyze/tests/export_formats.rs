@@ -329,7 +329,17 @@ fn ardupilot_parameter_file_layout_and_convention() {
     assert_eq!(p2[5].0, "INS_ACC2SCAL_Z");
     let g = export(&gyro(), ExportFormat::Ardupilot, 0).unwrap();
     let names: Vec<String> = ardu_params(&g.text).into_iter().map(|(n, _)| n).collect();
-    assert_eq!(names, ["INS_GYROFFS_X", "INS_GYROFFS_Y", "INS_GYROFFS_Z"]);
+    // INS_GYR_CAL 0: ArduPilot keeps the offsets instead of re-estimating them at boot.
+    assert_eq!(
+        names,
+        [
+            "INS_GYROFFS_X",
+            "INS_GYROFFS_Y",
+            "INS_GYROFFS_Z",
+            "INS_GYR_CAL"
+        ]
+    );
+    assert_eq!(ardu_params(&g.text)[3].1, 0.0);
     assert!(g.warnings.iter().any(|w| w.contains("no gyroscope scale")));
     let g3 = ardu_params(&export(&gyro(), ExportFormat::Ardupilot, 2).unwrap().text);
     assert_eq!(g3[0].0, "INS_GYR3OFFS_X");
@@ -423,6 +433,7 @@ fn run_export_reads_the_file_and_writes_out() {
         format: ExportFormat::Ardupilot,
         out: Some(out.clone()),
         instance: 0,
+        noise: None,
     })
     .unwrap();
     assert_eq!(r.path.as_deref(), Some(out.as_path()));
@@ -433,6 +444,7 @@ fn run_export_reads_the_file_and_writes_out() {
         format: ExportFormat::Json,
         out: None,
         instance: 0,
+        noise: None,
     })
     .unwrap_err();
     assert!(e.to_string().contains("cal.json"), "{e}");

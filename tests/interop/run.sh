@@ -3,7 +3,8 @@
 # with the Python `mcap` reader and `mcap-ros2-support` (the readers ROS 2 users and notebooks
 # use), and with the independent `rosbags` reader as a valid ROS 2 bag (names, QoS, epoch
 # times). A ROS 2 bag written by `rosbags` (not by us: sensor_msgs/msg/Imu on /camera/imu,
-# static poses, no imurig metadata) must then be fitted by `imurig-analyze fit`.
+# static poses, no imurig metadata) must then be fitted by `imurig-analyze fit`, and every
+# export format of the result must parse by its consumer's rules.
 # Exits non-zero on any mismatch.
 #
 #   tests/interop/run.sh            (from anywhere in the repository)
@@ -16,7 +17,7 @@ venv="$here/.venv"
 if [[ ! -x "$venv/bin/python" ]]; then
     python3 -m venv "$venv"
 fi
-"$venv/bin/python" -m pip install --quiet --disable-pip-version-check mcap mcap-ros2-support rosbags
+"$venv/bin/python" -m pip install --quiet --disable-pip-version-check mcap mcap-ros2-support rosbags pyyaml
 
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
@@ -38,3 +39,7 @@ trap 'rm -rf "$work"' EXIT
 }
 "$venv/bin/python" "$here/check_foreign_fit.py" "$work/foreign_cal" "$work/foreign_truth.json" \
     "$work/foreign_fit.log"
+
+# Every export format of those calibrations, parsed by its consumer's rules.
+"$venv/bin/python" "$here/check_exports.py" "$root/target/debug/imurig-analyze" \
+    "$work/foreign_cal" "$work/exports"

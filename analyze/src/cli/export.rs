@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use imurig_pipeline::export::{ExportArgs, ExportFormat};
 
 /// One-line help of the `export` subcommand.
-pub const EXPORT_ABOUT: &str = "Write a calibration for ROS imu_calib, firmware (C header), PX4, ArduPilot or as canonical JSON";
+pub const EXPORT_ABOUT: &str = "Write a calibration for ROS imu_calib, firmware (C header), PX4, ArduPilot, Kalibr, OpenVINS or as canonical JSON";
 
 /// Extended help of the `export` subcommand.
 pub const EXPORT_AFTER_HELP: &str = "\
@@ -13,14 +13,20 @@ Our convention: raw = S * ref + b; calibrated = C * (raw - b); C = S^-1. Each fo
   ros        imu_calib YAML: corrected = SM * raw - bias, so SM = C and bias = C * b
   c-header   static const float C[3][3] and B[3], an apply function, include guard
   px4        CAL_ACC<n>_XOFF.. = b, CAL_ACC<n>_XSCALE.. = diag(C); gyro: CAL_GYRO<n>_XOFF.. only
-  ardupilot  INS_ACCOFFS_X.. = b, INS_ACCSCAL_X.. = diag(C); gyro: INS_GYROFFS_X.. only
+  ardupilot  INS_ACCOFFS_X.. = b, INS_ACCSCAL_X.. = diag(C); gyro: INS_GYROFFS_X.. and
+             INS_GYR_CAL,0 (else ArduPilot re-estimates the offsets at every boot)
   json       the calibration itself, validated (convention, units, C = S^-1) and pretty-printed
+  kalibr     imu.yaml: noise densities (N) and random walks (K) of the sensor, rostopic,
+             update_rate, from --noise FILE (imurig.noise/1, docs/NOISE.md)
+  openvins   kalibr_imu_chain.yaml: the same noise values, identity intrinsics (feed OpenVINS
+             data corrected with the imurig calibration), from --noise FILE
 px4 and ardupilot hold a diagonal model: the misalignment is dropped, with a warning on stderr
 and in the file.
 
 Examples:
   imurig-analyze export cal/imu0_accelerometer_2g.json --format ros --out imu_calib.yaml
-  imurig-analyze export cal/imu0_accelerometer_2g.json --format px4 --instance 1";
+  imurig-analyze export cal/imu0_accelerometer_2g.json --format px4 --instance 1
+  imurig-analyze export cal/imu0_gyroscope_250dps.json --format kalibr --noise noise.json";
 
 /// Export formats (`--format`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -35,6 +41,10 @@ pub enum FormatArg {
     Ardupilot,
     /// The canonical calibration JSON, validated and pretty-printed.
     Json,
+    /// Kalibr `imu.yaml` (noise values from `--noise FILE`).
+    Kalibr,
+    /// OpenVINS `kalibr_imu_chain.yaml` (noise values from `--noise FILE`).
+    Openvins,
 }
 
 impl From<FormatArg> for ExportFormat {
@@ -45,6 +55,8 @@ impl From<FormatArg> for ExportFormat {
             FormatArg::Px4 => ExportFormat::Px4,
             FormatArg::Ardupilot => ExportFormat::Ardupilot,
             FormatArg::Json => ExportFormat::Json,
+            FormatArg::Kalibr => ExportFormat::Kalibr,
+            FormatArg::Openvins => ExportFormat::OpenVins,
         }
     }
 }
@@ -56,7 +68,8 @@ pub struct ExportCommand {
     #[arg(value_name = "CAL.json")]
     pub calibration: PathBuf,
     /// Target format: ros (`imu_calib` YAML), c-header, px4, ardupilot (both diagonal only:
-    /// misalignment is dropped, with a warning) or json (canonical, validated).
+    /// misalignment is dropped, with a warning), json (canonical, validated), kalibr or
+    /// openvins (both need --noise).
     #[arg(long, value_enum)]
     pub format: FormatArg,
     /// Write here instead of stdout.
@@ -65,6 +78,10 @@ pub struct ExportCommand {
     /// Autopilot sensor instance (PX4 `CAL_ACC<n>`, `ArduPilot` `INS_ACC`, `INS_ACC2`, ...).
     #[arg(long, default_value_t = 0)]
     pub instance: u8,
+    /// Noise file (`imurig.noise/1`, see docs/NOISE.md; the `noise` command writes it):
+    /// required by `kalibr` and `openvins`.
+    #[arg(long, value_name = "NOISE.json")]
+    pub noise: Option<PathBuf>,
 }
 
 impl From<ExportCommand> for ExportArgs {
@@ -74,6 +91,7 @@ impl From<ExportCommand> for ExportArgs {
             format: c.format.into(),
             out: c.out,
             instance: c.instance,
+            noise: c.noise,
         }
     }
 }

@@ -196,6 +196,7 @@ pub fn run(cli: Cli) -> Result<u8> {
             })
         }
         Command::Export(a) => {
+            // run_export prints nothing: the text and each warning are printed here, once.
             let out = imurig_pipeline::export::run_export(&a.into())?;
             for w in &out.warnings {
                 tracing::warn!("{w}");

@@ -7,6 +7,10 @@
 //! gyro scale (`ArduPilot` has no gyro scale parameter) is dropped with a warning. Instance 0
 //! is `INS_ACCOFFS_X` / `INS_GYROFFS_X`, instance 1 `INS_ACC2OFFS_X` / `INS_GYR2OFFS_X`,
 //! instance 2 `INS_ACC3...` / `INS_GYR3...`.
+//!
+//! A gyroscope export also sets `INS_GYR_CAL,0` (never): with its default (1, at start-up)
+//! `ArduPilot` re-estimates the gyro offsets at every boot and overwrites the exported ones.
+//! The parameter is global (all gyros); the file says so.
 
 use crate::error::{Error, Result};
 use imurig_core::fit::{Calibration, Instrument};
@@ -38,10 +42,14 @@ pub fn params(cal: &Calibration, instance: u8) -> Vec<(String, f64)> {
             for (k, a) in ["X", "Y", "Z"].iter().enumerate() {
                 out.push((format!("{stem}_{a}"), cal.b[k]));
             }
+            out.push((GYR_CAL.to_owned(), 0.0));
         }
     }
     out
 }
+
+/// `ArduPilot`'s gyro calibration-at-boot switch (0 never, 1 at start-up, the default).
+pub const GYR_CAL: &str = "INS_GYR_CAL";
 
 /// The file text and warnings.
 pub fn render(cal: &Calibration, instance: u8) -> Result<(String, Vec<String>)> {
@@ -83,8 +91,18 @@ pub fn render(cal: &Calibration, instance: u8) -> Result<(String, Vec<String>)> 
     for w in &warnings {
         let _ = writeln!(text, "# WARNING: {w}");
     }
+    if cal.instrument == Instrument::Gyroscope {
+        let _ = writeln!(
+            text,
+            "# {GYR_CAL},0: keep these offsets (ArduPilot would re-estimate them at every boot; global, for all gyros)"
+        );
+    }
     for (name, v) in params(cal, instance) {
-        let _ = writeln!(text, "{name},{v:.9}");
+        if name == GYR_CAL {
+            let _ = writeln!(text, "{name},0");
+        } else {
+            let _ = writeln!(text, "{name},{v:.9}");
+        }
     }
     Ok((text, warnings))
 }

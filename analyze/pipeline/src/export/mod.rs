@@ -9,6 +9,11 @@
 //! | [`px4`] | `corrected = (raw - OFF) .* SCALE` | `OFF = b`, `SCALE = diag(C)` (accel); gyro `OFF = b` only |
 //! | [`ardupilot`] | accel `(raw - OFFS) .* SCAL`, gyro `raw - OFFS` | `OFFS = b`, `SCAL = diag(C)` |
 //! | [`json`] | | the canonical calibration JSON, validated, pretty-printed |
+//! | [`kalibr`] (`imu.yaml`) | noise model only | `N`, `K` of the sensor from `--noise FILE` |
+//! | [`openvins`] (`kalibr_imu_chain.yaml`) | identity intrinsics | noise as Kalibr; data pre-corrected |
+//!
+//! `kalibr` and `openvins` need an `imurig.noise/1` file (`docs/NOISE.md`, the `noise`
+//! command's output); without one they are refused.
 //!
 //! The autopilot formats hold a diagonal model only: the misalignment (off-diagonal `C`) is
 //! dropped, which [`export`] reports as a warning (printed to stderr by [`run_export`] and
@@ -19,8 +24,13 @@
 pub mod ardupilot;
 pub mod c_header;
 pub mod json;
+pub mod kalibr;
+pub mod noise_file;
+pub mod openvins;
 pub mod px4;
 pub mod ros;
+
+use noise_file::NoiseFile;
 
 use std::path::{Path, PathBuf};
 
@@ -40,6 +50,24 @@ pub enum ExportFormat {
     Ardupilot,
     /// The canonical calibration JSON, validated and pretty-printed.
     Json,
+    /// Kalibr `imu.yaml` (noise densities, random walks, topic, rate; needs a noise file).
+    Kalibr,
+    /// OpenVINS `kalibr_imu_chain.yaml` (needs a noise file).
+    OpenVins,
+}
+
+impl ExportFormat {
+    /// Whether the format needs an `imurig.noise/1` file.
+    pub fn needs_noise(self) -> bool {
+        matches!(self, Self::Kalibr | Self::OpenVins)
+    }
+}
+
+/// The numeric range of a calibration's range label (`"2g"` -> 2, `"250dps"` -> 250);
+/// `None` for `unknown`.
+pub fn range_value(label: &str) -> Option<f64> {
+    let digits = label.trim_end_matches(|c: char| c.is_ascii_alphabetic());
+    digits.parse().ok()
 }
 
 /// What [`run_export`] reads, converts and writes (the CLI's `export` options).
@@ -54,6 +82,8 @@ pub struct ExportArgs {
     pub out: Option<PathBuf>,
     /// Autopilot sensor instance (PX4 `CAL_ACC<n>`, `ArduPilot` `INS_ACC`, `INS_ACC2`, ...).
     pub instance: u8,
+    /// An `imurig.noise/1` file (`docs/NOISE.md`), required by `kalibr` and `openvins`.
+    pub noise: Option<PathBuf>,
 }
 
 /// What an export produced.
@@ -193,19 +223,43 @@ fn check_written(cal: &Calibration, format: ExportFormat, instance: u8) -> Resul
         ExportFormat::Ardupilot => ardupilot::params(cal, instance)
             .iter()
             .try_for_each(|(name, v)| check_numbers(name, [v], true)),
-        ExportFormat::Json => Ok(()),
+        ExportFormat::Json | ExportFormat::Kalibr | ExportFormat::OpenVins => Ok(()),
     }
 }
 
-/// Renders `cal` in `format` (pure; no I/O).
+/// Renders `cal` in `format` (pure; no I/O). `kalibr` and `openvins` need noise values: use
+/// [`export_with_noise`].
 pub fn export(cal: &Calibration, format: ExportFormat, instance: u8) -> Result<ExportOutput> {
+    export_with_noise(cal, format, instance, None)
+}
+
+/// [`export`] with the noise file the `kalibr` and `openvins` formats read (refused without).
+pub fn export_with_noise(
+    cal: &Calibration,
+    format: ExportFormat,
+    instance: u8,
+    noise: Option<&NoiseFile>,
+) -> Result<ExportOutput> {
     validate(cal)?;
+    let need = |name: &str| {
+        noise.ok_or_else(|| {
+            Error::invalid(
+                "--noise",
+                &format!(
+                    "an imurig.noise/1 file for --format {name} (its noise densities and random walks; see docs/NOISE.md, written by the noise command)"
+                ),
+                "none given",
+            )
+        })
+    };
     let (text, warnings) = match format {
         ExportFormat::Ros => ros::render(cal),
         ExportFormat::CHeader => (c_header::render(cal), Vec::new()),
         ExportFormat::Px4 => px4::render(cal, instance)?,
         ExportFormat::Ardupilot => ardupilot::render(cal, instance)?,
         ExportFormat::Json => json::render(cal)?,
+        ExportFormat::Kalibr => kalibr::render(cal, need("kalibr")?)?,
+        ExportFormat::OpenVins => openvins::render(cal, need("openvins")?)?,
     };
     // After rendering, which checks the instance the parameter names are built from.
     check_written(cal, format, instance)?;
@@ -225,22 +279,21 @@ pub fn read_calibration(path: &Path) -> Result<Calibration> {
         .map_err(|e| Error::invalid(&what, "a calibration JSON (see docs/CONTRACTS.md)", e))
 }
 
-/// Runs `export`: reads, validates, converts; writes to `out` or stdout; warnings to stderr.
+/// Runs `export`: reads, validates, converts; writes to `out` when given. Printing (the text
+/// when there is no `out`, the warnings) is the caller's, so that each is printed once.
 pub fn run_export(args: &ExportArgs) -> Result<ExportOutput> {
     let cal = read_calibration(&args.calibration)?;
-    let mut out = export(&cal, args.format, args.instance)?;
-    for w in &out.warnings {
-        eprintln!("warning: {w}");
-    }
-    match &args.out {
-        Some(p) => {
-            std::fs::write(p, &out.text).map_err(|e| Error::Output {
-                path: p.display().to_string(),
-                source: crate::error::SourceError::new(e),
-            })?;
-            out.path = Some(p.clone());
-        }
-        None => print!("{}", out.text),
+    let noise = match &args.noise {
+        Some(p) => Some(NoiseFile::read(p)?),
+        None => None,
+    };
+    let mut out = export_with_noise(&cal, args.format, args.instance, noise.as_ref())?;
+    if let Some(p) = &args.out {
+        std::fs::write(p, &out.text).map_err(|e| Error::Output {
+            path: p.display().to_string(),
+            source: crate::error::SourceError::new(e),
+        })?;
+        out.path = Some(p.clone());
     }
     Ok(out)
 }

@@ -8,6 +8,11 @@
 //! export writes offsets only and warns that the scale is dropped as well. PX4 applies a
 //! calibration only when `CAL_ACC<n>_ID` / `CAL_GYRO<n>_ID` match the device: keep the
 //! vehicle's own ID parameters (this file does not set them).
+//!
+//! Sensor frame: PX4 applies offsets and scales in the sensor's own axes, before its
+//! rotation (`CAL_ACC<n>_ROT` / `CAL_GYRO<n>_ROT`, and `SENS_BOARD_ROT`), as imurig fits them
+//! in the raw sensor axes: the values need no rotation, and the rotation parameters stay the
+//! vehicle's. The file says so.
 
 use crate::error::{Error, Result};
 use imurig_core::fit::{Calibration, Instrument};
@@ -56,7 +61,8 @@ pub fn render(cal: &Calibration, instance: u8) -> Result<(String, Vec<String>)> 
         "# PX4 parameters: {}\n\
          # imurig model: raw = S * ref + b; calibrated = C * (raw - b); C = S^-1 ({})\n\
          # PX4 applies: corrected = (raw - OFF) .* SCALE, hence OFF = b, SCALE = diag(C)\n\
-         # Keep the vehicle's own CAL_*_ID parameters: PX4 uses a calibration only for the matching device.\n",
+         # Keep the vehicle's own CAL_*_ID parameters: PX4 uses a calibration only for the matching device.\n\
+         # Sensor frame: offsets and scales are in the raw sensor axes, applied before CAL_*_ROT and SENS_BOARD_ROT (keep the vehicle's).\n",
         super::provenance(cal),
         cal.units
     );

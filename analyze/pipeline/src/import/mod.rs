@@ -345,6 +345,9 @@ fn import_to(
     let (mut rows_read, mut rows_skipped) = (0u64, 0u64);
     let mut skipped = Vec::new();
     let mut first_stamp: Option<i64> = None;
+    // The unit check of the probe rows; reported after every row is read, so that a row
+    // error (line, column) comes first.
+    let mut units: Result<Option<String>, ImportError> = Ok(None);
     loop {
         let held;
         let (line, r): (u64, &StringRecord) = if let Some((l, x)) = p.pending.pop_front() {
@@ -376,6 +379,7 @@ fn import_to(
         } else {
             probe.push((line, parsed));
             if probe.len() >= RATE_PROBE_ROWS {
+                units = plausible::check_units(&probe, opts.accel_unit, opts.gyro_unit, what);
                 let mut o = start(opts, what, partial, &p, &probe, &mut notes)?;
                 for (l, s) in probe.drain(..) {
                     o.sample(&s, l)?;
@@ -398,12 +402,14 @@ fn import_to(
                 ),
             });
         }
+        units = plausible::check_units(&probe, opts.accel_unit, opts.gyro_unit, what);
         let mut o = start(opts, what, partial, &p, &probe, &mut notes)?;
         for (l, s) in probe.drain(..) {
             o.sample(&s, l)?;
         }
         o
     };
+    notes.extend(units?);
     finish(
         o,
         p,
@@ -554,7 +560,6 @@ fn start(
     probe: &[(u64, Parsed)],
     notes: &mut Vec<String>,
 ) -> Result<session::Output, ImportError> {
-    plausible::check_units(probe, opts.accel_unit, opts.gyro_unit, what)?;
     let session = session_record(opts, what, p, probe, notes);
     let wopts = WriterOptions {
         // An import can be re-run; no fsync per chunk.

@@ -1,18 +1,31 @@
 //! Unit plausibility of an import, on the probe rows (the first [`super::RATE_PROBE_ROWS`]):
 //! a calibration log mostly rests, so the median |a| must be near g and the median |w| must
-//! be a plausible rate. Far off, the stated unit is wrong: the import stops (exit 2) naming
-//! the likely unit, e.g. "looks like raw counts; use --accel-unit counts:LSB_PER_G", instead
-//! of writing counts as m/s^2 (which later exports as offsets of thousands).
+//! be a plausible rate. Impossibly far off (|a| above [`ACCEL_REFUSE_G`] g), the stated unit
+//! is wrong: the import stops (exit 2) naming the likely unit, e.g.
+//! "looks like raw counts; use --accel-unit counts:LSB_PER_G", instead of writing counts as
+//! m/s^2 (which later exports as offsets of thousands). Merely off (|a| more than a factor
+//! [`ACCEL_FACTOR`] from g, e.g. values in g stated as m/s^2), or a median |w| above 2000
+//! deg/s (a log may hold long spins, so the gyro alone never stops an import), the import
+//! goes on and its report notes the likely unit.
+//!
+//! `counts:` units are not checked: unsigned ADC codes carry a large offset (the fit's bias
+//! absorbs it), so |a| says nothing about the stated sensitivity. The check is reported
+//! after every row has been read, so a row error (with its line and column) comes first.
 
 use super::convert::Parsed;
 use super::error::ImportError;
 use super::units::{AccelUnit, GyroUnit, STANDARD_GRAVITY_MPS2};
 
-/// Median |a| of the probe rows must be within this factor of g (either way).
+/// Median |a| of the probe rows within this factor of g (either way) is plausible; outside,
+/// the import notes it (a log may hold little rest).
 pub const ACCEL_FACTOR: f64 = 2.0;
-/// Median |w| of the probe rows above this (rad/s, about 570 deg/s) is no calibration log in
-/// rad/s.
-pub const MAX_MEDIAN_GYRO_RADPS: f64 = 10.0;
+/// Median |a| above this many g cannot be an accelerometer at rest in the stated unit (8 g:
+/// half the largest common full scale; m/s^2 read as g gives 9.8, counts thousands): the
+/// import stops.
+pub const ACCEL_REFUSE_G: f64 = 8.0;
+/// Median |w| of the probe rows above this (rad/s: 2000 deg/s, the largest common gyro full
+/// scale) cannot be rad/s.
+pub const MAX_MEDIAN_GYRO_RADPS: f64 = 2000.0 * std::f64::consts::PI / 180.0;
 
 fn median(mut v: Vec<f64>) -> Option<f64> {
     v.retain(|x| x.is_finite());
@@ -75,24 +88,30 @@ pub fn gyro_hint(unit: GyroUnit, w_si: f64) -> Option<String> {
 }
 
 /// Fails with [`ImportError::File`] when the probe rows' accelerometer or gyroscope values
-/// do not fit their stated unit.
+/// cannot be in their stated unit; `Ok(Some(note))` when they are merely implausible.
 pub fn check_units(
     probe: &[(u64, Parsed)],
     accel: AccelUnit,
     gyro: GyroUnit,
     what: &str,
-) -> Result<(), ImportError> {
-    let a = median(probe.iter().map(|(_, p)| norm(p.accel_mps2)).collect());
-    let w = median(probe.iter().map(|(_, p)| norm(p.gyro_radps)).collect());
-    let hint = a
-        .and_then(|a| accel_hint(accel, a))
-        .or_else(|| w.and_then(|w| gyro_hint(gyro, w)));
-    match hint {
-        Some(message) => Err(ImportError::File {
-            path: what.to_owned(),
-            message,
-        }),
-        None => Ok(()),
+) -> Result<Option<String>, ImportError> {
+    let counts_a = matches!(accel, AccelUnit::Counts { .. });
+    let counts_w = matches!(gyro, GyroUnit::Counts { .. });
+    let a = (!counts_a)
+        .then(|| median(probe.iter().map(|(_, p)| norm(p.accel_mps2)).collect()))
+        .flatten();
+    let w = (!counts_w)
+        .then(|| median(probe.iter().map(|(_, p)| norm(p.gyro_radps)).collect()))
+        .flatten();
+    let refuse = |message: String| ImportError::File {
+        path: what.to_owned(),
+        message,
+    };
+    let gyro_note = w.and_then(|w| gyro_hint(gyro, w));
+    let Some(a) = a else { return Ok(gyro_note) };
+    match accel_hint(accel, a) {
+        Some(m) if a / STANDARD_GRAVITY_MPS2 > ACCEL_REFUSE_G => Err(refuse(m)),
+        other => Ok(other.or(gyro_note)),
     }
 }
 
@@ -116,6 +135,7 @@ mod tests {
         let in_mps2 = accel_hint(AccelUnit::G, g * g).unwrap();
         assert!(in_mps2.contains("use --accel-unit mps2"), "{in_mps2}");
         assert_eq!(gyro_hint(GyroUnit::Radps, 0.01), None);
+        assert_eq!(gyro_hint(GyroUnit::Radps, 30.0), None);
         let dps = gyro_hint(GyroUnit::Radps, 40.0).unwrap();
         assert!(dps.contains("--gyro-unit dps"), "{dps}");
     }
