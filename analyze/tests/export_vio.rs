@@ -1,6 +1,6 @@
-//! The Kalibr and OpenVINS exports read an `imurig.noise/1` file (`docs/NOISE.md`): their
+//! The Kalibr and `OpenVINS` exports read an `imurig.noise/1` file (`docs/NOISE.md`): their
 //! noise values are the file's (largest axis), they are refused without one, and the binary
-//! prints every format to stdout exactly once (also the ArduPilot gyro `INS_GYR_CAL,0`).
+//! prints every format to stdout exactly once (also the `ArduPilot` gyro `INS_GYR_CAL,0`).
 // Tests: a panic is a failure; exact float equality is intended where a value is copied.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::float_cmp)]
 
@@ -84,7 +84,7 @@ fn noise(dir: &Path) -> (std::path::PathBuf, NoiseFile) {
     (p, n)
 }
 
-/// `key: value` lines of a flat YAML map (comments cut), as Kalibr's yaml.safe_load sees them.
+/// `key: value` lines of a flat YAML map (comments cut), as the `yaml.safe_load` of Kalibr sees them.
 fn yaml_value(text: &str, key: &str) -> String {
     text.lines()
         .map(|l| l.split('#').next().unwrap_or("").trim())
@@ -164,7 +164,7 @@ fn the_binary_prints_each_format_once() {
             .args(["--noise", noise_path.to_str().unwrap()])
             .output()
             .unwrap();
-        assert_eq!(o.status.code(), Some(0), "{format}: {:?}", o);
+        assert_eq!(o.status.code(), Some(0), "{format}: {o:?}");
         let stdout = String::from_utf8(o.stdout).unwrap();
         let lib = match format {
             "ros" => ExportFormat::Ros,

@@ -4,13 +4,16 @@
 // Tests: a panic is a failure.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+use std::fmt::Write as _;
+
 use imurig_pipeline::import::{ImportError, ImportOptions, import_file};
 
 fn log(rows: usize, accel: [f64; 3], gyro: [f64; 3]) -> String {
     let mut s = String::from("t,ax,ay,az,gx,gy,gz\n");
     for i in 0..rows {
-        s.push_str(&format!(
-            "{:.3},{},{},{},{},{},{}\n",
+        let _ = writeln!(
+            s,
+            "{:.3},{},{},{},{},{},{}",
             i as f64 * 0.01,
             accel[0],
             accel[1],
@@ -18,7 +21,7 @@ fn log(rows: usize, accel: [f64; 3], gyro: [f64; 3]) -> String {
             gyro[0],
             gyro[1],
             gyro[2]
-        ));
+        );
     }
     s
 }

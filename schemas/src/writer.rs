@@ -41,7 +41,7 @@ pub const MESSAGE_ENCODING: &str = "cdr";
 /// Schema encoding of every schema.
 pub const SCHEMA_ENCODING: &str = "ros2msg";
 
-/// Channel metadata key of the QoS profiles (the MCAP `ros2` profile requires it).
+/// Channel metadata key of the `QoS` profiles (the MCAP `ros2` profile requires it).
 pub const QOS_KEY: &str = "offered_qos_profiles";
 
 /// The `offered_qos_profiles` value of every channel: one profile, in the YAML form rosbag2

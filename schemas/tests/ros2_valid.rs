@@ -113,3 +113,44 @@ fn the_interface_package_lists_every_message() {
         assert!(ty.starts_with("imurig_msgs/msg/"), "{ty}");
     }
 }
+
+/// The panel ids at the leaves of a Foxglove layout tree.
+fn leaves(v: &serde_json::Value, out: &mut Vec<String>) {
+    match v {
+        serde_json::Value::String(s) => out.push(s.clone()),
+        serde_json::Value::Object(m) => {
+            for k in ["first", "second"] {
+                if let Some(x) = m.get(k) {
+                    leaves(x, out);
+                }
+            }
+        }
+        _ => {}
+    }
+}
+
+#[test]
+fn the_foxglove_layout_names_our_topics() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../docs/foxglove/session_layout.json");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&text).expect("the layout is JSON");
+    // Every panel id of the layout tree is configured.
+    let mut panels = Vec::new();
+    leaves(&v["layout"], &mut panels);
+    assert_eq!(panels.len(), 6);
+    for p in &panels {
+        assert!(v["configById"].get(p).is_some(), "{p} not configured");
+    }
+    // The topics are the writer's.
+    for t in [
+        topics::imu("exls3-a"),
+        topics::imu("wavetrack1"),
+        topics::RIG_JOINTS.to_owned(),
+        topics::inclinometer("fork"),
+        topics::inclinometer("base"),
+        topics::SESSION_EVENTS.to_owned(),
+    ] {
+        assert!(text.contains(t.as_str()), "{t} not in the layout");
+    }
+}

@@ -43,7 +43,7 @@ pub enum FormatArg {
     Json,
     /// Kalibr `imu.yaml` (noise values from `--noise FILE`).
     Kalibr,
-    /// OpenVINS `kalibr_imu_chain.yaml` (noise values from `--noise FILE`).
+    /// `OpenVINS` `kalibr_imu_chain.yaml` (noise values from `--noise FILE`).
     Openvins,
 }
 

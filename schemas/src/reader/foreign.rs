@@ -144,7 +144,7 @@ impl SessionReader {
                 _ => {}
             }
         }
-        let mut seen: std::collections::BTreeMap<String, &str> = Default::default();
+        let mut seen: std::collections::BTreeMap<String, &str> = std::collections::BTreeMap::new();
         for c in self.channels.values() {
             if let Some(TopicKind::Imu(id)) = c.kind()
                 && let Some(first) = seen.insert(id.to_owned(), &c.topic)

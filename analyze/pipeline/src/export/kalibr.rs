@@ -1,5 +1,5 @@
 //! Kalibr `imu.yaml` (the IMU noise file of Kalibr's camera-IMU calibration, also read by
-//! VINS-Fusion-style and many other VIO setups): `accelerometer_noise_density`,
+//! `VINS-Fusion`-style and many other VIO setups): `accelerometer_noise_density`,
 //! `accelerometer_random_walk`, `gyroscope_noise_density`, `gyroscope_random_walk`,
 //! `rostopic`, `update_rate`.
 //!

@@ -52,7 +52,7 @@ pub enum ExportFormat {
     Json,
     /// Kalibr `imu.yaml` (noise densities, random walks, topic, rate; needs a noise file).
     Kalibr,
-    /// OpenVINS `kalibr_imu_chain.yaml` (needs a noise file).
+    /// `OpenVINS` `kalibr_imu_chain.yaml` (needs a noise file).
     OpenVins,
 }
 
@@ -186,19 +186,27 @@ pub(crate) fn provenance(cal: &Calibration) -> String {
     )
 }
 
-/// The warning of the diagonal-only formats, with the largest dropped entry.
+/// The warning of the diagonal-only formats, with the largest dropped entry of the
+/// normalized matrix (each row of C divided by its diagonal entry, so that the number is the
+/// misalignment angle whatever the scale: a calibration of raw counts has C far from 1).
 pub(crate) fn misalignment_warning(cal: &Calibration, target: &str) -> Option<String> {
     let mut worst = 0.0_f64;
     for i in 0..3 {
         for j in 0..3 {
             if i != j {
-                worst = worst.max(cal.c[i][j].abs());
+                let d = cal.c[i][i];
+                let r = if d == 0.0 {
+                    f64::INFINITY
+                } else {
+                    cal.c[i][j] / d
+                };
+                worst = worst.max(r.abs());
             }
         }
     }
     (worst > 0.0).then(|| {
         format!(
-            "{target} holds a diagonal scale only: the misalignment (off-diagonal C, largest |C_ij| = {worst:.3e}, about {:.2} mrad) is dropped",
+            "{target} holds a diagonal scale only: the misalignment (off-diagonal C normalized by its diagonal, largest |C_ij / C_ii| = {worst:.3e}, about {:.2} mrad) is dropped",
             worst * 1e3
         )
     })

@@ -1,10 +1,10 @@
-//! OpenVINS IMU file (`kalibr_imu_chain.yaml`, as in OpenVINS' `config/*/`): `%YAML:1.0`
-//! (OpenCV `FileStorage`), one `imu0` map with `T_i_b`, the four noise values, `rostopic`,
+//! `OpenVINS` IMU file (`kalibr_imu_chain.yaml`, as in `OpenVINS`' `config/*/`): `%YAML:1.0`
+//! (`OpenCV` `FileStorage`), one `imu0` map with `T_i_b`, the four noise values, `rostopic`,
 //! `time_offset`, `update_rate`, `model` and the intrinsics `Tw`, `R_IMUtoGYRO`, `Ta`,
 //! `R_IMUtoACC`, `Tg`.
 //!
 //! Noise values as in [`super::kalibr`] (from `--noise FILE`). The intrinsics are written as
-//! identity (`Tg` zero), `model: "kalibr"`: OpenVINS' intrinsic models constrain `Tw`/`Ta`
+//! identity (`Tg` zero), `model: "kalibr"`: `OpenVINS`' intrinsic models constrain `Tw`/`Ta`
 //! to triangular matrices in frames of their own, which a full imurig `S` does not map onto
 //! without moving the IMU frame, so the file expects IMU data already corrected with the
 //! imurig calibration (`C * (raw - b)`, e.g. by the firmware C header or a ROS node). The

@@ -2,7 +2,7 @@
 //! a calibration log mostly rests, so the median |a| must be near g and the median |w| must
 //! be a plausible rate. Impossibly far off (|a| above [`ACCEL_REFUSE_G`] g), the stated unit
 //! is wrong: the import stops (exit 2) naming the likely unit, e.g.
-//! "looks like raw counts; use --accel-unit counts:LSB_PER_G", instead of writing counts as
+//! "looks like raw counts; use `--accel-unit counts:LSB_PER_G`", instead of writing counts as
 //! m/s^2 (which later exports as offsets of thousands). Merely off (|a| more than a factor
 //! [`ACCEL_FACTOR`] from g, e.g. values in g stated as m/s^2), or a median |w| above 2000
 //! deg/s (a log may hold long spins, so the gyro alone never stops an import), the import
