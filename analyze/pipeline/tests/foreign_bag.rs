@@ -42,6 +42,12 @@ fn poses() -> Vec<[f64; 3]> {
 
 /// 14 static poses of 3 s at 100 Hz, joined by 1 s of turning, on `topics`.
 fn write_bag(path: &Path, topics: &[&str]) {
+    write_bag_scaled(path, topics, 1.0);
+}
+
+/// [`write_bag`] with every accelerometer value multiplied by `k` (raw counts: `k` LSB per
+/// m/s^2).
+fn write_bag_scaled(path: &Path, topics: &[&str], k: f64) {
     let f = std::fs::File::create(path).unwrap();
     let mut w = mcap::WriteOptions::new()
         .profile("ros2")
@@ -61,6 +67,7 @@ fn write_bag(path: &Path, topics: &[&str]) {
     let mut emit = |w: &mut mcap::Writer<_>, acc: [f64; 3], gyr: [f64; 3]| {
         let ns = START_NS + t_ns;
         let stamp = i64::try_from(ns).unwrap();
+        let acc = acc.map(|x| x * k);
         let msg = Imu::new(Header::new(stamp, "camera_imu_optical_frame"), acc, gyr);
         for &ch in &channels {
             w.write_to_known_channel(
@@ -178,6 +185,24 @@ fn topic_picks_among_imu_topics() {
     let e = replay_session(&file, &missing).unwrap_err().to_string();
     assert!(
         e.contains("/nope") && e.contains("/camera/imu, /px4/imu"),
+        "{e}"
+    );
+}
+
+#[test]
+fn raw_counts_on_a_foreign_topic_are_refused_with_the_likely_unit() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("counts.mcap");
+    // 16384 LSB per g, published as if m/s^2.
+    write_bag_scaled(&file, &["/camera/imu"], 16384.0 / G);
+    let e = replay_session(&file, &ReplayOptions::default())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("counts.mcap")
+            && e.contains("sensor camera_imu")
+            && e.contains("looks like raw counts")
+            && e.contains("--accel-unit counts:LSB_PER_G"),
         "{e}"
     );
 }

@@ -206,6 +206,40 @@ fn check_sensor_names(path: &Path, reader: &SessionReader) -> Result<()> {
     Ok(())
 }
 
+/// A foreign file states no unit but `sensor_msgs/msg/Imu`'s m/s^2: a sensor whose median
+/// static |a| is above 8 g (or below g / 8) cannot be in m/s^2, and fitting it would export
+/// offsets of thousands. Fails with [`Error::BadSession`] naming the likely unit.
+fn check_foreign_units(path: &Path, windows: &[ReplayedWindow]) -> Result<()> {
+    let g = imurig_schemas::units::STANDARD_GRAVITY_MPS2;
+    let mut by_sensor: BTreeMap<&str, Vec<f64>> = BTreeMap::new();
+    for w in windows.iter().filter(|w| w.kind() == WindowKind::Static) {
+        by_sensor
+            .entry(&w.sensor_id)
+            .or_default()
+            .push(w.mean.accel.mean().norm());
+    }
+    for (id, mut v) in by_sensor {
+        v.sort_by(f64::total_cmp);
+        let a = v[v.len() / 2];
+        let hint = if a > 8.0 * g && a > 50.0 {
+            format!(
+                "looks like raw counts (about {a:.0} per g); convert with imurig-analyze import --accel-unit counts:LSB_PER_G"
+            )
+        } else if a > 8.0 * g || a < g / 8.0 {
+            "check the unit; convert with imurig-analyze import --accel-unit".to_owned()
+        } else {
+            continue;
+        };
+        return Err(Error::BadSession {
+            path: path.display().to_string(),
+            message: format!(
+                "sensor {id}: the median static |a| is {a:.4} in sensor_msgs/msg/Imu's m/s^2 (expected about {g}): {hint}"
+            ),
+        });
+    }
+    Ok(())
+}
+
 /// Fails with [`Error::BadSession`] when no sensor has a single sample (no IMU topic, or a
 /// file truncated before its first complete chunk).
 fn check_has_samples(
@@ -354,6 +388,9 @@ pub fn replay_session(path: &Path, opts: &ReplayOptions) -> Result<SessionReplay
             t,
             "no complete window before the cut, nothing to fit",
         ));
+    }
+    if reader.is_foreign() {
+        check_foreign_units(path, &windows)?;
     }
     let sensors = states
         .into_iter()
