@@ -299,9 +299,10 @@ fn eleven_position_on_the_shipped_rig_is_within_the_total_uncertainty() {
     assert!(o.fault.is_none());
     let session_s = o.summary.session_s;
 
-    // The session states the rig's geometry budget and its spin-marker policy (format 1.1).
+    // The session states the rig's geometry budget and its spin-marker policy (keys added in
+    // format 1.1; the recorder writes 2.0, which keeps them).
     let r = SessionReader::open(&out).unwrap();
-    assert_eq!(r.format_version().to_string(), "1.1");
+    assert_eq!(r.format_version().to_string(), "2.0");
     let geo = r.rig_geometry().unwrap();
     assert_eq!(geo.frame_std_deg, Some(0.03));
     assert_eq!(geo.spin_axis_std_deg, Some(0.06));
