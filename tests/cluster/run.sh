@@ -22,9 +22,9 @@ echo "cluster: recording 8 simulated sessions (one fleet: the truth seed is fixe
 { cat capture/examples/rigs/sim.toml; printf '\n[sim]\ntruth_seed = 5\n'; } >"$work/rig.toml"
 : >"$work/manifest.txt"
 for k in 1 2 3 4 5 6 7 8; do
-  # Session ids are made of the start second: one session per second at most.
-  sleep 1.05
+  # Session ids are made of the start second: one run an hour, as the demo does.
   "$cap" record --sim --rig "$work/rig.toml" --seed "$k" --plan six-position --no-fit \
+    --start-unix-s $((1800000000 + 3600 * k)) \
     --out "$work/sessions/run-$k.mcap" >/dev/null 2>&1
   echo "sessions/run-$k.mcap" >>"$work/manifest.txt"
 done

@@ -162,6 +162,10 @@ struct RecordArgs {
     /// `write-cal`).
     #[arg(long, value_name = "FIT.json", num_args = 1..)]
     write_cal: Vec<PathBuf>,
+    /// Session start as Unix seconds (default: now). Log times in the file are this plus
+    /// the session clock; fix it for byte-identical simulated sessions.
+    #[arg(long, value_name = "UNIX_S")]
+    start_unix_s: Option<u64>,
 }
 
 #[derive(Debug, Args)]

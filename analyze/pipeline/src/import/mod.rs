@@ -55,6 +55,7 @@ pub mod convert;
 pub mod delimiter;
 pub mod error;
 mod plan;
+pub mod plausible;
 pub mod report;
 pub mod rows;
 pub mod session;
@@ -344,6 +345,9 @@ fn import_to(
     let (mut rows_read, mut rows_skipped) = (0u64, 0u64);
     let mut skipped = Vec::new();
     let mut first_stamp: Option<i64> = None;
+    // The unit check of the probe rows; reported after every row is read, so that a row
+    // error (line, column) comes first.
+    let mut units: Result<Option<String>, ImportError> = Ok(None);
     loop {
         let held;
         let (line, r): (u64, &StringRecord) = if let Some((l, x)) = p.pending.pop_front() {
@@ -375,6 +379,7 @@ fn import_to(
         } else {
             probe.push((line, parsed));
             if probe.len() >= RATE_PROBE_ROWS {
+                units = plausible::check_units(&probe, opts.accel_unit, opts.gyro_unit, what);
                 let mut o = start(opts, what, partial, &p, &probe, &mut notes)?;
                 for (l, s) in probe.drain(..) {
                     o.sample(&s, l)?;
@@ -397,12 +402,14 @@ fn import_to(
                 ),
             });
         }
+        units = plausible::check_units(&probe, opts.accel_unit, opts.gyro_unit, what);
         let mut o = start(opts, what, partial, &p, &probe, &mut notes)?;
         for (l, s) in probe.drain(..) {
             o.sample(&s, l)?;
         }
         o
     };
+    notes.extend(units?);
     finish(
         o,
         p,
@@ -620,6 +627,8 @@ fn session_record(
             .clone()
             .unwrap_or_else(|| session_id_from_path(Path::new(what))),
         start_time,
+        // Imported log times keep the source's clock (epoch when its time column is).
+        start_time_ns: 0,
         software: "imurig-analyze".to_owned(),
         software_version: env!("CARGO_PKG_VERSION").to_owned(),
         plan: "import".to_owned(),
