@@ -65,6 +65,7 @@ fn three_sessions(sensor: &str, bias_shift: f64) -> Vec<SessionWindows> {
 }
 
 fn write_input(dir: &Path, sessions: &[SessionWindows]) -> std::path::PathBuf {
+    std::fs::create_dir_all(dir).unwrap();
     let p = dir.join("windows.json");
     std::fs::write(&p, serde_json::to_string(sessions).unwrap()).unwrap();
     p
@@ -349,6 +350,13 @@ fn flagged_windows_are_left_out_and_noted() {
     assert!(html.contains("s1: 1 flagged window(s) left out"));
 }
 
+/// Column of the fleet table by header name.
+fn col(h: &[String], name: &str) -> usize {
+    h.iter().position(|c| c == name).unwrap()
+}
+
+// Issue 14 changed this test: a raw sensor outside a datasheet tolerance (bias, scale) is
+// information in the `datasheet` column, no longer a FAIL of the verdict.
 #[test]
 fn fleet_verdict_follows_the_spec_file() {
     let dir = tempfile::tempdir().unwrap();
@@ -359,12 +367,14 @@ fn fleet_verdict_follows_the_spec_file() {
     let out = run(dir.path(), &input, None);
     let (h, rows) = read_csv(&out.join("tables/fleet.csv"));
     assert_eq!(h.last().unwrap(), "verdict");
+    let (v, d) = (col(&h, "verdict"), col(&h, "datasheet"));
     assert_eq!(rows.len(), 4);
-    assert!(rows.iter().all(|r| r[12] == "PASS"), "{rows:?}");
+    assert!(rows.iter().all(|r| r[v] == "PASS"), "{rows:?}");
+    assert!(rows.iter().all(|r| r[d] == "within"), "{rows:?}");
     let bias_imu1 = f(&rows
         .iter()
         .find(|r| r[0] == "imu1" && r[1] == "accelerometer")
-        .unwrap()[6]);
+        .unwrap()[col(&h, "bias max")]);
     assert!(
         (bias_imu1 - (0.6 + 0.18 + 0.004) / 9.80665 * 1000.0).abs() < 2.0,
         "{bias_imu1}"
@@ -373,22 +383,124 @@ fn fleet_verdict_follows_the_spec_file() {
     let spec = dir.path().join("tight.toml");
     std::fs::write(
         &spec,
-        "[accelerometer]\nmax_bias_mg = 40.0\n[gyroscope]\nmax_scale_error_ppm = 1000.0\n",
+        "[accelerometer]\nmax_bias_mg = 40.0\nmax_bias_std_mg = 0.01\n\
+         [gyroscope]\nmax_scale_error_ppm = 1000.0\n",
     )
     .unwrap();
     let dir2 = tempfile::tempdir().unwrap();
     let out = run(dir2.path(), &input, Some(&spec));
     let (_, rows) = read_csv(&out.join("tables/fleet.csv"));
-    let verdict = |sensor: &str, inst: &str| {
+    let cell = |sensor: &str, inst: &str, c: usize| {
         rows.iter()
             .find(|r| r[0] == sensor && r[1] == inst)
-            .unwrap()[12]
+            .unwrap()[c]
             .clone()
     };
-    assert_eq!(verdict("imu0", "accelerometer"), "PASS");
-    assert_eq!(verdict("imu1", "accelerometer"), "FAIL: bias");
+    // Datasheet tolerances are information: the verdict still passes on them alone.
+    assert!(
+        cell("imu1", "accelerometer", d).starts_with("outside: bias 79.9"),
+        "{rows:?}"
+    );
+    assert_eq!(cell("imu0", "accelerometer", d), "within");
     // Gyro scale error is 18000 ppm > 1000 ppm.
-    assert_eq!(verdict("imu0", "gyroscope"), "FAIL: scale");
+    assert!(cell("imu0", "gyroscope", d).starts_with("outside: scale error 18000"));
+    assert_eq!(cell("imu0", "gyroscope", v), "PASS");
+    // An uncertainty limit rejects the calibration, naming value and limit.
+    assert!(
+        cell("imu0", "accelerometer", v).starts_with("FAIL: bias std error 0.0"),
+        "{rows:?}"
+    );
+    assert!(cell("imu0", "accelerometer", v).ends_with("> 0.01 mg"));
+}
+
+// Issue 14: an injected bad sensor (one pose's window mean corrupted by 1 m/s^2 in every
+// session, as a slipping mount would) fails with its reason, while the healthy one passes;
+// the summary counts it and lists it in the pooled calibration table.
+#[test]
+fn an_injected_bad_sensor_fails_with_its_reason() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut sessions = three_sessions("good", 0.0);
+    let mut bad = three_sessions("bad", 0.0);
+    for s in bad
+        .iter_mut()
+        .filter(|s| s.instrument == Instrument::Accelerometer)
+    {
+        s.windows[3].mean[0] += 1.0;
+    }
+    sessions.extend(bad);
+    let input = write_input(dir.path(), &sessions);
+    let out = dir.path().join("report");
+    let summary = run_report(&ReportArgs {
+        inputs: vec![input],
+        out: out.clone(),
+        spec: None,
+        quiet: true,
+    })
+    .unwrap();
+    assert_eq!((summary.passed, summary.failed), (3, 1), "{summary}");
+    assert!(summary.rejected());
+    let verdict = |g: &str| {
+        summary
+            .verdicts
+            .iter()
+            .find(|(k, _)| k == g)
+            .unwrap()
+            .1
+            .clone()
+    };
+    assert_eq!(verdict("good accelerometer 2g"), "PASS");
+    let bad = verdict("bad accelerometer 2g");
+    assert!(
+        bad.starts_with("FAIL: ") && bad.contains("reduced chi2") && bad.contains("> 25"),
+        "{bad}"
+    );
+    let (h, rows) = read_csv(&out.join("tables/calibration.csv"));
+    let row = rows
+        .iter()
+        .find(|r| r[0] == "bad" && r[1] == "accelerometer")
+        .unwrap();
+    assert_eq!(row[col(&h, "verdict")], bad);
+    assert_eq!(row[col(&h, "fit JSON")], "fits/bad_accelerometer_2g.json");
+    let json: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(out.join("fits/bad_accelerometer_2g.json")).unwrap(),
+    )
+    .unwrap();
+    assert!(json["reduced_chi2"].as_f64().unwrap() > 25.0);
+    let html = std::fs::read_to_string(&summary.html).unwrap();
+    assert!(html.contains("3 of 4 calibration(s) pass, 1 FAIL."));
+
+    // The command line: exit 5 only with --fail-on-reject, and the reason on stdout.
+    let input = dir.path().join("windows.json");
+    let cli = |extra: &[&str]| {
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_imurig-analyze"))
+            .arg("report")
+            .arg(&input)
+            .arg("--out")
+            .arg(dir.path().join("cli"))
+            .arg("--quiet")
+            .args(extra)
+            .output()
+            .unwrap();
+        (
+            o.status.code(),
+            String::from_utf8_lossy(&o.stdout).into_owned(),
+        )
+    };
+    assert_eq!(cli(&[]).0, Some(0));
+    let (code, stdout) = cli(&["--fail-on-reject"]);
+    assert_eq!(
+        code,
+        Some(imurig_schemas::exit::CALIBRATION_REJECTED.into())
+    );
+    assert!(stdout.contains("bad accelerometer 2g: FAIL: "), "{stdout}");
+    let healthy = write_input(&dir.path().join("ok"), &three_sessions("good", 0.0));
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_imurig-analyze"))
+        .args(["report", "--quiet", "--fail-on-reject", "--out"])
+        .arg(dir.path().join("cli-ok"))
+        .arg(&healthy)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(0));
 }
 
 #[test]
@@ -405,9 +517,14 @@ fn calibration_jsons_alone_give_repeatability_and_a_fleet_row() {
     {
         let c = fit_in_test(&[s]);
         s00.push(c.s[0][0]);
+        // The first file reports its reduced chi-square (an optional field of fit JSONs).
+        let mut v = serde_json::to_value(&c).unwrap();
+        if k == 0 {
+            v["reduced_chi2"] = 1.25.into();
+        }
         std::fs::write(
             cal_dir.join(format!("imu0_accel_{k}.json")),
-            serde_json::to_string_pretty(&c).unwrap(),
+            serde_json::to_string_pretty(&v).unwrap(),
         )
         .unwrap();
     }
@@ -422,6 +539,9 @@ fn calibration_jsons_alone_give_repeatability_and_a_fleet_row() {
     assert!(close(f(&r[7]), m, 1e-12) && close(f(&r[8]), s, 1e-9));
     let (_, pe) = read_csv(&out.join("tables/percent_errors.csv"));
     assert!(pe.is_empty());
-    let (_, fleet) = read_csv(&out.join("tables/fleet.csv"));
+    let (h, fleet) = read_csv(&out.join("tables/fleet.csv"));
     assert_eq!(fleet.len(), 1);
+    assert_eq!(fleet[0][col(&h, "reduced chi2")], "1.25");
+    let (h, cal) = read_csv(&out.join("tables/calibration.csv"));
+    assert_eq!(cal[0][col(&h, "reduced chi2")], "1.25");
 }

@@ -13,3 +13,7 @@ pub const DATA_LOST: u8 = 3;
 /// `imurig-capture` only: the rig may still be moving, because a drive did not confirm that
 /// it is at rest and disabled after the safe stop (stderr names it).
 pub const RIG_MAY_BE_MOVING: u8 = 4;
+/// `imurig-analyze report --fail-on-reject` only: the report was written, but at least one
+/// calibration was rejected (its residuals, chi-square, uncertainty or repeatability exceed
+/// the spec; stdout names each with its reason). Takes precedence over [`DATA_LOST`].
+pub const CALIBRATION_REJECTED: u8 = 5;

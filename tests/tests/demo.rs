@@ -132,6 +132,11 @@ fn quick_demo_reports_two_runs_of_the_same_fleet_and_recovers_the_truth() {
         }
     }
 
+    // The healthy simulated sensors pass (issue 14: a raw sensor outside a datasheet
+    // tolerance is information, not a failed calibration).
+    assert_eq!(out.report.failed, 0, "{}", out.report);
+    assert!(html.contains("calibration(s) pass, 0 FAIL."));
+
     // The session timelines: one per run, from the recorded joints, inclinometers and IMU.
     assert!(!html.contains("No time series were given"));
     let timelines: Vec<_> = out

@@ -241,6 +241,9 @@ pub struct GroupAnalysis {
     pub in_sample: bool,
     /// Residuals of the pooled fit (SI).
     pub residuals: Vec<WindowResidual>,
+    /// Reduced chi-square of the fleet calibration: the pooled fit's, or the one a given
+    /// fit JSON reports (`None` when neither has one; set by [`analyse`]).
+    pub reduced_chi2: Option<f64>,
     /// Things the reader should know (failed fits, skipped windows).
     pub notes: Vec<String>,
 }
@@ -423,6 +426,7 @@ pub fn analyse_group(
         percent,
         in_sample,
         residuals,
+        reduced_chi2: None,
         notes,
     }
 }
@@ -480,7 +484,11 @@ pub fn analyse(
                 InstrumentOrd::Accelerometer => rig_accel,
                 InstrumentOrd::Gyroscope => rig_gyro,
             };
-            let g = analyse_group(k, &sw, gc, opts);
+            let mut g = analyse_group(k, &sw, gc, opts);
+            g.reduced_chi2 = match &g.pooled {
+                Some(f) => f.reduced_chi2,
+                None => input.calibration_chi2.get(&g.key.title()).copied(),
+            };
             progress();
             g
         })

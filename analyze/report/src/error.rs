@@ -48,4 +48,15 @@ impl Error {
     pub fn invalid(name: &str, expected: &str, got: impl std::fmt::Display) -> Self {
         Self::Pipeline(imurig_pipeline::Error::invalid(name, expected, got))
     }
+
+    /// Writing `path` failed with `e`.
+    pub fn output(
+        path: &std::path::Path,
+        e: impl std::error::Error + Send + Sync + 'static,
+    ) -> Self {
+        Self::Output {
+            path: path.display().to_string(),
+            source: SourceError::new(e),
+        }
+    }
 }

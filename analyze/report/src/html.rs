@@ -34,15 +34,41 @@ pub struct Part {
     pub paragraphs: Vec<String>,
     /// Preformatted text (spec file).
     pub pre: Option<String>,
+    /// Folded into `<details>` (`Some(open)`), or shown as is (`None`).
+    pub fold: Option<bool>,
 }
 
-const CSS: &str = "body{font-family:'DejaVu Sans',Arial,sans-serif;margin:2em auto;max-width:1200px;\
-padding:0 1em;color:#222}table{border-collapse:collapse;margin:0.5em 0 1.5em;font-size:0.85em}\
-th,td{border:1px solid #bbb;padding:3px 7px;text-align:right}th{background:#eee}\
-td:first-child,th:first-child{text-align:left}td.pass{background:#d8f5d0}td.fail{background:#f8d0d0}\
-figure{margin:1em 0}figure svg{max-width:100%;height:auto;border:1px solid #ddd}\
-.note{color:#555;font-size:0.9em}nav ul{line-height:1.5}pre{background:#f6f6f6;padding:1em;\
-overflow-x:auto}";
+/// The first screen: the verdict line, the pooled calibration table and links to the files.
+#[derive(Debug, Clone, Default)]
+pub struct Summary {
+    /// True when every calibration passes.
+    pub ok: bool,
+    /// The verdict line.
+    pub verdict: String,
+    /// The pooled calibration table.
+    pub table: Table,
+    /// Links to the report's files: (relative path, what it is).
+    pub links: Vec<(String, String)>,
+}
+
+/// Tables with more rows than this are folded into `<details>` (the full table is also in
+/// `tables/<id>.csv`).
+pub const FOLD_ROWS: usize = 12;
+
+// Okabe-Ito colours: bluish green #009E73 for pass, vermillion #D55E00 for fail, orange
+// #E69F00 for information, as light backgrounds; the words PASS/FAIL carry the meaning too.
+const CSS: &str = "body{font-family:'DejaVu Sans',Arial,sans-serif;margin:1em auto;max-width:1280px;\
+padding:0 1em;color:#222}h1{margin:0.2em 0;font-size:1.6em}\
+table{border-collapse:collapse;margin:0.5em 0 1em;font-size:0.8em}\
+th,td{border:1px solid #bbb;padding:2px 6px;text-align:right}td{white-space:nowrap}th{background:#eee}\
+td:first-child,th:first-child{text-align:left}td.pass{background:#c6ebdf}td.fail{background:#f5d0b8}\
+td.info{background:#fbeacb}figure{margin:0.5em 0}\
+figure svg{max-width:100%;height:auto;border:1px solid #ddd}\
+.note{color:#555;font-size:0.85em}.verdict{font-size:1.15em;font-weight:bold;padding:0.3em 0.6em;\
+border-left:6px solid #009E73;background:#eef8f4}.verdict.bad{border-color:#D55E00;background:#fbeee6}\
+nav ul{line-height:1.4;margin:0.3em 0}nav>ul>li{display:inline;margin-right:1.2em}\
+nav ul{margin:0.2em 0}details>summary{cursor:pointer;font-weight:bold;margin:0.3em 0}\
+pre{background:#f6f6f6;padding:1em;overflow-x:auto}";
 
 fn strip_xml_decl(svg: &str) -> &str {
     let s = svg.trim_start();
@@ -68,8 +94,131 @@ fn open_section(out: &mut String, level: u8, id: &str, title: &str) {
     );
 }
 
-/// Renders the whole document.
-pub fn render(title: &str, subtitle: &str, sections: &[Section]) -> String {
+/// The verdict line, the calibration table and the file links (the first screen).
+fn render_summary(out: &mut String, s: &Summary) {
+    open_section(out, 2, "summary", "Summary");
+    let class = if s.ok { "verdict" } else { "verdict bad" };
+    let _ = writeln!(out, "<p class=\"{class}\">{}</p>", html_escape(&s.verdict));
+    let _ = writeln!(
+        out,
+        "<h4 id=\"table-{}\">{}</h4>",
+        s.table.id,
+        html_escape(&s.table.title)
+    );
+    out.push_str(&s.table.to_html());
+    if !s.table.note.is_empty() {
+        let _ = writeln!(out, "<p class=\"note\">{}</p>", html_escape(&s.table.note));
+    }
+    out.push_str("<p class=\"note\">Files: ");
+    let links: Vec<String> = s
+        .links
+        .iter()
+        .map(|(href, what)| {
+            format!(
+                "<a href=\"{}\">{}</a> ({})",
+                html_escape(href),
+                html_escape(href),
+                html_escape(what)
+            )
+        })
+        .collect();
+    out.push_str(&links.join(" · "));
+    out.push_str("</p>\n</section>\n");
+}
+
+/// The contents: one line of sections, and every part folded under it.
+fn render_toc(out: &mut String, sections: &[Section]) {
+    out.push_str("<nav id=\"toc\">\n<ul>\n");
+    toc_link(out, "summary", "Summary");
+    out.push_str("</li>\n");
+    for s in sections {
+        toc_link(out, &s.id, &s.title);
+        out.push_str("</li>\n");
+    }
+    out.push_str("</ul>\n<details><summary>All parts</summary>\n<ul>\n");
+    for s in sections.iter().filter(|s| !s.parts.is_empty()) {
+        toc_link(out, &s.id, &s.title);
+        out.push_str("\n<ul>\n");
+        for p in &s.parts {
+            toc_link(out, &p.id, &p.title);
+            out.push_str("</li>\n");
+        }
+        out.push_str("</ul>\n</li>\n");
+    }
+    out.push_str("</ul>\n</details>\n</nav>\n");
+}
+
+/// One table with its title and note; folded when longer than [`FOLD_ROWS`].
+fn render_table(out: &mut String, t: &Table) {
+    let long = t.rows.len() > FOLD_ROWS;
+    if long {
+        let _ = writeln!(
+            out,
+            "<details id=\"table-{}\"><summary>{} ({} rows; also tables/{}.csv)</summary>",
+            t.id,
+            html_escape(&t.title),
+            t.rows.len(),
+            t.id
+        );
+    } else {
+        let _ = writeln!(
+            out,
+            "<h4 id=\"table-{}\">{}</h4>",
+            t.id,
+            html_escape(&t.title)
+        );
+    }
+    if !t.note.is_empty() {
+        let _ = writeln!(out, "<p class=\"note\">{}</p>", html_escape(&t.note));
+    }
+    out.push_str(&t.to_html());
+    if long {
+        out.push_str("</details>\n");
+    }
+}
+
+/// One part: a section with its paragraphs, tables, figures and preformatted text; inside
+/// `<details>` when folded.
+fn render_part(out: &mut String, p: &Part) {
+    let _ = writeln!(out, "<section id=\"{}\">", p.id);
+    match p.fold {
+        Some(open) => {
+            let _ = writeln!(
+                out,
+                "<details{}><summary>{}</summary>",
+                if open { " open" } else { "" },
+                html_escape(&p.title)
+            );
+        }
+        None => {
+            let _ = writeln!(out, "<h3>{}</h3>", html_escape(&p.title));
+        }
+    }
+    for para in &p.paragraphs {
+        let _ = writeln!(out, "<p>{}</p>", html_escape(para));
+    }
+    for t in &p.tables {
+        render_table(out, t);
+    }
+    for (caption, svg) in &p.figures {
+        let _ = writeln!(
+            out,
+            "<figure>\n{}\n<figcaption>{}</figcaption>\n</figure>",
+            strip_xml_decl(svg),
+            html_escape(caption)
+        );
+    }
+    if let Some(pre) = &p.pre {
+        let _ = writeln!(out, "<pre>{}</pre>", html_escape(pre));
+    }
+    if p.fold.is_some() {
+        out.push_str("</details>\n");
+    }
+    out.push_str("</section>\n");
+}
+
+/// Renders the whole document: title, summary (first screen), contents, sections.
+pub fn render(title: &str, subtitle: &str, summary: &Summary, sections: &[Section]) -> String {
     let mut out = String::new();
     let _ = write!(
         out,
@@ -81,54 +230,15 @@ pub fn render(title: &str, subtitle: &str, sections: &[Section]) -> String {
         html_escape(title),
         html_escape(subtitle)
     );
-    out.push_str("<nav id=\"toc\">\n<h2>Contents</h2>\n<ul>\n");
-    for s in sections {
-        toc_link(&mut out, &s.id, &s.title);
-        if !s.parts.is_empty() {
-            out.push_str("\n<ul>\n");
-            for p in &s.parts {
-                toc_link(&mut out, &p.id, &p.title);
-                out.push_str("</li>\n");
-            }
-            out.push_str("</ul>\n");
-        }
-        out.push_str("</li>\n");
-    }
-    out.push_str("</ul>\n</nav>\n");
+    render_summary(&mut out, summary);
+    render_toc(&mut out, sections);
     for s in sections {
         open_section(&mut out, 2, &s.id, &s.title);
         if !s.intro.is_empty() {
             let _ = writeln!(out, "<p>{}</p>", html_escape(&s.intro));
         }
         for p in &s.parts {
-            open_section(&mut out, 3, &p.id, &p.title);
-            for para in &p.paragraphs {
-                let _ = writeln!(out, "<p>{}</p>", html_escape(para));
-            }
-            for t in &p.tables {
-                let _ = writeln!(
-                    out,
-                    "<h4 id=\"table-{}\">{}</h4>",
-                    t.id,
-                    html_escape(&t.title)
-                );
-                if !t.note.is_empty() {
-                    let _ = writeln!(out, "<p class=\"note\">{}</p>", html_escape(&t.note));
-                }
-                out.push_str(&t.to_html());
-            }
-            for (caption, svg) in &p.figures {
-                let _ = writeln!(
-                    out,
-                    "<figure>\n{}\n<figcaption>{}</figcaption>\n</figure>",
-                    strip_xml_decl(svg),
-                    html_escape(caption)
-                );
-            }
-            if let Some(pre) = &p.pre {
-                let _ = writeln!(out, "<pre>{}</pre>", html_escape(pre));
-            }
-            out.push_str("</section>\n");
+            render_part(&mut out, p);
         }
         out.push_str("</section>\n");
     }
@@ -153,10 +263,11 @@ mod tests {
                 ..Part::default()
             }],
         }];
-        let html = render("t", "s", &sections);
+        let html = render("t", "s", &Summary::default(), &sections);
         assert!(html.contains("<a href=\"#fleet\">Fleet &lt;overview&gt;</a>"));
         assert!(html.contains("<a href=\"#p1\">part</a>"));
         assert!(html.contains("<section id=\"p1\">"));
+        assert!(html.contains("<section id=\"summary\">"));
         assert!(html.contains("<figure>\n<svg></svg>"));
         assert!(!html.contains("<script"));
     }

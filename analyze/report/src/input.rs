@@ -16,6 +16,7 @@
 //! CSVs are the pooled fits of the same windows and are not read again. Session files give the
 //! exact figures; the CSV route is for when only a fit directory is at hand.
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
@@ -131,6 +132,21 @@ pub struct ReportInput {
     /// Notes from whoever produced the input (truncated files, windows without references).
     #[serde(default)]
     pub notes: Vec<String>,
+    /// Reduced chi-square of given calibrations, by group title (`imu0 accelerometer 2g`):
+    /// read from a fit JSON's optional [`CHI2_KEYS`] field (the first given file of a group
+    /// that has one).
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub calibration_chi2: BTreeMap<String, f64>,
+}
+
+/// Fields of a fit JSON that may hold its reduced chi-square, in order of preference.
+pub const CHI2_KEYS: [&str; 3] = ["reduced_chi2", "chi2_reduced", "chi2_per_dof"];
+
+/// The reduced chi-square a fit JSON reports, if any (see [`CHI2_KEYS`]).
+fn reduced_chi2_of(obj: &serde_json::Map<String, serde_json::Value>) -> Option<f64> {
+    CHI2_KEYS
+        .iter()
+        .find_map(|k| obj.get(*k).and_then(serde_json::Value::as_f64))
 }
 
 impl ReportInput {
@@ -140,6 +156,9 @@ impl ReportInput {
         self.calibrations.extend(other.calibrations);
         self.timelines.extend(other.timelines);
         self.notes.extend(other.notes);
+        for (k, v) in other.calibration_chi2 {
+            self.calibration_chi2.entry(k).or_insert(v);
+        }
     }
 }
 
@@ -160,6 +179,14 @@ pub fn parse_input_json(path: &Path, text: &str) -> Result<ReportInput> {
         if obj.contains_key("convention") {
             let cal: Calibration = serde_json::from_value(v.clone())
                 .map_err(|e| read_err(path, "a calibration JSON", e))?;
+            if let Some(chi2) = reduced_chi2_of(obj) {
+                let instrument = match cal.instrument {
+                    Instrument::Accelerometer => "accelerometer",
+                    Instrument::Gyroscope => "gyroscope",
+                };
+                let title = format!("{} {instrument} {}", cal.sensor_id, cal.range);
+                input.calibration_chi2.insert(title, chi2);
+            }
             input.calibrations.push(cal);
         } else if obj.contains_key("windows") && obj.contains_key("session") {
             let sw: SessionWindows = serde_json::from_value(v.clone())

@@ -12,7 +12,10 @@
 //!   (joint angles, inclinometers, one IMU's norms, the event windows; about 2000 points).
 //! - [`analysis`]: per-session fits, repeatability, pooled fit, percent errors.
 //! - [`spec`]: the tolerance spec (default `analyze/report/assets/spec_default.toml`).
+//! - [`verdict`]: datasheet tolerance (information) and calibration verdict (pass/fail).
+//! - [`summary`]: the first screen's pooled calibration table and verdict line.
 //! - [`tables`], [`table`]: the tables and their CSV / Markdown / HTML renderings.
+//! - `render`, `document`: the per-group parts and the document's sections.
 //! - [`html`]: the HTML document.
 //! - [`plot`]: the plots (plotters, SVG and PNG); this is the only imurig crate that links
 //!   plotters.
@@ -20,9 +23,11 @@
 //!
 //! ## Output directory
 //! ```text
-//! DIR/report.html          one file, plots inline (SVG), table of contents
+//! DIR/report.html          one file, plots inline (SVG): the verdict and the pooled
+//!                          calibration table first, per-group details folded
 //! DIR/report.md            every table in Markdown, figures linked
-//! DIR/tables/<id>.csv|.md  every table (fleet, repeatability, percent_errors, per group ...)
+//! DIR/tables/<id>.csv|.md  every table (calibration, fleet, repeatability, percent_errors, ...)
+//! DIR/fits/<group>.json    the pooled calibration of each group (the `fit` command's format)
 //! DIR/plots/<name>.svg|.png
 //! ```
 //!
@@ -41,34 +46,29 @@
 //! ```
 
 pub mod analysis;
+mod document;
 pub mod error;
 pub mod from_replay;
 pub mod html;
 pub mod input;
 pub mod plot;
+mod render;
 pub mod spec;
+pub mod summary;
 pub mod table;
 pub mod tables;
 pub mod timeline;
+pub mod verdict;
 
-use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-use crate::error::SourceError;
 pub use crate::error::{Error, Result};
-use crate::plot::errorbars::PercentErrorPlot;
-use crate::plot::repeat::{Entry as RepeatEntry, RepeatabilityPlot};
-use crate::plot::residuals::ResidualPlot;
-use crate::plot::timeline::TimelinePlot;
-use crate::plot::{RenderedPlot, render};
-use analysis::{GroupAnalysis, display_unit, to_display};
-use html::{Part, Section};
 use imurig_core::fit::rig::RigOptions;
 pub use input::{ReportInput, SessionWindows, TimelineSeries, WindowRecord};
 pub use spec::Spec;
-use table::{Table, slug};
+use table::Table;
 
 /// What [`run_report`] reads and where it writes (the CLI's `report` options).
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -100,25 +100,36 @@ pub struct ReportSummary {
     pub tables: Vec<PathBuf>,
     /// Every plot file (SVG and PNG).
     pub plots: Vec<PathBuf>,
+    /// The pooled calibration of each group as JSON (`fits/<group>.json`).
+    pub fits: Vec<PathBuf>,
     /// Groups (sensor, instrument, range) reported.
     pub groups: usize,
-    /// Groups passing the spec.
+    /// Groups whose calibration passes the spec.
     pub passed: usize,
-    /// Groups failing the spec.
+    /// Groups whose calibration is rejected (residuals, chi-square, uncertainty, ...).
     pub failed: usize,
+    /// Groups whose raw sensor is outside a datasheet tolerance (information only).
+    pub outside_datasheet: usize,
     /// Everything the Notes section lists (problems and information).
     pub notes: Vec<String>,
     /// The subset of `notes` that means data was lost or skipped (flagged windows, failed
     /// fits, truncated files, windows without references): exit code 3.
     pub problems: Vec<String>,
-    /// Fleet verdict per group: (`imu0 accelerometer 2g`, `PASS` or `FAIL: ...`).
+    /// Calibration verdict per group: (`imu0 accelerometer 2g`, `PASS` or `FAIL: reasons`).
     pub verdicts: Vec<(String, String)>,
+    /// Datasheet tolerance per group (`within` or `outside: ...`, information only).
+    pub datasheet: Vec<(String, String)>,
 }
 
 impl ReportSummary {
     /// True when some data was lost or skipped (the CLI's exit code 3).
     pub fn lost_data(&self) -> bool {
         !self.problems.is_empty()
+    }
+
+    /// True when some calibration was rejected (`report --fail-on-reject`).
+    pub fn rejected(&self) -> bool {
+        self.failed > 0
     }
 }
 
@@ -127,11 +138,15 @@ impl std::fmt::Display for ReportSummary {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         writeln!(
             f,
-            "{} group(s): {} pass, {} fail",
-            self.groups, self.passed, self.failed
+            "{} group(s): {} pass, {} fail ({} raw sensor(s) outside a datasheet tolerance: information)",
+            self.groups, self.passed, self.failed, self.outside_datasheet
         )?;
-        for (g, v) in &self.verdicts {
-            writeln!(f, "  {g}: {v}")?;
+        for ((g, v), (_, d)) in self.verdicts.iter().zip(&self.datasheet) {
+            if d == "within" {
+                writeln!(f, "  {g}: {v}")?;
+            } else {
+                writeln!(f, "  {g}: {v} (datasheet: {d})")?;
+            }
         }
         for p in &self.problems {
             writeln!(f, "skipped: {p}")?;
@@ -161,10 +176,7 @@ pub struct ReportOptions {
 }
 
 fn out_err(path: &Path, e: impl std::error::Error + Send + Sync + 'static) -> Error {
-    Error::Output {
-        path: path.display().to_string(),
-        source: SourceError::new(e),
-    }
+    Error::output(path, e)
 }
 
 fn write(path: &Path, text: &str) -> Result<()> {
@@ -247,9 +259,10 @@ fn bar(len: usize, msg: &'static str, show: bool) -> ProgressBar {
     pb
 }
 
-/// Computes, renders and writes the whole report into `out`: fits the groups, renders every
-/// plot and table (`render_group`, `render_timeline`), writes the tables, then assembles
-/// the document in section order (`sections`) and writes the HTML and Markdown.
+/// Computes, renders and writes the whole report into `out`: fits the groups, judges them
+/// ([`verdict`]), writes the pooled calibrations ([`summary`]), renders every plot and table
+/// (`render::render_all`), writes the tables, then assembles the document (summary first,
+/// then `document::sections`) and writes the HTML and Markdown.
 pub fn build_report(
     input: &ReportInput,
     opts: &ReportOptions,
@@ -279,25 +292,18 @@ pub fn build_report(
     if input.timelines.is_empty() {
         notes.push("no time series given: timeline plots omitted".to_owned());
     }
-    let (fleet, fleet_rows) = tables::fleet_table(&groups, &opts.spec);
-    let passed = fleet_rows.iter().filter(|r| r.verdict == "PASS").count();
+    let (fleet, fleet_rows) = verdict::fleet_table(&groups, &opts.spec);
+    let passed = fleet_rows.iter().filter(|r| r.passed()).count();
+    let calibration = summary::calibration_table(&groups, &fleet_rows);
+    let fit_files = summary::write_fit_jsons(&groups, out)?;
 
     let pb = bar(
         groups.len() * 3 + input.timelines.len(),
         "plotting",
         opts.progress,
     );
-    let mut r = Rendered {
-        tables: vec![fleet.clone()],
-        ..Rendered::default()
-    };
-    for g in &groups {
-        render_group(g, &plots_dir, &mut r, &pb)?;
-    }
-    for ts in &input.timelines {
-        render_timeline(ts, &plots_dir, &mut r)?;
-        pb.inc(1);
-    }
+    let mut r = render::render_all(&groups, &input.timelines, &plots_dir, &pb)?;
+    r.tables.splice(0..0, [calibration.clone(), fleet.clone()]);
     pb.finish_and_clear();
     let long = (
         tables::repeatability_long(&groups),
@@ -310,24 +316,33 @@ pub fn build_report(
     let sessions: std::collections::BTreeSet<&str> =
         input.sessions.iter().map(|s| s.session.as_str()).collect();
     let subtitle = format!(
-        "imurig-analyze {} · {} sensor/instrument/range group(s) · {} session(s) · {passed} pass, {} fail · model raw = S * ref + b, calibrated = C * (raw - b), C = S^-1",
+        "imurig-analyze {} · {} sensor/instrument/range group(s) · {} session(s) · model raw = S * ref + b, calibrated = C * (raw - b), C = S^-1",
         env!("CARGO_PKG_VERSION"),
         groups.len(),
         sessions.len(),
-        fleet_rows.len() - passed
     );
     let html_path = out.join("report.html");
     let md_path = out.join("report.md");
-    write(&md_path, &markdown(&subtitle, &r.tables, &r.plots, out))?;
+    write(
+        &md_path,
+        &document::markdown(&subtitle, &r.tables, &r.plots, out),
+    )?;
     let plot_files = r
         .plots
         .iter()
         .flat_map(|p| [p.svg_path.clone(), p.png_path.clone()])
         .collect();
-    let sections = sections(&fleet, r, &notes, &long, &opts.spec);
+    let (ok, verdict) = summary::verdict_line(&fleet_rows);
+    let first = html::Summary {
+        ok,
+        verdict,
+        table: calibration,
+        links: summary_links(),
+    };
+    let sections = document::sections(&fleet, r, &notes, &long, &opts.spec);
     write(
         &html_path,
-        &html::render("IMU calibration report", &subtitle, &sections),
+        &html::render("IMU calibration report", &subtitle, &first, &sections),
     )?;
     Ok(ReportSummary {
         out: out.to_path_buf(),
@@ -335,17 +350,45 @@ pub fn build_report(
         markdown: md_path,
         tables: table_files,
         plots: plot_files,
+        fits: fit_files,
         groups: groups.len(),
         passed,
         failed: fleet_rows.len() - passed,
+        outside_datasheet: verdict::outside_count(&fleet_rows),
         notes,
         problems,
-        verdicts: groups
-            .iter()
-            .zip(&fleet_rows)
-            .map(|(g, r)| (g.key.title(), r.verdict.clone()))
-            .collect(),
+        verdicts: per_group(&groups, &fleet_rows, |r| r.verdict.clone()),
+        datasheet: per_group(&groups, &fleet_rows, verdict::FleetRow::datasheet),
     })
+}
+
+/// `(group title, f(row))` for every group.
+fn per_group(
+    groups: &[analysis::GroupAnalysis],
+    rows: &[verdict::FleetRow],
+    f: impl Fn(&verdict::FleetRow) -> String,
+) -> Vec<(String, String)> {
+    groups
+        .iter()
+        .zip(rows)
+        .map(|(g, r)| (g.key.title(), f(r)))
+        .collect()
+}
+
+/// The files the summary links to.
+fn summary_links() -> Vec<(String, String)> {
+    [
+        ("fits/", "one calibration JSON per row"),
+        ("tables/calibration.csv", "this table"),
+        ("tables/fleet.csv", "every criterion"),
+        ("tables/percent_errors.csv", "all windows"),
+        ("tables/repeatability.csv", "all entries"),
+        ("report.md", "Markdown copy"),
+        ("plots/", "SVG and PNG"),
+    ]
+    .iter()
+    .map(|(a, b)| ((*a).to_owned(), (*b).to_owned()))
+    .collect()
 }
 
 /// The number of (sensor, instrument, range) groups in `input`, for the progress bar.
@@ -373,87 +416,6 @@ fn count_groups(input: &ReportInput) -> usize {
     keys.len()
 }
 
-/// Every table and plot rendered so far, and the document parts that show them.
-#[derive(Default)]
-struct Rendered {
-    tables: Vec<Table>,
-    plots: Vec<RenderedPlot>,
-    repeat: Vec<Part>,
-    percent: Vec<Part>,
-    residuals: Vec<Part>,
-    timelines: Vec<Part>,
-}
-
-/// Renders one group's repeatability, percent-error and residual tables and plots into `r`.
-fn render_group(
-    g: &GroupAnalysis,
-    plots_dir: &Path,
-    r: &mut Rendered,
-    pb: &ProgressBar,
-) -> Result<()> {
-    let s = g.key.slug();
-    let rt = tables::repeatability_tables(g);
-    let mut part = Part {
-        id: format!("repeat-{s}"),
-        title: g.key.title(),
-        tables: rt.clone(),
-        ..Part::default()
-    };
-    r.tables.extend(rt);
-    if let Some(p) = repeat_plot(g) {
-        let rp = render(&p, plots_dir, &format!("repeat_{s}"))?;
-        part.figures.push((p.title.clone(), rp.svg.clone()));
-        r.plots.push(rp);
-    }
-    pb.inc(1);
-    r.repeat.push(part);
-
-    if !g.percent.is_empty() {
-        let t = tables::percent_table(g);
-        let p = percent_plot(g);
-        let rp = render(&p, plots_dir, &format!("percent_{s}"))?;
-        r.percent
-            .push(table_figure_part("percent", g, &t, &p.title, &rp));
-        r.plots.push(rp);
-        r.tables.push(t);
-    }
-    pb.inc(1);
-    if let Some(t) = tables::residual_table(g) {
-        let p = residual_plot(g);
-        let rp = render(&p, plots_dir, &format!("residuals_{s}"))?;
-        r.residuals
-            .push(table_figure_part("residuals", g, &t, &p.title, &rp));
-        r.plots.push(rp);
-        r.tables.push(t);
-    }
-    pb.inc(1);
-    Ok(())
-}
-
-/// Renders one session's timeline plot into `r`.
-fn render_timeline(ts: &TimelineSeries, plots_dir: &Path, r: &mut Rendered) -> Result<()> {
-    let stem = format!(
-        "timeline_{}",
-        slug(&format!("{}_{}", ts.session, ts.sensor_id))
-    );
-    let p = TimelinePlot {
-        title: format!("Session {} ({})", ts.session, ts.sensor_id),
-        series: ts,
-    };
-    let rp = render(&p, plots_dir, &stem)?;
-    r.timelines.push(Part {
-        id: stem.replace('_', "-"),
-        title: p.title.clone(),
-        figures: vec![(
-            "gimbal angles, inclinometer, IMU norms; static windows blue, spins orange".to_owned(),
-            rp.svg.clone(),
-        )],
-        ..Part::default()
-    });
-    r.plots.push(rp);
-    Ok(())
-}
-
 /// Writes every table as CSV and Markdown into `dir`; returns the files.
 fn write_tables(tables: &[Table], dir: &Path) -> Result<Vec<PathBuf>> {
     let mut files = Vec::new();
@@ -465,239 +427,4 @@ fn write_tables(tables: &[Table], dir: &Path) -> Result<Vec<PathBuf>> {
         }
     }
     Ok(files)
-}
-
-/// The document's sections in order: fleet, repeatability, percent errors, residuals,
-/// timelines, notes, machine-readable data. `long` holds the long-form repeatability and
-/// percent-error tables.
-fn sections(
-    fleet: &Table,
-    r: Rendered,
-    notes: &[String],
-    long: &(Table, Table),
-    spec: &Spec,
-) -> Vec<Section> {
-    vec![
-        Section {
-            id: "fleet".into(),
-            title: "Fleet overview".into(),
-            intro: fleet.note.clone(),
-            parts: vec![Part {
-                id: "fleet-table".into(),
-                title: "Pass/fail against the spec".into(),
-                tables: vec![fleet.clone()],
-                ..Part::default()
-            }],
-        },
-        Section {
-            id: "repeatability".into(),
-            title: "Repeatability".into(),
-            intro: "Mean and sample standard deviation of every entry over the per-session fits, in the thesis's table form; the plot shows each session's deviation from the mean (dots) and +/- one standard deviation (bars) per entry of S (ppm) and b.".into(),
-            parts: r.repeat,
-        },
-        Section {
-            id: "percent-errors".into(),
-            title: "Percent errors".into(),
-            intro: "Per window and axis, 100 * |mean measured - ideal| / reference magnitude, raw (red) and calibrated (green). With several sessions the calibrated column is leave-one-session-out; with one it is in-sample and labelled so.".into(),
-            parts: r.percent,
-        },
-        Section {
-            id: "residuals".into(),
-            title: "Residuals".into(),
-            intro: "Window mean minus model of the fit on all sessions.".into(),
-            parts: r.residuals,
-        },
-        Section {
-            id: "timelines".into(),
-            title: "Session timelines".into(),
-            intro: if r.timelines.is_empty() {
-                "No time series were given to this report (the replay did not provide them), so there are no timeline plots.".into()
-            } else {
-                String::new()
-            },
-            parts: r.timelines,
-        },
-        notes_section(notes),
-        data_section(long, spec),
-    ]
-}
-
-/// The Notes section: skipped windows, failed fits, missing data.
-fn notes_section(notes: &[String]) -> Section {
-    Section {
-        id: "notes".into(),
-        title: "Notes".into(),
-        intro: if notes.is_empty() {
-            "Nothing to report.".into()
-        } else {
-            String::new()
-        },
-        parts: if notes.is_empty() {
-            Vec::new()
-        } else {
-            vec![Part {
-                id: "notes-list".into(),
-                title: "Skipped windows, failed fits, missing data".into(),
-                paragraphs: notes.to_vec(),
-                ..Part::default()
-            }]
-        },
-    }
-}
-
-/// The section pointing to the machine-readable tables and showing the spec used.
-fn data_section((long_r, long_p): &(Table, Table), spec: &Spec) -> Section {
-    Section {
-        id: "data".into(),
-        title: "Machine-readable tables and spec".into(),
-        intro:
-            "Every table is also in tables/ as CSV and Markdown; plots in plots/ as SVG and PNG."
-                .into(),
-        parts: vec![
-            Part {
-                id: "data-repeatability".into(),
-                title: "Repeatability, all entries".into(),
-                paragraphs: vec![format!(
-                    "{} rows in tables/repeatability.csv",
-                    long_r.rows.len()
-                )],
-                ..Part::default()
-            },
-            Part {
-                id: "data-percent".into(),
-                title: "Percent errors, all windows".into(),
-                paragraphs: vec![format!(
-                    "{} rows in tables/percent_errors.csv",
-                    long_p.rows.len()
-                )],
-                ..Part::default()
-            },
-            Part {
-                id: "data-spec".into(),
-                title: "Tolerance spec used".into(),
-                pre: toml::to_string(spec).ok(),
-                ..Part::default()
-            },
-        ],
-    }
-}
-
-/// A part about group `g` (anchor `{kind}-{slug}`) with one table and one figure.
-fn table_figure_part(
-    kind: &str,
-    g: &GroupAnalysis,
-    table: &Table,
-    caption: &str,
-    plot: &RenderedPlot,
-) -> Part {
-    Part {
-        id: format!("{kind}-{}", g.key.slug()),
-        title: g.key.title(),
-        tables: vec![table.clone()],
-        figures: vec![(caption.to_string(), plot.svg.clone())],
-        ..Part::default()
-    }
-}
-
-fn markdown(subtitle: &str, tables: &[Table], plots: &[RenderedPlot], out: &Path) -> String {
-    let mut md = format!("# IMU calibration report\n\n{subtitle}\n\n");
-    for t in tables {
-        md.push_str(&t.to_markdown());
-        md.push('\n');
-    }
-    md.push_str("## Figures\n\n");
-    for p in plots {
-        let rel = p.svg_path.strip_prefix(out).unwrap_or(&p.svg_path);
-        let _ = writeln!(md, "![{}]({})\n", rel.display(), rel.display());
-    }
-    md
-}
-
-fn window_labels(g: &GroupAnalysis) -> Vec<String> {
-    let mut labels: Vec<String> = Vec::new();
-    for r in &g.percent {
-        if !labels.contains(&r.label) {
-            labels.push(r.label.clone());
-        }
-    }
-    labels
-}
-
-fn percent_plot(g: &GroupAnalysis) -> PercentErrorPlot {
-    let labels = window_labels(g);
-    let mut raw: [Vec<Vec<f64>>; 3] = std::array::from_fn(|_| vec![Vec::new(); labels.len()]);
-    let mut cal: [Vec<Vec<f64>>; 3] = std::array::from_fn(|_| vec![Vec::new(); labels.len()]);
-    for r in &g.percent {
-        let Some(k) = labels.iter().position(|l| *l == r.label) else {
-            continue;
-        };
-        for a in 0..3 {
-            raw[a][k].push(r.raw[a]);
-            if let Some(c) = r.cal {
-                cal[a][k].push(c[a]);
-            }
-        }
-    }
-    PercentErrorPlot {
-        title: format!("Percent errors: {}", g.key.title()),
-        labels,
-        raw,
-        cal,
-        cal_legend: if g.in_sample {
-            "calibrated (in-sample)".to_owned()
-        } else {
-            "calibrated (leave-one-session-out)".to_owned()
-        },
-    }
-}
-
-fn repeat_plot(g: &GroupAnalysis) -> Option<RepeatabilityPlot> {
-    if g.session_cals.is_empty() {
-        return None;
-    }
-    let i = g.key.instrument();
-    let ax = ["x", "y", "z"];
-    let mut s_ppm = Vec::new();
-    for row in 0..3 {
-        for col in 0..3 {
-            s_ppm.push(RepeatEntry {
-                name: format!("S{}{}", ax[row], ax[col]),
-                values: g.session_cals.iter().map(|c| c.s[row][col] * 1e6).collect(),
-            });
-        }
-    }
-    let b = (0..3)
-        .map(|k| RepeatEntry {
-            name: format!("b{}", ax[k]),
-            values: g
-                .session_cals
-                .iter()
-                .map(|c| to_display(i, c.b[k]))
-                .collect(),
-        })
-        .collect();
-    Some(RepeatabilityPlot {
-        title: format!(
-            "Repeatability over {} session(s): {}",
-            g.session_cals.len(),
-            g.key.title()
-        ),
-        s_ppm,
-        b,
-        b_unit: display_unit(i).to_owned(),
-    })
-}
-
-fn residual_plot(g: &GroupAnalysis) -> ResidualPlot {
-    let i = g.key.instrument();
-    ResidualPlot {
-        title: format!("Residuals of the pooled fit: {}", g.key.title()),
-        labels: g.residuals.iter().map(|r| r.label.clone()).collect(),
-        residuals: g
-            .residuals
-            .iter()
-            .map(|r| std::array::from_fn(|k| to_display(i, r.residual[k])))
-            .collect(),
-        unit: display_unit(i).to_owned(),
-    }
 }

@@ -1,4 +1,8 @@
-//! Tolerance spec for the fleet overview's pass/fail column, read from TOML.
+//! Tolerance spec for the fleet overview, read from TOML, in two kinds of keys (see
+//! [`crate::verdict`]): datasheet tolerances of the raw sensor (`max_scale_error_ppm`,
+//! `max_misalignment_mrad`, `max_bias_*`: information only) and acceptance limits of the
+//! calibration (residual, reduced chi-square, standard errors, repeatability, calibrated
+//! error: a value over one of them rejects the calibration).
 //!
 //! The default is `analyze/report/assets/spec_default.toml` (embedded), which documents every key and
 //! its definition. Keys are optional (absent = not checked); unknown keys are an error.
@@ -22,6 +26,15 @@ pub struct AccelTolerances {
     pub max_bias_mg: Option<f64>,
     /// Fit residual RMS, mg.
     pub max_residual_mg: Option<f64>,
+    /// Reduced chi-square of the fit (when the fit reports one).
+    #[serde(default)]
+    pub max_reduced_chi2: Option<f64>,
+    /// Largest standard error of `S_ii`, ppm.
+    #[serde(default)]
+    pub max_scale_std_ppm: Option<f64>,
+    /// Largest standard error of `b_i`, mg.
+    #[serde(default)]
+    pub max_bias_std_mg: Option<f64>,
     /// Largest standard deviation of `S_ii` over sessions, ppm.
     pub max_repeatability_scale_ppm: Option<f64>,
     /// Largest standard deviation of `b_i` over sessions, mg.
@@ -42,6 +55,15 @@ pub struct GyroTolerances {
     pub max_bias_dps: Option<f64>,
     /// Fit residual RMS, deg/s.
     pub max_residual_dps: Option<f64>,
+    /// Reduced chi-square of the fit (when the fit reports one).
+    #[serde(default)]
+    pub max_reduced_chi2: Option<f64>,
+    /// Largest standard error of `S_ii`, ppm.
+    #[serde(default)]
+    pub max_scale_std_ppm: Option<f64>,
+    /// Largest standard error of `b_i`, deg/s.
+    #[serde(default)]
+    pub max_bias_std_dps: Option<f64>,
     /// Largest standard deviation of `S_ii` over sessions, ppm.
     pub max_repeatability_scale_ppm: Option<f64>,
     /// Largest standard deviation of `b_i` over sessions, deg/s.
@@ -73,6 +95,12 @@ pub struct Limits {
     pub bias: Option<f64>,
     /// mg or deg/s.
     pub residual: Option<f64>,
+    /// Reduced chi-square.
+    pub reduced_chi2: Option<f64>,
+    /// Standard error of `S_ii`, ppm.
+    pub scale_std_ppm: Option<f64>,
+    /// Standard error of `b_i`, mg or deg/s.
+    pub bias_std: Option<f64>,
     /// ppm.
     pub repeat_scale_ppm: Option<f64>,
     /// mg or deg/s.
@@ -102,6 +130,9 @@ impl Spec {
                     misalignment_mrad: a.max_misalignment_mrad,
                     bias: a.max_bias_mg,
                     residual: a.max_residual_mg,
+                    reduced_chi2: a.max_reduced_chi2,
+                    scale_std_ppm: a.max_scale_std_ppm,
+                    bias_std: a.max_bias_std_mg,
                     repeat_scale_ppm: a.max_repeatability_scale_ppm,
                     repeat_bias: a.max_repeatability_bias_mg,
                     calibrated_percent: a.max_calibrated_percent_error,
@@ -114,6 +145,9 @@ impl Spec {
                     misalignment_mrad: g.max_misalignment_mrad,
                     bias: g.max_bias_dps,
                     residual: g.max_residual_dps,
+                    reduced_chi2: g.max_reduced_chi2,
+                    scale_std_ppm: g.max_scale_std_ppm,
+                    bias_std: g.max_bias_std_dps,
                     repeat_scale_ppm: g.max_repeatability_scale_ppm,
                     repeat_bias: g.max_repeatability_bias_dps,
                     calibrated_percent: g.max_calibrated_percent_error,

@@ -5,7 +5,7 @@ use std::fmt::Write as _;
 
 /// One table of the report. Every cell is already formatted text; numbers in CSV tables are
 /// written with full precision so tests and notebooks can recompute them.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
 pub struct Table {
     /// File stem and HTML anchor (`[a-z0-9_-]`).
     pub id: String,
@@ -17,6 +17,8 @@ pub struct Table {
     pub header: Vec<String>,
     /// Rows; each has `header.len()` cells.
     pub rows: Vec<Vec<String>>,
+    /// A column of relative file paths, rendered as links (text `JSON`) in HTML.
+    pub link_column: Option<usize>,
 }
 
 impl Table {
@@ -28,7 +30,15 @@ impl Table {
             note: String::new(),
             header: header.iter().map(|s| (*s).to_owned()).collect(),
             rows: Vec::new(),
+            link_column: None,
         }
+    }
+
+    /// Renders column `col` (relative file paths) as links in HTML.
+    #[must_use]
+    pub fn with_links(mut self, col: usize) -> Self {
+        self.link_column = Some(col);
+        self
     }
 
     /// Sets the note.
@@ -99,13 +109,19 @@ impl Table {
         out.push_str("</tr></thead>\n<tbody>\n");
         for r in &self.rows {
             out.push_str("<tr>");
-            for c in r {
+            for (k, c) in r.iter().enumerate() {
                 let class = match c.as_str() {
                     "PASS" => " class=\"pass\"",
                     s if s.starts_with("FAIL") => " class=\"fail\"",
+                    s if s.starts_with("outside") => " class=\"info\"",
                     _ => "",
                 };
-                let _ = write!(out, "<td{class}>{}</td>", html_escape(c));
+                let c = html_escape(c);
+                if self.link_column == Some(k) && !c.is_empty() {
+                    let _ = write!(out, "<td{class}><a href=\"{c}\">JSON</a></td>");
+                } else {
+                    let _ = write!(out, "<td{class}>{c}</td>");
+                }
             }
             out.push_str("</tr>\n");
         }

@@ -1,10 +1,10 @@
-//! Builds the report's tables from the analysis: the fleet overview with pass/fail, the
+//! Builds the report's detail tables from the analysis (the verdicts and the first-screen
+//! calibration table are in [`crate::verdict`] and [`crate::summary`]): the
 //! repeatability tables in the thesis's form (3x3 "mean ± std" plus the offset column), the
 //! scalar summaries, the percent-error tables and the residuals; plus long machine-readable
 //! CSVs (`repeatability`, `percent_errors`) with full-precision numbers.
 
 use crate::analysis::{GroupAnalysis, MeanStd, display_unit, instrument_name, to_display};
-use crate::spec::{Limits, Spec};
 use crate::table::Table;
 use imurig_core::fit::Instrument;
 
@@ -31,159 +31,6 @@ pub fn pm(m: &MeanStd, digits: usize) -> String {
 
 const AX: [&str; 3] = ["X", "Y", "Z"];
 const AXL: [&str; 3] = ["x", "y", "z"];
-
-/// The fleet metrics of one group, in display units.
-#[derive(Debug, Clone, PartialEq)]
-pub struct FleetRow {
-    /// Largest `|S_ii - 1|`, ppm.
-    pub scale_ppm: Option<f64>,
-    /// Largest `|S_ij|`, mrad.
-    pub misalignment_mrad: Option<f64>,
-    /// Largest `|b_i|`, mg or deg/s.
-    pub bias: Option<f64>,
-    /// Residual RMS, mg or deg/s.
-    pub residual: Option<f64>,
-    /// Largest std of `S_ii` over sessions, ppm.
-    pub repeat_scale_ppm: Option<f64>,
-    /// Largest std of `b_i` over sessions, mg or deg/s.
-    pub repeat_bias: Option<f64>,
-    /// Largest calibrated percent error.
-    pub calibrated_percent: Option<f64>,
-    /// `PASS`, or `FAIL: criteria`.
-    pub verdict: String,
-}
-
-fn max_of(it: impl IntoIterator<Item = f64>) -> Option<f64> {
-    it.into_iter()
-        .filter(|v| v.is_finite())
-        .fold(None, |m, v| Some(m.map_or(v, |m: f64| m.max(v))))
-}
-
-/// Computes a group's fleet metrics and verdict.
-pub fn fleet_row(g: &GroupAnalysis, limits: &Limits) -> FleetRow {
-    let i = g.key.instrument();
-    let cal = g.fleet_cal.as_ref();
-    let scale_ppm = cal.and_then(|c| max_of((0..3).map(|k| (c.s[k][k] - 1.0).abs() * 1e6)));
-    let misalignment_mrad = cal.and_then(|c| {
-        max_of(
-            (0..3)
-                .flat_map(|r| (0..3).map(move |k| (r, k)))
-                .filter(|(r, k)| r != k)
-                .map(|(r, k)| c.s[r][k].abs() * 1e3),
-        )
-    });
-    let bias = cal.and_then(|c| max_of(c.b.iter().map(|b| to_display(i, *b).abs())));
-    let residual = cal.map(|c| to_display(i, c.residual_rms));
-    let rep = g.repeatability.as_ref();
-    let repeat_scale_ppm =
-        rep.and_then(|r| max_of((0..3).filter_map(|k| r.s[k][k].std.map(|s| s * 1e6))));
-    let repeat_bias =
-        rep.and_then(|r| max_of(r.b.iter().filter_map(|b| b.std.map(|s| to_display(i, s)))));
-    let calibrated_percent = max_of(g.percent.iter().filter_map(|r| r.cal).flatten());
-    let mut failed = Vec::new();
-    if cal.is_none() {
-        failed.push("no calibration".to_owned());
-    }
-    for (name, value, limit) in [
-        ("scale", scale_ppm, limits.scale_ppm),
-        ("misalignment", misalignment_mrad, limits.misalignment_mrad),
-        ("bias", bias, limits.bias),
-        ("residual", residual, limits.residual),
-        (
-            "repeatability scale",
-            repeat_scale_ppm,
-            limits.repeat_scale_ppm,
-        ),
-        ("repeatability bias", repeat_bias, limits.repeat_bias),
-        (
-            "calibrated error",
-            calibrated_percent,
-            limits.calibrated_percent,
-        ),
-    ] {
-        if let (Some(v), Some(l)) = (value, limit)
-            && v > l
-        {
-            failed.push(name.to_owned());
-        }
-    }
-    let verdict = if failed.is_empty() {
-        "PASS".to_owned()
-    } else {
-        format!("FAIL: {}", failed.join(", "))
-    };
-    FleetRow {
-        scale_ppm,
-        misalignment_mrad,
-        bias,
-        residual,
-        repeat_scale_ppm,
-        repeat_bias,
-        calibrated_percent,
-        verdict,
-    }
-}
-
-/// The fleet overview table, one row per sensor, instrument and range.
-pub fn fleet_table(groups: &[GroupAnalysis], spec: &Spec) -> (Table, Vec<FleetRow>) {
-    let mut t = Table::new(
-        "fleet",
-        "Fleet overview",
-        &[
-            "sensor",
-            "instrument",
-            "range",
-            "sessions",
-            "scale error max [ppm]",
-            "misalignment max [mrad]",
-            "bias max",
-            "residual rms",
-            "repeatability scale std max [ppm]",
-            "repeatability bias std max",
-            "calibrated error max [%]",
-            "bias unit",
-            "verdict",
-        ],
-    )
-    .with_note(
-        "Parameters of the fit on all sessions (raw = S * ref + b). Scale error = diag(S) - 1, \
-         misalignment = off-diagonal S, bias and residual in mg (accelerometer) or deg/s \
-         (gyroscope); repeatability = sample std over per-session fits; calibrated error = \
-         largest calibrated percent error (leave-one-session-out with several sessions, \
-         in-sample with one). Verdict against the tolerance spec; a criterion without a value \
-         (e.g. repeatability of a single session) is not checked.",
-    );
-    let mut rows = Vec::new();
-    for g in groups {
-        let i = g.key.instrument();
-        let r = fleet_row(g, &spec.limits(i));
-        t.push(vec![
-            g.key.sensor_id.clone(),
-            instrument_name(i).to_owned(),
-            g.key.range.clone(),
-            g.sessions.len().max(g.session_cals.len()).to_string(),
-            fmt1(r.scale_ppm),
-            fmt3(r.misalignment_mrad),
-            fmt3(r.bias),
-            fmt3(r.residual),
-            fmt1(r.repeat_scale_ppm),
-            fmt3(r.repeat_bias),
-            fmt3(r.calibrated_percent),
-            display_unit(i).to_owned(),
-            r.verdict.clone(),
-        ]);
-        rows.push(r);
-    }
-    (t, rows)
-}
-
-fn fmt1(v: Option<f64>) -> String {
-    v.map_or_else(|| "n/a".to_owned(), |v| format!("{v:.1}"))
-}
-
-fn fmt3(v: Option<f64>) -> String {
-    v.map_or_else(|| "n/a".to_owned(), |v| format!("{v:.3}"))
-}
 
 /// The long repeatability CSV of all groups.
 pub fn repeatability_long(groups: &[GroupAnalysis]) -> Table {

@@ -1,7 +1,8 @@
 //! The `imurig-analyze` command line (clap derive): `fit` and `segments`, their arguments, and
 //! [`run`], which `main.rs` calls. Results go to stdout and files, diagnostics to stderr
 //! (tracing). Exit codes are [`imurig_schemas::exit`] (table in `docs/CONTRACTS.md`): 0 ok,
-//! 1 failure, 2 bad usage or bad input, 3 completed but some data was lost or skipped.
+//! 1 failure, 2 bad usage or bad input, 3 completed but some data was lost or skipped,
+//! 5 `report --fail-on-reject` with a rejected calibration.
 
 pub mod export;
 pub mod fit;
@@ -32,7 +33,8 @@ use imurig_schemas::exit;
         imurig-analyze fit run1.mcap run2.mcap --out cal/  pooled rig fit per sensor and range\n\n\
         Exit codes: 0 ok, 1 failure, 2 bad usage or bad input, 3 completed but some data was lost\n\
         or skipped (truncated file, a sensor stream that stopped mid-session, dropped samples,\n\
-        skipped windows or fits; listed on stderr and in summary.json)."
+        skipped windows or fits; listed on stderr and in summary.json), 5 `report --fail-on-reject`\n\
+        and some calibration was rejected."
 )]
 pub struct Cli {
     /// What to do.
@@ -179,12 +181,15 @@ pub fn run(cli: Cli) -> Result<u8> {
         Command::Fit(a) => fit::run_fit(&a),
         Command::Segments(a) => segments::run_segments(&a),
         Command::Report(a) => {
+            let fail_on_reject = a.fail_on_reject;
             let summary = imurig_report::run_report(&a.into())?;
             print!("{summary}");
             for p in &summary.problems {
                 tracing::warn!("{p}");
             }
-            Ok(if summary.lost_data() {
+            Ok(if fail_on_reject && summary.rejected() {
+                exit::CALIBRATION_REJECTED
+            } else if summary.lost_data() {
                 exit::DATA_LOST
             } else {
                 exit::OK

@@ -26,8 +26,14 @@ in-sample and the tables say so.
 Examples:
   imurig-analyze report run1.mcap run2.mcap run3.mcap --out report/
   imurig-analyze report cal/ --out report/ --spec my_tolerances.toml
+  imurig-analyze report fits/ --out report/ --fail-on-reject   # CI: exit 5 on a rejected fit
 
-Exit codes: 0 ok, 1 failure, 2 bad input, 3 report written but some data was skipped (listed).";
+Verdicts: each calibration PASSes or FAILs on its own quality (residuals, reduced chi-square,
+standard errors, repeatability, calibrated error against --spec); a raw sensor outside its
+datasheet tolerance (scale, misalignment, bias) is reported as information, not as a failure.
+
+Exit codes: 0 ok, 1 failure, 2 bad input, 3 report written but some data was skipped (listed),
+5 with --fail-on-reject: some calibration FAILed (listed with its reason).";
 
 /// Arguments of `imurig-analyze report`.
 #[derive(Debug, Clone, PartialEq, Eq, clap::Args)]
@@ -48,6 +54,9 @@ pub struct ReportCommand {
     /// No progress bars on stderr.
     #[arg(long)]
     pub quiet: bool,
+    /// Exit with code 5 when some calibration is rejected (for CI).
+    #[arg(long)]
+    pub fail_on_reject: bool,
 }
 
 impl From<ReportCommand> for imurig_report::ReportArgs {
