@@ -5,6 +5,9 @@ Usage: check_report.py REPORT_DIR
 Checks, each of which can fail:
 - report.html loads with no console error or warning, no page error, no failed request;
 - the page has a table of contents whose every link points at an element that exists;
+- the pooled calibration table (`#table-calibration` and the table after it) starts on the
+  first screen (its top above the 900 px viewport height) and the verdict line is above it;
+- the page is at most MAX_SCREENS screens of 900 px tall (the report folds its details);
 - every plot file under REPORT_DIR/plots (PNG and SVG) loads as an image with a non-zero size;
 - a screenshot of the report is written to REPORT_DIR/report_screenshot.png for a person to look at.
 Prints 'N passed, M failed' and exits non-zero when anything failed.
@@ -19,6 +22,9 @@ from pathlib import Path
 from playwright.sync_api import sync_playwright
 
 CHROMIUM = "/usr/bin/chromium"
+VIEWPORT = {"width": 1280, "height": 900}
+# The demo report is about eight screens; twelve leaves room without letting it grow back.
+MAX_SCREENS = 12
 ARGS = [
     "--no-sandbox",
     "--disable-gpu",
@@ -87,7 +93,7 @@ def main() -> int:
 
     with sync_playwright() as p:
         browser = p.chromium.launch(executable_path=CHROMIUM, args=ARGS)
-        page = browser.new_page(viewport={"width": 1280, "height": 900})
+        page = browser.new_page(viewport=VIEWPORT)
         problems = []
         page.on(
             "console",
@@ -109,6 +115,28 @@ def main() -> int:
             t for t in links if not page.evaluate("id => !!document.getElementById(id)", t)
         ]
         check(not missing, f"every contents link has its target: missing {missing}")
+
+        table_top = page.evaluate(
+            "() => { const h = document.getElementById('table-calibration');"
+            " const t = h && h.nextElementSibling;"
+            " return t && t.tagName === 'TABLE' ? t.getBoundingClientRect().top : null; }"
+        )
+        check(
+            table_top is not None and table_top < VIEWPORT["height"],
+            f"the pooled calibration table starts on the first screen (top {table_top} px)",
+        )
+        verdict_box = page.evaluate(
+            "() => { const v = document.querySelector('#summary .verdict');"
+            " return v ? v.getBoundingClientRect().bottom : null; }"
+        )
+        check(
+            verdict_box is not None and table_top is not None and verdict_box < table_top,
+            f"the verdict line is above the table (bottom {verdict_box} px)",
+        )
+        height = page.evaluate("() => document.documentElement.scrollHeight")
+        limit = MAX_SCREENS * VIEWPORT["height"]
+        print(f"page height {height} px ({height / VIEWPORT['height']:.1f} screens of 900 px)")
+        check(height <= limit, f"page height {height} px <= {limit} px")
 
         inline_svgs = page.eval_on_selector_all("svg", "els => els.length")
         inline_imgs = page.eval_on_selector_all(
