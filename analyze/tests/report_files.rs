@@ -66,6 +66,9 @@ fn timeline() -> TimelineSeries {
             .iter()
             .map(|t| if *t > 45.0 { 250.0 } else { 0.0 })
             .collect(),
+        // Issue 14 added every IMU's norms; this input, as older ones, has none.
+        accel_norms_g: Vec::new(),
+        gyro_norms_dps: Vec::new(),
         windows: vec![TimelineWindow {
             start_s: 2.0,
             end_s: 8.0,

@@ -95,7 +95,8 @@ pub struct NamedSeries {
     pub values: Vec<f64>,
 }
 
-/// Decimated time series of one session and sensor for the timeline plot.
+/// Decimated time series of one session for the timeline plot: rig angles, one sensor's
+/// norms, and (when collected) the norms of every IMU.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TimelineSeries {
     /// Session id.
@@ -112,6 +113,13 @@ pub struct TimelineSeries {
     pub accel_norm_g: Vec<f64>,
     /// Gyroscope norm, deg/s.
     pub gyro_norm_dps: Vec<f64>,
+    /// Accelerometer norm of every IMU of the session (named by sensor id), g; empty when
+    /// only `sensor_id`'s norms were collected.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub accel_norms_g: Vec<NamedSeries>,
+    /// Gyroscope norm of every IMU of the session (named by sensor id), deg/s.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub gyro_norms_dps: Vec<NamedSeries>,
     /// Windows to shade.
     pub windows: Vec<TimelineWindow>,
 }

@@ -99,8 +99,13 @@ fn render_timeline(ts: &TimelineSeries, plots_dir: &Path, r: &mut Rendered) -> R
         "timeline_{}",
         slug(&format!("{}_{}", ts.session, ts.sensor_id))
     );
+    let imus = ts.accel_norms_g.len();
     let p = TimelinePlot {
-        title: format!("Session {} ({})", ts.session, ts.sensor_id),
+        title: if imus > 1 {
+            format!("Session {} ({imus} IMUs)", ts.session)
+        } else {
+            format!("Session {} ({})", ts.session, ts.sensor_id)
+        },
         series: ts,
     };
     let rp = render(&p, plots_dir, &stem)?;
@@ -108,7 +113,7 @@ fn render_timeline(ts: &TimelineSeries, plots_dir: &Path, r: &mut Rendered) -> R
         id: stem.replace('_', "-"),
         title: p.title.clone(),
         figures: vec![(
-            "gimbal angles, inclinometer, IMU norms; static windows blue, spins orange".to_owned(),
+            "gimbal angles, inclinometer, the norms of every IMU; static windows shaded blue, spins orange".to_owned(),
             rp.svg.clone(),
         )],
         ..Part::default()

@@ -1,8 +1,8 @@
 //! The session timeline collector: one cheap streaming pass over a session file that keeps
 //! about [`TARGET_POINTS`] points per session for the timeline plot ([`TimelineSeries`]):
 //! gimbal joint angles from `/rig/joints`, inclinometer angles from
-//! `/rig/inclinometer/<name>`, one IMU's accelerometer norm (g) and gyroscope norm (deg/s),
-//! and the event windows (`STATIC_BEGIN..END`, `SPIN_BEGIN..END`, untrimmed) to shade.
+//! `/rig/inclinometer/<name>`, every IMU's accelerometer norm (g) and gyroscope norm (deg/s)
+//! (one of them also as the series' main sensor), and the event windows (`STATIC_BEGIN..END`, `SPIN_BEGIN..END`, untrimmed) to shade.
 //!
 //! **Decimation.** Time is cut into bins of equal width from the first message of the file.
 //! The width starts at 10 ms; whenever the bins exceed four times the target, neighbouring
@@ -17,7 +17,7 @@
 //! [`FAST_JOINT_DPS`], so the panel shows where Z stands between spins; the spins themselves
 //! appear in the gyroscope panel and as orange windows.
 //!
-//! The IMU shown is the one asked for, else the first sensor id in sort order with a topic.
+//! The main sensor is the one asked for, else the first sensor id in sort order with a topic.
 
 use std::path::Path;
 
@@ -128,6 +128,8 @@ pub struct TimelineCollector {
     incl: Vec<Series>,
     accel: Series,
     gyro: Series,
+    accel_all: Vec<Series>,
+    gyro_all: Vec<Series>,
     windows: Vec<TimelineWindow>,
     open: [Option<(f64, String)>; 2],
 }
@@ -148,6 +150,8 @@ impl TimelineCollector {
             incl: Vec::new(),
             accel: Series::new("|accel|".into(), Reduce::Mean),
             gyro: Series::new("|gyro|".into(), Reduce::Mean),
+            accel_all: Vec::new(),
+            gyro_all: Vec::new(),
             windows: Vec::new(),
             open: [None, None],
         }
@@ -173,14 +177,20 @@ impl TimelineCollector {
         self.joints
             .iter_mut()
             .chain(self.incl.iter_mut())
+            .chain(self.accel_all.iter_mut())
+            .chain(self.gyro_all.iter_mut())
             .chain([&mut self.accel, &mut self.gyro])
     }
 
     fn series<'a>(list: &'a mut Vec<Series>, name: &str) -> &'a mut Series {
+        Self::series_by(list, name, Reduce::Last)
+    }
+
+    fn series_by<'a>(list: &'a mut Vec<Series>, name: &str, reduce: Reduce) -> &'a mut Series {
         let i = if let Some(i) = list.iter().position(|s| s.name == name) {
             i
         } else {
-            list.push(Series::new(name.to_owned(), Reduce::Last));
+            list.push(Series::new(name.to_owned(), reduce));
             list.len() - 1
         };
         &mut list[i]
@@ -191,12 +201,32 @@ impl TimelineCollector {
         self.rel_ns(log_time_ns as i64);
     }
 
-    /// One IMU sample of the shown sensor, SI.
+    /// One IMU sample of the main sensor, SI.
     pub fn imu(&mut self, log_time_ns: u64, accel_mps2: [f64; 3], gyro_radps: [f64; 3]) {
+        let id = self.sensor_id.clone();
+        self.imu_of(log_time_ns, &id, accel_mps2, gyro_radps);
+    }
+
+    /// One IMU sample of sensor `sensor_id` (any IMU of the session), SI.
+    pub fn imu_of(
+        &mut self,
+        log_time_ns: u64,
+        sensor_id: &str,
+        accel_mps2: [f64; 3],
+        gyro_radps: [f64; 3],
+    ) {
         let k = self.bin(log_time_ns as i64);
         let norm = |v: [f64; 3]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
-        self.accel.push(k, norm(accel_mps2) / STANDARD_GRAVITY_MPS2);
-        self.gyro.push(k, norm(gyro_radps).to_degrees());
+        let (a, w) = (
+            norm(accel_mps2) / STANDARD_GRAVITY_MPS2,
+            norm(gyro_radps).to_degrees(),
+        );
+        Self::series_by(&mut self.accel_all, sensor_id, Reduce::Mean).push(k, a);
+        Self::series_by(&mut self.gyro_all, sensor_id, Reduce::Mean).push(k, w);
+        if sensor_id == self.sensor_id {
+            self.accel.push(k, a);
+            self.gyro.push(k, w);
+        }
     }
 
     /// One `/rig/joints` message.
@@ -280,13 +310,15 @@ impl TimelineCollector {
             inclinometer_deg: named(&self.incl),
             accel_norm_g: self.accel.values(bins),
             gyro_norm_dps: self.gyro.values(bins),
+            accel_norms_g: named(&self.accel_all),
+            gyro_norms_dps: named(&self.gyro_all),
             windows: self.windows,
         }
     }
 }
 
-/// Reads the timeline of one session file: the norms of `sensor` (else the first IMU in id
-/// order), at most `target` points. `None` when the file has no IMU topic.
+/// Reads the timeline of one session file: the norms of every IMU, `sensor` (else the first
+/// IMU in id order) as the main one, at most `target` points. `None` when the file has no IMU topic.
 pub fn collect_timeline(
     path: &Path,
     sensor: Option<&str>,
@@ -315,9 +347,9 @@ pub fn collect_timeline(
         while let Some(m) = reader.next_message()? {
             c.touch(m.log_time_ns);
             match topics::parse(m.topic()) {
-                Some(TopicKind::Imu(id)) if id == sensor_id => {
+                Some(TopicKind::Imu(id)) => {
                     let s = m.imu_sample()?;
-                    c.imu(m.log_time_ns, s.accel_mps2, s.gyro_radps);
+                    c.imu_of(m.log_time_ns, id, s.accel_mps2, s.gyro_radps);
                 }
                 Some(TopicKind::RigJoints) => c.joints(m.log_time_ns, &m.decode()?),
                 Some(TopicKind::Inclinometer(name)) => {
@@ -361,6 +393,8 @@ mod tests {
                 2.0 * STANDARD_GRAVITY_MPS2
             };
             c.imu(t, [0.0, 0.0, a], [0.0, 0.0, 0.1]);
+            // A second IMU at half the acceleration: its norms are kept too.
+            c.imu_of(t, "imu1", [0.0, 0.0, a / 2.0], [0.0, 0.0, 0.0]);
             if k % 2 == 0 {
                 let ts = t as f64 * 1e-9;
                 let x = if ts < 300.0 { 0.0 } else { 90.0 };
@@ -385,6 +419,11 @@ mod tests {
         assert_eq!(s.accel_norm_g.len(), s.t_s.len());
         assert!((s.accel_norm_g[0] - 1.0).abs() < 1e-12);
         assert!((s.accel_norm_g[s.t_s.len() - 1] - 2.0).abs() < 1e-12);
+        let names: Vec<&str> = s.accel_norms_g.iter().map(|n| n.name.as_str()).collect();
+        assert_eq!(names, ["imu0", "imu1"]);
+        assert_eq!(s.accel_norms_g[0].values, s.accel_norm_g);
+        assert!((s.accel_norms_g[1].values[0] - 0.5).abs() < 1e-12);
+        assert_eq!(s.gyro_norms_dps.len(), 2);
         let x = &s.joints_deg.iter().find(|n| n.name == "x").unwrap().values;
         let i300 = s.t_s.iter().position(|&t| t > 301.0).unwrap();
         assert!(x[0].abs() < 1e-9 && (x[i300] - 90.0).abs() < 1e-9);

@@ -1,14 +1,17 @@
 //! Report figures drawn with plotters, each written as SVG and PNG.
 //!
-//! - [`errorbars`]: percent errors per window, raw (red) versus calibrated (green), one panel
-//!   per axis, as in the thesis's error-bar plots;
+//! - [`errorbars`]: percent errors per window, raw (vermillion) versus calibrated (blue), one
+//!   panel per axis on a log scale (raw and calibrated errors are decades apart), as in the
+//!   thesis's error-bar plots;
 //! - [`repeat`]: repeatability error bars per matrix entry (`S - I` in ppm) and offset;
 //! - [`residuals`]: pooled-fit residuals per window and axis;
 //! - [`timeline`]: a session's gimbal angles, inclinometer, IMU norms, windows shaded.
 //!
 //! Text uses the bundled `DejaVu Sans` (registered once as `sans-serif` through plotters'
 //! `ab_glyph` feature), so figures look the same on every machine and need no system fonts.
-//! Every plot type implements [`Draw`] once, generic over the backend; [`render`] draws it to
+//! Colours are the Okabe-Ito palette ([`PALETTE`]), which stays distinct for colour-blind
+//! readers; the number of tick labels on an axis is bounded by its length in pixels
+//! ([`tick_budget`]) so labels never overlap. Every plot type implements [`Draw`] once, generic over the backend; [`render`] draws it to
 //! an SVG string and a PNG file.
 
 pub mod errorbars;
@@ -23,6 +26,43 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use crate::error::{DrawError, Error, Result, SourceError};
+
+/// Okabe-Ito blue.
+pub const OI_BLUE: RGBColor = RGBColor(0, 114, 178);
+/// Okabe-Ito vermillion.
+pub const OI_VERMILLION: RGBColor = RGBColor(213, 94, 0);
+/// Okabe-Ito bluish green.
+pub const OI_GREEN: RGBColor = RGBColor(0, 158, 115);
+/// Okabe-Ito orange.
+pub const OI_ORANGE: RGBColor = RGBColor(230, 159, 0);
+/// Okabe-Ito sky blue.
+pub const OI_SKY: RGBColor = RGBColor(86, 180, 233);
+/// Okabe-Ito reddish purple.
+pub const OI_PURPLE: RGBColor = RGBColor(204, 121, 167);
+/// The Okabe-Ito palette in the order series use it (black last).
+pub const PALETTE: [RGBColor; 7] = [
+    OI_BLUE,
+    OI_VERMILLION,
+    OI_GREEN,
+    OI_ORANGE,
+    OI_SKY,
+    OI_PURPLE,
+    BLACK,
+];
+
+/// How many tick labels of up to `label_chars` characters in a `font_px` font fit side by
+/// side on an axis `axis_px` long, with a gap between them (at least 2). For a vertical axis
+/// pass 1 character: the label's height is about one font size.
+pub fn tick_budget(axis_px: u32, label_chars: usize, font_px: u32) -> usize {
+    // DejaVu Sans averages about 0.62 em per character; 12 px keeps labels apart.
+    let width = label_chars.max(1) as f64 * f64::from(font_px) * 0.62 + 12.0;
+    ((f64::from(axis_px) / width).floor() as usize).max(2)
+}
+
+/// The longest label, in characters.
+pub(crate) fn longest(labels: &[String]) -> usize {
+    labels.iter().map(|l| l.chars().count()).max().unwrap_or(1)
+}
 
 /// The bundled font (`DejaVu Sans`, license next to it in `assets/fonts/`).
 pub const FONT_TTF: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
@@ -206,6 +246,9 @@ mod tests {
         assert_eq!(index_label(&labels, 1.0), "b");
         assert_eq!(index_label(&labels, 0.5), "");
         assert!((mean_band(&[1.0, 3.0]).unwrap().1 - 2.0).abs() < 1e-15);
+        // 10-character labels at 12 px: about 86 px each, so 10 fit on 900 px, never 1.
+        assert_eq!(tick_budget(900, 10, 12), 10);
+        assert_eq!(tick_budget(50, 30, 12), 2);
         let runs = finite_runs(&[0.0, 1.0, 2.0, 3.0], &[1.0, f64::NAN, 2.0, 3.0]);
         assert_eq!(runs.len(), 2);
         assert_eq!(runs[1].len(), 2);

@@ -6,7 +6,7 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::{Draw, DrawResult, e2s, index_label, padded_range};
+use super::{Draw, DrawResult, OI_BLUE, e2s, index_label, padded_range};
 
 /// One entry: its name and the value of every session (display units).
 #[derive(Debug, Clone, PartialEq)]
@@ -79,7 +79,7 @@ fn panel<DB: DrawingBackend>(
     chart
         .draw_series(
             spreads.iter().enumerate().map(|(i, (_, s))| {
-                ErrorBar::new_vertical(i as f64, -s, 0.0, *s, BLUE.filled(), 14)
+                ErrorBar::new_vertical(i as f64, -s, 0.0, *s, OI_BLUE.filled(), 14)
             }),
         )
         .map_err(e2s)?;
@@ -107,10 +107,15 @@ impl Draw for RepeatabilityPlot {
         panel(
             &left,
             "S: deviation from the mean over sessions",
-            "ppm",
+            "deviation [ppm]",
             &self.s_ppm,
         )?;
-        panel(&right, "b: deviation from the mean", &self.b_unit, &self.b)?;
+        panel(
+            &right,
+            "b: deviation from the mean",
+            &format!("deviation [{}]", self.b_unit),
+            &self.b,
+        )?;
         Ok(())
     }
 }

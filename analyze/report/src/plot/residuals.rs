@@ -1,9 +1,13 @@
-//! Residuals (mean minus model) of the pooled fit per window and axis, in mg or deg/s.
+//! Residuals (mean minus model) of the pooled fit per window and axis, in mg or deg/s; axes in
+//! Okabe-Ito vermillion, green and blue, window labels thinned to what fits the axis.
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::{Draw, DrawResult, e2s, padded_range, thinned_label};
+use super::{
+    Draw, DrawResult, OI_BLUE, OI_GREEN, OI_VERMILLION, e2s, longest, padded_range, thinned_label,
+    tick_budget,
+};
 
 /// Data of one residual figure.
 #[derive(Debug, Clone, PartialEq)]
@@ -25,6 +29,7 @@ impl Draw for ResidualPlot {
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult {
         let n = self.labels.len().max(1);
+        let x_ticks = tick_budget(self.size().0 - 90, longest(&self.labels), 10);
         let (lo, hi) = padded_range(self.residuals.iter().flatten().copied().chain([0.0]));
         let hi = hi + (hi - lo) * 0.25;
         let mut chart = ChartBuilder::on(root)
@@ -37,16 +42,16 @@ impl Draw for ResidualPlot {
         chart
             .configure_mesh()
             .x_labels(n + 1)
-            .x_label_formatter(&|x| thinned_label(&self.labels, *x, 10))
+            .x_label_formatter(&|x| thinned_label(&self.labels, *x, x_ticks))
             .x_label_style(("sans-serif", 10))
-            .x_desc("window (every label shown up to 10 windows, then every k-th)")
+            .x_desc("window (labels thinned to what fits)")
             .y_desc(format!("residual [{}]", self.unit))
             .draw()
             .map_err(e2s)?;
         chart
             .draw_series(LineSeries::new([(-0.5, 0.0), (n as f64 - 0.5, 0.0)], BLACK))
             .map_err(e2s)?;
-        for (axis, (name, color)) in [("X", RED), ("Y", GREEN), ("Z", BLUE)]
+        for (axis, (name, color)) in [("X", OI_VERMILLION), ("Y", OI_GREEN), ("Z", OI_BLUE)]
             .into_iter()
             .enumerate()
         {

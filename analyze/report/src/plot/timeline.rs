@@ -1,15 +1,15 @@
 //! A session timeline: gimbal angles, inclinometer angles, accelerometer norm (g) and gyroscope
-//! norm (deg/s) against time, with static windows shaded blue and spins orange.
+//! norm (deg/s) of every IMU against time, with static windows shaded sky blue and spins
+//! orange (Okabe-Ito).
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::{Draw, DrawResult, e2s, finite_runs, padded_range};
+use super::{
+    Draw, DrawResult, OI_ORANGE, OI_SKY, PALETTE, e2s, finite_runs, padded_range, tick_budget,
+};
 use crate::input::{NamedSeries, TimelineSeries};
 use imurig_core::segment::WindowKind;
-
-/// Palette for named series.
-const COLORS: [RGBColor; 6] = [RED, BLUE, GREEN, MAGENTA, CYAN, BLACK];
 
 /// The timeline figure of one [`TimelineSeries`].
 #[derive(Debug, Clone, PartialEq)]
@@ -37,8 +37,13 @@ impl TimelinePlot<'_> {
             .y_label_area_size(70)
             .build_cartesian_2d(t0..t1, lo..hi)
             .map_err(e2s)?;
+        let (w, h) = self.size();
         let mut mesh = chart.configure_mesh();
-        mesh.y_desc(y_desc).label_style(("sans-serif", 12));
+        mesh.y_desc(y_desc)
+            .label_style(("sans-serif", 12))
+            // Four panels: a quarter of the height each; time labels up to 6 characters.
+            .y_labels(tick_budget(h / 4 - 20, 1, 12) / 2)
+            .x_labels(tick_budget(w - 80, 6, 12));
         if last {
             mesh.x_desc("time [s]");
         } else {
@@ -48,14 +53,14 @@ impl TimelinePlot<'_> {
         chart
             .draw_series(self.series.windows.iter().map(|w| {
                 let color = match w.kind {
-                    WindowKind::Static => BLUE.mix(0.15),
-                    WindowKind::Spin => RGBColor(255, 140, 0).mix(0.2),
+                    WindowKind::Static => OI_SKY.mix(0.2),
+                    WindowKind::Spin => OI_ORANGE.mix(0.25),
                 };
                 Rectangle::new([(w.start_s, lo), (w.end_s, hi)], color.filled())
             }))
             .map_err(e2s)?;
         for (k, s) in named.iter().enumerate() {
-            let color = COLORS[k % COLORS.len()];
+            let color = PALETTE[k % PALETTE.len()];
             let mut first = true;
             for run in finite_runs(t, &s.values) {
                 let drawn = chart
@@ -91,18 +96,32 @@ impl Draw for TimelinePlot<'_> {
         let titled = root.titled(&self.title, ("sans-serif", 20)).map_err(e2s)?;
         let panels = titled.split_evenly((4, 1));
         let s = self.series;
-        let norms_a = [NamedSeries {
-            name: "|accel|".to_owned(),
-            values: s.accel_norm_g.clone(),
-        }];
-        let norms_w = [NamedSeries {
-            name: "|gyro|".to_owned(),
-            values: s.gyro_norm_dps.clone(),
-        }];
-        self.panel(&panels[0], "gimbal [deg]", &s.joints_deg, false)?;
-        self.panel(&panels[1], "inclinometer [deg]", &s.inclinometer_deg, false)?;
-        self.panel(&panels[2], "|a| [g]", &norms_a, false)?;
-        self.panel(&panels[3], "|w| [deg/s]", &norms_w, true)?;
+        // Every IMU's norms when collected, else the main sensor's.
+        let one = |name: &str, values: &[f64]| {
+            vec![NamedSeries {
+                name: name.to_owned(),
+                values: values.to_vec(),
+            }]
+        };
+        let norms_a = if s.accel_norms_g.is_empty() {
+            one(&s.sensor_id, &s.accel_norm_g)
+        } else {
+            s.accel_norms_g.clone()
+        };
+        let norms_w = if s.gyro_norms_dps.is_empty() {
+            one(&s.sensor_id, &s.gyro_norm_dps)
+        } else {
+            s.gyro_norms_dps.clone()
+        };
+        self.panel(&panels[0], "gimbal angle [deg]", &s.joints_deg, false)?;
+        self.panel(
+            &panels[1],
+            "inclinometer angle [deg]",
+            &s.inclinometer_deg,
+            false,
+        )?;
+        self.panel(&panels[2], "|accel| [g]", &norms_a, false)?;
+        self.panel(&panels[3], "|gyro| [deg/s]", &norms_w, true)?;
         Ok(())
     }
 }
@@ -150,6 +169,8 @@ mod tests {
                 .iter()
                 .map(|&t| if t > 40.0 { 250.0 } else { 0.1 })
                 .collect(),
+            accel_norms_g: Vec::new(),
+            gyro_norms_dps: Vec::new(),
             windows: vec![
                 TimelineWindow {
                     start_s: 5.0,
