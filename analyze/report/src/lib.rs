@@ -9,7 +9,7 @@
 //!   optional [`TimelineSeries`], calibrations from `fit`), JSON and fit-directory loading.
 //! - [`from_replay`]: session files through the replay into [`ReportInput`].
 //! - [`timeline`]: a decimating second pass over each session file for the timeline plot
-//!   (joint angles, inclinometers, one IMU's norms, the event windows; about 2000 points).
+//!   (joint angles, inclinometers, every IMU's norms, the event windows; about 1000 points).
 //! - [`analysis`]: per-session fits, repeatability, pooled fit, percent errors.
 //! - [`spec`]: the tolerance spec (default `analyze/report/assets/spec_default.toml`).
 //! - [`verdict`]: datasheet tolerance (information) and calibration verdict (pass/fail).

@@ -28,8 +28,9 @@ use crate::error::{Error, Result};
 use crate::input::{NamedSeries, TimelineSeries, TimelineWindow};
 use imurig_core::segment::WindowKind;
 
-/// Points kept per session (at most).
-pub const TARGET_POINTS: usize = 2000;
+/// Points kept per session (at most): about one per pixel of the plot's 1100 px width, so the
+/// inline SVG of a session with several IMUs stays small.
+pub const TARGET_POINTS: usize = 1000;
 
 /// The `z` joint turning faster than this (deg/s) is left out of its angle series (spins and
 /// their ramps): the panel shows where Z stands.

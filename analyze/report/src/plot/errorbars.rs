@@ -74,6 +74,9 @@ impl Draw for PercentErrorPlot {
                 .map_err(e2s)?;
             chart
                 .configure_mesh()
+                // One bold line per window is grid enough; light lines between them would
+                // be thousands of SVG elements.
+                .max_light_lines(0)
                 .x_labels(n + 1)
                 .x_label_formatter(&|x| thinned_label(&self.labels, *x, x_ticks))
                 .y_labels(y_ticks.max(3))

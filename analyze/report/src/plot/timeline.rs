@@ -43,6 +43,7 @@ impl TimelinePlot<'_> {
             .label_style(("sans-serif", 12))
             // Four panels: a quarter of the height each; time labels up to 6 characters.
             .y_labels(tick_budget(h / 4 - 20, 1, 12) / 2)
+            .max_light_lines(0)
             .x_labels(tick_budget(w - 80, 6, 12));
         if last {
             mesh.x_desc("time [s]");
