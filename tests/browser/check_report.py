@@ -5,8 +5,9 @@ Usage: check_report.py REPORT_DIR
 Checks, each of which can fail:
 - report.html loads with no console error or warning, no page error, no failed request;
 - the page has a table of contents whose every link points at an element that exists;
-- the pooled calibration table (`#table-calibration` and the table after it) starts on the
-  first screen (its top above the 900 px viewport height) and the verdict line is above it;
+- the pooled calibration table (the table after `#table-calibration`) starts on the first
+  screen (its top above the 900 px viewport height), it and its verdict column are within
+  the 1280 px viewport's width, and the verdict line is above it;
 - the page is at most MAX_SCREENS screens of 900 px tall (the report folds its details);
 - every plot file under REPORT_DIR/plots (PNG and SVG) loads as an image with a non-zero size;
 - a screenshot of the report is written to REPORT_DIR/report_screenshot.png for a person to look at.
@@ -118,12 +119,32 @@ def main() -> int:
 
         table_top = page.evaluate(
             "() => { const h = document.getElementById('table-calibration');"
-            " const t = h && h.nextElementSibling;"
-            " return t && t.tagName === 'TABLE' ? t.getBoundingClientRect().top : null; }"
+            " const w = h && h.nextElementSibling;"
+            " const t = w && (w.tagName === 'TABLE' ? w : w.querySelector('table'));"
+            " return t ? t.getBoundingClientRect().top : null; }"
         )
         check(
             table_top is not None and table_top < VIEWPORT["height"],
             f"the pooled calibration table starts on the first screen (top {table_top} px)",
+        )
+        verdict_right = page.evaluate(
+            "() => { const h = document.getElementById('table-calibration');"
+            " const t = h && h.nextElementSibling && h.nextElementSibling.querySelector('table');"
+            " const i = t ? [...t.querySelectorAll('th')].findIndex(c => c.textContent === 'verdict') : -1;"
+            " return i < 0 ? null : t.querySelectorAll('th')[i].getBoundingClientRect().right; }"
+        )
+        check(
+            verdict_right is not None and verdict_right <= VIEWPORT["width"],
+            f"the pooled table's verdict column is on screen (right edge {verdict_right} px)",
+        )
+        table_right = page.evaluate(
+            "() => { const h = document.getElementById('table-calibration');"
+            " const t = h && h.nextElementSibling && h.nextElementSibling.querySelector('table');"
+            " return t ? t.getBoundingClientRect().right : null; }"
+        )
+        check(
+            table_right is not None and table_right <= VIEWPORT["width"],
+            f"the whole pooled table fits the viewport's width (right edge {table_right} px)",
         )
         verdict_box = page.evaluate(
             "() => { const v = document.querySelector('#summary .verdict');"

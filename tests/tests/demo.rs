@@ -151,7 +151,18 @@ fn quick_demo_reports_two_runs_of_the_same_fleet_and_recovers_the_truth() {
     assert_eq!(timelines.len(), 2);
     for t in timelines {
         let svg = std::fs::read_to_string(t).unwrap();
-        for label in ["x", "z (mod 360)", "fork x", "base y", "|accel|", "|gyro|"] {
+        // Issue 14: the norm panels show every IMU, named by sensor id (they showed the first
+        // sensor only, as `|accel|` and `|gyro|`).
+        for label in [
+            "x",
+            "z (mod 360)",
+            "fork x",
+            "base y",
+            "exls3-a",
+            "exls3-b",
+            "phone",
+            "wavetrack1",
+        ] {
             // plotters writes each text on its own line
             assert!(
                 svg.contains(&format!("\n{label}\n")),

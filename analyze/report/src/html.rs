@@ -58,11 +58,12 @@ pub const FOLD_ROWS: usize = 12;
 // Okabe-Ito colours: bluish green #009E73 for pass, vermillion #D55E00 for fail, orange
 // #E69F00 for information, as light backgrounds; the words PASS/FAIL carry the meaning too.
 const CSS: &str = "body{font-family:'DejaVu Sans',Arial,sans-serif;margin:1em auto;max-width:1280px;\
-padding:0 1em;color:#222}h1{margin:0.2em 0;font-size:1.6em}\
-table{border-collapse:collapse;margin:0.5em 0 1em;font-size:0.8em}\
-th,td{border:1px solid #bbb;padding:2px 6px;text-align:right}td{white-space:nowrap}th{background:#eee}\
+padding:0 0.5em;color:#222}h1{margin:0.2em 0;font-size:1.6em}\
+table{border-collapse:collapse;margin:0.5em 0 1em;font-size:0.75em}\
+.wide{overflow-x:auto}\
+th,td{border:1px solid #bbb;padding:2px 6px;text-align:right}td{white-space:nowrap}td.fail{white-space:normal;min-width:14em}th{background:#eee}\
 td:first-child,th:first-child{text-align:left}td.pass{background:#c6ebdf}td.fail{background:#f5d0b8}\
-td.info{background:#fbeacb}figure{margin:0.5em 0}\
+td.info{background:#fbeacb}#summary table{font-size:0.7em}#summary td,#summary th{padding:2px 3px}figure{margin:0.5em 0}\
 figure svg{max-width:100%;height:auto;border:1px solid #ddd}\
 .note{color:#555;font-size:0.85em}.verdict{font-size:1.15em;font-weight:bold;padding:0.3em 0.6em;\
 border-left:6px solid #009E73;background:#eef8f4}.verdict.bad{border-color:#D55E00;background:#fbeee6}\
@@ -105,7 +106,9 @@ fn render_summary(out: &mut String, s: &Summary) {
         s.table.id,
         html_escape(&s.table.title)
     );
+    out.push_str("<div class=\"wide\">\n");
     out.push_str(&s.table.to_html());
+    out.push_str("</div>\n");
     if !s.table.note.is_empty() {
         let _ = writeln!(out, "<p class=\"note\">{}</p>", html_escape(&s.table.note));
     }
@@ -171,7 +174,9 @@ fn render_table(out: &mut String, t: &Table) {
     if !t.note.is_empty() {
         let _ = writeln!(out, "<p class=\"note\">{}</p>", html_escape(&t.note));
     }
+    out.push_str("<div class=\"wide\">\n");
     out.push_str(&t.to_html());
+    out.push_str("</div>\n");
     if long {
         out.push_str("</details>\n");
     }

@@ -25,7 +25,8 @@ pub fn pm_se(value: f64, se: f64) -> String {
 }
 
 /// The pooled calibration table: one row per group, numbers with their standard errors.
-/// Column 12 holds the relative path of the group's calibration JSON (a link in HTML).
+/// The verdict comes right after the group (visible on narrow screens); column 13 holds the
+/// relative path of the group's calibration JSON (a link in HTML).
 pub fn calibration_table(groups: &[GroupAnalysis], rows: &[FleetRow]) -> Table {
     let mut t = Table::new(
         "calibration",
@@ -34,6 +35,7 @@ pub fn calibration_table(groups: &[GroupAnalysis], rows: &[FleetRow]) -> Table {
             "sensor",
             "instrument",
             "range",
+            "verdict",
             "S_xx",
             "S_yy",
             "S_zz",
@@ -41,10 +43,9 @@ pub fn calibration_table(groups: &[GroupAnalysis], rows: &[FleetRow]) -> Table {
             "b_x",
             "b_y",
             "b_z",
-            "b unit",
+            "unit",
             "reduced chi2",
             "fit JSON",
-            "verdict",
         ],
     )
     .with_note(
@@ -54,13 +55,14 @@ pub fn calibration_table(groups: &[GroupAnalysis], rows: &[FleetRow]) -> Table {
          uncertainty, repeatability); a raw sensor outside its datasheet tolerance is shown in \
          the fleet table as information.",
     )
-    .with_links(12);
+    .with_links(13);
     for (g, r) in groups.iter().zip(rows) {
         let i = g.key.instrument();
         let mut row = vec![
             g.key.sensor_id.clone(),
             instrument_name(i).to_owned(),
             g.key.range.clone(),
+            r.verdict.clone(),
         ];
         match &g.fleet_cal {
             Some(c) => {
@@ -87,7 +89,6 @@ pub fn calibration_table(groups: &[GroupAnalysis], rows: &[FleetRow]) -> Table {
         } else {
             String::new()
         });
-        row.push(r.verdict.clone());
         t.push(row);
     }
     t
