@@ -12,11 +12,14 @@ its <sensor>_windows.csv files), calibration JSONs from `fit` (repeatability and
 JSON window means (report inputs), or directories of JSON files.
 
 What you get in --out DIR:
-  report.html   one self-contained file: fleet overview, repeatability (mean ± std of every
-                entry of S, C and b over sessions), percent errors per pose/spin raw vs
-                calibrated (thesis definition), residuals, notes; plots inline
+  report.html   one self-contained file: first the verdict and the pooled calibration table
+                (S, b with standard errors, reduced chi-square, pass/fail), then the fleet
+                table, repeatability (mean ± std of every entry of S, C and b over sessions),
+                percent errors per pose/spin raw vs calibrated (thesis definition),
+                residuals, timelines, notes; details folded, plots inline
   report.md     the same tables in Markdown
-  tables/       every table as CSV and Markdown (repeatability.csv, percent_errors.csv, fleet.csv ...)
+  tables/       every table as CSV and Markdown (calibration.csv, fleet.csv, repeatability.csv ...)
+  fits/         the pooled calibration of each sensor, instrument and range (fit's JSON format)
   plots/        every plot as SVG and PNG
 
 Honesty: with several sessions the calibrated percent errors of each session use the
