@@ -246,6 +246,31 @@ pub fn json_files_in(dir: &Path) -> Result<Vec<PathBuf>> {
     Ok(files)
 }
 
+/// Reduced chi-square per group title from a fit directory's `summary.json`
+/// (`calibrations[]` entries with `sensor_id`, `instrument`, `range` and a [`CHI2_KEYS`]
+/// field). The index is optional: a missing or unreadable one gives nothing.
+pub fn chi2_from_summary(dir: &Path) -> BTreeMap<String, f64> {
+    let text = std::fs::read_to_string(dir.join("summary.json")).unwrap_or_default();
+    let value: serde_json::Value = serde_json::from_str(&text).unwrap_or_default();
+    let mut out = BTreeMap::new();
+    let entries = value
+        .get("calibrations")
+        .and_then(serde_json::Value::as_array);
+    for e in entries.into_iter().flatten() {
+        let Some(obj) = e.as_object() else { continue };
+        let field = |k: &str| obj.get(k).and_then(serde_json::Value::as_str);
+        if let (Some(id), Some(inst), Some(range), Some(chi2)) = (
+            field("sensor_id"),
+            field("instrument"),
+            field("range"),
+            reduced_chi2_of(obj),
+        ) {
+            out.insert(format!("{id} {inst} {range}"), chi2);
+        }
+    }
+    out
+}
+
 /// `<sensor>_windows.csv` files of a directory, sorted.
 pub fn windows_csvs_in(dir: &Path) -> Result<Vec<PathBuf>> {
     let entries = std::fs::read_dir(dir).map_err(|e| read_err(dir, "a readable directory", e))?;
@@ -399,6 +424,9 @@ pub fn read_json_inputs(paths: &[PathBuf]) -> Result<ReportInput> {
             let csvs = windows_csvs_in(p)?;
             if csvs.is_empty() {
                 files = json_files_in(p)?;
+                for (k, v) in chi2_from_summary(p) {
+                    all.calibration_chi2.entry(k).or_insert(v);
+                }
             }
             for f in csvs {
                 let text =
@@ -418,4 +446,27 @@ pub fn read_json_inputs(paths: &[PathBuf]) -> Result<ReportInput> {
         }
     }
     Ok(all)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_fit_summary_gives_the_reduced_chi_square_of_each_calibration() {
+        let dir = tempfile::tempdir().unwrap();
+        assert!(chi2_from_summary(dir.path()).is_empty());
+        std::fs::write(
+            dir.path().join("summary.json"),
+            r#"{"calibrations": [
+                {"sensor_id": "imu0", "instrument": "accelerometer", "range": "2g",
+                 "reduced_chi2": 0.8},
+                {"sensor_id": "imu0", "instrument": "gyroscope", "range": "250dps"}
+            ]}"#,
+        )
+        .unwrap();
+        let m = chi2_from_summary(dir.path());
+        assert_eq!(m.len(), 1);
+        assert_eq!(m.get("imu0 accelerometer 2g"), Some(&0.8));
+    }
 }
