@@ -420,13 +420,12 @@ pub fn read_json_inputs(paths: &[PathBuf]) -> Result<ReportInput> {
     let mut all = ReportInput::default();
     for p in paths {
         let mut files = Vec::new();
+        let mut summary_chi2 = BTreeMap::new();
         if p.is_dir() {
             let csvs = windows_csvs_in(p)?;
             if csvs.is_empty() {
                 files = json_files_in(p)?;
-                for (k, v) in chi2_from_summary(p) {
-                    all.calibration_chi2.entry(k).or_insert(v);
-                }
+                summary_chi2 = chi2_from_summary(p);
             }
             for f in csvs {
                 let text =
@@ -443,6 +442,10 @@ pub fn read_json_inputs(paths: &[PathBuf]) -> Result<ReportInput> {
             let text =
                 std::fs::read_to_string(&f).map_err(|e| read_err(&f, "a readable file", e))?;
             all.extend(parse_input_json(&f, &text)?);
+        }
+        // After the files: a calibration JSON's own value comes first.
+        for (k, v) in summary_chi2 {
+            all.calibration_chi2.entry(k).or_insert(v);
         }
     }
     Ok(all)
