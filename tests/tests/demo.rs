@@ -132,6 +132,11 @@ fn quick_demo_reports_two_runs_of_the_same_fleet_and_recovers_the_truth() {
         }
     }
 
+    // The healthy simulated sensors pass (issue 14: a raw sensor outside a datasheet
+    // tolerance is information, not a failed calibration).
+    assert_eq!(out.report.failed, 0, "{}", out.report);
+    assert!(html.contains("calibration(s) pass, 0 FAIL."));
+
     // The session timelines: one per run, from the recorded joints, inclinometers and IMU.
     assert!(!html.contains("No time series were given"));
     let timelines: Vec<_> = out
@@ -146,7 +151,18 @@ fn quick_demo_reports_two_runs_of_the_same_fleet_and_recovers_the_truth() {
     assert_eq!(timelines.len(), 2);
     for t in timelines {
         let svg = std::fs::read_to_string(t).unwrap();
-        for label in ["x", "z (mod 360)", "fork x", "base y", "|accel|", "|gyro|"] {
+        // Issue 14: the norm panels show every IMU, named by sensor id (they showed the first
+        // sensor only, as `|accel|` and `|gyro|`).
+        for label in [
+            "x",
+            "z (mod 360)",
+            "fork x",
+            "base y",
+            "exls3-a",
+            "exls3-b",
+            "phone",
+            "wavetrack1",
+        ] {
             // plotters writes each text on its own line
             assert!(
                 svg.contains(&format!("\n{label}\n")),

@@ -16,6 +16,7 @@
 //! CSVs are the pooled fits of the same windows and are not read again. Session files give the
 //! exact figures; the CSV route is for when only a fit directory is at hand.
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
@@ -95,7 +96,8 @@ pub struct NamedSeries {
     pub values: Vec<f64>,
 }
 
-/// Decimated time series of one session and sensor for the timeline plot.
+/// Decimated time series of one session for the timeline plot: rig angles, one sensor's
+/// norms, and (when collected) the norms of every IMU.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TimelineSeries {
     /// Session id.
@@ -112,6 +114,13 @@ pub struct TimelineSeries {
     pub accel_norm_g: Vec<f64>,
     /// Gyroscope norm, deg/s.
     pub gyro_norm_dps: Vec<f64>,
+    /// Accelerometer norm of every IMU of the session (named by sensor id), g; empty when
+    /// only `sensor_id`'s norms were collected.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub accel_norms_g: Vec<NamedSeries>,
+    /// Gyroscope norm of every IMU of the session (named by sensor id), deg/s.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub gyro_norms_dps: Vec<NamedSeries>,
     /// Windows to shade.
     pub windows: Vec<TimelineWindow>,
 }
@@ -138,6 +147,21 @@ pub struct ReportInput {
     /// plain fits.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rig_options: Option<(RigOptions, RigOptions)>,
+    /// Reduced chi-square of given calibrations, by group title (`imu0 accelerometer 2g`):
+    /// read from a fit JSON's optional [`CHI2_KEYS`] field (the first given file of a group
+    /// that has one).
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub calibration_chi2: BTreeMap<String, f64>,
+}
+
+/// Fields of a fit JSON that may hold its reduced chi-square, in order of preference.
+pub const CHI2_KEYS: [&str; 3] = ["reduced_chi2", "chi2_reduced", "chi2_per_dof"];
+
+/// The reduced chi-square a fit JSON reports, if any (see [`CHI2_KEYS`]).
+fn reduced_chi2_of(obj: &serde_json::Map<String, serde_json::Value>) -> Option<f64> {
+    CHI2_KEYS
+        .iter()
+        .find_map(|k| obj.get(*k).and_then(serde_json::Value::as_f64))
 }
 
 impl ReportInput {
@@ -147,6 +171,9 @@ impl ReportInput {
         self.calibrations.extend(other.calibrations);
         self.timelines.extend(other.timelines);
         self.notes.extend(other.notes);
+        for (k, v) in other.calibration_chi2 {
+            self.calibration_chi2.entry(k).or_insert(v);
+        }
         match (self.rig_options, other.rig_options) {
             (None, theirs) => self.rig_options = theirs,
             (Some(ours), Some(theirs)) if ours != theirs => self.notes.push(
@@ -176,6 +203,14 @@ pub fn parse_input_json(path: &Path, text: &str) -> Result<ReportInput> {
         if obj.contains_key("convention") {
             let cal: Calibration = serde_json::from_value(v.clone())
                 .map_err(|e| read_err(path, "a calibration JSON", e))?;
+            if let Some(chi2) = reduced_chi2_of(obj) {
+                let instrument = match cal.instrument {
+                    Instrument::Accelerometer => "accelerometer",
+                    Instrument::Gyroscope => "gyroscope",
+                };
+                let title = format!("{} {instrument} {}", cal.sensor_id, cal.range);
+                input.calibration_chi2.insert(title, chi2);
+            }
             input.calibrations.push(cal);
         } else if obj.contains_key("windows") && obj.contains_key("session") {
             let sw: SessionWindows = serde_json::from_value(v.clone())
@@ -225,6 +260,31 @@ pub fn json_files_in(dir: &Path) -> Result<Vec<PathBuf>> {
     }
     files.sort();
     Ok(files)
+}
+
+/// Reduced chi-square per group title from a fit directory's `summary.json`
+/// (`calibrations[]` entries with `sensor_id`, `instrument`, `range` and a [`CHI2_KEYS`]
+/// field). The index is optional: a missing or unreadable one gives nothing.
+pub fn chi2_from_summary(dir: &Path) -> BTreeMap<String, f64> {
+    let text = std::fs::read_to_string(dir.join("summary.json")).unwrap_or_default();
+    let value: serde_json::Value = serde_json::from_str(&text).unwrap_or_default();
+    let mut out = BTreeMap::new();
+    let entries = value
+        .get("calibrations")
+        .and_then(serde_json::Value::as_array);
+    for e in entries.into_iter().flatten() {
+        let Some(obj) = e.as_object() else { continue };
+        let field = |k: &str| obj.get(k).and_then(serde_json::Value::as_str);
+        if let (Some(id), Some(inst), Some(range), Some(chi2)) = (
+            field("sensor_id"),
+            field("instrument"),
+            field("range"),
+            reduced_chi2_of(obj),
+        ) {
+            out.insert(format!("{id} {inst} {range}"), chi2);
+        }
+    }
+    out
 }
 
 /// `<sensor>_windows.csv` files of a directory, sorted.
@@ -376,10 +436,12 @@ pub fn read_json_inputs(paths: &[PathBuf]) -> Result<ReportInput> {
     let mut all = ReportInput::default();
     for p in paths {
         let mut files = Vec::new();
+        let mut summary_chi2 = BTreeMap::new();
         if p.is_dir() {
             let csvs = windows_csvs_in(p)?;
             if csvs.is_empty() {
                 files = json_files_in(p)?;
+                summary_chi2 = chi2_from_summary(p);
             }
             for f in csvs {
                 let text =
@@ -397,6 +459,33 @@ pub fn read_json_inputs(paths: &[PathBuf]) -> Result<ReportInput> {
                 std::fs::read_to_string(&f).map_err(|e| read_err(&f, "a readable file", e))?;
             all.extend(parse_input_json(&f, &text)?);
         }
+        // After the files: a calibration JSON's own value comes first.
+        for (k, v) in summary_chi2 {
+            all.calibration_chi2.entry(k).or_insert(v);
+        }
     }
     Ok(all)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_fit_summary_gives_the_reduced_chi_square_of_each_calibration() {
+        let dir = tempfile::tempdir().unwrap();
+        assert!(chi2_from_summary(dir.path()).is_empty());
+        std::fs::write(
+            dir.path().join("summary.json"),
+            r#"{"calibrations": [
+                {"sensor_id": "imu0", "instrument": "accelerometer", "range": "2g",
+                 "reduced_chi2": 0.8},
+                {"sensor_id": "imu0", "instrument": "gyroscope", "range": "250dps"}
+            ]}"#,
+        )
+        .unwrap();
+        let m = chi2_from_summary(dir.path());
+        assert_eq!(m.len(), 1);
+        assert_eq!(m.get("imu0 accelerometer 2g"), Some(&0.8));
+    }
 }

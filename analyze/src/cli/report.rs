@@ -12,11 +12,14 @@ its <sensor>_windows.csv files), calibration JSONs from `fit` (repeatability and
 JSON window means (report inputs), or directories of JSON files.
 
 What you get in --out DIR:
-  report.html   one self-contained file: fleet overview, repeatability (mean ± std of every
-                entry of S, C and b over sessions), percent errors per pose/spin raw vs
-                calibrated (thesis definition), residuals, notes; plots inline
+  report.html   one self-contained file: first the verdict and the pooled calibration table
+                (S, b with standard errors, reduced chi-square, pass/fail), then the fleet
+                table, repeatability (mean ± std of every entry of S, C and b over sessions),
+                percent errors per pose/spin raw vs calibrated (thesis definition),
+                residuals, timelines, notes; details folded, plots inline
   report.md     the same tables in Markdown
-  tables/       every table as CSV and Markdown (repeatability.csv, percent_errors.csv, fleet.csv ...)
+  tables/       every table as CSV and Markdown (calibration.csv, fleet.csv, repeatability.csv ...)
+  fits/         the pooled calibration of each sensor, instrument and range (fit's JSON format)
   plots/        every plot as SVG and PNG
 
 Honesty: with several sessions the calibrated percent errors of each session use the
@@ -26,8 +29,14 @@ in-sample and the tables say so.
 Examples:
   imurig-analyze report run1.mcap run2.mcap run3.mcap --out report/
   imurig-analyze report cal/ --out report/ --spec my_tolerances.toml
+  imurig-analyze report fits/ --out report/ --fail-on-reject   # CI: exit 5 on a rejected fit
 
-Exit codes: 0 ok, 1 failure, 2 bad input, 3 report written but some data was skipped (listed).";
+Verdicts: each calibration PASSes or FAILs on its own quality (residuals, reduced chi-square,
+standard errors, repeatability, calibrated error against --spec); a raw sensor outside its
+datasheet tolerance (scale, misalignment, bias) is reported as information, not as a failure.
+
+Exit codes: 0 ok, 1 failure, 2 bad input, 3 report written but some data was skipped (listed),
+5 with --fail-on-reject: some calibration FAILed (listed with its reason).";
 
 /// Arguments of `imurig-analyze report`.
 #[derive(Debug, Clone, PartialEq, Eq, clap::Args)]
@@ -48,6 +57,9 @@ pub struct ReportCommand {
     /// No progress bars on stderr.
     #[arg(long)]
     pub quiet: bool,
+    /// Exit with code 5 when some calibration is rejected (for CI).
+    #[arg(long)]
+    pub fail_on_reject: bool,
 }
 
 impl From<ReportCommand> for imurig_report::ReportArgs {
