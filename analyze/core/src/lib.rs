@@ -11,6 +11,8 @@
 //! - [`segment`]: the [`Window`] type, a streaming static/spin segmenter from signals alone
 //!   (Tedaldi 2014 moving variance), margin trimming of marker windows, motion flags, and the
 //!   comparison of marker and signal windows.
+//! - [`noise`]: overlapping Allan deviation of static recordings and the IEEE 952 noise
+//!   terms fitted to it.
 //! - [`fit`]: `rig` (weighted linear least squares with 12x12 covariance), `gravity-norm`
 //!   (Tedaldi 2014, rig-free) and `ferraris` (six faces plus three turns), all returning a
 //!   [`Calibration`] or an [`Error`] that says what the data cannot determine.
@@ -55,6 +57,7 @@
 
 pub mod error;
 pub mod fit;
+pub mod noise;
 pub mod sample;
 pub mod segment;
 pub mod stats;
