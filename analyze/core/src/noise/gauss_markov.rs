@@ -25,7 +25,8 @@ pub const PEAK_ADEV_OVER_SIGMA: f64 = 0.617_36;
 /// `B / s`: the bias instability imurig states for a Gauss-Markov bias of sigma `s`
 /// (peak over the flicker read-off factor `sqrt(2 ln 2 / pi) = 0.6643`).
 pub fn bias_instability_of_gauss_markov(sigma: f64) -> f64 {
-    sigma * PEAK_ADEV_OVER_SIGMA / super::fit::FLICKER_FACTOR.sqrt()
+    let flicker_factor = 2.0 * std::f64::consts::LN_2 / std::f64::consts::PI;
+    sigma * PEAK_ADEV_OVER_SIGMA / flicker_factor.sqrt()
 }
 
 /// Allan variance of a Gauss-Markov process (`sigma` its standard deviation, `tau_c` its
