@@ -12,7 +12,7 @@ use rand_distr::StandardNormal;
 use super::gimbal::rotation_from_rpy_deg;
 use super::presets::ImuSpec;
 use super::rig_config::SimImuConfig;
-use super::truth::{ImuTruth, RangeTruth};
+use super::truth::{ImuTruth, RangeNoiseTruth, RangeTruth};
 use crate::protocol::irf1::{
     FLAG_ACCEL_SAT, FLAG_GYRO_SAT, FLAG_MAG, ImuFrame, STANDARD_GRAVITY_MPS2, lsb_per_unit,
 };
@@ -367,6 +367,44 @@ impl ImuModel {
         })
     }
 
+    /// The noise this model simulates at one range, in IEEE 952 terms ([`RangeNoiseTruth`]
+    /// states the conversions). `nd` is the preset's one-sided white density, `bi` the
+    /// Gauss-Markov sigma and `rw` the bias random walk.
+    fn noise_truth(&self, p: &RangeParams, nd: f64, bi: f64, rw: f64) -> RangeNoiseTruth {
+        use imurig_core::noise::gauss_markov::bias_instability_of_gauss_markov;
+        use imurig_core::noise::json::{AxisNoise, ParamJson, TWO_SIDED};
+        let exact = |value: f64| Some(ParamJson { value, std: 0.0 });
+        let sigma = nd * (self.rate_hz / 2.0).sqrt();
+        let lsb = 1.0 / p.counts_per_si;
+        let q2 = if sigma >= 0.5 * lsb {
+            lsb * lsb / 12.0
+        } else {
+            0.0
+        };
+        let axis = AxisNoise {
+            n: exact(((sigma * sigma + q2) / self.rate_hz).sqrt()),
+            b: if self.bias_drift {
+                exact(bias_instability_of_gauss_markov(bi))
+            } else {
+                None
+            },
+            k: if self.bias_drift { exact(rw) } else { None },
+            r: None,
+            q: None,
+            tau_c_s: self.bias_drift.then_some(BIAS_TAU_S),
+        };
+        RangeNoiseTruth {
+            density_convention: TWO_SIDED.to_owned(),
+            sample_rate_hz: self.rate_hz,
+            quantization_lsb: lsb,
+            white_sigma: sigma,
+            axes: ["x", "y", "z"]
+                .into_iter()
+                .map(|a| (a.to_owned(), axis))
+                .collect(),
+        }
+    }
+
     /// Ground truth of this IMU.
     pub fn truth(&self) -> ImuTruth {
         let range = |p: &RangeParams, unit: &str, nd: f64, bi: f64, rw: f64| RangeTruth {
@@ -378,6 +416,7 @@ impl ImuModel {
             noise_density: nd,
             bias_instability: if self.bias_drift { bi } else { 0.0 },
             random_walk: if self.bias_drift { rw } else { 0.0 },
+            noise: Some(self.noise_truth(p, nd, bi, rw)),
         };
         let sp = &self.spec;
         ImuTruth {
@@ -421,5 +460,42 @@ impl ImuModel {
                 })
                 .collect(),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::presets::ImuPreset;
+    use rand::SeedableRng;
+
+    #[test]
+    fn noise_truth_is_two_sided_and_states_the_gauss_markov_b() {
+        let cfg = SimImuConfig {
+            sample_rate_hz: Some(1000.0),
+            ..SimImuConfig::default()
+        };
+        let mut r = ChaCha8Rng::seed_from_u64(1);
+        let m = ImuModel::new(&cfg, &mut r, ChaCha8Rng::seed_from_u64(2));
+        let t = m.truth();
+        let sp = ImuPreset::Exls3.spec();
+        let g = &t.gyro[0];
+        let nt = g.noise.as_ref().map(|n| n.axes["y"]);
+        let ax = nt.unwrap_or_default();
+        // per-sample sigma = nd sqrt(f/2); N = sigma / sqrt(f) = nd / sqrt(2) (+ LSB^2/12)
+        let n = ax.n.map_or(0.0, |p| p.value);
+        assert!(
+            (n / (sp.gyro_noise_density / 2f64.sqrt()) - 1.0).abs() < 1e-3,
+            "{n}"
+        );
+        assert!((m.sample_sigma()[1] / 1000f64.sqrt() / n - 1.0).abs() < 1e-3);
+        let b = ax.b.map_or(0.0, |p| p.value);
+        assert!(
+            (b / (0.9298 * sp.gyro_bias_instability) - 1.0).abs() < 1e-3,
+            "{b}"
+        );
+        assert_eq!(ax.k.map(|p| p.value), Some(sp.gyro_random_walk));
+        assert!(ax.q.is_none() && ax.r.is_none());
+        assert_eq!(ax.tau_c_s, Some(BIAS_TAU_S));
     }
 }

@@ -31,9 +31,10 @@ pub struct ImuSpec {
     pub accel_ranges_g: Vec<u16>,
     /// Gyroscope full-scale ranges, deg/s.
     pub gyro_ranges_dps: Vec<u16>,
-    /// Accelerometer white-noise density, (m/s^2)/sqrt(Hz).
+    /// Accelerometer white-noise density, (m/s^2)/sqrt(Hz), one-sided: the simulator draws a
+    /// per-sample sigma of `density * sqrt(rate / 2)`, the two-sided `N` is `density / sqrt 2`.
     pub accel_noise_density: f64,
-    /// Gyroscope white-noise density, (rad/s)/sqrt(Hz).
+    /// Gyroscope white-noise density, (rad/s)/sqrt(Hz), one-sided (see the accelerometer).
     pub gyro_noise_density: f64,
     /// Accelerometer bias instability (1-sigma of a slow Gauss-Markov process), m/s^2.
     pub accel_bias_instability: f64,

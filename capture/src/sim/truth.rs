@@ -1,7 +1,8 @@
 //! Ground truth of a simulated rig: what the analyzer should find. Per IMU and range the
 //! true `S` (raw SI = S * true SI + b) and `b` (SI), noise densities; rig truth (site
 //! gravity, latitude, base tilt, axis non-orthogonality, true counts per degree,
-//! mountings). Serialised as JSON into the `imurig.truth` metadata record.
+//! mountings). Each range also states its noise in the terms of the noise contract
+//! ([`RangeNoiseTruth`]). Serialised as JSON into the `imurig.truth` metadata record.
 
 use std::collections::BTreeMap;
 
@@ -106,12 +107,45 @@ pub struct RangeTruth {
     pub b: [f64; 3],
     /// Nominal counts per SI unit.
     pub counts_per_si: f64,
-    /// White-noise density, SI/sqrt(Hz).
+    /// White-noise density as the preset states it, SI/sqrt(Hz), *one-sided* (the simulator
+    /// draws a per-sample sigma of `noise_density * sqrt(rate / 2)`; the two-sided `N` is in
+    /// [`Self::noise`]).
     pub noise_density: f64,
     /// Bias instability (1-sigma, Gauss-Markov), SI.
     pub bias_instability: f64,
     /// Bias random walk, SI/sqrt(s).
     pub random_walk: f64,
+    /// The same noise in IEEE 952 terms (docs/NOISE.md), per axis; absent in records written
+    /// before it existed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub noise: Option<RangeNoiseTruth>,
+}
+
+/// What the simulator's noise is in the terms of the `noise.json` contract (docs/NOISE.md):
+/// the `N`, `B`, `K`, `R`, `Q` and `tau_c_s` an Allan analysis of a long static recording at
+/// this range should find, with `std` 0.
+///
+/// - `N` = `sqrt(sigma^2 + q^2) / sqrt(f)`: the per-sample white sigma at the sample rate `f`
+///   (the preset's `noise_density` is one-sided, `sigma = noise_density sqrt(f / 2)`), plus
+///   the ADC's `LSB^2 / 12` (`q^2`) when the white noise dithers the quantizer (sigma >= 0.5
+///   LSB): rounding each rate sample independently is white rate noise (Allan slope -1/2),
+///   not the angle quantization `Q` (slope -1), so `Q` is `null`.
+/// - `B` = `0.9298 s` and `tau_c_s` = the correlation time, for the Gauss-Markov bias of
+///   sigma `s` (the IEEE 952 read-off applied to the peak of its Allan curve, see
+///   `imurig_core::noise::gauss_markov`); `null` when the slow bias processes are off.
+/// - `K` = the bias random walk, `null` when off. `R` is `null` (no ramp).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RangeNoiseTruth {
+    /// Always `two-sided`.
+    pub density_convention: String,
+    /// Sample rate the white noise is drawn at, Hz.
+    pub sample_rate_hz: f64,
+    /// The ADC step, SI per count.
+    pub quantization_lsb: f64,
+    /// Per-sample white sigma before quantization, SI.
+    pub white_sigma: f64,
+    /// `x`, `y`, `z`.
+    pub axes: BTreeMap<String, imurig_core::noise::json::AxisNoise>,
 }
 
 impl GroundTruth {

@@ -10,6 +10,7 @@
 //!   time where a Gauss-Markov bump shows.
 //! - [`gauss_markov`]: the Allan variance of a Gauss-Markov bias and the `B` imurig states for
 //!   one (used by the simulator's truth).
+//! - [`json`]: the `noise.json` contract (`imurig.noise/1`) as serde types.
 //!
 //! Units are the caller's (SI from a session: m/s^2, rad/s); `N` is the two-sided density
 //! (docs/NOISE.md): white samples of standard deviation `sigma` at rate `f` give
@@ -29,6 +30,7 @@ pub mod allan;
 pub mod edf;
 pub mod fit;
 pub mod gauss_markov;
+pub mod json;
 
 #[cfg(test)]
 mod tests;
