@@ -58,7 +58,7 @@ fn builtins_expand_to_the_right_pose_counts() {
             matches!(steps.first(), Some(Step::Home)) && matches!(steps.last(), Some(Step::Home))
         );
     }
-    assert_eq!(BUILTIN_NAMES.len(), 2);
+    assert_eq!(BUILTIN_NAMES.len(), 3);
     assert!(builtin("seven-position").is_none());
     let order: Vec<String> = moves(&expand(&builtin("six-position").unwrap(), &r).unwrap())
         .into_iter()
@@ -397,4 +397,35 @@ fn a_range_no_imu_offers_is_refused_at_expansion() {
     // Ranges some IMU offers expand (the custom example uses 2/8 g and 250/500 deg/s).
     let text = "name = \"r\"\naccel_ranges_g = [2, 8]\n[[poses]]\nname = \"p\"\nup = \"+z\"\n";
     expand(&Plan::from_toml_str(text, "r.toml").unwrap(), &r).unwrap();
+}
+
+#[test]
+fn long_static_is_one_static_window_at_z_plus() {
+    let r = rig("sim.toml");
+    for (name, dwell) in [("long-static", 7200.0), ("long-static:1800", 1800.0)] {
+        let steps = expand(&Plan::resolve(name).unwrap(), &r).unwrap();
+        let statics: Vec<&Step> = steps
+            .iter()
+            .filter(|s| matches!(s, Step::Static { .. }))
+            .collect();
+        assert!(
+            matches!(statics[..], [Step::Static { pose, dwell_s, .. }] if pose == "Z+" && *dwell_s == dwell),
+            "{name}: {steps:?}"
+        );
+        assert!(!steps.iter().any(|s| matches!(s, Step::Spin { .. })));
+        assert!(estimate_duration(&Plan::resolve(name).unwrap(), &r).is_ok());
+    }
+    for bad in [
+        "long-static:",
+        "long-static:abc",
+        "long-static:-5",
+        "long-static:1e9",
+        "long-staticx",
+    ] {
+        assert!(
+            matches!(Plan::resolve(bad), Err(Error::Invalid(_))),
+            "{bad}: {:?}",
+            Plan::resolve(bad)
+        );
+    }
 }

@@ -1,4 +1,5 @@
-//! Built-in plans: the thesis's six-position and eleven-position tests.
+//! Built-in plans: the thesis's six-position and eleven-position tests, and `long-static`,
+//! one long static dwell for the noise analysis (`imurig-analyze noise`).
 //!
 //! Angles are gimbal angles `(x_deg, y_deg)` for the default chain `z, x, y` (see
 //! [`kinematics`](super::kinematics)) and a sensor with identity mounting; "X+" means the
@@ -26,9 +27,16 @@
 //!
 //! Spins: at each of the six faces, Z spins at 80 % of the gyroscope range in force (staying
 //! below full scale, so no sample clips), both directions, 10 s each; static dwell 10 s.
+//!
+//! `long-static` homes, moves to Z+ (0, 0) and records one static window of
+//! [`LONG_STATIC_DEFAULT_S`] (2 h), no spins, then homes. `long-static:SECONDS` (e.g.
+//! `long-static:1800`) is the same plan with another dwell (up to the plan limit of one day).
+//! Two hours resolve white noise, a bias instability with a correlation time of about a
+//! minute and, above it, rate random walk; the Allan deviation needs a record about 10 times
+//! longer than the longest tau it should read well (docs/NOISE.md).
 
 use super::model::{Plan, PoseSpec, SpinSpec};
-use crate::error::Result;
+use crate::error::{Error, Result};
 
 // `resolve` lives here, not in `model`, so that the plan model does not import the built-ins
 // (the built-ins are made of the model).
@@ -36,7 +44,14 @@ impl Plan {
     /// A built-in plan name (`six-position`, `eleven-position`) or a plan file path.
     pub fn resolve(name_or_path: &str) -> Result<Self> {
         match builtin(name_or_path) {
-            Some(p) => Ok(p),
+            Some(p) => {
+                p.validate()
+                    .map_err(|m| Error::Invalid(format!("plan {name_or_path}: {m}")))?;
+                Ok(p)
+            }
+            None if name_or_path.starts_with("long-static") => Err(Error::Invalid(format!(
+                "plan {name_or_path}: expected `long-static` or `long-static:SECONDS` (e.g. long-static:1800)"
+            ))),
             None => Self::load(name_or_path),
         }
     }
@@ -62,7 +77,33 @@ pub const TILT_POSES: [(&str, f64, f64); 5] = [
 ];
 
 /// Names of the built-in plans.
-pub const BUILTIN_NAMES: [&str; 2] = ["six-position", "eleven-position"];
+pub const BUILTIN_NAMES: [&str; 3] = ["six-position", "eleven-position", "long-static"];
+
+/// Default dwell of the `long-static` plan, s (2 h).
+pub const LONG_STATIC_DEFAULT_S: f64 = 7200.0;
+
+/// `long-static` or `long-static:SECONDS`: one static window at Z+.
+fn long_static(name: &str) -> Option<Plan> {
+    let dwell_s = match name.strip_prefix("long-static") {
+        Some("") => LONG_STATIC_DEFAULT_S,
+        Some(rest) => rest.strip_prefix(':')?.trim().parse::<f64>().ok()?,
+        None => return None,
+    };
+    let mut z = pose("Z+", 0.0, 0.0, Some(Vec::new()));
+    z.dwell_s = Some(dwell_s);
+    Some(Plan {
+        name: name.to_string(),
+        description: format!(
+            "One static dwell of {dwell_s} s at Z+ for the noise analysis (Allan deviation)"
+        ),
+        accel_ranges_g: Vec::new(),
+        gyro_ranges_dps: Vec::new(),
+        dwell_s,
+        spins: Vec::new(),
+        home_at_end: true,
+        poses: vec![z],
+    })
+}
 
 fn default_spin() -> SpinSpec {
     SpinSpec {
@@ -105,8 +146,12 @@ pub fn eleven_position_poses() -> Vec<PoseSpec> {
     poses
 }
 
-/// The built-in plan called `name`.
+/// The built-in plan called `name` (`long-static:SECONDS` included; a dwell outside the
+/// plan limits is caught by [`Plan::validate`] where the plan is used).
 pub fn builtin(name: &str) -> Option<Plan> {
+    if name.starts_with("long-static") {
+        return long_static(name);
+    }
     let (poses, description) = match name {
         "six-position" => (
             six_face_poses(),
