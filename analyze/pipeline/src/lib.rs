@@ -13,6 +13,8 @@
 //! - [`output`]: calibration JSONs, `<sensor>_windows.csv`, `summary.json`, the stdout table.
 //! - [`export`]: one calibration for ROS, a C header, PX4, `ArduPilot` or canonical JSON.
 //! - [`import`]: delimited text logs to a session.
+//! - [`noise`]: Allan deviation and IEEE 952 noise terms of long static windows
+//!   (`noise.json`).
 //! - [`error`]: the crate's [`Error`] (wraps [`imurig_core::Error`]).
 //!
 //! ## Example: export a calibration for ROS
@@ -44,6 +46,7 @@
 pub mod error;
 pub mod export;
 pub mod import;
+pub mod noise;
 pub mod output;
 pub mod pipeline;
 pub mod replay;

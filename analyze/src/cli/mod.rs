@@ -6,6 +6,7 @@
 pub mod export;
 pub mod fit;
 pub mod import;
+pub mod noise;
 pub mod report;
 pub mod segments;
 
@@ -29,7 +30,8 @@ use imurig_schemas::exit;
     after_help = "Examples:\n  \
         imurig-analyze segments run1.mcap                  windows found from the session events\n  \
         imurig-analyze segments run1.mcap --from both      ... and where the signals disagree\n  \
-        imurig-analyze fit run1.mcap run2.mcap --out cal/  pooled rig fit per sensor and range\n\n\
+        imurig-analyze fit run1.mcap run2.mcap --out cal/  pooled rig fit per sensor and range\n  \
+        imurig-analyze noise static.mcap --out noise/      Allan deviation, noise.json\n\n\
         Exit codes: 0 ok, 1 failure, 2 bad usage or bad input, 3 completed but some data was lost\n\
         or skipped (truncated file, a sensor stream that stopped mid-session, dropped samples,\n\
         skipped windows or fits; listed on stderr and in summary.json)."
@@ -47,6 +49,8 @@ pub enum Command {
     Fit(fit::FitArgs),
     /// Print the windows found in a session.
     Segments(segments::SegmentsArgs),
+    /// Allan deviation and noise terms (N, B, K, R, Q) of long static windows: noise.json.
+    Noise(noise::NoiseArgs),
     /// Reports from sessions or `fit` outputs (provided by `imurig_report`).
     #[command(about = report::REPORT_ABOUT, after_help = report::REPORT_AFTER_HELP)]
     Report(report::ReportCommand),
@@ -178,6 +182,7 @@ pub fn run(cli: Cli) -> Result<u8> {
     match cli.command {
         Command::Fit(a) => fit::run_fit(&a),
         Command::Segments(a) => segments::run_segments(&a),
+        Command::Noise(a) => noise::run_noise(&a),
         Command::Report(a) => {
             let summary = imurig_report::run_report(&a.into())?;
             print!("{summary}");

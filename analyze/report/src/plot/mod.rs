@@ -1,5 +1,6 @@
 //! Report figures drawn with plotters, each written as SVG and PNG.
 //!
+//! - [`allan`]: Allan deviation (log-log) with intervals, the fitted model and term slopes;
 //! - [`errorbars`]: percent errors per window, raw (red) versus calibrated (green), one panel
 //!   per axis, as in the thesis's error-bar plots;
 //! - [`repeat`]: repeatability error bars per matrix entry (`S - I` in ppm) and offset;
@@ -11,6 +12,7 @@
 //! Every plot type implements [`Draw`] once, generic over the backend; [`render`] draws it to
 //! an SVG string and a PNG file.
 
+pub mod allan;
 pub mod errorbars;
 pub mod repeat;
 pub mod residuals;

@@ -1,0 +1,83 @@
+//! `imurig-analyze noise`: Allan deviation and IEEE 952 noise terms of long static windows
+//! (`imurig_pipeline::noise`), written as `noise.json` (docs/NOISE.md), `allan.csv` and one
+//! log-log figure per sensor, instrument and range.
+
+use std::path::PathBuf;
+
+use clap::Args;
+
+use imurig_pipeline::noise::{NoiseOptions, analyze_sessions, output};
+use imurig_report::plot::{allan, render};
+use imurig_report::{Error, Result};
+use imurig_schemas::exit;
+
+use crate::cli::check_inputs;
+
+/// Arguments of `noise`.
+#[derive(Debug, Clone, Args)]
+#[command(after_help = "Examples:\n  \
+    imurig-capture record --sim --plan long-static --out static.mcap   2 h static dwell\n  \
+    imurig-analyze noise static.mcap --out noise/\n  \
+    imurig-analyze noise imported.mcap --out noise/    a static log without markers: all of it\n\n\
+    The longest static window (STATIC_BEGIN..END) per sensor is used; a session without static\n\
+    markers is taken whole. N is the two-sided density (Allan deviation at tau = 1 s).")]
+pub struct NoiseArgs {
+    /// Session files (MCAP).
+    #[arg(value_name = "SESSION.mcap", required = true)]
+    pub sessions: Vec<PathBuf>,
+    /// Output directory (`noise.json`, `allan.csv`, `allan_*.svg/png`).
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Seconds cut from the start of a static window (settling after the move).
+    #[arg(long, default_value_t = 5.0, value_name = "S")]
+    pub settle_s: f64,
+    /// Fewest samples a window must hold.
+    #[arg(long, default_value_t = 1000, value_name = "N")]
+    pub min_samples: u64,
+    /// Largest cluster size (samples) computed fully overlapping; larger ones are pre-averaged
+    /// (bounded memory).
+    #[arg(long, default_value_t = imurig_core::noise::allan::DEFAULT_EXACT_MAX_M, value_name = "M")]
+    pub exact_max_m: usize,
+    /// Skip the figures.
+    #[arg(long)]
+    pub no_plots: bool,
+}
+
+/// Runs `noise`; exit 3 when a window or session part was left out.
+pub fn run_noise(a: &NoiseArgs) -> Result<u8> {
+    check_inputs(&a.sessions)?;
+    if !(a.settle_s.is_finite() && a.settle_s >= 0.0) {
+        return Err(Error::invalid(
+            "--settle-s",
+            "a finite number of seconds >= 0",
+            a.settle_s,
+        ));
+    }
+    let opts = NoiseOptions {
+        settle_s: a.settle_s,
+        min_samples: a.min_samples.max(2),
+        exact_max_m: a.exact_max_m.max(1),
+        progress: true,
+    };
+    let report = analyze_sessions(&a.sessions, &opts)?;
+    let mut files = output::write_outputs(&report, &a.out)?;
+    if !a.no_plots {
+        for r in &report.results {
+            let p = render(&allan::from_result(r), &a.out, &allan::stem(r))?;
+            files.push(p.svg_path);
+            files.push(p.png_path);
+        }
+    }
+    print!("{}", output::render_table(&report));
+    for n in &report.notes {
+        tracing::warn!("{n}");
+    }
+    for f in &files {
+        tracing::info!("wrote {}", f.display());
+    }
+    Ok(if report.notes.is_empty() {
+        exit::OK
+    } else {
+        exit::DATA_LOST
+    })
+}
