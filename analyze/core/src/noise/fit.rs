@@ -9,9 +9,9 @@
 //! linear in the five coefficients `c = (3Q^2, N^2, 0.4413 B^2, K^2/3, R^2/2)`. The fit is a
 //! weighted least squares of the measured `sigma^2(tau_i)` with weights
 //! `edf_i / (2 model_i^2)` (the variance of a chi-square estimate with `edf_i` degrees of
-//! freedom is `2 sigma^4 / edf`), iterated: the model of the previous pass sets the weights
-//! and, through the term that dominates at each tau, the noise type of the edf
-//! ([`super::edf`]). Coefficients are kept non-negative by dropping the most negative term
+//! freedom is `2 sigma^4 / edf`), iterated: the model of the previous pass sets the weights.
+//! The noise type of each edf ([`super::edf`]) comes from the measured local slope of the
+//! curve (below -1.5 white PM, to -0.5 white FM, to +0.5 flicker FM, above random-walk FM). Coefficients are kept non-negative by dropping the most negative term
 //! and refitting (active set). A term is reported only when it is resolved: its coefficient
 //! is at least twice its standard error and it makes at least a quarter of the model variance
 //! at one of the measured taus; otherwise it is dropped from the model, the rest refitted,
@@ -27,8 +27,10 @@
 //! flat region: its Allan curve is a bump that the flicker term cannot follow. So a second
 //! model replaces the flicker term by a Gauss-Markov term `s^2 g(tau; tau_c)` (the exact
 //! Allan variance of [`super::gauss_markov`], linear in `s^2`), with `tau_c` on a grid of 8
-//! values per decade between the shortest tau and the one whose peak (`1.89 tau_c`) lies two
-//! octaves below the longest tau (a bump not seen to fall is a random walk). The bump model
+//! values per decade between the shortest tau and the one whose peak (`1.89 tau_c`) lies three
+//! octaves below the longest tau (a bump not seen to fall over the well-determined part of the
+//! curve cannot be told from a random walk: the last octaves have only a few degrees of
+//! freedom). The bump model
 //! wins when its chi-square is lower by more than 4 (it has one parameter more); when the bump wins, `B` is stated for it as
 //! [`bias_instability_of_gauss_markov`] (`0.9298 s`, the read-off rule applied to the
 //! bump's peak) and `tau_c` is the grid value (good to a factor `10^(1/16)`).
@@ -72,7 +74,7 @@ pub struct CurvePoint {
     pub point: AllanPoint,
     /// Equivalent degrees of freedom.
     pub edf: f64,
-    /// Noise type assumed for the edf (the fitted term dominating at this tau).
+    /// Noise type assumed for the edf (from the measured local slope).
     pub noise: NoiseType,
     /// Lower bound of the [`CI_LEVEL`] interval of the deviation.
     pub lo: f64,
@@ -140,15 +142,6 @@ impl Basis {
 
     fn model(self, coef: &[f64; NT], tau: f64) -> f64 {
         (0..NT).map(|j| coef[j] * self.at(j, tau)).sum()
-    }
-}
-
-fn noise_of(j: usize) -> NoiseType {
-    match j {
-        0 => NoiseType::WhitePm,
-        1 => NoiseType::WhiteFm,
-        2 | GM => NoiseType::FlickerFm,
-        _ => NoiseType::RandomWalkFm,
     }
 }
 
@@ -243,11 +236,13 @@ impl Fitted {
 }
 
 /// Iterated weighted fit over the `allowed` terms (weights and edf from the previous model),
-/// dropping unresolved terms until every remaining one is resolved.
+/// dropping unresolved terms until every remaining one is resolved (or the rounds run out:
+/// then the last fit is returned as it is).
 fn fit_terms(data: &Data, basis: Basis, mut allowed: Vec<usize>) -> Option<Fitted> {
     let n_phase = |p: &AllanPoint| p.n_samples as f64 + 1.0;
-    let mut noise = vec![NoiseType::WhiteFm; data.pts.len()];
+    let noise = measured_noise_types(data);
     let mut model = data.var.clone();
+    let mut last = None;
     for _round in 0..NT {
         let mut sol = None;
         for _iter in 0..6 {
@@ -258,21 +253,25 @@ fn fit_terms(data: &Data, basis: Basis, mut allowed: Vec<usize>) -> Option<Fitte
                 .zip(&model)
                 .map(|((p, &t), &mv)| edf(n_phase(p), p.m as f64, t) / (2.0 * mv * mv))
                 .collect();
+            if !w.iter().all(|x| x.is_finite() && *x > 0.0) {
+                break;
+            }
             let mut active = allowed.clone();
-            let s = solve(basis, &data.taus, &data.var, &w, &mut active)?;
+            let Some(s) = solve(basis, &data.taus, &data.var, &w, &mut active) else {
+                break;
+            };
+            if !s.coef.iter().all(|c| c.is_finite()) {
+                break;
+            }
             for (i, &t) in data.taus.iter().enumerate() {
                 let mv = basis.model(&s.coef, t);
                 model[i] = if mv > 0.0 { mv } else { data.var[i] };
-                let dom = (0..NT)
-                    .max_by(|&a, &b| {
-                        (s.coef[a] * basis.at(a, t)).total_cmp(&(s.coef[b] * basis.at(b, t)))
-                    })
-                    .unwrap_or(1);
-                noise[i] = noise_of(dom);
             }
             sol = Some((s, active));
         }
-        let (sol, active) = sol?;
+        let Some((sol, active)) = sol else {
+            return last;
+        };
         let dof = (data.pts.len() as f64 - active.len() as f64).max(1.0);
         let fitted = Fitted {
             basis,
@@ -302,8 +301,36 @@ fn fit_terms(data: &Data, basis: Basis, mut allowed: Vec<usize>) -> Option<Fitte
             return Some(fitted);
         }
         allowed.retain(|j| !unresolved.contains(j));
+        if allowed.is_empty() {
+            return None;
+        }
+        last = Some(fitted);
     }
-    None
+    last
+}
+
+/// The noise type at each tau from the measured local slope of `sigma^2` (neighbours on
+/// either side, log-log): below -1.5 white PM, to -0.5 white FM, to +0.5 flicker FM, above
+/// random-walk FM. Read from the data, not from the model, so that the edf cannot feed a
+/// wrong model back into the weights.
+fn measured_noise_types(data: &Data) -> Vec<NoiseType> {
+    let n = data.taus.len();
+    (0..n)
+        .map(|i| {
+            let (a, b) = (i.saturating_sub(1), (i + 1).min(n - 1));
+            let mu = if a == b {
+                -1.0
+            } else {
+                (data.var[b] / data.var[a]).ln() / (data.taus[b] / data.taus[a]).ln()
+            };
+            match mu {
+                m if m < -1.5 => NoiseType::WhitePm,
+                m if m < -0.5 => NoiseType::WhiteFm,
+                m if m < 0.5 => NoiseType::FlickerFm,
+                _ => NoiseType::RandomWalkFm,
+            }
+        })
+        .collect()
 }
 
 /// Fits the noise terms to an Allan curve (points with a positive, finite deviation).
@@ -327,10 +354,10 @@ pub fn fit_noise(curve: &[AllanPoint]) -> Result<NoiseFit> {
     };
     let standard = fit_terms(&data, Basis { tau_c: 1.0 }, vec![0, 1, 2, 3, 4]);
     // the Gauss-Markov alternative: flicker replaced by a bump, tau_c on a grid of 8 per
-    // decade from the shortest tau to the one whose peak lies two octaves below the longest
+    // decade from the shortest tau to the one whose peak lies three octaves below the longest
     let (t0, t1) = (
         data.taus[0],
-        data.taus[data.taus.len() - 1] / (4.0 * PEAK_TAU_OVER_TAU_C),
+        data.taus[data.taus.len() - 1] / (8.0 * PEAK_TAU_OVER_TAU_C),
     );
     let steps = ((t1 / t0).log10() * 8.0).ceil().max(0.0) as i32;
     let bump = (0..=steps)
