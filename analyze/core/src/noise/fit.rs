@@ -11,7 +11,9 @@
 //! `edf_i / (2 model_i^2)` (the variance of a chi-square estimate with `edf_i` degrees of
 //! freedom is `2 sigma^4 / edf`), iterated: the model of the previous pass sets the weights.
 //! The noise type of each edf ([`super::edf`]) comes from the measured local slope of the
-//! curve (below -1.5 white PM, to -0.5 white FM, to +0.5 flicker FM, above random-walk FM). Coefficients are kept non-negative by dropping the most negative term
+//! curve (below -1.5 white PM, to -0.5 white FM, to +0.5 flicker FM, above random-walk FM),
+//! the edf capped at the white-FM value (a slope misread at the noisy long-tau end must not
+//! claim the white-PM edf of about n/2). Coefficients are kept non-negative by dropping the most negative term
 //! and refitting (active set). A term is reported only when it is resolved: its coefficient
 //! is at least twice its standard error and it makes at least a quarter of the model variance
 //! at one of the measured taus; otherwise it is dropped from the model, the rest refitted,
@@ -251,7 +253,7 @@ fn fit_terms(data: &Data, basis: Basis, mut allowed: Vec<usize>) -> Option<Fitte
                 .iter()
                 .zip(&noise)
                 .zip(&model)
-                .map(|((p, &t), &mv)| edf(n_phase(p), p.m as f64, t) / (2.0 * mv * mv))
+                .map(|((p, &t), &mv)| capped_edf(n_phase(p), p.m as f64, t) / (2.0 * mv * mv))
                 .collect();
             if !w.iter().all(|x| x.is_finite() && *x > 0.0) {
                 break;
@@ -307,6 +309,12 @@ fn fit_terms(data: &Data, basis: Basis, mut allowed: Vec<usize>) -> Option<Fitte
         last = Some(fitted);
     }
     last
+}
+
+/// The edf of `noise`, at most the white-FM edf: a slope misread at the noisy end of the curve
+/// must not claim the large white-PM edf (about n/2 at every m) for a point of a few terms.
+fn capped_edf(n_phase: f64, m: f64, noise: NoiseType) -> f64 {
+    edf(n_phase, m, noise).min(edf(n_phase, m, NoiseType::WhiteFm))
 }
 
 /// The noise type at each tau from the measured local slope of `sigma^2` (neighbours on
@@ -410,7 +418,7 @@ fn report(data: &Data, f: &Fitted) -> NoiseFit {
         .iter()
         .zip(&f.noise)
         .map(|(p, &t)| {
-            let e = edf(p.n_samples as f64 + 1.0, p.m as f64, t);
+            let e = capped_edf(p.n_samples as f64 + 1.0, p.m as f64, t);
             let (lo, hi) = adev_interval(p.adev, e, CI_LEVEL);
             CurvePoint {
                 point: *p,
