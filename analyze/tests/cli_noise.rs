@@ -42,8 +42,10 @@ fn static_session(dir: &Path, rows: usize) -> PathBuf {
     }
     let csv = dir.join("static.csv");
     std::fs::write(&csv, text).unwrap();
-    let mut opts = ImportOptions::default();
-    opts.gyro_unit = GyroUnit::Radps;
+    let opts = ImportOptions {
+        gyro_unit: GyroUnit::Radps,
+        ..ImportOptions::default()
+    };
     let out = dir.join("static.mcap");
     import_file(&csv, &opts, &out).unwrap();
     out
@@ -112,7 +114,10 @@ fn noise_of_an_imported_static_log_follows_the_contract() {
         .filter(|n| n.starts_with("allan_"))
         .collect();
     assert_eq!(figures.len(), 4, "{figures:?}");
-    let svg = figures.iter().find(|n| n.ends_with(".svg")).unwrap();
+    let svg = figures
+        .iter()
+        .find(|n| Path::new(n).extension().is_some_and(|e| e == "svg"))
+        .unwrap();
     assert!(
         std::fs::read_to_string(out.join(svg))
             .unwrap()

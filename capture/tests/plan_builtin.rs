@@ -409,7 +409,7 @@ fn long_static_is_one_static_window_at_z_plus() {
             .filter(|s| matches!(s, Step::Static { .. }))
             .collect();
         assert!(
-            matches!(statics[..], [Step::Static { pose, dwell_s, .. }] if pose == "Z+" && *dwell_s == dwell),
+            matches!(statics[..], [Step::Static { pose, dwell_s, .. }] if pose == "Z+" && (*dwell_s - dwell).abs() < 1e-9),
             "{name}: {steps:?}"
         );
         assert!(!steps.iter().any(|s| matches!(s, Step::Spin { .. })));

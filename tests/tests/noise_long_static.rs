@@ -8,7 +8,7 @@
 //! enough degrees of freedom):
 //! - `N` within 5 %: every instrument and axis of both IMUs (white noise dominates below 1 s);
 //! - `B` within 25 %: the Galaxy accelerometer, each axis (its Gauss-Markov bias, 0.1 mg with
-//!   tau_c = 100 s, stands above the white noise and the random walk from 30 s to 1000 s);
+//!   `tau_c` = 100 s, stands above the white noise and the random walk from 30 s to 1000 s);
 //! - `K` within 30 %: the Galaxy gyroscope, the mean over its three axes (its random walk,
 //!   0.001 deg/s/sqrt(s), dominates from about 300 s to the 2400 s that 2 h allow; one axis
 //!   alone has only a few degrees of freedom there, a 1-sigma error of about 15 %, so the
