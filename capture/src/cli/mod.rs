@@ -105,7 +105,7 @@ struct RigArgs {
 struct RecordArgs {
     #[command(flatten)]
     rig: RigArgs,
-    /// Built-in plan (`six-position`, `eleven-position`) or a plan file.
+    /// Built-in plan (`six-position`, `eleven-position`, `long-static[:SECONDS]`) or a plan file.
     #[arg(long, value_name = "PLAN")]
     plan: String,
     /// Session file to write (its directory is created).

@@ -41,7 +41,8 @@ use crate::error::{Error, Result};
 // `resolve` lives here, not in `model`, so that the plan model does not import the built-ins
 // (the built-ins are made of the model).
 impl Plan {
-    /// A built-in plan name (`six-position`, `eleven-position`) or a plan file path.
+    /// A built-in plan name (`six-position`, `eleven-position`, `long-static`,
+    /// `long-static:SECONDS`) or a plan file path.
     pub fn resolve(name_or_path: &str) -> Result<Self> {
         match builtin(name_or_path) {
             Some(p) => {
