@@ -27,9 +27,12 @@
 //! # Cost
 //!
 //! Per sample and axis: `log2(m_exact) + 1` second differences at level 0 and, summed over all
-//! higher levels, about one more (level `L` sees `n / 2^L` values). Memory per axis:
-//! `(levels) x (2 m_exact + 1)` doubles, with `levels <= log2(n / m_exact)`: for a 24 h
-//! recording at 1 kHz (8.6e7 samples) and `m_exact = 4096`, 15 levels, 1 MB for three axes.
+//! higher levels, about one more (level `L` sees `n / 2^L` values); about 65 ns per sample
+//! and axis in a release build (`cargo bench -p imurig-core --bench allan`), so half a minute
+//! for the six axes of 24 h at 1 kHz. Memory per axis: a ring of at most `2 m_exact + 1`
+//! doubles per level (grown on demand, so a level that sees few values holds few), about
+//! `log2(n / m_exact) + 2` full rings: for 24 h at 1 kHz (8.6e7 samples) and `m_exact = 4096`,
+//! about 1 MB per axis.
 
 use crate::error::{Error, Result};
 
@@ -44,8 +47,10 @@ struct Level {
     block: u64,
     /// Cluster sizes in values of this level.
     ms: Vec<usize>,
-    /// Ring of the last `ring.len()` phase points.
+    /// Ring of the last `cap` phase points (grown on demand up to `cap`).
     ring: Vec<f64>,
+    /// Ring capacity, `2 max_m + 1`.
+    cap: usize,
     /// Phase points pushed so far (including the initial zero).
     pushed: u64,
     /// Running phase.
@@ -60,13 +65,12 @@ struct Level {
 
 impl Level {
     fn new(block: u64, ms: Vec<usize>, max_m: usize) -> Self {
-        let mut ring = vec![0.0; 2 * max_m + 1];
-        ring[0] = 0.0;
         let k = ms.len();
         Self {
             block,
             ms,
-            ring,
+            ring: vec![0.0],
+            cap: 2 * max_m + 1,
             pushed: 1,
             x: 0.0,
             sums: vec![0.0; k],
@@ -76,15 +80,18 @@ impl Level {
     }
 
     fn at_back(&self, back: usize) -> f64 {
-        let r = self.ring.len() as u64;
-        self.ring[((self.pushed - 1 - back as u64) % r) as usize]
+        self.ring[((self.pushed - 1 - back as u64) % self.cap as u64) as usize]
     }
 
     /// Adds one value; returns the pair average for the next level when one completes.
     fn push(&mut self, v: f64) -> Option<f64> {
         self.x += v;
-        let r = self.ring.len() as u64;
-        self.ring[(self.pushed % r) as usize] = self.x;
+        let i = (self.pushed % self.cap as u64) as usize;
+        if i == self.ring.len() {
+            self.ring.push(self.x);
+        } else {
+            self.ring[i] = self.x;
+        }
         self.pushed += 1;
         for (j, &m) in self.ms.iter().enumerate() {
             if self.pushed > 2 * m as u64 {
