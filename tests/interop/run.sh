@@ -5,7 +5,8 @@
 # times). A ROS 2 bag written by `rosbags` (not by us: sensor_msgs/msg/Imu on /camera/imu,
 # static poses, no imurig metadata) must then be fitted by `imurig-analyze fit`, and every
 # export format of the result must parse by its consumer's rules.
-# Exits non-zero on any mismatch.
+# Then our overlapping Allan deviation must match PyPI `allantools` (`oadev`) on the same
+# samples within 1 % at every tau (allan_check.py). Exits non-zero on any mismatch.
 #
 #   tests/interop/run.sh            (from anywhere in the repository)
 set -euo pipefail
@@ -17,7 +18,8 @@ venv="$here/.venv"
 if [[ ! -x "$venv/bin/python" ]]; then
     python3 -m venv "$venv"
 fi
-"$venv/bin/python" -m pip install --quiet --disable-pip-version-check mcap mcap-ros2-support rosbags pyyaml
+"$venv/bin/python" -m pip install --quiet --disable-pip-version-check mcap mcap-ros2-support rosbags pyyaml \
+    allantools
 
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
@@ -43,3 +45,12 @@ trap 'rm -rf "$work"' EXIT
 # Every export format of those calibrations, parsed by its consumer's rules.
 "$venv/bin/python" "$here/check_exports.py" "$root/target/debug/imurig-analyze" \
     "$work/foreign_cal" "$work/exports"
+
+# Allan deviation: all taus fully overlapping (m_exact above the longest cluster), then the
+# default streaming configuration, whose pre-averaged taus must agree within 1 % too.
+for exact_max_m in 131072 4096; do
+    (cd "$root" && cargo run --quiet -p imurig-core --example allan_dump -- \
+        "$work/allan_samples.txt" "$work/allan_curve.json" "$exact_max_m")
+    "$venv/bin/python" "$here/allan_check.py" "$work/allan_samples.txt" "$work/allan_curve.json" \
+        --tol-exact 0.01 --tol-averaged 0.01
+done

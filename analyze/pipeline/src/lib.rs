@@ -15,6 +15,8 @@
 //! - [`import`]: delimited text logs to a session.
 //! - [`fleet`]: manifests, shards of them per array task, resumable per-session results.
 //! - [`verify`]: a calibration against an independent fit of a verification run.
+//! - [`noise`]: Allan deviation and IEEE 952 noise terms of long static windows
+//!   (`noise.json`).
 //! - [`error`]: the crate's [`Error`] (wraps [`imurig_core::Error`]).
 //!
 //! ## Example: export a calibration for ROS
@@ -47,6 +49,7 @@ pub mod error;
 pub mod export;
 pub mod fleet;
 pub mod import;
+pub mod noise;
 pub mod output;
 pub mod pipeline;
 pub mod replay;

@@ -11,6 +11,7 @@ pub mod export;
 pub mod fit;
 pub mod fleet;
 pub mod import;
+pub mod noise;
 pub mod report;
 pub mod segments;
 pub mod verify;
@@ -35,7 +36,8 @@ use imurig_schemas::exit;
     after_help = "Examples:\n  \
         imurig-analyze segments run1.mcap                  windows found from the session events\n  \
         imurig-analyze segments run1.mcap --from both      ... and where the signals disagree\n  \
-        imurig-analyze fit run1.mcap run2.mcap --out cal/  pooled rig fit per sensor and range\n\n\
+        imurig-analyze fit run1.mcap run2.mcap --out cal/  pooled rig fit per sensor and range\n  \
+        imurig-analyze noise static.mcap --out noise/      Allan deviation, noise.json\n\n\
         Exit codes: 0 ok, 1 failure, 2 bad usage or bad input, 3 completed but some data was lost\n\
         or skipped (truncated file, a sensor stream that stopped mid-session, dropped samples,\n\
         skipped windows or fits; listed on stderr and in summary.json), 5 `report --fail-on-reject`\n\
@@ -54,6 +56,8 @@ pub enum Command {
     Fit(fit::FitArgs),
     /// Print the windows found in a session.
     Segments(segments::SegmentsArgs),
+    /// Allan deviation and noise terms (N, B, K, R, Q) of long static windows: noise.json.
+    Noise(noise::NoiseArgs),
     /// Reports from sessions or `fit` outputs (provided by `imurig_report`).
     #[command(about = report::REPORT_ABOUT, after_help = report::REPORT_AFTER_HELP)]
     Report(report::ReportCommand),
@@ -196,6 +200,7 @@ pub fn run(cli: Cli) -> Result<u8> {
         Command::Segments(a) => segments::run_segments(&a),
         Command::Verify(a) => verify::run_verify(&a),
         Command::Certificate(a) => certificate::run_certificate(&a),
+        Command::Noise(a) => noise::run_noise(&a),
         Command::Report(a) => {
             let fail_on_reject = a.fail_on_reject;
             let summary = imurig_report::run_report(&a.into())?;

@@ -1,5 +1,6 @@
 //! Report figures drawn with plotters, each written as SVG and PNG.
 //!
+//! - [`allan`]: Allan deviation (log-log) with intervals, the fitted model and term slopes;
 //! - [`errorbars`]: percent errors per window, raw (vermillion) versus calibrated (blue), one
 //!   panel per axis on a log scale (raw and calibrated errors are decades apart), as in the
 //!   thesis's error-bar plots;
@@ -14,6 +15,7 @@
 //! ([`tick_budget`]) so labels never overlap. Every plot type implements [`Draw`] once, generic over the backend; [`render`] draws it to
 //! an SVG string and a PNG file.
 
+pub mod allan;
 pub mod errorbars;
 pub mod repeat;
 pub mod residuals;
