@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Open an imurig HTML report in headless Chromium (Debian's package) and check it.
-# Usage: tests/browser/run.sh REPORT_DIR
+# Usage: tests/browser/run.sh REPORT_DIR [CERT_DIR]
+# With CERT_DIR, every calibration certificate in it is opened and printed to PDF too
+# (check_certificates.py).
 # Installs Chromium with apt when it is missing, and Playwright (Python) in a venv that drives
 # the system Chromium (Playwright's own browser download is not used).
 set -euo pipefail
@@ -16,3 +18,6 @@ if [ ! -x "$venv/bin/python" ]; then
 fi
 "$venv/bin/pip" install -q --disable-pip-version-check playwright
 "$venv/bin/python" "$here/check_report.py" "$report_dir"
+if [ -n "${2:-}" ]; then
+  "$venv/bin/python" "$here/check_certificates.py" "$2"
+fi

@@ -69,7 +69,10 @@ pub struct BankVerification {
     pub units: String,
     /// The calibration was applied on board during the verification run.
     pub onboard: bool,
-    /// `100 (E_ii - 1)`, percent, per axis.
+    /// Before: the raw sensor's percent error per axis, `100 (S_cal_ii - 1)` (what the
+    /// verification run would show without the calibration).
+    pub raw_percent_error: [f64; 3],
+    /// After: `100 (E_ii - 1)`, percent, per axis.
     pub percent_error: [Checked; 3],
     /// `E_ij` for `i != j` in mrad, order xy, xz, yx, yz, zx, zy.
     pub misalignment_mrad: [Checked; 6],
@@ -128,6 +131,7 @@ pub fn verify_bank(
         range: cal.range.clone(),
         units: cal.units.clone(),
         onboard,
+        raw_percent_error: std::array::from_fn(|i| 100.0 * (cal.s[i][i] - 1.0)),
         percent_error,
         misalignment_mrad,
         bias,
@@ -230,13 +234,19 @@ pub fn verify_table(rows: &[BankVerification]) -> String {
             .iter()
             .map(|c| c.value.abs())
             .fold(0.0, f64::max);
+        let raw = r
+            .raw_percent_error
+            .iter()
+            .map(|v| v.abs())
+            .fold(0.0, f64::max);
         let _ = writeln!(
             s,
-            "{:<12} {:<13} {:<7} {:<8} {:>26}  {:>6.3} mrad {:>6.2}  {}",
+            "{:<12} {:<13} {:<7} {:<8} {:>8.3}% {:>26}  {:>6.3} mrad {:>6.2}  {}",
             r.sensor_id,
             r.instrument,
             r.range,
             if r.onboard { "on board" } else { "analyzer" },
+            raw,
             pe.join(" "),
             mis,
             r.max_abs_z,
@@ -245,8 +255,9 @@ pub fn verify_table(rows: &[BankVerification]) -> String {
     }
     let _ = writeln!(
         s,
-        "percent error = 100 (E_ii - 1) of the calibrated transfer E on the verification run; \
-         z = error / predicted std; PASS when every |z| <= {PASS_SIGMA}"
+        "raw max = largest percent error of the raw sensor (before); percent error = 100 (E_ii - 1) \
+         of the calibrated transfer E on the verification run (after); z = error / predicted \
+         std; PASS when every |z| <= {PASS_SIGMA}"
     );
     s
 }

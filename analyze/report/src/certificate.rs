@@ -143,7 +143,8 @@ fn verification(out: &mut String, rows: &[BankVerification]) {
             "instrument",
             "range",
             "applied",
-            "percent error x",
+            "before: raw percent error x / y / z",
+            "after: percent error x",
             "y",
             "z",
             "max misalignment (mrad)",
@@ -156,6 +157,11 @@ fn verification(out: &mut String, rows: &[BankVerification]) {
             html_escape(&r.instrument),
             html_escape(&r.range),
             if r.onboard { "on board" } else { "analyzer" }.to_string(),
+            r.raw_percent_error
+                .iter()
+                .map(|v| format!("{v:+.3}"))
+                .collect::<Vec<_>>()
+                .join(" / "),
         ];
         cells.extend(r.percent_error.iter().map(|c| pm(c.value, c.std, 4)));
         let mis = r
