@@ -43,6 +43,7 @@ fn calibration(instrument: Instrument, s: Matrix3<f64>, b: Vector3<f64>) -> Cali
                 cov_of_mean: Matrix3::identity() * 1e-10,
                 reference: r,
                 flags: WindowFlags::default(),
+                context: imurig_core::fit::window_noise::WindowContext::default(),
             }
         })
         .collect();

@@ -31,6 +31,7 @@ fn fit_in_test(sessions: &[&SessionWindows]) -> Calibration {
             cov_of_mean: Matrix3::from_fn(|i, j| w.cov_of_mean[i][j]),
             reference: Vector3::from(w.reference),
             flags: WindowFlags::default(),
+            context: imurig_core::fit::window_noise::WindowContext::default(),
         })
         .collect();
     fit_rig(&meta, &obs, &RigOptions::default())

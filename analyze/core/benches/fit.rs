@@ -42,6 +42,7 @@ fn observations(n: usize) -> Vec<RigObservation> {
                 cov_of_mean: Matrix3::identity() * 1e-8,
                 reference,
                 flags: WindowFlags::default(),
+                context: imurig_core::fit::window_noise::WindowContext::default(),
             }
         })
         .collect()

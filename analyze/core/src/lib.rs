@@ -39,6 +39,7 @@
 //!             cov_of_mean: Matrix3::identity() * 1e-8,
 //!             reference,
 //!             flags: WindowFlags::default(),
+//!             context: imurig_core::fit::window_noise::WindowContext::default(),
 //!         }
 //!     })
 //!     .collect();

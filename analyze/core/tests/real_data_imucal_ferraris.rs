@@ -258,3 +258,27 @@ fn ferraris_reproduces_imucal_2_6_0_on_the_example_session() {
         -1.0,
     );
 }
+
+#[test]
+fn ferraris_infers_the_turn_directions_of_both_sessions() {
+    // Positive turns in the annotated session, negative in example session A: inferred from
+    // the data, both give a positive gyro diagonal near 940 LSB per rad/s.
+    use imurig_core::fit::ferraris::infer_turn_directions;
+    for (s, want) in [(load_annotated(), 1.0), (load_example(), -1.0)] {
+        let turns = infer_turn_directions(&s.windows, &s.turns, 1.0).unwrap();
+        assert!(turns.iter().all(|t| (t - want).abs() < 1e-12), "{turns:?}");
+        let fit = fit_ferraris(
+            &CalibrationMeta::new("imucal", Instrument::Accelerometer, "16g"),
+            &CalibrationMeta::new("imucal", Instrument::Gyroscope, "2000dps"),
+            &s.windows,
+            &s.turns,
+            &FerrarisOptions {
+                gravity_mps2: 9.81,
+                turns,
+            },
+        )
+        .unwrap();
+        let d = fit.gyro.s_matrix().diagonal();
+        assert!(d.iter().all(|&x| (900.0..1000.0).contains(&x)), "{d}");
+    }
+}

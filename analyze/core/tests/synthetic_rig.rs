@@ -97,6 +97,7 @@ fn observe_with_positioning_error(
                 cov_of_mean: acc.covariance_of_mean(),
                 reference: *r,
                 flags: WindowFlags::default(),
+                context: imurig_core::fit::window_noise::WindowContext::default(),
             }
         })
         .collect()

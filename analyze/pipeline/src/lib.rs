@@ -33,6 +33,7 @@
 //!         cov_of_mean: Matrix3::identity() * 1e-8,
 //!         reference: Vector3::ith(axis, v),
 //!         flags: WindowFlags::default(),
+//!         context: imurig_core::fit::window_noise::WindowContext::default(),
 //!     })
 //!     .collect();
 //! let meta = CalibrationMeta::new("imu0", Instrument::Accelerometer, "2g");

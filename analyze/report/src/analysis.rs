@@ -269,6 +269,7 @@ fn fit_windows(
                     cov_of_mean: from_rows(&w.cov_of_mean),
                     reference: Vector3::from(w.reference),
                     flags: WindowFlags::default(),
+                    context: imurig_core::fit::window_noise::WindowContext::default(),
                 })
         })
         .collect();

@@ -149,6 +149,22 @@ pub struct Calibration {
     /// `rig` method: the systematic part of `b_std`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub b_std_sys: Option<[f64; 3]>,
+    /// `rig` method: chi-square of the whitened residuals, its degrees of freedom, reduced
+    /// value and p-value (`None` with zero degrees of freedom).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub chi2: Option<crate::fit::chi2::Chi2>,
+    /// `rig` method: true when the covariance was scaled by the reduced chi-square
+    /// (`scale_by_reduced_chi2`, off by default).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub scaled_by_chi2: Option<bool>,
+    /// `rig` method: used windows whose noise is below one LSB on some axis (their means
+    /// carry the quantization floor).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub windows_below_lsb: Option<usize>,
+    /// Where the noise parameters of the error model came from (`docs/NOISE.md`, "How the
+    /// fit uses noise"): a noise file, the sessions' datasheet values, or none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub noise_source: Option<String>,
 }
 
 fn stds(cov: &SMatrix<f64, 12, 12>) -> ([[f64; 3]; 3], [f64; 3]) {
@@ -201,6 +217,10 @@ impl Calibration {
             s_std_sys: None,
             b_std_stat: None,
             b_std_sys: None,
+            chi2: None,
+            scaled_by_chi2: None,
+            windows_below_lsb: None,
+            noise_source: None,
         })
     }
 

@@ -16,6 +16,9 @@
 //! Covariances are linear propagation of the window means' covariances (and, for the gyro, of
 //! the white noise integrated over each turn); the turn angle itself is assumed exact, which for a
 //! hand-made turn it is not: treat the gyro `S_std` as a lower bound.
+//!
+//! The direction of each turn can be inferred from the data ([`infer_turn_directions`]): a
+//! turn about +j integrates to a positive `j` component for an axis that is not flipped.
 
 use std::f64::consts::PI;
 
@@ -170,6 +173,55 @@ pub fn fit_ferraris(
     let rms = (sq / 18.0).sqrt();
     let gyro = Calibration::from_parts(gyro_meta, Method::Ferraris, &s, &bias.b, &cov, rms, 9)?;
     Ok(FerrarisFit { accel, gyro })
+}
+
+/// The signed number of turns about +x, +y, +z inferred from the data: `magnitude` turns in
+/// the direction of each turn's bias-corrected integral along its own axis
+/// (`I_j[j] - b_j T_j`, bias from the static faces), which is the direction of the turn for
+/// any sensor whose axis `j` is not flipped (`S_jj > 0`). A turn whose integral along its
+/// axis is not clearly away from zero (below a fifth of its norm) is refused: the turn was
+/// not about that axis, or the axis is dead.
+pub fn infer_turn_directions(
+    windows: &[WindowMean],
+    turns: &[RotationIntegral],
+    magnitude: f64,
+) -> Result<[f64; 3]> {
+    if !(magnitude.is_finite() && magnitude > 0.0) {
+        return Err(Error::invalid(
+            "turns",
+            "a finite number of turns > 0",
+            magnitude,
+        ));
+    }
+    let faces: Vec<WindowMean> = FACE_LABELS
+        .iter()
+        .map(|l| find(windows, l).cloned())
+        .collect::<Result<_>>()?;
+    let bias = GyroBias::pooled(&faces).ok_or_else(|| Error::TooFewObservations {
+        what: "ferraris gyro bias".to_owned(),
+        expected: 2,
+        got: 0,
+    })?;
+    let mut out = [0.0; 3];
+    for j in 0..3 {
+        let t = turns
+            .iter()
+            .find(|r| r.label == TURN_LABELS[j] && r.samples >= 2)
+            .ok_or_else(|| Error::MissingWindow {
+                label: TURN_LABELS[j].to_owned(),
+            })?;
+        let v = Vector3::from(t.integral) - bias.b * t.duration_s;
+        let along = v[j];
+        if along.is_nan() || along.abs() <= 0.2 * v.norm() {
+            return Err(Error::invalid(
+                TURN_LABELS[j],
+                "a turn about its own axis (integral along the axis at least a fifth of its norm)",
+                format!("integral {:?} about the bias", [v[0], v[1], v[2]]),
+            ));
+        }
+        out[j] = magnitude * along.signum();
+    }
+    Ok(out)
 }
 
 /// Accelerometer part of the Ferraris method from the six faces.

@@ -10,10 +10,12 @@
 //! are left out and listed in the fit's `skipped`.
 
 pub mod calibration;
+pub mod chi2;
 pub mod ferraris;
 pub mod gravity_norm;
 mod lm;
 pub mod rig;
+pub mod window_noise;
 
 use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};

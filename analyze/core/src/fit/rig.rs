@@ -3,13 +3,20 @@
 //!
 //! **Weights.** Window k contributes its mean `m_k` with covariance
 //! `V_k = cov_k / n_k + diag(floor^2) + S V_ref S^T`: the white-noise variance of the mean, a
-//! configurable floor for bias instability (which averaging does not beat), and optionally the
-//! reference's own uncertainty from positioning error (`reference_angle_std_rad`, a random tilt
-//! of the reference direction, mapped through the current estimate of `S`).
+//! configurable per-window floor, and optionally the reference's own uncertainty from
+//! positioning error (`reference_angle_std_rad`, a random tilt of the reference direction,
+//! mapped through the current estimate of `S`). On top of that the windows' errors are
+//! correlated ([`crate::fit::window_noise`]): the slow bias processes (random walk and bias
+//! instability, by window time; [`RigOptions::bias_drift`]), the quantization floor of
+//! windows whose noise is below about half an LSB (from each window's
+//! [`WindowContext::lsb`]), and the pointing error the windows of one pose share
+//! ([`WindowContext::pose`]). The stacked means thus have one full covariance `V`.
 //!
-//! **Solution.** Each window's rows are whitened with the Cholesky factor of `V_k`, the columns
-//! are equilibrated, and the stacked system is solved by SVD. The condition number and the
-//! weak singular directions tell which parameters the poses do not determine.
+//! **Solution.** The stacked rows are whitened with the Cholesky factor of `V`, the columns
+//! are equilibrated, and the system is solved by SVD. The condition number and the
+//! weak singular directions tell which parameters the poses do not determine. The
+//! chi-square of the whitened residuals, its degrees of freedom and p-value are reported
+//! ([`Chi2`]); the per-window `chi2` of [`WindowResidual`] uses the window's own block.
 //!
 //! **Covariance (default: not scaled).** With weights `W = V^-1` the parameter covariance is
 //! `(A^T W A)^-1`. This is the default because the weights are measured noise: when the noise
@@ -37,13 +44,17 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 use crate::fit::calibration::param_name;
+use crate::fit::chi2::Chi2;
+use crate::fit::window_noise::{
+    BiasDrift, ErrorModel, WindowContext, WindowInput, below_lsb, window_covariance,
+};
 use crate::fit::{
     Calibration, CalibrationMeta, Method, Skipped, WindowMean, rank_check, skipped_of,
 };
 use crate::segment::WindowFlags;
 
 /// One window for the rig fit.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct RigObservation {
     /// Window label.
     pub label: String,
@@ -55,6 +66,8 @@ pub struct RigObservation {
     pub reference: Vector3<f64>,
     /// Flags of the window; flagged windows are skipped.
     pub flags: WindowFlags,
+    /// Time, pose, LSB and sample variance: what the window's errors share with others.
+    pub context: WindowContext,
 }
 
 impl RigObservation {
@@ -66,6 +79,10 @@ impl RigObservation {
             cov_of_mean: w.accel.covariance_of_mean(),
             reference,
             flags: empty_flag(w),
+            context: WindowContext {
+                sample_var: w.accel.variance().into(),
+                ..WindowContext::default()
+            },
         }
     }
 
@@ -77,6 +94,10 @@ impl RigObservation {
             cov_of_mean: w.gyro.covariance_of_mean(),
             reference,
             flags: empty_flag(w),
+            context: WindowContext {
+                sample_var: w.gyro.variance().into(),
+                ..WindowContext::default()
+            },
         }
     }
 }
@@ -105,6 +126,16 @@ pub struct RigOptions {
     /// docs). 0 = none.
     #[serde(default)]
     pub frame_std_rad: f64,
+    /// Slow bias processes between windows (random walk, instability), by window time.
+    #[serde(default)]
+    pub bias_drift: BiasDrift,
+    /// Add the quantization floor of each window with a known LSB (default true).
+    #[serde(default = "yes")]
+    pub quantization: bool,
+}
+
+fn yes() -> bool {
+    true
 }
 
 impl Default for RigOptions {
@@ -115,6 +146,8 @@ impl Default for RigOptions {
             scale_by_reduced_chi2: false,
             max_condition: 1e6,
             frame_std_rad: 0.0,
+            bias_drift: BiasDrift::default(),
+            quantization: true,
         }
     }
 }
@@ -161,6 +194,11 @@ pub struct RigFit {
     pub reduced_chi2: Option<f64>,
     /// Degrees of freedom.
     pub dof: usize,
+    /// Chi-square, degrees of freedom and p-value; `None` with zero degrees of freedom.
+    pub chi2: Option<Chi2>,
+    /// Used windows whose sample standard deviation is below one LSB on some axis (their
+    /// means carry the quantization floor, see [`crate::fit::window_noise`]).
+    pub below_lsb: usize,
     /// Condition number of the equilibrated whitened design.
     pub condition: f64,
 }
@@ -212,38 +250,59 @@ fn is_finite(o: &RigObservation) -> bool {
         .all(|v| v.is_finite())
 }
 
-type Whitened = (DMatrix<f64>, DVector<f64>, Vec<Matrix3<f64>>);
+/// Whitened design and means, the Cholesky factor of the full window covariance, and each
+/// window's own-block whitener (for its chi-square).
+type Whitened = (DMatrix<f64>, DVector<f64>, DMatrix<f64>, Vec<Matrix3<f64>>);
 
-/// Stacks the whitened design rows and means; returns them with each window's `L^-1`.
+/// Stacks the design rows and means and whitens them with the Cholesky factor `L` of the full
+/// window covariance; returns them with `L` and each window's own-block `L_k^-1`.
 fn whiten(
     used: &[&RigObservation],
     floor: &Matrix3<f64>,
     s_est: Option<&Matrix3<f64>>,
-    angle_std: f64,
+    opts: &RigOptions,
 ) -> Result<Whitened> {
     let rows = 3 * used.len();
     let mut a = DMatrix::<f64>::zeros(rows, 12);
     let mut y = DVector::<f64>::zeros(rows);
+    let own: Vec<Matrix3<f64>> = used.iter().map(|o| o.cov_of_mean + floor).collect();
+    let inputs: Vec<WindowInput<'_>> = used
+        .iter()
+        .zip(&own)
+        .map(|(o, own)| WindowInput {
+            mean: &o.mean,
+            own,
+            reference: &o.reference,
+            ctx: &o.context,
+        })
+        .collect();
+    let model = ErrorModel {
+        drift: &opts.bias_drift,
+        quantization: opts.quantization,
+        pointing_std_rad: opts.reference_angle_std_rad,
+        s: s_est,
+    };
+    let v = window_covariance(&inputs, &model);
     let mut whiteners = Vec::with_capacity(used.len());
     for (k, o) in used.iter().enumerate() {
-        let mut v = o.cov_of_mean + floor;
-        if let Some(s) = s_est {
-            let r = o.reference;
-            let vr =
-                (Matrix3::identity() * r.norm_squared() - r * r.transpose()) * angle_std.powi(2);
-            v += s * vr * s.transpose();
-        }
+        let block: Matrix3<f64> = v.fixed_view::<3, 3>(3 * k, 3 * k).into_owned();
         let not_pd = || Error::NonPositiveCovariance {
             window: o.label.clone(),
         };
-        let chol = nalgebra::Cholesky::new((v + v.transpose()) * 0.5).ok_or_else(not_pd)?;
-        let l_inv = chol.l().try_inverse().ok_or_else(not_pd)?;
+        let chol = nalgebra::Cholesky::new((block + block.transpose()) * 0.5).ok_or_else(not_pd)?;
+        whiteners.push(chol.l().try_inverse().ok_or_else(not_pd)?);
         a.view_mut((3 * k, 0), (3, 12))
-            .copy_from(&(l_inv * design_rows(&o.reference)));
-        y.rows_mut(3 * k, 3).copy_from(&(l_inv * o.mean));
-        whiteners.push(l_inv);
+            .copy_from(&design_rows(&o.reference));
+        y.rows_mut(3 * k, 3).copy_from(&o.mean);
     }
-    Ok((a, y, whiteners))
+    let correlated = || Error::NonPositiveCovariance {
+        window: "the correlated windows (drift, quantization or shared pointing)".to_owned(),
+    };
+    let chol = nalgebra::Cholesky::new((&v + v.transpose()) * 0.5).ok_or_else(correlated)?;
+    let l = chol.l();
+    let aw = l.solve_lower_triangular(&a).ok_or_else(correlated)?;
+    let yw = l.solve_lower_triangular(&y).ok_or_else(correlated)?;
+    Ok((aw, yw, l, whiteners))
 }
 
 /// The clean observations, and the flagged ones as [`Skipped`] entries.
@@ -261,6 +320,8 @@ fn split_usable(obs: &[RigObservation]) -> (Vec<&RigObservation>, Vec<Skipped>) 
 }
 
 /// Fits `raw = S * ref + b` to the usable observations.
+// Long on purpose: the passes (pointing needs the current S), the residuals and chi-square
+// under the full covariance and the assembly of the result share their intermediates.
 pub fn fit_rig(
     meta: &CalibrationMeta,
     obs: &[RigObservation],
@@ -292,8 +353,7 @@ pub fn fit_rig(
     let mut s_est: Option<Matrix3<f64>> = None;
     let mut last = None;
     for _ in 0..passes {
-        let (a, y, whiteners) =
-            whiten(&used, &floor, s_est.as_ref(), opts.reference_angle_std_rad)?;
+        let (a, y, l_full, whiteners) = whiten(&used, &floor, s_est.as_ref(), opts)?;
         let check = rank_check(&a, opts.max_condition);
         if !check.undetermined.is_empty()
             || check.condition.is_nan()
@@ -315,18 +375,18 @@ pub fn fit_rig(
         );
         let b = Vector3::new(theta[9], theta[10], theta[11]);
         s_est = Some(s);
-        last = Some((s, b, cov, whiteners, check.condition));
+        last = Some((s, b, cov, l_full, whiteners, check.condition));
     }
-    let Some((s, b, cov, whiteners, condition)) = last else {
+    let Some((s, b, cov, l_full, whiteners, condition)) = last else {
         return Err(Error::Singular { what });
     };
     let mut residuals = Vec::with_capacity(used.len());
-    let mut chi2 = 0.0;
+    let mut stacked = DVector::<f64>::zeros(3 * used.len());
     let mut sq = 0.0;
-    for (o, l_inv) in used.iter().zip(&whiteners) {
+    for (k, (o, l_inv)) in used.iter().zip(&whiteners).enumerate() {
         let r = o.mean - (s * o.reference + b);
         let c = (l_inv * r).norm_squared();
-        chi2 += c;
+        stacked.rows_mut(3 * k, 3).copy_from(&r);
         sq += r.norm_squared();
         residuals.push(WindowResidual {
             label: o.label.clone(),
@@ -334,8 +394,13 @@ pub fn fit_rig(
             chi2: c,
         });
     }
+    let chi2 = l_full
+        .solve_lower_triangular(&stacked)
+        .map_or(f64::NAN, |w| w.norm_squared());
     let dof = 3 * used.len() - 12;
-    let reduced_chi2 = (dof > 0).then(|| chi2 / dof as f64);
+    let chi2 = Chi2::new(chi2, dof);
+    let reduced_chi2 = chi2.map(|c| c.reduced);
+    let below_lsb = used.iter().filter(|o| below_lsb(&o.context)).count();
     let mut cov12 = SMatrix::<f64, 12, 12>::zeros();
     cov12.copy_from(&cov);
     if opts.scale_by_reduced_chi2
@@ -349,12 +414,17 @@ pub fn fit_rig(
     let mut calibration =
         Calibration::from_parts(meta, Method::Rig, &s, &b, &total, rms, used.len())?;
     calibration.set_budget(&cov12, &sys);
+    calibration.chi2 = chi2;
+    calibration.scaled_by_chi2 = Some(opts.scale_by_reduced_chi2 && reduced_chi2.is_some());
+    calibration.windows_below_lsb = Some(below_lsb);
     Ok(RigFit {
         calibration,
         residuals,
         skipped,
         reduced_chi2,
         dof,
+        chi2,
+        below_lsb,
         condition,
     })
 }
@@ -415,6 +485,7 @@ mod tests {
                     cov_of_mean: Matrix3::identity() * noise * noise,
                     reference: *r,
                     flags: WindowFlags::default(),
+                    context: WindowContext::default(),
                 }
             })
             .collect()

@@ -73,6 +73,7 @@ pub fn observe(refs: &[Vector3<f64>], n: usize, rng: &mut ChaCha8Rng) -> Vec<Rig
                 cov_of_mean: acc.covariance_of_mean(),
                 reference: *r,
                 flags: WindowFlags::default(),
+                context: imurig_core::fit::window_noise::WindowContext::default(),
             }
         })
         .collect()
