@@ -77,7 +77,8 @@ pub use messages::{
     decode_imu_sample,
 };
 pub use metadata::{
-    ImuRecord, MetadataMap, RigGeometry, RigRecord, SessionRecord, SiteRecord, Source,
+    ImuNoise, ImuRecord, MetadataMap, NoiseTerms, RigGeometry, RigRecord, SessionRecord,
+    SiteRecord, Source,
 };
 pub use reader::{AttachmentInfo, ChannelInfo, RawMessage, SessionReader, TruncationInfo};
 pub use version::{FORMAT_VERSION, FormatVersion};

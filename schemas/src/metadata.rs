@@ -104,6 +104,13 @@ pub mod keys {
         pub const GYRO_LSB_PER_DPS: &str = "gyro_lsb_per_dps";
         /// `sensor_from_fixture`, 9 comma numbers, row-major.
         pub const MOUNTING: &str = "mounting";
+        /// (optional) Datasheet noise of the accelerometer, SI (`docs/NOISE.md`):
+        /// `N,B,K,tau_s` as four comma numbers (white noise two-sided density in
+        /// (m/s^2)/sqrt(Hz), bias instability in m/s^2, rate random walk in
+        /// (m/s^2)/sqrt(s), correlation time of the instability in s, `nan` when unknown).
+        pub const ACCEL_NOISE: &str = "accel_noise";
+        /// (optional) Datasheet noise of the gyroscope: `N,B,K,tau_s` in rad/s units.
+        pub const GYRO_NOISE: &str = "gyro_noise";
     }
     /// Keys of `imurig.truth`.
     pub mod truth {
@@ -375,6 +382,105 @@ impl RigGeometry {
     }
 }
 
+/// Datasheet noise of one instrument, SI, in the terms of `docs/NOISE.md` (`N` two-sided).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NoiseTerms {
+    /// White noise (angle / velocity random walk), u/sqrt(Hz), two-sided.
+    #[serde(rename = "N")]
+    pub n: f64,
+    /// Bias instability, u (taken as the 1-sigma of a Gauss-Markov process).
+    #[serde(rename = "B")]
+    pub b: f64,
+    /// Rate random walk, u/sqrt(s).
+    #[serde(rename = "K")]
+    pub k: f64,
+    /// Correlation time of the bias instability, s, when known.
+    #[serde(default)]
+    pub tau_s: Option<f64>,
+}
+
+impl NoiseTerms {
+    fn to_value(self) -> String {
+        let tau = self
+            .tau_s
+            .map_or_else(|| "nan".to_owned(), |t| t.to_string());
+        format!("{},{},{},{tau}", self.n, self.b, self.k)
+    }
+
+    fn from_value(record: &str, key: &str, v: &str) -> Result<Self> {
+        let bad = |message: String| Error::Metadata {
+            path: None,
+            record: record.to_owned(),
+            key: key.to_owned(),
+            message,
+        };
+        let parts: Vec<f64> = v
+            .split(',')
+            .map(|p| p.trim().parse::<f64>())
+            .collect::<std::result::Result<_, _>>()
+            .map_err(|e| bad(format!("expected N,B,K,tau_s numbers, got `{v}`: {e}")))?;
+        let [n, b, k, tau] = parts[..] else {
+            return Err(bad(format!(
+                "expected 4 comma numbers N,B,K,tau_s, got `{v}`"
+            )));
+        };
+        if ![n, b, k].iter().all(|x| x.is_finite() && *x >= 0.0) {
+            return Err(bad(format!("N, B, K must be finite and >= 0, got `{v}`")));
+        }
+        Ok(Self {
+            n,
+            b,
+            k,
+            tau_s: (tau.is_finite() && tau > 0.0).then_some(tau),
+        })
+    }
+}
+
+/// The optional datasheet noise keys of `imurig.imu.<sensor_id>` (the rig file's
+/// `[imus.noise]`, or the preset's values): read and written next to [`ImuRecord`], like
+/// [`RigGeometry`] next to [`RigRecord`]. Files without them give `None` per instrument.
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ImuNoise {
+    /// Accelerometer, m/s^2 units.
+    #[serde(default)]
+    pub accel: Option<NoiseTerms>,
+    /// Gyroscope, rad/s units.
+    #[serde(default)]
+    pub gyro: Option<NoiseTerms>,
+}
+
+impl ImuNoise {
+    /// The keys that are set, to merge into the `imurig.imu.<id>` map.
+    pub fn to_map(&self) -> MetadataMap {
+        let mut m = MetadataMap::new();
+        for (key, v) in [
+            (keys::imu::ACCEL_NOISE, self.accel),
+            (keys::imu::GYRO_NOISE, self.gyro),
+        ] {
+            if let Some(v) = v {
+                put(&mut m, key, v.to_value());
+            }
+        }
+        m
+    }
+
+    /// Reads the keys from an `imurig.imu.<sensor_id>` map; a missing key is `None`.
+    pub fn from_map(sensor_id: &str, m: &MetadataMap) -> Result<Self> {
+        let record = names::imu(sensor_id);
+        let read = |key: &str| {
+            m.get(key)
+                .map(|v| NoiseTerms::from_value(&record, key, v))
+                .transpose()
+        };
+        Ok(Self {
+            accel: read(keys::imu::ACCEL_NOISE)?,
+            gyro: read(keys::imu::GYRO_NOISE)?,
+        })
+    }
+}
+
 /// `imurig.imu.<sensor_id>`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ImuRecord {
@@ -452,6 +558,31 @@ impl ImuRecord {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn imu_noise_round_trips_and_is_optional() {
+        let n = ImuNoise {
+            accel: Some(NoiseTerms {
+                n: 2.8e-3,
+                b: 3.9e-4,
+                k: 1e-5,
+                tau_s: Some(100.0),
+            }),
+            gyro: None,
+        };
+        let m = n.to_map();
+        assert_eq!(m.len(), 1);
+        assert_eq!(ImuNoise::from_map("a", &m).unwrap(), n);
+        assert_eq!(
+            ImuNoise::from_map("a", &MetadataMap::new()).unwrap(),
+            ImuNoise::default()
+        );
+        let mut bad = MetadataMap::new();
+        bad.insert(keys::imu::GYRO_NOISE.to_owned(), "1,2".to_owned());
+        assert!(ImuNoise::from_map("a", &bad).is_err());
+        bad.insert(keys::imu::GYRO_NOISE.to_owned(), "1,-2,0,nan".to_owned());
+        assert!(ImuNoise::from_map("a", &bad).is_err());
+    }
 
     #[test]
     fn records_round_trip() {

@@ -172,7 +172,60 @@ pub struct ImuConfig {
     /// Distance of the sensor from the Z axis, m (for the record; centripetal effects).
     #[serde(default)]
     pub radius_m: Option<f64>,
+    /// Datasheet noise (`[imus.noise.accel]`, `[imus.noise.gyro]`: `N`, `B`, `K`, optional
+    /// `tau_s`, SI, `N` two-sided; see `docs/NOISE.md`). Absent: the preset's values.
+    #[serde(default)]
+    pub noise: Option<imurig_schemas::ImuNoise>,
 }
+
+/// Datasheet noise of a preset as datasheets state it: white-noise densities one-sided (as
+/// MEMS datasheets quote them), bias instability, rate random walk, SI.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PresetNoise {
+    /// Accelerometer white-noise density, one-sided, (m/s^2)/sqrt(Hz).
+    pub accel_density_one_sided: f64,
+    /// Accelerometer bias instability, m/s^2.
+    pub accel_bias_instability: f64,
+    /// Accelerometer rate random walk, (m/s^2)/sqrt(s).
+    pub accel_random_walk: f64,
+    /// Gyroscope white-noise density, one-sided, (rad/s)/sqrt(Hz).
+    pub gyro_density_one_sided: f64,
+    /// Gyroscope bias instability, rad/s.
+    pub gyro_bias_instability: f64,
+    /// Gyroscope rate random walk, (rad/s)/sqrt(s).
+    pub gyro_random_walk: f64,
+    /// Correlation time of the bias instability, s.
+    pub tau_s: f64,
+}
+
+impl PresetNoise {
+    /// In the terms of `docs/NOISE.md` (`N` two-sided: the one-sided density / sqrt(2)).
+    pub fn terms(&self) -> imurig_schemas::ImuNoise {
+        let t = |n1: f64, b: f64, k: f64| imurig_schemas::NoiseTerms {
+            n: n1 / std::f64::consts::SQRT_2,
+            b,
+            k,
+            tau_s: Some(self.tau_s),
+        };
+        imurig_schemas::ImuNoise {
+            accel: Some(t(
+                self.accel_density_one_sided,
+                self.accel_bias_instability,
+                self.accel_random_walk,
+            )),
+            gyro: Some(t(
+                self.gyro_density_one_sided,
+                self.gyro_bias_instability,
+                self.gyro_random_walk,
+            )),
+        }
+    }
+}
+
+/// One milli-g, m/s^2.
+const MG: f64 = imurig_schemas::units::STANDARD_GRAVITY_MPS2 / 1000.0;
+/// One degree, rad.
+const DEG: f64 = imurig_schemas::units::DEG_TO_RAD;
 
 /// Defaults of a known IMU model.
 #[derive(Debug, Clone, PartialEq)]
@@ -193,6 +246,8 @@ pub struct ImuPreset {
     pub gyro_ranges_dps: &'static [u16],
     /// ADC bits.
     pub adc_bits: u8,
+    /// Datasheet noise (typical magnitudes of the thesis sensors); `None` for `generic`.
+    pub noise: Option<PresetNoise>,
 }
 
 /// The known presets.
@@ -206,6 +261,15 @@ pub const PRESETS: &[ImuPreset] = &[
         accel_ranges_g: &[2, 6, 8],
         gyro_ranges_dps: &[250, 500, 2000],
         adc_bits: 10,
+        noise: Some(PresetNoise {
+            accel_density_one_sided: 0.3 * MG,
+            accel_bias_instability: 0.05 * MG,
+            accel_random_walk: 0.002 * MG,
+            gyro_density_one_sided: 0.03 * DEG,
+            gyro_bias_instability: 0.005 * DEG,
+            gyro_random_walk: 0.0005 * DEG,
+            tau_s: 100.0,
+        }),
     },
     ImuPreset {
         name: "exls3",
@@ -216,6 +280,15 @@ pub const PRESETS: &[ImuPreset] = &[
         accel_ranges_g: &[2, 4, 8, 16],
         gyro_ranges_dps: &[250, 500, 1000, 2000],
         adc_bits: 16,
+        noise: Some(PresetNoise {
+            accel_density_one_sided: 0.4 * MG,
+            accel_bias_instability: 0.04 * MG,
+            accel_random_walk: 0.001 * MG,
+            gyro_density_one_sided: 0.005 * DEG,
+            gyro_bias_instability: 0.002 * DEG,
+            gyro_random_walk: 0.0002 * DEG,
+            tau_s: 100.0,
+        }),
     },
     ImuPreset {
         name: "galaxy_s4_mini",
@@ -226,6 +299,15 @@ pub const PRESETS: &[ImuPreset] = &[
         accel_ranges_g: &[2],
         gyro_ranges_dps: &[500],
         adc_bits: 16,
+        noise: Some(PresetNoise {
+            accel_density_one_sided: 0.25 * MG,
+            accel_bias_instability: 0.1 * MG,
+            accel_random_walk: 0.003 * MG,
+            gyro_density_one_sided: 0.01 * DEG,
+            gyro_bias_instability: 0.01 * DEG,
+            gyro_random_walk: 0.001 * DEG,
+            tau_s: 100.0,
+        }),
     },
     ImuPreset {
         name: "generic",
@@ -236,6 +318,7 @@ pub const PRESETS: &[ImuPreset] = &[
         accel_ranges_g: &[],
         gyro_ranges_dps: &[],
         adc_bits: 16,
+        noise: None,
     },
 ];
 
@@ -292,6 +375,9 @@ pub struct ImuSpec {
     pub sensor_from_fixture: [[f64; 3]; 3],
     /// Distance from the Z axis, m.
     pub radius_m: Option<f64>,
+    /// Datasheet noise: the file's `[imus.noise]`, else the preset's (written into the
+    /// session's `imurig.imu.<id>` record).
+    pub noise: imurig_schemas::ImuNoise,
 }
 
 impl ImuSpec {

@@ -348,6 +348,32 @@ fn resolve_imu(c: &ImuConfig) -> Result<ImuSpec, String> {
         gyro_lsb_per_dps,
         sensor_from_fixture,
         radius_m: c.radius_m,
+        noise: imu_noise(c.noise.as_ref(), p)?,
+    })
+}
+
+/// The file's datasheet noise over the preset's, per instrument; every value finite, >= 0.
+fn imu_noise(
+    file: Option<&imurig_schemas::ImuNoise>,
+    p: &super::devices::ImuPreset,
+) -> Result<imurig_schemas::ImuNoise, String> {
+    let preset = p.noise.map(|n| n.terms()).unwrap_or_default();
+    let file = file.copied().unwrap_or_default();
+    let pick = |f: Option<imurig_schemas::NoiseTerms>, d, what: &str| {
+        if let Some(t) = f {
+            let ok = [t.n, t.b, t.k].iter().all(|v| v.is_finite() && *v >= 0.0)
+                && t.tau_s.is_none_or(|v| v.is_finite() && v > 0.0);
+            if !ok {
+                return Err(format!(
+                    "noise.{what}: N, B, K must be finite and >= 0, tau_s > 0, got {t:?}"
+                ));
+            }
+        }
+        Ok(f.or(d))
+    };
+    Ok(imurig_schemas::ImuNoise {
+        accel: pick(file.accel, preset.accel, "accel")?,
+        gyro: pick(file.gyro, preset.gyro, "gyro")?,
     })
 }
 

@@ -157,7 +157,9 @@ pub fn create_session(
             .cloned()
             .or_else(|| spec.serial.clone())
             .unwrap_or_default();
-        w.write_metadata(&names::imu(&spec.id), &imu_record(spec, &serial).to_map())?;
+        let mut map = imu_record(spec, &serial).to_map();
+        map.extend(spec.noise.to_map());
+        w.write_metadata(&names::imu(&spec.id), &map)?;
     }
     if let Some(json) = truth_json {
         let mut m = MetadataMap::new();
