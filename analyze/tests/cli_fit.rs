@@ -347,3 +347,29 @@ fn an_empty_file_or_a_session_without_imu_samples_exits_2() {
         );
     }
 }
+
+#[test]
+fn a_flipped_axis_exits_2_unless_allowed() {
+    // imu0's accelerometer y axis wired backwards: S[1][1] = -0.98.
+    let dir = tempfile::tempdir().expect("tempdir");
+    let mut spec = SessionSpec::new("flip", 3);
+    spec.sensors[0].s_a[(1, 1)] = -0.98;
+    let path = write_session(&spec, &dir.path().join("flip.mcap"));
+    let out = dir.path().join("cal");
+    let o = run(&["fit", s(&path), "--out", s(&out)]);
+    let err = text(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("imu0 accelerometer") && err.contains("S[1][1]"),
+        "{err}"
+    );
+    assert!(err.contains("mounting"), "{err}");
+    assert!(!out.join("imu0_accelerometer_2g.json").exists());
+    let o = run(&["fit", s(&path), "--out", s(&out), "--allow-flip"]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    let cal = read_json(&out.join("imu0_accelerometer_2g.json"));
+    assert!(cal["S"][1][1].as_f64().expect("S") < 0.0);
+    // every rig calibration states its chi-square and noise source
+    assert!(cal["chi2"]["p_value"].as_f64().is_some(), "{cal}");
+    assert!(cal["noise_source"].as_str().is_some(), "{cal}");
+}

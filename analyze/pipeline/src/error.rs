@@ -39,6 +39,14 @@ pub enum Error {
     /// offset, the topic), so nothing is added here.
     #[error(transparent)]
     Session(#[from] SessionError),
+    /// A noise file (`--noise`) cannot be read or is not JSON.
+    #[error("reading noise file {path}: {source}")]
+    NoiseFile {
+        /// The file.
+        path: String,
+        /// The underlying error (I/O, JSON).
+        source: SourceError,
+    },
     /// Writing an output file failed.
     #[error("writing {path}: {source}")]
     Output {
@@ -75,6 +83,7 @@ impl Error {
             self,
             Error::BadSession { .. }
                 | Error::Session(_)
+                | Error::NoiseFile { .. }
                 | Error::InvalidInput { .. }
                 | Error::Core(imurig_core::Error::InvalidInput { .. })
         )

@@ -28,6 +28,9 @@ pub struct AccelTolerances {
     pub max_repeatability_bias_mg: Option<f64>,
     /// Largest calibrated percent error, %.
     pub max_calibrated_percent_error: Option<f64>,
+    /// Smallest chi-square p-value of the fleet fit (the error model must explain the
+    /// residuals), e.g. 1e-3.
+    pub min_chi2_p_value: Option<f64>,
 }
 
 /// Gyroscope tolerances (deg/s for biases and residuals).
@@ -48,6 +51,8 @@ pub struct GyroTolerances {
     pub max_repeatability_bias_dps: Option<f64>,
     /// Largest calibrated percent error, %.
     pub max_calibrated_percent_error: Option<f64>,
+    /// Smallest chi-square p-value of the fleet fit, e.g. 1e-3.
+    pub min_chi2_p_value: Option<f64>,
 }
 
 /// A whole spec file.
@@ -79,6 +84,8 @@ pub struct Limits {
     pub repeat_bias: Option<f64>,
     /// %.
     pub calibrated_percent: Option<f64>,
+    /// Smallest accepted chi-square p-value.
+    pub min_chi2_p_value: Option<f64>,
 }
 
 impl Spec {
@@ -105,6 +112,7 @@ impl Spec {
                     repeat_scale_ppm: a.max_repeatability_scale_ppm,
                     repeat_bias: a.max_repeatability_bias_mg,
                     calibrated_percent: a.max_calibrated_percent_error,
+                    min_chi2_p_value: a.min_chi2_p_value,
                 }
             }
             imurig_core::fit::Instrument::Gyroscope => {
@@ -117,6 +125,7 @@ impl Spec {
                     repeat_scale_ppm: g.max_repeatability_scale_ppm,
                     repeat_bias: g.max_repeatability_bias_dps,
                     calibrated_percent: g.max_calibrated_percent_error,
+                    min_chi2_p_value: g.min_chi2_p_value,
                 }
             }
         }

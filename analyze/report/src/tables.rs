@@ -49,6 +49,8 @@ pub struct FleetRow {
     pub repeat_bias: Option<f64>,
     /// Largest calibrated percent error.
     pub calibrated_percent: Option<f64>,
+    /// Chi-square p-value of the fleet fit.
+    pub chi2_p_value: Option<f64>,
     /// `PASS`, or `FAIL: criteria`.
     pub verdict: String,
 }
@@ -107,6 +109,12 @@ pub fn fleet_row(g: &GroupAnalysis, limits: &Limits) -> FleetRow {
             failed.push(name.to_owned());
         }
     }
+    let chi2_p_value = cal.and_then(|c| c.chi2).map(|c| c.p_value);
+    if let (Some(p), Some(l)) = (chi2_p_value, limits.min_chi2_p_value)
+        && p < l
+    {
+        failed.push("chi-square".to_owned());
+    }
     let verdict = if failed.is_empty() {
         "PASS".to_owned()
     } else {
@@ -120,6 +128,7 @@ pub fn fleet_row(g: &GroupAnalysis, limits: &Limits) -> FleetRow {
         repeat_scale_ppm,
         repeat_bias,
         calibrated_percent,
+        chi2_p_value,
         verdict,
     }
 }

@@ -36,15 +36,23 @@ pub struct FitArgs {
     #[arg(long = "from", value_enum, default_value = "markers")]
     pub from: crate::cli::FromArg,
     /// `ferraris`: signed turns of each `x_rot`/`y_rot`/`z_rot` window about its axis
-    /// (right-handed; imucal's default direction is -1). Turns are integrated over the whole
+    /// (right-handed; imucal's default direction is -1). Without it: one turn each, the
+    /// direction inferred from the data (and printed). Turns are integrated over the whole
     /// window, margins are not cut from them.
-    #[arg(
-        long,
-        default_value_t = 1.0,
-        allow_negative_numbers = true,
-        value_name = "N"
-    )]
-    pub turns: f64,
+    #[arg(long, allow_negative_numbers = true, value_name = "N")]
+    pub turns: Option<f64>,
+    /// `rig`: noise parameters (bias instability, random walk) from a `noise` result
+    /// (`imurig.noise/1`, docs/NOISE.md) instead of the sessions' datasheet values.
+    #[arg(long, value_name = "FILE")]
+    pub noise: Option<PathBuf>,
+    /// `rig`: scale each covariance by its reduced chi-square (off by default; see
+    /// docs/NOISE.md).
+    #[arg(long)]
+    pub scale_by_chi2: bool,
+    /// Write calibrations whose `S` has a negative or near-zero diagonal (a flipped or dead
+    /// axis) instead of refusing them with exit code 2.
+    #[arg(long)]
+    pub allow_flip: bool,
     /// `rig`: standard deviation of a rotation of the reference frame common to all windows,
     /// degrees per axis (overrides the sessions' `frame_std_deg`; imports state none: 0).
     #[arg(long, value_name = "DEG")]
@@ -86,21 +94,75 @@ fn progress(n: usize) -> Option<indicatif::ProgressBar> {
     Some(pb)
 }
 
+/// Prints what was inferred (Ferraris turn directions) and each fit's chi-square.
+fn print_fit_notes(report: &imurig_pipeline::pipeline::FitReport) {
+    for f in &report.fits {
+        let what = format!(
+            "{} {} {}",
+            f.key.sensor_id,
+            f.key.instrument.as_str(),
+            f.key.range
+        );
+        if let Some([x, y, z]) = f.inferred_turns {
+            eprintln!(
+                "{what}: turns inferred from the data: x {x:+} y {y:+} z {z:+} (give --turns to set them)"
+            );
+        }
+        if let Some(c) = f.calibration.chi2 {
+            tracing::info!(
+                "{what}: reduced chi-square {:.2} ({} degrees of freedom, p = {:.3e})",
+                c.reduced,
+                c.dof,
+                c.p_value
+            );
+        }
+    }
+}
+
+/// False (after saying what to check) when a calibration has a flipped or dead axis and the
+/// user did not allow it (`--allow-flip`); then nothing is written and the exit code is 2.
+fn flips_allowed(report: &imurig_pipeline::pipeline::FitReport, allow: bool) -> bool {
+    let flipped = report.flipped_axes();
+    for m in &flipped {
+        if allow {
+            tracing::warn!("{m}");
+        } else {
+            eprintln!("error: {m}");
+        }
+    }
+    if !flipped.is_empty() && !allow {
+        eprintln!(
+            "error: {} calibration axis(es) flipped or dead; nothing written",
+            flipped.len()
+        );
+        return false;
+    }
+    true
+}
+
 /// Runs `fit`.
 pub fn run_fit(a: &FitArgs) -> Result<u8> {
     check_inputs(&a.sessions)?;
     let source: SegmentSource = a.from.into();
     let replay = a.window.replay_options(source)?;
+    let noise_file = match &a.noise {
+        Some(p) => Some(imurig_pipeline::pipeline::noise_model::NoiseFile::read(p)?),
+        None => None,
+    };
+    let mut defaults = FitOptions::default();
+    defaults.rig_accel.scale_by_reduced_chi2 = a.scale_by_chi2;
+    defaults.rig_gyro.scale_by_reduced_chi2 = a.scale_by_chi2;
     let opts = FitOptions {
         method: a.method.into(),
         replay,
-        ferraris_turns: [a.turns; 3],
+        ferraris_turns: a.turns.map(|t| [t; 3]),
+        noise_file,
         geometry: GeometryOverride {
             frame_std_deg: std_deg(a.frame_std_deg, "--frame-std-deg")?,
             spin_axis_std_deg: std_deg(a.spin_axis_std_deg, "--spin-axis-std-deg")?,
             pointing_std_deg: std_deg(a.pointing_std_deg, "--pointing-std-deg")?,
         },
-        ..FitOptions::default()
+        ..defaults
     };
     let pb = progress(a.sessions.len());
     let report = a.window.in_pool(|| -> Result<_> {
@@ -134,6 +196,10 @@ pub fn run_fit(a: &FitArgs) -> Result<u8> {
     }
     for n in &report.notes {
         tracing::info!("{n}");
+    }
+    print_fit_notes(&report);
+    if !flips_allowed(&report, a.allow_flip) {
+        return Ok(exit::BAD_INPUT);
     }
     let written = write_outputs(&report, &a.out)?;
     tracing::info!("wrote {} files to {}", written.len(), a.out.display());

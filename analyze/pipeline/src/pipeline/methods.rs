@@ -5,11 +5,13 @@ use std::collections::{BTreeMap, BTreeSet};
 use nalgebra::Vector3;
 
 use crate::pipeline::{
-    FitKey, FitOptions, FittedCalibration, GeometryBudget, InstrumentKey, SkippedFit, pooled_label,
+    FitKey, FitOptions, FittedCalibration, GeometryBudget, InstrumentKey, SkippedFit, noise_model,
+    pooled_label,
 };
 use crate::replay::{ReplayedWindow, SessionReplay};
 use imurig_core::fit::ferraris::{
     FACE_LABELS, FerrarisOptions, RotationIntegral, TURN_LABELS, fit_ferraris, fit_ferraris_accel,
+    infer_turn_directions,
 };
 use imurig_core::fit::gravity_norm::{
     GravityNormOptions, GyroBias, GyroGravityNormOptions, GyroMotion, fit_accel_gravity_norm,
@@ -57,7 +59,8 @@ pub(crate) fn fit_group(
                 .filter(|s| ids.contains(s.session_id.as_str()))
                 .collect();
             let budget = GeometryBudget::of(&pooled, &opts.geometry);
-            fit_group_rig(key, ws, &meta, opts, earth_floor, &budget).map_err(|(r, s)| skip(r, s))
+            fit_group_rig(key, ws, &meta, opts, earth_floor, &budget, &pooled)
+                .map_err(|(r, s)| skip(r, s))
         }
         Method::GravityNorm => {
             if key.instrument == InstrumentKey::Gyroscope {
@@ -87,46 +90,71 @@ pub(crate) fn fit_group(
                     condition: None,
                     residuals: Vec::new(),
                     skipped_windows: f.skipped,
+                    inferred_turns: None,
                 }),
                 Err(e) => Err(skip(e.to_string(), Vec::new())),
             }
         }
-        Method::Ferraris => {
-            let Some(g) = gravity_of(ws, sessions) else {
-                return Err(skip(
-                    "no single local g: the sessions lack an imurig.site record or disagree"
-                        .to_owned(),
-                    Vec::new(),
-                ));
-            };
-            let faces = ferraris_faces(ws);
-            let o = FerrarisOptions {
-                gravity_mps2: g,
-                turns: opts.ferraris_turns,
-            };
-            let result = if key.instrument == InstrumentKey::Gyroscope {
-                let turns = ferraris_turns(ws);
-                let accel_meta = CalibrationMeta::new(
-                    &key.sensor_id,
-                    imurig_core::fit::Instrument::Accelerometer,
-                    "unused",
-                );
-                fit_ferraris(&accel_meta, &meta, &faces, &turns, &o).map(|f| f.gyro)
-            } else {
-                fit_ferraris_accel(&meta, &faces, &o)
-            };
-            match result {
-                Ok(c) => Ok(FittedCalibration {
-                    key: key.clone(),
-                    calibration: c,
-                    reduced_chi2: None,
-                    condition: None,
-                    residuals: Vec::new(),
-                    skipped_windows: Vec::new(),
-                }),
-                Err(e) => Err(skip(e.to_string(), Vec::new())),
-            }
+        Method::Ferraris => fit_group_ferraris(key, ws, sessions, opts, &meta),
+    }
+}
+
+/// The `ferraris` fit of one group; the gyroscope's turn directions are inferred from the
+/// data unless [`FitOptions::ferraris_turns`] gives them.
+fn fit_group_ferraris(
+    key: &FitKey,
+    ws: &[&ReplayedWindow],
+    sessions: &[SessionReplay],
+    opts: &FitOptions,
+    meta: &CalibrationMeta,
+) -> std::result::Result<FittedCalibration, SkippedFit> {
+    let skip = |reason: String| SkippedFit {
+        key: key.clone(),
+        reason,
+        skipped_windows: Vec::new(),
+    };
+    let Some(g) = gravity_of(ws, sessions) else {
+        return Err(skip(
+            "no single local g: the sessions lack an imurig.site record or disagree".to_owned(),
+        ));
+    };
+    let faces = ferraris_faces(ws);
+    let mut o = FerrarisOptions {
+        gravity_mps2: g,
+        turns: opts.ferraris_turns.unwrap_or([1.0; 3]),
+    };
+    let mut inferred = None;
+    let result = if key.instrument == InstrumentKey::Gyroscope {
+        let turns = ferraris_turns(ws);
+        if opts.ferraris_turns.is_none() {
+            let t = infer_turn_directions(&faces, &turns, 1.0).map_err(|e| {
+                skip(format!(
+                    "cannot infer the turn directions (give --turns): {e}"
+                ))
+            })?;
+            o.turns = t;
+            inferred = Some(t);
         }
+        let accel_meta = CalibrationMeta::new(
+            &key.sensor_id,
+            imurig_core::fit::Instrument::Accelerometer,
+            "unused",
+        );
+        fit_ferraris(&accel_meta, meta, &faces, &turns, &o).map(|f| f.gyro)
+    } else {
+        fit_ferraris_accel(meta, &faces, &o)
+    };
+    match result {
+        Ok(c) => Ok(FittedCalibration {
+            key: key.clone(),
+            calibration: c,
+            reduced_chi2: None,
+            condition: None,
+            residuals: Vec::new(),
+            skipped_windows: Vec::new(),
+            inferred_turns: inferred,
+        }),
+        Err(e) => Err(skip(e.to_string())),
     }
 }
 
@@ -246,6 +274,7 @@ fn fit_group_rig(
     opts: &FitOptions,
     earth_floor: f64,
     budget: &GeometryBudget,
+    pooled: &[&SessionReplay],
 ) -> std::result::Result<FittedCalibration, GroupError> {
     let mut obs = Vec::new();
     let mut no_ref = Vec::new();
@@ -265,24 +294,30 @@ fn fit_group_rig(
             });
             continue;
         };
-        let o = match key.instrument {
+        let mut o = match key.instrument {
             InstrumentKey::Accelerometer => RigObservation::accel(&m, Vector3::from(r)),
             InstrumentKey::Gyroscope => RigObservation::gyro(&m, Vector3::from(r)),
         };
+        o.context = noise_model::window_context(w, key.instrument, pooled, o.context);
         obs.push(o);
     }
-    let ro = rig_options(key.instrument, opts, earth_floor, budget);
+    let mut ro = rig_options(key.instrument, opts, earth_floor, budget);
+    let (drift, noise_source) = noise_model::bias_drift(key, pooled, opts.noise_file.as_ref());
+    ro.bias_drift = drift;
     match fit_rig(meta, &obs, &ro) {
         Ok(f) => {
             let mut skipped = no_ref;
             skipped.extend(f.skipped);
+            let mut calibration = f.calibration;
+            calibration.noise_source = Some(noise_source);
             Ok(FittedCalibration {
                 key: key.clone(),
-                calibration: f.calibration,
+                calibration,
                 reduced_chi2: f.reduced_chi2,
                 condition: Some(f.condition),
                 residuals: f.residuals,
                 skipped_windows: skipped,
+                inferred_turns: None,
             })
         }
         Err(e) => {
@@ -364,6 +399,7 @@ pub(crate) fn fit_group_gravity_norm_gyro(
             condition: None,
             residuals: Vec::new(),
             skipped_windows: Vec::new(),
+            inferred_turns: None,
         }),
         Err(e) => Err(skip(e.to_string())),
     }

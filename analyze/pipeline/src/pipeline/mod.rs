@@ -30,6 +30,7 @@
 
 pub mod methods;
 pub mod motions;
+pub mod noise_model;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -59,10 +60,14 @@ pub struct FitOptions {
     /// Add the horizontal Earth-rate floor to the gyro windows (see the module docs).
     pub earth_rate_floor: bool,
     /// `ferraris`: signed number of turns of the `x_rot`, `y_rot`, `z_rot` windows about
-    /// +x, +y, +z (right-handed).
-    pub ferraris_turns: [f64; 3],
+    /// +x, +y, +z (right-handed); `None`: one turn each, its direction inferred from the data
+    /// ([`imurig_core::fit::ferraris::infer_turn_directions`]).
+    pub ferraris_turns: Option<[f64; 3]>,
     /// Geometry uncertainty overriding what the sessions state (see the module docs).
     pub geometry: GeometryOverride,
+    /// `rig`: noise parameters from a `noise` result (`--noise FILE`); `None`: the sessions'
+    /// datasheet values ([`noise_model`]).
+    pub noise_file: Option<noise_model::NoiseFile>,
 }
 
 /// Geometry uncertainty given on the command line, degrees (1-sigma); `None` = what the
@@ -127,8 +132,9 @@ impl Default for FitOptions {
             rig_accel: RigOptions::default(),
             rig_gyro: RigOptions::default(),
             earth_rate_floor: true,
-            ferraris_turns: [1.0; 3],
+            ferraris_turns: None,
             geometry: GeometryOverride::default(),
+            noise_file: None,
         }
     }
 }
@@ -187,6 +193,8 @@ pub struct FittedCalibration {
     pub residuals: Vec<WindowResidual>,
     /// Windows left out (flagged, or without reference).
     pub skipped_windows: Vec<Skipped>,
+    /// `ferraris` gyroscope: the signed turns inferred from the data (when not given).
+    pub inferred_turns: Option<[f64; 3]>,
 }
 
 /// A fit that could not be made, and why.
@@ -217,6 +225,35 @@ pub struct FitReport {
 }
 
 impl FitReport {
+    /// Calibrations whose `S` has a negative or near-zero diagonal entry (below a fifth of
+    /// the median diagonal magnitude: unit-free, so raw counts work too), one line each with
+    /// what to check. Such a calibration is not written unless the user allows it
+    /// (`--allow-flip`).
+    pub fn flipped_axes(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        for f in &self.fits {
+            let s = &f.calibration.s;
+            let mut d = [s[0][0].abs(), s[1][1].abs(), s[2][2].abs()];
+            d.sort_by(f64::total_cmp);
+            let median = d[1];
+            for (i, axis) in ["x", "y", "z"].iter().enumerate() {
+                let v = s[i][i];
+                if v.is_nan() || v <= 0.2 * median {
+                    out.push(format!(
+                        "{} {} {}: S[{i}][{i}] = {v:.4} (median |diagonal| {median:.4}): the {axis} \
+                         axis reads flipped or dead; check the mounting in the rig file (axis signs), \
+                         the sensor's wiring and axis order, and for ferraris the turn directions \
+                         (--turns); --allow-flip writes it anyway",
+                        f.key.sensor_id,
+                        f.key.instrument.as_str(),
+                        f.key.range
+                    ));
+                }
+            }
+        }
+        out
+    }
+
     /// Data lost or skipped (truncated files, streams that stopped mid-session, dropped
     /// samples, skipped windows, failed fits),
     /// one line each; empty when everything was used. A non-empty list means exit code 3.

@@ -69,6 +69,7 @@ struct Context {
     session_id: String,
     site: Option<imurig_schemas::SiteRecord>,
     imus: BTreeMap<String, imurig_schemas::ImuRecord>,
+    imu_noise: BTreeMap<String, imurig_schemas::ImuNoise>,
     chain: Option<GimbalChain>,
     geometry: imurig_schemas::RigGeometry,
     notes: Vec<String>,
@@ -85,6 +86,18 @@ fn read_context(reader: &SessionReader) -> Result<Context> {
         }
     };
     let imus = reader.imu_records().map_err(Error::from)?;
+    let mut imu_noise = BTreeMap::new();
+    for id in imus.keys() {
+        let Some(map) = reader.metadata(&imurig_schemas::metadata::names::imu(id)) else {
+            continue;
+        };
+        match imurig_schemas::ImuNoise::from_map(id, map) {
+            Ok(n) => {
+                imu_noise.insert(id.clone(), n);
+            }
+            Err(e) => notes.push(format!("datasheet noise keys ignored: {e}")),
+        }
+    }
     let chain = if let Ok(rig) = reader.rig() {
         match GimbalChain::from_rig(&rig) {
             Ok(c) => Some(c),
@@ -108,6 +121,7 @@ fn read_context(reader: &SessionReader) -> Result<Context> {
         session_id: session.session_id,
         site,
         imus,
+        imu_noise,
         chain,
         geometry,
         notes,
@@ -263,6 +277,7 @@ pub fn replay_session(path: &Path, opts: &ReplayOptions) -> Result<SessionReplay
         session_id,
         site,
         imus,
+        imu_noise,
         chain,
         geometry,
         mut notes,
@@ -337,6 +352,7 @@ pub fn replay_session(path: &Path, opts: &ReplayOptions) -> Result<SessionReplay
         site,
         geometry,
         imus,
+        imu_noise,
         segmentation,
         windows,
         signal_windows,

@@ -185,6 +185,8 @@ pub struct SessionReplay {
     pub geometry: RigGeometry,
     /// IMU records by sensor id.
     pub imus: BTreeMap<String, ImuRecord>,
+    /// Datasheet noise per sensor id from the `imurig.imu.<id>` records (absent keys: `None`).
+    pub imu_noise: BTreeMap<String, imurig_schemas::ImuNoise>,
     /// Which segmentation the windows come from.
     pub segmentation: SegmentationUsed,
     /// Windows used for fitting (sorted by sensor, start, kind, label).

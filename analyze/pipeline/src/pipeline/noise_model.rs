@@ -1,0 +1,330 @@
+//! The noise inputs of the `rig` fit: the reader of `imurig.noise/1` files (`--noise FILE`,
+//! the `noise` command's output; the format is in `docs/NOISE.md`), the choice between that
+//! file and the datasheet values the sessions carry (`imurig.imu.<id>` keys `accel_noise`,
+//! `gyro_noise`, written by the recorder from the rig file or the preset), and each window's
+//! context (recording, time since the sensor's first sample, pose, LSB).
+//!
+//! **Which source.** For each fit (sensor, instrument, range): the noise file's entry when a
+//! file is given and has one, else the sessions' datasheet values, else none (white noise,
+//! quantization and geometry only). A parameter the file leaves `null` (not resolved by the
+//! recorded taus) falls back to the datasheet value when there is one, else 0. Pooled
+//! sessions that state different datasheet values use the largest of each (conservative).
+//! Every calibration names the source it used (`noise_source`).
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use serde::Deserialize;
+
+use crate::error::{Error, Result};
+use crate::pipeline::{FitKey, InstrumentKey};
+use crate::replay::{ReplayedWindow, SessionReplay};
+use imurig_core::fit::window_noise::{BiasDrift, WindowContext};
+use imurig_schemas::NoiseTerms;
+use imurig_schemas::units::{DEG_TO_RAD, STANDARD_GRAVITY_MPS2};
+
+/// The `format` value this reader accepts.
+pub const NOISE_FORMAT: &str = "imurig.noise/1";
+
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+struct Param {
+    value: f64,
+}
+
+#[derive(Debug, Clone, Default, PartialEq, Deserialize)]
+struct AxisRaw {
+    #[serde(rename = "B", default)]
+    b: Option<Param>,
+    #[serde(rename = "K", default)]
+    k: Option<Param>,
+    #[serde(default)]
+    tau_c_s: Option<f64>,
+}
+
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+struct EntryRaw {
+    sensor: String,
+    instrument: String,
+    range: f64,
+    #[serde(default)]
+    axes: BTreeMap<String, AxisRaw>,
+}
+
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+struct FileRaw {
+    format: String,
+    #[serde(default)]
+    density_convention: Option<String>,
+    #[serde(default)]
+    source: Option<String>,
+    #[serde(default)]
+    entries: Vec<EntryRaw>,
+}
+
+/// The slow-bias terms of one entry per axis; `None` where the file says `null`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct EntryTerms {
+    b: [Option<f64>; 3],
+    k: [Option<f64>; 3],
+    tau_s: Option<f64>,
+}
+
+/// A parsed `imurig.noise/1` file (only what the fit uses; unknown keys are ignored).
+#[derive(Debug, Clone, PartialEq)]
+pub struct NoiseFile {
+    /// Where it was read from.
+    pub path: PathBuf,
+    /// Its `source` (`allan`, `datasheet`, `truth`), when stated.
+    pub source: Option<String>,
+    entries: BTreeMap<(String, InstrumentKey, String), EntryTerms>,
+}
+
+fn instrument_of(s: &str) -> Option<InstrumentKey> {
+    match s {
+        "accel" | "accelerometer" => Some(InstrumentKey::Accelerometer),
+        "gyro" | "gyroscope" => Some(InstrumentKey::Gyroscope),
+        _ => None,
+    }
+}
+
+/// The range label of the fits (`2g`, `250dps`) for a range value.
+fn range_label(instrument: InstrumentKey, range: f64) -> String {
+    match instrument {
+        InstrumentKey::Accelerometer => format!("{range}g"),
+        InstrumentKey::Gyroscope => format!("{range}dps"),
+    }
+}
+
+impl NoiseFile {
+    /// Parses the JSON text of a noise file read from `path`.
+    pub fn parse(text: &str, path: &Path) -> Result<Self> {
+        let name = path.display().to_string();
+        let raw: FileRaw = serde_json::from_str(text).map_err(|e| Error::NoiseFile {
+            path: name.clone(),
+            source: crate::error::SourceError::new(e),
+        })?;
+        if raw.format != NOISE_FORMAT {
+            return Err(Error::invalid(&name, "format imurig.noise/1", raw.format));
+        }
+        if let Some(c) = raw.density_convention.as_deref()
+            && c != "two-sided"
+        {
+            return Err(Error::invalid(&name, "density_convention two-sided", c));
+        }
+        let mut entries = BTreeMap::new();
+        for e in raw.entries {
+            let Some(inst) = instrument_of(&e.instrument) else {
+                return Err(Error::invalid(
+                    &name,
+                    "instrument accel or gyro",
+                    &e.instrument,
+                ));
+            };
+            let axis = |a: &str| e.axes.get(a).cloned().unwrap_or_default();
+            let axes = [axis("x"), axis("y"), axis("z")];
+            let ok = |v: Option<f64>| v.is_none_or(|x| x.is_finite() && x >= 0.0);
+            let terms = EntryTerms {
+                b: axes.each_ref().map(|a| a.b.as_ref().map(|p| p.value)),
+                k: axes.each_ref().map(|a| a.k.as_ref().map(|p| p.value)),
+                tau_s: axes
+                    .iter()
+                    .filter_map(|a| a.tau_c_s)
+                    .filter(|t| t.is_finite() && *t > 0.0)
+                    .reduce(f64::max),
+            };
+            if !terms.b.iter().chain(&terms.k).all(|v| ok(*v)) {
+                return Err(Error::invalid(
+                    &name,
+                    "B and K values finite and >= 0",
+                    format!("{} {} {}", e.sensor, e.instrument, e.range),
+                ));
+            }
+            entries.insert((e.sensor, inst, range_label(inst, e.range)), terms);
+        }
+        Ok(Self {
+            path: path.to_owned(),
+            source: raw.source,
+            entries,
+        })
+    }
+
+    /// Reads and parses `path`.
+    pub fn read(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::NoiseFile {
+            path: path.display().to_string(),
+            source: crate::error::SourceError::new(e),
+        })?;
+        Self::parse(&text, path)
+    }
+}
+
+/// The largest datasheet terms the pooled sessions state for `sensor` and `instrument`.
+fn datasheet(
+    sessions: &[&SessionReplay],
+    sensor: &str,
+    instrument: InstrumentKey,
+) -> Option<NoiseTerms> {
+    sessions
+        .iter()
+        .filter_map(|s| s.imu_noise.get(sensor))
+        .filter_map(|n| match instrument {
+            InstrumentKey::Accelerometer => n.accel,
+            InstrumentKey::Gyroscope => n.gyro,
+        })
+        .reduce(|a, b| NoiseTerms {
+            n: a.n.max(b.n),
+            b: a.b.max(b.b),
+            k: a.k.max(b.k),
+            tau_s: match (a.tau_s, b.tau_s) {
+                (Some(x), Some(y)) => Some(x.max(y)),
+                _ => None,
+            },
+        })
+}
+
+/// The bias drift of one fit and a sentence naming where it came from.
+pub fn bias_drift(
+    key: &FitKey,
+    sessions: &[&SessionReplay],
+    file: Option<&NoiseFile>,
+) -> (BiasDrift, String) {
+    let sheet = datasheet(sessions, &key.sensor_id, key.instrument);
+    let entry = file.and_then(|f| {
+        f.entries
+            .get(&(key.sensor_id.clone(), key.instrument, key.range.clone()))
+            .map(|e| (f, e))
+    });
+    if let Some((f, e)) = entry {
+        let fill = |v: [Option<f64>; 3], d: Option<f64>| v.map(|x| x.or(d).unwrap_or(0.0));
+        let drift = BiasDrift {
+            random_walk: fill(e.k, sheet.map(|s| s.k)),
+            instability: fill(e.b, sheet.map(|s| s.b)),
+            tau_s: e.tau_s.or(sheet.and_then(|s| s.tau_s)),
+        };
+        let what = f.source.as_deref().unwrap_or("unstated source");
+        return (drift, format!("noise file {} ({what})", f.path.display()));
+    }
+    match sheet {
+        Some(t) => (
+            BiasDrift {
+                random_walk: [t.k; 3],
+                instability: [t.b; 3],
+                tau_s: t.tau_s,
+            },
+            format!("datasheet (session record imurig.imu.{})", key.sensor_id),
+        ),
+        None => (
+            BiasDrift::default(),
+            "none (no noise file entry, no datasheet values: white noise, quantization and \
+             geometry only)"
+                .to_owned(),
+        ),
+    }
+}
+
+/// One LSB in SI of `instrument` at the window's range, from the session's ADC bits
+/// (`range / 2^(bits - 1)`); 0 when unknown.
+fn lsb_si(w: &ReplayedWindow, session: &SessionReplay, instrument: InstrumentKey) -> f64 {
+    let Some(rec) = session.imus.get(&w.sensor_id) else {
+        return 0.0;
+    };
+    if !(2..=32).contains(&rec.adc_bits) {
+        return 0.0;
+    }
+    let half = f64::from(1u32 << (rec.adc_bits - 1));
+    match instrument {
+        InstrumentKey::Accelerometer => f64::from(w.accel_range_g) * STANDARD_GRAVITY_MPS2 / half,
+        InstrumentKey::Gyroscope => f64::from(w.gyro_range_dps) * DEG_TO_RAD / half,
+    }
+}
+
+/// The context of window `w` of the fit: recording index among the pooled `sessions`, time
+/// since the sensor's first sample in its session, pose (the step of the move), LSB and
+/// sample variance (already set by the observation).
+pub fn window_context(
+    w: &ReplayedWindow,
+    instrument: InstrumentKey,
+    sessions: &[&SessionReplay],
+    mut ctx: WindowContext,
+) -> WindowContext {
+    let Some((index, session)) = sessions
+        .iter()
+        .enumerate()
+        .find(|(_, s)| s.session_id == w.session)
+    else {
+        return ctx;
+    };
+    let first = session
+        .sensors
+        .get(&w.sensor_id)
+        .and_then(|t| t.span_ns)
+        .map(|(a, _)| a)
+        .or(session.log_span_ns.map(|(a, _)| a));
+    let (a, b) = w.mean.span_ns;
+    let mid = a / 2 + b / 2;
+    ctx.recording = index as u32;
+    ctx.time_s = first.map_or(0.0, |f| (mid - f) as f64 * 1e-9).max(0.0);
+    ctx.pose = w.pose.as_ref().map(|p| p.step_index);
+    ctx.lsb = lsb_si(w, session, instrument);
+    ctx
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reads_the_documented_layout_and_ignores_unknown_keys() {
+        let text = r#"{
+          "format": "imurig.noise/1", "density_convention": "two-sided",
+          "units": {"accel": "m/s^2", "gyro": "rad/s"}, "source": "allan",
+          "future_key": [1, 2],
+          "entries": [
+            {"sensor": "exls3-a", "instrument": "gyro", "range": 250.0,
+             "sample_rate_hz": 1000.0, "duration_s": 7200.0,
+             "axes": {
+               "x": {"N": {"value": 1.2e-4, "std": 2e-6}, "B": {"value": 3e-5, "std": 4e-6},
+                     "K": {"value": 1e-6, "std": 3e-7}, "R": null, "Q": null,
+                     "tau_c_s": 80.0},
+               "y": {"N": null, "B": null, "K": {"value": 2e-6, "std": 1e-7}},
+               "z": {"B": {"value": 1e-5, "std": 1e-6}, "K": null, "extra": 1}
+             }}
+          ]}"#;
+        let f = NoiseFile::parse(text, Path::new("n.json")).unwrap();
+        assert_eq!(f.source.as_deref(), Some("allan"));
+        let key = FitKey {
+            sensor_id: "exls3-a".into(),
+            instrument: InstrumentKey::Gyroscope,
+            range: "250dps".into(),
+        };
+        let (d, src) = bias_drift(&key, &[], Some(&f));
+        let near = |a: [f64; 3], b: [f64; 3]| a.iter().zip(&b).all(|(x, y)| (x - y).abs() < 1e-18);
+        assert!(near(d.instability, [3e-5, 0.0, 1e-5]), "{d:?}");
+        assert!(near(d.random_walk, [1e-6, 2e-6, 0.0]), "{d:?}");
+        assert!(d.tau_s.is_some_and(|t| (t - 80.0).abs() < 1e-12));
+        assert!(src.contains("n.json") && src.contains("allan"), "{src}");
+        let other = FitKey {
+            range: "500dps".into(),
+            ..key
+        };
+        let (d, src) = bias_drift(&other, &[], Some(&f));
+        assert!(d.is_zero() && src.starts_with("none"), "{src}");
+    }
+
+    #[test]
+    fn refuses_other_formats_and_conventions() {
+        let p = Path::new("n.json");
+        assert!(NoiseFile::parse(r#"{"format": "imurig.noise/2"}"#, p).is_err());
+        assert!(
+            NoiseFile::parse(
+                r#"{"format": "imurig.noise/1", "density_convention": "one-sided"}"#,
+                p
+            )
+            .is_err()
+        );
+        assert!(NoiseFile::parse("not json", p).is_err());
+        let neg = r#"{"format": "imurig.noise/1", "entries": [{"sensor": "a",
+            "instrument": "accel", "range": 2, "axes": {"x": {"B": {"value": -1}}}}]}"#;
+        assert!(NoiseFile::parse(neg, p).is_err());
+    }
+}
