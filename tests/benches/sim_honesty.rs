@@ -1,0 +1,85 @@
+//! The physical-simulator honesty benchmark (issue 10): `HONESTY_SEEDS` seeds (default 50)
+//! of four sessions each, recorded by the real recorder on the shipped simulated rig with one
+//! IMU of each preset at every range, fitted by `rig`, scored against the truth record; prints
+//! the RMS normalized error per class (target: every class within 0.8-1.25) and per preset
+//! and range. Run in release:
+//!
+//! ```sh
+//! CARGO_BUILD_JOBS=1 cargo bench -p imurig-tests --bench sim_honesty
+//! HONESTY_SEEDS=8 HONESTY_THREADS=1 cargo bench -p imurig-tests --bench sim_honesty
+//! ```
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::Instant;
+
+use imurig_pipeline::pipeline::FitOptions;
+use imurig_tests::honesty::{CLASSES, PlanTiming, Scores, run_seed};
+
+fn env(name: &str, default: u64) -> u64 {
+    std::env::var(name)
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(default)
+}
+
+fn main() {
+    let seeds = env("HONESTY_SEEDS", 50);
+    let threads = env("HONESTY_THREADS", 2).max(1);
+    let first = env("HONESTY_FIRST_SEED", 1000);
+    let dir = tempfile::tempdir().unwrap();
+    // HONESTY_POINTING_DEG / HONESTY_FRAME_DEG override the rig's stated geometry budget
+    // (to see how much of a class's spread the budget sets); unset: what the sessions state.
+    let deg = |name: &str| std::env::var(name).ok().and_then(|v| v.parse::<f64>().ok());
+    let mut opts = FitOptions::default();
+    opts.geometry.pointing_std_deg = deg("HONESTY_POINTING_DEG");
+    opts.geometry.frame_std_deg = deg("HONESTY_FRAME_DEG");
+    let next = AtomicU64::new(first);
+    let total = Mutex::new(Scores::default());
+    let t = Instant::now();
+    std::thread::scope(|s| {
+        for _ in 0..threads {
+            s.spawn(|| {
+                loop {
+                    let seed = next.fetch_add(1, Ordering::SeqCst);
+                    if seed >= first + seeds {
+                        break;
+                    }
+                    let sc = run_seed(seed, dir.path(), &opts, &PlanTiming::full());
+                    total.lock().unwrap().merge(sc);
+                    eprintln!("seed {seed} done ({:.0} s)", t.elapsed().as_secs_f64());
+                }
+            });
+        }
+    });
+    let total = total.into_inner().unwrap();
+    println!(
+        "physical-simulator honesty: {seeds} seeds x 4 sessions ({:.0} s)\n",
+        t.elapsed().as_secs_f64()
+    );
+    print!("{}", total.render(true));
+    let mut chi: Vec<f64> = total.chi2.iter().map(|(_, c)| *c).collect();
+    chi.sort_by(f64::total_cmp);
+    if !chi.is_empty() {
+        println!(
+            "\nreduced chi-square: median {:.2}, 90th percentile {:.2}, max {:.2}",
+            chi[chi.len() / 2],
+            chi[chi.len() * 9 / 10],
+            chi[chi.len() - 1]
+        );
+    }
+    let outside: Vec<&str> = CLASSES
+        .iter()
+        .filter(|c| !(0.8..=1.25).contains(&total.rms(**c)))
+        .map(|c| c.name())
+        .collect();
+    println!(
+        "\nclasses outside 0.8-1.25: {}",
+        if outside.is_empty() {
+            "none".to_owned()
+        } else {
+            outside.join(", ")
+        }
+    );
+}

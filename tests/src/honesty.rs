@@ -1,0 +1,380 @@
+//! The physical-simulator honesty suite (issue 10): sessions recorded by the real recorder
+//! (fast mode) on the simulated rig as shipped (geometry errors, bias instability and random
+//! walk, quantization, clock drift), one IMU of each preset of the original rig (`WaveTrack`,
+//! `EXLs3` / MPU-9150, Galaxy S4 mini), every range each offers; the `rig` fit of each session
+//! is scored against the simulator's truth record as normalized errors
+//! `(fit - truth) / reported std`, pooled per class (diagonal `S`, off-diagonal `S`, `b`;
+//! accelerometer and gyroscope). An honest error model gives an RMS of 1 in every class.
+//!
+//! Session `k` starts every IMU at its `k`-th range (accelerometer and gyroscope); an IMU
+//! with fewer ranges repeats its last one and that repeat is not scored, so each (preset,
+//! range) enters once per seed. The bench (`benches/sim_honesty.rs`) runs >= 50 seeds in
+//! release; the test (`tests/sim_honesty.rs`) a few.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use imurig_capture::cli::SIM_RIG_TOML;
+use imurig_capture::config::RigConfig;
+use imurig_capture::plan::builtin::{SIX_POSES, TILT_POSES};
+use imurig_capture::plan::{Plan, PoseSpec, SpinSpec};
+use imurig_capture::record::{RecordOptions, RigSource, record};
+use imurig_capture::sim::SimHandle;
+use imurig_capture::sim::truth::GroundTruth;
+use imurig_core::Instrument;
+use imurig_pipeline::pipeline::{FitOptions, FitReport, fit_sessions};
+use nalgebra::Matrix3;
+
+/// Ranges of the three presets (g, deg/s), as the simulator's presets offer them.
+pub const PRESETS: [(&str, &str, &[u16], &[u16]); 3] = [
+    ("wavetrack", "wave_track", &[2, 6, 8], &[250, 500, 2000]),
+    ("exls3", "exls3", &[2, 4, 8, 16], &[250, 500, 1000, 2000]),
+    ("phone", "galaxy_s4_mini", &[2, 4, 8], &[500, 2000]),
+];
+
+/// Number of sessions per seed (the most ranges any preset offers).
+pub const SESSIONS_PER_SEED: usize = 4;
+
+/// The class of a fitted parameter.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Class {
+    /// Accelerometer diagonal of `S`.
+    AccelDiagS,
+    /// Accelerometer off-diagonal of `S`.
+    AccelOffS,
+    /// Accelerometer bias.
+    AccelB,
+    /// Gyroscope diagonal of `S`.
+    GyroDiagS,
+    /// Gyroscope off-diagonal of `S`.
+    GyroOffS,
+    /// Gyroscope bias.
+    GyroB,
+}
+
+/// Every class, in print order.
+pub const CLASSES: [Class; 6] = [
+    Class::AccelDiagS,
+    Class::AccelOffS,
+    Class::AccelB,
+    Class::GyroDiagS,
+    Class::GyroOffS,
+    Class::GyroB,
+];
+
+impl Class {
+    /// Short name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::AccelDiagS => "accel diag S",
+            Self::AccelOffS => "accel off-diag S",
+            Self::AccelB => "accel b",
+            Self::GyroDiagS => "gyro diag S",
+            Self::GyroOffS => "gyro off-diag S",
+            Self::GyroB => "gyro b",
+        }
+    }
+}
+
+/// Sum of squares, count and worst |z| of one class.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct ClassStat {
+    /// Sum of z^2.
+    pub sum_sq: f64,
+    /// Number of z.
+    pub n: usize,
+    /// Largest |z|.
+    pub worst: f64,
+}
+
+impl ClassStat {
+    /// RMS of z (NaN without data).
+    pub fn rms(&self) -> f64 {
+        (self.sum_sq / self.n as f64).sqrt()
+    }
+
+    fn push(&mut self, z: f64) {
+        self.sum_sq += z * z;
+        self.n += 1;
+        self.worst = self.worst.max(z.abs());
+    }
+}
+
+/// Scores per class, overall and per (preset, instrument, range).
+#[derive(Debug, Clone, Default)]
+pub struct Scores {
+    /// Per class.
+    pub classes: std::collections::BTreeMap<Class, ClassStat>,
+    /// Per `preset instrument range` and class.
+    pub groups: std::collections::BTreeMap<(String, Class), ClassStat>,
+    /// Fits that failed, one line each.
+    pub failures: Vec<String>,
+    /// Reduced chi-square of each scored fit.
+    pub chi2: Vec<(String, f64)>,
+}
+
+impl Scores {
+    /// Adds `other` into `self`.
+    pub fn merge(&mut self, other: Scores) {
+        for (k, v) in other.classes {
+            let e = self.classes.entry(k).or_default();
+            e.sum_sq += v.sum_sq;
+            e.n += v.n;
+            e.worst = e.worst.max(v.worst);
+        }
+        for (k, v) in other.groups {
+            let e = self.groups.entry(k).or_default();
+            e.sum_sq += v.sum_sq;
+            e.n += v.n;
+            e.worst = e.worst.max(v.worst);
+        }
+        self.failures.extend(other.failures);
+        self.chi2.extend(other.chi2);
+    }
+
+    /// The RMS of `class` (NaN when not scored).
+    pub fn rms(&self, class: Class) -> f64 {
+        self.classes.get(&class).map_or(f64::NAN, ClassStat::rms)
+    }
+
+    /// A table: per class RMS, worst and count; then per group when `groups`.
+    pub fn render(&self, groups: bool) -> String {
+        let mut out = String::new();
+        let _ = writeln!(
+            out,
+            "{:<18} {:>8} {:>8} {:>6}",
+            "class", "RMS z", "worst", "n"
+        );
+        for c in CLASSES {
+            if let Some(s) = self.classes.get(&c) {
+                let _ = writeln!(
+                    out,
+                    "{:<18} {:>8.3} {:>8.2} {:>6}",
+                    c.name(),
+                    s.rms(),
+                    s.worst,
+                    s.n
+                );
+            }
+        }
+        if groups {
+            let _ = writeln!(out, "\nper preset and range:");
+            for ((g, c), s) in &self.groups {
+                let _ = writeln!(
+                    out,
+                    "  {g:<24} {:<18} RMS {:>8.3} worst {:>7.2} n {}",
+                    c.name(),
+                    s.rms(),
+                    s.worst,
+                    s.n
+                );
+            }
+        }
+        for f in &self.failures {
+            let _ = writeln!(out, "FAILED: {f}");
+        }
+        out
+    }
+}
+
+/// The shipped simulated rig (`sim.toml`: its geometry errors and default `[geometry]`
+/// budget) with one IMU of each preset, every IMU starting at its `k`-th range.
+pub fn rig_toml(k: usize) -> String {
+    let head = SIM_RIG_TOML
+        .split("[[imus]]")
+        .next()
+        .unwrap_or(SIM_RIG_TOML);
+    let mut text = head.to_owned();
+    for (id, model, accel, gyro) in PRESETS {
+        let a = accel[k.min(accel.len() - 1)];
+        let g = gyro[k.min(gyro.len() - 1)];
+        let _ = write!(
+            text,
+            "[[imus]]\nid = \"{id}\"\nmodel = \"{model}\"\nport = \"sim\"\nprotocol = \"irf1\"\n\
+             accel_ranges_g = {accel:?}\ngyro_ranges_dps = {gyro:?}\n\
+             accel_range_g = {a}\ngyro_range_dps = {g}\n\n"
+        );
+    }
+    text
+}
+
+/// The plan's timing: static dwell, spin rates (both directions each) and spin dwell.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlanTiming {
+    /// Static dwell per pose, s.
+    pub dwell_s: f64,
+    /// Spin rates, deg/s.
+    pub spin_rates_dps: Vec<f64>,
+    /// Dwell per spin, s.
+    pub spin_dwell_s: f64,
+}
+
+impl PlanTiming {
+    /// The bench's plan: the eleven-position plan of the end-to-end tests (5 s dwells, spins
+    /// at 100 and 200 deg/s for 4 s).
+    pub fn full() -> Self {
+        Self {
+            dwell_s: 5.0,
+            spin_rates_dps: vec![100.0, 200.0],
+            spin_dwell_s: 4.0,
+        }
+    }
+
+    /// The test's shorter plan (debug builds): 3 s dwells, spins at 150 deg/s for 3 s.
+    pub fn quick() -> Self {
+        Self {
+            dwell_s: 3.0,
+            spin_rates_dps: vec![150.0],
+            spin_dwell_s: 3.0,
+        }
+    }
+}
+
+/// Eleven poses (six faces, five 45-degree tilts), spins in both directions at the six faces.
+pub fn plan(timing: &PlanTiming) -> Plan {
+    let spins = timing
+        .spin_rates_dps
+        .iter()
+        .map(|&rate| SpinSpec {
+            rate_dps: Some(rate),
+            rate_fraction: None,
+            both_directions: true,
+            dwell_s: timing.spin_dwell_s,
+        })
+        .collect();
+    let pose = |(name, x, y): (&str, f64, f64), spins: Option<Vec<SpinSpec>>| PoseSpec {
+        name: name.to_string(),
+        x_deg: Some(x),
+        y_deg: Some(y),
+        up: None,
+        up_vector: None,
+        dwell_s: None,
+        spins,
+    };
+    let mut poses: Vec<PoseSpec> = SIX_POSES.iter().map(|&p| pose(p, None)).collect();
+    poses.extend(TILT_POSES.iter().map(|&p| pose(p, Some(Vec::new()))));
+    Plan {
+        name: "honesty-eleven".into(),
+        description: "honesty suite: eleven poses, spins at two rates".into(),
+        accel_ranges_g: Vec::new(),
+        gyro_ranges_dps: Vec::new(),
+        dwell_s: timing.dwell_s,
+        spins,
+        home_at_end: true,
+        poses,
+    }
+}
+
+fn mat(m: &[[f64; 3]; 3]) -> Matrix3<f64> {
+    Matrix3::from_fn(|i, j| m[i][j])
+}
+
+/// Records session `k` of `seed` into `out` and returns the truth.
+///
+/// # Panics
+/// On a recording error (the suite's rig and plan are fixed and valid).
+#[allow(clippy::expect_used)]
+pub fn record_session(seed: u64, k: usize, out: &Path, timing: &PlanTiming) -> GroundTruth {
+    let rig = RigConfig::from_toml_str(&rig_toml(k), "honesty.toml").expect("honesty rig");
+    let sim = SimHandle::from_rig(&rig, seed).expect("simulated rig");
+    let truth = sim.truth().expect("truth");
+    let mut opts = RecordOptions::new(out, "honesty-eleven");
+    opts.progress = false;
+    opts.quick_fit = false;
+    opts.start_unix_s = Some(1_800_000_000);
+    let o = record(
+        &rig,
+        &plan(timing),
+        RigSource::Sim {
+            handle: sim,
+            realtime: false,
+        },
+        &opts,
+    )
+    .expect("recording");
+    assert!(o.fault.is_none(), "{:?}", o.fault);
+    truth
+}
+
+/// Scores the fits of session `k` against `truth` (only each preset's `k`-th ranges).
+pub fn score(report: &FitReport, truth: &GroundTruth, k: usize) -> Scores {
+    let mut s = Scores::default();
+    for (id, _, accel, gyro) in PRESETS {
+        let want = [
+            (
+                Instrument::Accelerometer,
+                accel.get(k).map(|r| format!("{r}g")),
+            ),
+            (
+                Instrument::Gyroscope,
+                gyro.get(k).map(|r| format!("{r}dps")),
+            ),
+        ];
+        for (inst, range) in want {
+            let Some(range) = range else { continue };
+            let group = format!("{id} {range}");
+            let Some(f) = report.fits.iter().find(|f| {
+                f.calibration.sensor_id == id
+                    && f.calibration.instrument == inst
+                    && f.calibration.range == range
+            }) else {
+                s.failures
+                    .push(format!("{group}: no fit ({:?})", report.problems()));
+                continue;
+            };
+            let Some(imu) = truth.imu(id) else {
+                s.failures.push(format!("{group}: no truth"));
+                continue;
+            };
+            let ranges = match inst {
+                Instrument::Accelerometer => &imu.accel,
+                Instrument::Gyroscope => &imu.gyro,
+            };
+            let Some(rt) = ranges.iter().find(|r| r.label == range) else {
+                s.failures.push(format!("{group}: no truth range"));
+                continue;
+            };
+            let c = &f.calibration;
+            // The fit knows only the nominal mounting: it sees S * true_from_nominal.
+            let eff = mat(&rt.s)
+                * mat(&imu.sensor_from_fixture)
+                * mat(&imu.nominal_sensor_from_fixture).transpose();
+            let (diag, off, b) = match inst {
+                Instrument::Accelerometer => (Class::AccelDiagS, Class::AccelOffS, Class::AccelB),
+                Instrument::Gyroscope => (Class::GyroDiagS, Class::GyroOffS, Class::GyroB),
+            };
+            let mut push = |class: Class, z: f64| {
+                s.classes.entry(class).or_default().push(z);
+                s.groups.entry((group.clone(), class)).or_default().push(z);
+            };
+            for i in 0..3 {
+                for j in 0..3 {
+                    let z = (c.s[i][j] - eff[(i, j)]) / c.s_std[i][j];
+                    push(if i == j { diag } else { off }, z);
+                }
+                push(b, (c.b[i] - rt.b[i]) / c.b_std[i]);
+            }
+            if let Some(r) = f.reduced_chi2 {
+                s.chi2.push((group, r));
+            }
+        }
+    }
+    s
+}
+
+/// Records and scores every session of `seed` with the fit options `opts` (in `dir`).
+///
+/// # Panics
+/// On a recording error or a session the analyzer cannot read.
+#[allow(clippy::expect_used)]
+pub fn run_seed(seed: u64, dir: &Path, opts: &FitOptions, timing: &PlanTiming) -> Scores {
+    let mut all = Scores::default();
+    for k in 0..SESSIONS_PER_SEED {
+        let out = dir.join(format!("honesty-{seed}-{k}.mcap"));
+        let truth = record_session(seed, k, &out, timing);
+        let report = fit_sessions(std::slice::from_ref(&out), opts).expect("fit");
+        all.merge(score(&report, &truth, k));
+        let _ = std::fs::remove_file(&out);
+    }
+    all
+}
