@@ -262,7 +262,7 @@ fn ferraris_reproduces_imucal_2_6_0_on_the_example_session() {
 #[test]
 fn ferraris_infers_the_turn_directions_of_both_sessions() {
     // Positive turns in the annotated session, negative in example session A: inferred from
-    // the data, both give a positive gyro diagonal near 940 LSB per rad/s.
+    // the data, both give a positive gyro diagonal.
     use imurig_core::fit::ferraris::infer_turn_directions;
     for (s, want) in [(load_annotated(), 1.0), (load_example(), -1.0)] {
         let turns = infer_turn_directions(&s.windows, &s.turns, 1.0).unwrap();
@@ -278,7 +278,9 @@ fn ferraris_infers_the_turn_directions_of_both_sessions() {
             },
         )
         .unwrap();
+        // a positive diagonal of one scale (LSB per rad/s in the annotated session, deg/s per
+        // rad/s = 57.3 in example session A)
         let d = fit.gyro.s_matrix().diagonal();
-        assert!(d.iter().all(|&x| (900.0..1000.0).contains(&x)), "{d}");
+        assert!(d.min() > 0.0 && d.max() / d.min() < 1.1, "{d}");
     }
 }

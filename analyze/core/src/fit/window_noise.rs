@@ -96,17 +96,20 @@ pub fn quantization_variance(d: f64, sample_var: f64) -> f64 {
         return 0.0;
     }
     let sigma2 = (sample_var - d * d / 12.0).max(0.0);
-    let pi2 = std::f64::consts::PI.powi(2);
-    let mut sum = 0.0;
-    for m in 1..=64 {
-        let m2 = f64::from(m * m);
-        let term = d * d / (2.0 * pi2 * m2) * (-4.0 * pi2 * m2 * sigma2 / (d * d)).exp();
-        sum += term;
-        if term < 1e-18 * d * d {
-            break;
-        }
+    if sigma2 == 0.0 {
+        return d * d / 12.0;
     }
-    // the truncated tail of sum 1/m^2 at sigma = 0 (below 2e-4 of D^2 / 12)
+    let pi2 = std::f64::consts::PI.powi(2);
+    let damp = |m: f64| (-4.0 * pi2 * m * m * sigma2 / (d * d)).exp();
+    let terms = 64u32;
+    let mut sum = 0.0;
+    for m in 1..=terms {
+        let m = f64::from(m);
+        sum += d * d / (2.0 * pi2 * m * m) * damp(m);
+    }
+    // the tail beyond `terms`: sum_{m > M} 1/m^2 < 1/M, damped at least by damp(M + 1)
+    let m = f64::from(terms);
+    sum += d * d / (2.0 * pi2 * m) * damp(m + 1.0);
     sum.min(d * d / 12.0)
 }
 
