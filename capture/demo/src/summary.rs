@@ -188,10 +188,10 @@ pub fn render(groups: &[GroupCompare]) -> String {
     }
     let _ = writeln!(
         s,
-        "the standard errors hold white noise and the rig's stated geometry budget (which \
-         matters for the off-diagonal entries, not shown), but not the sensors' slow bias \
-         processes (bias instability, random walk): the truth is the constant part of b, so a \
-         gyro bias can sit several std away (see analyze/README.md, Uncertainty budget)"
+        "the standard errors hold white noise, quantization, the sensors' slow bias processes \
+         (bias instability and random walk from the datasheet values in the session) and the \
+         rig's stated geometry budget (which matters for the off-diagonal entries, not shown); \
+         see docs/NOISE.md, How the fit uses noise"
     );
     s
 }
