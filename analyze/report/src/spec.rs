@@ -137,6 +137,16 @@ mod tests {
     use super::*;
 
     #[test]
+    fn the_chi_square_gate_is_read_per_instrument() {
+        let s = Spec::from_toml("[gyroscope]\nmin_chi2_p_value = 1e-3\n").unwrap();
+        let g = s.limits(imurig_core::fit::Instrument::Gyroscope);
+        assert!(g.min_chi2_p_value.is_some_and(|p| (p - 1e-3).abs() < 1e-18));
+        let a = s.limits(imurig_core::fit::Instrument::Accelerometer);
+        assert!(a.min_chi2_p_value.is_none());
+        assert!(Spec::default_spec().unwrap().gyroscope.min_chi2_p_value.is_none());
+    }
+
+    #[test]
     fn default_parses_and_unknown_keys_fail() {
         let s = Spec::default_spec().unwrap();
         assert_eq!(s.accelerometer.max_bias_mg, Some(100.0));
