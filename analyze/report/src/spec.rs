@@ -143,7 +143,13 @@ mod tests {
         assert!(g.min_chi2_p_value.is_some_and(|p| (p - 1e-3).abs() < 1e-18));
         let a = s.limits(imurig_core::fit::Instrument::Accelerometer);
         assert!(a.min_chi2_p_value.is_none());
-        assert!(Spec::default_spec().unwrap().gyroscope.min_chi2_p_value.is_none());
+        assert!(
+            Spec::default_spec()
+                .unwrap()
+                .gyroscope
+                .min_chi2_p_value
+                .is_none()
+        );
     }
 
     #[test]
