@@ -373,3 +373,44 @@ fn a_flipped_axis_exits_2_unless_allowed() {
     assert!(cal["chi2"]["p_value"].as_f64().is_some(), "{cal}");
     assert!(cal["noise_source"].as_str().is_some(), "{cal}");
 }
+
+#[test]
+fn noise_file_is_read_and_named_in_every_calibration() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = session(dir.path(), "noise", 5);
+    let noise = dir.path().join("noise.json");
+    std::fs::write(
+        &noise,
+        r#"{"format": "imurig.noise/1", "density_convention": "two-sided", "source": "allan",
+            "unknown": 1, "entries": [{"sensor": "imu0", "instrument": "accel", "range": 2,
+            "axes": {"x": {"B": {"value": 1e-3, "std": 1e-4}, "K": null},
+                     "y": {"B": {"value": 1e-3, "std": 1e-4}},
+                     "z": {"B": {"value": 1e-3, "std": 1e-4}}}}]}"#,
+    )
+    .expect("write");
+    let plain = dir.path().join("plain");
+    let with = dir.path().join("with");
+    let o = run(&["fit", s(&path), "--out", s(&plain)]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    let o = run(&["fit", s(&path), "--out", s(&with), "--noise", s(&noise)]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    let (a, b) = (
+        read_json(&plain.join("imu0_accelerometer_2g.json")),
+        read_json(&with.join("imu0_accelerometer_2g.json")),
+    );
+    let src = b["noise_source"].as_str().expect("noise_source");
+    assert!(src.contains("noise.json") && src.contains("allan"), "{src}");
+    assert!(a["noise_source"].as_str().expect("src").starts_with("none"));
+    // a 1e-3 m/s^2 instability common to the windows widens b_std
+    let std = |v: &serde_json::Value| v["b_std"][0].as_f64().expect("b_std");
+    assert!(
+        std(&b) > std(&a) && std(&b) > 5e-4,
+        "{} vs {}",
+        std(&b),
+        std(&a)
+    );
+    // a file in another format is refused with exit 2
+    std::fs::write(&noise, r#"{"format": "imurig.noise/9"}"#).expect("write");
+    let o = run(&["fit", s(&path), "--out", s(&with), "--noise", s(&noise)]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o.stderr));
+}
