@@ -289,3 +289,25 @@ fn spin_rate_limits_must_be_positive_and_finite() {
         assert!(msg.starts_with("axes.z.max_rate_dps"), "{v}: {msg}");
     }
 }
+
+#[test]
+fn datasheet_noise_comes_from_the_file_or_the_preset() {
+    // thesis.toml states the wave_track figures explicitly; sim.toml leaves them to the preset.
+    let thesis = RigConfig::load(examples().join("thesis.toml")).unwrap();
+    let sim = RigConfig::load(examples().join("sim.toml")).unwrap();
+    let from_file = thesis.imu_specs[0].noise;
+    let preset = sim
+        .imu_specs
+        .iter()
+        .find(|s| s.model == "wave_track")
+        .unwrap()
+        .noise;
+    let (a, b) = (from_file.gyro.unwrap(), preset.gyro.unwrap());
+    for (x, y) in [(a.n, b.n), (a.b, b.b), (a.k, b.k)] {
+        assert!((x - y).abs() <= 1e-4 * y, "{x} vs {y}");
+    }
+    assert!(from_file.accel.is_some() && a.tau_s.is_some());
+    // a bad value is refused
+    let bad = thesis_text().replace("B = 4.9033e-4", "B = -1.0");
+    assert!(RigConfig::from_toml_str(&bad, "bad.toml").is_err());
+}
