@@ -347,3 +347,70 @@ fn an_empty_file_or_a_session_without_imu_samples_exits_2() {
         );
     }
 }
+
+#[test]
+fn a_flipped_axis_exits_2_unless_allowed() {
+    // imu0's accelerometer y axis wired backwards: S[1][1] = -0.98.
+    let dir = tempfile::tempdir().expect("tempdir");
+    let mut spec = SessionSpec::new("flip", 3);
+    spec.sensors[0].s_a[(1, 1)] = -0.98;
+    let path = write_session(&spec, &dir.path().join("flip.mcap"));
+    let out = dir.path().join("cal");
+    let o = run(&["fit", s(&path), "--out", s(&out)]);
+    let err = text(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("imu0 accelerometer") && err.contains("S[1][1]"),
+        "{err}"
+    );
+    assert!(err.contains("mounting"), "{err}");
+    assert!(!out.join("imu0_accelerometer_2g.json").exists());
+    let o = run(&["fit", s(&path), "--out", s(&out), "--allow-flip"]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    let cal = read_json(&out.join("imu0_accelerometer_2g.json"));
+    assert!(cal["S"][1][1].as_f64().expect("S") < 0.0);
+    // every rig calibration states its chi-square and noise source
+    assert!(cal["chi2"]["p_value"].as_f64().is_some(), "{cal}");
+    assert!(cal["noise_source"].as_str().is_some(), "{cal}");
+}
+
+#[test]
+fn noise_file_is_read_and_named_in_every_calibration() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = session(dir.path(), "noise", 5);
+    let noise = dir.path().join("noise.json");
+    std::fs::write(
+        &noise,
+        r#"{"format": "imurig.noise/1", "density_convention": "two-sided", "source": "allan",
+            "unknown": 1, "entries": [{"sensor": "imu0", "instrument": "accel", "range": 2,
+            "axes": {"x": {"B": {"value": 1e-3, "std": 1e-4}, "K": null},
+                     "y": {"B": {"value": 1e-3, "std": 1e-4}},
+                     "z": {"B": {"value": 1e-3, "std": 1e-4}}}}]}"#,
+    )
+    .expect("write");
+    let plain = dir.path().join("plain");
+    let with = dir.path().join("with");
+    let o = run(&["fit", s(&path), "--out", s(&plain)]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    let o = run(&["fit", s(&path), "--out", s(&with), "--noise", s(&noise)]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    let (a, b) = (
+        read_json(&plain.join("imu0_accelerometer_2g.json")),
+        read_json(&with.join("imu0_accelerometer_2g.json")),
+    );
+    let src = b["noise_source"].as_str().expect("noise_source");
+    assert!(src.contains("noise.json") && src.contains("allan"), "{src}");
+    assert!(a["noise_source"].as_str().expect("src").starts_with("none"));
+    // a 1e-3 m/s^2 instability common to the windows widens b_std
+    let std = |v: &serde_json::Value| v["b_std"][0].as_f64().expect("b_std");
+    assert!(
+        std(&b) > std(&a) && std(&b) > 5e-4,
+        "{} vs {}",
+        std(&b),
+        std(&a)
+    );
+    // a file in another format is refused with exit 2
+    std::fs::write(&noise, r#"{"format": "imurig.noise/9"}"#).expect("write");
+    let o = run(&["fit", s(&path), "--out", s(&with), "--noise", s(&noise)]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o.stderr));
+}

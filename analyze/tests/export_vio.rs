@@ -39,6 +39,7 @@ fn calibration(instrument: Instrument) -> Calibration {
             cov_of_mean: Matrix3::identity() * 1e-10,
             reference: r,
             flags: WindowFlags::default(),
+            context: imurig_core::fit::window_noise::WindowContext::default(),
         }
     })
     .collect();

@@ -41,6 +41,9 @@ pub struct AccelTolerances {
     pub max_repeatability_bias_mg: Option<f64>,
     /// Largest calibrated percent error, %.
     pub max_calibrated_percent_error: Option<f64>,
+    /// Smallest chi-square p-value of the fleet fit (the error model must explain the
+    /// residuals), e.g. 1e-3.
+    pub min_chi2_p_value: Option<f64>,
 }
 
 /// Gyroscope tolerances (deg/s for biases and residuals).
@@ -70,6 +73,8 @@ pub struct GyroTolerances {
     pub max_repeatability_bias_dps: Option<f64>,
     /// Largest calibrated percent error, %.
     pub max_calibrated_percent_error: Option<f64>,
+    /// Smallest chi-square p-value of the fleet fit, e.g. 1e-3.
+    pub min_chi2_p_value: Option<f64>,
 }
 
 /// A whole spec file.
@@ -107,6 +112,8 @@ pub struct Limits {
     pub repeat_bias: Option<f64>,
     /// %.
     pub calibrated_percent: Option<f64>,
+    /// Smallest accepted chi-square p-value.
+    pub min_chi2_p_value: Option<f64>,
 }
 
 impl Spec {
@@ -136,6 +143,7 @@ impl Spec {
                     repeat_scale_ppm: a.max_repeatability_scale_ppm,
                     repeat_bias: a.max_repeatability_bias_mg,
                     calibrated_percent: a.max_calibrated_percent_error,
+                    min_chi2_p_value: a.min_chi2_p_value,
                 }
             }
             imurig_core::fit::Instrument::Gyroscope => {
@@ -151,6 +159,7 @@ impl Spec {
                     repeat_scale_ppm: g.max_repeatability_scale_ppm,
                     repeat_bias: g.max_repeatability_bias_dps,
                     calibrated_percent: g.max_calibrated_percent_error,
+                    min_chi2_p_value: g.min_chi2_p_value,
                 }
             }
         }
@@ -160,6 +169,22 @@ impl Spec {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_chi_square_gate_is_read_per_instrument() {
+        let s = Spec::from_toml("[gyroscope]\nmin_chi2_p_value = 1e-3\n").unwrap();
+        let g = s.limits(imurig_core::fit::Instrument::Gyroscope);
+        assert!(g.min_chi2_p_value.is_some_and(|p| (p - 1e-3).abs() < 1e-18));
+        let a = s.limits(imurig_core::fit::Instrument::Accelerometer);
+        assert!(a.min_chi2_p_value.is_none());
+        assert!(
+            Spec::default_spec()
+                .unwrap()
+                .gyroscope
+                .min_chi2_p_value
+                .is_none()
+        );
+    }
 
     #[test]
     fn default_parses_and_unknown_keys_fail() {

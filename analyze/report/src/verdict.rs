@@ -148,6 +148,12 @@ pub fn fleet_row(g: &GroupAnalysis, limits: &Limits) -> FleetRow {
             "%",
         ),
     ]));
+    let chi2_p_value = cal.and_then(|c| c.chi2.as_ref()).map(|c| c.p_value);
+    if let (Some(p), Some(l)) = (chi2_p_value, limits.min_chi2_p_value)
+        && p < l
+    {
+        rejected.push(format!("chi-square p-value {p:.1e} < {l:.0e}"));
+    }
     let verdict = if rejected.is_empty() {
         "PASS".to_owned()
     } else {

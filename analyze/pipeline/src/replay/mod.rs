@@ -65,6 +65,7 @@ struct Context {
     session_id: String,
     site: Option<imurig_schemas::SiteRecord>,
     imus: BTreeMap<String, imurig_schemas::ImuRecord>,
+    imu_noise: BTreeMap<String, imurig_schemas::ImuNoise>,
     chain: Option<GimbalChain>,
     geometry: imurig_schemas::RigGeometry,
     notes: Vec<String>,
@@ -84,6 +85,7 @@ fn foreign_context(path: &Path, reader: &SessionReader) -> Context {
             latitude_deg: 0.0,
         }),
         imus: BTreeMap::new(),
+        imu_noise: BTreeMap::new(),
         chain: None,
         geometry: imurig_schemas::RigGeometry::default(),
         notes: vec![format!(
@@ -113,6 +115,18 @@ fn read_context(path: &Path, reader: &SessionReader) -> Result<Context> {
         }
     };
     let imus = reader.imu_records().map_err(Error::from)?;
+    let mut imu_noise = BTreeMap::new();
+    for id in imus.keys() {
+        let Some(map) = reader.metadata(&imurig_schemas::metadata::names::imu(id)) else {
+            continue;
+        };
+        match imurig_schemas::ImuNoise::from_map(id, map) {
+            Ok(n) => {
+                imu_noise.insert(id.clone(), n);
+            }
+            Err(e) => notes.push(format!("datasheet noise keys ignored: {e}")),
+        }
+    }
     let chain = if let Ok(rig) = reader.rig() {
         match GimbalChain::from_rig(&rig) {
             Ok(c) => Some(c),
@@ -136,6 +150,7 @@ fn read_context(path: &Path, reader: &SessionReader) -> Result<Context> {
         session_id: session.session_id,
         site,
         imus,
+        imu_noise,
         chain,
         geometry,
         notes,
@@ -325,6 +340,7 @@ pub fn replay_session(path: &Path, opts: &ReplayOptions) -> Result<SessionReplay
         session_id,
         site,
         imus,
+        imu_noise,
         chain,
         geometry,
         mut notes,
@@ -402,6 +418,7 @@ pub fn replay_session(path: &Path, opts: &ReplayOptions) -> Result<SessionReplay
         site,
         geometry,
         imus,
+        imu_noise,
         segmentation,
         windows,
         signal_windows,
