@@ -1,8 +1,6 @@
 #!/usr/bin/env python3
 """Compare two report `tables/` directories: the same CSV files, the same rows; text fields
-equal, numbers equal within a relative 1e-9 or an absolute 1e-9 (the pooled fits sum the
-windows in another order; a calibrated percent error near 0 is a difference of numbers
-near 1, so its last bits show as absolute differences of about 1e-11 %).
+equal, numbers equal within a relative 1e-6 or an absolute 1e-8 (see REL_TOL, ABS_TOL).
 
     same_tables.py A/tables B/tables      exit 0 when equal, else 1 with the first differences
 """
@@ -10,6 +8,13 @@ import csv
 import math
 import os
 import sys
+
+
+# Far below anything the tables state (4 decimals): the pooled and leave-one-out fits sum the
+# windows in another order, and a calibrated percent error near 0 is a difference of numbers
+# near 1, whose last bits show as absolute differences of about 1e-9 %.
+REL_TOL = 1e-6
+ABS_TOL = 1e-8
 
 
 def number(s):
@@ -42,7 +47,7 @@ def main(a, b):
                         continue
                     rel = abs(nu - nv) / max(abs(nu), abs(nv), 1e-300)
                     worst = max(worst, rel if nu != nv else 0.0)
-                    if rel > 1e-9 and abs(nu - nv) > 1e-9:
+                    if rel > REL_TOL and abs(nu - nv) > ABS_TOL:
                         bad += 1
                         if bad <= 5:
                             print(f"{name} row {i} col {j}: {u} vs {v}")
