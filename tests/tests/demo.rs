@@ -139,6 +139,21 @@ fn quick_demo_reports_two_runs_of_the_same_fleet_and_recovers_the_truth() {
 
     // The session timelines: one per run, from the recorded joints, inclinometers and IMU.
     assert!(!html.contains("No time series were given"));
+    // The loop is closed: every sensor's calibration was checked on the verification run
+    // (the IRF1 sensors applied it on board), the report has the before/after section and
+    // every sensor has a certificate.
+    let v = &out.verification;
+    assert_eq!(v.banks.len(), 8, "{:?}", v.not_verified);
+    assert_eq!(v.banks.iter().filter(|b| b.onboard).count(), 6);
+    for b in &v.banks {
+        assert!(b.raw_percent_error.iter().any(|e| e.abs() > 0.5), "{b:?}");
+        assert!(b.percent_error.iter().all(|c| c.value.abs() < 0.5), "{b:?}");
+    }
+    assert!(html.contains("id=\"verification\""));
+    assert_eq!(v.certificates.len(), 4);
+    for c in &v.certificates {
+        assert!(c.is_file(), "{}", c.display());
+    }
     let timelines: Vec<_> = out
         .report
         .plots

@@ -152,6 +152,10 @@ pub struct ReportInput {
     /// that has one).
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub calibration_chi2: BTreeMap<String, f64>,
+    /// Out-of-sample verification of calibrations (`imurig-analyze verify`'s
+    /// `verification.json` given as an input): the report's before/after section.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub verification: Vec<imurig_pipeline::verify::BankVerification>,
 }
 
 /// Fields of a fit JSON that may hold its reduced chi-square, in order of preference.
@@ -171,6 +175,7 @@ impl ReportInput {
         self.calibrations.extend(other.calibrations);
         self.timelines.extend(other.timelines);
         self.notes.extend(other.notes);
+        self.verification.extend(other.verification);
         for (k, v) in other.calibration_chi2 {
             self.calibration_chi2.entry(k).or_insert(v);
         }
@@ -212,6 +217,10 @@ pub fn parse_input_json(path: &Path, text: &str) -> Result<ReportInput> {
                 input.calibration_chi2.insert(title, chi2);
             }
             input.calibrations.push(cal);
+        } else if obj.contains_key("banks") && obj.contains_key("pass_sigma") {
+            // verification.json (it also has `sessions` and `calibrations`, as paths)
+            input.verification = serde_json::from_value(obj["banks"].clone())
+                .map_err(|e| read_err(path, "a verification JSON (imurig-analyze verify)", e))?;
         } else if obj.contains_key("windows") && obj.contains_key("session") {
             let sw: SessionWindows = serde_json::from_value(v.clone())
                 .map_err(|e| read_err(path, "session windows JSON", e))?;

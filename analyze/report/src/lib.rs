@@ -18,6 +18,7 @@
 //! - `render`, `document`: the per-group parts and the document's sections.
 //! - [`html`]: the HTML document.
 //! - [`certificate`]: one sensor's calibration certificate (print-ready HTML).
+//! - [`verification`]: the before/after section from a `verification.json` input.
 //! - [`plot`]: the plots (plotters, SVG and PNG); this is the only imurig crate that links
 //!   plotters.
 //! - [`error`]: the crate's [`Error`] (wraps [`imurig_pipeline::Error`]).
@@ -61,6 +62,7 @@ pub mod table;
 pub mod tables;
 pub mod timeline;
 pub mod verdict;
+pub mod verification;
 
 use std::path::{Path, PathBuf};
 
@@ -349,7 +351,8 @@ pub fn build_report(
         table: calibration,
         links: summary_links(),
     };
-    let sections = document::sections(&fleet, r, &notes, &long, &opts.spec);
+    let mut sections = document::sections(&fleet, r, &notes, &long, &opts.spec);
+    sections.splice(1..1, verification::section(&input.verification)); // after the fleet
     write(
         &html_path,
         &html::render("IMU calibration report", &subtitle, &first, &sections),

@@ -335,11 +335,24 @@ pub fn run_demo(opts: &DemoOptions) -> Result<DemoOutcome> {
     let compare = summary::compare(&pooled, &per_run, &truth);
 
     if show {
+        eprintln!("verifying: write-back, a verification run, certificates ...");
+    }
+    let verification = verify::run_verification(
+        &rig,
+        &cfg,
+        run_seed(opts.seed, opts.runs + 1),
+        base_unix + opts.runs as u64 * 3600,
+        &fits_dir,
+        &paths,
+        &opts.out,
+    )?;
+    if show {
         eprintln!("reporting ...");
     }
-    let paths_for_certificates = paths.clone();
+    let mut inputs = paths;
+    inputs.push(verification.json.clone());
     let report = run_report(&ReportArgs {
-        inputs: paths,
+        inputs,
         out: opts.out.join("report"),
         spec: None,
         quiet: !show,
@@ -353,18 +366,6 @@ pub fn run_demo(opts: &DemoOptions) -> Result<DemoOutcome> {
             data_lost.push(line);
         }
     }
-    if show {
-        eprintln!("verifying: write-back, a verification run, certificates ...");
-    }
-    let verification = verify::run_verification(
-        &rig,
-        &cfg,
-        run_seed(opts.seed, opts.runs + 1),
-        base_unix + opts.runs as u64 * 3600,
-        &fits_dir,
-        &paths_for_certificates,
-        &opts.out,
-    )?;
     let html = report.html.clone();
     Ok(DemoOutcome {
         runs,
