@@ -19,13 +19,10 @@ Only the (few) event messages go through the ROS 2 decoder.
 Prints one JSON line with the counts and the wall time; writes the fits to FITS.json.
 """
 
-import argparse
 from array import array
-import json
 import math
 import struct
 import sys
-import time
 
 import numpy as np
 from mcap.reader import make_reader
@@ -34,7 +31,7 @@ from mcap_ros2.decoder import DecoderFactory
 from python_pipeline import (
     EARTH_RATE_RADPS, KIND_POSE_REACHED, KIND_RANGE_CHANGE, KIND_SPIN_BEGIN, KIND_SPIN_END,
     KIND_STATIC_BEGIN, KIND_STATIC_END, MIN_WINDOW_S, SPIN_HEAD_S, SPIN_TAIL_S, STATIC_HEAD_S,
-    STATIC_TAIL_S, fit, sensor_from_world,
+    STATIC_TAIL_S, cli, sensor_from_world,
 )
 
 IMU_SCHEMA = "sensor_msgs/msg/Imu"
@@ -120,7 +117,7 @@ def read_session(path, groups):
                 messages += 1
             elif channel.topic == EVENTS_TOPIC:
                 events_schema = schema
-                events.append(message.data)
+                events.append((message.log_time, message.data))
                 messages += 1
         decode_event = factory.decoder_for("cdr", events_schema)
         samples = {}
@@ -132,18 +129,18 @@ def read_session(path, groups):
             t = np.frombuffer(times[cid], dtype=np.int64)
             order = np.argsort(t, kind="stable")
             samples[sid] = (t[order], np.vstack(decoded[cid])[order])
-    windows = cut_windows([decode_event(e) for e in events], samples, sensors, chain, g,
-                          earth_z, groups)
+    windows = cut_windows([(t, decode_event(e)) for t, e in events], samples, sensors, chain,
+                          g, earth_z, groups)
     return messages, windows
 
 
 def cut_windows(events, samples, sensors, chain, g, earth_z, groups):
-    """Windows from the events (in time order), reduced with searchsorted and means."""
-    events.sort(key=lambda e: e.stamp.sec * 1_000_000_000 + e.stamp.nanosec)
+    """Windows from the (log time, event) pairs in time order, reduced with searchsorted and
+    means (windows by log time, like the samples)."""
+    events.sort(key=lambda te: te[0])
     ranges = {sid: list(v["ranges"]) for sid, v in sensors.items()}
     pose, open_windows, windows = None, {}, 0
-    for e in events:
-        t = e.stamp.sec * 1_000_000_000 + e.stamp.nanosec
+    for t, e in events:
         if e.kind == KIND_POSE_REACHED:
             pose = {"names": list(e.joint_names), "encoder": list(e.encoder_angles_rad)}
         elif e.kind in (KIND_STATIC_BEGIN, KIND_SPIN_BEGIN):
@@ -184,26 +181,7 @@ def cut_windows(events, samples, sensors, chain, g, earth_z, groups):
 
 
 def main():
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("sessions", nargs="+")
-    p.add_argument("--out", required=True)
-    args = p.parse_args()
-    t0 = time.perf_counter()
-    groups = {}
-    messages = windows = 0
-    for path in args.sessions:
-        m, w = read_session(path, groups)
-        messages += m
-        windows += w
-    fits = {f"{sid}/{inst}/{rng}": fit(pairs)
-            for (sid, inst, rng), pairs in sorted(groups.items()) if len(pairs) >= 4}
-    wall = time.perf_counter() - t0
-    with open(args.out, "w") as f:
-        json.dump(fits, f, indent=1)
-    print(json.dumps({"files": len(args.sessions), "messages": messages, "windows": windows,
-                      "fits": len(fits), "wall_s": round(wall, 3),
-                      "messages_per_s": round(messages / wall, 1)}))
-    return 0
+    return cli(read_session, __doc__)
 
 
 if __name__ == "__main__":

@@ -77,7 +77,16 @@ def read_session(path, groups):
                     "accel_range_g": int(m["accel_range_g"]),
                     "gyro_range_dps": int(m["gyro_range_dps"]),
                 }
-        topics = ["/session/events"] + [f"/imu/{sid}" for sid in sensors]
+        # IMU topics by sensor id: format 2 names topics validly for ROS 2 (`/imu/exls3_a`) and
+        # keeps the id in the channel metadata `imurig.name`; format 1 used `/imu/<id>`.
+        summary = reader.get_summary()
+        topic_sid = {}
+        for ch in summary.channels.values():
+            schema = summary.schemas.get(ch.schema_id)
+            sid = ch.metadata.get("imurig.name", ch.topic.rsplit("/", 1)[-1])
+            if schema is not None and schema.name == "sensor_msgs/msg/Imu" and sid in sensors:
+                topic_sid[ch.topic] = sid
+        topics = ["/session/events"] + sorted(topic_sid)
         pose = None
         open_windows = {}  # "static" / "spin" -> window dict
 
@@ -109,7 +118,9 @@ def read_session(path, groups):
         for _schema, channel, message, msg in reader.iter_decoded_messages(topics=topics):
             messages += 1
             if channel.topic == "/session/events":
-                t = msg.stamp.sec * 1_000_000_000 + msg.stamp.nanosec
+                # The message's log time: the IMU samples are windowed by log time too (format 2
+                # logs epoch times; header stamps stay on the session clock).
+                t = message.log_time
                 if msg.kind == KIND_POSE_REACHED:
                     pose = {"names": list(msg.joint_names), "encoder": list(msg.encoder_angles_rad)}
                 elif msg.kind in (KIND_STATIC_BEGIN, KIND_SPIN_BEGIN):
@@ -135,7 +146,7 @@ def read_session(path, groups):
                 continue
             if not open_windows:
                 continue
-            sid = channel.topic[len("/imu/"):]
+            sid = topic_sid[channel.topic]
             a, w = msg.linear_acceleration, msg.angular_velocity
             row = (message.log_time, a.x, a.y, a.z, w.x, w.y, w.z)
             for win in open_windows.values():
@@ -158,8 +169,9 @@ def fit(pairs):
     }
 
 
-def main():
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+def cli(read, doc):
+    """The command line both pipelines share: `read(path, groups)` fills the window groups."""
+    p = argparse.ArgumentParser(description=doc.splitlines()[0])
     p.add_argument("sessions", nargs="+")
     p.add_argument("--out", required=True)
     args = p.parse_args()
@@ -167,7 +179,7 @@ def main():
     groups = {}
     messages = windows = 0
     for path in args.sessions:
-        m, w = read_session(path, groups)
+        m, w = read(path, groups)
         messages += m
         windows += w
     fits = {}
@@ -181,6 +193,10 @@ def main():
                       "fits": len(fits), "wall_s": round(wall, 3),
                       "messages_per_s": round(messages / wall, 1)}))
     return 0
+
+
+def main():
+    return cli(read_session, __doc__)
 
 
 if __name__ == "__main__":

@@ -595,19 +595,19 @@ fn a_writer_that_dies_loses_at_most_a_second() {
     assert!(last.unwrap() >= 1_990_000_000);
 }
 
-#[test]
-fn unchunked_files_are_read_too() {
-    let dir = tempfile::tempdir().unwrap();
-    let p = dir.path().join("flat.mcap");
-    let f = std::fs::File::create(&p).unwrap();
+/// A hand-made uncompressed MCAP file: the session record `session`, one IMU channel and
+/// three messages (sequence and log time 0, 1, 2), in chunks or as top-level records.
+fn write_three_imu_messages(path: &Path, chunks: bool, session: BTreeMap<String, String>) {
+    let f = std::fs::File::create(path).unwrap();
     let mut w = mcap::WriteOptions::new()
         .profile("ros2")
-        .use_chunks(false)
+        .use_chunks(chunks)
+        .compression(None)
         .create(std::io::BufWriter::new(f))
         .unwrap();
     w.write_metadata(&mcap::records::Metadata {
         name: names::SESSION.into(),
-        metadata: session_with_version("1.0"),
+        metadata: session,
     })
     .unwrap();
     let schema = w
@@ -627,7 +627,13 @@ fn unchunked_files_are_read_too() {
             .unwrap();
     }
     w.finish().unwrap();
-    drop(w);
+}
+
+#[test]
+fn unchunked_files_are_read_too() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("flat.mcap");
+    write_three_imu_messages(&p, false, session_with_version("1.0"));
     let bytes = std::fs::read(&p).unwrap();
     let mut r = SessionReader::open(&p).unwrap();
     assert_eq!(r.chunk_count(), 0);
@@ -714,35 +720,7 @@ fn an_attachment_record_without_room_for_its_crc_is_malformed_not_a_panic() {
 fn a_record_running_past_its_uncompressed_chunk_is_malformed_not_a_panic() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("overrun.mcap");
-    let f = std::fs::File::create(&path).unwrap();
-    let mut w = mcap::WriteOptions::new()
-        .profile("ros2")
-        .compression(None)
-        .create(std::io::BufWriter::new(f))
-        .unwrap();
-    w.write_metadata(&mcap::records::Metadata {
-        name: names::SESSION.into(),
-        metadata: support::session_record().to_map(),
-    })
-    .unwrap();
-    let schema = w
-        .add_schema(Imu::TYPE_NAME, "ros2msg", Imu::SCHEMA_TEXT.as_bytes())
-        .unwrap();
-    let ch = w
-        .add_channel(schema, "/imu/imu0", "cdr", &BTreeMap::new())
-        .unwrap();
-    for i in 0..3u32 {
-        let header = mcap::records::MessageHeader {
-            channel_id: ch,
-            sequence: i,
-            log_time: u64::from(i),
-            publish_time: u64::from(i),
-        };
-        w.write_to_known_channel(&header, &imu_at(i).to_cdr())
-            .unwrap();
-    }
-    w.finish().unwrap();
-    drop(w);
+    write_three_imu_messages(&path, true, support::session_record().to_map());
     let clean = std::fs::read(&path).unwrap();
     // The first chunk record: walk the top-level records after the 8-byte magic.
     let u64_at = |b: &[u8], i: usize| u64::from_le_bytes(b[i..i + 8].try_into().unwrap());
