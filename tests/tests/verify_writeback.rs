@@ -16,7 +16,7 @@ use imurig_capture::write_cal::load_fits;
 use imurig_pipeline::fit_sessions;
 use imurig_pipeline::output::write_outputs;
 use imurig_pipeline::pipeline::FitOptions;
-use imurig_pipeline::verify::{PASS_SIGMA, read_calibrations, verify_all};
+use imurig_pipeline::verify::{PASS_SIGMA, onboard_applied, read_calibrations, verify_all};
 use imurig_schemas::SessionReader;
 use imurig_schemas::metadata::names;
 
@@ -84,10 +84,7 @@ fn calibrations_written_on_board_verify_out_of_sample() {
     assert!(!onboard.contains_key("phone"));
     fit_into(&ver_session, &ver_dir);
 
-    let applied = onboard
-        .iter()
-        .map(|(k, v)| (k.clone(), v.split(',').map(String::from).collect()))
-        .collect();
+    let applied = onboard_applied(std::slice::from_ref(&ver_session)).unwrap();
     let (rows, missing) = verify_all(
         &read_calibrations(&cal_dir).unwrap(),
         &read_calibrations(&ver_dir).unwrap(),

@@ -67,6 +67,17 @@ impl From<imurig_schemas::Error> for Error {
 pub type Result<T> = std::result::Result<T, Error>;
 
 impl Error {
+    /// Writing `path` failed with `e` ([`Error::Output`]).
+    pub fn output(
+        path: &std::path::Path,
+        e: impl std::error::Error + Send + Sync + 'static,
+    ) -> Self {
+        Error::Output {
+            path: path.display().to_string(),
+            source: SourceError::new(e),
+        }
+    }
+
     /// Shorthand for [`Error::InvalidInput`].
     pub fn invalid(name: &str, expected: &str, got: impl std::fmt::Display) -> Self {
         Error::InvalidInput {

@@ -19,7 +19,6 @@ use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
 use crate::error::{Error, Result};
-use crate::shared::SourceError;
 
 /// The sessions a manifest lists, in order.
 pub fn load_manifest(path: &Path) -> Result<Vec<PathBuf>> {
@@ -192,10 +191,7 @@ pub fn is_done(dir: &Path, marker: &ResultMarker) -> bool {
 }
 
 fn out_err(path: &Path, e: impl std::error::Error + Send + Sync + 'static) -> Error {
-    Error::Output {
-        path: path.display().to_string(),
-        source: SourceError::new(e),
-    }
+    Error::output(path, e)
 }
 
 /// Builds a result in a temporary sibling of `dir` with `fill`, writes the marker last, and

@@ -21,7 +21,7 @@ use std::path::{Path, PathBuf};
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
-use imurig_core::fit::{Calibration, Instrument};
+use imurig_core::fit::Calibration;
 
 use crate::error::{Error, Result};
 use crate::export::read_calibration;
@@ -86,13 +86,6 @@ pub struct BankVerification {
     pub calibration: PathBuf,
 }
 
-fn name(i: Instrument) -> &'static str {
-    match i {
-        Instrument::Accelerometer => "accelerometer",
-        Instrument::Gyroscope => "gyroscope",
-    }
-}
-
 fn m3(a: &[[f64; 3]; 3]) -> Matrix3<f64> {
     Matrix3::from_fn(|i, j| a[i][j])
 }
@@ -127,7 +120,7 @@ pub fn verify_bank(
         .fold(0.0, f64::max);
     BankVerification {
         sensor_id: cal.sensor_id.clone(),
-        instrument: name(cal.instrument).to_string(),
+        instrument: cal.instrument.name().to_string(),
         range: cal.range.clone(),
         units: cal.units.clone(),
         onboard,
@@ -169,7 +162,7 @@ pub fn read_calibrations(dir: &Path) -> Result<CalibrationSet> {
         out.insert(
             (
                 c.sensor_id.clone(),
-                name(c.instrument).to_string(),
+                c.instrument.name().to_string(),
                 c.range.clone(),
             ),
             (p, c),
@@ -207,6 +200,42 @@ pub fn verify_all(
         ));
     }
     (done, missing)
+}
+
+/// Which banks (range labels) each sensor applied on board in `sessions`: the recorder's
+/// metadata `imurig.onboard_calibration` (`record --write-cal`).
+pub fn onboard_applied(sessions: &[PathBuf]) -> Result<BTreeMap<String, Vec<String>>> {
+    let mut out: BTreeMap<String, Vec<String>> = BTreeMap::new();
+    for p in sessions {
+        let r = imurig_schemas::SessionReader::open(p)?;
+        if let Some(m) = r.metadata(imurig_schemas::metadata::names::ONBOARD_CALIBRATION) {
+            for (sensor, banks) in m {
+                out.entry(sensor.clone())
+                    .or_default()
+                    .extend(banks.split(',').map(|b| b.trim().to_string()));
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// Writes `verification.json` (layout in `docs/CONTRACTS.md`).
+pub fn write_verification(
+    path: &Path,
+    calibrations: &Path,
+    sessions: &[PathBuf],
+    banks: &[BankVerification],
+    not_verified: &[String],
+) -> Result<()> {
+    let json = serde_json::json!({
+        "calibrations": calibrations,
+        "sessions": sessions,
+        "pass_sigma": PASS_SIGMA,
+        "banks": banks,
+        "not_verified": not_verified,
+    });
+    let text = serde_json::to_string_pretty(&json).map_err(|e| Error::output(path, e))?;
+    std::fs::write(path, text).map_err(|e| Error::output(path, e))
 }
 
 /// The stdout table of a verification.

@@ -86,10 +86,7 @@ impl GroupKey {
 
 /// `accelerometer` or `gyroscope`.
 pub fn instrument_name(i: Instrument) -> &'static str {
-    match i {
-        Instrument::Accelerometer => "accelerometer",
-        Instrument::Gyroscope => "gyroscope",
-    }
+    i.name()
 }
 
 /// Display unit of biases and residuals: `mg` or `deg/s`.

@@ -10,7 +10,6 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use imurig_core::fit::Calibration;
-use imurig_pipeline::error::SourceError;
 use imurig_pipeline::verify::{BankVerification, read_calibrations};
 use imurig_schemas::SessionReader;
 
@@ -74,13 +73,6 @@ fn pm(v: f64, s: f64, digits: usize) -> String {
     format!("{v:.digits$} &plusmn; {s:.digits$}")
 }
 
-fn instrument(c: &Calibration) -> &'static str {
-    match c.instrument {
-        imurig_core::fit::Instrument::Accelerometer => "accelerometer",
-        imurig_core::fit::Instrument::Gyroscope => "gyroscope",
-    }
-}
-
 fn results(out: &mut String, cals: &[Calibration]) {
     out.push_str(
         "<h2>Results</h2>\n<p class=\"note\">Convention: raw = S &middot; reference + b; \
@@ -91,7 +83,7 @@ fn results(out: &mut String, cals: &[Calibration]) {
         let _ = writeln!(
             out,
             "<h3>{} {} (method {}, {} windows, residual RMS {:.3e} {})</h3>\n<table>",
-            instrument(c),
+            c.instrument.name(),
             html_escape(&c.range),
             html_escape(&format!("{:?}", c.method).to_lowercase()),
             c.windows_used,
@@ -255,13 +247,6 @@ pub fn render_certificate(c: &CertificateInput) -> String {
     out
 }
 
-fn io(path: &Path, e: impl std::error::Error + Send + Sync + 'static) -> Error {
-    Error::Output {
-        path: path.display().to_string(),
-        source: SourceError::new(e),
-    }
-}
-
 /// `(item, value)` rows of the certificate's rig table.
 type Rows = Vec<(String, String)>;
 
@@ -407,7 +392,7 @@ pub fn gather(r: &CertificateRequest) -> Result<CertificateInput> {
 pub fn write_certificate(r: &CertificateRequest, out: &Path) -> Result<()> {
     let html = render_certificate(&gather(r)?);
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(|e| io(dir, e))?;
+        std::fs::create_dir_all(dir).map_err(|e| Error::output(dir, e))?;
     }
-    std::fs::write(out, html).map_err(|e| io(out, e))
+    std::fs::write(out, html).map_err(|e| Error::output(out, e))
 }

@@ -209,10 +209,7 @@ pub fn parse_input_json(path: &Path, text: &str) -> Result<ReportInput> {
             let cal: Calibration = serde_json::from_value(v.clone())
                 .map_err(|e| read_err(path, "a calibration JSON", e))?;
             if let Some(chi2) = reduced_chi2_of(obj) {
-                let instrument = match cal.instrument {
-                    Instrument::Accelerometer => "accelerometer",
-                    Instrument::Gyroscope => "gyroscope",
-                };
+                let instrument = cal.instrument.name();
                 let title = format!("{} {instrument} {}", cal.sensor_id, cal.range);
                 input.calibration_chi2.insert(title, chi2);
             }

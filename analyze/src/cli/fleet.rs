@@ -17,7 +17,6 @@ use imurig_pipeline::fleet::{
 use imurig_pipeline::output::write_outputs;
 use imurig_pipeline::pipeline::{FitOptions, fit_replays};
 use imurig_pipeline::replay::replay_session;
-use imurig_report::error::SourceError;
 use imurig_report::from_replay::{from_replays, rig_options};
 use imurig_report::{Error, Result};
 use imurig_schemas::exit;
@@ -26,13 +25,6 @@ use imurig_schemas::exit;
 enum Outcome {
     Fitted { problems: Vec<String> },
     Skipped,
-}
-
-fn json_err(path: &Path, e: serde_json::Error) -> Error {
-    Error::Output {
-        path: path.display().to_string(),
-        source: SourceError::new(e),
-    }
 }
 
 fn one(k: usize, path: &Path, out: &Path, opts: &FitOptions) -> Result<Outcome> {
@@ -60,15 +52,12 @@ fn one(k: usize, path: &Path, out: &Path, opts: &FitOptions) -> Result<Outcome> 
     input.rig_options = Some(rig_options(std::slice::from_ref(&replay)));
     let report = fit_replays(vec![replay], opts);
     let problems = report.problems();
-    let text = serde_json::to_vec(&input).map_err(|e| json_err(&input_json, e))?;
+    let text = serde_json::to_vec(&input).map_err(|e| Error::output(&input_json, e))?;
     commit_result(&dir, &marker, |tmp| {
         write_outputs(&report, tmp)?;
         write_atomically(&tmp.join("report_input.json"), &text)
     })?;
-    std::fs::create_dir_all(&inputs).map_err(|e| Error::Output {
-        path: inputs.display().to_string(),
-        source: SourceError::new(e),
-    })?;
+    std::fs::create_dir_all(&inputs).map_err(|e| Error::output(&inputs, e))?;
     write_atomically(&input_json, &text)?;
     Ok(Outcome::Fitted { problems })
 }

@@ -1,17 +1,15 @@
 //! `imurig-analyze verify`: fit a verification run, then compare each calibration under test
 //! with it out of sample ([`imurig_pipeline::verify`]).
 
-use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 use clap::Args;
 
-use imurig_pipeline::error::SourceError;
-use imurig_pipeline::verify::{read_calibrations, verify_all, verify_table};
+use imurig_pipeline::verify::{
+    onboard_applied, read_calibrations, verify_all, verify_table, write_verification,
+};
 use imurig_report::{Error, Result};
-use imurig_schemas::SessionReader;
 use imurig_schemas::exit;
-use imurig_schemas::metadata::names;
 
 use crate::cli::fit::{FitArgs, run_fit};
 
@@ -39,22 +37,6 @@ pub struct VerifyArgs {
     pub strict: bool,
 }
 
-/// Which banks each session's sensors applied on board (the recorder's metadata).
-fn onboard(sessions: &[PathBuf]) -> Result<BTreeMap<String, Vec<String>>> {
-    let mut out: BTreeMap<String, Vec<String>> = BTreeMap::new();
-    for p in sessions {
-        let r = SessionReader::open(p)?;
-        if let Some(m) = r.metadata(names::ONBOARD_CALIBRATION) {
-            for (sensor, banks) in m {
-                out.entry(sensor.clone())
-                    .or_default()
-                    .extend(banks.split(',').map(|b| b.trim().to_string()));
-            }
-        }
-    }
-    Ok(out)
-}
-
 /// Runs `verify`.
 pub fn run_verify(a: &VerifyArgs) -> Result<u8> {
     let cal = read_calibrations(&a.fits)?;
@@ -67,7 +49,7 @@ pub fn run_verify(a: &VerifyArgs) -> Result<u8> {
     }
     let fit_code = run_fit(&a.fit)?;
     let ver = read_calibrations(&a.fit.out)?;
-    let applied = onboard(&a.fit.sessions)?;
+    let applied = onboard_applied(&a.fit.sessions)?;
     let (rows, missing) = verify_all(&cal, &ver, &applied);
     print!(
         "\nverification against {}\n{}",
@@ -78,21 +60,7 @@ pub fn run_verify(a: &VerifyArgs) -> Result<u8> {
         tracing::warn!("{m}");
     }
     let path = a.fit.out.join("verification.json");
-    let json = serde_json::json!({
-        "calibrations": a.fits,
-        "sessions": a.fit.sessions,
-        "pass_sigma": imurig_pipeline::verify::PASS_SIGMA,
-        "banks": rows,
-        "not_verified": missing,
-    });
-    let text = serde_json::to_string_pretty(&json).map_err(|e| Error::Output {
-        path: path.display().to_string(),
-        source: SourceError::new(e),
-    })?;
-    std::fs::write(&path, text).map_err(|e| Error::Output {
-        path: path.display().to_string(),
-        source: SourceError::new(e),
-    })?;
+    write_verification(&path, &a.fits, &a.fit.sessions, &rows, &missing)?;
     tracing::info!("wrote {}", path.display());
     if a.strict && rows.iter().any(|r| !r.pass) {
         return Ok(exit::FAILURE);

@@ -20,7 +20,9 @@ use imurig_capture::sim::{SimHandle, SimRigConfig};
 use imurig_capture::write_cal::load_fits;
 use imurig_capture::{Error, Result};
 use imurig_pipeline::pipeline::{FitOptions, fit_sessions};
-use imurig_pipeline::verify::{BankVerification, read_calibrations, verify_all};
+use imurig_pipeline::verify::{
+    BankVerification, onboard_applied, read_calibrations, verify_all, write_verification,
+};
 use imurig_report::certificate::{CertificateRequest, write_certificate};
 
 /// What the verification stage produced.
@@ -100,33 +102,21 @@ pub fn run_verification(
     let report = fit_sessions(std::slice::from_ref(&session), &FitOptions::default())
         .map_err(pipeline_err)?;
     imurig_pipeline::output::write_outputs(&report, &ver_dir).map_err(pipeline_err)?;
-    let reader = imurig_schemas::SessionReader::open(&session)?;
-    let applied = reader
-        .metadata(imurig_schemas::metadata::names::ONBOARD_CALIBRATION)
-        .map(|m| {
-            m.iter()
-                .map(|(k, v)| (k.clone(), v.split(',').map(String::from).collect()))
-                .collect()
-        })
-        .unwrap_or_default();
+    let applied = onboard_applied(std::slice::from_ref(&session)).map_err(pipeline_err)?;
     let (banks, not_verified) = verify_all(
         &read_calibrations(fits).map_err(pipeline_err)?,
         &read_calibrations(&ver_dir).map_err(pipeline_err)?,
         &applied,
     );
     let json = ver_dir.join("verification.json");
-    let text = serde_json::to_string_pretty(&serde_json::json!({
-        "calibrations": fits,
-        "sessions": [&session],
-        "pass_sigma": imurig_pipeline::verify::PASS_SIGMA,
-        "banks": &banks,
-        "not_verified": &not_verified,
-    }))
-    .map_err(|e| Error::Invalid(format!("verification.json: {e}")))?;
-    std::fs::write(&json, text).map_err(|source| Error::Io {
-        context: format!("writing {}", json.display()),
-        source,
-    })?;
+    write_verification(
+        &json,
+        fits,
+        std::slice::from_ref(&session),
+        &banks,
+        &not_verified,
+    )
+    .map_err(pipeline_err)?;
     let mut certificates = Vec::new();
     let sensors: std::collections::BTreeSet<&str> =
         banks.iter().map(|b| b.sensor_id.as_str()).collect();

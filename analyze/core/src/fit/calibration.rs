@@ -20,6 +20,14 @@ pub enum Instrument {
 }
 
 impl Instrument {
+    /// `accelerometer` or `gyroscope`: the name in file names, JSON and tables.
+    pub fn name(self) -> &'static str {
+        match self {
+            Instrument::Accelerometer => "accelerometer",
+            Instrument::Gyroscope => "gyroscope",
+        }
+    }
+
     /// SI unit of the reference.
     pub fn si_unit(self) -> &'static str {
         match self {

@@ -35,7 +35,7 @@ use noise_file::NoiseFile;
 use std::path::{Path, PathBuf};
 
 use crate::error::{Error, Result};
-use imurig_core::fit::{CONVENTION, Calibration, Instrument};
+use imurig_core::fit::{CONVENTION, Calibration};
 
 /// Export formats.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -168,10 +168,7 @@ pub(crate) fn provenance(cal: &Calibration) -> String {
     format!(
         "{} {} {} ({:?} fit, {} windows, sessions: {}, residual rms {:e} {}), exported by imurig-analyze {}",
         cal.sensor_id,
-        match cal.instrument {
-            Instrument::Accelerometer => "accelerometer",
-            Instrument::Gyroscope => "gyroscope",
-        },
+        cal.instrument.name(),
         cal.range,
         cal.method,
         cal.windows_used,

@@ -107,10 +107,7 @@ pub struct RenderedPlot {
 }
 
 fn out_err(path: &Path, e: impl std::error::Error + Send + Sync + 'static) -> Error {
-    Error::Output {
-        path: path.display().to_string(),
-        source: SourceError::new(e),
-    }
+    Error::output(path, e)
 }
 
 /// Draws `fig` to `dir/stem.svg` and `dir/stem.png`.
