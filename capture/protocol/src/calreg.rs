@@ -160,23 +160,8 @@ pub fn parse_command(line: &str) -> Option<CalCommand> {
 /// The 12 register values of a calibration (`C` row-major, then `b`), rounded to `f32` as
 /// the device stores them.
 pub fn bank_values(c: &[[f64; 3]; 3], b: &[f64; 3]) -> [f32; BANK_LEN as usize] {
-    let mut v = [0f32; BANK_LEN as usize];
-    for (i, row) in c.iter().enumerate() {
-        for (j, x) in row.iter().enumerate() {
-            // The device's number format is f32: the rounding is the point.
-            #[allow(clippy::cast_possible_truncation)]
-            {
-                v[3 * i + j] = *x as f32;
-            }
-        }
-    }
-    for (k, x) in b.iter().enumerate() {
-        #[allow(clippy::cast_possible_truncation)]
-        {
-            v[9 + k] = *x as f32;
-        }
-    }
-    v
+    // The device's number format is f32: the rounding is the point.
+    std::array::from_fn(|k| if k < 9 { c[k / 3][k % 3] } else { b[k - 9] } as f32)
 }
 
 #[cfg(test)]

@@ -159,9 +159,7 @@ fn correct(counts: [i16; 3], bank: &Bank, cps_in: f64, cps_out: f64, bits_out: u
     std::array::from_fn(|i| {
         let y: f64 = (0..3).map(|j| f64::from(bank[3 * i + j]) * d[j]).sum();
         // Clipped to the ADC's span first, so the cast cannot overflow.
-        #[allow(clippy::cast_possible_truncation)]
-        let c = (y * cps_out).round().clamp(-half, half - 1.0) as i16;
-        c
+        (y * cps_out).round().clamp(-half, half - 1.0) as i16
     })
 }
 
