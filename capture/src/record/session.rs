@@ -35,12 +35,18 @@ pub struct SessionInfo {
 }
 
 impl SessionInfo {
-    /// A session starting now (id from the time and the rig name).
+    /// A session starting now: the id is the rig name, the start second and a suffix from
+    /// the sub-second time and the process id, so that sessions started within the same
+    /// second (fast simulated runs, several recorders) still get distinct ids.
     pub fn now(rig: &RigConfig, plan_label: &str, source: Source) -> Self {
-        let secs = SystemTime::now()
+        let now = SystemTime::now()
             .duration_since(UNIX_EPOCH)
-            .map_or(0, |d| d.as_secs());
-        Self::at(rig, plan_label, source, secs)
+            .unwrap_or_default();
+        let mut info = Self::at(rig, plan_label, source, now.as_secs());
+        let pid = std::process::id().wrapping_mul(0x9e37_79b9);
+        let suffix = (now.subsec_nanos() ^ pid) & 0xff_ffff;
+        info.session_id = format!("{}-{suffix:06x}", info.session_id);
+        info
     }
 
     /// A session starting at `unix_s` (deterministic ids for tests).
@@ -164,4 +170,25 @@ pub fn create_session(
         plan_toml.as_bytes(),
     )?;
     Ok(w)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sessions_started_in_the_same_second_get_distinct_ids() {
+        let rig =
+            RigConfig::from_toml_str(crate::cli::SIM_RIG_TOML, "sim.toml").expect("shipped rig");
+        let ids: std::collections::BTreeSet<String> = (0..20)
+            .map(|_| SessionInfo::now(&rig, "p", Source::Sim).session_id)
+            .collect();
+        assert_eq!(ids.len(), 20, "{ids:?}");
+        let a = SessionInfo::at(&rig, "p", Source::Sim, 1_800_000_000);
+        let b = SessionInfo::at(&rig, "p", Source::Sim, 1_800_000_000);
+        assert_eq!(
+            a.session_id, b.session_id,
+            "explicit starts stay deterministic"
+        );
+    }
 }
