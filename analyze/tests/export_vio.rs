@@ -10,8 +10,8 @@ use std::process::Command;
 use imurig_core::fit::rig::{RigObservation, RigOptions, fit_rig};
 use imurig_core::fit::{Calibration, CalibrationMeta, Instrument};
 use imurig_core::segment::WindowFlags;
-use imurig_pipeline::export::noise_file::NoiseFile;
 use imurig_pipeline::export::{ExportFormat, export, export_with_noise, read_calibration};
+use imurig_pipeline::noise_file::NoiseFile;
 use nalgebra::{Matrix3, Vector3};
 
 fn calibration(instrument: Instrument) -> Calibration {

@@ -17,8 +17,15 @@
 //! The 2 h test records 2 h of session (about 80 s wall in a debug build, 10 s in release):
 //! it is `#[ignore]`d in the default test run and `.ci/run` runs it in release
 //! (`cargo test --release -p imurig-tests --test noise_long_static -- --ignored`). The
-//! 20 min test runs by default and checks `N` only (B and K need the hours).
-#![allow(clippy::unwrap_used, clippy::expect_used, clippy::too_many_lines)]
+//! 20 min test runs by default and checks `N` only (B and K need the hours). Both then export
+//! the result as a Kalibr `imu.yaml` and check that its values are the result's.
+// exact float equality is intended: the export copies the values
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::too_many_lines,
+    clippy::float_cmp
+)]
 
 use std::time::Instant;
 
@@ -27,7 +34,11 @@ use imurig_capture::config::RigConfig;
 use imurig_capture::plan::Plan;
 use imurig_capture::record::{RecordOptions, RigSource, record};
 use imurig_capture::sim::{GroundTruth, SimHandle};
+use imurig_core::fit::rig::{RigObservation, RigOptions, fit_rig};
+use imurig_core::fit::{Calibration, CalibrationMeta, Instrument};
 use imurig_pipeline::noise::{NoiseInstrument, NoiseOptions, NoiseReport, analyze_sessions};
+use imurig_pipeline::noise_file::NoiseFile;
+use nalgebra::{Matrix3, Vector3};
 
 const IMUS: &str = r#"
 [[imus]]
@@ -163,10 +174,91 @@ fn check(truth: &GroundTruth, report: &NoiseReport, min_duration_s: f64, long: b
     assert!(failures.is_empty(), "{failures:#?}");
 }
 
+/// A calibration of `sensor`'s gyroscope at `range` (an ideal one: the Kalibr file carries
+/// only the noise, the calibration names the sensor and the range).
+fn gyro_calibration(sensor: &str, range: &str) -> Calibration {
+    let obs: Vec<RigObservation> = (0..6)
+        .map(|k| {
+            let mut r = Vector3::zeros();
+            r[k / 2] = if k % 2 == 0 { 1.0 } else { -1.0 };
+            RigObservation {
+                label: format!("w{k}"),
+                mean: r,
+                cov_of_mean: Matrix3::identity() * 1e-12,
+                reference: r,
+                flags: imurig_core::segment::WindowFlags::default(),
+                context: imurig_core::fit::window_noise::WindowContext::default(),
+            }
+        })
+        .collect();
+    let meta = CalibrationMeta::new(sensor, Instrument::Gyroscope, range);
+    fit_rig(&meta, &obs, &RigOptions::default())
+        .unwrap()
+        .calibration
+}
+
+/// The chain a VIO user runs: the `noise` result written as `noise.json`, read back, exported
+/// as a Kalibr `imu.yaml`. The file's values are the result's largest axis of `N` and of `K`
+/// (or of the bound `K_upper` where the recording does not resolve `K`, said in the file),
+/// equal after the text round trip.
+fn check_kalibr_file(report: &NoiseReport) {
+    let dir = tempfile::tempdir().unwrap();
+    imurig_pipeline::noise::output::write_outputs(report, dir.path()).unwrap();
+    let noise = NoiseFile::read(&dir.path().join("noise.json")).unwrap();
+    for sensor in ["exls3", "phone"] {
+        let of = |inst: NoiseInstrument| {
+            report
+                .results
+                .iter()
+                .find(|r| r.sensor == sensor && r.instrument == inst)
+                .unwrap()
+        };
+        let gyro = of(NoiseInstrument::Gyro);
+        let cal = gyro_calibration(sensor, &format!("{}dps", gyro.range));
+        let (text, _) = imurig_pipeline::export::kalibr::render(&cal, &noise).unwrap();
+        let value = |key: &str| -> f64 {
+            text.lines()
+                .find_map(|l| l.split('#').next()?.trim().strip_prefix(&format!("{key}:")))
+                .unwrap_or_else(|| panic!("no {key} in\n{text}"))
+                .trim()
+                .parse()
+                .unwrap()
+        };
+        for (name, inst) in [
+            ("accelerometer", NoiseInstrument::Accel),
+            ("gyroscope", NoiseInstrument::Gyro),
+        ] {
+            let r = of(inst);
+            let max = |f: &dyn Fn(&imurig_core::noise::fit::NoiseFit) -> f64| {
+                r.axes.iter().map(f).fold(0.0, f64::max)
+            };
+            let n = max(&|a| a.n.unwrap().value);
+            let k = max(&|a| a.k.map_or_else(|| a.k_upper.unwrap(), |p| p.value));
+            let bound = r.axes.iter().any(|a| a.k.is_none());
+            eprintln!(
+                "{sensor} {name}: N {n:e}, K {k:e}{}",
+                if bound { " (bound)" } else { "" }
+            );
+            assert_eq!(value(&format!("{name}_noise_density")), n, "{text}");
+            assert_eq!(value(&format!("{name}_random_walk")), k, "{text}");
+            assert_eq!(
+                text.contains(&format!("the {name} random walk is an upper bound")),
+                bound,
+                "{text}"
+            );
+        }
+        assert!(
+            (value("update_rate") - gyro.sample_rate_hz).abs() < 1e-9,
+            "{text}"
+        );
+    }
+}
+
 #[test]
 fn twenty_minute_static_session_recovers_white_noise() {
     let (truth, report) = record_and_analyze("long-static:1200");
     check(&truth, &report, 1150.0, false);
+    check_kalibr_file(&report);
 }
 
 #[test]
@@ -174,4 +266,5 @@ fn twenty_minute_static_session_recovers_white_noise() {
 fn two_hour_static_session_recovers_the_simulators_noise_truth() {
     let (truth, report) = record_and_analyze("long-static");
     check(&truth, &report, 7000.0, true);
+    check_kalibr_file(&report);
 }

@@ -51,6 +51,7 @@ pub mod export;
 pub mod fleet;
 pub mod import;
 pub mod noise;
+pub mod noise_file;
 pub mod output;
 pub mod pipeline;
 pub mod replay;

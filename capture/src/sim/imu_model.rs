@@ -389,6 +389,7 @@ impl ImuModel {
                 None
             },
             k: if self.bias_drift { exact(rw) } else { None },
+            k_upper: None,
             r: None,
             q: None,
             tau_c_s: self.bias_drift.then_some(BIAS_TAU_S),

@@ -97,6 +97,9 @@ pub struct NoiseFit {
     pub b: Option<Param>,
     /// Rate random walk, u*sqrt(Hz).
     pub k: Option<Param>,
+    /// When `k` is not resolved: an upper bound on it from the curve ([`k_upper_bound`]),
+    /// u*sqrt(Hz); `None` when `k` is resolved.
+    pub k_upper: Option<f64>,
     /// Rate ramp, u/s.
     pub r: Option<Param>,
     /// Bias correlation time, s, where the curve shows one.
@@ -440,12 +443,45 @@ fn report(data: &Data, f: &Fitted) -> NoiseFit {
         n: params[1],
         b: gm.or(params[2]),
         k: params[3],
+        k_upper: if params[3].is_none() {
+            k_upper_bound(&data.pts)
+        } else {
+            None
+        },
         r: params[4],
         tau_c_s,
         bump: gm.is_some(),
         reduced_chi2: s.chi2 / f.dof,
         points,
     }
+}
+
+/// Confidence level of the two-sided interval whose upper end bounds `K` in
+/// [`k_upper_bound`]: 0.90 two-sided, a 95 % one-sided bound at each tau.
+pub const K_UPPER_LEVEL: f64 = 0.90;
+
+/// An upper bound on the rate random walk `K` from a curve that does not resolve it: every
+/// term of the model is non-negative, so `sigma^2(tau) >= K^2 tau / 3` at every tau, and
+/// `K <= sigma_hi(tau) sqrt(3 / tau)` with `sigma_hi` the upper end of the deviation's
+/// [`K_UPPER_LEVEL`] interval (edf capped as in the fit). The smallest over the taus is
+/// returned (set by the longest taus; the minimum over several bounds is somewhat
+/// optimistic, so the bound is a little below 95 %). `None` for an empty curve.
+pub fn k_upper_bound(curve: &[AllanPoint]) -> Option<f64> {
+    let types = measured_noise_types(&Data {
+        taus: curve.iter().map(|p| p.tau_s).collect(),
+        var: curve.iter().map(|p| p.adev * p.adev).collect(),
+        pts: curve.to_vec(),
+    });
+    curve
+        .iter()
+        .zip(types)
+        .map(|(p, t)| {
+            let e = capped_edf(p.n_samples as f64 + 1.0, p.m as f64, t);
+            let (_, hi) = adev_interval(p.adev, e, K_UPPER_LEVEL);
+            hi * (3.0 / p.tau_s).sqrt()
+        })
+        .filter(|k| k.is_finite() && *k > 0.0)
+        .reduce(f64::min)
 }
 
 /// `tau_peak / 1.89` of the first significant local maximum of the curve, if any.

@@ -18,7 +18,8 @@ pub const TWO_SIDED: &str = "two-sided";
 pub struct ParamJson {
     /// Value.
     pub value: f64,
-    /// Standard error (0 for a truth).
+    /// Standard error (0 for a truth; 0 when a file leaves it out).
+    #[serde(default)]
     pub std: f64,
 }
 
@@ -43,6 +44,9 @@ pub struct AxisNoise {
     /// Rate random walk, u*sqrt(Hz).
     #[serde(rename = "K")]
     pub k: Option<ParamJson>,
+    /// Upper bound on `K` where the curve does not resolve it (`null` otherwise), u*sqrt(Hz).
+    #[serde(rename = "K_upper", default)]
+    pub k_upper: Option<f64>,
     /// Rate ramp, u/s.
     #[serde(rename = "R")]
     pub r: Option<ParamJson>,
@@ -59,6 +63,7 @@ impl From<&NoiseFit> for AxisNoise {
             n: f.n.map(Into::into),
             b: f.b.map(Into::into),
             k: f.k.map(Into::into),
+            k_upper: f.k_upper,
             r: f.r.map(Into::into),
             q: f.q.map(Into::into),
             tau_c_s: f.tau_c_s,
@@ -75,11 +80,14 @@ pub struct NoiseEntry {
     pub instrument: String,
     /// Full scale in the instrument's unit (g, deg/s).
     pub range: f64,
-    /// Sample rate, Hz.
+    /// Sample rate, Hz (0 when a file leaves it out).
+    #[serde(default)]
     pub sample_rate_hz: f64,
-    /// Length of the data used, s.
+    /// Length of the data used, s (0 when a file leaves it out).
+    #[serde(default)]
     pub duration_s: f64,
     /// `x`, `y`, `z`.
+    #[serde(default)]
     pub axes: BTreeMap<String, AxisNoise>,
 }
 
@@ -88,13 +96,17 @@ pub struct NoiseEntry {
 pub struct NoiseFile {
     /// [`FORMAT`].
     pub format: String,
-    /// [`TWO_SIDED`].
+    /// [`TWO_SIDED`] (empty when a file leaves it out).
+    #[serde(default)]
     pub density_convention: String,
     /// `accel` -> `m/s^2`, `gyro` -> `rad/s`.
+    #[serde(default)]
     pub units: BTreeMap<String, String>,
-    /// `allan`, `datasheet` or `truth`.
+    /// `allan`, `datasheet` or `truth` (empty when a file leaves it out).
+    #[serde(default)]
     pub source: String,
     /// The entries.
+    #[serde(default)]
     pub entries: Vec<NoiseEntry>,
 }
 
@@ -146,5 +158,6 @@ mod tests {
         let x = &v["entries"][0]["axes"]["x"];
         assert_eq!(x["N"]["value"], 1e-4);
         assert!(x["B"].is_null() && x["Q"].is_null() && x["tau_c_s"].is_null());
+        assert!(x["K_upper"].is_null());
     }
 }

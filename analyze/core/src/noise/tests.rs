@@ -111,3 +111,37 @@ fn gauss_markov_bump_gives_tau_c_and_its_b() {
     assert!(fit.bump);
     assert!((b / truth - 1.0).abs() < 0.25, "B {b} vs {truth}");
 }
+
+#[test]
+fn an_unresolved_random_walk_gets_an_upper_bound_that_holds() {
+    // a random walk far below the white noise over a short record: K is not resolved, and
+    // the bound from the curve must lie above the true K over many seeds (a 95 % bound per
+    // tau, the minimum over taus: allow a few misses out of 40)
+    let (rate, k, sigma): (f64, f64, f64) = (100.0, 2e-5, 1e-2);
+    let dt = 1.0 / rate;
+    let mut misses = 0;
+    let mut ratios = Vec::new();
+    for seed in 0..40 {
+        let mut rng = ChaCha8Rng::seed_from_u64(100 + seed);
+        let mut acc = AllanAccumulator::new(64);
+        let mut b = 0.0;
+        for _ in 0..60_000 {
+            b += k * dt.sqrt() * rng.sample::<f64, _>(StandardNormal);
+            acc.push(b + sigma * rng.sample::<f64, _>(StandardNormal))
+                .unwrap();
+        }
+        let fit = fit_noise(&acc.curve(dt)).unwrap();
+        assert!(fit.k.is_none(), "seed {seed}: K resolved {:?}", fit.k);
+        let upper = fit.k_upper.unwrap();
+        ratios.push(upper / k);
+        if upper < k {
+            misses += 1;
+        }
+    }
+    assert!(
+        misses <= 4,
+        "{misses} of 40 bounds below the true K: {ratios:?}"
+    );
+    // and the bound is informative (seen: 0.92 to 4.1 times the truth, 2 misses of 40)
+    assert!(ratios.iter().all(|r| *r < 10.0), "{ratios:?}");
+}

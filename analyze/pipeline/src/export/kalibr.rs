@@ -5,7 +5,8 @@
 //!
 //! The values come from an `imurig.noise/1` file (`--noise FILE`, `docs/NOISE.md`): the noise
 //! density is `N` (two-sided, which is Kalibr's convention), the random walk is `K` (rate
-//! random walk, u*sqrt(Hz) = Kalibr's m/s^3/sqrt(Hz), rad/s^2/sqrt(Hz)). Kalibr takes one
+//! random walk, u*sqrt(Hz) = Kalibr's m/s^3/sqrt(Hz), rad/s^2/sqrt(Hz)), or its upper bound
+//! `K_upper` where the recording does not resolve `K` (with a warning). Kalibr takes one
 //! number per instrument: the largest of the three axes is written (conservative). Kalibr's
 //! documentation advises inflating Allan-derived values for real motion; that is left to the
 //! user and said in the file. The calibration itself (S, b) is not part of this file: Kalibr
@@ -15,8 +16,8 @@ use std::fmt::Write as _;
 
 use imurig_core::fit::Calibration;
 
-use super::noise_file::{InstrumentNoise, NoiseFile};
 use crate::error::Result;
+use crate::noise_file::{InstrumentNoise, NoiseFile};
 
 /// The noise values of both instruments of the calibration's sensor, the calibration's own
 /// instrument at its range.
@@ -35,6 +36,20 @@ pub fn noise_of(
     ))
 }
 
+/// The warnings both VIO exports give for their noise values: a random walk that is only an
+/// upper bound (the recording was too short to resolve `K`).
+pub fn noise_warnings(accel: &InstrumentNoise, gyro: &InstrumentNoise) -> Vec<String> {
+    [("accelerometer", accel), ("gyroscope", gyro)]
+        .iter()
+        .filter(|(_, n)| n.random_walk_is_bound)
+        .map(|(name, _)| {
+            format!(
+                "the {name} random walk is an upper bound (K_upper: the recording does not resolve K); record longer for the value"
+            )
+        })
+        .collect()
+}
+
 /// The ROS topic of the sensor in imurig sessions.
 pub fn rostopic(cal: &Calibration) -> String {
     imurig_schemas::topics::imu(&cal.sensor_id)
@@ -43,7 +58,7 @@ pub fn rostopic(cal: &Calibration) -> String {
 /// The YAML text and warnings.
 pub fn render(cal: &Calibration, noise: &NoiseFile) -> Result<(String, Vec<String>)> {
     let (a, g) = noise_of(cal, noise)?;
-    let mut warnings = Vec::new();
+    let mut warnings = noise_warnings(&a, &g);
     if (a.sample_rate_hz - g.sample_rate_hz).abs() > 1e-9 {
         warnings.push(format!(
             "the noise file states {} Hz for the accelerometer and {} Hz for the gyroscope; update_rate is the gyroscope's",

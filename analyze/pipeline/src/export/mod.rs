@@ -25,12 +25,11 @@ pub mod ardupilot;
 pub mod c_header;
 pub mod json;
 pub mod kalibr;
-pub mod noise_file;
 pub mod openvins;
 pub mod px4;
 pub mod ros;
 
-use noise_file::NoiseFile;
+use crate::noise_file::NoiseFile;
 
 use std::path::{Path, PathBuf};
 

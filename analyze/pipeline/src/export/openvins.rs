@@ -14,8 +14,8 @@ use std::fmt::Write as _;
 
 use imurig_core::fit::Calibration;
 
-use super::noise_file::NoiseFile;
 use crate::error::Result;
+use crate::noise_file::NoiseFile;
 
 const IDENTITY: &str =
     "    - [ 1.0, 0.0, 0.0 ]\n    - [ 0.0, 1.0, 0.0 ]\n    - [ 0.0, 0.0, 1.0 ]\n";
@@ -24,9 +24,10 @@ const ZERO: &str = "    - [ 0.0, 0.0, 0.0 ]\n    - [ 0.0, 0.0, 0.0 ]\n    - [ 0.
 /// The YAML text and warnings.
 pub fn render(cal: &Calibration, noise: &NoiseFile) -> Result<(String, Vec<String>)> {
     let (a, g) = super::kalibr::noise_of(cal, noise)?;
-    let warnings = vec![
+    let mut warnings = vec![
         "OpenVINS intrinsics are written as identity: feed OpenVINS IMU data corrected with the imurig calibration (C * (raw - b))".to_owned(),
     ];
+    warnings.extend(super::kalibr::noise_warnings(&a, &g));
     let mut text = String::from("%YAML:1.0\n");
     let _ = writeln!(text, "# OpenVINS IMU: {}", super::provenance(cal));
     let _ = writeln!(

@@ -113,7 +113,10 @@ fn row(r: &NoiseResult, axis: &str, f: &NoiseFit) -> String {
         axis,
         cell(f.n),
         cell(f.b),
-        cell(f.k),
+        match (f.k, f.k_upper) {
+            (None, Some(upper)) => format!("<= {upper:.3e}"),
+            (k, _) => cell(k),
+        },
         cell(f.q),
         cell(f.r),
         f.tau_c_s
@@ -127,7 +130,8 @@ pub fn render_table(report: &NoiseReport) -> String {
     let _ = writeln!(
         s,
         "Noise (IEEE 952) per axis, SI: u = m/s^2 (accel) or rad/s (gyro); N two-sided density \
-         (Allan sigma at tau = 1 s), '-' = not resolved; ± one standard error"
+         (Allan sigma at tau = 1 s), '-' = not resolved, '<= x' = not resolved, 95 % upper bound \
+         (K_upper); ± one standard error"
     );
     let _ = writeln!(
         s,

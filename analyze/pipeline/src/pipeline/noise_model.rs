@@ -11,55 +11,13 @@
 //! sessions that state different datasheet values use the largest of each (conservative).
 //! Every calibration names the source it used (`noise_source`).
 
-use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
-
-use serde::Deserialize;
-
-use crate::error::{Error, Result};
 use crate::pipeline::{FitKey, InstrumentKey};
 use crate::replay::{ReplayedWindow, SessionReplay};
 use imurig_core::fit::window_noise::{BiasDrift, WindowContext};
 use imurig_schemas::NoiseTerms;
 use imurig_schemas::units::{DEG_TO_RAD, STANDARD_GRAVITY_MPS2};
 
-/// The `format` value this reader accepts.
-pub const NOISE_FORMAT: &str = "imurig.noise/1";
-
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-struct Param {
-    value: f64,
-}
-
-#[derive(Debug, Clone, Default, PartialEq, Deserialize)]
-struct AxisRaw {
-    #[serde(rename = "B", default)]
-    b: Option<Param>,
-    #[serde(rename = "K", default)]
-    k: Option<Param>,
-    #[serde(default)]
-    tau_c_s: Option<f64>,
-}
-
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-struct EntryRaw {
-    sensor: String,
-    instrument: String,
-    range: f64,
-    #[serde(default)]
-    axes: BTreeMap<String, AxisRaw>,
-}
-
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-struct FileRaw {
-    format: String,
-    #[serde(default)]
-    density_convention: Option<String>,
-    #[serde(default)]
-    source: Option<String>,
-    #[serde(default)]
-    entries: Vec<EntryRaw>,
-}
+pub use crate::noise_file::NoiseFile;
 
 /// The slow-bias terms of one entry per axis; `None` where the file says `null`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -69,93 +27,25 @@ struct EntryTerms {
     tau_s: Option<f64>,
 }
 
-/// A parsed `imurig.noise/1` file (only what the fit uses; unknown keys are ignored).
-#[derive(Debug, Clone, PartialEq)]
-pub struct NoiseFile {
-    /// Where it was read from.
-    pub path: PathBuf,
-    /// Its `source` (`allan`, `datasheet`, `truth`), when stated.
-    pub source: Option<String>,
-    entries: BTreeMap<(String, InstrumentKey, String), EntryTerms>,
-}
-
-fn instrument_of(s: &str) -> Option<InstrumentKey> {
-    match s {
-        "accel" | "accelerometer" => Some(InstrumentKey::Accelerometer),
-        "gyro" | "gyroscope" => Some(InstrumentKey::Gyroscope),
-        _ => None,
-    }
-}
-
-/// The range label of the fits (`2g`, `250dps`) for a range value.
-fn range_label(instrument: InstrumentKey, range: f64) -> String {
-    match instrument {
-        InstrumentKey::Accelerometer => format!("{range}g"),
-        InstrumentKey::Gyroscope => format!("{range}dps"),
-    }
-}
-
-impl NoiseFile {
-    /// Parses the JSON text of a noise file read from `path`.
-    pub fn parse(text: &str, path: &Path) -> Result<Self> {
-        let name = path.display().to_string();
-        let raw: FileRaw = serde_json::from_str(text).map_err(|e| Error::NoiseFile {
-            path: name.clone(),
-            source: crate::error::SourceError::new(e),
-        })?;
-        if raw.format != NOISE_FORMAT {
-            return Err(Error::invalid(&name, "format imurig.noise/1", raw.format));
-        }
-        if let Some(c) = raw.density_convention.as_deref()
-            && c != "two-sided"
-        {
-            return Err(Error::invalid(&name, "density_convention two-sided", c));
-        }
-        let mut entries = BTreeMap::new();
-        for e in raw.entries {
-            let Some(inst) = instrument_of(&e.instrument) else {
-                return Err(Error::invalid(
-                    &name,
-                    "instrument accel or gyro",
-                    &e.instrument,
-                ));
-            };
-            let axis = |a: &str| e.axes.get(a).cloned().unwrap_or_default();
-            let axes = [axis("x"), axis("y"), axis("z")];
-            let ok = |v: Option<f64>| v.is_none_or(|x| x.is_finite() && x >= 0.0);
-            let terms = EntryTerms {
-                b: axes.each_ref().map(|a| a.b.as_ref().map(|p| p.value)),
-                k: axes.each_ref().map(|a| a.k.as_ref().map(|p| p.value)),
-                tau_s: axes
-                    .iter()
-                    .filter_map(|a| a.tau_c_s)
-                    .filter(|t| t.is_finite() && *t > 0.0)
-                    .reduce(f64::max),
-            };
-            if !terms.b.iter().chain(&terms.k).all(|v| ok(*v)) {
-                return Err(Error::invalid(
-                    &name,
-                    "B and K values finite and >= 0",
-                    format!("{} {} {}", e.sensor, e.instrument, e.range),
-                ));
-            }
-            entries.insert((e.sensor, inst, range_label(inst, e.range)), terms);
-        }
-        Ok(Self {
-            path: path.to_owned(),
-            source: raw.source,
-            entries,
-        })
-    }
-
-    /// Reads and parses `path`.
-    pub fn read(path: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::NoiseFile {
-            path: path.display().to_string(),
-            source: crate::error::SourceError::new(e),
-        })?;
-        Self::parse(&text, path)
-    }
+/// The file's terms for the fit `key` (its sensor, instrument and range), if it has them.
+fn entry_terms(file: &NoiseFile, key: &FitKey) -> Option<EntryTerms> {
+    let instrument = match key.instrument {
+        InstrumentKey::Accelerometer => "accel",
+        InstrumentKey::Gyroscope => "gyro",
+    };
+    let range = crate::export::range_value(&key.range)?;
+    let e = file.entry_at(&key.sensor_id, instrument, range)?;
+    let axis = |a: &str| e.axes.get(a).copied().unwrap_or_default();
+    let axes = [axis("x"), axis("y"), axis("z")];
+    Some(EntryTerms {
+        b: axes.map(|a| a.b.map(|p| p.value)),
+        k: axes.map(|a| a.k.map(|p| p.value)),
+        tau_s: axes
+            .iter()
+            .filter_map(|a| a.tau_c_s)
+            .filter(|t| t.is_finite() && *t > 0.0)
+            .reduce(f64::max),
+    })
 }
 
 /// The largest datasheet terms the pooled sessions state for `sensor` and `instrument`.
@@ -189,11 +79,7 @@ pub fn bias_drift(
     file: Option<&NoiseFile>,
 ) -> (BiasDrift, String) {
     let sheet = datasheet(sessions, &key.sensor_id, key.instrument);
-    let entry = file.and_then(|f| {
-        f.entries
-            .get(&(key.sensor_id.clone(), key.instrument, key.range.clone()))
-            .map(|e| (f, e))
-    });
+    let entry = file.and_then(|f| entry_terms(f, key).map(|e| (f, e)));
     if let Some((f, e)) = entry {
         let fill = |v: [Option<f64>; 3], d: Option<f64>| v.map(|x| x.or(d).unwrap_or(0.0));
         let drift = BiasDrift {
@@ -201,7 +87,7 @@ pub fn bias_drift(
             instability: fill(e.b, sheet.map(|s| s.b)),
             tau_s: e.tau_s.or(sheet.and_then(|s| s.tau_s)),
         };
-        let what = f.source.as_deref().unwrap_or("unstated source");
+        let what = f.source().unwrap_or("unstated source");
         return (drift, format!("noise file {} ({what})", f.path.display()));
     }
     match sheet {
@@ -271,6 +157,8 @@ pub fn window_context(
 
 #[cfg(test)]
 mod tests {
+    use std::path::Path;
+
     use super::*;
 
     #[test]
@@ -291,7 +179,7 @@ mod tests {
              }}
           ]}"#;
         let f = NoiseFile::parse(text, Path::new("n.json")).unwrap();
-        assert_eq!(f.source.as_deref(), Some("allan"));
+        assert_eq!(f.source(), Some("allan"));
         let key = FitKey {
             sensor_id: "exls3-a".into(),
             instrument: InstrumentKey::Gyroscope,
@@ -309,22 +197,5 @@ mod tests {
         };
         let (d, src) = bias_drift(&other, &[], Some(&f));
         assert!(d.is_zero() && src.starts_with("none"), "{src}");
-    }
-
-    #[test]
-    fn refuses_other_formats_and_conventions() {
-        let p = Path::new("n.json");
-        assert!(NoiseFile::parse(r#"{"format": "imurig.noise/2"}"#, p).is_err());
-        assert!(
-            NoiseFile::parse(
-                r#"{"format": "imurig.noise/1", "density_convention": "one-sided"}"#,
-                p
-            )
-            .is_err()
-        );
-        assert!(NoiseFile::parse("not json", p).is_err());
-        let neg = r#"{"format": "imurig.noise/1", "entries": [{"sensor": "a",
-            "instrument": "accel", "range": 2, "axes": {"x": {"B": {"value": -1}}}}]}"#;
-        assert!(NoiseFile::parse(neg, p).is_err());
     }
 }
