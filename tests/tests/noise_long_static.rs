@@ -2,7 +2,8 @@
 //! fast mode, and the analyzer's noise analysis (`imurig_pipeline::noise`) of that file
 //! recovers the simulator's noise truth (`RangeTruth::noise`, docs/NOISE.md).
 //!
-//! Two IMUs at 20 Hz (an `EXLs3` and a Galaxy S4 mini, both over IRF1, slow bias processes
+//! Two IMUs at 20 Hz (an `EXLs3`, id `exls3-a`: a name the topic spells `exls3_a`, and a
+//! Galaxy S4 mini, both over IRF1, slow bias processes
 //! on) and the simulator's coarsest physics step keep the recording cheap. Each term is
 //! checked where the recording resolves it (the term dominates a stretch of the curve with
 //! enough degrees of freedom):
@@ -42,7 +43,7 @@ use nalgebra::{Matrix3, Vector3};
 
 const IMUS: &str = r#"
 [[imus]]
-id = "exls3"
+id = "exls3-a"
 model = "exls3"
 serial = "SIM-EX-0001"
 port = "sim"
@@ -205,7 +206,7 @@ fn check_kalibr_file(report: &NoiseReport) {
     let dir = tempfile::tempdir().unwrap();
     imurig_pipeline::noise::output::write_outputs(report, dir.path()).unwrap();
     let noise = NoiseFile::read(&dir.path().join("noise.json")).unwrap();
-    for sensor in ["exls3", "phone"] {
+    for sensor in ["exls3-a", "phone"] {
         let of = |inst: NoiseInstrument| {
             report
                 .results

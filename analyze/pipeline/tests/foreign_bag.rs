@@ -48,6 +48,31 @@ fn write_bag(path: &Path, topics: &[&str]) {
 /// [`write_bag`] with every accelerometer value multiplied by `k` (raw counts: `k` LSB per
 /// m/s^2).
 fn write_bag_scaled(path: &Path, topics: &[&str], k: f64) {
+    let ps = poses();
+    let mut samples = Vec::new();
+    for (i, p) in ps.iter().enumerate() {
+        for n in 0..300 {
+            // A tiny deterministic dither so that windows have a variance.
+            let d = 1e-3 * f64::from(n % 7) - 3e-3;
+            let acc = [0, 1, 2].map(|j| SCALE[j] * p[j] + BIAS[j] + d);
+            samples.push((acc.map(|x| x * k), [d * 0.1; 3]));
+        }
+        if let Some(next) = ps.get(i + 1) {
+            for n in 0..100 {
+                let a = (f64::from(n) + 0.5) / 100.0;
+                let v = [0, 1, 2].map(|j| (1.0 - a) * p[j] + a * next[j]);
+                let norm = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+                let acc = [0, 1, 2].map(|j| SCALE[j] * v[j] * G / norm + BIAS[j]);
+                samples.push((acc.map(|x| x * k), [1.6, -1.2, 0.9]));
+            }
+        }
+    }
+    write_imu_bag(path, topics, &samples);
+}
+
+/// Writes `samples` (accelerometer m/s^2, gyroscope rad/s) at 100 Hz on every topic of
+/// `topics`, as rosbag2 writes a ROS 2 MCAP file.
+fn write_imu_bag(path: &Path, topics: &[&str], samples: &[([f64; 3], [f64; 3])]) {
     let f = std::fs::File::create(path).unwrap();
     let mut w = mcap::WriteOptions::new()
         .profile("ros2")
@@ -62,18 +87,15 @@ fn write_bag_scaled(path: &Path, topics: &[&str], k: f64) {
         .iter()
         .map(|t| w.add_channel(schema, t, "cdr", &meta).unwrap())
         .collect();
-    let mut t_ns = 0u64;
-    let mut seq = 0u32;
-    let mut emit = |w: &mut mcap::Writer<_>, acc: [f64; 3], gyr: [f64; 3]| {
-        let ns = START_NS + t_ns;
+    for (seq, (acc, gyr)) in samples.iter().enumerate() {
+        let ns = START_NS + seq as u64 * 10_000_000;
         let stamp = i64::try_from(ns).unwrap();
-        let acc = acc.map(|x| x * k);
-        let msg = Imu::new(Header::new(stamp, "camera_imu_optical_frame"), acc, gyr);
+        let msg = Imu::new(Header::new(stamp, "camera_imu_optical_frame"), *acc, *gyr);
         for &ch in &channels {
             w.write_to_known_channel(
                 &mcap::records::MessageHeader {
                     channel_id: ch,
-                    sequence: seq,
+                    sequence: u32::try_from(seq).unwrap(),
                     log_time: ns,
                     publish_time: ns,
                 },
@@ -81,28 +103,23 @@ fn write_bag_scaled(path: &Path, topics: &[&str], k: f64) {
             )
             .unwrap();
         }
-        seq += 1;
-        t_ns += 10_000_000;
-    };
-    let ps = poses();
-    for (i, p) in ps.iter().enumerate() {
-        for k in 0..300 {
-            // A tiny deterministic dither so that windows have a variance.
-            let d = 1e-3 * f64::from(k % 7) - 3e-3;
-            let acc = [0, 1, 2].map(|j| SCALE[j] * p[j] + BIAS[j] + d);
-            emit(&mut w, acc, [d * 0.1; 3]);
-        }
-        if let Some(next) = ps.get(i + 1) {
-            for k in 0..100 {
-                let a = (f64::from(k) + 0.5) / 100.0;
-                let v = [0, 1, 2].map(|j| (1.0 - a) * p[j] + a * next[j]);
-                let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-                let acc = [0, 1, 2].map(|j| SCALE[j] * v[j] * G / n + BIAS[j]);
-                emit(&mut w, acc, [1.6, -1.2, 0.9]);
-            }
-        }
     }
     w.finish().unwrap();
+}
+
+/// Standard normal draws from a fixed seed (xorshift64* and Box-Muller): test data only.
+fn normals(seed: u64) -> impl FnMut() -> f64 {
+    let mut x = seed.max(1);
+    let mut uniform = move || {
+        x ^= x >> 12;
+        x ^= x << 25;
+        x ^= x >> 27;
+        ((x.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+    };
+    move || {
+        let (u, v) = (uniform(), uniform());
+        (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
+    }
 }
 
 #[test]
@@ -205,4 +222,45 @@ fn raw_counts_on_a_foreign_topic_are_refused_with_the_likely_unit() {
             && e.contains("--accel-unit counts:LSB_PER_G"),
         "{e}"
     );
+}
+
+#[test]
+fn noise_reads_a_foreign_static_bag_by_its_topic() {
+    // 10 min of a resting IMU at 100 Hz with white noise, on two topics; --topic picks one
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("static.mcap");
+    let (sa, sg) = (0.02, 0.002);
+    let mut n = normals(7);
+    let samples: Vec<_> = (0..60_000)
+        .map(|_| {
+            (
+                [sa * n(), sa * n(), G + sa * n()],
+                [sg * n(), sg * n(), sg * n()],
+            )
+        })
+        .collect();
+    write_imu_bag(&path, &["/camera/imu", "/other/imu"], &samples);
+    let opts = imurig_pipeline::noise::NoiseOptions {
+        imu_topics: vec!["/camera/imu".to_owned()],
+        ..Default::default()
+    };
+    let report = imurig_pipeline::noise::analyze_sessions(&[path], &opts).unwrap();
+    let sensors: Vec<&str> = report.results.iter().map(|r| r.sensor.as_str()).collect();
+    assert_eq!(sensors, ["camera_imu", "camera_imu"], "{:?}", report.notes);
+    for r in &report.results {
+        let sigma = match r.instrument {
+            imurig_pipeline::noise::NoiseInstrument::Accel => sa,
+            imurig_pipeline::noise::NoiseInstrument::Gyro => sg,
+        };
+        // two-sided density of white noise sampled at 100 Hz: sigma / sqrt(100 Hz)
+        let want = sigma / 10.0;
+        for a in &r.axes {
+            let got = a.n.unwrap().value;
+            assert!(
+                (got / want - 1.0).abs() < 0.05,
+                "{} {got} vs {want}",
+                r.sensor
+            );
+        }
+    }
 }

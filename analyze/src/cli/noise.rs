@@ -18,7 +18,8 @@ use crate::cli::check_inputs;
 #[command(after_help = "Examples:\n  \
     imurig-capture record --sim --plan long-static --out static.mcap   2 h static dwell\n  \
     imurig-analyze noise static.mcap --out noise/\n  \
-    imurig-analyze noise imported.mcap --out noise/    a static log without markers: all of it\n\n\
+    imurig-analyze noise imported.mcap --out noise/    a static log without markers: all of it\n  \
+    imurig-analyze noise bag_dir/ --topic /camera/imu --out noise/   any rosbag2 / ROS 2 MCAP\n\n\
     The longest static window (STATIC_BEGIN..END) per sensor is used; a session without static\n\
     markers is taken whole. N is the two-sided density (Allan deviation at tau = 1 s).")]
 pub struct NoiseArgs {
@@ -41,6 +42,10 @@ pub struct NoiseArgs {
     /// Skip the figures.
     #[arg(long)]
     pub no_plots: bool,
+    /// Read only this `sensor_msgs/msg/Imu` topic (repeat for several; default: all). Any
+    /// ROS 2 MCAP file or rosbag2 directory is read, imurig metadata or not.
+    #[arg(long = "topic", value_name = "TOPIC")]
+    pub topics: Vec<String>,
 }
 
 /// Runs `noise`; exit 3 when a window or session part was left out.
@@ -58,6 +63,7 @@ pub fn run_noise(a: &NoiseArgs) -> Result<u8> {
         min_samples: a.min_samples.max(2),
         exact_max_m: a.exact_max_m.max(1),
         progress: true,
+        imu_topics: a.topics.clone(),
     };
     let report = analyze_sessions(&a.sessions, &opts)?;
     let mut files = output::write_outputs(&report, &a.out)?;

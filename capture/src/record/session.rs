@@ -179,7 +179,8 @@ mod tests {
     #[test]
     fn sessions_started_in_the_same_second_get_distinct_ids() {
         let rig =
-            RigConfig::from_toml_str(include_str!("../../examples/rigs/sim.toml"), "sim.toml").expect("shipped rig");
+            RigConfig::from_toml_str(include_str!("../../examples/rigs/sim.toml"), "sim.toml")
+                .expect("shipped rig");
         let ids: std::collections::BTreeSet<String> = (0..20)
             .map(|_| SessionInfo::now(&rig, "p", Source::Sim).session_id)
             .collect();

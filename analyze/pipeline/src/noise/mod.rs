@@ -34,6 +34,9 @@ pub struct NoiseOptions {
     pub exact_max_m: usize,
     /// Progress on stderr (a spinner with the message count) when stderr is a terminal.
     pub progress: bool,
+    /// `sensor_msgs/msg/Imu` topics to read (empty: every one); any ROS 2 MCAP file or
+    /// rosbag2 directory is read, imurig metadata or not.
+    pub imu_topics: Vec<String>,
 }
 
 impl Default for NoiseOptions {
@@ -43,6 +46,7 @@ impl Default for NoiseOptions {
             min_samples: 1000,
             exact_max_m: imurig_core::noise::allan::DEFAULT_EXACT_MAX_M,
             progress: false,
+            imu_topics: Vec::new(),
         }
     }
 }

@@ -8,12 +8,11 @@ use std::io::IsTerminal;
 use std::path::Path;
 
 use imurig_core::noise::allan::{AllanAccumulator, AllanPoint};
-use imurig_schemas::topics::{self, TopicKind};
+use imurig_schemas::topics::TopicKind;
 use imurig_schemas::{EventKind, SessionEvent};
 
 use super::NoiseOptions;
 use crate::error::{Error, Result};
-use crate::replay::open_session;
 
 /// The Allan curves of one sensor over one window.
 #[derive(Debug, Clone)]
@@ -221,7 +220,7 @@ fn range_change(
 /// One streaming pass over `path`.
 // long: one message loop dispatches samples and the four event kinds the analysis needs
 pub fn run(path: &Path, opts: &NoiseOptions) -> Result<Pass> {
-    let mut reader = open_session(path)?;
+    let mut reader = crate::replay::source::open_input(path, &opts.imu_topics)?;
     let mut ranges: BTreeMap<String, (u16, u16)> = reader
         .imu_records()?
         .into_iter()
@@ -244,7 +243,8 @@ pub fn run(path: &Path, opts: &NoiseOptions) -> Result<Pass> {
             b.set_position(count);
         }
         let t = msg.log_time_ns as i64;
-        match topics::parse(msg.topic()) {
+        // the reader's kind: original sensor names of format 2.0 topics, foreign IMU topics
+        match msg.kind() {
             Some(TopicKind::Imu(id)) => {
                 let s = msg.imu_sample()?;
                 let r = *ranges.entry(id.to_owned()).or_insert((0, 0));
