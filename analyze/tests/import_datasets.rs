@@ -309,3 +309,111 @@ fn xsens_whitespace_ascii_without_header() {
     assert_eq!(imp[import_keys::DELIMITER], "whitespace");
     assert_eq!(imp[import_keys::UNITS], "time=s,accel=counts:4060");
 }
+
+#[test]
+fn xsens_accelerometer_and_gyroscope_files_merge_by_time() {
+    // imu_tk's layout: the same clock in two files; every row pairs with the gyroscope row
+    // of the same time stamp, values exact
+    let (acc, gyr) = (
+        dataset("imu_tk_xsens/xsens_acc.mat"),
+        dataset("imu_tk_xsens/xsens_gyro.mat"),
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("x.mcap");
+    let cols = imurig_pipeline::import::columns::parse_column_list;
+    let opts = ImportOptions {
+        columns: Some(cols("t,ax,ay,az").unwrap()),
+        gyro_file: Some(gyr.clone()),
+        gyro_columns: Some(cols("t,gx,gy,gz").unwrap()),
+        accel_unit: AccelUnit::Counts { lsb_per_g: 4060.0 },
+        gyro_unit: GyroUnit::Radps,
+        sensor_id: "xsens".into(),
+        ..ImportOptions::default()
+    };
+    let report = import_file(&acc, &opts, &out).unwrap();
+    println!("{report}");
+    assert_eq!(report.samples_written, 51175, "{:?}", report.notes);
+    let got = read(&out, "xsens");
+    let text = std::fs::read_to_string(&gyr).unwrap();
+    let rows: Vec<Vec<f64>> = text
+        .lines()
+        .map(|l| l.split_whitespace().map(|f| f.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(got.imu.len(), rows.len());
+    for (m, r) in got.imu.iter().zip(&rows) {
+        assert_eq!(m.stamp_ns, (r[0] * 1e9).round() as i64);
+        assert_eq!(m.gyro, [r[1], r[2], r[3]]);
+    }
+    let imp = got.reader.metadata(IMPORT_RECORD).unwrap();
+    assert_eq!(
+        imp[import_keys::UNITS],
+        "time=s,accel=counts:4060,gyro=radps"
+    );
+    assert_eq!(
+        imp[import_keys::GYRO_SOURCE_FILE],
+        gyr.display().to_string()
+    );
+}
+
+#[test]
+fn a_gyroscope_on_its_own_clock_is_interpolated_never_extrapolated() {
+    // accelerometer at 100 Hz from t = 0; gyroscope at 100 Hz from t = 5 ms, a ramp, with a
+    // 100 ms hole: rows before its first sample, after its last and inside the hole are left
+    // out, the others get the ramp at their own time
+    let dir = tempfile::tempdir().unwrap();
+    let (acc, gyr) = (dir.path().join("acc.csv"), dir.path().join("gyr.csv"));
+    let mut a = String::from("t,ax,ay,az\n");
+    for i in 0..300 {
+        a.push_str(&format!("{},0,0,9.81\n", f64::from(i) * 0.01));
+    }
+    let ramp = |t: f64| [0.1 * t, -0.2 * t, 0.05];
+    let mut g = String::from("t,gx,gy,gz\n");
+    for i in 0..290 {
+        let t = 0.005 + f64::from(i) * 0.01;
+        if (1.0..1.1).contains(&t) {
+            continue;
+        }
+        let v = ramp(t);
+        g.push_str(&format!("{t},{},{},{}\n", v[0], v[1], v[2]));
+    }
+    std::fs::write(&acc, a).unwrap();
+    std::fs::write(&gyr, g).unwrap();
+    let out = dir.path().join("m.mcap");
+    let opts = ImportOptions {
+        gyro_file: Some(gyr),
+        sensor_id: "m".into(),
+        ..ImportOptions::default()
+    };
+    let report = import_file(&acc, &opts, &out).unwrap();
+    // t = 0 (before), 2.90 .. 2.99 (after the last gyro sample at 2.895), and the hole
+    // 0.995 < t < 1.105: 1.00 .. 1.10 (11 rows)
+    assert_eq!(report.samples_written, 300 - 1 - 10 - 11, "{report}");
+    assert!(
+        report.notes.iter().any(|n| n.contains("22 rows left out")),
+        "{:?}",
+        report.notes
+    );
+    for m in &read(&out, "m").imu {
+        let t = m.stamp_ns as f64 * 1e-9;
+        let want = ramp(t);
+        for k in 0..3 {
+            assert!(
+                (m.gyro[k] - want[k]).abs() < 1e-9,
+                "t {t}: {:?} vs {want:?}",
+                m.gyro
+            );
+        }
+    }
+    // a main file with gyroscope columns of its own is refused
+    let both = dir.path().join("both.csv");
+    std::fs::write(
+        &both,
+        "t,ax,ay,az,gx,gy,gz\n0,0,0,9.8,0,0,0\n0.01,0,0,9.8,0,0,0\n",
+    )
+    .unwrap();
+    let err = import_file(&both, &opts, dir.path().join("b.mcap")).unwrap_err();
+    assert!(
+        err.to_string().contains("gyroscope columns of its own"),
+        "{err}"
+    );
+}

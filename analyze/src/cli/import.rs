@@ -49,6 +49,10 @@ Examples:
   imurig-analyze import xsens_acc.mat --out acc.mcap --columns t,ax,ay,az \\
       --accel-unit counts:4060 --gravity 9.81744
 
+  # The imu_tk layout: accelerometer and gyroscope in two files, merged by time:
+  imurig-analyze import xsens_acc.mat --gyro-file xsens_gyro.mat --out imu.mcap \\
+      --columns t,ax,ay,az --gyro-columns t,gx,gy,gz --accel-unit counts:4060 --gyro-unit radps
+
 Column names: t (time), n (sample index), ax ay az, gx gy gz, mx my mz, temp, label, _ (ignore).
 Header names are mapped automatically where they are unambiguous (acc_x -> ax, gyr_x -> gx,
 time_ms -> t in ms, part -> label); the report says which mapping was used.
@@ -146,6 +150,16 @@ pub struct ImportArgs {
     #[arg(long, value_name = "t,ax,ay,az,gx,gy,gz,...")]
     pub columns: Option<String>,
 
+    /// A second file holding the gyroscope (the `imu_tk` layout: one file per sensor), merged
+    /// by time: the gyroscope is interpolated linearly at each row of the main file. Both
+    /// files need a time column on the same clock; read with the same options.
+    #[arg(long, value_name = "FILE")]
+    pub gyro_file: Option<PathBuf>,
+
+    /// Names for the `--gyro-file` columns, as `--columns` (default: from its header).
+    #[arg(long, value_name = "t,gx,gy,gz", requires = "gyro_file")]
+    pub gyro_columns: Option<String>,
+
     /// Unit of the time column: s, ms, us or ns (default s, or the header's suffix: `time_ms`).
     #[arg(long, value_name = "s|ms|us|ns", value_parser = parse_unit::<TimeUnit>)]
     pub time_unit: Option<TimeUnit>,
@@ -238,6 +252,11 @@ impl ImportArgs {
         );
         opt("comment", self.comment.map(String::from));
         opt("columns", self.columns.clone());
+        opt(
+            "gyro-file",
+            self.gyro_file.as_ref().map(|p| p.display().to_string()),
+        );
+        opt("gyro-columns", self.gyro_columns.clone());
         opt("time-unit", self.time_unit.map(|u| u.to_string()));
         opt("rate", self.rate.map(|r| r.to_string()));
         opt("accel-unit", Some(self.accel_unit.to_string()));
@@ -307,6 +326,12 @@ impl TryFrom<&ImportArgs> for ImportOptions {
                 _ => HeaderMode::Auto,
             },
             columns: a.columns.as_deref().map(parse_column_list).transpose()?,
+            gyro_file: a.gyro_file.clone(),
+            gyro_columns: a
+                .gyro_columns
+                .as_deref()
+                .map(parse_column_list)
+                .transpose()?,
             time_unit: a.time_unit,
             rate_hz: a.rate,
             accel_unit: a.accel_unit,

@@ -54,6 +54,7 @@ pub mod columns;
 pub mod convert;
 pub mod delimiter;
 pub mod error;
+mod merge;
 mod plan;
 pub mod plausible;
 pub mod report;
@@ -93,6 +94,8 @@ pub const PROGRESS_MIN_BYTES: u64 = 8 << 20;
 pub mod import_keys {
     /// The input file as given.
     pub const SOURCE_FILE: &str = "source_file";
+    /// The gyroscope file merged by time (`--gyro-file`), when there is one.
+    pub const GYRO_SOURCE_FILE: &str = "gyro_source_file";
     /// Canonical names of the file's columns in order (`t,ax,ay,az,_,...`).
     pub const COLUMNS: &str = "columns";
     /// The header mapping used (`acc_x->ax,...`), empty when `--columns` named them.
@@ -144,6 +147,10 @@ pub struct ImportOptions {
     pub header: HeaderMode,
     /// Names for the file's columns in order; `None` = from the header.
     pub columns: Option<Vec<Column>>,
+    /// A second file with the gyroscope, merged by time ([`merge`]); `None` = one file.
+    pub gyro_file: Option<PathBuf>,
+    /// Names for the gyroscope file's columns; `None` = from its header.
+    pub gyro_columns: Option<Vec<Column>>,
     /// Unit of the time column; `None` = from the header name's suffix, else seconds.
     pub time_unit: Option<TimeUnit>,
     /// Sample rate when there is no time column.
@@ -186,6 +193,8 @@ impl Default for ImportOptions {
             comment: None,
             header: HeaderMode::Auto,
             columns: None,
+            gyro_file: None,
+            gyro_columns: None,
             time_unit: None,
             rate_hz: None,
             accel_unit: AccelUnit::Mps2,
@@ -337,6 +346,7 @@ fn import_to(
     out_what: &str,
 ) -> Result<ImportReport, ImportError> {
     let mut p = plan(path, what, opts)?;
+    let mut gyro = merge::track_for(&p, opts)?;
     let mut notes = std::mem::take(&mut p.notes);
     let bar = progress_bar(path, opts);
     let mut rec = StringRecord::new();
@@ -366,13 +376,16 @@ fn import_to(
         {
             b.set_position(p.rows.bytes_read());
         }
-        let parsed = match p.converter.convert(r, row) {
+        let mut parsed = match p.converter.convert(r, row) {
             Ok(x) => x,
             Err(e) => {
                 bad_row(e, line, what, &p, opts, &mut rows_skipped, &mut skipped)?;
                 continue;
             }
         };
+        if !merge::pair(gyro.as_mut(), &mut parsed)? {
+            continue;
+        }
         first_stamp.get_or_insert(parsed.stamp_ns);
         if let Some(o) = &mut output {
             o.sample(&parsed, line)?;
@@ -391,6 +404,7 @@ fn import_to(
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
+    notes.extend(gyro.as_ref().and_then(merge::GyroTrack::note));
     let o = if let Some(o) = output {
         o
     } else {
@@ -675,7 +689,7 @@ fn import_record(opts: &ImportOptions, what: &str, p: &Plan) -> MetadataMap {
     if map.accel.is_some() {
         let _ = write!(units, ",accel={}", opts.accel_unit);
     }
-    if map.gyro.is_some() {
+    if map.gyro.is_some() || opts.gyro_file.is_some() {
         let _ = write!(units, ",gyro={}", opts.gyro_unit);
     }
     if map.mag.is_some() {
@@ -698,6 +712,12 @@ fn import_record(opts: &ImportOptions, what: &str, p: &Plan) -> MetadataMap {
         (import_keys::COMMAND_LINE, opts.command_line.clone()),
     ] {
         rec.insert(key.to_owned(), v);
+    }
+    if let Some(g) = &opts.gyro_file {
+        rec.insert(
+            import_keys::GYRO_SOURCE_FILE.to_owned(),
+            g.display().to_string(),
+        );
     }
     rec
 }
