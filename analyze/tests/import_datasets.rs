@@ -4,6 +4,7 @@
 #![allow(clippy::unwrap_used, clippy::float_cmp)] // tests: panics are failures; conversions are exact
 
 use std::collections::BTreeMap;
+use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use imurig_pipeline::import::units::{AccelUnit, DEG_TO_RAD, GyroUnit, STANDARD_GRAVITY_MPS2};
@@ -364,7 +365,7 @@ fn a_gyroscope_on_its_own_clock_is_interpolated_never_extrapolated() {
     let (acc, gyr) = (dir.path().join("acc.csv"), dir.path().join("gyr.csv"));
     let mut a = String::from("t,ax,ay,az\n");
     for i in 0..300 {
-        a.push_str(&format!("{},0,0,9.81\n", f64::from(i) * 0.01));
+        writeln!(a, "{},0,0,9.81", f64::from(i) * 0.01).unwrap();
     }
     let ramp = |t: f64| [0.1 * t, -0.2 * t, 0.05];
     let mut g = String::from("t,gx,gy,gz\n");
@@ -374,7 +375,7 @@ fn a_gyroscope_on_its_own_clock_is_interpolated_never_extrapolated() {
             continue;
         }
         let v = ramp(t);
-        g.push_str(&format!("{t},{},{},{}\n", v[0], v[1], v[2]));
+        writeln!(g, "{t},{},{},{}", v[0], v[1], v[2]).unwrap();
     }
     std::fs::write(&acc, a).unwrap();
     std::fs::write(&gyr, g).unwrap();
