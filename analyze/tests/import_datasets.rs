@@ -327,7 +327,8 @@ fn xsens_accelerometer_and_gyroscope_files_merge_by_time() {
         gyro_file: Some(gyr.clone()),
         gyro_columns: Some(cols("t,gx,gy,gz").unwrap()),
         accel_unit: AccelUnit::Counts { lsb_per_g: 4060.0 },
-        gyro_unit: GyroUnit::Radps,
+        // imu_tk's starting guess for this Xsens: 6258 counts per rad/s = 109.2 per deg/s
+        gyro_unit: GyroUnit::Counts { lsb_per_dps: 109.2 },
         sensor_id: "xsens".into(),
         ..ImportOptions::default()
     };
@@ -343,12 +344,13 @@ fn xsens_accelerometer_and_gyroscope_files_merge_by_time() {
     assert_eq!(got.imu.len(), rows.len());
     for (m, r) in got.imu.iter().zip(&rows) {
         assert_eq!(m.stamp_ns, (r[0] * 1e9).round() as i64);
-        assert_eq!(m.gyro, [r[1], r[2], r[3]]);
+        let conv = |v: f64| v / 109.2 * DEG_TO_RAD;
+        assert_eq!(m.gyro, [conv(r[1]), conv(r[2]), conv(r[3])]);
     }
     let imp = got.reader.metadata(IMPORT_RECORD).unwrap();
     assert_eq!(
         imp[import_keys::UNITS],
-        "time=s,accel=counts:4060,gyro=radps"
+        "time=s,accel=counts:4060,gyro=counts:109.2"
     );
     assert_eq!(
         imp[import_keys::GYRO_SOURCE_FILE],

@@ -1,6 +1,6 @@
-//! Unit plausibility of `import`: raw counts imported with the default unit (m/s^2) are
-//! refused with the likely unit; values in g stated as m/s^2, and a gyro beyond 2000 deg/s,
-//! import with a note naming the likely unit.
+//! Unit plausibility of `import`: raw counts imported with the default unit (m/s^2 or rad/s)
+//! are refused with the likely unit; values in g stated as m/s^2, and a gyro beyond 2000
+//! deg/s, import with a note naming the likely unit.
 // Tests: a panic is a failure.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
@@ -60,11 +60,30 @@ fn values_in_g_stated_as_mps2_are_noted() {
         r.notes
     );
     let gyro = dir.path().join("dps.csv");
-    std::fs::write(&gyro, log(50, [0.0, 0.0, 9.8], [0.0, 0.0, 2500.0])).unwrap();
+    // a 100 deg/s spin stated as rad/s: 5700 deg/s, beyond any full scale but not beyond
+    // reach (GYRO_REFUSE_RADPS): a note
+    std::fs::write(&gyro, log(50, [0.0, 0.0, 9.8], [0.0, 0.0, 100.0])).unwrap();
     let r = import_file(&gyro, &ImportOptions::default(), dir.path().join("d.mcap")).unwrap();
     assert!(
         r.notes.iter().any(|n| n.contains("--gyro-unit dps")),
         "{:?}",
         r.notes
     );
+}
+
+#[test]
+fn raw_gyroscope_codes_stated_as_rad_s_are_refused() {
+    // an unsigned 16-bit ADC at rest reads about 32768 counts per axis: no gyroscope turns at
+    // 56,000 rad/s, so the import stops (exit 2) naming the likely unit
+    let dir = tempfile::tempdir().unwrap();
+    let src = dir.path().join("codes.csv");
+    std::fs::write(&src, log(50, [0.0, 0.0, 9.8], [32786.0, 32429.0, 32499.0])).unwrap();
+    let out = dir.path().join("c.mcap");
+    let err = import_file(&src, &ImportOptions::default(), &out).unwrap_err();
+    let text = err.to_string();
+    assert!(
+        text.contains("--gyro-unit counts:LSB_PER_DPS") && text.contains("codes.csv"),
+        "{text}"
+    );
+    assert!(!out.exists(), "nothing written on a refused import");
 }

@@ -51,7 +51,7 @@ Examples:
 
   # The imu_tk layout: accelerometer and gyroscope in two files, merged by time:
   imurig-analyze import xsens_acc.mat --gyro-file xsens_gyro.mat --out imu.mcap \\
-      --columns t,ax,ay,az --gyro-columns t,gx,gy,gz --accel-unit counts:4060 --gyro-unit radps
+      --columns t,ax,ay,az --gyro-columns t,gx,gy,gz --accel-unit counts:4060 --gyro-unit counts:109.2
 
 Column names: t (time), n (sample index), ax ay az, gx gy gz, mx my mz, temp, label, _ (ignore).
 Header names are mapped automatically where they are unambiguous (acc_x -> ax, gyr_x -> gx,

@@ -5,8 +5,10 @@
 //! "looks like raw counts; use `--accel-unit counts:LSB_PER_G`", instead of writing counts as
 //! m/s^2 (which later exports as offsets of thousands). Merely off (|a| more than a factor
 //! [`ACCEL_FACTOR`] from g, e.g. values in g stated as m/s^2), or a median |w| above 2000
-//! deg/s (a log may hold long spins, so the gyro alone never stops an import), the import
-//! goes on and its report notes the likely unit.
+//! deg/s (a log may hold long spins), the import goes on and its report notes the likely
+//! unit. The gyroscope stops an import only when its median |w| is beyond any gyroscope's
+//! reach ([`GYRO_REFUSE_RADPS`]: ten times the largest common full scale), as raw ADC codes
+//! stated as rad/s or deg/s are.
 //!
 //! `counts:` units are not checked: unsigned ADC codes carry a large offset (the fit's bias
 //! absorbs it), so |a| says nothing about the stated sensitivity. The check is reported
@@ -26,6 +28,10 @@ pub const ACCEL_REFUSE_G: f64 = 8.0;
 /// Median |w| of the probe rows above this (rad/s: 2000 deg/s, the largest common gyro full
 /// scale) cannot be rad/s.
 pub const MAX_MEDIAN_GYRO_RADPS: f64 = 2000.0 * std::f64::consts::PI / 180.0;
+
+/// Median |w| above this (rad/s: 20,000 deg/s, ten times the largest common full scale)
+/// cannot come from a gyroscope in the stated unit: the import stops.
+pub const GYRO_REFUSE_RADPS: f64 = 10.0 * MAX_MEDIAN_GYRO_RADPS;
 
 fn median(mut v: Vec<f64>) -> Option<f64> {
     v.retain(|x| x.is_finite());
@@ -108,6 +114,11 @@ pub fn check_units(
         message,
     };
     let gyro_note = w.and_then(|w| gyro_hint(gyro, w));
+    if let (Some(w), Some(m)) = (w, &gyro_note)
+        && w > GYRO_REFUSE_RADPS
+    {
+        return Err(refuse(m.clone()));
+    }
     let Some(a) = a else { return Ok(gyro_note) };
     match accel_hint(accel, a) {
         Some(m) if a / STANDARD_GRAVITY_MPS2 > ACCEL_REFUSE_G => Err(refuse(m)),
