@@ -191,7 +191,7 @@ fn phone_format() -> TextFormat {
         time: TimeUnit::Ms,
         accel: AccelUnit::G,
         gyro: GyroUnit::Dps,
-        mag: MagUnit::Ut,
+        mag: MagUnit::Microtesla,
         accel_range_g: 2,
         gyro_range_dps: 250,
     }
@@ -216,9 +216,9 @@ fn csv_column_map_and_units() {
         delimiter: None,
         columns: TextFormat::parse_columns("seq t ax ay az gx gy gz mx my mz").unwrap(),
         time: TimeUnit::Us,
-        accel: AccelUnit::parse("counts:16384").unwrap(),
-        gyro: GyroUnit::parse("counts:131").unwrap(),
-        mag: MagUnit::parse("gauss").unwrap(),
+        accel: "counts:16384".parse::<AccelUnit>().unwrap(),
+        gyro: "counts:131".parse::<GyroUnit>().unwrap(),
+        mag: "gauss".parse::<MagUnit>().unwrap(),
         accel_range_g: 0,
         gyro_range_dps: 0,
     };
@@ -252,7 +252,7 @@ fn csv_bad_maps_and_lines_are_rejected() {
             .unwrap_err()
             .contains("unknown")
     );
-    assert!(AccelUnit::parse("counts:0").is_none() && GyroUnit::parse("rpm").is_none());
+    assert!("counts:0".parse::<AccelUnit>().is_err() && "rpm".parse::<GyroUnit>().is_err());
     let f = phone_format();
     assert!(f.parse_line("time,ax,ay,az,gx,gy,gz,m,temp", 0).is_err());
     assert!(f.parse_line("1,2,3", 0).is_err());
@@ -294,13 +294,13 @@ fn text_stream_skips_headers_and_counts_them() {
 fn text_units_accept_the_shared_spellings() {
     use imurig_schemas::units::{TextUnit, UnitGroup, parse_unit};
     for s in ["mps2", "m/s^2", "M/S2", " si "] {
-        assert_eq!(AccelUnit::parse(s), Some(AccelUnit::Mps2), "{s}");
+        assert_eq!(s.parse::<AccelUnit>().ok(), Some(AccelUnit::Mps2), "{s}");
         assert_eq!(parse_unit(UnitGroup::Accel, s), Ok(TextUnit::Si));
     }
-    assert_eq!(GyroUnit::parse("deg/s"), Some(GyroUnit::Dps));
-    assert_eq!(GyroUnit::parse("rad/s"), Some(GyroUnit::Radps));
-    assert_eq!(MagUnit::parse("mgauss"), Some(MagUnit::Milligauss));
-    assert_eq!(MagUnit::parse("Tesla"), Some(MagUnit::T));
-    assert_eq!(AccelUnit::parse("counts:0"), None);
-    assert_eq!(GyroUnit::parse("g"), None);
+    assert_eq!("deg/s".parse::<GyroUnit>().ok(), Some(GyroUnit::Dps));
+    assert_eq!("rad/s".parse::<GyroUnit>().ok(), Some(GyroUnit::Radps));
+    assert_eq!("mgauss".parse::<MagUnit>().ok(), Some(MagUnit::Milligauss));
+    assert_eq!("Tesla".parse::<MagUnit>().ok(), Some(MagUnit::Tesla));
+    assert_eq!("counts:0".parse::<AccelUnit>().ok(), None);
+    assert_eq!("g".parse::<GyroUnit>().ok(), None);
 }

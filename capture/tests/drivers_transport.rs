@@ -33,7 +33,7 @@ fn tcp_text_imu_stream() {
         time: imurig_capture::drivers::imu::TimeUnit::S,
         accel: imurig_capture::drivers::imu::AccelUnit::Mps2,
         gyro: imurig_capture::drivers::imu::GyroUnit::Radps,
-        mag: imurig_capture::drivers::imu::MagUnit::Ut,
+        mag: imurig_capture::drivers::imu::MagUnit::Microtesla,
         accel_range_g: 0,
         gyro_range_dps: 0,
     };

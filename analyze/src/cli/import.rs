@@ -102,7 +102,9 @@ fn parse_format(s: &str) -> Result<DelimiterChoice, UnknownFormat> {
     })
 }
 
-fn parse_unit<T: std::str::FromStr<Err = ImportError>>(s: &str) -> Result<T, ImportError> {
+fn parse_unit<T: std::str::FromStr<Err = imurig_schemas::units::UnitError>>(
+    s: &str,
+) -> Result<T, imurig_schemas::units::UnitError> {
     s.parse()
 }
 

@@ -395,30 +395,11 @@ pub(crate) fn text_format(
             }
         }
     };
-    let time = TimeUnit::parse(&csv.time_unit).ok_or_else(|| {
-        format!(
-            "csv.time_unit: expected s, ms, us or ns, got `{}`",
-            csv.time_unit
-        )
-    })?;
-    let accel = AccelUnit::parse(&csv.accel_unit).ok_or_else(|| {
-        format!(
-            "csv.accel_unit: expected mps2, g or counts:<LSB per g>, got `{}`",
-            csv.accel_unit
-        )
-    })?;
-    let gyro = GyroUnit::parse(&csv.gyro_unit).ok_or_else(|| {
-        format!(
-            "csv.gyro_unit: expected radps, dps or counts:<LSB per deg/s>, got `{}`",
-            csv.gyro_unit
-        )
-    })?;
-    let mag = MagUnit::parse(&csv.mag_unit).ok_or_else(|| {
-        format!(
-            "csv.mag_unit: expected t, ut, nt, gauss or mgauss, got `{}`",
-            csv.mag_unit
-        )
-    })?;
+    let unit = |key: &str, e: imurig_schemas::units::UnitError| format!("csv.{key}: {e}");
+    let time: TimeUnit = csv.time_unit.parse().map_err(|e| unit("time_unit", e))?;
+    let accel: AccelUnit = csv.accel_unit.parse().map_err(|e| unit("accel_unit", e))?;
+    let gyro: GyroUnit = csv.gyro_unit.parse().map_err(|e| unit("gyro_unit", e))?;
+    let mag: MagUnit = csv.mag_unit.parse().map_err(|e| unit("mag_unit", e))?;
     Ok(TextFormat {
         delimiter,
         columns,

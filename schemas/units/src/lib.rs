@@ -4,6 +4,10 @@
 //! the edges (configuration, plans, command-line options, reports). These are the one set of
 //! constants and conversions for those edges.
 
+mod text;
+
+pub use text::{AccelUnit, GyroUnit, MagUnit, TimeUnit};
+
 /// Standard gravity, m/s^2: the definition of the unit g (not local gravity).
 pub const STANDARD_GRAVITY_MPS2: f64 = 9.806_65;
 
@@ -83,13 +87,33 @@ pub enum UnitGroup {
     Time,
 }
 
+impl UnitGroup {
+    /// The group in words.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Accel => "accelerometer",
+            Self::Gyro => "gyroscope",
+            Self::Mag => "magnetometer",
+            Self::Time => "time",
+        }
+    }
+
+    /// The canonical spellings of the group, for error messages.
+    pub fn expected(self) -> &'static str {
+        match self {
+            Self::Accel => "mps2, g or counts:LSB_PER_G (e.g. counts:2048)",
+            Self::Gyro => "radps, dps or counts:LSB_PER_DPS (e.g. counts:16.384)",
+            Self::Mag => "t, ut, nt, gauss or mgauss",
+            Self::Time => "s, ms, us or ns",
+        }
+    }
+}
+
 /// Why a unit spelling was not accepted.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum UnitError {
     /// Not a spelling of this group.
-    #[error(
-        "unit of the {group:?} columns: expected one of the spellings of imurig_schemas::units::TextUnit, got {got:?}"
-    )]
+    #[error("unit of the {} columns: expected {}, got {got:?}", .group.name(), .group.expected())]
     Unknown {
         /// The group.
         group: UnitGroup,

@@ -89,7 +89,7 @@ impl Column {
     fn from_normalized(n: &str) -> Option<Self> {
         let col = match n {
             "t" | "time" | "timestamp" | "stamp" => Self::Time,
-            _ if super::units::TimeUnit::from_suffix(n).is_some() => Self::Time,
+            _ if super::units::time_unit_from_suffix(n).is_some() => Self::Time,
             "n" | "nsamples" | "samples" | "sample" | "sampleindex" | "index" | "idx"
             | "counter" | "seq" | "frame" => Self::Index,
             "temp" | "temperature" | "tempc" | "temperaturec" => Self::Temp,

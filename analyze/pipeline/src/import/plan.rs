@@ -251,7 +251,7 @@ fn choose_timing(
             let suffix = from_header
                 .then(|| first.get(i))
                 .flatten()
-                .and_then(|n| TimeUnit::from_suffix(&columns::normalize(n)));
+                .and_then(|n| super::units::time_unit_from_suffix(&columns::normalize(n)));
             let unit = opts.time_unit.or(suffix).unwrap_or(TimeUnit::S);
             if opts.time_unit.is_none() && suffix.is_some() {
                 notes.push(format!("time unit {unit} taken from the header name"));

@@ -4,15 +4,14 @@
 //! optional `seq`, `mx,my,mz`, `temp`) and the unit of each group:
 //! time `s|ms|us|ns`; accelerometer `mps2|g|counts:<LSB per g>`; gyroscope
 //! `radps|dps|counts:<LSB per deg/s>`; magnetometer `t|ut|nt|gauss|mgauss` (the full list of
-//! spellings, shared with the analyzer's importer, is [`imurig_schemas::units::TextUnit`]).
+//! spellings, shared with the analyzer's importer, is [`imurig_schemas::units::TextUnit`];
+//! the unit types are the importer's too).
 //! Lines that do not parse (headers, banners) are rejected with a reason; the stream counts
 //! and skips them.
 
-use std::f64::consts::PI;
+pub use imurig_schemas::units::{AccelUnit, GyroUnit, MagUnit, TimeUnit};
 
-use imurig_schemas::units::{TextUnit, UnitGroup, parse_unit};
-
-use super::{ImuReading, STANDARD_GRAVITY_MPS2};
+use super::ImuReading;
 
 /// One field of a text line.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -51,138 +50,6 @@ impl Column {
             "_" => Self::Skip,
             _ => return None,
         })
-    }
-}
-
-/// Unit of the time column.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum TimeUnit {
-    /// Seconds.
-    S,
-    /// Milliseconds.
-    Ms,
-    /// Microseconds.
-    Us,
-    /// Nanoseconds.
-    Ns,
-}
-
-impl TimeUnit {
-    /// Parse a time unit ([`imurig_schemas::units::TextUnit`] lists the spellings).
-    pub fn parse(s: &str) -> Option<Self> {
-        Some(match parse_unit(UnitGroup::Time, s).ok()? {
-            TextUnit::Si => Self::S,
-            TextUnit::Ms => Self::Ms,
-            TextUnit::Us => Self::Us,
-            TextUnit::Ns => Self::Ns,
-            _ => return None,
-        })
-    }
-    fn ns_per_unit(self) -> f64 {
-        match self {
-            Self::S => 1e9,
-            Self::Ms => 1e6,
-            Self::Us => 1e3,
-            Self::Ns => 1.0,
-        }
-    }
-}
-
-/// Unit of the accelerometer columns.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum AccelUnit {
-    /// m/s^2.
-    Mps2,
-    /// Standard g (9.80665 m/s^2).
-    G,
-    /// Raw counts with the given LSB per g.
-    Counts(f64),
-}
-
-impl AccelUnit {
-    /// Parse an accelerometer unit ([`imurig_schemas::units::TextUnit`] lists the spellings).
-    pub fn parse(s: &str) -> Option<Self> {
-        Some(match parse_unit(UnitGroup::Accel, s).ok()? {
-            TextUnit::Si => Self::Mps2,
-            TextUnit::G => Self::G,
-            TextUnit::Counts(lsb) => Self::Counts(lsb),
-            _ => return None,
-        })
-    }
-    fn to_mps2(self, v: f64) -> f64 {
-        match self {
-            Self::Mps2 => v,
-            Self::G => v * STANDARD_GRAVITY_MPS2,
-            Self::Counts(lsb) => v / lsb * STANDARD_GRAVITY_MPS2,
-        }
-    }
-}
-
-/// Unit of the gyroscope columns.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum GyroUnit {
-    /// rad/s.
-    Radps,
-    /// deg/s.
-    Dps,
-    /// Raw counts with the given LSB per deg/s.
-    Counts(f64),
-}
-
-impl GyroUnit {
-    /// Parse a gyroscope unit ([`imurig_schemas::units::TextUnit`] lists the spellings).
-    pub fn parse(s: &str) -> Option<Self> {
-        Some(match parse_unit(UnitGroup::Gyro, s).ok()? {
-            TextUnit::Si => Self::Radps,
-            TextUnit::Dps => Self::Dps,
-            TextUnit::Counts(lsb) => Self::Counts(lsb),
-            _ => return None,
-        })
-    }
-    fn to_radps(self, v: f64) -> f64 {
-        match self {
-            Self::Radps => v,
-            Self::Dps => v * PI / 180.0,
-            Self::Counts(lsb) => v / lsb * PI / 180.0,
-        }
-    }
-}
-
-/// Unit of the magnetometer columns.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum MagUnit {
-    /// Tesla.
-    T,
-    /// Microtesla.
-    Ut,
-    /// Nanotesla.
-    Nt,
-    /// Gauss (1e-4 T).
-    Gauss,
-    /// Milligauss (1e-7 T).
-    Milligauss,
-}
-
-impl MagUnit {
-    /// Parse a magnetometer unit ([`imurig_schemas::units::TextUnit`] lists the spellings).
-    pub fn parse(s: &str) -> Option<Self> {
-        Some(match parse_unit(UnitGroup::Mag, s).ok()? {
-            TextUnit::Si => Self::T,
-            TextUnit::Microtesla => Self::Ut,
-            TextUnit::Nanotesla => Self::Nt,
-            TextUnit::Gauss => Self::Gauss,
-            TextUnit::Milligauss => Self::Milligauss,
-            _ => return None,
-        })
-    }
-    fn to_t(self, v: f64) -> f64 {
-        match self {
-            Self::T => v,
-            Self::Ut => v * 1e-6,
-            Self::Nt => v * 1e-9,
-            Self::Gauss => v * 1e-4,
-            Self::Milligauss => v * 1e-7,
-        }
     }
 }
 
@@ -291,7 +158,7 @@ impl TextFormat {
                     if v < 0.0 {
                         return Err(format!("negative time `{text}`"));
                     }
-                    r.device_time_ns = Some((v * self.time.ns_per_unit()).round() as u64);
+                    r.device_time_ns = Some((v * self.time.ns_per_unit() as f64).round() as u64);
                 }
                 Column::Sequence => {
                     r.sequence = u32::try_from(v as i64)
@@ -300,7 +167,7 @@ impl TextFormat {
                 Column::Accel(i) => r.accel_mps2[i] = self.accel.to_mps2(v),
                 Column::Gyro(i) => r.gyro_radps[i] = self.gyro.to_radps(v),
                 Column::Mag(i) => {
-                    mag[i] = self.mag.to_t(v);
+                    mag[i] = self.mag.to_tesla(v);
                     has_mag = true;
                 }
                 Column::Temperature => r.temperature_c = Some(v),
@@ -311,8 +178,8 @@ impl TextFormat {
             r.mag_t = Some(mag);
         }
         let near = |x: f64, full: f64| full > 0.0 && x.abs() >= 0.999 * full;
-        let a_full = f64::from(self.accel_range_g) * STANDARD_GRAVITY_MPS2;
-        let g_full = f64::from(self.gyro_range_dps) * PI / 180.0;
+        let a_full = f64::from(self.accel_range_g) * imurig_schemas::units::STANDARD_GRAVITY_MPS2;
+        let g_full = f64::from(self.gyro_range_dps) * imurig_schemas::units::DEG_TO_RAD;
         r.accel_saturated = r.accel_mps2.iter().any(|&a| near(a, a_full));
         r.gyro_saturated = r.gyro_radps.iter().any(|&w| near(w, g_full));
         Ok(r)
