@@ -1,36 +1,22 @@
-//! `imurig-analyze` command line: a thin wrapper over [`imurig_analyze::cli::run`].
+//! `imurig-analyze` command line: a thin wrapper over [`imurig_analyze::cli::run`]. Results go
+//! to stdout, diagnostics to stderr; `-q`, `-v` and `--color` follow the shared convention
+//! (`imurig_cli`, docs/CLI.md); without them `RUST_LOG` sets the level (default `info`).
 
 use std::process::ExitCode;
 
-use clap::Parser as _;
-use imurig_analyze::cli::{Cli, exit_code_of, run as run_cli};
-
-fn run() -> anyhow::Result<ExitCode> {
-    tracing_subscriber::fmt()
-        .with_writer(std::io::stderr)
-        .with_env_filter(
-            tracing_subscriber::EnvFilter::try_from_default_env()
-                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info")),
-        )
-        .with_target(false)
-        .try_init()
-        .map_err(|e| anyhow::anyhow!("setting up diagnostics: {e}"))?;
-    let cli = Cli::parse();
-    match run_cli(cli) {
-        Ok(code) => Ok(ExitCode::from(code)),
-        Err(e) => {
-            eprintln!("error: {e}");
-            Ok(ExitCode::from(exit_code_of(&e)))
-        }
-    }
-}
+use imurig_analyze::cli::{Cli, exit_code_of, run};
 
 fn main() -> ExitCode {
-    match run() {
+    let cli: Cli = match imurig_cli::parse(std::env::args_os()) {
         Ok(c) => c,
+        Err(code) => return ExitCode::from(code),
+    };
+    let console = cli.global.init("imurig-analyze");
+    match run(cli, &console) {
+        Ok(code) => ExitCode::from(code),
         Err(e) => {
-            eprintln!("error: {e:#}");
-            ExitCode::from(imurig_schemas::exit::FAILURE)
+            console.error(&e);
+            ExitCode::from(exit_code_of(&e))
         }
     }
 }

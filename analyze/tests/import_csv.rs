@@ -506,7 +506,7 @@ fn clap_front_end_runs_an_import() {
         "9.8".as_ref(),
     ])
     .unwrap();
-    let r = run_import(&cli.args).unwrap();
+    let r = run_import(&cli.args, false).unwrap();
     assert_eq!(r.samples_written, 20);
     let rd = SessionReader::open(&out).unwrap();
     let cmd = &rd.metadata(imurig_pipeline::import::IMPORT_RECORD).unwrap()

@@ -5,14 +5,20 @@ use std::path::PathBuf;
 
 use clap::Args;
 
+use imurig_cli::Console;
+use imurig_cli::output::{is_stdout, write_or_stdout};
 use imurig_report::Result;
-use imurig_report::certificate::{CertificateRequest, write_certificate};
+use imurig_report::certificate::{
+    CertificateRequest, gather, render_certificate, write_certificate,
+};
 use imurig_schemas::exit;
+
 /// Arguments of `certificate`.
 #[derive(Debug, Clone, Args)]
 #[command(after_help = "Examples:\n  \
     imurig-analyze certificate --fits cal/ --sensor exls3-a --session cal.mcap \\\n      \
-    --verification ver/verification.json --out exls3-a-certificate.html\n\n\
+    --verification ver/verification.json --out exls3-a-certificate.html\n  \
+    imurig-analyze certificate --fits cal/ --sensor exls3-a --session cal.mcap -o - | gzip > c.html.gz\n\n\
     One self-contained HTML page, ready to print (or save as PDF from the browser): sensor,\n\
     model and serial (from the sessions), calibration date, the rig and its own calibration\n\
     state, results with uncertainties, the out-of-sample verification, the software\n\
@@ -30,20 +36,25 @@ pub struct CertificateArgs {
     /// `verification.json` of `imurig-analyze verify`.
     #[arg(long, value_name = "FILE")]
     pub verification: Option<PathBuf>,
-    /// The certificate to write (HTML).
+    /// The certificate to write (HTML; `-`: stdout).
     #[arg(long, short = 'o', value_name = "FILE.html")]
     pub out: PathBuf,
 }
 
 /// Runs `certificate`.
-pub fn run_certificate(a: &CertificateArgs) -> Result<u8> {
+pub fn run_certificate(a: &CertificateArgs, console: &Console) -> Result<u8> {
     let request = CertificateRequest {
         fits: a.fits.clone(),
         sensor: a.sensor.clone(),
         sessions: a.session.clone(),
         verification: a.verification.clone(),
     };
-    write_certificate(&request, &a.out)?;
-    println!("wrote {}", a.out.display());
+    if is_stdout(&a.out) {
+        let html = render_certificate(&gather(&request)?);
+        write_or_stdout(&a.out, html.as_bytes()).map_err(super::from_cli)?;
+    } else {
+        write_certificate(&request, &a.out)?;
+        console.note(&format!("wrote {}", a.out.display()));
+    }
     Ok(exit::OK)
 }

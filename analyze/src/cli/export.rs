@@ -1,8 +1,11 @@
-//! `imurig-analyze export`: the clap options, converted to [`imurig_pipeline::export::ExportArgs`].
+//! `imurig-analyze export`: the clap options, converted to [`imurig_pipeline::export::ExportArgs`],
+//! and [`run_export`] (`--out -` or no `--out`: the text on stdout).
 
 use std::path::PathBuf;
 
 use imurig_pipeline::export::{ExportArgs, ExportFormat};
+use imurig_report::Result;
+use imurig_schemas::exit;
 
 /// One-line help of the `export` subcommand.
 pub const EXPORT_ABOUT: &str = "Write a calibration for ROS imu_calib, firmware (C header), PX4, ArduPilot, Kalibr, OpenVINS or as canonical JSON";
@@ -25,7 +28,7 @@ and in the file.
 
 Examples:
   imurig-analyze export cal/imu0_accelerometer_2g.json --format ros --out imu_calib.yaml
-  imurig-analyze export cal/imu0_accelerometer_2g.json --format px4 --instance 1
+  imurig-analyze export cal/imu0_accelerometer_2g.json --format px4 --instance 1 -o -
   imurig-analyze export cal/imu0_gyroscope_250dps.json --format kalibr --noise noise.json";
 
 /// Export formats (`--format`).
@@ -72,8 +75,8 @@ pub struct ExportCommand {
     /// openvins (both need --noise).
     #[arg(long, value_enum)]
     pub format: FormatArg,
-    /// Write here instead of stdout.
-    #[arg(long, value_name = "FILE")]
+    /// Write here instead of stdout (`-`: stdout, the default).
+    #[arg(long, short = 'o', value_name = "FILE")]
     pub out: Option<PathBuf>,
     /// Autopilot sensor instance (PX4 `CAL_ACC<n>`, `ArduPilot` `INS_ACC`, `INS_ACC2`, ...).
     #[arg(long, default_value_t = 0)]
@@ -89,9 +92,27 @@ impl From<ExportCommand> for ExportArgs {
         Self {
             calibration: c.calibration,
             format: c.format.into(),
-            out: c.out,
+            out: c.out.filter(|p| !imurig_cli::output::is_stdout(p)),
             instance: c.instance,
             noise: c.noise,
         }
     }
+}
+
+/// Runs `export`: the exported text goes to the file or to stdout (whatever `-q` says: it is
+/// the command's data); each warning is printed once, on stderr.
+pub fn run_export(a: ExportCommand) -> Result<u8> {
+    let out = imurig_pipeline::export::run_export(&a.into())?;
+    for w in &out.warnings {
+        tracing::warn!("{w}");
+    }
+    match &out.path {
+        Some(p) => tracing::info!("wrote {}", p.display()),
+        None => imurig_cli::output::write_or_stdout(
+            std::path::Path::new(imurig_cli::output::STDOUT),
+            out.text.as_bytes(),
+        )
+        .map_err(super::from_cli)?,
+    }
+    Ok(exit::OK)
 }

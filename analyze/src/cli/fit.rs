@@ -1,17 +1,21 @@
 //! `imurig-analyze fit`: replay, pool, fit, write the files, print the table.
 
-use std::io::IsTerminal as _;
 use std::path::PathBuf;
 
 use clap::Args;
 use rayon::prelude::*;
+use serde::Serialize;
 
+use imurig_cli::Console;
 use imurig_schemas::exit;
 
-use crate::cli::{MethodArg, WindowArgs, check_inputs};
-use imurig_pipeline::output::{fit_table, write_outputs};
+use crate::cli::{MethodArg, WindowArgs, check_inputs, from_cli, refuse_dir_stdout};
+use imurig_core::Calibration;
+use imurig_pipeline::output::{Summary, fit_table, summary_of, write_outputs};
 use imurig_pipeline::pipeline::choose::method_for;
-use imurig_pipeline::pipeline::{FitOptions, GeometryOverride, check_sessions_once, fit_replays};
+use imurig_pipeline::pipeline::{
+    FitOptions, FitReport, GeometryOverride, check_sessions_once, fit_replays,
+};
 use imurig_pipeline::replay::{SegmentSource, SessionReplay, replay_session};
 use imurig_report::Result;
 
@@ -23,9 +27,12 @@ use imurig_report::Result;
     imurig-analyze fit hand.mcap --out cal/ --method gravity-norm\n  \
     imurig-analyze fit --manifest fleet.txt --shard env/4 --out results/   one array task\n  \
     imurig-analyze report results/report-inputs --out report/            the reduction\n  \
-    imurig-analyze fit bag_dir/ --topic /camera/imu --out cal/   any rosbag2 / ROS 2 MCAP\n\n\
+    imurig-analyze fit bag_dir/ --topic /camera/imu --out cal/   any rosbag2 / ROS 2 MCAP\n  \
+    imurig-analyze fit run1.mcap -o cal/ --json | jq '.calibrations[].b'   machine output\n\n\
     Writes DIR/<sensor>_<instrument>_<range>.json (raw = S * ref + b; calibrated = C * (raw - b);\n\
-    C = S^-1; SI units), DIR/<sensor>_windows.csv and DIR/summary.json, and prints a table.")]
+    C = S^-1; SI units), DIR/<sensor>_windows.csv and DIR/summary.json, and prints a table\n\
+    (diagonal of S and b with standard errors; b in mg or deg/s) or, with --json, one JSON\n\
+    document (the summary and every calibration, SI).")]
 pub struct FitArgs {
     /// Session files (MCAP); several sessions of the same sensor are pooled into one fit.
     #[arg(required_unless_present = "manifest", value_name = "SESSION.mcap")]
@@ -79,9 +86,48 @@ pub struct FitArgs {
     /// (overrides the sessions' `pointing_std_deg`).
     #[arg(long, value_name = "DEG")]
     pub pointing_std_deg: Option<f64>,
+    /// Print one JSON document on stdout (the summary and every calibration) instead of the
+    /// table.
+    #[arg(long, conflicts_with = "manifest")]
+    pub json: bool,
     /// Margins and threads.
     #[command(flatten)]
     pub window: WindowArgs,
+}
+
+/// The `fit --json` document.
+#[derive(Debug, Clone, Serialize)]
+pub struct FitJson {
+    /// Output directory.
+    pub out: PathBuf,
+    /// Files written.
+    pub files: Vec<PathBuf>,
+    /// `summary.json`.
+    pub summary: Summary,
+    /// Every calibration written (the files' contents).
+    pub calibrations: Vec<Calibration>,
+}
+
+/// What [`fit_and_write`] did.
+pub struct Fitted {
+    /// The exit code so far.
+    pub code: u8,
+    /// The fit (`None` for a manifest shard or when nothing was written).
+    pub report: Option<FitReport>,
+    /// Files written.
+    pub written: Vec<PathBuf>,
+}
+
+impl Fitted {
+    /// The `--json` document (`None` without a fit).
+    pub fn json(&self, out: &std::path::Path) -> Option<FitJson> {
+        self.report.as_ref().map(|r| FitJson {
+            out: out.to_path_buf(),
+            files: self.written.clone(),
+            summary: summary_of(r),
+            calibrations: r.fits.iter().map(|f| f.calibration.clone()).collect(),
+        })
+    }
 }
 
 fn method_name(m: imurig_core::fit::Method) -> &'static str {
@@ -103,8 +149,8 @@ fn std_deg(v: Option<f64>, name: &str) -> Result<Option<f64>> {
     }
 }
 
-fn progress(n: usize) -> Option<indicatif::ProgressBar> {
-    if !std::io::stderr().is_terminal() {
+fn progress(n: usize, console: &Console) -> Option<indicatif::ProgressBar> {
+    if !console.progress() {
         return None;
     }
     let pb = indicatif::ProgressBar::new(n as u64);
@@ -117,7 +163,7 @@ fn progress(n: usize) -> Option<indicatif::ProgressBar> {
 }
 
 /// Prints what was inferred (Ferraris turn directions) and each fit's chi-square.
-fn print_fit_notes(report: &imurig_pipeline::pipeline::FitReport) {
+fn print_fit_notes(report: &FitReport, console: &Console) {
     for f in &report.fits {
         let what = format!(
             "{} {} {}",
@@ -126,12 +172,13 @@ fn print_fit_notes(report: &imurig_pipeline::pipeline::FitReport) {
             f.key.range
         );
         if let Some([x, y, z]) = f.inferred_turns {
-            eprintln!(
+            console.note(&format!(
                 "{what}: turns inferred from the data: x {x:+} y {y:+} z {z:+} (give --turns to set them)"
-            );
+            ));
         }
+        // The table shows the reduced chi-square; the p-value is detail (-v).
         if let Some(c) = f.calibration.chi2 {
-            tracing::info!(
+            tracing::debug!(
                 "{what}: reduced chi-square {:.2} ({} degrees of freedom, p = {:.3e})",
                 c.reduced,
                 c.dof,
@@ -143,27 +190,42 @@ fn print_fit_notes(report: &imurig_pipeline::pipeline::FitReport) {
 
 /// False (after saying what to check) when a calibration has a flipped or dead axis and the
 /// user did not allow it (`--allow-flip`); then nothing is written and the exit code is 2.
-fn flips_allowed(report: &imurig_pipeline::pipeline::FitReport, allow: bool) -> bool {
+fn flips_allowed(report: &FitReport, allow: bool, console: &Console) -> bool {
     let flipped = report.flipped_axes();
     for m in &flipped {
         if allow {
             tracing::warn!("{m}");
         } else {
-            eprintln!("error: {m}");
+            console.error(m);
         }
     }
     if !flipped.is_empty() && !allow {
-        eprintln!(
-            "error: {} calibration axis(es) flipped or dead; nothing written",
+        console.error(&format!(
+            "{} calibration axis(es) flipped or dead; nothing written",
             flipped.len()
-        );
+        ));
         return false;
     }
     true
 }
 
-/// Runs `fit`.
-pub fn run_fit(a: &FitArgs) -> Result<u8> {
+/// Runs `fit`: the table (or with `--json` the document) on stdout.
+pub fn run_fit(a: &FitArgs, console: &Console) -> Result<u8> {
+    let done = fit_and_write(a, console)?;
+    if let Some(r) = &done.report {
+        match done.json(&a.out) {
+            Some(doc) if a.json => imurig_cli::output::print_json(&doc).map_err(from_cli)?,
+            _ => console.out(&fit_table(r)),
+        }
+    }
+    Ok(done.code)
+}
+
+/// Replays, fits and writes the files of `fit` (or one manifest shard); prints notes and
+/// warnings, not the table.
+// long: the steps of one fit in order (options, replay in the pool, notes, checks, files).
+pub fn fit_and_write(a: &FitArgs, console: &Console) -> Result<Fitted> {
+    refuse_dir_stdout(&a.out)?;
     if a.manifest.is_none() {
         check_inputs(&a.sessions)?;
     }
@@ -189,11 +251,16 @@ pub fn run_fit(a: &FitArgs) -> Result<u8> {
         ..defaults
     };
     if let Some(m) = &a.manifest {
-        return a
-            .window
-            .in_pool(|| crate::cli::fleet::run_shard(m, a.shard.as_deref(), &a.out, &opts))?;
+        let code = a.window.in_pool(|| {
+            crate::cli::fleet::run_shard(m, a.shard.as_deref(), &a.out, &opts, console)
+        })??;
+        return Ok(Fitted {
+            code,
+            report: None,
+            written: Vec::new(),
+        });
     }
-    let pb = progress(a.sessions.len());
+    let pb = progress(a.sessions.len(), console);
     let report = a.window.in_pool(|| -> Result<_> {
         let sessions: Vec<imurig_pipeline::Result<SessionReplay>> = a
             .sessions
@@ -234,20 +301,27 @@ pub fn run_fit(a: &FitArgs) -> Result<u8> {
     for n in &report.notes {
         tracing::info!("{n}");
     }
-    print_fit_notes(&report);
-    if !flips_allowed(&report, a.allow_flip) {
-        return Ok(exit::BAD_INPUT);
+    print_fit_notes(&report, console);
+    if !flips_allowed(&report, a.allow_flip, console) {
+        return Ok(Fitted {
+            code: exit::BAD_INPUT,
+            report: None,
+            written: Vec::new(),
+        });
     }
     let written = write_outputs(&report, &a.out)?;
     tracing::info!("wrote {} files to {}", written.len(), a.out.display());
-    print!("{}", fit_table(&report));
     let problems = report.problems();
     for p in &problems {
         tracing::warn!("{p}");
     }
-    Ok(if problems.is_empty() {
-        exit::OK
-    } else {
-        exit::DATA_LOST
+    Ok(Fitted {
+        code: if problems.is_empty() {
+            exit::OK
+        } else {
+            exit::DATA_LOST
+        },
+        report: Some(report),
+        written,
     })
 }

@@ -68,6 +68,7 @@ pub fn run_shard(
     shard: Option<&str>,
     out: &Path,
     opts: &FitOptions,
+    console: &imurig_cli::Console,
 ) -> Result<u8> {
     let all = load_manifest(manifest)?;
     let shard = match shard {
@@ -97,12 +98,12 @@ pub fn run_shard(
             Outcome::Skipped => skipped += 1,
         }
     }
-    println!(
-        "shard {}/{}: {fitted} session(s) fitted, {skipped} already done (same input and version); results in {}",
+    console.out(&format!(
+        "shard {}/{}: {fitted} session(s) fitted, {skipped} already done (same input and version); results in {}\n",
         shard.index,
         shard.count,
         out.join("sessions").display()
-    );
+    ));
     for p in &problems {
         tracing::warn!("{p}");
     }

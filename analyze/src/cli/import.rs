@@ -20,7 +20,7 @@
 //!                            "--rate", "100", "--gyro-unit", "dps"]);
 //! let Command::Import(args) = cli.command;
 //! assert_eq!(args.rate, Some(100.0));
-//! // imurig_analyze::cli::import::run_import(&args) then writes the session and returns the report.
+//! // imurig_analyze::cli::import::run_import(&args, false) then writes the session and returns the report.
 //! ```
 
 use std::path::PathBuf;
@@ -203,10 +203,6 @@ pub struct ImportArgs {
     /// Gyroscope range in deg/s for the IMU record (default 0 = unknown).
     #[arg(long, value_name = "DPS", default_value_t = 0)]
     pub gyro_range_dps: u16,
-
-    /// Never show the progress bar.
-    #[arg(long)]
-    pub no_progress: bool,
 }
 
 impl ImportArgs {
@@ -326,18 +322,21 @@ impl TryFrom<&ImportArgs> for ImportOptions {
             start_time: a.start_time.clone(),
             accel_range_g: a.accel_range_g,
             gyro_range_dps: a.gyro_range_dps,
-            progress: !a.no_progress,
+            // The global `--no-progress` / `-q` decide (`run_import`).
+            progress: false,
             command_line: a.command_line(),
         })
     }
 }
 
-/// Runs `import` with command-line options: converts them and calls [`import_file`].
+/// Runs `import` with command-line options: converts them and calls [`import_file`], with a
+/// progress bar when `progress` (the global `-q` and `--no-progress` decide).
 ///
 /// Map the outcome to exit codes with [`ImportError::exit_code`] (inside
 /// [`imurig_pipeline::Error::Import`]) and [`ImportReport::lost_data`] (exit 3).
-pub fn run_import(args: &ImportArgs) -> imurig_pipeline::Result<ImportReport> {
-    let opts = ImportOptions::try_from(args)?;
+pub fn run_import(args: &ImportArgs, progress: bool) -> imurig_pipeline::Result<ImportReport> {
+    let mut opts = ImportOptions::try_from(args)?;
+    opts.progress = progress;
     import_file(&args.file, &opts, &args.out)
 }
 

@@ -20,6 +20,7 @@ use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
+use imurig_cli::{Console, GlobalArgs};
 use imurig_core::fit::Method;
 use imurig_pipeline::Error as PipelineError;
 use imurig_pipeline::replay::{ReplayOptions, SegmentSource};
@@ -44,6 +45,9 @@ use imurig_schemas::exit;
         and some calibration was rejected."
 )]
 pub struct Cli {
+    /// -q, -v, --color, --no-progress (docs/CLI.md).
+    #[command(flatten)]
+    pub global: GlobalArgs,
     /// What to do.
     #[command(subcommand)]
     pub command: Command,
@@ -193,44 +197,26 @@ pub fn exit_code_of(e: &Error) -> u8 {
     }
 }
 
-/// Runs a parsed command line; returns the exit code. Errors are printed by the caller.
-pub fn run(cli: Cli) -> Result<u8> {
+/// Runs a parsed command line, printing through `console`; returns the exit code. Errors
+/// are printed by the caller ([`Console::error`]).
+pub fn run(cli: Cli, console: &Console) -> Result<u8> {
     match cli.command {
-        Command::Fit(a) => fit::run_fit(&a),
-        Command::Segments(a) => segments::run_segments(&a),
-        Command::Verify(a) => verify::run_verify(&a),
-        Command::Certificate(a) => certificate::run_certificate(&a),
-        Command::Noise(a) => noise::run_noise(&a),
-        Command::Report(a) => {
-            let fail_on_reject = a.fail_on_reject;
-            let summary = imurig_report::run_report(&a.into())?;
-            print!("{summary}");
-            for p in &summary.problems {
-                tracing::warn!("{p}");
-            }
-            Ok(if fail_on_reject && summary.rejected() {
-                exit::CALIBRATION_REJECTED
-            } else if summary.lost_data() {
-                exit::DATA_LOST
-            } else {
-                exit::OK
-            })
-        }
-        Command::Export(a) => {
-            // run_export prints nothing: the text and each warning are printed here, once.
-            let out = imurig_pipeline::export::run_export(&a.into())?;
-            for w in &out.warnings {
-                tracing::warn!("{w}");
-            }
-            match &out.path {
-                Some(p) => tracing::info!("wrote {}", p.display()),
-                None => print!("{}", out.text),
-            }
-            Ok(exit::OK)
-        }
+        Command::Fit(a) => fit::run_fit(&a, console),
+        Command::Segments(a) => segments::run_segments(&a, console),
+        Command::Verify(a) => verify::run_verify(&a, console),
+        Command::Certificate(a) => certificate::run_certificate(&a, console),
+        Command::Noise(a) => noise::run_noise(&a, console),
+        Command::Report(a) => report::run_report(&a, console),
+        Command::Export(a) => export::run_export(a),
         Command::Import(a) => {
-            let report = import::run_import(&a)?;
-            print!("{report}");
+            refuse_stdout(
+                &a.out,
+                "a session (MCAP)",
+                "the writer seeks back to close chunks and write the index",
+                "file path",
+            )?;
+            let report = import::run_import(&a, console.progress())?;
+            console.out(&report.to_string());
             Ok(if report.lost_data() {
                 exit::DATA_LOST
             } else {
@@ -238,6 +224,26 @@ pub fn run(cli: Cli) -> Result<u8> {
             })
         }
     }
+}
+
+/// The convention's own errors as this binary's: `--out -` refused is bad input (exit 2),
+/// a failed write to stdout an output failure.
+pub fn from_cli(e: imurig_cli::Error) -> Error {
+    match e {
+        imurig_cli::Error::StdoutRefused { .. } => Error::invalid("--out", "a path", e),
+        other => Error::output(std::path::Path::new("stdout"), other),
+    }
+}
+
+/// `--out -` refused (exit 2) for commands that write a directory or a seekable file: `what`
+/// they write, `why` it cannot be streamed, `instead` what to give.
+pub fn refuse_stdout(out: &std::path::Path, what: &str, why: &str, instead: &str) -> Result<()> {
+    imurig_cli::output::refuse_stdout(out, what, why, instead).map_err(from_cli)
+}
+
+/// `--out -` refused for commands that write a directory of files.
+pub fn refuse_dir_stdout(out: &std::path::Path) -> Result<()> {
+    refuse_stdout(out, "a directory of files", "several files", "directory")
 }
 
 /// Checks the session paths exist (files, or rosbag2 directories) before any work, naming

@@ -11,14 +11,17 @@ use imurig_report::plot::{allan, render};
 use imurig_report::{Error, Result};
 use imurig_schemas::exit;
 
-use crate::cli::check_inputs;
+use imurig_cli::Console;
+
+use crate::cli::{check_inputs, from_cli, refuse_dir_stdout};
 
 /// Arguments of `noise`.
 #[derive(Debug, Clone, Args)]
 #[command(after_help = "Examples:\n  \
     imurig-capture record --sim --plan long-static --out static.mcap   2 h static dwell\n  \
     imurig-analyze noise static.mcap --out noise/\n  \
-    imurig-analyze noise imported.mcap --out noise/    a static log without markers: all of it\n\n\
+    imurig-analyze noise imported.mcap --out noise/    a static log without markers: all of it\n  \
+    imurig-analyze noise static.mcap -o noise/ --json | jq '.results[0]'   noise.json on stdout\n\n\
     The longest static window (STATIC_BEGIN..END) per sensor is used; a session without static\n\
     markers is taken whole. N is the two-sided density (Allan deviation at tau = 1 s).")]
 pub struct NoiseArgs {
@@ -26,8 +29,11 @@ pub struct NoiseArgs {
     #[arg(value_name = "SESSION.mcap", required = true)]
     pub sessions: Vec<PathBuf>,
     /// Output directory (`noise.json`, `allan.csv`, `allan_*.svg/png`).
-    #[arg(long, value_name = "DIR")]
+    #[arg(long, short = 'o', value_name = "DIR")]
     pub out: PathBuf,
+    /// Print the noise result (the `noise.json` document) on stdout instead of the table.
+    #[arg(long)]
+    pub json: bool,
     /// Seconds cut from the start of a static window (settling after the move).
     #[arg(long, default_value_t = 5.0, value_name = "S")]
     pub settle_s: f64,
@@ -44,7 +50,8 @@ pub struct NoiseArgs {
 }
 
 /// Runs `noise`; exit 3 when a window or session part was left out.
-pub fn run_noise(a: &NoiseArgs) -> Result<u8> {
+pub fn run_noise(a: &NoiseArgs, console: &Console) -> Result<u8> {
+    refuse_dir_stdout(&a.out)?;
     check_inputs(&a.sessions)?;
     if !(a.settle_s.is_finite() && a.settle_s >= 0.0) {
         return Err(Error::invalid(
@@ -57,7 +64,7 @@ pub fn run_noise(a: &NoiseArgs) -> Result<u8> {
         settle_s: a.settle_s,
         min_samples: a.min_samples.max(2),
         exact_max_m: a.exact_max_m.max(1),
-        progress: true,
+        progress: console.progress(),
     };
     let report = analyze_sessions(&a.sessions, &opts)?;
     let mut files = output::write_outputs(&report, &a.out)?;
@@ -68,7 +75,11 @@ pub fn run_noise(a: &NoiseArgs) -> Result<u8> {
             files.push(p.png_path);
         }
     }
-    print!("{}", output::render_table(&report));
+    if a.json {
+        imurig_cli::output::print_json(&output::noise_file(&report)).map_err(from_cli)?;
+    } else {
+        console.out(&output::render_table(&report));
+    }
     for n in &report.notes {
         tracing::warn!("{n}");
     }

@@ -1,6 +1,13 @@
-//! `imurig-analyze report`: the clap options, converted to [`imurig_report::ReportArgs`].
+//! `imurig-analyze report`: the clap options, converted to [`imurig_report::ReportArgs`], and
+//! [`run_report`] (the summary as text or, with `--json`, as one JSON document).
 
 use std::path::PathBuf;
+
+use serde::Serialize;
+
+use imurig_cli::Console;
+use imurig_report::{ReportSummary, Result};
+use imurig_schemas::exit;
 
 /// One-line help of the `report` subcommand.
 pub const REPORT_ABOUT: &str = "Repeatability, percent-error tables, fleet pass/fail, plots and an HTML report from sessions or fits";
@@ -30,6 +37,7 @@ Examples:
   imurig-analyze report run1.mcap run2.mcap run3.mcap --out report/
   imurig-analyze report cal/ --out report/ --spec my_tolerances.toml
   imurig-analyze report fits/ --out report/ --fail-on-reject   # CI: exit 5 on a rejected fit
+  imurig-analyze report cal/ -o report/ --json | jq '.verdicts[] | select(.pass | not)'
 
 Verdicts: each calibration PASSes or FAILs on its own quality (residuals, reduced chi-square,
 standard errors, repeatability, calibrated error against --spec); a raw sensor outside its
@@ -48,27 +56,125 @@ pub struct ReportCommand {
     #[arg(required = true, value_name = "INPUT")]
     pub inputs: Vec<PathBuf>,
     /// Output directory (created): report.html, report.md, tables/, plots/.
-    #[arg(long, value_name = "DIR")]
+    #[arg(long, short = 'o', value_name = "DIR")]
     pub out: PathBuf,
     /// Tolerance spec (TOML) for the fleet pass/fail column; default: the embedded
     /// `analyze/report/assets/spec_default.toml`, which documents every key.
     #[arg(long, value_name = "FILE")]
     pub spec: Option<PathBuf>,
-    /// No progress bars on stderr.
-    #[arg(long)]
-    pub quiet: bool,
     /// Exit with code 5 when some calibration is rejected (for CI).
     #[arg(long)]
     pub fail_on_reject: bool,
+    /// Print the summary (verdicts, files written, problems) as one JSON document on stdout.
+    #[arg(long)]
+    pub json: bool,
 }
 
-impl From<ReportCommand> for imurig_report::ReportArgs {
-    fn from(c: ReportCommand) -> Self {
-        Self {
-            inputs: c.inputs,
-            out: c.out,
-            spec: c.spec,
-            quiet: c.quiet,
+impl ReportCommand {
+    /// The library's arguments; `progress`: draw progress bars (the global `-q` and
+    /// `--no-progress` decide).
+    pub fn to_args(&self, progress: bool) -> imurig_report::ReportArgs {
+        imurig_report::ReportArgs {
+            inputs: self.inputs.clone(),
+            out: self.out.clone(),
+            spec: self.spec.clone(),
+            quiet: !progress,
         }
     }
+}
+
+/// One group's verdict in `report --json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct VerdictJson {
+    /// `imu0 accelerometer 2g`.
+    pub group: String,
+    /// The calibration passes.
+    pub pass: bool,
+    /// `PASS` or `FAIL: reasons`.
+    pub verdict: String,
+    /// `within` or `outside: ...` (information only).
+    pub datasheet: String,
+}
+
+/// The `report --json` document.
+#[derive(Debug, Clone, Serialize)]
+pub struct ReportJson {
+    /// Output directory.
+    pub out: PathBuf,
+    /// The HTML report.
+    pub html: PathBuf,
+    /// The Markdown report.
+    pub markdown: PathBuf,
+    /// Groups reported, passed, failed.
+    pub groups: usize,
+    /// Groups whose calibration passes.
+    pub passed: usize,
+    /// Groups whose calibration is rejected.
+    pub failed: usize,
+    /// Groups whose raw sensor is outside a datasheet tolerance (information).
+    pub outside_datasheet: usize,
+    /// Per group.
+    pub verdicts: Vec<VerdictJson>,
+    /// Pooled calibration files written.
+    pub fits: Vec<PathBuf>,
+    /// Table files written.
+    pub tables: Vec<PathBuf>,
+    /// Plot files written.
+    pub plots: Vec<PathBuf>,
+    /// Data lost or skipped (exit code 3).
+    pub problems: Vec<String>,
+    /// Everything the Notes section lists.
+    pub notes: Vec<String>,
+}
+
+impl From<&ReportSummary> for ReportJson {
+    fn from(s: &ReportSummary) -> Self {
+        Self {
+            out: s.out.clone(),
+            html: s.html.clone(),
+            markdown: s.markdown.clone(),
+            groups: s.groups,
+            passed: s.passed,
+            failed: s.failed,
+            outside_datasheet: s.outside_datasheet,
+            verdicts: s
+                .verdicts
+                .iter()
+                .zip(&s.datasheet)
+                .map(|((g, v), (_, d))| VerdictJson {
+                    group: g.clone(),
+                    pass: v == "PASS",
+                    verdict: v.clone(),
+                    datasheet: d.clone(),
+                })
+                .collect(),
+            fits: s.fits.clone(),
+            tables: s.tables.clone(),
+            plots: s.plots.clone(),
+            problems: s.problems.clone(),
+            notes: s.notes.clone(),
+        }
+    }
+}
+
+/// Runs `report`; exit 5 with `--fail-on-reject` and a rejected calibration, 3 when data was
+/// skipped.
+pub fn run_report(a: &ReportCommand, console: &Console) -> Result<u8> {
+    super::refuse_dir_stdout(&a.out)?;
+    let summary = imurig_report::run_report(&a.to_args(console.progress()))?;
+    if a.json {
+        imurig_cli::output::print_json(&ReportJson::from(&summary)).map_err(super::from_cli)?;
+    } else {
+        console.out(&summary.to_string());
+    }
+    for p in &summary.problems {
+        tracing::warn!("{p}");
+    }
+    Ok(if a.fail_on_reject && summary.rejected() {
+        exit::CALIBRATION_REJECTED
+    } else if summary.lost_data() {
+        exit::DATA_LOST
+    } else {
+        exit::OK
+    })
 }

@@ -8,13 +8,15 @@ use serde::Serialize;
 
 use imurig_schemas::exit;
 
-use crate::cli::{FromArg, WindowArgs, check_inputs};
+use imurig_cli::Console;
+
+use crate::cli::{FromArg, WindowArgs, check_inputs, from_cli};
 use imurig_core::segment::{Disagreement, WindowFlags, WindowKind};
 use imurig_pipeline::output::segments_table;
 use imurig_pipeline::replay::{
     ReplayedWindow, SegmentationUsed, SensorTotals, SessionReplay, WindowOrigin, replay_session,
 };
-use imurig_report::{Error, Result};
+use imurig_report::Result;
 
 /// Arguments of `segments`.
 #[derive(Debug, Clone, Args)]
@@ -26,7 +28,7 @@ pub struct SegmentsArgs {
     /// Session file (MCAP).
     #[arg(value_name = "SESSION.mcap")]
     pub session: PathBuf,
-    /// Print JSON instead of a table.
+    /// Print the windows as one JSON document on stdout instead of a table.
     #[arg(long)]
     pub json: bool,
     /// Where windows come from.
@@ -154,7 +156,7 @@ pub fn segments_json(r: &SessionReplay) -> SegmentsJson {
 }
 
 /// Runs `segments`.
-pub fn run_segments(a: &SegmentsArgs) -> Result<u8> {
+pub fn run_segments(a: &SegmentsArgs, console: &Console) -> Result<u8> {
     check_inputs(std::slice::from_ref(&a.session))?;
     let opts = a.window.replay_options(a.from.into())?;
     let r = a.window.in_pool(|| replay_session(&a.session, &opts))??;
@@ -165,13 +167,9 @@ pub fn run_segments(a: &SegmentsArgs) -> Result<u8> {
         tracing::warn!("{}: {n}", r.path.display());
     }
     if a.json {
-        let s = serde_json::to_string_pretty(&segments_json(&r)).map_err(|e| Error::Output {
-            path: "stdout".to_owned(),
-            source: imurig_report::error::SourceError::new(e),
-        })?;
-        println!("{s}");
+        imurig_cli::output::print_json(&segments_json(&r)).map_err(from_cli)?;
     } else {
-        print!("{}", segments_table(&r));
+        console.out(&segments_table(&r));
     }
     let mut incomplete = false;
     if let Some(t) = &r.truncated {

@@ -1,7 +1,8 @@
 //! `imurig-demo`: record a simulated fleet several times, fit and report it
 //! ([`imurig_demo::run_demo`]). Stdout: the summary, then the report path as the last line.
 //! Exit codes: 0 ok, 1 a run faulted, 2 bad usage, 3 some data was lost or skipped (listed on
-//! stderr). Diagnostics go to stderr; `RUST_LOG` sets the level (default `warn`).
+//! stderr). Diagnostics go to stderr; `-q`, `-v`, `--color` and `--no-progress` follow the
+//! shared convention (`imurig_cli`, docs/CLI.md; `-q` prints nothing but errors).
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -9,9 +10,9 @@ use std::process::ExitCode;
 use clap::Parser;
 use imurig_capture::Result;
 use imurig_capture::cli::is_bad_input;
+use imurig_cli::{Console, GlobalArgs};
 use imurig_demo::{DemoOptions, run_demo};
 use imurig_schemas::exit;
-use tracing_subscriber::EnvFilter;
 
 /// Simulated fleet: record several runs of four IMUs, fit and report them in one go.
 #[derive(Debug, Parser)]
@@ -41,66 +42,50 @@ struct DemoArgs {
     /// Shorter dwells (4 s instead of 10 s) and 2 runs by default: for tests.
     #[arg(long)]
     quick: bool,
-    /// No progress on stderr.
-    #[arg(long)]
-    quiet: bool,
+    /// -q (nothing but errors), -v, --color, --no-progress (docs/CLI.md).
+    #[command(flatten)]
+    global: GlobalArgs,
 }
 
-fn run(a: &DemoArgs) -> Result<ExitCode> {
+fn run(a: &DemoArgs, console: &Console) -> Result<ExitCode> {
     let opts = DemoOptions {
         out: a.out.clone(),
         runs: a.runs.unwrap_or(if a.quick { 2 } else { 3 }),
         seed: a.seed,
         quick: a.quick,
-        progress: !a.quiet,
+        progress: !a.global.quiet && !a.global.no_progress,
     };
     let out = run_demo(&opts)?;
-    print!("{}", out.render());
+    console.out(&out.render());
     let code = if out.faults.is_empty() {
         if out.data_lost.is_empty() {
             ExitCode::SUCCESS
         } else {
-            eprintln!(
-                "imurig-demo: demo completed, but some data was lost or skipped:\n  {}",
+            console.alert(&format!(
+                "demo completed, but some data was lost or skipped:\n  {}",
                 out.data_lost.join("\n  ")
-            );
+            ));
             ExitCode::from(exit::DATA_LOST)
         }
     } else {
-        eprintln!(
-            "imurig-demo: run(s) stopped early:\n  {}",
+        console.alert(&format!(
+            "run(s) stopped early:\n  {}",
             out.faults.join("\n  ")
-        );
+        ));
         ExitCode::from(exit::FAILURE)
     };
-    println!("{}", out.html.display());
+    console.out(&format!("{}\n", out.html.display()));
     Ok(code)
 }
 
 fn main() -> ExitCode {
-    let filter = EnvFilter::try_from_default_env().unwrap_or_else(|_| EnvFilter::new("warn"));
-    if let Err(e) = tracing_subscriber::fmt()
-        .with_env_filter(filter)
-        .with_writer(std::io::stderr)
-        .try_init()
-    {
-        eprintln!("imurig-demo: setting up logging: {e}");
-        return ExitCode::from(exit::FAILURE);
-    }
-    let args = match DemoArgs::try_parse() {
+    let args: DemoArgs = match imurig_cli::parse(std::env::args_os()) {
         Ok(a) => a,
-        Err(e) => {
-            let code = if e.use_stderr() {
-                exit::BAD_INPUT
-            } else {
-                exit::OK
-            };
-            let _ = e.print();
-            return ExitCode::from(code);
-        }
+        Err(code) => return ExitCode::from(code),
     };
-    run(&args).unwrap_or_else(|e| {
-        eprintln!("imurig-demo: {e}");
+    let console = args.global.init("imurig-demo");
+    run(&args, &console).unwrap_or_else(|e| {
+        console.error(&e);
         ExitCode::from(if is_bad_input(&e) {
             exit::BAD_INPUT
         } else {

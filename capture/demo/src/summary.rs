@@ -10,6 +10,7 @@
 use std::fmt::Write as _;
 
 use imurig_core::Instrument;
+use imurig_pipeline::output::display::{B_DECIMALS, S_DECIMALS, bias_unit, value_pm};
 use imurig_pipeline::pipeline::FitReport;
 use nalgebra::Matrix3;
 
@@ -18,7 +19,7 @@ use imurig_capture::sim::GroundTruth;
 /// One compared entry (a diagonal element of `S` or a component of `b`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct EntryCompare {
-    /// `Sxx`, `bx`, ...
+    /// `S_xx`, `b_x`, ... (the names of `imurig_pipeline::output::display`).
     pub name: String,
     /// Pooled fit, SI.
     pub fit: f64,
@@ -54,7 +55,7 @@ pub struct GroupCompare {
     pub windows: usize,
     /// Runs with a per-run fit of this group.
     pub runs: usize,
-    /// `Sxx, Syy, Szz, bx, by, bz`.
+    /// `S_xx, S_yy, S_zz, b_x, b_y, b_z`.
     pub entries: Vec<EntryCompare>,
 }
 
@@ -103,7 +104,7 @@ pub fn compare(
         for (k, axis) in ["x", "y", "z"].iter().enumerate() {
             let vals: Vec<f64> = runs.iter().map(|r| r.s[k][k]).collect();
             entries.push(EntryCompare {
-                name: format!("S{axis}{axis}"),
+                name: format!("S_{axis}{axis}"),
                 fit: c.s[k][k],
                 std: c.s_std[k][k],
                 truth: eff[(k, k)],
@@ -113,7 +114,7 @@ pub fn compare(
         for (k, axis) in ["x", "y", "z"].iter().enumerate() {
             let vals: Vec<f64> = runs.iter().map(|r| r.b[k]).collect();
             entries.push(EntryCompare {
-                name: format!("b{axis}"),
+                name: format!("b_{axis}"),
                 fit: c.b[k],
                 std: c.b_std[k],
                 truth: rt.b[k],
@@ -132,18 +133,9 @@ pub fn compare(
     out
 }
 
-/// Display scale and unit of `b`: mg for the accelerometer, deg/s for the gyroscope.
-fn b_display(i: Instrument) -> (f64, &'static str) {
-    match i {
-        Instrument::Accelerometer => (
-            1e3 / imurig_capture::protocol::irf1::STANDARD_GRAVITY_MPS2,
-            "mg",
-        ),
-        Instrument::Gyroscope => (180.0 / std::f64::consts::PI, "deg/s"),
-    }
-}
-
-/// The summary as text: one block per group, one line per entry.
+/// The summary as text: one block per group, one line per entry, in the printed unit style
+/// of `imurig-analyze fit` ([`imurig_pipeline::output::display`]: `S` dimensionless, `b` in
+/// mg or deg/s, `value +/- standard error`, the unit labelled on every line).
 pub fn render(groups: &[GroupCompare]) -> String {
     let mut s = String::new();
     let _ = writeln!(
@@ -152,10 +144,7 @@ pub fn render(groups: &[GroupCompare]) -> String {
          run-to-run = std of the per-run fits"
     );
     for g in groups {
-        let inst = match g.instrument {
-            Instrument::Accelerometer => "accelerometer",
-            Instrument::Gyroscope => "gyroscope",
-        };
+        let inst = g.instrument.name();
         let _ = writeln!(
             s,
             "{} {inst} {}: {} windows, {} run(s)",
@@ -163,23 +152,23 @@ pub fn render(groups: &[GroupCompare]) -> String {
         );
         let _ = writeln!(
             s,
-            "  {:<4} {:>24} {:>12} {:>8} {:>12}",
+            "  {:<5} {:>26} {:>12} {:>8} {:>12}",
             "", "fitted", "true", "|d|/std", "run-to-run"
         );
-        let (scale, unit) = b_display(g.instrument);
+        let (scale, unit) = bias_unit(g.instrument);
         for e in &g.entries {
-            let (k, u) = if e.name.starts_with('S') {
-                (1.0, "")
+            let (k, u, d) = if e.name.starts_with('S') {
+                (1.0, "1", S_DECIMALS)
             } else {
-                (scale, unit)
+                (scale, unit, B_DECIMALS)
             };
             let run = e
                 .run_std
-                .map_or_else(|| "-".to_owned(), |v| format!("{:.6}", v * k));
-            let fitted = format!("{:+.6} +/- {:.6}", e.fit * k, e.std * k);
+                .map_or_else(|| "-".to_owned(), |v| format!("{:.d$}", v * k));
+            let fitted = value_pm(e.fit * k, e.std * k, d);
             let _ = writeln!(
                 s,
-                "  {:<4} {fitted:>24} {:>+12.6} {:>8.1} {run:>12} {u}",
+                "  {:<5} {fitted:>26} {:>+12.d$} {:>8.1} {run:>12} {u}",
                 e.name,
                 e.truth * k,
                 e.z()

@@ -3,13 +3,15 @@
 use std::process::ExitCode;
 use std::time::Duration;
 
+use imurig_cli::Console;
+
 use super::{CalibrateArgs, load_rig, seed_for};
 use crate::error::{Error, Result};
 use crate::record::calibrate::{calibrate_rig, render, write_counts_per_degree};
 use crate::rig_io::RigDrivers;
 use crate::sim::SimHandle;
 
-pub(super) fn run(a: &CalibrateArgs) -> Result<ExitCode> {
+pub(super) fn run(a: &CalibrateArgs, console: &Console) -> Result<ExitCode> {
     let rig = load_rig(a.rig.rig.as_ref(), a.rig.sim)?;
     if a.write && a.rig.rig.is_none() {
         return Err(Error::Invalid(
@@ -32,11 +34,11 @@ pub(super) fn run(a: &CalibrateArgs) -> Result<ExitCode> {
             Duration::from_secs_f64(rig.motion.settle_s),
         )
     };
-    eprintln!(
-        "calibrate-rig: 3 x 10 relative moves on X and on Y, measured with the fork inclinometer"
+    console.note(
+        "calibrate-rig: 3 x 10 relative moves on X and on Y, measured with the fork inclinometer",
     );
     let results = calibrate_rig(&rig, &mut drivers, settle)?;
-    print!("{}", render(&results));
+    console.out(&render(&results));
     if a.write {
         let values: Vec<(&str, f64)> = results
             .iter()
@@ -47,7 +49,10 @@ pub(super) fn run(a: &CalibrateArgs) -> Result<ExitCode> {
             context: format!("writing {}", rig.source_path.display()),
             source: e,
         })?;
-        println!("wrote counts_per_degree into {}", rig.source_path.display());
+        console.note(&format!(
+            "wrote counts_per_degree into {}",
+            rig.source_path.display()
+        ));
     }
     Ok(ExitCode::SUCCESS)
 }

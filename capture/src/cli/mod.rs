@@ -16,6 +16,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand};
+use imurig_cli::{Console, GlobalArgs};
 
 use crate::config::RigConfig;
 use crate::error::{Error, Result};
@@ -48,6 +49,9 @@ imurig-capture write-cal cal/exls3-a_*.json --rig lab.toml   # into the sensor's
 The simulated fleet -> HTML report demo is its own binary: imurig-demo --out out/demo"
 )]
 struct Cli {
+    /// -q, -v, --color, --no-progress (docs/CLI.md).
+    #[command(flatten)]
+    global: GlobalArgs,
     #[command(subcommand)]
     command: Command,
 }
@@ -135,9 +139,12 @@ struct RecordArgs {
     /// Built-in plan (`six-position`, `eleven-position`, `long-static[:SECONDS]`) or a plan file.
     #[arg(long, value_name = "PLAN")]
     plan: String,
-    /// Session file to write (its directory is created).
-    #[arg(long, value_name = "SESSION.mcap")]
+    /// Session file to write (its directory is created; not `-`: the MCAP writer seeks).
+    #[arg(long, short = 'o', value_name = "SESSION.mcap")]
     out: PathBuf,
+    /// Print the end summary as one JSON document on stdout (nothing else on stdout).
+    #[arg(long)]
+    json: bool,
     /// With --sim: run the simulator in real time instead of as fast as possible.
     #[arg(long)]
     realtime: bool,
@@ -185,6 +192,10 @@ struct SimDevicesArgs {
     /// Simulator seed (default: the rig file's [sim] seed, else 1).
     #[arg(long, value_name = "N")]
     seed: Option<u64>,
+    /// Write the rig configuration pointing at the pseudo-terminals here (default `-`:
+    /// stdout).
+    #[arg(long, short = 'o', value_name = "RIG.toml", default_value = imurig_cli::output::STDOUT)]
+    out: PathBuf,
 }
 
 #[derive(Debug, Args)]
@@ -204,6 +215,22 @@ pub fn as_input(e: Error) -> Error {
             message: source.to_string(),
         },
         other => other,
+    }
+}
+
+/// The convention's own errors (`--out -` refused, stdout closed, JSON): `-` refused is bad
+/// input, the others are output failures.
+pub fn from_cli(e: imurig_cli::Error) -> Error {
+    match e {
+        imurig_cli::Error::StdoutRefused { .. } => Error::Invalid(e.to_string()),
+        imurig_cli::Error::Write { what, source } => Error::Io {
+            context: format!("writing {what}"),
+            source,
+        },
+        imurig_cli::Error::Json(j) => Error::Io {
+            context: "writing the JSON document".to_owned(),
+            source: std::io::Error::other(j),
+        },
     }
 }
 
@@ -239,8 +266,8 @@ pub fn is_bad_input(e: &Error) -> bool {
     )
 }
 
-fn exit_for(e: &Error) -> ExitCode {
-    eprintln!("imurig-capture: {e}");
+fn exit_for(console: &Console, e: &Error) -> ExitCode {
+    console.error(e);
     ExitCode::from(if is_bad_input(e) {
         exit::BAD_INPUT
     } else {
@@ -254,24 +281,17 @@ where
     I: IntoIterator<Item = T>,
     T: Into<OsString> + Clone,
 {
-    let cli = match Cli::try_parse_from(args) {
+    let cli: Cli = match imurig_cli::parse(args.into_iter().map(Into::into)) {
         Ok(c) => c,
-        Err(e) => {
-            let code = if e.use_stderr() {
-                exit::BAD_INPUT
-            } else {
-                exit::OK
-            };
-            let _ = e.print();
-            return ExitCode::from(code);
-        }
+        Err(code) => return ExitCode::from(code),
     };
+    let console = cli.global.init("imurig-capture");
     let result = match cli.command {
-        Command::Record(a) => record_cmd::run(&a),
-        Command::Plan(a) => plan_cmd::run(&a),
-        Command::SimDevices(a) => sim_devices::run(&a),
-        Command::CalibrateRig(a) => calibrate_cmd::run(&a),
-        Command::WriteCal(a) => write_cal_cmd::run(&a),
+        Command::Record(a) => record_cmd::run(&a, &console),
+        Command::Plan(a) => plan_cmd::run(&a, &console),
+        Command::SimDevices(a) => sim_devices::run(&a, &console),
+        Command::CalibrateRig(a) => calibrate_cmd::run(&a, &console),
+        Command::WriteCal(a) => write_cal_cmd::run(&a, &console),
     };
-    result.unwrap_or_else(|e| exit_for(&e))
+    result.unwrap_or_else(|e| exit_for(&console, &e))
 }

@@ -4,24 +4,27 @@
 //! what to do, and the exit code is 4 (the rig may still be moving).
 
 use std::fmt::Write as _;
-use std::io::Write as _;
 use std::process::ExitCode;
 
+use imurig_cli::Console;
+use imurig_cli::output::{print_json, refuse_stdout};
 use imurig_schemas::exit;
 
-use super::{RecordArgs, load_rig, seed_for};
+use super::{RecordArgs, from_cli, load_rig, seed_for};
 use crate::error::{Error, Result};
 use crate::plan::estimate_duration;
 use crate::record::safety::install_signal_handlers;
 use crate::record::{RecordOptions, RecordOutcome, RigSource, record};
 use crate::sim::SimHandle;
 
-/// Write a line to stderr; a closed terminal (SIGHUP) must not turn into a panic.
-fn say(text: &str) {
-    let _ = writeln!(std::io::stderr(), "{text}");
-}
-
-pub(super) fn run(a: &RecordArgs) -> Result<ExitCode> {
+pub(super) fn run(a: &RecordArgs, console: &Console) -> Result<ExitCode> {
+    refuse_stdout(
+        &a.out,
+        "an MCAP session",
+        "the writer seeks back to close chunks and write the index",
+        "file path",
+    )
+    .map_err(from_cli)?;
     let stop = install_signal_handlers();
     if a.realtime && !a.rig.sim {
         return Err(Error::Invalid(
@@ -45,7 +48,7 @@ pub(super) fn run(a: &RecordArgs) -> Result<ExitCode> {
     }
     let source = if a.rig.sim {
         let seed = seed_for(&rig, a.rig.seed)?;
-        say(&format!(
+        console.note(&format!(
             "simulated rig {} (seed {seed}, {})",
             rig.name,
             if a.realtime { "real time" } else { "fast" }
@@ -58,7 +61,7 @@ pub(super) fn run(a: &RecordArgs) -> Result<ExitCode> {
         RigSource::Hardware
     };
     let est = estimate_duration(&plan, &rig)?;
-    say(&format!(
+    console.note(&format!(
         "recording plan {} ({} poses, estimated {:.0} s of rig time) to {}",
         plan.name,
         plan.poses.len(),
@@ -74,17 +77,22 @@ pub(super) fn run(a: &RecordArgs) -> Result<ExitCode> {
     opts.write_cal = write_cal;
     opts.start_unix_s = a.start_unix_s;
     opts.stop = Some(stop);
+    opts.progress = console.progress();
     let out = record(&rig, &plan, source, &opts)?;
-    let _ = writeln!(std::io::stdout(), "{}", out.summary.render());
-    Ok(ExitCode::from(report(&out)))
+    if a.json {
+        print_json(&out.summary).map_err(from_cli)?;
+    } else {
+        console.out(&format!("{}\n", out.summary.render()));
+    }
+    Ok(ExitCode::from(report(&out, console)))
 }
 
 /// Say on stderr how the run ended and what the drives read back; the exit code.
-fn report(out: &RecordOutcome) -> u8 {
+fn report(out: &RecordOutcome, console: &Console) -> u8 {
     let unconfirmed = out.unconfirmed();
     if !unconfirmed.is_empty() {
         let mut text = format!(
-            "imurig-capture: THE RIG MAY STILL BE MOVING: {}",
+            "THE RIG MAY STILL BE MOVING: {}",
             out.fault
                 .as_deref()
                 .unwrap_or("the safe stop was not confirmed")
@@ -104,21 +112,21 @@ fn report(out: &RecordOutcome) -> u8 {
             "\n  {} is closed and readable up to the fault",
             out.path.display()
         );
-        say(&text);
+        console.alert(&text);
         return exit::RIG_MAY_BE_MOVING;
     }
     if let Some(f) = &out.fault {
         let axes: Vec<&str> = out.drives.iter().map(|d| d.axis.as_str()).collect();
-        say(&format!(
-            "imurig-capture: recording stopped: {f}\n  every drive ({}) read back at rest and disabled; {} is closed and readable up to the fault",
+        console.alert(&format!(
+            "recording stopped: {f}\n  every drive ({}) read back at rest and disabled; {} is closed and readable up to the fault",
             axes.join(", "),
             out.path.display()
         ));
         return exit::FAILURE;
     }
     if !out.data_lost.is_empty() {
-        say(&format!(
-            "imurig-capture: completed, but data was lost:\n  {}",
+        console.alert(&format!(
+            "completed, but data was lost:\n  {}",
             out.data_lost.join("\n  ")
         ));
         return exit::DATA_LOST;

@@ -3,18 +3,20 @@
 
 use std::process::ExitCode;
 
+use imurig_cli::Console;
+
 use super::{WriteCalArgs, load_rig, seed_for};
 use crate::error::{Error, Result};
 use crate::rig_io::RigDrivers;
 use crate::sim::SimHandle;
 use crate::write_cal::{load_fits, render_dry_run, write_all};
 
-pub(super) fn run(a: &WriteCalArgs) -> Result<ExitCode> {
+pub(super) fn run(a: &WriteCalArgs, console: &Console) -> Result<ExitCode> {
     let rig = load_rig(a.rig.rig.as_ref(), a.rig.sim)?;
     let writes = load_fits(&a.fits, &rig)?;
     if a.dry_run {
-        print!("{}", render_dry_run(&writes));
-        println!("dry run: no device opened, nothing written");
+        console.out(&render_dry_run(&writes));
+        console.out("dry run: no device opened, nothing written\n");
         return Ok(ExitCode::SUCCESS);
     }
     let mut drivers = if a.rig.sim {
@@ -33,11 +35,11 @@ pub(super) fn run(a: &WriteCalArgs) -> Result<ExitCode> {
     // Nothing here moves a motor; the drives are opened only because the rig's lines are.
     let done = write_all(&mut drivers.imus, &writes)?;
     for s in &done {
-        println!(
-            "{}: wrote, read back (bit-exact), stored and applied {}",
+        console.out(&format!(
+            "{}: wrote, read back (bit-exact), stored and applied {}\n",
             s.sensor,
             s.banks.join(", ")
-        );
+        ));
     }
     Ok(ExitCode::SUCCESS)
 }

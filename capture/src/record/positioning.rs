@@ -36,7 +36,7 @@ use crate::config::RigConfig;
 use crate::drivers::inclinometer::InclinometerReading;
 
 /// What the recorder achieved at one pose.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct PoseResult {
     /// Pose name.
     pub name: String,

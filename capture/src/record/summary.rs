@@ -1,6 +1,8 @@
 //! The one-screen summary shown at the end of a session: samples and drops per IMU, the
 //! achieved poses (target versus encoder versus inclinometer), the quick fit per sensor with
-//! its residuals, and warnings (saturation during a spin, a base that is not level, an IMU
+//! its residuals and standard errors (the printed unit style of
+//! `imurig_pipeline::output::display`, shared with `imurig-analyze fit` and the demo), and
+//! warnings (saturation during a spin, a base that is not level, an IMU
 //! that stopped, data lost).
 //!
 //! Line faults on the inclinometers (lines rejected as damaged, readings rejected as
@@ -10,10 +12,14 @@
 
 use std::fmt::Write as _;
 
+use imurig_core::Calibration;
+use imurig_pipeline::output::display::calibration_block;
+use serde::Serialize;
+
 use super::positioning::PoseResult;
 
 /// Per-IMU figures.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ImuSummary {
     /// Sensor id.
     pub id: String,
@@ -45,29 +51,8 @@ impl ImuSummary {
     }
 }
 
-/// One quick-fit line.
-#[derive(Debug, Clone, PartialEq)]
-pub struct FitLine {
-    /// Sensor id.
-    pub sensor_id: String,
-    /// `accelerometer` or `gyroscope`.
-    pub instrument: String,
-    /// Range label.
-    pub range: String,
-    /// Windows used.
-    pub windows: usize,
-    /// RMS of the residuals, SI.
-    pub residual_rms: f64,
-    /// Units.
-    pub units: String,
-    /// Diagonal of `S`.
-    pub s_diag: [f64; 3],
-    /// `b`, SI.
-    pub b: [f64; 3],
-}
-
-/// Everything the summary shows.
-#[derive(Debug, Clone, Default, PartialEq)]
+/// Everything the summary shows (`record --json` prints it as one JSON document).
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
 pub struct Summary {
     /// Session file.
     pub path: String,
@@ -89,8 +74,8 @@ pub struct Summary {
     pub base_mean_deg: Option<[f64; 2]>,
     /// Largest base reading while spinning, degrees.
     pub base_spin_max_deg: Option<f64>,
-    /// Quick-fit lines.
-    pub fits: Vec<FitLine>,
+    /// The quick fit's calibrations (rig method, SI, with standard errors).
+    pub fits: Vec<Calibration>,
     /// Quick-fit problems (skipped windows, failed fits).
     pub fit_problems: Vec<String>,
     /// Notes from the run.
@@ -251,26 +236,10 @@ impl Summary {
         if !self.fits.is_empty() {
             let _ = writeln!(
                 s,
-                "\nquick fit (rig method)\n{:<12} {:<5} {:<8} {:>3} {:>26} {:>32} {:>10}",
-                "sensor", "inst", "range", "win", "diag S", "b", "resid rms"
+                "\nquick fit (rig method): S (diagonal) and b, +/- standard error"
             );
-            for f in &self.fits {
-                let _ = writeln!(
-                    s,
-                    "{:<12} {:<5} {:<8} {:>3} {:>8.5} {:>8.5} {:>8.5} {:>10.5} {:>10.5} {:>10.5} {:>10.2e} {}",
-                    f.sensor_id,
-                    &f.instrument[..f.instrument.len().min(5)],
-                    f.range,
-                    f.windows,
-                    f.s_diag[0],
-                    f.s_diag[1],
-                    f.s_diag[2],
-                    f.b[0],
-                    f.b[1],
-                    f.b[2],
-                    f.residual_rms,
-                    f.units
-                );
+            for c in &self.fits {
+                s.push_str(&calibration_block(c));
             }
         }
         for p in &self.fit_problems {

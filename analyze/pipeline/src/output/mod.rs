@@ -4,6 +4,7 @@
 //! ([`table`]). Everything is written in a deterministic order with fixed formatting, so two
 //! runs on the same input give byte-identical files.
 
+pub mod display;
 pub mod summary;
 pub mod table;
 pub mod windows_csv;

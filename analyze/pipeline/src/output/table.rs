@@ -1,5 +1,6 @@
-//! Plain-text tables for stdout: the fit summary (sensor, instrument, range, diagonal of `S`,
-//! |b|, residual RMS, windows) and the segments of a session.
+//! Plain-text tables for stdout: the fit summary (per sensor, instrument and range: windows,
+//! residual RMS, reduced chi-square, the diagonal of `S` and `b` with standard errors, in the
+//! unit style of [`super::display`]) and the segments of a session.
 
 use std::fmt::Write as _;
 
@@ -7,31 +8,19 @@ use crate::pipeline::FitReport;
 use crate::replay::{ReplayedWindow, SessionReplay, WindowOrigin};
 use imurig_core::segment::{Disagreement, WindowKind};
 
-/// The fit summary table; failed fits are listed below it.
+/// The fit table: one block per calibration in the printed unit style of [`super::display`]
+/// (diagonal of `S` and `b` with standard errors, labelled units); failed fits are listed
+/// below.
 pub fn fit_table(r: &FitReport) -> String {
     let mut s = String::new();
-    let _ = writeln!(
-        s,
-        "{:<12} {:<13} {:<8} {:>9} {:>9} {:>9} {:>11} {:>11} {:>7}  units",
-        "sensor", "instrument", "range", "S_xx", "S_yy", "S_zz", "|b|", "resid_rms", "windows"
-    );
-    for f in &r.fits {
-        let c = &f.calibration;
-        let b = c.b.iter().map(|v| v * v).sum::<f64>().sqrt();
+    if !r.fits.is_empty() {
         let _ = writeln!(
             s,
-            "{:<12} {:<13} {:<8} {:>9.5} {:>9.5} {:>9.5} {:>11.4e} {:>11.4e} {:>7}  {}",
-            f.key.sensor_id,
-            f.key.instrument.as_str(),
-            f.key.range,
-            c.s[0][0],
-            c.s[1][1],
-            c.s[2][2],
-            b,
-            c.residual_rms,
-            c.windows_used,
-            c.units
+            "fitted S (diagonal) and b, +/- standard error; b and residuals in mg (accelerometer) or deg/s (gyroscope); files are SI"
         );
+    }
+    for f in &r.fits {
+        s.push_str(&super::display::calibration_block(&f.calibration));
     }
     for f in &r.skipped_fits {
         let _ = writeln!(
