@@ -154,7 +154,7 @@ fn a_stream_that_stops_mid_session_warns_naming_the_sensor_and_exits_3() {
         s(&path),
         "--out",
         s(&dir.path().join("rep")),
-        "--quiet",
+        "--no-progress",
     ]);
     assert_eq!(o.status.code(), Some(3), "{}", text(&o.stderr));
     let stdout = text(&o.stdout);

@@ -478,7 +478,7 @@ fn an_injected_bad_sensor_fails_with_its_reason() {
             .arg(&input)
             .arg("--out")
             .arg(dir.path().join("cli"))
-            .arg("--quiet")
+            .arg("--no-progress")
             .args(extra)
             .output()
             .unwrap();
@@ -494,14 +494,36 @@ fn an_injected_bad_sensor_fails_with_its_reason() {
         Some(imurig_schemas::exit::CALIBRATION_REJECTED.into())
     );
     assert!(stdout.contains("bad accelerometer 2g: FAIL: "), "{stdout}");
+    quiet_still_names_the_rejected(&input, &dir.path().join("cli-q"));
     let healthy = write_input(&dir.path().join("ok"), &three_sessions("good", 0.0));
     let o = std::process::Command::new(env!("CARGO_BIN_EXE_imurig-analyze"))
-        .args(["report", "--quiet", "--fail-on-reject", "--out"])
+        .args(["report", "-q", "--fail-on-reject", "--out"])
         .arg(dir.path().join("cli-ok"))
         .arg(&healthy)
         .output()
         .unwrap();
     assert_eq!(o.status.code(), Some(0));
+}
+
+/// `report -q --fail-on-reject`: nothing on stdout, but the reason for exit 5 on stderr.
+fn quiet_still_names_the_rejected(input: &std::path::Path, out: &std::path::Path) {
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_imurig-analyze"))
+        .args(["-q", "report", "--fail-on-reject", "--out"])
+        .arg(out)
+        .arg(input)
+        .output()
+        .unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(imurig_schemas::exit::CALIBRATION_REJECTED.into())
+    );
+    assert!(o.stdout.is_empty());
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(stderr.contains("bad accelerometer 2g: FAIL: "), "{stderr}");
+    assert!(
+        !stderr.contains("good"),
+        "only the rejected groups: {stderr}"
+    );
 }
 
 #[test]

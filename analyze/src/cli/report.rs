@@ -170,6 +170,12 @@ pub fn run_report(a: &ReportCommand, console: &Console) -> Result<u8> {
     for p in &summary.problems {
         tracing::warn!("{p}");
     }
+    if a.fail_on_reject && summary.rejected() && (console.quiet() || a.json) {
+        // The reason for exit 5 is shown whatever -q says (the summary above has it).
+        for (g, v) in summary.verdicts.iter().filter(|(_, v)| v != "PASS") {
+            console.alert(&format!("calibration rejected: {g}: {v}"));
+        }
+    }
     Ok(if a.fail_on_reject && summary.rejected() {
         exit::CALIBRATION_REJECTED
     } else if summary.lost_data() {
