@@ -57,6 +57,16 @@ const LEVER_Z_M: f64 = 0.02;
 /// clock_drift_ppm = 20.0          # drop_sample_rate, bias_drift, lever_arm_m
 /// [sim.faults]                    # as `SimFaults` (line names xy, z, incl_<name>, IMU ids)
 /// stream_stops = [{ imu = "exls3-b", at_s = 30.0 }]
+/// [sim.magnetic_field]            # the site's field (SiteField)
+/// intensity_ut = 47.0
+/// inclination_deg = 60.0
+/// declination_deg = 4.0
+/// [sim.temperature]               # TemperatureProfile: ambient_c, drift_c_per_h,
+/// schedule = [[0, 10], [600, 40]] # chamber [t_s, deg C], self_heating_c, self_heating_tau_s
+/// [sim.imus.exls3-a.mag]          # MagErrorConfig: errors, hard_iron_max_ut, noise_ut, ...
+/// noise_ut = 0.6
+/// [sim.imus.exls3-a.thermal]      # ThermalConfig: enabled, reference_c, *_per_c, *_per_c2
+/// enabled = true
 /// ```
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -84,6 +94,10 @@ pub struct SimOverrides {
     pub imus: BTreeMap<String, ImuOverrides>,
     /// Fault injection.
     pub faults: Option<SimFaults>,
+    /// The site's magnetic field.
+    pub magnetic_field: Option<super::magnetometer::SiteField>,
+    /// Temperature profile.
+    pub temperature: Option<super::thermal::TemperatureProfile>,
 }
 
 /// `[sim.inclinometer]`.
@@ -130,6 +144,10 @@ pub struct ImuOverrides {
     pub bias_drift: Option<bool>,
     /// Sensor position in the fixture frame, m (instead of `[radius_m, 0, 0.02]`).
     pub lever_arm_m: Option<[f64; 3]>,
+    /// Magnetometer errors.
+    pub mag: Option<super::magnetometer::MagErrorConfig>,
+    /// Thermal coefficients.
+    pub thermal: Option<super::thermal::ThermalConfig>,
 }
 
 impl SimOverrides {
@@ -196,7 +214,11 @@ impl SimOverrides {
             set(&mut imu.drop_sample_rate, o.drop_sample_rate);
             set(&mut imu.bias_drift, o.bias_drift);
             set(&mut imu.lever_arm_m, o.lever_arm_m);
+            set(&mut imu.mag, o.mag);
+            set(&mut imu.thermal, o.thermal);
         }
+        set(&mut cfg.magnetic_field, self.magnetic_field);
+        set(&mut cfg.temperature, self.temperature.clone());
         if let Some(f) = &self.faults {
             cfg.faults = f.clone();
         }

@@ -1,17 +1,21 @@
 //! Error model of one simulated IMU: true `S` and `b` per full-scale range drawn from the
 //! seed, white noise, bias instability (Gauss-Markov) and random walk, ADC quantisation and
-//! saturation, device clock drift and timestamp jitter, dropped samples, magnetometer.
-//! `raw_SI = S * true_SI + b + noise`; `counts = round(raw_SI * counts_per_si)`, clipped.
+//! saturation, device clock drift and timestamp jitter, dropped samples, magnetometer
+//! ([`super::magnetometer`]), temperature and its effect on `S` and `b` ([`super::thermal`]).
+//! `raw_SI = S(T) * true_SI + b(T) + noise`; `counts = round(raw_SI * counts_per_si)`,
+//! clipped (`S(T) = S`, `b(T) = b` unless the thermal model is enabled).
 
 use imurig_schemas::units::DEG_TO_RAD;
 use nalgebra::{Matrix3, Rotation3, Vector3};
-use rand::RngExt;
+use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 
 use super::gimbal::rotation_from_rpy_deg;
+use super::magnetometer::{MagErrorConfig, MagModel};
 use super::presets::ImuSpec;
 use super::rig_config::SimImuConfig;
+use super::thermal::{TemperatureProfile, ThermalTruth};
 use super::truth::{ImuTruth, RangeNoiseTruth, RangeTruth};
 use crate::protocol::irf1::{
     FLAG_ACCEL_SAT, FLAG_GYRO_SAT, FLAG_MAG, ImuFrame, STANDARD_GRAVITY_MPS2, lsb_per_unit,
@@ -73,8 +77,13 @@ pub struct ImuModel {
     bias_drift: bool,
     /// Forced saturation (fault).
     pub force_saturation: bool,
-    temperature_centi_c: i16,
     rng: ChaCha8Rng,
+    /// Magnetometer physics (used when the preset has one).
+    pub mag: MagModel,
+    /// Thermal coefficients (None = temperature has no effect).
+    pub thermal: Option<ThermalTruth>,
+    profile: TemperatureProfile,
+    power_on_c: f64,
 }
 
 fn draw_s(rng: &mut ChaCha8Rng, off: f64) -> Matrix3<f64> {
@@ -236,10 +245,47 @@ impl ImuModel {
             drop_rate: cfg.drop_sample_rate,
             bias_drift: cfg.bias_drift,
             force_saturation: false,
-            temperature_centi_c,
             rng: noise_rng,
+            mag: MagModel::new(
+                &MagErrorConfig {
+                    errors: false,
+                    noise_ut: 0.0,
+                    ..MagErrorConfig::default()
+                },
+                &mut ChaCha8Rng::seed_from_u64(0),
+                ChaCha8Rng::seed_from_u64(0),
+            ),
+            thermal: None,
+            profile: TemperatureProfile::default(),
+            power_on_c: f64::from(temperature_centi_c) / 100.0,
             spec,
         }
+    }
+
+    /// The same IMU with its magnetometer, thermal coefficients and the rig's temperature
+    /// profile (each drawn from its own random stream by the rig, so that the accelerometer
+    /// and gyroscope truth and noise of a seed do not depend on them).
+    #[must_use]
+    pub fn with_environment(
+        mut self,
+        mag: MagModel,
+        thermal: Option<ThermalTruth>,
+        profile: TemperatureProfile,
+    ) -> Self {
+        self.mag = mag;
+        self.thermal = thermal;
+        self.profile = profile;
+        self
+    }
+
+    /// The IMU's power-on ambient drawn per seed, deg C.
+    pub fn power_on_c(&self) -> f64 {
+        self.power_on_c
+    }
+
+    /// Temperature of the IMU at true time `t_s` (s since power-on), deg C.
+    pub fn temperature_at(&self, t_s: f64) -> f64 {
+        self.profile.at(self.power_on_c, t_s)
     }
 
     /// True time of the next sample, ns.
@@ -286,6 +332,24 @@ impl ImuModel {
         (a.s * f + a.b, g.s * w + g.b)
     }
 
+    /// Noiseless raw SI readings at temperature `t_c` (deg C): [`Self::expected_raw_si`]
+    /// with the thermal coefficients applied when there are any.
+    pub fn raw_si_at(
+        &self,
+        f: &Vector3<f64>,
+        w: &Vector3<f64>,
+        t_c: f64,
+    ) -> (Vector3<f64>, Vector3<f64>) {
+        let Some(th) = &self.thermal else {
+            return self.expected_raw_si(f, w);
+        };
+        let dt = t_c - th.reference_c;
+        let (a, g) = (self.accel_params(), self.gyro_params());
+        let (sa, ba) = th.accel.apply(&a.s, &a.b, dt);
+        let (sg, bg) = th.gyro.apply(&g.s, &g.b, dt);
+        (sa * f + ba, sg * w + bg)
+    }
+
     /// Per-sample white-noise sigma (accel m/s^2, gyro rad/s).
     pub fn sample_sigma(&self) -> [f64; 2] {
         self.sigma
@@ -324,7 +388,8 @@ impl ImuModel {
                 self.bias_rw[i] += n2 * (rw[i] * self.dt_s.sqrt());
             }
         }
-        let (ea, eg) = self.expected_raw_si(f, w);
+        let t_c = self.temperature_at(k as f64 * self.period_true_ns * 1e-9);
+        let (ea, eg) = self.raw_si_at(f, w, t_c);
         let na = normal3(&mut self.rng) * self.sigma[0];
         let ng = normal3(&mut self.rng) * self.sigma[1];
         let mut ra = ea + na + self.bias_gm[0] + self.bias_rw[0];
@@ -339,8 +404,9 @@ impl ImuModel {
         let (accel, sat_a) = quantize(&ra, a_cps, bits);
         let (gyro, sat_g) = quantize(&rg, g_cps, bits);
         let mag = if self.spec.has_mag {
+            let raw_mag = self.mag.sample(mag_t);
             quantize(
-                mag_t,
+                &raw_mag,
                 1.0 / self.spec.mag_tesla_per_count,
                 self.spec.mag_bits,
             )
@@ -361,7 +427,7 @@ impl ImuModel {
             mag,
             accel_range_g: a_range,
             gyro_range_dps: g_range,
-            temperature_centi_c: self.temperature_centi_c,
+            temperature_centi_c: (t_c * 100.0).round().clamp(-32768.0, 32767.0) as i16,
             adc_bits: bits,
             flags,
         })
@@ -459,6 +525,10 @@ impl ImuModel {
                     )
                 })
                 .collect(),
+            magnetometer: sp
+                .has_mag
+                .then(|| self.mag.truth(sp.mag_tesla_per_count, sp.mag_bits)),
+            thermal: self.thermal,
         }
     }
 }

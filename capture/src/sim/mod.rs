@@ -65,6 +65,7 @@ pub mod gimbal;
 pub mod imu_device;
 pub mod imu_model;
 pub mod inclinometer;
+pub mod magnetometer;
 pub mod motor;
 pub mod onboard_cal;
 pub mod port;
@@ -72,6 +73,7 @@ pub mod presets;
 pub mod pty;
 pub mod rig;
 pub mod rig_config;
+pub mod thermal;
 pub mod truth;
 
 pub use crate::protocol::irf1::{
@@ -81,9 +83,11 @@ pub use clock::{ClockMode, SimClock};
 pub use device::Device;
 pub use faults::SimFaults;
 pub use from_rig::SimOverrides;
+pub use magnetometer::{MagErrorConfig, SiteField};
 pub use port::SimPort;
 pub use presets::{ImuPreset, ImuSpec};
 pub use pty::{PtyServer, serve_on_ptys, serve_rig_on_ptys};
 pub use rig::{ExpectedRaw, Pose, SimHandle, SimRig};
 pub use rig_config::{AxisConfig, InclinometerConfig, SimImuConfig, SimRigConfig};
+pub use thermal::{TemperatureProfile, ThermalConfig};
 pub use truth::GroundTruth;

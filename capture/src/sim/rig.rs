@@ -30,9 +30,6 @@ pub const LINE_INCL_BASE: usize = 3;
 /// Index of the first IMU line (IMU i is on line `LINE_IMU0 + i`).
 pub const LINE_IMU0: usize = 4;
 
-/// Earth magnetic field at the default site (x east, y north, z up), tesla.
-const MAG_WORLD_T: [f64; 3] = [0.0, 23.5e-6, -40.5e-6];
-
 /// A pose of the rig for the pure-physics helpers.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Pose {
@@ -111,6 +108,30 @@ pub struct SimRig {
     scratch: Vec<u8>,
 }
 
+/// The magnetometer (truth stream tag 400 + i, noise 500 + i) and thermal coefficients
+/// (truth stream 600 + i) of IMU `i`, from streams of their own so that the accelerometer
+/// and gyroscope of a seed are the same with or without them.
+fn with_environment(
+    model: ImuModel,
+    cfg: &SimRigConfig,
+    imu: &super::rig_config::SimImuConfig,
+    truth_seed: u64,
+    seed: u64,
+    i: u64,
+) -> ImuModel {
+    let mag = super::magnetometer::MagModel::new(
+        &imu.mag,
+        &mut sub_rng(truth_seed, 400 + i),
+        sub_rng(seed, 500 + i),
+    );
+    let thermal = super::thermal::draw_thermal(
+        &imu.thermal,
+        model.power_on_c(),
+        &mut sub_rng(truth_seed, 600 + i),
+    );
+    model.with_environment(mag, thermal, cfg.temperature.clone())
+}
+
 fn axis_truth(a: &AxisConfig, dir: [f64; 3]) -> AxisTruth {
     AxisTruth {
         node: a.node,
@@ -160,6 +181,7 @@ impl SimRig {
             .map(|(i, c)| {
                 let mut truth_rng = sub_rng(truth_seed, 100 + i as u64);
                 let model = ImuModel::new(c, &mut truth_rng, sub_rng(seed, 200 + i as u64));
+                let model = with_environment(model, &cfg, c, truth_seed, seed, i as u64);
                 // the format was checked by `validate`
                 let csv = c.csv.as_ref().and_then(|f| CsvWriter::new(f).ok());
                 let mut imu = SimImu::new(model, c.streaming_at_start).with_csv(csv);
@@ -203,7 +225,9 @@ impl SimRig {
                 gravity_mps2: cfg.gravity_mps2,
                 latitude_deg: cfg.latitude_deg,
                 earth_rate_world_radps: chain.earth_rate_world().into(),
-                magnetic_field_world_t: MAG_WORLD_T,
+                magnetic_field_world_t: cfg.magnetic_field.world_t().into(),
+                magnetic_field: Some(cfg.magnetic_field),
+                temperature: Some(cfg.temperature.clone()),
             },
             rig: RigTruth {
                 base_tilt_deg: cfg.base_tilt_deg,
@@ -440,7 +464,7 @@ impl SimRig {
             d.step(t_end);
         }
         let moving = k.omega_world != Vector3::zeros();
-        let mag_world = Vector3::from(MAG_WORLD_T);
+        let mag_world = self.cfg.magnetic_field.world_t();
         let earth = self.chain.earth_rate_world();
         let omega = k.omega_world;
         for i in 0..self.imus.len() {

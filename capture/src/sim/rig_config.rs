@@ -6,7 +6,9 @@
 use serde::{Deserialize, Serialize};
 
 use super::faults::SimFaults;
+use super::magnetometer::{MagErrorConfig, SiteField};
 use super::presets::{ImuPreset, ImuSpec};
+use super::thermal::{TemperatureProfile, ThermalConfig};
 
 /// The whole simulated rig.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -42,6 +44,10 @@ pub struct SimRigConfig {
     /// With a fixed truth seed, rigs built with different run seeds hold the same sensors
     /// while noise and positioning errors differ (repeated runs of one fleet).
     pub truth_seed: Option<u64>,
+    /// The site's magnetic field.
+    pub magnetic_field: SiteField,
+    /// Temperature profile of the rig (ambient, drift, chamber schedule, self-heating).
+    pub temperature: TemperatureProfile,
 }
 
 /// One motorised axis. A given axis section must list every field (except the optional
@@ -211,6 +217,10 @@ pub struct SimImuConfig {
     /// Stream delimited text lines in this format instead of IRF1 frames (a phone app);
     /// the device then ignores commands. Values are the nominal conversion of the counts.
     pub csv: Option<crate::config::CsvConfig>,
+    /// Magnetometer errors (hard and soft iron drawn per seed, noise).
+    pub mag: MagErrorConfig,
+    /// Thermal coefficients of accelerometer and gyroscope (off by default).
+    pub thermal: ThermalConfig,
 }
 
 impl SimImuConfig {
@@ -251,6 +261,8 @@ impl Default for SimImuConfig {
             gyro_ranges_dps: None,
             adc_bits: None,
             csv: None,
+            mag: MagErrorConfig::default(),
+            thermal: ThermalConfig::default(),
         }
     }
 }
@@ -294,6 +306,8 @@ impl Default for SimRigConfig {
             ],
             faults: SimFaults::default(),
             truth_seed: None,
+            magnetic_field: SiteField::default(),
+            temperature: TemperatureProfile::default(),
         }
     }
 }
@@ -344,6 +358,17 @@ impl SimRigConfig {
             if !(v.is_finite() && v.abs() <= 10.0) {
                 return bad(format!("base_tilt_deg[{k}]"), "degrees in [-10, 10]", *v);
             }
+        }
+        self.magnetic_field
+            .check()
+            .and_then(|()| self.temperature.check())
+            .map_err(|m| crate::Error::Invalid(format!("sim rig config: {m}")))?;
+        for imu in &self.imus {
+            non_negative(format!("imus.{}.mag.noise_ut", imu.id), imu.mag.noise_ut)?;
+            non_negative(
+                format!("imus.{}.mag.hard_iron_max_ut", imu.id),
+                imu.mag.hard_iron_max_ut,
+            )?;
         }
         let inc = &self.inclinometer;
         non_negative("inclinometer.noise_deg".into(), inc.noise_deg)?;

@@ -32,6 +32,13 @@ pub struct SiteTruth {
     pub earth_rate_world_radps: [f64; 3],
     /// Earth magnetic field in the world frame, tesla.
     pub magnetic_field_world_t: [f64; 3],
+    /// The same field as the site configuration states it (intensity, inclination,
+    /// declination); absent in records written before it existed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub magnetic_field: Option<super::magnetometer::SiteField>,
+    /// The rig's temperature profile ([`super::thermal`]); absent in older records.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub temperature: Option<super::thermal::TemperatureProfile>,
 }
 
 /// Rig mechanics.
@@ -91,6 +98,12 @@ pub struct ImuTruth {
     pub accel: Vec<RangeTruth>,
     /// Gyroscope truth per range (units rad/s).
     pub gyro: Vec<RangeTruth>,
+    /// Magnetometer truth (soft iron, hard iron, noise) when the model has one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub magnetometer: Option<super::magnetometer::MagTruth>,
+    /// Thermal coefficients when the thermal model is enabled.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub thermal: Option<super::thermal::ThermalTruth>,
 }
 
 /// Truth for one instrument at one full-scale range.
