@@ -208,6 +208,8 @@ mod tests {
     use super::*;
     use rand::SeedableRng;
 
+    // exact: the schedule's own points and constants come back unchanged
+    #[allow(clippy::float_cmp)]
     #[test]
     fn profile_follows_schedule_drift_and_self_heating() {
         let p = TemperatureProfile {
