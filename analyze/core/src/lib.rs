@@ -16,6 +16,8 @@
 //! - [`fit`]: `rig` (weighted linear least squares with 12x12 covariance), `gravity-norm`
 //!   (Tedaldi 2014, rig-free) and `ferraris` (six faces plus three turns), all returning a
 //!   [`Calibration`] or an [`Error`] that says what the data cannot determine.
+//! - [`mag`]: magnetometer hard and soft iron, rig-referenced (field direction estimated)
+//!   and rig-free (ellipsoid), with covariance.
 //!
 //! ## Example: a rig fit on synthetic six-position window means
 //! ```
@@ -58,6 +60,7 @@
 
 pub mod error;
 pub mod fit;
+pub mod mag;
 pub mod noise;
 pub mod sample;
 pub mod segment;

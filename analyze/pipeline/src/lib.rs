@@ -13,6 +13,7 @@
 //! - [`output`]: calibration JSONs, `<sensor>_windows.csv`, `summary.json`, the stdout table.
 //! - [`export`]: one calibration for ROS, a C header, PX4, `ArduPilot` or canonical JSON.
 //! - [`import`]: delimited text logs to a session.
+//! - [`mag`]: magnetometer windows of sessions, rig-referenced and ellipsoid fits, JSON.
 //! - [`fleet`]: manifests, shards of them per array task, resumable per-session results.
 //! - [`verify`]: a calibration against an independent fit of a verification run.
 //! - [`noise`]: Allan deviation and IEEE 952 noise terms of long static windows
@@ -50,6 +51,7 @@ pub mod error;
 pub mod export;
 pub mod fleet;
 pub mod import;
+pub mod mag;
 pub mod noise;
 pub mod output;
 pub mod pipeline;

@@ -13,7 +13,7 @@ pub mod calibration;
 pub mod chi2;
 pub mod ferraris;
 pub mod gravity_norm;
-mod lm;
+pub(crate) mod lm;
 pub mod rig;
 pub mod window_noise;
 

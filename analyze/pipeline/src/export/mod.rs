@@ -23,6 +23,7 @@
 
 pub mod ardupilot;
 pub mod c_header;
+pub mod compass;
 pub mod json;
 pub mod kalibr;
 pub mod noise_file;
