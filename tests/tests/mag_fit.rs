@@ -234,3 +234,34 @@ fn ellipsoid_fit_on_the_rig_session_finds_the_symmetric_soft_iron() {
         assert!((0..3).all(|k| c.b_std[k] > 0.0 && c.b_std[k] < 0.01 * f));
     }
 }
+
+#[test]
+fn the_mag_command_writes_the_json_and_both_autopilot_files() {
+    use imurig_analyze::cli::mag::{MagArgs, MagExportArg, MagMethodArg, run_mag};
+    let dir = tempfile::tempdir().unwrap();
+    let session = dir.path().join("mag.mcap");
+    let truth = record_session(5, &session, 3.0);
+    let out = dir.path().join("out");
+    let code = run_mag(&MagArgs {
+        sessions: vec![session],
+        out: out.clone(),
+        field_ut: truth.site.magnetic_field.unwrap().intensity_ut,
+        method: MagMethodArg::Auto,
+        pointing_std_deg: 0.0,
+        floor_ut: 0.0,
+        export: vec![MagExportArg::Ardupilot, MagExportArg::Px4],
+        instance: 1,
+    })
+    .unwrap();
+    assert_eq!(code, 0);
+    let text = std::fs::read_to_string(out.join("exls3-a_magnetometer.json")).unwrap();
+    let cal: MagCalibration = serde_json::from_str(&text).unwrap();
+    assert_eq!(cal.instrument, "magnetometer");
+    check_rig(&cal, &truth);
+    let ardu = std::fs::read_to_string(out.join("exls3-a_magnetometer.ardupilot.param")).unwrap();
+    assert!(ardu.contains("\nCOMPASS_OFS2_X,") && ardu.contains("\nCOMPASS_ODI2_Z,"));
+    let px4 = std::fs::read_to_string(out.join("phone_magnetometer.px4.params")).unwrap();
+    assert!(px4.contains("\tCAL_MAG1_XOFF\t") && px4.contains("\tCAL_MAG1_ZODIAG\t"));
+    // the WaveTrack has no magnetometer: no file
+    assert!(!out.join("wavetrack1_magnetometer.json").exists());
+}

@@ -10,7 +10,7 @@
 //! [`MAX_ELLIPSOID_READINGS`], evenly) for the rig-free ellipsoid fit.
 //!
 //! [`fit_mag_sessions`] pools the windows of each sensor over the sessions and runs the
-//! rig-referenced fit ([`imurig_core::mag::rig`]) when the windows have poses, or the
+//! rig-referenced fit ([`imurig_core::mag::rig`]) on the windows with poses, or the
 //! ellipsoid fit ([`imurig_core::mag::ellipsoid`]) on the readings; [`write_mag_outputs`]
 //! writes `<sensor>_magnetometer.json`.
 
@@ -184,10 +184,14 @@ fn thin(v: &[Vector3<f64>], max: usize) -> Vec<Vector3<f64>> {
     (0..max).map(|k| v[k * v.len() / max]).collect()
 }
 
+/// Fewest posed static windows for the rig fit (14 unknowns, 3 equations each).
+pub const MIN_RIG_WINDOWS: usize = 6;
+
 /// Which magnetometer fit to run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum MagFitMethod {
-    /// Rig-referenced when every window has a pose, else the ellipsoid.
+    /// Rig-referenced on the posed windows when there are at least [`MIN_RIG_WINDOWS`],
+    /// else the ellipsoid.
     Auto,
     /// Rig-referenced (windows with poses).
     Rig,
@@ -222,7 +226,9 @@ pub fn fit_mag_sessions(
         let mut sessions: Vec<String> = data.iter().map(|d| d.session.clone()).collect();
         sessions.dedup();
         let windows: Vec<&MagWindow> = data.iter().flat_map(|d| &d.windows).collect();
-        let posed = !windows.is_empty() && windows.iter().all(|w| w.has_pose);
+        let posed_windows: Vec<&MagWindow> =
+            windows.iter().copied().filter(|w| w.has_pose).collect();
+        let posed = posed_windows.len() >= MIN_RIG_WINDOWS;
         let use_rig = match opts.method {
             MagFitMethod::Auto => posed,
             MagFitMethod::Rig => true,

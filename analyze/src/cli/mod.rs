@@ -11,6 +11,7 @@ pub mod export;
 pub mod fit;
 pub mod fleet;
 pub mod import;
+pub mod mag;
 pub mod noise;
 pub mod report;
 pub mod segments;
@@ -72,6 +73,8 @@ pub enum Command {
     Verify(verify::VerifyArgs),
     /// One sensor's calibration certificate (HTML, print-ready).
     Certificate(certificate::CertificateArgs),
+    /// Magnetometer hard and soft iron (rig-referenced or ellipsoid), autopilot exports.
+    Mag(mag::MagArgs),
 }
 
 /// `--method`.
@@ -200,6 +203,7 @@ pub fn run(cli: Cli) -> Result<u8> {
         Command::Segments(a) => segments::run_segments(&a),
         Command::Verify(a) => verify::run_verify(&a),
         Command::Certificate(a) => certificate::run_certificate(&a),
+        Command::Mag(a) => mag::run_mag(&a),
         Command::Noise(a) => noise::run_noise(&a),
         Command::Report(a) => {
             let fail_on_reject = a.fail_on_reject;

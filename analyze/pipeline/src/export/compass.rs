@@ -162,3 +162,143 @@ pub fn render_px4(cal: &MagCalibration, instance: u8) -> Result<(String, Vec<Str
     }
     Ok((text, warnings))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{Rotation3, Vector3};
+
+    /// A calibration with soft iron `s` and hard iron `b` (tesla), as the JSON carries it.
+    fn cal(s: Matrix3<f64>, b: [f64; 3]) -> MagCalibration {
+        let c = s.try_inverse().unwrap();
+        let rows = |m: Matrix3<f64>| [0, 1, 2].map(|r| [m[(r, 0)], m[(r, 1)], m[(r, 2)]]);
+        let v = serde_json::json!({
+            "sensor_id": "imu0", "instrument": "magnetometer", "range": "default",
+            "method": "ellipsoid", "units": "T", "convention": imurig_core::mag::MAG_CONVENTION,
+            "S": rows(s), "C": rows(c), "b": b, "S_std": rows(Matrix3::zeros()), "b_std": [0.0, 0.0, 0.0],
+            "residual_rms": 0.0, "windows_used": 100, "sessions": ["s1"],
+            "software_version": "test", "covariance": vec![vec![0.0; 12]; 12],
+            "field": {"intensity_t": 47e-6, "inclination_deg": null,
+                      "inclination_std_deg": null, "azimuth_deg": null, "azimuth_std_deg": null},
+        });
+        serde_json::from_value(v).unwrap()
+    }
+
+    fn symmetric() -> MagCalibration {
+        let s = Matrix3::new(1.05, 0.02, -0.01, 0.02, 0.97, 0.015, -0.01, 0.015, 1.02);
+        cal(s, [12e-6, -7.5e-6, 21e-6])
+    }
+
+    /// `ArduPilot`'s rule: names of at most 16 characters, upper case, digits, underscores.
+    fn ardupilot_name(n: &str) -> bool {
+        n.len() <= 16
+            && n.starts_with(|c: char| c.is_ascii_uppercase())
+            && n.chars()
+                .all(|c| c.is_ascii_uppercase() || c.is_ascii_digit() || c == '_')
+    }
+
+    fn parse_ardupilot(text: &str) -> BTreeMap<String, f64> {
+        text.lines()
+            .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
+            .map(|l| {
+                let (n, v) = l.split_once(',').unwrap();
+                assert!(ardupilot_name(n), "{n}");
+                (n.to_owned(), v.parse().unwrap())
+            })
+            .collect()
+    }
+
+    /// PX4's rule: at most 16 characters (`param_name_max`), QGC lines of five tab fields.
+    fn parse_px4(text: &str) -> BTreeMap<String, f64> {
+        text.lines()
+            .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
+            .map(|l| {
+                let f: Vec<&str> = l.split('\t').collect();
+                assert_eq!((f.len(), f[0], f[1], f[4]), (5, "1", "1", "9"), "{l}");
+                assert!(f[2].len() <= 16 && f[2].starts_with("CAL_MAG"), "{}", f[2]);
+                (f[2].to_owned(), f[3].parse().unwrap())
+            })
+            .collect()
+    }
+
+    use std::collections::BTreeMap;
+
+    #[test]
+    fn ardupilot_file_parses_back_and_applies_like_our_correction() {
+        let c = symmetric();
+        let (text, warnings) = render_ardupilot(&c, 0).unwrap();
+        assert!(warnings.is_empty(), "{warnings:?}");
+        let p = parse_ardupilot(&text);
+        let axes = ["X", "Y", "Z"];
+        for stem in ["OFS", "DIA", "ODI"] {
+            for a in axes {
+                assert!(p.contains_key(&format!("COMPASS_{stem}_{a}")), "{stem}_{a}");
+            }
+        }
+        assert_eq!(p.len(), 9);
+        let m = Matrix3::new(
+            p["COMPASS_DIA_X"],
+            p["COMPASS_ODI_X"],
+            p["COMPASS_ODI_Y"],
+            p["COMPASS_ODI_X"],
+            p["COMPASS_DIA_Y"],
+            p["COMPASS_ODI_Z"],
+            p["COMPASS_ODI_Y"],
+            p["COMPASS_ODI_Z"],
+            p["COMPASS_DIA_Z"],
+        );
+        let ofs = Vector3::new(p["COMPASS_OFS_X"], p["COMPASS_OFS_Y"], p["COMPASS_OFS_Z"]);
+        // ArduPilot: field (mGauss) = M * (raw + OFS)
+        let raw_t = [30e-6, -12e-6, 41e-6];
+        let raw_mg = Vector3::from(raw_t) * MGAUSS_PER_T;
+        let theirs = m * (raw_mg + ofs);
+        let ours = Vector3::from(c.apply(raw_t)) * MGAUSS_PER_T;
+        assert!((theirs - ours).amax() < 1e-6, "{theirs:?} {ours:?}");
+        let p2 = parse_ardupilot(&render_ardupilot(&c, 1).unwrap().0);
+        assert!(p2.contains_key("COMPASS_OFS2_X") && p2.contains_key("COMPASS_ODI2_Z"));
+        let p3 = parse_ardupilot(&render_ardupilot(&c, 2).unwrap().0);
+        assert!(p3.contains_key("COMPASS_DIA3_Y"));
+        assert!(render_ardupilot(&c, 3).is_err());
+    }
+
+    #[test]
+    fn px4_file_parses_back_and_applies_like_our_correction() {
+        let c = symmetric();
+        let (text, _) = render_px4(&c, 1).unwrap();
+        let p = parse_px4(&text);
+        assert_eq!(p.len(), 9);
+        let g = |k: &str| p[&format!("CAL_MAG1_{k}")];
+        let m = Matrix3::new(
+            g("XSCALE"),
+            g("XODIAG"),
+            g("YODIAG"),
+            g("XODIAG"),
+            g("YSCALE"),
+            g("ZODIAG"),
+            g("YODIAG"),
+            g("ZODIAG"),
+            g("ZSCALE"),
+        );
+        let off = Vector3::new(g("XOFF"), g("YOFF"), g("ZOFF"));
+        // PX4: corrected (gauss) = M * (raw - OFF)
+        let raw_t = [-22e-6, 35e-6, 9e-6];
+        let theirs = m * (Vector3::from(raw_t) * GAUSS_PER_T - off);
+        let ours = Vector3::from(c.apply(raw_t)) * GAUSS_PER_T;
+        assert!((theirs - ours).amax() < 1e-9, "{theirs:?} {ours:?}");
+        assert!(render_px4(&c, 4).is_err());
+    }
+
+    #[test]
+    fn a_rotation_in_c_is_dropped_with_a_warning_and_the_symmetric_part_kept() {
+        let p = Matrix3::new(1.05, 0.02, 0.0, 0.02, 0.97, 0.0, 0.0, 0.0, 1.0);
+        let u = Rotation3::from_euler_angles(0.0, 0.0, 2f64.to_radians());
+        // C = U P  <=>  S = P^-1 U^T
+        let s = p.try_inverse().unwrap() * u.matrix().transpose();
+        let c = cal(s, [0.0; 3]);
+        let (q, angle) = symmetric_factor(&c.c_matrix());
+        assert!((q - p).amax() < 1e-12, "{q}");
+        assert!((angle - 2.0).abs() < 1e-9, "{angle}");
+        let (_, w) = render_px4(&c, 0).unwrap();
+        assert!(w.iter().any(|w| w.contains("2.000 deg")), "{w:?}");
+    }
+}
