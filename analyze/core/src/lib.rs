@@ -18,6 +18,8 @@
 //!   [`Calibration`] or an [`Error`] that says what the data cannot determine.
 //! - [`mag`]: magnetometer hard and soft iron, rig-referenced (field direction estimated)
 //!   and rig-free (ellipsoid), with covariance.
+//! - [`thermal`]: bias and scale as polynomials of temperature from calibrations at several
+//!   temperatures, order chosen by the data.
 //!
 //! ## Example: a rig fit on synthetic six-position window means
 //! ```
@@ -65,6 +67,7 @@ pub mod noise;
 pub mod sample;
 pub mod segment;
 pub mod stats;
+pub mod thermal;
 
 pub use error::{Error, Result};
 pub use fit::{Calibration, CalibrationMeta, Instrument, Method, WindowMean};

@@ -14,6 +14,7 @@
 //! - [`export`]: one calibration for ROS, a C header, PX4, `ArduPilot` or canonical JSON.
 //! - [`import`]: delimited text logs to a session.
 //! - [`mag`]: magnetometer windows of sessions, rig-referenced and ellipsoid fits, JSON.
+//! - [`thermal`]: bias(T) and scale(T) from sessions at several temperatures.
 //! - [`fleet`]: manifests, shards of them per array task, resumable per-session results.
 //! - [`verify`]: a calibration against an independent fit of a verification run.
 //! - [`noise`]: Allan deviation and IEEE 952 noise terms of long static windows
@@ -57,6 +58,7 @@ pub mod output;
 pub mod pipeline;
 pub mod replay;
 pub mod shared;
+pub mod thermal;
 pub mod verify;
 
 pub use error::{Error, Result};
