@@ -189,39 +189,7 @@ mod tests {
         cal(s, [12e-6, -7.5e-6, 21e-6])
     }
 
-    /// `ArduPilot`'s rule: names of at most 16 characters, upper case, digits, underscores.
-    fn ardupilot_name(n: &str) -> bool {
-        n.len() <= 16
-            && n.starts_with(|c: char| c.is_ascii_uppercase())
-            && n.chars()
-                .all(|c| c.is_ascii_uppercase() || c.is_ascii_digit() || c == '_')
-    }
-
-    fn parse_ardupilot(text: &str) -> BTreeMap<String, f64> {
-        text.lines()
-            .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
-            .map(|l| {
-                let (n, v) = l.split_once(',').unwrap();
-                assert!(ardupilot_name(n), "{n}");
-                (n.to_owned(), v.parse().unwrap())
-            })
-            .collect()
-    }
-
-    /// PX4's rule: at most 16 characters (`param_name_max`), QGC lines of five tab fields.
-    fn parse_px4(text: &str) -> BTreeMap<String, f64> {
-        text.lines()
-            .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
-            .map(|l| {
-                let f: Vec<&str> = l.split('\t').collect();
-                assert_eq!((f.len(), f[0], f[1], f[4]), (5, "1", "1", "9"), "{l}");
-                assert!(f[2].len() <= 16 && f[2].starts_with("CAL_MAG"), "{}", f[2]);
-                (f[2].to_owned(), f[3].parse().unwrap())
-            })
-            .collect()
-    }
-
-    use std::collections::BTreeMap;
+    use crate::export::param_check::{parse_ardupilot, parse_px4};
 
     #[test]
     fn ardupilot_file_parses_back_and_applies_like_our_correction() {
@@ -265,7 +233,7 @@ mod tests {
     fn px4_file_parses_back_and_applies_like_our_correction() {
         let c = symmetric();
         let (text, _) = render_px4(&c, 1).unwrap();
-        let p = parse_px4(&text);
+        let p = parse_px4(&text, "CAL_MAG");
         assert_eq!(p.len(), 9);
         let g = |k: &str| p[&format!("CAL_MAG1_{k}")];
         let m = Matrix3::new(

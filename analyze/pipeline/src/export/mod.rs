@@ -28,8 +28,11 @@ pub mod json;
 pub mod kalibr;
 pub mod noise_file;
 pub mod openvins;
+#[cfg(test)]
+pub(crate) mod param_check;
 pub mod px4;
 pub mod ros;
+pub mod thermal_params;
 
 use noise_file::NoiseFile;
 
