@@ -16,6 +16,10 @@
 //! - [`fit`]: `rig` (weighted linear least squares with 12x12 covariance), `gravity-norm`
 //!   (Tedaldi 2014, rig-free) and `ferraris` (six faces plus three turns), all returning a
 //!   [`Calibration`] or an [`Error`] that says what the data cannot determine.
+//! - [`mag`]: magnetometer hard and soft iron, rig-referenced (field direction estimated)
+//!   and rig-free (ellipsoid), with covariance.
+//! - [`thermal`]: bias and scale as polynomials of temperature from calibrations at several
+//!   temperatures, order chosen by the data.
 //!
 //! ## Example: a rig fit on synthetic six-position window means
 //! ```
@@ -58,10 +62,12 @@
 
 pub mod error;
 pub mod fit;
+pub mod mag;
 pub mod noise;
 pub mod sample;
 pub mod segment;
 pub mod stats;
+pub mod thermal;
 
 pub use error::{Error, Result};
 pub use fit::{Calibration, CalibrationMeta, Instrument, Method, WindowMean};

@@ -11,6 +11,7 @@ pub mod export;
 pub mod fit;
 pub mod fleet;
 pub mod import;
+pub mod mag;
 pub mod noise;
 pub mod report;
 pub mod segments;
@@ -76,6 +77,8 @@ pub enum Command {
     Verify(verify::VerifyArgs),
     /// One sensor's calibration certificate (HTML, print-ready).
     Certificate(certificate::CertificateArgs),
+    /// Magnetometer hard and soft iron (rig-referenced or ellipsoid), autopilot exports.
+    Mag(mag::MagArgs),
 }
 
 /// `--method`.
@@ -205,6 +208,7 @@ pub fn run(cli: Cli, console: &Console) -> Result<u8> {
         Command::Segments(a) => segments::run_segments(&a, console),
         Command::Verify(a) => verify::run_verify(&a, console),
         Command::Certificate(a) => certificate::run_certificate(&a, console),
+        Command::Mag(a) => mag::run_mag(&a),
         Command::Noise(a) => noise::run_noise(&a, console),
         Command::Report(a) => report::run_report(&a, console),
         Command::Export(a) => export::run_export(a),

@@ -23,11 +23,15 @@
 
 pub mod ardupilot;
 pub mod c_header;
+pub mod compass;
 pub mod json;
 pub mod kalibr;
 pub mod openvins;
+#[cfg(test)]
+pub(crate) mod param_check;
 pub mod px4;
 pub mod ros;
+pub mod thermal_params;
 
 use crate::noise_file::NoiseFile;
 
