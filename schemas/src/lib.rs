@@ -76,7 +76,7 @@ pub use error::{Error, Result};
 pub use messages::{
     Direction, EventKind, Header, Imu, ImuSample, InclinometerReading, JointState, MagneticField,
     Message, PlanStep, Quaternion, SerialTraffic, SessionEvent, Temperature, Time, Vector3,
-    decode_imu_sample,
+    decode_imu_sample, decode_imu_sample_full,
 };
 pub use metadata::{
     ImuNoise, ImuRecord, MetadataMap, NoiseTerms, RigGeometry, RigRecord, SessionRecord,

@@ -9,7 +9,7 @@ mod imurig;
 mod sensor;
 mod std_types;
 
-pub use imu_view::{ImuSample, decode_imu_sample};
+pub use imu_view::{ImuSample, decode_imu_sample, decode_imu_sample_full};
 pub use imurig::{
     Direction, EventKind, InclinometerReading, PlanStep, SerialTraffic, SessionEvent,
 };

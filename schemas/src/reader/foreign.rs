@@ -63,6 +63,7 @@ impl SessionReader {
             if let Some(c) = r.channels.get_mut(&id) {
                 c.imu_alias = alias;
                 c.ignored = ignored;
+                c.refresh_route();
             }
         }
         r.check_selection()?;

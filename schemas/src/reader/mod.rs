@@ -3,9 +3,12 @@
 //! Opening a file walks its top-level records (opcode and length only, seeking past chunks) to
 //! find the header, the metadata and attachment records, the schema and channel records of
 //! the summary section, and where the file stops being complete. Reading messages then loads
-//! one chunk at a time into mcap's sans-io [`LinearReader`](mcap::sans_io::LinearReader), which
-//! checks the chunk's CRC before yielding its records. Nothing is memory-mapped; memory use is
-//! one chunk (compressed and decompressed) plus the metadata and attachments.
+//! each chunk into mcap's sans-io [`LinearReader`](mcap::sans_io::LinearReader), which checks
+//! the chunk's CRC before yielding its records; the next few chunks are decompressed on
+//! rayon's pool while the caller reads the current one ([`ahead`]), and the caller sees every
+//! record in file order, the same on any number of threads. Nothing is memory-mapped; memory
+//! use is a few chunks (compressed and decompressed, see [`ahead::read_ahead`]) plus the
+//! metadata and attachments, whatever the session length.
 //!
 //! A file whose last record is incomplete (a crash, a power cut, a copy in progress) is read up
 //! to its last complete record, i.e. every complete chunk, and [`SessionReader::truncated`]
@@ -18,7 +21,7 @@ use std::io::BufReader;
 use std::path::{Path, PathBuf};
 
 use mcap::records::op;
-use mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
+use mcap::sans_io::{LinearReader, LinearReaderOptions};
 
 use crate::error::{Error, Result};
 use crate::messages::{ImuSample, Message, decode_imu_sample};
@@ -29,6 +32,7 @@ use crate::topics::{self, TopicKind};
 use crate::version::{FORMAT_VERSION, FormatVersion};
 use crate::writer::MESSAGE_ENCODING;
 
+mod ahead;
 mod foreign;
 mod scan;
 
@@ -77,6 +81,32 @@ pub struct ChannelInfo {
     /// The channel's metadata (2.0: `offered_qos_profiles` and, for topics made from a
     /// name, [`topics::CHANNEL_NAME_KEY`]).
     pub metadata: BTreeMap<String, String>,
+    /// [`Self::kind`] and the type check of IMU samples, worked out once per channel instead
+    /// of once per message.
+    route: Route,
+}
+
+/// What a channel's messages are, computed when the channel is registered.
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+struct Route {
+    /// The topic kind with an empty name, and the name apart.
+    kind: Option<(TopicKind<'static>, String)>,
+    /// `sensor_msgs/msg/Imu` in CDR: [`RawMessage::imu_sample`] needs no type check.
+    imu_cdr: bool,
+}
+
+/// `kind` with its name replaced by `name`.
+fn with_name<'a>(kind: TopicKind<'_>, name: &'a str) -> TopicKind<'a> {
+    match kind {
+        TopicKind::Imu(_) => TopicKind::Imu(name),
+        TopicKind::ImuMag(_) => TopicKind::ImuMag(name),
+        TopicKind::ImuTemperature(_) => TopicKind::ImuTemperature(name),
+        TopicKind::Inclinometer(_) => TopicKind::Inclinometer(name),
+        TopicKind::Serial(_) => TopicKind::Serial(name),
+        TopicKind::RigJoints => TopicKind::RigJoints,
+        TopicKind::SessionEvents => TopicKind::SessionEvents,
+        TopicKind::SessionPlan => TopicKind::SessionPlan,
+    }
 }
 
 impl ChannelInfo {
@@ -90,6 +120,14 @@ impl ChannelInfo {
     /// What the topic is, with the original name put back (see [`topics::parse_channel`]),
     /// or the IMU alias of a foreign topic; `None` for an ignored or unknown topic.
     pub fn kind(&self) -> Option<TopicKind<'_>> {
+        self.route
+            .kind
+            .as_ref()
+            .map(|(kind, name)| with_name(*kind, name))
+    }
+
+    /// The uncached [`Self::kind`].
+    fn parse_kind(&self) -> Option<TopicKind<'_>> {
         if self.ignored {
             return None;
         }
@@ -97,6 +135,19 @@ impl ChannelInfo {
             return Some(TopicKind::Imu(alias));
         }
         topics::parse_channel(&self.topic, self.original_name())
+    }
+
+    /// Works out [`Self::route`] again (after a change of `imu_alias` or `ignored`).
+    fn refresh_route(&mut self) {
+        let kind = self.parse_kind().map(|k| {
+            let name = topics::name_of_builder(k).unwrap_or_default().to_owned();
+            (with_name(k, ""), name)
+        });
+        self.route = Route {
+            kind,
+            imu_cdr: self.schema_name == <crate::messages::Imu as Message>::TYPE_NAME
+                && self.message_encoding == MESSAGE_ENCODING,
+        };
     }
 }
 
@@ -188,16 +239,20 @@ impl<'a> RawMessage<'a> {
 
     /// Decodes an IMU sample without allocating (on success).
     pub fn imu_sample(&self) -> Result<ImuSample<'a>> {
-        self.check_type(<crate::messages::Imu as Message>::TYPE_NAME)?;
+        if !self.channel.route.imu_cdr {
+            self.check_type(<crate::messages::Imu as Message>::TYPE_NAME)?;
+        }
         decode_imu_sample(self.data).map_err(|e| self.malformed(e))
     }
 }
 
-struct OpenChunk {
-    reader: LinearReader,
-    offset: u64,
-    record_offset: u64,
-    eof_sent: bool,
+/// Where the current message's record lies.
+#[derive(Clone, Copy)]
+enum Body {
+    /// In the current chunk's data.
+    Chunk(usize, usize),
+    /// In `SessionReader::msg` (a message record outside chunks).
+    Top,
 }
 
 struct Pending {
@@ -207,6 +262,7 @@ struct Pending {
     publish_time_ns: u64,
     chunk_offset: u64,
     record_offset: u64,
+    body: Body,
 }
 
 /// Reads one session file. See the module documentation.
@@ -228,8 +284,12 @@ pub struct SessionReader {
     chunk_count: u64,
     data_start: u64,
     data_limit: u64,
+    /// The next top-level record not handed to the read-ahead or read yet.
     pos: u64,
-    chunk: Option<OpenChunk>,
+    /// Chunks dispatched ahead of the one being read.
+    queue: ahead::Queue,
+    /// The chunk being read.
+    chunk: Option<ahead::DecodedChunk>,
     msg: Vec<u8>,
     options: ReadOptions,
     foreign: bool,
@@ -281,6 +341,7 @@ impl SessionReader {
             data_start: MAGIC.len() as u64,
             data_limit: 0,
             pos: MAGIC.len() as u64,
+            queue: ahead::Queue::default(),
             chunk: None,
             msg: Vec::new(),
             options,
@@ -428,6 +489,7 @@ impl SessionReader {
     /// Starts reading messages from the beginning again.
     pub fn rewind(&mut self) {
         self.pos = self.data_start;
+        self.queue.clear();
         self.chunk = None;
     }
 
@@ -445,13 +507,17 @@ impl SessionReader {
                 ),
             ));
         };
+        let record = match (p.body, &self.chunk) {
+            (Body::Chunk(start, end), Some(c)) => &c.data[start..end],
+            _ => &self.msg[..],
+        };
         Ok(Some(RawMessage {
             channel,
             log_time_ns: p.log_time_ns.saturating_sub(self.origin_ns),
             publish_time_ns: p.publish_time_ns.saturating_sub(self.origin_ns),
             file_log_time_ns: p.log_time_ns,
             sequence: p.sequence,
-            data: &self.msg[MESSAGE_HEADER..],
+            data: &record[MESSAGE_HEADER..],
             chunk_offset: p.chunk_offset,
             record_offset: p.record_offset,
             path: &self.path,
@@ -469,8 +535,15 @@ impl SessionReader {
         Ok(())
     }
 
-    fn pending(&self, chunk_offset: u64, record_offset: u64) -> Result<Pending> {
-        let m = &self.msg;
+    /// The message header of `record` (a message record's body).
+    fn pending(
+        &self,
+        record: &[u8],
+        chunk_offset: u64,
+        record_offset: u64,
+        body: Body,
+    ) -> Result<Pending> {
+        let m = record;
         if m.len() < MESSAGE_HEADER {
             return Err(self.malformed(
                 chunk_offset,
@@ -492,61 +565,111 @@ impl SessionReader {
             publish_time_ns: u64_at(14),
             chunk_offset,
             record_offset,
+            body,
         })
     }
 
-    /// One event of the open chunk; `Some` when it was a message.
+    /// One record of the current chunk: `Some` when it was a message; the chunk is closed
+    /// (and its decoder's error returned) after its last record.
     fn chunk_step(&mut self) -> Result<Option<Pending>> {
         let Some(cur) = &mut self.chunk else {
             return Ok(None);
         };
-        match cur.reader.next_event() {
-            None => self.chunk = None,
-            Some(Err(e)) => {
-                let offset = cur.offset;
-                self.chunk = None;
-                return Err(self.malformed(offset, format!("bad chunk: {e}")));
-            }
-            Some(Ok(LinearReadEvent::ReadRequest(_))) => {
-                if cur.eof_sent {
-                    let offset = cur.offset;
-                    self.chunk = None;
-                    return Err(
-                        self.malformed(offset, "chunk reader asked for data past the chunk")
-                    );
-                }
-                // The whole chunk record was given; anything more is past its end.
-                cur.reader.notify_read(0);
-                cur.eof_sent = true;
-            }
-            Some(Ok(LinearReadEvent::Record { opcode, data })) => {
-                let record_offset = cur.record_offset;
-                cur.record_offset += RECORD_PREFIX + data.len() as u64;
-                let chunk_offset = cur.offset;
-                match opcode {
-                    op::MESSAGE => {
-                        self.msg.clear();
-                        self.msg.extend_from_slice(data);
-                        return self.pending(chunk_offset, record_offset).map(Some);
-                    }
-                    op::SCHEMA | op::CHANNEL => {
-                        let record = mcap::parse_record(opcode, data)
-                            .map_err(|e| Error::Malformed {
-                                path: self.path.clone(),
-                                offset: chunk_offset,
-                                message: format!("record at {record_offset} in the chunk: {e}"),
-                            })?
-                            .into_owned();
-                        self.register(chunk_offset, record)?;
-                    }
-                    _ => {}
-                }
-            }
+        let chunk_offset = cur.offset;
+        let Some(e) = cur.next_entry() else {
+            let error = cur.error.take();
+            self.chunk = None;
+            return match error {
+                Some(why) => Err(self.malformed(chunk_offset, why)),
+                None => Ok(None),
+            };
+        };
+        let Some(cur) = &self.chunk else {
+            return Ok(None);
+        };
+        let data = &cur.data[e.start..e.end];
+        if e.opcode == op::MESSAGE {
+            let body = Body::Chunk(e.start, e.end);
+            return self
+                .pending(data, chunk_offset, e.record_offset, body)
+                .map(Some);
         }
+        let record = mcap::parse_record(e.opcode, data)
+            .map_err(|err| Error::Malformed {
+                path: self.path.clone(),
+                offset: chunk_offset,
+                message: format!("record at {} in the chunk: {err}", e.record_offset),
+            })?
+            .into_owned();
+        self.register(chunk_offset, record)?;
         Ok(None)
     }
 
-    /// Moves to the next message record and copies it into `self.msg`.
+    /// Reads the chunk record at `pos` (`total` bytes) into a new decoder, checked as far as
+    /// can be before decompression.
+    fn load_chunk(&mut self, pos: u64, len: u64, total: u64) -> Result<LinearReader> {
+        if total > MAX_RECORD_BYTES {
+            return Err(self.malformed(
+                pos,
+                format!("chunk of {len} bytes exceeds the {MAX_RECORD_BYTES}-byte limit"),
+            ));
+        }
+        let mut reader = LinearReader::new_with_options(
+            LinearReaderOptions::default()
+                .with_skip_start_magic(true)
+                .with_skip_end_magic(true)
+                .with_prevalidate_chunk_crcs(true)
+                .with_record_length_limit(MAX_RECORD_BYTES as usize),
+        );
+        let buf = reader.insert(total as usize);
+        Self::read_into(&mut self.file, &mut self.file_pos, pos, buf).map_err(|e| {
+            Error::io(
+                format!(
+                    "{}: reading the chunk at byte offset {pos}",
+                    self.path.display()
+                ),
+                e,
+            )
+        })?;
+        if let Some(why) = scan::uncompressed_chunk_overrun(&buf[..total as usize]) {
+            return Err(self.malformed(pos, format!("bad chunk: {why}")));
+        }
+        reader.notify_read(total as usize);
+        Ok(reader)
+    }
+
+    /// Hands the chunks from `self.pos` on to the read-ahead until it holds
+    /// [`ahead::read_ahead`] of them or a record that must be read in order (a message,
+    /// schema or channel outside chunks) or the end is reached. A failure is queued in its
+    /// place and stops the walk (it is tried again once the reader gets there).
+    fn fill_queue(&mut self) {
+        let want = ahead::read_ahead();
+        while self.queue.len() < want && self.pos < self.data_limit {
+            let pos = self.pos;
+            let (opcode, len) = match self.read_prefix(pos) {
+                Ok(p) => p,
+                Err(e) => {
+                    self.queue.push_error(e);
+                    return;
+                }
+            };
+            let total = RECORD_PREFIX + len; // the scan checked it fits in the file
+            match opcode {
+                op::CHUNK => match self.load_chunk(pos, len, total) {
+                    Ok(reader) => self.queue.push_chunk(pos, reader),
+                    Err(e) => {
+                        self.queue.push_error(e);
+                        return;
+                    }
+                },
+                op::MESSAGE | op::SCHEMA | op::CHANNEL => return,
+                _ => {}
+            }
+            self.pos = pos + total;
+        }
+    }
+
+    /// Moves to the next message record (in the current chunk or copied into `self.msg`).
     fn advance(&mut self) -> Result<Option<Pending>> {
         loop {
             if self.chunk.is_some() {
@@ -555,54 +678,23 @@ impl SessionReader {
                 }
                 continue;
             }
+            self.fill_queue();
+            if let Some(next) = self.queue.pop() {
+                self.chunk = Some(next?);
+                continue;
+            }
             if self.pos >= self.data_limit {
                 return Ok(None);
             }
+            // A record outside chunks, read in order.
             let pos = self.pos;
             let (opcode, len) = self.read_prefix(pos)?;
-            let total = RECORD_PREFIX + len; // the scan checked it fits in the file
+            let total = RECORD_PREFIX + len;
             match opcode {
-                op::CHUNK => {
-                    if total > MAX_RECORD_BYTES {
-                        return Err(self.malformed(
-                            pos,
-                            format!(
-                                "chunk of {len} bytes exceeds the {MAX_RECORD_BYTES}-byte limit"
-                            ),
-                        ));
-                    }
-                    let mut reader = LinearReader::new_with_options(
-                        LinearReaderOptions::default()
-                            .with_skip_start_magic(true)
-                            .with_skip_end_magic(true)
-                            .with_prevalidate_chunk_crcs(true)
-                            .with_record_length_limit(MAX_RECORD_BYTES as usize),
-                    );
-                    let buf = reader.insert(total as usize);
-                    Self::read_into(&mut self.file, &mut self.file_pos, pos, buf).map_err(|e| {
-                        Error::io(
-                            format!(
-                                "{}: reading the chunk at byte offset {pos}",
-                                self.path.display()
-                            ),
-                            e,
-                        )
-                    })?;
-                    if let Some(why) = scan::uncompressed_chunk_overrun(&buf[..total as usize]) {
-                        return Err(self.malformed(pos, format!("bad chunk: {why}")));
-                    }
-                    reader.notify_read(total as usize);
-                    self.chunk = Some(OpenChunk {
-                        reader,
-                        offset: pos,
-                        record_offset: 0,
-                        eof_sent: false,
-                    });
-                }
                 op::MESSAGE => {
                     self.msg = self.read_body(pos, len)?;
                     self.pos = pos + total;
-                    return self.pending(pos, 0).map(Some);
+                    return self.pending(&self.msg, pos, 0, Body::Top).map(Some);
                 }
                 op::SCHEMA | op::CHANNEL => {
                     let body = self.read_body(pos, len)?;

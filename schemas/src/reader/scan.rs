@@ -7,7 +7,7 @@ use std::io::{BufReader, Read, Seek, SeekFrom};
 use mcap::records::{Record, op};
 
 use super::{
-    AttachmentInfo, ChannelInfo, MAGIC, MAX_RECORD_BYTES, RECORD_PREFIX, SessionReader,
+    AttachmentInfo, ChannelInfo, MAGIC, MAX_RECORD_BYTES, RECORD_PREFIX, Route, SessionReader,
     TruncationInfo,
 };
 use crate::error::{Error, Result};
@@ -328,19 +328,19 @@ impl SessionReader {
                     ));
                 };
                 let (imu_alias, ignored) = self.imu_role(&c.topic, &schema_name, offset)?;
-                self.channels.insert(
-                    c.id,
-                    ChannelInfo {
-                        id: c.id,
-                        topic: c.topic,
-                        schema_name,
-                        schema_encoding,
-                        message_encoding: c.message_encoding,
-                        imu_alias,
-                        ignored,
-                        metadata: c.metadata,
-                    },
-                );
+                let mut info = ChannelInfo {
+                    id: c.id,
+                    topic: c.topic,
+                    schema_name,
+                    schema_encoding,
+                    message_encoding: c.message_encoding,
+                    imu_alias,
+                    ignored,
+                    metadata: c.metadata,
+                    route: Route::default(),
+                };
+                info.refresh_route();
+                self.channels.insert(c.id, info);
             }
             _ => {}
         }
