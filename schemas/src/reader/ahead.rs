@@ -20,9 +20,28 @@ use mcap::sans_io::{LinearReadEvent, LinearReader};
 use super::RECORD_PREFIX;
 use crate::error::Error;
 
-/// Chunks decoded ahead of the reader: one per thread of rayon's pool plus one, at most 9.
+/// Chunks decoded ahead of the reader: one per thread of rayon's pool, at most 8.
 pub(super) fn read_ahead() -> usize {
-    rayon::current_num_threads().clamp(1, 8) + 1
+    rayon::current_num_threads().clamp(1, 8)
+}
+
+/// Buffers of a finished chunk, reused for a later one: the decoded records of a chunk are
+/// megabytes, and fresh allocations of that size cost page faults every time.
+#[derive(Debug, Default)]
+pub(super) struct Buffers {
+    data: Vec<u8>,
+    entries: Vec<Entry>,
+}
+
+/// The uncompressed size a chunk record declares (0 when it is too short to say).
+pub(super) fn declared_size(chunk: &[u8]) -> usize {
+    // opcode, length, start time, end time, then the uncompressed size
+    let at = RECORD_PREFIX as usize + 16;
+    chunk
+        .get(at..at + 8)
+        .and_then(|b| b.try_into().ok())
+        .and_then(|b| usize::try_from(u64::from_le_bytes(b)).ok())
+        .unwrap_or(0)
 }
 
 /// One record of a decoded chunk: a message, schema or channel (others are dropped).
@@ -54,11 +73,23 @@ pub(super) struct DecodedChunk {
 }
 
 impl DecodedChunk {
-    /// Runs mcap's decoder over a chunk record already inserted into `reader`.
-    fn decode(offset: u64, mut reader: LinearReader) -> Self {
+    /// Runs mcap's decoder over a chunk record already inserted into `reader`; `hint` is
+    /// the uncompressed size the chunk declares.
+    fn decode(offset: u64, mut reader: LinearReader, buffers: Buffers, hint: usize) -> Self {
+        let Buffers {
+            mut data,
+            mut entries,
+        } = buffers;
+        data.clear();
+        entries.clear();
+        // The declared size is untrusted: reserve it only up to the reader's record limit.
+        data.reserve(hint.min(super::MAX_RECORD_BYTES as usize));
         let mut out = Self {
             offset,
-            ..Self::default()
+            data,
+            entries,
+            next: 0,
+            error: None,
         };
         let mut record_offset = 0u64;
         let mut eof_sent = false;
@@ -96,6 +127,14 @@ impl DecodedChunk {
         out
     }
 
+    /// The buffers, for reuse.
+    pub fn into_buffers(self) -> Buffers {
+        Buffers {
+            data: self.data,
+            entries: self.entries,
+        }
+    }
+
     /// The next record, if any.
     pub fn next_entry(&mut self) -> Option<Entry> {
         let e = self.entries.get(self.next).copied()?;
@@ -106,8 +145,11 @@ impl DecodedChunk {
 
 type Outcome = std::thread::Result<DecodedChunk>;
 
+/// A chunk to decode: offset, decoder holding the chunk record, buffers, declared size.
+type Job = (u64, LinearReader, Buffers, usize);
+
 enum State {
-    Queued(u64, LinearReader),
+    Queued(Box<Job>),
     Running,
     Done(Outcome),
     Taken,
@@ -125,10 +167,10 @@ impl Slot {
     }
 
     /// Takes the job if nobody has.
-    fn take_job(&self) -> Option<(u64, LinearReader)> {
+    fn take_job(&self) -> Option<Job> {
         let mut s = self.lock();
         match std::mem::replace(&mut *s, State::Running) {
-            State::Queued(offset, reader) => Some((offset, reader)),
+            State::Queued(job) => Some(*job),
             other => {
                 *s = other;
                 None
@@ -136,11 +178,11 @@ impl Slot {
         }
     }
 
-    fn run((offset, reader): (u64, LinearReader)) -> Outcome {
+    fn run((offset, reader, buffers, hint): Job) -> Outcome {
         // A panic inside the decoder is handed to the reader's thread, as it would have
         // surfaced there before the read-ahead.
         std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-            DecodedChunk::decode(offset, reader)
+            DecodedChunk::decode(offset, reader, buffers, hint)
         }))
     }
 
@@ -198,6 +240,7 @@ enum Ahead {
 #[derive(Default)]
 pub(super) struct Queue {
     items: VecDeque<Ahead>,
+    spare: Vec<Buffers>,
 }
 
 impl Queue {
@@ -209,10 +252,19 @@ impl Queue {
         self.items.clear();
     }
 
-    /// Queues a chunk record inserted into `reader` and spawns its decode.
-    pub fn push_chunk(&mut self, offset: u64, reader: LinearReader) {
+    /// Keeps a finished chunk's buffers for a later chunk.
+    pub fn recycle(&mut self, chunk: DecodedChunk) {
+        if self.spare.len() <= read_ahead() {
+            self.spare.push(chunk.into_buffers());
+        }
+    }
+
+    /// Queues a chunk record inserted into `reader` and spawns its decode; `hint` is the
+    /// uncompressed size it declares ([`declared_size`]).
+    pub fn push_chunk(&mut self, offset: u64, hint: usize, reader: LinearReader) {
+        let buffers = self.spare.pop().unwrap_or_default();
         let slot = Arc::new(Slot {
-            state: Mutex::new(State::Queued(offset, reader)),
+            state: Mutex::new(State::Queued(Box::new((offset, reader, buffers, hint)))),
             done: Condvar::new(),
         });
         let task = Arc::clone(&slot);

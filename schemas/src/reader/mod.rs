@@ -578,7 +578,9 @@ impl SessionReader {
         let chunk_offset = cur.offset;
         let Some(e) = cur.next_entry() else {
             let error = cur.error.take();
-            self.chunk = None;
+            if let Some(done) = self.chunk.take() {
+                self.queue.recycle(done);
+            }
             return match error {
                 Some(why) => Err(self.malformed(chunk_offset, why)),
                 None => Ok(None),
@@ -607,7 +609,7 @@ impl SessionReader {
 
     /// Reads the chunk record at `pos` (`total` bytes) into a new decoder, checked as far as
     /// can be before decompression.
-    fn load_chunk(&mut self, pos: u64, len: u64, total: u64) -> Result<LinearReader> {
+    fn load_chunk(&mut self, pos: u64, len: u64, total: u64) -> Result<()> {
         if total > MAX_RECORD_BYTES {
             return Err(self.malformed(
                 pos,
@@ -634,8 +636,10 @@ impl SessionReader {
         if let Some(why) = scan::uncompressed_chunk_overrun(&buf[..total as usize]) {
             return Err(self.malformed(pos, format!("bad chunk: {why}")));
         }
+        let hint = ahead::declared_size(buf);
         reader.notify_read(total as usize);
-        Ok(reader)
+        self.queue.push_chunk(pos, hint, reader);
+        Ok(())
     }
 
     /// Hands the chunks from `self.pos` on to the read-ahead until it holds
@@ -655,13 +659,12 @@ impl SessionReader {
             };
             let total = RECORD_PREFIX + len; // the scan checked it fits in the file
             match opcode {
-                op::CHUNK => match self.load_chunk(pos, len, total) {
-                    Ok(reader) => self.queue.push_chunk(pos, reader),
-                    Err(e) => {
+                op::CHUNK => {
+                    if let Err(e) = self.load_chunk(pos, len, total) {
                         self.queue.push_error(e);
                         return;
                     }
-                },
+                }
                 op::MESSAGE | op::SCHEMA | op::CHANNEL => return,
                 _ => {}
             }
