@@ -1,23 +1,30 @@
-//! Read-ahead for [`SessionReader`]: the chunks after the one being read are decompressed,
-//! CRC-checked and split into records on rayon's pool while the caller works through the
-//! current one; the caller still sees every record in file order.
+//! Read-ahead for [`SessionReader`](super::SessionReader): the chunks after the one being
+//! read are decompressed, CRC-checked and split into records on rayon's pool while the caller
+//! works through the current one; the caller still sees every record in file order.
 //!
 //! The reading thread reads a chunk record from the file (a plain copy), hands it to a
 //! [`Slot`] and spawns a task that decodes it; at most [`read_ahead`] chunks are in flight,
 //! so memory stays bounded by a few chunks whatever the session length. When the reader
 //! needs a chunk whose task has not started (the pool is busy, e.g. with other files), it
 //! takes the job back and decodes it itself, so nothing waits on a queued task and the
-//! result is the same with any number of threads. Errors of a chunk (bad CRC, a record the
-//! decoder rejects, a failed read) are kept in its place in the queue and returned when the
-//! reader gets there, as the sequential read did.
+//! result is the same with any number of threads. Errors of a chunk (bad CRC, a record
+//! running past the chunk, a failed read) are kept in its place in the queue and returned
+//! when the reader gets there, as the sequential read did.
+//!
+//! A chunk is decoded here rather than by mcap's `LinearReader`: zstd decompresses straight
+//! into a buffer reused from chunk to chunk, the CRC is checked over it (as the
+//! `LinearReader` option `prevalidate_chunk_crcs` did), and the records are indexed in place,
+//! so a message is never copied (the `LinearReader` zero-fills and copies its buffers for
+//! every chunk). Every length is checked against what the chunk holds; the `session_reader`
+//! fuzz target covers this decoder.
 
+use std::cell::RefCell;
 use std::collections::VecDeque;
 use std::sync::{Arc, Condvar, Mutex, PoisonError};
 
 use mcap::records::op;
-use mcap::sans_io::{LinearReadEvent, LinearReader};
 
-use super::RECORD_PREFIX;
+use super::{MAX_RECORD_BYTES, RECORD_PREFIX};
 use crate::error::Error;
 
 /// Chunks decoded ahead of the reader: one per thread of rayon's pool, at most 8.
@@ -29,19 +36,51 @@ pub(super) fn read_ahead() -> usize {
 /// megabytes, and fresh allocations of that size cost page faults every time.
 #[derive(Debug, Default)]
 pub(super) struct Buffers {
+    /// The chunk record as read from the file.
+    pub raw: Vec<u8>,
     data: Vec<u8>,
     entries: Vec<Entry>,
 }
 
-/// The uncompressed size a chunk record declares (0 when it is too short to say).
-pub(super) fn declared_size(chunk: &[u8]) -> usize {
-    // opcode, length, start time, end time, then the uncompressed size
-    let at = RECORD_PREFIX as usize + 16;
-    chunk
-        .get(at..at + 8)
-        .and_then(|b| b.try_into().ok())
-        .and_then(|b| usize::try_from(u64::from_le_bytes(b)).ok())
-        .unwrap_or(0)
+thread_local! {
+    /// One zstd context per thread, reused for every chunk it decodes.
+    static ZSTD: RefCell<Option<zstd::bulk::Decompressor<'static>>> = const { RefCell::new(None) };
+}
+
+fn u32_at(b: &[u8], at: usize) -> Option<u32> {
+    Some(u32::from_le_bytes(
+        b.get(at..at.checked_add(4)?)?.try_into().ok()?,
+    ))
+}
+
+fn u64_at(b: &[u8], at: usize) -> Option<u64> {
+    Some(u64::from_le_bytes(
+        b.get(at..at.checked_add(8)?)?.try_into().ok()?,
+    ))
+}
+
+/// Decompresses `src` (one zstd frame or more) into `out` (cleared), which must come out
+/// exactly `size` bytes long.
+fn unzstd(src: &[u8], size: usize, out: &mut Vec<u8>) -> Result<(), String> {
+    out.clear();
+    out.reserve(size);
+    let written = ZSTD.with(|z| {
+        let mut z = z.borrow_mut();
+        if z.is_none() {
+            *z = Some(zstd::bulk::Decompressor::new().map_err(|e| e.to_string())?);
+        }
+        match z.as_mut() {
+            Some(d) => d.decompress_to_buffer(src, out).map_err(|e| e.to_string()),
+            None => Err("no zstd context".to_owned()),
+        }
+    });
+    let written = written.map_err(|e| format!("zstd: {e}"))?;
+    if written != size {
+        return Err(format!(
+            "decompressed to {written} bytes, the chunk declares {size}"
+        ));
+    }
+    Ok(())
 }
 
 /// One record of a decoded chunk: a message, schema or channel (others are dropped).
@@ -49,7 +88,7 @@ pub(super) fn declared_size(chunk: &[u8]) -> usize {
 pub(super) struct Entry {
     /// Record opcode.
     pub opcode: u8,
-    /// Body in [`DecodedChunk::data`].
+    /// Start of the body in [`DecodedChunk::data`].
     pub start: usize,
     /// End of the body in [`DecodedChunk::data`].
     pub end: usize,
@@ -62,7 +101,9 @@ pub(super) struct Entry {
 pub(super) struct DecodedChunk {
     /// File offset of the chunk record.
     pub offset: u64,
-    /// Record bodies, back to back.
+    /// The chunk record as read (kept for reuse).
+    raw: Vec<u8>,
+    /// The chunk's records, decompressed.
     pub data: Vec<u8>,
     /// The records, in chunk order.
     pub entries: Vec<Entry>,
@@ -73,63 +114,124 @@ pub(super) struct DecodedChunk {
 }
 
 impl DecodedChunk {
-    /// Runs mcap's decoder over a chunk record already inserted into `reader`; `hint` is
-    /// the uncompressed size the chunk declares.
-    fn decode(offset: u64, mut reader: LinearReader, buffers: Buffers, hint: usize) -> Self {
+    /// Decodes a chunk record (`raw`, opcode and length included): decompresses it into
+    /// the reused buffers, checks its CRC and indexes its records. A failure is kept in
+    /// [`Self::error`] after the records indexed before it.
+    fn decode(offset: u64, buffers: Buffers) -> Self {
         let Buffers {
+            raw,
             mut data,
             mut entries,
         } = buffers;
-        data.clear();
         entries.clear();
-        // The declared size is untrusted: reserve it only up to the reader's record limit.
-        data.reserve(hint.min(super::MAX_RECORD_BYTES as usize));
-        let mut out = Self {
+        let error = Self::decompress(&raw, &mut data)
+            .and_then(|()| Self::index(&data, &mut entries))
+            .err()
+            .map(|why| format!("bad chunk: {why}"));
+        Self {
             offset,
+            raw,
             data,
             entries,
             next: 0,
-            error: None,
+            error,
+        }
+    }
+
+    /// The chunk's records, decompressed into `data` and CRC-checked.
+    fn decompress(raw: &[u8], data: &mut Vec<u8>) -> Result<(), String> {
+        let body = raw.get(RECORD_PREFIX as usize..).unwrap_or_default();
+        let short = || {
+            format!(
+                "chunk record of {} bytes is too short for its header",
+                body.len()
+            )
         };
-        let mut record_offset = 0u64;
-        let mut eof_sent = false;
-        while let Some(event) = reader.next_event() {
-            match event {
-                Err(e) => {
-                    out.error = Some(format!("bad chunk: {e}"));
-                    break;
-                }
-                Ok(LinearReadEvent::ReadRequest(_)) => {
-                    if eof_sent {
-                        out.error = Some("chunk reader asked for data past the chunk".to_owned());
-                        break;
-                    }
-                    // The whole chunk record was given; anything more is past its end.
-                    reader.notify_read(0);
-                    eof_sent = true;
-                }
-                Ok(LinearReadEvent::Record { opcode, data }) => {
-                    let at = record_offset;
-                    record_offset += RECORD_PREFIX + data.len() as u64;
-                    if matches!(opcode, op::MESSAGE | op::SCHEMA | op::CHANNEL) {
-                        let start = out.data.len();
-                        out.data.extend_from_slice(data);
-                        out.entries.push(Entry {
-                            opcode,
-                            start,
-                            end: out.data.len(),
-                            record_offset: at,
-                        });
-                    }
-                }
+        // start time, end time, uncompressed size, uncompressed CRC, compression, records
+        let size = u64_at(body, 16).ok_or_else(short)?;
+        let crc = u32_at(body, 24).ok_or_else(short)?;
+        let name_len = u32_at(body, 28).ok_or_else(short)? as usize;
+        let name = body.get(32..32 + name_len).ok_or_else(short)?;
+        let records_len = u64_at(body, 32 + name_len).ok_or_else(short)?;
+        let at = 40 + name_len;
+        let records = usize::try_from(records_len)
+            .ok()
+            .and_then(|n| body.get(at..at.checked_add(n)?))
+            .ok_or_else(|| {
+                format!(
+                    "chunk declares {records_len} bytes of records but holds {}",
+                    body.len().saturating_sub(at)
+                )
+            })?;
+        if size > MAX_RECORD_BYTES {
+            return Err(format!(
+                "{size} uncompressed bytes exceed the {MAX_RECORD_BYTES}-byte limit"
+            ));
+        }
+        match name {
+            b"" => {
+                data.clear();
+                data.extend_from_slice(records);
+            }
+            b"zstd" => unzstd(records, size as usize, data)?,
+            other => {
+                return Err(format!(
+                    "unsupported compression {:?}",
+                    String::from_utf8_lossy(other)
+                ));
             }
         }
-        out
+        if crc != 0 {
+            let calculated = crc32fast::hash(data);
+            if calculated != crc {
+                return Err(format!(
+                    "CRC mismatch: the chunk says {crc:#010x}, its records give {calculated:#010x}"
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Indexes the message, schema and channel records of `data` (the others are skipped).
+    fn index(data: &[u8], entries: &mut Vec<Entry>) -> Result<(), String> {
+        let prefix = RECORD_PREFIX as usize;
+        let mut at = 0usize;
+        while at < data.len() {
+            let left = data.len() - at;
+            if left < prefix {
+                return Err(format!(
+                    "{left} bytes after the last whole record in the chunk"
+                ));
+            }
+            let opcode = data[at];
+            let len = u64_at(data, at + 1).unwrap_or(u64::MAX);
+            let end = usize::try_from(len)
+                .ok()
+                .and_then(|n| (at + prefix).checked_add(n))
+                .filter(|&e| e <= data.len())
+                .ok_or_else(|| {
+                    format!(
+                        "record at {at} in the chunk claims {len} bytes, {} are left",
+                        left - prefix
+                    )
+                })?;
+            if matches!(opcode, op::MESSAGE | op::SCHEMA | op::CHANNEL) {
+                entries.push(Entry {
+                    opcode,
+                    start: at + prefix,
+                    end,
+                    record_offset: at as u64,
+                });
+            }
+            at = end;
+        }
+        Ok(())
     }
 
     /// The buffers, for reuse.
     pub fn into_buffers(self) -> Buffers {
         Buffers {
+            raw: self.raw,
             data: self.data,
             entries: self.entries,
         }
@@ -145,8 +247,8 @@ impl DecodedChunk {
 
 type Outcome = std::thread::Result<DecodedChunk>;
 
-/// A chunk to decode: offset, decoder holding the chunk record, buffers, declared size.
-type Job = (u64, LinearReader, Buffers, usize);
+/// A chunk to decode: its offset and the buffers holding its record.
+type Job = (u64, Buffers);
 
 enum State {
     Queued(Box<Job>),
@@ -178,11 +280,11 @@ impl Slot {
         }
     }
 
-    fn run((offset, reader, buffers, hint): Job) -> Outcome {
+    fn run((offset, buffers): Job) -> Outcome {
         // A panic inside the decoder is handed to the reader's thread, as it would have
         // surfaced there before the read-ahead.
         std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-            DecodedChunk::decode(offset, reader, buffers, hint)
+            DecodedChunk::decode(offset, buffers)
         }))
     }
 
@@ -259,12 +361,15 @@ impl Queue {
         }
     }
 
-    /// Queues a chunk record inserted into `reader` and spawns its decode; `hint` is the
-    /// uncompressed size it declares ([`declared_size`]).
-    pub fn push_chunk(&mut self, offset: u64, hint: usize, reader: LinearReader) {
-        let buffers = self.spare.pop().unwrap_or_default();
+    /// Buffers for the next chunk (reused when a finished chunk left some).
+    pub fn buffers(&mut self) -> Buffers {
+        self.spare.pop().unwrap_or_default()
+    }
+
+    /// Queues the chunk record at `offset` (in `buffers.raw`) and spawns its decode.
+    pub fn push_chunk(&mut self, offset: u64, buffers: Buffers) {
         let slot = Arc::new(Slot {
-            state: Mutex::new(State::Queued(Box::new((offset, reader, buffers, hint)))),
+            state: Mutex::new(State::Queued(Box::new((offset, buffers)))),
             done: Condvar::new(),
         });
         let task = Arc::clone(&slot);

@@ -21,7 +21,6 @@ use std::io::BufReader;
 use std::path::{Path, PathBuf};
 
 use mcap::records::op;
-use mcap::sans_io::{LinearReader, LinearReaderOptions};
 
 use crate::error::{Error, Result};
 use crate::messages::{ImuSample, Message, decode_imu_sample};
@@ -607,8 +606,8 @@ impl SessionReader {
         Ok(None)
     }
 
-    /// Reads the chunk record at `pos` (`total` bytes) into a new decoder, checked as far as
-    /// can be before decompression.
+    /// Reads the chunk record at `pos` (`total` bytes) and queues it, checked as far as can
+    /// be before decompression.
     fn load_chunk(&mut self, pos: u64, len: u64, total: u64) -> Result<()> {
         if total > MAX_RECORD_BYTES {
             return Err(self.malformed(
@@ -616,15 +615,12 @@ impl SessionReader {
                 format!("chunk of {len} bytes exceeds the {MAX_RECORD_BYTES}-byte limit"),
             ));
         }
-        let mut reader = LinearReader::new_with_options(
-            LinearReaderOptions::default()
-                .with_skip_start_magic(true)
-                .with_skip_end_magic(true)
-                .with_prevalidate_chunk_crcs(true)
-                .with_record_length_limit(MAX_RECORD_BYTES as usize),
-        );
-        let buf = reader.insert(total as usize);
-        Self::read_into(&mut self.file, &mut self.file_pos, pos, buf).map_err(|e| {
+        let mut buffers = self.queue.buffers();
+        let raw = &mut buffers.raw;
+        // Only the part of a reused buffer it did not have is zero-filled.
+        raw.truncate(total as usize);
+        raw.resize(total as usize, 0);
+        Self::read_into(&mut self.file, &mut self.file_pos, pos, raw).map_err(|e| {
             Error::io(
                 format!(
                     "{}: reading the chunk at byte offset {pos}",
@@ -633,12 +629,10 @@ impl SessionReader {
                 e,
             )
         })?;
-        if let Some(why) = scan::uncompressed_chunk_overrun(&buf[..total as usize]) {
+        if let Some(why) = scan::uncompressed_chunk_overrun(raw) {
             return Err(self.malformed(pos, format!("bad chunk: {why}")));
         }
-        let hint = ahead::declared_size(buf);
-        reader.notify_read(total as usize);
-        self.queue.push_chunk(pos, hint, reader);
+        self.queue.push_chunk(pos, buffers);
         Ok(())
     }
 
