@@ -390,3 +390,102 @@ impl Queue {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A chunk record (prefix included) holding `records`, compressed with `name`.
+    fn chunk(records: &[u8], name: &str, crc: u32, size: u64) -> Vec<u8> {
+        let stored = match name {
+            "zstd" => zstd::bulk::compress(records, 3).unwrap_or_default(),
+            _ => records.to_vec(),
+        };
+        let mut body = Vec::new();
+        body.extend_from_slice(&1u64.to_le_bytes());
+        body.extend_from_slice(&2u64.to_le_bytes());
+        body.extend_from_slice(&size.to_le_bytes());
+        body.extend_from_slice(&crc.to_le_bytes());
+        body.extend_from_slice(&(name.len() as u32).to_le_bytes());
+        body.extend_from_slice(name.as_bytes());
+        body.extend_from_slice(&(stored.len() as u64).to_le_bytes());
+        body.extend_from_slice(&stored);
+        let mut raw = vec![op::CHUNK];
+        raw.extend_from_slice(&(body.len() as u64).to_le_bytes());
+        raw.extend_from_slice(&body);
+        raw
+    }
+
+    fn record(opcode: u8, body: &[u8]) -> Vec<u8> {
+        let mut r = vec![opcode];
+        r.extend_from_slice(&(body.len() as u64).to_le_bytes());
+        r.extend_from_slice(body);
+        r
+    }
+
+    /// A message record, a record of another kind (skipped) and a second message.
+    fn records() -> Vec<u8> {
+        let mut r = record(op::MESSAGE, &[7u8; 30]);
+        r.extend(record(0x42, &[1, 2, 3]));
+        r.extend(record(op::MESSAGE, &[9u8; 25]));
+        r
+    }
+
+    fn decode(raw: Vec<u8>) -> DecodedChunk {
+        DecodedChunk::decode(
+            100,
+            Buffers {
+                raw,
+                ..Buffers::default()
+            },
+        )
+    }
+
+    #[test]
+    fn plain_and_zstd_chunks_index_the_same_records() {
+        let recs = records();
+        let crc = crc32fast::hash(&recs);
+        for name in ["", "zstd"] {
+            let mut c = decode(chunk(&recs, name, crc, recs.len() as u64));
+            assert_eq!(c.error, None, "{name:?}");
+            let e = c.next_entry().unwrap();
+            assert_eq!((e.opcode, e.record_offset), (op::MESSAGE, 0));
+            assert_eq!(&c.data[e.start..e.end], &[7u8; 30]);
+            let e = c.next_entry().unwrap();
+            assert_eq!(e.record_offset, 39 + 12);
+            assert_eq!(&c.data[e.start..e.end], &[9u8; 25]);
+            assert!(c.next_entry().is_none());
+            // CRC 0: not checked.
+            assert_eq!(decode(chunk(&recs, name, 0, recs.len() as u64)).error, None);
+        }
+    }
+
+    #[test]
+    fn bad_chunks_are_errors_after_the_records_before_the_fault() {
+        let recs = records();
+        let n = recs.len() as u64;
+        let crc = crc32fast::hash(&recs);
+        let err = |c: DecodedChunk| c.error.unwrap_or_default();
+        assert!(err(decode(chunk(&recs, "", crc ^ 1, n))).contains("CRC mismatch"));
+        assert!(err(decode(chunk(&recs, "zstd", crc ^ 1, n))).contains("CRC mismatch"));
+        assert!(err(decode(chunk(&recs, "zstd", crc, n + 1))).contains("decompressed to"));
+        assert!(err(decode(chunk(&recs, "zstd", crc, n - 1))).contains("zstd"));
+        assert!(err(decode(chunk(&recs, "lz4", crc, n))).contains("unsupported compression"));
+        let too_big = MAX_RECORD_BYTES + 1;
+        assert!(err(decode(chunk(&recs, "zstd", crc, too_big))).contains("limit"));
+        // The last record claims a byte more than the chunk holds: the first is kept.
+        let mut bad = recs.clone();
+        let last = recs.len() - 25 - 9;
+        bad[last + 1..last + 9].copy_from_slice(&26u64.to_le_bytes());
+        let mut c = decode(chunk(&bad, "", 0, n));
+        assert_eq!(c.next_entry().map(|e| e.record_offset), Some(0));
+        assert!(c.next_entry().is_none());
+        assert!(err(c).contains("claims 26 bytes, 25 are left"));
+        // Every cut of the chunk record is an error, never a panic.
+        let whole = chunk(&recs, "zstd", crc, n);
+        for cut in 0..whole.len() {
+            let c = decode(whole[..cut].to_vec());
+            assert!(c.error.is_some(), "cut at {cut}");
+        }
+    }
+}
