@@ -1,11 +1,19 @@
 //! Allan deviation on log-log axes: the measured points with their confidence intervals per
 //! axis, the fitted model, and the fitted terms as straight lines of their slopes (`Q` -1,
-//! `N` -1/2, `B` 0, `K` +1/2, `R` +1).
+//! `N` -1/2, `B` 0, `K` +1/2, `R` +1). Axes in the colour-blind-safe palette; tick labels
+//! bounded by the axis length ([`tick_budget`]) and written with two significant digits where
+//! one would print two ticks alike (a short window spans less than a decade).
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::{Draw, DrawResult, e2s};
+use super::{Draw, DrawResult, PALETTE, e2s, tick_budget};
+
+/// A log-axis tick in scientific notation: `1e-2`, `1.5e-2`.
+fn sci(v: f64) -> String {
+    let s = format!("{v:.1e}");
+    s.replacen(".0e", "e", 1)
+}
 
 /// One axis of an Allan figure.
 #[derive(Debug, Clone, PartialEq)]
@@ -73,11 +81,13 @@ impl Draw for AllanPlot {
             .configure_mesh()
             .x_desc("tau [s]")
             .y_desc(format!("Allan deviation [{}]", self.unit))
-            .x_label_formatter(&|x| format!("{x:.0e}"))
-            .y_label_formatter(&|y| format!("{y:.0e}"))
+            .x_labels(tick_budget(900 - 100, 6, 12))
+            .y_labels(tick_budget(640 - 110, 1, 12) / 2)
+            .x_label_formatter(&|x| sci(*x))
+            .y_label_formatter(&|y| sci(*y))
             .draw()
             .map_err(e2s)?;
-        let colors = [RED, GREEN, BLUE];
+        let colors = [PALETTE[0], PALETTE[1], PALETTE[2]];
         for (axis, color) in self.axes.iter().zip(colors) {
             chart
                 .draw_series(axis.points.iter().map(|&(t, _, lo, hi)| {
