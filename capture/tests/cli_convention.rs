@@ -208,3 +208,42 @@ fn verbose_levels_are_accepted() {
         assert!(text(&o.stdout).contains("six-position"));
     }
 }
+
+#[test]
+fn sim_devices_writes_its_rig_file_with_out() {
+    let dir = tempfile::tempdir().unwrap();
+    let rig = dir.path().join("pty-rig.toml");
+    let mut child = bin(dir.path())
+        .args(["sim-devices", "-o", "pty-rig.toml"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let t0 = std::time::Instant::now();
+    let toml = loop {
+        let t = std::fs::read_to_string(&rig).unwrap_or_default();
+        if t.contains("/dev/") && t.ends_with('\n') {
+            break t;
+        }
+        if t0.elapsed() > std::time::Duration::from_secs(30) {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("no rig file written: {t:?}");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    };
+    let ok = Command::new("kill")
+        .args(["-s", "TERM", &child.id().to_string()])
+        .status()
+        .unwrap()
+        .success();
+    assert!(ok);
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    assert!(
+        o.stdout.is_empty(),
+        "the rig file went to the file, not stdout"
+    );
+    assert!(toml.contains("port"), "{toml}");
+    assert!(text(&o.stderr).contains("pty-rig.toml"));
+}
