@@ -1,7 +1,7 @@
 //! The shared command-line convention (docs/CLI.md) through the `imurig-analyze` binary:
 //! `-q` prints nothing but errors, no ANSI colour when piped or with `NO_COLOR` (and colour
-//! with `--color always`), `--json` is one document on stdout for `fit`, `segments`, `noise`
-//! and `report`, `-` is stdout where one file is written and refused where a directory is,
+//! with `--color always`), `--json` is one document on stdout for `fit`, `segments`, `noise`,
+//! `report` and `verify`, `-` is stdout where one file is written and refused where a directory is,
 //! every subcommand's help has an example, and an error names its file once.
 
 #![allow(clippy::expect_used, clippy::unwrap_used)]
@@ -141,6 +141,14 @@ fn json_is_one_document_on_stdout_for_fit_segments_noise_and_report() {
         "standard errors included"
     );
     assert!(!v["files"].as_array().unwrap().is_empty());
+
+    let ver = dir.path().join("ver");
+    let v = json(&run(
+        dir.path(),
+        &["verify", s(&a), "--fits", s(&cal), "-o", s(&ver), "--json"],
+    ));
+    assert_eq!(v["fit"]["calibrations"].as_array().unwrap().len(), 4);
+    assert!(v["verification"]["banks"].is_array(), "{v}");
 
     let v = json(&run(dir.path(), &["segments", s(&a), "--json"]));
     assert!(!v["windows"].as_array().unwrap().is_empty());
