@@ -47,23 +47,34 @@ impl ColorArg {
     }
 }
 
+/// The help heading of the global switches.
+const GLOBAL: &str = "Global options (docs/CLI.md)";
+
 /// The switches every command of every imurig binary takes (before or after the subcommand).
 #[derive(Debug, Clone, Default, PartialEq, Eq, clap::Args)]
 pub struct GlobalArgs {
     /// Print nothing but errors: no progress, notes or tables (`--json` documents and data
     /// written to `--out -` still go to stdout).
-    #[arg(short, long, global = true, conflicts_with = "verbose")]
+    #[arg(short, long, global = true, conflicts_with = "verbose", help_heading = GLOBAL)]
     pub quiet: bool,
     /// More diagnostics on stderr, with time stamps: -v debug, -vv trace (default: info;
     /// without -q or -v, `RUST_LOG` sets the filter when it is set).
-    #[arg(short, long, global = true, action = clap::ArgAction::Count)]
+    #[arg(short, long, global = true, action = clap::ArgAction::Count, help_heading = GLOBAL)]
     pub verbose: u8,
     /// Colour of help, errors, diagnostics and progress bars: auto (only on a terminal, and
     /// not when `NO_COLOR` is set), always or never.
-    #[arg(long, global = true, value_enum, default_value_t, value_name = "WHEN")]
+    #[arg(
+        long,
+        global = true,
+        value_enum,
+        default_value_t,
+        value_name = "WHEN",
+        hide_possible_values = true,
+        help_heading = GLOBAL
+    )]
     pub color: ColorArg,
     /// No progress bars (they are also off with -q and when stderr is not a terminal).
-    #[arg(long, global = true)]
+    #[arg(long, global = true, help_heading = GLOBAL)]
     pub no_progress: bool,
 }
 
