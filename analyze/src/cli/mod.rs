@@ -230,7 +230,11 @@ pub fn run(cli: Cli, console: &Console) -> Result<u8> {
 /// a failed write to stdout an output failure.
 pub fn from_cli(e: imurig_cli::Error) -> Error {
     match e {
-        imurig_cli::Error::StdoutRefused { .. } => Error::invalid("--out", "a path", e),
+        imurig_cli::Error::StdoutRefused { what, why, instead } => Error::invalid(
+            "--out -",
+            &format!("a {instead}"),
+            format!("{what}, which cannot be written to stdout ({why})"),
+        ),
         other => Error::output(std::path::Path::new("stdout"), other),
     }
 }
@@ -243,7 +247,12 @@ pub fn refuse_stdout(out: &std::path::Path, what: &str, why: &str, instead: &str
 
 /// `--out -` refused for commands that write a directory of files.
 pub fn refuse_dir_stdout(out: &std::path::Path) -> Result<()> {
-    refuse_stdout(out, "a directory of files", "several files", "directory")
+    refuse_stdout(
+        out,
+        "output of several files",
+        "one stream holds one file",
+        "directory",
+    )
 }
 
 /// Checks the session paths exist (files, or rosbag2 directories) before any work, naming
