@@ -77,6 +77,18 @@ fn quiet_prints_nothing_but_errors() {
     assert_eq!(o.status.code(), Some(2));
     assert!(o.stdout.is_empty());
     assert!(text(&o.stderr).contains("nope.mcap"), "{}", text(&o.stderr));
+    // Data lost (exit 3): the reason still shows with -q, on stderr.
+    let mut spec = SessionSpec::new("stops", 35);
+    spec.stream_stop = Some(("imu1".into(), 60.0));
+    let stops = write_session(&spec, &dir.path().join("stops.mcap"));
+    let o = run(dir.path(), &["-q", "fit", s(&stops), "-o", "cal-stops"]);
+    assert_eq!(o.status.code(), Some(3), "{}", text(&o.stderr));
+    assert!(o.stdout.is_empty());
+    assert!(
+        text(&o.stderr).contains("imu1: stream stopped"),
+        "{}",
+        text(&o.stderr)
+    );
     // -q and -v contradict each other: a usage error.
     let o = run(dir.path(), &["-q", "-v", "segments", s(&a)]);
     assert_eq!(o.status.code(), Some(2));

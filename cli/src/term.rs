@@ -223,6 +223,17 @@ impl Console {
         let _ = writeln!(std::io::stderr(), "{}: {text}", self.program);
     }
 
+    /// A problem behind a non-zero exit code that is not an error (data lost or skipped): a
+    /// tracing warning normally, and with `-q` (which silences warnings) still printed, as
+    /// [`Console::alert`].
+    pub fn problem(&self, text: &str) {
+        if self.quiet {
+            self.alert(text);
+        } else {
+            tracing::warn!("{text}");
+        }
+    }
+
     /// An error: always printed, once, as `<program>: error: <message>` (`error` in bold
     /// red when stderr gets colour).
     pub fn error(&self, e: &dyn Display) {

@@ -313,7 +313,7 @@ pub fn fit_and_write(a: &FitArgs, console: &Console) -> Result<Fitted> {
     tracing::info!("wrote {} files to {}", written.len(), a.out.display());
     let problems = report.problems();
     for p in &problems {
-        tracing::warn!("{p}");
+        console.problem(p);
     }
     Ok(Fitted {
         code: if problems.is_empty() {

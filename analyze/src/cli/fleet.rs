@@ -105,7 +105,7 @@ pub fn run_shard(
         out.join("sessions").display()
     ));
     for p in &problems {
-        tracing::warn!("{p}");
+        console.problem(p);
     }
     Ok(if problems.is_empty() {
         exit::OK

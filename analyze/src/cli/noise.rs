@@ -81,7 +81,7 @@ pub fn run_noise(a: &NoiseArgs, console: &Console) -> Result<u8> {
         console.out(&output::render_table(&report));
     }
     for n in &report.notes {
-        tracing::warn!("{n}");
+        console.problem(n);
     }
     for f in &files {
         tracing::info!("wrote {}", f.display());

@@ -168,7 +168,7 @@ pub fn run_report(a: &ReportCommand, console: &Console) -> Result<u8> {
         console.out(&summary.to_string());
     }
     for p in &summary.problems {
-        tracing::warn!("{p}");
+        console.problem(p);
     }
     if a.fail_on_reject && summary.rejected() && (console.quiet() || a.json) {
         // The reason for exit 5 is shown whatever -q says (the summary above has it).

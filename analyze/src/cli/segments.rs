@@ -173,22 +173,22 @@ pub fn run_segments(a: &SegmentsArgs, console: &Console) -> Result<u8> {
     }
     let mut incomplete = false;
     if let Some(t) = &r.truncated {
-        tracing::warn!(
+        console.problem(&format!(
             "{}: truncated at byte {} of {} ({})",
             r.path.display(),
             t.offset,
             t.file_len,
             t.reason
-        );
+        ));
         incomplete = true;
     }
     for (id, t) in &r.sensors {
         if t.dropped > 0 {
-            tracing::warn!(
+            console.problem(&format!(
                 "{}: sensor {id}: {} samples dropped",
                 r.path.display(),
                 t.dropped
-            );
+            ));
             incomplete = true;
         }
     }
