@@ -59,6 +59,11 @@ fn quiet_prints_nothing_but_errors() {
     let o = run(dir.path(), &["fit", s(&a), "--out", s(&out)]);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
     assert!(!o.stdout.is_empty() && !o.stderr.is_empty());
+    // The printed unit style (docs/CLI.md): S and b with standard errors, b in mg or deg/s.
+    let table = text(&o.stdout);
+    for want in ["S_xx", "b_z", "+/-", " mg\n", " deg/s\n", "residual rms"] {
+        assert!(table.contains(want), "{want:?} missing in\n{table}");
+    }
     for args in [
         vec!["-q", "fit", s(&a), "--out", s(&out)],
         vec!["fit", s(&a), "--out", s(&out), "--quiet"],
