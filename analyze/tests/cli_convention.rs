@@ -1,7 +1,7 @@
 //! The shared command-line convention (docs/CLI.md) through the `imurig-analyze` binary:
 //! `-q` prints nothing but errors, no ANSI colour when piped or with `NO_COLOR` (and colour
-//! with `--color always`), `--json` is one document on stdout for `fit`, `segments`, `noise`
-//! and `report`, `-` is stdout where one file is written and refused where a directory is,
+//! with `--color always`), `--json` is one document on stdout for `fit`, `segments`, `noise`,
+//! `report` and `verify`, `-` is stdout where one file is written and refused where a directory is,
 //! every subcommand's help has an example, and an error names its file once.
 
 #![allow(clippy::expect_used, clippy::unwrap_used)]
@@ -59,6 +59,11 @@ fn quiet_prints_nothing_but_errors() {
     let o = run(dir.path(), &["fit", s(&a), "--out", s(&out)]);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
     assert!(!o.stdout.is_empty() && !o.stderr.is_empty());
+    // The printed unit style (docs/CLI.md): S and b with standard errors, b in mg or deg/s.
+    let table = text(&o.stdout);
+    for want in ["S_xx", "b_z", "+/-", " mg\n", " deg/s\n", "residual rms"] {
+        assert!(table.contains(want), "{want:?} missing in\n{table}");
+    }
     for args in [
         vec!["-q", "fit", s(&a), "--out", s(&out)],
         vec!["fit", s(&a), "--out", s(&out), "--quiet"],
@@ -77,6 +82,18 @@ fn quiet_prints_nothing_but_errors() {
     assert_eq!(o.status.code(), Some(2));
     assert!(o.stdout.is_empty());
     assert!(text(&o.stderr).contains("nope.mcap"), "{}", text(&o.stderr));
+    // Data lost (exit 3): the reason still shows with -q, on stderr.
+    let mut spec = SessionSpec::new("stops", 35);
+    spec.stream_stop = Some(("imu1".into(), 60.0));
+    let stops = write_session(&spec, &dir.path().join("stops.mcap"));
+    let o = run(dir.path(), &["-q", "fit", s(&stops), "-o", "cal-stops"]);
+    assert_eq!(o.status.code(), Some(3), "{}", text(&o.stderr));
+    assert!(o.stdout.is_empty());
+    assert!(
+        text(&o.stderr).contains("imu1: stream stopped"),
+        "{}",
+        text(&o.stderr)
+    );
     // -q and -v contradict each other: a usage error.
     let o = run(dir.path(), &["-q", "-v", "segments", s(&a)]);
     assert_eq!(o.status.code(), Some(2));
@@ -141,6 +158,14 @@ fn json_is_one_document_on_stdout_for_fit_segments_noise_and_report() {
         "standard errors included"
     );
     assert!(!v["files"].as_array().unwrap().is_empty());
+
+    let ver = dir.path().join("ver");
+    let v = json(&run(
+        dir.path(),
+        &["verify", s(&a), "--fits", s(&cal), "-o", s(&ver), "--json"],
+    ));
+    assert_eq!(v["fit"]["calibrations"].as_array().unwrap().len(), 4);
+    assert!(v["verification"]["banks"].is_array(), "{v}");
 
     let v = json(&run(dir.path(), &["segments", s(&a), "--json"]));
     assert!(!v["windows"].as_array().unwrap().is_empty());

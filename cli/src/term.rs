@@ -47,23 +47,34 @@ impl ColorArg {
     }
 }
 
+/// The help heading of the global switches.
+const GLOBAL: &str = "Global options (docs/CLI.md)";
+
 /// The switches every command of every imurig binary takes (before or after the subcommand).
 #[derive(Debug, Clone, Default, PartialEq, Eq, clap::Args)]
 pub struct GlobalArgs {
     /// Print nothing but errors: no progress, notes or tables (`--json` documents and data
     /// written to `--out -` still go to stdout).
-    #[arg(short, long, global = true, conflicts_with = "verbose")]
+    #[arg(short, long, global = true, conflicts_with = "verbose", help_heading = GLOBAL)]
     pub quiet: bool,
     /// More diagnostics on stderr, with time stamps: -v debug, -vv trace (default: info;
     /// without -q or -v, `RUST_LOG` sets the filter when it is set).
-    #[arg(short, long, global = true, action = clap::ArgAction::Count)]
+    #[arg(short, long, global = true, action = clap::ArgAction::Count, help_heading = GLOBAL)]
     pub verbose: u8,
     /// Colour of help, errors, diagnostics and progress bars: auto (only on a terminal, and
     /// not when `NO_COLOR` is set), always or never.
-    #[arg(long, global = true, value_enum, default_value_t, value_name = "WHEN")]
+    #[arg(
+        long,
+        global = true,
+        value_enum,
+        default_value_t,
+        value_name = "WHEN",
+        hide_possible_values = true,
+        help_heading = GLOBAL
+    )]
     pub color: ColorArg,
     /// No progress bars (they are also off with -q and when stderr is not a terminal).
-    #[arg(long, global = true)]
+    #[arg(long, global = true, help_heading = GLOBAL)]
     pub no_progress: bool,
 }
 
@@ -210,6 +221,17 @@ impl Console {
     /// always printed, `-q` or not, prefixed with the program name.
     pub fn alert(&self, text: &str) {
         let _ = writeln!(std::io::stderr(), "{}: {text}", self.program);
+    }
+
+    /// A problem behind a non-zero exit code that is not an error (data lost or skipped): a
+    /// tracing warning normally, and with `-q` (which silences warnings) still printed, as
+    /// [`Console::alert`].
+    pub fn problem(&self, text: &str) {
+        if self.quiet {
+            self.alert(text);
+        } else {
+            tracing::warn!("{text}");
+        }
     }
 
     /// An error: always printed, once, as `<program>: error: <message>` (`error` in bold
