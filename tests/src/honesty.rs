@@ -368,6 +368,13 @@ pub fn score(report: &FitReport, truth: &GroundTruth, k: usize) -> Scores {
 /// On a recording error or a session the analyzer cannot read.
 #[allow(clippy::expect_used)]
 pub fn run_seed(seed: u64, dir: &Path, opts: &FitOptions, timing: &PlanTiming) -> Scores {
+    // HONESTY_SPIN_TILT=0: the gyro fit budgets the spin axis instead of estimating its tilt
+    // (the comparison of docs/RIG_SELF_CALIBRATION.md).
+    let mut opts = opts.clone();
+    if std::env::var("HONESTY_SPIN_TILT").is_ok_and(|v| v == "0") {
+        opts.rig_gyro.estimate_spin_tilt = false;
+    }
+    let opts = &opts;
     let mut all = Scores::default();
     for k in 0..SESSIONS_PER_SEED {
         let out = dir.join(format!("honesty-{seed}-{k}.mcap"));

@@ -55,3 +55,93 @@ fn calibrate_rig_recovers_true_counts_per_degree() {
     assert_eq!(cfg.imu_specs.len(), 4);
     assert!(updated.contains("# A faster profile than the thesis scripts"));
 }
+
+/// Gyro diag `S` error of `exls3-a` (largest |fit - truth| over the diagonal) on a session
+/// recorded with `rig_text` on a simulator whose Z gear is 1.16 % off (`sim_text`).
+fn gyro_diag_error(rig_text: &str, sim_text: &str, dir: &std::path::Path) -> f64 {
+    use imurig_capture::record::{RecordOptions, RigSource, record};
+    use imurig_pipeline::pipeline::{FitOptions, fit_sessions};
+    use imurig_tests::honesty::{PlanTiming, plan};
+    let rig = RigConfig::from_toml_str(rig_text, "rec.toml").unwrap();
+    let sim_rig = RigConfig::from_toml_str(sim_text, "sim.toml").unwrap();
+    let sim = SimHandle::from_rig(&sim_rig, 23).unwrap();
+    let truth = sim.truth().unwrap();
+    let out = dir.join("z.mcap");
+    let mut opts = RecordOptions::new(&out, "z-check");
+    opts.progress = false;
+    opts.quick_fit = false;
+    opts.start_unix_s = Some(1_800_000_000);
+    let src = RigSource::Sim {
+        handle: sim,
+        realtime: false,
+    };
+    record(&rig, &plan(&PlanTiming::quick()), src, &opts).unwrap();
+    let report = fit_sessions(std::slice::from_ref(&out), &FitOptions::default()).unwrap();
+    let f = report
+        .fits
+        .iter()
+        .find(|f| {
+            f.calibration.sensor_id == "exls3-a"
+                && f.calibration.instrument == imurig_core::Instrument::Gyroscope
+        })
+        .unwrap();
+    let imu = truth.imu("exls3-a").unwrap();
+    let rt = imu
+        .gyro
+        .iter()
+        .find(|r| r.label == f.calibration.range)
+        .unwrap();
+    let m = |a: &[[f64; 3]; 3]| nalgebra::Matrix3::from_fn(|i, j| a[i][j]);
+    let eff =
+        m(&rt.s) * m(&imu.sensor_from_fixture) * m(&imu.nominal_sensor_from_fixture).transpose();
+    (0..3)
+        .map(|i| (f.calibration.s[i][i] - eff[(i, i)]).abs())
+        .fold(0.0, f64::max)
+}
+
+/// The Z gear ratio 1.16 % off the rig file (the original rig's X/Y error): the gyro transfer
+/// from inclinometer-measured X moves to whole Z turns recovers the true counts per degree
+/// (the issue asks for 20 ppm; with the default procedure the standard error is about
+/// 18 ppm, so the test asserts 3.5 standard errors and 100 ppm). A session recorded with the
+/// measured value written into the rig file then has its gyro diagonal `S` within 100 ppm of
+/// the truth; with the file's nominal ratio it is off by the gear error.
+#[test]
+fn calibrate_z_recovers_the_true_gear_ratio() {
+    use imurig_capture::record::calibrate::calibrate_z;
+    use imurig_capture::record::calibrate::z_rate::ZRateOptions;
+    let text = format!("{SIM_RIG_TOML}\n[sim.axes.z]\ngear_error_ppm = 11600.0\n");
+    let rig = RigConfig::from_toml_str(&text, "sim-z.toml").unwrap();
+    let sim = SimHandle::from_rig(&rig, 22).unwrap();
+    let truth = sim.truth().unwrap();
+    let true_cpd = truth.rig.axes["z"].true_counts_per_deg;
+    let configured = rig.axes.z.counts_per_degree();
+    assert!((true_cpd / configured - 1.0116).abs() < 1e-9);
+    let mut drivers = RigDrivers::open_sim(&rig, &sim, None).unwrap();
+    let r = calibrate_z(&rig, &mut drivers, &ZRateOptions::default()).unwrap();
+    eprint!("{}", r.render());
+    eprintln!("per IMU {:?}", r.per_imu);
+    let ppm = (r.counts_per_degree / true_cpd - 1.0) * 1e6;
+    let std_ppm = r.std_error / true_cpd * 1e6;
+    eprintln!("error {ppm:+.1} ppm, std {std_ppm:.1} ppm");
+    assert_eq!(r.imus.len(), 4);
+    assert!(ppm.abs() < 100.0, "{ppm} ppm");
+    assert!(std_ppm > 1.0 && std_ppm < 40.0, "{r:?}");
+    assert!((ppm / std_ppm).abs() < 3.5, "{ppm} +/- {std_ppm} ppm");
+    for axis in ["x", "y", "z"] {
+        assert!(!sim.lock().unwrap().drive(axis).unwrap().motor.enabled);
+    }
+    // Without and with the calibration (the file's Z counts per degree, as --write puts it).
+    let dir = tempfile::tempdir().unwrap();
+    let without = gyro_diag_error(&text, &text, dir.path());
+    let written = write_counts_per_degree(&text, &[("z", r.counts_per_degree)]).unwrap();
+    // The simulator keeps its truth: the file's nominal value plus the gear error.
+    let sim_text = format!("{SIM_RIG_TOML}\n[sim.axes.z]\ntrue_counts_per_deg = {true_cpd}\n");
+    let with = gyro_diag_error(&written, &sim_text, dir.path());
+    eprintln!(
+        "exls3-a gyro diag S error: {:.0} ppm with the nominal Z ratio, {:.0} ppm with the calibrated one",
+        without * 1e6,
+        with * 1e6
+    );
+    assert!(without > 0.01, "{without}");
+    assert!(with < 1e-4, "{with}");
+}

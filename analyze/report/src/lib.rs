@@ -19,6 +19,8 @@
 //! - [`html`]: the HTML document.
 //! - [`certificate`]: one sensor's calibration certificate (print-ready HTML).
 //! - [`verification`]: the before/after section from a `verification.json` input.
+//! - [`rig_geometry`]: the spin-axis tilt the given gyroscope fits estimated, pooled, with
+//!   warnings.
 //! - [`plot`]: the plots (plotters, SVG and PNG); this is the only imurig crate that links
 //!   plotters.
 //! - [`error`]: the crate's [`Error`] (wraps [`imurig_pipeline::Error`]).
@@ -56,6 +58,7 @@ pub mod html;
 pub mod input;
 pub mod plot;
 mod render;
+pub mod rig_geometry;
 pub mod spec;
 pub mod summary;
 pub mod table;
@@ -353,6 +356,8 @@ pub fn build_report(
     };
     let mut sections = document::sections(&fleet, r, &notes, &long, &opts.spec);
     sections.splice(1..1, verification::section(&input.verification)); // after the fleet
+    let given: Vec<&imurig_core::fit::Calibration> = input.calibrations.iter().collect();
+    sections.extend(rig_geometry::section(&given, None));
     write(
         &html_path,
         &html::render("IMU calibration report", &subtitle, &first, &sections),

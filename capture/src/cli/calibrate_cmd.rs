@@ -5,7 +5,8 @@ use std::time::Duration;
 
 use super::{CalibrateArgs, load_rig, seed_for};
 use crate::error::{Error, Result};
-use crate::record::calibrate::{calibrate_rig, render, write_counts_per_degree};
+use crate::record::calibrate::z_rate::ZRateOptions;
+use crate::record::calibrate::{calibrate_rig, calibrate_z, render, write_counts_per_degree};
 use crate::rig_io::RigDrivers;
 use crate::sim::SimHandle;
 
@@ -37,11 +38,16 @@ pub(super) fn run(a: &CalibrateArgs) -> Result<ExitCode> {
     );
     let results = calibrate_rig(&rig, &mut drivers, settle)?;
     print!("{}", render(&results));
+    let mut values: Vec<(&str, f64)> = results
+        .iter()
+        .map(|r| (r.axis.as_str(), r.counts_per_degree))
+        .collect();
+    if a.z_rate {
+        let z = calibrate_z(&rig, &mut drivers, &ZRateOptions::default())?;
+        print!("{}", z.render());
+        values.push(("z", z.counts_per_degree));
+    }
     if a.write {
-        let values: Vec<(&str, f64)> = results
-            .iter()
-            .map(|r| (r.axis.as_str(), r.counts_per_degree))
-            .collect();
         let text = write_counts_per_degree(&rig.source_text, &values)?;
         std::fs::write(&rig.source_path, text).map_err(|e| Error::Io {
             context: format!("writing {}", rig.source_path.display()),

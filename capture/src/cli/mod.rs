@@ -194,6 +194,10 @@ struct CalibrateArgs {
     /// Write the measured counts per degree into the rig file (comments kept).
     #[arg(long)]
     write: bool,
+    /// Also measure Z counts per degree (gyro transfer from inclinometer-measured X moves to
+    /// whole Z turns; needs the fixture's IMUs; about 10 minutes).
+    #[arg(long)]
+    z_rate: bool,
 }
 
 /// An input file that cannot be read is bad input (exit code 2), not a device failure.

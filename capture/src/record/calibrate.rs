@@ -11,6 +11,8 @@
 //! from the scatter. [`write_counts_per_degree`] puts the result into the rig file, changing
 //! only the two `counts_per_degree` lines (comments and layout kept).
 
+pub mod z_rate;
+
 use std::fmt::Write as _;
 use std::time::Duration;
 
@@ -171,6 +173,38 @@ pub fn calibrate_rig(
     Ok(out)
 }
 
+/// Measure Z counts per degree by the gyro transfer of [`z_rate`] (fork inclinometer and
+/// the fixture's IMUs); the drives are left stopped and disabled.
+pub fn calibrate_z(
+    rig: &RigConfig,
+    drivers: &mut RigDrivers,
+    opts: &z_rate::ZRateOptions,
+) -> Result<z_rate::ZRateCalibration> {
+    let (name, _) = rig.loop_inclinometer().ok_or_else(|| {
+        Error::Invalid("calibrate-rig needs an inclinometer with closes_loop = true".into())
+    })?;
+    let name = name.to_string();
+    drivers.init_axes()?;
+    let inc = drivers
+        .inclinometers
+        .get_mut(&name)
+        .ok_or_else(|| Error::Invalid(format!("inclinometer {name} not opened")))?;
+    inc.stop_streaming()?;
+    let (x, y, z) = (drivers.x.clone(), drivers.y.clone(), drivers.z.clone());
+    let mut dev = z_rate::ZRateRig {
+        axes: [&x, &y, &z],
+        inclinometer: inc,
+        imus: &mut drivers.imus,
+    };
+    let out = z_rate::calibrate_z_rate(rig, &mut dev, opts);
+    let stop = drivers.safe_stop(Duration::from_secs(30));
+    let out = out?;
+    if let Some(e) = stop.into_iter().next() {
+        return Err(e);
+    }
+    Ok(out)
+}
+
 /// A report of the measurement.
 pub fn render(results: &[AxisCalibration]) -> String {
     let mut s = String::new();
@@ -207,7 +241,7 @@ pub fn write_counts_per_degree(text: &str, values: &[(&str, f64)]) -> Result<Str
             .iter()
             .position(|l| l.trim_start().starts_with('['))
             .map_or(lines.len(), |p| start + 1 + p);
-        let new = format!("counts_per_degree = {value:.3}");
+        let new = format!("counts_per_degree = {value:.4}");
         let existing = (start + 1..end).find(|&i| {
             let t = lines[i].trim_start();
             t.strip_prefix("counts_per_degree")

@@ -52,7 +52,9 @@ const LEVER_Z_M: f64 = 0.02;
 /// [sim.inclinometer]              # noise_deg, max_offset_deg, resolution_deg, temperature_c
 /// noise_deg = 0.004
 /// [sim.axes.x]                    # also y, z: non_orthogonality_deg, backlash_deg,
-/// backlash_deg = 0.01             # positioning_error_counts, settle_ms, true_counts_per_deg
+/// backlash_deg = 0.01             # positioning_error_counts, settle_ms, true_counts_per_deg,
+/// [sim.axes.z]                    # gear_error_ppm (true counts/deg = file * (1 + ppm 1e-6)),
+/// gear_error_ppm = 11600.0        # zero_offset_error_deg (true zero = file + error)
 /// [sim.imus.exls3-a]              # per IMU id: mounting_error_deg, clock_drift_ppm,
 /// clock_drift_ppm = 20.0          # drop_sample_rate, bias_drift, lever_arm_m
 /// [sim.faults]                    # as `SimFaults` (line names xy, z, incl_<name>, IMU ids)
@@ -114,6 +116,13 @@ pub struct AxisOverrides {
     pub settle_ms: Option<f64>,
     /// True counts per output degree (default: the file's `counts_per_degree`).
     pub true_counts_per_deg: Option<f64>,
+    /// Error of the gear ratio against the file's `counts_per_degree`, ppm: the true counts
+    /// per degree are `counts_per_degree * (1 + gear_error_ppm * 1e-6)` (ignored when
+    /// `true_counts_per_deg` is given). Default 0 (true = the file).
+    pub gear_error_ppm: Option<f64>,
+    /// Error of the file's `zero_offset_deg`, degrees: the true output angle at count 0 is
+    /// `zero_offset_deg + zero_offset_error_deg`. Default 0.
+    pub zero_offset_error_deg: Option<f64>,
 }
 
 /// `[sim.imus.<id>]`.
@@ -181,6 +190,11 @@ impl SimOverrides {
             set(&mut a.settle_ms, o.settle_ms);
             if o.true_counts_per_deg.is_some() {
                 a.true_counts_per_deg = o.true_counts_per_deg;
+            } else if let Some(ppm) = o.gear_error_ppm {
+                a.true_counts_per_deg = Some(a.counts_per_deg() * (1.0 + ppm * 1e-6));
+            }
+            if let Some(e) = o.zero_offset_error_deg {
+                a.zero_offset_deg += e;
             }
         }
         for (id, o) in &self.imus {

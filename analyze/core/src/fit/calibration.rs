@@ -173,6 +173,10 @@ pub struct Calibration {
     /// fit uses noise"): a noise file, the sessions' datasheet values, or none.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub noise_source: Option<String>,
+    /// `rig` gyroscope fit: the spin-axis tilt estimated jointly with `S` and `b`
+    /// ([`crate::fit::spin_tilt`]); absent when it was not estimated.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub spin_axis_tilt: Option<crate::fit::spin_tilt::SpinAxisTilt>,
 }
 
 fn stds(cov: &SMatrix<f64, 12, 12>) -> ([[f64; 3]; 3], [f64; 3]) {
@@ -229,6 +233,7 @@ impl Calibration {
             scaled_by_chi2: None,
             windows_below_lsb: None,
             noise_source: None,
+            spin_axis_tilt: None,
         })
     }
 
@@ -282,8 +287,10 @@ pub(crate) fn from_rows(r: &[[f64; 3]; 3]) -> Matrix3<f64> {
 pub(crate) fn param_name(k: usize) -> String {
     if k < 9 {
         format!("S[{}][{}]", k / 3, k % 3)
-    } else {
+    } else if k < 12 {
         format!("b[{}]", k - 9)
+    } else {
+        format!("spin-axis tilt[{}]", k - 12)
     }
 }
 

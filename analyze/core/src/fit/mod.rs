@@ -15,6 +15,7 @@ pub mod ferraris;
 pub mod gravity_norm;
 mod lm;
 pub mod rig;
+pub mod spin_tilt;
 pub mod window_noise;
 
 use nalgebra::DMatrix;

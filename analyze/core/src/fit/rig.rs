@@ -45,6 +45,9 @@ use serde::{Deserialize, Serialize};
 use crate::error::{Error, Result};
 use crate::fit::calibration::param_name;
 use crate::fit::chi2::Chi2;
+use crate::fit::spin_tilt::{
+    SpinAxisTilt, TILT_PARAMS, split_covariance, tilt_columns, tilt_offset,
+};
 use crate::fit::window_noise::{
     BiasDrift, ErrorModel, WindowContext, WindowInput, below_lsb, window_covariance,
 };
@@ -132,6 +135,10 @@ pub struct RigOptions {
     /// Add the quantization floor of each window with a known LSB (default true).
     #[serde(default = "yes")]
     pub quantization: bool,
+    /// Estimate the spin-axis tilt jointly with `S` and `b` from the windows that carry
+    /// [`WindowContext::spin_tilt`] ([`crate::fit::spin_tilt`]; default false).
+    #[serde(default)]
+    pub estimate_spin_tilt: bool,
 }
 
 fn yes() -> bool {
@@ -148,6 +155,7 @@ impl Default for RigOptions {
             frame_std_rad: 0.0,
             bias_drift: BiasDrift::default(),
             quantization: true,
+            estimate_spin_tilt: false,
         }
     }
 }
@@ -201,6 +209,8 @@ pub struct RigFit {
     pub below_lsb: usize,
     /// Condition number of the equilibrated whitened design.
     pub condition: f64,
+    /// The spin-axis tilt when it was estimated ([`RigOptions::estimate_spin_tilt`]).
+    pub spin_tilt: Option<SpinAxisTilt>,
 }
 
 fn design_rows(r: &Vector3<f64>) -> SMatrix<f64, 3, 12> {
@@ -261,9 +271,11 @@ fn whiten(
     floor: &Matrix3<f64>,
     s_est: Option<&Matrix3<f64>>,
     opts: &RigOptions,
+    extra: usize,
 ) -> Result<Whitened> {
     let rows = 3 * used.len();
-    let mut a = DMatrix::<f64>::zeros(rows, 12);
+    let mut a = DMatrix::<f64>::zeros(rows, 12 + extra);
+    let s_lin = s_est.copied().unwrap_or_else(Matrix3::identity);
     let mut y = DVector::<f64>::zeros(rows);
     let own: Vec<Matrix3<f64>> = used.iter().map(|o| o.cov_of_mean + floor).collect();
     let inputs: Vec<WindowInput<'_>> = used
@@ -293,6 +305,10 @@ fn whiten(
         whiteners.push(chol.l().try_inverse().ok_or_else(not_pd)?);
         a.view_mut((3 * k, 0), (3, 12))
             .copy_from(&design_rows(&o.reference));
+        if extra == TILT_PARAMS {
+            a.view_mut((3 * k, 12), (3, TILT_PARAMS))
+                .copy_from(&tilt_columns(&s_lin, o.context.spin_tilt.as_ref()));
+        }
         y.rows_mut(3 * k, 3).copy_from(&o.mean);
     }
     let correlated = || Error::NonPositiveCovariance {
@@ -344,47 +360,33 @@ pub fn fit_rig(
             &o.label,
         ));
     }
-    let floor = Matrix3::from_diagonal(&Vector3::from(opts.mean_std_floor).map(|s| s * s));
-    let passes = if opts.reference_angle_std_rad > 0.0 {
-        2
+    let extra = if opts.estimate_spin_tilt
+        && used
+            .iter()
+            .filter(|o| o.context.spin_tilt.is_some())
+            .count()
+            >= 2
+    {
+        TILT_PARAMS
     } else {
-        1
+        0
     };
-    let mut s_est: Option<Matrix3<f64>> = None;
-    let mut last = None;
-    for _ in 0..passes {
-        let (a, y, l_full, whiteners) = whiten(&used, &floor, s_est.as_ref(), opts)?;
-        let check = rank_check(&a, opts.max_condition);
-        if !check.undetermined.is_empty()
-            || check.condition.is_nan()
-            || check.condition > opts.max_condition
-        {
-            return Err(Error::Undetermined {
-                what,
-                undetermined: check.undetermined.into_iter().map(param_name).collect(),
-                condition: check.condition,
-                max_condition: opts.max_condition,
-            });
-        }
-        let (theta, cov) = solve_equilibrated(&a, &y).ok_or_else(|| Error::Singular {
-            what: format!("{what}: SVD"),
-        })?;
-        let s = Matrix3::new(
-            theta[0], theta[1], theta[2], theta[3], theta[4], theta[5], theta[6], theta[7],
-            theta[8],
-        );
-        let b = Vector3::new(theta[9], theta[10], theta[11]);
-        s_est = Some(s);
-        last = Some((s, b, cov, l_full, whiteners, check.condition));
-    }
-    let Some((s, b, cov, l_full, whiteners, condition)) = last else {
-        return Err(Error::Singular { what });
-    };
+    let solved = solve_passes(&what, &used, opts, extra)?;
+    let Solved {
+        s,
+        b,
+        tilt,
+        cov,
+        l_full,
+        whiteners,
+        condition,
+    } = solved;
     let mut residuals = Vec::with_capacity(used.len());
     let mut stacked = DVector::<f64>::zeros(3 * used.len());
     let mut sq = 0.0;
     for (k, (o, l_inv)) in used.iter().zip(&whiteners).enumerate() {
-        let r = o.mean - (s * o.reference + b);
+        let r_eff = o.reference + tilt_offset(o.context.spin_tilt.as_ref(), &tilt);
+        let r = o.mean - (s * r_eff + b);
         let c = (l_inv * r).norm_squared();
         stacked.rows_mut(3 * k, 3).copy_from(&r);
         sq += r.norm_squared();
@@ -397,12 +399,17 @@ pub fn fit_rig(
     let chi2 = l_full
         .solve_lower_triangular(&stacked)
         .map_or(f64::NAN, |w| w.norm_squared());
-    let dof = 3 * used.len() - 12;
+    let dof = (3 * used.len()).saturating_sub(12 + extra);
     let chi2 = Chi2::new(chi2, dof);
     let reduced_chi2 = chi2.map(|c| c.reduced);
     let below_lsb = used.iter().filter(|o| below_lsb(&o.context)).count();
-    let mut cov12 = SMatrix::<f64, 12, 12>::zeros();
-    cov12.copy_from(&cov);
+    let (mut cov12, mut cov_tilt) = split_covariance(&cov);
+    if opts.scale_by_reduced_chi2
+        && let Some(r) = reduced_chi2
+    {
+        cov_tilt *= r;
+    }
+    let spin_tilt = (extra == TILT_PARAMS).then(|| SpinAxisTilt::new(tilt, &cov_tilt));
     if opts.scale_by_reduced_chi2
         && let Some(r) = reduced_chi2
     {
@@ -417,6 +424,7 @@ pub fn fit_rig(
     calibration.chi2 = chi2;
     calibration.scaled_by_chi2 = Some(opts.scale_by_reduced_chi2 && reduced_chi2.is_some());
     calibration.windows_below_lsb = Some(below_lsb);
+    calibration.spin_axis_tilt = spin_tilt;
     Ok(RigFit {
         calibration,
         residuals,
@@ -426,6 +434,79 @@ pub fn fit_rig(
         chi2,
         below_lsb,
         condition,
+        spin_tilt,
+    })
+}
+
+/// The result of [`solve_passes`].
+struct Solved {
+    s: Matrix3<f64>,
+    b: Vector3<f64>,
+    tilt: [f64; 2],
+    cov: DMatrix<f64>,
+    l_full: DMatrix<f64>,
+    whiteners: Vec<Matrix3<f64>>,
+    condition: f64,
+}
+
+/// The weighted solution, repeated while a term depends on the current `S` (pointing: two
+/// passes; the spin-axis tilt's linearisation: three).
+fn solve_passes(
+    what: &str,
+    used: &[&RigObservation],
+    opts: &RigOptions,
+    extra: usize,
+) -> Result<Solved> {
+    let floor = Matrix3::from_diagonal(&Vector3::from(opts.mean_std_floor).map(|s| s * s));
+    let passes = if extra > 0 {
+        3
+    } else if opts.reference_angle_std_rad > 0.0 {
+        2
+    } else {
+        1
+    };
+    let mut s_est: Option<Matrix3<f64>> = None;
+    let mut last = None;
+    for _ in 0..passes {
+        let (a, y, l_full, whiteners) = whiten(used, &floor, s_est.as_ref(), opts, extra)?;
+        let check = rank_check(&a, opts.max_condition);
+        if !check.undetermined.is_empty()
+            || check.condition.is_nan()
+            || check.condition > opts.max_condition
+        {
+            return Err(Error::Undetermined {
+                what: what.to_owned(),
+                undetermined: check.undetermined.into_iter().map(param_name).collect(),
+                condition: check.condition,
+                max_condition: opts.max_condition,
+            });
+        }
+        let (theta, cov) = solve_equilibrated(&a, &y).ok_or_else(|| Error::Singular {
+            what: format!("{what}: SVD"),
+        })?;
+        let s = Matrix3::new(
+            theta[0], theta[1], theta[2], theta[3], theta[4], theta[5], theta[6], theta[7],
+            theta[8],
+        );
+        let b = Vector3::new(theta[9], theta[10], theta[11]);
+        let tilt = if extra == TILT_PARAMS {
+            [theta[12], theta[13]]
+        } else {
+            [0.0; 2]
+        };
+        s_est = Some(s);
+        last = Some(Solved {
+            s,
+            b,
+            tilt,
+            cov,
+            l_full,
+            whiteners,
+            condition: check.condition,
+        });
+    }
+    last.ok_or_else(|| Error::Singular {
+        what: what.to_owned(),
     })
 }
 

@@ -53,6 +53,11 @@ pub struct WindowContext {
     pub lsb: f64,
     /// Per-sample variance of the raw readings per axis (raw units squared).
     pub sample_var: [f64; 3],
+    /// Spin windows of the gyroscope: the reference's derivative by a tilt of the spin axis
+    /// (two columns, rad/s per rad, sensor frame; [`crate::fit::spin_tilt`]). `None`: the
+    /// window does not see the spin axis.
+    #[serde(default)]
+    pub spin_tilt: Option<[[f64; 3]; 2]>,
 }
 
 /// The slow bias processes of one instrument per axis, SI (`docs/NOISE.md`).

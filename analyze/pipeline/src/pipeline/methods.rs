@@ -254,9 +254,13 @@ pub fn rig_options(
                     *v = v.hypot(earth_floor);
                 }
             }
-            o.frame_std_rad = o
-                .frame_std_rad
-                .hypot(budget.frame_std_rad.hypot(budget.spin_axis_std_rad));
+            // An estimated tilt replaces the spin-axis budget (its uncertainty is in the fit).
+            let spin = if o.estimate_spin_tilt {
+                0.0
+            } else {
+                budget.spin_axis_std_rad
+            };
+            o.frame_std_rad = o.frame_std_rad.hypot(budget.frame_std_rad.hypot(spin));
             o
         }
     };
@@ -299,6 +303,9 @@ fn fit_group_rig(
             InstrumentKey::Gyroscope => RigObservation::gyro(&m, Vector3::from(r)),
         };
         o.context = noise_model::window_context(w, key.instrument, pooled, o.context);
+        if key.instrument == InstrumentKey::Gyroscope {
+            o.context.spin_tilt = w.gyro_tilt;
+        }
         obs.push(o);
     }
     let mut ro = rig_options(key.instrument, opts, earth_floor, budget);

@@ -23,8 +23,11 @@
 //!   independent random tilt of every window's reference, in the weights.
 //! - `frame_std_deg` -> [`RigOptions::frame_std_rad`] of the accelerometer fit: a rotation of
 //!   the reference frame common to all windows, a systematic covariance term.
-//! - gyroscope: `sqrt(frame_std^2 + spin_axis_std^2)` as its common-frame term (the spin axis
-//!   against the gravity frame adds to the frame error the gyro sees).
+//! - gyroscope: the spin-axis tilt is estimated with `S` and `b` by default
+//!   ([`RigOptions::estimate_spin_tilt`], `imurig_core::fit::spin_tilt`), so its common-frame
+//!   term is `frame_std` alone; with the estimate off it is `sqrt(frame_std^2 +
+//!   spin_axis_std^2)` (the spin axis against the gravity frame adds to the frame error the
+//!   gyro sees).
 //!
 //! The recorder's quick fit at the end of a session is [`quick_fit`].
 
@@ -131,7 +134,10 @@ impl Default for FitOptions {
             method: Method::Rig,
             replay: ReplayOptions::default(),
             rig_accel: RigOptions::default(),
-            rig_gyro: RigOptions::default(),
+            rig_gyro: RigOptions {
+                estimate_spin_tilt: true,
+                ..RigOptions::default()
+            },
             earth_rate_floor: true,
             ferraris_turns: None,
             geometry: GeometryOverride::default(),

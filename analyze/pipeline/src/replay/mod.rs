@@ -458,6 +458,7 @@ fn to_replayed(
         references::References {
             accel: None,
             gyro: None,
+            gyro_tilt: None,
             note: Some("signal windows have no pose".to_owned()),
         }
     };
@@ -474,6 +475,7 @@ fn to_replayed(
         pose: w.pose,
         accel_reference: refs.accel,
         gyro_reference: refs.gyro,
+        gyro_tilt: refs.gyro_tilt,
         reference_note: refs.note,
         turn: w.turn,
     }

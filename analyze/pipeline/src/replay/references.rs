@@ -15,6 +15,10 @@ pub struct References {
     pub accel: Option<[f64; 3]>,
     /// Rate, rad/s.
     pub gyro: Option<[f64; 3]>,
+    /// Spin windows: how the rate reference moves with a tilt of the spin axis, rad/s per
+    /// rad: column `k` is `rate * sensor_from_world * e_k` for the two world directions
+    /// `e_1`, `e_2` perpendicular to the nominal axis (`e_1` from world x, `e_2 = axis x e_1`).
+    pub gyro_tilt: Option<[[f64; 3]; 2]>,
     /// Why one is missing.
     pub note: Option<String>,
 }
@@ -24,6 +28,7 @@ impl References {
         Self {
             accel: None,
             gyro: None,
+            gyro_tilt: None,
             note: Some(note.into()),
         }
     }
@@ -72,6 +77,7 @@ pub fn references(
         WindowKind::Static => References {
             accel: Some(rig::static_reference(&sfw, site.gravity_mps2)),
             gyro: Some(rig::static_rate_reference(&sfw, site.latitude_deg)),
+            gyro_tilt: None,
             note: None,
         },
         WindowKind::Spin => {
@@ -88,8 +94,39 @@ pub fn references(
                     &axis,
                     site.latitude_deg,
                 )),
+                gyro_tilt: Some(tilt_jacobian(&sfw, &axis, rate_radps)),
                 note: None,
             }
         }
     }
+}
+
+/// Two world directions perpendicular to the unit `axis`: `e_1` from world x (world y when the
+/// axis is near x), `e_2 = axis x e_1`.
+pub fn tilt_basis(axis: &[f64; 3]) -> [[f64; 3]; 2] {
+    let seed = if axis[0].abs() < 0.9 {
+        [1.0, 0.0, 0.0]
+    } else {
+        [0.0, 1.0, 0.0]
+    };
+    let d: f64 = (0..3).map(|i| seed[i] * axis[i]).sum();
+    let mut e1 = [0.0; 3];
+    for i in 0..3 {
+        e1[i] = seed[i] - d * axis[i];
+    }
+    let n = e1.iter().map(|v| v * v).sum::<f64>().sqrt();
+    for v in &mut e1 {
+        *v /= n;
+    }
+    let e2 = [
+        axis[1] * e1[2] - axis[2] * e1[1],
+        axis[2] * e1[0] - axis[0] * e1[2],
+        axis[0] * e1[1] - axis[1] * e1[0],
+    ];
+    [e1, e2]
+}
+
+/// The rate reference's derivative by a tilt of the spin axis (see [`References::gyro_tilt`]).
+fn tilt_jacobian(sfw: &rig::Mat3, axis: &[f64; 3], rate_radps: f64) -> [[f64; 3]; 2] {
+    tilt_basis(axis).map(|e| rig::mat_vec(sfw, &e).map(|v| v * rate_radps))
 }

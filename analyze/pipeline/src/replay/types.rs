@@ -121,6 +121,9 @@ pub struct ReplayedWindow {
     pub accel_reference: Option<[f64; 3]>,
     /// Gyroscope reference, rad/s, sensor frame.
     pub gyro_reference: Option<[f64; 3]>,
+    /// Spin windows: the gyro reference's derivative by a tilt of the spin axis (two
+    /// columns, rad/s per rad, sensor frame; see `references::References::gyro_tilt`).
+    pub gyro_tilt: Option<[[f64; 3]; 2]>,
     /// Why there is no reference, when there is none.
     pub reference_note: Option<String>,
     /// Spin marker windows: the raw gyro integrated over the whole untrimmed window, labelled

@@ -1,0 +1,462 @@
+//! Z counts per degree (`imurig-capture calibrate-rig --z-rate`): the gear ratio of the rate
+//! table, measured against an angle reference that does not come from the Z encoder.
+//!
+//! **Why not gravity alone.** Z is the outer axis and vertical: turning it leaves gravity's
+//! direction in every inner frame unchanged (up to the base tilt, a fraction of a
+//! milliradian), so no inclinometer or accelerometer on the fork sees the Z angle. The
+//! reference is therefore transferred through the gyroscopes on the fixture, which see both
+//! rotations about the *same sensor axis*:
+//!
+//! 1. **Gravity-referenced rotation.** At Y = 0 the X axis is the fork's x axis and
+//!    horizontal: X moves between `-span` and `+span` are measured by the fork inclinometer's
+//!    roll (true angles, independent of every encoder), while each gyroscope integrates them:
+//!    `G_x = S u theta_x` with `u` the fork x axis in the sensor frame.
+//! 2. **Whole Z turns.** At X = 0, Y = 90 deg the fork's x axis points down along the Z axis.
+//!    Z turns `N` whole turns by its encoder (a bounded spin, then the encoder read back);
+//!    each gyroscope integrates `G_z = -S u theta_z`.
+//! 3. With `d = G_x / |G_x|` (per IMU), `theta_z = theta_x (G_z . d) / (G_x . d)` (sign
+//!    checked), and counts per degree = encoder counts moved / `theta_z`. `S` cancels
+//!    (scale and cross-axis terms alike), so does the device clock's drift (both integrals
+//!    use the same clock).
+//!
+//! The gyro bias is the mean of the rest periods before and after each move (`rest_s`
+//! each); the Earth rate is in that rest reading too, and on the vertical axis it stays
+//! constant during the turns (its horizontal part averages out over whole turns and is
+//! perpendicular to `d`). The estimate pools every IMU and every move: per move the ratio
+//! is averaged over the IMUs, and the standard error is from the scatter of the per-move,
+//! per-turn results (inclinometer noise and gyro angle random walk). Samples are read after
+//! each move from the IMU streams' buffers; a gap in a stream (lost samples) is an error.
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::time::Duration;
+
+use crate::config::RigConfig;
+use crate::drivers::faulhaber::Axis;
+use crate::drivers::imu::ImuSource;
+use crate::drivers::inclinometer::Inclinometer;
+use crate::error::{Error, Result};
+
+/// How the Z rate calibration moves the rig.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ZRateOptions {
+    /// X moves go between `-span` and `+span`, degrees (within the inclinometer's range).
+    pub x_span_deg: f64,
+    /// X moves (alternating direction).
+    pub x_moves: usize,
+    /// Whole Z turns per Z move.
+    pub z_turns: u32,
+    /// Z moves (alternating direction).
+    pub z_moves: usize,
+    /// Z rate during the turns, deg/s (within every gyroscope's range).
+    pub z_rate_dps: f64,
+    /// Rest before and after each move, s (the gyro bias).
+    pub rest_s: f64,
+    /// Inclinometer reads averaged per angle.
+    pub inclinometer_reads: usize,
+}
+
+impl Default for ZRateOptions {
+    fn default() -> Self {
+        Self {
+            x_span_deg: 60.0,
+            x_moves: 48,
+            z_turns: 4,
+            z_moves: 12,
+            z_rate_dps: 200.0,
+            rest_s: 3.0,
+            inclinometer_reads: 20,
+        }
+    }
+}
+
+/// The result of [`calibrate_z_rate`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct ZRateCalibration {
+    /// Configured Z counts per degree before.
+    pub configured: f64,
+    /// Measured counts per degree.
+    pub counts_per_degree: f64,
+    /// Its standard error.
+    pub std_error: f64,
+    /// IMUs used.
+    pub imus: Vec<String>,
+    /// Per IMU: its counts per degree and standard error.
+    pub per_imu: Vec<(String, f64, f64)>,
+    /// Per X move: the inclinometer's angle, degrees.
+    pub x_moves: Vec<f64>,
+    /// Per Z move: encoder counts moved and the angle from the transfer, degrees.
+    pub z_moves: Vec<(i64, f64)>,
+}
+
+impl ZRateCalibration {
+    /// Deviation of the measured from the configured counts per degree, ppm.
+    pub fn ppm_vs_configured(&self) -> f64 {
+        (self.counts_per_degree / self.configured - 1.0) * 1e6
+    }
+
+    /// One line for the operator.
+    pub fn render(&self) -> String {
+        let mut s = String::new();
+        let _ = writeln!(
+            s,
+            "axis z: {:.4} +/- {:.4} counts/deg (configured {:.4}, {:+.0} ppm; gyro transfer from \
+             {} inclinometer-measured X moves and {} Z moves of whole turns, {} IMUs)",
+            self.counts_per_degree,
+            self.std_error,
+            self.configured,
+            self.ppm_vs_configured(),
+            self.x_moves.len(),
+            self.z_moves.len(),
+            self.imus.len()
+        );
+        s
+    }
+}
+
+/// Gyro samples of one IMU: device time (s) and rate (rad/s).
+type Track = Vec<(f64, [f64; 3])>;
+
+/// How long a read waits when only buffered samples are wanted (a zero timeout reads
+/// nothing on some transports).
+const BUFFERED: Duration = Duration::from_millis(1);
+
+/// Empty reads in a row that end [`buffered`] (one can be a scheduling hiccup).
+const EMPTY_READS: usize = 3;
+
+/// Everything `imu` has buffered (until [`EMPTY_READS`] short reads in a row find nothing),
+/// appended to `out` when given.
+fn buffered(imu: &mut Box<dyn ImuSource>, mut out: Option<&mut Track>) -> Result<()> {
+    let mut empty = 0;
+    while empty < EMPTY_READS {
+        match imu.next_reading(BUFFERED)? {
+            Some(r) => {
+                empty = 0;
+                if let (Some(t), Some(track)) = (r.device_time_ns, out.as_deref_mut()) {
+                    track.push((t as f64 * 1e-9, r.gyro_radps));
+                }
+            }
+            None => empty += 1,
+        }
+    }
+    Ok(())
+}
+
+fn drain(imus: &mut BTreeMap<String, Box<dyn ImuSource>>) -> Result<()> {
+    for imu in imus.values_mut() {
+        buffered(imu, None)?;
+    }
+    Ok(())
+}
+
+/// Reads every IMU until its device clock has advanced `duration_s` past its first sample
+/// here, appending to `tracks`.
+fn read_for(
+    imus: &mut BTreeMap<String, Box<dyn ImuSource>>,
+    tracks: &mut BTreeMap<String, Track>,
+    duration_s: f64,
+) -> Result<()> {
+    for (id, imu) in imus.iter_mut() {
+        let track = tracks.entry(id.clone()).or_default();
+        let start = track.last().map(|s| s.0);
+        let mut first = None;
+        loop {
+            let Some(r) = imu.next_reading(Duration::from_millis(500))? else {
+                return Err(Error::Invalid(format!(
+                    "calibrate-rig --z-rate: IMU {id} stopped streaming"
+                )));
+            };
+            let Some(t_ns) = r.device_time_ns else {
+                return Err(Error::Invalid(format!(
+                    "calibrate-rig --z-rate: IMU {id} sends no device time"
+                )));
+            };
+            let t = t_ns as f64 * 1e-9;
+            track.push((t, r.gyro_radps));
+            let t0 = *first.get_or_insert(start.unwrap_or(t));
+            if t - t0 >= duration_s {
+                break;
+            }
+        }
+    }
+    Ok(())
+}
+
+/// One IMU's view of one move.
+#[derive(Debug, Clone, Copy)]
+struct Integral {
+    /// Bias-corrected gyro integral, rad (sensor frame, gyro units).
+    angle: [f64; 3],
+    /// Predicted variance of any component of `angle` from the white noise of the rests:
+    /// the bias error over the move's length plus the angle random walk, rad^2.
+    var: f64,
+}
+
+/// Bias-corrected gyro integral of one move recorded as `rest | move | rest`: the bias is
+/// the mean over both rests.
+fn integral(track: &Track, rest_s: f64, id: &str) -> Result<Integral> {
+    let (t_first, t_last) = match (track.first(), track.last()) {
+        (Some(a), Some(b)) => (a.0, b.0),
+        _ => return Err(Error::Invalid(format!("IMU {id}: no samples"))),
+    };
+    let mut dts: Vec<f64> = track.windows(2).map(|w| w[1].0 - w[0].0).collect();
+    dts.sort_by(f64::total_cmp);
+    let median = dts.get(dts.len() / 2).copied().unwrap_or(0.0);
+    if median <= 0.0 || dts.last().is_some_and(|d| *d > 3.0 * median) {
+        return Err(Error::Invalid(format!(
+            "calibrate-rig --z-rate: IMU {id}: samples lost during a move (gap of {:.3} s)",
+            dts.last().copied().unwrap_or(0.0)
+        )));
+    }
+    let rest = |t: f64| t <= t_first + rest_s || t >= t_last - rest_s;
+    let (mut bias, mut n) = ([0.0; 3], 0.0_f64);
+    for (_, w) in track.iter().filter(|(t, _)| rest(*t)) {
+        for a in 0..3 {
+            bias[a] += w[a];
+        }
+        n += 1.0;
+    }
+    for b in &mut bias {
+        *b /= n.max(1.0);
+    }
+    let mut var_sample = 0.0;
+    for (_, w) in track.iter().filter(|(t, _)| rest(*t)) {
+        var_sample += (0..3).map(|a| (w[a] - bias[a]).powi(2)).sum::<f64>() / 3.0;
+    }
+    var_sample /= (n - 1.0).max(1.0);
+    // Only between the rests: the rests add nothing but noise to the integral.
+    let mut out = [0.0; 3];
+    for w in track
+        .windows(2)
+        .filter(|w| w[1].0 > t_first + rest_s && w[0].0 < t_last - rest_s)
+    {
+        let dt = w[1].0 - w[0].0;
+        for a in 0..3 {
+            out[a] += 0.5 * (w[0].1[a] + w[1].1[a] - 2.0 * bias[a]) * dt;
+        }
+    }
+    let span = (t_last - t_first - 2.0 * rest_s).max(0.0);
+    Ok(Integral {
+        angle: out,
+        var: var_sample * (span * span / n.max(1.0) + span * median),
+    })
+}
+
+/// Records one move: rest, `start` (which commands the move and waits for it), rest; returns
+/// each IMU's bias-corrected integral.
+fn record_move(
+    imus: &mut BTreeMap<String, Box<dyn ImuSource>>,
+    rest_s: f64,
+    start: impl FnOnce() -> Result<()>,
+) -> Result<BTreeMap<String, Integral>> {
+    drain(imus)?;
+    let mut tracks = BTreeMap::new();
+    read_for(imus, &mut tracks, rest_s)?;
+    start()?;
+    // What the streams buffered during the move, then the rest after it.
+    for (id, imu) in imus.iter_mut() {
+        buffered(imu, Some(tracks.entry(id.clone()).or_default()))?;
+    }
+    read_for(imus, &mut tracks, rest_s)?;
+    tracks
+        .iter()
+        .map(|(id, t)| integral(t, rest_s, id).map(|i| (id.clone(), i)))
+        .collect()
+}
+
+fn roll_deg(inc: &mut Inclinometer, reads: usize) -> Result<f64> {
+    let r = inc.read_mean(reads)?;
+    if !r.x_valid {
+        return Err(Error::Invalid(format!(
+            "calibrate-rig --z-rate: the fork inclinometer cannot read its x axis (raw `{}`)",
+            r.raw_line
+        )));
+    }
+    Ok(r.angle_x_rad.to_degrees())
+}
+
+fn dot(a: &[f64; 3], b: &[f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// The axes and devices the procedure uses.
+pub struct ZRateRig<'a> {
+    /// X, Y, Z.
+    pub axes: [&'a Axis; 3],
+    /// The fork (loop) inclinometer.
+    pub inclinometer: &'a mut Inclinometer,
+    /// The IMUs on the fixture (streaming is started and stopped here).
+    pub imus: &'a mut BTreeMap<String, Box<dyn ImuSource>>,
+}
+
+/// Measures Z counts per degree (see the [module docs](self)). The axes must be initialised
+/// and the inclinometer stopped streaming.
+pub fn calibrate_z_rate(
+    rig: &RigConfig,
+    dev: &mut ZRateRig<'_>,
+    opts: &ZRateOptions,
+) -> Result<ZRateCalibration> {
+    let [x, y, z] = dev.axes;
+    if dev.imus.is_empty() {
+        return Err(Error::Invalid(
+            "calibrate-rig --z-rate needs at least one IMU on the fixture".into(),
+        ));
+    }
+    let timeout = Duration::from_secs_f64(rig.motion.move_timeout_margin_s + 60.0);
+    for imu in dev.imus.values_mut() {
+        imu.start()?;
+    }
+    y.move_to(0.0, timeout)?;
+    x.move_to(-opts.x_span_deg, timeout)?;
+    // Per X move: inclinometer angle (rad) and each IMU's integral.
+    let mut x_moves: Vec<(f64, BTreeMap<String, Integral>)> = Vec::new();
+    let mut before = roll_deg(dev.inclinometer, opts.inclinometer_reads)?;
+    for k in 0..opts.x_moves {
+        let target = if k % 2 == 0 {
+            opts.x_span_deg
+        } else {
+            -opts.x_span_deg
+        };
+        let ints = record_move(dev.imus, opts.rest_s, || {
+            x.move_to(target, timeout).map(|_| ())
+        })?;
+        let after = roll_deg(dev.inclinometer, opts.inclinometer_reads)?;
+        x_moves.push(((after - before).to_radians(), ints));
+        before = after;
+    }
+    x.move_to(0.0, timeout)?;
+    y.move_to(90.0, timeout)?;
+    let cpd = z.params().counts_per_degree;
+    let mut z_moves: Vec<(i64, BTreeMap<String, Integral>)> = Vec::new();
+    for k in 0..opts.z_moves {
+        let sign = if k % 2 == 0 { 1.0 } else { -1.0 };
+        let from = z.position_deg()?;
+        let from_counts = z.counts_for(from);
+        let turn = sign * 360.0 * f64::from(opts.z_turns);
+        let ints = record_move(dev.imus, opts.rest_s, || {
+            // `SP` = the turn rate, then the positioning move to the whole turns.
+            z.start_bounded_spin(sign * opts.z_rate_dps, from, 1.0)?;
+            z.start_move_to(from + turn)?;
+            z.wait_arrival(timeout).map(|_| ())
+        })?;
+        let to_counts = z.counts_for(z.position_deg()?);
+        z_moves.push((to_counts - from_counts, ints));
+    }
+    for imu in dev.imus.values_mut() {
+        imu.stop()?;
+    }
+    let ids: Vec<String> = dev.imus.keys().cloned().collect();
+    estimate(cpd, &ids, &x_moves, &z_moves)
+}
+
+/// One IMU's estimate of the Z counts per degree and its variance.
+fn imu_estimate(
+    id: &str,
+    x_moves: &[(f64, BTreeMap<String, Integral>)],
+    z_moves: &[(i64, BTreeMap<String, Integral>)],
+) -> Result<(f64, f64, Vec<f64>)> {
+    let bad = |m: String| Error::Invalid(format!("calibrate-rig --z-rate: {m}"));
+    let get = |ints: &BTreeMap<String, Integral>| {
+        ints.get(id)
+            .copied()
+            .ok_or_else(|| bad(format!("IMU {id} missing in a move")))
+    };
+    // The direction of the fork's x axis in the gyro's raw space.
+    let mut d = [0.0; 3];
+    for (theta, ints) in x_moves {
+        let g = get(ints)?.angle;
+        for a in 0..3 {
+            d[a] += g[a] * theta.signum();
+        }
+    }
+    let n = dot(&d, &d).sqrt();
+    if n == 0.0 {
+        return Err(bad(format!("IMU {id} saw no X rotation")));
+    }
+    for v in &mut d {
+        *v /= n;
+    }
+    // Gyro angle along d per true radian (the inclinometer's), and its standard error.
+    let gains: Vec<f64> = x_moves
+        .iter()
+        .map(|(theta, ints)| get(ints).map(|i| dot(&i.angle, &d) / theta))
+        .collect::<Result<_>>()?;
+    let (gain, var_gain) = mean_and_var_of_mean(&gains);
+    // Fork x points down the Z axis: a positive Z turn is negative about d.
+    let (mut counts, mut theta, mut var_theta) = (0.0, 0.0, 0.0);
+    let mut per_move = Vec::new();
+    for (c, ints) in z_moves {
+        let i = get(ints)?;
+        let t = -dot(&i.angle, &d) / gain;
+        if t * (*c as f64) <= 0.0 {
+            return Err(bad(format!(
+                "IMU {id} saw the Z turns the other way ({:.1} deg for {c} counts)",
+                t.to_degrees()
+            )));
+        }
+        counts += (*c as f64).abs();
+        theta += t.abs().to_degrees();
+        var_theta += i.var / (gain * gain);
+        per_move.push(*c as f64 / t.to_degrees());
+    }
+    let cpd = counts / theta;
+    // Relative variance: the Z integrals' (white noise as predicted, or the scatter between
+    // the Z moves when larger: the bias also wanders during a move) plus the gain's (common
+    // to every Z move).
+    let (_, var_moves) = mean_and_var_of_mean(&per_move);
+    let z_rel = (var_theta / theta.to_radians().powi(2)).max(if per_move.len() > 1 {
+        var_moves / (cpd * cpd)
+    } else {
+        0.0
+    });
+    let rel = z_rel + var_gain / (gain * gain);
+    Ok((cpd, cpd * cpd * rel, per_move))
+}
+
+fn mean_and_var_of_mean(v: &[f64]) -> (f64, f64) {
+    let n = v.len() as f64;
+    let m = v.iter().sum::<f64>() / n;
+    let var = v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);
+    (m, var / n)
+}
+
+/// Pools the IMUs' estimates (inverse-variance weights; the standard error is scaled up by
+/// the IMUs' reduced chi-square about the mean when that exceeds 1).
+fn estimate(
+    configured: f64,
+    ids: &[String],
+    x_moves: &[(f64, BTreeMap<String, Integral>)],
+    z_moves: &[(i64, BTreeMap<String, Integral>)],
+) -> Result<ZRateCalibration> {
+    let per: Vec<(f64, f64, Vec<f64>)> = ids
+        .iter()
+        .map(|id| imu_estimate(id, x_moves, z_moves))
+        .collect::<Result<_>>()?;
+    let wsum: f64 = per.iter().map(|(_, v, _)| 1.0 / v).sum();
+    let cpd = per.iter().map(|(c, v, _)| c / v).sum::<f64>() / wsum;
+    let chi2: f64 = per.iter().map(|(c, v, _)| (c - cpd).powi(2) / v).sum();
+    let dof = per.len().saturating_sub(1).max(1) as f64;
+    let std_error = (1.0 / wsum).sqrt() * (chi2 / dof).max(1.0).sqrt();
+    let z_out = z_moves
+        .iter()
+        .enumerate()
+        .map(|(k, (c, _))| {
+            let w: f64 = per.iter().map(|(_, v, _)| 1.0 / v).sum();
+            let m = per.iter().map(|(_, v, pm)| pm[k] / v).sum::<f64>() / w;
+            (*c, *c as f64 / m)
+        })
+        .collect();
+    Ok(ZRateCalibration {
+        configured,
+        counts_per_degree: cpd,
+        std_error,
+        imus: ids.to_vec(),
+        per_imu: ids
+            .iter()
+            .zip(&per)
+            .map(|(id, (c, v, _))| (id.clone(), *c, v.sqrt()))
+            .collect(),
+        x_moves: x_moves.iter().map(|(t, _)| t.to_degrees()).collect(),
+        z_moves: z_out,
+    })
+}
