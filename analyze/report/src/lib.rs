@@ -278,6 +278,7 @@ fn bar(len: usize, msg: &'static str, show: bool) -> ProgressBar {
 /// ([`verdict`]), writes the pooled calibrations ([`summary`]), renders every plot and table
 /// (`render::render_all`), writes the tables, then assembles the document (summary first,
 /// then `document::sections`) and writes the HTML and Markdown.
+// Long: the steps above share their intermediates (tables, rendered parts, notes) in order.
 pub fn build_report(
     input: &ReportInput,
     opts: &ReportOptions,
@@ -356,8 +357,7 @@ pub fn build_report(
     };
     let mut sections = document::sections(&fleet, r, &notes, &long, &opts.spec);
     sections.splice(1..1, verification::section(&input.verification)); // after the fleet
-    let given: Vec<&imurig_core::fit::Calibration> = input.calibrations.iter().collect();
-    sections.extend(rig_geometry::section(&given, None));
+    sections.extend(rig_geometry::section_of(&input.calibrations));
     write(
         &html_path,
         &html::render("IMU calibration report", &subtitle, &first, &sections),

@@ -65,6 +65,11 @@ pub fn warnings(cals: &[&Calibration], spin_axis_std_deg: Option<f64>) -> Vec<St
     out
 }
 
+/// [`section`] of every given calibration, without a budget to check against.
+pub fn section_of(cals: &[Calibration]) -> Option<Section> {
+    section(&cals.iter().collect::<Vec<_>>(), None)
+}
+
 /// The section, or `None` when no given calibration carries a tilt.
 pub fn section(cals: &[&Calibration], spin_axis_std_deg: Option<f64>) -> Option<Section> {
     let (mean, std, chi2, dof) = pooled_tilt(cals)?;
