@@ -139,7 +139,17 @@ pub struct RigOptions {
     /// [`WindowContext::spin_tilt`] ([`crate::fit::spin_tilt`]; default false).
     #[serde(default)]
     pub estimate_spin_tilt: bool,
+    /// The spin-axis budget, rad per axis: added to the common-frame term
+    /// (`sqrt(frame_std^2 + spin_axis_std^2)`) when the tilt is not estimated, and the
+    /// largest tilt standard error an estimate may have (at least [`MAX_TILT_STD_RAD`]);
+    /// a less certain estimate is dropped for the budget.
+    #[serde(default)]
+    pub spin_axis_std_rad: f64,
 }
+
+/// A tilt estimate less certain than this (rad, 0.057 deg) is dropped for the budget (the
+/// poses do not determine it, e.g. spins at one face only).
+pub const MAX_TILT_STD_RAD: f64 = 1e-3;
 
 fn yes() -> bool {
     true
@@ -156,6 +166,7 @@ impl Default for RigOptions {
             bias_drift: BiasDrift::default(),
             quantization: true,
             estimate_spin_tilt: false,
+            spin_axis_std_rad: 0.0,
         }
     }
 }
@@ -371,7 +382,7 @@ pub fn fit_rig(
     } else {
         0
     };
-    let solved = solve_passes(&what, &used, opts, extra)?;
+    let (solved, extra) = solve_with_tilt_fallback(&what, &used, opts, extra)?;
     let Solved {
         s,
         b,
@@ -416,7 +427,15 @@ pub fn fit_rig(
         cov12 *= r;
     }
     let rms = (sq / (3 * used.len()) as f64).sqrt();
-    let sys = frame_covariance(&s, opts.frame_std_rad.max(0.0));
+    // Without the tilt estimate the spin axis is budgeted as part of the common frame.
+    let frame = if extra == TILT_PARAMS {
+        opts.frame_std_rad.max(0.0)
+    } else {
+        opts.frame_std_rad
+            .max(0.0)
+            .hypot(opts.spin_axis_std_rad.max(0.0))
+    };
+    let sys = frame_covariance(&s, frame);
     let total = cov12 + sys;
     let mut calibration =
         Calibration::from_parts(meta, Method::Rig, &s, &b, &total, rms, used.len())?;
@@ -436,6 +455,25 @@ pub fn fit_rig(
         condition,
         spin_tilt,
     })
+}
+
+/// [`solve_passes`] with the tilt's `extra` parameters, falling back to none when the tilt
+/// is undetermined or less certain than the budget allows ([`MAX_TILT_STD_RAD`]); returns
+/// the solution and the parameters it used.
+fn solve_with_tilt_fallback(
+    what: &str,
+    used: &[&RigObservation],
+    opts: &RigOptions,
+    extra: usize,
+) -> Result<(Solved, usize)> {
+    if extra == 0 {
+        return solve_passes(what, used, opts, 0).map(|s| (s, 0));
+    }
+    let limit = opts.spin_axis_std_rad.max(MAX_TILT_STD_RAD);
+    match solve_passes(what, used, opts, extra) {
+        Ok(s) if s.cov[(12, 12)].max(s.cov[(13, 13)]).sqrt() <= limit => Ok((s, extra)),
+        _ => solve_passes(what, used, opts, 0).map(|s| (s, 0)),
+    }
 }
 
 /// The result of [`solve_passes`].

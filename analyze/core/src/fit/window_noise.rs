@@ -28,7 +28,8 @@
 //! - **Pointing.** A pose's orientation error `delta` (1-sigma `sigma_p` per axis) tilts the
 //!   reference `r` of every window of that pose to `r - [r]x delta`, so the window mean errs
 //!   by `-S [r]x delta`: `Cov_ij = sigma_p^2 S [r_i]x [r_j]x^T S^T` for windows of the same
-//!   pose, 0 between poses.
+//!   pose (in one recording or across pooled recordings: the geometry that makes the error
+//!   repeats), 0 between poses.
 
 use nalgebra::{DMatrix, Matrix3};
 use serde::{Deserialize, Serialize};
@@ -46,8 +47,9 @@ pub struct WindowContext {
     pub recording: u32,
     /// Middle of the window after the recording's reference time (its first sample), s.
     pub time_s: f64,
-    /// Pose the window was recorded at; windows of one pose share its pointing error.
-    /// `None`: the window's pointing error is its own.
+    /// Pose the window was recorded at; windows of one pose share its pointing error, in one
+    /// recording and across recordings (the pipeline identifies a pose by its commanded
+    /// angles). `None`: the window's pointing error is its own.
     pub pose: Option<u32>,
     /// One LSB in raw units per axis (0 = unknown: no quantization floor).
     pub lsb: f64,
@@ -172,8 +174,8 @@ pub fn window_covariance(windows: &[WindowInput<'_>], model: &ErrorModel<'_>) ->
             let wj = &windows[j];
             let mut block = if i == j { *wi.own } else { Matrix3::zeros() };
             let same_rec = wi.ctx.recording == wj.ctx.recording;
-            let same_pose =
-                i == j || (same_rec && wi.ctx.pose.is_some() && wi.ctx.pose == wj.ctx.pose);
+            // One pose, one geometry error: shared across its windows and across runs.
+            let same_pose = i == j || (wi.ctx.pose.is_some() && wi.ctx.pose == wj.ctx.pose);
             if same_pose
                 && sp2 > 0.0
                 && let Some(s) = model.s
@@ -302,5 +304,12 @@ mod tests {
         assert!((v[(0, 3)] + 2e-6).abs() < 1e-18);
         assert!(v[(0, 6)].abs() < 1e-30);
         assert!(nalgebra::Cholesky::new(v + DMatrix::identity(9, 9) * 1e-15).is_some());
+        // The same pose in another recording shares the error too.
+        let later = WindowContext {
+            recording: 1,
+            ..ctx
+        };
+        let v = window_covariance(&[w(&r1, &ctx), w(&r1, &later)], &model);
+        assert!((v[(0, 3)] - 1e-6).abs() < 1e-18);
     }
 }

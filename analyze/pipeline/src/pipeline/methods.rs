@@ -254,13 +254,9 @@ pub fn rig_options(
                     *v = v.hypot(earth_floor);
                 }
             }
-            // An estimated tilt replaces the spin-axis budget (its uncertainty is in the fit).
-            let spin = if o.estimate_spin_tilt {
-                0.0
-            } else {
-                budget.spin_axis_std_rad
-            };
-            o.frame_std_rad = o.frame_std_rad.hypot(budget.frame_std_rad.hypot(spin));
+            // The fit adds the spin-axis budget to the frame term unless it estimates the tilt.
+            o.frame_std_rad = o.frame_std_rad.hypot(budget.frame_std_rad);
+            o.spin_axis_std_rad = o.spin_axis_std_rad.hypot(budget.spin_axis_std_rad);
             o
         }
     };

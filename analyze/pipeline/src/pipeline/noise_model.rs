@@ -238,9 +238,24 @@ fn lsb_si(w: &ReplayedWindow, session: &SessionReplay, instrument: InstrumentKey
     }
 }
 
+/// A pose's identity across windows and runs: its commanded joint angles rounded to
+/// 0.001 deg, hashed (FNV-1a). Windows at the same commanded pose share its pointing error,
+/// in one run and across runs (the geometry errors that make it repeat).
+pub fn pose_id(target_angles_rad: &[f64]) -> u32 {
+    let mut h: u32 = 0x811c_9dc5;
+    for a in target_angles_rad {
+        let mdeg = (a.to_degrees() * 1e3).round() as i64;
+        for byte in mdeg.to_le_bytes() {
+            h ^= u32::from(byte);
+            h = h.wrapping_mul(0x0100_0193);
+        }
+    }
+    h
+}
+
 /// The context of window `w` of the fit: recording index among the pooled `sessions`, time
-/// since the sensor's first sample in its session, pose (the step of the move), LSB and
-/// sample variance (already set by the observation).
+/// since the sensor's first sample in its session, pose ([`pose_id`] of its commanded
+/// angles), LSB and sample variance (already set by the observation).
 pub fn window_context(
     w: &ReplayedWindow,
     instrument: InstrumentKey,
@@ -264,7 +279,7 @@ pub fn window_context(
     let mid = a / 2 + b / 2;
     ctx.recording = index as u32;
     ctx.time_s = first.map_or(0.0, |f| (mid - f) as f64 * 1e-9).max(0.0);
-    ctx.pose = w.pose.as_ref().map(|p| p.step_index);
+    ctx.pose = w.pose.as_ref().map(|p| pose_id(&p.target_angles_rad));
     ctx.lsb = lsb_si(w, session, instrument);
     ctx
 }
