@@ -346,7 +346,10 @@ fn eleven_position_on_the_shipped_rig_is_within_the_total_uncertainty() {
         // row's scale (S near I); accelerometer 0.03 deg, gyroscope 0.03 deg when the fit
         // estimated the spin-axis tilt (the six faces' spins determine it), else
         // hypot(0.03, 0.06) deg (the spin-axis budget).
-        assert!(accel || c.spin_axis_tilt.is_some(), "gyro fit without a tilt estimate");
+        assert!(
+            accel || c.spin_axis_tilt.is_some(),
+            "gyro fit without a tilt estimate"
+        );
         let frame = if accel || c.spin_axis_tilt.is_some() {
             0.03f64.to_radians()
         } else {
