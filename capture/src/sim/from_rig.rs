@@ -412,12 +412,14 @@ pub fn sim_line_name(config: &RigConfig, device: &str) -> String {
 mod tests {
     use super::*;
 
+    const SIM_TOML: &str = include_str!("../../examples/rigs/sim.toml");
+
     #[test]
     fn gear_and_zero_offset_errors_apply_on_top_of_the_file() {
         let text = format!(
             "{}\n[sim.axes.z]\ngear_error_ppm = 10000.0\nzero_offset_error_deg = 0.02\n\
              [sim.axes.x]\ntrue_counts_per_deg = 1350.0\ngear_error_ppm = 5.0\n",
-            crate::cli::SIM_RIG_TOML
+            SIM_TOML
         );
         let rig = RigConfig::from_toml_str(&text, "t.toml").unwrap();
         let cfg = SimRigConfig::from_rig_config(&rig).unwrap();
@@ -427,10 +429,9 @@ mod tests {
         // An explicit true value wins over the ppm error.
         assert!((cfg.x.counts_per_deg() - 1350.0).abs() < 1e-12);
         // Without the keys the truth is the file.
-        let plain = SimRigConfig::from_rig_config(
-            &RigConfig::from_toml_str(crate::cli::SIM_RIG_TOML, "p.toml").unwrap(),
-        )
-        .unwrap();
+        let plain =
+            SimRigConfig::from_rig_config(&RigConfig::from_toml_str(SIM_TOML, "p.toml").unwrap())
+                .unwrap();
         assert!((plain.z.counts_per_deg() - nominal).abs() < 1e-9);
         assert!(plain.z.zero_offset_deg.abs() < 1e-12);
     }
