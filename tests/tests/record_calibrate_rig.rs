@@ -85,6 +85,17 @@ fn gyro_diag_error(rig_text: &str, sim_text: &str, dir: &std::path::Path) -> f64
                 && f.calibration.instrument == imurig_core::Instrument::Gyroscope
         })
         .unwrap();
+    if let Some(t) = f.calibration.spin_axis_tilt {
+        eprintln!(
+            "fitted spin-axis tilt e1 {:+.4} +/- {:.4} deg, e2 {:+.4} +/- {:.4} deg; truth: base tilt {:?} deg, fork inclinometer offset {:?} deg",
+            t.tilt_rad[0].to_degrees(),
+            t.std_rad[0].to_degrees(),
+            t.tilt_rad[1].to_degrees(),
+            t.std_rad[1].to_degrees(),
+            truth.rig.base_tilt_deg,
+            truth.rig.inclinometer_offsets_deg.get("fork")
+        );
+    }
     let imu = truth.imu("exls3-a").unwrap();
     let rt = imu
         .gyro
