@@ -22,10 +22,13 @@
 //! The gyro bias is the mean of the rest periods before and after each move (`rest_s`
 //! each); the Earth rate is in that rest reading too, and on the vertical axis it stays
 //! constant during the turns (its horizontal part averages out over whole turns and is
-//! perpendicular to `d`). The estimate pools every IMU and every move: per move the ratio
-//! is averaged over the IMUs, and the standard error is from the scatter of the per-move,
-//! per-turn results (inclinometer noise and gyro angle random walk). Samples are read after
-//! each move from the IMU streams' buffers; a gap in a stream (lost samples) is an error.
+//! perpendicular to `d`); the integral is taken between the rests only. Each IMU gives an
+//! estimate: the variance of its X gain from the scatter over the X moves (inclinometer
+//! noise, angle random walk, bias wander), that of its Z integrals the larger of the
+//! white-noise prediction and the scatter between the Z moves. The result is their
+//! inverse-variance mean, its standard error scaled up by the IMUs' reduced chi-square when
+//! that exceeds 1. Samples are read after each move from the IMU streams' buffers; a gap in
+//! a stream (lost samples) is an error.
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
