@@ -19,6 +19,8 @@
 //! - [`html`]: the HTML document.
 //! - [`certificate`]: one sensor's calibration certificate (print-ready HTML).
 //! - [`verification`]: the before/after section from a `verification.json` input.
+//! - [`rig_geometry`]: the spin-axis tilt the given gyroscope fits estimated, pooled, with
+//!   warnings.
 //! - [`plot`]: the plots (plotters, SVG and PNG); this is the only imurig crate that links
 //!   plotters.
 //! - [`error`]: the crate's [`Error`] (wraps [`imurig_pipeline::Error`]).
@@ -56,6 +58,7 @@ pub mod html;
 pub mod input;
 pub mod plot;
 mod render;
+pub mod rig_geometry;
 pub mod spec;
 pub mod summary;
 pub mod table;
@@ -275,6 +278,7 @@ fn bar(len: usize, msg: &'static str, show: bool) -> ProgressBar {
 /// ([`verdict`]), writes the pooled calibrations ([`summary`]), renders every plot and table
 /// (`render::render_all`), writes the tables, then assembles the document (summary first,
 /// then `document::sections`) and writes the HTML and Markdown.
+// Long: the steps above share their intermediates (tables, rendered parts, notes) in order.
 pub fn build_report(
     input: &ReportInput,
     opts: &ReportOptions,
@@ -353,6 +357,7 @@ pub fn build_report(
     };
     let mut sections = document::sections(&fleet, r, &notes, &long, &opts.spec);
     sections.splice(1..1, verification::section(&input.verification)); // after the fleet
+    sections.extend(rig_geometry::section_of(&input.calibrations));
     write(
         &html_path,
         &html::render("IMU calibration report", &subtitle, &first, &sections),

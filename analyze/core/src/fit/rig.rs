@@ -45,6 +45,9 @@ use serde::{Deserialize, Serialize};
 use crate::error::{Error, Result};
 use crate::fit::calibration::param_name;
 use crate::fit::chi2::Chi2;
+use crate::fit::spin_tilt::{
+    SpinAxisTilt, TILT_PARAMS, split_covariance, tilt_columns, tilt_offset,
+};
 use crate::fit::window_noise::{
     BiasDrift, ErrorModel, WindowContext, WindowInput, below_lsb, window_covariance,
 };
@@ -132,7 +135,21 @@ pub struct RigOptions {
     /// Add the quantization floor of each window with a known LSB (default true).
     #[serde(default = "yes")]
     pub quantization: bool,
+    /// Estimate the spin-axis tilt jointly with `S` and `b` from the windows that carry
+    /// [`WindowContext::spin_tilt`] ([`crate::fit::spin_tilt`]; default false).
+    #[serde(default)]
+    pub estimate_spin_tilt: bool,
+    /// The spin-axis budget, rad per axis: added to the common-frame term
+    /// (`sqrt(frame_std^2 + spin_axis_std^2)`) when the tilt is not estimated, and the
+    /// largest tilt standard error an estimate may have (at least [`MAX_TILT_STD_RAD`]);
+    /// a less certain estimate is dropped for the budget.
+    #[serde(default)]
+    pub spin_axis_std_rad: f64,
 }
+
+/// A tilt estimate less certain than this (rad, 0.057 deg) is dropped for the budget (the
+/// poses do not determine it, e.g. spins at one face only).
+pub const MAX_TILT_STD_RAD: f64 = 1e-3;
 
 fn yes() -> bool {
     true
@@ -148,6 +165,8 @@ impl Default for RigOptions {
             frame_std_rad: 0.0,
             bias_drift: BiasDrift::default(),
             quantization: true,
+            estimate_spin_tilt: false,
+            spin_axis_std_rad: 0.0,
         }
     }
 }
@@ -201,6 +220,8 @@ pub struct RigFit {
     pub below_lsb: usize,
     /// Condition number of the equilibrated whitened design.
     pub condition: f64,
+    /// The spin-axis tilt when it was estimated ([`RigOptions::estimate_spin_tilt`]).
+    pub spin_tilt: Option<SpinAxisTilt>,
 }
 
 fn design_rows(r: &Vector3<f64>) -> SMatrix<f64, 3, 12> {
@@ -261,9 +282,11 @@ fn whiten(
     floor: &Matrix3<f64>,
     s_est: Option<&Matrix3<f64>>,
     opts: &RigOptions,
+    extra: usize,
 ) -> Result<Whitened> {
     let rows = 3 * used.len();
-    let mut a = DMatrix::<f64>::zeros(rows, 12);
+    let mut a = DMatrix::<f64>::zeros(rows, 12 + extra);
+    let s_lin = s_est.copied().unwrap_or_else(Matrix3::identity);
     let mut y = DVector::<f64>::zeros(rows);
     let own: Vec<Matrix3<f64>> = used.iter().map(|o| o.cov_of_mean + floor).collect();
     let inputs: Vec<WindowInput<'_>> = used
@@ -293,6 +316,10 @@ fn whiten(
         whiteners.push(chol.l().try_inverse().ok_or_else(not_pd)?);
         a.view_mut((3 * k, 0), (3, 12))
             .copy_from(&design_rows(&o.reference));
+        if extra == TILT_PARAMS {
+            a.view_mut((3 * k, 12), (3, TILT_PARAMS))
+                .copy_from(&tilt_columns(&s_lin, o.context.spin_tilt.as_ref()));
+        }
         y.rows_mut(3 * k, 3).copy_from(&o.mean);
     }
     let correlated = || Error::NonPositiveCovariance {
@@ -344,8 +371,134 @@ pub fn fit_rig(
             &o.label,
         ));
     }
+    let extra = if opts.estimate_spin_tilt
+        && used
+            .iter()
+            .filter(|o| o.context.spin_tilt.is_some())
+            .count()
+            >= 2
+    {
+        TILT_PARAMS
+    } else {
+        0
+    };
+    let (solved, extra) = solve_with_tilt_fallback(&what, &used, opts, extra)?;
+    let Solved {
+        s,
+        b,
+        tilt,
+        cov,
+        l_full,
+        whiteners,
+        condition,
+    } = solved;
+    let mut residuals = Vec::with_capacity(used.len());
+    let mut stacked = DVector::<f64>::zeros(3 * used.len());
+    let mut sq = 0.0;
+    for (k, (o, l_inv)) in used.iter().zip(&whiteners).enumerate() {
+        let r_eff = o.reference + tilt_offset(o.context.spin_tilt.as_ref(), &tilt);
+        let r = o.mean - (s * r_eff + b);
+        let c = (l_inv * r).norm_squared();
+        stacked.rows_mut(3 * k, 3).copy_from(&r);
+        sq += r.norm_squared();
+        residuals.push(WindowResidual {
+            label: o.label.clone(),
+            residual: [r[0], r[1], r[2]],
+            chi2: c,
+        });
+    }
+    let chi2 = l_full
+        .solve_lower_triangular(&stacked)
+        .map_or(f64::NAN, |w| w.norm_squared());
+    let dof = (3 * used.len()).saturating_sub(12 + extra);
+    let chi2 = Chi2::new(chi2, dof);
+    let reduced_chi2 = chi2.map(|c| c.reduced);
+    let below_lsb = used.iter().filter(|o| below_lsb(&o.context)).count();
+    let (mut cov12, mut cov_tilt) = split_covariance(&cov);
+    if opts.scale_by_reduced_chi2
+        && let Some(r) = reduced_chi2
+    {
+        cov_tilt *= r;
+    }
+    let spin_tilt = (extra == TILT_PARAMS).then(|| SpinAxisTilt::new(tilt, &cov_tilt));
+    if opts.scale_by_reduced_chi2
+        && let Some(r) = reduced_chi2
+    {
+        cov12 *= r;
+    }
+    let rms = (sq / (3 * used.len()) as f64).sqrt();
+    // Without the tilt estimate the spin axis is budgeted as part of the common frame.
+    let frame = if extra == TILT_PARAMS {
+        opts.frame_std_rad.max(0.0)
+    } else {
+        opts.frame_std_rad
+            .max(0.0)
+            .hypot(opts.spin_axis_std_rad.max(0.0))
+    };
+    let sys = frame_covariance(&s, frame);
+    let total = cov12 + sys;
+    let mut calibration =
+        Calibration::from_parts(meta, Method::Rig, &s, &b, &total, rms, used.len())?;
+    calibration.set_budget(&cov12, &sys);
+    calibration.chi2 = chi2;
+    calibration.scaled_by_chi2 = Some(opts.scale_by_reduced_chi2 && reduced_chi2.is_some());
+    calibration.windows_below_lsb = Some(below_lsb);
+    calibration.spin_axis_tilt = spin_tilt;
+    Ok(RigFit {
+        calibration,
+        residuals,
+        skipped,
+        reduced_chi2,
+        dof,
+        chi2,
+        below_lsb,
+        condition,
+        spin_tilt,
+    })
+}
+
+/// [`solve_passes`] with the tilt's `extra` parameters, falling back to none when the tilt
+/// is undetermined or less certain than the budget allows ([`MAX_TILT_STD_RAD`]); returns
+/// the solution and the parameters it used.
+fn solve_with_tilt_fallback(
+    what: &str,
+    used: &[&RigObservation],
+    opts: &RigOptions,
+    extra: usize,
+) -> Result<(Solved, usize)> {
+    if extra == 0 {
+        return solve_passes(what, used, opts, 0).map(|s| (s, 0));
+    }
+    let limit = opts.spin_axis_std_rad.max(MAX_TILT_STD_RAD);
+    match solve_passes(what, used, opts, extra) {
+        Ok(s) if s.cov[(12, 12)].max(s.cov[(13, 13)]).sqrt() <= limit => Ok((s, extra)),
+        _ => solve_passes(what, used, opts, 0).map(|s| (s, 0)),
+    }
+}
+
+/// The result of [`solve_passes`].
+struct Solved {
+    s: Matrix3<f64>,
+    b: Vector3<f64>,
+    tilt: [f64; 2],
+    cov: DMatrix<f64>,
+    l_full: DMatrix<f64>,
+    whiteners: Vec<Matrix3<f64>>,
+    condition: f64,
+}
+
+/// The weighted solution, repeated while a term depends on the current `S` (pointing: two
+/// passes; the spin-axis tilt's linearisation: three).
+fn solve_passes(
+    what: &str,
+    used: &[&RigObservation],
+    opts: &RigOptions,
+    extra: usize,
+) -> Result<Solved> {
     let floor = Matrix3::from_diagonal(&Vector3::from(opts.mean_std_floor).map(|s| s * s));
-    let passes = if opts.reference_angle_std_rad > 0.0 {
+    let passes = if extra > 0 {
+        3
+    } else if opts.reference_angle_std_rad > 0.0 {
         2
     } else {
         1
@@ -353,14 +506,14 @@ pub fn fit_rig(
     let mut s_est: Option<Matrix3<f64>> = None;
     let mut last = None;
     for _ in 0..passes {
-        let (a, y, l_full, whiteners) = whiten(&used, &floor, s_est.as_ref(), opts)?;
+        let (a, y, l_full, whiteners) = whiten(used, &floor, s_est.as_ref(), opts, extra)?;
         let check = rank_check(&a, opts.max_condition);
         if !check.undetermined.is_empty()
             || check.condition.is_nan()
             || check.condition > opts.max_condition
         {
             return Err(Error::Undetermined {
-                what,
+                what: what.to_owned(),
                 undetermined: check.undetermined.into_iter().map(param_name).collect(),
                 condition: check.condition,
                 max_condition: opts.max_condition,
@@ -374,58 +527,24 @@ pub fn fit_rig(
             theta[8],
         );
         let b = Vector3::new(theta[9], theta[10], theta[11]);
+        let tilt = if extra == TILT_PARAMS {
+            [theta[12], theta[13]]
+        } else {
+            [0.0; 2]
+        };
         s_est = Some(s);
-        last = Some((s, b, cov, l_full, whiteners, check.condition));
-    }
-    let Some((s, b, cov, l_full, whiteners, condition)) = last else {
-        return Err(Error::Singular { what });
-    };
-    let mut residuals = Vec::with_capacity(used.len());
-    let mut stacked = DVector::<f64>::zeros(3 * used.len());
-    let mut sq = 0.0;
-    for (k, (o, l_inv)) in used.iter().zip(&whiteners).enumerate() {
-        let r = o.mean - (s * o.reference + b);
-        let c = (l_inv * r).norm_squared();
-        stacked.rows_mut(3 * k, 3).copy_from(&r);
-        sq += r.norm_squared();
-        residuals.push(WindowResidual {
-            label: o.label.clone(),
-            residual: [r[0], r[1], r[2]],
-            chi2: c,
+        last = Some(Solved {
+            s,
+            b,
+            tilt,
+            cov,
+            l_full,
+            whiteners,
+            condition: check.condition,
         });
     }
-    let chi2 = l_full
-        .solve_lower_triangular(&stacked)
-        .map_or(f64::NAN, |w| w.norm_squared());
-    let dof = 3 * used.len() - 12;
-    let chi2 = Chi2::new(chi2, dof);
-    let reduced_chi2 = chi2.map(|c| c.reduced);
-    let below_lsb = used.iter().filter(|o| below_lsb(&o.context)).count();
-    let mut cov12 = SMatrix::<f64, 12, 12>::zeros();
-    cov12.copy_from(&cov);
-    if opts.scale_by_reduced_chi2
-        && let Some(r) = reduced_chi2
-    {
-        cov12 *= r;
-    }
-    let rms = (sq / (3 * used.len()) as f64).sqrt();
-    let sys = frame_covariance(&s, opts.frame_std_rad.max(0.0));
-    let total = cov12 + sys;
-    let mut calibration =
-        Calibration::from_parts(meta, Method::Rig, &s, &b, &total, rms, used.len())?;
-    calibration.set_budget(&cov12, &sys);
-    calibration.chi2 = chi2;
-    calibration.scaled_by_chi2 = Some(opts.scale_by_reduced_chi2 && reduced_chi2.is_some());
-    calibration.windows_below_lsb = Some(below_lsb);
-    Ok(RigFit {
-        calibration,
-        residuals,
-        skipped,
-        reduced_chi2,
-        dof,
-        chi2,
-        below_lsb,
-        condition,
+    last.ok_or_else(|| Error::Singular {
+        what: what.to_owned(),
     })
 }
 

@@ -254,9 +254,9 @@ pub fn rig_options(
                     *v = v.hypot(earth_floor);
                 }
             }
-            o.frame_std_rad = o
-                .frame_std_rad
-                .hypot(budget.frame_std_rad.hypot(budget.spin_axis_std_rad));
+            // The fit adds the spin-axis budget to the frame term unless it estimates the tilt.
+            o.frame_std_rad = o.frame_std_rad.hypot(budget.frame_std_rad);
+            o.spin_axis_std_rad = o.spin_axis_std_rad.hypot(budget.spin_axis_std_rad);
             o
         }
     };
@@ -299,6 +299,9 @@ fn fit_group_rig(
             InstrumentKey::Gyroscope => RigObservation::gyro(&m, Vector3::from(r)),
         };
         o.context = noise_model::window_context(w, key.instrument, pooled, o.context);
+        if key.instrument == InstrumentKey::Gyroscope {
+            o.context.spin_tilt = w.gyro_tilt;
+        }
         obs.push(o);
     }
     let mut ro = rig_options(key.instrument, opts, earth_floor, budget);
