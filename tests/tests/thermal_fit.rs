@@ -193,4 +193,35 @@ fn chamber_sessions_recover_the_thermal_coefficients() {
     }
     eprintln!("{log}");
     assert!(fails.is_empty(), "{}", fails.join("\n"));
+
+    // the command: JSON per model and both autopilot files
+    use imurig_analyze::cli::thermal::{ThermalArgs, ThermalExportArg, run_thermal};
+    let out = dir.path().join("tc");
+    let code = run_thermal(&ThermalArgs {
+        sessions: paths,
+        out: out.clone(),
+        reference_c: 25.0,
+        export: vec![ThermalExportArg::Px4, ThermalExportArg::Ardupilot],
+        instance: 0,
+    })
+    .unwrap();
+    assert_eq!(code, 0);
+    let m = &models[0];
+    let name = format!("{}_{}_{}_thermal.json", m.sensor_id, m.instrument, m.range);
+    let json = std::fs::read_to_string(out.join(name)).unwrap();
+    let back: ThermalModel = serde_json::from_str(&json).unwrap();
+    assert_eq!(back.bias.len(), 3);
+    let ardu = std::fs::read_to_string(out.join("exls3-a_thermal.ardupilot.param")).unwrap();
+    assert!(ardu.contains("\nINS_TCAL1_ACC1_X,") && ardu.contains("\nINS_TCAL1_GYR3_Z,"));
+    let px4 = std::fs::read_dir(&out)
+        .unwrap()
+        .filter(|e| {
+            e.as_ref()
+                .unwrap()
+                .file_name()
+                .to_string_lossy()
+                .ends_with(".px4.params")
+        })
+        .count();
+    assert_eq!(px4, 6);
 }

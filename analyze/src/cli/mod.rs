@@ -15,6 +15,7 @@ pub mod mag;
 pub mod noise;
 pub mod report;
 pub mod segments;
+pub mod thermal;
 pub mod verify;
 
 use std::path::PathBuf;
@@ -75,6 +76,8 @@ pub enum Command {
     Certificate(certificate::CertificateArgs),
     /// Magnetometer hard and soft iron (rig-referenced or ellipsoid), autopilot exports.
     Mag(mag::MagArgs),
+    /// Bias(T) and scale(T) from sessions at several temperatures, autopilot exports.
+    Thermal(thermal::ThermalArgs),
 }
 
 /// `--method`.
@@ -204,6 +207,7 @@ pub fn run(cli: Cli) -> Result<u8> {
         Command::Verify(a) => verify::run_verify(&a),
         Command::Certificate(a) => certificate::run_certificate(&a),
         Command::Mag(a) => mag::run_mag(&a),
+        Command::Thermal(a) => thermal::run_thermal(&a),
         Command::Noise(a) => noise::run_noise(&a),
         Command::Report(a) => {
             let fail_on_reject = a.fail_on_reject;
