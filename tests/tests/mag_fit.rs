@@ -8,6 +8,7 @@
 
 use std::path::Path;
 
+use imurig_analyze::cli::mag::{MagArgs, MagExportArg, MagMethodArg, run_mag};
 use imurig_capture::cli::SIM_RIG_TOML;
 use imurig_capture::config::RigConfig;
 use imurig_capture::plan::builtin::{SIX_POSES, TILT_POSES};
@@ -237,7 +238,6 @@ fn ellipsoid_fit_on_the_rig_session_finds_the_symmetric_soft_iron() {
 
 #[test]
 fn the_mag_command_writes_the_json_and_both_autopilot_files() {
-    use imurig_analyze::cli::mag::{MagArgs, MagExportArg, MagMethodArg, run_mag};
     let dir = tempfile::tempdir().unwrap();
     let session = dir.path().join("mag.mcap");
     let truth = record_session(5, &session, 3.0);

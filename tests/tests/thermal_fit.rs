@@ -9,6 +9,7 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
+use imurig_analyze::cli::thermal::{ThermalArgs, ThermalExportArg, run_thermal};
 use imurig_capture::cli::SIM_RIG_TOML;
 use imurig_capture::config::RigConfig;
 use imurig_capture::record::{RecordOptions, RigSource, record};
@@ -195,7 +196,6 @@ fn chamber_sessions_recover_the_thermal_coefficients() {
     assert!(fails.is_empty(), "{}", fails.join("\n"));
 
     // the command: JSON per model and both autopilot files
-    use imurig_analyze::cli::thermal::{ThermalArgs, ThermalExportArg, run_thermal};
     let out = dir.path().join("tc");
     let code = run_thermal(&ThermalArgs {
         sessions: paths,
