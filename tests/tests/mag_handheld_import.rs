@@ -3,7 +3,8 @@
 //! 80 random orientations held about a second each, with smooth turns in between (no rig),
 //! written as a CSV log, imported with `imurig_pipeline::import`, and fitted with the
 //! ellipsoid method. It must find the hard iron within 1 % of the field and the symmetric
-//! soft iron `sqrt(S S^T)` within 0.5 %.
+//! soft iron `sqrt(S S^T)` within 0.5 %, with errors over six seeds whose spread in units of
+//! the reported standard errors is near 1 (20 seeds gave 1.08 when this was written).
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::fmt::Write as _;
@@ -93,7 +94,8 @@ fn write_log(path: &std::path::Path, seed: u64) -> ImuModel {
 #[test]
 fn ellipsoid_fit_of_an_imported_handheld_log() {
     let dir = tempfile::tempdir().unwrap();
-    for seed in [7u64, 8] {
+    let mut z = Vec::new();
+    for seed in 7u64..13 {
         let csv = dir.path().join(format!("hand{seed}.csv"));
         let mcap = dir.path().join(format!("hand{seed}.mcap"));
         let model = write_log(&csv, seed);
@@ -129,7 +131,9 @@ fn ellipsoid_fit_of_an_imported_handheld_log() {
         let ds = (c.s_matrix() - p).amax();
         let zs = (c.s_matrix() - p).component_div(&Matrix3::from_fn(|i, j| c.s_std[i][j]));
         let zb = (c.b_vector() - model.mag.b).component_div(&Vector3::from(c.b_std));
-        eprintln!("normalized S errors {zs:.1} b {zb:.1}");
+        // the six distinct entries of the symmetric S, and b
+        z.extend([(0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2)].map(|(i, j)| zs[(i, j)]));
+        z.extend(zb.iter());
         eprintln!(
             "seed {seed}: {} readings, |db| {:.3} % of F, |dS| {ds:.2e}, b_std {:.1e} T",
             c.windows_used,
@@ -141,4 +145,8 @@ fn ellipsoid_fit_of_an_imported_handheld_log() {
         // the readings really are spread over the sphere: the fit is not a trivial one
         assert!(model.mag.b.amax() > 1e-6 && (s - Matrix3::identity()).amax() > 0.01);
     }
+    // the reported standard errors are honest: 54 normalized errors with rms near 1
+    let rms = (z.iter().map(|v| v * v).sum::<f64>() / z.len() as f64).sqrt();
+    eprintln!("{} normalized errors, rms {rms:.3}", z.len());
+    assert!((0.7..1.35).contains(&rms), "rms {rms}");
 }
