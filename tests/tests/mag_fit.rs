@@ -243,7 +243,7 @@ fn the_mag_command_writes_the_json_and_both_autopilot_files() {
     let truth = record_session(5, &session, 3.0);
     let out = dir.path().join("out");
     let code = run_mag(&MagArgs {
-        sessions: vec![session],
+        sessions: vec![session.clone()],
         out: out.clone(),
         field_ut: truth.site.magnetic_field.unwrap().intensity_ut,
         method: MagMethodArg::Auto,
@@ -264,4 +264,18 @@ fn the_mag_command_writes_the_json_and_both_autopilot_files() {
     assert!(px4.contains("\tCAL_MAG1_XOFF\t") && px4.contains("\tCAL_MAG1_ZODIAG\t"));
     // the WaveTrack has no magnetometer: no file
     assert!(!out.join("wavetrack1_magnetometer.json").exists());
+    // the report reads the session and the magnetometer outputs: its magnetometer table
+    let rep = imurig_report::run_report(&imurig_report::ReportArgs {
+        inputs: vec![session, out],
+        out: dir.path().join("report"),
+        spec: None,
+        quiet: true,
+    })
+    .unwrap();
+    let html = std::fs::read_to_string(&rep.html).unwrap();
+    assert!(html.contains("Magnetometer and temperature") && html.contains("hard iron b"));
+    assert!(
+        html.contains("<td>phone</td>") || html.contains(">phone<"),
+        "phone row"
+    );
 }

@@ -156,6 +156,12 @@ pub struct ReportInput {
     /// `verification.json` given as an input): the report's before/after section.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub verification: Vec<imurig_pipeline::verify::BankVerification>,
+    /// Magnetometer calibrations (`imurig-analyze mag`): the magnetometer table.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub magnetometers: Vec<imurig_core::mag::MagCalibration>,
+    /// Temperature models (`imurig-analyze thermal`): the temperature table.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub thermal_models: Vec<imurig_core::thermal::ThermalModel>,
 }
 
 /// Fields of a fit JSON that may hold its reduced chi-square, in order of preference.
@@ -176,6 +182,8 @@ impl ReportInput {
         self.timelines.extend(other.timelines);
         self.notes.extend(other.notes);
         self.verification.extend(other.verification);
+        self.magnetometers.extend(other.magnetometers);
+        self.thermal_models.extend(other.thermal_models);
         for (k, v) in other.calibration_chi2 {
             self.calibration_chi2.entry(k).or_insert(v);
         }
@@ -205,7 +213,17 @@ pub fn parse_input_json(path: &Path, text: &str) -> Result<ReportInput> {
             return Err(read_err(path, "a JSON object", v));
         };
         let mut input = ReportInput::default();
-        if obj.contains_key("convention") {
+        if obj.get("instrument").and_then(serde_json::Value::as_str) == Some("magnetometer") {
+            input.magnetometers.push(
+                serde_json::from_value(v.clone())
+                    .map_err(|e| read_err(path, "a magnetometer calibration JSON", e))?,
+            );
+        } else if obj.contains_key("bias") && obj.contains_key("scale") {
+            input.thermal_models.push(
+                serde_json::from_value(v.clone())
+                    .map_err(|e| read_err(path, "a temperature model JSON", e))?,
+            );
+        } else if obj.contains_key("convention") {
             let cal: Calibration = serde_json::from_value(v.clone())
                 .map_err(|e| read_err(path, "a calibration JSON", e))?;
             if let Some(chi2) = reduced_chi2_of(obj) {

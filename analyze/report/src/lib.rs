@@ -19,6 +19,7 @@
 //! - [`html`]: the HTML document.
 //! - [`certificate`]: one sensor's calibration certificate (print-ready HTML).
 //! - [`verification`]: the before/after section from a `verification.json` input.
+//! - [`magtemp`]: the magnetometer and temperature tables from `mag` / `thermal` outputs.
 //! - [`plot`]: the plots (plotters, SVG and PNG); this is the only imurig crate that links
 //!   plotters.
 //! - [`error`]: the crate's [`Error`] (wraps [`imurig_pipeline::Error`]).
@@ -54,6 +55,7 @@ pub mod error;
 pub mod from_replay;
 pub mod html;
 pub mod input;
+pub mod magtemp;
 pub mod plot;
 mod render;
 pub mod spec;
@@ -353,6 +355,7 @@ pub fn build_report(
     };
     let mut sections = document::sections(&fleet, r, &notes, &long, &opts.spec);
     sections.splice(1..1, verification::section(&input.verification)); // after the fleet
+    magtemp::insert(&mut sections, input);
     write(
         &html_path,
         &html::render("IMU calibration report", &subtitle, &first, &sections),
