@@ -1,5 +1,5 @@
-//! End to end, magnetometer: the recorder runs an eleven-pose static plan on the simulated
-//! rig (fast mode), the analyzer's rig-referenced magnetometer fit of the file recovers each
+//! End to end, magnetometer: the recorder runs an eleven-pose static plan on the shipped
+//! simulated rig (fast mode, its default geometry errors), the analyzer's rig-referenced magnetometer fit of the file recovers each
 //! magnetometer's hard iron within 1 % of the field and soft iron within 0.5 %, and its errors
 //! divided by the reported standard errors have a spread near 1 over seeds; the rig-free
 //! ellipsoid fit works on the same sessions and on an imported hand-held style log
@@ -21,28 +21,6 @@ use imurig_core::mag::rig::MagRigOptions;
 use imurig_pipeline::mag::{MagFitMethod, MagFitOptions, fit_mag_sessions};
 use imurig_pipeline::replay::ReplayOptions;
 use nalgebra::Matrix3;
-
-/// The rig's geometry made ideal (level base, orthogonal axes, no backlash or offsets), as
-/// in the eleven-position test: the fit is checked at the noise level.
-const IDEAL: &str = "
-[geometry]
-frame_std_deg = 0.003
-spin_axis_std_deg = 0.0
-pointing_std_deg = 0.0
-[sim]
-base_tilt_deg = [0.0, 0.0]
-wobble_deg_at_250dps = 0.0
-[sim.inclinometer]
-max_offset_deg = 0.0
-[sim.axes.x]
-non_orthogonality_deg = 0.0
-backlash_deg = 0.0
-[sim.axes.y]
-non_orthogonality_deg = 0.0
-backlash_deg = 0.0
-[sim.axes.z]
-non_orthogonality_deg = 0.0
-";
 
 fn plan(dwell_s: f64) -> Plan {
     let pose = |(name, x, y): (&str, f64, f64)| PoseSpec {
@@ -71,7 +49,10 @@ fn plan(dwell_s: f64) -> Plan {
 }
 
 fn record_session(seed: u64, out: &Path, dwell_s: f64) -> GroundTruth {
-    let rig = RigConfig::from_toml_str(&format!("{SIM_RIG_TOML}{IDEAL}"), "mag.toml").unwrap();
+    // the shipped simulated rig: its geometry errors (base tilt, non-orthogonal axes,
+    // backlash, inclinometer offsets) and its stated pointing budget (0.05 deg), which the
+    // fit takes from the session
+    let rig = RigConfig::from_toml_str(SIM_RIG_TOML, "sim.toml").unwrap();
     let sim = SimHandle::from_rig(&rig, seed).unwrap();
     let truth = sim.truth().unwrap();
     let mut opts = RecordOptions::new(out, "mag-eleven");
@@ -103,6 +84,7 @@ fn options(truth: &GroundTruth, method: MagFitMethod) -> MagFitOptions {
             field_intensity_t: truth.site.magnetic_field.unwrap().intensity_ut * 1e-6,
             ..MagRigOptions::default()
         },
+        session_pointing: true,
     }
 }
 

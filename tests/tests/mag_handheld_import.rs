@@ -117,6 +117,7 @@ fn ellipsoid_fit_of_an_imported_handheld_log() {
                     field_intensity_t: f,
                     ..MagRigOptions::default()
                 },
+                session_pointing: true,
             },
         )
         .unwrap();

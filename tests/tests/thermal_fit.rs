@@ -105,6 +105,13 @@ fn check(m: &ThermalModel, truth: &GroundTruth, log: &mut String) -> (Vec<String
         let k1 = b.coeffs.get(1).copied().unwrap_or(0.0);
         let s = &m.scale[i];
         let s1 = s.coeffs.get(1).copied().unwrap_or(0.0) / s.coeffs[0];
+        let k2 = b.coeffs.get(2).copied().unwrap_or(0.0);
+        let k2_std = b.coeffs_std.get(2).copied().unwrap_or(f64::NAN);
+        let _ = writeln!(
+            log,
+            "{} {} axis {i}: k2 {k2:.3e} (truth {:.3e}, std {k2_std:.1e})",
+            m.sensor_id, m.instrument, tc.bias_c2[i]
+        );
         let _ = writeln!(
             log,
             "{} {} axis {i}: bias order {} k1 {k1:.4e} (truth {:.4e}, std {:.1e}); scale order {} s1 {s1:.3e} (truth {:.3e})",

@@ -58,6 +58,8 @@ pub struct MagSensorData {
     pub windows: Vec<MagWindow>,
     /// Every reading (tesla), thinned to at most [`MAX_ELLIPSOID_READINGS`].
     pub readings_t: Vec<Vector3<f64>>,
+    /// The rig's stated pointing error of a pose (`imurig.rig` `pointing_std_deg`), degrees.
+    pub pointing_std_deg: Option<f64>,
 }
 
 fn mat(m: &rig::Mat3) -> Matrix3<f64> {
@@ -171,6 +173,7 @@ pub fn read_mag_session(path: &Path, opts: &ReplayOptions) -> Result<Vec<MagSens
             sensor_id: id,
             windows,
             readings_t: thin(&all, MAX_ELLIPSOID_READINGS),
+            pointing_std_deg: replay.geometry.pointing_std_deg,
         });
     }
     Ok(out)
@@ -206,6 +209,9 @@ pub struct MagFitOptions {
     pub method: MagFitMethod,
     /// Rig fit options, with the site's field intensity (also used by the ellipsoid fit).
     pub rig: MagRigOptions,
+    /// Use the sessions' stated pointing error (`pointing_std_deg` of the rig record, the
+    /// largest over the sessions) when it exceeds `rig.reference_angle_std_rad`.
+    pub session_pointing: bool,
 }
 
 /// Fits every sensor with magnetometer data in `paths`, pooled over the sessions; results
@@ -238,12 +244,28 @@ pub fn fit_mag_sessions(
             if !posed {
                 return Err(Error::invalid(
                     &format!("magnetometer of {id}"),
-                    "static windows with rig poses for the rig fit (use the ellipsoid fit)",
-                    format!("{} windows, not all with a pose", windows.len()),
+                    &format!(
+                        "at least {MIN_RIG_WINDOWS} clean static windows with rig poses for \
+                         the rig fit (else use the ellipsoid fit)"
+                    ),
+                    format!("{} of {} with a pose", posed_windows.len(), windows.len()),
                 ));
             }
-            let obs: Vec<MagObservation> = windows.iter().map(|w| w.observation.clone()).collect();
-            fit_mag_rig(&id, &obs, &opts.rig)?
+            // only windows with a pose: the others have no orientation
+            let obs: Vec<MagObservation> = posed_windows
+                .iter()
+                .map(|w| w.observation.clone())
+                .collect();
+            let mut rig = opts.rig;
+            if opts.session_pointing {
+                let stated = data
+                    .iter()
+                    .filter_map(|d| d.pointing_std_deg)
+                    .fold(0.0, f64::max)
+                    .to_radians();
+                rig.reference_angle_std_rad = rig.reference_angle_std_rad.max(stated);
+            }
+            fit_mag_rig(&id, &obs, &rig)?
         } else {
             let readings: Vec<Vector3<f64>> = data
                 .iter()

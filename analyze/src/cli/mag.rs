@@ -55,7 +55,8 @@ pub struct MagArgs {
     /// Which fit.
     #[arg(long, value_enum, default_value = "auto")]
     pub method: MagMethodArg,
-    /// Random pointing error of each pose (1-sigma per axis), degrees (rig fit).
+    /// Random pointing error of each pose (1-sigma per axis), degrees (rig fit); the
+    /// sessions' stated `pointing_std_deg` is used when larger.
     #[arg(long, value_name = "DEG", default_value_t = 0.0)]
     pub pointing_std_deg: f64,
     /// Standard deviation floor per axis of each window mean, microtesla (rig fit).
@@ -84,6 +85,7 @@ pub fn run_mag(a: &MagArgs) -> Result<u8> {
             reference_angle_std_rad: a.pointing_std_deg.to_radians(),
             ..MagRigOptions::default()
         },
+        session_pointing: true,
     };
     let cals = fit_mag_sessions(&a.sessions, &ReplayOptions::default(), &opts)?;
     if cals.is_empty() {
