@@ -1,7 +1,8 @@
 //! End to end, temperature: the same simulated fleet (fixed truth seed, thermal coefficients
 //! on) is recorded by the recorder in a chamber at four temperatures (one session per set
 //! point), each session is fitted with the rig method, and the temperature model over the
-//! sessions recovers the simulator's linear bias and scale coefficients within 10 % and
+//! sessions recovers the simulator's linear bias and scale coefficients and the quadratic
+//! bias coefficients within 10 % and
 //! reduces the residual bias over the temperature range at least tenfold against a constant
 //! calibration.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::too_many_lines)]
@@ -123,6 +124,15 @@ fn check(m: &ThermalModel, truth: &GroundTruth, log: &mut String) -> (Vec<String
             s.order,
             tc.scale_c1[i]
         );
+        let max_k2 = tc.bias_c2.iter().map(|v| v.abs()).fold(0.0, f64::max);
+        if tc.bias_c2[i].abs() > 0.2 * max_k2
+            && (k2 - tc.bias_c2[i]).abs() > 0.1 * tc.bias_c2[i].abs()
+        {
+            fails.push(format!(
+                "{} {} bias k2[{i}] {k2} vs {}",
+                m.sensor_id, m.instrument, tc.bias_c2[i]
+            ));
+        }
         // coefficients that matter (at least a fifth of the largest drawn) within 10 %
         if tc.bias_c1[i].abs() > 0.2 * max_k1
             && (k1 - tc.bias_c1[i]).abs() > 0.1 * tc.bias_c1[i].abs()
