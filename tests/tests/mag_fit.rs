@@ -1,5 +1,5 @@
-//! End to end, magnetometer: the recorder runs an eleven-pose static plan on the simulated
-//! rig (fast mode), the analyzer's rig-referenced magnetometer fit of the file recovers each
+//! End to end, magnetometer: the recorder runs an eleven-pose static plan on the shipped
+//! simulated rig (fast mode, its default geometry errors), the analyzer's rig-referenced magnetometer fit of the file recovers each
 //! magnetometer's hard iron within 1 % of the field and soft iron within 0.5 %, and its errors
 //! divided by the reported standard errors have a spread near 1 over seeds; the rig-free
 //! ellipsoid fit works on the same sessions and on an imported hand-held style log
@@ -8,6 +8,7 @@
 
 use std::path::Path;
 
+use imurig_analyze::cli::mag::{MagArgs, MagExportArg, MagMethodArg, run_mag};
 use imurig_capture::cli::SIM_RIG_TOML;
 use imurig_capture::config::RigConfig;
 use imurig_capture::plan::builtin::{SIX_POSES, TILT_POSES};
@@ -20,28 +21,6 @@ use imurig_core::mag::rig::MagRigOptions;
 use imurig_pipeline::mag::{MagFitMethod, MagFitOptions, fit_mag_sessions};
 use imurig_pipeline::replay::ReplayOptions;
 use nalgebra::Matrix3;
-
-/// The rig's geometry made ideal (level base, orthogonal axes, no backlash or offsets), as
-/// in the eleven-position test: the fit is checked at the noise level.
-const IDEAL: &str = "
-[geometry]
-frame_std_deg = 0.003
-spin_axis_std_deg = 0.0
-pointing_std_deg = 0.0
-[sim]
-base_tilt_deg = [0.0, 0.0]
-wobble_deg_at_250dps = 0.0
-[sim.inclinometer]
-max_offset_deg = 0.0
-[sim.axes.x]
-non_orthogonality_deg = 0.0
-backlash_deg = 0.0
-[sim.axes.y]
-non_orthogonality_deg = 0.0
-backlash_deg = 0.0
-[sim.axes.z]
-non_orthogonality_deg = 0.0
-";
 
 fn plan(dwell_s: f64) -> Plan {
     let pose = |(name, x, y): (&str, f64, f64)| PoseSpec {
@@ -70,7 +49,10 @@ fn plan(dwell_s: f64) -> Plan {
 }
 
 fn record_session(seed: u64, out: &Path, dwell_s: f64) -> GroundTruth {
-    let rig = RigConfig::from_toml_str(&format!("{SIM_RIG_TOML}{IDEAL}"), "mag.toml").unwrap();
+    // the shipped simulated rig: its geometry errors (base tilt, non-orthogonal axes,
+    // backlash, inclinometer offsets) and its stated pointing budget (0.05 deg), which the
+    // fit takes from the session
+    let rig = RigConfig::from_toml_str(SIM_RIG_TOML, "sim.toml").unwrap();
     let sim = SimHandle::from_rig(&rig, seed).unwrap();
     let truth = sim.truth().unwrap();
     let mut opts = RecordOptions::new(out, "mag-eleven");
@@ -102,6 +84,7 @@ fn options(truth: &GroundTruth, method: MagFitMethod) -> MagFitOptions {
             field_intensity_t: truth.site.magnetic_field.unwrap().intensity_ut * 1e-6,
             ..MagRigOptions::default()
         },
+        session_pointing: true,
     }
 }
 
@@ -237,13 +220,12 @@ fn ellipsoid_fit_on_the_rig_session_finds_the_symmetric_soft_iron() {
 
 #[test]
 fn the_mag_command_writes_the_json_and_both_autopilot_files() {
-    use imurig_analyze::cli::mag::{MagArgs, MagExportArg, MagMethodArg, run_mag};
     let dir = tempfile::tempdir().unwrap();
     let session = dir.path().join("mag.mcap");
     let truth = record_session(5, &session, 3.0);
     let out = dir.path().join("out");
     let code = run_mag(&MagArgs {
-        sessions: vec![session],
+        sessions: vec![session.clone()],
         out: out.clone(),
         field_ut: truth.site.magnetic_field.unwrap().intensity_ut,
         method: MagMethodArg::Auto,
@@ -264,4 +246,18 @@ fn the_mag_command_writes_the_json_and_both_autopilot_files() {
     assert!(px4.contains("\tCAL_MAG1_XOFF\t") && px4.contains("\tCAL_MAG1_ZODIAG\t"));
     // the WaveTrack has no magnetometer: no file
     assert!(!out.join("wavetrack1_magnetometer.json").exists());
+    // the report reads the session and the magnetometer outputs: its magnetometer table
+    let rep = imurig_report::run_report(&imurig_report::ReportArgs {
+        inputs: vec![session, out],
+        out: dir.path().join("report"),
+        spec: None,
+        quiet: true,
+    })
+    .unwrap();
+    let html = std::fs::read_to_string(&rep.html).unwrap();
+    assert!(html.contains("Magnetometer and temperature") && html.contains("hard iron b"));
+    assert!(
+        html.contains("<td>phone</td>") || html.contains(">phone<"),
+        "phone row"
+    );
 }

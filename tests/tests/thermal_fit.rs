@@ -1,7 +1,8 @@
 //! End to end, temperature: the same simulated fleet (fixed truth seed, thermal coefficients
 //! on) is recorded by the recorder in a chamber at four temperatures (one session per set
 //! point), each session is fitted with the rig method, and the temperature model over the
-//! sessions recovers the simulator's linear bias and scale coefficients within 10 % and
+//! sessions recovers the simulator's linear bias and scale coefficients and the quadratic
+//! bias coefficients within 10 % and
 //! reduces the residual bias over the temperature range at least tenfold against a constant
 //! calibration.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::too_many_lines)]
@@ -9,6 +10,7 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
+use imurig_analyze::cli::thermal::{ThermalArgs, ThermalExportArg, run_thermal};
 use imurig_capture::cli::SIM_RIG_TOML;
 use imurig_capture::config::RigConfig;
 use imurig_capture::record::{RecordOptions, RigSource, record};
@@ -104,6 +106,13 @@ fn check(m: &ThermalModel, truth: &GroundTruth, log: &mut String) -> (Vec<String
         let k1 = b.coeffs.get(1).copied().unwrap_or(0.0);
         let s = &m.scale[i];
         let s1 = s.coeffs.get(1).copied().unwrap_or(0.0) / s.coeffs[0];
+        let k2 = b.coeffs.get(2).copied().unwrap_or(0.0);
+        let k2_std = b.coeffs_std.get(2).copied().unwrap_or(f64::NAN);
+        let _ = writeln!(
+            log,
+            "{} {} axis {i}: k2 {k2:.3e} (truth {:.3e}, std {k2_std:.1e})",
+            m.sensor_id, m.instrument, tc.bias_c2[i]
+        );
         let _ = writeln!(
             log,
             "{} {} axis {i}: bias order {} k1 {k1:.4e} (truth {:.4e}, std {:.1e}); scale order {} s1 {s1:.3e} (truth {:.3e})",
@@ -115,6 +124,15 @@ fn check(m: &ThermalModel, truth: &GroundTruth, log: &mut String) -> (Vec<String
             s.order,
             tc.scale_c1[i]
         );
+        let max_k2 = tc.bias_c2.iter().map(|v| v.abs()).fold(0.0, f64::max);
+        if tc.bias_c2[i].abs() > 0.2 * max_k2
+            && (k2 - tc.bias_c2[i]).abs() > 0.1 * tc.bias_c2[i].abs()
+        {
+            fails.push(format!(
+                "{} {} bias k2[{i}] {k2} vs {}",
+                m.sensor_id, m.instrument, tc.bias_c2[i]
+            ));
+        }
         // coefficients that matter (at least a fifth of the largest drawn) within 10 %
         if tc.bias_c1[i].abs() > 0.2 * max_k1
             && (k1 - tc.bias_c1[i]).abs() > 0.1 * tc.bias_c1[i].abs()
@@ -193,4 +211,34 @@ fn chamber_sessions_recover_the_thermal_coefficients() {
     }
     eprintln!("{log}");
     assert!(fails.is_empty(), "{}", fails.join("\n"));
+
+    // the command: JSON per model and both autopilot files
+    let out = dir.path().join("tc");
+    let code = run_thermal(&ThermalArgs {
+        sessions: paths,
+        out: out.clone(),
+        reference_c: 25.0,
+        export: vec![ThermalExportArg::Px4, ThermalExportArg::Ardupilot],
+        instance: 0,
+    })
+    .unwrap();
+    assert_eq!(code, 0);
+    let m = &models[0];
+    let name = format!("{}_{}_{}_thermal.json", m.sensor_id, m.instrument, m.range);
+    let json = std::fs::read_to_string(out.join(name)).unwrap();
+    let back: ThermalModel = serde_json::from_str(&json).unwrap();
+    assert_eq!(back.bias.len(), 3);
+    let ardu = std::fs::read_to_string(out.join("exls3-a_thermal.ardupilot.param")).unwrap();
+    assert!(ardu.contains("\nINS_TCAL1_ACC1_X,") && ardu.contains("\nINS_TCAL1_GYR3_Z,"));
+    let px4 = std::fs::read_dir(&out)
+        .unwrap()
+        .filter(|e| {
+            e.as_ref()
+                .unwrap()
+                .file_name()
+                .to_string_lossy()
+                .ends_with(".px4.params")
+        })
+        .count();
+    assert_eq!(px4, 6);
 }

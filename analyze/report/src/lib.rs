@@ -21,6 +21,7 @@
 //! - [`verification`]: the before/after section from a `verification.json` input.
 //! - [`rig_geometry`]: the spin-axis tilt the given gyroscope fits estimated, pooled, with
 //!   warnings.
+//! - [`magtemp`]: the magnetometer and temperature tables from `mag` / `thermal` outputs.
 //! - [`plot`]: the plots (plotters, SVG and PNG); this is the only imurig crate that links
 //!   plotters.
 //! - [`error`]: the crate's [`Error`] (wraps [`imurig_pipeline::Error`]).
@@ -56,6 +57,7 @@ pub mod error;
 pub mod from_replay;
 pub mod html;
 pub mod input;
+pub mod magtemp;
 pub mod plot;
 mod render;
 pub mod rig_geometry;
@@ -358,6 +360,7 @@ pub fn build_report(
     let mut sections = document::sections(&fleet, r, &notes, &long, &opts.spec);
     sections.splice(1..1, verification::section(&input.verification)); // after the fleet
     sections.extend(rig_geometry::section_of(&input.calibrations));
+    magtemp::insert(&mut sections, input);
     write(
         &html_path,
         &html::render("IMU calibration report", &subtitle, &first, &sections),

@@ -15,6 +15,7 @@ pub mod mag;
 pub mod noise;
 pub mod report;
 pub mod segments;
+pub mod thermal;
 pub mod verify;
 
 use std::path::PathBuf;
@@ -79,6 +80,8 @@ pub enum Command {
     Certificate(certificate::CertificateArgs),
     /// Magnetometer hard and soft iron (rig-referenced or ellipsoid), autopilot exports.
     Mag(mag::MagArgs),
+    /// Bias(T) and scale(T) from sessions at several temperatures, autopilot exports.
+    Thermal(thermal::ThermalArgs),
 }
 
 /// `--method`.
@@ -209,6 +212,7 @@ pub fn run(cli: Cli, console: &Console) -> Result<u8> {
         Command::Verify(a) => verify::run_verify(&a, console),
         Command::Certificate(a) => certificate::run_certificate(&a, console),
         Command::Mag(a) => mag::run_mag(&a),
+        Command::Thermal(a) => thermal::run_thermal(&a),
         Command::Noise(a) => noise::run_noise(&a, console),
         Command::Report(a) => report::run_report(&a, console),
         Command::Export(a) => export::run_export(a),
