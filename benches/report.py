@@ -96,14 +96,14 @@ def main():
             f"{base['wall']:.2f} s = {base_rate:.2f} M msg/s ({base['cpu']:.0f}% CPU)", "", None)
         row("analyzer end to end (`imurig-analyze fit`, all files)",
             f"{fit['wall']:.2f} s = {fit_rate:.2f} M msg/s", "", None)
-        row("analyzer / read limit throughput (best wall times)", f"{100 * ratio:.0f} %", ">= 70 %",
-            ratio >= 0.70)
+        row("analyzer / read limit throughput (best wall times)", f"{100 * ratio:.0f} %", ">= 90 %",
+            ratio >= 0.90)
         # CPU seconds per run (median); on this VM they also grow with the load.
         cpu_b = median_cpu(glob.glob(f"{out}/baseline.*.time"))
         cpu_f = median_cpu(glob.glob(f"{out}/fit.[0-9]*.time"))
         row("read limit / analyzer CPU time (user+sys, median of runs)",
-            f"{cpu_b:.2f} s / {cpu_f:.2f} s = {100 * cpu_b / cpu_f:.0f} %", "(reference)",
-            None)
+            f"{cpu_b:.2f} s / {cpu_f:.2f} s = {100 * cpu_b / cpu_f:.0f} %", ">= 90 %",
+            cpu_b / cpu_f >= 0.90)
         row("analyzer peak memory (max RSS, all files)", f"{fit['rss_max_mb']:.1f} MB", "< 100 MB",
             fit["rss_max_mb"] < 100)
         row("analyzer CPU (all files)", f"{fit['cpu']:.0f} % (of 200 % on 2 cores)",
@@ -116,6 +116,34 @@ def main():
         row(f"analyzer max RSS, one session: {s_min:.1f} min vs {minutes:.1f} min",
             f"{short['rss_mb']:.1f} MB vs {long['rss_mb']:.1f} MB (x{growth:.2f})",
             "independent of length", abs(growth - 1) < 0.15)
+    # one session on all cores
+    one_b = best(glob.glob(f"{out}/one-base.*.time"))
+    one_f = best(glob.glob(f"{out}/one-fit.*.time"))
+    if one_b and one_f:
+        cpu_b = median_cpu(glob.glob(f"{out}/one-base.*.time"))
+        cpu_f = median_cpu(glob.glob(f"{out}/one-fit.*.time"))
+        row("one session: read limit (one thread) vs analyzer, best wall",
+            f"{one_b['wall']:.2f} s vs {one_f['wall']:.2f} s = {100 * one_b['wall'] / one_f['wall']:.0f} %",
+            ">= 90 %", one_b["wall"] / one_f["wall"] >= 0.90)
+        row("one session: read limit / analyzer CPU time (user+sys, median)",
+            f"{cpu_b:.2f} s / {cpu_f:.2f} s = {100 * cpu_b / cpu_f:.0f} %", ">= 90 %",
+            cpu_b / cpu_f >= 0.90)
+        row("one session: analyzer CPU (best-wall run)", f"{one_f['cpu']:.0f} % (of 200 % on 2 cores)",
+            ">= 180 %", one_f["cpu"] >= 180)
+        row("one session: analyzer max RSS", f"{one_f['rss_max_mb']:.1f} MB", "< 100 MB",
+            one_f["rss_max_mb"] < 100)
+    # report at fleet size
+    rep_1k = read_time(f"{out}/report-1000.time")
+    rep_10k = read_time(f"{out}/report-10000.time")
+    if rep_10k:
+        row("report over 10,000 fit results (32 groups x 313 sessions)",
+            f"{rep_10k['wall']:.2f} s ({rep_10k['cpu']:.0f}% CPU), max RSS {rep_10k['rss_mb']:.0f} MB",
+            "", None)
+    if rep_1k and rep_10k:
+        growth = rep_10k["rss_mb"] / rep_1k["rss_mb"]
+        row("report max RSS, 1,000 vs 10,000 fit results",
+            f"{rep_1k['rss_mb']:.0f} MB vs {rep_10k['rss_mb']:.0f} MB (x{growth:.1f})",
+            "bounded (independent of the count)", abs(growth - 1) < 0.15)
     # Python pipeline
     try:
         pj = json.load(open(f"{out}/python.json"))
@@ -184,7 +212,8 @@ def main():
     for f, v, t, m in rows:
         print(f"| {f} | {v} | {t} | {m} |")
     print()
-    for k in ("load_analyzer", "load_python", "load_sim", "load_recorder"):
+    for k in ("load_analyzer", "load_one_session", "load_report", "load_python", "load_sim",
+              "load_recorder"):
         if k in r:
             notes.append(f"load average (1/5/15 min) at {k[5:]}: {r[k]}")
     notes.append(f"machine: {os.cpu_count()} CPUs; {r.get('uptime', '').strip()}")

@@ -5,6 +5,8 @@
 #   benches/run.sh            full run (about 45 min: 2 x 15-min sessions of 16 IMUs at 1 kHz,
 #                             the Python pipeline on one of them, 10 min of real-time recording)
 #   benches/run.sh --quick    fast check (about 10 min: 5-min sessions, 60 s of recording)
+#   benches/run.sh --quick --only-analyzer   the data set, the analyzer figures and the
+#                             report at fleet size only (no Python, simulator or recorder)
 #
 # Environment: BENCH_DATA (default target/bench-data), BENCH_REPS (best of N timings, default 3),
 # BENCH_PY_FILES (`first`: the Python pipeline reads the first data-set session, default;
@@ -16,15 +18,17 @@ root="$(cd "$here/.." && pwd)"
 cd "$root"
 
 quick=0
+only_analyzer=0
 for a in "$@"; do
     case "$a" in
         --quick) quick=1 ;;
+        --only-analyzer) only_analyzer=1 ;;
         -h | --help)
             sed -n '2,12p' "$0"
             exit 0
             ;;
         *)
-            echo "run.sh: unknown argument $a (use --quick)" >&2
+            echo "run.sh: unknown argument $a (use --quick, --only-analyzer)" >&2
             exit 2
             ;;
     esac
@@ -67,7 +71,7 @@ timed() {
     /usr/bin/time -f '%e %U %S %P %M' -o "$f" "$@"
 }
 venv="$here/.venv"
-if [[ ${BENCH_SKIP_PYTHON:-0} != 1 ]]; then
+if [[ ${BENCH_SKIP_PYTHON:-0} != 1 && $only_analyzer != 1 ]]; then
     if [[ ! -x "$venv/bin/python" ]]; then
         python3 -m venv "$venv"
     fi
@@ -126,6 +130,42 @@ for i in $(seq "$reps"); do
 done
 timed "$out/fit-long.time" "$analyze" fit "${sessions[0]}" --out "$out/fit-long" >/dev/null 2>&1 || true
 timed "$out/fit-short.time" "$analyze" fit "$short" --out "$out/fit-short" >/dev/null 2>&1 || true
+
+# --- one session on all cores (issue 18) ---------------------------------------------------
+# The analyzer on one file (chunks decompressed in parallel by the reader's read-ahead)
+# against the read limit on the same file (one thread: the mcap crate reads a file
+# sequentially), interleaved, best of BENCH_REPS.
+note "one session: read limit and analyzer, best of $reps (load $(load))"
+put load_one_session "$(load)"
+rm -f "$out"/one-base.*.time "$out"/one-fit.*.time
+for i in $(seq "$reps"); do
+    timed "$out/one-base.$i.time" "$baseline" "${sessions[0]}" >"$out/one-base.json"
+    rm -rf "$out/fit-one"
+    timed "$out/one-fit.$i.time" "$analyze" fit "${sessions[0]}" --out "$out/fit-one" >/dev/null 2>&1 || true
+done
+
+# --- report at fleet size (issue 18) ------------------------------------------------------
+# 10,000 fit results (calibration JSONs made from the fit above by gen_results.py: the same
+# 32 groups calibrated again in 313 sessions), and 1,000 for the growth of memory.
+note "report over 1,000 and 10,000 fit results (load $(load))"
+put load_report "$(load)"
+for n in 1000 10000; do
+    res="$out/results-$n"
+    if [[ ! -d $res || $res -ot "$out/fit" ]]; then
+        rm -rf "$res"
+        python3 "$here/gen_results.py" "$out/fit" "$res" "$n" >/dev/null
+    fi
+    rm -rf "$out/report-$n"
+    timed "$out/report-$n.time" "$analyze" report "$res" --out "$out/report-$n" --quiet \
+        >"$out/report-$n.stdout" 2>"$out/report-$n.stderr" || true
+done
+
+if [[ $only_analyzer == 1 ]]; then
+    put uptime "$(uptime)"
+    put mode "$mode"
+    python3 "$here/report.py" "$out" "$results" | tee "$out/table.md"
+    exit 0
+fi
 
 # --- Python pipeline --------------------------------------------------------------------
 if [[ ${BENCH_SKIP_PYTHON:-0} != 1 ]]; then

@@ -1,5 +1,6 @@
 //! CDR codec of the IMU hot path: encode a `sensor_msgs/msg/Imu`, decode it into the owned
-//! type, and the borrowing, allocation-free `decode_imu_sample` the analyzer uses.
+//! type, and the borrowing, allocation-free `decode_imu_sample` the analyzer uses (fixed-layout
+//! path) next to the field-by-field `decode_imu_sample_full` it falls back to.
 //! `cargo bench -p imurig-schemas --bench cdr`.
 #![allow(missing_docs)]
 
@@ -7,7 +8,7 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use imurig_schemas::{CdrWriter, Header, Imu, Message, decode_imu_sample};
+use imurig_schemas::{CdrWriter, Header, Imu, Message, decode_imu_sample, decode_imu_sample_full};
 
 fn sample() -> Imu {
     Imu::new(
@@ -36,6 +37,9 @@ fn cdr(c: &mut Criterion) {
     });
     g.bench_function("decode_imu_sample", |b| {
         b.iter(|| decode_imu_sample(black_box(&bytes)).map(|s| s.accel_mps2[2]));
+    });
+    g.bench_function("decode_imu_sample_full", |b| {
+        b.iter(|| decode_imu_sample_full(black_box(&bytes)).map(|s| s.accel_mps2[2]));
     });
     g.finish();
 }
