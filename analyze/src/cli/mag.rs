@@ -71,7 +71,7 @@ pub struct MagArgs {
 }
 
 /// Runs `mag`.
-pub fn run_mag(a: &MagArgs) -> Result<u8> {
+pub fn run_mag(a: &MagArgs, console: &imurig_cli::Console) -> Result<u8> {
     crate::cli::check_inputs(&a.sessions)?;
     let opts = MagFitOptions {
         method: match a.method {
@@ -96,13 +96,13 @@ pub fn run_mag(a: &MagArgs) -> Result<u8> {
         )));
     }
     write_mag_outputs(&a.out, &cals)?;
-    println!(
-        "sensor        method     b (uT)                          diag S                   chi2/dof"
+    console.out(
+        "sensor        method     b (uT)                          diag S                   chi2/dof\n",
     );
     for c in &cals {
         let b = c.b.map(|v| v * 1e6);
-        println!(
-            "{:<13} {:<10} [{:+8.3} {:+8.3} {:+8.3}] [{:.5} {:.5} {:.5}] {}",
+        console.out(&format!(
+            "{:<13} {:<10} [{:+8.3} {:+8.3} {:+8.3}] [{:.5} {:.5} {:.5}] {}\n",
             c.sensor_id,
             format!("{:?}", c.method).to_lowercase(),
             b[0],
@@ -113,7 +113,7 @@ pub fn run_mag(a: &MagArgs) -> Result<u8> {
             c.s[2][2],
             c.chi2
                 .map_or("-".to_owned(), |x| format!("{:.2}", x.reduced)),
-        );
+        ));
         for e in &a.export {
             let (text, warnings, ext) = match e {
                 MagExportArg::Ardupilot => {

@@ -58,22 +58,22 @@ fn write(p: &std::path::Path, text: &str) -> Result<()> {
 }
 
 /// Runs `thermal`.
-pub fn run_thermal(a: &ThermalArgs) -> Result<u8> {
+pub fn run_thermal(a: &ThermalArgs, console: &imurig_cli::Console) -> Result<u8> {
     crate::cli::check_inputs(&a.sessions)?;
     let models = fit_thermal_sessions(&a.sessions, &FitOptions::default(), a.reference_c)?;
     write_thermal_outputs(&a.out, &models)?;
     let mut by_sensor: BTreeMap<&str, Vec<&ThermalModel>> = BTreeMap::new();
     for m in &models {
         let orders: Vec<String> = m.bias.iter().map(|p| p.order.to_string()).collect();
-        println!(
-            "{} {} {}: {:.1}..{:.1} deg C, bias polynomial orders {}",
+        console.out(&format!(
+            "{} {} {}: {:.1}..{:.1} deg C, bias polynomial orders {}\n",
             m.sensor_id,
             m.instrument,
             m.range,
             m.t_min_c,
             m.t_max_c,
             orders.join("/")
-        );
+        ));
         by_sensor.entry(&m.sensor_id).or_default().push(m);
         if a.export.contains(&ThermalExportArg::Px4) {
             let (text, warnings) = thermal_params::render_px4(m, a.instance)?;
