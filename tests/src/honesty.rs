@@ -16,10 +16,7 @@ use std::path::Path;
 
 use imurig_capture::cli::SIM_RIG_TOML;
 use imurig_capture::config::RigConfig;
-use imurig_capture::plan::builtin::{SIX_POSES, TILT_POSES};
-use imurig_capture::plan::{Plan, PoseSpec, SpinSpec};
-use imurig_capture::record::{RecordOptions, RigSource, record};
-use imurig_capture::sim::SimHandle;
+use imurig_capture::plan::{Plan, SpinSpec};
 use imurig_capture::sim::truth::GroundTruth;
 use imurig_core::Instrument;
 use imurig_pipeline::pipeline::{FitOptions, FitReport, fit_sessions};
@@ -242,27 +239,12 @@ pub fn plan(timing: &PlanTiming) -> Plan {
             dwell_s: timing.spin_dwell_s,
         })
         .collect();
-    let pose = |(name, x, y): (&str, f64, f64), spins: Option<Vec<SpinSpec>>| PoseSpec {
-        name: name.to_string(),
-        x_deg: Some(x),
-        y_deg: Some(y),
-        up: None,
-        up_vector: None,
-        dwell_s: None,
+    crate::sim_session::eleven_poses(
+        "honesty-eleven",
+        "honesty suite: eleven poses, spins at two rates",
+        timing.dwell_s,
         spins,
-    };
-    let mut poses: Vec<PoseSpec> = SIX_POSES.iter().map(|&p| pose(p, None)).collect();
-    poses.extend(TILT_POSES.iter().map(|&p| pose(p, Some(Vec::new()))));
-    Plan {
-        name: "honesty-eleven".into(),
-        description: "honesty suite: eleven poses, spins at two rates".into(),
-        accel_ranges_g: Vec::new(),
-        gyro_ranges_dps: Vec::new(),
-        dwell_s: timing.dwell_s,
-        spins,
-        home_at_end: true,
-        poses,
-    }
+    )
 }
 
 fn mat(m: &[[f64; 3]; 3]) -> Matrix3<f64> {
@@ -276,24 +258,7 @@ fn mat(m: &[[f64; 3]; 3]) -> Matrix3<f64> {
 #[allow(clippy::expect_used)]
 pub fn record_session(seed: u64, k: usize, out: &Path, timing: &PlanTiming) -> GroundTruth {
     let rig = RigConfig::from_toml_str(&rig_toml(k), "honesty.toml").expect("honesty rig");
-    let sim = SimHandle::from_rig(&rig, seed).expect("simulated rig");
-    let truth = sim.truth().expect("truth");
-    let mut opts = RecordOptions::new(out, "honesty-eleven");
-    opts.progress = false;
-    opts.quick_fit = false;
-    opts.start_unix_s = Some(1_800_000_000);
-    let o = record(
-        &rig,
-        &plan(timing),
-        RigSource::Sim {
-            handle: sim,
-            realtime: false,
-        },
-        &opts,
-    )
-    .expect("recording");
-    assert!(o.fault.is_none(), "{:?}", o.fault);
-    truth
+    crate::sim_session::record_seeded(&rig, seed, &plan(timing), out)
 }
 
 /// Scores the fits of session `k` against `truth` (only each preset's `k`-th ranges).

@@ -11,66 +11,26 @@ use std::path::Path;
 use imurig_analyze::cli::mag::{MagArgs, MagExportArg, MagMethodArg, run_mag};
 use imurig_capture::cli::SIM_RIG_TOML;
 use imurig_capture::config::RigConfig;
-use imurig_capture::plan::builtin::{SIX_POSES, TILT_POSES};
-use imurig_capture::plan::{Plan, PoseSpec};
-use imurig_capture::record::{RecordOptions, RigSource, record};
-use imurig_capture::sim::SimHandle;
 use imurig_capture::sim::truth::{GroundTruth, ImuTruth};
 use imurig_core::mag::MagCalibration;
 use imurig_core::mag::rig::MagRigOptions;
 use imurig_pipeline::mag::{MagFitMethod, MagFitOptions, fit_mag_sessions};
 use imurig_pipeline::replay::ReplayOptions;
+use imurig_tests::sim_session::{eleven_poses, record_seeded};
 use nalgebra::Matrix3;
-
-fn plan(dwell_s: f64) -> Plan {
-    let pose = |(name, x, y): (&str, f64, f64)| PoseSpec {
-        name: name.to_string(),
-        x_deg: Some(x),
-        y_deg: Some(y),
-        up: None,
-        up_vector: None,
-        dwell_s: None,
-        spins: Some(Vec::new()),
-    };
-    Plan {
-        name: "mag-eleven".into(),
-        description: "test: eleven static poses".into(),
-        accel_ranges_g: Vec::new(),
-        gyro_ranges_dps: Vec::new(),
-        dwell_s,
-        spins: Vec::new(),
-        home_at_end: true,
-        poses: SIX_POSES
-            .iter()
-            .chain(&TILT_POSES)
-            .map(|&p| pose(p))
-            .collect(),
-    }
-}
 
 fn record_session(seed: u64, out: &Path, dwell_s: f64) -> GroundTruth {
     // the shipped simulated rig: its geometry errors (base tilt, non-orthogonal axes,
     // backlash, inclinometer offsets) and its stated pointing budget (0.05 deg), which the
     // fit takes from the session
     let rig = RigConfig::from_toml_str(SIM_RIG_TOML, "sim.toml").unwrap();
-    let sim = SimHandle::from_rig(&rig, seed).unwrap();
-    let truth = sim.truth().unwrap();
-    let mut opts = RecordOptions::new(out, "mag-eleven");
-    opts.progress = false;
-    opts.quick_fit = false;
-    opts.start_unix_s = Some(1_800_000_000);
-    let o = record(
-        &rig,
-        &plan(dwell_s),
-        RigSource::Sim {
-            handle: sim,
-            realtime: false,
-        },
-        &opts,
-    )
-    .unwrap();
-    assert!(o.fault.is_none(), "{:?}", o.fault);
-    truth
+    let plan = eleven_poses(
+        "mag-eleven",
+        "test: eleven static poses",
+        dwell_s,
+        Vec::new(),
+    );
+    record_seeded(&rig, seed, &plan, out)
 }
 
 fn mat(m: &[[f64; 3]; 3]) -> Matrix3<f64> {
@@ -224,16 +184,19 @@ fn the_mag_command_writes_the_json_and_both_autopilot_files() {
     let session = dir.path().join("mag.mcap");
     let truth = record_session(5, &session, 3.0);
     let out = dir.path().join("out");
-    let code = run_mag(&MagArgs {
-        sessions: vec![session.clone()],
-        out: out.clone(),
-        field_ut: truth.site.magnetic_field.unwrap().intensity_ut,
-        method: MagMethodArg::Auto,
-        pointing_std_deg: 0.0,
-        floor_ut: 0.0,
-        export: vec![MagExportArg::Ardupilot, MagExportArg::Px4],
-        instance: 1,
-    })
+    let code = run_mag(
+        &MagArgs {
+            sessions: vec![session.clone()],
+            out: out.clone(),
+            field_ut: truth.site.magnetic_field.unwrap().intensity_ut,
+            method: MagMethodArg::Auto,
+            pointing_std_deg: 0.0,
+            floor_ut: 0.0,
+            export: vec![MagExportArg::Ardupilot, MagExportArg::Px4],
+            instance: 1,
+        },
+        &imurig_cli::Console::plain("imurig-analyze", true),
+    )
     .unwrap();
     assert_eq!(code, 0);
     let text = std::fs::read_to_string(out.join("exls3-a_magnetometer.json")).unwrap();

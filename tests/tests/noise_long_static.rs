@@ -33,12 +33,12 @@ use std::time::Instant;
 use imurig_capture::cli::SIM_RIG_TOML;
 use imurig_capture::config::RigConfig;
 use imurig_capture::plan::Plan;
-use imurig_capture::record::{RecordOptions, RigSource, record};
 use imurig_capture::sim::{GroundTruth, SimHandle};
 use imurig_core::fit::rig::{RigObservation, RigOptions, fit_rig};
 use imurig_core::fit::{Calibration, CalibrationMeta, Instrument};
 use imurig_pipeline::noise::{NoiseInstrument, NoiseOptions, NoiseReport, analyze_sessions};
 use imurig_pipeline::noise_file::NoiseFile;
+use imurig_tests::sim_session::{fast_options, record_fast};
 use nalgebra::{Matrix3, Vector3};
 
 const IMUS: &str = r#"
@@ -79,20 +79,8 @@ fn record_and_analyze(plan_name: &str) -> (GroundTruth, NoiseReport) {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("long-static.mcap");
     let plan = Plan::resolve(plan_name).unwrap();
-    let mut opts = RecordOptions::new(&out, plan_name);
-    opts.progress = false;
-    opts.quick_fit = false;
     let t = Instant::now();
-    let outcome = record(
-        &rig,
-        &plan,
-        RigSource::Sim {
-            handle: sim,
-            realtime: false,
-        },
-        &opts,
-    )
-    .unwrap();
+    let outcome = record_fast(&rig, sim, &plan, &fast_options(&out, plan_name));
     eprintln!(
         "recorded {:.0} s of session in {:.1} s wall",
         outcome.summary.session_s,

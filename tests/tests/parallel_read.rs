@@ -10,29 +10,13 @@ use std::path::{Path, PathBuf};
 use imurig_capture::cli::SIM_RIG_TOML;
 use imurig_capture::config::RigConfig;
 use imurig_capture::plan::builtin::builtin;
-use imurig_capture::record::{RecordOptions, RigSource, record};
-use imurig_capture::sim::SimHandle;
 use imurig_pipeline::output::write_outputs;
 use imurig_pipeline::pipeline::{FitOptions, fit_sessions};
+use imurig_tests::sim_session::record_seeded;
 
 fn record_session(path: &Path) {
     let rig = RigConfig::from_toml_str(SIM_RIG_TOML, "sim.toml").unwrap();
-    let plan = builtin("six-position").unwrap();
-    let mut opts = RecordOptions::new(path, "parallel-read");
-    opts.progress = false;
-    opts.quick_fit = false;
-    opts.start_unix_s = Some(1_800_000_000);
-    let o = record(
-        &rig,
-        &plan,
-        RigSource::Sim {
-            handle: SimHandle::from_rig(&rig, 5).unwrap(),
-            realtime: false,
-        },
-        &opts,
-    )
-    .unwrap();
-    assert!(o.fault.is_none());
+    record_seeded(&rig, 5, &builtin("six-position").unwrap(), path);
 }
 
 fn fit_on(threads: usize, session: &Path, out: &Path) -> BTreeMap<PathBuf, Vec<u8>> {

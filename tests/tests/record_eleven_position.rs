@@ -13,11 +13,11 @@ use std::time::Instant;
 
 use imurig_capture::cli::SIM_RIG_TOML;
 use imurig_capture::config::RigConfig;
-use imurig_capture::plan::builtin::{SIX_POSES, TILT_POSES};
-use imurig_capture::plan::{Plan, PoseSpec, SpinSpec};
-use imurig_capture::record::{RecordOptions, RecordOutcome, RigSource, record};
+use imurig_capture::plan::{Plan, SpinSpec};
+use imurig_capture::record::RecordOutcome;
 use imurig_capture::sim::SimHandle;
 use imurig_schemas::{EventKind, SessionEvent, SessionReader, topics};
+use imurig_tests::sim_session::{self, eleven_poses, fast_options};
 use nalgebra::Matrix3;
 
 /// Eleven poses (six faces, five 45-degree tilts), short dwells to keep the debug build
@@ -37,27 +37,12 @@ fn plan() -> Plan {
             dwell_s: 4.0,
         },
     ];
-    let pose = |(name, x, y): (&str, f64, f64), spins: Option<Vec<SpinSpec>>| PoseSpec {
-        name: name.to_string(),
-        x_deg: Some(x),
-        y_deg: Some(y),
-        up: None,
-        up_vector: None,
-        dwell_s: None,
+    eleven_poses(
+        "eleven-position-short",
+        "test: eleven poses, spins at two rates",
+        5.0,
         spins,
-    };
-    let mut poses: Vec<PoseSpec> = SIX_POSES.iter().map(|&p| pose(p, None)).collect();
-    poses.extend(TILT_POSES.iter().map(|&p| pose(p, Some(Vec::new()))));
-    Plan {
-        name: "eleven-position-short".into(),
-        description: "test: eleven poses, spins at two rates".into(),
-        accel_ranges_g: Vec::new(),
-        gyro_ranges_dps: Vec::new(),
-        dwell_s: 5.0,
-        spins,
-        home_at_end: true,
-        poses,
-    }
+    )
 }
 
 /// The simulated rig with ideal geometry: level base, orthogonal axes, no backlash, no
@@ -99,28 +84,13 @@ bias_drift = false
 ";
 
 /// Records the short eleven-position plan on `sim` in fast mode, without the quick fit.
-fn record_fast(
-    rig: &RigConfig,
-    sim: SimHandle,
-    out: &std::path::Path,
-    start_unix_s: Option<u64>,
-) -> RecordOutcome {
-    let mut opts = RecordOptions::new(out, "eleven-position-short");
-    opts.progress = false;
-    opts.quick_fit = false;
-    if start_unix_s.is_some() {
-        opts.start_unix_s = start_unix_s;
-    }
-    record(
+fn record_fast(rig: &RigConfig, sim: SimHandle, out: &std::path::Path) -> RecordOutcome {
+    sim_session::record_fast(
         rig,
+        sim,
         &plan(),
-        RigSource::Sim {
-            handle: sim,
-            realtime: false,
-        },
-        &opts,
+        &fast_options(out, "eleven-position-short"),
     )
-    .unwrap()
 }
 
 fn mat(m: &[[f64; 3]; 3]) -> Matrix3<f64> {
@@ -139,7 +109,7 @@ fn eleven_position_session_fits_the_simulators_truth() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("eleven.mcap");
     let t = Instant::now();
-    let outcome = record_fast(&rig, sim, &out, Some(1_800_000_000));
+    let outcome = record_fast(&rig, sim, &out);
     let wall = t.elapsed().as_secs_f64();
     let summary = &outcome.summary;
     eprintln!("{}", summary.render());
@@ -295,7 +265,7 @@ fn eleven_position_on_the_shipped_rig_is_within_the_total_uncertainty() {
     let truth = sim.truth().unwrap();
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("shipped.mcap");
-    let o = record_fast(&rig, sim, &out, None);
+    let o = record_fast(&rig, sim, &out);
     assert!(o.fault.is_none());
     let session_s = o.summary.session_s;
 

@@ -13,14 +13,13 @@ use std::path::Path;
 use imurig_analyze::cli::thermal::{ThermalArgs, ThermalExportArg, run_thermal};
 use imurig_capture::cli::SIM_RIG_TOML;
 use imurig_capture::config::RigConfig;
-use imurig_capture::record::{RecordOptions, RigSource, record};
-use imurig_capture::sim::SimHandle;
 use imurig_capture::sim::thermal::InstrumentThermal;
 use imurig_capture::sim::truth::GroundTruth;
 use imurig_core::thermal::ThermalModel;
 use imurig_pipeline::FitOptions;
 use imurig_pipeline::thermal::fit_thermal_sessions;
 use imurig_tests::honesty::{PlanTiming, plan};
+use imurig_tests::sim_session::record_seeded;
 use nalgebra::Vector3;
 
 const IDS: [&str; 4] = ["exls3-a", "exls3-b", "wavetrack1", "phone"];
@@ -62,24 +61,7 @@ non_orthogonality_deg = 0.0
 
 fn record_at(t_c: f64, seed: u64, out: &Path) -> GroundTruth {
     let rig = RigConfig::from_toml_str(&rig_toml(t_c), "thermal.toml").unwrap();
-    let sim = SimHandle::from_rig(&rig, seed).unwrap();
-    let truth = sim.truth().unwrap();
-    let mut opts = RecordOptions::new(out, "honesty-eleven");
-    opts.progress = false;
-    opts.quick_fit = false;
-    opts.start_unix_s = Some(1_800_000_000);
-    let o = record(
-        &rig,
-        &plan(&PlanTiming::quick()),
-        RigSource::Sim {
-            handle: sim,
-            realtime: false,
-        },
-        &opts,
-    )
-    .unwrap();
-    assert!(o.fault.is_none(), "{:?}", o.fault);
-    truth
+    record_seeded(&rig, seed, &plan(&PlanTiming::quick()), out)
 }
 
 /// `(coefficient checks, constant-model rms, thermal-model rms)` of one model.
@@ -214,13 +196,16 @@ fn chamber_sessions_recover_the_thermal_coefficients() {
 
     // the command: JSON per model and both autopilot files
     let out = dir.path().join("tc");
-    let code = run_thermal(&ThermalArgs {
-        sessions: paths,
-        out: out.clone(),
-        reference_c: 25.0,
-        export: vec![ThermalExportArg::Px4, ThermalExportArg::Ardupilot],
-        instance: 0,
-    })
+    let code = run_thermal(
+        &ThermalArgs {
+            sessions: paths,
+            out: out.clone(),
+            reference_c: 25.0,
+            export: vec![ThermalExportArg::Px4, ThermalExportArg::Ardupilot],
+            instance: 0,
+        },
+        &imurig_cli::Console::plain("imurig-analyze", true),
+    )
     .unwrap();
     assert_eq!(code, 0);
     let m = &models[0];

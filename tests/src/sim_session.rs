@@ -1,0 +1,91 @@
+//! Sessions recorded by the real recorder on the simulated rig, the preamble the end-to-end
+//! tests share: fast mode (virtual time), no progress bar, no quick fit, a fixed start time
+//! (so session ids and log times are reproducible), and poses of the built-in plans.
+
+use std::path::Path;
+
+use imurig_capture::config::RigConfig;
+use imurig_capture::plan::builtin::{SIX_POSES, TILT_POSES};
+use imurig_capture::plan::{Plan, PoseSpec, SpinSpec};
+use imurig_capture::record::{RecordOptions, RecordOutcome, RigSource, record};
+use imurig_capture::sim::{GroundTruth, SimHandle};
+
+/// The session start every recorded test session states (2027-01-15T08:00:00Z).
+pub const START_UNIX_S: u64 = 1_800_000_000;
+
+/// Recorder options for a test: fast, quiet, no quick fit, started at [`START_UNIX_S`].
+pub fn fast_options(out: &Path, plan_label: &str) -> RecordOptions {
+    let mut opts = RecordOptions::new(out, plan_label);
+    opts.progress = false;
+    opts.quick_fit = false;
+    opts.start_unix_s = Some(START_UNIX_S);
+    opts
+}
+
+/// Records `plan` on the simulated `sim` with `opts` in fast mode.
+///
+/// # Panics
+/// On a recording error (test rigs and plans are valid).
+#[allow(clippy::expect_used)]
+pub fn record_fast(
+    rig: &RigConfig,
+    sim: SimHandle,
+    plan: &Plan,
+    opts: &RecordOptions,
+) -> RecordOutcome {
+    record(
+        rig,
+        plan,
+        RigSource::Sim {
+            handle: sim,
+            realtime: false,
+        },
+        opts,
+    )
+    .expect("recording on the simulated rig")
+}
+
+/// Records `plan` on `rig` simulated with `seed` into `out` ([`fast_options`]), checks that
+/// it ended without a fault, and returns the simulator's truth.
+///
+/// # Panics
+/// On a recording error or a fault.
+#[allow(clippy::expect_used)]
+pub fn record_seeded(rig: &RigConfig, seed: u64, plan: &Plan, out: &Path) -> GroundTruth {
+    let sim = SimHandle::from_rig(rig, seed).expect("simulated rig");
+    let truth = sim.truth().expect("truth");
+    let o = record_fast(rig, sim, plan, &fast_options(out, &plan.name));
+    assert!(o.fault.is_none(), "{:?}", o.fault);
+    truth
+}
+
+/// A pose at the gimbal angles `(name, x_deg, y_deg)` with the plan's spins (`None`) or
+/// the given ones (`Some(vec![])`: none).
+pub fn pose((name, x, y): (&str, f64, f64), spins: Option<Vec<SpinSpec>>) -> PoseSpec {
+    PoseSpec {
+        name: name.to_string(),
+        x_deg: Some(x),
+        y_deg: Some(y),
+        up: None,
+        up_vector: None,
+        dwell_s: None,
+        spins,
+    }
+}
+
+/// The eleven static poses (six faces, five 45-degree tilts) with `spins` at the six faces
+/// (none at the tilts), `dwell_s` each.
+pub fn eleven_poses(name: &str, description: &str, dwell_s: f64, spins: Vec<SpinSpec>) -> Plan {
+    let mut poses: Vec<PoseSpec> = SIX_POSES.iter().map(|&p| pose(p, None)).collect();
+    poses.extend(TILT_POSES.iter().map(|&p| pose(p, Some(Vec::new()))));
+    Plan {
+        name: name.into(),
+        description: description.into(),
+        accel_ranges_g: Vec::new(),
+        gyro_ranges_dps: Vec::new(),
+        dwell_s,
+        spins,
+        home_at_end: true,
+        poses,
+    }
+}
