@@ -417,9 +417,8 @@ mod tests {
     #[test]
     fn gear_and_zero_offset_errors_apply_on_top_of_the_file() {
         let text = format!(
-            "{}\n[sim.axes.z]\ngear_error_ppm = 10000.0\nzero_offset_error_deg = 0.02\n\
-             [sim.axes.x]\ntrue_counts_per_deg = 1350.0\ngear_error_ppm = 5.0\n",
-            SIM_TOML
+            "{SIM_TOML}\n[sim.axes.z]\ngear_error_ppm = 10000.0\nzero_offset_error_deg = 0.02\n\
+             [sim.axes.x]\ntrue_counts_per_deg = 1350.0\ngear_error_ppm = 5.0\n"
         );
         let rig = RigConfig::from_toml_str(&text, "t.toml").unwrap();
         let cfg = SimRigConfig::from_rig_config(&rig).unwrap();
