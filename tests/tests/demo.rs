@@ -271,4 +271,74 @@ fn quick_demo_reports_two_runs_of_the_same_fleet_and_recovers_the_truth() {
     let text = out.render();
     assert!(text.contains("exls3-a accelerometer 2g"));
     assert!(text.contains("run-to-run"));
+
+    check_golden(&out.pooled.fits);
+}
+
+/// The pooled fits of the quick demo, seed 5, as `tests/golden/demo_quick_seed5.json` holds
+/// them: a refactoring that is meant to keep behaviour must leave them as they are (to 1e-9
+/// relative: the same arithmetic, allowing a platform's libm its last bits). A change that
+/// is meant to alter them (a simulator error source, a fit model) regenerates the file with
+/// `IMURIG_BLESS_GOLDEN=1 cargo test -p imurig-tests --test demo` and says so in its commit.
+fn check_golden(fits: &[imurig_pipeline::pipeline::FittedCalibration]) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("golden/demo_quick_seed5.json");
+    let now: serde_json::Map<String, serde_json::Value> = fits
+        .iter()
+        .map(|f| {
+            let c = &f.calibration;
+            let key = format!("{} {} {}", c.sensor_id, c.instrument.name(), c.range);
+            let v = serde_json::json!({"S": c.s, "b": c.b, "S_std": c.s_std, "b_std": c.b_std});
+            (key, v)
+        })
+        .collect();
+    if std::env::var_os("IMURIG_BLESS_GOLDEN").is_some() {
+        let text = serde_json::to_string_pretty(&now).unwrap();
+        std::fs::write(&path, text + "\n").unwrap();
+        return;
+    }
+    let text = std::fs::read_to_string(&path).unwrap();
+    let golden: serde_json::Map<String, serde_json::Value> = serde_json::from_str(&text).unwrap();
+    let keys =
+        |m: &serde_json::Map<String, serde_json::Value>| m.keys().cloned().collect::<Vec<_>>();
+    assert_eq!(
+        keys(&now),
+        keys(&golden),
+        "fit groups differ from {}",
+        path.display()
+    );
+    let mut diffs = Vec::new();
+    for (k, v) in &now {
+        let (a, b) = (flat(v), flat(&golden[k]));
+        assert_eq!(
+            a.len(),
+            b.len(),
+            "{k}: another shape than the golden file's"
+        );
+        a.into_iter()
+            .zip(b)
+            .enumerate()
+            .filter(|(_, (a, b))| (a - b).abs() > 1e-9 * a.abs().max(b.abs()) + 1e-15)
+            .for_each(|(i, (a, b))| diffs.push(format!("{k} value {i}: {a:e} now, {b:e} golden")));
+    }
+    assert!(
+        diffs.is_empty(),
+        "the demo's fits differ from {} (bless with IMURIG_BLESS_GOLDEN=1 if intended):\n{}",
+        path.display(),
+        diffs.join("\n")
+    );
+}
+
+/// Every number in `v`, in order.
+fn flat(v: &serde_json::Value) -> Vec<f64> {
+    fn push(v: &serde_json::Value, out: &mut Vec<f64>) {
+        match v {
+            serde_json::Value::Number(n) => out.extend(n.as_f64()),
+            serde_json::Value::Array(a) => a.iter().for_each(|x| push(x, out)),
+            serde_json::Value::Object(o) => o.values().for_each(|x| push(x, out)),
+            _ => {}
+        }
+    }
+    let mut out = Vec::new();
+    push(v, &mut out);
+    out
 }
