@@ -27,9 +27,11 @@ use mcap::records::op;
 use super::{MAX_RECORD_BYTES, RECORD_PREFIX};
 use crate::error::Error;
 
-/// Chunks decoded ahead of the reader: one per thread of rayon's pool, at most 8.
+/// Chunks decoded ahead of the reader: two per thread of rayon's pool (at most 16). With one
+/// per thread, on a loaded 2-core machine the pool rarely started a chunk before the reader
+/// needed it and took it back (one core used); two give the pool a chunk's time of lead.
 pub(super) fn read_ahead() -> usize {
-    rayon::current_num_threads().clamp(1, 8)
+    2 * rayon::current_num_threads().clamp(1, 8)
 }
 
 /// Buffers of a finished chunk, reused for a later one: the decoded records of a chunk are
