@@ -7,20 +7,7 @@ use std::process::{Command, Output};
 
 const BIN: &str = env!("CARGO_BIN_EXE_imurig-capture");
 
-const SHORT_PLAN: &str = r#"
-name = "cli-short"
-dwell_s = 2.0
-[[poses]]
-name = "Z+"
-x_deg = 0.0
-y_deg = 0.0
-spins = [{ rate_dps = 100.0, both_directions = false, dwell_s = 2.0 }]
-[[poses]]
-name = "tilt"
-x_deg = 20.0
-y_deg = 0.0
-spins = []
-"#;
+const SHORT_PLAN: &str = include_str!("data/cli_short_plan.toml");
 
 fn run(args: &[&str]) -> Output {
     Command::new(BIN).args(args).output().unwrap()

@@ -148,16 +148,11 @@ pub fn calibrate_rig(
     drivers: &mut RigDrivers,
     settle: Duration,
 ) -> Result<Vec<AxisCalibration>> {
-    let (name, _) = rig.loop_inclinometer().ok_or_else(|| {
-        Error::Invalid("calibrate-rig needs an inclinometer with closes_loop = true".into())
-    })?;
-    let name = name.to_string();
-    drivers.init_axes()?;
+    let name = ready_to_measure(rig, drivers)?;
     let inc = drivers
         .inclinometers
         .get_mut(&name)
         .ok_or_else(|| Error::Invalid(format!("inclinometer {name} not opened")))?;
-    inc.stop_streaming()?;
     let x = drivers.x.clone();
     let y = drivers.y.clone();
     let out = (|| -> Result<Vec<AxisCalibration>> {
@@ -173,6 +168,22 @@ pub fn calibrate_rig(
     Ok(out)
 }
 
+/// The drives initialized and the loop-closing inclinometer polled instead of streaming;
+/// its name.
+fn ready_to_measure(rig: &RigConfig, drivers: &mut RigDrivers) -> Result<String> {
+    let (name, _) = rig.loop_inclinometer().ok_or_else(|| {
+        Error::Invalid("calibrate-rig needs an inclinometer with closes_loop = true".into())
+    })?;
+    let name = name.to_string();
+    drivers.init_axes()?;
+    drivers
+        .inclinometers
+        .get_mut(&name)
+        .ok_or_else(|| Error::Invalid(format!("inclinometer {name} not opened")))?
+        .stop_streaming()?;
+    Ok(name)
+}
+
 /// Measure Z counts per degree by the gyro transfer of [`z_rate`] (fork inclinometer and
 /// the fixture's IMUs); the drives are left stopped and disabled.
 pub fn calibrate_z(
@@ -180,16 +191,11 @@ pub fn calibrate_z(
     drivers: &mut RigDrivers,
     opts: &z_rate::ZRateOptions,
 ) -> Result<z_rate::ZRateCalibration> {
-    let (name, _) = rig.loop_inclinometer().ok_or_else(|| {
-        Error::Invalid("calibrate-rig needs an inclinometer with closes_loop = true".into())
-    })?;
-    let name = name.to_string();
-    drivers.init_axes()?;
+    let name = ready_to_measure(rig, drivers)?;
     let inc = drivers
         .inclinometers
         .get_mut(&name)
         .ok_or_else(|| Error::Invalid(format!("inclinometer {name} not opened")))?;
-    inc.stop_streaming()?;
     let (x, y, z) = (drivers.x.clone(), drivers.y.clone(), drivers.z.clone());
     let mut dev = z_rate::ZRateRig {
         axes: [&x, &y, &z],
