@@ -198,7 +198,7 @@ fn chamber_sessions_recover_the_thermal_coefficients() {
     let out = dir.path().join("tc");
     let code = run_thermal(
         &ThermalArgs {
-            sessions: paths,
+            sessions: paths.clone(),
             out: out.clone(),
             reference_c: 25.0,
             export: vec![ThermalExportArg::Px4, ThermalExportArg::Ardupilot],
@@ -226,4 +226,35 @@ fn chamber_sessions_recover_the_thermal_coefficients() {
         })
         .count();
     assert_eq!(px4, 6);
+
+    // the report over a session and the thermal models: the temperature table and one
+    // b(T) figure per model (files in plots/, inline in the HTML)
+    let rep = dir.path().join("report");
+    let summary = imurig_report::run_report(&imurig_report::ReportArgs {
+        inputs: vec![paths[0].clone(), out.clone()],
+        out: rep.clone(),
+        spec: None,
+        quiet: true,
+    })
+    .unwrap();
+    let html = std::fs::read_to_string(&summary.html).unwrap();
+    assert!(
+        html.contains("Temperature models"),
+        "no temperature section"
+    );
+    let thermal_svgs: Vec<_> = summary
+        .plots
+        .iter()
+        .filter(|p| {
+            let n = p.file_name().unwrap().to_string_lossy();
+            n.starts_with("thermal_") && n.ends_with(".svg")
+        })
+        .collect();
+    assert_eq!(thermal_svgs.len(), models.len(), "{:?}", summary.plots);
+    for p in thermal_svgs {
+        let svg = std::fs::read_to_string(p).unwrap();
+        assert!(svg.contains("bias b(T)") && svg.contains("temperature [deg C]"));
+        assert!(p.with_extension("png").is_file());
+    }
+    assert!(html.contains(": bias b(T)"));
 }

@@ -345,7 +345,7 @@ pub fn build_report(
         &md_path,
         &document::markdown(&subtitle, &r.tables, &r.plots, out),
     )?;
-    let plot_files = r
+    let mut plot_files: Vec<PathBuf> = r
         .plots
         .iter()
         .flat_map(|p| [p.svg_path.clone(), p.png_path.clone()])
@@ -360,7 +360,9 @@ pub fn build_report(
     let mut sections = document::sections(&fleet, r, &notes, &long, &opts.spec);
     sections.splice(1..1, verification::section(&input.verification)); // after the fleet
     sections.extend(rig_geometry::section_of(&input.calibrations));
-    magtemp::insert(&mut sections, input);
+    for p in magtemp::insert(&mut sections, input, &plots_dir)? {
+        plot_files.extend([p.svg_path, p.png_path]);
+    }
     write(
         &html_path,
         &html::render("IMU calibration report", &subtitle, &first, &sections),

@@ -8,7 +8,14 @@
 use imurig_core::mag::MagCalibration;
 use imurig_core::thermal::ThermalModel;
 
+use std::path::Path;
+
+use imurig_schemas::units::STANDARD_GRAVITY_MPS2;
+
+use crate::error::Result;
 use crate::html::{Part, Section};
+use crate::plot::thermal::ThermalBiasPlot;
+use crate::plot::{RenderedPlot, render};
 use crate::table::Table;
 
 fn mag_table(cals: &[MagCalibration]) -> Table {
@@ -137,8 +144,63 @@ pub fn section(mags: &[MagCalibration], thermals: &[ThermalModel]) -> Option<Sec
     })
 }
 
-/// Inserts the section (when there is one) before the notes and the data sections.
-pub(crate) fn insert(sections: &mut Vec<Section>, input: &crate::input::ReportInput) {
+/// `b(T)` of `m` over its calibrated range in mg (accelerometer) or deg/s (gyroscope), with
+/// the calibration temperatures marked.
+fn bias_plot(m: &ThermalModel) -> ThermalBiasPlot {
+    let (scale, unit) = if m.instrument == "accelerometer" {
+        (1e3 / STANDARD_GRAVITY_MPS2, "mg")
+    } else {
+        (1.0f64.to_degrees(), "deg/s")
+    };
+    let at = |t: f64| -> [f64; 3] {
+        let b = m.b_at(t);
+        [b.x * scale, b.y * scale, b.z * scale]
+    };
+    let n = 60;
+    let t_c: Vec<f64> = (0..=n)
+        .map(|i| m.t_min_c + (m.t_max_c - m.t_min_c) * f64::from(i) / f64::from(n))
+        .collect();
+    let curve: Vec<[f64; 3]> = t_c.iter().map(|&t| at(t)).collect();
+    ThermalBiasPlot {
+        title: format!("{} {} {}: bias b(T)", m.sensor_id, m.instrument, m.range),
+        b: std::array::from_fn(|a| curve.iter().map(|v| v[a]).collect()),
+        t_c,
+        marks: m.temperatures_c.iter().map(|&t| (t, at(t))).collect(),
+        unit: unit.to_owned(),
+    }
+}
+
+/// Inserts the section (when there is one) before the notes and the data sections, with one
+/// `b(T)` figure per temperature model drawn into `plots_dir`; returns those plots.
+pub(crate) fn insert(
+    sections: &mut Vec<Section>,
+    input: &crate::input::ReportInput,
+    plots_dir: &Path,
+) -> Result<Vec<RenderedPlot>> {
+    let mut section = section(&input.magnetometers, &input.thermal_models);
+    let mut plots = Vec::new();
+    if let Some(part) = section
+        .as_mut()
+        .and_then(|s| s.parts.iter_mut().find(|p| p.id == "temperature-table"))
+    {
+        for m in &input.thermal_models {
+            let fig = bias_plot(m);
+            let stem: String = format!("thermal_{}_{}_{}", m.sensor_id, m.instrument, m.range)
+                .chars()
+                .map(|c| {
+                    if c.is_ascii_alphanumeric() || c == '-' {
+                        c
+                    } else {
+                        '_'
+                    }
+                })
+                .collect();
+            let rp = render(&fig, plots_dir, &stem)?;
+            part.figures.push((fig.title.clone(), rp.svg.clone()));
+            plots.push(rp);
+        }
+    }
     let at = sections.len().saturating_sub(2);
-    sections.splice(at..at, section(&input.magnetometers, &input.thermal_models));
+    sections.splice(at..at, section);
+    Ok(plots)
 }

@@ -6,6 +6,7 @@
 //!   thesis's error-bar plots;
 //! - [`repeat`]: repeatability error bars per matrix entry (`S - I` in ppm) and offset;
 //! - [`residuals`]: pooled-fit residuals per window and axis;
+//! - [`thermal`]: a temperature model's bias `b(T)` over its calibrated range;
 //! - [`timeline`]: a session's gimbal angles, inclinometer, IMU norms, windows shaded.
 //!
 //! Text uses the bundled `DejaVu Sans` (registered once as `sans-serif` through plotters'
@@ -19,6 +20,7 @@ pub mod allan;
 pub mod errorbars;
 pub mod repeat;
 pub mod residuals;
+pub mod thermal;
 pub mod timeline;
 
 use std::path::{Path, PathBuf};
