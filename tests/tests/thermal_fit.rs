@@ -227,12 +227,16 @@ fn chamber_sessions_recover_the_thermal_coefficients() {
         .count();
     assert_eq!(px4, 6);
 
-    // the report over a session and the thermal models: the temperature table and one
-    // b(T) figure per model (files in plots/, inline in the HTML)
-    let rep = dir.path().join("report");
+    check_report(&paths[0], &out, models.len(), dir.path());
+}
+
+/// The report over a session and the thermal models in `tc`: the temperature table and one
+/// b(T) figure per model (files in plots/, inline in the HTML).
+fn check_report(session: &Path, tc: &Path, models: usize, dir: &Path) {
+    let rep = dir.join("report");
     let summary = imurig_report::run_report(&imurig_report::ReportArgs {
-        inputs: vec![paths[0].clone(), out.clone()],
-        out: rep.clone(),
+        inputs: vec![session.to_owned(), tc.to_owned()],
+        out: rep,
         spec: None,
         quiet: true,
     })
@@ -250,7 +254,7 @@ fn chamber_sessions_recover_the_thermal_coefficients() {
             n.starts_with("thermal_") && n.ends_with(".svg")
         })
         .collect();
-    assert_eq!(thermal_svgs.len(), models.len(), "{:?}", summary.plots);
+    assert_eq!(thermal_svgs.len(), models, "{:?}", summary.plots);
     for p in thermal_svgs {
         let svg = std::fs::read_to_string(p).unwrap();
         assert!(svg.contains("bias b(T)") && svg.contains("temperature [deg C]"));
