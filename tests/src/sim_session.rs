@@ -5,7 +5,7 @@
 use std::path::Path;
 
 use imurig_capture::config::RigConfig;
-use imurig_capture::plan::builtin::{SIX_POSES, TILT_POSES};
+use imurig_capture::plan::builtin::{SIX_POSES, TILT_POSES, pose};
 use imurig_capture::plan::{Plan, PoseSpec, SpinSpec};
 use imurig_capture::record::{RecordOptions, RecordOutcome, RigSource, record};
 use imurig_capture::sim::{GroundTruth, SimHandle};
@@ -59,25 +59,18 @@ pub fn record_seeded(rig: &RigConfig, seed: u64, plan: &Plan, out: &Path) -> Gro
     truth
 }
 
-/// A pose at the gimbal angles `(name, x_deg, y_deg)` with the plan's spins (`None`) or
-/// the given ones (`Some(vec![])`: none).
-pub fn pose((name, x, y): (&str, f64, f64), spins: Option<Vec<SpinSpec>>) -> PoseSpec {
-    PoseSpec {
-        name: name.to_string(),
-        x_deg: Some(x),
-        y_deg: Some(y),
-        up: None,
-        up_vector: None,
-        dwell_s: None,
-        spins,
-    }
-}
-
 /// The eleven static poses (six faces, five 45-degree tilts) with `spins` at the six faces
 /// (none at the tilts), `dwell_s` each.
 pub fn eleven_poses(name: &str, description: &str, dwell_s: f64, spins: Vec<SpinSpec>) -> Plan {
-    let mut poses: Vec<PoseSpec> = SIX_POSES.iter().map(|&p| pose(p, None)).collect();
-    poses.extend(TILT_POSES.iter().map(|&p| pose(p, Some(Vec::new()))));
+    let mut poses: Vec<PoseSpec> = SIX_POSES
+        .iter()
+        .map(|&(n, x, y)| pose(n, x, y, None))
+        .collect();
+    poses.extend(
+        TILT_POSES
+            .iter()
+            .map(|&(n, x, y)| pose(n, x, y, Some(Vec::new()))),
+    );
     Plan {
         name: name.into(),
         description: description.into(),

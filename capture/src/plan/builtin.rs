@@ -140,7 +140,9 @@ fn default_spin() -> SpinSpec {
     }
 }
 
-fn pose(name: &str, x: f64, y: f64, spins: Option<Vec<SpinSpec>>) -> PoseSpec {
+/// A pose at the gimbal angles `x`, `y` (degrees) with the plan's spins (`None`) or its own
+/// (`Some(vec![])`: none).
+pub fn pose(name: &str, x: f64, y: f64, spins: Option<Vec<SpinSpec>>) -> PoseSpec {
     PoseSpec {
         name: name.to_string(),
         x_deg: Some(x),

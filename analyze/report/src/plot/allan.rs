@@ -7,7 +7,7 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::{Draw, DrawResult, PALETTE, e2s, tick_budget};
+use super::{Draw, DrawResult, PALETTE, e2s, legend, tick_budget};
 
 /// A log-axis tick in scientific notation: `1e-2`, `1.5e-2`.
 fn sci(v: f64) -> String {
@@ -125,13 +125,7 @@ impl Draw for AllanPlot {
                     .map_err(e2s)?;
             }
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()
-            .map_err(e2s)?;
+        legend(&mut chart)?;
         Ok(())
     }
 }

@@ -139,6 +139,19 @@ pub fn render<D: Draw>(fig: &D, dir: &Path, stem: &str) -> Result<RenderedPlot> 
     })
 }
 
+/// The legend box of the figures: upper right, on a translucent white background, framed.
+pub(crate) fn legend<'a, DB: DrawingBackend + 'a, CT: plotters::coord::CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+) -> DrawResult {
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()
+        .map_err(e2s)
+}
+
 /// Maps a plotters error to a [`DrawError`] (for `?` inside [`Draw::draw`]).
 pub(crate) fn e2s<E: std::fmt::Display>(e: E) -> DrawError {
     DrawError(e.to_string())

@@ -5,8 +5,8 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::{
-    Draw, DrawResult, OI_BLUE, OI_GREEN, OI_VERMILLION, e2s, longest, padded_range, thinned_label,
-    tick_budget,
+    Draw, DrawResult, OI_BLUE, OI_GREEN, OI_VERMILLION, e2s, legend, longest, padded_range,
+    thinned_label, tick_budget,
 };
 
 /// Data of one residual figure.
@@ -70,13 +70,7 @@ impl Draw for ResidualPlot {
                 .label(name)
                 .legend(move |(x, y)| Circle::new((x + 10, y), 4, color.filled()));
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()
-            .map_err(e2s)?;
+        legend(&mut chart)?;
         Ok(())
     }
 }

@@ -5,7 +5,7 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::{Draw, DrawResult, OI_BLUE, OI_GREEN, OI_VERMILLION, e2s, padded_range};
+use super::{Draw, DrawResult, OI_BLUE, OI_GREEN, OI_VERMILLION, e2s, legend, padded_range};
 
 /// Data of one bias-versus-temperature figure.
 #[derive(Debug, Clone, PartialEq)]
@@ -70,13 +70,7 @@ impl Draw for ThermalBiasPlot {
                 )
                 .map_err(e2s)?;
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()
-            .map_err(e2s)?;
+        legend(&mut chart)?;
         Ok(())
     }
 }
