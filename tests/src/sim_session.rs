@@ -2,6 +2,7 @@
 //! tests share: fast mode (virtual time), no progress bar, no quick fit, a fixed start time
 //! (so session ids and log times are reproducible), and poses of the built-in plans.
 
+use std::fmt::Write as _;
 use std::path::Path;
 
 use imurig_capture::config::RigConfig;
@@ -81,4 +82,44 @@ pub fn eleven_poses(name: &str, description: &str, dwell_s: f64, spins: Vec<Spin
         home_at_end: true,
         poses,
     }
+}
+
+/// The shipped simulated rig's file (`sim_toml`) with ideal geometry appended: level base,
+/// orthogonal axes, no backlash, no inclinometer zero offsets, and the geometry budget to
+/// match (no pointing or spin-axis error, a frame known to the fork inclinometer's 0.01 deg
+/// resolution: 1-sigma 0.01 / sqrt(12) = 0.003 deg). `extra_sim` goes into the `[sim]` table
+/// (e.g. `truth_seed = 7`); each IMU of `imus` gets `bias_drift = false` and `imu_extra`
+/// lines (e.g. a `[sim.imus.<id>.thermal]` table, with `{id}` replaced by the IMU id).
+pub fn ideal_geometry_toml(
+    sim_toml: &str,
+    extra_sim: &str,
+    imus: &[&str],
+    imu_extra: &str,
+) -> String {
+    let mut s = format!(
+        "{sim_toml}
+[geometry]
+frame_std_deg = 0.003
+spin_axis_std_deg = 0.0
+pointing_std_deg = 0.0
+[sim]
+{extra_sim}base_tilt_deg = [0.0, 0.0]
+wobble_deg_at_250dps = 0.0
+[sim.inclinometer]
+max_offset_deg = 0.0
+[sim.axes.x]
+non_orthogonality_deg = 0.0
+backlash_deg = 0.0
+[sim.axes.y]
+non_orthogonality_deg = 0.0
+backlash_deg = 0.0
+[sim.axes.z]
+non_orthogonality_deg = 0.0
+"
+    );
+    for id in imus {
+        let _ = write!(s, "[sim.imus.{id}]\nbias_drift = false\n");
+        s.push_str(&imu_extra.replace("{id}", id));
+    }
+    s
 }

@@ -45,8 +45,9 @@ fn plan() -> Plan {
     )
 }
 
-/// The simulated rig with ideal geometry: level base, orthogonal axes, no backlash, no
-/// inclinometer zero offsets. With these a real rig leaves errors of a few hundredths of a
+/// The simulated rig with ideal geometry (`sim_session::ideal_geometry_toml`): level base,
+/// orthogonal axes, no backlash, no inclinometer zero offsets. With these a real rig leaves
+/// errors of a few hundredths of a
 /// degree that no calibration can see (see `imurig_schemas::rig`), which the fit's white-noise
 /// standard errors do not include; the test checks the recorder and the fit at the noise level.
 /// The slow bias processes are off too: with them the bias wanders away from the truth's
@@ -55,33 +56,11 @@ fn plan() -> Plan {
 /// the fork inclinometer's 0.01 deg resolution (homing levels the fork to a quantized reading:
 /// uniform within +/-0.005 deg, 1-sigma 0.01 / sqrt(12) = 0.003 deg), which a gyro's
 /// misalignment resolves at the white-noise level.
-const IDEAL_GEOMETRY: &str = "
-[geometry]
-frame_std_deg = 0.003
-spin_axis_std_deg = 0.0
-pointing_std_deg = 0.0
-[sim]
-base_tilt_deg = [0.0, 0.0]
-wobble_deg_at_250dps = 0.0
-[sim.inclinometer]
-max_offset_deg = 0.0
-[sim.axes.x]
-non_orthogonality_deg = 0.0
-backlash_deg = 0.0
-[sim.axes.y]
-non_orthogonality_deg = 0.0
-backlash_deg = 0.0
-[sim.axes.z]
-non_orthogonality_deg = 0.0
-[sim.imus.exls3-a]
-bias_drift = false
-[sim.imus.exls3-b]
-bias_drift = false
-[sim.imus.wavetrack1]
-bias_drift = false
-[sim.imus.phone]
-bias_drift = false
-";
+fn ideal_rig() -> RigConfig {
+    let ids = ["exls3-a", "exls3-b", "wavetrack1", "phone"];
+    let text = sim_session::ideal_geometry_toml(SIM_RIG_TOML, "", &ids, "");
+    RigConfig::from_toml_str(&text, "sim-ideal.toml").unwrap()
+}
 
 /// Records the short eleven-position plan on `sim` in fast mode, without the quick fit.
 fn record_fast(rig: &RigConfig, sim: SimHandle, out: &std::path::Path) -> RecordOutcome {
@@ -101,8 +80,7 @@ fn mat(m: &[[f64; 3]; 3]) -> Matrix3<f64> {
 // instrument and parameter is compared with the simulator's truth in turn.
 #[test]
 fn eleven_position_session_fits_the_simulators_truth() {
-    let text = format!("{SIM_RIG_TOML}{IDEAL_GEOMETRY}");
-    let rig = RigConfig::from_toml_str(&text, "sim-ideal.toml").unwrap();
+    let rig = ideal_rig();
     assert_eq!(rig.imu_specs.len(), 4);
     let sim = SimHandle::from_rig(&rig, 11).unwrap();
     let truth = sim.truth().unwrap();

@@ -19,43 +19,21 @@ use imurig_core::thermal::ThermalModel;
 use imurig_pipeline::FitOptions;
 use imurig_pipeline::thermal::fit_thermal_sessions;
 use imurig_tests::honesty::{PlanTiming, plan};
-use imurig_tests::sim_session::record_seeded;
+use imurig_tests::sim_session::{ideal_geometry_toml, record_seeded};
 use nalgebra::Vector3;
 
 const IDS: [&str; 4] = ["exls3-a", "exls3-b", "wavetrack1", "phone"];
 const TEMPS: [f64; 4] = [5.0, 20.0, 35.0, 50.0];
 
 fn rig_toml(t_c: f64) -> String {
-    let mut s = format!(
-        "{SIM_RIG_TOML}
-[geometry]
-frame_std_deg = 0.003
-spin_axis_std_deg = 0.0
-pointing_std_deg = 0.0
-[sim]
-truth_seed = 77
-base_tilt_deg = [0.0, 0.0]
-wobble_deg_at_250dps = 0.0
-[sim.temperature]
-schedule = [[0.0, {t_c}]]
-[sim.inclinometer]
-max_offset_deg = 0.0
-[sim.axes.x]
-non_orthogonality_deg = 0.0
-backlash_deg = 0.0
-[sim.axes.y]
-non_orthogonality_deg = 0.0
-backlash_deg = 0.0
-[sim.axes.z]
-non_orthogonality_deg = 0.0
-"
+    // the chamber holds t_c from power-on; the schedule is a table of its own
+    let mut s = ideal_geometry_toml(
+        SIM_RIG_TOML,
+        "truth_seed = 77\n",
+        &IDS,
+        "[sim.imus.{id}.thermal]\nenabled = true\n",
     );
-    for id in IDS {
-        let _ = write!(
-            s,
-            "[sim.imus.{id}]\nbias_drift = false\n[sim.imus.{id}.thermal]\nenabled = true\n"
-        );
-    }
+    let _ = write!(s, "[sim.temperature]\nschedule = [[0.0, {t_c}]]\n");
     s
 }
 
