@@ -20,7 +20,6 @@ Prints one JSON line with the counts and the wall time; writes the fits to FITS.
 """
 
 from array import array
-import math
 import struct
 import sys
 
@@ -29,12 +28,12 @@ from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 
 from python_pipeline import (
-    EARTH_RATE_RADPS, KIND_POSE_REACHED, KIND_RANGE_CHANGE, KIND_SPIN_BEGIN, KIND_SPIN_END,
+    KIND_POSE_REACHED, KIND_RANGE_CHANGE, KIND_SPIN_BEGIN, KIND_SPIN_END,
     KIND_STATIC_BEGIN, KIND_STATIC_END, MIN_WINDOW_S, SPIN_HEAD_S, SPIN_TAIL_S, STATIC_HEAD_S,
-    STATIC_TAIL_S, cli, sensor_from_world,
+    STATIC_TAIL_S, cli, sensor_from_world, session_context,
 )
+from python_pipeline import imu_channels as imu_channel_list
 
-IMU_SCHEMA = "sensor_msgs/msg/Imu"
 EVENTS_TOPIC = "/session/events"
 # Payloads decoded per numpy call (bounds the bytes held before decoding).
 BATCH = 65536
@@ -74,26 +73,8 @@ def read_session(path, groups):
     with open(path, "rb") as f:
         reader = make_reader(f)
         summary = reader.get_summary()
-        meta = {m.name: m.metadata for m in reader.iter_metadata()}
-        site = meta["imurig.site"]
-        g = float(site["gravity_mps2"])
-        earth_z = EARTH_RATE_RADPS * math.sin(math.radians(float(site["latitude_deg"])))
-        chain = meta["imurig.rig"]["joints"].split(",")
-        sensors = {}
-        for name, m in meta.items():
-            if name.startswith("imurig.imu."):
-                sensors[name[len("imurig.imu."):]] = {
-                    "mounting": np.array([float(v) for v in m["mounting"].split(",")]).reshape(3, 3),
-                    "ranges": (int(m["accel_range_g"]), int(m["gyro_range_dps"])),
-                }
-        imu_channels = {}  # channel id -> sensor id
-        for cid, ch in summary.channels.items():
-            schema = summary.schemas.get(ch.schema_id)
-            if schema is None or schema.name != IMU_SCHEMA:
-                continue
-            sid = ch.metadata.get("imurig.name", ch.topic.rsplit("/", 1)[-1])
-            if sid in sensors:
-                imu_channels[cid] = sid
+        g, earth_z, chain, sensors = session_context(reader)
+        imu_channels = {ch.id: sid for ch, sid in imu_channel_list(summary, sensors)}
         events_schema = None
         imu_schema = None
         times = {cid: array("q") for cid in imu_channels}
@@ -138,7 +119,7 @@ def cut_windows(events, samples, sensors, chain, g, earth_z, groups):
     """Windows from the (log time, event) pairs in time order, reduced with searchsorted and
     means (windows by log time, like the samples)."""
     events.sort(key=lambda te: te[0])
-    ranges = {sid: list(v["ranges"]) for sid, v in sensors.items()}
+    ranges = {sid: [v["accel_range_g"], v["gyro_range_dps"]] for sid, v in sensors.items()}
     pose, open_windows, windows = None, {}, 0
     for t, e in events:
         if e.kind == KIND_POSE_REACHED:

@@ -57,35 +57,47 @@ def sensor_from_world(chain, pose, mounting):
     return mounting @ w.T
 
 
+def session_context(reader):
+    """Gravity, the vertical Earth rate, the gimbal chain and the sensors (mounting, ranges)
+    from a session's metadata records."""
+    meta = {m.name: m.metadata for m in reader.iter_metadata()}
+    site = meta["imurig.site"]
+    g = float(site["gravity_mps2"])
+    earth_z = EARTH_RATE_RADPS * math.sin(math.radians(float(site["latitude_deg"])))
+    chain = meta["imurig.rig"]["joints"].split(",")
+    sensors = {}
+    for name, m in meta.items():
+        if name.startswith("imurig.imu."):
+            sensors[name[len("imurig.imu."):]] = {
+                "mounting": np.array([float(v) for v in m["mounting"].split(",")]).reshape(3, 3),
+                "accel_range_g": int(m["accel_range_g"]),
+                "gyro_range_dps": int(m["gyro_range_dps"]),
+            }
+    return g, earth_z, chain, sensors
+
+
+def imu_channels(summary, sensors):
+    """(channel, sensor id) of every sensor_msgs/msg/Imu channel of a known sensor. Format 2
+    names topics validly for ROS 2 (`/imu/exls3_a`) and keeps the id in the channel metadata
+    `imurig.name`; format 1 used `/imu/<id>`."""
+    out = []
+    for ch in summary.channels.values():
+        schema = summary.schemas.get(ch.schema_id)
+        sid = ch.metadata.get("imurig.name", ch.topic.rsplit("/", 1)[-1])
+        if schema is not None and schema.name == "sensor_msgs/msg/Imu" and sid in sensors:
+            out.append((ch, sid))
+    return out
+
+
 def read_session(path, groups):
     """One pass over a file; appends (mean, reference) pairs to `groups`. Returns counts."""
     messages = 0
     windows = 0
     with open(path, "rb") as f:
         reader = make_reader(f, decoder_factories=[DecoderFactory()])
-        meta = {m.name: m.metadata for m in reader.iter_metadata()}
-        site = meta["imurig.site"]
-        g = float(site["gravity_mps2"])
-        earth_z = EARTH_RATE_RADPS * math.sin(math.radians(float(site["latitude_deg"])))
-        chain = meta["imurig.rig"]["joints"].split(",")
-        sensors = {}
-        for name, m in meta.items():
-            if name.startswith("imurig.imu."):
-                sid = name[len("imurig.imu."):]
-                sensors[sid] = {
-                    "mounting": np.array([float(v) for v in m["mounting"].split(",")]).reshape(3, 3),
-                    "accel_range_g": int(m["accel_range_g"]),
-                    "gyro_range_dps": int(m["gyro_range_dps"]),
-                }
-        # IMU topics by sensor id: format 2 names topics validly for ROS 2 (`/imu/exls3_a`) and
-        # keeps the id in the channel metadata `imurig.name`; format 1 used `/imu/<id>`.
+        g, earth_z, chain, sensors = session_context(reader)
         summary = reader.get_summary()
-        topic_sid = {}
-        for ch in summary.channels.values():
-            schema = summary.schemas.get(ch.schema_id)
-            sid = ch.metadata.get("imurig.name", ch.topic.rsplit("/", 1)[-1])
-            if schema is not None and schema.name == "sensor_msgs/msg/Imu" and sid in sensors:
-                topic_sid[ch.topic] = sid
+        topic_sid = {ch.topic: sid for ch, sid in imu_channels(summary, sensors)}
         topics = ["/session/events"] + sorted(topic_sid)
         pose = None
         open_windows = {}  # "static" / "spin" -> window dict
