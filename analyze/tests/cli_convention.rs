@@ -8,10 +8,10 @@
 
 mod common;
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output};
 
-use common::{SessionSpec, write_session};
+use common::{SessionSpec, s, session, text, write_session};
 
 const ESC: &str = "\x1b[";
 
@@ -25,18 +25,6 @@ fn bin(dir: &Path) -> Command {
 
 fn run(dir: &Path, args: &[&str]) -> Output {
     bin(dir).args(args).output().expect("run imurig-analyze")
-}
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
-}
-
-fn session(dir: &Path, id: &str, seed: u64) -> PathBuf {
-    write_session(&SessionSpec::new(id, seed), &dir.join(format!("{id}.mcap")))
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().expect("utf-8 path")
 }
 
 /// The whole of stdout as one JSON document (fails on anything else on stdout).

@@ -9,7 +9,7 @@ mod common;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-use common::{SessionSpec, write_session};
+use common::{SessionSpec, s, session, text, write_session};
 use imurig_schemas::SessionReader;
 
 fn run(args: &[&str]) -> Output {
@@ -17,18 +17,6 @@ fn run(args: &[&str]) -> Output {
         .args(args)
         .output()
         .expect("run imurig-analyze")
-}
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().expect("utf-8 path")
-}
-
-fn session(dir: &Path, id: &str, seed: u64) -> PathBuf {
-    write_session(&SessionSpec::new(id, seed), &dir.join(format!("{id}.mcap")))
 }
 
 /// Complete chunks of a prefix of a session (0 when the prefix cannot even be opened).

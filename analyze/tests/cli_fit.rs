@@ -5,10 +5,10 @@
 
 mod common;
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output};
 
-use common::{SessionSpec, write_session};
+use common::{SessionSpec, s, session, text, write_session};
 
 fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_imurig-analyze"))
@@ -16,18 +16,6 @@ fn bin() -> Command {
 
 fn run(args: &[&str]) -> Output {
     bin().args(args).output().expect("run imurig-analyze")
-}
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
-}
-
-fn session(dir: &Path, id: &str, seed: u64) -> PathBuf {
-    write_session(&SessionSpec::new(id, seed), &dir.join(format!("{id}.mcap")))
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().expect("utf-8 path")
 }
 
 use imurig_core::fit::calibration::CONTRACT_FIELDS;

@@ -403,3 +403,18 @@ pub fn write_session(spec: &SessionSpec, path: &Path) -> std::path::PathBuf {
     g.w.finish().expect("finish");
     path.to_owned()
 }
+
+/// A process's output as text (lossy UTF-8).
+pub fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
+/// `dir/<id>.mcap`: a generated session of [`SessionSpec::new`]`(id, seed)`.
+pub fn session(dir: &Path, id: &str, seed: u64) -> std::path::PathBuf {
+    write_session(&SessionSpec::new(id, seed), &dir.join(format!("{id}.mcap")))
+}
+
+/// A path as a command-line argument.
+pub fn s(p: &Path) -> &str {
+    p.to_str().expect("utf-8 path")
+}
