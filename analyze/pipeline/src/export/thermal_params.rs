@@ -15,12 +15,21 @@
 //!   `INS_ACC<n>_CALTEMP` / `INS_GYR<n>_CALTEMP` at which the ordinary offsets were made.
 //!   We re-expand `b(T)` about `tmid` (`C_q = sum_p c_p binom(p, q) (tmid - T_ref)^(p - q)`)
 //!   and set `CALTEMP = tmid`: the correction is `b(T) - b(tmid)`, to be used with offsets
-//!   fitted at `tmid` (the value `b(tmid)` is stated in the file).
+//!   fitted at `tmid` (the value `b(tmid)` is stated in the file). `ArduPilot` stores the
+//!   coefficients multiplied by 10^6 ([`ARDUPILOT_SCALE`], so that they are easy to edit in a
+//!   ground station) and divides by it when it evaluates `P`; the file holds the stored
+//!   values. It clamps `T` and `T_cal` to `[TMIN, TMAX]` and applies no correction at all
+//!   when `tmid <= 0` deg C, so a model whose calibrated range centres at or below 0 deg C is
+//!   refused for `ArduPilot`.
 
 use std::fmt::Write as _;
 
 use crate::error::{Error, Result};
 use imurig_core::thermal::{Poly, ThermalModel};
+
+/// `ArduPilot`'s factor between the stored `INS_TCAL*_ACC<q>_*` / `GYR<q>_*` values and the
+/// polynomial coefficients it evaluates (SI units per deg C^q).
+pub const ARDUPILOT_SCALE: f64 = 1.0e6;
 
 fn accel(m: &ThermalModel) -> bool {
     m.instrument == "accelerometer"
@@ -144,6 +153,13 @@ pub fn ardupilot_params(models: &[&ThermalModel], n: u8) -> Result<Vec<(String, 
         .map(|m| m.t_max_c)
         .fold(f64::NEG_INFINITY, f64::max);
     let tmid = 0.5 * (t_min + t_max);
+    if tmid.is_nan() || tmid <= 0.0 {
+        return Err(Error::invalid(
+            "temperature range",
+            "a calibrated range whose middle (TMIN + TMAX) / 2 is above 0 deg C (ArduPilot applies no temperature correction otherwise)",
+            format!("{t_min:.2}..{t_max:.2} deg C"),
+        ));
+    }
     let k = n + 1;
     let mut out = vec![
         (format!("INS_TCAL{k}_ENABLE"), 1.0),
@@ -160,7 +176,10 @@ pub fn ardupilot_params(models: &[&ThermalModel], n: u8) -> Result<Vec<(String, 
             .collect();
         for q in 1..=3 {
             for (a, ca) in ["X", "Y", "Z"].iter().zip(&c) {
-                out.push((format!("INS_TCAL{k}_{stem}{q}_{a}"), ca[q - 1]));
+                out.push((
+                    format!("INS_TCAL{k}_{stem}{q}_{a}"),
+                    ca[q - 1] * ARDUPILOT_SCALE,
+                ));
             }
         }
         out.push((format!("INS_{stem}{k}_CALTEMP"), tmid));
@@ -174,7 +193,8 @@ pub fn render_ardupilot(models: &[&ThermalModel], n: u8) -> Result<(String, Vec<
     let mut warnings = Vec::new();
     let mut text = String::from(
         "# ArduPilot thermal calibration (INS_TCAL)\n\
-         # ArduPilot applies: v -= P(T - tmid) - P(CALTEMP - tmid), P(u) = C1 u + C2 u^2 + C3 u^3, tmid = (TMIN + TMAX) / 2\n",
+         # ArduPilot applies: v -= P(T - tmid) - P(CALTEMP - tmid), P(u) = (C1 u + C2 u^2 + C3 u^3) * 1e-6, tmid = (TMIN + TMAX) / 2\n\
+         # (the C values below are stored times 1e6, as ArduPilot keeps them)\n",
     );
     for m in models {
         warnings.extend(checks(m)?);
@@ -270,7 +290,8 @@ mod tests {
         let poly_eval = |stem: &str, axis: &str, u: f64| -> f64 {
             (1..=3)
                 .map(|q| p[&format!("INS_TCAL1_{stem}{q}_{axis}")] * u.powi(q))
-                .sum()
+                .sum::<f64>()
+                * 1e-6 // ArduPilot's INV_SCALE_FACTOR
         };
         for t in [5.0, 12.5, 44.0] {
             for (i, axis) in ["X", "Y", "Z"].iter().enumerate() {
@@ -283,5 +304,12 @@ mod tests {
         let p3 = parse_ardupilot(&render_ardupilot(&[&a], 2).unwrap().0);
         assert!(p3.contains_key("INS_TCAL3_ACC1_X") && p3.contains_key("INS_ACC3_CALTEMP"));
         assert!(render_ardupilot(&[&a], 3).is_err());
+        // stored times 1e6: the linear x coefficient about tmid = 27.5 deg C
+        let c1 = 4e-3 + 2.0 * 2e-5 * (27.5 - 25.0);
+        assert!((p["INS_TCAL1_ACC1_X"] - c1 * 1e6).abs() < 1e-6);
+        // ArduPilot ignores a calibration whose range centres at or below 0 deg C
+        let mut cold = model("accelerometer");
+        (cold.t_min_c, cold.t_max_c) = (-30.0, 10.0);
+        assert!(render_ardupilot(&[&cold], 0).is_err());
     }
 }
