@@ -47,7 +47,7 @@ pub struct MagArgs {
     #[arg(required = true)]
     pub sessions: Vec<PathBuf>,
     /// Output directory.
-    #[arg(long, value_name = "DIR")]
+    #[arg(long, short = 'o', value_name = "DIR")]
     pub out: PathBuf,
     /// Intensity of the local magnetic field, microtesla.
     #[arg(long, value_name = "UT")]
