@@ -13,13 +13,16 @@ use std::path::Path;
 use imurig_analyze::cli::thermal::{ThermalArgs, ThermalExportArg, run_thermal};
 use imurig_capture::cli::SIM_RIG_TOML;
 use imurig_capture::config::RigConfig;
+use imurig_capture::sim::SimHandle;
 use imurig_capture::sim::thermal::InstrumentThermal;
 use imurig_capture::sim::truth::GroundTruth;
 use imurig_core::thermal::ThermalModel;
 use imurig_pipeline::FitOptions;
-use imurig_pipeline::thermal::fit_thermal_sessions;
+use imurig_pipeline::thermal::{DEFAULT_STEP_C, fit_thermal_sessions};
 use imurig_tests::honesty::{PlanTiming, plan};
-use imurig_tests::sim_session::{ideal_geometry_toml, record_seeded};
+use imurig_tests::sim_session::{
+    START_UNIX_S, fast_options, ideal_geometry_toml, record_fast, record_seeded,
+};
 use nalgebra::Vector3;
 
 const IDS: [&str; 4] = ["exls3-a", "exls3-b", "wavetrack1", "phone"];
@@ -37,13 +40,76 @@ fn rig_toml(t_c: f64) -> String {
     s
 }
 
+/// Records the quick plan at `t_c` with `seed`; the session starts `seed` hours after the
+/// shared test start, so that the chamber sessions have distinct session ids (the thermal
+/// fit, like `fit`, refuses a session given twice).
 fn record_at(t_c: f64, seed: u64, out: &Path) -> GroundTruth {
     let rig = RigConfig::from_toml_str(&rig_toml(t_c), "thermal.toml").unwrap();
-    record_seeded(&rig, seed, &plan(&PlanTiming::quick()), out)
+    let plan = plan(&PlanTiming::quick());
+    let sim = SimHandle::from_rig(&rig, seed).unwrap();
+    let truth = sim.truth().unwrap();
+    let mut opts = fast_options(out, &plan.name);
+    opts.start_unix_s = Some(START_UNIX_S + 3600 * seed);
+    let o = record_fast(&rig, sim, &plan, &opts);
+    assert!(o.fault.is_none(), "{:?}", o.fault);
+    truth
 }
 
-/// `(coefficient checks, constant-model rms, thermal-model rms)` of one model.
-fn check(m: &ThermalModel, truth: &GroundTruth, log: &mut String) -> (Vec<String>, f64, f64) {
+/// What one model's check found.
+struct Checked {
+    /// Failed coefficient checks.
+    fails: Vec<String>,
+    /// RMS residual bias over 5..50 deg C of a constant calibration and of the model.
+    constant_rms: f64,
+    model_rms: f64,
+    /// Every quadratic bias coefficient that matters is measured by the data (see
+    /// [`quadratic_std`]), so the tenfold reduction can be asked for.
+    measurable: bool,
+}
+
+/// The standard error of axis `i`'s quadratic bias coefficient: its own where the data chose
+/// order 2 or more, else the smallest of the model's other axes at that order (the axes of
+/// one instrument share the temperature points and nearly their weights); `None` when no
+/// axis has it.
+fn quadratic_std(m: &ThermalModel, i: usize) -> Option<f64> {
+    let own = |p: &imurig_core::thermal::Poly| p.coeffs_std.get(2).copied();
+    own(&m.bias[i]).or_else(|| m.bias.iter().filter_map(own).min_by(f64::total_cmp))
+}
+
+/// The quadratic bias coefficient `k2` of axis `i` against the truth (see [`check`]):
+/// `Ok(false)` when it matters but the data do not measure it, `Err` when it fails.
+fn quadratic_check(
+    m: &ThermalModel,
+    tc: &InstrumentThermal,
+    i: usize,
+    k2: f64,
+) -> Result<bool, String> {
+    let max_k2 = tc.bias_c2.iter().map(|v| v.abs()).fold(0.0, f64::max);
+    let sigma2 = quadratic_std(m, i);
+    let matters = tc.bias_c2[i].abs() > 0.2 * max_k2;
+    let measured = sigma2.is_none_or(|s| tc.bias_c2[i].abs() >= 10.0 * s);
+    let off = (k2 - tc.bias_c2[i]).abs();
+    let bad = if measured {
+        matters && off > 0.1 * tc.bias_c2[i].abs()
+    } else {
+        off > 4.0 * sigma2.unwrap_or(0.0)
+    };
+    if bad {
+        return Err(format!(
+            "{} {} bias k2[{i}] {k2} vs {} (std {sigma2:?}, measured: {measured})",
+            m.sensor_id, m.instrument, tc.bias_c2[i]
+        ));
+    }
+    Ok(measured || !matters)
+}
+
+/// One model against the truth. Coefficients that matter (at least a fifth of the largest
+/// drawn) are required within 10 %. For the quadratic bias coefficients that holds only where
+/// the data measure them (the truth at least 10 standard errors); below that (the 10-bit
+/// `WaveTrack` gyroscope, whose constant-count windows and bias-drift budget leave its
+/// quadratic terms at 2-3 standard errors, chosen or dropped by the order test from one noise
+/// draw to the next) the fit must agree with the truth within 4 standard errors instead.
+fn check(m: &ThermalModel, truth: &GroundTruth, log: &mut String) -> Checked {
     let imu = truth.imu(&m.sensor_id).unwrap();
     let th = imu.thermal.unwrap();
     let accel = m.instrument == "accelerometer";
@@ -59,6 +125,7 @@ fn check(m: &ThermalModel, truth: &GroundTruth, log: &mut String) -> (Vec<String
         "the test fits at the simulator's reference"
     );
     let mut fails = Vec::new();
+    let mut measurable = true;
     let max_k1 = tc.bias_c1.iter().map(|v| v.abs()).fold(0.0, f64::max);
     let max_s1 = tc.scale_c1.iter().map(|v| v.abs()).fold(0.0, f64::max);
     for i in 0..3 {
@@ -84,14 +151,9 @@ fn check(m: &ThermalModel, truth: &GroundTruth, log: &mut String) -> (Vec<String
             s.order,
             tc.scale_c1[i]
         );
-        let max_k2 = tc.bias_c2.iter().map(|v| v.abs()).fold(0.0, f64::max);
-        if tc.bias_c2[i].abs() > 0.2 * max_k2
-            && (k2 - tc.bias_c2[i]).abs() > 0.1 * tc.bias_c2[i].abs()
-        {
-            fails.push(format!(
-                "{} {} bias k2[{i}] {k2} vs {}",
-                m.sensor_id, m.instrument, tc.bias_c2[i]
-            ));
+        match quadratic_check(m, tc, i, k2) {
+            Ok(measured) => measurable &= measured,
+            Err(e) => fails.push(e),
         }
         // coefficients that matter (at least a fifth of the largest drawn) within 10 %
         if tc.bias_c1[i].abs() > 0.2 * max_k1
@@ -126,7 +188,47 @@ fn check(m: &ThermalModel, truth: &GroundTruth, log: &mut String) -> (Vec<String
             / grid.len() as f64)
             .sqrt()
     };
-    (fails, rms(&|_| constant), rms(&|t| m.b_at(t)))
+    Checked {
+        fails,
+        constant_rms: rms(&|_| constant),
+        model_rms: rms(&|t| m.b_at(t)),
+        measurable,
+    }
+}
+
+/// Checks every model against the truth (coefficients, tenfold residual reduction) and
+/// panics with all failures at once.
+fn assert_models(models: &[ThermalModel], points: usize, truth: &GroundTruth) {
+    let keys: Vec<String> = models
+        .iter()
+        .map(|m| format!("{} {}", m.sensor_id, m.instrument))
+        .collect();
+    // the phone (a text stream) carries no temperature: three sensors, two instruments each
+    assert_eq!(models.len(), 6, "{keys:?}");
+    let mut log = String::new();
+    let mut fails = Vec::new();
+    for m in models {
+        assert_eq!(m.temperatures_c.len(), points, "{}", m.sensor_id);
+        let c = check(m, truth, &mut log);
+        let gain = c.constant_rms / c.model_rms;
+        let _ = writeln!(
+            log,
+            "{} {}: residual bias rms constant {:.3e}, model {:.3e} ({gain:.0}x; quadratic terms measured: {})",
+            m.sensor_id, m.instrument, c.constant_rms, c.model_rms, c.measurable
+        );
+        fails.extend(c.fails);
+        // tenfold where the data measure every term that matters; a model that must leave a
+        // term it cannot see still has to improve on the constant calibration
+        let want = if c.measurable { 10.0 } else { 2.0 };
+        if gain < want {
+            fails.push(format!(
+                "{} {}: only {gain:.1}x (want {want}x)",
+                m.sensor_id, m.instrument
+            ));
+        }
+    }
+    eprintln!("{log}");
+    assert!(fails.is_empty(), "{}", fails.join("\n"));
 }
 
 #[test]
@@ -140,37 +242,10 @@ fn chamber_sessions_recover_the_thermal_coefficients() {
         paths.push(p);
     }
     let truth = truth.unwrap();
-    let models = fit_thermal_sessions(&paths, &FitOptions::default(), 25.0).unwrap();
-    let keys: Vec<String> = models
-        .iter()
-        .map(|m| format!("{} {}", m.sensor_id, m.instrument))
-        .collect();
-    // the phone (a text stream) carries no temperature: three sensors, two instruments each
-    assert_eq!(models.len(), 6, "{keys:?}");
-    let mut log = String::new();
-    let mut fails = Vec::new();
-    for m in &models {
-        assert_eq!(m.temperatures_c.len(), 4);
-        let (f, constant, model) = check(m, &truth, &mut log);
-        let _ = writeln!(
-            log,
-            "{} {}: residual bias rms constant {constant:.3e}, model {model:.3e} ({:.0}x)",
-            m.sensor_id,
-            m.instrument,
-            constant / model
-        );
-        fails.extend(f);
-        if constant / model < 10.0 {
-            fails.push(format!(
-                "{} {}: only {:.1}x",
-                m.sensor_id,
-                m.instrument,
-                constant / model
-            ));
-        }
-    }
-    eprintln!("{log}");
-    assert!(fails.is_empty(), "{}", fails.join("\n"));
+    let fit = fit_thermal_sessions(&paths, &FitOptions::default(), 25.0, DEFAULT_STEP_C).unwrap();
+    assert_eq!(fit.points.len(), 3 * TEMPS.len(), "{:?}", fit.points);
+    let models = fit.models;
+    assert_models(&models, TEMPS.len(), &truth);
 
     // the command: JSON per model and both autopilot files
     let out = dir.path().join("tc");
@@ -179,6 +254,7 @@ fn chamber_sessions_recover_the_thermal_coefficients() {
             sessions: paths.clone(),
             out: out.clone(),
             reference_c: 25.0,
+            temperature_step: DEFAULT_STEP_C,
             export: vec![ThermalExportArg::Px4, ThermalExportArg::Ardupilot],
             instance: 0,
         },
@@ -239,4 +315,100 @@ fn check_report(session: &Path, tc: &Path, models: usize, dir: &Path) {
         assert!(p.with_extension("png").is_file());
     }
     assert!(html.contains(": bias b(T)"));
+}
+
+/// Soak at home between two set points, s: the chamber ramps in the soak's middle sixth, so
+/// that the planner's timing may err by 100 s before a ramp leaves the soak.
+const SOAK_S: f64 = 240.0;
+
+/// The quick eleven-pose plan once per set point, with a soak at home before each set point
+/// after the first; and the chamber schedule that steps through [`TEMPS`] in the soaks' middle
+/// sixths, placed by the planner's step times.
+fn stepped_plan_and_schedule(rig: &RigConfig) -> (imurig_capture::plan::Plan, String) {
+    let block = plan(&PlanTiming::quick());
+    let mut stepped = block.clone();
+    stepped.name = "chamber-steps".into();
+    stepped.poses.clear();
+    for (k, _) in TEMPS.iter().enumerate() {
+        if k > 0 {
+            stepped.poses.push(imurig_capture::plan::PoseSpec {
+                name: format!("soak{k}"),
+                x_deg: Some(0.0),
+                y_deg: Some(0.0),
+                up: None,
+                up_vector: None,
+                dwell_s: Some(SOAK_S),
+                spins: Some(Vec::new()),
+            });
+        }
+        for p in &block.poses {
+            let mut p = p.clone();
+            p.name = format!("{}-t{k}", p.name);
+            stepped.poses.push(p);
+        }
+    }
+    let steps = imurig_capture::plan::expand(&stepped, rig).unwrap();
+    // The planner's estimate allows a fixed time per pose for the inclinometer correction (a
+    // bound for the bench schedule). The simulated rig needs less: with the full allowance
+    // the ramps came about 10 s early per eleven poses, without any about 12 s late. Half
+    // of it, and soaks long enough for what remains to stay inside them.
+    let mut timing = rig.clone();
+    timing.motion.correction_allowance_s *= 0.5;
+    let times = imurig_capture::plan::step_times_s(&steps, &timing);
+    let mut schedule = vec![format!("[0.0, {}]", TEMPS[0])];
+    let mut t = 0.0;
+    let mut k = 0;
+    for (step, dt) in steps.iter().zip(&times) {
+        if let imurig_capture::plan::Step::Static { pose, .. } = step
+            && pose.starts_with("soak")
+        {
+            k += 1;
+            let (a, b) = (t + 5.0 * dt / 12.0, t + 7.0 * dt / 12.0);
+            schedule.push(format!("[{a:.1}, {}]", TEMPS[k - 1]));
+            schedule.push(format!("[{b:.1}, {}]", TEMPS[k]));
+        }
+        t += dt;
+    }
+    (stepped, format!("schedule = [{}]\n", schedule.join(", ")))
+}
+
+#[test]
+fn one_session_stepping_the_chamber_recovers_the_thermal_coefficients() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = RigConfig::from_toml_str(&rig_toml(TEMPS[0]), "thermal.toml").unwrap();
+    let (stepped, schedule) = stepped_plan_and_schedule(&base);
+    let toml =
+        rig_toml(TEMPS[0]).replace(&format!("schedule = [[0.0, {}]]\n", TEMPS[0]), &schedule);
+    assert!(toml.contains(&schedule), "the schedule line was replaced");
+    let rig = RigConfig::from_toml_str(&toml, "thermal.toml").unwrap();
+    let path = dir.path().join("stepped.mcap");
+    let truth = record_seeded(&rig, 21, &stepped, &path);
+    let fit = fit_thermal_sessions(
+        std::slice::from_ref(&path),
+        &FitOptions::default(),
+        25.0,
+        DEFAULT_STEP_C,
+    )
+    .unwrap();
+    for p in &fit.points {
+        eprintln!("{p:?}");
+    }
+    for n in &fit.notes {
+        eprintln!("note: {n}");
+    }
+    // each sensor with a temperature: one point per set point of 11 static and 12 spin
+    // windows, and the soaks' windows, which ramp, on their own and not fitted
+    for id in &IDS[..3] {
+        let full: Vec<_> = fit
+            .points
+            .iter()
+            .filter(|p| p.sensor_id == *id && !p.fitted.is_empty())
+            .collect();
+        assert_eq!(full.len(), TEMPS.len(), "{id}: {full:?}");
+        for (p, t) in full.iter().zip(TEMPS) {
+            assert!((p.temperature_c - t).abs() < 1.5, "{id}: {p:?}");
+            assert_eq!(p.windows, 23, "{id}: {p:?}");
+        }
+    }
+    assert_models(&fit.models, TEMPS.len(), &truth);
 }

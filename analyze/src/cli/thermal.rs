@@ -30,20 +30,26 @@ pub enum ThermalExportArg {
 #[derive(Debug, Clone, Args)]
 #[command(after_help = "Example:\n  \
     imurig-analyze thermal cold.mcap room.mcap warm.mcap hot.mcap --out tc/ --export px4\n\n\
-    Each session is fitted on its own (rig method) and taken at its sensors' mean temperature\n\
-    (/imu/<id>/temperature): record one session per chamber set point. Model:\n\
+    Each window takes its sensor's temperature (/imu/<id>/temperature); one sensor's windows\n\
+    of one session within --temperature-step of each other are one calibration (rig method)\n\
+    at their mean temperature: record one session per chamber set point, or one session that\n\
+    holds each set point for a whole pose sequence. Model:\n\
     calibrated = C(T) * (raw - b(T)), polynomials in T - reference, order chosen by the data.\n\
     See docs/MAGNETOMETER_TEMPERATURE.md.")]
 pub struct ThermalArgs {
-    /// Session files, one per temperature.
+    /// Session files (one per temperature, or sessions stepping through several).
     #[arg(required = true)]
     pub sessions: Vec<PathBuf>,
     /// Output directory.
-    #[arg(long, value_name = "DIR")]
+    #[arg(long, short = 'o', value_name = "DIR")]
     pub out: PathBuf,
     /// Reference temperature of the polynomials, deg C.
     #[arg(long, value_name = "DEG_C", default_value_t = 25.0)]
     pub reference_c: f64,
+    /// Width of one temperature point, deg C: windows of a session within this of the
+    /// coldest of them are calibrated together.
+    #[arg(long, value_name = "DEG_C", default_value_t = imurig_pipeline::thermal::DEFAULT_STEP_C)]
+    pub temperature_step: f64,
     /// Also write autopilot parameter files.
     #[arg(long, value_enum)]
     pub export: Vec<ThermalExportArg>,
@@ -60,7 +66,32 @@ fn write(p: &std::path::Path, text: &str) -> Result<()> {
 /// Runs `thermal`.
 pub fn run_thermal(a: &ThermalArgs, console: &imurig_cli::Console) -> Result<u8> {
     crate::cli::check_inputs(&a.sessions)?;
-    let models = fit_thermal_sessions(&a.sessions, &FitOptions::default(), a.reference_c)?;
+    let fit = fit_thermal_sessions(
+        &a.sessions,
+        &FitOptions::default(),
+        a.reference_c,
+        a.temperature_step,
+    )?;
+    for p in &fit.points {
+        console.note(&format!(
+            "{} {}: {:.2} deg C ({:.2}..{:.2}), {} windows: {}",
+            p.session_id,
+            p.sensor_id,
+            p.temperature_c,
+            p.span_c.0,
+            p.span_c.1,
+            p.windows,
+            if p.fitted.is_empty() {
+                "no fit".to_owned()
+            } else {
+                p.fitted.join(", ")
+            }
+        ));
+    }
+    for n in &fit.notes {
+        tracing::warn!("{n}");
+    }
+    let models = fit.models;
     write_thermal_outputs(&a.out, &models)?;
     let mut by_sensor: BTreeMap<&str, Vec<&ThermalModel>> = BTreeMap::new();
     for m in &models {

@@ -1,87 +1,196 @@
-//! Temperature models from sessions recorded at several temperatures (a chamber schedule:
-//! one session per set point).
+//! Temperature models from sessions recorded at several temperatures: one session per
+//! chamber set point, or one session that steps a chamber through several.
 //!
-//! [`fit_thermal_sessions`] fits every session on its own ([`crate::fit_sessions`], the
-//! usual methods and options), takes each sensor's mean temperature over the session from
-//! its `/imu/<id>/temperature` topic ([`session_temperatures`]), and fits the polynomial
-//! model of [`imurig_core::thermal`] per sensor, instrument and range over the sessions.
-//! One session gives one temperature point: the sessions must each hold a steady
-//! temperature (a chamber soak); grouping the windows of one session by temperature is not
-//! done here. [`write_thermal_outputs`] writes `<sensor>_<instrument>_<range>_thermal.json`.
+//! [`fit_thermal_sessions`] replays every session, gives each window its sensor's
+//! temperature from the `/imu/<id>/temperature` topic and groups one sensor's windows of one
+//! session into temperature points ([`points`]: groups at most `step_c` wide). Each point is
+//! fitted on its own ([`crate::pipeline::fit_replays`], the usual methods and options, only that
+//! point's windows), and the polynomial model of [`imurig_core::thermal`] is fitted per
+//! sensor, instrument and range over the points. A point whose fit is refused (too few
+//! poses, typically windows recorded while the temperature ramped) is left out and noted.
+//! [`write_thermal_outputs`] writes `<sensor>_<instrument>_<range>_thermal.json`.
+
+pub mod points;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use imurig_core::thermal::{ThermalModel, ThermalPoint, fit_thermal};
-use imurig_schemas::messages::Temperature;
-use imurig_schemas::topics::TopicKind;
 
 use crate::error::{Error, Result};
-use crate::pipeline::{FitOptions, fit_sessions};
-use crate::replay::open_session;
+use crate::pipeline::{FitOptions, fit_replays};
+use crate::replay::{SessionReplay, replay_sessions};
 
-/// Mean temperature per sensor id over a session, deg C (sensors without temperature
-/// messages are absent).
-pub fn session_temperatures(path: &Path) -> Result<BTreeMap<String, f64>> {
-    let mut reader = open_session(path)?;
-    let mut acc: BTreeMap<String, (f64, u64)> = BTreeMap::new();
-    while let Some(msg) = reader.next_message()? {
-        if let Some(TopicKind::ImuTemperature(id)) = msg.kind() {
-            let t: Temperature = msg.decode()?;
-            if t.temperature.is_finite() {
-                let e = acc.entry(id.to_owned()).or_default();
-                e.0 += t.temperature;
-                e.1 += 1;
-            }
-        }
-    }
-    Ok(acc
-        .into_iter()
-        .map(|(id, (sum, n))| (id, sum / n as f64))
-        .collect())
+use points::{TemperatureGroup, group_by_temperature, set_means, window_temperatures};
+
+/// Default width of a temperature point, deg C: windows of one session within this of the
+/// coldest of them are one calibration.
+pub const DEFAULT_STEP_C: f64 = 2.0;
+
+/// One temperature point: one sensor's windows of one session at nearly one temperature.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PointSummary {
+    /// Session id.
+    pub session_id: String,
+    /// Sensor id.
+    pub sensor_id: String,
+    /// Mean temperature of the windows, deg C.
+    pub temperature_c: f64,
+    /// Coldest and warmest window, deg C.
+    pub span_c: (f64, f64),
+    /// Windows in the point.
+    pub windows: usize,
+    /// Instruments and ranges calibrated at this point (`accelerometer 2g`, ...).
+    pub fitted: Vec<String>,
 }
 
-/// Fits the temperature models over `paths` (one temperature point per session), with
-/// polynomials in `T - reference_c`. Keys with fewer than two temperature points are left
-/// out; none at all is an error.
+/// What [`fit_thermal_sessions`] found.
+#[derive(Debug, Clone)]
+pub struct ThermalFit {
+    /// One model per sensor, instrument and range with two or more points.
+    pub models: Vec<ThermalModel>,
+    /// Every temperature point, by session, sensor and temperature.
+    pub points: Vec<PointSummary>,
+    /// Points or windows left out, and why.
+    pub notes: Vec<String>,
+}
+
+type Key = (String, String, String);
+
+/// Fits the temperature models over `paths`: points of at most `step_c` per session and
+/// sensor (see the module docs), polynomials in `T - reference_c`. Keys with fewer than two
+/// points are left out; none at all is an error.
 pub fn fit_thermal_sessions(
     paths: &[PathBuf],
     opts: &FitOptions,
     reference_c: f64,
-) -> Result<Vec<ThermalModel>> {
-    let mut points: BTreeMap<(String, String, String), Vec<ThermalPoint>> = BTreeMap::new();
-    for p in paths {
-        let temps = session_temperatures(p)?;
-        let report = fit_sessions(std::slice::from_ref(p), opts)?;
-        for f in report.fits {
-            let c = f.calibration;
-            let Some(&t) = temps.get(&c.sensor_id) else {
-                continue;
-            };
-            let key = (
-                c.sensor_id.clone(),
-                c.instrument.name().to_owned(),
-                c.range.clone(),
-            );
-            points.entry(key).or_default().push(ThermalPoint {
-                temperature_c: t,
-                calibration: c,
-            });
+    step_c: f64,
+) -> Result<ThermalFit> {
+    if !step_c.is_finite() || step_c <= 0.0 {
+        return Err(Error::invalid(
+            "temperature step",
+            "a width in deg C above 0",
+            step_c,
+        ));
+    }
+    let mut sessions = Vec::with_capacity(paths.len());
+    for r in replay_sessions(paths, &opts.replay) {
+        sessions.push(r?);
+    }
+    crate::pipeline::check_sessions_once(&sessions)?;
+    let mut fit = ThermalFit {
+        models: Vec::new(),
+        points: Vec::new(),
+        notes: Vec::new(),
+    };
+    let mut points: BTreeMap<Key, Vec<ThermalPoint>> = BTreeMap::new();
+    for s in &sessions {
+        for (sensor, groups) in session_groups(s, step_c, &mut fit.notes)? {
+            for g in groups {
+                fit_point(s, &sensor, &g, opts, &mut points, &mut fit);
+            }
         }
     }
-    let models: Vec<ThermalModel> = points
+    fit.models = points
         .values()
         .filter(|v| v.len() >= 2)
         .map(|v| fit_thermal(v, reference_c))
         .collect::<std::result::Result<_, _>>()?;
-    if models.is_empty() {
+    if fit.models.is_empty() {
         return Err(Error::invalid(
             "sessions",
             "calibrations of one sensor at two or more temperatures (temperature topics)",
-            format!("{} sessions without such pairs", paths.len()),
+            format!(
+                "{} sessions, {} temperature points, none of them two for one sensor",
+                paths.len(),
+                fit.points.len()
+            ),
         ));
     }
-    Ok(models)
+    Ok(fit)
+}
+
+/// The temperature groups of each sensor of `s` that has temperatures.
+fn session_groups(
+    s: &SessionReplay,
+    step_c: f64,
+    notes: &mut Vec<String>,
+) -> Result<BTreeMap<String, Vec<TemperatureGroup>>> {
+    let temps = window_temperatures(&s.path, &s.windows)?;
+    let mut items: BTreeMap<&str, Vec<(usize, f64)>> = BTreeMap::new();
+    let mut missing: BTreeMap<&str, (usize, usize)> = BTreeMap::new();
+    for (i, w) in s.windows.iter().enumerate() {
+        let m = missing.entry(w.sensor_id.as_str()).or_default();
+        m.1 += 1;
+        match temps[i] {
+            Some(t) => items.entry(w.sensor_id.as_str()).or_default().push((i, t)),
+            None => m.0 += 1,
+        }
+    }
+    for (id, (none, all)) in missing {
+        if none > 0 && none < all {
+            notes.push(format!(
+                "session {}, {id}: {none} of {all} windows without a temperature message near them; left out",
+                s.session_id
+            ));
+        }
+    }
+    Ok(items
+        .into_iter()
+        .map(|(id, v)| {
+            let mut g = group_by_temperature(v, step_c);
+            set_means(&mut g, &temps);
+            (id.to_owned(), g)
+        })
+        .collect())
+}
+
+/// Fits one temperature point (the windows of `g` in session `s`) and adds its calibrations.
+fn fit_point(
+    s: &SessionReplay,
+    sensor: &str,
+    g: &TemperatureGroup,
+    opts: &FitOptions,
+    points: &mut BTreeMap<Key, Vec<ThermalPoint>>,
+    fit: &mut ThermalFit,
+) {
+    let mut one = s.clone();
+    one.windows = g.windows.iter().map(|&i| s.windows[i].clone()).collect();
+    one.signal_windows.clear();
+    let report = fit_replays(vec![one], opts);
+    let mut fitted = Vec::new();
+    for f in report.fits {
+        let c = f.calibration;
+        fitted.push(format!("{} {}", c.instrument.name(), c.range));
+        let key = (
+            c.sensor_id.clone(),
+            c.instrument.name().to_owned(),
+            c.range.clone(),
+        );
+        points.entry(key).or_default().push(ThermalPoint {
+            temperature_c: g.temperature_c,
+            calibration: c,
+        });
+    }
+    for k in report.skipped_fits {
+        fit.notes.push(format!(
+            "session {}, {sensor} at {:.1} deg C ({} windows): {} {} not fitted: {}",
+            s.session_id,
+            g.temperature_c,
+            g.windows.len(),
+            k.key.instrument.as_str(),
+            k.key.range,
+            k.reason
+        ));
+    }
+    fit.points.push(PointSummary {
+        session_id: s.session_id.clone(),
+        sensor_id: sensor.to_owned(),
+        temperature_c: g.temperature_c,
+        span_c: g.span_c,
+        windows: g.windows.len(),
+        fitted,
+    });
 }
 
 /// Writes `<sensor>_<instrument>_<range>_thermal.json` per model into `dir`.
