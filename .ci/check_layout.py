@@ -6,8 +6,10 @@
    B (`crate::...`, `super::...`, `self::...` resolved to absolute module paths). A strongly
    connected set of two or more children is a circle.
 2. Forbidden arrows between named modules (for example: the drivers never import the
-   simulator), also across crates (a module naming another crate, `imurig_sim::...`), and
-   crates that must depend on no crate of ours but the units crate (the protocol crate).
+   simulator), also across crates (a module naming another crate, `imurig_sim::...`, or
+   the crate's own re-export of it, `crate::sim::...` for `pub use imurig_sim as sim;`),
+   and crates that must not depend on some crates of ours (the protocol crate on nothing
+   but the units crate; the rig file and the simulator never on the recorder).
 3. No source file over MAX_FILE_LINES lines.
 4. No function over MAX_FN_LINES lines unless the `//` comment block right above it (above
    its attributes) says why it is long: the block must contain the word "long".
@@ -37,6 +39,8 @@ FORBIDDEN = [
 # crates, for when a module of one crate must not reach into another crate at all.
 FORBIDDEN_EXTERN = [
     ("capture", "drivers", "imurig_sim"),
+    # The drivers take plain options, never the rig file (`rig_io` maps one onto the other).
+    ("capture", "drivers", "imurig_rig"),
 ]
 
 # (crate directory, dependency prefix): crates that must not depend on any crate of ours
@@ -44,9 +48,22 @@ FORBIDDEN_EXTERN = [
 # the units crate).
 FORBIDDEN_DEPS = [
     ("capture/protocol", prefix)
-    for prefix in ("imurig-capture", "imurig-sim", "imurig-demo", "imurig-core",
+    for prefix in ("imurig-capture", "imurig-sim", "imurig-rig", "imurig-demo", "imurig-core",
                    "imurig-pipeline", "imurig-report", "imurig-analyze", "imurig-schemas")
+] + [
+    # The rig file sits below the simulator and the recorder; the simulator below the
+    # recorder (it never knows the drivers that talk to it).
+    ("capture/rig", prefix)
+    for prefix in ("imurig-capture", "imurig-sim", "imurig-demo", "imurig-pipeline",
+                   "imurig-report", "imurig-analyze")
+] + [
+    ("capture/sim", prefix)
+    for prefix in ("imurig-capture", "imurig-demo", "imurig-pipeline", "imurig-report",
+                   "imurig-analyze")
 ]
+
+# `pub use imurig_x as y;` in a crate root: `crate::y::...` names the crate imurig_x.
+REEXPORT_RE = re.compile(r"^\s*pub\s+use\s+(imurig_\w+)\s+as\s+(\w+)\s*;", re.M)
 
 USE_RE = re.compile(r"\b(crate|super|self)((?:::[A-Za-z_][A-Za-z0-9_]*)+)")
 USE_GROUP_RE = re.compile(r"\buse\s+(crate|super|self)((?:::[A-Za-z_][A-Za-z0-9_]*)*)::\{")
@@ -229,7 +246,14 @@ def forbidden_extern(root: Path) -> list[str]:
         src = root / crate_dir / "src"
         if not src.is_dir():
             continue
-        pat = re.compile(r"\b" + re.escape(to) + r"::")
+        aliases = [
+            alias
+            for lib in (src / "lib.rs", src / "main.rs") if lib.is_file()
+            for name, alias in REEXPORT_RE.findall(lib.read_text(encoding="utf-8"))
+            if name == to
+        ]
+        names = [re.escape(to)] + [r"crate::" + re.escape(a) for a in aliases]
+        pat = re.compile(r"\b(?:" + "|".join(names) + r")::")
         for f in sorted(src.rglob("*.rs")):
             cur = module_path(src, f)
             if tuple(cur[:1]) != (frm,):
@@ -243,7 +267,7 @@ def forbidden_extern(root: Path) -> list[str]:
         for line in toml.read_text(encoding="utf-8").split("\n"):
             name = line.split("=")[0].strip().strip('"').split(".")[0]
             if name.startswith(prefix) and "=" in line and not line.lstrip().startswith("name"):
-                findings.append(f"{crate_dir}: depends on {name} (forbidden: nothing of ours below it)")
+                findings.append(f"{crate_dir}: depends on {name} (forbidden: {crate_dir} must not depend on {prefix})")
     return findings
 
 

@@ -66,6 +66,12 @@ pub enum Error {
     /// The operator interrupted the run (Ctrl-C).
     #[error("interrupted by the operator ({0})")]
     Interrupted(String),
+    /// A rig file could not be read, parsed or accepted (`imurig-rig`).
+    #[error(transparent)]
+    Rig(#[from] imurig_rig::Error),
+    /// The simulator refused a configuration or failed (`imurig-sim`).
+    #[error(transparent)]
+    Sim(#[from] imurig_sim::Error),
     /// Writing the session failed.
     #[error(transparent)]
     Session(#[from] imurig_schemas::Error),

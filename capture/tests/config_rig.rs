@@ -6,7 +6,7 @@
 
 use std::path::{Path, PathBuf};
 
-use imurig_capture::Error;
+use imurig_capture::config::Error;
 use imurig_capture::config::{ImuProtocol, PortSpec, RigConfig};
 
 fn examples() -> PathBuf {
@@ -88,11 +88,15 @@ fn thesis_text() -> String {
 
 fn config_error(text: &str) -> String {
     match RigConfig::from_toml_str(text, "bad-rig.toml") {
-        Err(Error::Config { path, message }) => {
+        Err(Error::Invalid { path, message }) => {
             assert_eq!(path, Path::new("bad-rig.toml"));
             message
         }
-        other => panic!("expected a Config error, got {other:?}"),
+        Err(Error::Parse { path, source }) => {
+            assert_eq!(path, Path::new("bad-rig.toml"));
+            source.to_string()
+        }
+        other => panic!("expected a rig file error, got {other:?}"),
     }
 }
 

@@ -7,6 +7,7 @@ use std::os::unix::net::UnixStream;
 use std::time::Duration;
 
 use imurig_capture::Error;
+use imurig_capture::drivers::imu::text::parse_line;
 use imurig_capture::drivers::imu::{
     AccelUnit, GyroUnit, ImuSource, Irf1Decoder, Irf1Event, Irf1Frame, Irf1Imu, MagUnit,
     STANDARD_GRAVITY_MPS2, TextFormat, TextImu, TimeUnit, ToReading,
@@ -200,7 +201,7 @@ fn phone_format() -> TextFormat {
 #[test]
 fn csv_column_map_and_units() {
     let f = phone_format();
-    let r = f.parse_line("1500.5,0,0,1,90,0,-180,xx,23.5", 7).unwrap();
+    let r = parse_line(&f, "1500.5,0,0,1,90,0,-180,xx,23.5", 7).unwrap();
     assert_eq!(r.device_time_ns, Some(1_500_500_000));
     assert_eq!(r.sequence, 7);
     assert!((r.accel_mps2[2] - STANDARD_GRAVITY_MPS2).abs() < 1e-12);
@@ -209,7 +210,7 @@ fn csv_column_map_and_units() {
     assert_eq!(r.temperature_c, Some(23.5));
     assert!(r.mag_t.is_none());
     // Saturation at the range.
-    let r = f.parse_line("0,2,0,0,0,0,250,x,20", 0).unwrap();
+    let r = parse_line(&f, "0,2,0,0,0,0,250,x,20", 0).unwrap();
     assert!(r.accel_saturated && r.gyro_saturated);
     // Counts and other units.
     let f = TextFormat {
@@ -222,7 +223,7 @@ fn csv_column_map_and_units() {
         accel_range_g: 0,
         gyro_range_dps: 0,
     };
-    let r = f.parse_line("42 10 -16384 0 0 131 0 0 0.5 0 0", 0).unwrap();
+    let r = parse_line(&f, "42 10 -16384 0 0 131 0 0 0.5 0 0", 0).unwrap();
     assert_eq!(r.sequence, 42);
     assert_eq!(r.device_time_ns, Some(10_000));
     assert!((r.accel_mps2[0] + STANDARD_GRAVITY_MPS2).abs() < 1e-12);
@@ -254,8 +255,8 @@ fn csv_bad_maps_and_lines_are_rejected() {
     );
     assert!("counts:0".parse::<AccelUnit>().is_err() && "rpm".parse::<GyroUnit>().is_err());
     let f = phone_format();
-    assert!(f.parse_line("time,ax,ay,az,gx,gy,gz,m,temp", 0).is_err());
-    assert!(f.parse_line("1,2,3", 0).is_err());
+    assert!(parse_line(&f, "time,ax,ay,az,gx,gy,gz,m,temp", 0).is_err());
+    assert!(parse_line(&f, "1,2,3", 0).is_err());
 }
 
 #[test]

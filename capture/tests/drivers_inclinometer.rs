@@ -67,6 +67,14 @@ fn fallback_accepts_csv_and_key_value() {
     assert!(parser_by_name("auto").is_some() && parser_by_name("nope").is_none());
 }
 
+/// Every parser name a rig file accepts has a parser in the drivers.
+#[test]
+fn every_rig_file_parser_name_has_a_parser() {
+    for name in imurig_capture::config::INCLINOMETER_PARSERS {
+        assert!(parser_by_name(name).is_some(), "{name}");
+    }
+}
+
 #[test]
 fn single_read_sends_r_and_skips_junk() {
     let (mut inc, mut dev) = device(Box::new(DefaultParser));

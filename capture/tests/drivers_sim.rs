@@ -8,9 +8,13 @@ use std::time::Duration;
 use imurig_capture::config::RigConfig;
 use imurig_capture::drivers::faulhaber::{Axis, FaulhaberLine, LineOptions, shared};
 use imurig_capture::drivers::imu::{ImuSource, Irf1Imu};
-use imurig_capture::drivers::inclinometer::{DefaultParser, Inclinometer};
+use imurig_capture::drivers::inclinometer::{DefaultParser, Inclinometer, LineParser};
 use imurig_capture::rig_io::axis_params;
-use imurig_capture::sim::{SimHandle, SimRigConfig};
+use imurig_capture::sim::inclinometer::SimInclinometer;
+use imurig_capture::sim::{Device, InclinometerConfig, SimHandle, SimRigConfig};
+use nalgebra::Vector3;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
 
 fn rig() -> RigConfig {
     RigConfig::load(Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/rigs/sim.toml")).unwrap()
@@ -129,4 +133,37 @@ fn irf1_imu_streams_and_changes_ranges_on_the_simulator() {
     let s = imu.stats();
     assert_eq!(s.bad_frames, 0, "{s:?}");
     imu.stop().unwrap();
+}
+
+/// Every line the simulated inclinometer prints passes the drivers' strict parser.
+#[test]
+fn every_printed_line_passes_the_strict_driver_parser() {
+    let cfg = InclinometerConfig {
+        noise_deg: 0.3,
+        stream_hz: 0.0,
+        temperature_c: -4.3,
+        ..InclinometerConfig::default()
+    };
+    let mut d = SimInclinometer::new(&cfg, 0, ChaCha8Rng::seed_from_u64(9));
+    let mut both = 0;
+    for i in 0..400 {
+        let (a, b) = (f64::from(i) * 0.7, f64::from(i) * 0.31);
+        let up = Vector3::new(a.sin() * b.cos(), a.cos() * b.cos(), b.sin());
+        d.set_up(up.normalize());
+        d.on_bytes(0, b"R\r");
+        d.step(0);
+        let mut bytes = Vec::new();
+        d.poll_output(0, &mut bytes);
+        let out = String::from_utf8(bytes).unwrap();
+        let line = out.strip_suffix("\r\n").unwrap();
+        let r = DefaultParser
+            .parse(line)
+            .unwrap_or_else(|| panic!("{line:?}"));
+        let want = d.true_reading_deg();
+        assert_eq!(r.x_valid, want[0].is_some(), "{line}");
+        assert_eq!(r.y_valid, want[1].is_some(), "{line}");
+        assert_eq!(r.temperature_c, Some(-4.3), "{line}");
+        both += usize::from(r.x_valid && r.y_valid);
+    }
+    assert!(both > 50, "{both} lines with both axes");
 }

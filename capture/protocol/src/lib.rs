@@ -11,9 +11,12 @@
 //!   frames) and [`irf1::crc16_ccitt_false`].
 //! - [`calreg`]: the calibration-register commands of the simulated IRF1 IMU (`CW`, `CR`,
 //!   `CS`, `CE`), values as `f32` bit patterns so that a read-back compares exactly.
+//! - [`text`]: the delimited-text IMU line format ([`text::TextFormat`]: column map and
+//!   units), read by the drivers' text IMU and described by a rig file's `[imus.csv]`.
 //! - [`transport`]: the [`transport::Transport`] trait (a byte stream with a bounded read
 //!   wait), implemented by the drivers' real lines and by the simulator's ports.
 
 pub mod calreg;
 pub mod irf1;
+pub mod text;
 pub mod transport;

@@ -246,8 +246,12 @@ pub fn load_plan(name: &str) -> Result<crate::plan::Plan> {
 /// Load `path`, or the built-in simulated rig when `path` is `None` and `allow_builtin`.
 pub fn load_rig(path: Option<&PathBuf>, allow_builtin: bool) -> Result<RigConfig> {
     match path {
-        Some(p) => RigConfig::load(p).map_err(as_input),
-        None if allow_builtin => RigConfig::from_toml_str(SIM_RIG_TOML, "<built-in sim.toml>"),
+        // An unreadable rig file is a rig error, so bad input like an invalid one.
+        Some(p) => Ok(RigConfig::load(p)?),
+        None if allow_builtin => Ok(RigConfig::from_toml_str(
+            SIM_RIG_TOML,
+            "<built-in sim.toml>",
+        )?),
         None => Err(Error::Invalid(
             "--rig RIG.toml is required (or --sim for the built-in simulated rig)".into(),
         )),
@@ -264,10 +268,12 @@ pub fn seed_for(rig: &RigConfig, seed: Option<u64>) -> Result<u64> {
 
 /// True for errors that mean bad input (exit code 2) rather than a failure.
 pub fn is_bad_input(e: &Error) -> bool {
-    matches!(
-        e,
-        Error::Config { .. } | Error::Limit { .. } | Error::Invalid(_)
-    )
+    match e {
+        Error::Config { .. } | Error::Limit { .. } | Error::Invalid(_) | Error::Rig(_) => true,
+        // The simulator's refusals are bad input; a pseudo-terminal that fails is not.
+        Error::Sim(s) => !matches!(s, crate::sim::Error::Io { .. }),
+        _ => false,
+    }
 }
 
 fn exit_for(console: &Console, e: &Error) -> ExitCode {

@@ -39,7 +39,7 @@ impl SessionClock {
     /// Now, ns on the session clock.
     pub fn now_ns(&self) -> Result<u64> {
         match self {
-            Self::Virtual { sim, .. } => sim.now_ns(),
+            Self::Virtual { sim, .. } => Ok(sim.now_ns()?),
             Self::Wall { origin } => Ok(u64::try_from(origin.elapsed().as_nanos()).unwrap_or(0)),
         }
     }
@@ -54,7 +54,7 @@ impl SessionClock {
         match self {
             Self::Virtual { sim, paced: false } => {
                 let now = sim.now_ns()?;
-                sim.advance_to(now + u64::try_from(dt.as_nanos()).unwrap_or(0))
+                Ok(sim.advance_to(now + u64::try_from(dt.as_nanos()).unwrap_or(0))?)
             }
             Self::Virtual { sim, paced: true } => {
                 std::thread::sleep(dt);

@@ -55,7 +55,7 @@ impl ImuSource for TextImu {
             if line.trim().is_empty() {
                 continue;
             }
-            match self.format.parse_line(&line, self.line_counter) {
+            match super::text::parse_line(&self.format, &line, self.line_counter) {
                 Ok(r) => {
                     self.line_counter = self.line_counter.wrapping_add(1);
                     if self.format.columns.contains(&Column::Sequence) {

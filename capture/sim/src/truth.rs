@@ -164,14 +164,12 @@ pub struct RangeNoiseTruth {
 impl GroundTruth {
     /// Pretty JSON (stable field order).
     pub fn to_json(&self) -> crate::Result<String> {
-        serde_json::to_string_pretty(self)
-            .map_err(|e| crate::Error::Invalid(format!("ground truth to JSON: {e}")))
+        serde_json::to_string_pretty(self).map_err(crate::Error::TruthToJson)
     }
 
     /// Parse from JSON.
     pub fn from_json(text: &str) -> crate::Result<Self> {
-        serde_json::from_str(text)
-            .map_err(|e| crate::Error::Invalid(format!("ground truth JSON: {e}")))
+        serde_json::from_str(text).map_err(crate::Error::TruthFromJson)
     }
 
     /// IMU by id.

@@ -17,7 +17,7 @@ use super::presets::ImuSpec;
 use super::rig_config::SimImuConfig;
 use super::thermal::{TemperatureProfile, ThermalTruth};
 use super::truth::{ImuTruth, RangeNoiseTruth, RangeTruth};
-use crate::protocol::irf1::{
+use imurig_protocol::irf1::{
     FLAG_ACCEL_SAT, FLAG_GYRO_SAT, FLAG_MAG, ImuFrame, STANDARD_GRAVITY_MPS2, lsb_per_unit,
 };
 
@@ -537,7 +537,7 @@ impl ImuModel {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sim::presets::ImuPreset;
+    use crate::presets::ImuPreset;
     use rand::SeedableRng;
 
     #[test]

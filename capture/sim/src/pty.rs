@@ -29,8 +29,8 @@ use super::gimbal::rotation_from_rpy_deg;
 use super::presets::ImuPreset;
 use super::rig::{SimHandle, SimRig};
 use super::rig_config::SimRigConfig;
-use crate::config::{PortSpec, RigConfig};
 use crate::{Error, Result};
+use imurig_rig::{PortSpec, RigConfig};
 
 /// Most bytes kept for a line whose reader is not reading (older bytes are dropped, as a
 /// real serial line would lose them).
@@ -218,7 +218,10 @@ fn rig_file_on_ptys(rig: &RigConfig, seed: u64, paths: &[(String, PathBuf)]) -> 
             .iter()
             .find(|(n, _)| *n == line)
             .map(|(_, p)| PortSpec::Serial(p.display().to_string()))
-            .ok_or_else(|| Error::Invalid(format!("device {device}: no simulated line {line:?}")))
+            .ok_or_else(|| Error::NoLineFor {
+                device: device.to_string(),
+                line: line.clone(),
+            })
     };
     let mut out = rig.clone();
     for (name, l) in &mut out.lines {
@@ -230,7 +233,7 @@ fn rig_file_on_ptys(rig: &RigConfig, seed: u64, paths: &[(String, PathBuf)]) -> 
     for imu in &mut out.imus {
         imu.port = port(&imu.id)?;
     }
-    let body = toml::to_string(&out).map_err(|e| Error::Invalid(format!("rig TOML: {e}")))?;
+    let body = toml::to_string(&out).map_err(Error::RigToml)?;
     let source = if rig.source_path.as_os_str().is_empty() {
         "<in-memory rig>".to_string()
     } else {

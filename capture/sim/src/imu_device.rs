@@ -1,6 +1,6 @@
-//! Simulated IMU on its own line: streams "IRF1" frames (see [`crate::protocol::irf1`]) and
+//! Simulated IMU on its own line: streams "IRF1" frames (see [`imurig_protocol::irf1`]) and
 //! answers the text commands `RA<g>`, `RG<dps>`, `GO`, `ST`, `ID` with `OK`/`ERR`, and the
-//! calibration-register commands of [`crate::protocol::calreg`] (memory and on-board
+//! calibration-register commands of [`imurig_protocol::calreg`] (memory and on-board
 //! correction in [`super::onboard_cal`]); or, with
 //! a [`CsvWriter`] (in [`super::csv_writer`]), streams delimited text lines (a phone app) and ignores commands.
 
@@ -8,8 +8,8 @@ pub use super::csv_writer::CsvWriter;
 use super::device::{Device, TimedBytes};
 use super::imu_model::ImuModel;
 use super::onboard_cal::{Answer, OnboardCal};
-use crate::protocol::calreg::{self, Instrument};
-use crate::protocol::irf1::{ImuFrame, encode_frame};
+use imurig_protocol::calreg::{self, Instrument};
+use imurig_protocol::irf1::{ImuFrame, encode_frame};
 
 /// One IMU device: the error model plus the serial protocol.
 #[derive(Debug)]

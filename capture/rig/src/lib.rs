@@ -1,4 +1,4 @@
-//! The rig configuration (TOML).
+//! The rig configuration: the model of a TOML rig file and its validation (this crate's one job).
 //!
 //! One file describes one rig: where each device is connected (`[lines.*]` for drive lines,
 //! `[inclinometers.*]`, `[[imus]]`), the three axes (node, encoder and gear, counts per
@@ -16,12 +16,13 @@
 
 mod axes;
 mod devices;
+pub mod error;
 pub mod geometry;
 pub mod mounting;
 mod port;
 mod validate;
 
-pub(crate) use validate::text_format;
+pub use validate::text_format;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -30,12 +31,12 @@ use serde::{Deserialize, Serialize};
 
 pub use axes::{Axes, AxisConfig, ChainConfig, LineConfig, MotionConfig};
 pub use devices::{
-    CsvConfig, ImuConfig, ImuPreset, ImuProtocol, ImuSpec, InclinometerConfig, PRESETS, preset,
+    CsvConfig, INCLINOMETER_PARSERS, ImuConfig, ImuPreset, ImuProtocol, ImuSpec,
+    InclinometerConfig, PRESETS, preset,
 };
+pub use error::{Error, Result};
 pub use geometry::{GeometryBudgetDeg, GeometryConfig};
 pub use port::PortSpec;
-
-use crate::error::{Error, Result};
 
 /// Site constants.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -98,9 +99,9 @@ impl RigConfig {
     /// Read, parse and validate a rig file.
     pub fn load(path: impl AsRef<Path>) -> Result<Self> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
-            context: format!("reading rig file {}", path.display()),
-            source: e,
+        let text = std::fs::read_to_string(path).map_err(|source| Error::Read {
+            path: path.to_path_buf(),
+            source,
         })?;
         Self::from_toml_str(&text, path)
     }
@@ -108,15 +109,15 @@ impl RigConfig {
     /// Parse and validate rig-file text; `path` names it in errors.
     pub fn from_toml_str(text: &str, path: impl AsRef<Path>) -> Result<Self> {
         let path = path.as_ref();
-        let mut cfg: Self = toml::from_str(text).map_err(|e| Error::Config {
+        let mut cfg: Self = toml::from_str(text).map_err(|source| Error::Parse {
             path: path.to_path_buf(),
-            message: e.to_string(),
+            source,
         })?;
         cfg.source_path = path.to_path_buf();
         cfg.source_text = text.to_string();
         validate::validate(&mut cfg)
             .and_then(|()| cfg.geometry.validate())
-            .map_err(|message| Error::Config {
+            .map_err(|message| Error::Invalid {
                 path: path.to_path_buf(),
                 message,
             })?;

@@ -627,9 +627,7 @@ impl SimHandle {
 
     /// Lock the rig for direct access.
     pub fn lock(&self) -> Result<MutexGuard<'_, SimRig>> {
-        self.0
-            .lock()
-            .map_err(|_| Error::Invalid("simulated rig lock poisoned".into()))
+        self.0.lock().map_err(|_| Error::LockPoisoned)
     }
 
     /// Advance the virtual clock.

@@ -4,8 +4,8 @@
 
 use std::fmt::Write as _;
 
-use crate::config::CsvConfig;
-use crate::protocol::irf1::ImuFrame;
+use imurig_protocol::irf1::ImuFrame;
+use imurig_rig::CsvConfig;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Field {
@@ -64,7 +64,7 @@ impl CsvWriter {
             "ns" => 1e3,
             u => return Err(format!("time_unit `{u}`")),
         };
-        let g0 = crate::protocol::irf1::STANDARD_GRAVITY_MPS2;
+        let g0 = imurig_protocol::irf1::STANDARD_GRAVITY_MPS2;
         let accel_per_mps2 = match cfg.accel_unit.as_str() {
             "mps2" => 1.0,
             "g" => 1.0 / g0,
@@ -101,7 +101,7 @@ impl CsvWriter {
     pub fn write_line(&self, frame: &ImuFrame, mag_t_per_count: f64, out: &mut String) {
         let a = frame.accel_mps2();
         let g = frame.gyro_radps();
-        let has_mag = frame.flags & crate::protocol::irf1::FLAG_MAG != 0;
+        let has_mag = frame.flags & imurig_protocol::irf1::FLAG_MAG != 0;
         for (i, f) in self.fields.iter().enumerate() {
             if i > 0 {
                 out.push_str(&self.delimiter);

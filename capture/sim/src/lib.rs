@@ -1,5 +1,8 @@
-//! The simulated rig: physics with ground truth, and devices that speak the real byte
-//! protocols of `docs/PROTOCOLS.md`, deterministic for a seed.
+//! The simulated rig (this crate's one job): physics with ground truth, and devices that
+//! speak the real byte protocols of `docs/PROTOCOLS.md`, deterministic for a seed. It is
+//! what `imurig-capture record --sim`, `sim-devices`, the demo and the tests run against;
+//! it depends on the rig file (`imurig-rig`) and the byte formats (`imurig-protocol`),
+//! never on the recorder or its drivers.
 //!
 //! # Pieces
 //! - [`SimRig`] owns the physics (gimbal chain, motors, inclinometers, IMU error models) on a
@@ -15,7 +18,7 @@
 //!   [`PtyServer::rig_toml_snippet`] tell where; [`serve_rig_on_ptys`] serves the rig a rig
 //!   file describes and gives the whole file back on the ptys ([`PtyServer::rig_toml`]).
 //! - The "IRF1" frame encoder, [`decode_frame`], the resynchronising [`FrameDecoder`] and
-//!   the CRC live in [`crate::protocol::irf1`], shared with the drivers (re-exported here).
+//!   the CRC live in [`imurig_protocol::irf1`], shared with the drivers (re-exported here).
 //! - [`SimRigConfig::from_rig_config`] / [`SimHandle::from_rig`] build the simulated rig
 //!   that mirrors a rig file (same IMU ids, presets, ranges, mountings, site; `[sim]`
 //!   overrides), so `RigDrivers::open_sim` works on it.
@@ -44,7 +47,7 @@
 //!
 //! ```
 //! use std::io::{Read, Write};
-//! use imurig_capture::sim::{SimHandle, SimRigConfig};
+//! use imurig_sim::{SimHandle, SimRigConfig};
 //! let sim = SimHandle::new(SimRigConfig::default(), 7).unwrap();
 //! let mut xy = sim.port("xy").unwrap();
 //! xy.write_all(b"1POS\r").unwrap();
@@ -58,6 +61,7 @@
 pub mod clock;
 pub mod csv_writer;
 pub mod device;
+pub mod error;
 pub mod faulhaber;
 pub mod faults;
 pub mod from_rig;
@@ -76,13 +80,14 @@ pub mod rig_config;
 pub mod thermal;
 pub mod truth;
 
-pub use crate::protocol::irf1::{
-    FrameDecoder, FrameError, ImuFrame, Irf1Frame, decode_frame, encode_frame,
-};
 pub use clock::{ClockMode, SimClock};
 pub use device::Device;
+pub use error::{Error, Result};
 pub use faults::SimFaults;
 pub use from_rig::SimOverrides;
+pub use imurig_protocol::irf1::{
+    FrameDecoder, FrameError, ImuFrame, Irf1Frame, decode_frame, encode_frame,
+};
 pub use magnetometer::{MagErrorConfig, SiteField};
 pub use port::SimPort;
 pub use presets::{ImuPreset, ImuSpec};

@@ -2,10 +2,10 @@
 
 use std::collections::BTreeSet;
 
-use super::devices::{ImuConfig, ImuProtocol, ImuSpec, preset};
+use super::devices::{INCLINOMETER_PARSERS, ImuConfig, ImuProtocol, ImuSpec, preset};
 use super::mounting::{check_rotation, parse_axis_map, signed_axis};
 use super::{AxisConfig, PortSpec, RigConfig};
-use crate::drivers::imu::{AccelUnit, GyroUnit, MagUnit, TextFormat, TimeUnit};
+use imurig_protocol::text::{AccelUnit, GyroUnit, MagUnit, TextFormat, TimeUnit};
 
 type Check = Result<(), String>;
 
@@ -185,7 +185,7 @@ fn validate_inclinometers(cfg: &RigConfig) -> Check {
                 inc.x_axis
             ));
         }
-        if crate::drivers::inclinometer::parser_by_name(&inc.parser).is_none() {
+        if !INCLINOMETER_PARSERS.contains(&inc.parser.as_str()) {
             return Err(format!(
                 "{}: expected `default`, `fallback` or `auto`, got `{}`",
                 f("parser"),
@@ -377,8 +377,8 @@ fn imu_noise(
     })
 }
 
-/// Build the driver's text format from a `[imus.csv]` table.
-pub(crate) fn text_format(
+/// Build the text IMU line format from a `[imus.csv]` table.
+pub fn text_format(
     csv: &super::CsvConfig,
     accel_range_g: u16,
     gyro_range_dps: u16,

@@ -169,11 +169,9 @@ impl SimHandle {
     /// A byte port to the device line `name` (`xy`, `z`, `incl_fork`, `incl_base`, IMU id).
     pub fn port(&self, name: &str) -> Result<SimPort> {
         let rig = self.lock()?;
-        let line = rig.line_index(name).ok_or_else(|| {
-            Error::Invalid(format!(
-                "no simulated line {name:?}; expected one of {:?}",
-                rig.line_names()
-            ))
+        let line = rig.line_index(name).ok_or_else(|| Error::UnknownLine {
+            name: name.to_string(),
+            expected: rig.line_names(),
         })?;
         Ok(SimPort::new(Arc::clone(&self.0), line, name.to_string()))
     }

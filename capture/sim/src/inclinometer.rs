@@ -212,35 +212,6 @@ mod tests {
     }
 
     #[test]
-    fn every_printed_line_passes_the_strict_driver_parser() {
-        use crate::drivers::inclinometer::{DefaultParser, LineParser};
-        let cfg = InclinometerConfig {
-            noise_deg: 0.3,
-            stream_hz: 0.0,
-            temperature_c: -4.3,
-            ..InclinometerConfig::default()
-        };
-        let mut d = SimInclinometer::new(&cfg, 0, ChaCha8Rng::seed_from_u64(9));
-        let mut both = 0;
-        for i in 0..400 {
-            let (a, b) = (f64::from(i) * 0.7, f64::from(i) * 0.31);
-            let up = Vector3::new(a.sin() * b.cos(), a.cos() * b.cos(), b.sin());
-            d.set_up(up.normalize());
-            let out = talk(&mut d, 0, "R\r");
-            let line = out.strip_suffix("\r\n").unwrap();
-            let r = DefaultParser
-                .parse(line)
-                .unwrap_or_else(|| panic!("{line:?}"));
-            let want = d.true_reading_deg();
-            assert_eq!(r.x_valid, want[0].is_some(), "{line}");
-            assert_eq!(r.y_valid, want[1].is_some(), "{line}");
-            assert_eq!(r.temperature_c, Some(-4.3), "{line}");
-            both += usize::from(r.x_valid && r.y_valid);
-        }
-        assert!(both > 50, "{both} lines with both axes");
-    }
-
-    #[test]
     fn streams_at_the_set_rate_and_zeroes() {
         let mut d = dev();
         let a = 5f64.to_radians();

@@ -120,7 +120,7 @@ impl ImuPreset {
                 has_mag: true,
                 // the IRF1 frame fixes 0.3 uT per count (docs/PROTOCOLS.md), so a phone
                 // served as IRF1 must use it too (its own sensor resolves 0.15 uT)
-                mag_tesla_per_count: crate::protocol::irf1::MAG_T_PER_COUNT,
+                mag_tesla_per_count: imurig_protocol::irf1::MAG_T_PER_COUNT,
                 mag_bits: 16,
             },
         }

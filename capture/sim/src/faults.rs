@@ -69,7 +69,7 @@ pub const MAX_REPLY_DELAY_MS: f64 = 60_000.0;
 pub const RIG_LINES: [&str; 4] = ["xy", "z", "incl_fork", "incl_base"];
 
 fn invalid(field: &str, message: impl std::fmt::Display) -> crate::Error {
-    crate::Error::Invalid(format!("faults.{field}: {message}"))
+    crate::Error::Config(format!("faults.{field}: {message}"))
 }
 
 fn probability(field: &str, v: f64) -> crate::Result<()> {

@@ -28,8 +28,8 @@ use super::faults::SimFaults;
 use super::presets::ImuPreset;
 use super::rig::SimHandle;
 use super::rig_config::{AxisConfig, SimImuConfig, SimRigConfig};
-use crate::config::{self, ImuProtocol, ImuSpec, RigConfig};
 use crate::{Error, Result};
+use imurig_rig::{self as config, ImuProtocol, ImuSpec, RigConfig};
 
 /// Mounting error of a simulated IMU (1-sigma per axis, degrees) unless `[sim.imus.<id>]`
 /// says otherwise.
@@ -167,9 +167,9 @@ impl SimOverrides {
         };
         toml::Value::Table(table.clone())
             .try_into()
-            .map_err(|e: toml::de::Error| Error::Config {
+            .map_err(|source: toml::de::Error| Error::SimTable {
                 path: rig.source_path.clone(),
-                message: format!("[sim]: {e}"),
+                source,
             })
     }
 
@@ -360,7 +360,7 @@ impl SimRigConfig {
     /// The simulated rig that mirrors `rig` (see the [module docs](self)), with its
     /// `[sim]` table applied. Refuses, naming the field, what the simulator cannot model.
     pub fn from_rig_config(rig: &RigConfig) -> Result<Self> {
-        let err = |message: String| Error::Config {
+        let err = |message: String| Error::RigFile {
             path: rig.source_path.clone(),
             message: format!("simulating this rig: {message}"),
         };
@@ -400,7 +400,7 @@ impl SimRigConfig {
         SimOverrides::from_rig(rig)?.apply(&mut cfg).map_err(err)?;
         // Name the rig file in what the simulator's own checks refuse.
         cfg.validate().map_err(|e| match e {
-            Error::Invalid(m) => err(m),
+            Error::Config(m) => err(m),
             e => e,
         })?;
         Ok(cfg)

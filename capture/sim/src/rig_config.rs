@@ -216,7 +216,7 @@ pub struct SimImuConfig {
     pub adc_bits: Option<u8>,
     /// Stream delimited text lines in this format instead of IRF1 frames (a phone app);
     /// the device then ignores commands. Values are the nominal conversion of the counts.
-    pub csv: Option<crate::config::CsvConfig>,
+    pub csv: Option<imurig_rig::CsvConfig>,
     /// Magnetometer errors (hard and soft iron drawn per seed, noise).
     pub mag: MagErrorConfig,
     /// Thermal coefficients of accelerometer and gyroscope (off by default).
@@ -315,10 +315,7 @@ impl Default for SimRigConfig {
 impl SimRigConfig {
     /// Parse from TOML text.
     pub fn from_toml(text: &str) -> crate::Result<Self> {
-        toml::from_str(text).map_err(|e| crate::Error::Config {
-            path: "<sim rig config>".into(),
-            message: e.to_string(),
-        })
+        toml::from_str(text).map_err(crate::Error::ConfigToml)
     }
 
     /// A rig with `n` `EXLs3` IMUs at `rate_hz` (benchmarks and tests).
@@ -342,7 +339,7 @@ impl SimRigConfig {
     /// Rates, probabilities and error sizes: finite, in range, naming the field.
     fn validate_rates(&self) -> crate::Result<()> {
         let bad = |field: String, expected: &str, got: f64| {
-            Err(crate::Error::Invalid(format!(
+            Err(crate::Error::Config(format!(
                 "sim rig config: {field}: expected {expected}, got {got}"
             )))
         };
@@ -362,7 +359,7 @@ impl SimRigConfig {
         self.magnetic_field
             .check()
             .and_then(|()| self.temperature.check())
-            .map_err(|m| crate::Error::Invalid(format!("sim rig config: {m}")))?;
+            .map_err(|m| crate::Error::Config(format!("sim rig config: {m}")))?;
         for imu in &self.imus {
             non_negative(format!("imus.{}.mag.noise_ut", imu.id), imu.mag.noise_ut)?;
             non_negative(
@@ -419,7 +416,7 @@ impl SimRigConfig {
 
     /// Check the values make sense.
     pub fn validate(&self) -> crate::Result<()> {
-        let bad = |m: String| Err(crate::Error::Invalid(format!("sim rig config: {m}")));
+        let bad = |m: String| Err(crate::Error::Config(format!("sim rig config: {m}")));
         if !(9.0..10.5).contains(&self.gravity_mps2) {
             return bad(format!(
                 "gravity_mps2: expected 9..10.5, got {}",
@@ -445,7 +442,7 @@ impl SimRigConfig {
         }
         for imu in &self.imus {
             imurig_schemas::topics::check_name(&imu.id)
-                .map_err(|e| crate::Error::Invalid(format!("sim rig config: imus.id: {e}")))?;
+                .map_err(|e| crate::Error::Config(format!("sim rig config: imus.id: {e}")))?;
             if ["xy", "z", "incl_fork", "incl_base"].contains(&imu.id.as_str()) {
                 return bad(format!("imu id {:?} clashes with a line name", imu.id));
             }
@@ -460,13 +457,13 @@ impl SimRigConfig {
                 ));
             }
             if let Some(m) = &imu.mounting_matrix {
-                crate::config::mounting::check_rotation(m).map_err(|e| {
-                    crate::Error::Invalid(format!("imu {}: mounting_matrix: {e}", imu.id))
+                imurig_rig::mounting::check_rotation(m).map_err(|e| {
+                    crate::Error::Config(format!("imu {}: mounting_matrix: {e}", imu.id))
                 })?;
             }
             if let Some(csv) = &imu.csv {
                 super::csv_writer::CsvWriter::new(csv)
-                    .map_err(|e| crate::Error::Invalid(format!("imu {}: csv: {e}", imu.id)))?;
+                    .map_err(|e| crate::Error::Config(format!("imu {}: csv: {e}", imu.id)))?;
             }
             let rate = imu.sample_rate_hz.unwrap_or(spec.sample_rate_hz);
             if !(rate > 0.0 && rate <= spec.max_sample_rate_hz) {

@@ -1,5 +1,5 @@
 //! The simulated IRF1 IMU's calibration memory: staged and stored register banks per
-//! instrument and range (commands of [`crate::protocol::calreg`]), and the on-board
+//! instrument and range (commands of [`imurig_protocol::calreg`]), and the on-board
 //! correction `calibrated = C * (raw - b)` applied to outgoing frames when enabled.
 //!
 //! The correction works as a device's firmware would: on the quantized counts, through the
@@ -10,8 +10,8 @@
 
 use std::collections::BTreeMap;
 
-use crate::protocol::calreg::{BANK_LEN, CalCommand, Instrument, read_answer};
-use crate::protocol::irf1::{FLAG_ACCEL_CAL, FLAG_GYRO_CAL, ImuFrame, lsb_per_unit};
+use imurig_protocol::calreg::{BANK_LEN, CalCommand, Instrument, read_answer};
+use imurig_protocol::irf1::{FLAG_ACCEL_CAL, FLAG_GYRO_CAL, ImuFrame, lsb_per_unit};
 use imurig_schemas::units::{DEG_TO_RAD, STANDARD_GRAVITY_MPS2};
 
 type Bank = [f32; BANK_LEN as usize];
@@ -166,7 +166,7 @@ fn correct(counts: [i16; 3], bank: &Bank, cps_in: f64, cps_out: f64, bits_out: u
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::protocol::calreg::{bank_values, parse_command, write_command};
+    use imurig_protocol::calreg::{bank_values, parse_command, write_command};
 
     fn write_bank(cal: &mut OnboardCal, instrument: Instrument, range: u16, bank: &Bank) {
         for (reg, v) in bank.iter().enumerate() {

@@ -5,6 +5,9 @@ use serde::{Deserialize, Serialize};
 use super::axes::{default_retries, default_timeout_ms};
 use super::port::PortSpec;
 
+/// The names an inclinometer's `parser` may take (the drivers map each to a line parser).
+pub const INCLINOMETER_PARSERS: [&str; 3] = ["default", "fallback", "auto"];
+
 /// A two-axis inclinometer.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
