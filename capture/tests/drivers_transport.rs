@@ -87,7 +87,7 @@ fn tap_sees_every_byte_both_ways() {
     io.send(b"R\r").unwrap();
     dev.write_all(b"X=+00.00 Y=+00.00\r\n").unwrap();
     let line = io
-        .read_line(Instant::now() + Duration::from_secs(1))
+        .read_line(io.deadline_in(Duration::from_secs(1)))
         .unwrap()
         .unwrap();
     assert_eq!(line, "X=+00.00 Y=+00.00");
@@ -114,13 +114,13 @@ fn boxed_transport_with_and_without_timeout_setter() {
         .unwrap();
     let mut io = LineIo::new(Box::new(BoxedTransport::new(Box::new(host))), "dev");
     dev.write_all(b"a\r\nb").unwrap();
-    let deadline = Instant::now() + Duration::from_millis(100);
+    let deadline = io.deadline_in(Duration::from_millis(100));
     assert_eq!(io.read_line(deadline).unwrap().as_deref(), Some("a"));
     // An incomplete line is not a line; the wait lasts until the deadline even though the
     // inner stream times out every 20 ms (its timeouts are not exact).
     let t0 = Instant::now();
     assert_eq!(
-        io.read_line(Instant::now() + Duration::from_millis(100))
+        io.read_line(io.deadline_in(Duration::from_millis(100)))
             .unwrap(),
         None
     );
@@ -131,7 +131,7 @@ fn boxed_transport_with_and_without_timeout_setter() {
     );
     dev.write_all(b"\n").unwrap();
     assert_eq!(
-        io.read_line(Instant::now() + Duration::from_millis(100))
+        io.read_line(io.deadline_in(Duration::from_millis(100)))
             .unwrap()
             .as_deref(),
         Some("b")
@@ -146,7 +146,7 @@ fn boxed_transport_with_and_without_timeout_setter() {
     );
     let t0 = Instant::now();
     assert_eq!(
-        io.read_line(Instant::now() + Duration::from_millis(50))
+        io.read_line(io.deadline_in(Duration::from_millis(50)))
             .unwrap(),
         None
     );
@@ -160,7 +160,7 @@ fn garbage_without_line_ends_is_a_protocol_error() {
     let junk = vec![b'x'; 5000];
     dev.write_all(&junk).unwrap();
     let err = io
-        .read_line(Instant::now() + Duration::from_secs(1))
+        .read_line(io.deadline_in(Duration::from_secs(1)))
         .unwrap_err();
     assert!(err.to_string().contains("baud"), "{err}");
     let mut b = [0u8; 1];

@@ -13,10 +13,13 @@
 //!   `CS`, `CE`), values as `f32` bit patterns so that a read-back compares exactly.
 //! - [`text`]: the delimited-text IMU line format ([`text::TextFormat`]: column map and
 //!   units), read by the drivers' text IMU and described by a rig file's `[imus.csv]`.
+//! - [`clock`]: the clock a line and its driver measure deadlines on ([`clock::Clock`]; the
+//!   host clock on hardware, the simulator's virtual clock on the simulator).
 //! - [`transport`]: the [`transport::Transport`] trait (a byte stream with a bounded read
 //!   wait), implemented by the drivers' real lines and by the simulator's ports.
 
 pub mod calreg;
+pub mod clock;
 pub mod irf1;
 pub mod text;
 pub mod transport;

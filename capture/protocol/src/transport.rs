@@ -9,6 +9,8 @@ use std::io::{self, Read, Write};
 use std::os::unix::net::UnixStream;
 use std::time::Duration;
 
+use crate::clock::{ClockHandle, WallClock};
+
 /// A byte stream to one device (or one shared line) with a bounded read wait.
 pub trait Transport: Read + Write + Send {
     /// Bound the wait of the following reads. `timeout` is at least one millisecond.
@@ -20,6 +22,12 @@ pub trait Transport: Read + Write + Send {
     /// virtual time). A transport whose reads return early on their own says `false`.
     fn timeout_is_exact(&self) -> bool {
         true
+    }
+
+    /// The clock this line's reads wait on, on which its driver measures deadlines: the
+    /// host clock unless the transport says otherwise.
+    fn clock(&self) -> ClockHandle {
+        WallClock::handle()
     }
 }
 
@@ -48,5 +56,8 @@ impl Transport for Box<dyn Transport> {
     }
     fn timeout_is_exact(&self) -> bool {
         (**self).timeout_is_exact()
+    }
+    fn clock(&self) -> ClockHandle {
+        (**self).clock()
     }
 }

@@ -5,6 +5,8 @@ use std::io;
 use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::Duration;
 
+use imurig_protocol::clock::{Clock, ClockHandle, ClockTime};
+
 use super::clock::ClockMode;
 pub use super::device::{Device, TimedBytes};
 use super::rig::{SimHandle, SimRig};
@@ -177,11 +179,29 @@ impl SimHandle {
     }
 }
 
-/// The simulator's in-process line: reads wait in virtual time.
+/// The simulator's in-process line: reads wait in virtual time, and the driver on it
+/// measures its deadlines on the virtual clock.
 impl imurig_protocol::transport::Transport for SimPort {
     fn set_read_timeout(&mut self, timeout: Duration) -> io::Result<()> {
         self.set_timeout(imurig_protocol::transport::at_least_1ms(timeout));
         Ok(())
+    }
+
+    fn clock(&self) -> ClockHandle {
+        Arc::new(SimHandle(Arc::clone(&self.rig)))
+    }
+}
+
+/// The rig's virtual clock, for drivers and the recorder (a poisoned lock still reads it:
+/// the time is a plain number, and a deadline must still pass).
+impl Clock for SimHandle {
+    fn now(&self) -> ClockTime {
+        ClockTime(
+            self.0
+                .lock()
+                .unwrap_or_else(std::sync::PoisonError::into_inner)
+                .now_ns(),
+        )
     }
 }
 

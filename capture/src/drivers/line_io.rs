@@ -2,7 +2,9 @@
 //!
 //! Devices answer in lines ending `\r\n` (Faulhaber, inclinometer, CSV IMUs); a line is split
 //! on `\n` and a trailing `\r` removed. Reads wait at most until a caller-given deadline,
-//! so every driver call is bounded in time. Bytes that never form a line are bounded too:
+//! so every driver call is bounded in time. Deadlines are points on the line's own clock
+//! ([`Transport::clock`], kept by [`LineIo`]: [`LineIo::now`], [`LineIo::deadline_in`]),
+//! never the host clock directly. Bytes that never form a line are bounded too:
 //! a "line" longer than [`MAX_LINE`] is a protocol error (a wrong baud rate looks like this).
 //!
 //! Noisy lines: [`LineIo::discard_partial`] drops an unfinished line (the tail of an answer
@@ -11,7 +13,9 @@
 //! bytes as `\r`, `\n`, `\t`, `\xNN`).
 
 use std::io::{Read, Write};
-use std::time::{Duration, Instant};
+use std::time::Duration;
+
+use imurig_protocol::clock::{ClockHandle, ClockTime};
 
 use super::transport::{Transport, is_timeout};
 use crate::error::{Error, Result};
@@ -47,14 +51,17 @@ pub struct LineIo {
     transport: Box<dyn Transport>,
     buf: Vec<u8>,
     device: String,
+    /// The clock deadlines are measured on (the transport's).
+    clock: ClockHandle,
     /// The deadline a timed-out read has already waited for.
-    expired: Option<Instant>,
+    expired: Option<ClockTime>,
 }
 
 impl LineIo {
     /// Wrap `transport`; `device` names the device in errors.
     pub fn new(transport: Box<dyn Transport>, device: impl Into<String>) -> Self {
         Self {
+            clock: transport.clock(),
             transport,
             buf: Vec::new(),
             device: device.into(),
@@ -65,6 +72,16 @@ impl LineIo {
     /// The device name used in errors.
     pub fn device(&self) -> &str {
         &self.device
+    }
+
+    /// Now, on the line's clock.
+    pub fn now(&self) -> ClockTime {
+        self.clock.now()
+    }
+
+    /// The deadline `timeout` from now, on the line's clock.
+    pub fn deadline_in(&self, timeout: Duration) -> ClockTime {
+        self.now() + timeout
     }
 
     /// Send `bytes` completely.
@@ -123,8 +140,8 @@ impl LineIo {
     /// Returns the number of bytes read (0 on timeout). After a timeout of a transport with
     /// exact timeouts, the deadline counts as reached (see
     /// [`Transport::timeout_is_exact`]).
-    fn fill(&mut self, deadline: Instant) -> Result<usize> {
-        let now = Instant::now();
+    fn fill(&mut self, deadline: ClockTime) -> Result<usize> {
+        let now = self.now();
         if now >= deadline || self.expired == Some(deadline) {
             return Ok(0);
         }
@@ -168,7 +185,7 @@ impl LineIo {
     }
 
     /// The next line, or `None` if none completed before `deadline`.
-    pub fn read_line(&mut self, deadline: Instant) -> Result<Option<String>> {
+    pub fn read_line(&mut self, deadline: ClockTime) -> Result<Option<String>> {
         loop {
             if let Some(line) = self.take_line() {
                 return Ok(Some(line));
@@ -183,7 +200,7 @@ impl LineIo {
                     ),
                 });
             }
-            if Instant::now() >= deadline || self.expired == Some(deadline) {
+            if self.deadline_passed(deadline) {
                 return Ok(None);
             }
             self.fill(deadline)?;
@@ -194,9 +211,9 @@ impl LineIo {
     /// (bounded by `max`). Used after a timeout so a late answer is not taken for the next.
     pub fn drain(&mut self, quiet: Duration, max: Duration) -> Result<()> {
         self.buf.clear();
-        let end = Instant::now() + max;
+        let end = self.deadline_in(max);
         loop {
-            let now = Instant::now();
+            let now = self.now();
             if now >= end {
                 break;
             }
@@ -209,14 +226,14 @@ impl LineIo {
         Ok(())
     }
 
-    /// True when `deadline` has passed on the host clock, or a read already waited for it.
-    pub fn deadline_passed(&self, deadline: Instant) -> bool {
-        Instant::now() >= deadline || self.expired == Some(deadline)
+    /// True when `deadline` has passed on the line's clock, or a read already waited for it.
+    pub fn deadline_passed(&self, deadline: ClockTime) -> bool {
+        self.now() >= deadline || self.expired == Some(deadline)
     }
 
     /// Read raw bytes (for binary protocols): up to `out.len()`, waiting at most until
     /// `deadline`; buffered bytes are returned first. Returns 0 on timeout.
-    pub fn read_raw(&mut self, out: &mut [u8], deadline: Instant) -> Result<usize> {
+    pub fn read_raw(&mut self, out: &mut [u8], deadline: ClockTime) -> Result<usize> {
         if self.buf.is_empty() {
             self.fill(deadline)?;
         }

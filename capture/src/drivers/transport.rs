@@ -25,6 +25,7 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use crate::error::{Error, Result};
+use imurig_protocol::clock::ClockHandle;
 pub use imurig_protocol::transport::{Transport, at_least_1ms, is_timeout};
 
 /// A serial port (RS-232 adapter, or a pseudo-terminal opened as a serial port).
@@ -241,5 +242,8 @@ impl Transport for TappedTransport {
     }
     fn timeout_is_exact(&self) -> bool {
         self.inner.timeout_is_exact()
+    }
+    fn clock(&self) -> ClockHandle {
+        self.inner.clock()
     }
 }

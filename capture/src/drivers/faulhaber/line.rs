@@ -12,7 +12,7 @@
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::sync::{Arc, Mutex};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use super::reply::{DriveStatus, Reply, parse_int};
 use crate::drivers::line_io::{LineIo, escape};
@@ -222,9 +222,9 @@ impl FaulhaberLine {
     /// timeouts), keeping notifications and dropping anything else: a late or damaged
     /// answer to a request must not be taken for the answer to its retry.
     fn drain_stale(&mut self, quiet: Duration) -> Result<()> {
-        let end = Instant::now() + self.opts.reply_timeout * 3;
+        let end = self.io.deadline_in(self.opts.reply_timeout * 3);
         loop {
-            let now = Instant::now();
+            let now = self.io.now();
             if now >= end {
                 break;
             }
@@ -262,7 +262,7 @@ impl FaulhaberLine {
     fn attempt(&mut self, text: &str, want: Want) -> Result<std::result::Result<String, Miss>> {
         self.flush_input();
         self.io.send(format!("{text}\r").as_bytes())?;
-        let deadline = Instant::now() + self.opts.reply_timeout;
+        let deadline = self.io.deadline_in(self.opts.reply_timeout);
         while let Some(line) = self.io.read_line(deadline)? {
             let reply = Reply::classify(&line);
             match (reply, want) {
@@ -422,7 +422,7 @@ impl FaulhaberLine {
     /// confirm the switch), then checks the drive answers `GST`.
     pub fn set_answer_mode(&mut self, node: u8) -> Result<()> {
         self.io.send(format!("{node}ANSW2\r").as_bytes())?;
-        let deadline = Instant::now() + self.opts.reply_timeout;
+        let deadline = self.io.deadline_in(self.opts.reply_timeout);
         while let Some(line) = self.io.read_line(deadline)? {
             match Reply::classify(&line) {
                 Reply::Ok => break,

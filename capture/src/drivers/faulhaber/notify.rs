@@ -6,7 +6,7 @@
 //! a spin confirmed stopped) marks the node at rest again for the position check of
 //! `FaulhaberLine::position`.
 
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use super::line::FaulhaberLine;
 use super::reply::Reply;
@@ -62,7 +62,7 @@ impl FaulhaberLine {
                 self.device()
             )));
         };
-        let deadline = Instant::now() + timeout;
+        let deadline = self.io.deadline_in(timeout);
         loop {
             self.resolve_p()?;
             if self.arrived.remove(&node) {
@@ -94,7 +94,7 @@ impl FaulhaberLine {
     }
 
     fn poll_arrival(&mut self, node: u8, target: i64, timeout: Duration) -> Result<i64> {
-        let end = Instant::now() + self.opts.poll_grace;
+        let end = self.io.deadline_in(self.opts.poll_grace);
         loop {
             let pos = self.position(node)?;
             let st = self.status(node)?;
@@ -116,7 +116,7 @@ impl FaulhaberLine {
                     "node {node}: expected arrival at {target} counts, drive stopped at {pos} counts with status {st}"
                 )));
             }
-            if Instant::now() >= end {
+            if self.io.now() >= end {
                 return Err(Error::Timeout {
                     device: self.device().to_string(),
                     what: format!(
@@ -166,7 +166,7 @@ impl FaulhaberLine {
         let Some(&rpm) = self.armed_v.get(&node) else {
             return self.velocity_rpm(node);
         };
-        let deadline = Instant::now() + timeout;
+        let deadline = self.io.deadline_in(timeout);
         loop {
             self.resolve_v()?;
             if self.reached_v.remove(&node) {
@@ -184,7 +184,7 @@ impl FaulhaberLine {
                 }
             }
         }
-        let end = Instant::now() + self.opts.poll_grace;
+        let end = self.io.deadline_in(self.opts.poll_grace);
         loop {
             let gv = self.velocity_rpm(node)?;
             if gv.abs_diff(rpm) <= self.opts.velocity_tolerance_rpm.unsigned_abs() {
@@ -194,7 +194,7 @@ impl FaulhaberLine {
                 }
                 return Ok(gv);
             }
-            if Instant::now() >= end {
+            if self.io.now() >= end {
                 self.armed_v.remove(&node);
                 return Err(Error::Timeout {
                     device: self.device().to_string(),

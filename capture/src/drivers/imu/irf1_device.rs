@@ -2,7 +2,9 @@
 //! calibration registers (`CW`, `CR`, `CS`, `CE`) behind [`CalibrationMemory`].
 
 use std::collections::VecDeque;
-use std::time::{Duration, Instant};
+use std::time::Duration;
+
+use imurig_protocol::clock::ClockTime;
 
 use super::irf1::{Irf1Decoder, Irf1Event, Irf1Frame, ToReading};
 use super::{CalibrationMemory, ImuReading, ImuSource, Instrument, StreamStats};
@@ -40,7 +42,7 @@ impl Irf1Imu {
     }
 
     /// Read once more into the decoder; false on timeout.
-    fn pump(&mut self, deadline: Instant) -> Result<bool> {
+    fn pump(&mut self, deadline: ClockTime) -> Result<bool> {
         let mut chunk = [0u8; 1024];
         let n = self.io.read_raw(&mut chunk, deadline)?;
         self.decoder.push(&chunk[..n]);
@@ -53,7 +55,7 @@ impl Irf1Imu {
         let attempts = if retryable { self.retries + 1 } else { 1 };
         for _ in 0..attempts {
             self.io.send(format!("{cmd}\r").as_bytes())?;
-            let deadline = Instant::now() + self.timeout;
+            let deadline = self.io.deadline_in(self.timeout);
             loop {
                 match self.decoder.next_event() {
                     Some(Irf1Event::Frame(f)) => self.pending.push_back(f),
@@ -116,7 +118,7 @@ impl Irf1Imu {
         if let Some(f) = self.pending.pop_front() {
             return Ok(Some(f));
         }
-        let deadline = Instant::now() + timeout;
+        let deadline = self.io.deadline_in(timeout);
         loop {
             if let Some(f) = self.decoder.next_frame() {
                 return Ok(Some(f));

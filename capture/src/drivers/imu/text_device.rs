@@ -1,6 +1,6 @@
 //! A text-line IMU stream (serial or TCP).
 
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use super::text::{Column, TextFormat};
 use super::{ImuReading, ImuSource, SequenceTracker, StreamStats};
@@ -50,7 +50,7 @@ impl ImuSource for TextImu {
     }
 
     fn next_reading(&mut self, timeout: Duration) -> Result<Option<ImuReading>> {
-        let deadline = Instant::now() + timeout;
+        let deadline = self.io.deadline_in(timeout);
         while let Some(line) = self.io.read_line(deadline)? {
             if line.trim().is_empty() {
                 continue;

@@ -4,7 +4,7 @@
 //! rejected and counted ([`Inclinometer::rejected_lines`]); the last one is kept, escaped,
 //! for the messages ([`Inclinometer::last_rejected`]). A damaged line is never a reading.
 
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use super::InclinometerReading;
 use super::parser::LineParser;
@@ -114,7 +114,7 @@ impl Inclinometer {
     /// within `timeout`. Lines that are not readings are skipped and counted; `ERR` is an
     /// error.
     pub fn next_reading(&mut self, timeout: Duration) -> Result<Option<InclinometerReading>> {
-        let deadline = Instant::now() + timeout;
+        let deadline = self.io.deadline_in(timeout);
         while let Some(line) = self.io.read_line(deadline)? {
             if let Some(r) = self.parser.parse(&line) {
                 return Ok(Some(r));
@@ -201,7 +201,7 @@ impl Inclinometer {
                 )?;
             }
             self.io.send(b"Z\r")?;
-            let deadline = Instant::now() + self.timeout;
+            let deadline = self.io.deadline_in(self.timeout);
             while let Some(line) = self.io.read_line(deadline)? {
                 match line.trim() {
                     "OK" => return Ok(()),
