@@ -1,6 +1,6 @@
 //! A text-line IMU stream (serial or TCP).
 
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use super::text::{Column, TextFormat};
 use super::{ImuReading, ImuSource, SequenceTracker, StreamStats};
@@ -50,12 +50,12 @@ impl ImuSource for TextImu {
     }
 
     fn next_reading(&mut self, timeout: Duration) -> Result<Option<ImuReading>> {
-        let deadline = Instant::now() + timeout;
+        let deadline = self.io.deadline_in(timeout);
         while let Some(line) = self.io.read_line(deadline)? {
             if line.trim().is_empty() {
                 continue;
             }
-            match self.format.parse_line(&line, self.line_counter) {
+            match super::text::parse_line(&self.format, &line, self.line_counter) {
                 Ok(r) => {
                     self.line_counter = self.line_counter.wrapping_add(1);
                     if self.format.columns.contains(&Column::Sequence) {

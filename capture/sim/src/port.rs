@@ -5,6 +5,8 @@ use std::io;
 use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::Duration;
 
+use imurig_protocol::clock::{Clock, ClockHandle, ClockTime};
+
 use super::clock::ClockMode;
 pub use super::device::{Device, TimedBytes};
 use super::rig::{SimHandle, SimRig};
@@ -169,21 +171,37 @@ impl SimHandle {
     /// A byte port to the device line `name` (`xy`, `z`, `incl_fork`, `incl_base`, IMU id).
     pub fn port(&self, name: &str) -> Result<SimPort> {
         let rig = self.lock()?;
-        let line = rig.line_index(name).ok_or_else(|| {
-            Error::Invalid(format!(
-                "no simulated line {name:?}; expected one of {:?}",
-                rig.line_names()
-            ))
+        let line = rig.line_index(name).ok_or_else(|| Error::UnknownLine {
+            name: name.to_string(),
+            expected: rig.line_names(),
         })?;
         Ok(SimPort::new(Arc::clone(&self.0), line, name.to_string()))
     }
 }
 
-/// The simulator's in-process line: reads wait in virtual time.
+/// The simulator's in-process line: reads wait in virtual time, and the driver on it
+/// measures its deadlines on the virtual clock.
 impl imurig_protocol::transport::Transport for SimPort {
     fn set_read_timeout(&mut self, timeout: Duration) -> io::Result<()> {
         self.set_timeout(imurig_protocol::transport::at_least_1ms(timeout));
         Ok(())
+    }
+
+    fn clock(&self) -> ClockHandle {
+        Arc::new(SimHandle(Arc::clone(&self.rig)))
+    }
+}
+
+/// The rig's virtual clock, for drivers and the recorder (a poisoned lock still reads it:
+/// the time is a plain number, and a deadline must still pass).
+impl Clock for SimHandle {
+    fn now(&self) -> ClockTime {
+        ClockTime(
+            self.0
+                .lock()
+                .unwrap_or_else(std::sync::PoisonError::into_inner)
+                .now_ns(),
+        )
     }
 }
 
