@@ -18,71 +18,14 @@ use std::collections::BTreeMap;
 use nalgebra::{Matrix3, Vector3};
 use rayon::prelude::*;
 
+use crate::given::{GivenCalibrations, GivenGroup};
+pub use crate::group::{GroupKey, InstrumentOrd, SessionValues};
 use crate::input::{ReportInput, SessionWindows, WindowRecord};
 use imurig_core::fit::rig::{RigFit, RigObservation, RigOptions, WindowResidual, fit_rig};
 use imurig_core::fit::{Calibration, CalibrationMeta, Instrument};
 use imurig_core::segment::{WindowFlags, WindowKind};
 
 use imurig_schemas::units::STANDARD_GRAVITY_MPS2;
-
-/// Sensor, instrument and range.
-#[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord, Hash)]
-pub struct GroupKey {
-    /// Sensor id.
-    pub sensor_id: String,
-    /// Instrument (`accelerometer` sorts before `gyroscope`).
-    pub instrument: InstrumentOrd,
-    /// Range label.
-    pub range: String,
-}
-
-/// [`Instrument`] with an order (accelerometer first).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
-pub enum InstrumentOrd {
-    /// Accelerometer.
-    Accelerometer,
-    /// Gyroscope.
-    Gyroscope,
-}
-
-impl From<Instrument> for InstrumentOrd {
-    fn from(i: Instrument) -> Self {
-        match i {
-            Instrument::Accelerometer => Self::Accelerometer,
-            Instrument::Gyroscope => Self::Gyroscope,
-        }
-    }
-}
-
-impl GroupKey {
-    /// The instrument.
-    pub fn instrument(&self) -> Instrument {
-        match self.instrument {
-            InstrumentOrd::Accelerometer => Instrument::Accelerometer,
-            InstrumentOrd::Gyroscope => Instrument::Gyroscope,
-        }
-    }
-
-    /// `imu0_accelerometer_2g`, used for file names and anchors.
-    pub fn slug(&self) -> String {
-        crate::table::slug(&format!(
-            "{}_{}_{}",
-            self.sensor_id,
-            instrument_name(self.instrument()),
-            self.range
-        ))
-    }
-
-    /// `imu0 accelerometer 2g`.
-    pub fn title(&self) -> String {
-        format!(
-            "{} {} {}",
-            self.sensor_id,
-            instrument_name(self.instrument()),
-            self.range
-        )
-    }
-}
 
 /// `accelerometer` or `gyroscope`.
 pub fn instrument_name(i: Instrument) -> &'static str {
@@ -157,11 +100,11 @@ pub struct Repeatability {
 
 impl Repeatability {
     /// From per-session calibrations (at least one).
-    pub fn of(cals: &[&Calibration]) -> Self {
-        let entry = |f: &dyn Fn(&Calibration) -> f64| {
-            MeanStd::of(&cals.iter().map(|c| f(c)).collect::<Vec<_>>())
+    pub fn of(cals: &[SessionValues]) -> Self {
+        let entry = |f: &dyn Fn(&SessionValues) -> f64| {
+            MeanStd::of(&cals.iter().map(f).collect::<Vec<_>>())
         };
-        let mat = |pick: fn(&Calibration) -> [[f64; 3]; 3]| {
+        let mat = |pick: fn(&SessionValues) -> [[f64; 3]; 3]| {
             std::array::from_fn(|i| std::array::from_fn(|j| entry(&|c| pick(c)[i][j])))
         };
         let mut sessions: Vec<String> = cals.iter().flat_map(|c| c.sessions.clone()).collect();
@@ -224,13 +167,14 @@ pub struct GroupAnalysis {
     pub key: GroupKey,
     /// Sessions with window means (sorted).
     pub sessions: Vec<String>,
-    /// Per-session fits (from windows) or given calibrations; failures are in `notes`.
-    pub session_cals: Vec<Calibration>,
+    /// Per-session fits (from windows) or given calibrations, their values only; failures
+    /// are in `notes`.
+    pub session_values: Vec<SessionValues>,
     /// Pooled fit on all sessions' windows.
     pub pooled: Option<RigFit>,
     /// The calibration the fleet table describes: the pooled fit, or the first given one.
     pub fleet_cal: Option<Calibration>,
-    /// Repeatability over `session_cals` (present with at least one).
+    /// Repeatability over `session_values` (present with at least one).
     pub repeatability: Option<Repeatability>,
     /// Percent-error rows.
     pub percent: Vec<PercentRow>,
@@ -327,53 +271,21 @@ fn rows_of(
         .collect()
 }
 
-/// Analyses one group.
-pub fn analyse_group(
-    key: GroupKey,
+/// The percent-error rows of a group's sessions: calibrated in-sample with one session (by
+/// the pooled fit), else leave-one-session-out; failed fits are noted in `notes`.
+fn percent_rows(
+    key: &GroupKey,
     sessions: &[&SessionWindows],
-    given: &[&Calibration],
+    pooled: Option<&RigFit>,
     opts: &RigOptions,
-) -> GroupAnalysis {
+    notes: &mut Vec<String>,
+) -> Vec<PercentRow> {
     let instrument = key.instrument();
-    let mut notes = Vec::new();
-    let mut session_cals = Vec::new();
-    for s in sessions {
-        let skipped = s.windows.iter().filter(|w| !w.used).count();
-        if skipped > 0 {
-            notes.push(format!(
-                "{}: {skipped} flagged window(s) left out",
-                s.session
-            ));
-        }
-        match fit_windows(&key, &[*s], opts) {
-            Ok(f) => session_cals.push(f.calibration),
-            Err(e) => notes.push(format!("{}: per-session fit failed: {e}", s.session)),
-        }
-    }
-    if sessions.is_empty() {
-        session_cals.extend(given.iter().map(|c| (*c).clone()));
-    } else if !given.is_empty() {
-        notes.push(format!(
-            "{} given calibration(s) ignored: window means of this sensor take precedence",
-            given.len()
-        ));
-    }
-    let pooled = if sessions.is_empty() {
-        None
-    } else {
-        match fit_windows(&key, sessions, opts) {
-            Ok(f) => Some(f),
-            Err(e) => {
-                notes.push(format!("pooled fit failed: {e}"));
-                None
-            }
-        }
-    };
     let in_sample = sessions.len() == 1;
     let mut percent = Vec::new();
     for (k, s) in sessions.iter().enumerate() {
         if in_sample {
-            let cal = pooled.as_ref().map(|f| &f.calibration);
+            let cal = pooled.map(|f| &f.calibration);
             let source = if cal.is_some() {
                 CalSource::InSample
             } else {
@@ -387,7 +299,7 @@ pub fn analyse_group(
                 .filter(|(j, _)| *j != k)
                 .map(|(_, s)| *s)
                 .collect();
-            match fit_windows(&key, &others, opts) {
+            match fit_windows(key, &others, opts) {
                 Ok(f) => {
                     let source =
                         CalSource::LeaveOneOut(others.iter().map(|o| o.session.clone()).collect());
@@ -404,12 +316,63 @@ pub fn analyse_group(
             }
         }
     }
-    let repeatability = (!session_cals.is_empty())
-        .then(|| Repeatability::of(&session_cals.iter().collect::<Vec<_>>()));
-    let fleet_cal = pooled
-        .as_ref()
-        .map(|f| f.calibration.clone())
-        .or_else(|| session_cals.first().cloned());
+    percent
+}
+
+/// Analyses one group: its window means per session (`sessions`) and the calibrations
+/// given for it (used when it has no window means).
+pub fn analyse_group(
+    key: GroupKey,
+    sessions: &[&SessionWindows],
+    given: Option<&GivenGroup>,
+    opts: &RigOptions,
+) -> GroupAnalysis {
+    let mut notes = Vec::new();
+    let mut session_values = Vec::new();
+    // The fleet calibration when the pooled fit fails: the first per-session fit.
+    let mut first_fit = None;
+    for s in sessions {
+        let skipped = s.windows.iter().filter(|w| !w.used).count();
+        if skipped > 0 {
+            notes.push(format!(
+                "{}: {skipped} flagged window(s) left out",
+                s.session
+            ));
+        }
+        match fit_windows(&key, &[*s], opts) {
+            Ok(f) => {
+                session_values.push(SessionValues::of(&f.calibration));
+                first_fit.get_or_insert(f.calibration);
+            }
+            Err(e) => notes.push(format!("{}: per-session fit failed: {e}", s.session)),
+        }
+    }
+    match given {
+        Some(g) if sessions.is_empty() => {
+            session_values.clone_from(&g.values);
+            first_fit = Some(g.first.clone());
+        }
+        Some(g) => notes.push(format!(
+            "{} given calibration(s) ignored: window means of this sensor take precedence",
+            g.values.len()
+        )),
+        None => {}
+    }
+    let pooled = if sessions.is_empty() {
+        None
+    } else {
+        match fit_windows(&key, sessions, opts) {
+            Ok(f) => Some(f),
+            Err(e) => {
+                notes.push(format!("pooled fit failed: {e}"));
+                None
+            }
+        }
+    };
+    let in_sample = sessions.len() == 1;
+    let percent = percent_rows(&key, sessions, pooled.as_ref(), opts, &mut notes);
+    let repeatability = (!session_values.is_empty()).then(|| Repeatability::of(&session_values));
+    let fleet_cal = pooled.as_ref().map(|f| f.calibration.clone()).or(first_fit);
     let residuals = pooled
         .as_ref()
         .map(|f| f.residuals.clone())
@@ -417,7 +380,7 @@ pub fn analyse_group(
     GroupAnalysis {
         key,
         sessions: sessions.iter().map(|s| s.session.clone()).collect(),
-        session_cals,
+        session_values,
         pooled,
         fleet_cal,
         repeatability,
@@ -429,20 +392,18 @@ pub fn analyse_group(
     }
 }
 
-/// Groups the input and analyses every group (in parallel, output sorted by group), with
-/// the accelerometer or gyroscope fit options.
+/// Groups the input's window means and the given calibrations and analyses every group (in
+/// parallel, output sorted by group), with the accelerometer or gyroscope fit options
+/// (`input.calibrations` is not read: the caller reduces them into `given`).
 /// `progress` is called once per finished group.
 pub fn analyse(
     input: &ReportInput,
+    given: &GivenCalibrations,
     rig_accel: &RigOptions,
     rig_gyro: &RigOptions,
     progress: &(dyn Fn() + Sync),
 ) -> crate::Result<Vec<GroupAnalysis>> {
-    let key_of = |s: &SessionWindows| GroupKey {
-        sensor_id: s.sensor_id.clone(),
-        instrument: s.instrument.into(),
-        range: s.range.clone(),
-    };
+    let key_of = GroupKey::of_windows;
     let items = input
         .sessions
         .iter()
@@ -458,26 +419,16 @@ pub fn analyse(
     for s in &input.sessions {
         windows.entry(key_of(s)).or_default().push(s);
     }
-    let mut given: BTreeMap<GroupKey, Vec<&Calibration>> = BTreeMap::new();
-    for c in &input.calibrations {
-        let key = GroupKey {
-            sensor_id: c.sensor_id.clone(),
-            instrument: c.instrument.into(),
-            range: c.range.clone(),
-        };
-        given.entry(key).or_default().push(c);
-    }
     let mut keys: Vec<GroupKey> = windows.keys().chain(given.keys()).cloned().collect();
     keys.sort();
     keys.dedup();
     let empty_w: Vec<&SessionWindows> = Vec::new();
-    let empty_c: Vec<&Calibration> = Vec::new();
     Ok(keys
         .into_par_iter()
         .map(|k| {
             let mut sw = windows.get(&k).unwrap_or(&empty_w).clone();
             sw.sort_by(|a, b| a.session.cmp(&b.session));
-            let gc = given.get(&k).unwrap_or(&empty_c);
+            let gc = given.group(&k);
             let opts = match k.instrument {
                 InstrumentOrd::Accelerometer => rig_accel,
                 InstrumentOrd::Gyroscope => rig_gyro,

@@ -454,9 +454,15 @@ pub fn parse_windows_csv(path: &Path, text: &str) -> Result<ReportInput> {
     Ok(input)
 }
 
-/// Reads JSON inputs and fit directories (see the module docs). MCAP files are not read here:
-/// they go through the session replay.
-pub fn read_json_inputs(paths: &[PathBuf]) -> Result<ReportInput> {
+/// Reads JSON inputs and fit directories (see the module docs), one file at a time. The
+/// calibrations they hold are passed to `calibration` in order as each file is read, and not
+/// kept (the returned input's `calibrations` is empty): the report reduces them as they come
+/// (`crate::given`), so that thousands of fit results do not accumulate whole. MCAP files
+/// are not read here: they go through the session replay.
+pub fn read_json_inputs(
+    paths: &[PathBuf],
+    calibration: &mut dyn FnMut(Calibration),
+) -> Result<ReportInput> {
     let mut all = ReportInput::default();
     for p in paths {
         let mut files = Vec::new();
@@ -481,7 +487,11 @@ pub fn read_json_inputs(paths: &[PathBuf]) -> Result<ReportInput> {
         for f in files {
             let text =
                 std::fs::read_to_string(&f).map_err(|e| read_err(&f, "a readable file", e))?;
-            all.extend(parse_input_json(&f, &text)?);
+            let mut one = parse_input_json(&f, &text)?;
+            std::mem::take(&mut one.calibrations)
+                .into_iter()
+                .for_each(&mut *calibration);
+            all.extend(one);
         }
         // After the files: a calibration JSON's own value comes first.
         for (k, v) in summary_chi2 {

@@ -55,6 +55,8 @@ pub mod certificate;
 mod document;
 pub mod error;
 pub mod from_replay;
+pub mod given;
+pub mod group;
 pub mod html;
 pub mod input;
 pub mod magtemp;
@@ -74,6 +76,7 @@ use std::path::{Path, PathBuf};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 pub use crate::error::{Error, Result};
+use crate::given::GivenCalibrations;
 use imurig_core::fit::rig::RigOptions;
 pub use input::{ReportInput, SessionWindows, TimelineSeries, WindowRecord};
 pub use spec::Spec;
@@ -243,7 +246,11 @@ fn run_report_inner(
         .filter(|p| !is_mcap(p))
         .cloned()
         .collect();
-    let mut input = input::read_json_inputs(&json)?;
+    // Calibrations are reduced as they are read (see `given`), the extra ones after them.
+    let mut given = GivenCalibrations::default();
+    let mut input = input::read_json_inputs(&json, &mut |c| given.add(c))?;
+    let mut extra = extra;
+    given.extend(std::mem::take(&mut extra.calibrations));
     input.extend(extra);
     // Saved inputs carry the options their sessions gave; session files replayed here give
     // them directly.
@@ -259,7 +266,7 @@ fn run_report_inner(
         rig_gyro,
         progress: !args.quiet,
     };
-    build_report(&input, &opts, &args.out)
+    build(&input, &given, &opts, &args.out)
 }
 
 fn bar(len: usize, msg: &'static str, show: bool) -> ProgressBar {
@@ -280,13 +287,25 @@ fn bar(len: usize, msg: &'static str, show: bool) -> ProgressBar {
 /// ([`verdict`]), writes the pooled calibrations ([`summary`]), renders every plot and table
 /// (`render::render_all`), writes the tables, then assembles the document (summary first,
 /// then `document::sections`) and writes the HTML and Markdown.
-// Long: the steps above share their intermediates (tables, rendered parts, notes) in order.
 pub fn build_report(
     input: &ReportInput,
     opts: &ReportOptions,
     out: &Path,
 ) -> Result<ReportSummary> {
-    if input.sessions.is_empty() && input.calibrations.is_empty() {
+    let given: GivenCalibrations = input.calibrations.iter().cloned().collect();
+    build(input, &given, opts, out)
+}
+
+/// [`build_report`] with the calibrations already reduced into `given` (`input.calibrations`
+/// is not read).
+// Long: the steps above share their intermediates (tables, rendered parts, notes) in order.
+fn build(
+    input: &ReportInput,
+    given: &GivenCalibrations,
+    opts: &ReportOptions,
+    out: &Path,
+) -> Result<ReportSummary> {
+    if input.sessions.is_empty() && given.is_empty() {
         return Err(Error::invalid(
             "report input",
             "window means or calibrations of at least one sensor",
@@ -298,8 +317,10 @@ pub fn build_report(
     for d in [out, &tables_dir, &plots_dir] {
         std::fs::create_dir_all(d).map_err(|e| out_err(d, e))?;
     }
-    let pb = bar(count_groups(input), "fitting", opts.progress);
-    let groups = analysis::analyse(input, &opts.rig_accel, &opts.rig_gyro, &|| pb.inc(1))?;
+    let pb = bar(count_groups(input, given), "fitting", opts.progress);
+    let groups = analysis::analyse(input, given, &opts.rig_accel, &opts.rig_gyro, &|| {
+        pb.inc(1);
+    })?;
     pb.finish_and_clear();
 
     let mut notes: Vec<String> = input.notes.clone();
@@ -359,7 +380,7 @@ pub fn build_report(
     };
     let mut sections = document::sections(&fleet, r, &notes, &long, &opts.spec);
     sections.splice(1..1, verification::section(&input.verification)); // after the fleet
-    sections.extend(rig_geometry::section_of(&input.calibrations));
+    sections.extend(rig_geometry::section(given.tilts(), None));
     for p in magtemp::insert(&mut sections, input, &plots_dir)? {
         plot_files.extend([p.svg_path, p.png_path]);
     }
@@ -414,28 +435,15 @@ fn summary_links() -> Vec<(String, String)> {
     .collect()
 }
 
-/// The number of (sensor, instrument, range) groups in `input`, for the progress bar.
-fn count_groups(input: &ReportInput) -> usize {
-    let mut keys: Vec<(String, String, String)> = input
+/// The number of (sensor, instrument, range) groups of the window means and the given
+/// calibrations, for the progress bar.
+fn count_groups(input: &ReportInput, given: &GivenCalibrations) -> usize {
+    let mut keys: std::collections::BTreeSet<analysis::GroupKey> = input
         .sessions
         .iter()
-        .map(|s| {
-            (
-                s.sensor_id.clone(),
-                format!("{:?}", s.instrument),
-                s.range.clone(),
-            )
-        })
-        .chain(input.calibrations.iter().map(|c| {
-            (
-                c.sensor_id.clone(),
-                format!("{:?}", c.instrument),
-                c.range.clone(),
-            )
-        }))
+        .map(analysis::GroupKey::of_windows)
         .collect();
-    keys.sort();
-    keys.dedup();
+    keys.extend(given.keys().cloned());
     keys.len()
 }
 

@@ -161,7 +161,7 @@ fn percent_plot(g: &GroupAnalysis) -> PercentErrorPlot {
 }
 
 fn repeat_plot(g: &GroupAnalysis) -> Option<RepeatabilityPlot> {
-    if g.session_cals.is_empty() {
+    if g.session_values.is_empty() {
         return None;
     }
     let i = g.key.instrument();
@@ -171,7 +171,11 @@ fn repeat_plot(g: &GroupAnalysis) -> Option<RepeatabilityPlot> {
         for col in 0..3 {
             s_ppm.push(RepeatEntry {
                 name: format!("S{}{}", ax[row], ax[col]),
-                values: g.session_cals.iter().map(|c| c.s[row][col] * 1e6).collect(),
+                values: g
+                    .session_values
+                    .iter()
+                    .map(|c| c.s[row][col] * 1e6)
+                    .collect(),
             });
         }
     }
@@ -179,7 +183,7 @@ fn repeat_plot(g: &GroupAnalysis) -> Option<RepeatabilityPlot> {
         .map(|k| RepeatEntry {
             name: format!("b{}", ax[k]),
             values: g
-                .session_cals
+                .session_values
                 .iter()
                 .map(|c| to_display(i, c.b[k]))
                 .collect(),
@@ -188,7 +192,7 @@ fn repeat_plot(g: &GroupAnalysis) -> Option<RepeatabilityPlot> {
     Some(RepeatabilityPlot {
         title: format!(
             "Repeatability over {} session(s): {}",
-            g.session_cals.len(),
+            g.session_values.len(),
             g.key.title()
         ),
         s_ppm,

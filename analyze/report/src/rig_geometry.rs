@@ -6,6 +6,7 @@
 //! Z-outer chain world x, the fork's x axis at Z = 0, and world y).
 
 use imurig_core::fit::Calibration;
+use imurig_core::fit::spin_tilt::SpinAxisTilt;
 
 use crate::html::{Part, Section};
 use crate::table::Table;
@@ -13,10 +14,30 @@ use crate::table::Table;
 /// Significance beyond which the fits disagree, or the tilt exceeds the budget.
 const WARN_SIGMA: f64 = 3.0;
 
+/// The spin-axis tilt one fit estimated, with the fit's name (`imu0 250dps`): all the
+/// section reads of a calibration.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FitTilt {
+    /// The fit: sensor id and range.
+    pub fit: String,
+    /// Its estimate.
+    pub tilt: SpinAxisTilt,
+}
+
+impl FitTilt {
+    /// The tilt of a calibration that estimated one.
+    pub fn of(c: &Calibration) -> Option<Self> {
+        c.spin_axis_tilt.map(|tilt| Self {
+            fit: format!("{} {}", c.sensor_id, c.range),
+            tilt,
+        })
+    }
+}
+
 /// The weighted mean tilt over the fits (rad), its standard errors, and the chi-square of the
 /// fits about it with its degrees of freedom.
-pub fn pooled_tilt(cals: &[&Calibration]) -> Option<([f64; 2], [f64; 2], f64, usize)> {
-    let tilts: Vec<_> = cals.iter().filter_map(|c| c.spin_axis_tilt).collect();
+pub fn pooled_tilt(fits: &[FitTilt]) -> Option<([f64; 2], [f64; 2], f64, usize)> {
+    let tilts: Vec<SpinAxisTilt> = fits.iter().map(|f| f.tilt).collect();
     if tilts.is_empty() {
         return None;
     }
@@ -40,9 +61,9 @@ pub fn pooled_tilt(cals: &[&Calibration]) -> Option<([f64; 2], [f64; 2], f64, us
 }
 
 /// The warnings of the section (empty when the geometry is as expected).
-pub fn warnings(cals: &[&Calibration], spin_axis_std_deg: Option<f64>) -> Vec<String> {
+pub fn warnings(fits: &[FitTilt], spin_axis_std_deg: Option<f64>) -> Vec<String> {
     let mut out = Vec::new();
-    let Some((mean, std, chi2, dof)) = pooled_tilt(cals) else {
+    let Some((mean, std, chi2, dof)) = pooled_tilt(fits) else {
         return out;
     };
     if dof > 0 && chi2 > dof as f64 + WARN_SIGMA * (2.0 * dof as f64).sqrt() {
@@ -67,12 +88,13 @@ pub fn warnings(cals: &[&Calibration], spin_axis_std_deg: Option<f64>) -> Vec<St
 
 /// [`section`] of every given calibration, without a budget to check against.
 pub fn section_of(cals: &[Calibration]) -> Option<Section> {
-    section(&cals.iter().collect::<Vec<_>>(), None)
+    let fits: Vec<FitTilt> = cals.iter().filter_map(FitTilt::of).collect();
+    section(&fits, None)
 }
 
-/// The section, or `None` when no given calibration carries a tilt.
-pub fn section(cals: &[&Calibration], spin_axis_std_deg: Option<f64>) -> Option<Section> {
-    let (mean, std, chi2, dof) = pooled_tilt(cals)?;
+/// The section, or `None` when no fit carries a tilt.
+pub fn section(fits: &[FitTilt], spin_axis_std_deg: Option<f64>) -> Option<Section> {
+    let (mean, std, chi2, dof) = pooled_tilt(fits)?;
     let mut t = Table::new(
         "rig_geometry",
         "Spin-axis tilt estimated by the gyroscope fits",
@@ -91,10 +113,10 @@ pub fn section(cals: &[&Calibration], spin_axis_std_deg: Option<f64>) -> Option<
             .to_owned(),
     );
     let md = |v: f64| format!("{:+.2}", v.to_degrees() * 1e3);
-    for c in cals {
-        let Some(s) = c.spin_axis_tilt else { continue };
+    for f in fits {
+        let s = f.tilt;
         t.push(vec![
-            format!("{} {}", c.sensor_id, c.range),
+            f.fit.clone(),
             format!(
                 "{} +/- {:.2}",
                 md(s.tilt_rad[0]),
@@ -116,7 +138,7 @@ pub fn section(cals: &[&Calibration], spin_axis_std_deg: Option<f64>) -> Option<
         format!("{:.2}", mean[0].hypot(mean[1]).to_degrees() * 1e3),
         String::new(),
     ]);
-    let warn = warnings(cals, spin_axis_std_deg);
+    let warn = warnings(fits, spin_axis_std_deg);
     let intro = if warn.is_empty() {
         "The rig's spin axis against the gravity-levelled poses, as the fits found it.".to_owned()
     } else {
@@ -138,9 +160,8 @@ pub fn section(cals: &[&Calibration], spin_axis_std_deg: Option<f64>) -> Option<
 #[cfg(test)]
 mod tests {
     use super::*;
-    use imurig_core::fit::spin_tilt::SpinAxisTilt;
 
-    fn cal(t: [f64; 2], s: f64) -> Calibration {
+    fn cal(t: [f64; 2], s: f64) -> FitTilt {
         let json = r#"{"sensor_id":"a","instrument":"gyroscope","range":"250dps","method":"rig",
             "units":"rad/s","convention":"raw = S * ref + b",
             "S":[[1,0,0],[0,1,0],[0,0,1]],"C":[[1,0,0],[0,1,0],[0,0,1]],"b":[0,0,0],
@@ -152,23 +173,23 @@ mod tests {
             std_rad: [s, s],
             correlation: 0.0,
         });
-        c
+        FitTilt::of(&c).unwrap()
     }
 
     #[test]
     fn agreeing_fits_pool_and_disagreeing_ones_warn() {
         let a = cal([8e-4, -4e-4], 1e-5);
         let b = cal([8.1e-4, -4.1e-4], 1e-5);
-        let (m, s, chi2, dof) = pooled_tilt(&[&a, &b]).unwrap();
+        let (m, s, chi2, dof) = pooled_tilt(&[a.clone(), b.clone()]).unwrap();
         assert!((m[0] - 8.05e-4).abs() < 1e-12 && (s[0] - 1e-5 / 2f64.sqrt()).abs() < 1e-12);
         assert!((chi2 - 1.0).abs() < 1e-9 && dof == 2);
-        assert!(warnings(&[&a, &b], Some(0.06)).is_empty());
+        assert!(warnings(&[a.clone(), b.clone()], Some(0.06)).is_empty());
         let far = cal([2e-3, 0.0], 1e-5);
-        let w = warnings(&[&a, &far], Some(0.06));
+        let w = warnings(&[a.clone(), far], Some(0.06));
         assert_eq!(w.len(), 1, "{w:?}");
         // 0.8 mrad = 46 mdeg against a 5 mdeg budget
-        assert_eq!(warnings(&[&a], Some(0.005)).len(), 1);
-        assert!(section(&[&a, &b], None).is_some());
+        assert_eq!(warnings(std::slice::from_ref(&a), Some(0.005)).len(), 1);
+        assert!(section(&[a, b], None).is_some());
         assert!(section(&[], None).is_none());
     }
 }

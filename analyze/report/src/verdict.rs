@@ -221,7 +221,7 @@ pub fn fleet_table(groups: &[GroupAnalysis], spec: &Spec) -> (Table, Vec<FleetRo
             g.key.sensor_id.clone(),
             instrument_name(i).to_owned(),
             g.key.range.clone(),
-            g.sessions.len().max(g.session_cals.len()).to_string(),
+            g.sessions.len().max(g.session_values.len()).to_string(),
             fmt(r.scale_ppm, 1),
             fmt(r.misalignment_mrad, 3),
             fmt(r.bias, 3),

@@ -1,0 +1,88 @@
+//! Calibrations given to the report (calibration JSONs of `imurig-analyze fit`), reduced as
+//! they are read to what the report uses of them, so that a report over thousands of fit
+//! results keeps per result only its per-session values instead of a whole [`Calibration`]
+//! (whose 12x12 covariance, grown row by row by serde, is most of its memory).
+//!
+//! Per group (sensor, instrument, range) the first given calibration is kept whole: it is
+//! the fleet table's calibration and `fits/<group>.json` when the group has no window means.
+//! Every given calibration adds its [`SessionValues`] (repeatability and its plot) and, when
+//! it estimated one, its spin-axis tilt (the rig-geometry table, one row per fit).
+
+use std::collections::BTreeMap;
+use std::collections::btree_map::Entry;
+
+use imurig_core::fit::Calibration;
+
+use crate::group::{GroupKey, SessionValues};
+use crate::rig_geometry::FitTilt;
+
+/// The given calibrations of one group.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GivenGroup {
+    /// The first one given, whole.
+    pub first: Calibration,
+    /// The per-session values of every one, in the order given.
+    pub values: Vec<SessionValues>,
+}
+
+/// Every given calibration, reduced (see the module docs).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct GivenCalibrations {
+    groups: BTreeMap<GroupKey, GivenGroup>,
+    tilts: Vec<FitTilt>,
+}
+
+impl GivenCalibrations {
+    /// Adds one calibration (after those added before it).
+    pub fn add(&mut self, cal: Calibration) {
+        if let Some(t) = FitTilt::of(&cal) {
+            self.tilts.push(t);
+        }
+        let values = SessionValues::of(&cal);
+        match self.groups.entry(GroupKey::of(&cal)) {
+            Entry::Vacant(e) => {
+                e.insert(GivenGroup {
+                    first: cal,
+                    values: vec![values],
+                });
+            }
+            Entry::Occupied(mut e) => e.get_mut().values.push(values),
+        }
+    }
+
+    /// True when no calibration was given.
+    pub fn is_empty(&self) -> bool {
+        self.groups.is_empty()
+    }
+
+    /// The given calibrations of a group.
+    pub fn group(&self, key: &GroupKey) -> Option<&GivenGroup> {
+        self.groups.get(key)
+    }
+
+    /// The groups with given calibrations, sorted.
+    pub fn keys(&self) -> impl Iterator<Item = &GroupKey> {
+        self.groups.keys()
+    }
+
+    /// The spin-axis tilts of the given calibrations that estimated one, in the order given.
+    pub fn tilts(&self) -> &[FitTilt] {
+        &self.tilts
+    }
+}
+
+impl Extend<Calibration> for GivenCalibrations {
+    fn extend<I: IntoIterator<Item = Calibration>>(&mut self, iter: I) {
+        for c in iter {
+            self.add(c);
+        }
+    }
+}
+
+impl FromIterator<Calibration> for GivenCalibrations {
+    fn from_iter<I: IntoIterator<Item = Calibration>>(iter: I) -> Self {
+        let mut g = Self::default();
+        g.extend(iter);
+        g
+    }
+}
