@@ -1,10 +1,24 @@
 //! The self-contained HTML report: one file, inline CSS, figures embedded as inline SVG, a
 //! table of contents of in-page anchors, no scripts and no external resources (so it opens
-//! offline and in headless browsers without console errors).
+//! offline and in headless browsers without console errors). [`write`] writes the document
+//! one part at a time and reads each figure's SVG file back as it is reached, so that the
+//! document (whose figures grow with the number of sessions) is never whole in memory.
 
 use std::fmt::Write as _;
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
 
+use crate::error::{Error, Result};
 use crate::table::{Table, html_escape};
+
+/// The SVG document of a figure.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Svg {
+    /// The text itself.
+    Inline(String),
+    /// An SVG file (a plot the report wrote), read when the document is written.
+    File(PathBuf),
+}
 
 /// One section of the report.
 #[derive(Debug, Clone, Default)]
@@ -28,8 +42,8 @@ pub struct Part {
     pub title: String,
     /// Tables.
     pub tables: Vec<Table>,
-    /// Inline SVG documents with captions.
-    pub figures: Vec<(String, String)>,
+    /// SVG documents (embedded inline) with captions.
+    pub figures: Vec<(String, Svg)>,
     /// Extra paragraphs (plain text).
     pub paragraphs: Vec<String>,
     /// Preformatted text (spec file).
@@ -183,8 +197,8 @@ fn render_table(out: &mut String, t: &Table) {
 }
 
 /// One part: a section with its paragraphs, tables, figures and preformatted text; inside
-/// `<details>` when folded.
-fn render_part(out: &mut String, p: &Part) {
+/// `<details>` when folded. Fails when a figure's SVG file cannot be read.
+fn render_part(out: &mut String, p: &Part) -> Result<()> {
     let _ = writeln!(out, "<section id=\"{}\">", p.id);
     match p.fold {
         Some(open) => {
@@ -206,10 +220,19 @@ fn render_part(out: &mut String, p: &Part) {
         render_table(out, t);
     }
     for (caption, svg) in &p.figures {
+        let file;
+        let text = match svg {
+            Svg::Inline(t) => t.as_str(),
+            Svg::File(path) => {
+                // A plot this report wrote: failing to read it back fails writing the report.
+                file = std::fs::read_to_string(path).map_err(|e| Error::output(path, e))?;
+                file.as_str()
+            }
+        };
         let _ = writeln!(
             out,
             "<figure>\n{}\n<figcaption>{}</figcaption>\n</figure>",
-            strip_xml_decl(svg),
+            strip_xml_decl(text),
             html_escape(caption)
         );
     }
@@ -220,10 +243,18 @@ fn render_part(out: &mut String, p: &Part) {
         out.push_str("</details>\n");
     }
     out.push_str("</section>\n");
+    Ok(())
 }
 
-/// Renders the whole document: title, summary (first screen), contents, sections.
-pub fn render(title: &str, subtitle: &str, summary: &Summary, sections: &[Section]) -> String {
+/// Renders the whole document (title, summary on the first screen, contents, sections)
+/// piece by piece: `emit` receives the text so far after each part and clears it.
+fn render_with(
+    title: &str,
+    subtitle: &str,
+    summary: &Summary,
+    sections: &[Section],
+    emit: &mut dyn FnMut(&mut String) -> Result<()>,
+) -> Result<()> {
     let mut out = String::new();
     let _ = write!(
         out,
@@ -243,12 +274,48 @@ pub fn render(title: &str, subtitle: &str, summary: &Summary, sections: &[Sectio
             let _ = writeln!(out, "<p>{}</p>", html_escape(&s.intro));
         }
         for p in &s.parts {
-            render_part(&mut out, p);
+            render_part(&mut out, p)?;
+            emit(&mut out)?;
         }
         out.push_str("</section>\n");
     }
     out.push_str("</body>\n</html>\n");
-    out
+    emit(&mut out)
+}
+
+/// The whole document as one string.
+pub fn render(
+    title: &str,
+    subtitle: &str,
+    summary: &Summary,
+    sections: &[Section],
+) -> Result<String> {
+    let mut doc = String::new();
+    render_with(title, subtitle, summary, sections, &mut |part| {
+        doc.push_str(part);
+        part.clear();
+        Ok(())
+    })?;
+    Ok(doc)
+}
+
+/// Writes the whole document to `path`, one part at a time (see the module docs).
+pub fn write(
+    path: &Path,
+    title: &str,
+    subtitle: &str,
+    summary: &Summary,
+    sections: &[Section],
+) -> Result<()> {
+    let file = std::fs::File::create(path).map_err(|e| Error::output(path, e))?;
+    let mut w = std::io::BufWriter::new(file);
+    render_with(title, subtitle, summary, sections, &mut |part| {
+        w.write_all(part.as_bytes())
+            .map_err(|e| Error::output(path, e))?;
+        part.clear();
+        Ok(())
+    })?;
+    w.flush().map_err(|e| Error::output(path, e))
 }
 
 #[cfg(test)]
@@ -264,11 +331,14 @@ mod tests {
             parts: vec![Part {
                 id: "p1".into(),
                 title: "part".into(),
-                figures: vec![("cap".into(), "<?xml version=\"1.0\"?>\n<svg></svg>".into())],
+                figures: vec![(
+                    "cap".into(),
+                    Svg::Inline("<?xml version=\"1.0\"?>\n<svg></svg>".into()),
+                )],
                 ..Part::default()
             }],
         }];
-        let html = render("t", "s", &Summary::default(), &sections);
+        let html = render("t", "s", &Summary::default(), &sections).unwrap();
         assert!(html.contains("<a href=\"#fleet\">Fleet &lt;overview&gt;</a>"));
         assert!(html.contains("<a href=\"#p1\">part</a>"));
         assert!(html.contains("<section id=\"p1\">"));

@@ -384,9 +384,12 @@ fn build(
     for p in magtemp::insert(&mut sections, input, &plots_dir)? {
         plot_files.extend([p.svg_path, p.png_path]);
     }
-    write(
+    html::write(
         &html_path,
-        &html::render("IMU calibration report", &subtitle, &first, &sections),
+        "IMU calibration report",
+        &subtitle,
+        &first,
+        &sections,
     )?;
     Ok(ReportSummary {
         out: out.to_path_buf(),

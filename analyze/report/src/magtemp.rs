@@ -196,7 +196,7 @@ pub(crate) fn insert(
                 })
                 .collect();
             let rp = render(&fig, plots_dir, &stem)?;
-            part.figures.push((fig.title.clone(), rp.svg.clone()));
+            part.figures.push((fig.title.clone(), rp.svg()));
             plots.push(rp);
         }
     }

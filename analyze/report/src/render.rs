@@ -65,7 +65,7 @@ fn render_group(
     r.tables.extend(rt);
     if let Some(p) = repeat_plot(g) {
         let rp = render(&p, plots_dir, &format!("repeat_{s}"))?;
-        part.figures.push((p.title.clone(), rp.svg.clone()));
+        part.figures.push((p.title.clone(), rp.svg()));
         r.plots.push(rp);
     }
     pb.inc(1);
@@ -114,7 +114,7 @@ fn render_timeline(ts: &TimelineSeries, plots_dir: &Path, r: &mut Rendered) -> R
         title: p.title.clone(),
         figures: vec![(
             "gimbal angles, inclinometer, the norms of every IMU; static windows shaded blue, spins orange".to_owned(),
-            rp.svg.clone(),
+            rp.svg(),
         )],
         ..Part::default()
     });
@@ -227,7 +227,7 @@ fn table_figure_part(
         id: format!("{kind}-{}", g.key.slug()),
         title: g.key.title(),
         tables: vec![table.clone()],
-        figures: vec![(caption.to_string(), plot.svg.clone())],
+        figures: vec![(caption.to_string(), plot.svg())],
         ..Part::default()
     }
 }

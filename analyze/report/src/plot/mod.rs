@@ -97,15 +97,21 @@ pub trait Draw {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult;
 }
 
-/// The files of one rendered figure and its SVG text (for inline embedding).
+/// The files of one rendered figure (the HTML report embeds the SVG file as it writes
+/// itself, so the text is not kept).
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct RenderedPlot {
     /// SVG file.
     pub svg_path: PathBuf,
     /// PNG file.
     pub png_path: PathBuf,
-    /// The SVG document.
-    pub svg: String,
+}
+
+impl RenderedPlot {
+    /// The SVG file, for a figure of the HTML report.
+    pub fn svg(&self) -> crate::html::Svg {
+        crate::html::Svg::File(self.svg_path.clone())
+    }
 }
 
 fn out_err(path: &Path, e: impl std::error::Error + Send + Sync + 'static) -> Error {
@@ -132,11 +138,7 @@ pub fn render<D: Draw>(fig: &D, dir: &Path, stem: &str) -> Result<RenderedPlot> 
         fig.draw(&root).map_err(|e| out_err(&png_path, e))?;
         root.present().map_err(|e| out_err(&png_path, e))?;
     }
-    Ok(RenderedPlot {
-        svg_path,
-        png_path,
-        svg,
-    })
+    Ok(RenderedPlot { svg_path, png_path })
 }
 
 /// The legend box of the figures: upper right, on a translucent white background, framed.
