@@ -18,7 +18,9 @@ use std::collections::BTreeMap;
 use nalgebra::{Matrix3, Vector3};
 use rayon::prelude::*;
 
-use crate::given::{GivenCalibrations, GivenGroup};
+#[cfg(doc)]
+use crate::given::GivenCalibrations;
+use crate::given::GivenGroup;
 pub use crate::group::{GroupKey, InstrumentOrd, SessionValues};
 use crate::input::{ReportInput, SessionWindows, WindowRecord};
 use imurig_core::fit::rig::{RigFit, RigObservation, RigOptions, WindowResidual, fit_rig};
@@ -324,7 +326,7 @@ fn percent_rows(
 pub fn analyse_group(
     key: GroupKey,
     sessions: &[&SessionWindows],
-    given: Option<&GivenGroup>,
+    given: Option<GivenGroup>,
     opts: &RigOptions,
 ) -> GroupAnalysis {
     let mut notes = Vec::new();
@@ -349,8 +351,8 @@ pub fn analyse_group(
     }
     match given {
         Some(g) if sessions.is_empty() => {
-            session_values.clone_from(&g.values);
-            first_fit = Some(g.first.clone());
+            session_values = g.values;
+            first_fit = Some(g.first);
         }
         Some(g) => notes.push(format!(
             "{} given calibration(s) ignored: window means of this sensor take precedence",
@@ -392,13 +394,14 @@ pub fn analyse_group(
     }
 }
 
-/// Groups the input's window means and the given calibrations and analyses every group (in
-/// parallel, output sorted by group), with the accelerometer or gyroscope fit options
+/// Groups the input's window means and the given calibrations' groups (moved into the
+/// analysis, see [`GivenCalibrations::into_parts`]) and analyses every group (in parallel,
+/// output sorted by group), with the accelerometer or gyroscope fit options
 /// (`input.calibrations` is not read: the caller reduces them into `given`).
 /// `progress` is called once per finished group.
 pub fn analyse(
     input: &ReportInput,
-    given: &GivenCalibrations,
+    mut given: BTreeMap<GroupKey, GivenGroup>,
     rig_accel: &RigOptions,
     rig_gyro: &RigOptions,
     progress: &(dyn Fn() + Sync),
@@ -422,13 +425,19 @@ pub fn analyse(
     let mut keys: Vec<GroupKey> = windows.keys().chain(given.keys()).cloned().collect();
     keys.sort();
     keys.dedup();
-    let empty_w: Vec<&SessionWindows> = Vec::new();
-    Ok(keys
-        .into_par_iter()
+    let groups: Vec<(GroupKey, Option<GivenGroup>)> = keys
+        .into_iter()
         .map(|k| {
+            let g = given.remove(&k);
+            (k, g)
+        })
+        .collect();
+    let empty_w: Vec<&SessionWindows> = Vec::new();
+    Ok(groups
+        .into_par_iter()
+        .map(|(k, gc)| {
             let mut sw = windows.get(&k).unwrap_or(&empty_w).clone();
             sw.sort_by(|a, b| a.session.cmp(&b.session));
-            let gc = given.group(&k);
             let opts = match k.instrument {
                 InstrumentOrd::Accelerometer => rig_accel,
                 InstrumentOrd::Gyroscope => rig_gyro,

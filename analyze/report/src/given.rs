@@ -55,19 +55,14 @@ impl GivenCalibrations {
         self.groups.is_empty()
     }
 
-    /// The given calibrations of a group.
-    pub fn group(&self, key: &GroupKey) -> Option<&GivenGroup> {
-        self.groups.get(key)
+    /// The groups (for the analysis to take over without a copy) and the tilts.
+    pub fn into_parts(self) -> (BTreeMap<GroupKey, GivenGroup>, Vec<FitTilt>) {
+        (self.groups, self.tilts)
     }
 
     /// The groups with given calibrations, sorted.
     pub fn keys(&self) -> impl Iterator<Item = &GroupKey> {
         self.groups.keys()
-    }
-
-    /// The spin-axis tilts of the given calibrations that estimated one, in the order given.
-    pub fn tilts(&self) -> &[FitTilt] {
-        &self.tilts
     }
 }
 

@@ -121,7 +121,7 @@ fn render_summary(out: &mut String, s: &Summary) {
         html_escape(&s.table.title)
     );
     out.push_str("<div class=\"wide\">\n");
-    out.push_str(&s.table.to_html());
+    s.table.write_html(out);
     out.push_str("</div>\n");
     if !s.table.note.is_empty() {
         let _ = writeln!(out, "<p class=\"note\">{}</p>", html_escape(&s.table.note));
@@ -189,7 +189,7 @@ fn render_table(out: &mut String, t: &Table) {
         let _ = writeln!(out, "<p class=\"note\">{}</p>", html_escape(&t.note));
     }
     out.push_str("<div class=\"wide\">\n");
-    out.push_str(&t.to_html());
+    t.write_html(out);
     out.push_str("</div>\n");
     if long {
         out.push_str("</details>\n");

@@ -266,7 +266,7 @@ fn run_report_inner(
         rig_gyro,
         progress: !args.quiet,
     };
-    build(&input, &given, &opts, &args.out)
+    build(&input, given, &opts, &args.out)
 }
 
 fn bar(len: usize, msg: &'static str, show: bool) -> ProgressBar {
@@ -293,7 +293,7 @@ pub fn build_report(
     out: &Path,
 ) -> Result<ReportSummary> {
     let given: GivenCalibrations = input.calibrations.iter().cloned().collect();
-    build(input, &given, opts, out)
+    build(input, given, opts, out)
 }
 
 /// [`build_report`] with the calibrations already reduced into `given` (`input.calibrations`
@@ -301,7 +301,7 @@ pub fn build_report(
 // Long: the steps above share their intermediates (tables, rendered parts, notes) in order.
 fn build(
     input: &ReportInput,
-    given: &GivenCalibrations,
+    given: GivenCalibrations,
     opts: &ReportOptions,
     out: &Path,
 ) -> Result<ReportSummary> {
@@ -317,7 +317,8 @@ fn build(
     for d in [out, &tables_dir, &plots_dir] {
         std::fs::create_dir_all(d).map_err(|e| out_err(d, e))?;
     }
-    let pb = bar(count_groups(input, given), "fitting", opts.progress);
+    let pb = bar(count_groups(input, &given), "fitting", opts.progress);
+    let (given, tilts) = given.into_parts();
     let groups = analysis::analyse(input, given, &opts.rig_accel, &opts.rig_gyro, &|| {
         pb.inc(1);
     })?;
@@ -380,7 +381,7 @@ fn build(
     };
     let mut sections = document::sections(&fleet, r, &notes, &long, &opts.spec);
     sections.splice(1..1, verification::section(&input.verification)); // after the fleet
-    sections.extend(rig_geometry::section(given.tilts(), None));
+    sections.extend(rig_geometry::section(&tilts, None));
     for p in magtemp::insert(&mut sections, input, &plots_dir)? {
         plot_files.extend([p.svg_path, p.png_path]);
     }

@@ -102,7 +102,14 @@ impl Table {
 
     /// An HTML `<table>` (title and note are written by the caller's section).
     pub fn to_html(&self) -> String {
-        let mut out = String::from("<table>\n<thead><tr>");
+        let mut out = String::new();
+        self.write_html(&mut out);
+        out
+    }
+
+    /// [`Table::to_html`] appended to `out` (a long table is not built twice).
+    pub fn write_html(&self, out: &mut String) {
+        out.push_str("<table>\n<thead><tr>");
         for h in &self.header {
             let _ = write!(out, "<th>{}</th>", html_escape(h));
         }
@@ -126,7 +133,6 @@ impl Table {
             out.push_str("</tr>\n");
         }
         out.push_str("</tbody>\n</table>\n");
-        out
     }
 }
 
