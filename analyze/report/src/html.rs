@@ -1,6 +1,6 @@
 //! The self-contained HTML report: one file, inline CSS, figures embedded as inline SVG, a
 //! table of contents of in-page anchors, no scripts and no external resources (so it opens
-//! offline and in headless browsers without console errors). [`write`] writes the document
+//! offline and in headless browsers without console errors). [`write()`] writes the document
 //! one part at a time and reads each figure's SVG file back as it is reached, so that the
 //! document (whose figures grow with the number of sessions) is never whole in memory.
 

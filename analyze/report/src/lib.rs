@@ -11,6 +11,10 @@
 //! - [`timeline`]: a decimating second pass over each session file for the timeline plot
 //!   (joint angles, inclinometers, every IMU's norms, the event windows; about 1000 points).
 //! - [`analysis`]: per-session fits, repeatability, pooled fit, percent errors.
+//! - [`group`]: the groups (sensor, instrument, range) and the per-session values of a
+//!   calibration ([`group::SessionValues`]) that the report reads.
+//! - [`given`]: calibration JSONs given as inputs, reduced as they are read (memory per
+//!   result: its per-session values, not the whole calibration).
 //! - [`spec`]: the tolerance spec (default `analyze/report/assets/spec_default.toml`).
 //! - [`verdict`]: datasheet tolerance (information) and calibration verdict (pass/fail).
 //! - [`summary`]: the first screen's pooled calibration table and verdict line.
