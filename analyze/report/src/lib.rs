@@ -385,7 +385,7 @@ fn build(
     };
     let mut sections = document::sections(&fleet, r, &notes, &long, &opts.spec);
     sections.splice(1..1, verification::section(&input.verification)); // after the fleet
-    sections.extend(rig_geometry::section(&tilts, None));
+    sections.extend(rig_geometry::section_checked(&tilts, &opts.rig_gyro));
     for p in magtemp::insert(&mut sections, input, &plots_dir)? {
         plot_files.extend([p.svg_path, p.png_path]);
     }

@@ -6,6 +6,7 @@
 //! Z-outer chain world x, the fork's x axis at Z = 0, and world y).
 
 use imurig_core::fit::Calibration;
+use imurig_core::fit::rig::RigOptions;
 use imurig_core::fit::spin_tilt::SpinAxisTilt;
 
 use crate::html::{Part, Section};
@@ -84,6 +85,14 @@ pub fn warnings(fits: &[FitTilt], spin_axis_std_deg: Option<f64>) -> Vec<String>
         }
     }
     out
+}
+
+/// [`section`] checked against the spin-axis budget of the gyroscope fit options (the
+/// sessions' `[geometry] spin_axis_std_deg`, or the saved inputs' options; none when no
+/// session stated one).
+pub fn section_checked(fits: &[FitTilt], rig_gyro: &RigOptions) -> Option<Section> {
+    let budget_deg = Some(rig_gyro.spin_axis_std_rad.to_degrees()).filter(|b| *b > 0.0);
+    section(fits, budget_deg)
 }
 
 /// [`section`] of every given calibration, without a budget to check against.
