@@ -84,6 +84,7 @@ impl RigObservation {
             flags: empty_flag(w),
             context: WindowContext {
                 sample_var: w.accel.variance().into(),
+                samples: w.accel.count(),
                 ..WindowContext::default()
             },
         }
@@ -99,6 +100,7 @@ impl RigObservation {
             flags: empty_flag(w),
             context: WindowContext {
                 sample_var: w.gyro.variance().into(),
+                samples: w.gyro.count(),
                 ..WindowContext::default()
             },
         }
@@ -280,10 +282,11 @@ type Whitened = (DMatrix<f64>, DVector<f64>, DMatrix<f64>, Vec<Matrix3<f64>>);
 fn whiten(
     used: &[&RigObservation],
     floor: &Matrix3<f64>,
-    s_est: Option<&Matrix3<f64>>,
+    prev: Option<&Previous>,
     opts: &RigOptions,
     extra: usize,
 ) -> Result<Whitened> {
+    let s_est = prev.map(|p| &p.s);
     let rows = 3 * used.len();
     let mut a = DMatrix::<f64>::zeros(rows, 12 + extra);
     let s_lin = s_est.copied().unwrap_or_else(Matrix3::identity);
@@ -304,6 +307,8 @@ fn whiten(
         quantization: opts.quantization,
         pointing_std_rad: opts.reference_angle_std_rad,
         s: s_est,
+        s_cov: prev.map(|p| &p.cov),
+        tilt: prev.map_or([0.0; 2], |p| p.tilt),
     };
     let v = window_covariance(&inputs, &model);
     let mut whiteners = Vec::with_capacity(used.len());
@@ -476,6 +481,13 @@ fn solve_with_tilt_fallback(
     }
 }
 
+/// What a pass hands the next: `S`, the covariance of `(S, b)` and the tilt.
+struct Previous {
+    s: Matrix3<f64>,
+    cov: SMatrix<f64, 12, 12>,
+    tilt: [f64; 2],
+}
+
 /// The result of [`solve_passes`].
 struct Solved {
     s: Matrix3<f64>,
@@ -488,7 +500,8 @@ struct Solved {
 }
 
 /// The weighted solution, repeated while a term depends on the current `S` (pointing: two
-/// passes; the spin-axis tilt's linearisation: three).
+/// passes; the spin-axis tilt's linearisation and the rounding errors shared between windows,
+/// which depend on the predicted true readings: three).
 fn solve_passes(
     what: &str,
     used: &[&RigObservation],
@@ -496,17 +509,18 @@ fn solve_passes(
     extra: usize,
 ) -> Result<Solved> {
     let floor = Matrix3::from_diagonal(&Vector3::from(opts.mean_std_floor).map(|s| s * s));
-    let passes = if extra > 0 {
+    let quantized = opts.quantization && used.iter().any(|o| o.context.lsb > 0.0);
+    let passes = if extra > 0 || quantized {
         3
     } else if opts.reference_angle_std_rad > 0.0 {
         2
     } else {
         1
     };
-    let mut s_est: Option<Matrix3<f64>> = None;
+    let mut prev: Option<Previous> = None;
     let mut last = None;
     for _ in 0..passes {
-        let (a, y, l_full, whiteners) = whiten(used, &floor, s_est.as_ref(), opts, extra)?;
+        let (a, y, l_full, whiteners) = whiten(used, &floor, prev.as_ref(), opts, extra)?;
         let check = rank_check(&a, opts.max_condition);
         if !check.undetermined.is_empty()
             || check.condition.is_nan()
@@ -532,7 +546,11 @@ fn solve_passes(
         } else {
             [0.0; 2]
         };
-        s_est = Some(s);
+        prev = Some(Previous {
+            s,
+            cov: split_covariance(&cov).0,
+            tilt,
+        });
         last = Some(Solved {
             s,
             b,

@@ -19,26 +19,40 @@
 //!   LSB grid that error has variance `sum_m D^2 / (2 pi^2 m^2) exp(-4 pi^2 m^2 sigma^2 / D^2)`
 //!   (the Fourier series of the rounding error under Gaussian dither), which is `D^2 / 12`
 //!   (uniform within +/-`D`/2) for a window that reads constant counts and vanishes for
-//!   `sigma > D / 2`. `sigma^2` is estimated as the sample variance minus `D^2 / 12`
-//!   (Sheppard), floored at 0 (conservative). Two windows whose means round to the same
-//!   count on an axis err by nearly the same amount: their errors are taken
-//!   as correlated with [`SAME_COUNT_CORRELATION`] (0.98); windows at different counts as
-//!   independent. A window whose sample
-//!   standard deviation is below one LSB on some axis is counted as `below_lsb`.
+//!   `sigma > D / 2`. The dither `sigma^2` ([`dither_variance`]) is the noise model's white
+//!   variance ([`WindowContext::white_var`]); only samples that spread over more than two
+//!   adjacent counts also tell it (Sheppard: sample variance minus `D^2 / 12`). Samples
+//!   within two counts do not: a true value near a count boundary flips the reading under
+//!   any noise, however small, and Sheppard's estimate would take the flips for wide noise
+//!   and drop the floor (on the 10-bit `WaveTrack` at 2000 deg/s, whose white noise is
+//!   0.06 LSB, that made spin windows at a boundary the fit's most trusted ones).
+//!   **Shared rounding.** The rounding error is a sawtooth of the true reading, so two
+//!   windows whose true readings differ by `delta` on an axis share it: their covariance is
+//!   the sawtooth's autocorrelation at lag `delta` ([`rounding_covariance`]; equal readings:
+//!   the same error, half an LSB apart: correlation -1/2), damped by the dither and by the
+//!   uncertainty of `delta`. `delta = S (r_i - r_j)` is predicted from the previous pass's
+//!   `S` and tilt, its variance from that pass's covariance of `S` (before the first pass,
+//!   `S` = identity known to [`PRIOR_S_REL_STD`]); windows whose readings differ by many
+//!   LSB are therefore independent, while the static windows of a quantized gyroscope
+//!   (which all read the bias count) and two spins that see the same sensor-frame rate
+//!   (`Z+` at +100 deg/s and `Z-` at -100 deg/s) share their error. 98 % of it is shared
+//!   ([`SHARED_ROUNDING`]: the 2 % independent part keeps the covariance positive
+//!   definite). A window whose sample standard deviation is below one LSB on some axis is
+//!   counted as `below_lsb`.
 //! - **Pointing.** A pose's orientation error `delta` (1-sigma `sigma_p` per axis) tilts the
 //!   reference `r` of every window of that pose to `r - [r]x delta`, so the window mean errs
 //!   by `-S [r]x delta`: `Cov_ij = sigma_p^2 S [r_i]x [r_j]x^T S^T` for windows of the same
 //!   pose (in one recording or across pooled recordings: the geometry that makes the error
 //!   repeats), 0 between poses.
 
-use nalgebra::{DMatrix, Matrix3};
+use nalgebra::{DMatrix, Matrix3, SMatrix, Vector3};
 use serde::{Deserialize, Serialize};
 
-/// Correlation of the rounding errors of two windows that read the same count on an axis:
-/// nearly 1 (their true values differ by the drift and the Earth rate between poses, a small
-/// part of an LSB); the 2 % independent part keeps the covariance of windows that read
-/// constant counts positive definite.
-pub const SAME_COUNT_CORRELATION: f64 = 0.98;
+/// The shared part of the rounding errors of two different windows: 98 % of
+/// [`rounding_covariance`]; the 2 % independent part keeps the covariance of windows with the
+/// same true reading (the same pose and rate in two runs, or two poses that see the same
+/// sensor-frame rate) positive definite when they read constant counts.
+pub const SHARED_ROUNDING: f64 = 0.98;
 
 /// Where and when a window was recorded: what its errors share with other windows.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
@@ -55,6 +69,16 @@ pub struct WindowContext {
     pub lsb: f64,
     /// Per-sample variance of the raw readings per axis (raw units squared).
     pub sample_var: [f64; 3],
+    /// Per-sample variance of the sensor's white noise per axis from the noise model
+    /// (datasheet or noise file: `N^2` times the sample rate), raw units squared; 0 =
+    /// unknown. The dither the quantization floor assumes when the samples cannot tell it
+    /// ([`quantization_variance`]).
+    #[serde(default)]
+    pub white_var: [f64; 3],
+    /// Samples in the window (0 = unknown); the largest sample variance two adjacent counts
+    /// can give is `d^2 / 4 * n / (n - 1)`.
+    #[serde(default)]
+    pub samples: u64,
     /// Spin windows of the gyroscope: the reference's derivative by a tilt of the spin axis
     /// (two columns, rad/s per rad, sensor frame; [`crate::fit::spin_tilt`]). `None`: the
     /// window does not see the spin axis.
@@ -96,13 +120,14 @@ impl BiasDrift {
     }
 }
 
-/// Variance of the rounding error of a window mean with one LSB `d` and white noise of
-/// per-sample variance `sample_var` (see the module docs).
-pub fn quantization_variance(d: f64, sample_var: f64) -> f64 {
+/// Variance of the rounding error of a window mean with one LSB `d`, per-sample variance
+/// `sample_var` over `samples` samples (0 = unknown) and the noise model's white per-sample
+/// variance `white_var` (0 = unknown; see the module docs, "Quantization").
+pub fn quantization_variance(d: f64, sample_var: f64, white_var: f64, samples: u64) -> f64 {
     if d <= 0.0 || !d.is_finite() {
         return 0.0;
     }
-    let sigma2 = (sample_var - d * d / 12.0).max(0.0);
+    let sigma2 = dither_variance(d, sample_var, white_var, samples);
     if sigma2 == 0.0 {
         return d * d / 12.0;
     }
@@ -118,6 +143,31 @@ pub fn quantization_variance(d: f64, sample_var: f64) -> f64 {
     let m = f64::from(terms);
     sum += d * d / (2.0 * pi2 * m) * damp(m + 1.0);
     sum.min(d * d / 12.0)
+}
+
+/// The variance of the Gaussian dither the rounding error of a window mean sees: the noise
+/// model's white variance, or, where the samples spread over more than two counts (sample
+/// variance above `d^2 / 4 * n / (n - 1)`, the largest two adjacent counts give over `n`
+/// samples), the larger Sheppard estimate `sample_var - d^2 / 12`. Samples within two
+/// adjacent counts do not tell the dither: a true value near a count boundary flips the
+/// reading under any noise, however small, and Sheppard's estimate would then take the flips
+/// for wide noise and drop the floor. `samples` 0 (unknown) takes `n / (n - 1)` as 1.1.
+pub fn dither_variance(d: f64, sample_var: f64, white_var: f64, samples: u64) -> f64 {
+    let white = if white_var.is_finite() {
+        white_var.max(0.0)
+    } else {
+        0.0
+    };
+    let bessel = if samples >= 2 {
+        samples as f64 / (samples - 1) as f64
+    } else {
+        1.1
+    };
+    if sample_var > d * d / 4.0 * bessel * (1.0 + 1e-9) {
+        white.max(sample_var - d * d / 12.0)
+    } else {
+        white
+    }
 }
 
 /// True when the window's sample standard deviation is below one LSB on some axis.
@@ -136,6 +186,56 @@ pub struct ErrorModel<'a> {
     pub pointing_std_rad: f64,
     /// Current estimate of `S` (for the pointing term; `None` skips it).
     pub s: Option<&'a Matrix3<f64>>,
+    /// Covariance of the current estimate of `(S row-major, b)`: how well the difference of
+    /// two windows' true readings is known ([`rounding_covariance`]); `None` before the first
+    /// solution (then `S` is taken as known to [`PRIOR_S_REL_STD`]).
+    pub s_cov: Option<&'a SMatrix<f64, 12, 12>>,
+    /// Current estimate of the spin-axis tilt (moves the spin windows' true readings).
+    pub tilt: [f64; 2],
+}
+
+/// Before the first solution the rounding errors of two windows are correlated as if `S`
+/// were the identity known to 10 % per entry (the simulated and real sensors' `S` are within
+/// a few per cent of it): windows whose references differ by many LSB are then independent,
+/// windows with the same reference share their error.
+pub const PRIOR_S_REL_STD: f64 = 0.1;
+
+/// Fourier terms of the cross-window rounding covariance (the truncation is below
+/// `D^2 / (2 pi^2 M)`, 0.5 % of `D^2 / 12`).
+const CROSS_TERMS: u32 = 128;
+
+/// Covariance of the rounding errors of two window means on one axis with one LSB `d`, dither
+/// variances `dither_i`, `dither_j` ([`dither_variance`]) and true readings that differ by
+/// `delta` (known to variance `delta_var`): for a true value at a uniform place in the LSB grid
+/// the rounding error is a sawtooth of period `d`, whose autocorrelation at lag `delta` is
+/// `sum_m d^2 / (2 pi^2 m^2) cos(2 pi m delta / d)`; Gaussian dither damps term `m` by
+/// `exp(-2 pi^2 m^2 (dither_i + dither_j) / d^2)`, an uncertain lag by
+/// `exp(-2 pi^2 m^2 delta_var / d^2)`. At `delta = 0` with equal dither it is
+/// [`quantization_variance`]; without dither `d^2 / 12 (1 - 6 u (1 - u))` with `u` the
+/// fractional part of `delta / d` (half an LSB apart: correlation -1/2).
+pub fn rounding_covariance(
+    d: f64,
+    dither_i: f64,
+    dither_j: f64,
+    delta: f64,
+    delta_var: f64,
+) -> f64 {
+    if d <= 0.0 || !d.is_finite() || !delta.is_finite() {
+        return 0.0;
+    }
+    let pi2 = std::f64::consts::PI.powi(2);
+    let spread = (dither_i.max(0.0) + dither_j.max(0.0) + delta_var.max(0.0)) / (d * d);
+    let mut sum = 0.0;
+    for m in 1..=CROSS_TERMS {
+        let m = f64::from(m);
+        let damp = (-2.0 * pi2 * m * m * spread).exp();
+        if damp < 1e-12 {
+            break;
+        }
+        let phase = 2.0 * std::f64::consts::PI * m * delta / d;
+        sum += d * d / (2.0 * pi2 * m * m) * damp * phase.cos();
+    }
+    sum
 }
 
 /// One window's inputs to [`window_covariance`].
@@ -160,11 +260,39 @@ pub fn window_covariance(windows: &[WindowInput<'_>], model: &ErrorModel<'_>) ->
         .map(|w| {
             std::array::from_fn(|a| {
                 if model.quantization {
-                    quantization_variance(w.ctx.lsb, w.ctx.sample_var[a])
+                    quantization_variance(
+                        w.ctx.lsb,
+                        w.ctx.sample_var[a],
+                        w.ctx.white_var[a],
+                        w.ctx.samples,
+                    )
                 } else {
                     0.0
                 }
             })
+        })
+        .collect();
+    let dither: Vec<[f64; 3]> = windows
+        .iter()
+        .map(|w| {
+            std::array::from_fn(|a| {
+                dither_variance(
+                    w.ctx.lsb,
+                    w.ctx.sample_var[a],
+                    w.ctx.white_var[a],
+                    w.ctx.samples,
+                )
+            })
+        })
+        .collect();
+    let s_lin = model.s.copied().unwrap_or_else(Matrix3::identity);
+    // the true readings' predicted differences (the tilt moves the spin windows')
+    let truth: Vec<Vector3<f64>> = windows
+        .iter()
+        .map(|w| {
+            let r = w.reference
+                + crate::fit::spin_tilt::tilt_offset(w.ctx.spin_tilt.as_ref(), &model.tilt);
+            s_lin * r
         })
         .collect();
     let sp2 = model.pointing_std_rad.powi(2);
@@ -190,14 +318,20 @@ pub fn window_covariance(windows: &[WindowInput<'_>], model: &ErrorModel<'_>) ->
                 }
                 let (qi, qj) = (quant[i][a], quant[j][a]);
                 let d = wi.ctx.lsb;
-                // the same rounded count (an equivalence: the matrix stays positive definite)
-                let same_count = i == j
-                    || (d > 0.0
-                        && (wj.ctx.lsb - d).abs() <= 1e-9 * d
-                        && (wi.mean[a] / d).round() as i64 == (wj.mean[a] / d).round() as i64);
-                if qi > 0.0 && qj > 0.0 && same_count {
-                    let rho = if i == j { 1.0 } else { SAME_COUNT_CORRELATION };
-                    block[(a, a)] += rho * (qi * qj).sqrt();
+                if i == j {
+                    block[(a, a)] += qi;
+                } else if qi > 0.0 && qj > 0.0 && (wj.ctx.lsb - d).abs() <= 1e-9 * d {
+                    let dr = wi.reference - wj.reference;
+                    let delta = truth[i][a] - truth[j][a];
+                    let delta_var = match model.s_cov {
+                        Some(c) => {
+                            let row = c.fixed_view::<3, 3>(3 * a, 3 * a);
+                            (dr.transpose() * row * dr)[(0, 0)].max(0.0)
+                        }
+                        None => (PRIOR_S_REL_STD * dr.norm()).powi(2),
+                    };
+                    let c = rounding_covariance(d, dither[i][a], dither[j][a], delta, delta_var);
+                    block[(a, a)] += SHARED_ROUNDING * c.clamp(-(qi * qj).sqrt(), (qi * qj).sqrt());
                 }
             }
             v.view_mut((3 * i, 3 * j), (3, 3)).copy_from(&block);
@@ -218,11 +352,11 @@ mod tests {
     #[test]
     fn quantization_variance_limits() {
         let d = 0.1;
-        assert!((quantization_variance(d, 0.0) - d * d / 12.0).abs() < 1e-4 * d * d / 12.0);
+        assert!((quantization_variance(d, 0.0, 0.0, 0) - d * d / 12.0).abs() < 1e-4 * d * d / 12.0);
         // sigma = D / 2 is well dithered
         let sv = 0.25 * d * d + d * d / 12.0;
-        assert!(quantization_variance(d, sv) < 1e-5 * d * d);
-        assert!(quantization_variance(0.0, 1.0).abs() < 1e-300);
+        assert!(quantization_variance(d, sv, 0.0, 0) < 1e-5 * d * d);
+        assert!(quantization_variance(0.0, 1.0, 0.0, 0).abs() < 1e-300);
     }
 
     #[test]
@@ -248,13 +382,51 @@ mod tests {
             var_sum += var;
         }
         let measured = sq / f64::from(trials);
-        let model = quantization_variance(d, var_sum / f64::from(trials));
         assert!(measured > 0.0);
-        // conservative (the Sheppard estimate of sigma is low at 0.2 D), within a factor 3
+        // The samples (sigma = 0.2 D) span about two counts: they cannot tell the dither, so
+        // without a noise model the floor is the full D^2 / 12 (conservative) ...
+        let unknown = quantization_variance(d, var_sum / f64::from(trials), 0.0, 2000);
+        assert!((unknown - d * d / 12.0).abs() < 1e-3 * d * d, "{unknown}");
+        // ... and with the model's white noise it is the rounding error's variance.
+        let model = quantization_variance(d, var_sum / f64::from(trials), sigma * sigma, 2000);
         assert!(
-            model >= 0.8 * measured && model < 3.0 * measured,
+            model >= 0.75 * measured && model < 1.33 * measured,
             "{model} {measured}"
         );
+    }
+
+    #[test]
+    fn rounding_covariance_is_the_sawtooth_autocorrelation() {
+        // Monte Carlo: two true values delta apart at a uniform place in the LSB grid,
+        // rounded without dither, against the closed form d^2/12 (1 - 6 u (1 - u)).
+        use rand::{RngExt, SeedableRng};
+        let d = 1.0;
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
+        for delta in [0.0, 0.1, 0.25, 0.5, 1.3] {
+            let trials = 20_000;
+            let mut sum = 0.0;
+            for _ in 0..trials {
+                let x: f64 = rng.random_range(0.0..1.0);
+                sum += (x.round() - x) * ((x + delta).round() - (x + delta));
+            }
+            let measured = sum / f64::from(trials);
+            let u = delta - f64::floor(delta);
+            let closed = d * d / 12.0 * (1.0 - 6.0 * u * (1.0 - u));
+            let series = rounding_covariance(d, 0.0, 0.0, delta, 0.0);
+            assert!(
+                (series - closed).abs() < 0.006 * d * d / 12.0,
+                "{delta}: {series} {closed}"
+            );
+            assert!(
+                (measured - closed).abs() < 0.003,
+                "{delta}: {measured} {closed}"
+            );
+        }
+        // an uncertain lag of many LSB decorrelates; dither damps like the variance
+        assert!(rounding_covariance(d, 0.0, 0.0, 0.0, 4.0).abs() < 1e-12);
+        let q = quantization_variance(d, 0.0, 0.04, 100);
+        let c = rounding_covariance(d, 0.04, 0.04, 0.0, 0.0);
+        assert!((q - c).abs() < 0.01 * q, "{q} {c}");
     }
 
     #[test]
@@ -291,6 +463,8 @@ mod tests {
             quantization: false,
             pointing_std_rad: 1e-3,
             s: Some(&s),
+            s_cov: None,
+            tilt: [0.0; 2],
         };
         let w = |r, c| WindowInput {
             mean: &m,

@@ -278,6 +278,7 @@ fn fit_group_rig(
 ) -> std::result::Result<FittedCalibration, GroupError> {
     let mut obs = Vec::new();
     let mut no_ref = Vec::new();
+    let white = noise_model::white_density(key, pooled, opts.noise_file.as_ref());
     for w in ws {
         let m = relabel(w);
         let reference = match key.instrument {
@@ -299,6 +300,8 @@ fn fit_group_rig(
             InstrumentKey::Gyroscope => RigObservation::gyro(&m, Vector3::from(r)),
         };
         o.context = noise_model::window_context(w, key.instrument, pooled, o.context);
+        let rate = sample_rate_hz(&m, key.instrument);
+        o.context.white_var = white.map(|n| n * n * rate);
         if key.instrument == InstrumentKey::Gyroscope {
             o.context.spin_tilt = w.gyro_tilt;
         }
@@ -346,6 +349,19 @@ fn fit_group_rig(
             Err((reason, skipped))
         }
     }
+}
+
+/// The window's sample rate from its sample count and span, Hz (0 when it cannot tell).
+fn sample_rate_hz(m: &WindowMean, instrument: InstrumentKey) -> f64 {
+    let n = match instrument {
+        InstrumentKey::Accelerometer => m.accel.count(),
+        InstrumentKey::Gyroscope => m.gyro.count(),
+    };
+    let span_s = (m.span_ns.1 - m.span_ns.0) as f64 * 1e-9;
+    if n < 2 || span_s <= 0.0 {
+        return 0.0;
+    }
+    (n - 1) as f64 / span_s
 }
 
 pub(crate) fn meta_of(key: &FitKey, ws: &[&ReplayedWindow]) -> CalibrationMeta {

@@ -22,6 +22,7 @@ pub use crate::noise_file::NoiseFile;
 /// The slow-bias terms of one entry per axis; `None` where the file says `null`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct EntryTerms {
+    n: [Option<f64>; 3],
     b: [Option<f64>; 3],
     k: [Option<f64>; 3],
     tau_s: Option<f64>,
@@ -38,6 +39,7 @@ fn entry_terms(file: &NoiseFile, key: &FitKey) -> Option<EntryTerms> {
     let axis = |a: &str| e.axes.get(a).copied().unwrap_or_default();
     let axes = [axis("x"), axis("y"), axis("z")];
     Some(EntryTerms {
+        n: axes.map(|a| a.n.map(|p| p.value)),
         b: axes.map(|a| a.b.map(|p| p.value)),
         k: axes.map(|a| a.k.map(|p| p.value)),
         tau_s: axes
@@ -105,6 +107,22 @@ pub fn bias_drift(
              geometry only)"
                 .to_owned(),
         ),
+    }
+}
+
+/// The white noise `N` (two-sided, SI/sqrt(Hz)) per axis of one fit from the same source as
+/// [`bias_drift`]: the noise file's entry, an axis it leaves `null` from the datasheet; 0
+/// where neither states it. The quantization floor takes `N^2` times the sample rate as the
+/// dither of a window whose samples cannot tell it (`window_noise::dither_variance`).
+pub fn white_density(
+    key: &FitKey,
+    sessions: &[&SessionReplay],
+    file: Option<&NoiseFile>,
+) -> [f64; 3] {
+    let sheet = datasheet(sessions, &key.sensor_id, key.instrument).map(|s| s.n);
+    match file.and_then(|f| entry_terms(f, key)) {
+        Some(e) => e.n.map(|x| x.or(sheet).unwrap_or(0.0)),
+        None => [sheet.unwrap_or(0.0); 3],
     }
 }
 
