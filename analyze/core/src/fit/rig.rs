@@ -49,7 +49,7 @@ use crate::fit::spin_tilt::{
     SpinAxisTilt, TILT_PARAMS, split_covariance, tilt_columns, tilt_offset,
 };
 use crate::fit::window_noise::{
-    BiasDrift, ErrorModel, WindowContext, WindowInput, below_lsb, window_covariance,
+    BiasDrift, ErrorModel, WindowContext, WindowInput, below_lsb, turn_average, window_covariance,
 };
 use crate::fit::{
     Calibration, CalibrationMeta, Method, Skipped, WindowMean, rank_check, skipped_of,
@@ -90,8 +90,14 @@ impl RigObservation {
         }
     }
 
-    /// Gyroscope observation from a window and its reference rate vector.
+    /// Gyroscope observation from a window and its reference rate vector (a spin window
+    /// records the angle it turned, [`WindowContext::turn_rad`]).
     pub fn gyro(w: &WindowMean, reference: Vector3<f64>) -> Self {
+        let turn_rad = if w.kind == crate::segment::WindowKind::Spin {
+            reference.norm() * (w.span_ns.1 - w.span_ns.0) as f64 * 1e-9
+        } else {
+            0.0
+        };
         Self {
             label: w.label.clone(),
             mean: w.gyro.mean(),
@@ -101,6 +107,7 @@ impl RigObservation {
             context: WindowContext {
                 sample_var: w.gyro.variance().into(),
                 samples: w.gyro.count(),
+                turn_rad,
                 ..WindowContext::default()
             },
         }
@@ -120,6 +127,12 @@ fn empty_flag(w: &WindowMean) -> WindowFlags {
 pub struct RigOptions {
     /// Standard deviation floor per axis added to every window mean (bias instability), raw units.
     pub mean_std_floor: [f64; 3],
+    /// Standard deviation floor per axis of a world-fixed rate the references leave out (the
+    /// horizontal Earth rate, rad/s): in full on static windows, times
+    /// [`crate::fit::window_noise::turn_average`] of the turn on spin windows, which see it
+    /// turn with them (default 0).
+    #[serde(default)]
+    pub world_rate_floor: f64,
     /// Standard deviation of the reference direction (rad), e.g. positioning error; 0 = exact.
     pub reference_angle_std_rad: f64,
     /// Scale the covariance by the reduced chi-square (see the module docs; default false).
@@ -161,6 +174,7 @@ impl Default for RigOptions {
     fn default() -> Self {
         Self {
             mean_std_floor: [0.0; 3],
+            world_rate_floor: 0.0,
             reference_angle_std_rad: 0.0,
             scale_by_reduced_chi2: false,
             max_condition: 1e6,
@@ -291,7 +305,13 @@ fn whiten(
     let mut a = DMatrix::<f64>::zeros(rows, 12 + extra);
     let s_lin = s_est.copied().unwrap_or_else(Matrix3::identity);
     let mut y = DVector::<f64>::zeros(rows);
-    let own: Vec<Matrix3<f64>> = used.iter().map(|o| o.cov_of_mean + floor).collect();
+    let own: Vec<Matrix3<f64>> = used
+        .iter()
+        .map(|o| {
+            let w = opts.world_rate_floor * turn_average(o.context.turn_rad);
+            o.cov_of_mean + floor + Matrix3::identity() * (w * w)
+        })
+        .collect();
     let inputs: Vec<WindowInput<'_>> = used
         .iter()
         .zip(&own)

@@ -79,6 +79,11 @@ pub struct WindowContext {
     /// can give is `d^2 / 4 * n / (n - 1)`.
     #[serde(default)]
     pub samples: u64,
+    /// Spin windows: the angle turned about the spin axis during the window, rad (0 for a
+    /// static window). A vector fixed in the world (the horizontal Earth rate) turns with it
+    /// in the sensor frame and averages down ([`turn_average`]).
+    #[serde(default)]
+    pub turn_rad: f64,
     /// Spin windows of the gyroscope: the reference's derivative by a tilt of the spin axis
     /// (two columns, rad/s per rad, sensor frame; [`crate::fit::spin_tilt`]). `None`: the
     /// window does not see the spin axis.
@@ -167,6 +172,18 @@ pub fn dither_variance(d: f64, sample_var: f64, white_var: f64, samples: u64) ->
         white.max(sample_var - d * d / 12.0)
     } else {
         white
+    }
+}
+
+/// The largest magnitude of the mean of a unit vector perpendicular to the spin axis over a
+/// turn of `turn_rad`: `|sin(theta / 2) / (theta / 2)|` at the worst phase is bounded by
+/// `min(1, 2 / theta)` (1 for a static window).
+pub fn turn_average(turn_rad: f64) -> f64 {
+    let t = turn_rad.abs();
+    if t.is_finite() && t > 2.0 {
+        2.0 / t
+    } else {
+        1.0
     }
 }
 

@@ -250,9 +250,8 @@ pub fn rig_options(
         InstrumentKey::Gyroscope => {
             let mut o = opts.rig_gyro;
             if opts.earth_rate_floor {
-                for v in &mut o.mean_std_floor {
-                    *v = v.hypot(earth_floor);
-                }
+                // in full on static windows, averaged over the turn on spins
+                o.world_rate_floor = o.world_rate_floor.hypot(earth_floor);
             }
             // The fit adds the spin-axis budget to the frame term unless it estimates the tilt.
             o.frame_std_rad = o.frame_std_rad.hypot(budget.frame_std_rad);

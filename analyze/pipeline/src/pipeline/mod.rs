@@ -6,8 +6,11 @@
 //! **Error budget of the `rig` gyroscope fit.** The references leave out the horizontal Earth
 //! rate (`7.292115e-5 cos(latitude)` rad/s, direction set by the unknown heading; see
 //! `imurig_schemas::rig`). It enters every gyro window as an error of up to that size per axis,
-//! so each gyro window mean gets a standard-deviation floor of `cos(latitude) x 7.292115e-5`
-//! per axis (a bound on any component, whatever the heading and pose). The errors it causes
+//! so each static gyro window mean gets a standard-deviation floor of `cos(latitude) x
+//! 7.292115e-5` per axis (a bound on any component, whatever the heading and pose); a spin
+//! window sees that world-fixed vector turn with it, so its mean carries at most the
+//! average over the turn, `min(1, 2 / turn angle)` of it
+//! ([`RigOptions::world_rate_floor`]). The errors it causes
 //! are correlated between windows (one fixed vector seen from each pose), which a per-window
 //! floor cannot represent exactly; end to end over 8 seeds (`tests/replay_sessions.rs`) the
 //! normalized gyro errors then have a spread of about 1.09 (1.07 without any horizontal Earth
@@ -59,7 +62,7 @@ pub struct FitOptions {
     pub replay: ReplayOptions,
     /// Options of the `rig` accelerometer fit.
     pub rig_accel: RigOptions,
-    /// Options of the `rig` gyroscope fit (the Earth-rate floor is added to `mean_std_floor`).
+    /// Options of the `rig` gyroscope fit (the Earth-rate floor is added to `world_rate_floor`).
     pub rig_gyro: RigOptions,
     /// Add the horizontal Earth-rate floor to the gyro windows (see the module docs).
     pub earth_rate_floor: bool,
