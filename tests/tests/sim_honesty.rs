@@ -6,8 +6,9 @@
 //! shared pointing errors), scored against the truth record. One seed gives each class 30-60
 //! normalized errors that are partly correlated (one truth per seed, one rig geometry per
 //! session), so the RMS is asserted within 0.5-1.6 here (0.8-1.25 is the 50-seed bench's
-//! target). Only the classes that meet the target today are asserted; the full target is
-//! the ignored test below, whose doc comment says what is missing.
+//! target). Only the classes that meet the target today, or come within a few hundredths of
+//! it on the 50-seed bench (the gyro diagonal and bias, 0.78), are asserted; the full target
+//! is the ignored test below, whose doc comment says what is missing.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::time::Instant;
@@ -39,9 +40,8 @@ fn scores() -> Scores {
     total
 }
 
-/// What holds today (50-seed bench: accel diag S 1.18, accel b 1.09; the 16-bit presets'
-/// gyro b 0.71-0.83): the accelerometer's diagonal and bias over every preset and range, and
-/// the gyro bias of the 16-bit presets at every range.
+/// What holds today (50-seed bench, `benches/README.md`): the accelerometer's diagonal and
+/// bias over every preset and range, and the gyro bias of the 16-bit presets at every range.
 #[test]
 fn accel_diagonal_and_bias_and_16_bit_gyro_bias_have_spread_near_one() {
     let total = scores();
@@ -55,13 +55,34 @@ fn accel_diagonal_and_bias_and_16_bit_gyro_bias_have_spread_near_one() {
             assert!((0.4..=1.8).contains(&rms), "{group} gyro b: RMS {rms:.3}");
         }
     }
+    gyro_diagonal_and_bias_and_10_bit_top_ranges(&total);
+}
+
+/// Since the quantization floor takes its dither from the noise model and shares rounding
+/// errors between windows by their predicted lag (`docs/NOISE.md`, "Quantization floor"):
+/// the gyro diagonal and bias classes over every preset and range (50-seed bench 0.78 and
+/// 0.78, just below the 0.8 target; they were 1.81 and 3.52, held up by the `WaveTrack` at 2000 deg/s at 4.3 and 11.7),
+/// and no `WaveTrack` class at any range far off (each had 1.6-11.7 at 500 and 2000 deg/s
+/// and at 6 and 8 g; at most 1.9 on one seed now, three values per group, so the bound is
+/// loose).
+fn gyro_diagonal_and_bias_and_10_bit_top_ranges(total: &Scores) {
+    for c in [Class::GyroDiagS, Class::GyroB] {
+        let rms = total.rms(c);
+        assert!((0.5..=1.6).contains(&rms), "{}: RMS {rms:.3}", c.name());
+    }
+    for ((group, class), s) in &total.groups {
+        if group.starts_with("wavetrack") {
+            let rms = s.rms();
+            assert!(rms <= 2.5, "{group} {}: RMS {rms:.3}", class.name());
+        }
+    }
 }
 
 /// The issue's target for every class. Not met yet (50-seed bench): off-diagonal S is too
-/// wide (0.38-0.44 per group: the rig's stated geometry budget is larger than the simulated
-/// rig's errors), the 16-bit gyro diagonal too (0.40-0.48: the horizontal Earth-rate floor is
-/// applied to spin windows, which average it over their turns), and the 10-bit `WaveTrack` at
-/// 500 and 2000 deg/s and 6 and 8 g is too narrow (RMS 1.6-10).
+/// wide (accelerometer 0.46, gyroscope 0.62; 0.41-0.47 and 0.57 per 16-bit group): the rig file's
+/// stated frame and pointing budgets (0.03 and 0.05 deg) are larger than what the simulated
+/// rig's geometry does to a fit (see `docs/RIG_SELF_CALIBRATION.md`, "Which frame the fit's
+/// S is in").
 #[test]
 #[ignore = "issue 10: not every class is within target yet (see the doc comment)"]
 fn normalized_errors_of_every_class_have_spread_near_one() {
