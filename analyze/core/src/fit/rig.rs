@@ -49,7 +49,7 @@ use crate::fit::spin_tilt::{
     SpinAxisTilt, TILT_PARAMS, split_covariance, tilt_columns, tilt_offset,
 };
 use crate::fit::window_noise::{
-    BiasDrift, ErrorModel, WindowContext, WindowInput, below_lsb, window_covariance,
+    BiasDrift, ErrorModel, WindowContext, WindowInput, below_lsb, turn_average, window_covariance,
 };
 use crate::fit::{
     Calibration, CalibrationMeta, Method, Skipped, WindowMean, rank_check, skipped_of,
@@ -84,13 +84,20 @@ impl RigObservation {
             flags: empty_flag(w),
             context: WindowContext {
                 sample_var: w.accel.variance().into(),
+                samples: w.accel.count(),
                 ..WindowContext::default()
             },
         }
     }
 
-    /// Gyroscope observation from a window and its reference rate vector.
+    /// Gyroscope observation from a window and its reference rate vector (a spin window
+    /// records the angle it turned, [`WindowContext::turn_rad`]).
     pub fn gyro(w: &WindowMean, reference: Vector3<f64>) -> Self {
+        let turn_rad = if w.kind == crate::segment::WindowKind::Spin {
+            reference.norm() * (w.span_ns.1 - w.span_ns.0) as f64 * 1e-9
+        } else {
+            0.0
+        };
         Self {
             label: w.label.clone(),
             mean: w.gyro.mean(),
@@ -99,6 +106,8 @@ impl RigObservation {
             flags: empty_flag(w),
             context: WindowContext {
                 sample_var: w.gyro.variance().into(),
+                samples: w.gyro.count(),
+                turn_rad,
                 ..WindowContext::default()
             },
         }
@@ -118,6 +127,12 @@ fn empty_flag(w: &WindowMean) -> WindowFlags {
 pub struct RigOptions {
     /// Standard deviation floor per axis added to every window mean (bias instability), raw units.
     pub mean_std_floor: [f64; 3],
+    /// Standard deviation floor per axis of a world-fixed rate the references leave out (the
+    /// horizontal Earth rate, rad/s): in full on static windows, times
+    /// [`crate::fit::window_noise::turn_average`] of the turn on spin windows, which see it
+    /// turn with them (default 0).
+    #[serde(default)]
+    pub world_rate_floor: f64,
     /// Standard deviation of the reference direction (rad), e.g. positioning error; 0 = exact.
     pub reference_angle_std_rad: f64,
     /// Scale the covariance by the reduced chi-square (see the module docs; default false).
@@ -159,6 +174,7 @@ impl Default for RigOptions {
     fn default() -> Self {
         Self {
             mean_std_floor: [0.0; 3],
+            world_rate_floor: 0.0,
             reference_angle_std_rad: 0.0,
             scale_by_reduced_chi2: false,
             max_condition: 1e6,
@@ -280,15 +296,22 @@ type Whitened = (DMatrix<f64>, DVector<f64>, DMatrix<f64>, Vec<Matrix3<f64>>);
 fn whiten(
     used: &[&RigObservation],
     floor: &Matrix3<f64>,
-    s_est: Option<&Matrix3<f64>>,
+    prev: Option<&Previous>,
     opts: &RigOptions,
     extra: usize,
 ) -> Result<Whitened> {
+    let s_est = prev.map(|p| &p.s);
     let rows = 3 * used.len();
     let mut a = DMatrix::<f64>::zeros(rows, 12 + extra);
     let s_lin = s_est.copied().unwrap_or_else(Matrix3::identity);
     let mut y = DVector::<f64>::zeros(rows);
-    let own: Vec<Matrix3<f64>> = used.iter().map(|o| o.cov_of_mean + floor).collect();
+    let own: Vec<Matrix3<f64>> = used
+        .iter()
+        .map(|o| {
+            let w = opts.world_rate_floor * turn_average(o.context.turn_rad);
+            o.cov_of_mean + floor + Matrix3::identity() * (w * w)
+        })
+        .collect();
     let inputs: Vec<WindowInput<'_>> = used
         .iter()
         .zip(&own)
@@ -304,6 +327,8 @@ fn whiten(
         quantization: opts.quantization,
         pointing_std_rad: opts.reference_angle_std_rad,
         s: s_est,
+        s_cov: prev.map(|p| &p.cov),
+        tilt: prev.map_or([0.0; 2], |p| p.tilt),
     };
     let v = window_covariance(&inputs, &model);
     let mut whiteners = Vec::with_capacity(used.len());
@@ -476,6 +501,13 @@ fn solve_with_tilt_fallback(
     }
 }
 
+/// What a pass hands the next: `S`, the covariance of `(S, b)` and the tilt.
+struct Previous {
+    s: Matrix3<f64>,
+    cov: SMatrix<f64, 12, 12>,
+    tilt: [f64; 2],
+}
+
 /// The result of [`solve_passes`].
 struct Solved {
     s: Matrix3<f64>,
@@ -488,7 +520,8 @@ struct Solved {
 }
 
 /// The weighted solution, repeated while a term depends on the current `S` (pointing: two
-/// passes; the spin-axis tilt's linearisation: three).
+/// passes; the spin-axis tilt's linearisation and the rounding errors shared between windows,
+/// which depend on the predicted true readings: three).
 fn solve_passes(
     what: &str,
     used: &[&RigObservation],
@@ -496,17 +529,18 @@ fn solve_passes(
     extra: usize,
 ) -> Result<Solved> {
     let floor = Matrix3::from_diagonal(&Vector3::from(opts.mean_std_floor).map(|s| s * s));
-    let passes = if extra > 0 {
+    let quantized = opts.quantization && used.iter().any(|o| o.context.lsb > 0.0);
+    let passes = if extra > 0 || quantized {
         3
     } else if opts.reference_angle_std_rad > 0.0 {
         2
     } else {
         1
     };
-    let mut s_est: Option<Matrix3<f64>> = None;
+    let mut prev: Option<Previous> = None;
     let mut last = None;
     for _ in 0..passes {
-        let (a, y, l_full, whiteners) = whiten(used, &floor, s_est.as_ref(), opts, extra)?;
+        let (a, y, l_full, whiteners) = whiten(used, &floor, prev.as_ref(), opts, extra)?;
         let check = rank_check(&a, opts.max_condition);
         if !check.undetermined.is_empty()
             || check.condition.is_nan()
@@ -532,7 +566,11 @@ fn solve_passes(
         } else {
             [0.0; 2]
         };
-        s_est = Some(s);
+        prev = Some(Previous {
+            s,
+            cov: split_covariance(&cov).0,
+            tilt,
+        });
         last = Some(Solved {
             s,
             b,
