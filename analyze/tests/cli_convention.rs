@@ -279,9 +279,7 @@ fn every_subcommand_help_has_an_example_and_the_global_switches() {
             assert!(h.contains(flag), "{c} --help lacks {flag}");
         }
         // every command that writes takes -o as well as --out (docs/CLI.md)
-        let long_only = h
-            .lines()
-            .any(|l| l.trim_start().starts_with("--out <"));
+        let long_only = h.lines().any(|l| l.trim_start().starts_with("--out <"));
         assert!(!long_only, "{c}: --out without -o:\n{h}");
     }
 }
