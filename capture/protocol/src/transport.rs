@@ -13,7 +13,9 @@ use crate::clock::{ClockHandle, WallClock};
 
 /// A byte stream to one device (or one shared line) with a bounded read wait.
 pub trait Transport: Read + Write + Send {
-    /// Bound the wait of the following reads. `timeout` is at least one millisecond.
+    /// Bound the wait of the following reads. Zero asks for what is already there; a
+    /// transport that cannot wait less than a millisecond (the OS's serial and socket
+    /// timeouts) raises it with [`at_least_1ms`].
     fn set_read_timeout(&mut self, timeout: Duration) -> io::Result<()>;
 
     /// True when a read that reports a timeout has waited the whole timeout last set.

@@ -182,8 +182,15 @@ impl SimHandle {
 /// The simulator's in-process line: reads wait in virtual time, and the driver on it
 /// measures its deadlines on the virtual clock.
 impl imurig_protocol::transport::Transport for SimPort {
+    /// Zero is a poll of what is ready at the current virtual time (it never advances the
+    /// clock: the fast recording's stream reads); other waits are at least 1 ms, as on a
+    /// serial port.
     fn set_read_timeout(&mut self, timeout: Duration) -> io::Result<()> {
-        self.set_timeout(imurig_protocol::transport::at_least_1ms(timeout));
+        self.set_timeout(if timeout.is_zero() {
+            timeout
+        } else {
+            imurig_protocol::transport::at_least_1ms(timeout)
+        });
         Ok(())
     }
 

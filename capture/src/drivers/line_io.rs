@@ -142,9 +142,11 @@ impl LineIo {
     /// [`Transport::timeout_is_exact`]).
     fn fill(&mut self, deadline: ClockTime) -> Result<usize> {
         let now = self.now();
-        if now >= deadline || self.expired == Some(deadline) {
+        if now > deadline || self.expired == Some(deadline) {
             return Ok(0);
         }
+        // Zero at the deadline itself: one read of what is already there (a zero-timeout
+        // poll), on hardware as on the simulator.
         let wait = deadline - now;
         let io_err = |e| Error::Io {
             context: format!("reading from {}", self.device),
@@ -226,9 +228,10 @@ impl LineIo {
         Ok(())
     }
 
-    /// True when `deadline` has passed on the line's clock, or a read already waited for it.
+    /// True when `deadline` has passed on the line's clock, or a read already waited for it
+    /// (at the deadline itself one read of what is already there is still made).
     pub fn deadline_passed(&self, deadline: ClockTime) -> bool {
-        self.now() >= deadline || self.expired == Some(deadline)
+        self.now() > deadline || self.expired == Some(deadline)
     }
 
     /// Read raw bytes (for binary protocols): up to `out.len()`, waiting at most until

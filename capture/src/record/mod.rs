@@ -6,8 +6,10 @@
 //!   the steps ([`engine`], [`positioning`]) and ends with a safe stop and a summary
 //!   ([`summary`], with the analyzer's quick fit, [`quick_fit`]).
 //! - Time: [`clock::SessionClock`]. On the fast simulator one thread advances the virtual
-//!   clock in ticks and reads every stream after each tick through non-blocking ports
-//!   ([`fast_port`]), so the file is the same for the same seed. On hardware (and on
+//!   clock in ticks and reads every stream after each tick with zero-timeout reads (the
+//!   simulator's ports, whose drivers measure deadlines on the virtual clock: a zero-timeout
+//!   read takes what is ready and lets no time pass), so the file is the same for the same
+//!   seed. On hardware (and on
 //!   `sim-devices` pseudo-terminals) each IMU has a reader thread that stamps samples on
 //!   arrival and feeds a channel ([`imu_reader`]); the loop, the one writer of the file,
 //!   sleeps between ticks, drains the channels and reads the inclinometers with a short
@@ -39,7 +41,6 @@
 pub mod calibrate;
 pub mod clock;
 pub mod engine;
-pub mod fast_port;
 pub mod imu_reader;
 pub mod positioning;
 pub mod progress;
@@ -51,7 +52,6 @@ pub mod summary;
 
 use std::collections::{BTreeMap, VecDeque};
 use std::path::PathBuf;
-use std::sync::atomic::AtomicBool;
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
@@ -66,7 +66,6 @@ use crate::sim::{ClockMode, SimHandle};
 
 use clock::SessionClock;
 use engine::{Axes, Engine};
-use fast_port::{BlockingGuard, FastPort};
 use safety::StopRequest;
 use session::{SessionInfo, create_session};
 use streams::{ImuStream, InclStream, Streams, serial_tap};
@@ -170,7 +169,6 @@ fn stop_early(drivers: &RigDrivers, stop: &StopRequest) {
 struct Opened {
     drivers: RigDrivers,
     clock: SessionClock,
-    blocking: Option<Arc<AtomicBool>>,
     serial: Option<streams::SerialBuffer>,
     poll_timeout: Duration,
 }
@@ -194,39 +192,32 @@ fn open_rig(rig: &RigConfig, source: &RigSource, log_serial: bool) -> Result<Ope
     let tap = serial
         .as_ref()
         .map(|b| serial_tap(clock.clone(), b.clone()));
-    let (drivers, blocking, poll_timeout) = match source {
+    // Every simulated line is a plain `SimPort`: its driver's deadlines are on the virtual
+    // clock (the port's clock), as on hardware they are on the host clock.
+    let (drivers, poll_timeout) = match source {
         RigSource::Sim { handle, realtime } => {
-            let blocking = Arc::new(AtomicBool::new(false));
-            let fast = !*realtime;
             let mut opener =
                 |device: &str, _port: &PortSpec, _baud: u32| -> Result<Box<dyn Transport>> {
-                    let line = sim_line_name(rig, device);
-                    if rig.lines.contains_key(device) {
-                        Ok(Box::new(handle.port(&line)?))
-                    } else {
-                        Ok(Box::new(FastPort::open(handle, &line, blocking.clone())?))
-                    }
+                    Ok(Box::new(handle.port(&sim_line_name(rig, device))?))
                 };
             let d = RigDrivers::open_with(rig, tap.as_ref(), &mut opener)?;
-            // In fast mode stream reads never wait; a long host deadline keeps them
-            // deterministic (they return at once either way).
-            let t = if fast {
-                Duration::from_secs(1)
-            } else {
+            // In fast mode the recorder's ticks make time pass: a stream poll takes what is
+            // ready now (a zero-timeout read, which does not advance the virtual clock).
+            let t = if *realtime {
                 Duration::from_millis(2)
+            } else {
+                Duration::ZERO
             };
-            (d, Some(blocking), t)
+            (d, t)
         }
         RigSource::Hardware => (
             RigDrivers::open(rig, tap.as_ref())?,
-            None,
             Duration::from_millis(2),
         ),
     };
     Ok(Opened {
         drivers,
         clock,
-        blocking,
         serial,
         poll_timeout,
     })
@@ -281,12 +272,9 @@ pub fn record(
         stop_early(&o.drivers, &stop);
         return Err(e);
     }
-    let blocking = o.blocking.clone();
-    let guard = |b: &Option<Arc<AtomicBool>>| b.as_ref().map(BlockingGuard::new);
     let written = if opts.write_cal.is_empty() {
         Vec::new()
     } else {
-        let _g = guard(&blocking);
         match crate::write_cal::write_all(&mut o.drivers.imus, &opts.write_cal) {
             Ok(w) => w,
             Err(e) => {
@@ -301,11 +289,10 @@ pub fn record(
         let Some(mut src) = o.drivers.imus.remove(&spec.id) else {
             continue;
         };
-        if spec.serial.is_none() {
-            let _g = guard(&blocking);
-            if let Ok(Some((_model, serial))) = src.identify() {
-                serials.insert(spec.id.clone(), serial);
-            }
+        if spec.serial.is_none()
+            && let Ok(Some((_model, serial))) = src.identify()
+        {
+            serials.insert(spec.id.clone(), serial);
         }
         let reader = if matches!(source, RigSource::Hardware) {
             imu_reader::ImuReader::threaded(&spec.id, src, o.clock.clone())?
@@ -377,7 +364,6 @@ pub fn record(
         streams,
         writer,
         o.clock.clone(),
-        blocking.clone(),
         stop,
         opts.joint_rate_hz,
     );
@@ -456,7 +442,6 @@ fn start_streams(e: &mut Engine<'_>, rig: &RigConfig) -> Result<()> {
         let hz = rig.inclinometers.get(&s.name).map_or(10, |c| c.stream_hz);
         s.device.start_streaming(hz)?;
     }
-    let _g = e.blocking_guard();
     for s in &mut e.streams.imus {
         s.source.with_source(|src| src.start())?;
     }

@@ -1,9 +1,10 @@
 //! Reading every stream continuously: IMU samples, inclinometer readings and (optionally)
 //! serial traffic, written to the session as they are read.
 //!
-//! The recorder's loop calls [`Streams::pump`] after each tick. On the fast simulator the
-//! reads return at once ([`super::fast_port::FastPort`]); on real ports they wait at most
-//! `poll_timeout`, so one pump costs a few milliseconds per device. Each IMU sample becomes a
+//! The recorder's loop calls [`Streams::pump`] after each tick. On the fast simulator
+//! `poll_timeout` is zero on the virtual clock (the reads take what is ready and return); on
+//! real ports they wait at most `poll_timeout`, so one pump costs a few milliseconds per
+//! device. Each IMU sample becomes a
 //! `sensor_msgs/Imu` on `/imu/<id>` with the MCAP sequence = the device sequence number and
 //! the header stamp = the device clock; the log time is the loop's receive time.
 //!

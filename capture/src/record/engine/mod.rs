@@ -22,13 +22,11 @@ pub use safe_stop::{ShutDown, shut_down, spin_down_time};
 
 use std::collections::VecDeque;
 use std::sync::Arc;
-use std::sync::atomic::AtomicBool;
 use std::time::Duration;
 
 use imurig_schemas::{EventKind, Header, JointState, PlanStep, SessionEvent, SessionWriter};
 
 use super::clock::SessionClock;
-use super::fast_port::BlockingGuard;
 use super::positioning::PoseResult;
 use super::progress::Progress;
 use super::safety::StopRequest;
@@ -82,8 +80,6 @@ pub struct Engine<'a> {
     pub writer: SessionWriter,
     /// Log-time source.
     pub clock: SessionClock,
-    /// Fast-mode flag that makes stream ports block during commands.
-    pub blocking: Option<Arc<AtomicBool>>,
     /// Stop requests (signals).
     pub stop: Arc<StopRequest>,
     /// Loop tick.
@@ -133,7 +129,6 @@ impl<'a> Engine<'a> {
         streams: Streams,
         writer: SessionWriter,
         clock: SessionClock,
-        blocking: Option<Arc<AtomicBool>>,
         stop: Arc<StopRequest>,
         joint_rate_hz: f64,
     ) -> Self {
@@ -143,7 +138,6 @@ impl<'a> Engine<'a> {
             streams,
             writer,
             clock,
-            blocking,
             stop,
             tick: Duration::from_millis(10),
             joint_period_ns: ns(1.0 / joint_rate_hz.max(1.0)),
@@ -165,11 +159,6 @@ impl<'a> Engine<'a> {
     /// Now on the session clock, ns.
     pub fn now(&self) -> Result<u64> {
         self.clock.now_ns()
-    }
-
-    /// A guard that makes the fast stream ports block (for commands to streaming devices).
-    pub fn blocking_guard(&self) -> Option<BlockingGuard> {
-        self.blocking.as_ref().map(BlockingGuard::new)
     }
 
     fn check_stop(&self) -> Result<()> {
@@ -604,7 +593,6 @@ impl<'a> Engine<'a> {
                 continue;
             };
             let result = if a.is_some() || g.is_some() {
-                let _guard = self.blocking.as_ref().map(BlockingGuard::new);
                 stream.source.with_source(|src| src.set_ranges(a, g))
             } else {
                 Ok(())

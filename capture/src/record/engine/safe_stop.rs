@@ -50,13 +50,10 @@ pub fn shut_down(e: &mut Engine<'_>, drivers: &RigDrivers, fault: Option<&str>) 
         }
     }
     e.streams.spinning = false;
-    {
-        let _g = e.blocking_guard();
-        for s in &mut e.streams.imus {
-            if let Err(err) = s.source.with_source(|src| src.stop()) {
-                // A lost device cannot be stopped; that is already the fault.
-                tracing::warn!(imu = s.id, "stopping the stream: {err}");
-            }
+    for s in &mut e.streams.imus {
+        if let Err(err) = s.source.with_source(|src| src.stop()) {
+            // A lost device cannot be stopped; that is already the fault.
+            tracing::warn!(imu = s.id, "stopping the stream: {err}");
         }
     }
     if let Ok(now) = e.now()
