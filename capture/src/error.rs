@@ -60,9 +60,89 @@ pub enum Error {
         /// Upper limit, degrees.
         max_deg: f64,
     },
-    /// An invalid argument or state.
+    /// An invalid argument or state (the message says which; the areas that have typed
+    /// variants below use those).
     #[error("{0}")]
     Invalid(String),
+    /// A text IMU stream was asked to change ranges, which it cannot do remotely.
+    #[error(
+        "{device}: a text IMU stream cannot change ranges remotely (asked accel {accel_g:?} g, gyro {gyro_dps:?} dps)"
+    )]
+    FixedRanges {
+        /// Device name.
+        device: String,
+        /// Accelerometer range asked for, g.
+        accel_g: Option<u16>,
+        /// Gyroscope range asked for, deg/s.
+        gyro_dps: Option<u16>,
+    },
+    /// A Faulhaber command that is empty or contains whitespace (escaped); nothing was sent.
+    #[error("Faulhaber command must be non-empty without whitespace, got `{command}`")]
+    BadCommand {
+        /// The command as given, control bytes escaped.
+        command: String,
+    },
+    /// A relative move (`LR`) whose argument is not a decimal integer (escaped).
+    #[error("`{text}`: LR takes a decimal integer")]
+    NotAnInteger {
+        /// The command text, control bytes escaped.
+        text: String,
+    },
+    /// Drive limits that do not straddle 0 counts (`LL` tells lower from upper by the sign).
+    #[error(
+        "drive limits must straddle 0 counts (LL takes the sign to tell lower from upper), got [{lo}, {hi}]"
+    )]
+    DriveLimits {
+        /// Lower limit, counts.
+        lo: i64,
+        /// Upper limit, counts.
+        hi: i64,
+    },
+    /// A position target beyond the drive's `i32` counts; nothing was sent.
+    #[error("target {counts} counts outside the drive's i32 range")]
+    TargetRange {
+        /// The target, counts.
+        counts: i64,
+    },
+    /// A velocity beyond `i32` rpm; nothing was sent.
+    #[error("velocity {rpm} rpm outside the i32 range")]
+    VelocityRange {
+        /// The velocity, rpm.
+        rpm: i64,
+    },
+    /// A wait for the arrival notification of a node that has no move started.
+    #[error("{device}: wait for arrival of node {node} without a started move")]
+    NoMoveStarted {
+        /// Line name.
+        device: String,
+        /// Drive node.
+        node: u8,
+    },
+    /// A thread panicked while holding a lock (`what`: whose).
+    #[error("{what} lock poisoned")]
+    LockPoisoned {
+        /// The lock, e.g. `axis x: line`, `imu s4: reader`.
+        what: String,
+    },
+    /// An IMU's reader thread ended without reporting a failure.
+    #[error("imu {imu}: reader thread ended")]
+    ReaderEnded {
+        /// IMU id.
+        imu: String,
+    },
+    /// A device whose port is `sim` opened without the simulator.
+    #[error("device {device}: port `sim` is provided by the simulator (run with --sim)")]
+    SimPortWithoutSim {
+        /// Device name.
+        device: String,
+    },
+    /// An axis name that the rig file does not have.
+    #[error("no axis named `{name}`")]
+    UnknownAxis {
+        /// The name asked for.
+        name: String,
+    },
+
     /// The operator interrupted the run (Ctrl-C).
     #[error("interrupted by the operator ({0})")]
     Interrupted(String),

@@ -33,9 +33,9 @@ pub fn open_port(device: &str, port: &PortSpec, baud: u32) -> Result<Box<dyn Tra
             addr,
             Duration::from_secs(5),
         )?)),
-        PortSpec::Sim => Err(Error::Invalid(format!(
-            "device {device}: port `sim` is provided by the simulator (run with --sim)"
-        ))),
+        PortSpec::Sim => Err(Error::SimPortWithoutSim {
+            device: device.to_string(),
+        }),
     }
 }
 
@@ -44,10 +44,9 @@ pub type Opener<'a> = dyn FnMut(&str, &PortSpec, u32) -> Result<Box<dyn Transpor
 
 /// The [`AxisParams`] of axis `name` from the configuration.
 pub fn axis_params(config: &RigConfig, name: &str) -> Result<AxisParams> {
-    let a = config
-        .axes
-        .get(name)
-        .ok_or_else(|| Error::Invalid(format!("no axis named `{name}`")))?;
+    let a = config.axes.get(name).ok_or_else(|| Error::UnknownAxis {
+        name: name.to_string(),
+    })?;
     let limits_deg = config.limits_deg(name);
     Ok(AxisParams {
         name: name.to_string(),
@@ -118,10 +117,9 @@ impl RigDrivers {
             );
         }
         let axis = |name: &str| -> Result<Axis> {
-            let a = config
-                .axes
-                .get(name)
-                .ok_or_else(|| Error::Invalid(format!("no axis `{name}`")))?;
+            let a = config.axes.get(name).ok_or_else(|| Error::UnknownAxis {
+                name: name.to_string(),
+            })?;
             let line = lines
                 .get(&a.line)
                 .ok_or_else(|| Error::Invalid(format!("axis {name}: no line `{}`", a.line)))?;

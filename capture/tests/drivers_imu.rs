@@ -284,7 +284,11 @@ fn text_stream_skips_headers_and_counts_them() {
     assert_eq!((s.samples, s.bad_frames), (2, 1));
     assert!(matches!(
         imu.set_ranges(Some(4), None),
-        Err(Error::Invalid(_))
+        Err(Error::FixedRanges {
+            accel_g: Some(4),
+            gyro_dps: None,
+            ..
+        })
     ));
     imu.set_ranges(None, None).unwrap();
 }

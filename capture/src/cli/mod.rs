@@ -269,7 +269,20 @@ pub fn seed_for(rig: &RigConfig, seed: Option<u64>) -> Result<u64> {
 /// True for errors that mean bad input (exit code 2) rather than a failure.
 pub fn is_bad_input(e: &Error) -> bool {
     match e {
-        Error::Config { .. } | Error::Limit { .. } | Error::Invalid(_) | Error::Rig(_) => true,
+        Error::Config { .. }
+        | Error::Limit { .. }
+        | Error::Invalid(_)
+        | Error::Rig(_)
+        | Error::FixedRanges { .. }
+        | Error::BadCommand { .. }
+        | Error::NotAnInteger { .. }
+        | Error::DriveLimits { .. }
+        | Error::TargetRange { .. }
+        | Error::VelocityRange { .. }
+        | Error::NoMoveStarted { .. }
+        | Error::SimPortWithoutSim { .. }
+        | Error::UnknownAxis { .. } => true,
+        // A poisoned lock or a reader thread that ended are failures, not bad input.
         // The simulator's refusals are bad input; a pseudo-terminal that fails is not.
         Error::Sim(s) => !matches!(s, crate::sim::Error::Io { .. }),
         _ => false,

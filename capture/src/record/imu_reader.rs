@@ -39,7 +39,9 @@ pub struct ImuReader {
 }
 
 fn poisoned(id: &str) -> Error {
-    Error::Invalid(format!("imu {id}: reader lock poisoned"))
+    Error::LockPoisoned {
+        what: format!("imu {id}: reader"),
+    }
 }
 
 impl ImuReader {
@@ -136,10 +138,9 @@ impl ImuReader {
                     Ok(Msg::Failed(e)) => return Err(e),
                     Err(TryRecvError::Empty) => return Ok(()),
                     Err(TryRecvError::Disconnected) => {
-                        return Err(Error::Invalid(format!(
-                            "imu {}: reader thread ended",
-                            self.id
-                        )));
+                        return Err(Error::ReaderEnded {
+                            imu: self.id.clone(),
+                        });
                     }
                 }
             },

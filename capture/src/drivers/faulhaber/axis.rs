@@ -66,9 +66,9 @@ impl Axis {
     }
 
     fn lock(&self) -> Result<MutexGuard<'_, FaulhaberLine>> {
-        self.line
-            .lock()
-            .map_err(|_| Error::Invalid(format!("axis {}: line lock poisoned", self.params.name)))
+        self.line.lock().map_err(|_| Error::LockPoisoned {
+            what: format!("axis {}: line", self.params.name),
+        })
     }
 
     /// Counts for a gimbal angle, without limit checks.

@@ -322,10 +322,9 @@ impl FaulhaberLine {
     /// budget of [`Self::may_retry`]. Notifications met on the way are recorded.
     fn transact(&mut self, node: u8, cmd: &str, want: Want) -> Result<String> {
         if cmd.is_empty() || cmd.chars().any(|c| c.is_whitespace() || c.is_control()) {
-            return Err(Error::Invalid(format!(
-                "Faulhaber command must be non-empty without whitespace, got `{}`",
-                escape(cmd)
-            )));
+            return Err(Error::BadCommand {
+                command: escape(cmd),
+            });
         }
         let text = format!("{node}{cmd}");
         if is_relative(cmd) {
@@ -365,9 +364,10 @@ impl FaulhaberLine {
     /// confirmation is lost, `TPOS` tells whether the drive took it (done), did not
     /// (sent again), or holds something else (an error).
     fn transact_relative(&mut self, node: u8, cmd: &str, text: &str) -> Result<String> {
-        let delta = cmd.get(2..).and_then(parse_int).ok_or_else(|| {
-            Error::Invalid(format!("`{}`: LR takes a decimal integer", escape(text)))
-        })?;
+        let delta = cmd
+            .get(2..)
+            .and_then(parse_int)
+            .ok_or_else(|| Error::NotAnInteger { text: escape(text) })?;
         let before = self.target_position(node)?;
         let (mut timeouts, mut damaged) = (0, 0);
         loop {
@@ -451,9 +451,7 @@ impl FaulhaberLine {
         match setup.limits_counts {
             Some((lo, hi)) => {
                 if lo >= 0 || hi <= 0 {
-                    return Err(Error::Invalid(format!(
-                        "drive limits must straddle 0 counts (LL takes the sign to tell lower from upper), got [{lo}, {hi}]"
-                    )));
+                    return Err(Error::DriveLimits { lo, hi });
                 }
                 self.command(node, &format!("LL{hi}"))?;
                 self.command(node, &format!("LL{lo}"))?;
@@ -586,9 +584,7 @@ impl FaulhaberLine {
     /// Start an absolute positioning move: `LA`, `NP`, `M`. Does not wait.
     pub fn start_absolute(&mut self, node: u8, counts: i64) -> Result<()> {
         if i32::try_from(counts).is_err() {
-            return Err(Error::Invalid(format!(
-                "target {counts} counts outside the drive's i32 range"
-            )));
+            return Err(Error::TargetRange { counts });
         }
         self.command(node, &format!("LA{counts}"))?;
         self.command(node, "NP")?;
@@ -626,9 +622,7 @@ impl FaulhaberLine {
     /// Velocity mode: `V<rpm>` (`V0` decelerates to a stop). Does not wait.
     pub fn set_velocity(&mut self, node: u8, rpm: i64) -> Result<()> {
         if i32::try_from(rpm).is_err() {
-            return Err(Error::Invalid(format!(
-                "velocity {rpm} rpm outside the i32 range"
-            )));
+            return Err(Error::VelocityRange { rpm });
         }
         self.moving.insert(node);
         self.command(node, &format!("V{rpm}"))
@@ -643,9 +637,7 @@ impl FaulhaberLine {
     /// `p`: `LA<counts>`, `M`. A running move keeps its speed towards the new target.
     pub fn retarget(&mut self, node: u8, counts: i64) -> Result<()> {
         if i32::try_from(counts).is_err() {
-            return Err(Error::Invalid(format!(
-                "target {counts} counts outside the drive's i32 range"
-            )));
+            return Err(Error::TargetRange { counts });
         }
         self.command(node, &format!("LA{counts}"))?;
         self.command(node, "M")?;

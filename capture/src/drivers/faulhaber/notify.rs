@@ -57,10 +57,10 @@ impl FaulhaberLine {
     /// Returns the actual position, counts.
     pub fn wait_arrival(&mut self, node: u8, timeout: Duration) -> Result<i64> {
         let Some(&target) = self.targets.get(&node) else {
-            return Err(Error::Invalid(format!(
-                "{}: wait for arrival of node {node} without a started move",
-                self.device()
-            )));
+            return Err(Error::NoMoveStarted {
+                device: self.device().to_string(),
+                node,
+            });
         };
         let deadline = self.io.deadline_in(timeout);
         loop {

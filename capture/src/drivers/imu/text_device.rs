@@ -77,10 +77,11 @@ impl ImuSource for TextImu {
         if accel_g.is_none() && gyro_dps.is_none() {
             return Ok(());
         }
-        Err(Error::Invalid(format!(
-            "{}: a text IMU stream cannot change ranges remotely (asked accel {accel_g:?} g, gyro {gyro_dps:?} dps)",
-            self.device()
-        )))
+        Err(Error::FixedRanges {
+            device: self.device().to_string(),
+            accel_g,
+            gyro_dps,
+        })
     }
 
     fn stats(&self) -> StreamStats {

@@ -607,7 +607,7 @@ impl<'a> Engine<'a> {
                     })?;
                 }
                 Ok(()) => {}
-                Err(Error::Invalid(m)) => skipped.push(m),
+                Err(e @ Error::FixedRanges { .. }) => skipped.push(e.to_string()),
                 Err(e) => return Err(e),
             }
             if !skipped.is_empty() {
