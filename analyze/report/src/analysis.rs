@@ -215,7 +215,10 @@ fn fit_windows(
                     cov_of_mean: from_rows(&w.cov_of_mean),
                     reference: Vector3::from(w.reference),
                     flags: WindowFlags::default(),
-                    context: imurig_core::fit::window_noise::WindowContext::default(),
+                    context: imurig_core::fit::window_noise::WindowContext {
+                        turn_rad: w.turn_rad.unwrap_or(0.0),
+                        ..Default::default()
+                    },
                 })
         })
         .collect();

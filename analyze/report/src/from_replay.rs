@@ -20,6 +20,7 @@ use crate::error::Result;
 use crate::input::{ReportInput, SessionWindows, WindowRecord};
 use imurig_core::fit::Instrument;
 use imurig_core::fit::rig::RigOptions;
+use imurig_core::fit::rig::turn_of;
 use imurig_core::segment::WindowKind;
 use imurig_core::stats::Welford3;
 use imurig_pipeline::pipeline::methods;
@@ -38,6 +39,7 @@ fn record(
     reference: [f64; 3],
     used: bool,
     magnitude: Option<f64>,
+    turn_rad: Option<f64>,
 ) -> WindowRecord {
     let m = stats.mean();
     WindowRecord {
@@ -49,6 +51,7 @@ fn record(
         reference,
         used: used && stats.count() > 0,
         reference_magnitude: magnitude,
+        turn_rad,
     }
 }
 
@@ -85,17 +88,27 @@ pub fn from_replays(sessions: &[SessionReplay]) -> ReportInput {
                     Some(r) => push(
                         Instrument::Accelerometer,
                         accel_range_label(w.accel_range_g),
-                        record(label.clone(), w.kind(), &w.mean.accel, r, used, g_local),
+                        record(
+                            label.clone(),
+                            w.kind(),
+                            &w.mean.accel,
+                            r,
+                            used,
+                            g_local,
+                            None,
+                        ),
                     ),
                     None => no_ref += 1,
                 }
             }
             if let Some(r) = w.gyro_reference {
-                let magnitude = (w.kind() == WindowKind::Spin).then(|| w.spin_rate_radps.abs());
+                let spin = w.kind() == WindowKind::Spin;
+                let magnitude = spin.then(|| w.spin_rate_radps.abs());
+                let turn = spin.then(|| turn_of(&w.mean, nalgebra::Vector3::from(r)));
                 push(
                     Instrument::Gyroscope,
                     gyro_range_label(w.gyro_range_dps),
-                    record(label, w.kind(), &w.mean.gyro, r, used, magnitude),
+                    record(label, w.kind(), &w.mean.gyro, r, used, magnitude, turn),
                 );
             }
         }

@@ -48,6 +48,12 @@ pub struct WindowRecord {
     /// absent the norm of `reference` is used.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub reference_magnitude: Option<f64>,
+    /// Spin windows: the angle turned at the reference rate, rad
+    /// ([`imurig_core::fit::rig::turn_of`]), so that the report's fits average the
+    /// horizontal Earth-rate floor over the turn as `fit` does; absent in older inputs (then
+    /// the whole floor applies).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub turn_rad: Option<f64>,
 }
 
 impl WindowRecord {
@@ -439,6 +445,7 @@ pub fn parse_windows_csv(path: &Path, text: &str) -> Result<ReportInput> {
                 reference,
                 used: get(16) == "yes" && n > 0,
                 reference_magnitude: None,
+                turn_rad: None,
             });
     }
     let mut input = ReportInput {

@@ -57,6 +57,7 @@ pub fn accel_session(
                 reference: [r[0], r[1], r[2]],
                 used: true,
                 reference_magnitude: Some(G),
+                turn_rad: None,
             }
         })
         .collect();
@@ -101,6 +102,7 @@ pub fn gyro_session(
                 reference: [r[0], r[1], r[2]],
                 used: true,
                 reference_magnitude: mag,
+                turn_rad: None,
             });
         }
     }

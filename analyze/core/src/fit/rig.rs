@@ -73,6 +73,16 @@ pub struct RigObservation {
     pub context: WindowContext,
 }
 
+/// The angle a spin window turned at its reference rate, rad (0 for a static window): what
+/// [`WindowContext::turn_rad`] holds.
+pub fn turn_of(w: &WindowMean, reference: Vector3<f64>) -> f64 {
+    if w.kind == crate::segment::WindowKind::Spin {
+        reference.norm() * (w.span_ns.1 - w.span_ns.0) as f64 * 1e-9
+    } else {
+        0.0
+    }
+}
+
 impl RigObservation {
     /// Accelerometer observation from a window and its reference specific force.
     pub fn accel(w: &WindowMean, reference: Vector3<f64>) -> Self {
@@ -93,11 +103,7 @@ impl RigObservation {
     /// Gyroscope observation from a window and its reference rate vector (a spin window
     /// records the angle it turned, [`WindowContext::turn_rad`]).
     pub fn gyro(w: &WindowMean, reference: Vector3<f64>) -> Self {
-        let turn_rad = if w.kind == crate::segment::WindowKind::Spin {
-            reference.norm() * (w.span_ns.1 - w.span_ns.0) as f64 * 1e-9
-        } else {
-            0.0
-        };
+        let turn_rad = turn_of(w, reference);
         Self {
             label: w.label.clone(),
             mean: w.gyro.mean(),
