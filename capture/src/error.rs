@@ -142,6 +142,29 @@ pub enum Error {
         /// The name asked for.
         name: String,
     },
+    /// An axis on a drive line the rig configuration does not define (an unvalidated
+    /// configuration).
+    #[error("axis {axis}: no line `{line}`")]
+    UnknownLine {
+        /// Axis name.
+        axis: String,
+        /// The line it names.
+        line: String,
+    },
+    /// An inclinometer parser name the drivers do not have (an unvalidated configuration).
+    #[error("inclinometer {device}: parser `{parser}`")]
+    UnknownParser {
+        /// Inclinometer name.
+        device: String,
+        /// The parser name.
+        parser: String,
+    },
+    /// A `csv` IMU without its `[imus.csv]` table (an unvalidated configuration).
+    #[error("imu {imu}: protocol csv without a csv table")]
+    NoCsvTable {
+        /// IMU id.
+        imu: String,
+    },
 
     /// The operator interrupted the run (Ctrl-C).
     #[error("interrupted by the operator ({0})")]

@@ -120,17 +120,19 @@ impl RigDrivers {
             let a = config.axes.get(name).ok_or_else(|| Error::UnknownAxis {
                 name: name.to_string(),
             })?;
-            let line = lines
-                .get(&a.line)
-                .ok_or_else(|| Error::Invalid(format!("axis {name}: no line `{}`", a.line)))?;
+            let line = lines.get(&a.line).ok_or_else(|| Error::UnknownLine {
+                axis: name.to_string(),
+                line: a.line.clone(),
+            })?;
             Ok(Axis::new(line.clone(), axis_params(config, name)?))
         };
         let (x, y, z) = (axis("x")?, axis("y")?, axis("z")?);
         let mut inclinometers = BTreeMap::new();
         for (name, c) in &config.inclinometers {
             let t = open(name, &c.port, c.baud)?;
-            let parser = parser_by_name(&c.parser).ok_or_else(|| {
-                Error::Invalid(format!("inclinometer {name}: parser `{}`", c.parser))
+            let parser = parser_by_name(&c.parser).ok_or_else(|| Error::UnknownParser {
+                device: name.clone(),
+                parser: c.parser.clone(),
             })?;
             inclinometers.insert(
                 name.clone(),
@@ -150,9 +152,10 @@ impl RigDrivers {
             let src: Box<dyn ImuSource> = match s.protocol {
                 ImuProtocol::Irf1 => Box::new(Irf1Imu::new(t, s.id.clone(), timeout, s.retries)),
                 ImuProtocol::Csv => {
-                    let csv = s.csv.as_ref().ok_or_else(|| {
-                        Error::Invalid(format!("imu {}: protocol csv without a csv table", s.id))
-                    })?;
+                    let csv = s
+                        .csv
+                        .as_ref()
+                        .ok_or_else(|| Error::NoCsvTable { imu: s.id.clone() })?;
                     let fmt = crate::config::text_format(csv, s.accel_range_g, s.gyro_range_dps)
                         .map_err(|m| Error::Config {
                             path: config.source_path.clone(),

@@ -281,7 +281,10 @@ pub fn is_bad_input(e: &Error) -> bool {
         | Error::VelocityRange { .. }
         | Error::NoMoveStarted { .. }
         | Error::SimPortWithoutSim { .. }
-        | Error::UnknownAxis { .. } => true,
+        | Error::UnknownAxis { .. }
+        | Error::UnknownLine { .. }
+        | Error::UnknownParser { .. }
+        | Error::NoCsvTable { .. } => true,
         // A poisoned lock or a reader thread that ended are failures, not bad input.
         // The simulator's refusals are bad input; a pseudo-terminal that fails is not.
         Error::Sim(s) => !matches!(s, crate::sim::Error::Io { .. }),
