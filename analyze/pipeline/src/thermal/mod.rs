@@ -21,7 +21,7 @@ use crate::error::{Error, Result};
 use crate::pipeline::{FitOptions, fit_replays};
 use crate::replay::{SessionReplay, replay_sessions};
 
-use points::{TemperatureGroup, group_by_temperature, set_means, window_temperatures};
+use points::{TemperatureGroup, group_by_temperature, window_temperatures};
 
 /// Default width of a temperature point, deg C: windows of one session within this of the
 /// coldest of them are one calibration.
@@ -85,9 +85,13 @@ pub fn fit_thermal_sessions(
     };
     let mut points: BTreeMap<Key, Vec<ThermalPoint>> = BTreeMap::new();
     for s in &sessions {
+        // the session without its windows, which each point fills with its own
+        let mut shell = s.clone();
+        shell.windows.clear();
+        shell.signal_windows.clear();
         for (sensor, groups) in session_groups(s, step_c, &mut fit.notes)? {
             for g in groups {
-                fit_point(s, &sensor, &g, opts, &mut points, &mut fit);
+                fit_point(s, &shell, &sensor, &g, opts, &mut points, &mut fit);
             }
         }
     }
@@ -137,26 +141,23 @@ fn session_groups(
     }
     Ok(items
         .into_iter()
-        .map(|(id, v)| {
-            let mut g = group_by_temperature(v, step_c);
-            set_means(&mut g, &temps);
-            (id.to_owned(), g)
-        })
+        .map(|(id, v)| (id.to_owned(), group_by_temperature(v, step_c)))
         .collect())
 }
 
-/// Fits one temperature point (the windows of `g` in session `s`) and adds its calibrations.
+/// Fits one temperature point (the windows of `g` in session `s`; `shell` is `s` without
+/// windows) and adds its calibrations.
 fn fit_point(
     s: &SessionReplay,
+    shell: &SessionReplay,
     sensor: &str,
     g: &TemperatureGroup,
     opts: &FitOptions,
     points: &mut BTreeMap<Key, Vec<ThermalPoint>>,
     fit: &mut ThermalFit,
 ) {
-    let mut one = s.clone();
+    let mut one = shell.clone();
     one.windows = g.windows.iter().map(|&i| s.windows[i].clone()).collect();
-    one.signal_windows.clear();
     let report = fit_replays(vec![one], opts);
     let mut fitted = Vec::new();
     for f in report.fits {

@@ -105,35 +105,35 @@ pub struct TemperatureGroup {
 }
 
 /// Groups windows `(index, temperature)` into groups at most `step_c` wide (see the module
-/// docs), coldest first.
+/// docs), coldest first, each with the mean of its windows' temperatures.
 pub fn group_by_temperature(mut items: Vec<(usize, f64)>, step_c: f64) -> Vec<TemperatureGroup> {
     items.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
-    let mut groups: Vec<TemperatureGroup> = Vec::new();
+    let mut groups: Vec<(TemperatureGroup, f64)> = Vec::new();
     for (i, t) in items {
         match groups.last_mut() {
-            Some(g) if t - g.span_c.0 <= step_c => {
+            Some((g, sum)) if t - g.span_c.0 <= step_c => {
                 g.windows.push(i);
                 g.span_c.1 = t;
+                *sum += t;
             }
-            _ => groups.push(TemperatureGroup {
-                windows: vec![i],
-                temperature_c: 0.0,
-                span_c: (t, t),
-            }),
+            _ => groups.push((
+                TemperatureGroup {
+                    windows: vec![i],
+                    temperature_c: 0.0,
+                    span_c: (t, t),
+                },
+                t,
+            )),
         }
     }
-    for g in &mut groups {
-        g.windows.sort_unstable();
-    }
     groups
-}
-
-/// Sets each group's mean temperature from the windows' temperatures.
-pub fn set_means(groups: &mut [TemperatureGroup], temps: &[Option<f64>]) {
-    for g in groups {
-        let ts: Vec<f64> = g.windows.iter().filter_map(|&i| temps[i]).collect();
-        g.temperature_c = ts.iter().sum::<f64>() / ts.len().max(1) as f64;
-    }
+        .into_iter()
+        .map(|(mut g, sum)| {
+            g.temperature_c = sum / g.windows.len() as f64;
+            g.windows.sort_unstable();
+            g
+        })
+        .collect()
 }
 
 #[cfg(test)]
@@ -150,12 +150,10 @@ mod tests {
             (4, 20.3),
             (5, 5.2),
         ];
-        let mut g = group_by_temperature(items, 2.0);
-        let temps = [5.01, 4.98, 20.0, 12.5, 20.3, 5.2].map(Some);
-        set_means(&mut g, &temps);
+        let g = group_by_temperature(items, 2.0);
         let windows: Vec<Vec<usize>> = g.iter().map(|g| g.windows.clone()).collect();
         assert_eq!(windows, vec![vec![0, 1, 5], vec![3], vec![2, 4]]);
-        assert!((g[0].temperature_c - (5.01 + 4.98 + 5.2) / 3.0).abs() < 1e-12);
+        assert!((g[0].temperature_c - (4.98 + 5.01 + 5.2) / 3.0).abs() < 1e-12);
         assert_eq!(g[2].span_c, (20.0, 20.3));
     }
 
