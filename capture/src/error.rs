@@ -166,6 +166,14 @@ pub enum Error {
         imu: String,
     },
 
+    /// The temperature chamber could not be set, or its step cannot tell when it settled.
+    #[error("chamber{}: {message}", set_c.map(|c| format!(" (set point {c} deg C)")).unwrap_or_default())]
+    Chamber {
+        /// The set point concerned, deg C (`None`: before any).
+        set_c: Option<f64>,
+        /// What went wrong.
+        message: String,
+    },
     /// The operator interrupted the run (Ctrl-C).
     #[error("interrupted by the operator ({0})")]
     Interrupted(String),

@@ -81,6 +81,7 @@ pub fn eleven_poses(name: &str, description: &str, dwell_s: f64, spins: Vec<Spin
         spins,
         home_at_end: true,
         poses,
+        temperature: None,
     }
 }
 

@@ -43,6 +43,7 @@ pub fn demo_plan(quick: bool) -> Plan {
         spins,
         home_at_end: true,
         poses,
+        temperature: None,
     }
 }
 

@@ -15,6 +15,7 @@
 //! its `[lines.<name>]` key, an inclinometer by its key, an IMU by its `id`.
 
 mod axes;
+pub mod chamber;
 mod devices;
 pub mod error;
 pub mod geometry;
@@ -30,6 +31,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 pub use axes::{Axes, AxisConfig, ChainConfig, LineConfig, MotionConfig};
+pub use chamber::ChamberConfig;
 pub use devices::{
     CsvConfig, INCLINOMETER_PARSERS, ImuConfig, ImuPreset, ImuProtocol, ImuSpec,
     InclinometerConfig, PRESETS, preset,
@@ -81,6 +83,9 @@ pub struct RigConfig {
     /// The rig's stated geometry uncertainty (written into the session).
     #[serde(default)]
     pub geometry: GeometryConfig,
+    /// The temperature chamber, when the rig stands in one (a plan's temperature steps).
+    #[serde(default)]
+    pub chamber: Option<ChamberConfig>,
     /// Simulator settings (only for `sim` ports), passed to the simulator unparsed.
     #[serde(default)]
     pub sim: Option<toml::Table>,

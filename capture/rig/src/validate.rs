@@ -51,6 +51,9 @@ pub(super) fn validate(cfg: &mut RigConfig) -> Check {
         }
     }
     validate_motion(cfg)?;
+    if let Some(c) = &cfg.chamber {
+        c.check()?;
+    }
     validate_inclinometers(cfg)?;
     let mut specs = Vec::new();
     for (i, imu) in cfg.imus.iter().enumerate() {

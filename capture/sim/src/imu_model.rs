@@ -283,6 +283,11 @@ impl ImuModel {
         self.power_on_c
     }
 
+    /// Command the rig's chamber to `set_c` at true time `t_s` (s since power-on).
+    pub fn command_chamber(&mut self, t_s: f64, set_c: f64) {
+        self.profile.command(t_s, set_c);
+    }
+
     /// Temperature of the IMU at true time `t_s` (s since power-on), deg C.
     pub fn temperature_at(&self, t_s: f64) -> f64 {
         self.profile.at(self.power_on_c, t_s)

@@ -298,6 +298,15 @@ impl SimRig {
         self.clock.now_ns()
     }
 
+    /// Command the temperature chamber the rig stands in to `set_c` now (a plan's chamber
+    /// step): every IMU's temperature follows from now on ([`crate::thermal`]).
+    pub fn set_chamber(&mut self, set_c: f64) {
+        let t_s = self.clock.now_ns() as f64 * 1e-9;
+        for imu in &mut self.imus {
+            imu.model.command_chamber(t_s, set_c);
+        }
+    }
+
     /// Clock mode.
     pub fn clock_mode(&self) -> ClockMode {
         self.clock.mode()

@@ -8,6 +8,13 @@
 //! the ambient is the IMU's own power-on temperature drawn per seed (24..27 deg C), as
 //! before this model existed.
 //!
+//! **Commanded chamber** (a plan's temperature steps, [`TemperatureProfile::command`]): from
+//! the first command on, the chamber air ramps from where the ambient was toward each new
+//! set point at `chamber_ramp_c_per_min` and holds it; the IMU on its fixture follows the
+//! air as a first-order lag of `chamber_lag_s` (exact for the piecewise-linear air), plus
+//! its self-heating. Before the first command the profile is as above, so a session that
+//! commands nothing is unchanged.
+//!
 //! **Coefficients** (`[sim.imus.<id>.thermal]`): with `dT = T - reference_c`,
 //! `S(T) = (I + diag(s1 dT + s2 dT^2)) * S0` and `b(T) = b0 + k1 dT + k2 dT^2`, per axis
 //! (`k` in SI per deg C and per deg C^2, `s` dimensionless per deg C and per deg C^2). They
@@ -21,7 +28,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 /// The rig's temperature profile.
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct TemperatureProfile {
     /// Ambient at power-on, deg C (None = each IMU's drawn power-on temperature).
@@ -34,15 +41,38 @@ pub struct TemperatureProfile {
     pub self_heating_c: f64,
     /// Self-heating time constant, s.
     pub self_heating_tau_s: f64,
+    /// Ramp rate of the commanded chamber air, deg C per minute (default 1).
+    pub chamber_ramp_c_per_min: f64,
+    /// Thermal time constant of an IMU on its fixture behind the commanded air, s
+    /// (default 120).
+    pub chamber_lag_s: f64,
+    /// Set points commanded so far, `[t_s, deg C]` (times increasing): the recorder's
+    /// chamber steps, not part of the rig file.
+    #[serde(skip)]
+    pub commands: Vec<[f64; 2]>,
+}
+
+impl Default for TemperatureProfile {
+    fn default() -> Self {
+        Self {
+            ambient_c: None,
+            drift_c_per_h: 0.0,
+            schedule: Vec::new(),
+            self_heating_c: 0.0,
+            self_heating_tau_s: 0.0,
+            chamber_ramp_c_per_min: 1.0,
+            chamber_lag_s: 120.0,
+            commands: Vec::new(),
+        }
+    }
 }
 
 impl TemperatureProfile {
     /// Temperature of an IMU whose own power-on ambient is `own_c`, at `t_s`, deg C.
     pub fn at(&self, own_c: f64, t_s: f64) -> f64 {
-        let ambient = if self.schedule.is_empty() {
-            self.ambient_c.unwrap_or(own_c) + self.drift_c_per_h * t_s / 3600.0
-        } else {
-            schedule_at(&self.schedule, t_s)
+        let ambient = match self.commands.first() {
+            Some(&[t0, _]) if t_s > t0 => self.commanded_at(own_c, t_s),
+            _ => self.ambient_at(own_c, t_s),
         };
         let heat = if self.self_heating_tau_s > 0.0 {
             self.self_heating_c * (1.0 - (-t_s / self.self_heating_tau_s).exp())
@@ -50,6 +80,69 @@ impl TemperatureProfile {
             self.self_heating_c
         };
         ambient + heat
+    }
+
+    /// Ambient without chamber commands, deg C.
+    fn ambient_at(&self, own_c: f64, t_s: f64) -> f64 {
+        if self.schedule.is_empty() {
+            self.ambient_c.unwrap_or(own_c) + self.drift_c_per_h * t_s / 3600.0
+        } else {
+            schedule_at(&self.schedule, t_s)
+        }
+    }
+
+    /// Command the chamber to `set_c` at `t_s` (not before the last command).
+    pub fn command(&mut self, t_s: f64, set_c: f64) {
+        let t = self.commands.last().map_or(t_s, |&[last, _]| t_s.max(last));
+        self.commands.push([t, set_c]);
+    }
+
+    /// The chamber air's breakpoints from the first command up to `t_s`: piecewise linear.
+    fn air_points(&self, own_c: f64, t_s: f64) -> Vec<[f64; 2]> {
+        let rate = self.chamber_ramp_c_per_min / 60.0;
+        let t0 = self.commands[0][0];
+        let mut pts = vec![[t0, self.ambient_at(own_c, t0)]];
+        for (i, &[tc, set]) in self.commands.iter().enumerate() {
+            if tc >= t_s {
+                break;
+            }
+            let end = self.commands.get(i + 1).map_or(t_s, |c| c[0].min(t_s));
+            let [_, from] = *pts.last().unwrap_or(&[tc, set]);
+            pts.push([tc, from]);
+            let reach = tc + (set - from).abs() / rate;
+            if reach < end {
+                pts.push([reach, set]);
+                pts.push([end, set]);
+            } else {
+                pts.push([end, from + (set - from).signum() * rate * (end - tc)]);
+            }
+        }
+        pts
+    }
+
+    /// The IMU's ambient under chamber commands: the air through the fixture's first-order
+    /// lag, integrated exactly segment by segment (equilibrium at the first command).
+    fn commanded_at(&self, own_c: f64, t_s: f64) -> f64 {
+        let pts = self.air_points(own_c, t_s);
+        let tau = self.chamber_lag_s;
+        let mut y = pts[0][1];
+        for w in pts.windows(2) {
+            let ([ta, xa], [tb, xb]) = (w[0], w[1]);
+            let dt = tb - ta;
+            if dt <= 0.0 {
+                continue;
+            }
+            if tau <= 0.0 {
+                y = xb;
+                continue;
+            }
+            // y' = (x - y) / tau with x = xa + r (t - ta): y follows x - r tau, and the
+            // difference decays with tau
+            let r = (xb - xa) / dt;
+            let e = (-dt / tau).exp();
+            y = xb - r * tau + (y - xa + r * tau) * e;
+        }
+        y
     }
 
     /// `Err(message)` naming the field when a value is unusable.
@@ -65,10 +158,18 @@ impl TemperatureProfile {
                 &self.drift_c_per_h,
                 &self.self_heating_c,
                 &self.self_heating_tau_s,
+                &self.chamber_ramp_c_per_min,
+                &self.chamber_lag_s,
             ])
             .all(|v| v.is_finite());
-        if !finite || self.self_heating_tau_s < 0.0 {
-            return Err("temperature: expected finite values and self_heating_tau_s >= 0".into());
+        if !finite || self.self_heating_tau_s < 0.0 || self.chamber_lag_s < 0.0 {
+            return Err(
+                "temperature: expected finite values, self_heating_tau_s >= 0 and chamber_lag_s >= 0"
+                    .into(),
+            );
+        }
+        if self.chamber_ramp_c_per_min <= 0.0 {
+            return Err("temperature.chamber_ramp_c_per_min: expected > 0".into());
         }
         Ok(())
     }
@@ -230,6 +331,43 @@ mod tests {
         assert!(TemperatureProfile::default().check().is_ok());
         let bad = TemperatureProfile {
             schedule: vec![[10.0, 1.0], [5.0, 2.0]],
+            ..TemperatureProfile::default()
+        };
+        assert!(bad.check().is_err());
+    }
+
+    #[test]
+    fn commanded_chamber_ramps_lags_and_settles() {
+        let mut p = TemperatureProfile {
+            ambient_c: Some(20.0),
+            chamber_ramp_c_per_min: 2.0,
+            chamber_lag_s: 60.0,
+            ..TemperatureProfile::default()
+        };
+        assert!((p.at(25.0, 500.0) - 20.0).abs() < 1e-12);
+        p.command(100.0, 40.0);
+        // before the command: unchanged
+        assert!((p.at(25.0, 50.0) - 20.0).abs() < 1e-12);
+        // the air reaches 40 after 600 s; the IMU lags a ramp of 1/30 deg C/s by r tau = 2
+        let mid = p.at(25.0, 400.0);
+        let air = 20.0 + 300.0 / 30.0;
+        assert!((mid - (air - 2.0 * (1.0 - (-300f64 / 60.0).exp()))).abs() < 1e-9);
+        // long after: at the set point
+        assert!((p.at(25.0, 5000.0) - 40.0).abs() < 1e-9);
+        // a second command ramps down from where the air is
+        p.command(5000.0, 30.0);
+        assert!((p.at(25.0, 20_000.0) - 30.0).abs() < 1e-9);
+        assert!(p.at(25.0, 5100.0) < 40.0 && p.at(25.0, 5100.0) > 30.0);
+        // no lag: the IMU follows the air
+        let mut q = TemperatureProfile {
+            ambient_c: Some(20.0),
+            chamber_lag_s: 0.0,
+            ..TemperatureProfile::default()
+        };
+        q.command(0.0, 25.0);
+        assert!((q.at(25.0, 120.0) - 22.0).abs() < 1e-9);
+        let bad = TemperatureProfile {
+            chamber_ramp_c_per_min: 0.0,
             ..TemperatureProfile::default()
         };
         assert!(bad.check().is_err());

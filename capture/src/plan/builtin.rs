@@ -128,6 +128,7 @@ fn long_static(name: &str) -> Option<Plan> {
         spins: Vec::new(),
         home_at_end: true,
         poses: vec![z],
+        temperature: None,
     })
 }
 
@@ -201,6 +202,7 @@ pub fn builtin(name: &str) -> Option<Plan> {
         spins: vec![default_spin()],
         home_at_end: true,
         poses,
+        temperature: None,
     })
 }
 
@@ -224,5 +226,6 @@ fn verify_plan() -> Plan {
             .iter()
             .map(|&(n, x, y, spins)| pose(n, x, y, if spins { None } else { Some(Vec::new()) }))
             .collect(),
+        temperature: None,
     }
 }

@@ -8,6 +8,8 @@
 //! - Spins: ramp up `rate / AC`, `motion.spin_settle_s`, the dwell, ramp down `rate / DEC`
 //!   (rates as motor rev/s).
 //! - Static windows: their dwell. Range changes: `motion.range_change_s`.
+//! - Chamber steps: their `stable_s`, the least a set point takes (the chamber's own ramp
+//!   and the IMUs' lag behind it are not known in advance).
 
 use std::time::Duration;
 
@@ -66,6 +68,7 @@ pub fn step_times_s(steps: &[Step], rig: &RigConfig) -> Vec<f64> {
                 rev_s / f64::from(z.ac) + m.spin_settle_s + dwell_s + rev_s / f64::from(z.dec)
             }
             Step::Range { .. } => m.range_change_s,
+            Step::Chamber { stable_s, .. } => *stable_s,
         })
         .collect()
 }

@@ -24,7 +24,7 @@ use std::time::Duration;
 
 pub use builtin::{BUILTIN_NAMES, builtin};
 pub use duration::{axis_move_time_s, estimate_steps, step_times_s, trapezoid_time_s};
-pub use model::{Plan, PoseSpec, SpinSpec};
+pub use model::{Plan, PoseSpec, SET_POINT_LIMITS_C, SpinSpec, TemperaturePlan};
 pub use render::{render_plan, render_steps};
 pub use step::{Step, expand, pose_angles};
 

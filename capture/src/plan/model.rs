@@ -34,6 +34,92 @@ pub struct Plan {
     pub home_at_end: bool,
     /// The poses, in order.
     pub poses: Vec<PoseSpec>,
+    /// Temperature set points: the poses are recorded once per set point, each time after
+    /// the chamber has been set and every IMU's temperature has settled.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub temperature: Option<TemperaturePlan>,
+}
+
+/// A temperature schedule (`[temperature]`): set points and when an IMU counts as settled.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TemperaturePlan {
+    /// Chamber set points, deg C, in the order they are visited.
+    pub set_points_c: Vec<f64>,
+    /// Settled: over the last `stable_s` every IMU's temperature readings span at most
+    /// this, deg C (default 0.2).
+    #[serde(default = "default_band")]
+    pub band_c: f64,
+    /// The span is taken over this long, s (default 120).
+    #[serde(default = "default_stable")]
+    pub stable_s: f64,
+    /// Settled only with the readings' mean within this of the set point, deg C (default 5:
+    /// an IMU runs warmer than the air by its self-heating; a chamber that was never set
+    /// must not pass as settled at the old temperature).
+    #[serde(default = "default_near")]
+    pub near_c: f64,
+    /// Longest wait for one set point before the run stops with a fault, s (default 7200).
+    #[serde(default = "default_settle_timeout")]
+    pub timeout_s: f64,
+}
+
+fn default_band() -> f64 {
+    0.2
+}
+fn default_near() -> f64 {
+    5.0
+}
+fn default_stable() -> f64 {
+    120.0
+}
+fn default_settle_timeout() -> f64 {
+    7200.0
+}
+
+/// Coldest and hottest set point a plan may ask for, deg C (beyond any IMU's rating).
+pub const SET_POINT_LIMITS_C: (f64, f64) = (-60.0, 150.0);
+
+impl TemperaturePlan {
+    fn validate(&self) -> Result<(), String> {
+        if self.set_points_c.is_empty() {
+            return Err("temperature.set_points_c: expected at least one set point".into());
+        }
+        let (lo, hi) = SET_POINT_LIMITS_C;
+        if let Some(t) = self
+            .set_points_c
+            .iter()
+            .find(|t| !(t.is_finite() && (lo..=hi).contains(*t)))
+        {
+            return Err(format!(
+                "temperature.set_points_c: expected deg C in [{lo}, {hi}], got {t}"
+            ));
+        }
+        if !(self.band_c.is_finite() && self.band_c > 0.0) {
+            return Err(format!(
+                "temperature.band_c: expected > 0 deg C, got {}",
+                self.band_c
+            ));
+        }
+        if !(self.near_c.is_finite() && self.near_c > 0.0) {
+            return Err(format!(
+                "temperature.near_c: expected > 0 deg C, got {}",
+                self.near_c
+            ));
+        }
+        if let Some(m) = dwell_problem("temperature.stable_s", self.stable_s, true) {
+            return Err(m);
+        }
+        if let Some(m) = dwell_problem("temperature.timeout_s", self.timeout_s, true) {
+            return Err(m);
+        }
+        if self.timeout_s < self.stable_s {
+            return Err(format!(
+                "temperature.timeout_s: {} s is shorter than stable_s ({} s): no set point could settle",
+                self.timeout_s, self.stable_s
+            ));
+        }
+        Ok(())
+    }
 }
 
 /// Longest dwell of one static window or spin, s (one day): a longer one is a typo (and
@@ -142,6 +228,9 @@ impl Plan {
         }
         for (i, s) in self.spins.iter().enumerate() {
             s.validate().map_err(|m| format!("spins[{i}].{m}"))?;
+        }
+        if let Some(t) = &self.temperature {
+            t.validate()?;
         }
         let mut names = std::collections::BTreeSet::new();
         for (i, p) in self.poses.iter().enumerate() {

@@ -42,6 +42,19 @@ pub enum Step {
         /// Gyroscope range in force, deg/s (`None`: the initial ranges).
         gyro_range_dps: Option<u16>,
     },
+    /// Set the temperature chamber and wait until every IMU's temperature has settled.
+    Chamber {
+        /// Set point, deg C.
+        set_c: f64,
+        /// Settled when the readings of the last `stable_s` span at most this, deg C.
+        band_c: f64,
+        /// Window of the settling test, s.
+        stable_s: f64,
+        /// Settled only with the readings' mean this close to the set point, deg C.
+        near_c: f64,
+        /// Longest wait, s.
+        timeout_s: f64,
+    },
     /// Change the IMUs' ranges (each `None`: unchanged).
     Range {
         /// New accelerometer range, g.
@@ -52,9 +65,10 @@ pub enum Step {
 }
 
 impl Step {
-    /// The `PlanStep.kind` string: `home`, `pose`, `static`, `spin`, `range`.
+    /// The `PlanStep.kind` string: `home`, `pose`, `static`, `spin`, `chamber`, `range`.
     pub fn kind(&self) -> &'static str {
         match self {
+            Self::Chamber { .. } => "chamber",
             Self::Home => "home",
             Self::Move { .. } => "pose",
             Self::Static { .. } => "static",
@@ -70,6 +84,7 @@ impl Step {
             Self::Move { pose, .. } | Self::Static { pose, .. } | Self::Spin { pose, .. } => {
                 pose.clone()
             }
+            Self::Chamber { set_c, .. } => format!("{set_c} C"),
             Self::Range {
                 accel_range_g,
                 gyro_range_dps,
@@ -113,6 +128,15 @@ impl fmt::Display for Step {
                 }
                 Ok(())
             }
+            Self::Chamber {
+                set_c,
+                band_c,
+                stable_s,
+                ..
+            } => write!(
+                f,
+                "chamber to {set_c} deg C, wait until settled ({band_c} deg C over {stable_s} s)"
+            ),
             Self::Range { .. } => write!(f, "set ranges {}", self.name()),
         }
     }
@@ -246,15 +270,52 @@ fn check_ranges_offered(plan: &Plan, rig: &RigConfig) -> Result<()> {
 }
 
 /// Expand `plan` into steps for `rig`: home; for each pose a move, its static windows (one
-/// per accelerometer range) and its spins (per gyroscope range, both directions); home at
-/// the end. Range steps appear only where a range changes. Every target is checked against
+/// per accelerometer range) and its spins (per gyroscope range, both directions), the whole
+/// pose list once per temperature set point after a chamber step when the plan has a
+/// `[temperature]` schedule; home at the end. Range steps appear only where a range changes. Every target is checked against
 /// the rig's limits here, before anything moves.
 pub fn expand(plan: &Plan, rig: &RigConfig) -> Result<Vec<Step>> {
     plan.validate().map_err(|m| invalid(plan, m))?;
     check_ranges_offered(plan, rig)?;
     let mut steps = vec![Step::Home];
-    let mut accel_now: Option<u16> = None;
-    let mut gyro_now: Option<u16> = None;
+    let mut ranges = RangesNow::default();
+    match &plan.temperature {
+        None => push_poses(plan, rig, &mut steps, &mut ranges)?,
+        Some(t) => {
+            for &set_c in &t.set_points_c {
+                steps.push(Step::Chamber {
+                    set_c,
+                    band_c: t.band_c,
+                    stable_s: t.stable_s,
+                    near_c: t.near_c,
+                    timeout_s: t.timeout_s,
+                });
+                push_poses(plan, rig, &mut steps, &mut ranges)?;
+            }
+        }
+    }
+    if plan.home_at_end {
+        steps.push(Step::Home);
+    }
+    Ok(steps)
+}
+
+/// The ranges in force while steps are appended (`None`: the initial ones).
+#[derive(Default)]
+struct RangesNow {
+    accel: Option<u16>,
+    gyro: Option<u16>,
+}
+
+/// Append every pose of `plan`: a move, its static windows (one per accelerometer range)
+/// and its spins (per gyroscope range, both directions), with range steps where a range
+/// changes.
+fn push_poses(
+    plan: &Plan,
+    rig: &RigConfig,
+    steps: &mut Vec<Step>,
+    now: &mut RangesNow,
+) -> Result<()> {
     let accel_list: Vec<Option<u16>> = if plan.accel_ranges_g.is_empty() {
         vec![None]
     } else {
@@ -275,12 +336,12 @@ pub fn expand(plan: &Plan, rig: &RigConfig) -> Result<Vec<Step>> {
         let dwell = pose.dwell_s.unwrap_or(plan.dwell_s);
         if dwell > 0.0 {
             for &r in &accel_list {
-                if r.is_some() && r != accel_now {
+                if r.is_some() && r != now.accel {
                     steps.push(Step::Range {
                         accel_range_g: r,
                         gyro_range_dps: None,
                     });
-                    accel_now = r;
+                    now.accel = r;
                 }
                 steps.push(Step::Static {
                     pose: pose.name.clone(),
@@ -294,12 +355,12 @@ pub fn expand(plan: &Plan, rig: &RigConfig) -> Result<Vec<Step>> {
             continue;
         }
         for &r in &gyro_list {
-            if r.is_some() && r != gyro_now {
+            if r.is_some() && r != now.gyro {
                 steps.push(Step::Range {
                     accel_range_g: None,
                     gyro_range_dps: r,
                 });
-                gyro_now = r;
+                now.gyro = r;
             }
             for spin in spins {
                 for rate in spin_rates(plan, spin, r, rig)? {
@@ -313,8 +374,5 @@ pub fn expand(plan: &Plan, rig: &RigConfig) -> Result<Vec<Step>> {
             }
         }
     }
-    if plan.home_at_end {
-        steps.push(Step::Home);
-    }
-    Ok(steps)
+    Ok(())
 }

@@ -252,6 +252,7 @@ pub fn record(
             "motion.spin_horizon_s = {horizon}: must be at least 0.5 s"
         )));
     }
+    let chamber = engine::chamber::ChamberControl::for_steps(rig, &source, &steps)?;
     let truth = match (&source, opts.write_truth) {
         (RigSource::Sim { handle, .. }, true) => Some(handle.truth()?.to_json()?),
         _ => None,
@@ -368,6 +369,7 @@ pub fn record(
         opts.joint_rate_hz,
     );
     e.step_count = steps.len() as u32;
+    e.chamber = chamber;
     e.progress = Some(progress::Progress::new(&times, opts.progress));
     let t0 = e.now()?;
     let mut steps_run = 0;

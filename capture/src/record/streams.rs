@@ -58,7 +58,13 @@ pub struct ImuStream {
     /// Counters.
     pub tally: ImuTally,
     next_temperature_ns: u64,
+    /// The temperatures written (`(log time ns, deg C)`, one a second, the last
+    /// [`TEMPERATURE_HISTORY`]): what a chamber step watches settle.
+    pub temperatures: VecDeque<(u64, f64)>,
 }
+
+/// Temperature readings kept per IMU (one an hour at one a second).
+pub const TEMPERATURE_HISTORY: usize = 3600;
 
 /// One inclinometer being read.
 pub struct InclStream {
@@ -139,6 +145,7 @@ impl ImuStream {
             source,
             tally: ImuTally::default(),
             next_temperature_ns: 0,
+            temperatures: VecDeque::new(),
         }
     }
 }
@@ -172,6 +179,10 @@ impl Streams {
                     };
                     w.write_temperature(&s.id, t_ns, r.sequence, &temp)?;
                     s.next_temperature_ns = t_ns + 1_000_000_000;
+                    if s.temperatures.len() == TEMPERATURE_HISTORY {
+                        s.temperatures.pop_front();
+                    }
+                    s.temperatures.push_back((t_ns, t));
                 }
                 let t = &mut s.tally;
                 t.samples += 1;

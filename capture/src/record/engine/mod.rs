@@ -15,6 +15,7 @@
 //! (the drive cruises at `SP`, the same integer rpm), and the stall check still compares
 //! the encoder rate with it.
 
+pub mod chamber;
 mod pose;
 pub mod safe_stop;
 
@@ -107,6 +108,8 @@ pub struct Engine<'a> {
     spin_window: VecDeque<(u64, f64)>,
     /// The bounded spin whose target the loop keeps moving on, if Z spins.
     pub spin_lease: Option<SpinLease>,
+    /// Who sets the temperature chamber (plans with temperature steps).
+    pub chamber: Option<chamber::ChamberControl>,
 }
 
 /// The window of Z encoder polls the stall check looks at, ns.
@@ -153,6 +156,7 @@ impl<'a> Engine<'a> {
             spin_off_since_ns: None,
             spin_window: VecDeque::new(),
             spin_lease: None,
+            chamber: None,
         }
     }
 
@@ -535,6 +539,13 @@ impl<'a> Engine<'a> {
                 accel_range_g,
                 gyro_range_dps,
             } => self.change_ranges(*accel_range_g, *gyro_range_dps),
+            Step::Chamber {
+                set_c,
+                band_c,
+                stable_s,
+                near_c,
+                timeout_s,
+            } => chamber::run(self, (*set_c, *band_c, *stable_s, *near_c), *timeout_s),
         }
     }
 
@@ -648,6 +659,7 @@ impl<'a> Engine<'a> {
                 0,
                 gyro_range_dps.unwrap_or(0),
             ),
+            Step::Chamber { stable_s, .. } => (None, 0.0, *stable_s, 0, 0),
             Step::Range {
                 accel_range_g,
                 gyro_range_dps,
