@@ -459,3 +459,40 @@ fn verify_visits_poses_and_rates_the_calibration_plans_do_not() {
         "{spins:?}"
     );
 }
+
+#[test]
+fn chamber_example_repeats_the_poses_after_each_set_point() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/plans/chamber.toml");
+    let plan = Plan::load(&path).unwrap();
+    let r = rig("sim.toml");
+    let steps = expand(&plan, &r).unwrap();
+    let kinds: Vec<&str> = steps.iter().map(Step::kind).collect();
+    let chambers: Vec<usize> = (0..kinds.len())
+        .filter(|&i| kinds[i] == "chamber")
+        .collect();
+    assert_eq!(chambers.len(), 4);
+    // home first, then each set point's chamber step followed by six moves
+    assert_eq!(chambers[0], 1);
+    for w in chambers.windows(2) {
+        let moves = kinds[w[0]..w[1]].iter().filter(|k| **k == "pose").count();
+        assert_eq!(moves, 6, "{kinds:?}");
+    }
+    // the estimate counts each set point's stable_s at least
+    let est = imurig_capture::plan::estimate_steps(&steps, &r).as_secs_f64();
+    assert!(est > 4.0 * 120.0, "{est}");
+    // a set point out of any IMU's rating, and a timeout shorter than the settling window
+    let bad = std::fs::read_to_string(&path)
+        .unwrap()
+        .replace("50.0]", "500.0]");
+    let e = Plan::from_toml_str(&bad, "bad.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("temperature.set_points_c"), "{e}");
+    let bad = std::fs::read_to_string(&path)
+        .unwrap()
+        .replace("timeout_s = 7200.0", "timeout_s = 60.0");
+    let e = Plan::from_toml_str(&bad, "bad.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("stable_s"), "{e}");
+}

@@ -2,7 +2,8 @@
 # Total steps in the plan, and this step's index (0-based).
 uint32 index
 uint32 count
-# "home", "pose", "static", "spin" or "range".
+# "home", "pose", "static", "spin", "range" or "chamber" (set the temperature chamber and
+# wait until the IMUs settle: name the set point, dwell_s the settling window).
 string kind
 # Pose name or a short description.
 string name

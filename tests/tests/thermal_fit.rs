@@ -4,7 +4,9 @@
 //! sessions recovers the simulator's linear bias and scale coefficients and the quadratic
 //! bias coefficients within 10 % and
 //! reduces the residual bias over the temperature range at least tenfold against a constant
-//! calibration.
+//! calibration. One more session steps the chamber itself: the plan's `[temperature]` set
+//! points, the recorder waiting for the IMUs to settle at each, and the same checks on the
+//! temperature points the thermal fit groups within that one session.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::too_many_lines)]
 
 use std::fmt::Write as _;
@@ -89,8 +91,11 @@ fn quadratic_check(
     let matters = tc.bias_c2[i].abs() > 0.2 * max_k2;
     let measured = sigma2.is_none_or(|s| tc.bias_c2[i].abs() >= 10.0 * s);
     let off = (k2 - tc.bias_c2[i]).abs();
+    // Within 10 %, or 2 standard errors where those are wider: a coefficient measured at 10
+    // standard errors has 10 % = 1 standard error, which an unbiased estimate with honest
+    // errors misses one time in three.
     let bad = if measured {
-        matters && off > 0.1 * tc.bias_c2[i].abs()
+        matters && off > (0.1 * tc.bias_c2[i].abs()).max(2.0 * sigma2.unwrap_or(0.0))
     } else {
         off > 4.0 * sigma2.unwrap_or(0.0)
     };
@@ -105,7 +110,8 @@ fn quadratic_check(
 
 /// One model against the truth. Coefficients that matter (at least a fifth of the largest
 /// drawn) are required within 10 %. For the quadratic bias coefficients that holds only where
-/// the data measure them (the truth at least 10 standard errors); below that (the 10-bit
+/// the data measure them (the truth at least 10 standard errors), and within 2 standard
+/// errors where those are wider than 10 % (between 10 and 20 standard errors); below that (the 10-bit
 /// `WaveTrack` gyroscope, whose constant-count windows and bias-drift budget leave its
 /// quadratic terms at 2-3 standard errors, chosen or dropped by the order test from one noise
 /// draw to the next) the fit must agree with the truth within 4 standard errors instead.
@@ -317,69 +323,31 @@ fn check_report(session: &Path, tc: &Path, models: usize, dir: &Path) {
     assert!(html.contains(": bias b(T)"));
 }
 
-/// Soak at home between two set points, s: the chamber ramps in the soak's middle sixth, so
-/// that the planner's timing may err by 100 s before a ramp leaves the soak.
-const SOAK_S: f64 = 240.0;
+/// The simulated chamber: starts at the first set point, its air ramps at 5 deg C/min and
+/// each IMU follows with a 60 s time constant.
+const CHAMBER: &str = "ambient_c = 5.0\nchamber_ramp_c_per_min = 5.0\nchamber_lag_s = 60.0\n";
 
-/// The quick eleven-pose plan once per set point, with a soak at home before each set point
-/// after the first; and the chamber schedule that steps through [`TEMPS`] in the soaks' middle
-/// sixths, placed by the planner's step times.
-fn stepped_plan_and_schedule(rig: &RigConfig) -> (imurig_capture::plan::Plan, String) {
-    let block = plan(&PlanTiming::quick());
-    let mut stepped = block.clone();
+/// The quick eleven-pose plan once per set point of [`TEMPS`] (the plan's `[temperature]`):
+/// the recorder commands each set point and waits until the IMUs have settled.
+fn chamber_plan() -> imurig_capture::plan::Plan {
+    let mut stepped = plan(&PlanTiming::quick());
     stepped.name = "chamber-steps".into();
-    stepped.poses.clear();
-    for (k, _) in TEMPS.iter().enumerate() {
-        if k > 0 {
-            stepped.poses.push(imurig_capture::plan::PoseSpec {
-                name: format!("soak{k}"),
-                x_deg: Some(0.0),
-                y_deg: Some(0.0),
-                up: None,
-                up_vector: None,
-                dwell_s: Some(SOAK_S),
-                spins: Some(Vec::new()),
-            });
-        }
-        for p in &block.poses {
-            let mut p = p.clone();
-            p.name = format!("{}-t{k}", p.name);
-            stepped.poses.push(p);
-        }
-    }
-    let steps = imurig_capture::plan::expand(&stepped, rig).unwrap();
-    // The planner's estimate allows a fixed time per pose for the inclinometer correction (a
-    // bound for the bench schedule). The simulated rig needs less: with the full allowance
-    // the ramps came about 10 s early per eleven poses, without any about 12 s late. Half
-    // of it, and soaks long enough for what remains to stay inside them.
-    let mut timing = rig.clone();
-    timing.motion.correction_allowance_s *= 0.5;
-    let times = imurig_capture::plan::step_times_s(&steps, &timing);
-    let mut schedule = vec![format!("[0.0, {}]", TEMPS[0])];
-    let mut t = 0.0;
-    let mut k = 0;
-    for (step, dt) in steps.iter().zip(&times) {
-        if let imurig_capture::plan::Step::Static { pose, .. } = step
-            && pose.starts_with("soak")
-        {
-            k += 1;
-            let (a, b) = (t + 5.0 * dt / 12.0, t + 7.0 * dt / 12.0);
-            schedule.push(format!("[{a:.1}, {}]", TEMPS[k - 1]));
-            schedule.push(format!("[{b:.1}, {}]", TEMPS[k]));
-        }
-        t += dt;
-    }
-    (stepped, format!("schedule = [{}]\n", schedule.join(", ")))
+    stepped.temperature = Some(imurig_capture::plan::TemperaturePlan {
+        set_points_c: TEMPS.to_vec(),
+        band_c: 0.2,
+        stable_s: 60.0,
+        near_c: 5.0,
+        timeout_s: 3600.0,
+    });
+    stepped
 }
 
 #[test]
 fn one_session_stepping_the_chamber_recovers_the_thermal_coefficients() {
     let dir = tempfile::tempdir().unwrap();
-    let base = RigConfig::from_toml_str(&rig_toml(TEMPS[0]), "thermal.toml").unwrap();
-    let (stepped, schedule) = stepped_plan_and_schedule(&base);
-    let toml =
-        rig_toml(TEMPS[0]).replace(&format!("schedule = [[0.0, {}]]\n", TEMPS[0]), &schedule);
-    assert!(toml.contains(&schedule), "the schedule line was replaced");
+    let stepped = chamber_plan();
+    let toml = rig_toml(TEMPS[0]).replace(&format!("schedule = [[0.0, {}]]\n", TEMPS[0]), CHAMBER);
+    assert!(toml.contains(CHAMBER), "the schedule line was replaced");
     let rig = RigConfig::from_toml_str(&toml, "thermal.toml").unwrap();
     let path = dir.path().join("stepped.mcap");
     let truth = record_seeded(&rig, 21, &stepped, &path);
@@ -397,13 +365,11 @@ fn one_session_stepping_the_chamber_recovers_the_thermal_coefficients() {
         eprintln!("note: {n}");
     }
     // each sensor with a temperature: one point per set point of 11 static and 12 spin
-    // windows, and the soaks' windows, which ramp, on their own and not fitted
+    // windows, all fitted (the recorder waited for the chamber: no window was recorded
+    // during a ramp)
     for id in &IDS[..3] {
-        let full: Vec<_> = fit
-            .points
-            .iter()
-            .filter(|p| p.sensor_id == *id && !p.fitted.is_empty())
-            .collect();
+        let full: Vec<_> = fit.points.iter().filter(|p| p.sensor_id == *id).collect();
+        assert!(full.iter().all(|p| !p.fitted.is_empty()), "{id}: {full:?}");
         assert_eq!(full.len(), TEMPS.len(), "{id}: {full:?}");
         for (p, t) in full.iter().zip(TEMPS) {
             assert!((p.temperature_c - t).abs() < 1.5, "{id}: {p:?}");

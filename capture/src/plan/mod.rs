@@ -11,7 +11,11 @@
 //! `imurig-capture plan NAME` shows.
 //!
 //! Built-ins ([`builtin()`]): `six-position` and `eleven-position`, see [`builtin`](mod@builtin).
-//! An example file: `capture/examples/plans/custom.toml`.
+//! A plan with a `[temperature]` schedule records its poses once per chamber set point,
+//! each after a [`Step::Chamber`] (the recorder sets the chamber and waits until the IMUs'
+//! temperatures have settled).
+//!
+//! Example files: `capture/examples/plans/custom.toml`, `capture/examples/plans/chamber.toml`.
 
 pub mod builtin;
 mod duration;

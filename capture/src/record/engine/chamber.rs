@@ -11,7 +11,6 @@
 //! `timeout_s` fails with a timeout. Either failure goes through the recorder's safe stop.
 
 use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
 
 use imurig_schemas::EventKind;
 
@@ -61,7 +60,7 @@ impl ChamberControl {
     }
 
     /// Set the chamber to `set_c`; what was done, for the session's note.
-    fn set(&self, set_c: f64) -> Result<String> {
+    fn set(&self, e: &mut Engine<'_>, set_c: f64) -> Result<String> {
         match self {
             Self::Sim(h) => {
                 h.lock()?.set_chamber(set_c);
@@ -73,12 +72,14 @@ impl ChamberControl {
                 );
                 Ok("operator asked on the log".into())
             }
-            Self::Command(c) => run_command(c, set_c),
+            Self::Command(c) => run_command(e, c, set_c),
         }
     }
 }
 
-fn run_command(c: &ChamberConfig, set_c: f64) -> Result<String> {
+/// Run the rig file's chamber program for `set_c` while the engine keeps logging the
+/// streams and obeying stop requests; a stop or a timeout kills the program.
+fn run_command(e: &mut Engine<'_>, c: &ChamberConfig, set_c: f64) -> Result<String> {
     let (Some(argv), ChamberConfig::Command { timeout_s, .. }) = (c.argv(set_c), c) else {
         return Ok(String::new());
     };
@@ -87,35 +88,34 @@ fn run_command(c: &ChamberConfig, set_c: f64) -> Result<String> {
         .args(&argv[1..])
         .stdin(Stdio::null())
         .spawn()
-        .map_err(|e| Error::Io {
+        .map_err(|err| Error::Io {
             context: format!("chamber: starting `{shown}`"),
-            source: e,
+            source: err,
         })?;
-    let start = Instant::now();
-    let status = loop {
-        if let Some(st) = child.try_wait().map_err(|e| Error::Io {
-            context: format!("chamber: waiting for `{shown}`"),
-            source: e,
-        })? {
-            break st;
+    let mut status = None;
+    let waited = e.wait_until(&format!("chamber program `{shown}`"), *timeout_s, |_| {
+        if status.is_none()
+            && let Ok(Some(st)) = child.try_wait()
+        {
+            status = Some(st);
         }
-        if start.elapsed().as_secs_f64() > *timeout_s {
-            let _ = child.kill();
-            let _ = child.wait();
-            return Err(Error::Chamber {
-                set_c: Some(set_c),
-                message: format!("`{shown}` did not finish within {timeout_s} s (killed)"),
-            });
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    };
-    if status.success() {
-        Ok(format!("`{shown}` succeeded"))
-    } else {
-        Err(Error::Chamber {
+        status.is_some()
+    });
+    if status.is_none() {
+        let _ = child.kill();
+        let _ = child.wait();
+    }
+    match (waited, status) {
+        (Ok(()), Some(st)) if st.success() => Ok(format!("`{shown}` succeeded")),
+        (Ok(()), Some(st)) => Err(Error::Chamber {
             set_c: Some(set_c),
-            message: format!("`{shown}` failed ({status})"),
-        })
+            message: format!("`{shown}` failed ({st})"),
+        }),
+        (Err(Error::Timeout { .. }), _) | (Ok(()), None) => Err(Error::Chamber {
+            set_c: Some(set_c),
+            message: format!("`{shown}` did not finish within {timeout_s} s (killed)"),
+        }),
+        (Err(other), _) => Err(other),
     }
 }
 
@@ -173,7 +173,7 @@ pub(super) fn run(e: &mut Engine<'_>, step: (f64, f64, f64, f64), timeout_s: f64
             message: "no chamber control was opened for this run".into(),
         });
     };
-    let done = control.set(set_c);
+    let done = control.set(e, set_c);
     e.chamber = Some(control);
     let how = done?;
     let since = e.now()?;
