@@ -106,7 +106,7 @@ pointing_std_deg = 0.0
 {extra_sim}base_tilt_deg = [0.0, 0.0]
 wobble_deg_at_250dps = 0.0
 [sim.inclinometer]
-max_offset_deg = 0.0
+offset_std_deg = 0.0
 [sim.axes.x]
 non_orthogonality_deg = 0.0
 backlash_deg = 0.0

@@ -49,7 +49,7 @@ const LEVER_Z_M: f64 = 0.02;
 /// wobble_deg_at_250dps = 0.01
 /// reply_latency_us = 2000         # drive answer latency
 /// physics_step_us = 1000
-/// [sim.inclinometer]              # noise_deg, max_offset_deg, resolution_deg, temperature_c
+/// [sim.inclinometer]              # noise_deg, offset_std_deg, resolution_deg, temperature_c
 /// noise_deg = 0.004
 /// [sim.axes.x]                    # also y, z: non_orthogonality_deg, backlash_deg,
 /// backlash_deg = 0.01             # positioning_error_counts, settle_ms, true_counts_per_deg,
@@ -108,8 +108,9 @@ pub struct SimOverrides {
 pub struct InclinometerOverrides {
     /// White noise per reading, degrees.
     pub noise_deg: Option<f64>,
-    /// Largest zero offset drawn per axis, degrees.
-    pub max_offset_deg: Option<f64>,
+    /// Standard deviation of the zero offset drawn per axis and seed, degrees (default: the
+    /// file's `[geometry] inclinometer_accuracy_deg`).
+    pub offset_std_deg: Option<f64>,
     /// Resolution, degrees.
     pub resolution_deg: Option<f64>,
     /// Temperature reported, deg C.
@@ -192,7 +193,7 @@ impl SimOverrides {
         let i = &self.inclinometer;
         let inc = &mut cfg.inclinometer;
         set(&mut inc.noise_deg, i.noise_deg);
-        set(&mut inc.max_offset_deg, i.max_offset_deg);
+        set(&mut inc.offset_std_deg, i.offset_std_deg);
         set(&mut inc.resolution_deg, i.resolution_deg);
         set(&mut inc.temperature_c, i.temperature_c);
         for (name, o) in &self.axes {
@@ -397,6 +398,12 @@ impl SimRigConfig {
             ..defaults
         };
         check_inclinometers(rig, &mut cfg).map_err(err)?;
+        // The inclinometers' zero offsets are drawn from the accuracy the file states: each
+        // seed is one rig built to the file's tolerance, so that the fit's frame budget
+        // (which defaults to that accuracy) is tested against the spread it claims.
+        if let Some(acc) = rig.geometry.inclinometer_accuracy_deg {
+            cfg.inclinometer.offset_std_deg = acc;
+        }
         SimOverrides::from_rig(rig)?.apply(&mut cfg).map_err(err)?;
         // Name the rig file in what the simulator's own checks refuse.
         cfg.validate().map_err(|e| match e {

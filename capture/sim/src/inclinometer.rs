@@ -62,10 +62,11 @@ impl SimInclinometer {
         self
     }
 
-    /// A zero offset drawn from `rng` as [`Self::new`] draws it.
+    /// A zero offset drawn from `rng` as [`Self::new`] draws it: normal per axis with the
+    /// standard deviation `offset_std_deg`.
     pub fn draw_offset_deg(cfg: &InclinometerConfig, rng: &mut ChaCha8Rng) -> [f64; 2] {
-        let m = cfg.max_offset_deg;
-        [rng.random_range(-m..=m), rng.random_range(-m..=m)]
+        let s = cfg.offset_std_deg;
+        [0, 1].map(|_| s * rng.sample::<f64, _>(StandardNormal))
     }
 
     /// The true zero offset (deg) of the X and Y readings.
@@ -184,7 +185,7 @@ mod tests {
     fn dev() -> SimInclinometer {
         let cfg = InclinometerConfig {
             noise_deg: 0.0,
-            max_offset_deg: 0.0,
+            offset_std_deg: 0.0,
             stream_hz: 0.0,
             ..InclinometerConfig::default()
         };

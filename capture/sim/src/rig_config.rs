@@ -152,8 +152,11 @@ pub struct InclinometerConfig {
     pub range_deg: f64,
     /// White noise per reading (1-sigma), degrees.
     pub noise_deg: f64,
-    /// Largest zero offset drawn per axis, degrees.
-    pub max_offset_deg: f64,
+    /// Standard deviation of the zero offset drawn per axis and seed, degrees (normal; 0 =
+    /// no offset). A rig built from a rig file takes its stated
+    /// `[geometry] inclinometer_accuracy_deg`, so that each seed is one rig built to the
+    /// stated tolerance.
+    pub offset_std_deg: f64,
     /// Resolution, degrees.
     pub resolution_deg: f64,
     /// Stream rate at power-on, Hz.
@@ -167,7 +170,7 @@ impl Default for InclinometerConfig {
         Self {
             range_deg: 70.0,
             noise_deg: 0.004,
-            max_offset_deg: 0.03,
+            offset_std_deg: imurig_rig::geometry::DEFAULT_INCLINOMETER_ACCURACY_DEG,
             resolution_deg: 0.01,
             stream_hz: 10.0,
             temperature_c: 24.6,
@@ -369,7 +372,7 @@ impl SimRigConfig {
         }
         let inc = &self.inclinometer;
         non_negative("inclinometer.noise_deg".into(), inc.noise_deg)?;
-        non_negative("inclinometer.max_offset_deg".into(), inc.max_offset_deg)?;
+        non_negative("inclinometer.offset_std_deg".into(), inc.offset_std_deg)?;
         non_negative("inclinometer.resolution_deg".into(), inc.resolution_deg)?;
         if !(inc.stream_hz.is_finite() && inc.stream_hz > 0.0) {
             return bad("inclinometer.stream_hz".into(), "a rate > 0", inc.stream_hz);
