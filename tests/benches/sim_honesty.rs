@@ -7,7 +7,11 @@
 //! ```sh
 //! CARGO_BUILD_JOBS=1 cargo bench -p imurig-tests --bench sim_honesty
 //! HONESTY_SEEDS=8 HONESTY_THREADS=1 cargo bench -p imurig-tests --bench sim_honesty
+//! HONESTY_RUNS=3 HONESTY_SEEDS=20 cargo bench -p imurig-tests --bench sim_honesty
 //! ```
+//!
+//! `HONESTY_RUNS` (default 1): each session is recorded that many times on the same rig and
+//! the runs are fitted pooled (issue 11).
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::sync::Mutex;
@@ -15,7 +19,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
 
 use imurig_pipeline::pipeline::FitOptions;
-use imurig_tests::honesty::{CLASSES, PlanTiming, Scores, run_seed};
+use imurig_tests::honesty::{CLASSES, PlanTiming, Scores, run_seed_pooled};
 
 fn env(name: &str, default: u64) -> u64 {
     std::env::var(name)
@@ -28,6 +32,7 @@ fn main() {
     let seeds = env("HONESTY_SEEDS", 50);
     let threads = env("HONESTY_THREADS", 2).max(1);
     let first = env("HONESTY_FIRST_SEED", 1000);
+    let runs = usize::try_from(env("HONESTY_RUNS", 1).max(1)).unwrap_or(1);
     let dir = tempfile::tempdir().unwrap();
     // HONESTY_POINTING_DEG / HONESTY_FRAME_DEG override the rig's stated geometry budget
     // (to see how much of a class's spread the budget sets); unset: what the sessions state.
@@ -46,7 +51,7 @@ fn main() {
                     if seed >= first + seeds {
                         break;
                     }
-                    let sc = run_seed(seed, dir.path(), &opts, &PlanTiming::full());
+                    let sc = run_seed_pooled(seed, runs, dir.path(), &opts, &PlanTiming::full());
                     total.lock().unwrap().merge(sc);
                     eprintln!("seed {seed} done ({:.0} s)", t.elapsed().as_secs_f64());
                 }
@@ -55,20 +60,43 @@ fn main() {
     });
     let total = total.into_inner().unwrap();
     println!(
-        "physical-simulator honesty: {seeds} seeds x 4 sessions ({:.0} s)\n",
+        "physical-simulator honesty: {seeds} seeds x 4 sessions x {runs} pooled run(s) ({:.0} s)\n",
         t.elapsed().as_secs_f64()
     );
     print!("{}", total.render(true));
-    let mut chi: Vec<f64> = total.chi2.iter().map(|(_, c)| *c).collect();
-    chi.sort_by(f64::total_cmp);
-    if !chi.is_empty() {
-        println!(
-            "\nreduced chi-square: median {:.2}, 90th percentile {:.2}, max {:.2}",
-            chi[chi.len() / 2],
-            chi[chi.len() * 9 / 10],
-            chi[chi.len() - 1]
-        );
+    println!();
+    for (label, unit) in [("all", ""), ("accelerometer", "g"), ("gyroscope", "dps")] {
+        let mut chi: Vec<f64> = total
+            .chi2
+            .iter()
+            .filter(|(g, _)| g.ends_with(unit))
+            .map(|(_, c)| *c)
+            .collect();
+        chi.sort_by(f64::total_cmp);
+        if !chi.is_empty() {
+            println!(
+                "reduced chi-square, {label}: median {:.2}, 90th percentile {:.2}, max {:.2}",
+                chi[chi.len() / 2],
+                chi[chi.len() * 9 / 10],
+                chi[chi.len() - 1]
+            );
+        }
     }
+    let n = total.accel_frame_deg.len() as f64;
+    let rms = [0, 1, 2].map(|a| {
+        (total
+            .accel_frame_deg
+            .iter()
+            .map(|t| t[a] * t[a])
+            .sum::<f64>()
+            / n)
+            .sqrt()
+    });
+    println!(
+        "accelerometer fits' common frame rotation, RMS about fixture x, y, z: \
+         {:.4}, {:.4}, {:.4} deg ({n} fits)",
+        rms[0], rms[1], rms[2]
+    );
     let outside: Vec<&str> = CLASSES
         .iter()
         .filter(|c| !(0.8..=1.25).contains(&total.rms(**c)))

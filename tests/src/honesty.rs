@@ -17,6 +17,7 @@ use std::path::Path;
 use imurig_capture::cli::SIM_RIG_TOML;
 use imurig_capture::config::RigConfig;
 use imurig_capture::plan::{Plan, SpinSpec};
+use imurig_capture::sim::SimHandle;
 use imurig_capture::sim::truth::GroundTruth;
 use imurig_core::Instrument;
 use imurig_pipeline::pipeline::{FitOptions, FitReport, fit_sessions};
@@ -108,6 +109,10 @@ pub struct Scores {
     pub failures: Vec<String>,
     /// Reduced chi-square of each scored fit.
     pub chi2: Vec<(String, f64)>,
+    /// The common frame rotation each accelerometer fit returned, about the fixture's
+    /// x, y, z axes, degrees: the antisymmetric part of `S_true^-1 (S_fit - S_true)` (what
+    /// the frame budget stands for; `docs/RIG_SELF_CALIBRATION.md`).
+    pub accel_frame_deg: Vec<[f64; 3]>,
 }
 
 impl Scores {
@@ -127,6 +132,7 @@ impl Scores {
         }
         self.failures.extend(other.failures);
         self.chi2.extend(other.chi2);
+        self.accel_frame_deg.extend(other.accel_frame_deg);
     }
 
     /// The RMS of `class` (NaN when not scored).
@@ -177,6 +183,12 @@ impl Scores {
 /// The shipped simulated rig (`sim.toml`: its geometry errors and default `[geometry]`
 /// budget) with one IMU of each preset, every IMU starting at its `k`-th range.
 pub fn rig_toml(k: usize) -> String {
+    rig_toml_with_truth(k, None)
+}
+
+/// [`rig_toml`] with the rig's hardware (sensors, inclinometer offsets, mountings) drawn from
+/// `truth_seed` whatever the run seed (`[sim] truth_seed`): repeated runs of one rig.
+pub fn rig_toml_with_truth(k: usize, truth_seed: Option<u64>) -> String {
     let head = SIM_RIG_TOML
         .split("[[imus]]")
         .next()
@@ -191,6 +203,9 @@ pub fn rig_toml(k: usize) -> String {
              accel_ranges_g = {accel:?}\ngyro_ranges_dps = {gyro:?}\n\
              accel_range_g = {a}\ngyro_range_dps = {g}\n\n"
         );
+    }
+    if let Some(t) = truth_seed {
+        let _ = write!(text, "[sim]\ntruth_seed = {t}\n");
     }
     text
 }
@@ -255,10 +270,61 @@ fn mat(m: &[[f64; 3]; 3]) -> Matrix3<f64> {
 ///
 /// # Panics
 /// On a recording error (the suite's rig and plan are fixed and valid).
-#[allow(clippy::expect_used)]
 pub fn record_session(seed: u64, k: usize, out: &Path, timing: &PlanTiming) -> GroundTruth {
-    let rig = RigConfig::from_toml_str(&rig_toml(k), "honesty.toml").expect("honesty rig");
-    crate::sim_session::record_seeded(&rig, seed, &plan(timing), out)
+    record_run(seed, None, (k, 0), out, timing)
+}
+
+/// Records session `k` with run seed `seed` on the rig of `truth_seed` (`None`: the run
+/// seed's own rig) into `out`, started `run` hours after the suite's start time (pooled runs
+/// need distinct session ids), and returns the truth.
+///
+/// # Panics
+/// On a recording error or a fault (the suite's rig and plan are fixed and valid).
+#[allow(clippy::expect_used)]
+fn record_run(
+    seed: u64,
+    truth_seed: Option<u64>,
+    (k, run): (usize, u64),
+    out: &Path,
+    timing: &PlanTiming,
+) -> GroundTruth {
+    let rig = RigConfig::from_toml_str(&rig_toml_with_truth(k, truth_seed), "honesty.toml")
+        .expect("honesty rig");
+    let plan = plan(timing);
+    let sim = SimHandle::from_rig(&rig, seed).expect("simulated rig");
+    let truth = sim.truth().expect("truth");
+    let mut opts = crate::sim_session::fast_options(out, &plan.name);
+    opts.start_unix_s = Some(crate::sim_session::START_UNIX_S + 3600 * run);
+    let o = crate::sim_session::record_fast(&rig, sim, &plan, &opts);
+    assert!(o.fault.is_none(), "{:?}", o.fault);
+    truth
+}
+
+/// The run seed of run `r` of the rig of `seed` when runs are pooled: run 0 is `seed`
+/// itself (the single-run rig), the others are seeds no single-run bench uses.
+pub fn run_seed_of(seed: u64, r: usize) -> u64 {
+    if r == 0 {
+        seed
+    } else {
+        seed.wrapping_mul(1_000_003).wrapping_add(r as u64)
+    }
+}
+
+/// The rotation `theta` with `S_fit = S_true (I + [theta]x)` (antisymmetric part), turned
+/// from the sensor frame into the fixture frame by the nominal mounting, degrees.
+fn frame_rotation_deg(
+    s_fit: &Matrix3<f64>,
+    s_true: &Matrix3<f64>,
+    nominal_sensor_from_fixture: &[[f64; 3]; 3],
+) -> [f64; 3] {
+    let Some(inv) = s_true.try_inverse() else {
+        return [f64::NAN; 3];
+    };
+    let d = inv * s_fit - Matrix3::identity();
+    let a = (d - d.transpose()) * 0.5;
+    let theta = nalgebra::Vector3::new(a[(2, 1)], a[(0, 2)], a[(1, 0)]);
+    let fix = mat(nominal_sensor_from_fixture).transpose() * theta;
+    [0, 1, 2].map(|i| fix[i].to_degrees())
 }
 
 /// Scores the fits of session `k` against `truth` (only each preset's `k`-th ranges).
@@ -319,6 +385,13 @@ pub fn score(report: &FitReport, truth: &GroundTruth, k: usize) -> Scores {
                 }
                 push(b, (c.b[i] - rt.b[i]) / c.b_std[i]);
             }
+            if inst == Instrument::Accelerometer {
+                s.accel_frame_deg.push(frame_rotation_deg(
+                    &mat(&c.s),
+                    &eff,
+                    &imu.nominal_sensor_from_fixture,
+                ));
+            }
             if let Some(r) = f.reduced_chi2 {
                 s.chi2.push((group, r));
             }
@@ -331,8 +404,24 @@ pub fn score(report: &FitReport, truth: &GroundTruth, k: usize) -> Scores {
 ///
 /// # Panics
 /// On a recording error or a session the analyzer cannot read.
-#[allow(clippy::expect_used)]
 pub fn run_seed(seed: u64, dir: &Path, opts: &FitOptions, timing: &PlanTiming) -> Scores {
+    run_seed_pooled(seed, 1, dir, opts, timing)
+}
+
+/// Like [`run_seed`], but each session is recorded `runs` times on the same rig (the
+/// hardware of `seed`, noise and positioning of [`run_seed_of`]) and the runs are fitted
+/// pooled (issue 11); `runs = 1` is [`run_seed`].
+///
+/// # Panics
+/// On a recording error or a session the analyzer cannot read.
+#[allow(clippy::expect_used)]
+pub fn run_seed_pooled(
+    seed: u64,
+    runs: usize,
+    dir: &Path,
+    opts: &FitOptions,
+    timing: &PlanTiming,
+) -> Scores {
     // HONESTY_SPIN_TILT=0: the gyro fit budgets the spin axis instead of estimating its tilt
     // (the comparison of docs/RIG_SELF_CALIBRATION.md).
     let mut opts = opts.clone();
@@ -341,12 +430,26 @@ pub fn run_seed(seed: u64, dir: &Path, opts: &FitOptions, timing: &PlanTiming) -
     }
     let opts = &opts;
     let mut all = Scores::default();
+    let truth_seed = (runs > 1).then_some(seed);
     for k in 0..SESSIONS_PER_SEED {
-        let out = dir.join(format!("honesty-{seed}-{k}.mcap"));
-        let truth = record_session(seed, k, &out, timing);
-        let report = fit_sessions(std::slice::from_ref(&out), opts).expect("fit");
-        all.merge(score(&report, &truth, k));
-        let _ = std::fs::remove_file(&out);
+        let mut files = Vec::with_capacity(runs);
+        let mut truth = None;
+        for r in 0..runs.max(1) {
+            let out = dir.join(format!("honesty-{seed}-{k}-{r}.mcap"));
+            truth = Some(record_run(
+                run_seed_of(seed, r),
+                truth_seed,
+                (k, r as u64),
+                &out,
+                timing,
+            ));
+            files.push(out);
+        }
+        let report = fit_sessions(&files, opts).expect("fit");
+        all.merge(score(&report, &truth.expect("one run at least"), k));
+        for f in files {
+            let _ = std::fs::remove_file(f);
+        }
     }
     all
 }
