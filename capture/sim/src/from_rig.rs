@@ -10,6 +10,8 @@
 //! - `[inclinometers.*]`: `fork` (on the innermost axis) and `base` (on `base`), axes
 //!   `+x`/`+y`, their measuring range (one range for both). The simulator always has both
 //!   lines (`incl_fork`, `incl_base`); one missing from the file is simply not opened.
+//! - `[geometry] inclinometer_accuracy_deg`, when stated: the standard deviation of the
+//!   inclinometers' zero offsets, drawn per seed (each seed one rig built to that tolerance).
 //! - `[[imus]]` (as resolved into `imu_specs`): one simulated IMU per entry with the same
 //!   id; preset from the model (`generic` and unknown models use the `exls3` physics with
 //!   the file's ranges and bits), serial (else `SIM-<id>`), sample rate, ranges, ADC bits,
@@ -462,5 +464,22 @@ mod tests {
                 .unwrap();
         assert!((plain.z.counts_per_deg() - nominal).abs() < 1e-9);
         assert!(plain.z.zero_offset_deg.abs() < 1e-12);
+    }
+
+    #[test]
+    fn inclinometer_offsets_follow_the_stated_accuracy_unless_the_sim_table_says_otherwise() {
+        let cfg = |extra: &str| {
+            let rig = RigConfig::from_toml_str(&format!("{SIM_TOML}\n{extra}"), "t.toml").unwrap();
+            SimRigConfig::from_rig_config(&rig)
+                .unwrap()
+                .inclinometer
+                .offset_std_deg
+        };
+        let default = imurig_rig::geometry::DEFAULT_INCLINOMETER_ACCURACY_DEG;
+        assert!((cfg("") - default).abs() < 1e-12);
+        let stated = "[geometry]\ninclinometer_accuracy_deg = 0.01\n";
+        assert!((cfg(stated) - 0.01).abs() < 1e-12);
+        let both = format!("{stated}[sim.inclinometer]\noffset_std_deg = 0.0\n");
+        assert!(cfg(&both).abs() < 1e-12);
     }
 }
