@@ -4,9 +4,11 @@
 //! and the simulator share it without knowing each other.
 //!
 //! [`Clock`] is the trait, [`ClockHandle`] the shared handle a line carries
-//! ([`crate::transport::Transport::clock`]), [`WallClock`] the host clock and [`ClockTime`]
-//! a point on a clock (ns since its origin; only comparable with times of the same clock).
+//! ([`crate::transport::Transport::clock`]) and the recorder's engine runs on (its log
+//! times and its ticks), [`WallClock`] the host clock and [`ClockTime`] a point on a clock
+//! (ns since its origin; only comparable with times of the same clock).
 
+use std::io;
 use std::ops::{Add, Sub};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -15,6 +17,15 @@ use std::time::{Duration, Instant};
 pub trait Clock: Send + Sync {
     /// Now, on this clock.
     fn now(&self) -> ClockTime;
+
+    /// Let `dt` go by on this clock, and return once it has: the host clock sleeps; a
+    /// virtual clock that moves only when asked (the fast simulator) is moved on by `dt`.
+    /// An error means the clock can no longer be moved (a simulator whose state was
+    /// poisoned by a panic).
+    fn sleep(&self, dt: Duration) -> io::Result<()> {
+        std::thread::sleep(dt);
+        Ok(())
+    }
 }
 
 /// A shared clock, as a line and its driver carry it.
@@ -96,5 +107,13 @@ mod tests {
         let wall = WallClock::new();
         let a = wall.now();
         assert!(wall.now() >= a);
+    }
+
+    #[test]
+    fn the_host_clock_sleeps_at_least_the_time_asked() {
+        let wall = WallClock::new();
+        let a = wall.now();
+        wall.sleep(Duration::from_millis(5)).unwrap();
+        assert!(wall.now() - a >= Duration::from_millis(5));
     }
 }

@@ -199,8 +199,9 @@ impl imurig_protocol::transport::Transport for SimPort {
     }
 }
 
-/// The rig's virtual clock, for drivers and the recorder (a poisoned lock still reads it:
-/// the time is a plain number, and a deadline must still pass).
+/// The rig's virtual clock, for drivers and the recorder's engine (a poisoned lock still
+/// reads it: the time is a plain number, and a deadline must still pass; it no longer moves
+/// it, since the physics behind it may be half updated).
 impl Clock for SimHandle {
     fn now(&self) -> ClockTime {
         ClockTime(
@@ -209,6 +210,24 @@ impl Clock for SimHandle {
                 .unwrap_or_else(std::sync::PoisonError::into_inner)
                 .now_ns(),
         )
+    }
+
+    /// In fast mode, advance the virtual clock (and the physics) by `dt` at once; in paced
+    /// mode, sleep `dt` on the host and then catch the simulator up with the wall clock.
+    fn sleep(&self, dt: Duration) -> io::Result<()> {
+        let mode = self.0.lock().map_err(poisoned)?.clock_mode();
+        if let ClockMode::Paced { .. } = mode {
+            std::thread::sleep(dt);
+        }
+        let mut rig = self.0.lock().map_err(poisoned)?;
+        let target = match mode {
+            ClockMode::Fast => rig
+                .now_ns()
+                .saturating_add(u64::try_from(dt.as_nanos()).unwrap_or(u64::MAX)),
+            ClockMode::Paced { .. } => rig.wall_target_ns(),
+        };
+        rig.advance_to(target);
+        Ok(())
     }
 }
 
@@ -231,5 +250,17 @@ mod tests {
         assert_eq!(q.take_ready(25, 10, &mut out), Some(10));
         assert_eq!(out, b"cde");
         assert!(q.is_empty());
+    }
+
+    #[test]
+    fn the_fast_virtual_clock_moves_by_exactly_the_sleep() {
+        let sim = SimHandle::new(crate::SimRigConfig::default(), 1).unwrap();
+        let wall = std::time::Instant::now();
+        sim.sleep(Duration::from_secs(3)).unwrap();
+        assert_eq!(sim.now(), ClockTime(3_000_000_000));
+        sim.sleep(Duration::from_millis(7)).unwrap();
+        assert_eq!(sim.now(), ClockTime(3_007_000_000));
+        // Fast: no host sleep behind it.
+        assert!(wall.elapsed() < Duration::from_secs(3));
     }
 }

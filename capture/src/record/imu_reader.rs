@@ -11,7 +11,8 @@ use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 use std::time::Duration;
 
-use super::clock::SessionClock;
+use imurig_protocol::clock::ClockHandle;
+
 use crate::drivers::imu::{ImuReading, ImuSource, StreamStats};
 use crate::error::{Error, Result};
 
@@ -54,7 +55,7 @@ impl ImuReader {
     }
 
     /// Read on a thread of its own, stamping with `clock`.
-    pub fn threaded(id: &str, source: Box<dyn ImuSource>, clock: SessionClock) -> Result<Self> {
+    pub fn threaded(id: &str, source: Box<dyn ImuSource>, clock: ClockHandle) -> Result<Self> {
         let shared = Arc::new(Mutex::new(source));
         let stop = Arc::new(AtomicBool::new(false));
         let (tx, rx) = channel();
@@ -69,7 +70,7 @@ impl ImuReader {
                     };
                     match got {
                         Ok(Some(r)) => {
-                            let t = clock.now_ns().unwrap_or(0);
+                            let t = clock.now().as_ns();
                             if tx.send(Msg::Reading(t, r)).is_err() {
                                 return;
                             }

@@ -5,8 +5,12 @@
 //!   session metadata and attachments ([`session`]), starts the streams ([`streams`]), runs
 //!   the steps ([`engine`], [`positioning`]) and ends with a safe stop and a summary
 //!   ([`summary`], with the analyzer's quick fit, [`quick_fit`]).
-//! - Time: [`clock::SessionClock`]. On the fast simulator one thread advances the virtual
-//!   clock in ticks and reads every stream after each tick with zero-timeout reads (the
+//! - Time: one [`imurig_protocol::clock::ClockHandle`], the clock of the lines: the host
+//!   clock ([`imurig_protocol::clock::WallClock`]) on hardware, the simulator's virtual
+//!   clock (the [`SimHandle`]) with `record --sim`. The engine takes its log times from it
+//!   and lets its ticks pass on it ([`imurig_protocol::clock::Clock::sleep`]: a host sleep,
+//!   or in fast mode a step of virtual time). On the fast simulator one thread advances the
+//!   virtual clock in ticks and reads every stream after each tick with zero-timeout reads (the
 //!   simulator's ports, whose drivers measure deadlines on the virtual clock: a zero-timeout
 //!   read takes what is ready and lets no time pass), so the file is the same for the same
 //!   seed. On hardware (and on
@@ -39,7 +43,6 @@
 //! ```
 
 pub mod calibrate;
-pub mod clock;
 pub mod engine;
 pub mod imu_reader;
 pub mod positioning;
@@ -57,6 +60,8 @@ use std::time::{Duration, Instant};
 
 use imurig_schemas::{EventKind, Source, WriterOptions};
 
+use imurig_protocol::clock::{ClockHandle, WallClock};
+
 use crate::config::{PortSpec, RigConfig};
 use crate::drivers::Transport;
 use crate::error::{Error, Result};
@@ -64,7 +69,6 @@ use crate::plan::{Plan, expand, step_times_s};
 use crate::rig_io::{DriveStop, RigDrivers, sim_line_name};
 use crate::sim::{ClockMode, SimHandle};
 
-use clock::SessionClock;
 use engine::{Axes, Engine};
 use safety::StopRequest;
 use session::{SessionInfo, create_session};
@@ -168,7 +172,7 @@ fn stop_early(drivers: &RigDrivers, stop: &StopRequest) {
 
 struct Opened {
     drivers: RigDrivers,
-    clock: SessionClock,
+    clock: ClockHandle,
     serial: Option<streams::SerialBuffer>,
     poll_timeout: Duration,
 }
@@ -181,12 +185,9 @@ fn open_rig(rig: &RigConfig, source: &RigSource, log_serial: bool) -> Result<Ope
                     .lock()?
                     .set_clock_mode(ClockMode::Paced { speed: 1.0 });
             }
-            SessionClock::Virtual {
-                sim: handle.clone(),
-                paced: *realtime,
-            }
+            Arc::new(handle.clone()) as ClockHandle
         }
-        RigSource::Hardware => SessionClock::wall(),
+        RigSource::Hardware => WallClock::handle(),
     };
     let serial = log_serial.then(|| Arc::new(Mutex::new(Vec::new())));
     let tap = serial
@@ -369,7 +370,7 @@ pub fn record(
     );
     e.step_count = steps.len() as u32;
     e.progress = Some(progress::Progress::new(&times, opts.progress));
-    let t0 = e.now()?;
+    let t0 = e.now();
     let mut steps_run = 0;
     let run = (|| -> Result<()> {
         start_streams(&mut e, rig)?;
@@ -392,7 +393,7 @@ pub fn record(
     let fault = run.err().map(|err| err.to_string());
     let ended = engine::shut_down(&mut e, &o.drivers, fault.as_deref());
     let stop_errors = ended.errors;
-    let session_s = e.now().unwrap_or(t0).saturating_sub(t0) as f64 * 1e-9;
+    let session_s = e.now().saturating_sub(t0) as f64 * 1e-9;
     let mut summary = build_summary(&mut e, rig, opts, session_s);
     summary.steps_run = steps_run;
     summary.steps_planned = steps.len();
@@ -454,7 +455,7 @@ fn build_summary(
     opts: &RecordOptions,
     session_s: f64,
 ) -> Summary {
-    let now = e.now().unwrap_or(0);
+    let now = e.now();
     let imus = e
         .streams
         .imus

@@ -17,6 +17,7 @@ use std::collections::VecDeque;
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
+use imurig_protocol::clock::ClockHandle;
 use imurig_schemas::{
     Header, Imu, InclinometerReading as InclMsg, MagneticField, SerialTraffic, SessionWriter,
     Temperature, Time, Vector3,
@@ -27,7 +28,6 @@ use crate::drivers::inclinometer::{Inclinometer, InclinometerReading};
 use crate::drivers::{Direction, TapFn};
 use crate::error::Result;
 
-use super::clock::SessionClock;
 use super::imu_reader::ImuReader;
 
 /// Loop-inclinometer readings kept for the positioning loop (more than it asks for at
@@ -74,9 +74,9 @@ pub struct InclStream {
 pub type SerialBuffer = Arc<Mutex<Vec<(u64, SerialTraffic)>>>;
 
 /// A tap that stamps traffic with the session clock into `buffer`.
-pub fn serial_tap(clock: SessionClock, buffer: SerialBuffer) -> TapFn {
+pub fn serial_tap(clock: ClockHandle, buffer: SerialBuffer) -> TapFn {
     Arc::new(move |device: &str, dir: Direction, bytes: &[u8]| {
-        let now = clock.now_ns().unwrap_or(0);
+        let now = clock.now().as_ns();
         let msg = SerialTraffic {
             stamp: Time::from_ns(now as i64),
             device: device.to_string(),

@@ -1,7 +1,9 @@
 //! The execution engine: runs the expanded plan step by step on an opened rig, keeps every
 //! stream logged while it waits, and marks each step with session events.
 //!
-//! All waiting goes through [`Engine::wait_until`]: tick the session clock, read every
+//! All waiting goes through [`Engine::wait_until`]: let a tick pass on the session clock
+//! (the [`ClockHandle`] the engine is given: the host clock on hardware, the simulator's
+//! virtual clock with `record --sim`, which a tick moves on in fast mode), read every
 //! stream ([`Streams::pump`]), poll the encoders for `/rig/joints` at the joint rate, check
 //! for a stop request (a signal, [`StopRequest`]), extend a bounded spin, and test the
 //! condition. So nothing blocks for long while data flows, on the fast
@@ -26,7 +28,8 @@ use std::time::Duration;
 
 use imurig_schemas::{EventKind, Header, JointState, PlanStep, SessionEvent, SessionWriter};
 
-use super::clock::SessionClock;
+use imurig_protocol::clock::ClockHandle;
+
 use super::positioning::PoseResult;
 use super::progress::Progress;
 use super::safety::StopRequest;
@@ -78,8 +81,8 @@ pub struct Engine<'a> {
     pub streams: Streams,
     /// The session file.
     pub writer: SessionWriter,
-    /// Log-time source.
-    pub clock: SessionClock,
+    /// The session clock: log times, and how the loop lets time pass.
+    pub clock: ClockHandle,
     /// Stop requests (signals).
     pub stop: Arc<StopRequest>,
     /// Loop tick.
@@ -128,7 +131,7 @@ impl<'a> Engine<'a> {
         axes: Axes,
         streams: Streams,
         writer: SessionWriter,
-        clock: SessionClock,
+        clock: ClockHandle,
         stop: Arc<StopRequest>,
         joint_rate_hz: f64,
     ) -> Self {
@@ -157,8 +160,8 @@ impl<'a> Engine<'a> {
     }
 
     /// Now on the session clock, ns.
-    pub fn now(&self) -> Result<u64> {
-        self.clock.now_ns()
+    pub fn now(&self) -> u64 {
+        self.clock.now().as_ns()
     }
 
     fn check_stop(&self) -> Result<()> {
@@ -181,7 +184,7 @@ impl<'a> Engine<'a> {
                 _ => &self.axes.z,
             };
             a[i] = axis.position_deg()?;
-            ts[i] = self.now()?;
+            ts[i] = self.now();
         }
         let t = ts[1];
         let prev = self.joints;
@@ -217,7 +220,7 @@ impl<'a> Engine<'a> {
 
     /// Read the streams, poll the joints when due, update the progress bar.
     pub fn service(&mut self) -> Result<()> {
-        let now = self.now()?;
+        let now = self.now();
         self.streams.pump(now, &mut self.writer)?;
         self.streams.sync_line_notes(&mut self.notes);
         if now >= self.next_joint_ns {
@@ -311,14 +314,14 @@ impl<'a> Engine<'a> {
         timeout_s: f64,
         mut done: impl FnMut(&Self) -> bool,
     ) -> Result<()> {
-        let start = self.now()?;
+        let start = self.now();
         let deadline = start + ns(timeout_s);
         loop {
             self.check_stop()?;
             if done(self) {
                 return Ok(());
             }
-            if self.now()? >= deadline {
+            if self.now() >= deadline {
                 return Err(Error::Timeout {
                     device: "rig".into(),
                     what: what.to_string(),
@@ -326,28 +329,29 @@ impl<'a> Engine<'a> {
                 });
             }
             // Land the tick on the next encoder poll, so the joints keep their rate.
-            let until_poll = self.next_joint_ns.saturating_sub(self.now()?);
+            let until_poll = self.next_joint_ns.saturating_sub(self.now());
             let dt = if until_poll > 0 {
                 self.tick.min(Duration::from_nanos(until_poll))
             } else {
                 self.tick
             };
-            self.clock.tick(dt)?;
+            self.clock.sleep(dt).map_err(|source| Error::Io {
+                context: "letting time pass on the session clock".into(),
+                source,
+            })?;
             self.service()?;
         }
     }
 
     /// Keep logging for `seconds`.
     pub fn dwell(&mut self, seconds: f64) -> Result<()> {
-        let end = self.now()? + ns(seconds);
-        self.wait_until("dwell", seconds + 60.0, |s| {
-            s.clock.now_ns().is_ok_and(|t| t >= end)
-        })
+        let end = self.now() + ns(seconds);
+        self.wait_until("dwell", seconds + 60.0, |s| s.now() >= end)
     }
 
     /// A session event at now with the joint names filled in.
     pub fn event(&mut self, kind: EventKind, fill: impl FnOnce(&mut SessionEvent)) -> Result<()> {
-        let now = self.now()?;
+        let now = self.now();
         let mut ev = SessionEvent::new(now as i64, kind, self.step_index);
         ev.joint_names.clone_from(&self.rig.chain.order);
         fill(&mut ev);
@@ -432,7 +436,7 @@ impl<'a> Engine<'a> {
             let from = self.axes.z.position_deg()?;
             let h = self.spin_horizon_s();
             let cmd = self.axes.z.start_bounded_spin(rate_dps, from, h)?;
-            let next_ns = self.now()? + self.spin_extend_period_ns();
+            let next_ns = self.now() + self.spin_extend_period_ns();
             self.spin_lease = (cmd != 0.0).then_some(SpinLease {
                 cmd_dps: cmd,
                 next_ns,
@@ -627,7 +631,7 @@ impl<'a> Engine<'a> {
     /// Publish the `PlanStep` of step `index` and update the progress bar.
     pub fn begin_step(&mut self, index: usize, step: &Step) -> Result<()> {
         self.step_index = index as u32;
-        self.step_start_ns = self.now()?;
+        self.step_start_ns = self.now();
         let (targets, rate, dwell, ar, gr) = match step {
             Step::Home => (Some((0.0, 0.0)), 0.0, 0.0, 0, 0),
             Step::Move { x_deg, y_deg, .. } => (Some((*x_deg, *y_deg)), 0.0, 0.0, 0, 0),

@@ -45,7 +45,7 @@ fn read_loop(
     n: usize,
     sc: &Screen,
 ) -> Result<([Option<f64>; 2], usize)> {
-    let since = e.now()?;
+    let since = e.now();
     let hz = e
         .rig
         .loop_inclinometer()

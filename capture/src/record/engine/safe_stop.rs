@@ -56,9 +56,8 @@ pub fn shut_down(e: &mut Engine<'_>, drivers: &RigDrivers, fault: Option<&str>) 
             tracing::warn!(imu = s.id, "stopping the stream: {err}");
         }
     }
-    if let Ok(now) = e.now()
-        && let Err(err) = e.streams.pump(now, &mut e.writer)
-    {
+    let now = e.now();
+    if let Err(err) = e.streams.pump(now, &mut e.writer) {
         tracing::warn!("reading the last buffered data: {err}");
     }
     let unconfirmed = stop.unconfirmed().count();
