@@ -4,6 +4,107 @@
 
 use std::path::PathBuf;
 
+/// Why the rig self-calibration (`calibrate-rig`, `calibrate-rig --z-rate`) refused or
+/// failed: a variant per check, with its values.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum CalibrateError {
+    /// No inclinometer closes the loop.
+    #[error("calibrate-rig needs an inclinometer with closes_loop = true")]
+    NoLoopInclinometer,
+    /// The loop inclinometer has no open driver.
+    #[error("inclinometer {name} not opened")]
+    InclinometerNotOpened {
+        /// Inclinometer name.
+        name: String,
+    },
+    /// The moves of an axis showed no angle change on the inclinometer.
+    #[error("axis {axis}: the inclinometer saw no motion (expected angle changes, got none)")]
+    NoMotion {
+        /// Axis name.
+        axis: String,
+    },
+    /// The fork inclinometer flags the axis it is read on as invalid.
+    #[error("{procedure}: the fork inclinometer cannot read its {axis} axis (raw `{raw}`)")]
+    InclinometerAxis {
+        /// `calibrate-rig` or `calibrate-rig --z-rate`.
+        procedure: &'static str,
+        /// Inclinometer axis (`x`, `y`).
+        axis: String,
+        /// The raw line read.
+        raw: String,
+    },
+    /// The rig file to update has no table for an axis.
+    #[error("rig file: expected a `[axes.{axis}]` table to write counts_per_degree into")]
+    NoAxisTable {
+        /// Axis name.
+        axis: String,
+    },
+    /// The updated rig file does not read back the value written.
+    #[error("rig file: wrote counts_per_degree {wrote} for axis {axis}, read back {read:?}")]
+    ReadBack {
+        /// Axis name.
+        axis: String,
+        /// Value written.
+        wrote: f64,
+        /// Value read back, if any.
+        read: Option<f64>,
+    },
+    /// `--z-rate` without an IMU.
+    #[error("calibrate-rig --z-rate needs at least one IMU on the fixture")]
+    NoImu,
+    /// An IMU stopped streaming during `--z-rate`.
+    #[error("calibrate-rig --z-rate: IMU {imu} stopped streaming")]
+    ImuStopped {
+        /// IMU id.
+        imu: String,
+    },
+    /// An IMU without device time stamps (the gyro integral needs them).
+    #[error("calibrate-rig --z-rate: IMU {imu} sends no device time")]
+    NoDeviceTime {
+        /// IMU id.
+        imu: String,
+    },
+    /// An IMU track without samples.
+    #[error("calibrate-rig --z-rate: IMU {imu}: no samples")]
+    NoSamples {
+        /// IMU id.
+        imu: String,
+    },
+    /// A gap in an IMU's samples during a move.
+    #[error("calibrate-rig --z-rate: IMU {imu}: samples lost during a move (gap of {gap_s:.3} s)")]
+    SamplesLost {
+        /// IMU id.
+        imu: String,
+        /// The longest gap, s.
+        gap_s: f64,
+    },
+    /// An IMU without samples of one of the moves.
+    #[error("calibrate-rig --z-rate: IMU {imu} missing in a move")]
+    MissingInMove {
+        /// IMU id.
+        imu: String,
+    },
+    /// An IMU that saw no rotation in the X moves (no reference direction).
+    #[error("calibrate-rig --z-rate: IMU {imu} saw no X rotation")]
+    NoXRotation {
+        /// IMU id.
+        imu: String,
+    },
+    /// An IMU that saw a Z turn opposite to the counts commanded.
+    #[error(
+        "calibrate-rig --z-rate: IMU {imu} saw the Z turns the other way ({turn_deg:.1} deg for {counts} counts)"
+    )]
+    ZReversed {
+        /// IMU id.
+        imu: String,
+        /// The turn it saw, degrees.
+        turn_deg: f64,
+        /// The counts commanded.
+        counts: i64,
+    },
+}
+
 /// Result alias for the capture library.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
@@ -60,10 +161,74 @@ pub enum Error {
         /// Upper limit, degrees.
         max_deg: f64,
     },
-    /// An invalid argument or state (the message says which; the areas that have typed
-    /// variants below use those).
-    #[error("{0}")]
-    Invalid(String),
+    /// A plan that fails a check: `problem` names the field and says what was expected
+    /// (`poses[2] (\`z-up\`).x_deg: ...`).
+    #[error("plan {plan}: {problem}")]
+    Plan {
+        /// Plan name or file.
+        plan: String,
+        /// The failed check.
+        problem: String,
+    },
+    /// A `long-static...` plan name that is neither `long-static` nor `long-static:SECONDS`.
+    #[error(
+        "plan {given}: expected `long-static` or `long-static:SECONDS` (e.g. long-static:1800)"
+    )]
+    PlanName {
+        /// The name as given.
+        given: String,
+    },
+    /// A plan that could not be written as TOML (the session's `plan.toml`).
+    #[error("plan {plan}: cannot write TOML: {source}")]
+    PlanToml {
+        /// Plan name.
+        plan: String,
+        /// The serializer's error.
+        #[source]
+        source: toml::ser::Error,
+    },
+    /// A spin horizon too short for bounded spins.
+    #[error("motion.spin_horizon_s = {horizon_s}: must be at least 0.5 s")]
+    SpinHorizon {
+        /// The configured horizon, s.
+        horizon_s: f64,
+    },
+    /// `--realtime` without `--sim`.
+    #[error("--realtime paces the simulator: it needs --sim")]
+    RealtimeWithoutSim,
+    /// Neither `--rig` nor `--sim`.
+    #[error("--rig RIG.toml is required (or --sim for the built-in simulated rig)")]
+    RigRequired,
+    /// `calibrate-rig --write` without a rig file to update.
+    #[error("--write needs --rig RIG.toml (the file to update)")]
+    WriteWithoutRigFile,
+    /// A rig file with `sim` ports used without `--sim`.
+    #[error("rig {rig} has `sim` ports: add --sim to run on the simulator")]
+    SimRigWithoutSim {
+        /// Rig name.
+        rig: String,
+    },
+    /// The command-line convention refused the output (`--out -` where stdout is not
+    /// allowed); its write errors become [`Error::Io`].
+    #[error(transparent)]
+    Cli(imurig_cli::Error),
+    /// A sensor whose protocol has no calibration memory (`write-cal`, `record --write-cal`).
+    #[error(
+        "sensor {sensor} cannot store a calibration (its protocol has no calibration memory); apply the fit in the analyzer instead (`imurig-analyze verify --fits`)"
+    )]
+    NoCalibrationMemory {
+        /// Sensor id.
+        sensor: String,
+    },
+    /// A calibration for a sensor whose driver is not open.
+    #[error("sensor {sensor} has no open driver")]
+    NoOpenDriver {
+        /// Sensor id.
+        sensor: String,
+    },
+    /// The rig self-calibration refused or failed.
+    #[error(transparent)]
+    Calibrate(#[from] CalibrateError),
     /// A text IMU stream was asked to change ranges, which it cannot do remotely.
     #[error(
         "{device}: a text IMU stream cannot change ranges remotely (asked accel {accel_g:?} g, gyro {gyro_dps:?} dps)"
@@ -178,15 +343,7 @@ pub enum Error {
     /// Writing the session failed.
     #[error(transparent)]
     Session(#[from] imurig_schemas::Error),
-    /// The analyzer failed on sessions this crate recorded (`demo`).
+    /// The analyzer failed on sessions this crate recorded (the quick fit; the demo's fits).
     #[error("analysis: {0}")]
     Analyze(#[from] imurig_pipeline::Error),
-    /// The report on sessions this crate recorded failed (`imurig-demo`). Boxed so that the
-    /// recorder does not link the report crate (and plotters); the source is kept.
-    #[error("analysis: {source}")]
-    Report {
-        /// The report's error.
-        #[source]
-        source: Box<dyn std::error::Error + Send + Sync>,
-    },
 }

@@ -26,7 +26,7 @@ pub mod record;
 pub mod rig_io;
 pub mod write_cal;
 
-pub use error::{Error, Result};
+pub use error::{CalibrateError, Error, Result};
 /// The byte formats and the `Transport` trait, from their own crate (`imurig-protocol`);
 /// re-exported so that `imurig_capture::protocol::...` paths keep working.
 pub use imurig_protocol as protocol;

@@ -219,12 +219,10 @@ pub struct SensorWritten {
 }
 
 fn memory<'a>(sensor: &str, src: &'a mut dyn ImuSource) -> Result<&'a mut dyn CalibrationMemory> {
-    src.calibration_memory().ok_or_else(|| {
-        Error::Invalid(format!(
-            "sensor {sensor} cannot store a calibration (its protocol has no calibration \
-             memory); apply the fit in the analyzer instead (`imurig-analyze verify --fits`)"
-        ))
-    })
+    src.calibration_memory()
+        .ok_or_else(|| Error::NoCalibrationMemory {
+            sensor: sensor.to_string(),
+        })
 }
 
 /// Writes, reads back, compares, stores and enables; sensor by sensor.
@@ -237,9 +235,9 @@ pub fn write_all(
         by_sensor.entry(w.sensor.as_str()).or_default().push(w);
     }
     let open = |imus: &mut BTreeMap<String, Box<dyn ImuSource>>, sensor: &str| -> Result<()> {
-        let src = imus
-            .get_mut(sensor)
-            .ok_or_else(|| Error::Invalid(format!("sensor {sensor} has no open driver")))?;
+        let src = imus.get_mut(sensor).ok_or_else(|| Error::NoOpenDriver {
+            sensor: sensor.to_string(),
+        })?;
         memory(sensor, src.as_mut()).map(|_| ())
     };
     // Every sensor must be able to take its calibration before anything is written.
@@ -248,9 +246,9 @@ pub fn write_all(
     }
     let mut done = Vec::new();
     for (sensor, banks) in by_sensor {
-        let src = imus
-            .get_mut(sensor)
-            .ok_or_else(|| Error::Invalid(format!("sensor {sensor} has no open driver")))?;
+        let src = imus.get_mut(sensor).ok_or_else(|| Error::NoOpenDriver {
+            sensor: sensor.to_string(),
+        })?;
         let mem = memory(sensor, src.as_mut())?;
         for w in &banks {
             mem.write_bank(w.instrument, w.range, &w.values)?;

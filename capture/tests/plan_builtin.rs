@@ -422,10 +422,13 @@ fn long_static_is_one_static_window_at_z_plus() {
         "long-static:1e9",
         "long-staticx",
     ] {
+        // Refused as a plan error that names the plan as given: a name that does not
+        // parse, or a built-in whose check fails.
+        let got = Plan::resolve(bad);
         assert!(
-            matches!(Plan::resolve(bad), Err(Error::Invalid(_))),
-            "{bad}: {:?}",
-            Plan::resolve(bad)
+            matches!(&got, Err(Error::PlanName { given }) if given == bad)
+                || matches!(&got, Err(Error::Plan { plan, .. }) if plan == bad),
+            "{bad}: {got:?}"
         );
     }
 }

@@ -30,9 +30,10 @@
 //! use imurig_demo::{DemoOptions, run_demo};
 //! let out = run_demo(&DemoOptions::new("out/demo"))?;
 //! println!("{}", out.html.display());
-//! # Ok::<(), imurig_capture::Error>(())
+//! # Ok::<(), imurig_demo::Error>(())
 //! ```
 
+pub mod error;
 pub mod plan;
 pub mod summary;
 pub mod verify;
@@ -52,8 +53,8 @@ use imurig_capture::config::RigConfig;
 use imurig_capture::plan::estimate_duration;
 use imurig_capture::record::{RecordOptions, RigSource, record};
 use imurig_capture::sim::{GroundTruth, SimHandle, SimRigConfig};
-use imurig_capture::{Error, Result};
 
+pub use error::{Error, Result};
 pub use summary::{EntryCompare, GroupCompare};
 
 /// Settings of a demo.
@@ -174,7 +175,7 @@ impl DemoOutcome {
 }
 
 fn io(context: String) -> impl FnOnce(std::io::Error) -> Error {
-    move |source| Error::Io { context, source }
+    move |source| imurig_capture::Error::Io { context, source }.into()
 }
 
 fn bar(runs: usize, show: bool) -> ProgressBar {
@@ -222,7 +223,7 @@ pub fn run_seed(seed: u64, k: usize) -> u64 {
 #[allow(clippy::too_many_lines)]
 pub fn run_demo(opts: &DemoOptions) -> Result<DemoOutcome> {
     if opts.runs == 0 {
-        return Err(Error::Invalid("--runs: expected at least 1, got 0".into()));
+        return Err(Error::NoRuns);
     }
     let sessions_dir = opts.out.join("sessions");
     std::fs::create_dir_all(&sessions_dir)
@@ -259,9 +260,7 @@ pub fn run_demo(opts: &DemoOptions) -> Result<DemoOutcome> {
         match &truth {
             None => truth = Some(t),
             Some(first) if first.imus != t.imus || first.rig != t.rig => {
-                return Err(Error::Invalid(format!(
-                    "run {k}: the simulated sensors differ from run 1 (truth seed not applied)"
-                )));
+                return Err(Error::TruthNotRepeated { run: k });
             }
             Some(_) => {}
         }
@@ -310,7 +309,7 @@ pub fn run_demo(opts: &DemoOptions) -> Result<DemoOutcome> {
     }
     pb.finish_and_clear();
     let record_wall_s = t_record.elapsed().as_secs_f64();
-    let truth = truth.ok_or_else(|| Error::Invalid("no run recorded".into()))?;
+    let truth = truth.ok_or(Error::NoRunRecorded)?;
 
     let t_analyze = Instant::now();
     let paths: Vec<PathBuf> = runs.iter().map(|r| r.path.clone()).collect();
@@ -356,9 +355,6 @@ pub fn run_demo(opts: &DemoOptions) -> Result<DemoOutcome> {
         out: opts.out.join("report"),
         spec: None,
         quiet: !show,
-    })
-    .map_err(|e| Error::Report {
-        source: Box::new(e),
     })?;
     for p in &report.problems {
         let line = format!("report: {p}");

@@ -8,10 +8,8 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Parser;
-use imurig_capture::Result;
-use imurig_capture::cli::is_bad_input;
 use imurig_cli::{Console, GlobalArgs};
-use imurig_demo::{DemoOptions, run_demo};
+use imurig_demo::{DemoOptions, Result, run_demo};
 use imurig_schemas::exit;
 
 /// Simulated fleet: record several runs of four IMUs, fit and report them in one go.
@@ -86,7 +84,7 @@ fn main() -> ExitCode {
     let console = args.global.init("imurig-demo");
     run(&args, &console).unwrap_or_else(|e| {
         console.error(&e);
-        ExitCode::from(if is_bad_input(&e) {
+        ExitCode::from(if e.is_bad_input() {
             exit::BAD_INPUT
         } else {
             exit::FAILURE

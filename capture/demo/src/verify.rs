@@ -13,12 +13,12 @@
 
 use std::path::{Path, PathBuf};
 
+use crate::error::{Error, Result};
 use imurig_capture::config::{ImuProtocol, RigConfig};
 use imurig_capture::plan::Plan;
 use imurig_capture::record::{RecordOptions, RigSource, record};
 use imurig_capture::sim::{SimHandle, SimRigConfig};
 use imurig_capture::write_cal::load_fits;
-use imurig_capture::{Error, Result};
 use imurig_pipeline::pipeline::{FitOptions, fit_sessions};
 use imurig_pipeline::verify::{
     BankVerification, onboard_applied, read_calibrations, verify_all, write_verification,
@@ -41,11 +41,10 @@ pub struct Verification {
 }
 
 fn report_err(e: imurig_report::Error) -> Error {
-    Error::Report {
-        source: Box::new(e),
-    }
+    Error::Report(e)
 }
 
+/// The analyzer's errors in verification read as the report's (`analysis: ...`), as before.
 fn pipeline_err(e: imurig_pipeline::Error) -> Error {
     report_err(e.into())
 }
@@ -75,7 +74,7 @@ pub fn run_verification(
     out: &Path,
 ) -> Result<Verification> {
     let dir = out.join("verify");
-    std::fs::create_dir_all(&dir).map_err(|source| Error::Io {
+    std::fs::create_dir_all(&dir).map_err(|source| imurig_capture::Error::Io {
         context: format!("creating {}", dir.display()),
         source,
     })?;
@@ -96,7 +95,7 @@ pub fn run_verification(
         &ro,
     )?;
     if let Some(f) = o.fault {
-        return Err(Error::Invalid(format!("verification run: {f}")));
+        return Err(Error::VerificationFault { fault: f });
     }
     let ver_dir = dir.join("fits");
     let report = fit_sessions(std::slice::from_ref(&session), &FitOptions::default())

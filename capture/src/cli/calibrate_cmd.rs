@@ -15,9 +15,7 @@ use crate::sim::SimHandle;
 pub(super) fn run(a: &CalibrateArgs, console: &Console) -> Result<ExitCode> {
     let rig = load_rig(a.rig.rig.as_ref(), a.rig.sim)?;
     if a.write && a.rig.rig.is_none() {
-        return Err(Error::Invalid(
-            "--write needs --rig RIG.toml (the file to update)".into(),
-        ));
+        return Err(Error::WriteWithoutRigFile);
     }
     let (mut drivers, settle) = if a.rig.sim {
         let seed = seed_for(&rig, a.rig.seed)?;
@@ -25,10 +23,7 @@ pub(super) fn run(a: &CalibrateArgs, console: &Console) -> Result<ExitCode> {
         (RigDrivers::open_sim(&rig, &sim, None)?, Duration::ZERO)
     } else {
         if rig.is_simulated() {
-            return Err(Error::Invalid(format!(
-                "rig {} has `sim` ports: add --sim",
-                rig.name
-            )));
+            return Err(Error::SimRigWithoutSim { rig: rig.name });
         }
         (
             RigDrivers::open(&rig, None)?,

@@ -226,7 +226,7 @@ pub fn as_input(e: Error) -> Error {
 /// input, the others are output failures.
 pub fn from_cli(e: imurig_cli::Error) -> Error {
     match e {
-        imurig_cli::Error::StdoutRefused { .. } => Error::Invalid(e.to_string()),
+        imurig_cli::Error::StdoutRefused { .. } => Error::Cli(e),
         imurig_cli::Error::Write { what, source } => Error::Io {
             context: format!("writing {what}"),
             source,
@@ -252,9 +252,7 @@ pub fn load_rig(path: Option<&PathBuf>, allow_builtin: bool) -> Result<RigConfig
             SIM_RIG_TOML,
             "<built-in sim.toml>",
         )?),
-        None => Err(Error::Invalid(
-            "--rig RIG.toml is required (or --sim for the built-in simulated rig)".into(),
-        )),
+        None => Err(Error::RigRequired),
     }
 }
 
@@ -271,7 +269,19 @@ pub fn is_bad_input(e: &Error) -> bool {
     match e {
         Error::Config { .. }
         | Error::Limit { .. }
-        | Error::Invalid(_)
+        | Error::Plan { .. }
+        | Error::PlanName { .. }
+        | Error::SpinHorizon { .. }
+        | Error::RealtimeWithoutSim
+        | Error::RigRequired
+        | Error::WriteWithoutRigFile
+        | Error::SimRigWithoutSim { .. }
+        | Error::Cli(_)
+        | Error::NoCalibrationMemory { .. }
+        | Error::NoOpenDriver { .. }
+        // Kept as it was when these were `Invalid` strings: every refusal or failed check
+        // of the self-calibration exits 2.
+        | Error::Calibrate(_)
         | Error::Rig(_)
         | Error::FixedRanges { .. }
         | Error::BadCommand { .. }

@@ -27,16 +27,11 @@ pub(super) fn run(a: &RecordArgs, console: &Console) -> Result<ExitCode> {
     .map_err(from_cli)?;
     let stop = install_signal_handlers();
     if a.realtime && !a.rig.sim {
-        return Err(Error::Invalid(
-            "--realtime paces the simulator: it needs --sim".into(),
-        ));
+        return Err(Error::RealtimeWithoutSim);
     }
     let rig = load_rig(a.rig.rig.as_ref(), a.rig.sim)?;
     if !a.rig.sim && rig.is_simulated() {
-        return Err(Error::Invalid(format!(
-            "rig {} has `sim` ports: add --sim to record on the simulator",
-            rig.name
-        )));
+        return Err(Error::SimRigWithoutSim { rig: rig.name });
     }
     let plan = super::load_plan(&a.plan)?;
     let write_cal = crate::write_cal::load_fits(&a.write_cal, &rig)?;

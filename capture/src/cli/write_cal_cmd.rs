@@ -25,10 +25,7 @@ pub(super) fn run(a: &WriteCalArgs, console: &Console) -> Result<ExitCode> {
         RigDrivers::open_sim(&rig, &sim, None)?
     } else {
         if rig.is_simulated() {
-            return Err(Error::Invalid(format!(
-                "rig {} has `sim` ports: add --sim",
-                rig.name
-            )));
+            return Err(Error::SimRigWithoutSim { rig: rig.name });
         }
         RigDrivers::open(&rig, None)?
     };

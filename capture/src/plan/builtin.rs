@@ -60,13 +60,15 @@ impl Plan {
     pub fn resolve(name_or_path: &str) -> Result<Self> {
         match builtin(name_or_path) {
             Some(p) => {
-                p.validate()
-                    .map_err(|m| Error::Invalid(format!("plan {name_or_path}: {m}")))?;
+                p.validate().map_err(|problem| Error::Plan {
+                    plan: name_or_path.to_string(),
+                    problem,
+                })?;
                 Ok(p)
             }
-            None if name_or_path.starts_with("long-static") => Err(Error::Invalid(format!(
-                "plan {name_or_path}: expected `long-static` or `long-static:SECONDS` (e.g. long-static:1800)"
-            ))),
+            None if name_or_path.starts_with("long-static") => Err(Error::PlanName {
+                given: name_or_path.to_string(),
+            }),
             None => Self::load(name_or_path),
         }
     }

@@ -128,8 +128,10 @@ impl Plan {
     /// The plan as TOML (for the session's `plan.toml` attachment, also for built-ins);
     /// [`from_toml_str`](Self::from_toml_str) reads it back to an equal plan.
     pub fn to_toml(&self) -> Result<String> {
-        toml::to_string(self)
-            .map_err(|e| Error::Invalid(format!("plan {}: cannot write TOML: {e}", self.name)))
+        toml::to_string(self).map_err(|source| Error::PlanToml {
+            plan: self.name.clone(),
+            source,
+        })
     }
 
     /// Checks that need no rig: names, how each pose is given, dwell and rates.

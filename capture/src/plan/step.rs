@@ -119,7 +119,10 @@ impl fmt::Display for Step {
 }
 
 fn invalid(plan: &Plan, message: impl std::fmt::Display) -> Error {
-    Error::Invalid(format!("plan {}: {message}", plan.name))
+    Error::Plan {
+        plan: plan.name.clone(),
+        problem: message.to_string(),
+    }
 }
 
 /// Gimbal angles of a pose on this rig (limits checked).

@@ -19,7 +19,7 @@ use std::time::Duration;
 use crate::config::RigConfig;
 use crate::drivers::faulhaber::Axis;
 use crate::drivers::inclinometer::Inclinometer;
-use crate::error::{Error, Result};
+use crate::error::{CalibrateError, Result};
 use crate::rig_io::RigDrivers;
 
 /// Step sizes of the thesis, counts.
@@ -58,9 +58,10 @@ impl AxisCalibration {
         let sxy: f64 = moves.iter().map(|m| m.measured_deg * m.counts as f64).sum();
         let sxx: f64 = moves.iter().map(|m| (m.counts as f64).powi(2)).sum();
         if sxx <= 0.0 || sxy.abs() < 1e-12 {
-            return Err(Error::Invalid(format!(
-                "axis {axis}: the inclinometer saw no motion (expected angle changes, got none)"
-            )));
+            return Err(CalibrateError::NoMotion {
+                axis: axis.to_string(),
+            }
+            .into());
         }
         let slope = sxy / sxx; // deg per count
         let n = moves.len() as f64;
@@ -93,10 +94,12 @@ fn read_axis_deg(inc: &mut Inclinometer, axis: &str) -> Result<f64> {
         (r.angle_y_rad, r.y_valid)
     };
     if !ok {
-        return Err(Error::Invalid(format!(
-            "calibrate-rig: the fork inclinometer cannot read its {axis} axis (raw `{}`)",
-            r.raw_line
-        )));
+        return Err(CalibrateError::InclinometerAxis {
+            procedure: "calibrate-rig",
+            axis: axis.to_string(),
+            raw: r.raw_line,
+        }
+        .into());
     }
     Ok(v.to_degrees())
 }
@@ -152,7 +155,7 @@ pub fn calibrate_rig(
     let inc = drivers
         .inclinometers
         .get_mut(&name)
-        .ok_or_else(|| Error::Invalid(format!("inclinometer {name} not opened")))?;
+        .ok_or_else(|| CalibrateError::InclinometerNotOpened { name: name.clone() })?;
     let x = drivers.x.clone();
     let y = drivers.y.clone();
     let out = (|| -> Result<Vec<AxisCalibration>> {
@@ -171,15 +174,15 @@ pub fn calibrate_rig(
 /// The drives initialized and the loop-closing inclinometer polled instead of streaming;
 /// its name.
 fn ready_to_measure(rig: &RigConfig, drivers: &mut RigDrivers) -> Result<String> {
-    let (name, _) = rig.loop_inclinometer().ok_or_else(|| {
-        Error::Invalid("calibrate-rig needs an inclinometer with closes_loop = true".into())
-    })?;
+    let (name, _) = rig
+        .loop_inclinometer()
+        .ok_or(CalibrateError::NoLoopInclinometer)?;
     let name = name.to_string();
     drivers.init_axes()?;
     drivers
         .inclinometers
         .get_mut(&name)
-        .ok_or_else(|| Error::Invalid(format!("inclinometer {name} not opened")))?
+        .ok_or_else(|| CalibrateError::InclinometerNotOpened { name: name.clone() })?
         .stop_streaming()?;
     Ok(name)
 }
@@ -195,7 +198,7 @@ pub fn calibrate_z(
     let inc = drivers
         .inclinometers
         .get_mut(&name)
-        .ok_or_else(|| Error::Invalid(format!("inclinometer {name} not opened")))?;
+        .ok_or_else(|| CalibrateError::InclinometerNotOpened { name: name.clone() })?;
     let (x, y, z) = (drivers.x.clone(), drivers.y.clone(), drivers.z.clone());
     let mut dev = z_rate::ZRateRig {
         axes: [&x, &y, &z],
@@ -238,10 +241,8 @@ pub fn write_counts_per_degree(text: &str, values: &[(&str, f64)]) -> Result<Str
         let start = lines
             .iter()
             .position(|l| l.split('#').next().is_some_and(|h| h.trim() == header))
-            .ok_or_else(|| {
-                Error::Invalid(format!(
-                    "rig file: expected a `{header}` table to write counts_per_degree into"
-                ))
+            .ok_or_else(|| CalibrateError::NoAxisTable {
+                axis: axis.to_string(),
             })?;
         let end = lines[start + 1..]
             .iter()
@@ -280,9 +281,12 @@ pub fn write_counts_per_degree(text: &str, values: &[(&str, f64)]) -> Result<Str
     for (axis, value) in values {
         let got = cfg.axes.get(axis).and_then(|a| a.counts_per_degree);
         if got.is_none_or(|g| (g - value).abs() > 1e-3) {
-            return Err(Error::Invalid(format!(
-                "rig file: wrote counts_per_degree {value} for axis {axis}, read back {got:?}"
-            )));
+            return Err(CalibrateError::ReadBack {
+                axis: axis.to_string(),
+                wrote: *value,
+                read: got,
+            }
+            .into());
         }
     }
     Ok(out)

@@ -249,9 +249,7 @@ pub fn record(
     };
     let horizon = rig.motion.spin_horizon_s;
     if !horizon.is_finite() || horizon < 0.5 {
-        return Err(Error::Invalid(format!(
-            "motion.spin_horizon_s = {horizon}: must be at least 0.5 s"
-        )));
+        return Err(Error::SpinHorizon { horizon_s: horizon });
     }
     let truth = match (&source, opts.write_truth) {
         (RigSource::Sim { handle, .. }, true) => Some(handle.truth()?.to_json()?),

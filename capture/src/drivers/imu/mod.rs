@@ -114,7 +114,7 @@ pub trait ImuSource: Send {
     fn next_reading(&mut self, timeout: Duration) -> Result<Option<ImuReading>>;
     /// Change the full-scale ranges (each `None` = unchanged). Stops and restarts a
     /// streaming device as its protocol requires. Sources that cannot change ranges
-    /// refuse with [`Error::Invalid`](crate::Error::Invalid).
+    /// refuse with [`Error::FixedRanges`](crate::Error::FixedRanges).
     fn set_ranges(&mut self, accel_g: Option<u16>, gyro_dps: Option<u16>) -> Result<()>;
     /// Loss counters so far.
     fn stats(&self) -> StreamStats;

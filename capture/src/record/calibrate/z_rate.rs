@@ -38,7 +38,7 @@ use crate::config::RigConfig;
 use crate::drivers::faulhaber::Axis;
 use crate::drivers::imu::ImuSource;
 use crate::drivers::inclinometer::Inclinometer;
-use crate::error::{Error, Result};
+use crate::error::{CalibrateError, Error, Result};
 
 /// How the Z rate calibration moves the rig.
 #[derive(Debug, Clone, PartialEq)]
@@ -165,14 +165,10 @@ fn read_for(
         let mut first = None;
         loop {
             let Some(r) = imu.next_reading(Duration::from_millis(500))? else {
-                return Err(Error::Invalid(format!(
-                    "calibrate-rig --z-rate: IMU {id} stopped streaming"
-                )));
+                return Err(CalibrateError::ImuStopped { imu: id.clone() }.into());
             };
             let Some(t_ns) = r.device_time_ns else {
-                return Err(Error::Invalid(format!(
-                    "calibrate-rig --z-rate: IMU {id} sends no device time"
-                )));
+                return Err(CalibrateError::NoDeviceTime { imu: id.clone() }.into());
             };
             let t = t_ns as f64 * 1e-9;
             track.push((t, r.gyro_radps));
@@ -200,16 +196,22 @@ struct Integral {
 fn integral(track: &Track, rest_s: f64, id: &str) -> Result<Integral> {
     let (t_first, t_last) = match (track.first(), track.last()) {
         (Some(a), Some(b)) => (a.0, b.0),
-        _ => return Err(Error::Invalid(format!("IMU {id}: no samples"))),
+        _ => {
+            return Err(CalibrateError::NoSamples {
+                imu: id.to_string(),
+            }
+            .into());
+        }
     };
     let mut dts: Vec<f64> = track.windows(2).map(|w| w[1].0 - w[0].0).collect();
     dts.sort_by(f64::total_cmp);
     let median = dts.get(dts.len() / 2).copied().unwrap_or(0.0);
     if median <= 0.0 || dts.last().is_some_and(|d| *d > 3.0 * median) {
-        return Err(Error::Invalid(format!(
-            "calibrate-rig --z-rate: IMU {id}: samples lost during a move (gap of {:.3} s)",
-            dts.last().copied().unwrap_or(0.0)
-        )));
+        return Err(CalibrateError::SamplesLost {
+            imu: id.to_string(),
+            gap_s: dts.last().copied().unwrap_or(0.0),
+        }
+        .into());
     }
     let rest = |t: f64| t <= t_first + rest_s || t >= t_last - rest_s;
     let (mut bias, mut n) = ([0.0; 3], 0.0_f64);
@@ -270,10 +272,12 @@ fn record_move(
 fn roll_deg(inc: &mut Inclinometer, reads: usize) -> Result<f64> {
     let r = inc.read_mean(reads)?;
     if !r.x_valid {
-        return Err(Error::Invalid(format!(
-            "calibrate-rig --z-rate: the fork inclinometer cannot read its x axis (raw `{}`)",
-            r.raw_line
-        )));
+        return Err(CalibrateError::InclinometerAxis {
+            procedure: "calibrate-rig --z-rate",
+            axis: "x".to_string(),
+            raw: r.raw_line,
+        }
+        .into());
     }
     Ok(r.angle_x_rad.to_degrees())
 }
@@ -301,9 +305,7 @@ pub fn calibrate_z_rate(
 ) -> Result<ZRateCalibration> {
     let [x, y, z] = dev.axes;
     if dev.imus.is_empty() {
-        return Err(Error::Invalid(
-            "calibrate-rig --z-rate needs at least one IMU on the fixture".into(),
-        ));
+        return Err(CalibrateError::NoImu.into());
     }
     let timeout = Duration::from_secs_f64(rig.motion.move_timeout_margin_s + 60.0);
     for imu in dev.imus.values_mut() {
@@ -358,11 +360,12 @@ fn imu_estimate(
     x_moves: &[(f64, BTreeMap<String, Integral>)],
     z_moves: &[(i64, BTreeMap<String, Integral>)],
 ) -> Result<(f64, f64, Vec<f64>)> {
-    let bad = |m: String| Error::Invalid(format!("calibrate-rig --z-rate: {m}"));
     let get = |ints: &BTreeMap<String, Integral>| {
-        ints.get(id)
-            .copied()
-            .ok_or_else(|| bad(format!("IMU {id} missing in a move")))
+        ints.get(id).copied().ok_or_else(|| {
+            Error::from(CalibrateError::MissingInMove {
+                imu: id.to_string(),
+            })
+        })
     };
     // The direction of the fork's x axis in the gyro's raw space.
     let mut d = [0.0; 3];
@@ -374,7 +377,10 @@ fn imu_estimate(
     }
     let n = dot(&d, &d).sqrt();
     if n == 0.0 {
-        return Err(bad(format!("IMU {id} saw no X rotation")));
+        return Err(CalibrateError::NoXRotation {
+            imu: id.to_string(),
+        }
+        .into());
     }
     for v in &mut d {
         *v /= n;
@@ -392,10 +398,12 @@ fn imu_estimate(
         let i = get(ints)?;
         let t = -dot(&i.angle, &d) / gain;
         if t * (*c as f64) <= 0.0 {
-            return Err(bad(format!(
-                "IMU {id} saw the Z turns the other way ({:.1} deg for {c} counts)",
-                t.to_degrees()
-            )));
+            return Err(CalibrateError::ZReversed {
+                imu: id.to_string(),
+                turn_deg: t.to_degrees(),
+                counts: *c,
+            }
+            .into());
         }
         counts += (*c as f64).abs();
         theta += t.abs().to_degrees();
