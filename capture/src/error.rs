@@ -161,8 +161,8 @@ pub enum Error {
         /// Upper limit, degrees.
         max_deg: f64,
     },
-    /// A plan that fails a check: `problem` names the field and says what was expected
-    /// (`poses[2] (\`z-up\`).x_deg: ...`).
+    /// A plan that fails a check: `problem` names the field (`poses[2].x_deg`, ...) and
+    /// says what was expected.
     #[error("plan {plan}: {problem}")]
     Plan {
         /// Plan name or file.

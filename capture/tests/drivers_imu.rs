@@ -7,7 +7,7 @@ use std::os::unix::net::UnixStream;
 use std::time::Duration;
 
 use imurig_capture::Error;
-use imurig_capture::drivers::imu::text::parse_line;
+use imurig_capture::drivers::imu::text::{LineRejected, parse_line};
 use imurig_capture::drivers::imu::{
     AccelUnit, GyroUnit, ImuSource, Irf1Decoder, Irf1Event, Irf1Frame, Irf1Imu, MagUnit,
     STANDARD_GRAVITY_MPS2, TextFormat, TextImu, TimeUnit, ToReading,
@@ -255,8 +255,19 @@ fn csv_bad_maps_and_lines_are_rejected() {
     );
     assert!("counts:0".parse::<AccelUnit>().is_err() && "rpm".parse::<GyroUnit>().is_err());
     let f = phone_format();
-    assert!(parse_line(&f, "time,ax,ay,az,gx,gy,gz,m,temp", 0).is_err());
-    assert!(parse_line(&f, "1,2,3", 0).is_err());
+    assert_eq!(
+        parse_line(&f, "time,ax,ay,az,gx,gy,gz,m,temp", 0).unwrap_err(),
+        LineRejected::NotANumber {
+            field: "time".into()
+        }
+    );
+    assert_eq!(
+        parse_line(&f, "1,2,3", 0).unwrap_err(),
+        LineRejected::TooFewFields {
+            expected: 9,
+            got: 3
+        }
+    );
 }
 
 #[test]

@@ -5,16 +5,51 @@
 //! `mx,my,mz`, `temp`) and the unit of each group; [`parse_line`] reads one line with it.
 //! The full list of unit spellings, shared with the analyzer's importer, is
 //! [`imurig_schemas::units::TextUnit`]; the unit types are the importer's too.
-//! Lines that do not parse (headers, banners) are rejected with a reason; the stream counts
-//! and skips them.
+//! Lines that do not parse (headers, banners) are rejected with a reason
+//! ([`LineRejected`]); the stream counts and skips them.
 
 pub use imurig_protocol::text::{AccelUnit, Column, GyroUnit, MagUnit, TextFormat, TimeUnit};
 
 use super::ImuReading;
 
+/// Why a text IMU line was not a reading.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum LineRejected {
+    /// Fewer fields than the column map names.
+    #[error("expected {expected} fields, got {got}")]
+    TooFewFields {
+        /// Columns in the map.
+        expected: usize,
+        /// Fields on the line.
+        got: usize,
+    },
+    /// A field that is not a finite number (a header, a banner).
+    #[error("field `{field}` is not a number")]
+    NotANumber {
+        /// The field as read.
+        field: String,
+    },
+    /// A negative device time.
+    #[error("negative time `{field}`")]
+    NegativeTime {
+        /// The field as read.
+        field: String,
+    },
+    /// A sequence number outside `u32`.
+    #[error("sequence `{field}` outside u32")]
+    SequenceRange {
+        /// The field as read.
+        field: String,
+    },
+}
+
 /// Parse one line of `format` into a reading; `sequence` is used when there is no `seq`
 /// column.
-pub fn parse_line(format: &TextFormat, line: &str, sequence: u32) -> Result<ImuReading, String> {
+pub fn parse_line(
+    format: &TextFormat,
+    line: &str,
+    sequence: u32,
+) -> Result<ImuReading, LineRejected> {
     let fields: Vec<&str> = match format.delimiter {
         Some(d) => line.trim().split(d).map(str::trim).collect(),
         None => line
@@ -23,11 +58,10 @@ pub fn parse_line(format: &TextFormat, line: &str, sequence: u32) -> Result<ImuR
             .collect(),
     };
     if fields.len() < format.columns.len() {
-        return Err(format!(
-            "expected {} fields, got {}",
-            format.columns.len(),
-            fields.len()
-        ));
+        return Err(LineRejected::TooFewFields {
+            expected: format.columns.len(),
+            got: fields.len(),
+        });
     }
     let mut r = ImuReading {
         device_time_ns: None,
@@ -51,17 +85,22 @@ pub fn parse_line(format: &TextFormat, line: &str, sequence: u32) -> Result<ImuR
             .parse()
             .ok()
             .filter(|v: &f64| v.is_finite())
-            .ok_or_else(|| format!("field `{text}` is not a number"))?;
+            .ok_or_else(|| LineRejected::NotANumber {
+                field: (*text).to_string(),
+            })?;
         match *col {
             Column::Time => {
                 if v < 0.0 {
-                    return Err(format!("negative time `{text}`"));
+                    return Err(LineRejected::NegativeTime {
+                        field: (*text).to_string(),
+                    });
                 }
                 r.device_time_ns = Some((v * format.time.ns_per_unit() as f64).round() as u64);
             }
             Column::Sequence => {
-                r.sequence = u32::try_from(v as i64)
-                    .map_err(|_| format!("sequence `{text}` outside u32"))?;
+                r.sequence = u32::try_from(v as i64).map_err(|_| LineRejected::SequenceRange {
+                    field: (*text).to_string(),
+                })?;
             }
             Column::Accel(i) => r.accel_mps2[i] = format.accel.to_mps2(v),
             Column::Gyro(i) => r.gyro_radps[i] = format.gyro.to_radps(v),

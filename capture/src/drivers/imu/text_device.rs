@@ -66,7 +66,7 @@ impl ImuSource for TextImu {
                 }
                 Err(why) => {
                     self.stats.bad_frames += 1;
-                    tracing::debug!(device = self.device(), line, why, "skipped text IMU line");
+                    tracing::debug!(device = self.device(), line, %why, "skipped text IMU line");
                 }
             }
         }
