@@ -88,9 +88,9 @@ fn thesis_text() -> String {
 
 fn config_error(text: &str) -> String {
     match RigConfig::from_toml_str(text, "bad-rig.toml") {
-        Err(Error::Invalid { path, message }) => {
+        Err(Error::Invalid { path, problem }) => {
             assert_eq!(path, Path::new("bad-rig.toml"));
-            message
+            problem.to_string()
         }
         Err(Error::Parse { path, source }) => {
             assert_eq!(path, Path::new("bad-rig.toml"));
@@ -314,4 +314,32 @@ fn datasheet_noise_comes_from_the_file_or_the_preset() {
     // a bad value is refused
     let bad = thesis_text().replace("B = 4.9033e-4", "B = -1.0");
     assert!(RigConfig::from_toml_str(&bad, "bad.toml").is_err());
+}
+
+#[test]
+fn failed_checks_are_typed_with_their_values() {
+    use imurig_capture::config::{ImuProblem, Problem};
+    let problem = |text: String| match RigConfig::from_toml_str(&text, "bad-rig.toml") {
+        Err(Error::Invalid { problem, .. }) => problem,
+        other => panic!("expected a failed check, got {other:?}"),
+    };
+    assert_eq!(
+        problem(thesis_text().replace("node = 2", "node = 1")),
+        Problem::NodeTwice {
+            axis: "y",
+            node: 1,
+            line: "drives_xy".into()
+        }
+    );
+    assert_eq!(
+        problem(thesis_text().replace("gravity_mps2 = 9.8036", "gravity_mps2 = 98.036")),
+        Problem::Gravity { got: 98.036 }
+    );
+    match problem(thesis_text().replace("accel_range_g = 2", "accel_range_g = 4")) {
+        Problem::Imu {
+            problem: ImuProblem::AccelRange { range: 4, .. },
+            ..
+        } => {}
+        other => panic!("expected the accel range check, got {other:?}"),
+    }
 }

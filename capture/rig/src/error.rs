@@ -28,11 +28,12 @@ pub enum Error {
         source: toml::de::Error,
     },
     /// The file parsed but a value is inconsistent or out of range.
-    #[error("{}: {message}", path.display())]
+    #[error("{}: {problem}", path.display())]
     Invalid {
         /// The file concerned.
         path: PathBuf,
-        /// The field, what was expected and what was got.
-        message: String,
+        /// The check that failed: the field, what was expected and what was got.
+        #[source]
+        problem: crate::check::Problem,
     },
 }

@@ -66,7 +66,7 @@ impl GeometryConfig {
     }
 
     /// Checks every given value is a finite number >= 0 (message names the key).
-    pub fn validate(&self) -> std::result::Result<(), String> {
+    pub fn validate(&self) -> std::result::Result<(), crate::check::Problem> {
         for (k, v) in [
             ("inclinometer_accuracy_deg", self.inclinometer_accuracy_deg),
             ("frame_std_deg", self.frame_std_deg),
@@ -76,9 +76,7 @@ impl GeometryConfig {
             if let Some(v) = v
                 && !(v.is_finite() && v >= 0.0)
             {
-                return Err(format!(
-                    "geometry.{k}: expected a finite number of degrees >= 0, got {v}"
-                ));
+                return Err(crate::check::Problem::Geometry { field: k, got: v });
             }
         }
         Ok(())
@@ -108,10 +106,14 @@ mod tests {
             frame_std_deg: Some(-1.0),
             ..GeometryConfig::default()
         };
-        assert!(
-            bad.validate()
-                .unwrap_err()
-                .contains("geometry.frame_std_deg")
+        let problem = bad.validate().unwrap_err();
+        assert_eq!(
+            problem,
+            crate::check::Problem::Geometry {
+                field: "frame_std_deg",
+                got: -1.0
+            }
         );
+        assert!(problem.to_string().starts_with("geometry.frame_std_deg: "));
     }
 }

@@ -15,6 +15,7 @@
 //! its `[lines.<name>]` key, an inclinometer by its key, an IMU by its `id`.
 
 mod axes;
+pub mod check;
 mod devices;
 pub mod error;
 pub mod geometry;
@@ -30,6 +31,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 pub use axes::{Axes, AxisConfig, ChainConfig, LineConfig, MotionConfig};
+pub use check::{ImuProblem, Problem};
 pub use devices::{
     CsvConfig, INCLINOMETER_PARSERS, ImuConfig, ImuPreset, ImuProtocol, ImuSpec,
     InclinometerConfig, PRESETS, preset,
@@ -117,9 +119,9 @@ impl RigConfig {
         cfg.source_text = text.to_string();
         validate::validate(&mut cfg)
             .and_then(|()| cfg.geometry.validate())
-            .map_err(|message| Error::Invalid {
+            .map_err(|problem| Error::Invalid {
                 path: path.to_path_buf(),
-                message,
+                problem,
             })?;
         Ok(cfg)
     }
