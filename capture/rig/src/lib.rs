@@ -16,6 +16,7 @@
 
 mod axes;
 pub mod chamber;
+pub mod check;
 mod devices;
 pub mod error;
 pub mod geometry;
@@ -32,6 +33,7 @@ use serde::{Deserialize, Serialize};
 
 pub use axes::{Axes, AxisConfig, ChainConfig, LineConfig, MotionConfig};
 pub use chamber::ChamberConfig;
+pub use check::{ImuProblem, Problem};
 pub use devices::{
     CsvConfig, INCLINOMETER_PARSERS, ImuConfig, ImuPreset, ImuProtocol, ImuSpec,
     InclinometerConfig, PRESETS, preset,
@@ -122,9 +124,9 @@ impl RigConfig {
         cfg.source_text = text.to_string();
         validate::validate(&mut cfg)
             .and_then(|()| cfg.geometry.validate())
-            .map_err(|message| Error::Invalid {
+            .map_err(|problem| Error::Invalid {
                 path: path.to_path_buf(),
-                message,
+                problem,
             })?;
         Ok(cfg)
     }
