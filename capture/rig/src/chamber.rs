@@ -39,24 +39,40 @@ fn default_command_timeout() -> f64 {
     60.0
 }
 
+/// A `[chamber]` section that cannot set a chamber.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum ChamberProblem {
+    /// No program given.
+    #[error("chamber.command: expected a program and its arguments")]
+    NoProgram,
+    /// No argument carries the set point.
+    #[error(
+        "chamber.command: no argument holds {SET_POINT_PLACEHOLDER}, so the program would not learn the set point"
+    )]
+    NoSetPoint,
+    /// A timeout that is not a positive number of seconds.
+    #[error("chamber.timeout_s: expected > 0 s, got {got}")]
+    Timeout {
+        /// The value, s.
+        got: f64,
+    },
+}
+
 impl ChamberConfig {
-    /// `Err(message)` naming the field when the section cannot set a chamber.
-    pub fn check(&self) -> Result<(), String> {
+    /// The first problem that keeps the section from setting a chamber.
+    pub fn check(&self) -> Result<(), ChamberProblem> {
         match self {
             Self::Operator => Ok(()),
             Self::Command { command, timeout_s } => {
                 if command.first().is_none_or(|p| p.trim().is_empty()) {
-                    return Err("chamber.command: expected a program and its arguments".into());
+                    return Err(ChamberProblem::NoProgram);
                 }
                 if !command.iter().any(|a| a.contains(SET_POINT_PLACEHOLDER)) {
-                    return Err(format!(
-                        "chamber.command: no argument holds {SET_POINT_PLACEHOLDER}, so the program would not learn the set point"
-                    ));
+                    return Err(ChamberProblem::NoSetPoint);
                 }
                 if !(timeout_s.is_finite() && *timeout_s > 0.0) {
-                    return Err(format!(
-                        "chamber.timeout_s: expected > 0 s, got {timeout_s}"
-                    ));
+                    return Err(ChamberProblem::Timeout { got: *timeout_s });
                 }
                 Ok(())
             }
@@ -93,7 +109,8 @@ mod tests {
         assert_eq!(c.argv(35.5).unwrap(), ["ctl", "--set=35.5"]);
         let no_arg: ChamberConfig =
             toml::from_str("control = \"command\"\ncommand = [\"ctl\"]").unwrap();
-        assert!(no_arg.check().unwrap_err().contains("{set_c}"));
+        assert_eq!(no_arg.check(), Err(ChamberProblem::NoSetPoint));
+        assert!(no_arg.check().unwrap_err().to_string().contains("{set_c}"));
         assert!(toml::from_str::<ChamberConfig>("control = \"oven\"").is_err());
     }
 }

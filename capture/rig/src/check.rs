@@ -236,6 +236,9 @@ pub enum Problem {
         /// The value, degrees.
         got: f64,
     },
+    /// A `[chamber]` section that cannot set a chamber.
+    #[error(transparent)]
+    Chamber(#[from] crate::chamber::ChamberProblem),
 }
 
 /// A check of one `[[imus]]` entry (resolved against its preset) that failed.

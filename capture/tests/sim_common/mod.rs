@@ -6,7 +6,8 @@ use std::time::Duration;
 
 use imurig_capture::sim::{FrameDecoder, ImuFrame, SimPort};
 
-/// Read until `n` CR LF terminated lines arrived (or the timeout); returns them.
+/// Read until `n` CR LF terminated lines arrived (or the timeout); returns the first `n`
+/// (a paced simulator that catches up after a slow tick can deliver more in one read).
 pub fn read_lines(port: &mut SimPort, n: usize, timeout: Duration) -> Vec<String> {
     port.set_timeout(timeout);
     let mut text = Vec::new();
@@ -20,6 +21,7 @@ pub fn read_lines(port: &mut SimPort, n: usize, timeout: Duration) -> Vec<String
     String::from_utf8_lossy(&text)
         .split("\r\n")
         .filter(|s| !s.is_empty())
+        .take(n)
         .map(String::from)
         .collect()
 }

@@ -176,7 +176,7 @@ pub(super) fn run(e: &mut Engine<'_>, step: (f64, f64, f64, f64), timeout_s: f64
     let done = control.set(e, set_c);
     e.chamber = Some(control);
     let how = done?;
-    let since = e.now()?;
+    let since = e.now();
     e.event(EventKind::Note, |ev| {
         ev.message = format!("chamber: set point {set_c} deg C ({how})");
     })?;
@@ -191,13 +191,13 @@ pub(super) fn run(e: &mut Engine<'_>, step: (f64, f64, f64, f64), timeout_s: f64
         &format!("chamber: IMUs settling at {set_c} deg C"),
         timeout_s,
         |s| {
-            let now = s.clock.now_ns().unwrap_or(0);
+            let now = s.now();
             settled(s, since, now, step)
                 .iter()
                 .all(|(_, m)| m.is_some())
         },
     )?;
-    let now = e.now()?;
+    let now = e.now();
     let means: Vec<String> = settled(e, since, now, step)
         .into_iter()
         .filter_map(|(id, m)| m.map(|m| format!("{id} {m:.2} C")))
