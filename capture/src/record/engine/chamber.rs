@@ -180,23 +180,36 @@ pub(super) fn run(e: &mut Engine<'_>, step: (f64, f64, f64, f64), timeout_s: f64
     e.event(EventKind::Note, |ev| {
         ev.message = format!("chamber: set point {set_c} deg C ({how})");
     })?;
-    e.wait_until(&format!("chamber: IMUs settling at {set_c} deg C"), FIRST_READING_S, |s| {
-        s.streams.imus.iter().any(|i| i.temperatures.back().is_some_and(|&(t, _)| t >= since))
-    })
-    .map_err(|_| Error::Chamber {
+    let no_reading = || Error::Chamber {
         set_c: Some(set_c),
-        message: format!("no IMU reported a temperature within {FIRST_READING_S} s: nothing tells when the set point is reached"),
+        message: format!(
+            "no IMU reported a temperature within {FIRST_READING_S} s: nothing tells when the set point is reached"
+        ),
+    };
+    let what = format!("chamber: IMUs settling at {set_c} deg C");
+    e.wait_until(&what, FIRST_READING_S, |s| {
+        s.streams
+            .imus
+            .iter()
+            .any(|i| i.temperatures.back().is_some_and(|&(t, _)| t >= since))
+    })
+    .map_err(|err| match err {
+        Error::Timeout { .. } => no_reading(),
+        other => other,
     })?;
-    e.wait_until(
-        &format!("chamber: IMUs settling at {set_c} deg C"),
-        timeout_s,
-        |s| {
-            let now = s.now();
-            settled(s, since, now, step)
-                .iter()
-                .all(|(_, m)| m.is_some())
+    e.wait_until(&what, timeout_s, |s| {
+        settled(s, since, s.now(), step).iter().all(|(_, m)| m.is_some())
+    })
+    .map_err(|err| match err {
+        Error::Timeout { .. } => Error::Chamber {
+            set_c: Some(set_c),
+            message: format!(
+                "the IMUs did not settle within {timeout_s} s ({} deg C over {} s, within {} deg C of the set point)",
+                step.1, step.2, step.3
+            ),
         },
-    )?;
+        other => other,
+    })?;
     let now = e.now();
     let means: Vec<String> = settled(e, since, now, step)
         .into_iter()
