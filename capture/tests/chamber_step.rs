@@ -159,7 +159,10 @@ fn a_chamber_that_cannot_settle_in_time_is_a_fault_with_the_drives_at_rest() {
     let out = dir.path().join("timeout.mcap");
     let o = run(&p, &out);
     let fault = o.fault.clone().expect("a fault");
-    assert!(fault.contains("chamber"), "{fault}");
+    assert!(
+        fault.contains("chamber") && fault.contains("did not settle within 100 s"),
+        "{fault}"
+    );
     assert!(o.unconfirmed().is_empty(), "{:?}", o.drives);
     assert_eq!(
         o.summary.steps_run, 1,
