@@ -483,6 +483,9 @@ fn chamber_example_repeats_the_poses_after_each_set_point() {
     // the estimate counts each set point's stable_s at least
     let est = imurig_capture::plan::estimate_steps(&steps, &r).as_secs_f64();
     assert!(est > 4.0 * 120.0, "{est}");
+    let text = imurig_capture::plan::render_plan(&plan, &r).unwrap();
+    assert!(text.contains("chamber  5 C"), "{text}");
+    assert!(text.contains("settling window only"), "{text}");
     // a set point out of any IMU's rating, and a timeout shorter than the settling window
     let bad = std::fs::read_to_string(&path)
         .unwrap()

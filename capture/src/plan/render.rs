@@ -19,7 +19,7 @@ pub fn render_steps(steps: &[Step], rig: &RigConfig) -> String {
     let mut out = String::new();
     let _ = writeln!(
         out,
-        "{:>4}  {:<6}  {:<10}  {:>8}  {:>8}  {:>9}  {:>7}  {:>8}  {:>8}  {:>8}",
+        "{:>4}  {:<7}  {:<10}  {:>8}  {:>8}  {:>9}  {:>7}  {:>8}  {:>8}  {:>8}",
         "#", "kind", "name", "x_deg", "y_deg", "rate_dps", "dwell_s", "range", "time_s", "at"
     );
     let mut total = 0.0;
@@ -35,6 +35,7 @@ pub fn render_steps(steps: &[Step], rig: &RigConfig) -> String {
         };
         let dwell = match s {
             Step::Static { dwell_s, .. } | Step::Spin { dwell_s, .. } => format!("{dwell_s:.1}"),
+            Step::Chamber { stable_s, .. } => format!("{stable_s:.1}"),
             _ => String::new(),
         };
         let range = match s {
@@ -51,7 +52,7 @@ pub fn render_steps(steps: &[Step], rig: &RigConfig) -> String {
         };
         let _ = writeln!(
             out,
-            "{:>4}  {:<6}  {:<10}  {:>8}  {:>8}  {:>9}  {:>7}  {:>8}  {:>8.1}  {:>8}",
+            "{:>4}  {:<7}  {:<10}  {:>8}  {:>8}  {:>9}  {:>7}  {:>8}  {:>8.1}  {:>8}",
             i,
             s.kind(),
             s.name(),
@@ -71,6 +72,11 @@ pub fn render_steps(steps: &[Step], rig: &RigConfig) -> String {
         steps.len(),
         hms(total)
     );
+    if steps.iter().any(|s| matches!(s, Step::Chamber { .. })) {
+        out.push_str(
+            "chamber steps count their settling window only: the chamber's ramp and the IMUs' lag add to it\n",
+        );
+    }
     out
 }
 
