@@ -133,22 +133,14 @@ fn settled(
         .imus
         .iter()
         .filter_map(|s| {
-            let recent: Vec<(u64, f64)> = s
-                .temperatures
-                .iter()
-                .copied()
-                .filter(|&(t, _)| t >= since_ns)
-                .collect();
-            if recent.is_empty() {
-                return None;
-            }
-            let covered =
-                since_ns <= from && recent.first().is_some_and(|&(t, _)| t <= from + ns(2.0));
-            let window: Vec<f64> = recent
-                .iter()
-                .filter(|&&(t, _)| t >= from)
-                .map(|&(_, c)| c)
-                .collect();
+            // the readings are in time order: find the first since the command and the
+            // window by bisection instead of scanning the hour of history on every tick
+            let temps = &s.temperatures;
+            let first = temps.partition_point(|&(t, _)| t < since_ns);
+            let &(t_first, _) = temps.get(first)?;
+            let covered = since_ns <= from && t_first <= from + ns(2.0);
+            let start = first.max(temps.partition_point(|&(t, _)| t < from));
+            let window: Vec<f64> = temps.range(start..).map(|&(_, c)| c).collect();
             let (lo, hi) = window
                 .iter()
                 .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &c| {
