@@ -83,6 +83,12 @@ pub mod keys {
         /// (1.1, optional) Standard deviation of each pose's own, independent pointing error
         /// (positioning tolerance, backlash), degrees.
         pub const POINTING_STD_DEG: &str = "pointing_std_deg";
+        /// (1.1, optional) Standard deviation of the loop inclinometer's zero offset, degrees
+        /// per axis: homing levels the fixture by it, so it tilts every pose.
+        pub const INCLINOMETER_ACCURACY_DEG: &str = "inclinometer_accuracy_deg";
+        /// (1.1, optional) Standard deviation of each of the Z-X and X-Y non-orthogonalities,
+        /// degrees.
+        pub const NON_ORTHOGONALITY_STD_DEG: &str = "non_orthogonality_std_deg";
         /// (1.1, optional) The recorder writes `SPIN_BEGIN` this many seconds after Z reached
         /// the commanded rate: the spin window holds no ramp, readers need no ramp margin.
         pub const SPIN_SETTLED_S: &str = "spin_settled_s";
@@ -347,6 +353,10 @@ pub struct RigGeometry {
     pub spin_axis_std_deg: Option<f64>,
     /// [`keys::rig::POINTING_STD_DEG`].
     pub pointing_std_deg: Option<f64>,
+    /// [`keys::rig::INCLINOMETER_ACCURACY_DEG`].
+    pub inclinometer_accuracy_deg: Option<f64>,
+    /// [`keys::rig::NON_ORTHOGONALITY_STD_DEG`].
+    pub non_orthogonality_std_deg: Option<f64>,
     /// [`keys::rig::SPIN_SETTLED_S`].
     pub spin_settled_s: Option<f64>,
 }
@@ -360,6 +370,8 @@ impl RigGeometry {
             (k::FRAME_STD_DEG, self.frame_std_deg),
             (k::SPIN_AXIS_STD_DEG, self.spin_axis_std_deg),
             (k::POINTING_STD_DEG, self.pointing_std_deg),
+            (k::INCLINOMETER_ACCURACY_DEG, self.inclinometer_accuracy_deg),
+            (k::NON_ORTHOGONALITY_STD_DEG, self.non_orthogonality_std_deg),
             (k::SPIN_SETTLED_S, self.spin_settled_s),
         ] {
             if let Some(v) = v {
@@ -393,6 +405,8 @@ impl RigGeometry {
             frame_std_deg: opt(k::FRAME_STD_DEG)?,
             spin_axis_std_deg: opt(k::SPIN_AXIS_STD_DEG)?,
             pointing_std_deg: opt(k::POINTING_STD_DEG)?,
+            inclinometer_accuracy_deg: opt(k::INCLINOMETER_ACCURACY_DEG)?,
+            non_orthogonality_std_deg: opt(k::NON_ORTHOGONALITY_STD_DEG)?,
             spin_settled_s: opt(k::SPIN_SETTLED_S)?,
         })
     }
@@ -639,6 +653,8 @@ mod tests {
             frame_std_deg: Some(0.03),
             spin_axis_std_deg: Some(0.05),
             pointing_std_deg: None,
+            inclinometer_accuracy_deg: Some(0.02),
+            non_orthogonality_std_deg: None,
             spin_settled_s: Some(1.0),
         };
         let mut m = rig.to_map();

@@ -85,6 +85,28 @@ pub fn eleven_poses(name: &str, description: &str, dwell_s: f64, spins: Vec<Spin
     }
 }
 
+/// `toml` without the table `header` (its header line and the key lines after it, up to the
+/// next blank line, comment or table).
+fn without_table(toml: &str, header: &str) -> String {
+    let mut out = String::with_capacity(toml.len());
+    let mut skipping = false;
+    for line in toml.lines() {
+        let t = line.trim();
+        if t == header {
+            skipping = true;
+            continue;
+        }
+        if skipping && (t.is_empty() || t.starts_with('[') || t.starts_with('#')) {
+            skipping = false;
+        }
+        if !skipping {
+            out.push_str(line);
+            out.push('\n');
+        }
+    }
+    out
+}
+
 /// The shipped simulated rig's file (`sim_toml`) with ideal geometry appended: level base,
 /// orthogonal axes, no backlash, no inclinometer zero offsets, and the geometry budget to
 /// match (no pointing or spin-axis error, a frame known to the fork inclinometer's 0.01 deg
@@ -97,9 +119,12 @@ pub fn ideal_geometry_toml(
     imus: &[&str],
     imu_extra: &str,
 ) -> String {
+    let sim_toml = without_table(sim_toml, "[geometry]");
     let mut s = format!(
         "{sim_toml}
 [geometry]
+inclinometer_accuracy_deg = 0.0
+non_orthogonality_std_deg = 0.0
 frame_std_deg = 0.003
 spin_axis_std_deg = 0.0
 pointing_std_deg = 0.0

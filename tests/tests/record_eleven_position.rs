@@ -226,13 +226,15 @@ fn worst_normalized(
     (worst, lines)
 }
 
-/// The same session on the simulated rig as shipped (`sim.toml`: base tilt 0.04/-0.025 deg,
-/// inclinometer zero offsets up to 0.03 deg, axis non-orthogonality, backlash, 0.1 deg
-/// mounting errors, bias drift). The rig's geometry errors are a few hundredths of a degree,
-/// ~100 times the white-noise standard errors; the recorder writes the rig's geometry budget
-/// (`[geometry]` defaults: frame 0.03 deg, spin axis 0.06 deg, pointing 0.05 deg) into the
-/// session and the fit adds it, so every parameter must land within 4 reported (total)
-/// standard errors. Without the budget the same fit is off by tens of standard errors.
+/// The same session on the simulated rig as shipped (`sim.toml`: base tilt, inclinometer zero
+/// offsets and axis non-orthogonalities drawn from its `[geometry]` tolerances, backlash,
+/// 0.1 deg mounting errors, bias drift). The rig's geometry errors are a few hundredths of a
+/// degree, ~100 times the white-noise standard errors; the recorder writes the rig's geometry
+/// budget (inclinometer 0.03 deg, spin axis 0.06 deg, non-orthogonality 0.03 deg, pointing
+/// 0.003 deg, no further frame term) into the session and the fit maps it through every
+/// window's joint angles (docs/NOISE.md, "Rig geometry"), so every parameter must land within
+/// 4 reported (total) standard errors. Without the budget the same fit is off by tens of
+/// standard errors.
 // Long on purpose: one recording is fitted with and without the geometry budget and both
 // fits are checked against the truth; splitting would record the session twice.
 #[test]
@@ -252,9 +254,11 @@ fn eleven_position_on_the_shipped_rig_is_within_the_total_uncertainty() {
     let r = SessionReader::open(&out).unwrap();
     assert_eq!(r.format_version().to_string(), "2.0");
     let geo = r.rig_geometry().unwrap();
-    assert_eq!(geo.frame_std_deg, Some(0.03));
+    assert_eq!(geo.frame_std_deg, Some(0.0));
     assert_eq!(geo.spin_axis_std_deg, Some(0.06));
-    assert_eq!(geo.pointing_std_deg, Some(0.05));
+    assert_eq!(geo.pointing_std_deg, Some(0.003));
+    assert_eq!(geo.inclinometer_accuracy_deg, Some(0.03));
+    assert_eq!(geo.non_orthogonality_std_deg, Some(0.03));
     assert_eq!(geo.spin_settled_s, Some(rig.motion.spin_settle_s));
 
     let report = imurig_pipeline::quick_fit(&out).unwrap();
@@ -290,38 +294,57 @@ fn eleven_position_on_the_shipped_rig_is_within_the_total_uncertainty() {
                 max_db_g = max_db_g.max(d);
             }
         }
-        // The systematic term has its analytic size: off-diagonal std = frame std x the
-        // row's scale (S near I); accelerometer 0.03 deg, gyroscope 0.03 deg when the fit
-        // estimated the spin-axis tilt (the six faces' spins determine it), else
-        // hypot(0.03, 0.06) deg (the spin-axis budget).
+        // The systematic part is the rig geometry's (no further frame term): what of it no
+        // pose can see stays in `S` (the inclinometer's offset about fixture y at least, a
+        // rotation common to every reference), what the poses see is mostly taken out (about
+        // fixture x: the X zero shows at Y = +-90 deg), and no entry carries more than all
+        // the priors together (inclinometer 0.03, spin axis 0.06, two non-orthogonalities
+        // 0.03 deg) times the row's scale.
         assert!(
             accel || c.spin_axis_tilt.is_some(),
             "gyro fit without a tilt estimate"
         );
-        let frame = if accel || c.spin_axis_tilt.is_some() {
-            0.03f64.to_radians()
-        } else {
-            0.03f64.hypot(0.06).to_radians()
-        };
+        let most = [0.03f64, 0.06, 0.03, 0.03]
+            .iter()
+            .map(|v| v * v)
+            .sum::<f64>()
+            .sqrt()
+            .to_radians();
+        let mut largest = 0.0f64;
         for i in 0..3 {
             for j in (0..3).filter(|&j| j != i) {
-                let want = frame * c.s[i][i].abs();
+                let scale = c.s[i][i].abs();
+                largest = largest.max(sys[i][j] / scale);
                 assert!(
-                    (sys[i][j] - want).abs() < 0.05 * want,
-                    "{} {} S_std_sys[{i}][{j}] {} vs {want}",
+                    sys[i][j] < most * scale,
+                    "{} {} S_std_sys[{i}][{j}] {}",
                     c.sensor_id,
                     c.range,
                     sys[i][j]
                 );
             }
-            assert!(sys[i][i] < 0.1 * frame, "diagonal: second order only");
+            // A rotation leaves scales alone to first order: the diagonal gets much less.
+            assert!(
+                sys[i][i] < 0.25 * most,
+                "{} {} diagonal S_std_sys[{i}][{i}] {}",
+                c.sensor_id,
+                c.range,
+                sys[i][i]
+            );
         }
+        assert!(
+            largest > 0.01f64.to_radians(),
+            "{} {}: no off-diagonal carries the unobservable geometry ({largest})",
+            c.sensor_id,
+            c.range
+        );
     }
     eprintln!(
         "shipped rig: max |dS| {max_ds:.2e}, max |db| accel {max_db_a:.2e} m/s^2, gyro {max_db_g:.2e} rad/s; largest error {worst:.2} total standard errors"
     );
-    // About 0.05 deg of geometry (1e-3 rad) in S, 1.5 mg in accel b, 0.03 deg/s in gyro b.
-    assert!(max_ds < 2e-3, "{max_ds}");
+    // The rig's geometry is drawn from its tolerances (1-sigma up to 0.06 deg, 1e-3 rad):
+    // up to about 3e-3 in S, 1.5 mg in accel b, 0.03 deg/s in gyro b.
+    assert!(max_ds < 3e-3, "{max_ds}");
     assert!(max_db_a < 0.015, "{max_db_a}");
     assert!(max_db_g < 5e-4, "{max_db_g}");
     assert!(
@@ -336,6 +359,8 @@ fn eleven_position_on_the_shipped_rig_is_within_the_total_uncertainty() {
             frame_std_deg: Some(0.0),
             spin_axis_std_deg: Some(0.0),
             pointing_std_deg: Some(0.0),
+            inclinometer_accuracy_deg: Some(0.0),
+            non_orthogonality_std_deg: Some(0.0),
         },
         ..FitOptions::default()
     };

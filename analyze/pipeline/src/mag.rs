@@ -173,7 +173,7 @@ pub fn read_mag_session(path: &Path, opts: &ReplayOptions) -> Result<Vec<MagSens
             sensor_id: id,
             windows,
             readings_t: thin(&all, MAX_ELLIPSOID_READINGS),
-            pointing_std_deg: replay.geometry.pointing_std_deg,
+            pointing_std_deg: mag_pointing_deg(&replay.geometry),
         });
     }
     Ok(out)
@@ -200,6 +200,26 @@ pub enum MagFitMethod {
     Rig,
     /// Rig-free ellipsoid on the readings.
     Ellipsoid,
+}
+
+/// The per-window pointing error the magnetometer fit takes from a session's geometry
+/// budget, degrees: the pose's own error and, where the session states them, the rig's
+/// geometry errors (inclinometer offset, spin axis, non-orthogonalities) combined in
+/// quadrature. The magnetometer fit has no geometry model of its own (the accelerometer and
+/// gyroscope fits map these errors through every window's joint angles, docs/NOISE.md, "Rig
+/// geometry"), so it takes them as an independent error of every window, the conservative
+/// side for its `S` and `b`.
+fn mag_pointing_deg(g: &imurig_schemas::RigGeometry) -> Option<f64> {
+    let parts = [
+        g.pointing_std_deg,
+        g.inclinometer_accuracy_deg,
+        g.inclinometer_accuracy_deg.and(g.spin_axis_std_deg),
+        g.non_orthogonality_std_deg,
+    ];
+    if parts.iter().all(Option::is_none) {
+        return None;
+    }
+    Some(parts.iter().flatten().map(|v| v * v).sum::<f64>().sqrt())
 }
 
 /// Options of [`fit_mag_sessions`].

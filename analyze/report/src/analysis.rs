@@ -217,6 +217,7 @@ fn fit_windows(
                     flags: WindowFlags::default(),
                     context: imurig_core::fit::window_noise::WindowContext {
                         turn_rad: w.turn_rad.unwrap_or(0.0),
+                        geometry: w.geometry,
                         ..Default::default()
                     },
                 })

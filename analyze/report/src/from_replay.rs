@@ -52,6 +52,7 @@ fn record(
         used: used && stats.count() > 0,
         reference_magnitude: magnitude,
         turn_rad,
+        geometry: None,
     }
 }
 
@@ -85,10 +86,8 @@ pub fn from_replays(sessions: &[SessionReplay]) -> ReportInput {
             };
             if w.kind() == WindowKind::Static {
                 match w.accel_reference {
-                    Some(r) => push(
-                        Instrument::Accelerometer,
-                        accel_range_label(w.accel_range_g),
-                        record(
+                    Some(r) => {
+                        let mut rec = record(
                             label.clone(),
                             w.kind(),
                             &w.mean.accel,
@@ -96,8 +95,14 @@ pub fn from_replays(sessions: &[SessionReplay]) -> ReportInput {
                             used,
                             g_local,
                             None,
-                        ),
-                    ),
+                        );
+                        rec.geometry = w.accel_geometry;
+                        push(
+                            Instrument::Accelerometer,
+                            accel_range_label(w.accel_range_g),
+                            rec,
+                        );
+                    }
                     None => no_ref += 1,
                 }
             }
@@ -105,10 +110,12 @@ pub fn from_replays(sessions: &[SessionReplay]) -> ReportInput {
                 let spin = w.kind() == WindowKind::Spin;
                 let magnitude = spin.then(|| w.spin_rate_radps.abs());
                 let turn = spin.then(|| turn_of(&w.mean, nalgebra::Vector3::from(r)));
+                let mut rec = record(label, w.kind(), &w.mean.gyro, r, used, magnitude, turn);
+                rec.geometry = w.gyro_geometry;
                 push(
                     Instrument::Gyroscope,
                     gyro_range_label(w.gyro_range_dps),
-                    record(label, w.kind(), &w.mean.gyro, r, used, magnitude, turn),
+                    rec,
                 );
             }
         }

@@ -54,6 +54,12 @@ pub struct WindowRecord {
     /// the whole floor applies).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub turn_rad: Option<f64>,
+    /// How the reference moves with the rig's geometry errors
+    /// ([`imurig_core::fit::window_noise::WindowContext::geometry`]), so that the report's
+    /// fits share them between windows as `fit` does; absent in older inputs and for rigs
+    /// whose chain the geometry model does not know.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub geometry: Option<[[f64; 3]; imurig_core::fit::window_noise::GEOMETRY_PARAMS]>,
 }
 
 impl WindowRecord {
@@ -446,6 +452,7 @@ pub fn parse_windows_csv(path: &Path, text: &str) -> Result<ReportInput> {
                 used: get(16) == "yes" && n > 0,
                 reference_magnitude: None,
                 turn_rad: None,
+                geometry: None,
             });
     }
     let mut input = ReportInput {

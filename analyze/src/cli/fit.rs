@@ -86,6 +86,14 @@ pub struct FitArgs {
     /// (overrides the sessions' `pointing_std_deg`).
     #[arg(long, value_name = "DEG")]
     pub pointing_std_deg: Option<f64>,
+    /// `rig`: standard deviation of the loop inclinometer's zero offset, degrees per axis: the
+    /// tilt homing leaves in every pose (overrides the sessions' `inclinometer_accuracy_deg`).
+    #[arg(long, value_name = "DEG")]
+    pub inclinometer_std_deg: Option<f64>,
+    /// `rig`: standard deviation of each of the Z-X and X-Y non-orthogonalities, degrees
+    /// (overrides the sessions' `non_orthogonality_std_deg`).
+    #[arg(long, value_name = "DEG")]
+    pub non_orthogonality_std_deg: Option<f64>,
     /// Print one JSON document on stdout (the summary and every calibration) instead of the
     /// table.
     #[arg(long, conflicts_with = "manifest")]
@@ -221,6 +229,20 @@ pub fn run_fit(a: &FitArgs, console: &Console) -> Result<u8> {
     Ok(done.code)
 }
 
+/// The geometry budget given on the command line (each value checked).
+fn geometry_override(a: &FitArgs) -> Result<GeometryOverride> {
+    Ok(GeometryOverride {
+        frame_std_deg: std_deg(a.frame_std_deg, "--frame-std-deg")?,
+        spin_axis_std_deg: std_deg(a.spin_axis_std_deg, "--spin-axis-std-deg")?,
+        pointing_std_deg: std_deg(a.pointing_std_deg, "--pointing-std-deg")?,
+        inclinometer_accuracy_deg: std_deg(a.inclinometer_std_deg, "--inclinometer-std-deg")?,
+        non_orthogonality_std_deg: std_deg(
+            a.non_orthogonality_std_deg,
+            "--non-orthogonality-std-deg",
+        )?,
+    })
+}
+
 /// Replays, fits and writes the files of `fit` (or one manifest shard); prints notes and
 /// warnings, not the table.
 // long: the steps of one fit in order (options, replay in the pool, notes, checks, files).
@@ -243,11 +265,7 @@ pub fn fit_and_write(a: &FitArgs, console: &Console) -> Result<Fitted> {
         replay,
         ferraris_turns: a.turns.map(|t| [t; 3]),
         noise_file,
-        geometry: GeometryOverride {
-            frame_std_deg: std_deg(a.frame_std_deg, "--frame-std-deg")?,
-            spin_axis_std_deg: std_deg(a.spin_axis_std_deg, "--spin-axis-std-deg")?,
-            pointing_std_deg: std_deg(a.pointing_std_deg, "--pointing-std-deg")?,
-        },
+        geometry: geometry_override(a)?,
         ..defaults
     };
     if let Some(m) = &a.manifest {

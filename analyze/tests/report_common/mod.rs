@@ -58,6 +58,7 @@ pub fn accel_session(
                 used: true,
                 reference_magnitude: Some(G),
                 turn_rad: None,
+                geometry: None,
             }
         })
         .collect();
@@ -103,6 +104,7 @@ pub fn gyro_session(
                 used: true,
                 reference_magnitude: mag,
                 turn_rad: None,
+                geometry: None,
             });
         }
     }

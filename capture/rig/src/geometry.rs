@@ -1,21 +1,20 @@
 //! `[geometry]`: the rig's stated uncertainty of its reference geometry, written into the
-//! session (`imurig.rig` keys `frame_std_deg`, `spin_axis_std_deg`, `pointing_std_deg`) so the
-//! analyzer's `rig` fit can add it to the uncertainty it reports (its README, "Uncertainty
-//! budget"). Every key is optional; the defaults follow from the instruments:
+//! session (`imurig.rig` keys `inclinometer_accuracy_deg`, `spin_axis_std_deg`,
+//! `non_orthogonality_std_deg`, `frame_std_deg`, `pointing_std_deg`) so the analyzer's `rig`
+//! fit can carry it into the uncertainty it reports (docs/NOISE.md, "Rig geometry"). Every
+//! key is optional; the defaults follow from the instruments:
 //!
 //! - `inclinometer_accuracy_deg` (default 0.03): zero-offset accuracy of the loop (fork)
-//!   inclinometer, 1-sigma per axis. Homing levels the fork with it, so the whole reference
-//!   frame is off by that offset.
-//! - `frame_std_deg` (default `inclinometer_accuracy_deg`): a rotation of the reference frame
-//!   common to every window (the home level).
+//!   inclinometer, 1-sigma per axis. Homing levels the fork with it, so every pose is tilted
+//!   by that offset.
 //! - `spin_axis_std_deg` (default `2 x inclinometer_accuracy_deg`): the Z (spin) axis against
-//!   the gravity frame: the base tilt is not measured, and at home the fork is levelled at one
-//!   Z heading only, so at other headings the tilt of the Z axis shows twice (once directly,
-//!   once through the levelling that compensated it).
-//! - `pointing_std_deg` (default `motion.tolerance_deg + inclinometer_accuracy_deg`): each
-//!   pose's own, independent error: the tolerance the positioning loop leaves, plus the
-//!   heading-dependent part of the base tilt and the axes' non-orthogonality, which differ
-//!   from pose to pose.
+//!   gravity, per axis (the base tilt is not measured).
+//! - `non_orthogonality_std_deg` (default 0.03): each of the Z-X and X-Y non-orthogonalities.
+//! - `frame_std_deg` (default 0): any further rotation of the reference frame common to every
+//!   window. The three above are the rig's geometry; the analyzer maps them through each
+//!   window's joint angles, so the common rotation they make is already in them.
+//! - `pointing_std_deg` (default 0.01): each pose's own, independent error of the encoder
+//!   angles against the output (backlash, positioning), degrees.
 
 use serde::{Deserialize, Serialize};
 
@@ -35,10 +34,19 @@ pub struct GeometryConfig {
     /// Independent pointing error of each pose, degrees (1-sigma).
     #[serde(default)]
     pub pointing_std_deg: Option<f64>,
+    /// Each of the Z-X and X-Y non-orthogonalities, degrees (1-sigma).
+    #[serde(default)]
+    pub non_orthogonality_std_deg: Option<f64>,
 }
 
 /// Default zero-offset accuracy of the loop inclinometer, degrees.
 pub const DEFAULT_INCLINOMETER_ACCURACY_DEG: f64 = 0.03;
+
+/// Default 1-sigma of each non-orthogonality of the axes, degrees.
+pub const DEFAULT_NON_ORTHOGONALITY_STD_DEG: f64 = 0.03;
+
+/// Default 1-sigma of a pose's own pointing error (encoders against the output), degrees.
+pub const DEFAULT_POINTING_STD_DEG: f64 = 0.01;
 
 /// The budget with the defaults applied, degrees.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -49,19 +57,26 @@ pub struct GeometryBudgetDeg {
     pub spin_axis_std_deg: f64,
     /// Independent pointing error of each pose.
     pub pointing_std_deg: f64,
+    /// Zero-offset accuracy of the loop inclinometer, per axis.
+    pub inclinometer_accuracy_deg: f64,
+    /// Each non-orthogonality of the axes.
+    pub non_orthogonality_std_deg: f64,
 }
 
 impl GeometryConfig {
-    /// The values with the defaults of the module docs; `tolerance_deg` is the positioning
-    /// loop's tolerance (`motion.tolerance_deg`).
-    pub fn budget(&self, tolerance_deg: f64) -> GeometryBudgetDeg {
+    /// The values with the defaults of the module docs.
+    pub fn budget(&self) -> GeometryBudgetDeg {
         let acc = self
             .inclinometer_accuracy_deg
             .unwrap_or(DEFAULT_INCLINOMETER_ACCURACY_DEG);
         GeometryBudgetDeg {
-            frame_std_deg: self.frame_std_deg.unwrap_or(acc),
+            frame_std_deg: self.frame_std_deg.unwrap_or(0.0),
             spin_axis_std_deg: self.spin_axis_std_deg.unwrap_or(2.0 * acc),
-            pointing_std_deg: self.pointing_std_deg.unwrap_or(tolerance_deg + acc),
+            pointing_std_deg: self.pointing_std_deg.unwrap_or(DEFAULT_POINTING_STD_DEG),
+            inclinometer_accuracy_deg: acc,
+            non_orthogonality_std_deg: self
+                .non_orthogonality_std_deg
+                .unwrap_or(DEFAULT_NON_ORTHOGONALITY_STD_DEG),
         }
     }
 
@@ -72,6 +87,7 @@ impl GeometryConfig {
             ("frame_std_deg", self.frame_std_deg),
             ("spin_axis_std_deg", self.spin_axis_std_deg),
             ("pointing_std_deg", self.pointing_std_deg),
+            ("non_orthogonality_std_deg", self.non_orthogonality_std_deg),
         ] {
             if let Some(v) = v
                 && !(v.is_finite() && v >= 0.0)
@@ -88,18 +104,20 @@ mod tests {
     use super::*;
 
     #[test]
-    fn defaults_follow_the_inclinometer_and_the_tolerance() {
-        let b = GeometryConfig::default().budget(0.02);
-        assert!((b.frame_std_deg - 0.03).abs() < 1e-12);
+    fn defaults_follow_the_inclinometer() {
+        let b = GeometryConfig::default().budget();
+        assert!(b.frame_std_deg.abs() < 1e-12);
+        assert!((b.inclinometer_accuracy_deg - 0.03).abs() < 1e-12);
         assert!((b.spin_axis_std_deg - 0.06).abs() < 1e-12);
-        assert!((b.pointing_std_deg - 0.05).abs() < 1e-12);
+        assert!((b.non_orthogonality_std_deg - 0.03).abs() < 1e-12);
+        assert!((b.pointing_std_deg - 0.01).abs() < 1e-12);
         let g = GeometryConfig {
             inclinometer_accuracy_deg: Some(0.01),
             pointing_std_deg: Some(0.0),
             ..GeometryConfig::default()
         };
-        let b = g.budget(0.02);
-        assert!((b.frame_std_deg - 0.01).abs() < 1e-12);
+        let b = g.budget();
+        assert!((b.inclinometer_accuracy_deg - 0.01).abs() < 1e-12);
         assert!((b.spin_axis_std_deg - 0.02).abs() < 1e-12);
         assert!(b.pointing_std_deg.abs() < 1e-12);
         let bad = GeometryConfig {

@@ -182,6 +182,7 @@ impl SimOverrides {
         }
         if let Some(v) = self.base_tilt_deg {
             cfg.base_tilt_deg = v;
+            cfg.geometry_draw.base_tilt_std_deg = None;
         }
         if let Some(v) = self.wobble_deg_at_250dps {
             cfg.wobble_deg_at_250dps = v;
@@ -206,6 +207,13 @@ impl SimOverrides {
                 other => return Err(format!("[sim.axes.{other}]: expected axis x, y or z")),
             };
             set(&mut a.non_orthogonality_deg, o.non_orthogonality_deg);
+            if o.non_orthogonality_deg.is_some() {
+                match name.as_str() {
+                    "x" => cfg.geometry_draw.x_non_orthogonality_std_deg = None,
+                    "y" => cfg.geometry_draw.y_non_orthogonality_std_deg = None,
+                    _ => {}
+                }
+            }
             set(&mut a.backlash_deg, o.backlash_deg);
             set(&mut a.positioning_error_counts, o.positioning_error_counts);
             set(&mut a.settle_ms, o.settle_ms);
@@ -406,6 +414,15 @@ impl SimRigConfig {
         if let Some(acc) = rig.geometry.inclinometer_accuracy_deg {
             cfg.inclinometer.offset_std_deg = acc;
         }
+        // So are the spin axis against gravity (as a base tilt) and the X and Y
+        // non-orthogonalities, from the file's `[geometry]` (with its defaults), unless
+        // `[sim]` fixes them.
+        let budget = rig.geometry.budget();
+        cfg.geometry_draw = crate::rig_config::GeometryDraw {
+            base_tilt_std_deg: Some(budget.spin_axis_std_deg),
+            x_non_orthogonality_std_deg: Some(budget.non_orthogonality_std_deg),
+            y_non_orthogonality_std_deg: Some(budget.non_orthogonality_std_deg),
+        };
         SimOverrides::from_rig(rig)?.apply(&mut cfg).map_err(err)?;
         // Name the rig file in what the simulator's own checks refuse.
         cfg.validate().map_err(|e| match e {
@@ -469,7 +486,13 @@ mod tests {
     #[test]
     fn inclinometer_offsets_follow_the_stated_accuracy_unless_the_sim_table_says_otherwise() {
         let cfg = |extra: &str| {
-            let rig = RigConfig::from_toml_str(&format!("{SIM_TOML}\n{extra}"), "t.toml").unwrap();
+            // the shipped file's own `[geometry]` table gives way to the test's
+            let text = if extra.contains("[geometry]") {
+                SIM_TOML.replace("[geometry]\npointing_std_deg = 0.003\n", "")
+            } else {
+                SIM_TOML.to_owned()
+            };
+            let rig = RigConfig::from_toml_str(&format!("{text}\n{extra}"), "t.toml").unwrap();
             SimRigConfig::from_rig_config(&rig)
                 .unwrap()
                 .inclinometer
@@ -477,7 +500,7 @@ mod tests {
         };
         let default = imurig_rig::geometry::DEFAULT_INCLINOMETER_ACCURACY_DEG;
         assert!((cfg("") - default).abs() < 1e-12);
-        let stated = "[geometry]\ninclinometer_accuracy_deg = 0.01\n";
+        let stated = "[geometry]\ninclinometer_accuracy_deg = 0.01\npointing_std_deg = 0.003\n";
         assert!((cfg(stated) - 0.01).abs() < 1e-12);
         let both = format!("{stated}[sim.inclinometer]\noffset_std_deg = 0.0\n");
         assert!(cfg(&both).abs() < 1e-12);

@@ -148,7 +148,12 @@ impl SimRig {
     /// Build the rig from its configuration and a seed (same seed, same everything).
     // Long: construction reads top to bottom: devices, lines, faults, truth.
     #[allow(clippy::too_many_lines)]
-    pub fn new(cfg: SimRigConfig, seed: u64) -> Result<Self> {
+    pub fn new(mut cfg: SimRigConfig, seed: u64) -> Result<Self> {
+        cfg.validate()?;
+        // The rig's geometry, like its sensors, comes from the truth seed.
+        let draw = cfg.geometry_draw;
+        let mut geometry_rng = sub_rng(cfg.truth_seed.unwrap_or(seed), 700);
+        draw.apply(&mut cfg, &mut geometry_rng);
         cfg.validate()?;
         let chain = GimbalChain::new(&cfg);
         let latency = cfg.reply_latency_us * 1000 + ns_from_s(cfg.faults.reply_delay_ms * 1e-3);

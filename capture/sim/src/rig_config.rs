@@ -48,6 +48,42 @@ pub struct SimRigConfig {
     pub magnetic_field: SiteField,
     /// Temperature profile of the rig (ambient, drift, chamber schedule, self-heating).
     pub temperature: TemperatureProfile,
+    /// Geometry drawn per truth seed instead of the fixed values above (each seed another
+    /// rig built to a stated tolerance); all `None` by default.
+    pub geometry_draw: GeometryDraw,
+}
+
+/// Which geometry errors the simulator draws per truth seed, each normal with the given
+/// 1-sigma in degrees (`None`: the configured value is used as it is).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct GeometryDraw {
+    /// The base tilt about world x and y (the spin axis against gravity).
+    pub base_tilt_std_deg: Option<f64>,
+    /// The X axis's tilt toward Z (Z-X non-orthogonality).
+    pub x_non_orthogonality_std_deg: Option<f64>,
+    /// The Y axis's tilt toward X (X-Y non-orthogonality).
+    pub y_non_orthogonality_std_deg: Option<f64>,
+}
+
+impl GeometryDraw {
+    /// `cfg` with the drawn values in place of the configured ones, from `rng`.
+    pub fn apply(&self, cfg: &mut SimRigConfig, rng: &mut rand_chacha::ChaCha8Rng) {
+        use rand_distr::{Distribution, StandardNormal};
+        let mut draw = |std: f64| -> f64 {
+            let z: f64 = StandardNormal.sample(rng);
+            z * std
+        };
+        if let Some(s) = self.base_tilt_std_deg {
+            cfg.base_tilt_deg = [draw(s), draw(s)];
+        }
+        if let Some(s) = self.x_non_orthogonality_std_deg {
+            cfg.x.non_orthogonality_deg = draw(s);
+        }
+        if let Some(s) = self.y_non_orthogonality_std_deg {
+            cfg.y.non_orthogonality_deg = draw(s);
+        }
+    }
 }
 
 /// One motorised axis. A given axis section must list every field (except the optional
@@ -311,6 +347,7 @@ impl Default for SimRigConfig {
             truth_seed: None,
             magnetic_field: SiteField::default(),
             temperature: TemperatureProfile::default(),
+            geometry_draw: GeometryDraw::default(),
         }
     }
 }

@@ -97,12 +97,14 @@ pub fn rig_map(rig: &RigConfig) -> MetadataMap {
         config_toml: rig.source_text.clone(),
     }
     .to_map();
-    let b = rig.geometry.budget(rig.motion.tolerance_deg);
+    let b = rig.geometry.budget();
     m.extend(
         RigGeometry {
             frame_std_deg: Some(b.frame_std_deg),
             spin_axis_std_deg: Some(b.spin_axis_std_deg),
             pointing_std_deg: Some(b.pointing_std_deg),
+            inclinometer_accuracy_deg: Some(b.inclinometer_accuracy_deg),
+            non_orthogonality_std_deg: Some(b.non_orthogonality_std_deg),
             spin_settled_s: Some(rig.motion.spin_settle_s),
         }
         .to_map(),

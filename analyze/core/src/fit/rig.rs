@@ -49,7 +49,8 @@ use crate::fit::spin_tilt::{
     SpinAxisTilt, TILT_PARAMS, split_covariance, tilt_columns, tilt_offset,
 };
 use crate::fit::window_noise::{
-    BiasDrift, ErrorModel, WindowContext, WindowInput, below_lsb, turn_average, window_covariance,
+    BiasDrift, ErrorModel, GEOMETRY_PARAMS, WindowContext, WindowInput, below_lsb, turn_average,
+    window_covariance,
 };
 use crate::fit::{
     Calibration, CalibrationMeta, Method, Skipped, WindowMean, rank_check, skipped_of,
@@ -166,6 +167,11 @@ pub struct RigOptions {
     /// a less certain estimate is dropped for the budget.
     #[serde(default)]
     pub spin_axis_std_rad: f64,
+    /// Prior 1-sigma of the rig's geometry errors, rad, in the order of
+    /// [`WindowContext::geometry`]: shared by every window of the fit
+    /// ([`crate::fit::window_noise`], "Rig geometry"). All 0 = none.
+    #[serde(default)]
+    pub geometry_std_rad: [f64; GEOMETRY_PARAMS],
 }
 
 /// A tilt estimate less certain than this (rad, 0.057 deg) is dropped for the budget (the
@@ -189,6 +195,7 @@ impl Default for RigOptions {
             quantization: true,
             estimate_spin_tilt: false,
             spin_axis_std_rad: 0.0,
+            geometry_std_rad: [0.0; GEOMETRY_PARAMS],
         }
     }
 }
@@ -335,6 +342,7 @@ fn whiten(
         s: s_est,
         s_cov: prev.map(|p| &p.cov),
         tilt: prev.map_or([0.0; 2], |p| p.tilt),
+        geometry_std_rad: opts.geometry_std_rad,
     };
     let v = window_covariance(&inputs, &model);
     let mut whiteners = Vec::with_capacity(used.len());
@@ -423,21 +431,7 @@ pub fn fit_rig(
         whiteners,
         condition,
     } = solved;
-    let mut residuals = Vec::with_capacity(used.len());
-    let mut stacked = DVector::<f64>::zeros(3 * used.len());
-    let mut sq = 0.0;
-    for (k, (o, l_inv)) in used.iter().zip(&whiteners).enumerate() {
-        let r_eff = o.reference + tilt_offset(o.context.spin_tilt.as_ref(), &tilt);
-        let r = o.mean - (s * r_eff + b);
-        let c = (l_inv * r).norm_squared();
-        stacked.rows_mut(3 * k, 3).copy_from(&r);
-        sq += r.norm_squared();
-        residuals.push(WindowResidual {
-            label: o.label.clone(),
-            residual: [r[0], r[1], r[2]],
-            chi2: c,
-        });
-    }
+    let (residuals, stacked, sq) = window_residuals(&used, &whiteners, &s, &b, &tilt);
     let chi2 = l_full
         .solve_lower_triangular(&stacked)
         .map_or(f64::NAN, |w| w.norm_squared());
@@ -458,8 +452,9 @@ pub fn fit_rig(
         cov12 *= r;
     }
     let rms = (sq / (3 * used.len()) as f64).sqrt();
-    // Without the tilt estimate the spin axis is budgeted as part of the common frame.
-    let frame = if extra == TILT_PARAMS {
+    // Without the tilt estimate the spin axis is budgeted as part of the common frame,
+    // unless the rig geometry term carries it.
+    let frame = if extra == TILT_PARAMS || has_geometry(&used, opts) {
         opts.frame_std_rad.max(0.0)
     } else {
         opts.frame_std_rad
@@ -470,7 +465,17 @@ pub fn fit_rig(
     let total = cov12 + sys;
     let mut calibration =
         Calibration::from_parts(meta, Method::Rig, &s, &b, &total, rms, used.len())?;
-    calibration.set_budget(&cov12, &sys);
+    let stat = statistical_part(
+        &used,
+        opts,
+        extra,
+        &solved_parts(&s, &cov, tilt),
+        reduced_chi2,
+    )?;
+    match stat {
+        Some(stat) => calibration.set_budget(&stat, &(sys + (cov12 - stat))),
+        None => calibration.set_budget(&cov12, &sys),
+    }
     calibration.chi2 = chi2;
     calibration.scaled_by_chi2 = Some(opts.scale_by_reduced_chi2 && reduced_chi2.is_some());
     calibration.windows_below_lsb = Some(below_lsb);
@@ -486,6 +491,33 @@ pub fn fit_rig(
         condition,
         spin_tilt,
     })
+}
+
+/// Each window's residual (with its own-block chi-square), the stacked residuals and their
+/// sum of squares.
+fn window_residuals(
+    used: &[&RigObservation],
+    whiteners: &[Matrix3<f64>],
+    s: &Matrix3<f64>,
+    b: &Vector3<f64>,
+    tilt: &[f64; 2],
+) -> (Vec<WindowResidual>, DVector<f64>, f64) {
+    let mut residuals = Vec::with_capacity(used.len());
+    let mut stacked = DVector::<f64>::zeros(3 * used.len());
+    let mut sq = 0.0;
+    for (k, (o, l_inv)) in used.iter().zip(whiteners).enumerate() {
+        let r_eff = o.reference + tilt_offset(o.context.spin_tilt.as_ref(), tilt);
+        let r = o.mean - (s * r_eff + b);
+        let c = (l_inv * r).norm_squared();
+        stacked.rows_mut(3 * k, 3).copy_from(&r);
+        sq += r.norm_squared();
+        residuals.push(WindowResidual {
+            label: o.label.clone(),
+            residual: [r[0], r[1], r[2]],
+            chi2: c,
+        });
+    }
+    (residuals, stacked, sq)
 }
 
 /// [`solve_passes`] with the tilt's `extra` parameters, falling back to none when the tilt
@@ -505,6 +537,52 @@ fn solve_with_tilt_fallback(
         Ok(s) if s.cov[(12, 12)].max(s.cov[(13, 13)]).sqrt() <= limit => Ok((s, extra)),
         _ => solve_passes(what, used, opts, 0).map(|s| (s, 0)),
     }
+}
+
+fn solved_parts(s: &Matrix3<f64>, cov: &DMatrix<f64>, tilt: [f64; 2]) -> Previous {
+    Previous {
+        s: *s,
+        cov: split_covariance(cov).0,
+        tilt,
+    }
+}
+
+/// With the rig geometry term in the weights (`RigOptions::geometry_std_rad` and windows that
+/// carry its columns), the statistical part of the budget: the covariance of `(S, b)` of the
+/// same solution (`at`) with that term left out, scaled like the total; `None` without it
+/// (then the whole solution covariance is statistical).
+fn statistical_part(
+    used: &[&RigObservation],
+    opts: &RigOptions,
+    extra: usize,
+    at: &Previous,
+    reduced_chi2: Option<f64>,
+) -> Result<Option<SMatrix<f64, 12, 12>>> {
+    if !has_geometry(used, opts) {
+        return Ok(None);
+    }
+    let bare = RigOptions {
+        geometry_std_rad: [0.0; GEOMETRY_PARAMS],
+        ..*opts
+    };
+    let floor = Matrix3::from_diagonal(&Vector3::from(opts.mean_std_floor).map(|v| v * v));
+    let (a, y, _, _) = whiten(used, &floor, Some(at), &bare, extra)?;
+    let (_, c) = solve_equilibrated(&a, &y).ok_or_else(|| Error::Singular {
+        what: "rig fit without the geometry term: SVD".to_owned(),
+    })?;
+    let mut stat = split_covariance(&c).0;
+    if opts.scale_by_reduced_chi2
+        && let Some(r) = reduced_chi2
+    {
+        stat *= r;
+    }
+    Ok(Some(stat))
+}
+
+/// Whether the fit carries the rig geometry term: a prior and windows with its columns.
+fn has_geometry(used: &[&RigObservation], opts: &RigOptions) -> bool {
+    opts.geometry_std_rad.iter().any(|v| *v > 0.0)
+        && used.iter().any(|o| o.context.geometry.is_some())
 }
 
 /// What a pass hands the next: `S`, the covariance of `(S, b)` and the tilt.
@@ -538,7 +616,7 @@ fn solve_passes(
     let quantized = opts.quantization && used.iter().any(|o| o.context.lsb > 0.0);
     let passes = if extra > 0 || quantized {
         3
-    } else if opts.reference_angle_std_rad > 0.0 {
+    } else if opts.reference_angle_std_rad > 0.0 || opts.geometry_std_rad.iter().any(|v| *v > 0.0) {
         2
     } else {
         1

@@ -44,6 +44,15 @@
 //!   by `-S [r]x delta`: `Cov_ij = sigma_p^2 S [r_i]x [r_j]x^T S^T` for windows of the same
 //!   pose (in one recording or across pooled recordings: the geometry that makes the error
 //!   repeats), 0 between poses.
+//! - **Rig geometry.** The rig's fixed geometry errors `g` (the loop inclinometer's zero
+//!   offsets, the spin axis against gravity, the X/Y non-orthogonalities;
+//!   [`GEOMETRY_PARAMS`] of them, each with a prior 1-sigma from the rig file) move the
+//!   reference of window `i` by `J_i g` ([`WindowContext::geometry`], computed from the
+//!   window's joint angles by the replay). One rig, one `g`: every window of a fit shares it,
+//!   in one recording and across pooled recordings, so `Cov_ij = S J_i diag(sigma_g^2) J_j^T
+//!   S^T` for every pair. What the poses can see of `g` the weighted fit takes out (as if `g`
+//!   were fitted with its prior); what they cannot (a rotation common to every reference) goes
+//!   into `S`'s covariance.
 
 use nalgebra::{DMatrix, Matrix3, SMatrix, Vector3};
 use serde::{Deserialize, Serialize};
@@ -89,7 +98,17 @@ pub struct WindowContext {
     /// window does not see the spin axis.
     #[serde(default)]
     pub spin_tilt: Option<[[f64; 3]; 2]>,
+    /// The reference's derivative by the rig's geometry errors ([`GEOMETRY_PARAMS`] columns,
+    /// reference units per rad, sensor frame; the parameters' order is the replay's:
+    /// inclinometer offset x, y; spin-axis tilt x, y; non-orthogonality of X, of Y). `None`:
+    /// the window's reference does not come from the rig's geometry.
+    #[serde(default)]
+    pub geometry: Option<[[f64; 3]; GEOMETRY_PARAMS]>,
 }
+
+/// Number of rig geometry parameters a window's reference depends on
+/// ([`WindowContext::geometry`]).
+pub const GEOMETRY_PARAMS: usize = 6;
 
 /// The slow bias processes of one instrument per axis, SI (`docs/NOISE.md`).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
@@ -209,6 +228,9 @@ pub struct ErrorModel<'a> {
     pub s_cov: Option<&'a SMatrix<f64, 12, 12>>,
     /// Current estimate of the spin-axis tilt (moves the spin windows' true readings).
     pub tilt: [f64; 2],
+    /// Prior 1-sigma of each rig geometry parameter, rad ([`WindowContext::geometry`]); all 0
+    /// = no geometry term.
+    pub geometry_std_rad: [f64; GEOMETRY_PARAMS],
 }
 
 /// Before the first solution the rounding errors of two windows are correlated as if `S`
@@ -268,6 +290,29 @@ pub struct WindowInput<'a> {
     pub ctx: &'a WindowContext,
 }
 
+/// `S J_i diag(sigma_g)` per window (`None` without geometry columns or prior): the rig
+/// geometry term of windows `i` and `j` is `F_i F_j^T`.
+fn geometry_factors(
+    windows: &[WindowInput<'_>],
+    model: &ErrorModel<'_>,
+    s_lin: &Matrix3<f64>,
+) -> Vec<Option<SMatrix<f64, 3, GEOMETRY_PARAMS>>> {
+    let none = model.geometry_std_rad.iter().all(|v| *v == 0.0);
+    windows
+        .iter()
+        .map(|w| {
+            let j = w.ctx.geometry?;
+            if none {
+                return None;
+            }
+            let cols = SMatrix::<f64, 3, GEOMETRY_PARAMS>::from_fn(|r, c| {
+                j[c][r] * model.geometry_std_rad[c]
+            });
+            Some(s_lin * cols)
+        })
+        .collect()
+}
+
 /// The full covariance of the stacked window means (window-major, 3 rows each).
 pub fn window_covariance(windows: &[WindowInput<'_>], model: &ErrorModel<'_>) -> DMatrix<f64> {
     let n = windows.len();
@@ -313,6 +358,7 @@ pub fn window_covariance(windows: &[WindowInput<'_>], model: &ErrorModel<'_>) ->
         })
         .collect();
     let sp2 = model.pointing_std_rad.powi(2);
+    let geo = geometry_factors(windows, model, &s_lin);
     for i in 0..n {
         let wi = &windows[i];
         for j in i..n {
@@ -328,6 +374,9 @@ pub fn window_covariance(windows: &[WindowInput<'_>], model: &ErrorModel<'_>) ->
                 let ci = wi.reference.cross_matrix();
                 let cj = wj.reference.cross_matrix();
                 block += s * ci * cj.transpose() * s.transpose() * sp2;
+            }
+            if let (Some(gi), Some(gj)) = (&geo[i], &geo[j]) {
+                block += gi * gj.transpose();
             }
             for a in 0..3 {
                 if same_rec && !model.drift.is_zero() {
@@ -482,6 +531,7 @@ mod tests {
             s: Some(&s),
             s_cov: None,
             tilt: [0.0; 2],
+            geometry_std_rad: [0.0; GEOMETRY_PARAMS],
         };
         let w = |r, c| WindowInput {
             mean: &m,

@@ -260,6 +260,10 @@ pub fn rig_options(
         }
     };
     ro.reference_angle_std_rad = ro.reference_angle_std_rad.hypot(budget.pointing_std_rad);
+    let prior = budget.geometry_std_rad();
+    for (o, p) in ro.geometry_std_rad.iter_mut().zip(prior) {
+        *o = o.hypot(p);
+    }
     if ro.max_condition <= 0.0 {
         ro.max_condition = RigOptions::default().max_condition;
     }
@@ -303,6 +307,9 @@ fn fit_group_rig(
         o.context.white_var = white.map(|n| n * n * rate);
         if key.instrument == InstrumentKey::Gyroscope {
             o.context.spin_tilt = w.gyro_tilt;
+            o.context.geometry = w.gyro_geometry;
+        } else {
+            o.context.geometry = w.accel_geometry;
         }
         obs.push(o);
     }

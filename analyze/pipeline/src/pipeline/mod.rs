@@ -87,6 +87,10 @@ pub struct GeometryOverride {
     pub spin_axis_std_deg: Option<f64>,
     /// Independent pointing error of each pose (`--pointing-std-deg`).
     pub pointing_std_deg: Option<f64>,
+    /// Zero offset of the loop inclinometer, per axis (`--inclinometer-std-deg`).
+    pub inclinometer_accuracy_deg: Option<f64>,
+    /// Each non-orthogonality of the axes (`--non-orthogonality-std-deg`).
+    pub non_orthogonality_std_deg: Option<f64>,
 }
 
 /// The geometry budget a fit uses, radians.
@@ -98,6 +102,10 @@ pub struct GeometryBudget {
     pub spin_axis_std_rad: f64,
     /// Independent pointing error of each window.
     pub pointing_std_rad: f64,
+    /// Zero offset of the loop inclinometer, per axis.
+    pub inclinometer_std_rad: f64,
+    /// Each non-orthogonality of the axes.
+    pub non_orthogonality_std_rad: f64,
 }
 
 /// The largest horizontal Earth rate over the sessions' latitudes, rad/s: the per-axis floor
@@ -127,7 +135,29 @@ impl GeometryBudget {
             frame_std_rad: pick(over.frame_std_deg, |g| g.frame_std_deg),
             spin_axis_std_rad: pick(over.spin_axis_std_deg, |g| g.spin_axis_std_deg),
             pointing_std_rad: pick(over.pointing_std_deg, |g| g.pointing_std_deg),
+            inclinometer_std_rad: pick(over.inclinometer_accuracy_deg, |g| {
+                g.inclinometer_accuracy_deg
+            }),
+            non_orthogonality_std_rad: pick(over.non_orthogonality_std_deg, |g| {
+                g.non_orthogonality_std_deg
+            }),
         }
+    }
+
+    /// The prior 1-sigma of the rig geometry parameters, rad, in the order of
+    /// [`crate::replay::geometry`]: inclinometer offsets, spin-axis tilt, non-orthogonalities.
+    /// All 0 when the sessions state no inclinometer accuracy (files from before the
+    /// geometry model: their `frame_std_deg` and `pointing_std_deg` carry the old budget).
+    pub fn geometry_std_rad(&self) -> [f64; imurig_core::fit::window_noise::GEOMETRY_PARAMS] {
+        if self.inclinometer_std_rad == 0.0 && self.non_orthogonality_std_rad == 0.0 {
+            return [0.0; imurig_core::fit::window_noise::GEOMETRY_PARAMS];
+        }
+        let (i, t, n) = (
+            self.inclinometer_std_rad,
+            self.spin_axis_std_rad,
+            self.non_orthogonality_std_rad,
+        );
+        [i, i, t, t, n, n]
     }
 }
 

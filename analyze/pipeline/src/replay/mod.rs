@@ -30,6 +30,7 @@
 
 pub mod accumulate;
 pub mod events;
+pub mod geometry;
 pub mod references;
 pub mod sensors;
 pub mod signals;
@@ -459,6 +460,8 @@ fn to_replayed(
             accel: None,
             gyro: None,
             gyro_tilt: None,
+            accel_geometry: None,
+            gyro_geometry: None,
             note: Some("signal windows have no pose".to_owned()),
         }
     };
@@ -476,6 +479,8 @@ fn to_replayed(
         accel_reference: refs.accel,
         gyro_reference: refs.gyro,
         gyro_tilt: refs.gyro_tilt,
+        accel_geometry: refs.accel_geometry,
+        gyro_geometry: refs.gyro_geometry,
         reference_note: refs.note,
         turn: w.turn,
     }

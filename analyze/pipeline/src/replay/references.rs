@@ -5,6 +5,7 @@
 use imurig_schemas::rig::{self, GimbalChain};
 use imurig_schemas::{ImuRecord, SiteRecord};
 
+use crate::replay::geometry::{GeometryColumns, Reference, geometry_columns};
 use crate::replay::types::PoseInfo;
 use imurig_core::segment::WindowKind;
 
@@ -19,6 +20,11 @@ pub struct References {
     /// rad: column `k` is `rate * sensor_from_world * e_k` for the two world directions
     /// `e_1`, `e_2` perpendicular to the nominal axis (`e_1` from world x, `e_2 = axis x e_1`).
     pub gyro_tilt: Option<[[f64; 3]; 2]>,
+    /// How the accelerometer reference moves with the rig's geometry errors
+    /// ([`crate::replay::geometry`]); `None` for a chain other than the nominal `z, x, y`.
+    pub accel_geometry: Option<GeometryColumns>,
+    /// The same for the gyroscope reference.
+    pub gyro_geometry: Option<GeometryColumns>,
     /// Why one is missing.
     pub note: Option<String>,
 }
@@ -29,6 +35,8 @@ impl References {
             accel: None,
             gyro: None,
             gyro_tilt: None,
+            accel_geometry: None,
+            gyro_geometry: None,
             note: Some(note.into()),
         }
     }
@@ -72,12 +80,21 @@ pub fn references(
         Ok(m) => m,
         Err(e) => return References::none(e.to_string()),
     };
-    let sfw = rig::sensor_from_world(&rig::mounting(imu), &wff);
+    let mounting = rig::mounting(imu);
+    let sfw = rig::sensor_from_world(&mounting, &wff);
+    let columns = |what: Reference| {
+        nominal_angles(chain, &angles).map(|a| {
+            let m = nalgebra::Matrix3::from_fn(|i, j| mounting[i][j]);
+            geometry_columns(&m, a, what)
+        })
+    };
     match kind {
         WindowKind::Static => References {
             accel: Some(rig::static_reference(&sfw, site.gravity_mps2)),
             gyro: Some(rig::static_rate_reference(&sfw, site.latitude_deg)),
             gyro_tilt: None,
+            accel_geometry: columns(Reference::Gravity(site.gravity_mps2)),
+            gyro_geometry: columns(Reference::EarthRate(site.latitude_deg)),
             note: None,
         },
         WindowKind::Spin => {
@@ -95,10 +112,27 @@ pub fn references(
                     site.latitude_deg,
                 )),
                 gyro_tilt: Some(tilt_jacobian(&sfw, &axis, rate_radps)),
+                accel_geometry: None,
+                gyro_geometry: columns(Reference::Spin(rate_radps, site.latitude_deg)),
                 note: None,
             }
         }
     }
+}
+
+/// The encoder angles `(z, x, y)` when `chain` is the nominal `z, x, y` (the only chain the
+/// geometry model knows), else `None`.
+fn nominal_angles(chain: &GimbalChain, angles: &[(&str, f64)]) -> Option<[f64; 3]> {
+    if chain.names() != ["z", "x", "y"] {
+        return None;
+    }
+    let get = |n: &str| {
+        angles
+            .iter()
+            .find(|(a, _)| a.eq_ignore_ascii_case(n))
+            .map(|&(_, v)| v)
+    };
+    Some([get("z")?, get("x")?, get("y")?])
 }
 
 /// Two world directions perpendicular to the unit `axis`: `e_1` from world x (world y when the

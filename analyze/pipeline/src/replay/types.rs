@@ -124,6 +124,11 @@ pub struct ReplayedWindow {
     /// Spin windows: the gyro reference's derivative by a tilt of the spin axis (two
     /// columns, rad/s per rad, sensor frame; see `references::References::gyro_tilt`).
     pub gyro_tilt: Option<[[f64; 3]; 2]>,
+    /// How the accelerometer reference moves with the rig's geometry errors
+    /// (`references::References::accel_geometry`).
+    pub accel_geometry: Option<crate::replay::geometry::GeometryColumns>,
+    /// The same for the gyroscope reference.
+    pub gyro_geometry: Option<crate::replay::geometry::GeometryColumns>,
     /// Why there is no reference, when there is none.
     pub reference_note: Option<String>,
     /// Spin marker windows: the raw gyro integrated over the whole untrimmed window, labelled
