@@ -97,6 +97,7 @@ fn main() {
          {:.4}, {:.4}, {:.4} deg ({n} fits)",
         rms[0], rms[1], rms[2]
     );
+    print_geometry(&total);
     let outside: Vec<&str> = CLASSES
         .iter()
         .filter(|c| !(0.8..=1.25).contains(&total.rms(**c)))
@@ -110,4 +111,27 @@ fn main() {
             outside.join(", ")
         }
     );
+}
+
+/// The rig geometry table: each fit's estimate and the per-session fusion against the truth.
+fn print_geometry(total: &Scores) {
+    println!("\nrig geometry (fit's estimate against the truth; fused: all fits of a session):");
+    println!(
+        "{:<22} {:>10} {:>10} {:>14} {:>14}",
+        "parameter", "RMS z fit", "RMS z fused", "RMS err, deg", "mean std, deg"
+    );
+    let fused = &total.geometry_fused_deg;
+    for (i, name) in imurig_core::fit::rig_geometry::GEOMETRY_NAMES
+        .iter()
+        .enumerate()
+    {
+        let m = fused.len().max(1) as f64;
+        let err = (fused.iter().map(|(e, _)| e[i] * e[i]).sum::<f64>() / m).sqrt();
+        let std = fused.iter().map(|(_, s)| s[i]).sum::<f64>() / m;
+        println!(
+            "{name:<22} {:>10.3} {:>10.3} {err:>14.4} {std:>14.4}",
+            total.geometry_fit[i].rms(),
+            total.geometry_fused[i].rms()
+        );
+    }
 }

@@ -113,6 +113,35 @@ pub struct Scores {
     /// x, y, z axes, degrees: the antisymmetric part of `S_true^-1 (S_fit - S_true)` (what
     /// the frame budget stands for; `docs/RIG_SELF_CALIBRATION.md`).
     pub accel_frame_deg: Vec<[f64; 3]>,
+    /// The rig geometry estimate of every fit against the truth, per parameter
+    /// ([`imurig_core::fit::rig_geometry::GEOMETRY_NAMES`]): normalized errors.
+    pub geometry_fit: [ClassStat; 6],
+    /// The same for the estimate fused over all fits of a session (one rig, every IMU,
+    /// instrument and range).
+    pub geometry_fused: [ClassStat; 6],
+    /// The fused estimates' errors and standard errors, degrees, one entry per session.
+    pub geometry_fused_deg: Vec<([f64; 6], [f64; 6])>,
+}
+
+/// The simulator's geometry in the order of the fit's geometry parameters, rad: the fork
+/// inclinometer's offsets with their sign turned (homing levels the fork where it reads 0,
+/// so the fork is tilted by minus the offset), the base tilt, the X and Y
+/// non-orthogonalities.
+pub fn geometry_truth_rad(truth: &GroundTruth) -> Option<[f64; 6]> {
+    let r = &truth.rig;
+    let fork = r.inclinometer_offsets_deg.get("fork")?;
+    let no = |a: &str| r.axes.get(a).map(|x| x.non_orthogonality_deg);
+    Some(
+        [
+            -fork[0],
+            -fork[1],
+            r.base_tilt_deg[0],
+            r.base_tilt_deg[1],
+            no("x")?,
+            no("y")?,
+        ]
+        .map(f64::to_radians),
+    )
 }
 
 impl Scores {
@@ -133,6 +162,17 @@ impl Scores {
         self.failures.extend(other.failures);
         self.chi2.extend(other.chi2);
         self.accel_frame_deg.extend(other.accel_frame_deg);
+        for i in 0..6 {
+            for (mine, theirs) in [
+                (&mut self.geometry_fit[i], &other.geometry_fit[i]),
+                (&mut self.geometry_fused[i], &other.geometry_fused[i]),
+            ] {
+                mine.sum_sq += theirs.sum_sq;
+                mine.n += theirs.n;
+                mine.worst = mine.worst.max(theirs.worst);
+            }
+        }
+        self.geometry_fused_deg.extend(other.geometry_fused_deg);
     }
 
     /// The RMS of `class` (NaN when not scored).
@@ -397,7 +437,40 @@ pub fn score(report: &FitReport, truth: &GroundTruth, k: usize) -> Scores {
             }
         }
     }
+    score_geometry(&mut s, report, truth);
     s
+}
+
+/// Scores the rig geometry estimates of every fit in `report`, and their fusion, against the
+/// truth.
+fn score_geometry(s: &mut Scores, report: &FitReport, truth: &GroundTruth) {
+    use imurig_core::fit::rig_geometry::GeometryEstimate;
+    let Some(g) = geometry_truth_rad(truth) else {
+        return;
+    };
+    let estimates: Vec<&GeometryEstimate> = report
+        .fits
+        .iter()
+        .filter_map(|f| f.calibration.rig_geometry.as_ref())
+        .collect();
+    for e in &estimates {
+        for (i, truth) in g.iter().enumerate() {
+            if e.std_rad[i] > 0.0 {
+                s.geometry_fit[i].push((e.value_rad[i] - truth) / e.std_rad[i]);
+            }
+        }
+    }
+    if let Some(f) = GeometryEstimate::fuse(&estimates) {
+        for (i, truth) in g.iter().enumerate() {
+            if f.std_rad[i] > 0.0 {
+                s.geometry_fused[i].push((f.value_rad[i] - truth) / f.std_rad[i]);
+            }
+        }
+        s.geometry_fused_deg.push((
+            std::array::from_fn(|i| (f.value_rad[i] - g[i]).to_degrees()),
+            f.std_rad.map(f64::to_degrees),
+        ));
+    }
 }
 
 /// Records and scores every session of `seed` with the fit options `opts` (in `dir`).

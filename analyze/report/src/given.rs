@@ -14,7 +14,7 @@ use std::collections::btree_map::Entry;
 use imurig_core::fit::Calibration;
 
 use crate::group::{GroupKey, SessionValues};
-use crate::rig_geometry::FitTilt;
+use crate::rig_geometry::{FitTilt, GivenGeometry};
 
 /// The given calibrations of one group.
 #[derive(Debug, Clone, PartialEq)]
@@ -30,6 +30,9 @@ pub struct GivenGroup {
 pub struct GivenCalibrations {
     groups: BTreeMap<GroupKey, GivenGroup>,
     tilts: Vec<FitTilt>,
+    geometry: imurig_core::fit::rig_geometry::GeometryFusion,
+    /// Calibrations whose rig geometry could not be fused (another prior).
+    geometry_left_out: usize,
 }
 
 impl GivenCalibrations {
@@ -37,6 +40,11 @@ impl GivenCalibrations {
     pub fn add(&mut self, cal: Calibration) {
         if let Some(t) = FitTilt::of(&cal) {
             self.tilts.push(t);
+        }
+        if let Some(g) = &cal.rig_geometry
+            && !self.geometry.add(g)
+        {
+            self.geometry_left_out += 1;
         }
         let values = SessionValues::of(&cal);
         match self.groups.entry(GroupKey::of(&cal)) {
@@ -55,9 +63,16 @@ impl GivenCalibrations {
         self.groups.is_empty()
     }
 
-    /// The groups (for the analysis to take over without a copy) and the tilts.
-    pub fn into_parts(self) -> (BTreeMap<GroupKey, GivenGroup>, Vec<FitTilt>) {
-        (self.groups, self.tilts)
+    /// The groups (for the analysis to take over without a copy) and what the calibrations
+    /// say of the rig: the tilts, and the geometry fused over every calibration that carries
+    /// it.
+    pub fn into_parts(self) -> (BTreeMap<GroupKey, GivenGroup>, GivenGeometry) {
+        let geometry = GivenGeometry {
+            tilts: self.tilts,
+            estimate: self.geometry.result(),
+            left_out: self.geometry_left_out,
+        };
+        (self.groups, geometry)
     }
 
     /// The groups with given calibrations, sorted.

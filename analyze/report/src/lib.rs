@@ -322,7 +322,7 @@ fn build(
         std::fs::create_dir_all(d).map_err(|e| out_err(d, e))?;
     }
     let pb = bar(count_groups(input, &given), "fitting", opts.progress);
-    let (given, tilts) = given.into_parts();
+    let (given, geometry) = given.into_parts();
     let groups = analysis::analyse(input, given, &opts.rig_accel, &opts.rig_gyro, &|| {
         pb.inc(1);
     })?;
@@ -385,7 +385,7 @@ fn build(
     };
     let mut sections = document::sections(&fleet, r, &notes, &long, &opts.spec);
     sections.splice(1..1, verification::section(&input.verification)); // after the fleet
-    sections.extend(rig_geometry::section_checked(&tilts, &opts.rig_gyro));
+    sections.extend(rig_geometry::section_checked(&geometry, &opts.rig_gyro));
     for p in magtemp::insert(&mut sections, input, &plots_dir)? {
         plot_files.extend([p.svg_path, p.png_path]);
     }

@@ -3,14 +3,34 @@
 //! tilt: the fits should agree), and warnings when they do not agree with each other or
 //! exceed the rig file's spin-axis budget (`[geometry] spin_axis_std_deg`, when known).
 //! Angles in millidegrees; `e1` / `e2` are the world directions of the fit (for the
-//! Z-outer chain world x, the fork's x axis at Z = 0, and world y).
+//! Z-outer chain world x, the fork's x axis at Z = 0, and world y). A second table gives the
+//! rig's geometry errors (inclinometer offsets, spin axis, non-orthogonalities) as the fits
+//! with the geometry term saw them, fused over the fits
+//! (`imurig_core::fit::rig_geometry`), and warns where one exceeds the rig file's
+//! tolerance (its prior) by more than [`WARN_SIGMA`] of both.
 
 use imurig_core::fit::Calibration;
 use imurig_core::fit::rig::RigOptions;
 use imurig_core::fit::spin_tilt::SpinAxisTilt;
 
+use std::fmt::Write as _;
+
 use crate::html::{Part, Section};
 use crate::table::Table;
+use imurig_core::fit::rig_geometry::{GEOMETRY_NAMES, GeometryEstimate};
+
+/// What the given calibrations say of the rig: the spin-axis tilts of the gyroscope fits,
+/// and the geometry fused over every calibration that carries it
+/// ([`imurig_core::fit::rig_geometry::GeometryFusion`]).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct GivenGeometry {
+    /// The tilts, one per gyroscope fit that estimated one.
+    pub tilts: Vec<FitTilt>,
+    /// The fused geometry; `None` when no calibration carries one.
+    pub estimate: Option<GeometryEstimate>,
+    /// Calibrations left out of the fusion because they state another tolerance.
+    pub left_out: usize,
+}
 
 /// Significance beyond which the fits disagree, or the tilt exceeds the budget.
 const WARN_SIGMA: f64 = 3.0;
@@ -90,15 +110,88 @@ pub fn warnings(fits: &[FitTilt], spin_axis_std_deg: Option<f64>) -> Vec<String>
 /// [`section`] checked against the spin-axis budget of the gyroscope fit options (the
 /// sessions' `[geometry] spin_axis_std_deg`, or the saved inputs' options; none when no
 /// session stated one).
-pub fn section_checked(fits: &[FitTilt], rig_gyro: &RigOptions) -> Option<Section> {
+pub fn section_checked(geometry: &GivenGeometry, rig_gyro: &RigOptions) -> Option<Section> {
     let budget_deg = Some(rig_gyro.spin_axis_std_rad.to_degrees()).filter(|b| *b > 0.0);
-    section(fits, budget_deg)
+    let mut s = section(&geometry.tilts, budget_deg);
+    if let Some(e) = &geometry.estimate {
+        let warn = geometry_warnings(e);
+        let s = s.get_or_insert_with(|| Section {
+            id: "rig-geometry".into(),
+            title: "Rig geometry".into(),
+            intro: "The rig's geometry errors, as the fits found them.".to_owned(),
+            parts: Vec::new(),
+        });
+        if !warn.is_empty() {
+            let intro = s.intro.trim_start_matches("WARNING: ").to_owned();
+            s.intro = format!("WARNING: {}; {intro}", warn.join("; "));
+        }
+        s.parts.push(geometry_part(e, geometry.left_out));
+    }
+    s
 }
 
 /// [`section`] of every given calibration, without a budget to check against.
 pub fn section_of(cals: &[Calibration]) -> Option<Section> {
     let fits: Vec<FitTilt> = cals.iter().filter_map(FitTilt::of).collect();
     section(&fits, None)
+}
+
+/// The geometry parameters that exceed the rig file's tolerance: `|value| - WARN_SIGMA std >
+/// WARN_SIGMA prior`.
+pub fn geometry_warnings(e: &GeometryEstimate) -> Vec<String> {
+    (0..GEOMETRY_NAMES.len())
+        .filter(|&i| e.prior_std_rad[i] > 0.0)
+        .filter(|&i| {
+            e.value_rad[i].abs() - WARN_SIGMA * e.std_rad[i] > WARN_SIGMA * e.prior_std_rad[i]
+        })
+        .map(|i| {
+            format!(
+                "the rig's {} of {:+.1} mdeg exceeds {WARN_SIGMA} x the rig file's tolerance ({:.1} mdeg): check the rig or update [geometry]",
+                GEOMETRY_NAMES[i].replace('_', " "),
+                e.value_rad[i].to_degrees() * 1e3,
+                e.prior_std_rad[i].to_degrees() * 1e3
+            )
+        })
+        .collect()
+}
+
+fn geometry_part(e: &GeometryEstimate, left_out: usize) -> Part {
+    let mut note = format!(
+        "Fused over {} fit(s) with the rig geometry term (docs/NOISE.md, Rig geometry); \
+         +/- one standard error. A parameter that no pose sees keeps the rig file's \
+         tolerance as its standard error. The inclinometer offsets are the fork's tilt at \
+         home (minus the inclinometer's zero offset).",
+        e.fits
+    );
+    if left_out > 0 {
+        let _ = write!(
+            note,
+            " {left_out} calibration(s) with another tolerance are left out."
+        );
+    }
+    let mut t = Table::new(
+        "rig_geometry_errors",
+        "Rig geometry errors seen by the fits",
+        &["parameter", "estimate [mdeg]", "rig file tolerance [mdeg]"],
+    )
+    .with_note(note);
+    let md = |v: f64| v.to_degrees() * 1e3;
+    for (i, name) in GEOMETRY_NAMES.iter().enumerate() {
+        if e.prior_std_rad[i] <= 0.0 {
+            continue;
+        }
+        t.push(vec![
+            (*name).to_owned(),
+            format!("{:+.2} +/- {:.2}", md(e.value_rad[i]), md(e.std_rad[i])),
+            format!("{:.2}", md(e.prior_std_rad[i])),
+        ]);
+    }
+    Part {
+        id: "rig-geometry-errors".into(),
+        title: "Geometry errors".into(),
+        tables: vec![t],
+        ..Part::default()
+    }
 }
 
 /// The section, or `None` when no fit carries a tilt.
@@ -183,6 +276,38 @@ mod tests {
             correlation: 0.0,
         });
         FitTilt::of(&c).unwrap()
+    }
+
+    #[test]
+    fn geometry_beyond_the_rig_files_tolerance_warns() {
+        let mrad = 1e-3;
+        let est = |v: f64, s: f64| GeometryEstimate {
+            parameters: GEOMETRY_NAMES.iter().map(|n| (*n).to_owned()).collect(),
+            value_rad: [v, 0.0, 0.0, 0.0, 0.0, 0.0],
+            std_rad: [s, mrad, mrad, mrad, mrad, mrad],
+            prior_std_rad: [mrad; 6],
+            covariance: [[0.0; 6]; 6],
+            fits: 2,
+        };
+        // 2 mrad against a 1 mrad tolerance: within 3 x
+        assert!(geometry_warnings(&est(2.0 * mrad, 0.1 * mrad)).is_empty());
+        // 4 mrad, well determined: beyond
+        let w = geometry_warnings(&est(4.0 * mrad, 0.1 * mrad));
+        assert_eq!(w.len(), 1, "{w:?}");
+        assert!(w[0].contains("inclinometer x"), "{w:?}");
+        // 4 mrad but uncertain by 1 mrad: not significant
+        assert!(geometry_warnings(&est(4.0 * mrad, mrad)).is_empty());
+        let fused = GivenGeometry {
+            estimate: Some(est(4.0 * mrad, 0.1 * mrad)),
+            ..GivenGeometry::default()
+        };
+        let s = section_checked(&fused, &RigOptions::default()).unwrap();
+        assert!(
+            s.intro.starts_with("WARNING: the rig's inclinometer x"),
+            "{}",
+            s.intro
+        );
+        assert_eq!(s.parts.len(), 1);
     }
 
     #[test]

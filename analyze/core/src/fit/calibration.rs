@@ -177,6 +177,10 @@ pub struct Calibration {
     /// ([`crate::fit::spin_tilt`]); absent when it was not estimated.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub spin_axis_tilt: Option<crate::fit::spin_tilt::SpinAxisTilt>,
+    /// `rig` fit with the rig geometry term: what the fit saw of the rig's geometry errors
+    /// ([`crate::fit::rig_geometry`]); absent without the term.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rig_geometry: Option<crate::fit::rig_geometry::GeometryEstimate>,
 }
 
 fn stds(cov: &SMatrix<f64, 12, 12>) -> ([[f64; 3]; 3], [f64; 3]) {
@@ -234,6 +238,7 @@ impl Calibration {
             windows_below_lsb: None,
             noise_source: None,
             spin_axis_tilt: None,
+            rig_geometry: None,
         })
     }
 

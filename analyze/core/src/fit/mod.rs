@@ -15,6 +15,7 @@ pub mod ferraris;
 pub mod gravity_norm;
 pub(crate) mod lm;
 pub mod rig;
+pub mod rig_geometry;
 pub mod spin_tilt;
 pub mod window_noise;
 

@@ -422,24 +422,17 @@ pub fn fit_rig(
         0
     };
     let (solved, extra) = solve_with_tilt_fallback(&what, &used, opts, extra)?;
-    let Solved {
-        s,
-        b,
-        tilt,
-        cov,
-        l_full,
-        whiteners,
-        condition,
-    } = solved;
-    let (residuals, stacked, sq) = window_residuals(&used, &whiteners, &s, &b, &tilt);
-    let chi2 = l_full
+    let (s, b, tilt) = (solved.s, solved.b, solved.tilt);
+    let (residuals, stacked, sq) = window_residuals(&used, &solved.whiteners, &s, &b, &tilt);
+    let chi2 = solved
+        .l_full
         .solve_lower_triangular(&stacked)
         .map_or(f64::NAN, |w| w.norm_squared());
     let dof = (3 * used.len()).saturating_sub(12 + extra);
     let chi2 = Chi2::new(chi2, dof);
     let reduced_chi2 = chi2.map(|c| c.reduced);
     let below_lsb = used.iter().filter(|o| below_lsb(&o.context)).count();
-    let (mut cov12, mut cov_tilt) = split_covariance(&cov);
+    let (mut cov12, mut cov_tilt) = split_covariance(&solved.cov);
     if opts.scale_by_reduced_chi2
         && let Some(r) = reduced_chi2
     {
@@ -465,17 +458,15 @@ pub fn fit_rig(
     let total = cov12 + sys;
     let mut calibration =
         Calibration::from_parts(meta, Method::Rig, &s, &b, &total, rms, used.len())?;
-    let stat = statistical_part(
-        &used,
-        opts,
-        extra,
-        &solved_parts(&s, &cov, tilt),
+    let parts = (&cov12, &sys);
+    set_budget_and_geometry(
+        &mut calibration,
+        (&used, opts, extra),
+        &solved,
+        &stacked,
         reduced_chi2,
+        parts,
     )?;
-    match stat {
-        Some(stat) => calibration.set_budget(&stat, &(sys + (cov12 - stat))),
-        None => calibration.set_budget(&cov12, &sys),
-    }
     calibration.chi2 = chi2;
     calibration.scaled_by_chi2 = Some(opts.scale_by_reduced_chi2 && reduced_chi2.is_some());
     calibration.windows_below_lsb = Some(below_lsb);
@@ -488,7 +479,7 @@ pub fn fit_rig(
         dof,
         chi2,
         below_lsb,
-        condition,
+        condition: solved.condition,
         spin_tilt,
     })
 }
@@ -537,6 +528,34 @@ fn solve_with_tilt_fallback(
         Ok(s) if s.cov[(12, 12)].max(s.cov[(13, 13)]).sqrt() <= limit => Ok((s, extra)),
         _ => solve_passes(what, used, opts, 0).map(|s| (s, 0)),
     }
+}
+
+/// The budget's split (statistical, systematic: the common frame `sys` and the rig
+/// geometry's share of `cov12`) and, with the geometry term, what the fit saw of the rig.
+fn set_budget_and_geometry(
+    calibration: &mut Calibration,
+    (used, opts, extra): (&[&RigObservation], &RigOptions, usize),
+    fitted: &Solved,
+    residuals: &DVector<f64>,
+    reduced_chi2: Option<f64>,
+    (cov12, sys): (&SMatrix<f64, 12, 12>, &SMatrix<f64, 12, 12>),
+) -> Result<()> {
+    let at = solved_parts(&fitted.s, &fitted.cov, fitted.tilt);
+    match statistical_part(used, opts, extra, &at, reduced_chi2)? {
+        Some(stat) => calibration.set_budget(&stat, &(sys + (cov12 - stat))),
+        None => calibration.set_budget(cov12, sys),
+    }
+    if has_geometry(used, opts) {
+        let columns: Vec<_> = used.iter().map(|o| o.context.geometry).collect();
+        calibration.rig_geometry = crate::fit::rig_geometry::of_fit(
+            &columns,
+            opts.geometry_std_rad,
+            &fitted.s,
+            (&fitted.design_w, &fitted.l_full),
+            residuals,
+        );
+    }
+    Ok(())
 }
 
 fn solved_parts(s: &Matrix3<f64>, cov: &DMatrix<f64>, tilt: [f64; 2]) -> Previous {
@@ -598,6 +617,8 @@ struct Solved {
     b: Vector3<f64>,
     tilt: [f64; 2],
     cov: DMatrix<f64>,
+    /// The whitened design of the last pass.
+    design_w: DMatrix<f64>,
     l_full: DMatrix<f64>,
     whiteners: Vec<Matrix3<f64>>,
     condition: f64,
@@ -640,6 +661,7 @@ fn solve_passes(
         let (theta, cov) = solve_equilibrated(&a, &y).ok_or_else(|| Error::Singular {
             what: format!("{what}: SVD"),
         })?;
+        let design_w = a;
         let s = Matrix3::new(
             theta[0], theta[1], theta[2], theta[3], theta[4], theta[5], theta[6], theta[7],
             theta[8],
@@ -660,6 +682,7 @@ fn solve_passes(
             b,
             tilt,
             cov,
+            design_w,
             l_full,
             whiteners,
             condition: check.condition,
@@ -671,104 +694,5 @@ fn solve_passes(
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::fit::Instrument;
-    use rand::SeedableRng;
-    use rand_chacha::ChaCha8Rng;
-    use rand_distr::{Distribution, StandardNormal};
-
-    #[test]
-    fn frame_term_has_the_analytic_size() {
-        let sigma = 5e-4;
-        let c = frame_covariance(&Matrix3::identity(), sigma);
-        for i in 0..3 {
-            for j in 0..3 {
-                let v = c[(3 * i + j, 3 * i + j)];
-                if i == j {
-                    assert!(v.abs() < 1e-30, "diagonal S[{i}][{j}]: {v}");
-                } else {
-                    assert!(
-                        (v.sqrt() - sigma).abs() < 1e-15,
-                        "S[{i}][{j}]: {}",
-                        v.sqrt()
-                    );
-                }
-            }
-            assert!(c[(9 + i, 9 + i)].abs() < 1e-30, "b");
-        }
-        // One rotation about z moves S[0][1] by -theta_z and S[1][0] by +theta_z.
-        assert!((c[(1, 3)] + sigma * sigma).abs() < 1e-20);
-        // With a scale of 1.1 on the first row, that row's entries scale with it.
-        let s = Matrix3::new(1.1, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0);
-        let c = frame_covariance(&s, sigma);
-        assert!((c[(1, 1)].sqrt() - 1.1 * sigma).abs() < 1e-15);
-    }
-
-    fn observations(theta: Vector3<f64>, rng: &mut ChaCha8Rng) -> Vec<RigObservation> {
-        let s = Matrix3::new(1.02, 0.01, -0.02, 0.0, 0.98, 0.015, 0.01, 0.0, 1.01);
-        let b = Vector3::new(0.1, -0.2, 0.05);
-        let rot = nalgebra::Rotation3::new(theta);
-        let noise = 1e-3; // std of each window mean
-        let mut refs = Vec::new();
-        for i in 0..3 {
-            refs.push(Vector3::ith(i, 9.8));
-            refs.push(Vector3::ith(i, -9.8));
-        }
-        refs.push(Vector3::new(1.0, 1.0, 1.0).normalize() * 9.8);
-        refs.iter()
-            .enumerate()
-            .map(|(k, r)| {
-                let n = Vector3::from_fn(|_, _| StandardNormal.sample(rng)) * noise;
-                RigObservation {
-                    label: format!("w{k}"),
-                    mean: s * (rot * r) + b + n,
-                    cov_of_mean: Matrix3::identity() * noise * noise,
-                    reference: *r,
-                    flags: WindowFlags::default(),
-                    context: WindowContext::default(),
-                }
-            })
-            .collect()
-    }
-
-    #[test]
-    fn a_common_frame_rotation_is_honest_only_with_the_frame_term() {
-        // A 1 mrad common rotation is invisible in the residuals and far above the noise
-        // (1e-3 / 9.8 ~ 1e-4 in S): without the term the off-diagonal errors are ~10 reported
-        // standard errors; with it their spread is near 1.
-        let sigma = 1e-3;
-        let meta = CalibrationMeta::new("imu", Instrument::Accelerometer, "2g");
-        let truth_s = Matrix3::new(1.02, 0.01, -0.02, 0.0, 0.98, 0.015, 0.01, 0.0, 1.01);
-        let spread = |opts: &RigOptions| {
-            let mut rng = ChaCha8Rng::seed_from_u64(5);
-            let mut sq = 0.0;
-            let mut n = 0.0;
-            for _ in 0..300 {
-                let theta = Vector3::from_fn(|_, _| StandardNormal.sample(&mut rng)) * sigma;
-                let obs = observations(theta, &mut rng);
-                let fit = fit_rig(&meta, &obs, opts).unwrap();
-                let c = &fit.calibration;
-                for i in 0..3 {
-                    for j in (0..3).filter(|&j| j != i) {
-                        let z = (c.s[i][j] - truth_s[(i, j)]) / c.s_std[i][j];
-                        sq += z * z;
-                        n += 1.0;
-                    }
-                }
-                assert!(
-                    fit.reduced_chi2.unwrap() < 5.0,
-                    "invisible in the residuals"
-                );
-            }
-            (sq / n).sqrt()
-        };
-        let without = spread(&RigOptions::default());
-        let with = spread(&RigOptions {
-            frame_std_rad: sigma,
-            ..RigOptions::default()
-        });
-        assert!(without > 5.0, "{without}");
-        assert!((with - 1.0).abs() < 0.1, "{with}");
-    }
-}
+#[path = "rig_tests.rs"]
+mod tests;
