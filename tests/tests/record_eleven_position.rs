@@ -231,7 +231,7 @@ fn worst_normalized(
 /// 0.1 deg mounting errors, bias drift). The rig's geometry errors are a few hundredths of a
 /// degree, ~100 times the white-noise standard errors; the recorder writes the rig's geometry
 /// budget (inclinometer 0.03 deg, spin axis 0.06 deg, non-orthogonality 0.03 deg, pointing
-/// 0.003 deg, no further frame term) into the session and the fit maps it through every
+/// 0.005 deg, no further frame term) into the session and the fit maps it through every
 /// window's joint angles (docs/NOISE.md, "Rig geometry"), so every parameter must land within
 /// 4 reported (total) standard errors. Without the budget the same fit is off by tens of
 /// standard errors.
@@ -256,7 +256,7 @@ fn eleven_position_on_the_shipped_rig_is_within_the_total_uncertainty() {
     let geo = r.rig_geometry().unwrap();
     assert_eq!(geo.frame_std_deg, Some(0.0));
     assert_eq!(geo.spin_axis_std_deg, Some(0.06));
-    assert_eq!(geo.pointing_std_deg, Some(0.003));
+    assert_eq!(geo.pointing_std_deg, Some(0.005));
     assert_eq!(geo.inclinometer_accuracy_deg, Some(0.03));
     assert_eq!(geo.non_orthogonality_std_deg, Some(0.03));
     assert_eq!(geo.spin_settled_s, Some(rig.motion.spin_settle_s));

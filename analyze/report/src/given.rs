@@ -31,7 +31,7 @@ pub struct GivenCalibrations {
     groups: BTreeMap<GroupKey, GivenGroup>,
     tilts: Vec<FitTilt>,
     geometry: imurig_core::fit::rig_geometry::GeometryFusion,
-    /// Calibrations whose rig geometry could not be fused (another prior).
+    /// Calibrations whose rig geometry could not be fused (a singular covariance).
     geometry_left_out: usize,
 }
 

@@ -28,7 +28,7 @@ pub struct GivenGeometry {
     pub tilts: Vec<FitTilt>,
     /// The fused geometry; `None` when no calibration carries one.
     pub estimate: Option<GeometryEstimate>,
-    /// Calibrations left out of the fusion because they state another tolerance.
+    /// Calibrations left out of the fusion (a geometry covariance that cannot be inverted).
     pub left_out: usize,
 }
 
@@ -166,7 +166,7 @@ fn geometry_part(e: &GeometryEstimate, left_out: usize) -> Part {
     if left_out > 0 {
         let _ = write!(
             note,
-            " {left_out} calibration(s) with another tolerance are left out."
+            " {left_out} calibration(s) with a singular geometry covariance are left out."
         );
     }
     let mut t = Table::new(

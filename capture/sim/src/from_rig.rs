@@ -488,7 +488,7 @@ mod tests {
         let cfg = |extra: &str| {
             // the shipped file's own `[geometry]` table gives way to the test's
             let text = if extra.contains("[geometry]") {
-                SIM_TOML.replace("[geometry]\npointing_std_deg = 0.003\n", "")
+                SIM_TOML.replace("[geometry]\npointing_std_deg = 0.005\n", "")
             } else {
                 SIM_TOML.to_owned()
             };
@@ -500,7 +500,7 @@ mod tests {
         };
         let default = imurig_rig::geometry::DEFAULT_INCLINOMETER_ACCURACY_DEG;
         assert!((cfg("") - default).abs() < 1e-12);
-        let stated = "[geometry]\ninclinometer_accuracy_deg = 0.01\npointing_std_deg = 0.003\n";
+        let stated = "[geometry]\ninclinometer_accuracy_deg = 0.01\npointing_std_deg = 0.005\n";
         assert!((cfg(stated) - 0.01).abs() < 1e-12);
         let both = format!("{stated}[sim.inclinometer]\noffset_std_deg = 0.0\n");
         assert!(cfg(&both).abs() < 1e-12);

@@ -422,6 +422,13 @@ pub fn fit_rig(
         0
     };
     let (solved, extra) = solve_with_tilt_fallback(&what, &used, opts, extra)?;
+    let tilted;
+    let opts = if extra == TILT_PARAMS {
+        tilted = with_free_tilt(opts);
+        &tilted
+    } else {
+        opts
+    };
     let (s, b, tilt) = (solved.s, solved.b, solved.tilt);
     let (residuals, stacked, sq) = window_residuals(&used, &solved.whiteners, &s, &b, &tilt);
     let chi2 = solved
@@ -524,10 +531,20 @@ fn solve_with_tilt_fallback(
         return solve_passes(what, used, opts, 0).map(|s| (s, 0));
     }
     let limit = opts.spin_axis_std_rad.max(MAX_TILT_STD_RAD);
-    match solve_passes(what, used, opts, extra) {
+    match solve_passes(what, used, &with_free_tilt(opts), extra) {
         Ok(s) if s.cov[(12, 12)].max(s.cov[(13, 13)]).sqrt() <= limit => Ok((s, extra)),
         _ => solve_passes(what, used, opts, 0).map(|s| (s, 0)),
     }
+}
+
+/// `opts` for a fit that estimates the spin-axis tilt: the tilt is then a free parameter, so
+/// the rig geometry's spin-axis components leave the prior (both at once would make the two
+/// indistinguishable, and the tilt's standard error the prior's).
+fn with_free_tilt(opts: &RigOptions) -> RigOptions {
+    let mut o = *opts;
+    o.geometry_std_rad[2] = 0.0;
+    o.geometry_std_rad[3] = 0.0;
+    o
 }
 
 /// The budget's split (statistical, systematic: the common frame `sys` and the rig

@@ -76,8 +76,8 @@ impl GeometryEstimate {
         }
     }
 
-    /// Combines estimates of one rig from fits with independent noise and the same prior
-    /// (see the module docs); `None` for none, or when they state different priors.
+    /// Combines estimates of one rig from several fits (see the module docs); `None` for
+    /// none, or when one cannot be inverted.
     pub fn fuse(all: &[&GeometryEstimate]) -> Option<GeometryEstimate> {
         let mut fusion = GeometryFusion::default();
         for e in all {
@@ -101,20 +101,12 @@ pub struct GeometryFusion {
 }
 
 impl GeometryFusion {
-    /// Adds one estimate; false (and nothing added) when its prior differs from the first's
-    /// or its covariance cannot be inverted.
+    /// Adds one estimate (its information on the parameters it has a prior for); false (and
+    /// nothing added) when its covariance cannot be inverted.
     pub fn add(&mut self, e: &GeometryEstimate) -> bool {
-        let prior = *self.prior.get_or_insert(e.prior_std_rad);
-        // the same stated tolerances (to rounding): the fits share one prior
-        let same = prior
-            .iter()
-            .zip(&e.prior_std_rad)
-            .all(|(a, b)| (a - b).abs() <= 1e-9 * a.abs().max(b.abs()));
-        if !same {
-            return false;
-        }
-        let active = |i: usize| prior[i] > 0.0;
-        // inactive parameters get a unit block, so the active ones invert alone
+        let active = |i: usize| e.prior_std_rad[i] > 0.0;
+        // inactive parameters get a unit block, so the active ones invert alone; the fit
+        // has no information on them
         let cov = Mat6::from_fn(|i, j| {
             if active(i) && active(j) {
                 e.covariance[i][j]
@@ -124,9 +116,15 @@ impl GeometryFusion {
                 0.0
             }
         });
-        let Some(info) = cov.try_inverse() else {
+        let Some(mut info) = cov.try_inverse() else {
             return false;
         };
+        for i in (0..GEOMETRY_PARAMS).filter(|&i| !active(i)) {
+            for j in 0..GEOMETRY_PARAMS {
+                info[(i, j)] = 0.0;
+                info[(j, i)] = 0.0;
+            }
+        }
         let trace: f64 = (0..GEOMETRY_PARAMS)
             .filter(|&i| active(i))
             .map(|i| e.covariance[i][i])
@@ -145,18 +143,33 @@ impl GeometryFusion {
         self.rhs += info * v * w;
         self.weight += w;
         self.fits += e.fits;
+        let prior = self.prior.get_or_insert([0.0; GEOMETRY_PARAMS]);
+        for (p, q) in prior.iter_mut().zip(&e.prior_std_rad) {
+            *p = p.max(*q);
+        }
         true
     }
 
-    /// The fused estimate; `None` before any estimate was added.
+    /// The fused estimate; `None` before any estimate was added. A parameter no fit has a
+    /// prior for is 0 with 0 standard error; `prior_std_rad` is the largest of the fits'.
     pub fn result(&self) -> Option<GeometryEstimate> {
         let prior = self.prior?;
         if self.fits == 0 || self.weight <= 0.0 {
             return None;
         }
-        let mut cov = (self.info / self.weight).try_inverse()?;
+        let seen = |i: usize| prior[i] > 0.0;
+        let info = Mat6::from_fn(|i, j| {
+            if seen(i) && seen(j) {
+                self.info[(i, j)] / self.weight
+            } else if i == j {
+                1.0
+            } else {
+                0.0
+            }
+        });
+        let mut cov = info.try_inverse()?;
         let mut value = cov * self.rhs / self.weight;
-        for i in (0..GEOMETRY_PARAMS).filter(|&i| prior[i] <= 0.0) {
+        for i in (0..GEOMETRY_PARAMS).filter(|&i| !seen(i)) {
             value[i] = 0.0;
             for j in 0..GEOMETRY_PARAMS {
                 cov[(i, j)] = 0.0;
