@@ -300,10 +300,12 @@ fn eleven_position_on_the_shipped_rig_is_within_the_total_uncertainty() {
         // fixture x: the X zero shows at Y = +-90 deg), and no entry carries more than all
         // the priors together (inclinometer 0.03, spin axis 0.06, two non-orthogonalities
         // 0.03 deg) times the row's scale.
+        // The spin axis is one of the geometry parameters: no separate tilt estimate.
         assert!(
-            accel || c.spin_axis_tilt.is_some(),
-            "gyro fit without a tilt estimate"
+            c.spin_axis_tilt.is_none(),
+            "a second model of the spin axis"
         );
+        assert!(c.rig_geometry.is_some(), "no geometry estimate");
         let most = [0.03f64, 0.06, 0.03, 0.03]
             .iter()
             .map(|v| v * v)

@@ -9,8 +9,11 @@
 //! correlated ([`crate::fit::window_noise`]): the slow bias processes (random walk and bias
 //! instability, by window time; [`RigOptions::bias_drift`]), the quantization floor of
 //! windows whose noise is below about half an LSB (from each window's
-//! [`WindowContext::lsb`]), and the pointing error the windows of one pose share
-//! ([`WindowContext::pose`]). The stacked means thus have one full covariance `V`.
+//! [`WindowContext::lsb`]), the pointing error the windows of one pose share
+//! ([`WindowContext::pose`]), and the rig's geometry errors every window of the fit shares
+//! ([`WindowContext::geometry`], [`RigOptions::geometry_std_rad`]; what the fit saw of them
+//! is in the calibration's `rig_geometry`, [`crate::fit::rig_geometry`]). The stacked means
+//! thus have one full covariance `V`.
 //!
 //! **Solution.** The stacked rows are whitened with the Cholesky factor of `V`, the columns
 //! are equilibrated, and the system is solved by SVD. The condition number and the
@@ -27,7 +30,8 @@
 //! above 1 means the noise model misses something (positioning error, drift) and then
 //! `scale_by_reduced_chi2 = true` gives the more honest, larger errors.
 //!
-//! **Systematic reference-frame term (`frame_std_rad`).** A small rotation `theta` of the
+//! **Systematic reference-frame term (`frame_std_rad`; 0 for sessions with the rig geometry
+//! term, which carries the common rotation the geometry makes).** A small rotation `theta` of the
 //! reference frame common to every window (the level the fork inclinometer set at home, the
 //! spin axis against gravity) turns the true references into `R r` with `R = I + [theta]x`
 //! for all windows at once, so the fit returns `S_est = S R = S (I + [theta]x)` and the same
@@ -410,7 +414,10 @@ pub fn fit_rig(
             &o.label,
         ));
     }
+    // With the rig geometry term the spin axis is in it, through the true kinematics: the
+    // world-fixed tilt of `spin_tilt` would be a second, approximate model of it.
     let extra = if opts.estimate_spin_tilt
+        && !has_geometry(&used, opts)
         && used
             .iter()
             .filter(|o| o.context.spin_tilt.is_some())
@@ -422,13 +429,6 @@ pub fn fit_rig(
         0
     };
     let (solved, extra) = solve_with_tilt_fallback(&what, &used, opts, extra)?;
-    let tilted;
-    let opts = if extra == TILT_PARAMS {
-        tilted = with_free_tilt(opts);
-        &tilted
-    } else {
-        opts
-    };
     let (s, b, tilt) = (solved.s, solved.b, solved.tilt);
     let (residuals, stacked, sq) = window_residuals(&used, &solved.whiteners, &s, &b, &tilt);
     let chi2 = solved
@@ -531,20 +531,10 @@ fn solve_with_tilt_fallback(
         return solve_passes(what, used, opts, 0).map(|s| (s, 0));
     }
     let limit = opts.spin_axis_std_rad.max(MAX_TILT_STD_RAD);
-    match solve_passes(what, used, &with_free_tilt(opts), extra) {
+    match solve_passes(what, used, opts, extra) {
         Ok(s) if s.cov[(12, 12)].max(s.cov[(13, 13)]).sqrt() <= limit => Ok((s, extra)),
         _ => solve_passes(what, used, opts, 0).map(|s| (s, 0)),
     }
-}
-
-/// `opts` for a fit that estimates the spin-axis tilt: the tilt is then a free parameter, so
-/// the rig geometry's spin-axis components leave the prior (both at once would make the two
-/// indistinguishable, and the tilt's standard error the prior's).
-fn with_free_tilt(opts: &RigOptions) -> RigOptions {
-    let mut o = *opts;
-    o.geometry_std_rad[2] = 0.0;
-    o.geometry_std_rad[3] = 0.0;
-    o
 }
 
 /// The budget's split (statistical, systematic: the common frame `sys` and the rig

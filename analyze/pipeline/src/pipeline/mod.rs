@@ -26,7 +26,11 @@
 //!   independent random tilt of every window's reference, in the weights.
 //! - `frame_std_deg` -> [`RigOptions::frame_std_rad`] of the accelerometer fit: a rotation of
 //!   the reference frame common to all windows, a systematic covariance term.
-//! - gyroscope: the spin-axis tilt is estimated with `S` and `b` by default
+//! - sessions that state the rig's `inclinometer_accuracy_deg` (and `non_orthogonality_std_deg`):
+//!   the rig geometry term ([`GeometryBudget::geometry_std_rad`], docs/NOISE.md "Rig
+//!   geometry"), which carries the spin axis too (no separate tilt estimate, no frame term by
+//!   default).
+//! - gyroscope, otherwise: the spin-axis tilt is estimated with `S` and `b` by default
 //!   ([`RigOptions::estimate_spin_tilt`], `imurig_core::fit::spin_tilt`), so its common-frame
 //!   term is `frame_std` alone; with the estimate off it is `sqrt(frame_std^2 +
 //!   spin_axis_std^2)` (the spin axis against the gravity frame adds to the frame error the
