@@ -77,7 +77,7 @@ table{border-collapse:collapse;margin:0.5em 0 1em;font-size:0.75em}\
 .wide{overflow-x:auto}\
 th,td{border:1px solid #bbb;padding:2px 6px;text-align:right}td{white-space:nowrap}td.fail{white-space:normal;min-width:14em}th{background:#eee}\
 td:first-child,th:first-child{text-align:left}td.pass{background:#c6ebdf}td.fail{background:#f5d0b8}\
-td.info{background:#fbeacb}#summary table{font-size:0.7em}#summary td,#summary th{padding:2px 3px}figure{margin:0.5em 0}\
+td.info{background:#fbeacb}#summary table{font-size:0.67em}#summary td,#summary th{padding:2px 3px}figure{margin:0.5em 0}\
 figure svg{max-width:100%;height:auto;border:1px solid #ddd}\
 .note{color:#555;font-size:0.85em}.verdict{font-size:1.15em;font-weight:bold;padding:0.3em 0.6em;\
 border-left:6px solid #009E73;background:#eef8f4}.verdict.bad{border-color:#D55E00;background:#fbeee6}\

@@ -179,8 +179,9 @@ pub fn render(groups: &[GroupCompare]) -> String {
         s,
         "the standard errors hold white noise, quantization, the sensors' slow bias processes \
          (bias instability and random walk from the datasheet values in the session) and the \
-         rig's stated geometry budget (which matters for the off-diagonal entries, not shown); \
-         see docs/NOISE.md, How the fit uses noise"
+         rig's geometry errors from its stated tolerances (inclinometer offsets, spin axis, \
+         non-orthogonalities, mapped through every pose; they matter most for the off-diagonal \
+         entries, not shown); see docs/NOISE.md, How the fit uses noise and Rig geometry"
     );
     s
 }
