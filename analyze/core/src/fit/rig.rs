@@ -414,10 +414,11 @@ pub fn fit_rig(
             &o.label,
         ));
     }
+    let geometry = has_geometry(&used, opts);
     // With the rig geometry term the spin axis is in it, through the true kinematics: the
     // world-fixed tilt of `spin_tilt` would be a second, approximate model of it.
     let extra = if opts.estimate_spin_tilt
-        && !has_geometry(&used, opts)
+        && !geometry
         && used
             .iter()
             .filter(|o| o.context.spin_tilt.is_some())
@@ -454,7 +455,7 @@ pub fn fit_rig(
     let rms = (sq / (3 * used.len()) as f64).sqrt();
     // Without the tilt estimate the spin axis is budgeted as part of the common frame,
     // unless the rig geometry term carries it.
-    let frame = if extra == TILT_PARAMS || has_geometry(&used, opts) {
+    let frame = if extra == TILT_PARAMS || geometry {
         opts.frame_std_rad.max(0.0)
     } else {
         opts.frame_std_rad
@@ -465,15 +466,19 @@ pub fn fit_rig(
     let total = cov12 + sys;
     let mut calibration =
         Calibration::from_parts(meta, Method::Rig, &s, &b, &total, rms, used.len())?;
-    let parts = (&cov12, &sys);
-    set_budget_and_geometry(
-        &mut calibration,
-        (&used, opts, extra),
-        &solved,
-        &stacked,
-        reduced_chi2,
-        parts,
-    )?;
+    if geometry {
+        let parts = (&cov12, &sys);
+        set_budget_and_geometry(
+            &mut calibration,
+            (&used, opts, extra),
+            &solved,
+            &stacked,
+            reduced_chi2,
+            parts,
+        )?;
+    } else {
+        calibration.set_budget(&cov12, &sys);
+    }
     calibration.chi2 = chi2;
     calibration.scaled_by_chi2 = Some(opts.scale_by_reduced_chi2 && reduced_chi2.is_some());
     calibration.windows_below_lsb = Some(below_lsb);
@@ -537,8 +542,8 @@ fn solve_with_tilt_fallback(
     }
 }
 
-/// The budget's split (statistical, systematic: the common frame `sys` and the rig
-/// geometry's share of `cov12`) and, with the geometry term, what the fit saw of the rig.
+/// For a fit with the rig geometry term: the budget's split (statistical, systematic: the
+/// common frame `sys` and the geometry's share of `cov12`) and what the fit saw of the rig.
 fn set_budget_and_geometry(
     calibration: &mut Calibration,
     (used, opts, extra): (&[&RigObservation], &RigOptions, usize),
@@ -548,20 +553,16 @@ fn set_budget_and_geometry(
     (cov12, sys): (&SMatrix<f64, 12, 12>, &SMatrix<f64, 12, 12>),
 ) -> Result<()> {
     let at = solved_parts(&fitted.s, &fitted.cov, fitted.tilt);
-    match statistical_part(used, opts, extra, &at, reduced_chi2)? {
-        Some(stat) => calibration.set_budget(&stat, &(sys + (cov12 - stat))),
-        None => calibration.set_budget(cov12, sys),
-    }
-    if has_geometry(used, opts) {
-        let columns: Vec<_> = used.iter().map(|o| o.context.geometry).collect();
-        calibration.rig_geometry = crate::fit::rig_geometry::of_fit(
-            &columns,
-            opts.geometry_std_rad,
-            &fitted.s,
-            (&fitted.design_w, &fitted.l_full),
-            residuals,
-        );
-    }
+    let stat = statistical_part(used, opts, extra, &at, reduced_chi2)?;
+    calibration.set_budget(&stat, &(sys + (cov12 - stat)));
+    let columns: Vec<_> = used.iter().map(|o| o.context.geometry).collect();
+    calibration.rig_geometry = crate::fit::rig_geometry::of_fit(
+        &columns,
+        opts.geometry_std_rad,
+        &fitted.s,
+        (&fitted.design_w, &fitted.l_full),
+        residuals,
+    );
     Ok(())
 }
 
@@ -575,18 +576,14 @@ fn solved_parts(s: &Matrix3<f64>, cov: &DMatrix<f64>, tilt: [f64; 2]) -> Previou
 
 /// With the rig geometry term in the weights (`RigOptions::geometry_std_rad` and windows that
 /// carry its columns), the statistical part of the budget: the covariance of `(S, b)` of the
-/// same solution (`at`) with that term left out, scaled like the total; `None` without it
-/// (then the whole solution covariance is statistical).
+/// same solution (`at`) with that term left out, scaled like the total.
 fn statistical_part(
     used: &[&RigObservation],
     opts: &RigOptions,
     extra: usize,
     at: &Previous,
     reduced_chi2: Option<f64>,
-) -> Result<Option<SMatrix<f64, 12, 12>>> {
-    if !has_geometry(used, opts) {
-        return Ok(None);
-    }
+) -> Result<SMatrix<f64, 12, 12>> {
     let bare = RigOptions {
         geometry_std_rad: [0.0; GEOMETRY_PARAMS],
         ..*opts
@@ -602,7 +599,7 @@ fn statistical_part(
     {
         stat *= r;
     }
-    Ok(Some(stat))
+    Ok(stat)
 }
 
 /// Whether the fit carries the rig geometry term: a prior and windows with its columns.

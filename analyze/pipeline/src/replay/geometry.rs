@@ -98,12 +98,23 @@ pub enum Reference {
     Spin(f64, f64),
 }
 
+#[cfg(test)]
 fn fixture_reference(
     g: &[f64; GEOMETRY_PARAMS],
     angles: [f64; 3],
     what: Reference,
 ) -> Vector3<f64> {
-    let zero = homed_zero(g);
+    fixture_reference_homed(g, homed_zero(g), angles, what)
+}
+
+/// The reference in the true fixture frame with geometry `g` and the encoder zeros `zero`
+/// homing leaves with it.
+fn fixture_reference_homed(
+    g: &[f64; GEOMETRY_PARAMS],
+    zero: [f64; 2],
+    angles: [f64; 3],
+    what: Reference,
+) -> Vector3<f64> {
     let (w, xy) = chain(g, angles, zero);
     match what {
         Reference::Gravity(gravity) => w.transpose() * Vector3::z() * gravity,
@@ -115,6 +126,24 @@ fn fixture_reference(
     }
 }
 
+/// One perturbation of `g` and the encoder zeros homing leaves with it.
+type Step = ([f64; GEOMETRY_PARAMS], [f64; 2]);
+
+/// The `+-STEP_RAD` perturbations of each parameter with their homed zeros: the same for every
+/// window, so homing is solved once per process, not once per window.
+fn steps() -> &'static [[Step; 2]; GEOMETRY_PARAMS] {
+    static STEPS: std::sync::OnceLock<[[Step; 2]; GEOMETRY_PARAMS]> = std::sync::OnceLock::new();
+    STEPS.get_or_init(|| {
+        std::array::from_fn(|k| {
+            [STEP_RAD, -STEP_RAD].map(|h| {
+                let mut g = [0.0; GEOMETRY_PARAMS];
+                g[k] = h;
+                (g, homed_zero(&g))
+            })
+        })
+    })
+}
+
 /// The columns `d reference / d g_k` in the sensor frame (`sensor_from_fixture` the nominal
 /// mounting) at the encoder angles `(z, x, y)`, rad.
 pub fn geometry_columns(
@@ -122,12 +151,11 @@ pub fn geometry_columns(
     angles: [f64; 3],
     what: Reference,
 ) -> GeometryColumns {
+    let steps = steps();
     std::array::from_fn(|k| {
-        let mut plus = [0.0; GEOMETRY_PARAMS];
-        let mut minus = [0.0; GEOMETRY_PARAMS];
-        plus[k] = STEP_RAD;
-        minus[k] = -STEP_RAD;
-        let d = (fixture_reference(&plus, angles, what) - fixture_reference(&minus, angles, what))
+        let [(plus, zp), (minus, zm)] = &steps[k];
+        let d = (fixture_reference_homed(plus, *zp, angles, what)
+            - fixture_reference_homed(minus, *zm, angles, what))
             / (2.0 * STEP_RAD);
         let s = sensor_from_fixture * d;
         [s.x, s.y, s.z]
