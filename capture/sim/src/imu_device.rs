@@ -27,6 +27,10 @@ pub struct SimImu {
     line: String,
     /// Calibration memory (IRF1 devices only; a text stream ignores commands).
     pub cal: OnboardCal,
+    /// Time (ns) and the fork's orientation in the world at the previous sample: a reading's
+    /// rate is the rotation since then over the interval (the sensor averages over its
+    /// sample period), so every motion of the output reaches the gyroscope's integral.
+    pub last_fork: Option<(u64, nalgebra::Rotation3<f64>)>,
 }
 
 impl SimImu {
@@ -42,6 +46,7 @@ impl SimImu {
             csv: None,
             line: String::new(),
             cal: OnboardCal::default(),
+            last_fork: None,
         }
     }
 

@@ -405,9 +405,20 @@ impl SimRig {
             .chain
             .specific_force_world(j, &wff, &omega, &m.lever_fork_m);
         let sensor_from_world = m.sensor_from_fork * wff.inverse();
+        // The fork's rate as the samples see it: the derivative of its orientation (the base
+        // wobble's rocking is in it, the joint rates alone miss it).
+        let h = 1e-4;
+        let at = |dt: f64| {
+            let mut k = *j;
+            for (a, r) in k.angle_rad.iter_mut().zip(j.rate_radps) {
+                *a += r * dt;
+            }
+            self.chain.world_from_fork(&k)
+        };
+        let body = (at(-h).inverse() * at(h)).scaled_axis() / (2.0 * h);
         (
             sensor_from_world * f_world,
-            sensor_from_world * (omega + self.chain.earth_rate_world()),
+            m.sensor_from_fork * body + sensor_from_world * self.chain.earth_rate_world(),
         )
     }
 
@@ -483,10 +494,6 @@ impl SimRig {
         let omega = k.omega_world;
         for i in 0..self.imus.len() {
             while self.imus[i].model.next_sample_ns() <= t_end {
-                if !self.imus[i].emitting() {
-                    self.imus[i].model.skip_sample();
-                    continue;
-                }
                 let ts = self.imus[i].model.next_sample_ns();
                 // within a step the fork turns at the step's rate: rotate back from t_end
                 let wff = if moving {
@@ -496,13 +503,19 @@ impl SimRig {
                     k.world_from_fork
                 };
                 let imu = &mut self.imus[i];
+                let last = imu.last_fork.replace((ts, wff));
+                if !imu.emitting() {
+                    imu.model.skip_sample();
+                    continue;
+                }
                 let m = &imu.model;
                 let f_world =
                     self.chain
                         .specific_force_at(&wff, &omega, &k.alpha_world, &m.lever_fork_m);
                 let sfw = m.sensor_from_fork * wff.inverse();
                 let f = sfw * f_world;
-                let w = sfw * (omega + earth);
+                let w =
+                    m.sensor_from_fork * average_fork_rate(last, (ts, &wff), &omega) + sfw * earth;
                 let b = sfw * mag_world;
                 if let Some(frame) = imu.model.sample(&f, &w, &b) {
                     imu.emit_frame(t_end, &frame);
@@ -658,6 +671,23 @@ impl SimHandle {
     /// Ground truth (a copy).
     pub fn truth(&self) -> Result<GroundTruth> {
         Ok(self.lock()?.truth().clone())
+    }
+}
+
+/// The fork's rate in its own frame, rad/s, averaged since the previous sample `last` (the
+/// rotation between the two orientations over the interval: positioning corrections and
+/// backlash take-up that the drives' velocities do not show are in it); the instantaneous
+/// `omega_world` when there is no previous sample or it is older than 50 ms.
+fn average_fork_rate(
+    last: Option<(u64, Rotation3<f64>)>,
+    (ts, wff): (u64, &Rotation3<f64>),
+    omega_world: &Vector3<f64>,
+) -> Vector3<f64> {
+    match last {
+        Some((t0, r0)) if ts > t0 && ts - t0 <= 50_000_000 => {
+            (r0.inverse() * wff).scaled_axis() / ((ts - t0) as f64 * 1e-9)
+        }
+        _ => wff.inverse() * omega_world,
     }
 }
 
