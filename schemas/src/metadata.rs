@@ -92,6 +92,10 @@ pub mod keys {
         /// (1.1, optional) The recorder writes `SPIN_BEGIN` this many seconds after Z reached
         /// the commanded rate: the spin window holds no ramp, readers need no ramp margin.
         pub const SPIN_SETTLED_S: &str = "spin_settled_s";
+        /// (1.1, optional) Relative standard error of the Z axis's counts per degree, ppm:
+        /// every spin rate the recorder commands, and so every gyroscope scale a fit finds,
+        /// is known to it (absent: the value is taken as exact).
+        pub const Z_RATE_STD_PPM: &str = "z_rate_std_ppm";
     }
     /// Keys of `imurig.imu.<sensor_id>`.
     pub mod imu {
@@ -359,6 +363,8 @@ pub struct RigGeometry {
     pub non_orthogonality_std_deg: Option<f64>,
     /// [`keys::rig::SPIN_SETTLED_S`].
     pub spin_settled_s: Option<f64>,
+    /// [`keys::rig::Z_RATE_STD_PPM`].
+    pub z_rate_std_ppm: Option<f64>,
 }
 
 impl RigGeometry {
@@ -373,6 +379,7 @@ impl RigGeometry {
             (k::INCLINOMETER_ACCURACY_DEG, self.inclinometer_accuracy_deg),
             (k::NON_ORTHOGONALITY_STD_DEG, self.non_orthogonality_std_deg),
             (k::SPIN_SETTLED_S, self.spin_settled_s),
+            (k::Z_RATE_STD_PPM, self.z_rate_std_ppm),
         ] {
             if let Some(v) = v {
                 put(&mut m, key, v);
@@ -408,6 +415,7 @@ impl RigGeometry {
             inclinometer_accuracy_deg: opt(k::INCLINOMETER_ACCURACY_DEG)?,
             non_orthogonality_std_deg: opt(k::NON_ORTHOGONALITY_STD_DEG)?,
             spin_settled_s: opt(k::SPIN_SETTLED_S)?,
+            z_rate_std_ppm: opt(k::Z_RATE_STD_PPM)?,
         })
     }
 }
@@ -656,6 +664,7 @@ mod tests {
             inclinometer_accuracy_deg: Some(0.02),
             non_orthogonality_std_deg: None,
             spin_settled_s: Some(1.0),
+            z_rate_std_ppm: Some(15.0),
         };
         let mut m = rig.to_map();
         m.extend(geo.to_map());

@@ -229,11 +229,34 @@ pub fn rig_toml(k: usize) -> String {
 /// [`rig_toml`] with the rig's hardware (sensors, inclinometer offsets, mountings) drawn from
 /// `truth_seed` whatever the run seed (`[sim] truth_seed`): repeated runs of one rig.
 pub fn rig_toml_with_truth(k: usize, truth_seed: Option<u64>) -> String {
+    rig_toml_of(k, truth_seed, RigVariant::default())
+}
+
+/// What a suite changes in the shipped rig file.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct RigVariant {
+    /// The rig file states its Z counts per degree to this relative standard error, ppm
+    /// (`[axes.z] counts_per_degree_std`): the simulator draws each rig's true Z ratio from
+    /// it, and the sessions tell the fit (0: not stated, the true ratio is the file's).
+    pub z_rate_std_ppm: f64,
+}
+
+/// [`rig_toml_with_truth`] with `variant` applied.
+pub fn rig_toml_of(k: usize, truth_seed: Option<u64>, variant: RigVariant) -> String {
     let head = SIM_RIG_TOML
         .split("[[imus]]")
         .next()
         .unwrap_or(SIM_RIG_TOML);
     let mut text = head.to_owned();
+    if variant.z_rate_std_ppm > 0.0 {
+        // The shipped file states no Z counts per degree: the gear's 4096 * 14 / 360.
+        let std = 4096.0 * 14.0 / 360.0 * variant.z_rate_std_ppm * 1e-6;
+        text = text.replacen(
+            "[axes.z]\n",
+            &format!("[axes.z]\ncounts_per_degree_std = {std}\n"),
+            1,
+        );
+    }
     for (id, model, accel, gyro) in PRESETS {
         let a = accel[k.min(accel.len() - 1)];
         let g = gyro[k.min(gyro.len() - 1)];
@@ -311,7 +334,7 @@ fn mat(m: &[[f64; 3]; 3]) -> Matrix3<f64> {
 /// # Panics
 /// On a recording error (the suite's rig and plan are fixed and valid).
 pub fn record_session(seed: u64, k: usize, out: &Path, timing: &PlanTiming) -> GroundTruth {
-    record_run(seed, None, (k, 0), out, timing)
+    record_run((seed, None), (k, 0), out, timing, RigVariant::default())
 }
 
 /// Records session `k` with run seed `seed` on the rig of `truth_seed` (`None`: the run
@@ -322,13 +345,13 @@ pub fn record_session(seed: u64, k: usize, out: &Path, timing: &PlanTiming) -> G
 /// On a recording error or a fault (the suite's rig and plan are fixed and valid).
 #[allow(clippy::expect_used)]
 fn record_run(
-    seed: u64,
-    truth_seed: Option<u64>,
+    (seed, truth_seed): (u64, Option<u64>),
     (k, run): (usize, u64),
     out: &Path,
     timing: &PlanTiming,
+    variant: RigVariant,
 ) -> GroundTruth {
-    let rig = RigConfig::from_toml_str(&rig_toml_with_truth(k, truth_seed), "honesty.toml")
+    let rig = RigConfig::from_toml_str(&rig_toml_of(k, truth_seed, variant), "honesty.toml")
         .expect("honesty rig");
     let plan = plan(timing);
     let sim = SimHandle::from_rig(&rig, seed).expect("simulated rig");
@@ -487,13 +510,27 @@ pub fn run_seed(seed: u64, dir: &Path, opts: &FitOptions, timing: &PlanTiming) -
 ///
 /// # Panics
 /// On a recording error or a session the analyzer cannot read.
-#[allow(clippy::expect_used)]
 pub fn run_seed_pooled(
     seed: u64,
     runs: usize,
     dir: &Path,
     opts: &FitOptions,
     timing: &PlanTiming,
+) -> Scores {
+    run_seed_on(seed, runs, dir, (opts, timing), RigVariant::default())
+}
+
+/// [`run_seed_pooled`] on the rig file changed by `variant`.
+///
+/// # Panics
+/// On a recording error or a session the analyzer cannot read.
+#[allow(clippy::expect_used)]
+pub fn run_seed_on(
+    seed: u64,
+    runs: usize,
+    dir: &Path,
+    (opts, timing): (&FitOptions, &PlanTiming),
+    variant: RigVariant,
 ) -> Scores {
     // HONESTY_SPIN_TILT=0: the gyro fit budgets the spin axis instead of estimating its tilt
     // (the comparison of docs/RIG_SELF_CALIBRATION.md).
@@ -510,11 +547,11 @@ pub fn run_seed_pooled(
         for r in 0..runs.max(1) {
             let out = dir.join(format!("honesty-{seed}-{k}-{r}.mcap"));
             truth = Some(record_run(
-                run_seed_of(seed, r),
-                truth_seed,
+                (run_seed_of(seed, r), truth_seed),
                 (k, r as u64),
                 &out,
                 timing,
+                variant,
             ));
             files.push(out);
         }

@@ -44,9 +44,9 @@ fn calibrate_rig_recovers_true_counts_per_degree() {
         assert!(!sim.lock().unwrap().drive(axis).unwrap().motor.enabled);
     }
     // Writing the result into the file keeps everything else.
-    let values: Vec<(&str, f64)> = results
+    let values: Vec<(&str, f64, f64)> = results
         .iter()
-        .map(|r| (r.axis.as_str(), r.counts_per_degree))
+        .map(|r| (r.axis.as_str(), r.counts_per_degree, r.std_error))
         .collect();
     let updated = write_counts_per_degree(&text, &values).unwrap();
     let cfg = RigConfig::from_toml_str(&updated, "updated.toml").unwrap();
@@ -111,11 +111,12 @@ fn gyro_diag_error(rig_text: &str, sim_text: &str, dir: &std::path::Path) -> f64
 }
 
 /// The Z gear ratio 1.16 % off the rig file (the original rig's X/Y error): the gyro transfer
-/// from inclinometer-measured X moves to whole Z turns recovers the true counts per degree
-/// (the issue asks for 20 ppm; with the default procedure the standard error is about
-/// 18 ppm, so the test asserts 3.5 standard errors and 100 ppm). A session recorded with the
-/// measured value written into the rig file then has its gyro diagonal `S` within 100 ppm of
-/// the truth; with the file's nominal ratio it is off by the gear error.
+/// from inclinometer-measured X moves to whole Z turns, after aligning the Z turns' axis with
+/// the X moves', recovers the true counts per degree (the issue asks for 20 ppm; the default
+/// procedure's standard error is about 7 ppm, the bench `z_rate` has its spread over 20 rigs;
+/// the test asserts 3.5 standard errors and 25 ppm). A session recorded with the measured
+/// value written into the rig file then has its gyro diagonal `S` within 50 ppm of the
+/// truth; with the file's nominal ratio it is off by the gear error.
 #[test]
 fn calibrate_z_recovers_the_true_gear_ratio() {
     use imurig_capture::record::calibrate::calibrate_z;
@@ -135,8 +136,13 @@ fn calibrate_z_recovers_the_true_gear_ratio() {
     let std_ppm = r.std_error / true_cpd * 1e6;
     eprintln!("error {ppm:+.1} ppm, std {std_ppm:.1} ppm");
     assert_eq!(r.imus.len(), 4);
-    assert!(ppm.abs() < 100.0, "{ppm} ppm");
-    assert!(std_ppm > 1.0 && std_ppm < 40.0, "{r:?}");
+    assert!(ppm.abs() < 25.0, "{ppm} ppm");
+    assert!(std_ppm > 1.0 && std_ppm < 15.0, "{r:?}");
+    // The alignment brought the Z turns' axis closer to the X moves'.
+    let (Some(before), Some(after)) = r.misalignment_rad else {
+        panic!("no misalignment reported: {r:?}");
+    };
+    assert!(after < 0.5 * before, "{before} -> {after} rad");
     assert!((ppm / std_ppm).abs() < 3.5, "{ppm} +/- {std_ppm} ppm");
     for axis in ["x", "y", "z"] {
         assert!(!sim.lock().unwrap().drive(axis).unwrap().motor.enabled);
@@ -144,7 +150,8 @@ fn calibrate_z_recovers_the_true_gear_ratio() {
     // Without and with the calibration (the file's Z counts per degree, as --write puts it).
     let dir = tempfile::tempdir().unwrap();
     let without = gyro_diag_error(&text, &text, dir.path());
-    let written = write_counts_per_degree(&text, &[("z", r.counts_per_degree)]).unwrap();
+    let written =
+        write_counts_per_degree(&text, &[("z", r.counts_per_degree, r.std_error)]).unwrap();
     // The simulator keeps its truth: the file's nominal value plus the gear error.
     let sim_text = format!("{SIM_RIG_TOML}\n[sim.axes.z]\ntrue_counts_per_deg = {true_cpd}\n");
     let with = gyro_diag_error(&written, &sim_text, dir.path());
@@ -154,5 +161,5 @@ fn calibrate_z_recovers_the_true_gear_ratio() {
         with * 1e6
     );
     assert!(without > 0.01, "{without}");
-    assert!(with < 1e-4, "{with}");
+    assert!(with < 5e-5, "{with}");
 }

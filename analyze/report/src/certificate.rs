@@ -258,17 +258,17 @@ fn rig_state(r: &SessionReader) -> Result<(Option<String>, Rows)> {
     let mut rows = Vec::new();
     if let Ok(cfg) = rig.config_toml.parse::<toml::Table>() {
         for axis in ["x", "y", "z"] {
-            let v = cfg
-                .get("axes")
-                .and_then(|a| a.get(axis))
-                .and_then(|a| a.get("counts_per_degree"));
-            rows.push((
-                format!("axis {axis}: counts per degree"),
-                v.map_or_else(
-                    || "nominal (from the gear ratio)".to_string(),
-                    ToString::to_string,
-                ),
-            ));
+            let a = cfg.get("axes").and_then(|a| a.get(axis));
+            let v = a.and_then(|a| a.get("counts_per_degree"));
+            let std = a
+                .and_then(|a| a.get("counts_per_degree_std"))
+                .and_then(toml::Value::as_float);
+            let value = match (v, std) {
+                (None, _) => "nominal (from the gear ratio)".to_string(),
+                (Some(v), None) => format!("{v} (standard error not stated)"),
+                (Some(v), Some(s)) => format!("{v} +/- {s}"),
+            };
+            rows.push((format!("axis {axis}: counts per degree"), value));
         }
     }
     let g = r.rig_geometry()?;

@@ -125,7 +125,11 @@ pub fn section_checked(geometry: &GivenGeometry, rig_gyro: &RigOptions) -> Optio
             let intro = s.intro.trim_start_matches("WARNING: ").to_owned();
             s.intro = format!("WARNING: {}; {intro}", warn.join("; "));
         }
-        s.parts.push(geometry_part(e, geometry.left_out));
+        s.parts.push(geometry_part(
+            e,
+            geometry.left_out,
+            rig_gyro.spin_rate_rel_std,
+        ));
     }
     s
 }
@@ -155,7 +159,7 @@ pub fn geometry_warnings(e: &GeometryEstimate) -> Vec<String> {
         .collect()
 }
 
-fn geometry_part(e: &GeometryEstimate, left_out: usize) -> Part {
+fn geometry_part(e: &GeometryEstimate, left_out: usize, z_rate_rel_std: f64) -> Part {
     let mut note = format!(
         "Fused over {} fit(s) with the rig geometry term (docs/NOISE.md, Rig geometry); \
          +/- one standard error. A parameter that no pose sees keeps the rig file's \
@@ -167,6 +171,15 @@ fn geometry_part(e: &GeometryEstimate, left_out: usize) -> Part {
         let _ = write!(
             note,
             " {left_out} calibration(s) with a singular geometry covariance are left out."
+        );
+    }
+    if z_rate_rel_std > 0.0 {
+        let _ = write!(
+            note,
+            " The rig file states its Z counts per degree to {:.1} ppm (calibrate-rig \
+             --z-rate): no fit can see that error (it is a gyroscope scale), so every \
+             gyroscope S carries it in its standard error.",
+            z_rate_rel_std * 1e6
         );
     }
     let mut t = Table::new(

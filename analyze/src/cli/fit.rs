@@ -94,6 +94,11 @@ pub struct FitArgs {
     /// (overrides the sessions' `non_orthogonality_std_deg`).
     #[arg(long, value_name = "DEG")]
     pub non_orthogonality_std_deg: Option<f64>,
+    /// `rig`: relative standard error of the rig's Z counts per degree, ppm: every spin rate
+    /// and so every gyroscope scale shares it (overrides the sessions' `z_rate_std_ppm`,
+    /// which `imurig-capture calibrate-rig --z-rate --write` puts into the rig file).
+    #[arg(long, value_name = "PPM")]
+    pub z_rate_std_ppm: Option<f64>,
     /// Print one JSON document on stdout (the summary and every calibration) instead of the
     /// table.
     #[arg(long, conflicts_with = "manifest")]
@@ -150,7 +155,7 @@ fn std_deg(v: Option<f64>, name: &str) -> Result<Option<f64>> {
     match v {
         Some(d) if !(d.is_finite() && d >= 0.0) => Err(imurig_report::Error::invalid(
             name,
-            "a finite number of degrees >= 0",
+            "a finite number >= 0",
             d,
         )),
         v => Ok(v),
@@ -240,6 +245,7 @@ fn geometry_override(a: &FitArgs) -> Result<GeometryOverride> {
             a.non_orthogonality_std_deg,
             "--non-orthogonality-std-deg",
         )?,
+        z_rate_std_ppm: std_deg(a.z_rate_std_ppm, "--z-rate-std-ppm")?,
     })
 }
 

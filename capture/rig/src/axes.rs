@@ -46,6 +46,12 @@ pub struct AxisConfig {
     /// Counts per output degree; default `counts_per_rev * gear_ratio / 360`.
     #[serde(default)]
     pub counts_per_degree: Option<f64>,
+    /// Standard error of `counts_per_degree` as measured (`imurig-capture calibrate-rig
+    /// --write` states it), counts per degree; absent = the value is taken as exact. On Z it
+    /// is the relative uncertainty every spin rate, and so every gyroscope scale, inherits
+    /// ([`Self::counts_per_degree_rel_std`]).
+    #[serde(default)]
+    pub counts_per_degree_std: Option<f64>,
     /// +1 or -1: sign of encoder counts for a positive (right-handed) gimbal rotation.
     #[serde(default = "one")]
     pub direction: i8,
@@ -81,6 +87,11 @@ impl AxisConfig {
     pub fn counts_per_degree(&self) -> f64 {
         self.counts_per_degree
             .unwrap_or(self.counts_per_rev * self.gear_ratio / 360.0)
+    }
+
+    /// Relative 1-sigma of [`Self::counts_per_degree`] (0 when not stated).
+    pub fn counts_per_degree_rel_std(&self) -> f64 {
+        self.counts_per_degree_std.unwrap_or(0.0) / self.counts_per_degree()
     }
 
     /// Output degrees per motor revolution.

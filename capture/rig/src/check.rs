@@ -57,6 +57,14 @@ pub enum Problem {
         /// The lines defined.
         have: Vec<String>,
     },
+    /// A value that must be a finite number >= 0 (`field`: its full name).
+    #[error("{field}: expected a finite number >= 0, got {got}")]
+    Negative {
+        /// The field, e.g. `axes.z.counts_per_degree_std`.
+        field: String,
+        /// The value.
+        got: f64,
+    },
     /// A value that must be a positive number (`field`: its full name).
     #[error("{field}: expected a positive number, got {got}")]
     NotPositive {

@@ -121,6 +121,14 @@ fn validate_axis(cfg: &RigConfig, name: &'static str, a: &AxisConfig) -> Check {
     if let Some(c) = a.counts_per_degree {
         finite_pos(f("counts_per_degree"), c)?;
     }
+    if let Some(c) = a.counts_per_degree_std
+        && !(c.is_finite() && c >= 0.0)
+    {
+        return Err(Problem::Negative {
+            field: f("counts_per_degree_std"),
+            got: c,
+        });
+    }
     if a.direction != 1 && a.direction != -1 {
         return Err(Problem::Direction {
             axis: name,

@@ -217,6 +217,14 @@ impl SimOverrides {
             set(&mut a.backlash_deg, o.backlash_deg);
             set(&mut a.positioning_error_counts, o.positioning_error_counts);
             set(&mut a.settle_ms, o.settle_ms);
+            if name == "z" && (o.true_counts_per_deg.is_some() || o.gear_error_ppm.is_some()) {
+                cfg.geometry_draw.z_counts_rel_std = None;
+            }
+            let a = match name.as_str() {
+                "x" => &mut cfg.x,
+                "y" => &mut cfg.y,
+                _ => &mut cfg.z,
+            };
             if o.true_counts_per_deg.is_some() {
                 a.true_counts_per_deg = o.true_counts_per_deg;
             } else if let Some(ppm) = o.gear_error_ppm {
@@ -422,6 +430,12 @@ impl SimRigConfig {
             base_tilt_std_deg: Some(budget.spin_axis_std_deg),
             x_non_orthogonality_std_deg: Some(budget.non_orthogonality_std_deg),
             y_non_orthogonality_std_deg: Some(budget.non_orthogonality_std_deg),
+            // The Z ratio: the file's value is right to the standard error it states.
+            z_counts_rel_std: rig
+                .axes
+                .z
+                .counts_per_degree_std
+                .map(|_| rig.axes.z.counts_per_degree_rel_std()),
         };
         SimOverrides::from_rig(rig)?.apply(&mut cfg).map_err(err)?;
         // Name the rig file in what the simulator's own checks refuse.

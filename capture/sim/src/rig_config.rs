@@ -64,6 +64,9 @@ pub struct GeometryDraw {
     pub x_non_orthogonality_std_deg: Option<f64>,
     /// The Y axis's tilt toward X (X-Y non-orthogonality).
     pub y_non_orthogonality_std_deg: Option<f64>,
+    /// Relative 1-sigma of Z's true counts per degree against the configured value (the
+    /// rig file's `[axes.z] counts_per_degree_std`: the Z ratio is known to that).
+    pub z_counts_rel_std: Option<f64>,
 }
 
 impl GeometryDraw {
@@ -82,6 +85,11 @@ impl GeometryDraw {
         }
         if let Some(s) = self.y_non_orthogonality_std_deg {
             cfg.y.non_orthogonality_deg = draw(s);
+        }
+        // Drawn last: the draws above stay what they were for rigs that state no Z ratio.
+        if let Some(s) = self.z_counts_rel_std {
+            let cpd = cfg.z.counts_per_deg();
+            cfg.z.true_counts_per_deg = Some(cpd * (1.0 + draw(s)));
         }
     }
 }

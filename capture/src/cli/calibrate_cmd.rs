@@ -35,14 +35,14 @@ pub(super) fn run(a: &CalibrateArgs, console: &Console) -> Result<ExitCode> {
     );
     let results = calibrate_rig(&rig, &mut drivers, settle)?;
     console.out(&render(&results));
-    let mut values: Vec<(&str, f64)> = results
+    let mut values: Vec<(&str, f64, f64)> = results
         .iter()
-        .map(|r| (r.axis.as_str(), r.counts_per_degree))
+        .map(|r| (r.axis.as_str(), r.counts_per_degree, r.std_error))
         .collect();
     if a.z_rate {
         let z = calibrate_z(&rig, &mut drivers, &ZRateOptions::default())?;
         console.out(&z.render());
-        values.push(("z", z.counts_per_degree));
+        values.push(("z", z.counts_per_degree, z.std_error));
     }
     if a.write {
         let text = write_counts_per_degree(&rig.source_text, &values)?;
@@ -51,7 +51,7 @@ pub(super) fn run(a: &CalibrateArgs, console: &Console) -> Result<ExitCode> {
             source: e,
         })?;
         console.note(&format!(
-            "wrote counts_per_degree into {}",
+            "wrote counts_per_degree and its standard error (counts_per_degree_std) into {}",
             rig.source_path.display()
         ));
     }

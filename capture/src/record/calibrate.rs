@@ -11,6 +11,7 @@
 //! from the scatter. [`write_counts_per_degree`] puts the result into the rig file, changing
 //! only the two `counts_per_degree` lines (comments and layout kept).
 
+pub mod z_align;
 pub mod z_rate;
 
 use std::fmt::Write as _;
@@ -232,53 +233,31 @@ pub fn render(results: &[AxisCalibration]) -> String {
     s
 }
 
-/// `text` with `counts_per_degree` of each `(axis, value)` set in its `[axes.<axis>]`
-/// table; every other line is kept as it is. The result is checked by parsing it.
-pub fn write_counts_per_degree(text: &str, values: &[(&str, f64)]) -> Result<String> {
+/// `text` with `counts_per_degree` and `counts_per_degree_std` of each `(axis, value, std)`
+/// set in its `[axes.<axis>]` table; every other line is kept as it is. The result is checked
+/// by parsing it.
+pub fn write_counts_per_degree(text: &str, values: &[(&str, f64, f64)]) -> Result<String> {
     let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
-    for (axis, value) in values {
-        let header = format!("[axes.{axis}]");
-        let start = lines
-            .iter()
-            .position(|l| l.split('#').next().is_some_and(|h| h.trim() == header))
-            .ok_or_else(|| CalibrateError::NoAxisTable {
-                axis: axis.to_string(),
-            })?;
-        let end = lines[start + 1..]
-            .iter()
-            .position(|l| l.trim_start().starts_with('['))
-            .map_or(lines.len(), |p| start + 1 + p);
-        let new = format!("counts_per_degree = {value:.4}");
-        let existing = (start + 1..end).find(|&i| {
-            let t = lines[i].trim_start();
-            t.strip_prefix("counts_per_degree")
-                .is_some_and(|r| r.trim_start().starts_with('='))
-        });
-        if let Some(i) = existing {
-            let indent: String = lines[i].chars().take_while(|c| c.is_whitespace()).collect();
-            let comment = lines[i]
-                .find('#')
-                .map(|p| format!(" {}", &lines[i][p..]))
-                .unwrap_or_default();
-            lines[i] = format!("{indent}{new}{comment}");
-        } else {
-            // After the last key of the table.
-            let at = (start + 1..end)
-                .rev()
-                .find(|&i| {
-                    let t = lines[i].trim();
-                    !t.is_empty() && !t.starts_with('#')
-                })
-                .map_or(start + 1, |i| i + 1);
-            lines.insert(at, new);
-        }
+    for (axis, value, std) in values {
+        set_axis_key(
+            &mut lines,
+            axis,
+            "counts_per_degree",
+            &format!("{value:.4}"),
+        )?;
+        set_axis_key(
+            &mut lines,
+            axis,
+            "counts_per_degree_std",
+            &format!("{std:.6}"),
+        )?;
     }
     let mut out = lines.join("\n");
     if text.ends_with('\n') {
         out.push('\n');
     }
     let cfg = RigConfig::from_toml_str(&out, "<updated rig file>")?;
-    for (axis, value) in values {
+    for (axis, value, _) in values {
         let got = cfg.axes.get(axis).and_then(|a| a.counts_per_degree);
         if got.is_none_or(|g| (g - value).abs() > 1e-3) {
             return Err(CalibrateError::ReadBack {
@@ -290,6 +269,46 @@ pub fn write_counts_per_degree(text: &str, values: &[(&str, f64)]) -> Result<Str
         }
     }
     Ok(out)
+}
+
+/// Sets `key = value` in the `[axes.<axis>]` table of `lines`: in place (keeping its indent
+/// and comment) or after the table's last key.
+fn set_axis_key(lines: &mut Vec<String>, axis: &str, key: &str, value: &str) -> Result<()> {
+    let header = format!("[axes.{axis}]");
+    let start = lines
+        .iter()
+        .position(|l| l.split('#').next().is_some_and(|h| h.trim() == header))
+        .ok_or_else(|| CalibrateError::NoAxisTable {
+            axis: axis.to_string(),
+        })?;
+    let end = lines[start + 1..]
+        .iter()
+        .position(|l| l.trim_start().starts_with('['))
+        .map_or(lines.len(), |p| start + 1 + p);
+    let new = format!("{key} = {value}");
+    let existing = (start + 1..end).find(|&i| {
+        let t = lines[i].trim_start();
+        t.strip_prefix(key)
+            .is_some_and(|r| r.trim_start().starts_with('='))
+    });
+    if let Some(i) = existing {
+        let indent: String = lines[i].chars().take_while(|c| c.is_whitespace()).collect();
+        let comment = lines[i]
+            .find('#')
+            .map(|p| format!(" {}", &lines[i][p..]))
+            .unwrap_or_default();
+        lines[i] = format!("{indent}{new}{comment}");
+    } else {
+        let at = (start + 1..end)
+            .rev()
+            .find(|&i| {
+                let t = lines[i].trim();
+                !t.is_empty() && !t.starts_with('#')
+            })
+            .map_or(start + 1, |i| i + 1);
+        lines.insert(at, new);
+    }
+    Ok(())
 }
 
 #[cfg(test)]
@@ -315,21 +334,30 @@ mod tests {
     fn rig_file_update_keeps_comments_and_other_lines() {
         let path = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/rigs/sim.toml");
         let text = std::fs::read_to_string(path).unwrap();
-        let out = write_counts_per_degree(&text, &[("x", 1350.5), ("y", 1361.25)]).unwrap();
+        let out =
+            write_counts_per_degree(&text, &[("x", 1350.5, 0.4), ("y", 1361.25, 0.5)]).unwrap();
         let cfg = RigConfig::from_toml_str(&out, "t").unwrap();
         assert_eq!(cfg.axes.x.counts_per_degree, Some(1350.5));
         assert_eq!(cfg.axes.y.counts_per_degree, Some(1361.25));
-        // Only the two lines changed.
-        let changed = text
+        assert_eq!(cfg.axes.x.counts_per_degree_std, Some(0.4));
+        assert_eq!(cfg.axes.y.counts_per_degree_std, Some(0.5));
+        // Only the two lines changed, and the two standard errors were added.
+        let kept: Vec<&str> = out
             .lines()
-            .zip(out.lines())
-            .filter(|(a, b)| a != b)
-            .count();
+            .filter(|l| !l.starts_with("counts_per_degree_std = "))
+            .collect();
+        let changed = text.lines().zip(&kept).filter(|(a, b)| a != *b).count();
         assert_eq!(changed, 2);
-        assert_eq!(text.lines().count(), out.lines().count());
+        assert_eq!(text.lines().count(), kept.len());
+        assert_eq!(out.lines().count(), kept.len() + 2);
+        // Written again, the standard errors are replaced, not added twice.
+        let again = write_counts_per_degree(&out, &[("x", 1350.5, 0.2)]).unwrap();
+        assert_eq!(again.lines().count(), out.lines().count());
+        let cfg = RigConfig::from_toml_str(&again, "t").unwrap();
+        assert_eq!(cfg.axes.x.counts_per_degree_std, Some(0.2));
         // A table without the key gets it inserted.
         let no_key = text.replacen("counts_per_degree = 1357.2\n", "", 1);
-        let out = write_counts_per_degree(&no_key, &[("x", 1340.0)]).unwrap();
+        let out = write_counts_per_degree(&no_key, &[("x", 1340.0, 0.3)]).unwrap();
         let cfg = RigConfig::from_toml_str(&out, "t").unwrap();
         assert_eq!(cfg.axes.x.counts_per_degree, Some(1340.0));
     }

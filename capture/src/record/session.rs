@@ -106,6 +106,7 @@ pub fn rig_map(rig: &RigConfig) -> MetadataMap {
             inclinometer_accuracy_deg: Some(b.inclinometer_accuracy_deg),
             non_orthogonality_std_deg: Some(b.non_orthogonality_std_deg),
             spin_settled_s: Some(rig.motion.spin_settle_s),
+            z_rate_std_ppm: Some(rig.axes.z.counts_per_degree_rel_std() * 1e6),
         }
         .to_map(),
     );

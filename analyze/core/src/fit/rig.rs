@@ -176,6 +176,11 @@ pub struct RigOptions {
     /// ([`crate::fit::window_noise`], "Rig geometry"). All 0 = none.
     #[serde(default)]
     pub geometry_std_rad: [f64; GEOMETRY_PARAMS],
+    /// Relative 1-sigma of the Z rate (the rig's counts per degree on Z) that every spin
+    /// window's reference shares ([`WindowContext::spin_rate_reference`]); 0 = the rate is
+    /// taken as exact.
+    #[serde(default)]
+    pub spin_rate_rel_std: f64,
 }
 
 /// A tilt estimate less certain than this (rad, 0.057 deg) is dropped for the budget (the
@@ -200,6 +205,7 @@ impl Default for RigOptions {
             estimate_spin_tilt: false,
             spin_axis_std_rad: 0.0,
             geometry_std_rad: [0.0; GEOMETRY_PARAMS],
+            spin_rate_rel_std: 0.0,
         }
     }
 }
@@ -347,6 +353,7 @@ fn whiten(
         s_cov: prev.map(|p| &p.cov),
         tilt: prev.map_or([0.0; 2], |p| p.tilt),
         geometry_std_rad: opts.geometry_std_rad,
+        spin_rate_rel_std: opts.spin_rate_rel_std,
     };
     let v = window_covariance(&inputs, &model);
     let mut whiteners = Vec::with_capacity(used.len());
@@ -466,7 +473,7 @@ pub fn fit_rig(
     let total = cov12 + sys;
     let mut calibration =
         Calibration::from_parts(meta, Method::Rig, &s, &b, &total, rms, used.len())?;
-    if geometry {
+    if geometry || has_spin_rate_term(&used, opts) {
         let parts = (&cov12, &sys);
         set_budget_and_geometry(
             &mut calibration,
@@ -542,8 +549,9 @@ fn solve_with_tilt_fallback(
     }
 }
 
-/// For a fit with the rig geometry term: the budget's split (statistical, systematic: the
-/// common frame `sys` and the geometry's share of `cov12`) and what the fit saw of the rig.
+/// For a fit with the rig geometry term or the Z rate's uncertainty: the budget's split
+/// (statistical, systematic: the common frame `sys` and the share of `cov12` those terms
+/// make) and, with the geometry term, what the fit saw of the rig.
 fn set_budget_and_geometry(
     calibration: &mut Calibration,
     (used, opts, extra): (&[&RigObservation], &RigOptions, usize),
@@ -555,6 +563,9 @@ fn set_budget_and_geometry(
     let at = solved_parts(&fitted.s, &fitted.cov, fitted.tilt);
     let stat = statistical_part(used, opts, extra, &at, reduced_chi2)?;
     calibration.set_budget(&stat, &(sys + (cov12 - stat)));
+    if !has_geometry(used, opts) {
+        return Ok(());
+    }
     let columns: Vec<_> = used.iter().map(|o| o.context.geometry).collect();
     calibration.rig_geometry = crate::fit::rig_geometry::of_fit(
         &columns,
@@ -586,6 +597,7 @@ fn statistical_part(
 ) -> Result<SMatrix<f64, 12, 12>> {
     let bare = RigOptions {
         geometry_std_rad: [0.0; GEOMETRY_PARAMS],
+        spin_rate_rel_std: 0.0,
         ..*opts
     };
     let floor = Matrix3::from_diagonal(&Vector3::from(opts.mean_std_floor).map(|v| v * v));
@@ -606,6 +618,11 @@ fn statistical_part(
 fn has_geometry(used: &[&RigObservation], opts: &RigOptions) -> bool {
     opts.geometry_std_rad.iter().any(|v| *v > 0.0)
         && used.iter().any(|o| o.context.geometry.is_some())
+}
+
+/// Whether the fit carries the Z rate's uncertainty: a stated one and spin windows.
+fn has_spin_rate_term(used: &[&RigObservation], opts: &RigOptions) -> bool {
+    opts.spin_rate_rel_std > 0.0 && used.iter().any(|o| o.context.spin_rate_reference.is_some())
 }
 
 /// What a pass hands the next: `S`, the covariance of `(S, b)` and the tilt.
@@ -641,7 +658,10 @@ fn solve_passes(
     let quantized = opts.quantization && used.iter().any(|o| o.context.lsb > 0.0);
     let passes = if extra > 0 || quantized {
         3
-    } else if opts.reference_angle_std_rad > 0.0 || opts.geometry_std_rad.iter().any(|v| *v > 0.0) {
+    } else if opts.reference_angle_std_rad > 0.0
+        || opts.geometry_std_rad.iter().any(|v| *v > 0.0)
+        || opts.spin_rate_rel_std > 0.0
+    {
         2
     } else {
         1

@@ -104,6 +104,11 @@ pub struct WindowContext {
     /// the window's reference does not come from the rig's geometry.
     #[serde(default)]
     pub geometry: Option<[[f64; 3]; GEOMETRY_PARAMS]>,
+    /// Spin windows of the gyroscope: the part of the reference the Z rate sets (rate times
+    /// the spin axis, sensor frame, rad/s; the Earth rate is not in it). A relative error of
+    /// the rig's Z counts per degree scales it in every spin window alike. `None`: static.
+    #[serde(default)]
+    pub spin_rate_reference: Option<[f64; 3]>,
 }
 
 /// Number of rig geometry parameters a window's reference depends on
@@ -231,6 +236,9 @@ pub struct ErrorModel<'a> {
     /// Prior 1-sigma of each rig geometry parameter, rad ([`WindowContext::geometry`]); all 0
     /// = no geometry term.
     pub geometry_std_rad: [f64; GEOMETRY_PARAMS],
+    /// Relative 1-sigma of the Z rate, shared by every spin window
+    /// ([`WindowContext::spin_rate_reference`]); 0 = none.
+    pub spin_rate_rel_std: f64,
 }
 
 /// Before the first solution the rounding errors of two windows are correlated as if `S`
@@ -313,6 +321,24 @@ fn geometry_factors(
         .collect()
 }
 
+/// `S r_spin sigma` per window (`None` for a static window or without a Z rate
+/// uncertainty): one Z rate error for every spin window, the term of windows `i` and `j` is
+/// `f_i f_j^T`.
+fn spin_rate_factors(
+    windows: &[WindowInput<'_>],
+    model: &ErrorModel<'_>,
+    s_lin: &Matrix3<f64>,
+) -> Vec<Option<Vector3<f64>>> {
+    windows
+        .iter()
+        .map(|w| {
+            let r = w.ctx.spin_rate_reference?;
+            (model.spin_rate_rel_std > 0.0)
+                .then(|| s_lin * Vector3::from(r) * model.spin_rate_rel_std)
+        })
+        .collect()
+}
+
 /// The full covariance of the stacked window means (window-major, 3 rows each).
 pub fn window_covariance(windows: &[WindowInput<'_>], model: &ErrorModel<'_>) -> DMatrix<f64> {
     let n = windows.len();
@@ -359,6 +385,7 @@ pub fn window_covariance(windows: &[WindowInput<'_>], model: &ErrorModel<'_>) ->
         .collect();
     let sp2 = model.pointing_std_rad.powi(2);
     let geo = geometry_factors(windows, model, &s_lin);
+    let rate = spin_rate_factors(windows, model, &s_lin);
     for i in 0..n {
         let wi = &windows[i];
         for j in i..n {
@@ -377,6 +404,9 @@ pub fn window_covariance(windows: &[WindowInput<'_>], model: &ErrorModel<'_>) ->
             }
             if let (Some(gi), Some(gj)) = (&geo[i], &geo[j]) {
                 block += gi * gj.transpose();
+            }
+            if let (Some(ri), Some(rj)) = (&rate[i], &rate[j]) {
+                block += ri * rj.transpose();
             }
             for a in 0..3 {
                 if same_rec && !model.drift.is_zero() {
@@ -532,6 +562,7 @@ mod tests {
             s_cov: None,
             tilt: [0.0; 2],
             geometry_std_rad: [0.0; GEOMETRY_PARAMS],
+            spin_rate_rel_std: 0.0,
         };
         let w = |r, c| WindowInput {
             mean: &m,
@@ -552,5 +583,49 @@ mod tests {
         };
         let v = window_covariance(&[w(&r1, &ctx), w(&r1, &later)], &model);
         assert!((v[(0, 3)] - 1e-6).abs() < 1e-18);
+    }
+
+    /// The Z rate's error is one number for every spin window: their covariance is
+    /// `sigma^2 S r_i r_j^T S^T` across recordings and poses, and static windows share none.
+    #[test]
+    fn spin_rate_error_is_shared_by_every_spin_window() {
+        let s = Matrix3::new(1.01, 0.002, 0.0, 0.0, 0.99, 0.001, 0.0, 0.0, 1.0);
+        let own = Matrix3::identity() * 1e-8;
+        let m = Vector3::zeros();
+        let r1 = Vector3::new(0.0, 0.0, 3.0);
+        let r2 = Vector3::new(-2.0, 0.0, 0.0);
+        let r0 = Vector3::new(1e-5, 0.0, 4e-5);
+        let spin = |r: &Vector3<f64>, rec: u32| WindowContext {
+            recording: rec,
+            spin_rate_reference: Some([r.x, r.y, r.z]),
+            ..WindowContext::default()
+        };
+        let (c1, c2, c0) = (spin(&r1, 0), spin(&r2, 1), WindowContext::default());
+        let drift = BiasDrift::default();
+        let sigma = 2e-5;
+        let model = ErrorModel {
+            drift: &drift,
+            quantization: false,
+            pointing_std_rad: 0.0,
+            s: Some(&s),
+            s_cov: None,
+            tilt: [0.0; 2],
+            geometry_std_rad: [0.0; GEOMETRY_PARAMS],
+            spin_rate_rel_std: sigma,
+        };
+        let w = |r, c| WindowInput {
+            mean: &m,
+            own: &own,
+            reference: r,
+            ctx: c,
+        };
+        let v = window_covariance(&[w(&r1, &c1), w(&r2, &c2), w(&r0, &c0)], &model);
+        let want12 = (s * r1) * (s * r2).transpose() * sigma * sigma;
+        let got12 = v.fixed_view::<3, 3>(0, 3).into_owned();
+        assert!((got12 - want12).norm() < 1e-18, "{got12} vs {want12}");
+        let want11 = own + (s * r1) * (s * r1).transpose() * sigma * sigma;
+        assert!((v.fixed_view::<3, 3>(0, 0).into_owned() - want11).norm() < 1e-18);
+        assert!(v.fixed_view::<3, 6>(6, 0).norm() == 0.0);
+        assert!((v.fixed_view::<3, 3>(6, 6).into_owned() - own).norm() == 0.0);
     }
 }

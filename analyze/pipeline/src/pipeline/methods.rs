@@ -256,6 +256,7 @@ pub fn rig_options(
             // The fit adds the spin-axis budget to the frame term unless it estimates the tilt.
             o.frame_std_rad = o.frame_std_rad.hypot(budget.frame_std_rad);
             o.spin_axis_std_rad = o.spin_axis_std_rad.hypot(budget.spin_axis_std_rad);
+            o.spin_rate_rel_std = o.spin_rate_rel_std.hypot(budget.spin_rate_rel_std);
             o
         }
     };
@@ -308,6 +309,7 @@ fn fit_group_rig(
         if key.instrument == InstrumentKey::Gyroscope {
             o.context.spin_tilt = w.gyro_tilt;
             o.context.geometry = w.gyro_geometry;
+            o.context.spin_rate_reference = w.gyro_rate_part;
         } else {
             o.context.geometry = w.accel_geometry;
         }

@@ -95,6 +95,8 @@ pub struct GeometryOverride {
     pub inclinometer_accuracy_deg: Option<f64>,
     /// Each non-orthogonality of the axes (`--non-orthogonality-std-deg`).
     pub non_orthogonality_std_deg: Option<f64>,
+    /// Relative uncertainty of the Z rate, ppm (`--z-rate-std-ppm`).
+    pub z_rate_std_ppm: Option<f64>,
 }
 
 /// The geometry budget a fit uses, radians.
@@ -110,6 +112,8 @@ pub struct GeometryBudget {
     pub inclinometer_std_rad: f64,
     /// Each non-orthogonality of the axes.
     pub non_orthogonality_std_rad: f64,
+    /// Relative 1-sigma of the Z rate (the rig's Z counts per degree): every spin rate.
+    pub spin_rate_rel_std: f64,
 }
 
 /// The largest horizontal Earth rate over the sessions' latitudes, rad/s: the per-axis floor
@@ -145,6 +149,16 @@ impl GeometryBudget {
             non_orthogonality_std_rad: pick(over.non_orthogonality_std_deg, |g| {
                 g.non_orthogonality_std_deg
             }),
+            spin_rate_rel_std: over
+                .z_rate_std_ppm
+                .unwrap_or_else(|| {
+                    sessions
+                        .iter()
+                        .filter_map(|s| s.geometry.z_rate_std_ppm)
+                        .fold(0.0, f64::max)
+                })
+                .max(0.0)
+                * 1e-6,
         }
     }
 

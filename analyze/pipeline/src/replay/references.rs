@@ -20,6 +20,9 @@ pub struct References {
     /// rad: column `k` is `rate * sensor_from_world * e_k` for the two world directions
     /// `e_1`, `e_2` perpendicular to the nominal axis (`e_1` from world x, `e_2 = axis x e_1`).
     pub gyro_tilt: Option<[[f64; 3]; 2]>,
+    /// Spin windows: the part of the rate reference the Z rate sets,
+    /// `rate * sensor_from_world * axis`, rad/s (the Earth rate is not in it).
+    pub gyro_rate_part: Option<[f64; 3]>,
     /// How the accelerometer reference moves with the rig's geometry errors
     /// ([`crate::replay::geometry`]); `None` for a chain other than the nominal `z, x, y`.
     pub accel_geometry: Option<GeometryColumns>,
@@ -35,6 +38,7 @@ impl References {
             accel: None,
             gyro: None,
             gyro_tilt: None,
+            gyro_rate_part: None,
             accel_geometry: None,
             gyro_geometry: None,
             note: Some(note.into()),
@@ -93,6 +97,7 @@ pub fn references(
             accel: Some(rig::static_reference(&sfw, site.gravity_mps2)),
             gyro: Some(rig::static_rate_reference(&sfw, site.latitude_deg)),
             gyro_tilt: None,
+            gyro_rate_part: None,
             accel_geometry: columns(Reference::Gravity(site.gravity_mps2)),
             gyro_geometry: columns(Reference::EarthRate(site.latitude_deg)),
             note: None,
@@ -112,6 +117,7 @@ pub fn references(
                     site.latitude_deg,
                 )),
                 gyro_tilt: Some(tilt_jacobian(&sfw, &axis, rate_radps)),
+                gyro_rate_part: Some(rig::mat_vec(&sfw, &axis).map(|v| v * rate_radps)),
                 accel_geometry: None,
                 gyro_geometry: columns(Reference::Spin(rate_radps, site.latitude_deg)),
                 note: None,

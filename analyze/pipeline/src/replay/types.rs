@@ -124,6 +124,9 @@ pub struct ReplayedWindow {
     /// Spin windows: the gyro reference's derivative by a tilt of the spin axis (two
     /// columns, rad/s per rad, sensor frame; see `references::References::gyro_tilt`).
     pub gyro_tilt: Option<[[f64; 3]; 2]>,
+    /// Spin windows: the part of the gyro reference the Z rate sets, rad/s, sensor frame
+    /// (`references::References::gyro_rate_part`).
+    pub gyro_rate_part: Option<[f64; 3]>,
     /// How the accelerometer reference moves with the rig's geometry errors
     /// (`references::References::accel_geometry`).
     pub accel_geometry: Option<crate::replay::geometry::GeometryColumns>,

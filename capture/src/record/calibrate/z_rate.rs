@@ -34,6 +34,7 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::time::Duration;
 
+use super::z_align::unit;
 use crate::config::RigConfig;
 use crate::drivers::faulhaber::Axis;
 use crate::drivers::imu::ImuSource;
@@ -57,6 +58,10 @@ pub struct ZRateOptions {
     pub rest_s: f64,
     /// Inclinometer reads averaged per angle.
     pub inclinometer_reads: usize,
+    /// Before the Z moves, one probe turn measures how far the Z axis is off the X moves'
+    /// axis in the IMUs' frames, and X and Y are corrected to bring it on
+    /// ([`super::z_align`]).
+    pub align: bool,
 }
 
 impl Default for ZRateOptions {
@@ -69,6 +74,7 @@ impl Default for ZRateOptions {
             z_rate_dps: 200.0,
             rest_s: 3.0,
             inclinometer_reads: 20,
+            align: true,
         }
     }
 }
@@ -90,6 +96,11 @@ pub struct ZRateCalibration {
     pub x_moves: Vec<f64>,
     /// Per Z move: encoder counts moved and the angle from the transfer, degrees.
     pub z_moves: Vec<(i64, f64)>,
+    /// X and Y (degrees) of the Z moves.
+    pub z_pose_deg: (f64, f64),
+    /// RMS over the IMUs of the angle between the Z turns' and the X moves' axes, rad:
+    /// at the nominal pose (the probe turn; `None` without alignment) and at `z_pose_deg`.
+    pub misalignment_rad: (Option<f64>, Option<f64>),
 }
 
 impl ZRateCalibration {
@@ -113,6 +124,18 @@ impl ZRateCalibration {
             self.z_moves.len(),
             self.imus.len()
         );
+        if let (before, Some(after)) = self.misalignment_rad {
+            let before = before.map_or_else(String::new, |b| {
+                format!("{:.3} mrad at X 0, Y 90 deg, ", b * 1e3)
+            });
+            let _ = writeln!(
+                s,
+                "  Z turns' axis against the X moves': {before}{:.3} mrad at X {:+.4}, Y {:.4} deg",
+                after * 1e3,
+                self.z_pose_deg.0,
+                self.z_pose_deg.1
+            );
+        }
         s
     }
 }
@@ -332,6 +355,32 @@ pub fn calibrate_z_rate(
     x.move_to(0.0, timeout)?;
     y.move_to(90.0, timeout)?;
     let cpd = z.params().counts_per_degree;
+    let ids: Vec<String> = dev.imus.keys().cloned().collect();
+    let d_x: BTreeMap<String, [f64; 3]> = ids
+        .iter()
+        .map(|id| x_direction(id, &x_moves).map(|d| (id.clone(), d)))
+        .collect::<Result<_>>()?;
+    let mut pose = (0.0, 90.0);
+    let mut before = None;
+    if opts.align {
+        let from = z.position_deg()?;
+        let turn = 360.0 * f64::from(opts.z_turns);
+        let ints = record_move(dev.imus, opts.rest_s, || {
+            z.start_bounded_spin(opts.z_rate_dps, from, 1.0)?;
+            z.start_move_to(from + turn)?;
+            z.wait_arrival(timeout).map(|_| ())
+        })?;
+        let d_z = ints
+            .iter()
+            .map(|(id, i)| (id.clone(), unit(&i.angle.map(|v| -v))))
+            .collect();
+        if let Some(((cx, cy), b)) = super::z_align::correction(rig, pose, &d_x, &d_z) {
+            pose = (cx, 90.0 + cy);
+            before = Some(b);
+            x.move_to(pose.0, timeout)?;
+            y.move_to(pose.1, timeout)?;
+        }
+    }
     let mut z_moves: Vec<(i64, BTreeMap<String, Integral>)> = Vec::new();
     for k in 0..opts.z_moves {
         let sign = if k % 2 == 0 { 1.0 } else { -1.0 };
@@ -350,8 +399,49 @@ pub fn calibrate_z_rate(
     for imu in dev.imus.values_mut() {
         imu.stop()?;
     }
-    let ids: Vec<String> = dev.imus.keys().cloned().collect();
-    estimate(cpd, &ids, &x_moves, &z_moves)
+    let mut out = estimate(cpd, &ids, &x_moves, &z_moves)?;
+    // What is left of the misalignment at the pose of the Z moves.
+    let d_z: BTreeMap<String, [f64; 3]> = ids
+        .iter()
+        .map(|id| {
+            let mut sum = [0.0; 3];
+            for (c, ints) in &z_moves {
+                if let Some(i) = ints.get(id) {
+                    let s = -(*c as f64).signum();
+                    (0..3).for_each(|a| sum[a] += s * i.angle[a]);
+                }
+            }
+            (id.clone(), unit(&sum))
+        })
+        .collect();
+    let after = super::z_align::correction(rig, pose, &d_x, &d_z).map(|(_, a)| a);
+    out.z_pose_deg = pose;
+    out.misalignment_rad = (before, after);
+    Ok(out)
+}
+
+/// The direction of the fork's X axis in an IMU's raw gyro space: its integrals over the X
+/// moves, signed by the inclinometer's angle, summed and normalised.
+fn x_direction(id: &str, x_moves: &[(f64, BTreeMap<String, Integral>)]) -> Result<[f64; 3]> {
+    let mut d = [0.0; 3];
+    for (theta, ints) in x_moves {
+        let g = ints
+            .get(id)
+            .ok_or_else(|| CalibrateError::MissingInMove {
+                imu: id.to_string(),
+            })?
+            .angle;
+        for a in 0..3 {
+            d[a] += g[a] * theta.signum();
+        }
+    }
+    if dot(&d, &d) == 0.0 {
+        return Err(CalibrateError::NoXRotation {
+            imu: id.to_string(),
+        }
+        .into());
+    }
+    Ok(unit(&d))
 }
 
 /// One IMU's estimate of the Z counts per degree and its variance.
@@ -367,24 +457,7 @@ fn imu_estimate(
             })
         })
     };
-    // The direction of the fork's x axis in the gyro's raw space.
-    let mut d = [0.0; 3];
-    for (theta, ints) in x_moves {
-        let g = get(ints)?.angle;
-        for a in 0..3 {
-            d[a] += g[a] * theta.signum();
-        }
-    }
-    let n = dot(&d, &d).sqrt();
-    if n == 0.0 {
-        return Err(CalibrateError::NoXRotation {
-            imu: id.to_string(),
-        }
-        .into());
-    }
-    for v in &mut d {
-        *v /= n;
-    }
+    let d = x_direction(id, x_moves)?;
     // Gyro angle along d per true radian (the inclinometer's), and its standard error.
     let gains: Vec<f64> = x_moves
         .iter()
@@ -469,5 +542,7 @@ fn estimate(
             .collect(),
         x_moves: x_moves.iter().map(|(t, _)| t.to_degrees()).collect(),
         z_moves: z_out,
+        z_pose_deg: (0.0, 90.0),
+        misalignment_rad: (None, None),
     })
 }
