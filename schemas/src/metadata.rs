@@ -96,6 +96,10 @@ pub mod keys {
         /// every spin rate the recorder commands, and so every gyroscope scale a fit finds,
         /// is known to it (absent: the value is taken as exact).
         pub const Z_RATE_STD_PPM: &str = "z_rate_std_ppm";
+        /// (1.1, optional) Standard deviation of each component of the base wobble at
+        /// 250 deg/s of Z (a rocking of the base about an axis turning with the table),
+        /// degrees; the wobble grows as the rate squared.
+        pub const WOBBLE_STD_DEG: &str = "wobble_std_deg";
     }
     /// Keys of `imurig.imu.<sensor_id>`.
     pub mod imu {
@@ -365,6 +369,8 @@ pub struct RigGeometry {
     pub spin_settled_s: Option<f64>,
     /// [`keys::rig::Z_RATE_STD_PPM`].
     pub z_rate_std_ppm: Option<f64>,
+    /// [`keys::rig::WOBBLE_STD_DEG`].
+    pub wobble_std_deg: Option<f64>,
 }
 
 impl RigGeometry {
@@ -380,6 +386,7 @@ impl RigGeometry {
             (k::NON_ORTHOGONALITY_STD_DEG, self.non_orthogonality_std_deg),
             (k::SPIN_SETTLED_S, self.spin_settled_s),
             (k::Z_RATE_STD_PPM, self.z_rate_std_ppm),
+            (k::WOBBLE_STD_DEG, self.wobble_std_deg),
         ] {
             if let Some(v) = v {
                 put(&mut m, key, v);
@@ -416,6 +423,7 @@ impl RigGeometry {
             non_orthogonality_std_deg: opt(k::NON_ORTHOGONALITY_STD_DEG)?,
             spin_settled_s: opt(k::SPIN_SETTLED_S)?,
             z_rate_std_ppm: opt(k::Z_RATE_STD_PPM)?,
+            wobble_std_deg: opt(k::WOBBLE_STD_DEG)?,
         })
     }
 }
@@ -665,6 +673,7 @@ mod tests {
             non_orthogonality_std_deg: None,
             spin_settled_s: Some(1.0),
             z_rate_std_ppm: Some(15.0),
+            wobble_std_deg: None,
         };
         let mut m = rig.to_map();
         m.extend(geo.to_map());

@@ -15,6 +15,9 @@
 //!   window's joint angles, so the common rotation they make is already in them.
 //! - `pointing_std_deg` (default 0.01): each pose's own, independent error of the encoder
 //!   angles against the output (backlash, positioning), degrees.
+//! - `wobble_std_deg` (default 0: none stated): each component of the base's rocking at
+//!   250 deg/s of Z, about an axis turning with the table (it grows as the rate squared);
+//!   the rocking adds a rate across the spin axis that the gyro references do not carry.
 
 use serde::{Deserialize, Serialize};
 
@@ -37,6 +40,9 @@ pub struct GeometryConfig {
     /// Each of the Z-X and X-Y non-orthogonalities, degrees (1-sigma).
     #[serde(default)]
     pub non_orthogonality_std_deg: Option<f64>,
+    /// Each table-frame component of the base wobble at 250 deg/s of Z, degrees (1-sigma).
+    #[serde(default)]
+    pub wobble_std_deg: Option<f64>,
 }
 
 /// Default zero-offset accuracy of the loop inclinometer, degrees.
@@ -61,6 +67,8 @@ pub struct GeometryBudgetDeg {
     pub inclinometer_accuracy_deg: f64,
     /// Each non-orthogonality of the axes.
     pub non_orthogonality_std_deg: f64,
+    /// Each component of the base wobble at 250 deg/s.
+    pub wobble_std_deg: f64,
 }
 
 impl GeometryConfig {
@@ -77,6 +85,7 @@ impl GeometryConfig {
             non_orthogonality_std_deg: self
                 .non_orthogonality_std_deg
                 .unwrap_or(DEFAULT_NON_ORTHOGONALITY_STD_DEG),
+            wobble_std_deg: self.wobble_std_deg.unwrap_or(0.0),
         }
     }
 
@@ -88,6 +97,7 @@ impl GeometryConfig {
             ("spin_axis_std_deg", self.spin_axis_std_deg),
             ("pointing_std_deg", self.pointing_std_deg),
             ("non_orthogonality_std_deg", self.non_orthogonality_std_deg),
+            ("wobble_std_deg", self.wobble_std_deg),
         ] {
             if let Some(v) = v
                 && !(v.is_finite() && v >= 0.0)

@@ -502,7 +502,10 @@ mod tests {
         let cfg = |extra: &str| {
             // the shipped file's own `[geometry]` table gives way to the test's
             let text = if extra.contains("[geometry]") {
-                SIM_TOML.replace("[geometry]\npointing_std_deg = 0.005\n", "")
+                SIM_TOML.replace(
+                    "[geometry]\npointing_std_deg = 0.005\nwobble_std_deg = 0.01\n",
+                    "",
+                )
             } else {
                 SIM_TOML.to_owned()
             };

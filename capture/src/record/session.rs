@@ -107,6 +107,7 @@ pub fn rig_map(rig: &RigConfig) -> MetadataMap {
             non_orthogonality_std_deg: Some(b.non_orthogonality_std_deg),
             spin_settled_s: Some(rig.motion.spin_settle_s),
             z_rate_std_ppm: Some(rig.axes.z.counts_per_degree_rel_std() * 1e6),
+            wobble_std_deg: Some(b.wobble_std_deg),
         }
         .to_map(),
     );

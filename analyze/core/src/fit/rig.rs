@@ -181,6 +181,10 @@ pub struct RigOptions {
     /// taken as exact.
     #[serde(default)]
     pub spin_rate_rel_std: f64,
+    /// 1-sigma of each table-frame component of the base wobble at 250 deg/s, rad, shared by
+    /// every spin window ([`WindowContext::wobble`]); 0 = none.
+    #[serde(default)]
+    pub wobble_std_rad: f64,
 }
 
 /// A tilt estimate less certain than this (rad, 0.057 deg) is dropped for the budget (the
@@ -206,6 +210,7 @@ impl Default for RigOptions {
             spin_axis_std_rad: 0.0,
             geometry_std_rad: [0.0; GEOMETRY_PARAMS],
             spin_rate_rel_std: 0.0,
+            wobble_std_rad: 0.0,
         }
     }
 }
@@ -354,6 +359,7 @@ fn whiten(
         tilt: prev.map_or([0.0; 2], |p| p.tilt),
         geometry_std_rad: opts.geometry_std_rad,
         spin_rate_rel_std: opts.spin_rate_rel_std,
+        wobble_std_rad: opts.wobble_std_rad,
     };
     let v = window_covariance(&inputs, &model);
     let mut whiteners = Vec::with_capacity(used.len());
@@ -598,6 +604,7 @@ fn statistical_part(
     let bare = RigOptions {
         geometry_std_rad: [0.0; GEOMETRY_PARAMS],
         spin_rate_rel_std: 0.0,
+        wobble_std_rad: 0.0,
         ..*opts
     };
     let floor = Matrix3::from_diagonal(&Vector3::from(opts.mean_std_floor).map(|v| v * v));
@@ -620,9 +627,11 @@ fn has_geometry(used: &[&RigObservation], opts: &RigOptions) -> bool {
         && used.iter().any(|o| o.context.geometry.is_some())
 }
 
-/// Whether the fit carries the Z rate's uncertainty: a stated one and spin windows.
+/// Whether the fit carries the Z rate's uncertainty or the base wobble: a stated one and spin
+/// windows.
 fn has_spin_rate_term(used: &[&RigObservation], opts: &RigOptions) -> bool {
-    opts.spin_rate_rel_std > 0.0 && used.iter().any(|o| o.context.spin_rate_reference.is_some())
+    (opts.spin_rate_rel_std > 0.0 && used.iter().any(|o| o.context.spin_rate_reference.is_some()))
+        || (opts.wobble_std_rad > 0.0 && used.iter().any(|o| o.context.wobble.is_some()))
 }
 
 /// What a pass hands the next: `S`, the covariance of `(S, b)` and the tilt.
@@ -661,6 +670,7 @@ fn solve_passes(
     } else if opts.reference_angle_std_rad > 0.0
         || opts.geometry_std_rad.iter().any(|v| *v > 0.0)
         || opts.spin_rate_rel_std > 0.0
+        || opts.wobble_std_rad > 0.0
     {
         2
     } else {

@@ -109,6 +109,11 @@ pub struct WindowContext {
     /// the rig's Z counts per degree scales it in every spin window alike. `None`: static.
     #[serde(default)]
     pub spin_rate_reference: Option<[f64; 3]>,
+    /// Spin windows of the gyroscope: the reference's derivative by the base wobble's two
+    /// table-frame components at 250 deg/s (rad/s per rad, sensor frame), shared by every
+    /// spin window. `None`: static.
+    #[serde(default)]
+    pub wobble: Option<[[f64; 3]; 2]>,
 }
 
 /// Number of rig geometry parameters a window's reference depends on
@@ -239,6 +244,9 @@ pub struct ErrorModel<'a> {
     /// Relative 1-sigma of the Z rate, shared by every spin window
     /// ([`WindowContext::spin_rate_reference`]); 0 = none.
     pub spin_rate_rel_std: f64,
+    /// 1-sigma of each component of the base wobble at 250 deg/s, rad
+    /// ([`WindowContext::wobble`]); 0 = none.
+    pub wobble_std_rad: f64,
 }
 
 /// Before the first solution the rounding errors of two windows are correlated as if `S`
@@ -321,20 +329,28 @@ fn geometry_factors(
         .collect()
 }
 
-/// `S r_spin sigma` per window (`None` for a static window or without a Z rate
-/// uncertainty): one Z rate error for every spin window, the term of windows `i` and `j` is
+/// The spin windows' shared errors per window, `S [r_spin sigma_rate, J_wobble sigma_wobble]`
+/// (`None` for a static window or when neither is stated): the Z rate's relative error and
+/// the base wobble are one value for every spin window, the term of windows `i` and `j` is
 /// `f_i f_j^T`.
-fn spin_rate_factors(
+fn spin_factors(
     windows: &[WindowInput<'_>],
     model: &ErrorModel<'_>,
     s_lin: &Matrix3<f64>,
-) -> Vec<Option<Vector3<f64>>> {
+) -> Vec<Option<Matrix3<f64>>> {
     windows
         .iter()
         .map(|w| {
-            let r = w.ctx.spin_rate_reference?;
-            (model.spin_rate_rel_std > 0.0)
-                .then(|| s_lin * Vector3::from(r) * model.spin_rate_rel_std)
+            let mut f = Matrix3::zeros();
+            if let Some(r) = w.ctx.spin_rate_reference {
+                f.set_column(0, &(Vector3::from(r) * model.spin_rate_rel_std));
+            }
+            if let Some(j) = w.ctx.wobble {
+                for (c, col) in j.iter().enumerate() {
+                    f.set_column(1 + c, &(Vector3::from(*col) * model.wobble_std_rad));
+                }
+            }
+            (f != Matrix3::zeros()).then(|| s_lin * f)
         })
         .collect()
 }
@@ -385,7 +401,7 @@ pub fn window_covariance(windows: &[WindowInput<'_>], model: &ErrorModel<'_>) ->
         .collect();
     let sp2 = model.pointing_std_rad.powi(2);
     let geo = geometry_factors(windows, model, &s_lin);
-    let rate = spin_rate_factors(windows, model, &s_lin);
+    let spin = spin_factors(windows, model, &s_lin);
     for i in 0..n {
         let wi = &windows[i];
         for j in i..n {
@@ -405,8 +421,8 @@ pub fn window_covariance(windows: &[WindowInput<'_>], model: &ErrorModel<'_>) ->
             if let (Some(gi), Some(gj)) = (&geo[i], &geo[j]) {
                 block += gi * gj.transpose();
             }
-            if let (Some(ri), Some(rj)) = (&rate[i], &rate[j]) {
-                block += ri * rj.transpose();
+            if let (Some(fi), Some(fj)) = (&spin[i], &spin[j]) {
+                block += fi * fj.transpose();
             }
             for a in 0..3 {
                 if same_rec && !model.drift.is_zero() {
@@ -563,6 +579,7 @@ mod tests {
             tilt: [0.0; 2],
             geometry_std_rad: [0.0; GEOMETRY_PARAMS],
             spin_rate_rel_std: 0.0,
+            wobble_std_rad: 0.0,
         };
         let w = |r, c| WindowInput {
             mean: &m,
@@ -612,6 +629,7 @@ mod tests {
             tilt: [0.0; 2],
             geometry_std_rad: [0.0; GEOMETRY_PARAMS],
             spin_rate_rel_std: sigma,
+            wobble_std_rad: 0.0,
         };
         let w = |r, c| WindowInput {
             mean: &m,

@@ -257,6 +257,7 @@ pub fn rig_options(
             o.frame_std_rad = o.frame_std_rad.hypot(budget.frame_std_rad);
             o.spin_axis_std_rad = o.spin_axis_std_rad.hypot(budget.spin_axis_std_rad);
             o.spin_rate_rel_std = o.spin_rate_rel_std.hypot(budget.spin_rate_rel_std);
+            o.wobble_std_rad = o.wobble_std_rad.hypot(budget.wobble_std_rad);
             o
         }
     };
@@ -310,6 +311,7 @@ fn fit_group_rig(
             o.context.spin_tilt = w.gyro_tilt;
             o.context.geometry = w.gyro_geometry;
             o.context.spin_rate_reference = w.gyro_rate_part;
+            o.context.wobble = w.gyro_wobble;
         } else {
             o.context.geometry = w.accel_geometry;
         }

@@ -114,6 +114,8 @@ pub struct GeometryBudget {
     pub non_orthogonality_std_rad: f64,
     /// Relative 1-sigma of the Z rate (the rig's Z counts per degree): every spin rate.
     pub spin_rate_rel_std: f64,
+    /// 1-sigma of each table-frame component of the base wobble at 250 deg/s.
+    pub wobble_std_rad: f64,
 }
 
 /// The largest horizontal Earth rate over the sessions' latitudes, rad/s: the per-axis floor
@@ -159,6 +161,7 @@ impl GeometryBudget {
                 })
                 .max(0.0)
                 * 1e-6,
+            wobble_std_rad: pick(None, |g| g.wobble_std_deg),
         }
     }
 

@@ -23,6 +23,12 @@ pub struct References {
     /// Spin windows: the part of the rate reference the Z rate sets,
     /// `rate * sensor_from_world * axis`, rad/s (the Earth rate is not in it).
     pub gyro_rate_part: Option<[f64; 3]>,
+    /// Spin windows: how the rate reference moves with the base wobble, rad/s per rad of
+    /// wobble at 250 deg/s: column `k` is `rate (rate / 250 deg/s)^2 sensor_from_table e_k`
+    /// for the table's horizontal axes `e_1`, `e_2` (a base rocking by `A` about an axis
+    /// turning with the table adds the rate `A rate` across the spin axis, fixed in the table
+    /// frame; the simulator's wobble grows as the rate squared).
+    pub gyro_wobble: Option<[[f64; 3]; 2]>,
     /// How the accelerometer reference moves with the rig's geometry errors
     /// ([`crate::replay::geometry`]); `None` for a chain other than the nominal `z, x, y`.
     pub accel_geometry: Option<GeometryColumns>,
@@ -39,6 +45,7 @@ impl References {
             gyro: None,
             gyro_tilt: None,
             gyro_rate_part: None,
+            gyro_wobble: None,
             accel_geometry: None,
             gyro_geometry: None,
             note: Some(note.into()),
@@ -98,6 +105,7 @@ pub fn references(
             gyro: Some(rig::static_rate_reference(&sfw, site.latitude_deg)),
             gyro_tilt: None,
             gyro_rate_part: None,
+            gyro_wobble: None,
             accel_geometry: columns(Reference::Gravity(site.gravity_mps2)),
             gyro_geometry: columns(Reference::EarthRate(site.latitude_deg)),
             note: None,
@@ -118,12 +126,30 @@ pub fn references(
                 )),
                 gyro_tilt: Some(tilt_jacobian(&sfw, &axis, rate_radps)),
                 gyro_rate_part: Some(rig::mat_vec(&sfw, &axis).map(|v| v * rate_radps)),
+                gyro_wobble: wobble_columns(chain, &angles, &mounting, rate_radps),
                 accel_geometry: None,
                 gyro_geometry: columns(Reference::Spin(rate_radps, site.latitude_deg)),
                 note: None,
             }
         }
     }
+}
+
+/// [`References::gyro_wobble`]: the table's frame is the world's with the Z angle at 0.
+fn wobble_columns(
+    chain: &GimbalChain,
+    angles: &[(&str, f64)],
+    mounting: &rig::Mat3,
+    rate_radps: f64,
+) -> Option<[[f64; 3]; 2]> {
+    let at_zero: Vec<(&str, f64)> = angles
+        .iter()
+        .map(|&(n, a)| (n, if n == "z" { 0.0 } else { a }))
+        .collect();
+    let table_from_fixture = chain.world_from_fixture(&at_zero).ok()?;
+    let sft = rig::sensor_from_world(mounting, &table_from_fixture);
+    let c = rate_radps * (rate_radps / 250f64.to_radians()).powi(2);
+    Some([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]].map(|e| rig::mat_vec(&sft, &e).map(|v| v * c)))
 }
 
 /// The encoder angles `(z, x, y)` when `chain` is the nominal `z, x, y` (the only chain the

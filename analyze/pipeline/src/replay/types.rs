@@ -127,6 +127,9 @@ pub struct ReplayedWindow {
     /// Spin windows: the part of the gyro reference the Z rate sets, rad/s, sensor frame
     /// (`references::References::gyro_rate_part`).
     pub gyro_rate_part: Option<[f64; 3]>,
+    /// Spin windows: the gyro reference's derivative by the base wobble (two columns;
+    /// `references::References::gyro_wobble`).
+    pub gyro_wobble: Option<[[f64; 3]; 2]>,
     /// How the accelerometer reference moves with the rig's geometry errors
     /// (`references::References::accel_geometry`).
     pub accel_geometry: Option<crate::replay::geometry::GeometryColumns>,
