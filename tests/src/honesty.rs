@@ -563,3 +563,32 @@ pub fn run_seed_on(
     }
     all
 }
+
+/// [`run_seed_on`] over `seeds` on two threads (half the seeds each), merged; the
+/// recordings go to a temporary directory.
+///
+/// # Panics
+/// On a recording error, a session the analyzer cannot read, or a failed fit.
+#[allow(clippy::unwrap_used, clippy::expect_used)]
+pub fn scores_on_two_threads(
+    seeds: &[u64],
+    (opts, timing): (&FitOptions, &PlanTiming),
+    variant: RigVariant,
+) -> Scores {
+    let dir = tempfile::tempdir().expect("temporary directory");
+    let total = std::sync::Mutex::new(Scores::default());
+    std::thread::scope(|s| {
+        for half in seeds.chunks(seeds.len().div_ceil(2).max(1)) {
+            let (total, dir) = (&total, dir.path());
+            s.spawn(move || {
+                for &seed in half {
+                    let sc = run_seed_on(seed, 1, dir, (opts, timing), variant);
+                    total.lock().unwrap().merge(sc);
+                }
+            });
+        }
+    });
+    let total = total.into_inner().unwrap();
+    assert!(total.failures.is_empty(), "{:?}", total.failures);
+    total
+}

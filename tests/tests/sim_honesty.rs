@@ -14,34 +14,21 @@
 use std::time::Instant;
 
 use imurig_pipeline::pipeline::FitOptions;
-use imurig_tests::honesty::{CLASSES, PlanTiming, Scores, run_seed};
+use imurig_tests::honesty::{CLASSES, PlanTiming, RigVariant, Scores, scores_on_two_threads};
 
 const SEEDS: std::ops::Range<u64> = 1000..1008;
 
 fn scores() -> Scores {
     let t = Instant::now();
-    let dir = tempfile::tempdir().unwrap();
-    let total = std::sync::Mutex::new(Scores::default());
     let seeds: Vec<u64> = SEEDS.collect();
-    std::thread::scope(|s| {
-        for half in seeds.chunks(seeds.len().div_ceil(2)) {
-            let (total, dir) = (&total, dir.path());
-            s.spawn(move || {
-                for &seed in half {
-                    let sc = run_seed(seed, dir, &FitOptions::default(), &PlanTiming::quick());
-                    total.lock().unwrap().merge(sc);
-                }
-            });
-        }
-    });
-    let total = total.into_inner().unwrap();
+    let opts = FitOptions::default();
+    let total = scores_on_two_threads(&seeds, (&opts, &PlanTiming::quick()), RigVariant::default());
     eprintln!("{}", total.render(true));
     eprintln!(
         "{} seed(s) in {:.1} s",
         SEEDS.count(),
         t.elapsed().as_secs_f64()
     );
-    assert!(total.failures.is_empty(), "{:?}", total.failures);
     total
 }
 

@@ -9,31 +9,16 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use imurig_pipeline::pipeline::FitOptions;
-use imurig_tests::honesty::{Class, PlanTiming, RigVariant, Scores, run_seed_on};
+use imurig_tests::honesty::{Class, PlanTiming, RigVariant, Scores, scores_on_two_threads};
 
 const SEEDS: std::ops::Range<u64> = 1100..1106;
 
 fn scores(opts: &FitOptions) -> Scores {
-    let dir = tempfile::tempdir().unwrap();
     let variant = RigVariant {
         z_rate_std_ppm: 300.0,
     };
-    let total = std::sync::Mutex::new(Scores::default());
     let seeds: Vec<u64> = SEEDS.collect();
-    std::thread::scope(|s| {
-        for half in seeds.chunks(seeds.len().div_ceil(2)) {
-            let (total, dir) = (&total, dir.path());
-            s.spawn(move || {
-                for &seed in half {
-                    let sc = run_seed_on(seed, 1, dir, (opts, &PlanTiming::quick()), variant);
-                    total.lock().unwrap().merge(sc);
-                }
-            });
-        }
-    });
-    let total = total.into_inner().unwrap();
-    assert!(total.failures.is_empty(), "{:?}", total.failures);
-    total
+    scores_on_two_threads(&seeds, (opts, &PlanTiming::quick()), variant)
 }
 
 #[test]

@@ -461,6 +461,35 @@ mod tests {
     use super::*;
     use nalgebra::Vector3;
 
+    /// A model with every shared term off (the tests switch one on).
+    fn bare_model<'a>(drift: &'a BiasDrift, s: &'a Matrix3<f64>) -> ErrorModel<'a> {
+        ErrorModel {
+            drift,
+            quantization: false,
+            pointing_std_rad: 0.0,
+            s: Some(s),
+            s_cov: None,
+            tilt: [0.0; 2],
+            geometry_std_rad: [0.0; GEOMETRY_PARAMS],
+            spin_rate_rel_std: 0.0,
+            wobble_std_rad: 0.0,
+        }
+    }
+
+    fn input<'a>(
+        mean: &'a Vector3<f64>,
+        own: &'a Matrix3<f64>,
+        reference: &'a Vector3<f64>,
+        ctx: &'a WindowContext,
+    ) -> WindowInput<'a> {
+        WindowInput {
+            mean,
+            own,
+            reference,
+            ctx,
+        }
+    }
+
     #[test]
     fn quantization_variance_limits() {
         let d = 0.1;
@@ -571,22 +600,10 @@ mod tests {
         };
         let drift = BiasDrift::default();
         let model = ErrorModel {
-            drift: &drift,
-            quantization: false,
             pointing_std_rad: 1e-3,
-            s: Some(&s),
-            s_cov: None,
-            tilt: [0.0; 2],
-            geometry_std_rad: [0.0; GEOMETRY_PARAMS],
-            spin_rate_rel_std: 0.0,
-            wobble_std_rad: 0.0,
+            ..bare_model(&drift, &s)
         };
-        let w = |r, c| WindowInput {
-            mean: &m,
-            own: &own,
-            reference: r,
-            ctx: c,
-        };
+        let w = |r, c| input(&m, &own, r, c);
         let v = window_covariance(&[w(&r1, &ctx), w(&r2, &ctx), w(&r1, &other)], &model);
         // x axis: var 1e-6 |r|^2, cross -2e-6 (opposite rates), other pose independent
         assert!((v[(0, 0)] - 1e-6 - 1e-12).abs() < 1e-18);
@@ -621,22 +638,10 @@ mod tests {
         let drift = BiasDrift::default();
         let sigma = 2e-5;
         let model = ErrorModel {
-            drift: &drift,
-            quantization: false,
-            pointing_std_rad: 0.0,
-            s: Some(&s),
-            s_cov: None,
-            tilt: [0.0; 2],
-            geometry_std_rad: [0.0; GEOMETRY_PARAMS],
             spin_rate_rel_std: sigma,
-            wobble_std_rad: 0.0,
+            ..bare_model(&drift, &s)
         };
-        let w = |r, c| WindowInput {
-            mean: &m,
-            own: &own,
-            reference: r,
-            ctx: c,
-        };
+        let w = |r, c| input(&m, &own, r, c);
         let v = window_covariance(&[w(&r1, &c1), w(&r2, &c2), w(&r0, &c0)], &model);
         let want12 = (s * r1) * (s * r2).transpose() * sigma * sigma;
         let got12 = v.fixed_view::<3, 3>(0, 3).into_owned();
