@@ -220,11 +220,6 @@ impl SimOverrides {
             if name == "z" && (o.true_counts_per_deg.is_some() || o.gear_error_ppm.is_some()) {
                 cfg.geometry_draw.z_counts_rel_std = None;
             }
-            let a = match name.as_str() {
-                "x" => &mut cfg.x,
-                "y" => &mut cfg.y,
-                _ => &mut cfg.z,
-            };
             if o.true_counts_per_deg.is_some() {
                 a.true_counts_per_deg = o.true_counts_per_deg;
             } else if let Some(ppm) = o.gear_error_ppm {
@@ -521,5 +516,28 @@ mod tests {
         assert!((cfg(stated) - 0.01).abs() < 1e-12);
         let both = format!("{stated}[sim.inclinometer]\noffset_std_deg = 0.0\n");
         assert!(cfg(&both).abs() < 1e-12);
+    }
+
+    /// A rig file that states its Z counts per degree to a standard error gets a Z ratio
+    /// drawn from it per seed, unless `[sim.axes.z]` fixes the gear error.
+    #[test]
+    fn the_z_ratio_is_drawn_from_the_stated_error_unless_the_sim_table_fixes_it() {
+        let stated =
+            SIM_TOML.replacen("[axes.z]\n", "[axes.z]\ncounts_per_degree_std = 0.016\n", 1);
+        let draw = |text: &str| {
+            let rig = RigConfig::from_toml_str(text, "t.toml").unwrap();
+            SimRigConfig::from_rig_config(&rig)
+                .unwrap()
+                .geometry_draw
+                .z_counts_rel_std
+        };
+        assert_eq!(draw(SIM_TOML), None);
+        let rel = draw(&stated).unwrap();
+        assert!(
+            (rel - 0.016 / (4096.0 * 14.0 / 360.0)).abs() < 1e-12,
+            "{rel}"
+        );
+        let fixed = format!("{stated}\n[sim.axes.z]\ngear_error_ppm = 100.0\n");
+        assert_eq!(draw(&fixed), None);
     }
 }
