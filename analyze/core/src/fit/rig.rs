@@ -479,7 +479,7 @@ pub fn fit_rig(
     let total = cov12 + sys;
     let mut calibration =
         Calibration::from_parts(meta, Method::Rig, &s, &b, &total, rms, used.len())?;
-    if geometry || has_spin_rate_term(&used, opts) {
+    if geometry || has_spin_terms(&used, opts) {
         let parts = (&cov12, &sys);
         set_budget_and_geometry(
             &mut calibration,
@@ -629,7 +629,7 @@ fn has_geometry(used: &[&RigObservation], opts: &RigOptions) -> bool {
 
 /// Whether the fit carries the Z rate's uncertainty or the base wobble: a stated one and spin
 /// windows.
-fn has_spin_rate_term(used: &[&RigObservation], opts: &RigOptions) -> bool {
+fn has_spin_terms(used: &[&RigObservation], opts: &RigOptions) -> bool {
     (opts.spin_rate_rel_std > 0.0 && used.iter().any(|o| o.context.spin_rate_reference.is_some()))
         || (opts.wobble_std_rad > 0.0 && used.iter().any(|o| o.context.wobble.is_some()))
 }

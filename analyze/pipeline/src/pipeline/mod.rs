@@ -131,7 +131,7 @@ impl GeometryBudget {
     /// The budget of a fit pooling `sessions`: the override where given, else the largest
     /// value the sessions state (0 when none states it).
     pub fn of(sessions: &[&SessionReplay], over: &GeometryOverride) -> Self {
-        let pick = |o: Option<f64>, f: fn(&imurig_schemas::RigGeometry) -> Option<f64>| {
+        let largest = |o: Option<f64>, f: fn(&imurig_schemas::RigGeometry) -> Option<f64>| {
             o.unwrap_or_else(|| {
                 sessions
                     .iter()
@@ -139,8 +139,8 @@ impl GeometryBudget {
                     .fold(0.0, f64::max)
             })
             .max(0.0)
-            .to_radians()
         };
+        let pick = |o, f| largest(o, f).to_radians();
         Self {
             frame_std_rad: pick(over.frame_std_deg, |g| g.frame_std_deg),
             spin_axis_std_rad: pick(over.spin_axis_std_deg, |g| g.spin_axis_std_deg),
@@ -151,16 +151,7 @@ impl GeometryBudget {
             non_orthogonality_std_rad: pick(over.non_orthogonality_std_deg, |g| {
                 g.non_orthogonality_std_deg
             }),
-            spin_rate_rel_std: over
-                .z_rate_std_ppm
-                .unwrap_or_else(|| {
-                    sessions
-                        .iter()
-                        .filter_map(|s| s.geometry.z_rate_std_ppm)
-                        .fold(0.0, f64::max)
-                })
-                .max(0.0)
-                * 1e-6,
+            spin_rate_rel_std: largest(over.z_rate_std_ppm, |g| g.z_rate_std_ppm) * 1e-6,
             wobble_std_rad: pick(None, |g| g.wobble_std_deg),
         }
     }

@@ -363,13 +363,7 @@ pub fn calibrate_z_rate(
     let mut pose = (0.0, 90.0);
     let mut before = None;
     if opts.align {
-        let from = z.position_deg()?;
-        let turn = 360.0 * f64::from(opts.z_turns);
-        let ints = record_move(dev.imus, opts.rest_s, || {
-            z.start_bounded_spin(opts.z_rate_dps, from, 1.0)?;
-            z.start_move_to(from + turn)?;
-            z.wait_arrival(timeout).map(|_| ())
-        })?;
+        let (_, ints) = z_turns(dev.imus, z, 1.0, opts, timeout)?;
         let d_z = ints
             .iter()
             .map(|(id, i)| (id.clone(), unit(&i.angle.map(|v| -v))))
@@ -384,22 +378,12 @@ pub fn calibrate_z_rate(
     let mut z_moves: Vec<(i64, BTreeMap<String, Integral>)> = Vec::new();
     for k in 0..opts.z_moves {
         let sign = if k % 2 == 0 { 1.0 } else { -1.0 };
-        let from = z.position_deg()?;
-        let from_counts = z.counts_for(from);
-        let turn = sign * 360.0 * f64::from(opts.z_turns);
-        let ints = record_move(dev.imus, opts.rest_s, || {
-            // `SP` = the turn rate, then the positioning move to the whole turns.
-            z.start_bounded_spin(sign * opts.z_rate_dps, from, 1.0)?;
-            z.start_move_to(from + turn)?;
-            z.wait_arrival(timeout).map(|_| ())
-        })?;
-        let to_counts = z.counts_for(z.position_deg()?);
-        z_moves.push((to_counts - from_counts, ints));
+        z_moves.push(z_turns(dev.imus, z, sign, opts, timeout)?);
     }
     for imu in dev.imus.values_mut() {
         imu.stop()?;
     }
-    let mut out = estimate(cpd, &ids, &x_moves, &z_moves)?;
+    let mut out = estimate(cpd, &d_x, &x_moves, &z_moves)?;
     // What is left of the misalignment at the pose of the Z moves.
     let d_z: BTreeMap<String, [f64; 3]> = ids
         .iter()
@@ -418,6 +402,28 @@ pub fn calibrate_z_rate(
     out.z_pose_deg = pose;
     out.misalignment_rad = (before, after);
     Ok(out)
+}
+
+/// One Z move of `opts.z_turns` whole turns in the direction of `sign`: the encoder counts
+/// moved and each IMU's integral.
+fn z_turns(
+    imus: &mut BTreeMap<String, Box<dyn ImuSource>>,
+    z: &Axis,
+    sign: f64,
+    opts: &ZRateOptions,
+    timeout: Duration,
+) -> Result<(i64, BTreeMap<String, Integral>)> {
+    let from = z.position_deg()?;
+    let from_counts = z.counts_for(from);
+    let turn = sign * 360.0 * f64::from(opts.z_turns);
+    let ints = record_move(imus, opts.rest_s, || {
+        // `SP` = the turn rate, then the positioning move to the whole turns.
+        z.start_bounded_spin(sign * opts.z_rate_dps, from, 1.0)?;
+        z.start_move_to(from + turn)?;
+        z.wait_arrival(timeout).map(|_| ())
+    })?;
+    let to_counts = z.counts_for(z.position_deg()?);
+    Ok((to_counts - from_counts, ints))
 }
 
 /// The direction of the fork's X axis in an IMU's raw gyro space: its integrals over the X
@@ -446,7 +452,7 @@ fn x_direction(id: &str, x_moves: &[(f64, BTreeMap<String, Integral>)]) -> Resul
 
 /// One IMU's estimate of the Z counts per degree and its variance.
 fn imu_estimate(
-    id: &str,
+    (id, d): (&str, &[f64; 3]),
     x_moves: &[(f64, BTreeMap<String, Integral>)],
     z_moves: &[(i64, BTreeMap<String, Integral>)],
 ) -> Result<(f64, f64, Vec<f64>)> {
@@ -457,11 +463,10 @@ fn imu_estimate(
             })
         })
     };
-    let d = x_direction(id, x_moves)?;
     // Gyro angle along d per true radian (the inclinometer's), and its standard error.
     let gains: Vec<f64> = x_moves
         .iter()
-        .map(|(theta, ints)| get(ints).map(|i| dot(&i.angle, &d) / theta))
+        .map(|(theta, ints)| get(ints).map(|i| dot(&i.angle, d) / theta))
         .collect::<Result<_>>()?;
     let (gain, var_gain) = mean_and_var_of_mean(&gains);
     // Fork x points down the Z axis: a positive Z turn is negative about d.
@@ -469,7 +474,7 @@ fn imu_estimate(
     let mut per_move = Vec::new();
     for (c, ints) in z_moves {
         let i = get(ints)?;
-        let t = -dot(&i.angle, &d) / gain;
+        let t = -dot(&i.angle, d) / gain;
         if t * (*c as f64) <= 0.0 {
             return Err(CalibrateError::ZReversed {
                 imu: id.to_string(),
@@ -508,13 +513,14 @@ fn mean_and_var_of_mean(v: &[f64]) -> (f64, f64) {
 /// the IMUs' reduced chi-square about the mean when that exceeds 1).
 fn estimate(
     configured: f64,
-    ids: &[String],
+    d_x: &BTreeMap<String, [f64; 3]>,
     x_moves: &[(f64, BTreeMap<String, Integral>)],
     z_moves: &[(i64, BTreeMap<String, Integral>)],
 ) -> Result<ZRateCalibration> {
-    let per: Vec<(f64, f64, Vec<f64>)> = ids
+    let ids: Vec<String> = d_x.keys().cloned().collect();
+    let per: Vec<(f64, f64, Vec<f64>)> = d_x
         .iter()
-        .map(|id| imu_estimate(id, x_moves, z_moves))
+        .map(|(id, d)| imu_estimate((id, d), x_moves, z_moves))
         .collect::<Result<_>>()?;
     let wsum: f64 = per.iter().map(|(_, v, _)| 1.0 / v).sum();
     let cpd = per.iter().map(|(c, v, _)| c / v).sum::<f64>() / wsum;
@@ -534,7 +540,7 @@ fn estimate(
         configured,
         counts_per_degree: cpd,
         std_error,
-        imus: ids.to_vec(),
+        imus: ids.clone(),
         per_imu: ids
             .iter()
             .zip(&per)
