@@ -568,3 +568,67 @@ fn calibration_jsons_alone_give_repeatability_and_a_fleet_row() {
     let (h, cal) = read_csv(&out.join("tables/calibration.csv"));
     assert_eq!(cal[0][col(&h, "reduced chi2")], "1.25");
 }
+
+#[test]
+fn a_fleet_of_calibration_jsons_gives_exact_statistics_and_a_bounded_plot() {
+    use imurig_report::bounded::{NAMES, SAMPLE};
+    let dir = tempfile::tempdir().unwrap();
+    let sessions = three_sessions("imu0", 0.0);
+    let template = fit_in_test(&[&sessions[0]]);
+    let cal_dir = dir.path().join("fits");
+    std::fs::create_dir_all(&cal_dir).unwrap();
+    // More calibrations of one sensor than the plot keeps: S_xx and b_x move irregularly.
+    let n = 3 * SAMPLE + 11;
+    let (mut s00, mut b0) = (Vec::new(), Vec::new());
+    for k in 0..n {
+        let mut c = template.clone();
+        let u = (k as f64 * 0.618_033_988_7).fract() - 0.5;
+        c.s[0][0] += 3e-5 * u;
+        c.b[0] -= 2e-3 * u * u;
+        c.sessions = vec![format!("fleet-{k:04}")];
+        s00.push(c.s[0][0]);
+        b0.push(c.b[0]);
+        std::fs::write(
+            cal_dir.join(format!("s{k:04}.json")),
+            serde_json::to_string(&c).unwrap(),
+        )
+        .unwrap();
+    }
+    let out = run(dir.path(), &cal_dir, None);
+    let (_, rows) = read_csv(&out.join("tables/repeatability.csv"));
+    let row = |q: &str, r: &str, c: &str| {
+        rows.iter()
+            .find(|x| x[3] == q && x[4] == r && x[5] == c)
+            .unwrap()
+            .clone()
+    };
+    for (r, v) in [(row("S", "0", "0"), &s00), (row("b", "0", ""), &b0)] {
+        assert_eq!(r[6], n.to_string());
+        let (m, s) = mean_std(v);
+        assert!(close(f(&r[7]), m, 1e-12), "mean {} vs {m}", r[7]);
+        assert!(close(f(&r[8]), s, 1e-9), "std {} vs {s}", r[8]);
+    }
+    // The thesis-form table names the first sessions only.
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    let first: Vec<String> = (0..NAMES).map(|k| format!("fleet-{k:04}")).collect();
+    let note = format!("{n} session(s): {} and others", first.join(", "));
+    assert!(md.contains(&note), "no note {note:?}");
+    assert!(!md.contains(&format!("fleet-{NAMES:04}")));
+    // The plot draws a sample: one dot per kept value and one per error bar, 12 entries.
+    let svg = std::fs::read_to_string(
+        std::fs::read_dir(out.join("plots"))
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .find(|p| {
+                p.file_name()
+                    .unwrap()
+                    .to_string_lossy()
+                    .starts_with("repeat_")
+                    && p.extension().is_some_and(|e| e == "svg")
+            })
+            .unwrap(),
+    )
+    .unwrap();
+    assert_eq!(svg.matches("<circle").count(), 12 * (SAMPLE + 1));
+    assert!(svg.contains(&format!("{SAMPLE} of {n} sessions drawn at random")));
+}

@@ -18,10 +18,11 @@ use std::collections::BTreeMap;
 use nalgebra::{Matrix3, Vector3};
 use rayon::prelude::*;
 
+pub use crate::bounded::MeanStd;
 #[cfg(doc)]
 use crate::given::GivenCalibrations;
 use crate::given::GivenGroup;
-pub use crate::group::{GroupKey, InstrumentOrd, SessionValues};
+pub use crate::group::{GroupKey, InstrumentOrd, RepeatStats, Repeatability};
 use crate::input::{ReportInput, SessionWindows, WindowRecord};
 use imurig_core::fit::rig::{RigFit, RigObservation, RigOptions, WindowResidual, fit_rig};
 use imurig_core::fit::{Calibration, CalibrationMeta, Instrument};
@@ -47,77 +48,6 @@ pub fn to_display(i: Instrument, v: f64) -> f64 {
     match i {
         Instrument::Accelerometer => v / STANDARD_GRAVITY_MPS2 * 1000.0,
         Instrument::Gyroscope => v.to_degrees(),
-    }
-}
-
-/// Mean and sample standard deviation of one quantity over sessions.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct MeanStd {
-    /// Sessions.
-    pub n: usize,
-    /// Mean.
-    pub mean: f64,
-    /// Sample standard deviation (n - 1); `None` with fewer than two values.
-    pub std: Option<f64>,
-}
-
-impl MeanStd {
-    /// Of a list of values.
-    pub fn of(values: &[f64]) -> Self {
-        let n = values.len();
-        let mean = if n == 0 {
-            f64::NAN
-        } else {
-            values.iter().sum::<f64>() / n as f64
-        };
-        let std = (n >= 2).then(|| {
-            (values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt()
-        });
-        Self { n, mean, std }
-    }
-
-    /// The same statistics after `x -> a * x + c`.
-    #[must_use]
-    pub fn affine(self, a: f64, c: f64) -> Self {
-        Self {
-            n: self.n,
-            mean: a * self.mean + c,
-            std: self.std.map(|s| s * a.abs()),
-        }
-    }
-}
-
-/// Repeatability of one group over its per-session calibrations.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Repeatability {
-    /// Sessions that entered (sorted).
-    pub sessions: Vec<String>,
-    /// Per entry of `S`.
-    pub s: [[MeanStd; 3]; 3],
-    /// Per entry of `C`.
-    pub c: [[MeanStd; 3]; 3],
-    /// Per entry of `b`, SI.
-    pub b: [MeanStd; 3],
-}
-
-impl Repeatability {
-    /// From per-session calibrations (at least one).
-    pub fn of(cals: &[SessionValues]) -> Self {
-        let entry = |f: &dyn Fn(&SessionValues) -> f64| {
-            MeanStd::of(&cals.iter().map(f).collect::<Vec<_>>())
-        };
-        let mat = |pick: fn(&SessionValues) -> [[f64; 3]; 3]| {
-            std::array::from_fn(|i| std::array::from_fn(|j| entry(&|c| pick(c)[i][j])))
-        };
-        let mut sessions: Vec<String> = cals.iter().flat_map(|c| c.sessions.clone()).collect();
-        sessions.sort();
-        sessions.dedup();
-        Self {
-            sessions,
-            s: mat(|c| c.s),
-            c: mat(|c| c.c),
-            b: std::array::from_fn(|i| entry(&|c| c.b[i])),
-        }
     }
 }
 
@@ -169,14 +99,12 @@ pub struct GroupAnalysis {
     pub key: GroupKey,
     /// Sessions with window means (sorted).
     pub sessions: Vec<String>,
-    /// Per-session fits (from windows) or given calibrations, their values only; failures
-    /// are in `notes`.
-    pub session_values: Vec<SessionValues>,
     /// Pooled fit on all sessions' windows.
     pub pooled: Option<RigFit>,
     /// The calibration the fleet table describes: the pooled fit, or the first given one.
     pub fleet_cal: Option<Calibration>,
-    /// Repeatability over `session_values` (present with at least one).
+    /// Repeatability over the per-session fits (from windows) or the given calibrations
+    /// (present with at least one); failed fits are in `notes`.
     pub repeatability: Option<Repeatability>,
     /// Percent-error rows.
     pub percent: Vec<PercentRow>,
@@ -334,7 +262,7 @@ pub fn analyse_group(
     opts: &RigOptions,
 ) -> GroupAnalysis {
     let mut notes = Vec::new();
-    let mut session_values = Vec::new();
+    let mut repeat = Repeatability::default();
     // The fleet calibration when the pooled fit fails: the first per-session fit.
     let mut first_fit = None;
     for s in sessions {
@@ -347,7 +275,7 @@ pub fn analyse_group(
         }
         match fit_windows(&key, &[*s], opts) {
             Ok(f) => {
-                session_values.push(SessionValues::of(&f.calibration));
+                repeat.add(&f.calibration);
                 first_fit.get_or_insert(f.calibration);
             }
             Err(e) => notes.push(format!("{}: per-session fit failed: {e}", s.session)),
@@ -355,12 +283,12 @@ pub fn analyse_group(
     }
     match given {
         Some(g) if sessions.is_empty() => {
-            session_values = g.values;
+            repeat = g.repeat;
             first_fit = Some(g.first);
         }
         Some(g) => notes.push(format!(
             "{} given calibration(s) ignored: window means of this sensor take precedence",
-            g.values.len()
+            g.repeat.n()
         )),
         None => {}
     }
@@ -377,7 +305,7 @@ pub fn analyse_group(
     };
     let in_sample = sessions.len() == 1;
     let percent = percent_rows(&key, sessions, pooled.as_ref(), opts, &mut notes);
-    let repeatability = (!session_values.is_empty()).then(|| Repeatability::of(&session_values));
+    let repeatability = (repeat.n() > 0).then_some(repeat);
     let fleet_cal = pooled.as_ref().map(|f| f.calibration.clone()).or(first_fit);
     let residuals = pooled
         .as_ref()
@@ -386,7 +314,6 @@ pub fn analyse_group(
     GroupAnalysis {
         key,
         sessions: sessions.iter().map(|s| s.session.clone()).collect(),
-        session_values,
         pooled,
         fleet_cal,
         repeatability,
@@ -460,16 +387,6 @@ pub fn analyse(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn mean_std_is_the_sample_estimate() {
-        let m = MeanStd::of(&[1.0, 2.0, 3.0]);
-        assert!((m.mean - 2.0).abs() < 1e-15);
-        assert!((m.std.unwrap() - 1.0).abs() < 1e-15);
-        assert_eq!(MeanStd::of(&[5.0]).std, None);
-        let a = m.affine(-1e6, 1e6);
-        assert!((a.mean + 1e6).abs() < 1e-6 && (a.std.unwrap() - 1e6).abs() < 1e-6);
-    }
 
     #[test]
     fn percent_error_follows_the_thesis_definition() {

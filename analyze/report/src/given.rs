@@ -1,35 +1,35 @@
 //! Calibrations given to the report (calibration JSONs of `imurig-analyze fit`), reduced as
-//! they are read to what the report uses of them, so that a report over thousands of fit
-//! results keeps per result only its per-session values instead of a whole [`Calibration`]
-//! (whose 12x12 covariance, grown row by row by serde, is most of its memory).
+//! they are read to what the report uses of them, so that the memory of a report over any
+//! number of fit results is bounded by its number of groups, not of results.
 //!
 //! Per group (sensor, instrument, range) the first given calibration is kept whole: it is
 //! the fleet table's calibration and `fits/<group>.json` when the group has no window means.
-//! Every given calibration adds its [`SessionValues`] (repeatability and its plot) and, when
-//! it estimated one, its spin-axis tilt (the rig-geometry table, one row per fit).
+//! Every given calibration adds its `S`, `C`, `b` and session names to its group's
+//! [`Repeatability`] (running statistics and a bounded sample for the plot), and, when it
+//! estimated one, its spin-axis tilt and geometry to the rig's (running means per fit name).
 
 use std::collections::BTreeMap;
 use std::collections::btree_map::Entry;
 
 use imurig_core::fit::Calibration;
 
-use crate::group::{GroupKey, SessionValues};
-use crate::rig_geometry::{FitTilt, GivenGeometry};
+use crate::group::{GroupKey, Repeatability};
+use crate::rig_geometry::{FitTilt, GivenGeometry, TiltPool};
 
 /// The given calibrations of one group.
 #[derive(Debug, Clone, PartialEq)]
 pub struct GivenGroup {
     /// The first one given, whole.
     pub first: Calibration,
-    /// The per-session values of every one, in the order given.
-    pub values: Vec<SessionValues>,
+    /// The repeatability over every one, in the order given.
+    pub repeat: Repeatability,
 }
 
 /// Every given calibration, reduced (see the module docs).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct GivenCalibrations {
     groups: BTreeMap<GroupKey, GivenGroup>,
-    tilts: Vec<FitTilt>,
+    tilts: TiltPool,
     geometry: imurig_core::fit::rig_geometry::GeometryFusion,
     /// Calibrations whose rig geometry could not be fused (a singular covariance).
     geometry_left_out: usize,
@@ -39,22 +39,20 @@ impl GivenCalibrations {
     /// Adds one calibration (after those added before it).
     pub fn add(&mut self, cal: Calibration) {
         if let Some(t) = FitTilt::of(&cal) {
-            self.tilts.push(t);
+            self.tilts.add(&t);
         }
         if let Some(g) = &cal.rig_geometry
             && !self.geometry.add(g)
         {
             self.geometry_left_out += 1;
         }
-        let values = SessionValues::of(&cal);
         match self.groups.entry(GroupKey::of(&cal)) {
             Entry::Vacant(e) => {
-                e.insert(GivenGroup {
-                    first: cal,
-                    values: vec![values],
-                });
+                let mut repeat = Repeatability::default();
+                repeat.add(&cal);
+                e.insert(GivenGroup { first: cal, repeat });
             }
-            Entry::Occupied(mut e) => e.get_mut().values.push(values),
+            Entry::Occupied(mut e) => e.get_mut().repeat.add(&cal),
         }
     }
 

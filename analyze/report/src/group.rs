@@ -1,9 +1,10 @@
-//! The report's groups (sensor, instrument, range) and the per-session values of a
-//! calibration it reads: the types that the analysis, the reading of given calibrations and
-//! the rendering share.
+//! The report's groups (sensor, instrument, range) and what it keeps of a group's
+//! per-session calibrations (their [`Repeatability`], in bounded memory): the types that the
+//! analysis, the reading of given calibrations and the rendering share.
 
 use imurig_core::fit::{Calibration, Instrument};
 
+use crate::bounded::{FirstNames, MeanStd, Running};
 use crate::input::SessionWindows;
 
 /// Sensor, instrument and range.
@@ -83,29 +84,60 @@ impl GroupKey {
     }
 }
 
-/// What the report reads of one per-session calibration: `S`, `C`, `b` and the sessions it
-/// came from (the repeatability statistics and plot). A whole [`Calibration`] also carries
-/// its covariance and texts that the report does not read per session.
-#[derive(Debug, Clone, PartialEq)]
-pub struct SessionValues {
-    /// Sessions the calibration came from.
-    pub sessions: Vec<String>,
-    /// Scale and misalignment, row-major.
-    pub s: [[f64; 3]; 3],
-    /// Correction matrix `S^-1`, row-major.
-    pub c: [[f64; 3]; 3],
-    /// Bias, SI.
-    pub b: [f64; 3],
+/// Repeatability of one group over its per-session calibrations, accumulated one
+/// calibration at a time in bounded memory ([`Running`] per entry).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Repeatability {
+    /// The first session names (sorted) of the calibrations that entered.
+    pub sessions: FirstNames,
+    /// Per entry of `S`.
+    pub s: [[Running; 3]; 3],
+    /// Per entry of `C`.
+    pub c: [[Running; 3]; 3],
+    /// Per entry of `b`, SI.
+    pub b: [Running; 3],
 }
 
-impl SessionValues {
-    /// The values of a calibration.
-    pub fn of(c: &Calibration) -> Self {
-        Self {
-            sessions: c.sessions.clone(),
-            s: c.s,
-            c: c.c,
-            b: c.b,
+/// The statistics of a [`Repeatability`]: mean and sample standard deviation per entry.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RepeatStats {
+    /// Per entry of `S`.
+    pub s: [[MeanStd; 3]; 3],
+    /// Per entry of `C`.
+    pub c: [[MeanStd; 3]; 3],
+    /// Per entry of `b`, SI.
+    pub b: [MeanStd; 3],
+}
+
+impl Repeatability {
+    /// Adds one per-session calibration.
+    pub fn add(&mut self, cal: &Calibration) {
+        for s in &cal.sessions {
+            self.sessions.add(s);
+        }
+        for (row, (s, c)) in self.s.iter_mut().zip(&mut self.c).enumerate() {
+            for col in 0..3 {
+                s[col].push(cal.s[row][col]);
+                c[col].push(cal.c[row][col]);
+            }
+        }
+        for (b, v) in self.b.iter_mut().zip(cal.b) {
+            b.push(v);
+        }
+    }
+
+    /// Calibrations added.
+    pub fn n(&self) -> usize {
+        self.b[0].n()
+    }
+
+    /// Mean and sample standard deviation of every entry.
+    pub fn stats(&self) -> RepeatStats {
+        let mat = |m: &[[Running; 3]; 3]| m.each_ref().map(|r| r.each_ref().map(Running::stats));
+        RepeatStats {
+            s: mat(&self.s),
+            c: mat(&self.c),
+            b: self.b.each_ref().map(Running::stats),
         }
     }
 }

@@ -11,10 +11,11 @@
 //! - [`timeline`]: a decimating second pass over each session file for the timeline plot
 //!   (joint angles, inclinometers, every IMU's norms, the event windows; about 1000 points).
 //! - [`analysis`]: per-session fits, repeatability, pooled fit, percent errors.
-//! - [`group`]: the groups (sensor, instrument, range) and the per-session values of a
-//!   calibration ([`group::SessionValues`]) that the report reads.
-//! - [`given`]: calibration JSONs given as inputs, reduced as they are read (memory per
-//!   result: its per-session values, not the whole calibration).
+//! - [`group`]: the groups (sensor, instrument, range) and their repeatability over
+//!   per-session calibrations ([`group::Repeatability`]), accumulated one at a time.
+//! - [`bounded`]: running statistics and name lists in bounded memory.
+//! - [`given`]: calibration JSONs given as inputs, reduced as they are read (memory bounded
+//!   by the number of groups, not of results).
 //! - [`spec`]: the tolerance spec (default `analyze/report/assets/spec_default.toml`).
 //! - [`verdict`]: datasheet tolerance (information) and calibration verdict (pass/fail).
 //! - [`summary`]: the first screen's pooled calibration table and verdict line.
@@ -55,6 +56,7 @@
 //! ```
 
 pub mod analysis;
+pub mod bounded;
 pub mod certificate;
 mod document;
 pub mod error;

@@ -161,40 +161,24 @@ fn percent_plot(g: &GroupAnalysis) -> PercentErrorPlot {
 }
 
 fn repeat_plot(g: &GroupAnalysis) -> Option<RepeatabilityPlot> {
-    if g.session_values.is_empty() {
-        return None;
-    }
+    let r = g.repeatability.as_ref()?;
     let i = g.key.instrument();
     let ax = ["x", "y", "z"];
     let mut s_ppm = Vec::new();
     for row in 0..3 {
         for col in 0..3 {
-            s_ppm.push(RepeatEntry {
-                name: format!("S{}{}", ax[row], ax[col]),
-                values: g
-                    .session_values
-                    .iter()
-                    .map(|c| c.s[row][col] * 1e6)
-                    .collect(),
-            });
+            s_ppm.push(RepeatEntry::of(
+                format!("S{}{}", ax[row], ax[col]),
+                &r.s[row][col],
+                1e6,
+            ));
         }
     }
     let b = (0..3)
-        .map(|k| RepeatEntry {
-            name: format!("b{}", ax[k]),
-            values: g
-                .session_values
-                .iter()
-                .map(|c| to_display(i, c.b[k]))
-                .collect(),
-        })
+        .map(|k| RepeatEntry::of(format!("b{}", ax[k]), &r.b[k], to_display(i, 1.0)))
         .collect();
     Some(RepeatabilityPlot {
-        title: format!(
-            "Repeatability over {} session(s): {}",
-            g.session_values.len(),
-            g.key.title()
-        ),
+        title: format!("Repeatability over {} session(s): {}", r.n(), g.key.title()),
         s_ppm,
         b,
         b_unit: display_unit(i).to_owned(),

@@ -13,8 +13,10 @@ use imurig_core::fit::Calibration;
 use imurig_core::fit::rig::RigOptions;
 use imurig_core::fit::spin_tilt::SpinAxisTilt;
 
+use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
+use crate::bounded::WeightedRunning;
 use crate::html::{Part, Section};
 use crate::table::Table;
 use imurig_core::fit::rig_geometry::{GEOMETRY_NAMES, GeometryEstimate};
@@ -24,8 +26,8 @@ use imurig_core::fit::rig_geometry::{GEOMETRY_NAMES, GeometryEstimate};
 /// ([`imurig_core::fit::rig_geometry::GeometryFusion`]).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct GivenGeometry {
-    /// The tilts, one per gyroscope fit that estimated one.
-    pub tilts: Vec<FitTilt>,
+    /// The tilts of the gyroscope fits that estimated one.
+    pub tilts: TiltPool,
     /// The fused geometry; `None` when no calibration carries one.
     pub estimate: Option<GeometryEstimate>,
     /// Calibrations left out of the fusion (a geometry covariance that cannot be inverted).
@@ -55,36 +57,76 @@ impl FitTilt {
     }
 }
 
-/// The weighted mean tilt over the fits (rad), its standard errors, and the chi-square of the
-/// fits about it with its degrees of freedom.
-pub fn pooled_tilt(fits: &[FitTilt]) -> Option<([f64; 2], [f64; 2], f64, usize)> {
-    let tilts: Vec<SpinAxisTilt> = fits.iter().map(|f| f.tilt).collect();
-    if tilts.is_empty() {
-        return None;
+/// The tilts of one fit name over its sessions.
+#[derive(Debug, Clone, Default, PartialEq)]
+struct NamedTilts {
+    n: usize,
+    tilt: [WeightedRunning; 2],
+    /// The correlation of the first one (shown when it is the only one).
+    correlation: f64,
+}
+
+/// The spin-axis tilts of the fits, reduced as they are given, in memory bounded by the
+/// number of fit names (sensor and range): per name the inverse-variance mean over its
+/// sessions (a table row), and over every fit the inverse-variance mean per component with
+/// the chi-square of the fits about it.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct TiltPool {
+    by_fit: BTreeMap<String, NamedTilts>,
+    all: [WeightedRunning; 2],
+}
+
+impl TiltPool {
+    /// Adds one fit's tilt.
+    pub fn add(&mut self, f: &FitTilt) {
+        let t = f.tilt;
+        let row = self.by_fit.entry(f.fit.clone()).or_default();
+        if row.n == 0 {
+            row.correlation = t.correlation;
+        }
+        row.n += 1;
+        for k in 0..2 {
+            let w = t.std_rad[k].powi(-2);
+            row.tilt[k].push(t.tilt_rad[k], w);
+            self.all[k].push(t.tilt_rad[k], w);
+        }
     }
-    let mut mean = [0.0; 2];
-    let mut std = [0.0; 2];
-    let mut chi2 = 0.0;
-    for k in 0..2 {
-        let w: f64 = tilts.iter().map(|t| t.std_rad[k].powi(-2)).sum();
-        mean[k] = tilts
-            .iter()
-            .map(|t| t.tilt_rad[k] * t.std_rad[k].powi(-2))
-            .sum::<f64>()
-            / w;
-        std[k] = w.sqrt().recip();
-        chi2 += tilts
-            .iter()
-            .map(|t| ((t.tilt_rad[k] - mean[k]) / t.std_rad[k]).powi(2))
-            .sum::<f64>();
+
+    /// Fits added.
+    pub fn len(&self) -> usize {
+        self.by_fit.values().map(|r| r.n).sum()
     }
-    Some((mean, std, chi2, 2 * (tilts.len() - 1)))
+
+    /// True before the first fit.
+    pub fn is_empty(&self) -> bool {
+        self.by_fit.is_empty()
+    }
+
+    /// The weighted mean tilt over the fits (rad), its standard errors, and the chi-square of
+    /// the fits about it with its degrees of freedom.
+    pub fn pooled(&self) -> Option<([f64; 2], [f64; 2], f64, usize)> {
+        if self.is_empty() {
+            return None;
+        }
+        let mean = self.all.map(|a| a.mean());
+        let std = self.all.map(|a| a.std_error());
+        let chi2 = self.all.iter().map(WeightedRunning::sum_sq).sum();
+        Some((mean, std, chi2, 2 * (self.len() - 1)))
+    }
+}
+
+impl<'a> FromIterator<&'a FitTilt> for TiltPool {
+    fn from_iter<I: IntoIterator<Item = &'a FitTilt>>(iter: I) -> Self {
+        let mut p = Self::default();
+        iter.into_iter().for_each(|f| p.add(f));
+        p
+    }
 }
 
 /// The warnings of the section (empty when the geometry is as expected).
-pub fn warnings(fits: &[FitTilt], spin_axis_std_deg: Option<f64>) -> Vec<String> {
+pub fn warnings(fits: &TiltPool, spin_axis_std_deg: Option<f64>) -> Vec<String> {
     let mut out = Vec::new();
-    let Some((mean, std, chi2, dof)) = pooled_tilt(fits) else {
+    let Some((mean, std, chi2, dof)) = fits.pooled() else {
         return out;
     };
     if dof > 0 && chi2 > dof as f64 + WARN_SIGMA * (2.0 * dof as f64).sqrt() {
@@ -132,12 +174,6 @@ pub fn section_checked(geometry: &GivenGeometry, rig_gyro: &RigOptions) -> Optio
         ));
     }
     s
-}
-
-/// [`section`] of every given calibration, without a budget to check against.
-pub fn section_of(cals: &[Calibration]) -> Option<Section> {
-    let fits: Vec<FitTilt> = cals.iter().filter_map(FitTilt::of).collect();
-    section(&fits, None)
 }
 
 /// The geometry parameters that exceed the rig file's tolerance: `|value| - WARN_SIGMA std >
@@ -208,8 +244,8 @@ fn geometry_part(e: &GeometryEstimate, left_out: usize, z_rate_rel_std: f64) -> 
 }
 
 /// The section, or `None` when no fit carries a tilt.
-pub fn section(fits: &[FitTilt], spin_axis_std_deg: Option<f64>) -> Option<Section> {
-    let (mean, std, chi2, dof) = pooled_tilt(fits)?;
+pub fn section(fits: &TiltPool, spin_axis_std_deg: Option<f64>) -> Option<Section> {
+    let (mean, std, chi2, dof) = fits.pooled()?;
     let mut t = Table::new(
         "rig_geometry",
         "Spin-axis tilt estimated by the gyroscope fits",
@@ -223,33 +259,39 @@ pub fn section(fits: &[FitTilt], spin_axis_std_deg: Option<f64>) -> Option<Secti
     )
     .with_note(
         "Estimated jointly with S and b in each rig gyroscope fit (its uncertainty is in \
-         S_std and b_std); +/- one standard error. The last row is the inverse-variance mean \
-         over the fits."
+         S_std and b_std); +/- one standard error. A fit given for several sessions shows \
+         the inverse-variance mean of its sessions. The last row is the inverse-variance mean \
+         over all fits, with their chi-square about it."
             .to_owned(),
     );
-    let md = |v: f64| format!("{:+.2}", v.to_degrees() * 1e3);
-    for f in fits {
-        let s = f.tilt;
+    // A tilt component and its standard error, rad, as `+a.aa +/- s.ss` mdeg.
+    let pm = |v: f64, s: f64| {
+        format!(
+            "{:+.2} +/- {:.2}",
+            v.to_degrees() * 1e3,
+            s.to_degrees() * 1e3
+        )
+    };
+    for (fit, row) in &fits.by_fit {
+        let comp = |k: usize| pm(row.tilt[k].mean(), row.tilt[k].std_error());
+        let (name, correlation) = if row.n == 1 {
+            (fit.clone(), format!("{:+.2}", row.correlation))
+        } else {
+            (format!("{fit} (mean of {} sessions)", row.n), String::new())
+        };
+        let magnitude = row.tilt[0].mean().hypot(row.tilt[1].mean());
         t.push(vec![
-            f.fit.clone(),
-            format!(
-                "{} +/- {:.2}",
-                md(s.tilt_rad[0]),
-                s.std_rad[0].to_degrees() * 1e3
-            ),
-            format!(
-                "{} +/- {:.2}",
-                md(s.tilt_rad[1]),
-                s.std_rad[1].to_degrees() * 1e3
-            ),
-            format!("{:.2}", s.magnitude_rad().to_degrees() * 1e3),
-            format!("{:+.2}", s.correlation),
+            name,
+            comp(0),
+            comp(1),
+            format!("{:.2}", magnitude.to_degrees() * 1e3),
+            correlation,
         ]);
     }
     t.push(vec![
         format!("mean (chi-square {chi2:.1} / {dof})"),
-        format!("{} +/- {:.2}", md(mean[0]), std[0].to_degrees() * 1e3),
-        format!("{} +/- {:.2}", md(mean[1]), std[1].to_degrees() * 1e3),
+        pm(mean[0], std[0]),
+        pm(mean[1], std[1]),
         format!("{:.2}", mean[0].hypot(mean[1]).to_degrees() * 1e3),
         String::new(),
     ]);
@@ -327,16 +369,41 @@ mod tests {
     fn agreeing_fits_pool_and_disagreeing_ones_warn() {
         let a = cal([8e-4, -4e-4], 1e-5);
         let b = cal([8.1e-4, -4.1e-4], 1e-5);
-        let (m, s, chi2, dof) = pooled_tilt(&[a.clone(), b.clone()]).unwrap();
+        let pool = |fits: &[&FitTilt]| fits.iter().copied().collect::<TiltPool>();
+        let (m, s, chi2, dof) = pool(&[&a, &b]).pooled().unwrap();
         assert!((m[0] - 8.05e-4).abs() < 1e-12 && (s[0] - 1e-5 / 2f64.sqrt()).abs() < 1e-12);
         assert!((chi2 - 1.0).abs() < 1e-9 && dof == 2);
-        assert!(warnings(&[a.clone(), b.clone()], Some(0.06)).is_empty());
+        assert!(warnings(&pool(&[&a, &b]), Some(0.06)).is_empty());
         let far = cal([2e-3, 0.0], 1e-5);
-        let w = warnings(&[a.clone(), far], Some(0.06));
+        let w = warnings(&pool(&[&a, &far]), Some(0.06));
         assert_eq!(w.len(), 1, "{w:?}");
         // 0.8 mrad = 46 mdeg against a 5 mdeg budget
-        assert_eq!(warnings(std::slice::from_ref(&a), Some(0.005)).len(), 1);
-        assert!(section(&[a, b], None).is_some());
-        assert!(section(&[], None).is_none());
+        assert_eq!(warnings(&pool(&[&a]), Some(0.005)).len(), 1);
+        assert!(section(&pool(&[&a, &b]), None).is_some());
+        assert!(section(&TiltPool::default(), None).is_none());
+    }
+
+    #[test]
+    fn one_fit_over_many_sessions_is_one_row_with_the_chi_square_of_all() {
+        // The same fit name in 1000 sessions (a fleet), and a second fit once.
+        let mut p = TiltPool::default();
+        for i in 0..1000 {
+            let jitter = if i % 2 == 0 { 1e-5 } else { -1e-5 };
+            p.add(&cal([8e-4 + jitter, -4e-4], 1e-5));
+        }
+        let mut other = cal([8e-4, -4e-4], 2e-5);
+        other.fit = "b 250dps".to_owned();
+        p.add(&other);
+        assert_eq!(p.len(), 1001);
+        let (m, _, chi2, dof) = p.pooled().unwrap();
+        assert!((m[0] - 8e-4).abs() < 1e-12, "{m:?}");
+        // Every one of the 1000 is one standard error from the mean in e1: chi-square 1000.
+        assert!((chi2 - 1000.0).abs() < 1e-6, "{chi2}");
+        assert_eq!(dof, 2000);
+        let s = section(&p, None).unwrap();
+        let rows = &s.parts[0].tables[0].rows;
+        assert_eq!(rows.len(), 3, "{rows:?}");
+        assert_eq!(rows[0][0], "a 250dps (mean of 1000 sessions)");
+        assert_eq!(rows[1][0], "b 250dps");
     }
 }

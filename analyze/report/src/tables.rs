@@ -4,7 +4,9 @@
 //! scalar summaries, the percent-error tables and the residuals; plus long machine-readable
 //! CSVs (`repeatability`, `percent_errors`) with full-precision numbers.
 
-use crate::analysis::{GroupAnalysis, MeanStd, display_unit, instrument_name, to_display};
+use crate::analysis::{
+    GroupAnalysis, MeanStd, Repeatability, display_unit, instrument_name, to_display,
+};
 use crate::table::Table;
 use imurig_core::fit::Instrument;
 
@@ -56,7 +58,9 @@ pub fn repeatability_long(groups: &[GroupAnalysis]) -> Table {
          standard deviation (n - 1) over the per-session fits; std empty with one session.",
     );
     for g in groups {
-        let Some(r) = &g.repeatability else { continue };
+        let Some(r) = g.repeatability.as_ref().map(Repeatability::stats) else {
+            continue;
+        };
         let i = g.key.instrument();
         let mut push = |q: &str, row: usize, col: Option<usize>, m: MeanStd, unit: &str| {
             t.push(vec![
@@ -117,9 +121,10 @@ pub fn repeatability_long(groups: &[GroupAnalysis]) -> Table {
 #[allow(clippy::needless_range_loop)]
 /// The thesis-form tables of one group: `S` with the offset column, `C`, and the summary.
 pub fn repeatability_tables(g: &GroupAnalysis) -> Vec<Table> {
-    let Some(r) = &g.repeatability else {
+    let Some(rep) = &g.repeatability else {
         return Vec::new();
     };
+    let r = rep.stats();
     let i = g.key.instrument();
     let unit = display_unit(i);
     let a = to_display(i, 1.0);
@@ -128,7 +133,7 @@ pub fn repeatability_tables(g: &GroupAnalysis) -> Vec<Table> {
         Instrument::Accelerometer => 2,
         Instrument::Gyroscope => 4,
     };
-    let who = format!("{} session(s): {}", n, r.sessions.join(", "));
+    let who = format!("{} session(s): {}", n, rep.sessions.describe());
     let mut s = Table::new(
         format!("repeat_s_{}", g.key.slug()),
         format!("Repeatability of S and b: {}", g.key.title()),

@@ -8,7 +8,7 @@
 //!   standard errors, repeatability over sessions or calibrated percent error exceed the
 //!   spec's limits. Each reason names the value and the limit.
 
-use crate::analysis::{GroupAnalysis, display_unit, instrument_name, to_display};
+use crate::analysis::{GroupAnalysis, Repeatability, display_unit, instrument_name, to_display};
 use crate::spec::{Limits, Spec};
 use crate::table::Table;
 
@@ -104,7 +104,7 @@ pub fn fleet_row(g: &GroupAnalysis, limits: &Limits) -> FleetRow {
     let residual = cal.map(|c| to_display(i, c.residual_rms));
     let scale_std_ppm = cal.and_then(|c| max_of((0..3).map(|k| c.s_std[k][k] * 1e6)));
     let bias_std = cal.and_then(|c| max_of(c.b_std.iter().map(|s| to_display(i, *s))));
-    let rep = g.repeatability.as_ref();
+    let rep = g.repeatability.as_ref().map(Repeatability::stats);
     let repeat_scale_ppm =
         rep.and_then(|r| max_of((0..3).filter_map(|k| r.s[k][k].std.map(|s| s * 1e6))));
     let repeat_bias =
@@ -221,7 +221,10 @@ pub fn fleet_table(groups: &[GroupAnalysis], spec: &Spec) -> (Table, Vec<FleetRo
             g.key.sensor_id.clone(),
             instrument_name(i).to_owned(),
             g.key.range.clone(),
-            g.sessions.len().max(g.session_values.len()).to_string(),
+            g.sessions
+                .len()
+                .max(g.repeatability.as_ref().map_or(0, Repeatability::n))
+                .to_string(),
             fmt(r.scale_ppm, 1),
             fmt(r.misalignment_mrad, 3),
             fmt(r.bias, 3),

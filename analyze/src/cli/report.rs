@@ -29,6 +29,11 @@ What you get in --out DIR:
   fits/         the pooled calibration of each sensor, instrument and range (fit's JSON format)
   plots/        every plot as SVG and PNG
 
+Fleets: calibration JSONs (e.g. the report-inputs of `fit --manifest` array tasks) are reduced
+as they are read, so memory does not grow with their number: per sensor, instrument and range
+the repeatability statistics run over the files, its plot draws a uniform sample of 100
+sessions (with ticks at the extremes), and the tables name the first 10 sessions.
+
 Honesty: with several sessions the calibrated percent errors of each session use the
 calibration fitted on the other sessions (leave-one-session-out); with one session they are
 in-sample and the tables say so.

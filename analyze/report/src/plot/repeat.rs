@@ -1,20 +1,50 @@
 //! Repeatability error bars per matrix entry: for each entry of `S` (ppm) and of the offset `b`
 //! (mg or deg/s), every session's deviation from the mean over sessions (dots) and the bar
 //! +/- one sample standard deviation around zero. The absolute values are in the tables; the
-//! plot shows the spread, which is what repeatability is about.
+//! plot shows the spread, which is what repeatability is about. Over more sessions than a
+//! [`Running`] keeps, the dots are its uniform sample and two ticks mark the smallest and
+//! largest deviation of all sessions, so the figure's size does not grow with the fleet.
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::{Draw, DrawResult, OI_BLUE, e2s, index_label, padded_range};
+use crate::bounded::Running;
 
-/// One entry: its name and the value of every session (display units).
+/// One entry: its name and the spread of its sessions (display units).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Entry {
     /// `Sxy`, `bz`, ...
     pub name: String,
-    /// One value per session.
-    pub values: Vec<f64>,
+    /// Sessions.
+    pub n: usize,
+    /// Sample standard deviation over the sessions (0 with one).
+    pub std: f64,
+    /// Deviations from the mean of the sessions drawn: all of them, or a uniform sample.
+    pub deviations: Vec<f64>,
+    /// Smallest and largest deviation over all sessions.
+    pub range: (f64, f64),
+}
+
+impl Entry {
+    /// The entry of running statistics, in display units (`scale` times SI, positive).
+    pub fn of(name: String, r: &Running, scale: f64) -> Self {
+        let stats = r.stats();
+        let dev = |v: f64| (v - stats.mean) * scale;
+        let (lo, hi) = r.range().unwrap_or((stats.mean, stats.mean));
+        Self {
+            name,
+            n: r.n(),
+            std: stats.std.unwrap_or(0.0) * scale,
+            deviations: r.sample().iter().map(|v| dev(*v)).collect(),
+            range: (dev(lo), dev(hi)),
+        }
+    }
+
+    /// True when the dots are a sample of the sessions.
+    fn sampled(&self) -> bool {
+        self.deviations.len() < self.n
+    }
 }
 
 /// Data of one repeatability figure.
@@ -30,22 +60,6 @@ pub struct RepeatabilityPlot {
     pub b_unit: String,
 }
 
-/// Deviations from the mean and the sample standard deviation (0 for one value).
-fn spread(values: &[f64]) -> (Vec<f64>, f64) {
-    let n = values.len() as f64;
-    if values.is_empty() {
-        return (Vec::new(), 0.0);
-    }
-    let m = values.iter().sum::<f64>() / n;
-    let dev: Vec<f64> = values.iter().map(|v| v - m).collect();
-    let s = if values.len() > 1 {
-        (dev.iter().map(|d| d * d).sum::<f64>() / (n - 1.0)).sqrt()
-    } else {
-        0.0
-    };
-    (dev, s)
-}
-
 fn panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     caption: &str,
@@ -53,11 +67,10 @@ fn panel<DB: DrawingBackend>(
     entries: &[Entry],
 ) -> DrawResult {
     let labels: Vec<String> = entries.iter().map(|e| e.name.clone()).collect();
-    let spreads: Vec<(Vec<f64>, f64)> = entries.iter().map(|e| spread(&e.values)).collect();
     let (lo, hi) = padded_range(
-        spreads
+        entries
             .iter()
-            .flat_map(|(d, s)| d.iter().copied().chain([-s, *s]))
+            .flat_map(|e| [-e.std, e.std, e.range.0, e.range.1])
             .chain([0.0]),
     );
     let n = entries.len().max(1);
@@ -77,23 +90,55 @@ fn panel<DB: DrawingBackend>(
         .draw()
         .map_err(e2s)?;
     chart
-        .draw_series(
-            spreads.iter().enumerate().map(|(i, (_, s))| {
-                ErrorBar::new_vertical(i as f64, -s, 0.0, *s, OI_BLUE.filled(), 14)
-            }),
-        )
+        .draw_series(entries.iter().enumerate().map(|(i, e)| {
+            ErrorBar::new_vertical(i as f64, -e.std, 0.0, e.std, OI_BLUE.filled(), 14)
+        }))
         .map_err(e2s)?;
     chart
-        .draw_series(spreads.iter().enumerate().flat_map(|(i, (d, _))| {
-            let k = d.len().max(1) as f64;
-            d.iter().enumerate().map(move |(j, v)| {
-                // Spread the sessions' dots a little sideways so they do not hide each other.
-                let x = i as f64 + (j as f64 - (k - 1.0) / 2.0) * 0.08;
+        .draw_series(entries.iter().enumerate().flat_map(|(i, e)| {
+            let k = e.deviations.len().max(1) as f64;
+            // Spread the sessions' dots a little sideways so they do not hide each other,
+            // within +/- 0.3 of the entry however many there are.
+            let step = if k > 1.0 {
+                (0.6 / (k - 1.0)).min(0.08)
+            } else {
+                0.0
+            };
+            e.deviations.iter().enumerate().map(move |(j, v)| {
+                let x = i as f64 + (j as f64 - (k - 1.0) / 2.0) * step;
                 Circle::new((x, *v), 3, BLACK.filled())
             })
         }))
         .map_err(e2s)?;
+    chart
+        .draw_series(
+            entries
+                .iter()
+                .enumerate()
+                .filter(|(_, e)| e.sampled())
+                .flat_map(|(i, e)| {
+                    let x = i as f64;
+                    [e.range.0, e.range.1].map(|y| {
+                        PathElement::new(vec![(x - 0.35, y), (x + 0.35, y)], BLACK.stroke_width(2))
+                    })
+                }),
+        )
+        .map_err(e2s)?;
     Ok(())
+}
+
+impl RepeatabilityPlot {
+    /// What the dots are, for the panel captions.
+    fn dots(&self) -> String {
+        match self.s_ppm.first().filter(|e| e.sampled()) {
+            Some(e) => format!(
+                " ({} of {} sessions drawn at random; ticks: the extremes)",
+                e.deviations.len(),
+                e.n
+            ),
+            None => String::new(),
+        }
+    }
 }
 
 impl Draw for RepeatabilityPlot {
@@ -104,9 +149,10 @@ impl Draw for RepeatabilityPlot {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult {
         let titled = root.titled(&self.title, ("sans-serif", 20)).map_err(e2s)?;
         let (left, right) = titled.split_horizontally(760);
+        let dots = self.dots();
         panel(
             &left,
-            "S: deviation from the mean over sessions",
+            &format!("S: deviation from the mean over sessions{dots}"),
             "deviation [ppm]",
             &self.s_ppm,
         )?;
