@@ -45,6 +45,17 @@ pub struct ClosedWindow {
     pub turn: Option<RotationIntegral>,
 }
 
+/// What an open window gathers of one sensor.
+struct SensorWindow {
+    sensor_id: String,
+    acc: WindowAccumulator,
+    /// Ranges when the window opened.
+    accel_range_g: u16,
+    gyro_range_dps: u16,
+    /// Spins: the gyro integral.
+    turn: Option<RotationIntegral>,
+}
+
 struct OpenWindow {
     kind: WindowKind,
     begin_ns: i64,
@@ -52,7 +63,8 @@ struct OpenWindow {
     label: String,
     rate_radps: f64,
     pose: Option<PoseInfo>,
-    per_sensor: BTreeMap<String, (WindowAccumulator, u16, u16, Option<RotationIntegral>)>,
+    /// Per sensor slot of the pass (see [`Sensors`]): its id and what the window gathers.
+    per_sensor: Vec<Option<SensorWindow>>,
     /// The marker's pose name (the turn label for Ferraris).
     name: String,
 }
@@ -120,7 +132,7 @@ impl MarkerPass {
                 0.0
             },
             pose: pose.cloned(),
-            per_sensor: BTreeMap::new(),
+            per_sensor: Vec::new(),
             name: base_name(ev, pose),
         });
     }
@@ -142,23 +154,26 @@ impl MarkerPass {
             return;
         };
         let m = &opts.margins;
-        for (sensor, (acc, ar, gr, turn)) in w.per_sensor {
-            let (stats, (start, end)) = acc.close(t);
+        // In sensor id order, whatever the order the sensors' first samples came in.
+        let mut per_sensor: Vec<SensorWindow> = w.per_sensor.into_iter().flatten().collect();
+        per_sensor.sort_by(|a, b| a.sensor_id.cmp(&b.sensor_id));
+        for sw in per_sensor {
+            let (stats, (start, end)) = sw.acc.close(t);
             let mut window = Window::new(kind, start, end.max(start), w.label.clone());
             if end - start < m.min_duration_ns {
                 window.flags.short = true;
             }
             self.windows.push(ClosedWindow {
-                sensor_id: sensor,
-                accel_range_g: ar,
-                gyro_range_dps: gr,
+                sensor_id: sw.sensor_id,
+                accel_range_g: sw.accel_range_g,
+                gyro_range_dps: sw.gyro_range_dps,
                 step_index: w.step_index,
                 marker_span_ns: (w.begin_ns, t),
                 mean: WindowMean::new(&window, &stats),
                 spin_rate_radps: w.rate_radps,
                 pose: w.pose.clone(),
                 origin: WindowOrigin::Markers,
-                turn,
+                turn: sw.turn,
             });
         }
     }
@@ -166,6 +181,7 @@ impl MarkerPass {
     #[allow(clippy::too_many_arguments)] // one sample and its context
     fn sample(
         slot: &mut Option<OpenWindow>,
+        index: usize,
         st: &SensorState,
         s: &Sample,
         device_t_ns: i64,
@@ -182,16 +198,18 @@ impl MarkerPass {
         let begin = w.begin_ns;
         let spin = w.kind == WindowKind::Spin;
         let name = &w.name;
-        let entry = w.per_sensor.entry(st.id.clone()).or_insert_with(|| {
-            (
-                WindowAccumulator::new(begin, head, tail),
-                st.accel_range_g,
-                st.gyro_range_dps,
-                spin.then(|| RotationIntegral::new(name.clone())),
-            )
+        if w.per_sensor.len() <= index {
+            w.per_sensor.resize_with(index + 1, || None);
+        }
+        let entry = w.per_sensor[index].get_or_insert_with(|| SensorWindow {
+            sensor_id: st.id.clone(),
+            acc: WindowAccumulator::new(begin, head, tail),
+            accel_range_g: st.accel_range_g,
+            gyro_range_dps: st.gyro_range_dps,
+            turn: spin.then(|| RotationIntegral::new(name.clone())),
         });
-        entry.0.push(s, clipped, gap);
-        if let Some(turn) = &mut entry.3
+        entry.acc.push(s, clipped, gap);
+        if let Some(turn) = &mut entry.turn
             && s.t_ns >= begin
         {
             turn.push(device_t_ns, s.gyro);
@@ -204,6 +222,55 @@ fn span_with(span: Option<(i64, i64)>, t: i64) -> (i64, i64) {
     span.map_or((t, t), |(a, b)| (a.min(t), b.max(t)))
 }
 
+/// The sensors during the pass: one dense slot each, found from the message's channel id
+/// without string work per sample (the pass's per-message cost).
+struct Sensors {
+    states: Vec<SensorState>,
+    /// Slot per channel id (`None`: not seen yet).
+    by_channel: Vec<Option<usize>>,
+    clip_fraction: f64,
+}
+
+impl Sensors {
+    /// The slot of IMU `id` on `channel`, made on its first message.
+    fn slot(&mut self, channel: u16, id: &str) -> usize {
+        let c = usize::from(channel);
+        if let Some(Some(k)) = self.by_channel.get(c) {
+            return *k;
+        }
+        let k = self
+            .states
+            .iter()
+            .position(|s| s.id == id)
+            .unwrap_or_else(|| {
+                self.states
+                    .push(SensorState::new(id, None, self.clip_fraction));
+                self.states.len() - 1
+            });
+        if self.by_channel.len() <= c {
+            self.by_channel.resize(c + 1, None);
+        }
+        self.by_channel[c] = Some(k);
+        k
+    }
+
+    /// A `RANGE_CHANGE` event: the ranges of its sensor (a new one if unknown so far), or of
+    /// every sensor when it names none.
+    fn range_change(&mut self, ev: &SessionEvent) {
+        let (a, g) = (ev.accel_range_g, ev.gyro_range_dps);
+        for st in &mut self.states {
+            if ev.sensor_id.is_empty() || st.id == ev.sensor_id {
+                st.set_ranges(a, g);
+            }
+        }
+        if !ev.sensor_id.is_empty() && !self.states.iter().any(|s| s.id == ev.sensor_id) {
+            let mut st = SensorState::new(&ev.sensor_id, None, self.clip_fraction);
+            st.set_ranges(a, g);
+            self.states.push(st);
+        }
+    }
+}
+
 /// Runs the marker pass over the whole (complete part of the) file. `sensors` holds a state
 /// per IMU record and gains one per new `/imu/<id>` topic.
 pub fn run_marker_pass(
@@ -211,23 +278,37 @@ pub fn run_marker_pass(
     sensors: &mut BTreeMap<String, SensorState>,
     opts: &ReplayOptions,
 ) -> imurig_schemas::Result<MarkerPass> {
+    let mut slots = Sensors {
+        states: std::mem::take(sensors).into_values().collect(),
+        by_channel: Vec::new(),
+        clip_fraction: opts.clip_fraction,
+    };
+    let pass = marker_pass(reader, &mut slots, opts);
+    *sensors = slots
+        .states
+        .into_iter()
+        .map(|s| (s.id.clone(), s))
+        .collect();
+    pass
+}
+
+fn marker_pass(
+    reader: &mut SessionReader,
+    sensors: &mut Sensors,
+    opts: &ReplayOptions,
+) -> imurig_schemas::Result<MarkerPass> {
     let mut pass = MarkerPass::default();
     let mut pose: Option<PoseInfo> = None;
     let mut open_static: Option<OpenWindow> = None;
     let mut open_spin: Option<OpenWindow> = None;
-    let clip_fraction = opts.clip_fraction;
     while let Some(msg) = reader.next_message()? {
         let log_ns = msg.log_time_ns as i64;
         pass.log_span_ns = Some(span_with(pass.log_span_ns, log_ns));
         match msg.kind() {
             Some(TopicKind::Imu(id)) => {
                 let s = msg.imu_sample()?;
-                if !sensors.contains_key(id) {
-                    sensors.insert(id.to_owned(), SensorState::new(id, None, clip_fraction));
-                }
-                let Some(st) = sensors.get_mut(id) else {
-                    continue;
-                };
+                let k = sensors.slot(msg.channel.id, id);
+                let st = &mut sensors.states[k];
                 let sample = Sample::new(msg.log_time_ns as i64, s.accel_mps2, s.gyro_radps);
                 let device_t = st.clock.time(s.stamp_ns(), sample.t_ns);
                 let gap = st.sequence(msg.sequence);
@@ -237,8 +318,17 @@ pub fn run_marker_pass(
                 if clipped {
                     st.clipped += 1;
                 }
-                MarkerPass::sample(&mut open_static, st, &sample, device_t, clipped, gap, opts);
-                MarkerPass::sample(&mut open_spin, st, &sample, device_t, clipped, gap, opts);
+                MarkerPass::sample(
+                    &mut open_static,
+                    k,
+                    st,
+                    &sample,
+                    device_t,
+                    clipped,
+                    gap,
+                    opts,
+                );
+                MarkerPass::sample(&mut open_spin, k, st, &sample, device_t, clipped, gap, opts);
             }
             Some(TopicKind::SessionEvents) => {
                 let ev: SessionEvent = msg.decode()?;
@@ -269,18 +359,7 @@ pub fn run_marker_pass(
                         pass.markers_seen += 1;
                         pass.close(&mut open_spin, WindowKind::Spin, &ev, opts);
                     }
-                    EventKind::RangeChange => {
-                        for (id, st) in sensors.iter_mut() {
-                            if ev.sensor_id.is_empty() || *id == ev.sensor_id {
-                                st.set_ranges(ev.accel_range_g, ev.gyro_range_dps);
-                            }
-                        }
-                        if !ev.sensor_id.is_empty() && !sensors.contains_key(&ev.sensor_id) {
-                            let mut st = SensorState::new(&ev.sensor_id, None, clip_fraction);
-                            st.set_ranges(ev.accel_range_g, ev.gyro_range_dps);
-                            sensors.insert(ev.sensor_id.clone(), st);
-                        }
-                    }
+                    EventKind::RangeChange => sensors.range_change(&ev),
                     EventKind::Fault => pass.notes.push(format!(
                         "FAULT at {:.3} s (step {}): {}",
                         secs(ev.stamp.as_ns()),
