@@ -7,7 +7,9 @@
 //! so memory stays bounded by a few chunks whatever the session length. When the reader
 //! needs a chunk whose task has not started (the pool is busy, e.g. with other files), it
 //! takes the job back and decodes it itself, so nothing waits on a queued task and the
-//! result is the same with any number of threads. Errors of a chunk (bad CRC, a record
+//! result is the same with any number of threads; while a task decodes the chunk it needs,
+//! the reader decodes later chunks no task has started, so its core does not idle (one
+//! session then keeps both cores busy). Errors of a chunk (bad CRC, a record
 //! running past the chunk, a failed read) are kept in its place in the queue and returned
 //! when the reader gets there, as the sequential read did.
 //!
@@ -293,10 +295,19 @@ impl Slot {
     /// The pool task: decodes the chunk unless the reader took it back or dropped it.
     fn work(&self) {
         if let Some(job) = self.take_job() {
-            let outcome = Self::run(job);
-            *self.lock() = State::Done(outcome);
-            self.done.notify_all();
+            self.finish(Self::run(job));
         }
+    }
+
+    /// Stores the outcome of a job taken here and wakes the reader.
+    fn finish(&self, outcome: Outcome) {
+        *self.lock() = State::Done(outcome);
+        self.done.notify_all();
+    }
+
+    /// True while a pool task decodes the chunk.
+    fn running(&self) -> bool {
+        matches!(*self.lock(), State::Running)
     }
 
     /// The reader: the decoded chunk, decoding it here when no task has started it.
@@ -387,9 +398,25 @@ impl Queue {
     /// The oldest queued chunk, decoded (waiting for or running its decode), or its error.
     pub fn pop(&mut self) -> Option<Result<DecodedChunk, Error>> {
         Some(match self.items.pop_front()? {
-            Ahead::Chunk(handle) => Ok(handle.0.wait()),
+            Ahead::Chunk(handle) => {
+                self.help_while_running(&handle.0);
+                Ok(handle.0.wait())
+            }
             Ahead::Failed(e) => Err(e),
         })
+    }
+
+    /// While a pool task decodes `front`, the reader decodes later chunks nobody has started
+    /// instead of waiting idle (their outcomes go to their slots, as a task's would).
+    fn help_while_running(&self, front: &Slot) {
+        while front.running() {
+            let later = self.items.iter().find_map(|a| match a {
+                Ahead::Chunk(h) => h.0.take_job().map(|job| (&h.0, job)),
+                Ahead::Failed(_) => None,
+            });
+            let Some((slot, job)) = later else { return };
+            slot.finish(Slot::run(job));
+        }
     }
 }
 
