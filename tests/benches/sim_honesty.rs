@@ -11,7 +11,9 @@
 //! ```
 //!
 //! `HONESTY_RUNS` (default 1): each session is recorded that many times on the same rig and
-//! the runs are fitted pooled (issue 11).
+//! the runs are fitted pooled (issue 11). `HONESTY_KEEP=DIR` keeps the recorded sessions
+//! (`honesty-<seed>-<session>-<run>.mcap`) there; each seed's line names its largest
+//! normalized error.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::sync::Mutex;
@@ -33,7 +35,13 @@ fn main() {
     let threads = env("HONESTY_THREADS", 2).max(1);
     let first = env("HONESTY_FIRST_SEED", 1000);
     let runs = usize::try_from(env("HONESTY_RUNS", 1).max(1)).unwrap_or(1);
-    let dir = tempfile::tempdir().unwrap();
+    // HONESTY_KEEP=DIR keeps the recorded sessions there (to look into an outlier's rig).
+    let tmp = tempfile::tempdir().unwrap();
+    let keep = std::env::var_os("HONESTY_KEEP").map(std::path::PathBuf::from);
+    if let Some(k) = &keep {
+        std::fs::create_dir_all(k).unwrap();
+    }
+    let dir = keep.as_deref().unwrap_or(tmp.path());
     // HONESTY_POINTING_DEG / HONESTY_FRAME_DEG override the rig's stated geometry budget
     // (to see how much of a class's spread the budget sets); unset: what the sessions state.
     let deg = |name: &str| std::env::var(name).ok().and_then(|v| v.parse::<f64>().ok());
@@ -51,9 +59,19 @@ fn main() {
                     if seed >= first + seeds {
                         break;
                     }
-                    let sc = run_seed_pooled(seed, runs, dir.path(), &opts, &PlanTiming::full());
+                    let sc = run_seed_pooled(seed, runs, dir, &opts, &PlanTiming::full());
+                    // The seed's largest normalized error, to find an outlier's rig.
+                    let worst = sc
+                        .groups
+                        .iter()
+                        .max_by(|a, b| a.1.worst.total_cmp(&b.1.worst))
+                        .map(|((g, c), st)| format!("{:.2} ({g} {})", st.worst, c.name()))
+                        .unwrap_or_default();
                     total.lock().unwrap().merge(sc);
-                    eprintln!("seed {seed} done ({:.0} s)", t.elapsed().as_secs_f64());
+                    eprintln!(
+                        "seed {seed} done ({:.0} s), worst |z| {worst}",
+                        t.elapsed().as_secs_f64()
+                    );
                 }
             });
         }

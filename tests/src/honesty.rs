@@ -557,8 +557,11 @@ pub fn run_seed_on(
         }
         let report = fit_sessions(&files, opts).expect("fit");
         all.merge(score(&report, &truth.expect("one run at least"), k));
-        for f in files {
-            let _ = std::fs::remove_file(f);
+        // HONESTY_KEEP (the bench's knob): the sessions stay for a look.
+        if std::env::var_os("HONESTY_KEEP").is_none() {
+            for f in files {
+                let _ = std::fs::remove_file(f);
+            }
         }
     }
     all

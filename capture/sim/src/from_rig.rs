@@ -48,7 +48,8 @@ const LEVER_Z_M: f64 = 0.02;
 /// seed = 7                        # default seed for tools given none (not read here)
 /// truth_seed = 1                  # the sensors' truth from this seed: every run, same fleet
 /// base_tilt_deg = [0.04, -0.025]  # base not level: about world x, y
-/// wobble_deg_at_250dps = 0.01
+/// wobble_deg_at_250dps = 0.01       # fixes the wobble (else drawn from [geometry])
+/// wobble_axis_deg = 0.0              # its rocking axis in the table frame
 /// reply_latency_us = 2000         # drive answer latency
 /// physics_step_us = 1000
 /// [sim.inclinometer]              # noise_deg, offset_std_deg, resolution_deg, temperature_c
@@ -84,8 +85,10 @@ pub struct SimOverrides {
     pub truth_seed: Option<u64>,
     /// Base tilt about world x and y, degrees.
     pub base_tilt_deg: Option<[f64; 2]>,
-    /// Base wobble at 250 deg/s, degrees.
+    /// Base wobble at 250 deg/s, degrees (given: not drawn from `[geometry]`).
     pub wobble_deg_at_250dps: Option<f64>,
+    /// The wobble's rocking axis in the table frame, degrees from the table's x axis.
+    pub wobble_axis_deg: Option<f64>,
     /// Drive answer latency, microseconds.
     pub reply_latency_us: Option<u64>,
     /// Physics step, microseconds.
@@ -186,6 +189,10 @@ impl SimOverrides {
         }
         if let Some(v) = self.wobble_deg_at_250dps {
             cfg.wobble_deg_at_250dps = v;
+            cfg.geometry_draw.wobble_std_deg = None;
+        }
+        if let Some(v) = self.wobble_axis_deg {
+            cfg.wobble_axis_deg = v;
         }
         if let Some(v) = self.reply_latency_us {
             cfg.reply_latency_us = v;
@@ -431,6 +438,8 @@ impl SimRigConfig {
                 .z
                 .counts_per_degree_std
                 .map(|_| rig.axes.z.counts_per_degree_rel_std()),
+            // The base wobble: the rocking the file states.
+            wobble_std_deg: rig.geometry.wobble_std_deg.filter(|s| *s > 0.0),
         };
         SimOverrides::from_rig(rig)?.apply(&mut cfg).map_err(err)?;
         // Name the rig file in what the simulator's own checks refuse.
@@ -539,5 +548,38 @@ mod tests {
         );
         let fixed = format!("{stated}\n[sim.axes.z]\ngear_error_ppm = 100.0\n");
         assert_eq!(draw(&fixed), None);
+    }
+
+    /// The shipped file states the base wobble's 1-sigma: each seed rocks by another vector
+    /// drawn from it (amplitude and axis), unless `[sim]` fixes the amplitude.
+    #[test]
+    fn the_wobble_is_drawn_from_the_stated_sigma_unless_the_sim_table_fixes_it() {
+        let cfg = |text: &str| {
+            SimRigConfig::from_rig_config(&RigConfig::from_toml_str(text, "t.toml").unwrap())
+                .unwrap()
+        };
+        assert_eq!(cfg(SIM_TOML).geometry_draw.wobble_std_deg, Some(0.01));
+        let rigs: Vec<(f64, f64)> = (1..=200)
+            .map(|seed| {
+                let r = crate::SimRig::new(cfg(SIM_TOML), seed).unwrap();
+                (r.config().wobble_deg_at_250dps, r.config().wobble_axis_deg)
+            })
+            .collect();
+        // Two normal components of 0.01 deg: the mean square amplitude is 2e-4 deg^2 (200
+        // draws: within 25 %), and the axis is spread over every direction.
+        let ms = rigs.iter().map(|(a, _)| a * a).sum::<f64>() / rigs.len() as f64;
+        assert!((ms / 2e-4 - 1.0).abs() < 0.25, "mean square {ms}");
+        for quadrant in 0..4 {
+            let lo = -180.0 + 90.0 * f64::from(quadrant);
+            let n = rigs
+                .iter()
+                .filter(|(_, d)| *d >= lo && *d < lo + 90.0)
+                .count();
+            assert!(n > 25, "{n} axes in [{lo}, {}) deg", lo + 90.0);
+        }
+        let fixed = cfg(&format!("{SIM_TOML}\n[sim]\nwobble_deg_at_250dps = 0.02\n"));
+        assert_eq!(fixed.geometry_draw.wobble_std_deg, None);
+        let r = crate::SimRig::new(fixed, 3).unwrap();
+        assert!((r.config().wobble_deg_at_250dps - 0.02).abs() < 1e-15);
     }
 }

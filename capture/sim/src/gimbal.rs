@@ -28,6 +28,7 @@ pub struct GimbalChain {
     x_axis: Unit<Vector3<f64>>,
     y_axis: Unit<Vector3<f64>>,
     wobble_rad_at_250: f64,
+    wobble_axis_rad: f64,
     gravity_mps2: f64,
     earth_rate_world: Vector3<f64>,
 }
@@ -50,6 +51,7 @@ impl GimbalChain {
             x_axis: tilted(Vector3::x(), Vector3::z(), cfg.x.non_orthogonality_deg),
             y_axis: tilted(Vector3::y(), Vector3::x(), cfg.y.non_orthogonality_deg),
             wobble_rad_at_250: cfg.wobble_deg_at_250dps.to_radians(),
+            wobble_axis_rad: cfg.wobble_axis_deg.to_radians(),
             gravity_mps2: cfg.gravity_mps2,
             earth_rate_world: Vector3::new(0.0, lat.cos(), lat.sin()) * EARTH_RATE_RADPS,
         }
@@ -78,7 +80,7 @@ impl GimbalChain {
         if amp == 0.0 {
             return self.world_from_base_level;
         }
-        let th = j.angle_rad[2];
+        let th = j.angle_rad[2] + self.wobble_axis_rad;
         let axis = Unit::new_normalize(Vector3::new(th.cos(), th.sin(), 0.0));
         self.world_from_base_level * Rotation3::from_axis_angle(&axis, amp)
     }

@@ -237,6 +237,7 @@ impl SimRig {
             rig: RigTruth {
                 base_tilt_deg: cfg.base_tilt_deg,
                 wobble_deg_at_250dps: cfg.wobble_deg_at_250dps,
+                wobble_axis_deg: cfg.wobble_axis_deg,
                 axes: [
                     ("x", axis_truth(&cfg.x, ax)),
                     ("y", axis_truth(&cfg.y, ay)),

@@ -25,6 +25,9 @@ pub struct SimRigConfig {
     pub base_tilt_deg: [f64; 2],
     /// Amplitude of the base wobble at 250 deg/s of Z rate, degrees (scales with rate^2).
     pub wobble_deg_at_250dps: f64,
+    /// Direction of the wobble's rocking axis in the table's frame, degrees from the table's
+    /// x axis (the axis turns with the table).
+    pub wobble_axis_deg: f64,
     /// Drive answer latency, microseconds.
     pub reply_latency_us: u64,
     /// Outer gimbal (velocity axis).
@@ -67,6 +70,10 @@ pub struct GeometryDraw {
     /// Relative 1-sigma of Z's true counts per degree against the configured value (the
     /// rig file's `[axes.z] counts_per_degree_std`: the Z ratio is known to that).
     pub z_counts_rel_std: Option<f64>,
+    /// The base wobble at 250 deg/s as a rocking vector in the table's frame, each of its two
+    /// components normal with this 1-sigma (the rig file's `[geometry] wobble_std_deg`): its
+    /// length is the amplitude, its direction the rocking axis.
+    pub wobble_std_deg: Option<f64>,
 }
 
 impl GeometryDraw {
@@ -90,6 +97,12 @@ impl GeometryDraw {
         if let Some(s) = self.z_counts_rel_std {
             let cpd = cfg.z.counts_per_deg();
             cfg.z.true_counts_per_deg = Some(cpd * (1.0 + draw(s)));
+        }
+        // After the Z ratio, for the same reason.
+        if let Some(s) = self.wobble_std_deg {
+            let (a, b) = (draw(s), draw(s));
+            cfg.wobble_deg_at_250dps = a.hypot(b);
+            cfg.wobble_axis_deg = b.atan2(a).to_degrees();
         }
     }
 }
@@ -322,6 +335,7 @@ impl Default for SimRigConfig {
             physics_step_us: 1000,
             base_tilt_deg: [0.04, -0.025],
             wobble_deg_at_250dps: 0.01,
+            wobble_axis_deg: 0.0,
             reply_latency_us: 2000,
             z: AxisConfig::default_z(),
             x: AxisConfig::default_x(),
@@ -399,6 +413,13 @@ impl SimRigConfig {
             }
         };
         non_negative("wobble_deg_at_250dps".into(), self.wobble_deg_at_250dps)?;
+        if !self.wobble_axis_deg.is_finite() {
+            return bad(
+                "wobble_axis_deg".into(),
+                "a finite angle in degrees",
+                self.wobble_axis_deg,
+            );
+        }
         for (k, v) in self.base_tilt_deg.iter().enumerate() {
             if !(v.is_finite() && v.abs() <= 10.0) {
                 return bad(format!("base_tilt_deg[{k}]"), "degrees in [-10, 10]", *v);

@@ -48,6 +48,9 @@ pub struct RigTruth {
     pub base_tilt_deg: [f64; 2],
     /// Base wobble amplitude at 250 deg/s Z rate, degrees.
     pub wobble_deg_at_250dps: f64,
+    /// Direction of the wobble's rocking axis in the table's frame, degrees from its x axis.
+    #[serde(default)]
+    pub wobble_axis_deg: f64,
     /// Axes `x`, `y`, `z`.
     pub axes: BTreeMap<String, AxisTruth>,
     /// Zero offsets of the inclinometers (`fork`, `base`), X and Y, degrees.
