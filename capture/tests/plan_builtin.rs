@@ -502,3 +502,57 @@ fn chamber_example_repeats_the_poses_after_each_set_point() {
         .to_string();
     assert!(e.contains("stable_s"), "{e}");
 }
+
+#[test]
+fn the_z_rate_step_comes_right_after_the_first_home_and_before_any_spin() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/plans/z-rate.toml");
+    let plan = Plan::load(&path).unwrap();
+    assert_eq!(
+        plan.z_rate,
+        Some(imurig_capture::plan::ZRatePlan::default()),
+        "the example spells out the defaults"
+    );
+    assert_eq!(
+        Plan::from_toml_str(&plan.to_toml().unwrap(), "rt.toml").unwrap(),
+        plan
+    );
+    let r = rig("sim.toml");
+    let steps = expand(&plan, &r).unwrap();
+    let kinds: Vec<&str> = steps.iter().map(Step::kind).collect();
+    assert_eq!(&kinds[..3], ["home", "z_rate", "pose"], "{kinds:?}");
+    assert_eq!(kinds.iter().filter(|k| **k == "z_rate").count(), 1);
+    // The estimate counts its 48 X moves and 13 Z moves with their rests: minutes.
+    let t = imurig_capture::plan::step_times_s(&steps, &r)[1];
+    assert!(t > 48.0 * 6.0 + 13.0 * (6.0 + 7.2), "{t}");
+    let text = render_plan(&plan, &r).unwrap();
+    assert!(text.contains("z_rate"), "{text}");
+    // Fields default one by one; bad values and moves beyond the rig are refused.
+    let text = std::fs::read_to_string(&path).unwrap();
+    let short = "name = \"z\"\n[z_rate]\nx_moves = 12\n[[poses]]\nname = \"Z+\"\nup = \"+z\"\n";
+    let p = Plan::from_toml_str(short, "z.toml").unwrap();
+    let z = p.z_rate.unwrap();
+    assert_eq!((z.x_moves, z.z_moves, z.z_turns), (12, 12, 4));
+    for (from, to, want) in [
+        ("x_moves = 48", "x_moves = 1", "z_rate.x_moves"),
+        ("z_turns = 4", "z_turns = 0", "z_rate.z_turns"),
+        ("rest_s = 3.0", "rest_s = -1.0", "z_rate.rest_s"),
+        (
+            "z_rate_dps = 200.0",
+            "z_rate_dps = 0.0",
+            "z_rate.z_rate_dps",
+        ),
+        ("align = true", "align = true\nturns = 3", "turns"),
+    ] {
+        let e = Plan::from_toml_str(&text.replace(from, to), "bad.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(want), "{want} in {e}");
+    }
+    for (from, to) in [
+        ("x_span_deg = 60.0", "x_span_deg = 80.0"),
+        ("z_rate_dps = 200.0", "z_rate_dps = 5000.0"),
+    ] {
+        let p = Plan::from_toml_str(&text.replace(from, to), "far.toml").unwrap();
+        assert!(expand(&p, &r).is_err(), "{to}");
+    }
+}

@@ -1,7 +1,8 @@
 //! Metadata record names and keys (all values are strings), with typed views.
 //!
 //! The writer puts `imurig.session` right after the MCAP header, so even a truncated file says
-//! what it is; the other records follow before the first message.
+//! what it is; the other records follow before the first message, except `imurig.z_rate`,
+//! which the plan's Z ratio step writes when it has measured.
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -28,6 +29,10 @@ pub mod names {
     /// per sensor id, the value a comma list of banks (`accelerometer 2g,gyroscope 250dps`).
     /// Absent when nothing was written.
     pub const ONBOARD_CALIBRATION: &str = "imurig.onboard_calibration";
+    /// Z counts per degree measured by the plan's `[z_rate]` step (keys in
+    /// [`super::keys::z_rate`]): the recorder commanded every later spin with it, and its
+    /// standard error replaces the rig record's `z_rate_std_ppm`. Absent without the step.
+    pub const Z_RATE: &str = "imurig.z_rate";
 
     /// `imurig.imu.<sensor_id>`.
     pub fn imu(sensor_id: &str) -> String {
@@ -100,6 +105,17 @@ pub mod keys {
         /// 250 deg/s of Z (a rocking of the base about an axis turning with the table),
         /// degrees; the wobble grows as the rate squared.
         pub const WOBBLE_STD_DEG: &str = "wobble_std_deg";
+    }
+    /// Keys of `imurig.z_rate`.
+    pub mod z_rate {
+        /// Measured Z counts per degree.
+        pub const COUNTS_PER_DEGREE: &str = "counts_per_degree";
+        /// Its relative standard error, ppm.
+        pub const STD_PPM: &str = "std_ppm";
+        /// The rig file's counts per degree (what the spins before the step, if any, used).
+        pub const CONFIGURED: &str = "configured";
+        /// IMUs that carried the transfer, comma list.
+        pub const IMUS: &str = "imus";
     }
     /// Keys of `imurig.imu.<sensor_id>`.
     pub mod imu {
@@ -597,6 +613,71 @@ impl ImuRecord {
             accel_lsb_per_g: parse(m, r, k::ACCEL_LSB_PER_G)?,
             gyro_lsb_per_dps: parse(m, r, k::GYRO_LSB_PER_DPS)?,
             mounting,
+        })
+    }
+}
+
+/// `imurig.z_rate`: the Z ratio the session measured ([`names::Z_RATE`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ZRateRecord {
+    /// [`keys::z_rate::COUNTS_PER_DEGREE`].
+    pub counts_per_degree: f64,
+    /// [`keys::z_rate::STD_PPM`].
+    pub std_ppm: f64,
+    /// [`keys::z_rate::CONFIGURED`].
+    pub configured: f64,
+    /// [`keys::z_rate::IMUS`].
+    pub imus: Vec<String>,
+}
+
+impl ZRateRecord {
+    /// As a metadata map.
+    pub fn to_map(&self) -> MetadataMap {
+        use keys::z_rate as k;
+        let mut m = MetadataMap::new();
+        put(&mut m, k::COUNTS_PER_DEGREE, self.counts_per_degree);
+        put(&mut m, k::STD_PPM, self.std_ppm);
+        put(&mut m, k::CONFIGURED, self.configured);
+        put(&mut m, k::IMUS, self.imus.join(","));
+        m
+    }
+
+    /// From a metadata map: counts per degree finite and > 0, the standard error finite and
+    /// >= 0.
+    pub fn from_map(m: &MetadataMap) -> Result<Self> {
+        use keys::z_rate as k;
+        let r = names::Z_RATE;
+        let checked = |key: &str, ok: fn(f64) -> bool, want: &str| -> Result<f64> {
+            let v: f64 = parse(m, r, key)?;
+            if ok(v) {
+                Ok(v)
+            } else {
+                Err(Error::Metadata {
+                    path: None,
+                    record: r.to_owned(),
+                    key: key.to_owned(),
+                    message: format!("expected {want}, got {v}"),
+                })
+            }
+        };
+        let positive = |v: f64| v.is_finite() && v > 0.0;
+        Ok(Self {
+            counts_per_degree: checked(k::COUNTS_PER_DEGREE, positive, "a finite number > 0")?,
+            std_ppm: checked(
+                k::STD_PPM,
+                |v| v.is_finite() && v >= 0.0,
+                "a finite number >= 0",
+            )?,
+            configured: checked(k::CONFIGURED, positive, "a finite number > 0")?,
+            imus: m
+                .get(k::IMUS)
+                .map(|v| {
+                    v.split(',')
+                        .filter(|s| !s.is_empty())
+                        .map(str::to_owned)
+                        .collect()
+                })
+                .unwrap_or_default(),
         })
     }
 }

@@ -82,6 +82,7 @@ pub fn eleven_poses(name: &str, description: &str, dwell_s: f64, spins: Vec<Spin
         home_at_end: true,
         poses,
         temperature: None,
+        z_rate: None,
     }
 }
 

@@ -57,8 +57,14 @@ fn calibrate_rig_recovers_true_counts_per_degree() {
 }
 
 /// Gyro diag `S` error of `exls3-a` (largest |fit - truth| over the diagonal) on a session
-/// recorded with `rig_text` on a simulator whose Z gear is 1.16 % off (`sim_text`).
-fn gyro_diag_error(rig_text: &str, sim_text: &str, dir: &std::path::Path) -> f64 {
+/// recorded with `rig_text` on a simulator whose Z gear is 1.16 % off (`sim_text`), the
+/// quick honesty plan with `z_rate` as its `[z_rate]` step.
+fn gyro_diag_error(
+    rig_text: &str,
+    sim_text: &str,
+    z_rate: Option<imurig_capture::plan::ZRatePlan>,
+    dir: &std::path::Path,
+) -> f64 {
     use imurig_capture::record::{RecordOptions, RigSource, record};
     use imurig_pipeline::pipeline::{FitOptions, fit_sessions};
     use imurig_tests::honesty::{PlanTiming, plan};
@@ -75,7 +81,9 @@ fn gyro_diag_error(rig_text: &str, sim_text: &str, dir: &std::path::Path) -> f64
         handle: sim,
         realtime: false,
     };
-    record(&rig, &plan(&PlanTiming::quick()), src, &opts).unwrap();
+    let mut plan = plan(&PlanTiming::quick());
+    plan.z_rate = z_rate;
+    record(&rig, &plan, src, &opts).unwrap();
     let report = fit_sessions(std::slice::from_ref(&out), &FitOptions::default()).unwrap();
     let f = report
         .fits
@@ -149,17 +157,53 @@ fn calibrate_z_recovers_the_true_gear_ratio() {
     }
     // Without and with the calibration (the file's Z counts per degree, as --write puts it).
     let dir = tempfile::tempdir().unwrap();
-    let without = gyro_diag_error(&text, &text, dir.path());
+    let without = gyro_diag_error(&text, &text, None, dir.path());
     let written =
         write_counts_per_degree(&text, &[("z", r.counts_per_degree, r.std_error)]).unwrap();
     // The simulator keeps its truth: the file's nominal value plus the gear error.
     let sim_text = format!("{SIM_RIG_TOML}\n[sim.axes.z]\ntrue_counts_per_deg = {true_cpd}\n");
-    let with = gyro_diag_error(&written, &sim_text, dir.path());
+    let with = gyro_diag_error(&written, &sim_text, None, dir.path());
     eprintln!(
         "exls3-a gyro diag S error: {:.0} ppm with the nominal Z ratio, {:.0} ppm with the calibrated one",
         without * 1e6,
         with * 1e6
     );
     assert!(without > 0.01, "{without}");
+    assert!(with < 5e-5, "{with}");
+}
+
+/// The plan's `[z_rate]` step on the same 1.16 % gear error: the recorder measures the Z
+/// ratio right after homing (`calibrate-rig`'s default procedure), commands the spins with it and writes `imurig.z_rate`; the fit of that one
+/// session, with the rig file's nominal ratio untouched, has its gyro diagonal `S` within
+/// 50 ppm of the truth.
+#[test]
+fn the_plan_step_measures_the_z_ratio_and_the_spins_use_it() {
+    use imurig_capture::plan::ZRatePlan;
+    let text = format!("{SIM_RIG_TOML}\n[sim.axes.z]\ngear_error_ppm = 11600.0\n");
+    let dir = tempfile::tempdir().unwrap();
+    let with = gyro_diag_error(&text, &text, Some(ZRatePlan::default()), dir.path());
+    let reader = imurig_schemas::SessionReader::open(dir.path().join("z.mcap")).unwrap();
+    let z = reader.z_rate().unwrap().expect("an imurig.z_rate record");
+    let rig = RigConfig::from_toml_str(&text, "sim-z.toml").unwrap();
+    let true_cpd = rig.axes.z.counts_per_degree() * 1.0116;
+    let ppm = (z.counts_per_degree / true_cpd - 1.0) * 1e6;
+    eprintln!(
+        "plan step: {:.4} counts/deg ({ppm:+.1} ppm vs truth, std {:.1} ppm); exls3-a gyro diag S error {:.0} ppm",
+        z.counts_per_degree,
+        z.std_ppm,
+        with * 1e6
+    );
+    assert!((z.configured - rig.axes.z.counts_per_degree()).abs() < 1e-9);
+    assert_eq!(z.imus.len(), 4);
+    assert!(ppm.abs() < 25.0, "{ppm} ppm");
+    assert!(
+        (ppm / z.std_ppm).abs() < 3.5,
+        "{ppm} ppm, std {}",
+        z.std_ppm
+    );
+    assert!(z.std_ppm > 1.0 && z.std_ppm < 15.0, "{z:?}");
+    // The fit takes the measurement's uncertainty, not the rig file's.
+    let g = reader.rig_geometry().unwrap();
+    assert_eq!(g.z_rate_std_ppm, Some(z.std_ppm));
     assert!(with < 5e-5, "{with}");
 }

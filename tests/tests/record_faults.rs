@@ -26,9 +26,13 @@ spins = []
 "#;
 
 fn run(faults: &str) -> (RecordOutcome, SimHandle, Vec<SessionEvent>) {
+    run_plan(faults, PLAN)
+}
+
+fn run_plan(faults: &str, plan: &str) -> (RecordOutcome, SimHandle, Vec<SessionEvent>) {
     let text = format!("{SIM_RIG_TOML}\n[sim.faults]\n{faults}\n");
     let rig = RigConfig::from_toml_str(&text, "sim-faults.toml").unwrap();
-    let plan = Plan::from_toml_str(PLAN, "fault-test.toml").unwrap();
+    let plan = Plan::from_toml_str(plan, "fault-test.toml").unwrap();
     let sim = SimHandle::from_rig(&rig, 5).unwrap();
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("fault.mcap");
@@ -58,6 +62,12 @@ fn run(faults: &str) -> (RecordOutcome, SimHandle, Vec<SessionEvent>) {
         }
     }
     assert!(imu > 100, "samples before the fault are in the file");
+    if outcome.fault.is_some() {
+        assert!(
+            r.z_rate().unwrap().is_none(),
+            "no Z ratio from an aborted step"
+        );
+    }
     (outcome, sim, events)
 }
 
@@ -109,6 +119,19 @@ fn stalled_z_during_a_spin_is_a_fault() {
     assert!(fault_message(&events).contains("150"));
     assert!(events.iter().any(|e| e.kind == EventKind::SpinBegin));
     assert!(!events.iter().any(|e| e.kind == EventKind::SpinEnd));
+    assert_safe(&sim);
+}
+
+#[test]
+fn stalled_z_during_the_z_ratio_step_is_a_fault_with_the_rig_at_rest() {
+    // A short `[z_rate]` step: X moves until about 25 s, then Z turns; Z stalls from 30 s.
+    let plan = format!("{PLAN}\n[z_rate]\nx_moves = 2\nz_moves = 2\n");
+    let (out, sim, events) = run_plan(r#"stalls = [{ axis = "z", at_s = 30.0 }]"#, &plan);
+    let fault = out.fault.clone().expect("a fault");
+    assert!(fault.contains("z turning"), "{fault}");
+    assert_eq!(fault_message(&events), fault);
+    assert_eq!(out.summary.steps_run, 1, "home only");
+    assert!(!events.iter().any(|e| e.kind == EventKind::StaticBegin));
     assert_safe(&sim);
 }
 

@@ -44,6 +44,7 @@ pub fn demo_plan(quick: bool) -> Plan {
         home_at_end: true,
         poses,
         temperature: None,
+        z_rate: None,
     }
 }
 

@@ -131,6 +131,7 @@ fn long_static(name: &str) -> Option<Plan> {
         home_at_end: true,
         poses: vec![z],
         temperature: None,
+        z_rate: None,
     })
 }
 
@@ -205,6 +206,7 @@ pub fn builtin(name: &str) -> Option<Plan> {
         home_at_end: true,
         poses,
         temperature: None,
+        z_rate: None,
     })
 }
 
@@ -229,5 +231,6 @@ fn verify_plan() -> Plan {
             .map(|&(n, x, y, spins)| pose(n, x, y, if spins { None } else { Some(Vec::new()) }))
             .collect(),
         temperature: None,
+        z_rate: None,
     }
 }

@@ -8,6 +8,8 @@
 //! - Spins: ramp up `rate / AC`, `motion.spin_settle_s`, the dwell, ramp down `rate / DEC`
 //!   (rates as motor rev/s).
 //! - Static windows: their dwell. Range changes: `motion.range_change_s`.
+//! - The Z ratio step: its X moves, Z turns at the turn rate and rests (see
+//!   `z_rate_time_s`).
 //! - Chamber steps: their `stable_s`, the least a set point takes (the chamber's own ramp
 //!   and the IMUs' lag behind it are not known in advance).
 
@@ -69,8 +71,26 @@ pub fn step_times_s(steps: &[Step], rig: &RigConfig) -> Vec<f64> {
             }
             Step::Range { .. } => m.range_change_s,
             Step::Chamber { stable_s, .. } => *stable_s,
+            Step::ZRate(z) => {
+                (x, y) = (0.0, 90.0);
+                z_rate_time_s(z, rig)
+            }
         })
         .collect()
+}
+
+/// The Z ratio step: X moves of twice the span, Z moves of whole turns at the turn rate
+/// (and a probe turn), each between two rests, and the inclinometer reads after each X move.
+fn z_rate_time_s(z: &super::model::ZRatePlan, rig: &RigConfig) -> f64 {
+    let reads_s = rig.loop_inclinometer().map_or(0.0, |(_, c)| {
+        z.inclinometer_reads as f64 / f64::from(c.stream_hz.max(1))
+    });
+    let x_move = axis_move_time_s(&rig.axes.x, 2.0 * z.x_span_deg) + 2.0 * z.rest_s + reads_s;
+    let turn_deg = 360.0 * f64::from(z.z_turns);
+    let z_move = turn_deg / z.z_rate_dps + 2.0 * z.rest_s + rig.motion.spin_settle_s;
+    let z_count = z.z_moves as f64 + if z.align { 1.0 } else { 0.0 };
+    let repose = axis_move_time_s(&rig.axes.y, 90.0) + rig.motion.settle_s;
+    z.x_moves as f64 * x_move + z_count * z_move + 2.0 * repose
 }
 
 /// Total estimated duration of `steps` on `rig`.

@@ -13,9 +13,11 @@
 //! Built-ins ([`builtin()`]): `six-position` and `eleven-position`, see [`builtin`](mod@builtin).
 //! A plan with a `[temperature]` schedule records its poses once per chamber set point,
 //! each after a [`Step::Chamber`] (the recorder sets the chamber and waits until the IMUs'
-//! temperatures have settled).
+//! temperatures have settled). A plan with a `[z_rate]` table measures the Z gear ratio
+//! right after the first home ([`Step::ZRate`]), so that every spin is commanded with it.
 //!
-//! Example files: `capture/examples/plans/custom.toml`, `capture/examples/plans/chamber.toml`.
+//! Example files: `capture/examples/plans/custom.toml`, `capture/examples/plans/chamber.toml`,
+//! `capture/examples/plans/z-rate.toml`.
 
 pub mod builtin;
 mod duration;
@@ -28,7 +30,7 @@ use std::time::Duration;
 
 pub use builtin::{BUILTIN_NAMES, builtin};
 pub use duration::{axis_move_time_s, estimate_steps, step_times_s, trapezoid_time_s};
-pub use model::{Plan, PoseSpec, SET_POINT_LIMITS_C, SpinSpec, TemperaturePlan};
+pub use model::{Plan, PoseSpec, SET_POINT_LIMITS_C, SpinSpec, TemperaturePlan, ZRatePlan};
 pub use render::{render_plan, render_steps};
 pub use step::{Step, expand, pose_angles};
 

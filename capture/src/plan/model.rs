@@ -38,6 +38,121 @@ pub struct Plan {
     /// the chamber has been set and every IMU's temperature has settled.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub temperature: Option<TemperaturePlan>,
+    /// Measure Z counts per degree right after the first home, before any spin, and
+    /// command every later spin with the measured ratio (see [`ZRatePlan`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub z_rate: Option<ZRatePlan>,
+}
+
+/// The Z rate calibration as a plan step (`[z_rate]`): the gear ratio of the rate table
+/// measured by the gyro transfer of `calibrate-rig --z-rate` (X moves measured by the fork
+/// inclinometer, whole Z turns by the encoder, both integrated by every IMU's gyroscope),
+/// while every stream is logged. Each field defaults to the `calibrate-rig` value.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ZRatePlan {
+    /// X moves go between `-x_span_deg` and `+x_span_deg` (default 60; within the
+    /// inclinometer's range).
+    #[serde(default = "default_z_span")]
+    pub x_span_deg: f64,
+    /// X moves, alternating direction (default 48).
+    #[serde(default = "default_z_x_moves")]
+    pub x_moves: usize,
+    /// Whole Z turns per Z move (default 4).
+    #[serde(default = "default_z_turns")]
+    pub z_turns: u32,
+    /// Z moves, alternating direction (default 12).
+    #[serde(default = "default_z_moves")]
+    pub z_moves: usize,
+    /// Z rate during the turns, deg/s (default 200; within every gyroscope's range).
+    #[serde(default = "default_z_rate")]
+    pub z_rate_dps: f64,
+    /// Rest before and after each move, s (default 3).
+    #[serde(default = "default_z_rest")]
+    pub rest_s: f64,
+    /// Inclinometer readings averaged per angle (default 20).
+    #[serde(default = "default_z_reads")]
+    pub inclinometer_reads: usize,
+    /// A probe turn first, and X and Y corrected to bring the Z axis onto the X moves' axis
+    /// in the IMUs' frames (default true).
+    #[serde(default = "yes")]
+    pub align: bool,
+}
+
+fn default_z_span() -> f64 {
+    60.0
+}
+fn default_z_x_moves() -> usize {
+    48
+}
+fn default_z_turns() -> u32 {
+    4
+}
+fn default_z_moves() -> usize {
+    12
+}
+fn default_z_rate() -> f64 {
+    200.0
+}
+fn default_z_rest() -> f64 {
+    3.0
+}
+fn default_z_reads() -> usize {
+    20
+}
+
+impl Default for ZRatePlan {
+    fn default() -> Self {
+        Self {
+            x_span_deg: default_z_span(),
+            x_moves: default_z_x_moves(),
+            z_turns: default_z_turns(),
+            z_moves: default_z_moves(),
+            z_rate_dps: default_z_rate(),
+            rest_s: default_z_rest(),
+            inclinometer_reads: default_z_reads(),
+            align: true,
+        }
+    }
+}
+
+impl ZRatePlan {
+    fn validate(&self) -> Result<(), String> {
+        if !(self.x_span_deg.is_finite() && self.x_span_deg > 0.0 && self.x_span_deg <= 90.0) {
+            return Err(format!(
+                "z_rate.x_span_deg: expected degrees in (0, 90], got {}",
+                self.x_span_deg
+            ));
+        }
+        if self.x_moves < 2 {
+            return Err(format!(
+                "z_rate.x_moves: expected at least 2 (the scatter needs two), got {}",
+                self.x_moves
+            ));
+        }
+        if self.z_moves < 2 {
+            return Err(format!(
+                "z_rate.z_moves: expected at least 2 (both directions), got {}",
+                self.z_moves
+            ));
+        }
+        if self.z_turns == 0 {
+            return Err("z_rate.z_turns: expected at least one whole turn".into());
+        }
+        if !(self.z_rate_dps.is_finite() && self.z_rate_dps > 0.0) {
+            return Err(format!(
+                "z_rate.z_rate_dps: expected a rate > 0 deg/s, got {}",
+                self.z_rate_dps
+            ));
+        }
+        if let Some(m) = dwell_problem("z_rate.rest_s", self.rest_s, true) {
+            return Err(m);
+        }
+        if self.inclinometer_reads == 0 {
+            return Err("z_rate.inclinometer_reads: expected at least one".into());
+        }
+        Ok(())
+    }
 }
 
 /// A temperature schedule (`[temperature]`): set points and when an IMU counts as settled.
@@ -233,6 +348,9 @@ impl Plan {
         }
         if let Some(t) = &self.temperature {
             t.validate()?;
+        }
+        if let Some(z) = &self.z_rate {
+            z.validate()?;
         }
         let mut names = std::collections::BTreeSet::new();
         for (i, p) in self.poses.iter().enumerate() {

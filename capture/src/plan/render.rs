@@ -31,6 +31,7 @@ pub fn render_steps(steps: &[Step], rig: &RigConfig) -> String {
         };
         let rate = match s {
             Step::Spin { rate_dps, .. } => format!("{rate_dps:+.1}"),
+            Step::ZRate(z) => format!("{:.1}", z.z_rate_dps),
             _ => String::new(),
         };
         let dwell = match s {

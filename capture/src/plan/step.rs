@@ -3,7 +3,7 @@
 use std::fmt;
 
 use super::kinematics::angles_for_up;
-use super::model::{Plan, PoseSpec, SpinSpec};
+use super::model::{Plan, PoseSpec, SpinSpec, ZRatePlan};
 use crate::config::RigConfig;
 use crate::config::mounting::signed_axis;
 use crate::error::{Error, Result};
@@ -55,6 +55,9 @@ pub enum Step {
         /// Longest wait, s.
         timeout_s: f64,
     },
+    /// Measure Z counts per degree (the gyro transfer of `calibrate-rig --z-rate`) and
+    /// command the later spins with it.
+    ZRate(ZRatePlan),
     /// Change the IMUs' ranges (each `None`: unchanged).
     Range {
         /// New accelerometer range, g.
@@ -65,7 +68,8 @@ pub enum Step {
 }
 
 impl Step {
-    /// The `PlanStep.kind` string: `home`, `pose`, `static`, `spin`, `chamber`, `range`.
+    /// The `PlanStep.kind` string: `home`, `pose`, `static`, `spin`, `chamber`, `z_rate`,
+    /// `range`.
     pub fn kind(&self) -> &'static str {
         match self {
             Self::Chamber { .. } => "chamber",
@@ -73,6 +77,7 @@ impl Step {
             Self::Move { .. } => "pose",
             Self::Static { .. } => "static",
             Self::Spin { .. } => "spin",
+            Self::ZRate(_) => "z_rate",
             Self::Range { .. } => "range",
         }
     }
@@ -85,6 +90,7 @@ impl Step {
                 pose.clone()
             }
             Self::Chamber { set_c, .. } => format!("{set_c} C"),
+            Self::ZRate(_) => "z ratio".into(),
             Self::Range {
                 accel_range_g,
                 gyro_range_dps,
@@ -136,6 +142,11 @@ impl fmt::Display for Step {
             } => write!(
                 f,
                 "chamber to {set_c} deg C, wait until settled ({band_c} deg C over {stable_s} s)"
+            ),
+            Self::ZRate(z) => write!(
+                f,
+                "measure z counts/deg ({} x moves of +-{} deg, {} z moves of {} turns at {} deg/s)",
+                z.x_moves, z.x_span_deg, z.z_moves, z.z_turns, z.z_rate_dps
             ),
             Self::Range { .. } => write!(f, "set ranges {}", self.name()),
         }
@@ -275,12 +286,18 @@ fn check_ranges_offered(plan: &Plan, rig: &RigConfig) -> Result<()> {
 /// Expand `plan` into steps for `rig`: home; for each pose a move, its static windows (one
 /// per accelerometer range) and its spins (per gyroscope range, both directions), the whole
 /// pose list once per temperature set point after a chamber step when the plan has a
-/// `[temperature]` schedule; home at the end. Range steps appear only where a range changes. Every target is checked against
-/// the rig's limits here, before anything moves.
+/// `[temperature]` schedule; home at the end. A `[z_rate]` table adds the Z ratio
+/// measurement right after the first home, before any spin. Range steps appear only where
+/// a range changes. Every target is checked against the rig's limits here, before anything
+/// moves.
 pub fn expand(plan: &Plan, rig: &RigConfig) -> Result<Vec<Step>> {
     plan.validate().map_err(|m| invalid(plan, m))?;
     check_ranges_offered(plan, rig)?;
     let mut steps = vec![Step::Home];
+    if let Some(z) = &plan.z_rate {
+        check_z_rate(plan, z, rig)?;
+        steps.push(Step::ZRate(z.clone()));
+    }
     let mut ranges = RangesNow::default();
     match &plan.temperature {
         None => push_poses(plan, rig, &mut steps, &mut ranges)?,
@@ -301,6 +318,49 @@ pub fn expand(plan: &Plan, rig: &RigConfig) -> Result<Vec<Step>> {
         steps.push(Step::Home);
     }
     Ok(steps)
+}
+
+/// The Z ratio step's moves against the rig: X span within the X limits and the
+/// inclinometer's range, Y 90 deg within the Y limits, the turn rate within Z's.
+fn check_z_rate(plan: &Plan, z: &ZRatePlan, rig: &RigConfig) -> Result<()> {
+    let xl = rig.limits_deg("x").unwrap_or((-90.0, 90.0));
+    let yl = rig.limits_deg("y").unwrap_or((-90.0, 180.0));
+    let limit = |axis: &str, v: f64, (lo, hi): (f64, f64)| {
+        (!(v >= lo - 1e-9 && v <= hi + 1e-9)).then(|| Error::Limit {
+            axis: format!("{axis} (plan {}, z_rate)", plan.name),
+            target_deg: v,
+            min_deg: lo,
+            max_deg: hi,
+        })
+    };
+    for (axis, v, l) in [
+        ("x", -z.x_span_deg, xl),
+        ("x", z.x_span_deg, xl),
+        ("y", 90.0, yl),
+    ] {
+        if let Some(e) = limit(axis, v, l) {
+            return Err(e);
+        }
+    }
+    let range = rig.loop_inclinometer().map(|(_, c)| c.range_deg);
+    if let Some(r) = range.filter(|r| z.x_span_deg > *r) {
+        return Err(invalid(
+            plan,
+            format!(
+                "z_rate.x_span_deg: {} deg is beyond the loop inclinometer's range ({r} deg)",
+                z.x_span_deg
+            ),
+        ));
+    }
+    let max = rig
+        .axes
+        .z
+        .max_rate_dps
+        .unwrap_or_else(|| rig.axes.z.sp_rate_dps());
+    match limit("z rate", z.z_rate_dps, (-max, max)) {
+        Some(e) => Err(e),
+        None => Ok(()),
+    }
 }
 
 /// The ranges in force while steps are appended (`None`: the initial ones).

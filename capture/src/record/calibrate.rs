@@ -205,8 +205,9 @@ pub fn calibrate_z(
         axes: [&x, &y, &z],
         inclinometer: inc,
         imus: &mut drivers.imus,
+        timeout: Duration::from_secs_f64(rig.motion.move_timeout_margin_s + 60.0),
     };
-    let out = z_rate::calibrate_z_rate(rig, &mut dev, opts);
+    let out = z_rate::calibrate_z_rate(rig, &mut dev, z.params().counts_per_degree, opts);
     let stop = drivers.safe_stop(Duration::from_secs(30));
     let out = out?;
     if let Some(e) = stop.into_iter().next() {

@@ -352,6 +352,7 @@ pub fn record(
         base_spin_max_deg: 0.0,
         serial: o.serial.clone(),
         spinning: false,
+        gyro_tap: None,
     };
     let axes = Axes {
         x: o.drivers.x.clone(),

@@ -13,7 +13,7 @@
 //! plausibility where the positioning loop consumes them (`positioning`). Both counts are
 //! kept per inclinometer and reported in the summary notes ([`Streams::sync_line_notes`]).
 
-use std::collections::VecDeque;
+use std::collections::{BTreeMap, VecDeque};
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
@@ -28,6 +28,7 @@ use crate::drivers::inclinometer::{Inclinometer, InclinometerReading};
 use crate::drivers::{Direction, TapFn};
 use crate::error::Result;
 
+use super::calibrate::z_rate::Track;
 use super::imu_reader::ImuReader;
 
 /// Loop-inclinometer readings kept for the positioning loop (more than it asks for at
@@ -118,6 +119,9 @@ pub struct Streams {
     pub serial: Option<SerialBuffer>,
     /// Z is spinning (saturation counts as a spin warning).
     pub spinning: bool,
+    /// While set, every IMU's gyro samples are also kept here by sensor id (device time s,
+    /// or log time where the IMU has no clock; rad/s): the Z ratio step integrates them.
+    pub gyro_tap: Option<BTreeMap<String, Track>>,
 }
 
 fn imu_message(id: &str, stamp_ns: u64, r: &ImuReading) -> Imu {
@@ -161,6 +165,10 @@ impl Streams {
                 let t_ns = *t_ns;
                 let msg = imu_message(&s.id, t_ns, r);
                 w.write_imu(&s.id, t_ns, r.sequence, &msg)?;
+                if let Some(tap) = &mut self.gyro_tap {
+                    let t = r.device_time_ns.unwrap_or(t_ns) as f64 * 1e-9;
+                    tap.entry(s.id.clone()).or_default().push((t, r.gyro_radps));
+                }
                 if let Some(m) = r.mag_t {
                     let mag = MagneticField {
                         header: msg.header.clone(),

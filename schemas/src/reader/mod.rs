@@ -25,7 +25,7 @@ use mcap::records::op;
 use crate::error::{Error, Result};
 use crate::messages::{ImuSample, Message, decode_imu_sample};
 use crate::metadata::{
-    ImuRecord, MetadataMap, RigGeometry, RigRecord, SessionRecord, SiteRecord, names,
+    ImuRecord, MetadataMap, RigGeometry, RigRecord, SessionRecord, SiteRecord, ZRateRecord, names,
 };
 use crate::topics::{self, TopicKind};
 use crate::version::{FORMAT_VERSION, FormatVersion};
@@ -437,10 +437,25 @@ impl SessionReader {
     }
 
     /// The optional geometry keys of the `imurig.rig` record (format 1.1); all `None` for a
-    /// 1.0 file or a session without a rig record.
+    /// 1.0 file or a session without a rig record. When the session measured its Z ratio
+    /// (an `imurig.z_rate` record), that measurement's standard error is `z_rate_std_ppm`.
     pub fn rig_geometry(&self) -> Result<RigGeometry> {
-        self.metadata(names::RIG)
+        let mut g = self
+            .metadata(names::RIG)
             .map_or_else(|| Ok(RigGeometry::default()), RigGeometry::from_map)
+            .map_err(|e| e.in_file(&self.path))?;
+        if let Some(z) = self.z_rate()? {
+            g.z_rate_std_ppm = Some(z.std_ppm);
+        }
+        Ok(g)
+    }
+
+    /// The `imurig.z_rate` record, parsed; `None` when the session did not measure its Z
+    /// ratio.
+    pub fn z_rate(&self) -> Result<Option<ZRateRecord>> {
+        self.metadata(names::Z_RATE)
+            .map(ZRateRecord::from_map)
+            .transpose()
             .map_err(|e| e.in_file(&self.path))
     }
 

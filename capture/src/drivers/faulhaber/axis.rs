@@ -60,6 +60,13 @@ impl Axis {
         &self.params
     }
 
+    /// Use a measured gear ratio from now on (encoder counts per output degree): every angle
+    /// and rate converts with it. The encoder zero stays where it is, so the angle reported
+    /// for the current position changes by the ratio's correction.
+    pub fn set_counts_per_degree(&mut self, counts_per_degree: f64) {
+        self.params.counts_per_degree = counts_per_degree;
+    }
+
     /// The axis name.
     pub fn name(&self) -> &str {
         &self.params.name

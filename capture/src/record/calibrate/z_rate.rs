@@ -141,7 +141,7 @@ impl ZRateCalibration {
 }
 
 /// Gyro samples of one IMU: device time (s) and rate (rad/s).
-type Track = Vec<(f64, [f64; 3])>;
+pub type Track = Vec<(f64, [f64; 3])>;
 
 /// How long a read waits when only buffered samples are wanted (a zero timeout reads
 /// nothing on some transports).
@@ -271,12 +271,12 @@ fn integral(track: &Track, rest_s: f64, id: &str) -> Result<Integral> {
 }
 
 /// Records one move: rest, `start` (which commands the move and waits for it), rest; returns
-/// each IMU's bias-corrected integral.
+/// each IMU's gyro samples.
 fn record_move(
     imus: &mut BTreeMap<String, Box<dyn ImuSource>>,
     rest_s: f64,
     start: impl FnOnce() -> Result<()>,
-) -> Result<BTreeMap<String, Integral>> {
+) -> Result<BTreeMap<String, Track>> {
     drain(imus)?;
     let mut tracks = BTreeMap::new();
     read_for(imus, &mut tracks, rest_s)?;
@@ -286,10 +286,7 @@ fn record_move(
         buffered(imu, Some(tracks.entry(id.clone()).or_default()))?;
     }
     read_for(imus, &mut tracks, rest_s)?;
-    tracks
-        .iter()
-        .map(|(id, t)| integral(t, rest_s, id).map(|i| (id.clone(), i)))
-        .collect()
+    Ok(tracks)
 }
 
 fn roll_deg(inc: &mut Inclinometer, reads: usize) -> Result<f64> {
@@ -309,7 +306,43 @@ fn dot(a: &[f64; 3], b: &[f64; 3]) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
-/// The axes and devices the procedure uses.
+/// What the procedure moves and reads: the drivers directly ([`ZRateRig`], for
+/// `calibrate-rig`) or the recorder's engine (the plan's `[z_rate]` step, which logs every
+/// stream meanwhile).
+pub trait ZRateDevices {
+    /// Whether any IMU is there to carry the angle over.
+    fn has_imus(&self) -> bool;
+    /// Starts the IMU streams (before the first move).
+    fn start_imus(&mut self) -> Result<()>;
+    /// Stops them (after the last move).
+    fn stop_imus(&mut self) -> Result<()>;
+    /// Moves X and Y to these angles and waits for arrival.
+    fn move_xy(&mut self, x_deg: f64, y_deg: f64) -> Result<()>;
+    /// The fork inclinometer's roll (its x angle), the mean of `reads` readings, degrees.
+    fn roll_deg(&mut self, reads: usize) -> Result<f64>;
+    /// The Z encoder's position, counts.
+    fn z_counts(&mut self) -> Result<i64>;
+    /// Records `rest | motion | rest` (`rest_s` of each IMU's device clock either side):
+    /// every IMU's gyro samples over it.
+    fn record_move(&mut self, rest_s: f64, motion: Motion) -> Result<BTreeMap<String, Track>>;
+}
+
+/// One move of the procedure.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Motion {
+    /// X to this angle, degrees (Y stays).
+    X(f64),
+    /// Z by `turn_deg` (whole turns) at `rate_dps`: a bounded spin at the rate, then the
+    /// positioning move to the whole turns.
+    ZTurns {
+        /// Rate of the turns, deg/s (signed like the turn).
+        rate_dps: f64,
+        /// Turn, degrees.
+        turn_deg: f64,
+    },
+}
+
+/// The axes and devices the procedure uses on the bench.
 pub struct ZRateRig<'a> {
     /// X, Y, Z.
     pub axes: [&'a Axis; 3],
@@ -317,53 +350,107 @@ pub struct ZRateRig<'a> {
     pub inclinometer: &'a mut Inclinometer,
     /// The IMUs on the fixture (streaming is started and stopped here).
     pub imus: &'a mut BTreeMap<String, Box<dyn ImuSource>>,
+    /// Longest wait for one move.
+    pub timeout: Duration,
 }
 
-/// Measures Z counts per degree (see the [module docs](self)). The axes must be initialised
-/// and the inclinometer stopped streaming.
+impl ZRateDevices for ZRateRig<'_> {
+    fn has_imus(&self) -> bool {
+        !self.imus.is_empty()
+    }
+
+    fn start_imus(&mut self) -> Result<()> {
+        self.imus.values_mut().try_for_each(|imu| imu.start())
+    }
+
+    fn stop_imus(&mut self) -> Result<()> {
+        self.imus.values_mut().try_for_each(|imu| imu.stop())
+    }
+
+    fn move_xy(&mut self, x_deg: f64, y_deg: f64) -> Result<()> {
+        let [x, y, _] = self.axes;
+        x.start_move_to(x_deg)?;
+        y.start_move_to(y_deg)?;
+        x.wait_arrival(self.timeout)?;
+        y.wait_arrival(self.timeout).map(|_| ())
+    }
+
+    fn roll_deg(&mut self, reads: usize) -> Result<f64> {
+        roll_deg(self.inclinometer, reads)
+    }
+
+    fn z_counts(&mut self) -> Result<i64> {
+        let z = self.axes[2];
+        Ok(z.counts_for(z.position_deg()?))
+    }
+
+    fn record_move(&mut self, rest_s: f64, motion: Motion) -> Result<BTreeMap<String, Track>> {
+        let [x, _, z] = self.axes;
+        let timeout = self.timeout;
+        record_move(self.imus, rest_s, || match motion {
+            Motion::X(target) => x.move_to(target, timeout).map(|_| ()),
+            Motion::ZTurns { rate_dps, turn_deg } => {
+                let from = z.position_deg()?;
+                z.start_bounded_spin(rate_dps, from, 1.0)?;
+                z.start_move_to(from + turn_deg)?;
+                z.wait_arrival(timeout).map(|_| ())
+            }
+        })
+    }
+}
+
+/// Every IMU's integral of one move.
+fn integrals(tracks: &BTreeMap<String, Track>, rest_s: f64) -> Result<BTreeMap<String, Integral>> {
+    tracks
+        .iter()
+        .map(|(id, t)| integral(t, rest_s, id).map(|i| (id.clone(), i)))
+        .collect()
+}
+
+/// Measures Z counts per degree (see the [module docs](self)); `z_counts_per_degree` is the
+/// ratio Z is commanded with now. On the bench the axes must be initialised and the
+/// inclinometer stopped streaming.
 pub fn calibrate_z_rate(
     rig: &RigConfig,
-    dev: &mut ZRateRig<'_>,
+    dev: &mut impl ZRateDevices,
+    z_counts_per_degree: f64,
     opts: &ZRateOptions,
 ) -> Result<ZRateCalibration> {
-    let [x, y, z] = dev.axes;
-    if dev.imus.is_empty() {
+    if !dev.has_imus() {
         return Err(CalibrateError::NoImu.into());
     }
-    let timeout = Duration::from_secs_f64(rig.motion.move_timeout_margin_s + 60.0);
-    for imu in dev.imus.values_mut() {
-        imu.start()?;
-    }
-    y.move_to(0.0, timeout)?;
-    x.move_to(-opts.x_span_deg, timeout)?;
+    dev.start_imus()?;
+    dev.move_xy(-opts.x_span_deg, 0.0)?;
     // Per X move: inclinometer angle (rad) and each IMU's integral.
     let mut x_moves: Vec<(f64, BTreeMap<String, Integral>)> = Vec::new();
-    let mut before = roll_deg(dev.inclinometer, opts.inclinometer_reads)?;
+    let mut before = dev.roll_deg(opts.inclinometer_reads)?;
     for k in 0..opts.x_moves {
         let target = if k % 2 == 0 {
             opts.x_span_deg
         } else {
             -opts.x_span_deg
         };
-        let ints = record_move(dev.imus, opts.rest_s, || {
-            x.move_to(target, timeout).map(|_| ())
-        })?;
-        let after = roll_deg(dev.inclinometer, opts.inclinometer_reads)?;
+        let ints = integrals(
+            &dev.record_move(opts.rest_s, Motion::X(target))?,
+            opts.rest_s,
+        )?;
+        let after = dev.roll_deg(opts.inclinometer_reads)?;
         x_moves.push(((after - before).to_radians(), ints));
         before = after;
     }
-    x.move_to(0.0, timeout)?;
-    y.move_to(90.0, timeout)?;
-    let cpd = z.params().counts_per_degree;
-    let ids: Vec<String> = dev.imus.keys().cloned().collect();
+    let mut pose = (0.0, 90.0);
+    dev.move_xy(pose.0, pose.1)?;
+    let ids: Vec<String> = x_moves
+        .first()
+        .map(|(_, ints)| ints.keys().cloned().collect())
+        .unwrap_or_default();
     let d_x: BTreeMap<String, [f64; 3]> = ids
         .iter()
         .map(|id| x_direction(id, &x_moves).map(|d| (id.clone(), d)))
         .collect::<Result<_>>()?;
-    let mut pose = (0.0, 90.0);
     let mut before = None;
     if opts.align {
-        let (_, ints) = z_turns(dev.imus, z, 1.0, opts, timeout)?;
+        let (_, ints) = z_turns(dev, 1.0, opts)?;
         let d_z = ints
             .iter()
             .map(|(id, i)| (id.clone(), unit(&i.angle.map(|v| -v))))
@@ -371,19 +458,16 @@ pub fn calibrate_z_rate(
         if let Some(((cx, cy), b)) = super::z_align::correction(rig, pose, &d_x, &d_z) {
             pose = (cx, 90.0 + cy);
             before = Some(b);
-            x.move_to(pose.0, timeout)?;
-            y.move_to(pose.1, timeout)?;
+            dev.move_xy(pose.0, pose.1)?;
         }
     }
     let mut z_moves: Vec<(i64, BTreeMap<String, Integral>)> = Vec::new();
     for k in 0..opts.z_moves {
         let sign = if k % 2 == 0 { 1.0 } else { -1.0 };
-        z_moves.push(z_turns(dev.imus, z, sign, opts, timeout)?);
+        z_moves.push(z_turns(dev, sign, opts)?);
     }
-    for imu in dev.imus.values_mut() {
-        imu.stop()?;
-    }
-    let mut out = estimate(cpd, &d_x, &x_moves, &z_moves)?;
+    dev.stop_imus()?;
+    let mut out = estimate(z_counts_per_degree, &d_x, &x_moves, &z_moves)?;
     // What is left of the misalignment at the pose of the Z moves.
     let d_z: BTreeMap<String, [f64; 3]> = ids
         .iter()
@@ -407,23 +491,17 @@ pub fn calibrate_z_rate(
 /// One Z move of `opts.z_turns` whole turns in the direction of `sign`: the encoder counts
 /// moved and each IMU's integral.
 fn z_turns(
-    imus: &mut BTreeMap<String, Box<dyn ImuSource>>,
-    z: &Axis,
+    dev: &mut impl ZRateDevices,
     sign: f64,
     opts: &ZRateOptions,
-    timeout: Duration,
 ) -> Result<(i64, BTreeMap<String, Integral>)> {
-    let from = z.position_deg()?;
-    let from_counts = z.counts_for(from);
-    let turn = sign * 360.0 * f64::from(opts.z_turns);
-    let ints = record_move(imus, opts.rest_s, || {
-        // `SP` = the turn rate, then the positioning move to the whole turns.
-        z.start_bounded_spin(sign * opts.z_rate_dps, from, 1.0)?;
-        z.start_move_to(from + turn)?;
-        z.wait_arrival(timeout).map(|_| ())
-    })?;
-    let to_counts = z.counts_for(z.position_deg()?);
-    Ok((to_counts - from_counts, ints))
+    let from = dev.z_counts()?;
+    let motion = Motion::ZTurns {
+        rate_dps: sign * opts.z_rate_dps,
+        turn_deg: sign * 360.0 * f64::from(opts.z_turns),
+    };
+    let ints = integrals(&dev.record_move(opts.rest_s, motion)?, opts.rest_s)?;
+    Ok((dev.z_counts()? - from, ints))
 }
 
 /// The direction of the fork's X axis in an IMU's raw gyro space: its integrals over the X

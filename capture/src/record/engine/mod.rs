@@ -10,6 +10,9 @@
 //! simulator (where ticks advance virtual time) and on hardware alike. Driver calls that wait
 //! for a notification (`p`, `v`) are made only once the joints show the motion is over.
 //!
+//! A plan's `[z_rate]` step (module `z_rate`) measures the Z gear ratio on the engine and
+//! commands the later spins with it.
+//!
 //! Spins are bounded ([`Engine::spin_up`]): Z runs a positioning move at the spin rate to a
 //! target `motion.spin_horizon_s` ahead, and every encoder poll that is due for it moves the
 //! target on ([`SpinLease`]). Should the recorder die, Z reaches its last target and comes
@@ -20,6 +23,7 @@
 pub mod chamber;
 mod pose;
 pub mod safe_stop;
+mod z_rate;
 
 pub use safe_stop::{ShutDown, shut_down, spin_down_time};
 
@@ -550,6 +554,7 @@ impl<'a> Engine<'a> {
                 near_c,
                 timeout_s,
             } => chamber::run(self, (*set_c, *band_c, *stable_s, *near_c), *timeout_s),
+            Step::ZRate(plan) => z_rate::run(self, plan),
         }
     }
 
@@ -664,6 +669,7 @@ impl<'a> Engine<'a> {
                 gyro_range_dps.unwrap_or(0),
             ),
             Step::Chamber { stable_s, .. } => (None, 0.0, *stable_s, 0, 0),
+            Step::ZRate(z) => (None, z.z_rate_dps.to_radians(), 0.0, 0, 0),
             Step::Range {
                 accel_range_g,
                 gyro_range_dps,

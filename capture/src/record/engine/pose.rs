@@ -39,7 +39,7 @@ fn starved(e: &mut Engine<'_>, pose: &str, detail: &str) -> Error {
 
 /// Average `n` plausible fresh readings of the loop inclinometer (waiting for them while
 /// logging); returns the mean and the number of readings rejected on the way.
-fn read_loop(
+pub(super) fn read_loop(
     e: &mut Engine<'_>,
     pose: &str,
     n: usize,
@@ -93,7 +93,7 @@ fn read_loop(
 }
 
 /// The screen for a window read now: predicted from the encoders once the zero is set.
-fn screen_now(e: &Engine<'_>, loop_name: &str, readable: bool) -> Screen {
+pub(super) fn screen_now(e: &Engine<'_>, loop_name: &str, readable: bool) -> Screen {
     let homed = !e.poses.is_empty();
     let enc = e.joints.angle_deg;
     Screen {
