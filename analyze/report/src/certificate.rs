@@ -250,7 +250,8 @@ pub fn render_certificate(c: &CertificateInput) -> String {
 /// `(item, value)` rows of the certificate's rig table.
 type Rows = Vec<(String, String)>;
 
-/// The rig's name, its counts per degree (from its attached configuration) and geometry budget.
+/// The rig's name, its counts per degree (from its attached configuration, and Z's as the
+/// session measured it), and geometry budget.
 fn rig_state(r: &SessionReader) -> Result<(Option<String>, Rows)> {
     let Ok(rig) = r.rig() else {
         return Ok((None, Vec::new()));
@@ -271,11 +272,26 @@ fn rig_state(r: &SessionReader) -> Result<(Option<String>, Rows)> {
             rows.push((format!("axis {axis}: counts per degree"), value));
         }
     }
+    if let Some(z) = r.z_rate()? {
+        rows.push((
+            "axis z: counts per degree measured in the session ([z_rate] step; the spins used it)"
+                .to_string(),
+            format!(
+                "{:.4} +/- {:.4} ({:+.0} ppm from the file's {:.4})",
+                z.counts_per_degree,
+                z.counts_per_degree * z.std_ppm * 1e-6,
+                (z.counts_per_degree / z.configured - 1.0) * 1e6,
+                z.configured
+            ),
+        ));
+    }
     let g = r.rig_geometry()?;
     for (k, v) in [
         ("reference frame std (deg)", g.frame_std_deg),
         ("spin axis std (deg)", g.spin_axis_std_deg),
         ("pointing std per pose (deg)", g.pointing_std_deg),
+        ("of it each run's own (deg)", g.run_pointing_std_deg),
+        ("Z rate std (ppm)", g.z_rate_std_ppm),
     ] {
         rows.push((
             k.to_string(),

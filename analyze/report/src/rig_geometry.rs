@@ -212,8 +212,8 @@ fn geometry_part(e: &GeometryEstimate, left_out: usize, z_rate_rel_std: f64) -> 
     if z_rate_rel_std > 0.0 {
         let _ = write!(
             note,
-            " The rig file states its Z counts per degree to {:.1} ppm (calibrate-rig \
-             --z-rate): no fit can see that error (it is a gyroscope scale), so every \
+            " The sessions state their Z counts per degree to {:.1} ppm (the rig file's, \
+             from calibrate-rig --z-rate, or the plan's [z_rate] step): no fit can see that error (it is a gyroscope scale), so every \
              gyroscope S carries it in its standard error.",
             z_rate_rel_std * 1e6
         );
