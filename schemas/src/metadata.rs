@@ -10,6 +10,9 @@ use std::fmt::Write as _;
 use crate::error::{Error, Result};
 use crate::version::FORMAT_VERSION;
 
+mod z_rate;
+pub use z_rate::ZRateRecord;
+
 /// A metadata record's key/value map.
 pub type MetadataMap = BTreeMap<String, String>;
 
@@ -88,6 +91,11 @@ pub mod keys {
         /// (1.1, optional) Standard deviation of each pose's own, independent pointing error
         /// (positioning tolerance, backlash), degrees.
         pub const POINTING_STD_DEG: &str = "pointing_std_deg";
+        /// (1.1, optional) Standard deviation of the part of each pose's pointing error a
+        /// run has on its own (how its positioning loop and homing came out), degrees:
+        /// shared by the pose's windows in that run, independent between runs (absent: 0,
+        /// the whole pointing error repeats in every run).
+        pub const RUN_POINTING_STD_DEG: &str = "run_pointing_std_deg";
         /// (1.1, optional) Standard deviation of the loop inclinometer's zero offset, degrees
         /// per axis: homing levels the fixture by it, so it tilts every pose.
         pub const INCLINOMETER_ACCURACY_DEG: &str = "inclinometer_accuracy_deg";
@@ -377,6 +385,8 @@ pub struct RigGeometry {
     pub spin_axis_std_deg: Option<f64>,
     /// [`keys::rig::POINTING_STD_DEG`].
     pub pointing_std_deg: Option<f64>,
+    /// [`keys::rig::RUN_POINTING_STD_DEG`].
+    pub run_pointing_std_deg: Option<f64>,
     /// [`keys::rig::INCLINOMETER_ACCURACY_DEG`].
     pub inclinometer_accuracy_deg: Option<f64>,
     /// [`keys::rig::NON_ORTHOGONALITY_STD_DEG`].
@@ -398,6 +408,7 @@ impl RigGeometry {
             (k::FRAME_STD_DEG, self.frame_std_deg),
             (k::SPIN_AXIS_STD_DEG, self.spin_axis_std_deg),
             (k::POINTING_STD_DEG, self.pointing_std_deg),
+            (k::RUN_POINTING_STD_DEG, self.run_pointing_std_deg),
             (k::INCLINOMETER_ACCURACY_DEG, self.inclinometer_accuracy_deg),
             (k::NON_ORTHOGONALITY_STD_DEG, self.non_orthogonality_std_deg),
             (k::SPIN_SETTLED_S, self.spin_settled_s),
@@ -435,6 +446,7 @@ impl RigGeometry {
             frame_std_deg: opt(k::FRAME_STD_DEG)?,
             spin_axis_std_deg: opt(k::SPIN_AXIS_STD_DEG)?,
             pointing_std_deg: opt(k::POINTING_STD_DEG)?,
+            run_pointing_std_deg: opt(k::RUN_POINTING_STD_DEG)?,
             inclinometer_accuracy_deg: opt(k::INCLINOMETER_ACCURACY_DEG)?,
             non_orthogonality_std_deg: opt(k::NON_ORTHOGONALITY_STD_DEG)?,
             spin_settled_s: opt(k::SPIN_SETTLED_S)?,
@@ -617,71 +629,6 @@ impl ImuRecord {
     }
 }
 
-/// `imurig.z_rate`: the Z ratio the session measured ([`names::Z_RATE`]).
-#[derive(Debug, Clone, PartialEq)]
-pub struct ZRateRecord {
-    /// [`keys::z_rate::COUNTS_PER_DEGREE`].
-    pub counts_per_degree: f64,
-    /// [`keys::z_rate::STD_PPM`].
-    pub std_ppm: f64,
-    /// [`keys::z_rate::CONFIGURED`].
-    pub configured: f64,
-    /// [`keys::z_rate::IMUS`].
-    pub imus: Vec<String>,
-}
-
-impl ZRateRecord {
-    /// As a metadata map.
-    pub fn to_map(&self) -> MetadataMap {
-        use keys::z_rate as k;
-        let mut m = MetadataMap::new();
-        put(&mut m, k::COUNTS_PER_DEGREE, self.counts_per_degree);
-        put(&mut m, k::STD_PPM, self.std_ppm);
-        put(&mut m, k::CONFIGURED, self.configured);
-        put(&mut m, k::IMUS, self.imus.join(","));
-        m
-    }
-
-    /// From a metadata map: counts per degree finite and > 0, the standard error finite and
-    /// >= 0.
-    pub fn from_map(m: &MetadataMap) -> Result<Self> {
-        use keys::z_rate as k;
-        let r = names::Z_RATE;
-        let checked = |key: &str, ok: fn(f64) -> bool, want: &str| -> Result<f64> {
-            let v: f64 = parse(m, r, key)?;
-            if ok(v) {
-                Ok(v)
-            } else {
-                Err(Error::Metadata {
-                    path: None,
-                    record: r.to_owned(),
-                    key: key.to_owned(),
-                    message: format!("expected {want}, got {v}"),
-                })
-            }
-        };
-        let positive = |v: f64| v.is_finite() && v > 0.0;
-        Ok(Self {
-            counts_per_degree: checked(k::COUNTS_PER_DEGREE, positive, "a finite number > 0")?,
-            std_ppm: checked(
-                k::STD_PPM,
-                |v| v.is_finite() && v >= 0.0,
-                "a finite number >= 0",
-            )?,
-            configured: checked(k::CONFIGURED, positive, "a finite number > 0")?,
-            imus: m
-                .get(k::IMUS)
-                .map(|v| {
-                    v.split(',')
-                        .filter(|s| !s.is_empty())
-                        .map(str::to_owned)
-                        .collect()
-                })
-                .unwrap_or_default(),
-        })
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -750,6 +697,7 @@ mod tests {
             frame_std_deg: Some(0.03),
             spin_axis_std_deg: Some(0.05),
             pointing_std_deg: None,
+            run_pointing_std_deg: Some(0.001),
             inclinometer_accuracy_deg: Some(0.02),
             non_orthogonality_std_deg: None,
             spin_settled_s: Some(1.0),

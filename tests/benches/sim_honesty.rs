@@ -30,6 +30,18 @@ fn env(name: &str, default: u64) -> u64 {
         .unwrap_or(default)
 }
 
+/// `HONESTY_POINTING_DEG` / `HONESTY_RUN_POINTING_DEG` / `HONESTY_FRAME_DEG` override the rig's
+/// stated geometry budget (to see how much of a class's spread the budget sets); unset: what
+/// the sessions state.
+fn fit_options() -> FitOptions {
+    let deg = |name: &str| std::env::var(name).ok().and_then(|v| v.parse::<f64>().ok());
+    let mut opts = FitOptions::default();
+    opts.geometry.pointing_std_deg = deg("HONESTY_POINTING_DEG");
+    opts.geometry.frame_std_deg = deg("HONESTY_FRAME_DEG");
+    opts.geometry.run_pointing_std_deg = deg("HONESTY_RUN_POINTING_DEG");
+    opts
+}
+
 fn main() {
     let seeds = env("HONESTY_SEEDS", 50);
     let threads = env("HONESTY_THREADS", 2).max(1);
@@ -42,12 +54,7 @@ fn main() {
         std::fs::create_dir_all(k).unwrap();
     }
     let dir = keep.as_deref().unwrap_or(tmp.path());
-    // HONESTY_POINTING_DEG / HONESTY_FRAME_DEG override the rig's stated geometry budget
-    // (to see how much of a class's spread the budget sets); unset: what the sessions state.
-    let deg = |name: &str| std::env::var(name).ok().and_then(|v| v.parse::<f64>().ok());
-    let mut opts = FitOptions::default();
-    opts.geometry.pointing_std_deg = deg("HONESTY_POINTING_DEG");
-    opts.geometry.frame_std_deg = deg("HONESTY_FRAME_DEG");
+    let opts = fit_options();
     let next = AtomicU64::new(first);
     let total = Mutex::new(Scores::default());
     let t = Instant::now();

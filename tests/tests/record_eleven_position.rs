@@ -361,6 +361,7 @@ fn eleven_position_on_the_shipped_rig_is_within_the_total_uncertainty() {
             frame_std_deg: Some(0.0),
             spin_axis_std_deg: Some(0.0),
             pointing_std_deg: Some(0.0),
+            run_pointing_std_deg: Some(0.0),
             inclinometer_accuracy_deg: Some(0.0),
             non_orthogonality_std_deg: Some(0.0),
             z_rate_std_ppm: None,

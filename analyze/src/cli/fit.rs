@@ -82,10 +82,15 @@ pub struct FitArgs {
     /// (gyroscope only; overrides the sessions' `spin_axis_std_deg`).
     #[arg(long, value_name = "DEG")]
     pub spin_axis_std_deg: Option<f64>,
-    /// `rig`: standard deviation of each pose's independent pointing error, degrees
-    /// (overrides the sessions' `pointing_std_deg`).
+    /// `rig`: standard deviation of each pose's pointing error, degrees, shared by the
+    /// pose's windows in every pooled run (overrides the sessions' `pointing_std_deg`).
     #[arg(long, value_name = "DEG")]
     pub pointing_std_deg: Option<f64>,
+    /// `rig`: standard deviation of the part of each pose's pointing error a run has on its
+    /// own (its positioning loop and homing), degrees: shared within the run, independent
+    /// between pooled runs (overrides the sessions' `run_pointing_std_deg`).
+    #[arg(long, value_name = "DEG")]
+    pub run_pointing_std_deg: Option<f64>,
     /// `rig`: standard deviation of the loop inclinometer's zero offset, degrees per axis: the
     /// tilt homing leaves in every pose (overrides the sessions' `inclinometer_accuracy_deg`).
     #[arg(long, value_name = "DEG")]
@@ -240,6 +245,7 @@ fn geometry_override(a: &FitArgs) -> Result<GeometryOverride> {
         frame_std_deg: std_deg(a.frame_std_deg, "--frame-std-deg")?,
         spin_axis_std_deg: std_deg(a.spin_axis_std_deg, "--spin-axis-std-deg")?,
         pointing_std_deg: std_deg(a.pointing_std_deg, "--pointing-std-deg")?,
+        run_pointing_std_deg: std_deg(a.run_pointing_std_deg, "--run-pointing-std-deg")?,
         inclinometer_accuracy_deg: std_deg(a.inclinometer_std_deg, "--inclinometer-std-deg")?,
         non_orthogonality_std_deg: std_deg(
             a.non_orthogonality_std_deg,

@@ -13,8 +13,13 @@
 //! - `frame_std_deg` (default 0): any further rotation of the reference frame common to every
 //!   window. The three above are the rig's geometry; the analyzer maps them through each
 //!   window's joint angles, so the common rotation they make is already in them.
-//! - `pointing_std_deg` (default 0.01): each pose's own, independent error of the encoder
-//!   angles against the output (backlash, positioning), degrees.
+//! - `pointing_std_deg` (default 0.01): each pose's own error of the encoder angles against
+//!   the output (backlash, positioning), degrees, as far as it repeats in every run (the
+//!   analyzer shares it between the pose's windows in all pooled runs).
+//! - `run_pointing_std_deg` (default 0): the part of each pose's pointing error a run has on
+//!   its own (how its positioning loop and homing came out: the level read at home, the side
+//!   a correction leaves the backlash on), degrees; shared within a run, independent between
+//!   runs.
 //! - `wobble_std_deg` (default 0: none stated): each component of the base's rocking at
 //!   250 deg/s of Z, about an axis turning with the table (it grows as the rate squared);
 //!   the rocking adds a rate across the spin axis that the gyro references do not carry.
@@ -34,9 +39,12 @@ pub struct GeometryConfig {
     /// Spin axis against the gravity frame, degrees (1-sigma per axis).
     #[serde(default)]
     pub spin_axis_std_deg: Option<f64>,
-    /// Independent pointing error of each pose, degrees (1-sigma).
+    /// Pointing error of each pose that repeats in every run, degrees (1-sigma).
     #[serde(default)]
     pub pointing_std_deg: Option<f64>,
+    /// The part of each pose's pointing error a run has on its own, degrees (1-sigma).
+    #[serde(default)]
+    pub run_pointing_std_deg: Option<f64>,
     /// Each of the Z-X and X-Y non-orthogonalities, degrees (1-sigma).
     #[serde(default)]
     pub non_orthogonality_std_deg: Option<f64>,
@@ -61,8 +69,10 @@ pub struct GeometryBudgetDeg {
     pub frame_std_deg: f64,
     /// Spin axis against the gravity frame.
     pub spin_axis_std_deg: f64,
-    /// Independent pointing error of each pose.
+    /// Pointing error of each pose that repeats in every run.
     pub pointing_std_deg: f64,
+    /// The part of each pose's pointing error a run has on its own.
+    pub run_pointing_std_deg: f64,
     /// Zero-offset accuracy of the loop inclinometer, per axis.
     pub inclinometer_accuracy_deg: f64,
     /// Each non-orthogonality of the axes.
@@ -81,6 +91,7 @@ impl GeometryConfig {
             frame_std_deg: self.frame_std_deg.unwrap_or(0.0),
             spin_axis_std_deg: self.spin_axis_std_deg.unwrap_or(2.0 * acc),
             pointing_std_deg: self.pointing_std_deg.unwrap_or(DEFAULT_POINTING_STD_DEG),
+            run_pointing_std_deg: self.run_pointing_std_deg.unwrap_or(0.0),
             inclinometer_accuracy_deg: acc,
             non_orthogonality_std_deg: self
                 .non_orthogonality_std_deg
@@ -96,6 +107,7 @@ impl GeometryConfig {
             ("frame_std_deg", self.frame_std_deg),
             ("spin_axis_std_deg", self.spin_axis_std_deg),
             ("pointing_std_deg", self.pointing_std_deg),
+            ("run_pointing_std_deg", self.run_pointing_std_deg),
             ("non_orthogonality_std_deg", self.non_orthogonality_std_deg),
             ("wobble_std_deg", self.wobble_std_deg),
         ] {

@@ -506,10 +506,12 @@ mod tests {
         let cfg = |extra: &str| {
             // the shipped file's own `[geometry]` table gives way to the test's
             let text = if extra.contains("[geometry]") {
-                SIM_TOML.replace(
-                    "[geometry]\npointing_std_deg = 0.005\nwobble_std_deg = 0.01\n",
-                    "",
-                )
+                let start = SIM_TOML.find("\n[geometry]\n").expect("a [geometry] table");
+                let end = start
+                    + SIM_TOML[start..]
+                        .find("\n\n")
+                        .expect("a blank line after it");
+                format!("{}{}", &SIM_TOML[..start], &SIM_TOML[end..])
             } else {
                 SIM_TOML.to_owned()
             };

@@ -103,6 +103,7 @@ pub fn rig_map(rig: &RigConfig) -> MetadataMap {
             frame_std_deg: Some(b.frame_std_deg),
             spin_axis_std_deg: Some(b.spin_axis_std_deg),
             pointing_std_deg: Some(b.pointing_std_deg),
+            run_pointing_std_deg: Some(b.run_pointing_std_deg),
             inclinometer_accuracy_deg: Some(b.inclinometer_accuracy_deg),
             non_orthogonality_std_deg: Some(b.non_orthogonality_std_deg),
             spin_settled_s: Some(rig.motion.spin_settle_s),

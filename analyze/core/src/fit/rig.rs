@@ -145,7 +145,12 @@ pub struct RigOptions {
     #[serde(default)]
     pub world_rate_floor: f64,
     /// Standard deviation of the reference direction (rad), e.g. positioning error; 0 = exact.
+    /// Shared by the windows of one pose (by [`WindowContext::pose`]) in every recording.
     pub reference_angle_std_rad: f64,
+    /// The part of a pose's pointing error each recording has on its own (rad): shared by
+    /// the pose's windows in one recording, independent between recordings (default 0).
+    #[serde(default)]
+    pub run_angle_std_rad: f64,
     /// Scale the covariance by the reduced chi-square (see the module docs; default false).
     pub scale_by_reduced_chi2: bool,
     /// Largest accepted condition number of the equilibrated, whitened design matrix.
@@ -201,6 +206,7 @@ impl Default for RigOptions {
             mean_std_floor: [0.0; 3],
             world_rate_floor: 0.0,
             reference_angle_std_rad: 0.0,
+            run_angle_std_rad: 0.0,
             scale_by_reduced_chi2: false,
             max_condition: 1e6,
             frame_std_rad: 0.0,
@@ -354,6 +360,7 @@ fn whiten(
         drift: &opts.bias_drift,
         quantization: opts.quantization,
         pointing_std_rad: opts.reference_angle_std_rad,
+        run_pointing_std_rad: opts.run_angle_std_rad,
         s: s_est,
         s_cov: prev.map(|p| &p.cov),
         tilt: prev.map_or([0.0; 2], |p| p.tilt),
@@ -668,6 +675,7 @@ fn solve_passes(
     let passes = if extra > 0 || quantized {
         3
     } else if opts.reference_angle_std_rad > 0.0
+        || opts.run_angle_std_rad > 0.0
         || opts.geometry_std_rad.iter().any(|v| *v > 0.0)
         || opts.spin_rate_rel_std > 0.0
         || opts.wobble_std_rad > 0.0

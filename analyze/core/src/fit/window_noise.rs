@@ -228,8 +228,13 @@ pub struct ErrorModel<'a> {
     pub drift: &'a BiasDrift,
     /// Add the quantization floor.
     pub quantization: bool,
-    /// Pointing error of a pose, rad per axis (0 = none).
+    /// Pointing error of a pose shared by its windows in every recording (the geometry
+    /// and backlash that make it repeat), rad per axis (0 = none).
     pub pointing_std_rad: f64,
+    /// Pointing error of a pose each recording has on its own (how the positioning loop
+    /// and the homing came out that run): shared by the pose's windows in one recording,
+    /// independent between recordings; rad per axis (0 = none).
+    pub run_pointing_std_rad: f64,
     /// Current estimate of `S` (for the pointing term; `None` skips it).
     pub s: Option<&'a Matrix3<f64>>,
     /// Covariance of the current estimate of `(S row-major, b)`: how well the difference of
@@ -355,6 +360,33 @@ fn spin_factors(
         .collect()
 }
 
+/// The pointing error two windows share: one pose, one geometry error, shared across its
+/// windows and across runs, its run's own part only within the recording
+/// (`S [r_i]x [r_j]x^T S^T` times the shared variance).
+fn pointing_block(
+    wi: &WindowInput<'_>,
+    wj: &WindowInput<'_>,
+    same_window: bool,
+    model: &ErrorModel<'_>,
+) -> Matrix3<f64> {
+    let same_pose = same_window || (wi.ctx.pose.is_some() && wi.ctx.pose == wj.ctx.pose);
+    let same_rec = wi.ctx.recording == wj.ctx.recording;
+    let var = model.pointing_std_rad.powi(2)
+        + if same_rec {
+            model.run_pointing_std_rad.powi(2)
+        } else {
+            0.0
+        };
+    match model.s {
+        Some(s) if same_pose && var > 0.0 => {
+            let ci = wi.reference.cross_matrix();
+            let cj = wj.reference.cross_matrix();
+            s * ci * cj.transpose() * s.transpose() * var
+        }
+        _ => Matrix3::zeros(),
+    }
+}
+
 /// The full covariance of the stacked window means (window-major, 3 rows each).
 pub fn window_covariance(windows: &[WindowInput<'_>], model: &ErrorModel<'_>) -> DMatrix<f64> {
     let n = windows.len();
@@ -399,7 +431,6 @@ pub fn window_covariance(windows: &[WindowInput<'_>], model: &ErrorModel<'_>) ->
             s_lin * r
         })
         .collect();
-    let sp2 = model.pointing_std_rad.powi(2);
     let geo = geometry_factors(windows, model, &s_lin);
     let spin = spin_factors(windows, model, &s_lin);
     for i in 0..n {
@@ -408,16 +439,7 @@ pub fn window_covariance(windows: &[WindowInput<'_>], model: &ErrorModel<'_>) ->
             let wj = &windows[j];
             let mut block = if i == j { *wi.own } else { Matrix3::zeros() };
             let same_rec = wi.ctx.recording == wj.ctx.recording;
-            // One pose, one geometry error: shared across its windows and across runs.
-            let same_pose = i == j || (wi.ctx.pose.is_some() && wi.ctx.pose == wj.ctx.pose);
-            if same_pose
-                && sp2 > 0.0
-                && let Some(s) = model.s
-            {
-                let ci = wi.reference.cross_matrix();
-                let cj = wj.reference.cross_matrix();
-                block += s * ci * cj.transpose() * s.transpose() * sp2;
-            }
+            block += pointing_block(wi, wj, i == j, model);
             if let (Some(gi), Some(gj)) = (&geo[i], &geo[j]) {
                 block += gi * gj.transpose();
             }
@@ -467,6 +489,7 @@ mod tests {
             drift,
             quantization: false,
             pointing_std_rad: 0.0,
+            run_pointing_std_rad: 0.0,
             s: Some(s),
             s_cov: None,
             tilt: [0.0; 2],
@@ -617,6 +640,16 @@ mod tests {
         };
         let v = window_covariance(&[w(&r1, &ctx), w(&r1, &later)], &model);
         assert!((v[(0, 3)] - 1e-6).abs() < 1e-18);
+        // A run's own part: in the variance and within the recording, not across.
+        let model = ErrorModel {
+            pointing_std_rad: 1e-3,
+            run_pointing_std_rad: 5e-4,
+            ..bare_model(&drift, &s)
+        };
+        let v = window_covariance(&[w(&r1, &ctx), w(&r2, &ctx), w(&r1, &later)], &model);
+        assert!((v[(0, 0)] - 1.25e-6 - 1e-12).abs() < 1e-18);
+        assert!((v[(0, 3)] + 2.5e-6).abs() < 1e-18);
+        assert!((v[(0, 6)] - 1e-6).abs() < 1e-18);
     }
 
     /// The Z rate's error is one number for every spin window: their covariance is

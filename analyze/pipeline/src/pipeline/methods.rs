@@ -262,6 +262,7 @@ pub fn rig_options(
         }
     };
     ro.reference_angle_std_rad = ro.reference_angle_std_rad.hypot(budget.pointing_std_rad);
+    ro.run_angle_std_rad = ro.run_angle_std_rad.hypot(budget.run_pointing_std_rad);
     let prior = budget.geometry_std_rad();
     for (o, p) in ro.geometry_std_rad.iter_mut().zip(prior) {
         *o = o.hypot(p);

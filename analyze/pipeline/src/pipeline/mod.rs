@@ -22,8 +22,10 @@
 //! `spin_axis_std_deg`, `pointing_std_deg`; the recorder writes them from the rig file's
 //! `[geometry]`). [`FitOptions::geometry`] overrides them (`--frame-std-deg`, ...). A session
 //! that states none (1.0 files, imports) contributes 0. Pooled sessions use the largest value.
-//! - `pointing_std_deg` -> [`RigOptions::reference_angle_std_rad`] of both fits: an
-//!   independent random tilt of every window's reference, in the weights.
+//! - `pointing_std_deg` -> [`RigOptions::reference_angle_std_rad`] of both fits: a random
+//!   tilt of each pose's reference, shared by the pose's windows in every pooled run, in the
+//!   weights; `run_pointing_std_deg` -> [`RigOptions::run_angle_std_rad`]: the part each run
+//!   has on its own, shared only within the run.
 //! - `frame_std_deg` -> [`RigOptions::frame_std_rad`] of the accelerometer fit: a rotation of
 //!   the reference frame common to all windows, a systematic covariance term.
 //! - sessions that state the rig's `inclinometer_accuracy_deg` (and `non_orthogonality_std_deg`):
@@ -89,8 +91,12 @@ pub struct GeometryOverride {
     pub frame_std_deg: Option<f64>,
     /// Spin axis against the gravity frame, per axis (`--spin-axis-std-deg`).
     pub spin_axis_std_deg: Option<f64>,
-    /// Independent pointing error of each pose (`--pointing-std-deg`).
+    /// Pointing error of each pose, shared by its windows in every run
+    /// (`--pointing-std-deg`).
     pub pointing_std_deg: Option<f64>,
+    /// The part of each pose's pointing error a run has on its own
+    /// (`--run-pointing-std-deg`).
+    pub run_pointing_std_deg: Option<f64>,
     /// Zero offset of the loop inclinometer, per axis (`--inclinometer-std-deg`).
     pub inclinometer_accuracy_deg: Option<f64>,
     /// Each non-orthogonality of the axes (`--non-orthogonality-std-deg`).
@@ -106,8 +112,10 @@ pub struct GeometryBudget {
     pub frame_std_rad: f64,
     /// Spin axis against the gravity frame, per axis.
     pub spin_axis_std_rad: f64,
-    /// Independent pointing error of each window.
+    /// Pointing error of each pose, shared by its windows in every run.
     pub pointing_std_rad: f64,
+    /// The part of each pose's pointing error a run has on its own.
+    pub run_pointing_std_rad: f64,
     /// Zero offset of the loop inclinometer, per axis.
     pub inclinometer_std_rad: f64,
     /// Each non-orthogonality of the axes.
@@ -145,6 +153,7 @@ impl GeometryBudget {
             frame_std_rad: pick(over.frame_std_deg, |g| g.frame_std_deg),
             spin_axis_std_rad: pick(over.spin_axis_std_deg, |g| g.spin_axis_std_deg),
             pointing_std_rad: pick(over.pointing_std_deg, |g| g.pointing_std_deg),
+            run_pointing_std_rad: pick(over.run_pointing_std_deg, |g| g.run_pointing_std_deg),
             inclinometer_std_rad: pick(over.inclinometer_accuracy_deg, |g| {
                 g.inclinometer_accuracy_deg
             }),
