@@ -205,5 +205,20 @@ fn the_plan_step_measures_the_z_ratio_and_the_spins_use_it() {
     // The fit takes the measurement's uncertainty, not the rig file's.
     let g = reader.rig_geometry().unwrap();
     assert_eq!(g.z_rate_std_ppm, Some(z.std_ppm));
+    // The certificate shows the measured value next to the file's nominal one.
+    let (_, rows) = imurig_report::certificate::rig_state(&reader).unwrap();
+    let row = rows
+        .iter()
+        .find(|(k, _)| k.starts_with("axis z: counts per degree measured"))
+        .expect("a measured Z row");
+    assert!(
+        row.1
+            .starts_with(&format!("{:.4} +/-", z.counts_per_degree))
+            && row.1.contains(&format!(
+                "{:+.0} ppm from the file's",
+                (z.counts_per_degree / z.configured - 1.0) * 1e6
+            )),
+        "{row:?}"
+    );
     assert!(with < 5e-5, "{with}");
 }

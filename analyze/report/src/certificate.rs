@@ -248,11 +248,12 @@ pub fn render_certificate(c: &CertificateInput) -> String {
 }
 
 /// `(item, value)` rows of the certificate's rig table.
-type Rows = Vec<(String, String)>;
+pub type Rows = Vec<(String, String)>;
 
 /// The rig's name, its counts per degree (from its attached configuration, and Z's as the
 /// session measured it), and geometry budget.
-fn rig_state(r: &SessionReader) -> Result<(Option<String>, Rows)> {
+/// `None` and no rows for a session without a rig record.
+pub fn rig_state(r: &SessionReader) -> Result<(Option<String>, Rows)> {
     let Ok(rig) = r.rig() else {
         return Ok((None, Vec::new()));
     };
