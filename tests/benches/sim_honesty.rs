@@ -107,6 +107,7 @@ fn main() {
             );
         }
     }
+    print!("{}", total.render_rate_pattern());
     let n = total.accel_frame_deg.len() as f64;
     let rms = [0, 1, 2].map(|a| {
         (total

@@ -121,6 +121,26 @@ pub struct Scores {
     pub geometry_fused: [ClassStat; 6],
     /// The fused estimates' errors and standard errors, degrees, one entry per session.
     pub geometry_fused_deg: Vec<([f64; 6], [f64; 6])>,
+    /// The gyroscope fits' per-window chi-square (its own block, 3 components) summed by
+    /// the window's |rate| (`static`, `100 deg/s`, ...), with the number of windows: an
+    /// error growing with the rate that the model leaves out (a tilt, a rate scale) shows
+    /// as a mean growing with the rate.
+    pub gyro_window_chi2: std::collections::BTreeMap<u32, (f64, usize)>,
+}
+
+/// The |rate| of a window label (`X+@-200dps` -> 200; a static window's label has no `@`,
+/// 0), deg/s.
+pub fn label_rate_dps(label: &str) -> Option<u32> {
+    match label.split_once('@') {
+        None => Some(0),
+        Some((_, r)) => {
+            let r = r.trim_end_matches("dps");
+            r.trim_start_matches(['+', '-'])
+                .parse::<f64>()
+                .ok()
+                .map(|v| v.round() as u32)
+        }
+    }
 }
 
 /// The simulator's geometry in the order of the fit's geometry parameters, rad: the fork
@@ -173,6 +193,35 @@ impl Scores {
             }
         }
         self.geometry_fused_deg.extend(other.geometry_fused_deg);
+        for (k, (sum, n)) in other.gyro_window_chi2 {
+            let e = self.gyro_window_chi2.entry(k).or_default();
+            e.0 += sum;
+            e.1 += n;
+        }
+    }
+
+    /// `gyroscope windows' mean chi-square per component by |rate|: static 0.93 (n 120),
+    /// 100 deg/s ...` (empty without gyroscope fits).
+    pub fn render_rate_pattern(&self) -> String {
+        let parts: Vec<String> = self
+            .gyro_window_chi2
+            .iter()
+            .map(|(rate, (sum, n))| {
+                let name = if *rate == 0 {
+                    "static".to_owned()
+                } else {
+                    format!("{rate} deg/s")
+                };
+                format!("{name} {:.2} (n {n})", sum / (3.0 * (*n).max(1) as f64))
+            })
+            .collect();
+        if parts.is_empty() {
+            return String::new();
+        }
+        format!(
+            "gyroscope windows' mean chi-square per component by |rate|: {}\n",
+            parts.join(", ")
+        )
     }
 
     /// The RMS of `class` (NaN when not scored).
@@ -457,6 +506,15 @@ pub fn score(report: &FitReport, truth: &GroundTruth, k: usize) -> Scores {
             }
             if let Some(r) = f.reduced_chi2 {
                 s.chi2.push((group, r));
+            }
+            if inst == Instrument::Gyroscope {
+                for w in &f.residuals {
+                    if let Some(rate) = label_rate_dps(&w.label) {
+                        let e = s.gyro_window_chi2.entry(rate).or_default();
+                        e.0 += w.chi2;
+                        e.1 += 1;
+                    }
+                }
             }
         }
     }
