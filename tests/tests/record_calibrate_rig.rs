@@ -58,13 +58,13 @@ fn calibrate_rig_recovers_true_counts_per_degree() {
 
 /// Gyro diag `S` error of `exls3-a` (largest |fit - truth| over the diagonal) on a session
 /// recorded with `rig_text` on a simulator whose Z gear is 1.16 % off (`sim_text`), the
-/// quick honesty plan with `z_rate` as its `[z_rate]` step.
+/// quick honesty plan with `z_rate` as its `[z_rate]` step; with the run summary's warnings.
 fn gyro_diag_error(
     rig_text: &str,
     sim_text: &str,
     z_rate: Option<imurig_capture::plan::ZRatePlan>,
     dir: &std::path::Path,
-) -> f64 {
+) -> (f64, Vec<String>) {
     use imurig_capture::record::{RecordOptions, RigSource, record};
     use imurig_pipeline::pipeline::{FitOptions, fit_sessions};
     use imurig_tests::honesty::{PlanTiming, plan};
@@ -83,7 +83,7 @@ fn gyro_diag_error(
     };
     let mut plan = plan(&PlanTiming::quick());
     plan.z_rate = z_rate;
-    record(&rig, &plan, src, &opts).unwrap();
+    let outcome = record(&rig, &plan, src, &opts).unwrap();
     let report = fit_sessions(std::slice::from_ref(&out), &FitOptions::default()).unwrap();
     let f = report
         .fits
@@ -113,9 +113,10 @@ fn gyro_diag_error(
     let m = |a: &[[f64; 3]; 3]| nalgebra::Matrix3::from_fn(|i, j| a[i][j]);
     let eff =
         m(&rt.s) * m(&imu.sensor_from_fixture) * m(&imu.nominal_sensor_from_fixture).transpose();
-    (0..3)
+    let worst = (0..3)
         .map(|i| (f.calibration.s[i][i] - eff[(i, i)]).abs())
-        .fold(0.0, f64::max)
+        .fold(0.0, f64::max);
+    (worst, outcome.summary.warnings)
 }
 
 /// The Z gear ratio 1.16 % off the rig file (the original rig's X/Y error): the gyro transfer
@@ -157,12 +158,12 @@ fn calibrate_z_recovers_the_true_gear_ratio() {
     }
     // Without and with the calibration (the file's Z counts per degree, as --write puts it).
     let dir = tempfile::tempdir().unwrap();
-    let without = gyro_diag_error(&text, &text, None, dir.path());
+    let (without, _) = gyro_diag_error(&text, &text, None, dir.path());
     let written =
         write_counts_per_degree(&text, &[("z", r.counts_per_degree, r.std_error)]).unwrap();
     // The simulator keeps its truth: the file's nominal value plus the gear error.
     let sim_text = format!("{SIM_RIG_TOML}\n[sim.axes.z]\ntrue_counts_per_deg = {true_cpd}\n");
-    let with = gyro_diag_error(&written, &sim_text, None, dir.path());
+    let (with, _) = gyro_diag_error(&written, &sim_text, None, dir.path());
     eprintln!(
         "exls3-a gyro diag S error: {:.0} ppm with the nominal Z ratio, {:.0} ppm with the calibrated one",
         without * 1e6,
@@ -181,7 +182,14 @@ fn the_plan_step_measures_the_z_ratio_and_the_spins_use_it() {
     use imurig_capture::plan::ZRatePlan;
     let text = format!("{SIM_RIG_TOML}\n[sim.axes.z]\ngear_error_ppm = 11600.0\n");
     let dir = tempfile::tempdir().unwrap();
-    let with = gyro_diag_error(&text, &text, Some(ZRatePlan::default()), dir.path());
+    let (with, warnings) = gyro_diag_error(&text, &text, Some(ZRatePlan::default()), dir.path());
+    // The rig file's nominal ratio is 1.16 % off the measured one: the summary says so.
+    assert!(
+        warnings
+            .iter()
+            .any(|w| w.starts_with("z ratio: the rig file's 159.2889 counts/deg is +11")),
+        "{warnings:?}"
+    );
     let reader = imurig_schemas::SessionReader::open(dir.path().join("z.mcap")).unwrap();
     let z = reader.z_rate().unwrap().expect("an imurig.z_rate record");
     let rig = RigConfig::from_toml_str(&text, "sim-z.toml").unwrap();

@@ -487,6 +487,7 @@ fn build_summary(
         base_mean_deg: (bn > 0).then(|| [bx / bn as f64, by / bn as f64]),
         base_spin_max_deg: (bn > 0).then_some(e.streams.base_spin_max_deg),
         notes: e.notes.clone(),
+        warnings: e.warnings.clone(),
         ..Summary::default()
     }
 }

@@ -104,6 +104,9 @@ pub struct Engine<'a> {
     pub poses: Vec<PoseResult>,
     /// Notes for the summary (range changes skipped, loop not converged, ...).
     pub notes: Vec<String>,
+    /// Warnings for the summary that the engine finds itself (a rig file's Z ratio that
+    /// disagrees with the one the session measured).
+    pub warnings: Vec<String>,
     /// Progress bar.
     pub progress: Option<Progress>,
     /// Number of steps.
@@ -157,6 +160,7 @@ impl<'a> Engine<'a> {
             step_start_ns: 0,
             poses: Vec::new(),
             notes: Vec::new(),
+            warnings: Vec::new(),
             progress: None,
             step_count: 0,
             spin_expect_dps: None,

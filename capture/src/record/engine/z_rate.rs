@@ -73,10 +73,36 @@ pub fn run(e: &mut Engine<'_>, plan: &ZRatePlan) -> Result<()> {
     tracing::info!("{}", text.trim_end());
     e.notes
         .push(format!("z ratio measured: {}", text.trim_end()));
+    if let Some(w) = disagreement(&record, e.rig.axes.z.counts_per_degree_rel_std()) {
+        tracing::warn!("{w}");
+        e.warnings.push(w);
+    }
     // Z's angle changed with the ratio: the next poll must not see a jump as a rate.
     e.joints = super::JointSample::default();
     e.next_joint_ns = 0;
     e.service()
+}
+
+/// Beyond this many standard errors the measured Z ratio and the rig file's disagree.
+const DISAGREE_SIGMA: f64 = 3.0;
+
+/// A warning when the measured ratio is further from the rig file's than
+/// [`DISAGREE_SIGMA`] of both (the file's relative standard error `file_rel_std`, 0 when it
+/// states none).
+fn disagreement(r: &ZRateRecord, file_rel_std: f64) -> Option<String> {
+    let ppm = (r.counts_per_degree / r.configured - 1.0) * 1e6;
+    let sigma_ppm = r.std_ppm.hypot(file_rel_std * 1e6);
+    let z = ppm / sigma_ppm.max(f64::MIN_POSITIVE);
+    (z.abs() > DISAGREE_SIGMA).then(|| {
+        format!(
+            "z ratio: the rig file's {:.4} counts/deg is {ppm:+.0} ppm off the measured {:.4} \
+             ({:.1} standard errors of both); this session's spins used the measured value, \
+             `imurig-capture calibrate-rig --z-rate --write` puts it into the rig file",
+            r.configured,
+            r.counts_per_degree,
+            z.abs()
+        )
+    })
 }
 
 impl EngineDevices<'_, '_> {
@@ -182,5 +208,33 @@ impl ZRateDevices for EngineDevices<'_, '_> {
         }
         self.rest(rest_s)?;
         Ok(self.e.streams.gyro_tap.take().unwrap_or_default())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn record(cpd: f64, std_ppm: f64) -> ZRateRecord {
+        ZRateRecord {
+            counts_per_degree: cpd,
+            std_ppm,
+            configured: 100.0,
+            imus: vec!["a".into()],
+        }
+    }
+
+    #[test]
+    fn a_measured_ratio_off_the_file_by_more_than_three_sigma_is_a_warning() {
+        // 100 ppm off, 10 ppm standard error, the file states none: 10 sigma.
+        let w = disagreement(&record(100.01, 10.0), 0.0).expect("a warning");
+        assert!(
+            w.contains("+100 ppm") && w.contains("10.0 standard errors"),
+            "{w}"
+        );
+        // The file states 50 ppm: sqrt(10^2 + 50^2) = 51 ppm, under 2 sigma.
+        assert!(disagreement(&record(100.01, 10.0), 50e-6).is_none());
+        // 20 ppm off at 10 ppm: 2 sigma, no warning.
+        assert!(disagreement(&record(100.002, 10.0), 0.0).is_none());
     }
 }
