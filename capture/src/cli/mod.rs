@@ -62,8 +62,11 @@ enum Command {
     #[command(after_help = "Examples:\n  \
 imurig-capture record --sim --plan eleven-position --out out/session.mcap\n  \
 imurig-capture record --sim --realtime --seed 3 --plan capture/examples/plans/custom.toml --out s.mcap\n  \
-imurig-capture record --rig lab.toml --plan six-position --out run1.mcap --log-serial\n\n\
-With --sim and no --rig the built-in simulated rig (four IMUs) is used. The file stays \
+imurig-capture record --rig lab.toml --plan six-position --out run1.mcap --log-serial\n  \
+imurig-capture record --sim --plan capture/examples/plans/z-rate.toml --out z.mcap\n\n\
+With --sim and no --rig the built-in simulated rig (four IMUs) is used. A plan's [z_rate] \
+table measures the Z rate table's counts per degree first (about 12 min) and commands \
+every spin with it. The file stays \
 readable whatever happens: on a fault or a signal (SIGINT, SIGTERM, SIGHUP, SIGQUIT; a \
 second one skips the wait for rest) the rig is stopped safely, a FAULT event is written \
 and the file is closed. Z spins as bounded moves ([motion] spin_horizon_s ahead, 8 s by \

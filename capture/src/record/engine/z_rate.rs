@@ -71,8 +71,10 @@ pub fn run(e: &mut Engine<'_>, plan: &ZRatePlan) -> Result<()> {
         ev.message = format!("z ratio: {line}; later spins use it");
     })?;
     tracing::info!("{}", text.trim_end());
-    e.notes
-        .push(format!("z ratio measured: {}", text.trim_end()));
+    e.notes.push(format!(
+        "z ratio measured: {}",
+        text.trim_end().replace('\n', "\n    ")
+    ));
     if let Some(w) = disagreement(&record, e.rig.axes.z.counts_per_degree_rel_std()) {
         tracing::warn!("{w}");
         e.warnings.push(w);
