@@ -200,19 +200,28 @@ impl Scores {
         }
     }
 
+    /// The gyroscope windows' mean chi-square per component at |rate| `rate_dps` (0:
+    /// static), `None` when no window was at that rate.
+    pub fn gyro_window_chi2_mean(&self, rate_dps: u32) -> Option<f64> {
+        self.gyro_window_chi2
+            .get(&rate_dps)
+            .map(|(sum, n)| sum / (3.0 * (*n).max(1) as f64))
+    }
+
     /// `gyroscope windows' mean chi-square per component by |rate|: static 0.93 (n 120),
     /// 100 deg/s ...` (empty without gyroscope fits).
     pub fn render_rate_pattern(&self) -> String {
         let parts: Vec<String> = self
             .gyro_window_chi2
             .iter()
-            .map(|(rate, (sum, n))| {
+            .map(|(rate, (_, n))| {
                 let name = if *rate == 0 {
                     "static".to_owned()
                 } else {
                     format!("{rate} deg/s")
                 };
-                format!("{name} {:.2} (n {n})", sum / (3.0 * (*n).max(1) as f64))
+                let mean = self.gyro_window_chi2_mean(*rate).unwrap_or(f64::NAN);
+                format!("{name} {mean:.2} (n {n})")
             })
             .collect();
         if parts.is_empty() {

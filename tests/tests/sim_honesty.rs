@@ -67,13 +67,8 @@ fn normalized_errors_of_every_class_have_spread_near_one() {
     // them here: a spin window's variance is more of it shared with other windows (its
     // pose's pointing, the geometry), which the fitted parameters partly absorb.
     eprint!("{}", total.render_rate_pattern());
-    let mean = |rate: u32| {
-        total
-            .gyro_window_chi2
-            .get(&rate)
-            .map(|(sum, n)| sum / (3.0 * *n as f64))
-    };
-    let (still, spin) = (mean(0).unwrap(), mean(150).unwrap());
+    let mean = |rate: u32| total.gyro_window_chi2_mean(rate).unwrap();
+    let (still, spin) = (mean(0), mean(150));
     assert!(
         spin < 1.5 * still,
         "spin windows' chi-square {spin:.3} against static {still:.3}"
@@ -106,13 +101,7 @@ fn an_unmodelled_spin_axis_tilt_shows_in_the_spin_windows_chi_square() {
     opts.rig_gyro.estimate_spin_tilt = false;
     let total = scores_on_two_threads(&seeds, (&opts, &PlanTiming::quick()), RigVariant::default());
     eprint!("{}", total.render_rate_pattern());
-    let mean = |rate: u32| {
-        total
-            .gyro_window_chi2
-            .get(&rate)
-            .map(|(sum, n)| sum / (3.0 * *n as f64))
-            .unwrap()
-    };
+    let mean = |rate: u32| total.gyro_window_chi2_mean(rate).unwrap();
     let (still, spin) = (mean(0), mean(150));
     assert!(
         spin > 3.0 * still,
