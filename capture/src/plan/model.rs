@@ -74,7 +74,7 @@ pub struct ZRatePlan {
     #[serde(default = "default_z_reads")]
     pub inclinometer_reads: usize,
     /// A probe turn first, and X and Y corrected to bring the Z axis onto the X moves' axis
-    /// in the IMUs' frames (default true).
+    /// in the IMUs' frames (default true; `record::calibrate::z_align`).
     #[serde(default = "yes")]
     pub align: bool,
 }

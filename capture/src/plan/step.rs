@@ -160,25 +160,50 @@ fn invalid(plan: &Plan, message: impl std::fmt::Display) -> Error {
     }
 }
 
+/// `Err(Limit)` naming `axis` when `v` is outside `[lo, hi]` (1e-9 deg of slack).
+fn within(axis: impl FnOnce() -> String, v: f64, (lo, hi): (f64, f64)) -> Result<()> {
+    if v >= lo - 1e-9 && v <= hi + 1e-9 {
+        return Ok(());
+    }
+    Err(Error::Limit {
+        axis: axis(),
+        target_deg: v,
+        min_deg: lo,
+        max_deg: hi,
+    })
+}
+
+/// The X and Y limits of `rig`, degrees (defaults where the rig file states none).
+fn xy_limits(rig: &RigConfig) -> ((f64, f64), (f64, f64)) {
+    (
+        rig.limits_deg("x").unwrap_or((-90.0, 90.0)),
+        rig.limits_deg("y").unwrap_or((-90.0, 180.0)),
+    )
+}
+
+/// The largest Z rate a plan may ask for, deg/s.
+fn max_z_rate_dps(rig: &RigConfig) -> f64 {
+    rig.axes
+        .z
+        .max_rate_dps
+        .unwrap_or_else(|| rig.axes.z.sp_rate_dps())
+}
+
 /// Gimbal angles of a pose on this rig (limits checked).
 pub fn pose_angles(plan: &Plan, pose: &PoseSpec, rig: &RigConfig) -> Result<(f64, f64)> {
-    let xl = rig.limits_deg("x").unwrap_or((-90.0, 90.0));
-    let yl = rig.limits_deg("y").unwrap_or((-90.0, 180.0));
+    let (xl, yl) = xy_limits(rig);
     let up = match (&pose.up, pose.up_vector, pose.x_deg, pose.y_deg) {
         (Some(s), _, _, _) => Some(
             signed_axis(s).map_err(|m| invalid(plan, format!("pose {}: up: {m}", pose.name)))?,
         ),
         (None, Some(v), _, _) => Some(v),
         (None, None, Some(x), Some(y)) => {
-            for (axis, v, (lo, hi)) in [("x", x, xl), ("y", y, yl)] {
-                if !(v >= lo - 1e-9 && v <= hi + 1e-9) {
-                    return Err(Error::Limit {
-                        axis: format!("{axis} (plan {}, pose {})", plan.name, pose.name),
-                        target_deg: v,
-                        min_deg: lo,
-                        max_deg: hi,
-                    });
-                }
+            for (axis, v, l) in [("x", x, xl), ("y", y, yl)] {
+                within(
+                    || format!("{axis} (plan {}, pose {})", plan.name, pose.name),
+                    v,
+                    l,
+                )?;
             }
             return Ok((x, y));
         }
@@ -225,19 +250,8 @@ fn spin_rates(
         }
         (None, None) => return Err(invalid(plan, "spin without a rate")),
     };
-    let max = rig
-        .axes
-        .z
-        .max_rate_dps
-        .unwrap_or_else(|| rig.axes.z.sp_rate_dps());
-    if rate.abs() > max + 1e-9 {
-        return Err(Error::Limit {
-            axis: format!("z rate (plan {})", plan.name),
-            target_deg: rate,
-            min_deg: -max,
-            max_deg: max,
-        });
-    }
+    let max = max_z_rate_dps(rig);
+    within(|| format!("z rate (plan {})", plan.name), rate, (-max, max))?;
     Ok(if spin.both_directions {
         vec![rate, -rate]
     } else {
@@ -323,24 +337,14 @@ pub fn expand(plan: &Plan, rig: &RigConfig) -> Result<Vec<Step>> {
 /// The Z ratio step's moves against the rig: X span within the X limits and the
 /// inclinometer's range, Y 90 deg within the Y limits, the turn rate within Z's.
 fn check_z_rate(plan: &Plan, z: &ZRatePlan, rig: &RigConfig) -> Result<()> {
-    let xl = rig.limits_deg("x").unwrap_or((-90.0, 90.0));
-    let yl = rig.limits_deg("y").unwrap_or((-90.0, 180.0));
-    let limit = |axis: &str, v: f64, (lo, hi): (f64, f64)| {
-        (!(v >= lo - 1e-9 && v <= hi + 1e-9)).then(|| Error::Limit {
-            axis: format!("{axis} (plan {}, z_rate)", plan.name),
-            target_deg: v,
-            min_deg: lo,
-            max_deg: hi,
-        })
-    };
+    let (xl, yl) = xy_limits(rig);
+    let label = |axis: &str| format!("{axis} (plan {}, z_rate)", plan.name);
     for (axis, v, l) in [
         ("x", -z.x_span_deg, xl),
         ("x", z.x_span_deg, xl),
         ("y", 90.0, yl),
     ] {
-        if let Some(e) = limit(axis, v, l) {
-            return Err(e);
-        }
+        within(|| label(axis), v, l)?;
     }
     let range = rig.loop_inclinometer().map(|(_, c)| c.range_deg);
     if let Some(r) = range.filter(|r| z.x_span_deg > *r) {
@@ -352,15 +356,8 @@ fn check_z_rate(plan: &Plan, z: &ZRatePlan, rig: &RigConfig) -> Result<()> {
             ),
         ));
     }
-    let max = rig
-        .axes
-        .z
-        .max_rate_dps
-        .unwrap_or_else(|| rig.axes.z.sp_rate_dps());
-    match limit("z rate", z.z_rate_dps, (-max, max)) {
-        Some(e) => Err(e),
-        None => Ok(()),
-    }
+    let max = max_z_rate_dps(rig);
+    within(|| label("z rate"), z.z_rate_dps, (-max, max))
 }
 
 /// The ranges in force while steps are appended (`None`: the initial ones).

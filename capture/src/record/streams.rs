@@ -166,8 +166,13 @@ impl Streams {
                 let msg = imu_message(&s.id, t_ns, r);
                 w.write_imu(&s.id, t_ns, r.sequence, &msg)?;
                 if let Some(tap) = &mut self.gyro_tap {
-                    let t = r.device_time_ns.unwrap_or(t_ns) as f64 * 1e-9;
-                    tap.entry(s.id.clone()).or_default().push((t, r.gyro_radps));
+                    let sample = (r.device_time_ns.unwrap_or(t_ns) as f64 * 1e-9, r.gyro_radps);
+                    match tap.get_mut(&s.id) {
+                        Some(track) => track.push(sample),
+                        None => {
+                            tap.insert(s.id.clone(), vec![sample]);
+                        }
+                    }
                 }
                 if let Some(m) = r.mag_t {
                     let mag = MagneticField {

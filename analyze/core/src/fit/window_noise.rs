@@ -361,16 +361,15 @@ fn spin_factors(
 }
 
 /// The pointing error two windows share: one pose, one geometry error, shared across its
-/// windows and across runs, its run's own part only within the recording
+/// windows and across runs, its run's own part only within the recording (`same_rec`)
 /// (`S [r_i]x [r_j]x^T S^T` times the shared variance).
 fn pointing_block(
     wi: &WindowInput<'_>,
     wj: &WindowInput<'_>,
-    same_window: bool,
+    (same_window, same_rec): (bool, bool),
     model: &ErrorModel<'_>,
 ) -> Matrix3<f64> {
     let same_pose = same_window || (wi.ctx.pose.is_some() && wi.ctx.pose == wj.ctx.pose);
-    let same_rec = wi.ctx.recording == wj.ctx.recording;
     let var = model.pointing_std_rad.powi(2)
         + if same_rec {
             model.run_pointing_std_rad.powi(2)
@@ -439,7 +438,7 @@ pub fn window_covariance(windows: &[WindowInput<'_>], model: &ErrorModel<'_>) ->
             let wj = &windows[j];
             let mut block = if i == j { *wi.own } else { Matrix3::zeros() };
             let same_rec = wi.ctx.recording == wj.ctx.recording;
-            block += pointing_block(wi, wj, i == j, model);
+            block += pointing_block(wi, wj, (i == j, same_rec), model);
             if let (Some(gi), Some(gj)) = (&geo[i], &geo[j]) {
                 block += gi * gj.transpose();
             }

@@ -41,43 +41,9 @@ use crate::drivers::imu::ImuSource;
 use crate::drivers::inclinometer::Inclinometer;
 use crate::error::{CalibrateError, Error, Result};
 
-/// How the Z rate calibration moves the rig.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ZRateOptions {
-    /// X moves go between `-span` and `+span`, degrees (within the inclinometer's range).
-    pub x_span_deg: f64,
-    /// X moves (alternating direction).
-    pub x_moves: usize,
-    /// Whole Z turns per Z move.
-    pub z_turns: u32,
-    /// Z moves (alternating direction).
-    pub z_moves: usize,
-    /// Z rate during the turns, deg/s (within every gyroscope's range).
-    pub z_rate_dps: f64,
-    /// Rest before and after each move, s (the gyro bias).
-    pub rest_s: f64,
-    /// Inclinometer reads averaged per angle.
-    pub inclinometer_reads: usize,
-    /// Before the Z moves, one probe turn measures how far the Z axis is off the X moves'
-    /// axis in the IMUs' frames, and X and Y are corrected to bring it on
-    /// ([`super::z_align`]).
-    pub align: bool,
-}
-
-impl Default for ZRateOptions {
-    fn default() -> Self {
-        Self {
-            x_span_deg: 60.0,
-            x_moves: 48,
-            z_turns: 4,
-            z_moves: 12,
-            z_rate_dps: 200.0,
-            rest_s: 3.0,
-            inclinometer_reads: 20,
-            align: true,
-        }
-    }
-}
+/// How the Z rate calibration moves the rig: the plan's `[z_rate]` table, which
+/// `calibrate-rig --z-rate` runs with its defaults (one model of the procedure's settings).
+pub type ZRateOptions = crate::plan::ZRatePlan;
 
 /// The result of [`calibrate_z_rate`].
 #[derive(Debug, Clone, PartialEq)]

@@ -437,6 +437,12 @@ impl<'a> Engine<'a> {
         self.service()
     }
 
+    /// Time Z takes to change its rate by `delta_dps` at the slower of its `AC` and `DEC`, s.
+    fn z_ramp_s(&self, delta_dps: f64) -> f64 {
+        let z = &self.rig.axes.z;
+        (delta_dps.abs() / z.deg_per_motor_rev()) / f64::from(z.ac.min(z.dec).max(1))
+    }
+
     /// Spin Z at `rate_dps` and wait until it runs at the commanded rate; returns the rate
     /// actually commanded (the drive takes integer rpm). A non-zero rate is a bounded spin
     /// (a move to `spin_horizon_s` ahead, extended by the loop); zero is `V0`.
@@ -456,9 +462,7 @@ impl<'a> Engine<'a> {
             cmd
         };
         self.streams.spinning = cmd != 0.0;
-        let z = &self.rig.axes.z;
-        let from = self.joints.rate_dps[2];
-        let ramp = ((cmd - from).abs() / z.deg_per_motor_rev()) / f64::from(z.ac.min(z.dec).max(1));
+        let ramp = self.z_ramp_s(cmd - self.joints.rate_dps[2]);
         let tol = (0.01 * cmd.abs()).max(1.0);
         let what = format!("z reaching {cmd:.2} deg/s");
         self.wait_until(&what, ramp + self.rig.motion.move_timeout_margin_s, |s| {

@@ -19,24 +19,7 @@ use imurig_schemas::metadata::{ZRateRecord, names};
 use super::{Engine, pose};
 use crate::error::{CalibrateError, Error, Result};
 use crate::plan::ZRatePlan;
-use crate::record::calibrate::z_rate::{
-    Motion, Track, ZRateDevices, ZRateOptions, calibrate_z_rate,
-};
-
-impl From<&ZRatePlan> for ZRateOptions {
-    fn from(p: &ZRatePlan) -> Self {
-        Self {
-            x_span_deg: p.x_span_deg,
-            x_moves: p.x_moves,
-            z_turns: p.z_turns,
-            z_moves: p.z_moves,
-            z_rate_dps: p.z_rate_dps,
-            rest_s: p.rest_s,
-            inclinometer_reads: p.inclinometer_reads,
-            align: p.align,
-        }
-    }
-}
+use crate::record::calibrate::z_rate::{Motion, Track, ZRateDevices, calibrate_z_rate};
 
 /// The engine as the procedure's devices; remembers the commanded Y (X moves keep it).
 struct EngineDevices<'e, 'a> {
@@ -52,7 +35,7 @@ pub fn run(e: &mut Engine<'_>, plan: &ZRatePlan) -> Result<()> {
     })?;
     let y_deg = e.joints.angle_deg[1];
     let mut dev = EngineDevices { e, y_deg };
-    let out = calibrate_z_rate(dev.e.rig, &mut dev, configured, &plan.into());
+    let out = calibrate_z_rate(dev.e.rig, &mut dev, configured, plan);
     let e = dev.e;
     e.streams.gyro_tap = None;
     e.streams.spinning = false;
@@ -138,8 +121,7 @@ impl EngineDevices<'_, '_> {
         let cmd = z.start_bounded_spin(rate_dps, from, 1.0)?;
         z.start_move_to(target)?;
         e.streams.spinning = true;
-        let p = &e.rig.axes.z;
-        let ramp = (cmd.abs() / p.deg_per_motor_rev()) / f64::from(p.ac.min(p.dec).max(1));
+        let ramp = e.z_ramp_s(cmd);
         let margin = e.rig.motion.move_timeout_margin_s;
         let tol = 12.0 / z.params().counts_per_degree;
         let what = format!("z turning {turn_deg:+.0} deg at {cmd:+.1} deg/s");
