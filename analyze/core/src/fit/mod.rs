@@ -16,13 +16,14 @@ pub mod gravity_norm;
 pub(crate) mod lm;
 pub mod rig;
 pub mod rig_geometry;
+pub mod rounding;
 pub mod spin_tilt;
 pub mod window_noise;
 
 use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
 
-pub use calibration::{CONVENTION, Calibration, CalibrationMeta, Instrument, Method};
+pub use calibration::{CONVENTION, Calibration, CalibrationMeta, Instrument, Method, SessionZRate};
 
 use crate::segment::{Window, WindowFlags, WindowKind};
 use crate::stats::{Welford3, WindowStats};

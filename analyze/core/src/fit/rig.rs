@@ -331,7 +331,7 @@ fn whiten(
     used: &[&RigObservation],
     floor: &Matrix3<f64>,
     prev: Option<&Previous>,
-    opts: &RigOptions,
+    (opts, systematic): (&RigOptions, bool),
     extra: usize,
 ) -> Result<Whitened> {
     let s_est = prev.map(|p| &p.s);
@@ -367,6 +367,7 @@ fn whiten(
         geometry_std_rad: opts.geometry_std_rad,
         spin_rate_rel_std: opts.spin_rate_rel_std,
         wobble_std_rad: opts.wobble_std_rad,
+        systematic,
     };
     let v = window_covariance(&inputs, &model);
     let mut whiteners = Vec::with_capacity(used.len());
@@ -608,14 +609,9 @@ fn statistical_part(
     at: &Previous,
     reduced_chi2: Option<f64>,
 ) -> Result<SMatrix<f64, 12, 12>> {
-    let bare = RigOptions {
-        geometry_std_rad: [0.0; GEOMETRY_PARAMS],
-        spin_rate_rel_std: 0.0,
-        wobble_std_rad: 0.0,
-        ..*opts
-    };
     let floor = Matrix3::from_diagonal(&Vector3::from(opts.mean_std_floor).map(|v| v * v));
-    let (a, y, _, _) = whiten(used, &floor, Some(at), &bare, extra)?;
+    // the geometry, Z rate and wobble out of the covariance, still in the rounding's lag
+    let (a, y, _, _) = whiten(used, &floor, Some(at), (opts, false), extra)?;
     let (_, c) = solve_equilibrated(&a, &y).ok_or_else(|| Error::Singular {
         what: "rig fit without the geometry term: SVD".to_owned(),
     })?;
@@ -687,7 +683,7 @@ fn solve_passes(
     let mut prev: Option<Previous> = None;
     let mut last = None;
     for _ in 0..passes {
-        let (a, y, l_full, whiteners) = whiten(used, &floor, prev.as_ref(), opts, extra)?;
+        let (a, y, l_full, whiteners) = whiten(used, &floor, prev.as_ref(), (opts, true), extra)?;
         let check = rank_check(&a, opts.max_condition);
         if !check.undetermined.is_empty()
             || check.condition.is_nan()

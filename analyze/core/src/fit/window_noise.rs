@@ -32,7 +32,11 @@
 //!   the same error, half an LSB apart: correlation -1/2), damped by the dither and by the
 //!   uncertainty of `delta`. `delta = S (r_i - r_j)` is predicted from the previous pass's
 //!   `S` and tilt, its variance from that pass's covariance of `S` (before the first pass,
-//!   `S` = identity known to [`PRIOR_S_REL_STD`]); windows whose readings differ by many
+//!   `S` = identity known to [`PRIOR_S_REL_STD`]) plus what the shared errors below (pointing,
+//!   rig geometry, Z rate, wobble, drift) add to the variance of the two true readings'
+//!   difference: a geometry error moves two spin windows of different poses by different
+//!   amounts, so their lag is uncertain by that much even where `S` is well known; windows
+//!   whose readings differ by many
 //!   LSB are therefore independent, while the static windows of a quantized gyroscope
 //!   (which all read the bias count) and two spins that see the same sensor-frame rate
 //!   (`Z+` at +100 deg/s and `Z-` at -100 deg/s) share their error. 98 % of it is shared
@@ -56,6 +60,8 @@
 
 use nalgebra::{DMatrix, Matrix3, SMatrix, Vector3};
 use serde::{Deserialize, Serialize};
+
+pub use crate::fit::rounding::{dither_variance, quantization_variance, rounding_covariance};
 
 /// The shared part of the rounding errors of two different windows: 98 % of
 /// [`rounding_covariance`]; the 2 % independent part keeps the covariance of windows with the
@@ -154,56 +160,6 @@ impl BiasDrift {
     }
 }
 
-/// Variance of the rounding error of a window mean with one LSB `d`, per-sample variance
-/// `sample_var` over `samples` samples (0 = unknown) and the noise model's white per-sample
-/// variance `white_var` (0 = unknown; see the module docs, "Quantization").
-pub fn quantization_variance(d: f64, sample_var: f64, white_var: f64, samples: u64) -> f64 {
-    if d <= 0.0 || !d.is_finite() {
-        return 0.0;
-    }
-    let sigma2 = dither_variance(d, sample_var, white_var, samples);
-    if sigma2 == 0.0 {
-        return d * d / 12.0;
-    }
-    let pi2 = std::f64::consts::PI.powi(2);
-    let damp = |m: f64| (-4.0 * pi2 * m * m * sigma2 / (d * d)).exp();
-    let terms = 64u32;
-    let mut sum = 0.0;
-    for m in 1..=terms {
-        let m = f64::from(m);
-        sum += d * d / (2.0 * pi2 * m * m) * damp(m);
-    }
-    // the tail beyond `terms`: sum_{m > M} 1/m^2 < 1/M, damped at least by damp(M + 1)
-    let m = f64::from(terms);
-    sum += d * d / (2.0 * pi2 * m) * damp(m + 1.0);
-    sum.min(d * d / 12.0)
-}
-
-/// The variance of the Gaussian dither the rounding error of a window mean sees: the noise
-/// model's white variance, or, where the samples spread over more than two counts (sample
-/// variance above `d^2 / 4 * n / (n - 1)`, the largest two adjacent counts give over `n`
-/// samples), the larger Sheppard estimate `sample_var - d^2 / 12`. Samples within two
-/// adjacent counts do not tell the dither: a true value near a count boundary flips the
-/// reading under any noise, however small, and Sheppard's estimate would then take the flips
-/// for wide noise and drop the floor. `samples` 0 (unknown) takes `n / (n - 1)` as 1.1.
-pub fn dither_variance(d: f64, sample_var: f64, white_var: f64, samples: u64) -> f64 {
-    let white = if white_var.is_finite() {
-        white_var.max(0.0)
-    } else {
-        0.0
-    };
-    let bessel = if samples >= 2 {
-        samples as f64 / (samples - 1) as f64
-    } else {
-        1.1
-    };
-    if sample_var > d * d / 4.0 * bessel * (1.0 + 1e-9) {
-        white.max(sample_var - d * d / 12.0)
-    } else {
-        white
-    }
-}
-
 /// The largest magnitude of the mean of a unit vector perpendicular to the spin axis over a
 /// turn of `turn_rad`: `|sin(theta / 2) / (theta / 2)|` at the worst phase is bounded by
 /// `min(1, 2 / theta)` (1 for a static window).
@@ -252,6 +208,11 @@ pub struct ErrorModel<'a> {
     /// 1-sigma of each component of the base wobble at 250 deg/s, rad
     /// ([`WindowContext::wobble`]); 0 = none.
     pub wobble_std_rad: f64,
+    /// Add the rig geometry, Z rate and wobble terms to the covariance. `false` leaves them
+    /// out but keeps them in the uncertainty of two windows' lag for the shared rounding
+    /// (the statistical part of the budget: the same rounding errors, without the
+    /// systematic terms).
+    pub systematic: bool,
 }
 
 /// Before the first solution the rounding errors of two windows are correlated as if `S`
@@ -259,44 +220,6 @@ pub struct ErrorModel<'a> {
 /// a few per cent of it): windows whose references differ by many LSB are then independent,
 /// windows with the same reference share their error.
 pub const PRIOR_S_REL_STD: f64 = 0.1;
-
-/// Fourier terms of the cross-window rounding covariance (the truncation is below
-/// `D^2 / (2 pi^2 M)`, 0.5 % of `D^2 / 12`).
-const CROSS_TERMS: u32 = 128;
-
-/// Covariance of the rounding errors of two window means on one axis with one LSB `d`, dither
-/// variances `dither_i`, `dither_j` ([`dither_variance`]) and true readings that differ by
-/// `delta` (known to variance `delta_var`): for a true value at a uniform place in the LSB grid
-/// the rounding error is a sawtooth of period `d`, whose autocorrelation at lag `delta` is
-/// `sum_m d^2 / (2 pi^2 m^2) cos(2 pi m delta / d)`; Gaussian dither damps term `m` by
-/// `exp(-2 pi^2 m^2 (dither_i + dither_j) / d^2)`, an uncertain lag by
-/// `exp(-2 pi^2 m^2 delta_var / d^2)`. At `delta = 0` with equal dither it is
-/// [`quantization_variance`]; without dither `d^2 / 12 (1 - 6 u (1 - u))` with `u` the
-/// fractional part of `delta / d` (half an LSB apart: correlation -1/2).
-pub fn rounding_covariance(
-    d: f64,
-    dither_i: f64,
-    dither_j: f64,
-    delta: f64,
-    delta_var: f64,
-) -> f64 {
-    if d <= 0.0 || !d.is_finite() || !delta.is_finite() {
-        return 0.0;
-    }
-    let pi2 = std::f64::consts::PI.powi(2);
-    let spread = (dither_i.max(0.0) + dither_j.max(0.0) + delta_var.max(0.0)) / (d * d);
-    let mut sum = 0.0;
-    for m in 1..=CROSS_TERMS {
-        let m = f64::from(m);
-        let damp = (-2.0 * pi2 * m * m * spread).exp();
-        if damp < 1e-12 {
-            break;
-        }
-        let phase = 2.0 * std::f64::consts::PI * m * delta / d;
-        sum += d * d / (2.0 * pi2 * m * m) * damp * phase.cos();
-    }
-    sum
-}
 
 /// One window's inputs to [`window_covariance`].
 #[derive(Debug, Clone, Copy)]
@@ -386,10 +309,12 @@ fn pointing_block(
     }
 }
 
-/// The full covariance of the stacked window means (window-major, 3 rows each).
-pub fn window_covariance(windows: &[WindowInput<'_>], model: &ErrorModel<'_>) -> DMatrix<f64> {
-    let n = windows.len();
-    let mut v = DMatrix::<f64>::zeros(3 * n, 3 * n);
+/// Each window's quantization floor ([`quantization_variance`], 0 without the model's
+/// quantization) and dither variance ([`dither_variance`]) per axis.
+fn rounding_floors(
+    windows: &[WindowInput<'_>],
+    model: &ErrorModel<'_>,
+) -> (Vec<[f64; 3]>, Vec<[f64; 3]>) {
     let quant: Vec<[f64; 3]> = windows
         .iter()
         .map(|w| {
@@ -420,6 +345,14 @@ pub fn window_covariance(windows: &[WindowInput<'_>], model: &ErrorModel<'_>) ->
             })
         })
         .collect();
+    (quant, dither)
+}
+
+/// The full covariance of the stacked window means (window-major, 3 rows each).
+pub fn window_covariance(windows: &[WindowInput<'_>], model: &ErrorModel<'_>) -> DMatrix<f64> {
+    let n = windows.len();
+    let mut v = DMatrix::<f64>::zeros(3 * n, 3 * n);
+    let (quant, dither) = rounding_floors(windows, model);
     let s_lin = model.s.copied().unwrap_or_else(Matrix3::identity);
     // the true readings' predicted differences (the tilt moves the spin windows')
     let truth: Vec<Vector3<f64>> = windows
@@ -432,23 +365,43 @@ pub fn window_covariance(windows: &[WindowInput<'_>], model: &ErrorModel<'_>) ->
         .collect();
     let geo = geometry_factors(windows, model, &s_lin);
     let spin = spin_factors(windows, model, &s_lin);
+    // what moves two windows' true readings together: the pointing and the drift, and the
+    // systematic terms (rig geometry, Z rate, wobble), apart for the lag of their rounding
+    let moved = |i: usize, j: usize, same_rec: bool| -> (Matrix3<f64>, Matrix3<f64>) {
+        let (wi, wj) = (&windows[i], &windows[j]);
+        let mut m = pointing_block(wi, wj, (i == j, same_rec), model);
+        if same_rec && !model.drift.is_zero() {
+            for a in 0..3 {
+                m[(a, a)] += model.drift.cov(a, wi.ctx.time_s, wj.ctx.time_s);
+            }
+        }
+        let mut sys = Matrix3::zeros();
+        if let (Some(gi), Some(gj)) = (&geo[i], &geo[j]) {
+            sys += gi * gj.transpose();
+        }
+        if let (Some(fi), Some(fj)) = (&spin[i], &spin[j]) {
+            sys += fi * fj.transpose();
+        }
+        (m, sys)
+    };
+    let own_moved: Vec<Matrix3<f64>> = (0..n)
+        .map(|i| {
+            let (m, sys) = moved(i, i, true);
+            m + sys
+        })
+        .collect();
     for i in 0..n {
         let wi = &windows[i];
         for j in i..n {
             let wj = &windows[j];
-            let mut block = if i == j { *wi.own } else { Matrix3::zeros() };
             let same_rec = wi.ctx.recording == wj.ctx.recording;
-            block += pointing_block(wi, wj, (i == j, same_rec), model);
-            if let (Some(gi), Some(gj)) = (&geo[i], &geo[j]) {
-                block += gi * gj.transpose();
-            }
-            if let (Some(fi), Some(fj)) = (&spin[i], &spin[j]) {
-                block += fi * fj.transpose();
+            let (base, sys) = moved(i, j, same_rec);
+            let shared = base + sys;
+            let mut block = if model.systematic { shared } else { base };
+            if i == j {
+                block += *wi.own;
             }
             for a in 0..3 {
-                if same_rec && !model.drift.is_zero() {
-                    block[(a, a)] += model.drift.cov(a, wi.ctx.time_s, wj.ctx.time_s);
-                }
                 let (qi, qj) = (quant[i][a], quant[j][a]);
                 let d = wi.ctx.lsb;
                 if i == j {
@@ -456,13 +409,17 @@ pub fn window_covariance(windows: &[WindowInput<'_>], model: &ErrorModel<'_>) ->
                 } else if qi > 0.0 && qj > 0.0 && (wj.ctx.lsb - d).abs() <= 1e-9 * d {
                     let dr = wi.reference - wj.reference;
                     let delta = truth[i][a] - truth[j][a];
-                    let delta_var = match model.s_cov {
+                    let s_part = match model.s_cov {
                         Some(c) => {
                             let row = c.fixed_view::<3, 3>(3 * a, 3 * a);
                             (dr.transpose() * row * dr)[(0, 0)].max(0.0)
                         }
                         None => (PRIOR_S_REL_STD * dr.norm()).powi(2),
                     };
+                    // the shared errors move the two true readings apart as well
+                    let moved_part =
+                        own_moved[i][(a, a)] + own_moved[j][(a, a)] - 2.0 * shared[(a, a)];
+                    let delta_var = s_part + moved_part.max(0.0);
                     let c = rounding_covariance(d, dither[i][a], dither[j][a], delta, delta_var);
                     block[(a, a)] += SHARED_ROUNDING * c.clamp(-(qi * qj).sqrt(), (qi * qj).sqrt());
                 }
@@ -495,6 +452,7 @@ mod tests {
             geometry_std_rad: [0.0; GEOMETRY_PARAMS],
             spin_rate_rel_std: 0.0,
             wobble_std_rad: 0.0,
+            systematic: true,
         }
     }
 
@@ -510,86 +468,6 @@ mod tests {
             reference,
             ctx,
         }
-    }
-
-    #[test]
-    fn quantization_variance_limits() {
-        let d = 0.1;
-        assert!((quantization_variance(d, 0.0, 0.0, 0) - d * d / 12.0).abs() < 1e-4 * d * d / 12.0);
-        // sigma = D / 2 is well dithered
-        let sv = 0.25 * d * d + d * d / 12.0;
-        assert!(quantization_variance(d, sv, 0.0, 0) < 1e-5 * d * d);
-        assert!(quantization_variance(0.0, 1.0, 0.0, 0).abs() < 1e-300);
-    }
-
-    #[test]
-    fn quantization_variance_matches_a_monte_carlo_of_rounding() {
-        // true values spread over the LSB grid, sigma = 0.2 D, 2000 samples per "window"
-        use rand::{RngExt, SeedableRng};
-        use rand_distr::{Distribution, Normal};
-        let d = 1.0;
-        let sigma = 0.2;
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
-        let normal = Normal::new(0.0, sigma).unwrap();
-        let (mut sq, mut var_sum) = (0.0, 0.0);
-        let trials = 400;
-        for _ in 0..trials {
-            let x: f64 = rng.random_range(0.0..1.0);
-            let reads: Vec<f64> = (0..2000)
-                .map(|_| (x + normal.sample(&mut rng)).round())
-                .collect();
-            let mean = reads.iter().sum::<f64>() / reads.len() as f64;
-            let var =
-                reads.iter().map(|r| (r - mean).powi(2)).sum::<f64>() / (reads.len() - 1) as f64;
-            sq += (mean - x).powi(2) - var / reads.len() as f64;
-            var_sum += var;
-        }
-        let measured = sq / f64::from(trials);
-        assert!(measured > 0.0);
-        // The samples (sigma = 0.2 D) span about two counts: they cannot tell the dither, so
-        // without a noise model the floor is the full D^2 / 12 (conservative) ...
-        let unknown = quantization_variance(d, var_sum / f64::from(trials), 0.0, 2000);
-        assert!((unknown - d * d / 12.0).abs() < 1e-3 * d * d, "{unknown}");
-        // ... and with the model's white noise it is the rounding error's variance.
-        let model = quantization_variance(d, var_sum / f64::from(trials), sigma * sigma, 2000);
-        assert!(
-            model >= 0.75 * measured && model < 1.33 * measured,
-            "{model} {measured}"
-        );
-    }
-
-    #[test]
-    fn rounding_covariance_is_the_sawtooth_autocorrelation() {
-        // Monte Carlo: two true values delta apart at a uniform place in the LSB grid,
-        // rounded without dither, against the closed form d^2/12 (1 - 6 u (1 - u)).
-        use rand::{RngExt, SeedableRng};
-        let d = 1.0;
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
-        for delta in [0.0, 0.1, 0.25, 0.5, 1.3] {
-            let trials = 20_000;
-            let mut sum = 0.0;
-            for _ in 0..trials {
-                let x: f64 = rng.random_range(0.0..1.0);
-                sum += (x.round() - x) * ((x + delta).round() - (x + delta));
-            }
-            let measured = sum / f64::from(trials);
-            let u = delta - f64::floor(delta);
-            let closed = d * d / 12.0 * (1.0 - 6.0 * u * (1.0 - u));
-            let series = rounding_covariance(d, 0.0, 0.0, delta, 0.0);
-            assert!(
-                (series - closed).abs() < 0.006 * d * d / 12.0,
-                "{delta}: {series} {closed}"
-            );
-            assert!(
-                (measured - closed).abs() < 0.003,
-                "{delta}: {measured} {closed}"
-            );
-        }
-        // an uncertain lag of many LSB decorrelates; dither damps like the variance
-        assert!(rounding_covariance(d, 0.0, 0.0, 0.0, 4.0).abs() < 1e-12);
-        let q = quantization_variance(d, 0.0, 0.04, 100);
-        let c = rounding_covariance(d, 0.04, 0.04, 0.0, 0.0);
-        assert!((q - c).abs() < 0.01 * q, "{q} {c}");
     }
 
     #[test]
@@ -682,5 +560,76 @@ mod tests {
         assert!((v.fixed_view::<3, 3>(0, 0).into_owned() - want11).norm() < 1e-18);
         assert!(v.fixed_view::<3, 6>(6, 0).norm() == 0.0);
         assert!((v.fixed_view::<3, 3>(6, 6).into_owned() - own).norm() == 0.0);
+    }
+
+    /// Two windows with the same predicted true reading share their rounding error, unless
+    /// the rig's geometry moves their true readings apart by an unknown amount: then the
+    /// lag between them is uncertain and the shared part goes (seed 1018 of the honesty
+    /// bench: a 3-sigma inclinometer offset moved the 10-bit gyroscope's spin windows by up
+    /// to 0.4 LSB, and the shared rounding taken at the predicted lag made them the fit's
+    /// most trusted ones).
+    #[test]
+    fn geometry_that_moves_two_windows_apart_decorrelates_their_rounding() {
+        let s = Matrix3::identity();
+        let (m, own) = (Vector3::zeros(), Matrix3::identity() * 1e-12);
+        let r = Vector3::new(0.0, 0.0, 5.0);
+        let drift = BiasDrift::default();
+        let model = ErrorModel {
+            quantization: true,
+            ..bare_model(&drift, &s)
+        };
+        let ctx = |sign: f64| WindowContext {
+            lsb: 1.0,
+            samples: 500,
+            geometry: Some(std::array::from_fn(|c| {
+                if c == 2 {
+                    [sign * 5.0, 0.0, 0.0]
+                } else {
+                    [0.0; 3]
+                }
+            })),
+            ..WindowContext::default()
+        };
+        let (a, b) = (ctx(1.0), ctx(-1.0));
+        let w = |c| input(&m, &own, &r, c);
+        // no geometry prior: constant counts at the same reading share 98 % of d^2 / 12
+        let v = window_covariance(&[w(&a), w(&b)], &model);
+        assert!(
+            (v[(0, 3)] - SHARED_ROUNDING / 12.0).abs() < 1e-3,
+            "{}",
+            v[(0, 3)]
+        );
+        // a spin-axis tilt of 0.1 rad (sigma) moves them +-0.5 LSB: nothing of the rounding
+        // is shared, only the geometry term itself (-0.25)
+        let mut geo = ErrorModel {
+            geometry_std_rad: [0.0; GEOMETRY_PARAMS],
+            ..model
+        };
+        geo.geometry_std_rad[2] = 0.1;
+        let v = window_covariance(&[w(&a), w(&b)], &geo);
+        assert!((v[(0, 3)] + 0.25).abs() < 1e-6, "{}", v[(0, 3)]);
+        // the variance keeps its floor
+        assert!(
+            (v[(0, 0)] - 0.25 - 1.0 / 12.0).abs() < 1e-6,
+            "{}",
+            v[(0, 0)]
+        );
+        // the statistical part: no geometry term, the same (unshared) rounding
+        let stat = window_covariance(
+            &[w(&a), w(&b)],
+            &ErrorModel {
+                systematic: false,
+                ..geo
+            },
+        );
+        assert!(stat[(0, 3)].abs() < 1e-6, "{}", stat[(0, 3)]);
+        assert!((stat[(0, 0)] - 1.0 / 12.0).abs() < 1e-6, "{}", stat[(0, 0)]);
+        // the same geometry for both (one pose, two runs): the lag is known, shared again
+        let v = window_covariance(&[w(&a), w(&a)], &geo);
+        assert!(
+            (v[(0, 3)] - 0.25 - SHARED_ROUNDING / 12.0).abs() < 1e-3,
+            "{}",
+            v[(0, 3)]
+        );
     }
 }
