@@ -80,7 +80,7 @@ pub use messages::{
 };
 pub use metadata::{
     ImuNoise, ImuRecord, MetadataMap, NoiseTerms, RigGeometry, RigRecord, SessionRecord,
-    SiteRecord, Source, ZRateRecord,
+    SiteRecord, Source, Z_RATE_DISAGREE_SIGMA, ZRateRecord,
 };
 pub use reader::{
     AttachmentInfo, ChannelInfo, RawMessage, ReadOptions, SessionReader, TruncationInfo,

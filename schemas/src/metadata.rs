@@ -11,7 +11,7 @@ use crate::error::{Error, Result};
 use crate::version::FORMAT_VERSION;
 
 mod z_rate;
-pub use z_rate::ZRateRecord;
+pub use z_rate::{Z_RATE_DISAGREE_SIGMA, ZRateRecord};
 
 /// A metadata record's key/value map.
 pub type MetadataMap = BTreeMap<String, String>;

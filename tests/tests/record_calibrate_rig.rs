@@ -229,4 +229,45 @@ fn the_plan_step_measures_the_z_ratio_and_the_spins_use_it() {
         "{row:?}"
     );
     assert!(with < 5e-5, "{with}");
+    // The gyroscope fits carry the session's measurement, and the report, which reads only
+    // fit results, shows it against the rig file's with the warning.
+    let fits = imurig_pipeline::pipeline::fit_sessions(
+        &[dir.path().join("z.mcap")],
+        &imurig_pipeline::pipeline::FitOptions::default(),
+    )
+    .unwrap();
+    let given: imurig_report::given::GivenCalibrations =
+        fits.fits.iter().map(|f| f.calibration.clone()).collect();
+    for f in &fits.fits {
+        let gyro = f.calibration.instrument == imurig_core::Instrument::Gyroscope;
+        assert_eq!(f.calibration.z_rate.len(), usize::from(gyro), "{:?}", f.key);
+    }
+    let (_, geometry) = given.into_parts();
+    assert_eq!(
+        geometry.z_rate.len(),
+        1,
+        "one session, however many gyroscopes"
+    );
+    let section = imurig_report::rig_geometry::section_checked(
+        &geometry,
+        &imurig_core::fit::rig::RigOptions::default(),
+    )
+    .expect("a rig geometry section");
+    assert!(
+        section
+            .intro
+            .contains("1 session(s) measured a Z counts per degree"),
+        "{}",
+        section.intro
+    );
+    let part = section
+        .parts
+        .iter()
+        .find(|p| p.id == "rig-z-rate")
+        .expect("the Z part");
+    let row = &part.tables[0].rows[0];
+    assert!(
+        row[1].starts_with(&format!("{:.4} +/-", z.counts_per_degree)) && row[3].starts_with("+11"),
+        "{row:?}"
+    );
 }

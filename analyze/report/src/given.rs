@@ -6,7 +6,8 @@
 //! the fleet table's calibration and `fits/<group>.json` when the group has no window means.
 //! Every given calibration adds its `S`, `C`, `b` and session names to its group's
 //! [`Repeatability`] (running statistics and a bounded sample for the plot), and, when it
-//! estimated one, its spin-axis tilt and geometry to the rig's (running means per fit name).
+//! estimated one, its spin-axis tilt and geometry to the rig's (running means per fit name),
+//! and the Z ratios its sessions measured to the rig's ([`crate::z_rate`]).
 
 use std::collections::BTreeMap;
 use std::collections::btree_map::Entry;
@@ -33,6 +34,8 @@ pub struct GivenCalibrations {
     geometry: imurig_core::fit::rig_geometry::GeometryFusion,
     /// Calibrations whose rig geometry could not be fused (a singular covariance).
     geometry_left_out: usize,
+    /// The Z ratios the gyroscope fits' sessions measured.
+    z_rate: crate::z_rate::ZRatePool,
 }
 
 impl GivenCalibrations {
@@ -41,6 +44,7 @@ impl GivenCalibrations {
         if let Some(t) = FitTilt::of(&cal) {
             self.tilts.add(&t);
         }
+        self.z_rate.add(&cal);
         if let Some(g) = &cal.rig_geometry
             && !self.geometry.add(g)
         {
@@ -69,6 +73,7 @@ impl GivenCalibrations {
             tilts: self.tilts,
             estimate: self.geometry.result(),
             left_out: self.geometry_left_out,
+            z_rate: self.z_rate,
         };
         (self.groups, geometry)
     }

@@ -76,6 +76,7 @@ pub mod tables;
 pub mod timeline;
 pub mod verdict;
 pub mod verification;
+pub mod z_rate;
 
 use std::path::{Path, PathBuf};
 

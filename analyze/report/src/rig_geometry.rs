@@ -7,7 +7,8 @@
 //! rig's geometry errors (inclinometer offsets, spin axis, non-orthogonalities) as the fits
 //! with the geometry term saw them, fused over the fits
 //! (`imurig_core::fit::rig_geometry`), and warns where one exceeds the rig file's
-//! tolerance (its prior) by more than [`WARN_SIGMA`] of both.
+//! tolerance (its prior) by more than [`WARN_SIGMA`] of both. A third gives the Z counts per
+//! degree the sessions measured ([`crate::z_rate`]), with its warnings.
 
 use imurig_core::fit::Calibration;
 use imurig_core::fit::rig::RigOptions;
@@ -32,6 +33,8 @@ pub struct GivenGeometry {
     pub estimate: Option<GeometryEstimate>,
     /// Calibrations left out of the fusion (a geometry covariance that cannot be inverted).
     pub left_out: usize,
+    /// The Z ratios the gyroscope fits' sessions measured in their `[z_rate]` steps.
+    pub z_rate: crate::z_rate::ZRatePool,
 }
 
 /// Significance beyond which the fits disagree, or the tilt exceeds the budget.
@@ -172,6 +175,20 @@ pub fn section_checked(geometry: &GivenGeometry, rig_gyro: &RigOptions) -> Optio
             geometry.left_out,
             rig_gyro.spin_rate_rel_std,
         ));
+    }
+    if let Some(part) = geometry.z_rate.part() {
+        let s = s.get_or_insert_with(|| Section {
+            id: "rig-geometry".into(),
+            title: "Rig geometry".into(),
+            intro: "The rig's Z counts per degree, as the sessions measured it.".to_owned(),
+            parts: Vec::new(),
+        });
+        let warn = geometry.z_rate.warnings();
+        if !warn.is_empty() {
+            let intro = s.intro.trim_start_matches("WARNING: ").to_owned();
+            s.intro = format!("WARNING: {}; {intro}", warn.join("; "));
+        }
+        s.parts.push(part);
     }
     s
 }

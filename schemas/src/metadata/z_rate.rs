@@ -67,3 +67,53 @@ impl ZRateRecord {
         })
     }
 }
+
+/// Beyond this many standard errors a measured Z ratio and the rig file's disagree (the
+/// recorder's summary and the report warn).
+pub const Z_RATE_DISAGREE_SIGMA: f64 = 3.0;
+
+impl ZRateRecord {
+    /// How far the measured ratio is from the rig file's (`configured`): in ppm of the file's,
+    /// and in standard errors of both together (the measurement's `std_ppm` and the file's
+    /// relative standard error `file_rel_std`, 0 when it states none).
+    pub fn offset_from_file(&self, file_rel_std: f64) -> (f64, f64) {
+        let ppm = (self.counts_per_degree / self.configured - 1.0) * 1e6;
+        let sigma_ppm = self.std_ppm.hypot(file_rel_std.max(0.0) * 1e6);
+        (ppm, ppm / sigma_ppm.max(f64::MIN_POSITIVE))
+    }
+
+    /// True when the measured ratio and the rig file's disagree by more than
+    /// [`Z_RATE_DISAGREE_SIGMA`] standard errors ([`Self::offset_from_file`]).
+    pub fn disagrees_with_file(&self, file_rel_std: f64) -> bool {
+        self.offset_from_file(file_rel_std).1.abs() > Z_RATE_DISAGREE_SIGMA
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn record(cpd: f64, std_ppm: f64) -> ZRateRecord {
+        ZRateRecord {
+            counts_per_degree: cpd,
+            std_ppm,
+            configured: 100.0,
+            imus: vec!["a".into()],
+        }
+    }
+
+    #[test]
+    fn the_offset_from_the_file_counts_both_standard_errors() {
+        // 100 ppm off, 10 ppm standard error, the file states none: 10 sigma.
+        let (ppm, z) = record(100.01, 10.0).offset_from_file(0.0);
+        assert!(
+            (ppm - 100.0).abs() < 1e-6 && (z - 10.0).abs() < 1e-6,
+            "{ppm} {z}"
+        );
+        assert!(record(100.01, 10.0).disagrees_with_file(0.0));
+        // The file states 50 ppm: sqrt(10^2 + 50^2) = 51 ppm, under 2 sigma.
+        assert!(!record(100.01, 10.0).disagrees_with_file(50e-6));
+        // 20 ppm off at 10 ppm: 2 sigma.
+        assert!(!record(100.002, 10.0).disagrees_with_file(0.0));
+    }
+}

@@ -181,6 +181,29 @@ pub struct Calibration {
     /// ([`crate::fit::rig_geometry`]); absent without the term.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rig_geometry: Option<crate::fit::rig_geometry::GeometryEstimate>,
+    /// Gyroscope fits: the Z counts per degree each of the fit's sessions measured in its
+    /// plan's `[z_rate]` step (the spins' rates, and so this fit's references, came from
+    /// it); empty when no session measured one.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub z_rate: Vec<SessionZRate>,
+}
+
+/// The Z counts per degree one session measured (its `imurig.z_rate` record) and the rig
+/// file's it was recorded with.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SessionZRate {
+    /// The session's id.
+    pub session: String,
+    /// Measured counts per degree.
+    pub counts_per_degree: f64,
+    /// Its relative standard error, ppm.
+    pub std_ppm: f64,
+    /// The rig file's counts per degree.
+    pub configured: f64,
+    /// The rig file's relative standard error, ppm (0: the file states none).
+    #[serde(default)]
+    pub configured_std_ppm: f64,
 }
 
 fn stds(cov: &SMatrix<f64, 12, 12>) -> ([[f64; 3]; 3], [f64; 3]) {
@@ -239,6 +262,7 @@ impl Calibration {
             noise_source: None,
             spin_axis_tilt: None,
             rig_geometry: None,
+            z_rate: Vec::new(),
         })
     }
 

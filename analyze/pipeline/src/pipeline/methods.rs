@@ -327,6 +327,14 @@ fn fit_group_rig(
             skipped.extend(f.skipped);
             let mut calibration = f.calibration;
             calibration.noise_source = Some(noise_source);
+            if key.instrument == InstrumentKey::Gyroscope {
+                // the spins' rates came from the sessions' measured Z ratios
+                calibration.z_rate = pooled
+                    .iter()
+                    .filter(|s| calibration.sessions.contains(&s.session_id))
+                    .filter_map(|s| s.z_rate.clone())
+                    .collect();
+            }
             Ok(FittedCalibration {
                 key: key.clone(),
                 calibration,

@@ -69,6 +69,7 @@ struct Context {
     imu_noise: BTreeMap<String, imurig_schemas::ImuNoise>,
     chain: Option<GimbalChain>,
     geometry: imurig_schemas::RigGeometry,
+    z_rate: Option<imurig_core::fit::SessionZRate>,
     notes: Vec<String>,
 }
 
@@ -89,6 +90,7 @@ fn foreign_context(path: &Path, reader: &SessionReader) -> Context {
         imu_noise: BTreeMap::new(),
         chain: None,
         geometry: imurig_schemas::RigGeometry::default(),
+        z_rate: None,
         notes: vec![format!(
             "not an imurig session (no imurig.session record): read as plain ROS 2 data \
              (IMU topics: {}); no rig references, standard gravity {} m/s^2 and latitude 0 assumed",
@@ -147,6 +149,7 @@ fn read_context(path: &Path, reader: &SessionReader) -> Result<Context> {
             imurig_schemas::RigGeometry::default()
         }
     };
+    let z_rate = session_z_rate(reader, &session.session_id, &mut notes);
     Ok(Context {
         session_id: session.session_id,
         site,
@@ -154,6 +157,7 @@ fn read_context(path: &Path, reader: &SessionReader) -> Result<Context> {
         imu_noise,
         chain,
         geometry,
+        z_rate,
         notes,
     })
 }
@@ -333,6 +337,35 @@ fn segmentation_used(source: SegmentSource, markers_seen: usize) -> Segmentation
     }
 }
 
+/// The Z ratio the session measured in its `[z_rate]` step, with the rig file's (the
+/// `imurig.rig` record's `z_rate_std_ppm` is the file's standard error); `None` without the
+/// step, or with a record that does not parse (a note says so).
+fn session_z_rate(
+    reader: &SessionReader,
+    session_id: &str,
+    notes: &mut Vec<String>,
+) -> Option<imurig_core::fit::SessionZRate> {
+    let z = match reader.z_rate() {
+        Ok(z) => z?,
+        Err(e) => {
+            notes.push(format!("z rate record ignored: {e}"));
+            return None;
+        }
+    };
+    let file_std_ppm = reader
+        .metadata(imurig_schemas::metadata::names::RIG)
+        .and_then(|m| imurig_schemas::RigGeometry::from_map(m).ok())
+        .and_then(|g| g.z_rate_std_ppm)
+        .unwrap_or(0.0);
+    Some(imurig_core::fit::SessionZRate {
+        session: session_id.to_owned(),
+        counts_per_degree: z.counts_per_degree,
+        std_ppm: z.std_ppm,
+        configured: z.configured,
+        configured_std_ppm: file_std_ppm,
+    })
+}
+
 /// Replays one session file.
 pub fn replay_session(path: &Path, opts: &ReplayOptions) -> Result<SessionReplay> {
     let mut reader = source::open_input(path, &opts.imu_topics)?;
@@ -344,6 +377,7 @@ pub fn replay_session(path: &Path, opts: &ReplayOptions) -> Result<SessionReplay
         imu_noise,
         chain,
         geometry,
+        z_rate,
         mut notes,
     } = read_context(path, &reader)?;
     let opts = &session_options(opts, &geometry);
@@ -418,6 +452,7 @@ pub fn replay_session(path: &Path, opts: &ReplayOptions) -> Result<SessionReplay
         session_id,
         site,
         geometry,
+        z_rate,
         imus,
         imu_noise,
         segmentation,

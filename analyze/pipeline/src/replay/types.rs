@@ -200,6 +200,9 @@ pub struct SessionReplay {
     /// The rig's stated geometry uncertainty and marker policy (`imurig.rig`, format 1.1);
     /// all `None` for 1.0 files, imports and sessions without a rig record.
     pub geometry: RigGeometry,
+    /// The Z ratio the session measured in its plan's `[z_rate]` step, with the rig file's
+    /// (`imurig.z_rate`); `None` without the step.
+    pub z_rate: Option<imurig_core::fit::SessionZRate>,
     /// IMU records by sensor id.
     pub imus: BTreeMap<String, ImuRecord>,
     /// Datasheet noise per sensor id from the `imurig.imu.<id>` records (absent keys: `None`).

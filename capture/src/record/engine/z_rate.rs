@@ -68,17 +68,12 @@ pub fn run(e: &mut Engine<'_>, plan: &ZRatePlan) -> Result<()> {
     e.service()
 }
 
-/// Beyond this many standard errors the measured Z ratio and the rig file's disagree.
-const DISAGREE_SIGMA: f64 = 3.0;
-
 /// A warning when the measured ratio is further from the rig file's than
-/// [`DISAGREE_SIGMA`] of both (the file's relative standard error `file_rel_std`, 0 when it
-/// states none).
+/// [`imurig_schemas::Z_RATE_DISAGREE_SIGMA`] standard errors of both (the file's relative standard error
+/// `file_rel_std`, 0 when it states none; [`ZRateRecord::offset_from_file`]).
 fn disagreement(r: &ZRateRecord, file_rel_std: f64) -> Option<String> {
-    let ppm = (r.counts_per_degree / r.configured - 1.0) * 1e6;
-    let sigma_ppm = r.std_ppm.hypot(file_rel_std * 1e6);
-    let z = ppm / sigma_ppm.max(f64::MIN_POSITIVE);
-    (z.abs() > DISAGREE_SIGMA).then(|| {
+    let (ppm, z) = r.offset_from_file(file_rel_std);
+    r.disagrees_with_file(file_rel_std).then(|| {
         format!(
             "z ratio: the rig file's {:.4} counts/deg is {ppm:+.0} ppm off the measured {:.4} \
              ({:.1} standard errors of both); this session's spins used the measured value, \
