@@ -1,6 +1,6 @@
 //! The report on real session files (MCAP, written by the shared in-test generator): the
 //! replay adapter feeds the report, and its per-session fits agree with `fit_sessions` run on
-//! each session alone (same windows, references and Earth-rate floor as the fit command).
+//! each session alone (the same windows, references, error-model contexts and options as the fit command).
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 mod common;

@@ -129,7 +129,8 @@ fn fit_windows(
     meta.sessions = sessions.iter().map(|s| s.session.clone()).collect();
     let obs: Vec<RigObservation> = sessions
         .iter()
-        .flat_map(|s| {
+        .enumerate()
+        .flat_map(|(k, s)| {
             s.windows
                 .iter()
                 .filter(|w| fit_eligible(instrument, w))
@@ -144,9 +145,13 @@ fn fit_windows(
                     reference: Vector3::from(w.reference),
                     flags: WindowFlags::default(),
                     context: imurig_core::fit::window_noise::WindowContext {
-                        turn_rad: w.turn_rad.unwrap_or(0.0),
-                        geometry: w.geometry,
-                        ..Default::default()
+                        recording: k as u32,
+                        ..w.context
+                            .unwrap_or(imurig_core::fit::window_noise::WindowContext {
+                                turn_rad: w.turn_rad.unwrap_or(0.0),
+                                geometry: w.geometry,
+                                ..Default::default()
+                            })
                     },
                 })
         })

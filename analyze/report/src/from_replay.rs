@@ -20,13 +20,16 @@ use crate::error::Result;
 use crate::input::{ReportInput, SessionWindows, WindowRecord};
 use imurig_core::fit::Instrument;
 use imurig_core::fit::rig::RigOptions;
-use imurig_core::fit::rig::turn_of;
+use imurig_core::fit::rig::{RigObservation, turn_of};
+use imurig_core::fit::window_noise::WindowContext;
 use imurig_core::segment::WindowKind;
 use imurig_core::stats::Welford3;
 use imurig_pipeline::pipeline::methods;
-use imurig_pipeline::pipeline::{FitOptions, GeometryBudget, InstrumentKey, earth_rate_floor};
+use imurig_pipeline::pipeline::{
+    FitKey, FitOptions, GeometryBudget, InstrumentKey, earth_rate_floor, noise_model,
+};
 use imurig_pipeline::replay::sensors::{accel_range_label, gyro_range_label};
-use imurig_pipeline::replay::{ReplayOptions, SessionReplay, replay_sessions};
+use imurig_pipeline::replay::{ReplayOptions, ReplayedWindow, SessionReplay, replay_sessions};
 
 fn rows(m: &nalgebra::Matrix3<f64>) -> [[f64; 3]; 3] {
     std::array::from_fn(|i| std::array::from_fn(|j| m[(i, j)]))
@@ -53,7 +56,38 @@ fn record(
         reference_magnitude: magnitude,
         turn_rad,
         geometry: None,
+        context: None,
     }
+}
+
+/// The error-model context `fit` gives window `w` of session `s` alone
+/// ([`methods::rig_context`], the white noise from the session's datasheet values).
+fn context(
+    s: &SessionReplay,
+    w: &ReplayedWindow,
+    instrument: Instrument,
+    reference: [f64; 3],
+) -> WindowContext {
+    let (key_instrument, base, range) = match instrument {
+        Instrument::Gyroscope => (
+            InstrumentKey::Gyroscope,
+            RigObservation::gyro(&w.mean, reference.into()).context,
+            gyro_range_label(w.gyro_range_dps),
+        ),
+        Instrument::Accelerometer => (
+            InstrumentKey::Accelerometer,
+            RigObservation::accel(&w.mean, reference.into()).context,
+            accel_range_label(w.accel_range_g),
+        ),
+    };
+    let key = FitKey {
+        sensor_id: w.sensor_id.clone(),
+        instrument: key_instrument,
+        range,
+    };
+    let pooled = [s];
+    let white = noise_model::white_density(&key, &pooled, None);
+    methods::rig_context(w, key_instrument, &pooled, white, base)
 }
 
 /// Converts replayed sessions (windows and site records) into a report input.
@@ -97,6 +131,7 @@ pub fn from_replays(sessions: &[SessionReplay]) -> ReportInput {
                             None,
                         );
                         rec.geometry = w.accel_geometry;
+                        rec.context = Some(context(s, w, Instrument::Accelerometer, r));
                         push(
                             Instrument::Accelerometer,
                             accel_range_label(w.accel_range_g),
@@ -112,6 +147,7 @@ pub fn from_replays(sessions: &[SessionReplay]) -> ReportInput {
                 let turn = spin.then(|| turn_of(&w.mean, nalgebra::Vector3::from(r)));
                 let mut rec = record(label, w.kind(), &w.mean.gyro, r, used, magnitude, turn);
                 rec.geometry = w.gyro_geometry;
+                rec.context = Some(context(s, w, Instrument::Gyroscope, r));
                 push(
                     Instrument::Gyroscope,
                     gyro_range_label(w.gyro_range_dps),

@@ -60,6 +60,13 @@ pub struct WindowRecord {
     /// whose chain the geometry model does not know.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub geometry: Option<[[f64; 3]; imurig_core::fit::window_noise::GEOMETRY_PARAMS]>,
+    /// The window's whole error-model context as `fit` builds it
+    /// (`imurig_pipeline::pipeline::methods::rig_context`: pose, time, LSB, sample and white
+    /// noise, the geometry, tilt, Z-rate, wobble and Earth-rate columns), so that the report's
+    /// fits model the window as `fit` does; absent in older inputs and in window tables (then
+    /// `turn_rad` and `geometry` above are all there is). The report sets its `recording`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub context: Option<imurig_core::fit::window_noise::WindowContext>,
 }
 
 impl WindowRecord {
@@ -453,6 +460,7 @@ pub fn parse_windows_csv(path: &Path, text: &str) -> Result<ReportInput> {
                 reference_magnitude: None,
                 turn_rad: None,
                 geometry: None,
+                context: None,
             });
     }
     let mut input = ReportInput {

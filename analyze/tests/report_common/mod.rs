@@ -59,6 +59,7 @@ pub fn accel_session(
                 reference_magnitude: Some(G),
                 turn_rad: None,
                 geometry: None,
+                context: None,
             }
         })
         .collect();
@@ -105,6 +106,7 @@ pub fn gyro_session(
                 reference_magnitude: mag,
                 turn_rad: None,
                 geometry: None,
+                context: None,
             });
         }
     }

@@ -138,10 +138,12 @@ fn empty_flag(w: &WindowMean) -> WindowFlags {
 pub struct RigOptions {
     /// Standard deviation floor per axis added to every window mean (bias instability), raw units.
     pub mean_std_floor: [f64; 3],
-    /// Standard deviation floor per axis of a world-fixed rate the references leave out (the
-    /// horizontal Earth rate, rad/s): in full on static windows, times
-    /// [`crate::fit::window_noise::turn_average`] of the turn on spin windows, which see it
-    /// turn with them (default 0).
+    /// Magnitude of a world-fixed rate the references leave out (the horizontal Earth rate,
+    /// rad/s; its heading is unknown). Windows that know the sensor-frame directions of world
+    /// x and y ([`WindowContext::earth_horizontal`]: static gyroscope windows) share it as
+    /// one world vector with `magnitude / sqrt 2` per component; the others carry it as a
+    /// per-axis floor, times [`crate::fit::window_noise::turn_average`] of the turn on spin
+    /// windows, which see it turn with them (default 0).
     #[serde(default)]
     pub world_rate_floor: f64,
     /// Standard deviation of the reference direction (rad), e.g. positioning error; 0 = exact.
@@ -342,7 +344,13 @@ fn whiten(
     let own: Vec<Matrix3<f64>> = used
         .iter()
         .map(|o| {
-            let w = opts.world_rate_floor * turn_average(o.context.turn_rad);
+            // a window that sees the horizontal Earth rate through known directions shares it
+            // (ErrorModel::earth_horizontal_std); the others carry it as their own floor
+            let w = if o.context.earth_horizontal.is_some() {
+                0.0
+            } else {
+                opts.world_rate_floor * turn_average(o.context.turn_rad)
+            };
             o.cov_of_mean + floor + Matrix3::identity() * (w * w)
         })
         .collect();
@@ -367,6 +375,7 @@ fn whiten(
         geometry_std_rad: opts.geometry_std_rad,
         spin_rate_rel_std: opts.spin_rate_rel_std,
         wobble_std_rad: opts.wobble_std_rad,
+        earth_horizontal_std: opts.world_rate_floor / std::f64::consts::SQRT_2,
         systematic,
     };
     let v = window_covariance(&inputs, &model);

@@ -120,6 +120,13 @@ pub struct WindowContext {
     /// spin window. `None`: static.
     #[serde(default)]
     pub wobble: Option<[[f64; 3]; 2]>,
+    /// Static windows of the gyroscope: the sensor-frame directions of world x and y (unit
+    /// vectors). The reference leaves out the horizontal Earth rate (the heading is unknown):
+    /// one world vector for the rig, seen by every such window through these directions.
+    /// `None`: the window carries the per-window floor instead (spin windows, which see it
+    /// turn).
+    #[serde(default)]
+    pub earth_horizontal: Option<[[f64; 3]; 2]>,
 }
 
 /// Number of rig geometry parameters a window's reference depends on
@@ -208,6 +215,10 @@ pub struct ErrorModel<'a> {
     /// 1-sigma of each component of the base wobble at 250 deg/s, rad
     /// ([`WindowContext::wobble`]); 0 = none.
     pub wobble_std_rad: f64,
+    /// 1-sigma of each world-horizontal component of the Earth rate, raw units (the heading
+    /// is unknown: `Omega cos(latitude) / sqrt 2`), shared by every window with
+    /// [`WindowContext::earth_horizontal`]; 0 = none.
+    pub earth_horizontal_std: f64,
     /// Add the rig geometry, Z rate and wobble terms to the covariance. `false` leaves them
     /// out but keeps them in the uncertainty of two windows' lag for the shared rounding
     /// (the statistical part of the budget: the same rounding errors, without the
@@ -365,11 +376,25 @@ pub fn window_covariance(windows: &[WindowInput<'_>], model: &ErrorModel<'_>) ->
         .collect();
     let geo = geometry_factors(windows, model, &s_lin);
     let spin = spin_factors(windows, model, &s_lin);
+    let earth: Vec<Option<SMatrix<f64, 3, 2>>> = windows
+        .iter()
+        .map(|w| {
+            let c = w
+                .ctx
+                .earth_horizontal
+                .filter(|_| model.earth_horizontal_std > 0.0)?;
+            let cols = SMatrix::<f64, 3, 2>::from_fn(|r, k| c[k][r] * model.earth_horizontal_std);
+            Some(s_lin * cols)
+        })
+        .collect();
     // what moves two windows' true readings together: the pointing and the drift, and the
     // systematic terms (rig geometry, Z rate, wobble), apart for the lag of their rounding
     let moved = |i: usize, j: usize, same_rec: bool| -> (Matrix3<f64>, Matrix3<f64>) {
         let (wi, wj) = (&windows[i], &windows[j]);
         let mut m = pointing_block(wi, wj, (i == j, same_rec), model);
+        if let (Some(ei), Some(ej)) = (&earth[i], &earth[j]) {
+            m += ei * ej.transpose();
+        }
         if same_rec && !model.drift.is_zero() {
             for a in 0..3 {
                 m[(a, a)] += model.drift.cov(a, wi.ctx.time_s, wj.ctx.time_s);
@@ -452,6 +477,7 @@ mod tests {
             geometry_std_rad: [0.0; GEOMETRY_PARAMS],
             spin_rate_rel_std: 0.0,
             wobble_std_rad: 0.0,
+            earth_horizontal_std: 0.0,
             systematic: true,
         }
     }
@@ -631,5 +657,42 @@ mod tests {
             "{}",
             v[(0, 3)]
         );
+    }
+
+    /// The horizontal Earth rate is one world vector: two static windows share it through
+    /// their sensor-frame directions of world x and y, `sigma^2 S C_i C_j^T S^T`, in one
+    /// recording and across recordings; a window without the directions shares none.
+    #[test]
+    fn the_horizontal_earth_rate_is_one_world_vector() {
+        let s = Matrix3::new(1.01, 0.002, 0.0, 0.0, 0.99, 0.001, 0.0, 0.0, 1.0);
+        let (m, own) = (Vector3::zeros(), Matrix3::identity() * 1e-12);
+        let r = Vector3::new(0.0, 0.0, 5e-5);
+        let up = WindowContext {
+            earth_horizontal: Some([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]),
+            ..WindowContext::default()
+        };
+        // turned 90 deg about the vertical, in another recording
+        let turned = WindowContext {
+            recording: 1,
+            earth_horizontal: Some([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0]]),
+            ..WindowContext::default()
+        };
+        let drift = BiasDrift::default();
+        let sigma = 3e-5;
+        let model = ErrorModel {
+            earth_horizontal_std: sigma,
+            ..bare_model(&drift, &s)
+        };
+        let w = |c| input(&m, &own, &r, c);
+        let v = window_covariance(&[w(&up), w(&turned), w(&WindowContext::default())], &model);
+        let c = |k: &WindowContext| {
+            let e = k.earth_horizontal.unwrap();
+            s * Matrix3::from_columns(&[Vector3::from(e[0]), Vector3::from(e[1]), Vector3::zeros()])
+        };
+        let want = c(&up) * c(&turned).transpose() * sigma * sigma;
+        assert!((v.fixed_view::<3, 3>(0, 3).into_owned() - want).norm() < 1e-20);
+        let want = c(&up) * c(&up).transpose() * sigma * sigma + own;
+        assert!((v.fixed_view::<3, 3>(0, 0).into_owned() - want).norm() < 1e-20);
+        assert!(v.fixed_view::<3, 6>(6, 0).norm() == 0.0);
     }
 }

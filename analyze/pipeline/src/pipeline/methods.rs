@@ -18,6 +18,7 @@ use imurig_core::fit::gravity_norm::{
     fit_gyro_gravity_norm,
 };
 use imurig_core::fit::rig::{RigObservation, RigOptions, fit_rig};
+use imurig_core::fit::window_noise::WindowContext;
 use imurig_core::fit::{Calibration, CalibrationMeta, Method, Skipped, WindowMean};
 use imurig_core::segment::WindowKind;
 
@@ -305,17 +306,7 @@ fn fit_group_rig(
             InstrumentKey::Accelerometer => RigObservation::accel(&m, Vector3::from(r)),
             InstrumentKey::Gyroscope => RigObservation::gyro(&m, Vector3::from(r)),
         };
-        o.context = noise_model::window_context(w, key.instrument, pooled, o.context);
-        let rate = sample_rate_hz(&m, key.instrument);
-        o.context.white_var = white.map(|n| n * n * rate);
-        if key.instrument == InstrumentKey::Gyroscope {
-            o.context.spin_tilt = w.gyro_tilt;
-            o.context.geometry = w.gyro_geometry;
-            o.context.spin_rate_reference = w.gyro_rate_part;
-            o.context.wobble = w.gyro_wobble;
-        } else {
-            o.context.geometry = w.accel_geometry;
-        }
+        o.context = rig_context(w, key.instrument, pooled, white, o.context);
         obs.push(o);
     }
     let mut ro = rig_options(key.instrument, opts, earth_floor, budget);
@@ -371,6 +362,34 @@ fn fit_group_rig(
 }
 
 /// The window's sample rate from its sample count and span, Hz (0 when it cannot tell).
+/// The error-model context of window `w` in a `rig` fit of `instrument` pooling `pooled`:
+/// `base` (the observation's sample statistics and turn) with the recording, time, pose and
+/// LSB ([`noise_model::window_context`]), the white noise `white` (per axis, from the noise
+/// source: [`noise_model::white_density`]) as a per-sample variance, and the replay's
+/// geometry, tilt, Z-rate, wobble and Earth-rate columns. `fit` and the report's own fits
+/// both build their contexts here.
+pub fn rig_context(
+    w: &ReplayedWindow,
+    instrument: InstrumentKey,
+    pooled: &[&SessionReplay],
+    white: [f64; 3],
+    base: WindowContext,
+) -> WindowContext {
+    let mut c = noise_model::window_context(w, instrument, pooled, base);
+    let rate = sample_rate_hz(&w.mean, instrument);
+    c.white_var = white.map(|n| n * n * rate);
+    if instrument == InstrumentKey::Gyroscope {
+        c.spin_tilt = w.gyro_tilt;
+        c.geometry = w.gyro_geometry;
+        c.spin_rate_reference = w.gyro_rate_part;
+        c.wobble = w.gyro_wobble;
+        c.earth_horizontal = w.gyro_earth;
+    } else {
+        c.geometry = w.accel_geometry;
+    }
+    c
+}
+
 fn sample_rate_hz(m: &WindowMean, instrument: InstrumentKey) -> f64 {
     let n = match instrument {
         InstrumentKey::Accelerometer => m.accel.count(),

@@ -29,6 +29,10 @@ pub struct References {
     /// turning with the table adds the rate `A rate` across the spin axis, fixed in the table
     /// frame; the simulator's wobble grows as the rate squared).
     pub gyro_wobble: Option<[[f64; 3]; 2]>,
+    /// Static windows: the sensor-frame directions of world x and y (the columns of
+    /// `sensor_from_world`): the horizontal Earth rate the reference leaves out (the heading
+    /// is unknown) is one world vector, seen through them.
+    pub gyro_earth: Option<[[f64; 3]; 2]>,
     /// How the accelerometer reference moves with the rig's geometry errors
     /// ([`crate::replay::geometry`]); `None` for a chain other than the nominal `z, x, y`.
     pub accel_geometry: Option<GeometryColumns>,
@@ -46,6 +50,7 @@ impl References {
             gyro_tilt: None,
             gyro_rate_part: None,
             gyro_wobble: None,
+            gyro_earth: None,
             accel_geometry: None,
             gyro_geometry: None,
             note: Some(note.into()),
@@ -106,6 +111,7 @@ pub fn references(
             gyro_tilt: None,
             gyro_rate_part: None,
             gyro_wobble: None,
+            gyro_earth: Some([0, 1].map(|k| [sfw[0][k], sfw[1][k], sfw[2][k]])),
             accel_geometry: columns(Reference::Gravity(site.gravity_mps2)),
             gyro_geometry: columns(Reference::EarthRate(site.latitude_deg)),
             note: None,
@@ -127,6 +133,7 @@ pub fn references(
                 gyro_tilt: Some(tilt_jacobian(&sfw, &axis, rate_radps)),
                 gyro_rate_part: Some(rig::mat_vec(&sfw, &axis).map(|v| v * rate_radps)),
                 gyro_wobble: wobble_columns(chain, &angles, &mounting, rate_radps),
+                gyro_earth: None,
                 accel_geometry: None,
                 gyro_geometry: columns(Reference::Spin(rate_radps, site.latitude_deg)),
                 note: None,

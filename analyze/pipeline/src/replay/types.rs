@@ -130,6 +130,9 @@ pub struct ReplayedWindow {
     /// Spin windows: the gyro reference's derivative by the base wobble (two columns;
     /// `references::References::gyro_wobble`).
     pub gyro_wobble: Option<[[f64; 3]; 2]>,
+    /// Static windows: the sensor-frame directions of world x and y, which the horizontal
+    /// Earth rate is seen through (`references::References::gyro_earth`).
+    pub gyro_earth: Option<[[f64; 3]; 2]>,
     /// How the accelerometer reference moves with the rig's geometry errors
     /// (`references::References::accel_geometry`).
     pub accel_geometry: Option<crate::replay::geometry::GeometryColumns>,
