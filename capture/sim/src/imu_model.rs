@@ -24,6 +24,9 @@ use imurig_protocol::irf1::{
 /// Correlation time of the bias-instability process, s.
 const BIAS_TAU_S: f64 = 100.0;
 
+/// Mixed into the noise stream's first value to seed the bias instability's starting draw.
+const GM_START_STREAM: u64 = 0x6a09_e667_f3bc_c908;
+
 /// Truth of one instrument at one range.
 #[derive(Debug, Clone)]
 pub struct RangeParams {
@@ -159,6 +162,21 @@ fn quantize(raw_si: &Vector3<f64>, counts_per_si: f64, bits: u8) -> ([i16; 3], b
     (c, sat)
 }
 
+/// The bias instability's value at the first sample (accelerometer, gyroscope) of a sensor
+/// that has been on for a while: already stationary about the truth's `b`, a draw of its own
+/// (seeded from the noise stream's first value, which the stream still yields: the noise
+/// stays what it was); zero without bias drift. The random walk starts at the first sample.
+fn stationary_start(spec: &ImuSpec, noise_rng: &ChaCha8Rng, drift: bool) -> [Vector3<f64>; 2] {
+    if !drift {
+        return [Vector3::zeros(); 2];
+    }
+    let mut r0 = ChaCha8Rng::seed_from_u64(noise_rng.clone().random::<u64>() ^ GM_START_STREAM);
+    [
+        normal3(&mut r0) * spec.accel_bias_instability,
+        normal3(&mut r0) * spec.gyro_bias_instability,
+    ]
+}
+
 fn to_rows(m: &Matrix3<f64>) -> [[f64; 3]; 3] {
     [0, 1, 2].map(|r| [m[(r, 0)], m[(r, 1)], m[(r, 2)]])
 }
@@ -220,6 +238,7 @@ impl ImuModel {
         // the slow bias processes are updated at about 100 Hz (every `bias_every` samples)
         let bias_every = (rate_hz / 100.0).round().max(1.0) as u64;
         let dt_s = bias_every as f64 / rate_hz;
+        let bias_gm = stationary_start(&spec, &noise_rng, cfg.bias_drift);
         Self {
             id: cfg.id.clone(),
             serial: cfg.serial.clone(),
@@ -236,7 +255,7 @@ impl ImuModel {
             period_dev_ns,
             k: 1,
             seq: 0,
-            bias_gm: [Vector3::zeros(); 2],
+            bias_gm,
             bias_rw: [Vector3::zeros(); 2],
             sigma,
             gm_phi: (-dt_s / BIAS_TAU_S).exp(),
@@ -573,5 +592,42 @@ mod tests {
         assert_eq!(ax.k.map(|p| p.value), Some(sp.gyro_random_walk));
         assert!(ax.q.is_none() && ax.r.is_none());
         assert_eq!(ax.tau_c_s, Some(BIAS_TAU_S));
+    }
+
+    /// The bias instability starts stationary: over many noise seeds its value at the first
+    /// sample spreads with the stated 1-sigma on every axis, and a model without bias drift
+    /// starts at 0.
+    #[test]
+    fn the_bias_instability_starts_from_its_stationary_spread() {
+        let cfg = SimImuConfig::default();
+        let sp = cfg.spec();
+        let n = 2000u64;
+        let mut sum_sq = [0.0f64; 2];
+        for seed in 0..n {
+            let mut r = ChaCha8Rng::seed_from_u64(1);
+            let m = ImuModel::new(&cfg, &mut r, ChaCha8Rng::seed_from_u64(seed));
+            for (i, acc) in sum_sq.iter_mut().enumerate() {
+                *acc += m.bias_gm[i].norm_squared();
+            }
+        }
+        let want = [sp.accel_bias_instability, sp.gyro_bias_instability];
+        for i in 0..2 {
+            let std = (sum_sq[i] / (3 * n) as f64).sqrt();
+            assert!(
+                (std / want[i] - 1.0).abs() < 0.05,
+                "{i}: {std} vs {}",
+                want[i]
+            );
+        }
+        let still = SimImuConfig {
+            bias_drift: false,
+            ..SimImuConfig::default()
+        };
+        let m = ImuModel::new(
+            &still,
+            &mut ChaCha8Rng::seed_from_u64(1),
+            ChaCha8Rng::seed_from_u64(3),
+        );
+        assert_eq!(m.bias_gm, [Vector3::zeros(); 2]);
     }
 }

@@ -8,8 +8,9 @@
 //!   correlation time `tau`). The fitted `b` is the bias at the reference time of the
 //!   recording (its first sample); the mean of window `i` at time `t_i` after it then errs by
 //!   `w(t_i)`, with `Cov(w_i, w_j) = K^2 min(t_i, t_j) + B^2 exp(-|t_i - t_j| / tau)` per axis
-//!   within one recording and 0 between recordings (the stationary Gauss-Markov form is
-//!   conservative for a process that starts at 0). Without a known `tau` the instability is
+//!   within one recording and 0 between recordings (the stationary Gauss-Markov form: a
+//!   sensor that has been on for a while, whose instability is already a draw about its
+//!   long-run mean at the first sample; the simulator starts it so). Without a known `tau` the instability is
 //!   taken as constant over a recording (`exp(0) = 1`): a common offset, the conservative
 //!   limit for `b`.
 //! - **Quantization.** A reading is a whole number of LSB `D`. With white noise of standard
