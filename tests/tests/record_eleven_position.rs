@@ -373,3 +373,66 @@ fn eleven_position_on_the_shipped_rig_is_within_the_total_uncertainty() {
     eprintln!("without the geometry budget: largest error {bare_worst:.1} standard errors");
     assert!(bare_worst > 20.0, "{bare_worst}");
 }
+
+/// The report made from a session file fits it as `fit` does: the same windows, contexts,
+/// geometry budget and bias drift (the simulated IMUs state datasheet drift), so the pooled
+/// calibration it writes for a one-session group is `fit`'s, uncertainties included.
+#[test]
+fn the_report_of_a_session_file_fits_it_as_fit_does() {
+    use imurig_pipeline::pipeline::{FitOptions, fit_sessions};
+    let rig = RigConfig::from_toml_str(SIM_RIG_TOML, "sim.toml").unwrap();
+    let sim = SimHandle::from_rig(&rig, 12).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("one.mcap");
+    let o = record_fast(&rig, sim, &path);
+    assert!(o.fault.is_none());
+    let out = dir.path().join("report");
+    imurig_report::run_report(&imurig_report::ReportArgs {
+        inputs: vec![path.clone()],
+        out: out.clone(),
+        spec: None,
+        quiet: true,
+    })
+    .unwrap();
+    let fits = fit_sessions(std::slice::from_ref(&path), &FitOptions::default()).unwrap();
+    let mut compared = 0;
+    for f in &fits.fits {
+        let c = &f.calibration;
+        let inst = serde_json::to_value(c.instrument).unwrap();
+        let name = format!(
+            "{}_{}_{}.json",
+            c.sensor_id,
+            inst.as_str().unwrap(),
+            c.range
+        );
+        let text = std::fs::read_to_string(out.join("fits").join(&name))
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
+        let r: imurig_core::fit::Calibration = serde_json::from_str(&text).unwrap();
+        let rel = |a: f64, b: f64| (a - b).abs() <= 1e-9 * a.abs().max(b.abs()) + 1e-15;
+        for i in 0..3 {
+            assert!(
+                rel(r.b_std[i], c.b_std[i]),
+                "{name} b_std {} vs {}",
+                r.b_std[i],
+                c.b_std[i]
+            );
+            for j in 0..3 {
+                assert!(
+                    rel(r.s[i][j], c.s[i][j]),
+                    "{name} S {} vs {}",
+                    r.s[i][j],
+                    c.s[i][j]
+                );
+                assert!(
+                    rel(r.s_std[i][j], c.s_std[i][j]),
+                    "{name} S_std {} vs {}",
+                    r.s_std[i][j],
+                    c.s_std[i][j]
+                );
+            }
+        }
+        compared += 1;
+    }
+    assert_eq!(compared, fits.fits.len());
+    assert!(compared >= 8, "{compared}");
+}

@@ -127,6 +127,15 @@ fn fit_windows(
     let instrument = key.instrument();
     let mut meta = CalibrationMeta::new(key.sensor_id.clone(), instrument, key.range.clone());
     meta.sessions = sessions.iter().map(|s| s.session.clone()).collect();
+    // the drift the sessions state, as `fit` takes it (the largest over pooled sessions)
+    let drift = sessions
+        .iter()
+        .filter_map(|s| s.bias_drift)
+        .reduce(imurig_core::fit::window_noise::BiasDrift::largest);
+    let opts = &RigOptions {
+        bias_drift: drift.unwrap_or(opts.bias_drift),
+        ..*opts
+    };
     let obs: Vec<RigObservation> = sessions
         .iter()
         .enumerate()

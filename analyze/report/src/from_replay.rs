@@ -21,7 +21,7 @@ use crate::input::{ReportInput, SessionWindows, WindowRecord};
 use imurig_core::fit::Instrument;
 use imurig_core::fit::rig::RigOptions;
 use imurig_core::fit::rig::{RigObservation, turn_of};
-use imurig_core::fit::window_noise::WindowContext;
+use imurig_core::fit::window_noise::{BiasDrift, WindowContext};
 use imurig_core::segment::WindowKind;
 use imurig_core::stats::Welford3;
 use imurig_pipeline::pipeline::methods;
@@ -58,6 +58,26 @@ fn record(
         geometry: None,
         context: None,
     }
+}
+
+/// The bias drift `fit` models for `sensor`'s `instrument` at `range` in session `s` alone
+/// (the session's datasheet values; no noise file); `None` when it states none.
+fn drift_of(
+    s: &SessionReplay,
+    sensor: &str,
+    instrument: Instrument,
+    range: &str,
+) -> Option<BiasDrift> {
+    let key = FitKey {
+        sensor_id: sensor.to_owned(),
+        instrument: match instrument {
+            Instrument::Gyroscope => InstrumentKey::Gyroscope,
+            Instrument::Accelerometer => InstrumentKey::Accelerometer,
+        },
+        range: range.to_owned(),
+    };
+    let (drift, _) = noise_model::bias_drift(&key, &[s], None);
+    (!drift.is_zero()).then_some(drift)
 }
 
 /// The error-model context `fit` gives window `w` of session `s` alone
@@ -112,6 +132,7 @@ pub fn from_replays(sessions: &[SessionReplay]) -> ReportInput {
                         session: s.session_id.clone(),
                         sensor_id: w.sensor_id.clone(),
                         instrument,
+                        bias_drift: drift_of(s, &w.sensor_id, instrument, &range),
                         range,
                         windows: Vec::new(),
                     })

@@ -91,6 +91,12 @@ pub struct SessionWindows {
     /// Windows in session order. Accelerometer: static windows. Gyroscope: spin windows
     /// (the percent-error rows) and static windows (they pin the bias).
     pub windows: Vec<WindowRecord>,
+    /// The bias drift `fit` models for this sensor and instrument in this session (from the
+    /// session's datasheet values, `imurig_pipeline::pipeline::noise_model::bias_drift`), so
+    /// that the report's fits carry it as `fit`'s do; absent in older inputs, window tables
+    /// and sessions that state none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bias_drift: Option<imurig_core::fit::window_noise::BiasDrift>,
 }
 
 /// A span of the timeline shaded as a window.
@@ -447,6 +453,7 @@ pub fn parse_windows_csv(path: &Path, text: &str) -> Result<ReportInput> {
                 instrument,
                 range: get(5).to_owned(),
                 windows: Vec::new(),
+                bias_drift: None,
             })
             .windows
             .push(WindowRecord {

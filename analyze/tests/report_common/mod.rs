@@ -69,6 +69,7 @@ pub fn accel_session(
         instrument: Instrument::Accelerometer,
         range: "2g".into(),
         windows,
+        bias_drift: None,
     }
 }
 
@@ -116,6 +117,7 @@ pub fn gyro_session(
         instrument: Instrument::Gyroscope,
         range: "250dps".into(),
         windows,
+        bias_drift: None,
     }
 }
 

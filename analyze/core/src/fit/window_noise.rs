@@ -147,6 +147,22 @@ pub struct BiasDrift {
 }
 
 impl BiasDrift {
+    /// The larger of two per axis (pooled recordings that state different drifts: the
+    /// conservative one); the correlation time the larger of both when both state one, else
+    /// none (constant over a recording).
+    #[must_use]
+    pub fn largest(self, other: Self) -> Self {
+        let max = |a: [f64; 3], b: [f64; 3]| std::array::from_fn(|i| a[i].max(b[i]));
+        Self {
+            random_walk: max(self.random_walk, other.random_walk),
+            instability: max(self.instability, other.instability),
+            tau_s: match (self.tau_s, other.tau_s) {
+                (Some(x), Some(y)) => Some(x.max(y)),
+                _ => None,
+            },
+        }
+    }
+
     /// True when it adds nothing.
     pub fn is_zero(&self) -> bool {
         self.random_walk
