@@ -141,10 +141,19 @@ fn main() {
 
 /// The rig geometry table: each fit's estimate and the per-session fusion against the truth.
 fn print_geometry(total: &Scores) {
-    println!("\nrig geometry (fit's estimate against the truth; fused: all fits of a session):");
     println!(
-        "{:<22} {:>10} {:>10} {:>14} {:>14}",
-        "parameter", "RMS z fit", "RMS z fused", "RMS err, deg", "mean std, deg"
+        "\nrig geometry (fit's estimate against the truth; fused: all fits of a session, \
+         jointly; CI: by covariance intersection; err and std of the joint estimate):"
+    );
+    println!(
+        "{:<22} {:>10} {:>10} {:>10} {:>14} {:>14} {:>14}",
+        "parameter",
+        "RMS z fit",
+        "RMS z fused",
+        "RMS z CI",
+        "RMS err, deg",
+        "mean err, deg",
+        "mean std, deg"
     );
     let fused = &total.geometry_fused_deg;
     for (i, name) in imurig_core::fit::rig_geometry::GEOMETRY_NAMES
@@ -153,11 +162,13 @@ fn print_geometry(total: &Scores) {
     {
         let m = fused.len().max(1) as f64;
         let err = (fused.iter().map(|(e, _)| e[i] * e[i]).sum::<f64>() / m).sqrt();
+        let mean = fused.iter().map(|(e, _)| e[i]).sum::<f64>() / m;
         let std = fused.iter().map(|(_, s)| s[i]).sum::<f64>() / m;
         println!(
-            "{name:<22} {:>10.3} {:>10.3} {err:>14.4} {std:>14.4}",
+            "{name:<22} {:>10.3} {:>10.3} {:>10.3} {err:>14.4} {mean:>+14.4} {std:>14.4}",
             total.geometry_fit[i].rms(),
-            total.geometry_fused[i].rms()
+            total.geometry_fused[i].rms(),
+            total.geometry_intersection[i].rms()
         );
     }
 }

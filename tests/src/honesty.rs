@@ -117,8 +117,11 @@ pub struct Scores {
     /// ([`imurig_core::fit::rig_geometry::GEOMETRY_NAMES`]): normalized errors.
     pub geometry_fit: [ClassStat; 6],
     /// The same for the estimate fused over all fits of a session (one rig, every IMU,
-    /// instrument and range).
+    /// instrument and range): the joint estimate with the fits' shared errors
+    /// (`imurig_core::fit::geometry_fusion`).
     pub geometry_fused: [ClassStat; 6],
+    /// The same fused by covariance intersection (the conservative fallback).
+    pub geometry_intersection: [ClassStat; 6],
     /// The fused estimates' errors and standard errors, degrees, one entry per session.
     pub geometry_fused_deg: Vec<([f64; 6], [f64; 6])>,
     /// The gyroscope fits' per-window chi-square (its own block, 3 components) summed by
@@ -186,6 +189,10 @@ impl Scores {
             for (mine, theirs) in [
                 (&mut self.geometry_fit[i], &other.geometry_fit[i]),
                 (&mut self.geometry_fused[i], &other.geometry_fused[i]),
+                (
+                    &mut self.geometry_intersection[i],
+                    &other.geometry_intersection[i],
+                ),
             ] {
                 mine.sum_sq += theirs.sum_sq;
                 mine.n += theirs.n;
@@ -547,6 +554,15 @@ fn score_geometry(s: &mut Scores, report: &FitReport, truth: &GroundTruth) {
         for (i, truth) in g.iter().enumerate() {
             if e.std_rad[i] > 0.0 {
                 s.geometry_fit[i].push((e.value_rad[i] - truth) / e.std_rad[i]);
+            }
+        }
+    }
+    let mut fusion = imurig_core::fit::geometry_fusion::GeometryFusion::default();
+    let added = estimates.iter().all(|e| fusion.add(e));
+    if let Some(f) = fusion.intersection().filter(|_| added) {
+        for (i, truth) in g.iter().enumerate() {
+            if f.std_rad[i] > 0.0 {
+                s.geometry_intersection[i].push((f.value_rad[i] - truth) / f.std_rad[i]);
             }
         }
     }

@@ -165,7 +165,12 @@ fn fit_windows(
                 })
         })
         .collect();
-    Ok(fit_rig(&meta, &obs, opts)?)
+    let mut fit = fit_rig(&meta, &obs, opts)?;
+    if let Some(g) = fit.calibration.rig_geometry.as_mut() {
+        // the recordings' sessions, which the pointing each run has on its own is shared by
+        g.recordings = sessions.iter().map(|s| s.session.clone()).collect();
+    }
+    Ok(fit)
 }
 
 fn sessions_len_gt1(s: &[&SessionWindows]) -> bool {

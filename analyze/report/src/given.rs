@@ -31,7 +31,7 @@ pub struct GivenGroup {
 pub struct GivenCalibrations {
     groups: BTreeMap<GroupKey, GivenGroup>,
     tilts: TiltPool,
-    geometry: imurig_core::fit::rig_geometry::GeometryFusion,
+    geometry: imurig_core::fit::geometry_fusion::GeometryFusion,
     /// Calibrations whose rig geometry could not be fused (a singular covariance).
     geometry_left_out: usize,
     /// The Z ratios the gyroscope fits' sessions measured.

@@ -24,7 +24,7 @@ use imurig_core::fit::rig_geometry::{GEOMETRY_NAMES, GeometryEstimate};
 
 /// What the given calibrations say of the rig: the spin-axis tilts of the gyroscope fits,
 /// and the geometry fused over every calibration that carries it
-/// ([`imurig_core::fit::rig_geometry::GeometryFusion`]).
+/// ([`imurig_core::fit::geometry_fusion::GeometryFusion`]).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct GivenGeometry {
     /// The tilts of the gyroscope fits that estimated one.
@@ -213,12 +213,23 @@ pub fn geometry_warnings(e: &GeometryEstimate) -> Vec<String> {
 }
 
 fn geometry_part(e: &GeometryEstimate, left_out: usize, z_rate_rel_std: f64) -> Part {
+    let how = if e.joint {
+        format!(
+            "Estimated jointly from {} fit(s) with the rig geometry term, with the errors \
+             the fits share (every pose's pointing, the Earth rate, the Z rate, the wobble)",
+            e.fits
+        )
+    } else {
+        format!(
+            "Fused over {} fit(s) with the rig geometry term by covariance intersection \
+             (conservative: some fits carry no record of the errors they share)",
+            e.fits
+        )
+    };
     let mut note = format!(
-        "Fused over {} fit(s) with the rig geometry term (docs/NOISE.md, Rig geometry); \
-         +/- one standard error. A parameter that no pose sees keeps the rig file's \
-         tolerance as its standard error. The inclinometer offsets are the fork's tilt at \
-         home (minus the inclinometer's zero offset).",
-        e.fits
+        "{how} (docs/NOISE.md, Rig geometry); +/- one standard error. A parameter that no \
+         pose sees keeps the rig file's tolerance as its standard error. The inclinometer \
+         offsets are the fork's tilt at home (minus the inclinometer's zero offset)."
     );
     if left_out > 0 {
         let _ = write!(
@@ -360,6 +371,9 @@ mod tests {
             prior_std_rad: [mrad; 6],
             covariance: [[0.0; 6]; 6],
             fits: 2,
+            shared_errors: Vec::new(),
+            recordings: Vec::new(),
+            joint: false,
         };
         // 2 mrad against a 1 mrad tolerance: within 3 x
         assert!(geometry_warnings(&est(2.0 * mrad, 0.1 * mrad)).is_empty());

@@ -12,11 +12,13 @@
 pub mod calibration;
 pub mod chi2;
 pub mod ferraris;
+pub mod geometry_fusion;
 pub mod gravity_norm;
 pub(crate) mod lm;
 pub mod rig;
 pub mod rig_geometry;
 pub mod rounding;
+pub mod shared_errors;
 pub mod spin_tilt;
 pub mod window_noise;
 

@@ -364,21 +364,7 @@ fn whiten(
             ctx: &o.context,
         })
         .collect();
-    let model = ErrorModel {
-        drift: &opts.bias_drift,
-        quantization: opts.quantization,
-        pointing_std_rad: opts.reference_angle_std_rad,
-        run_pointing_std_rad: opts.run_angle_std_rad,
-        s: s_est,
-        s_cov: prev.map(|p| &p.cov),
-        tilt: prev.map_or([0.0; 2], |p| p.tilt),
-        geometry_std_rad: opts.geometry_std_rad,
-        spin_rate_rel_std: opts.spin_rate_rel_std,
-        wobble_std_rad: opts.wobble_std_rad,
-        earth_horizontal_std: opts.world_rate_floor / std::f64::consts::SQRT_2,
-        systematic,
-    };
-    let v = window_covariance(&inputs, &model);
+    let v = window_covariance(&inputs, &error_model(opts, prev, systematic));
     let mut whiteners = Vec::with_capacity(used.len());
     for (k, o) in used.iter().enumerate() {
         let block: Matrix3<f64> = v.fixed_view::<3, 3>(3 * k, 3 * k).into_owned();
@@ -403,6 +389,29 @@ fn whiten(
     let aw = l.solve_lower_triangular(&a).ok_or_else(correlated)?;
     let yw = l.solve_lower_triangular(&y).ok_or_else(correlated)?;
     Ok((aw, yw, l, whiteners))
+}
+
+/// The error model of the window covariance at the previous pass `prev` (none before the
+/// first), with or without the systematic terms.
+fn error_model<'a>(
+    opts: &'a RigOptions,
+    prev: Option<&'a Previous>,
+    systematic: bool,
+) -> ErrorModel<'a> {
+    ErrorModel {
+        drift: &opts.bias_drift,
+        quantization: opts.quantization,
+        pointing_std_rad: opts.reference_angle_std_rad,
+        run_pointing_std_rad: opts.run_angle_std_rad,
+        s: prev.map(|p| &p.s),
+        s_cov: prev.map(|p| &p.cov),
+        tilt: prev.map_or([0.0; 2], |p| p.tilt),
+        geometry_std_rad: opts.geometry_std_rad,
+        spin_rate_rel_std: opts.spin_rate_rel_std,
+        wobble_std_rad: opts.wobble_std_rad,
+        earth_horizontal_std: opts.world_rate_floor / std::f64::consts::SQRT_2,
+        systematic,
+    }
 }
 
 /// The clean observations, and the flagged ones as [`Skipped`] entries.
@@ -590,12 +599,18 @@ fn set_budget_and_geometry(
         return Ok(());
     }
     let columns: Vec<_> = used.iter().map(|o| o.context.geometry).collect();
+    let windows: Vec<_> = used.iter().map(|o| (&o.reference, &o.context)).collect();
+    let shared = crate::fit::shared_errors::shared_columns(
+        &windows,
+        &error_model(opts, Some(&at), true),
+        &fitted.s,
+    );
     calibration.rig_geometry = crate::fit::rig_geometry::of_fit(
         &columns,
         opts.geometry_std_rad,
         &fitted.s,
         (&fitted.design_w, &fitted.l_full),
-        residuals,
+        (residuals, &shared),
     );
     Ok(())
 }

@@ -13,15 +13,19 @@
 //! through independent errors: the IMUs of one session share every pose's pointing error,
 //! the accelerometer and gyroscope of one IMU its poses. Adding their information would
 //! count those shared errors once per fit (on the physical simulator the fused errors were
-//! then 1.5-1.7 of their stated size). [`GeometryEstimate::fuse`] therefore combines them by
-//! covariance intersection, `P^-1 = sum w_i P_i^-1`, `x = P sum w_i P_i^-1 x_i` with weights
-//! `w_i` proportional to `1 / trace(P_i)` summing to 1 (the fast weights of Niehsen, 2002):
-//! consistent whatever the correlation between the fits, at the price of being no better than
-//! the best-informed fits together.
+//! then 1.5-1.7 of their stated size). Each fit therefore records what those shared sources
+//! do to its estimate ([`SharedError`]), and [`GeometryEstimate::fuse`] estimates `g` jointly
+//! from all fits with their correlation ([`crate::fit::geometry_fusion`]). Where a fit
+//! recorded none (calibrations of earlier versions) or the fits are too many, it falls back
+//! to covariance intersection, `P^-1 = sum w_i P_i^-1`, `x = P sum w_i P_i^-1 x_i` with
+//! weights `w_i` proportional to `1 / trace(P_i)` summing to 1 (the fast weights of Niehsen,
+//! 2002): consistent whatever the correlation between the fits, at the price of being no
+//! better than the best-informed fits together.
 
 use nalgebra::{DMatrix, DVector, SMatrix, SVector};
 use serde::{Deserialize, Serialize};
 
+use crate::fit::shared_errors::SharedSource;
 use crate::fit::window_noise::GEOMETRY_PARAMS;
 use nalgebra::{Matrix3, Vector3};
 
@@ -51,6 +55,37 @@ pub struct GeometryEstimate {
     /// Number of fits combined (1 for one fit).
     #[serde(default = "one")]
     pub fits: usize,
+    /// One fit's share of the errors other fits see too ([`SharedError`]), for the joint
+    /// estimate across fits ([`crate::fit::geometry_fusion`]); empty for a fused estimate or
+    /// a fit that recorded none.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub shared_errors: Vec<SharedError>,
+    /// The sessions of the fit's recordings in index order (what
+    /// [`SharedSource::RunPose`]'s `recording` names); empty: the indices are compared as
+    /// they are.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub recordings: Vec<String>,
+    /// True for an estimate combined from several fits jointly, with their shared errors
+    /// ([`crate::fit::geometry_fusion`]); false for one fit's, or one combined by covariance
+    /// intersection.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub joint: bool,
+}
+
+/// What one error source other fits see too does to a fit's geometry estimate: with the
+/// fit's geometry information written as `P^-1 g_hat = I g + n` (`P` the estimate's
+/// covariance, `I = P^-1 - Sigma^-1` what the data add to the prior `Sigma`), the source's
+/// share of the noise `n` is `projection u` for the source's standard-normal components `u`
+/// ([`crate::fit::shared_errors`]). Two fits that see the same source have noise covariance
+/// `projection_1 projection_2^T`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SharedError {
+    /// The source.
+    #[serde(flatten)]
+    pub source: SharedSource,
+    /// One column per component of the source: its effect on each geometry parameter's
+    /// information-weighted estimate, rad^-1.
+    pub projection: Vec<[f64; GEOMETRY_PARAMS]>,
 }
 
 fn one() -> usize {
@@ -60,7 +95,7 @@ fn one() -> usize {
 type Mat6 = SMatrix<f64, GEOMETRY_PARAMS, GEOMETRY_PARAMS>;
 
 impl GeometryEstimate {
-    fn from_parts(
+    pub(crate) fn from_parts(
         value: &SVector<f64, GEOMETRY_PARAMS>,
         cov: &Mat6,
         prior: [f64; 6],
@@ -73,122 +108,25 @@ impl GeometryEstimate {
             prior_std_rad: prior,
             covariance: std::array::from_fn(|i| std::array::from_fn(|j| cov[(i, j)])),
             fits,
+            shared_errors: Vec::new(),
+            recordings: Vec::new(),
+            joint: false,
         }
-    }
-
-    /// Combines estimates of one rig from several fits (see the module docs); `None` for
-    /// none, or when one cannot be inverted.
-    pub fn fuse(all: &[&GeometryEstimate]) -> Option<GeometryEstimate> {
-        let mut fusion = GeometryFusion::default();
-        for e in all {
-            if !fusion.add(e) {
-                return None;
-            }
-        }
-        fusion.result()
-    }
-}
-
-/// [`GeometryEstimate::fuse`] one estimate at a time, in memory independent of their number:
-/// the trace-weighted sums of the fits' information and information-weighted estimates.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct GeometryFusion {
-    prior: Option<[f64; GEOMETRY_PARAMS]>,
-    info: Mat6,
-    rhs: SVector<f64, GEOMETRY_PARAMS>,
-    weight: f64,
-    fits: usize,
-}
-
-impl GeometryFusion {
-    /// Adds one estimate (its information on the parameters it has a prior for); false (and
-    /// nothing added) when its covariance cannot be inverted.
-    pub fn add(&mut self, e: &GeometryEstimate) -> bool {
-        let active = |i: usize| e.prior_std_rad[i] > 0.0;
-        // inactive parameters get a unit block, so the active ones invert alone; the fit
-        // has no information on them
-        let cov = Mat6::from_fn(|i, j| {
-            if active(i) && active(j) {
-                e.covariance[i][j]
-            } else if i == j {
-                1.0
-            } else {
-                0.0
-            }
-        });
-        let Some(mut info) = cov.try_inverse() else {
-            return false;
-        };
-        for i in (0..GEOMETRY_PARAMS).filter(|&i| !active(i)) {
-            for j in 0..GEOMETRY_PARAMS {
-                info[(i, j)] = 0.0;
-                info[(j, i)] = 0.0;
-            }
-        }
-        let trace: f64 = (0..GEOMETRY_PARAMS)
-            .filter(|&i| active(i))
-            .map(|i| e.covariance[i][i])
-            .sum();
-        if !(trace > 0.0 && trace.is_finite()) {
-            return false;
-        }
-        let w = 1.0 / trace;
-        let v =
-            SVector::<f64, GEOMETRY_PARAMS>::from_fn(
-                |i, _| {
-                    if active(i) { e.value_rad[i] } else { 0.0 }
-                },
-            );
-        self.info += info * w;
-        self.rhs += info * v * w;
-        self.weight += w;
-        self.fits += e.fits;
-        let prior = self.prior.get_or_insert([0.0; GEOMETRY_PARAMS]);
-        for (p, q) in prior.iter_mut().zip(&e.prior_std_rad) {
-            *p = p.max(*q);
-        }
-        true
-    }
-
-    /// The fused estimate; `None` before any estimate was added. A parameter no fit has a
-    /// prior for is 0 with 0 standard error; `prior_std_rad` is the largest of the fits'.
-    pub fn result(&self) -> Option<GeometryEstimate> {
-        let prior = self.prior?;
-        if self.fits == 0 || self.weight <= 0.0 {
-            return None;
-        }
-        let seen = |i: usize| prior[i] > 0.0;
-        let info = Mat6::from_fn(|i, j| {
-            if seen(i) && seen(j) {
-                self.info[(i, j)] / self.weight
-            } else if i == j {
-                1.0
-            } else {
-                0.0
-            }
-        });
-        let mut cov = info.try_inverse()?;
-        let mut value = cov * self.rhs / self.weight;
-        for i in (0..GEOMETRY_PARAMS).filter(|&i| !seen(i)) {
-            value[i] = 0.0;
-            for j in 0..GEOMETRY_PARAMS {
-                cov[(i, j)] = 0.0;
-                cov[(j, i)] = 0.0;
-            }
-        }
-        Some(GeometryEstimate::from_parts(&value, &cov, prior, self.fits))
     }
 }
 
 /// The estimate of the active geometry parameters from a solved fit: `aw` the whitened
 /// design, `fw` the whitened geometry columns (`L^-1 F`, one column per parameter, unscaled),
-/// `rw` the whitened residuals, `prior` the prior 1-sigma per parameter. `None` without any
-/// parameter with a prior.
+/// `rw` the whitened residuals, `prior` the prior 1-sigma per parameter, `shared` the
+/// whitened columns (`L^-1 U`) of the error sources other fits see too
+/// ([`crate::fit::shared_errors`]), recorded as the estimate's [`SharedError`]s. `None`
+/// without any parameter with a prior.
 pub fn estimate(
     aw: &DMatrix<f64>,
     fw: &DMatrix<f64>,
     rw: &DVector<f64>,
     prior: [f64; GEOMETRY_PARAMS],
+    shared: &[(SharedSource, DMatrix<f64>)],
 ) -> Option<GeometryEstimate> {
     if prior.iter().all(|v| *v <= 0.0) || fw.ncols() != GEOMETRY_PARAMS {
         return None;
@@ -204,7 +142,55 @@ pub fn estimate(
     let value = sigma * ft_r;
     let cov = sigma - sigma * ft_m_f * sigma;
     let cov = (cov + cov.transpose()) * 0.5;
-    Some(GeometryEstimate::from_parts(&value, &cov, prior, 1))
+    let mut e = GeometryEstimate::from_parts(&value, &cov, prior, 1);
+    if !shared.is_empty() {
+        // F^T P0 U = P^-1 Sigma F_w^T M U_w (P0 the projector without the geometry term)
+        let (active, p_inv) = active_information(&e)?;
+        let gain = p_inv * sigma;
+        e.shared_errors = shared
+            .iter()
+            .map(|(source, uw)| {
+                let mu = uw - &q * (q.transpose() * uw);
+                let pu = fw.transpose() * mu;
+                let projection = (0..pu.ncols())
+                    .map(|c| {
+                        let col = SVector::<f64, GEOMETRY_PARAMS>::from_fn(|i, _| pu[(i, c)]);
+                        let g = gain * col;
+                        std::array::from_fn(|i| if active[i] { g[i] } else { 0.0 })
+                    })
+                    .collect();
+                SharedError {
+                    source: *source,
+                    projection,
+                }
+            })
+            .collect();
+    }
+    Some(e)
+}
+
+/// The parameters an estimate has a prior for, and the inverse of its covariance on them
+/// (0 rows and columns elsewhere); `None` when it cannot be inverted.
+pub(crate) fn active_information(e: &GeometryEstimate) -> Option<([bool; GEOMETRY_PARAMS], Mat6)> {
+    let active: [bool; GEOMETRY_PARAMS] = std::array::from_fn(|i| e.prior_std_rad[i] > 0.0);
+    // inactive parameters get a unit block, so the active ones invert alone
+    let cov = Mat6::from_fn(|i, j| {
+        if active[i] && active[j] {
+            e.covariance[i][j]
+        } else if i == j {
+            1.0
+        } else {
+            0.0
+        }
+    });
+    let mut info = cov.try_inverse()?;
+    for i in (0..GEOMETRY_PARAMS).filter(|&i| !active[i]) {
+        for j in 0..GEOMETRY_PARAMS {
+            info[(i, j)] = 0.0;
+            info[(j, i)] = 0.0;
+        }
+    }
+    Some((active, info))
 }
 
 /// Each window's geometry columns ([`crate::fit::window_noise::WindowContext::geometry`]).
@@ -219,7 +205,7 @@ pub(crate) fn of_fit(
     prior: [f64; GEOMETRY_PARAMS],
     s: &Matrix3<f64>,
     (design_w, l_full): (&DMatrix<f64>, &DMatrix<f64>),
-    residuals: &DVector<f64>,
+    (residuals, shared): (&DVector<f64>, &[(SharedSource, DMatrix<f64>)]),
 ) -> Option<GeometryEstimate> {
     let mut f = DMatrix::<f64>::zeros(3 * columns.len(), GEOMETRY_PARAMS);
     for (k, cols) in columns.iter().enumerate() {
@@ -232,7 +218,11 @@ pub(crate) fn of_fit(
     }
     let fw = l_full.solve_lower_triangular(&f)?;
     let rw = l_full.solve_lower_triangular(residuals)?;
-    estimate(design_w, &fw, &rw, prior)
+    let shared_w: Vec<(SharedSource, DMatrix<f64>)> = shared
+        .iter()
+        .map(|(k, u)| Some((*k, l_full.solve_lower_triangular(u)?)))
+        .collect::<Option<_>>()?;
+    estimate(design_w, &fw, &rw, prior, &shared_w)
 }
 
 #[cfg(test)]
@@ -275,7 +265,7 @@ mod tests {
             let theta = (aw.transpose() * &aw).try_inverse().unwrap() * aw.transpose() * &yw;
             let rw = &yw - &aw * theta;
             let fw = l.solve_lower_triangular(f).unwrap();
-            estimate(&aw, &fw, &rw, prior).unwrap()
+            estimate(&aw, &fw, &rw, prior, &[]).unwrap()
         };
         let mut sq = [0.0; 6];
         let mut sq_one = [0.0; 6];

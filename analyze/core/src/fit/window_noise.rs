@@ -128,6 +128,12 @@ pub struct WindowContext {
     /// turn).
     #[serde(default)]
     pub earth_horizontal: Option<[[f64; 3]; 2]>,
+    /// The sensor's nominal mounting on the fixture, `sensor_from_fixture` (row-major): how
+    /// a pose's pointing error, a rotation of the fixture every IMU on it shares, turns this
+    /// window's reference ([`crate::fit::shared_errors`]). `None`: unknown (the pointing is
+    /// then shared within the fit only).
+    #[serde(default)]
+    pub sensor_from_fixture: Option<[[f64; 3]; 3]>,
 }
 
 /// Number of rig geometry parameters a window's reference depends on

@@ -318,6 +318,11 @@ fn fit_group_rig(
             skipped.extend(f.skipped);
             let mut calibration = f.calibration;
             calibration.noise_source = Some(noise_source);
+            if let Some(g) = calibration.rig_geometry.as_mut() {
+                // the recordings' sessions, which the pointing each run has on its own is
+                // shared by (WindowContext::recording indexes `pooled`)
+                g.recordings = pooled.iter().map(|s| s.session_id.clone()).collect();
+            }
             if key.instrument == InstrumentKey::Gyroscope {
                 // the spins' rates came from the sessions' measured Z ratios
                 calibration.z_rate = pooled
@@ -378,6 +383,7 @@ pub fn rig_context(
     let mut c = noise_model::window_context(w, instrument, pooled, base);
     let rate = sample_rate_hz(&w.mean, instrument);
     c.white_var = white.map(|n| n * n * rate);
+    c.sensor_from_fixture = w.sensor_from_fixture;
     if instrument == InstrumentKey::Gyroscope {
         c.spin_tilt = w.gyro_tilt;
         c.geometry = w.gyro_geometry;

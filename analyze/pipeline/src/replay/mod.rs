@@ -491,17 +491,7 @@ fn to_replayed(
             imus.get(&w.sensor_id),
         )
     } else {
-        references::References {
-            accel: None,
-            gyro: None,
-            gyro_tilt: None,
-            gyro_rate_part: None,
-            gyro_wobble: None,
-            gyro_earth: None,
-            accel_geometry: None,
-            gyro_geometry: None,
-            note: Some("signal windows have no pose".to_owned()),
-        }
+        references::References::none("signal windows have no pose")
     };
     ReplayedWindow {
         session: session.to_owned(),
@@ -522,6 +512,7 @@ fn to_replayed(
         gyro_earth: refs.gyro_earth,
         accel_geometry: refs.accel_geometry,
         gyro_geometry: refs.gyro_geometry,
+        sensor_from_fixture: refs.sensor_from_fixture,
         reference_note: refs.note,
         turn: w.turn,
     }

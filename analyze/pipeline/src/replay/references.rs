@@ -38,12 +38,17 @@ pub struct References {
     pub accel_geometry: Option<GeometryColumns>,
     /// The same for the gyroscope reference.
     pub gyro_geometry: Option<GeometryColumns>,
+    /// The sensor's nominal mounting, `sensor_from_fixture` (row-major): how a rotation of
+    /// the fixture (a pose's pointing error, shared by every IMU on it) turns this sensor's
+    /// reference.
+    pub sensor_from_fixture: Option<[[f64; 3]; 3]>,
     /// Why one is missing.
     pub note: Option<String>,
 }
 
 impl References {
-    fn none(note: impl Into<String>) -> Self {
+    /// No reference, for the reason `note`.
+    pub(crate) fn none(note: impl Into<String>) -> Self {
         Self {
             accel: None,
             gyro: None,
@@ -53,6 +58,7 @@ impl References {
             gyro_earth: None,
             accel_geometry: None,
             gyro_geometry: None,
+            sensor_from_fixture: None,
             note: Some(note.into()),
         }
     }
@@ -114,6 +120,7 @@ pub fn references(
             gyro_earth: Some([0, 1].map(|k| [sfw[0][k], sfw[1][k], sfw[2][k]])),
             accel_geometry: columns(Reference::Gravity(site.gravity_mps2)),
             gyro_geometry: columns(Reference::EarthRate(site.latitude_deg)),
+            sensor_from_fixture: Some(mounting),
             note: None,
         },
         WindowKind::Spin => {
@@ -136,6 +143,7 @@ pub fn references(
                 gyro_earth: None,
                 accel_geometry: None,
                 gyro_geometry: columns(Reference::Spin(rate_radps, site.latitude_deg)),
+                sensor_from_fixture: Some(mounting),
                 note: None,
             }
         }

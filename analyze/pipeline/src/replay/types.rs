@@ -138,6 +138,9 @@ pub struct ReplayedWindow {
     pub accel_geometry: Option<crate::replay::geometry::GeometryColumns>,
     /// The same for the gyroscope reference.
     pub gyro_geometry: Option<crate::replay::geometry::GeometryColumns>,
+    /// The sensor's nominal mounting, `sensor_from_fixture`, row-major
+    /// (`references::References::sensor_from_fixture`).
+    pub sensor_from_fixture: Option<[[f64; 3]; 3]>,
     /// Why there is no reference, when there is none.
     pub reference_note: Option<String>,
     /// Spin marker windows: the raw gyro integrated over the whole untrimmed window, labelled
