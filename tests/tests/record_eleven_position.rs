@@ -226,6 +226,51 @@ fn worst_normalized(
     (worst, lines)
 }
 
+/// The rig geometry combined over the session's fits (4 IMUs, accelerometer and gyroscope) is
+/// the joint estimate with their shared errors (`imurig_core::fit::geometry_fusion`): every
+/// parameter within 4 of its standard errors of the simulator's truth, each standard error
+/// no wider than the covariance intersection's (the joint estimate is the best combination;
+/// the intersection only bounds it), and the observable parameters to better than 0.005 deg.
+fn joint_geometry_is_within_its_errors(
+    report: &imurig_pipeline::pipeline::FitReport,
+    truth: &imurig_capture::sim::truth::GroundTruth,
+) {
+    use imurig_core::fit::geometry_fusion::GeometryFusion;
+    use imurig_core::fit::rig_geometry::GEOMETRY_NAMES;
+    let g = imurig_tests::honesty::geometry_truth_rad(truth).unwrap();
+    let mut fusion = GeometryFusion::default();
+    for f in &report.fits {
+        let e = f.calibration.rig_geometry.as_ref().unwrap();
+        assert!(!e.shared_errors.is_empty(), "{:?}: no shared errors", f.key);
+        assert!(fusion.add(e));
+    }
+    let joint = fusion.result().unwrap();
+    let ci = fusion.intersection().unwrap();
+    assert!(joint.joint && !ci.joint);
+    assert_eq!(joint.fits, report.fits.len());
+    for (i, name) in GEOMETRY_NAMES.iter().enumerate() {
+        let err = joint.value_rad[i] - g[i];
+        let z = err / joint.std_rad[i];
+        eprintln!(
+            "joint geometry {name}: {:+.4} deg off, std {:.4} deg (CI {:.4}), z {z:+.2}",
+            err.to_degrees(),
+            joint.std_rad[i].to_degrees(),
+            ci.std_rad[i].to_degrees()
+        );
+        assert!(z.abs() < 4.0, "{name}: z {z:.2}");
+        assert!(
+            joint.std_rad[i] <= ci.std_rad[i] * 1.000_001,
+            "{name}: joint std {} above the intersection's {}",
+            joint.std_rad[i],
+            ci.std_rad[i]
+        );
+        // inclinometer y: a rotation about fixture y common to every reference, no pose sees it
+        if name != &"inclinometer_y" {
+            assert!(err.to_degrees().abs() < 0.005, "{name}: {err}");
+        }
+    }
+}
+
 /// The same session on the simulated rig as shipped (`sim.toml`: base tilt, inclinometer zero
 /// offsets and axis non-orthogonalities drawn from its `[geometry]` tolerances, backlash,
 /// 0.1 deg mounting errors, bias drift). The rig's geometry errors are a few hundredths of a
@@ -354,6 +399,7 @@ fn eleven_position_on_the_shipped_rig_is_within_the_total_uncertainty() {
         "largest error {worst:.2} total standard errors:\n{}",
         lines.join("\n")
     );
+    joint_geometry_is_within_its_errors(&report, &truth);
 
     // The same fit without the geometry budget: the white-noise errors are dishonest.
     let zero = FitOptions {

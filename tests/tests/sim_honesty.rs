@@ -43,8 +43,9 @@ fn normalized_errors_of_every_class_have_spread_near_one() {
     }
     // The rig's geometry as the fits estimate it (docs/NOISE.md, "Rig geometry"): each fit's
     // estimate against the truth has about the spread it states (only 8 rigs: wide bounds),
-    // and the fusion over a session's fits, which share the pose errors, never claims more
-    // than it knows.
+    // and the joint estimate over a session's fits, which share the pose errors, does not
+    // claim more than it knows (some parameters are conservative by design: one value per
+    // rig, so only an upper bound).
     for (i, name) in imurig_core::fit::rig_geometry::GEOMETRY_NAMES
         .iter()
         .enumerate()

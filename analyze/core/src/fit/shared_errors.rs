@@ -20,6 +20,9 @@
 //!   `sensor_from_fixture`): `U = S [r_i]x M sigma_p`. Within one fit `M M^T = I` gives back
 //!   the window covariance's `S [r_i]x [r_j]x^T S^T sigma_p^2`. Windows without a known
 //!   mounting give no columns.
+//! - [`SharedSource::HomePointing`]: `S [J_i0 J_i1] sigma_p`, the geometry columns of the
+//!   inclinometer offsets (the window covariance's own columns: the joint angles, not the
+//!   sensor frame, carry it).
 //! - [`SharedSource::EarthRate`]: `S [x_i y_i] sigma_e` (the sensor-frame directions of world
 //!   x and y).
 //! - [`SharedSource::ZRate`], [`SharedSource::Wobble`]: the spin windows' `S r_spin sigma_z`
@@ -48,6 +51,9 @@ pub enum SharedSource {
         /// estimate's `recordings`).
         recording: u32,
     },
+    /// The home pose's pointing, an X and Y encoder zero error
+    /// ([`crate::fit::window_noise`], "The home pose's pointing").
+    HomePointing,
     /// The horizontal Earth rate (two world components).
     EarthRate,
     /// The Z rate's relative error.
@@ -60,7 +66,7 @@ pub enum SharedSource {
 fn width(source: SharedSource) -> usize {
     match source {
         SharedSource::Pose { .. } | SharedSource::RunPose { .. } => 3,
-        SharedSource::EarthRate | SharedSource::Wobble => 2,
+        SharedSource::HomePointing | SharedSource::EarthRate | SharedSource::Wobble => 2,
         SharedSource::ZRate => 1,
     }
 }
@@ -85,6 +91,7 @@ pub fn shared_columns(
         return Vec::new();
     }
     let n = windows.len();
+    let home = crate::fit::window_noise::home_factors(windows, model, s);
     let mut out: std::collections::BTreeMap<SharedSource, DMatrix<f64>> =
         std::collections::BTreeMap::new();
     let mut put = |source: SharedSource, k: usize, block: Matrix3<f64>, cols: usize| {
@@ -113,6 +120,10 @@ pub fn shared_columns(
                 };
                 put(source, k, rot * model.run_pointing_std_rad, 3);
             }
+        }
+        if let Some(h) = home[k] {
+            let block = Matrix3::from_fn(|i, j| if j < 2 { h[(i, j)] } else { 0.0 });
+            put(SharedSource::HomePointing, k, block, 2);
         }
         if let Some(c) = ctx
             .earth_horizontal
@@ -148,8 +159,12 @@ mod tests {
     use super::*;
     use crate::fit::window_noise::{BiasDrift, WindowInput, window_covariance};
 
+    const GEOMETRY_PRIOR: [f64; crate::fit::window_noise::GEOMETRY_PARAMS] =
+        [5e-4, 4e-4, 1e-3, 9e-4, 5e-4, 6e-4];
+
     /// The columns of one fit give back the window covariance's shared terms (pointing,
-    /// Earth rate, Z rate, wobble) for a sensor mounted at an angle on the fixture.
+    /// the home pose's, Earth rate, Z rate, wobble) for a sensor mounted at an angle on the
+    /// fixture.
     #[test]
     fn the_columns_of_one_fit_are_its_window_covariance() {
         let drift = BiasDrift::default();
@@ -168,6 +183,9 @@ mod tests {
             sensor_from_fixture: Some(m),
             earth_horizontal: (k == 0).then_some([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0]]),
             spin_rate_reference: (k >= 2).then_some([0.1, 0.2, 1.4]),
+            geometry: Some(std::array::from_fn(|c| {
+                [0.3 + c as f64, -0.2 * k as f64, 9.0 - c as f64]
+            })),
             wobble: (k >= 2).then_some([[0.01, 0.0, 0.002], [0.0, 0.02, 0.001]]),
             ..Default::default()
         };
@@ -181,7 +199,7 @@ mod tests {
             s: Some(&s),
             s_cov: None,
             tilt: [0.0; 2],
-            geometry_std_rad: [0.0; crate::fit::window_noise::GEOMETRY_PARAMS],
+            geometry_std_rad: GEOMETRY_PRIOR,
             spin_rate_rel_std: 3e-4,
             wobble_std_rad: 5e-5,
             earth_horizontal_std: 5e-5,
@@ -197,7 +215,19 @@ mod tests {
                 ctx: c,
             })
             .collect();
-        let v = window_covariance(&inputs, &model);
+        let mut v = window_covariance(&inputs, &model);
+        // less the geometry term itself, which the fits estimate (not a shared error)
+        for (i, ci) in ctxs.iter().enumerate() {
+            for (j, cj) in ctxs.iter().enumerate() {
+                let g = |c: &WindowContext| {
+                    let j = c.geometry.unwrap();
+                    s * nalgebra::SMatrix::<f64, 3, 6>::from_fn(|r, k| j[k][r] * GEOMETRY_PRIOR[k])
+                };
+                let block = g(ci) * g(cj).transpose();
+                let mut view = v.view_mut((3 * i, 3 * j), (3, 3));
+                view -= block;
+            }
+        }
         let windows: Vec<_> = refs.iter().zip(&ctxs).collect();
         let cols = shared_columns(&windows, &model, &s);
         let mut u = DMatrix::<f64>::zeros(12, 12);
@@ -210,5 +240,6 @@ mod tests {
             cols.iter()
                 .any(|(k, _)| matches!(k, SharedSource::RunPose { .. }))
         );
+        assert!(cols.iter().any(|(k, _)| *k == SharedSource::HomePointing));
     }
 }

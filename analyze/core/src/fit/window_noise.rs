@@ -58,6 +58,14 @@
 //!   S^T` for every pair. What the poses can see of `g` the weighted fit takes out (as if `g`
 //!   were fitted with its prior); what they cannot (a rotation common to every reference) goes
 //!   into `S`'s covariance.
+//! - **The home pose's pointing.** Homing sets the X and Y encoder zeros where the loop
+//!   inclinometer reads level at the first home, so the home pose's own pointing error (the
+//!   gearheads' backlash lag, 1-sigma `sigma_p` like any pose's) moves the joint angles of
+//!   every later pose alike: an encoder zero error, which moves window `i`'s reference like
+//!   the inclinometer offsets do (`J_i` columns 0 and 1). `Cov_ij = sigma_p^2 S J_i[0,1]
+//!   J_j[0,1]^T S^T` for every pair of windows with geometry columns, in every recording (the
+//!   same moves every run). The data cannot tell it from the inclinometer offsets, whose
+//!   estimate ([`crate::fit::rig_geometry`]) carries it as an error.
 
 use nalgebra::{DMatrix, Matrix3, SMatrix, Vector3};
 use serde::{Deserialize, Serialize};
@@ -291,6 +299,24 @@ fn geometry_factors(
         .collect()
 }
 
+/// `S [J_i0 J_i1] sigma_p` per window (`None` without geometry columns, geometry prior or
+/// pointing error): the home pose's pointing term of windows `i` and `j` is `H_i H_j^T`.
+pub(crate) fn home_factors(
+    windows: &[(&Vector3<f64>, &WindowContext)],
+    model: &ErrorModel<'_>,
+    s_lin: &Matrix3<f64>,
+) -> Vec<Option<SMatrix<f64, 3, 2>>> {
+    let off = model.geometry_std_rad.iter().all(|v| *v == 0.0) || model.pointing_std_rad <= 0.0;
+    windows
+        .iter()
+        .map(|(_, ctx)| {
+            let j = ctx.geometry.filter(|_| !off)?;
+            let cols = SMatrix::<f64, 3, 2>::from_fn(|r, c| j[c][r] * model.pointing_std_rad);
+            Some(s_lin * cols)
+        })
+        .collect()
+}
+
 /// The spin windows' shared errors per window, `S [r_spin sigma_rate, J_wobble sigma_wobble]`
 /// (`None` for a static window or when neither is stated): the Z rate's relative error and
 /// the base wobble are one value for every spin window, the term of windows `i` and `j` is
@@ -382,6 +408,27 @@ fn rounding_floors(
     (quant, dither)
 }
 
+/// `S [x_i y_i] sigma_e` per window that sees the horizontal Earth rate through its
+/// directions of world x and y (`None` for the others): the term of windows `i` and `j` is
+/// `E_i E_j^T`.
+fn earth_factors(
+    windows: &[WindowInput<'_>],
+    model: &ErrorModel<'_>,
+    s_lin: &Matrix3<f64>,
+) -> Vec<Option<SMatrix<f64, 3, 2>>> {
+    windows
+        .iter()
+        .map(|w| {
+            let c = w
+                .ctx
+                .earth_horizontal
+                .filter(|_| model.earth_horizontal_std > 0.0)?;
+            let cols = SMatrix::<f64, 3, 2>::from_fn(|r, k| c[k][r] * model.earth_horizontal_std);
+            Some(s_lin * cols)
+        })
+        .collect()
+}
+
 /// The full covariance of the stacked window means (window-major, 3 rows each).
 pub fn window_covariance(windows: &[WindowInput<'_>], model: &ErrorModel<'_>) -> DMatrix<f64> {
     let n = windows.len();
@@ -399,22 +446,17 @@ pub fn window_covariance(windows: &[WindowInput<'_>], model: &ErrorModel<'_>) ->
         .collect();
     let geo = geometry_factors(windows, model, &s_lin);
     let spin = spin_factors(windows, model, &s_lin);
-    let earth: Vec<Option<SMatrix<f64, 3, 2>>> = windows
-        .iter()
-        .map(|w| {
-            let c = w
-                .ctx
-                .earth_horizontal
-                .filter(|_| model.earth_horizontal_std > 0.0)?;
-            let cols = SMatrix::<f64, 3, 2>::from_fn(|r, k| c[k][r] * model.earth_horizontal_std);
-            Some(s_lin * cols)
-        })
-        .collect();
+    let refs: Vec<_> = windows.iter().map(|w| (w.reference, w.ctx)).collect();
+    let home = home_factors(&refs, model, &s_lin);
+    let earth = earth_factors(windows, model, &s_lin);
     // what moves two windows' true readings together: the pointing and the drift, and the
     // systematic terms (rig geometry, Z rate, wobble), apart for the lag of their rounding
     let moved = |i: usize, j: usize, same_rec: bool| -> (Matrix3<f64>, Matrix3<f64>) {
         let (wi, wj) = (&windows[i], &windows[j]);
         let mut m = pointing_block(wi, wj, (i == j, same_rec), model);
+        if let (Some(hi), Some(hj)) = (&home[i], &home[j]) {
+            m += hi * hj.transpose();
+        }
         if let (Some(ei), Some(ej)) = (&earth[i], &earth[j]) {
             m += ei * ej.transpose();
         }
