@@ -63,6 +63,60 @@ fn rig_fit(c: &mut Criterion) {
     g.finish();
 }
 
+/// `m` fits' geometry estimates of one rig, each sharing 30 poses' pointing with the others.
+fn geometry_estimates(m: usize) -> Vec<imurig_core::fit::rig_geometry::GeometryEstimate> {
+    use imurig_core::fit::rig_geometry::{GEOMETRY_NAMES, GeometryEstimate, SharedError};
+    use imurig_core::fit::shared_errors::SharedSource;
+    (0..m)
+        .map(|i| {
+            let std = 2e-4 * (1.0 + 0.1 * (i % 7) as f64);
+            let mut covariance = [[0.0; 6]; 6];
+            for (k, row) in covariance.iter_mut().enumerate() {
+                row[k] = std * std;
+            }
+            let shared_errors = (0..30u32)
+                .map(|pose| SharedError {
+                    source: SharedSource::Pose { pose },
+                    projection: (0..3)
+                        .map(|c| {
+                            std::array::from_fn(|k| {
+                                50.0 * ((i * 31 + pose as usize * 7 + c * 3 + k) as f64).sin()
+                            })
+                        })
+                        .collect(),
+                })
+                .collect();
+            GeometryEstimate {
+                parameters: GEOMETRY_NAMES.iter().map(|n| (*n).to_owned()).collect(),
+                value_rad: std::array::from_fn(|k| 1e-4 * ((i + k) as f64).cos()),
+                std_rad: [std; 6],
+                prior_std_rad: [5e-4; 6],
+                covariance,
+                fits: 1,
+                shared_errors,
+                recordings: Vec::new(),
+                joint: false,
+            }
+        })
+        .collect()
+}
+
+/// The joint geometry over `m` fits (`imurig_core::fit::geometry_fusion::joint`): 14 is one
+/// simulated session, 300 the cap.
+fn geometry_joint(c: &mut Criterion) {
+    let mut g = c.benchmark_group("geometry_joint");
+    g.sample_size(10);
+    for m in [14, 100, 300] {
+        let all = geometry_estimates(m);
+        let refs: Vec<_> = all.iter().collect();
+        g.throughput(Throughput::Elements(m as u64));
+        g.bench_with_input(BenchmarkId::from_parameter(m), &refs, |b, refs| {
+            b.iter(|| imurig_core::fit::geometry_fusion::joint(black_box(refs)).unwrap());
+        });
+    }
+    g.finish();
+}
+
 fn welford(c: &mut Criterion) {
     const N: usize = 10_000;
     let samples: Vec<Sample> = (0..N)
@@ -104,6 +158,6 @@ criterion_group! {
         .sample_size(20)
         .warm_up_time(Duration::from_millis(500))
         .measurement_time(Duration::from_secs(2));
-    targets = rig_fit, welford
+    targets = rig_fit, geometry_joint, welford
 }
 criterion_main!(benches);

@@ -23,9 +23,10 @@
 //! it does beyond [`MAX_JOINT_FITS`] fits.
 //!
 //! **Why nalgebra.** `W` is dense and `6 m` square for `m` fits (a session of the simulated
-//! rig has 14 fits: `W` is 84 x 84). Its symmetric eigendecomposition takes under a second
-//! up to a few hundred fits, which is where the cap is; a sparse solver would not help (every
-//! fit shares every pose with the other IMUs of its sessions).
+//! rig has 14 fits: `W` is 84 x 84). Its symmetric eigendecomposition takes about 1 ms for 14
+//! fits, 0.17 s for 100 and 5 s for 300, the cap (`cargo bench -p imurig-core --bench fit --
+//! geometry_joint`); a sparse solver would not help (every fit shares every pose with the
+//! other IMUs of its sessions).
 
 use std::collections::BTreeMap;
 
