@@ -481,4 +481,42 @@ fn the_report_of_a_session_file_fits_it_as_fit_does() {
     }
     assert_eq!(compared, fits.fits.len());
     assert!(compared >= 8, "{compared}");
+    // The report shows the rig's geometry from its own fits, jointly (as fit's calibrations
+    // combine): the same estimate, row by row.
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    let joint = imurig_core::fit::rig_geometry::GeometryEstimate::fuse(
+        &fits
+            .fits
+            .iter()
+            .filter_map(|f| f.calibration.rig_geometry.as_ref())
+            .collect::<Vec<_>>(),
+    )
+    .unwrap();
+    assert!(joint.joint);
+    assert!(
+        html.contains(&format!(
+            "Estimated jointly from {} fit(s)",
+            fits.fits.len()
+        )),
+        "no joint geometry in the report:\n{}",
+        html.lines()
+            .filter(|l| l.contains("eometry") || l.contains("inclinometer"))
+            .collect::<Vec<_>>()
+            .join("\n")
+    );
+    for (i, name) in imurig_core::fit::rig_geometry::GEOMETRY_NAMES
+        .iter()
+        .enumerate()
+    {
+        let md_deg = |v: f64| v.to_degrees() * 1e3;
+        let cell = format!(
+            "{:+.2} +/- {:.2}",
+            md_deg(joint.value_rad[i]),
+            md_deg(joint.std_rad[i])
+        );
+        assert!(
+            html.lines().any(|l| l.contains(name) && l.contains(&cell)),
+            "{name}: {cell} not in the report"
+        );
+    }
 }

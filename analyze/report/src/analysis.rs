@@ -403,6 +403,30 @@ pub fn analyse(
         .collect())
 }
 
+/// `geometry` (what the given calibrations say of the rig) with, when no given calibration
+/// carries the rig's geometry, that of the report's own pooled fits (one per group with
+/// window means), combined like the given calibrations'
+/// ([`imurig_core::fit::geometry_fusion::GeometryFusion`]).
+pub fn or_pooled_geometry(
+    mut geometry: crate::rig_geometry::GivenGeometry,
+    groups: &[GroupAnalysis],
+) -> crate::rig_geometry::GivenGeometry {
+    if geometry.estimate.is_none() {
+        let mut fusion = imurig_core::fit::geometry_fusion::GeometryFusion::default();
+        for e in groups
+            .iter()
+            .filter_map(|g| g.pooled.as_ref())
+            .filter_map(|f| f.calibration.rig_geometry.as_ref())
+        {
+            if !fusion.add(e) {
+                geometry.left_out += 1;
+            }
+        }
+        geometry.estimate = fusion.result();
+    }
+    geometry
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -356,8 +356,7 @@ fn build(
         tables::repeatability_long(&groups),
         tables::percent_long(&groups),
     );
-    r.tables.push(long.0.clone());
-    r.tables.push(long.1.clone());
+    r.tables.extend([long.0.clone(), long.1.clone()]);
     let table_files = write_tables(&r.tables, &tables_dir)?;
 
     let sessions: std::collections::BTreeSet<&str> =
@@ -388,6 +387,7 @@ fn build(
     };
     let mut sections = document::sections(&fleet, r, &notes, &long, &opts.spec);
     sections.splice(1..1, verification::section(&input.verification)); // after the fleet
+    let geometry = analysis::or_pooled_geometry(geometry, &groups);
     sections.extend(rig_geometry::section_checked(&geometry, &opts.rig_gyro));
     for p in magtemp::insert(&mut sections, input, &plots_dir)? {
         plot_files.extend([p.svg_path, p.png_path]);
