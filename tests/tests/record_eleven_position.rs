@@ -518,5 +518,13 @@ fn the_report_of_a_session_file_fits_it_as_fit_does() {
             html.lines().any(|l| l.contains(name) && l.contains(&cell)),
             "{name}: {cell} not in the report"
         );
+        // the same table in report.md and tables/ (CSV)
+        for file in ["report.md", "tables/rig_geometry_errors.csv"] {
+            let text = std::fs::read_to_string(out.join(file)).unwrap();
+            assert!(
+                text.lines().any(|l| l.contains(name) && l.contains(&cell)),
+                "{name}: {cell} not in {file}"
+            );
+        }
     }
 }

@@ -344,14 +344,12 @@ fn build(
     let calibration = summary::calibration_table(&groups, &fleet_rows);
     let fit_files = summary::write_fit_jsons(&groups, out)?;
 
-    let pb = bar(
-        groups.len() * 3 + input.timelines.len(),
-        "plotting",
-        opts.progress,
-    );
+    let bars = groups.len() * 3 + input.timelines.len();
+    let pb = bar(bars, "plotting", opts.progress);
     let mut r = render::render_all(&groups, &input.timelines, &plots_dir, &pb)?;
     r.tables.splice(0..0, [calibration.clone(), fleet.clone()]);
     pb.finish_and_clear();
+    let geometry = geometry_section(geometry, &groups, &opts.rig_gyro, &mut r.tables);
     let long = (
         tables::repeatability_long(&groups),
         tables::percent_long(&groups),
@@ -387,8 +385,7 @@ fn build(
     };
     let mut sections = document::sections(&fleet, r, &notes, &long, &opts.spec);
     sections.splice(1..1, verification::section(&input.verification)); // after the fleet
-    let geometry = analysis::or_pooled_geometry(geometry, &groups);
-    sections.extend(rig_geometry::section_checked(&geometry, &opts.rig_gyro));
+    sections.extend(geometry);
     for p in magtemp::insert(&mut sections, input, &plots_dir)? {
         plot_files.extend([p.svg_path, p.png_path]);
     }
@@ -459,6 +456,24 @@ fn count_groups(input: &ReportInput, given: &GivenCalibrations) -> usize {
 }
 
 /// Writes every table as CSV and Markdown into `dir`; returns the files.
+/// The rig-geometry section (the given calibrations' geometry, or the pooled fits' when none
+/// carries one), its tables added to `tables` (for `tables/` and `report.md`).
+fn geometry_section(
+    geometry: rig_geometry::GivenGeometry,
+    groups: &[analysis::GroupAnalysis],
+    rig_gyro: &imurig_core::fit::rig::RigOptions,
+    tables: &mut Vec<Table>,
+) -> Option<html::Section> {
+    let geometry = analysis::or_pooled_geometry(geometry, groups);
+    let section = rig_geometry::section_checked(&geometry, rig_gyro);
+    tables.extend(
+        section
+            .iter()
+            .flat_map(|s| s.parts.iter().flat_map(|p| p.tables.clone())),
+    );
+    section
+}
+
 fn write_tables(tables: &[Table], dir: &Path) -> Result<Vec<PathBuf>> {
     let mut files = Vec::new();
     for t in tables {
