@@ -481,8 +481,15 @@ fn the_report_of_a_session_file_fits_it_as_fit_does() {
     }
     assert_eq!(compared, fits.fits.len());
     assert!(compared >= 8, "{compared}");
-    // The report shows the rig's geometry from its own fits, jointly (as fit's calibrations
-    // combine): the same estimate, row by row.
+    report_shows_the_joint_geometry(&out, &fits);
+}
+
+/// The report shows the rig's geometry from its own fits, jointly (as fit's calibrations
+/// combine): the same estimate, row by row, in the HTML, the Markdown and the CSV table.
+fn report_shows_the_joint_geometry(
+    out: &std::path::Path,
+    fits: &imurig_pipeline::pipeline::FitReport,
+) {
     let html = std::fs::read_to_string(out.join("report.html")).unwrap();
     let joint = imurig_core::fit::rig_geometry::GeometryEstimate::fuse(
         &fits
