@@ -216,7 +216,8 @@ fn geometry_part(e: &GeometryEstimate, left_out: usize, z_rate_rel_std: f64) -> 
     let how = if e.joint {
         format!(
             "Estimated jointly from {} fit(s) with the rig geometry term, with the errors \
-             the fits share (every pose's pointing, the Earth rate, the Z rate, the wobble)",
+             the fits share (every pose's pointing, the home pose's, the Earth rate, the Z \
+             rate, the wobble)",
             e.fits
         )
     } else {
