@@ -242,6 +242,11 @@ fn joint_geometry_is_within_its_errors(
     for f in &report.fits {
         let e = f.calibration.rig_geometry.as_ref().unwrap();
         assert!(!e.shared_errors.is_empty(), "{:?}: no shared errors", f.key);
+        assert!(
+            e.rig.is_some(),
+            "{:?}: the session's rig is not named",
+            f.key
+        );
         assert!(fusion.add(e));
     }
     let joint = fusion.result().unwrap();

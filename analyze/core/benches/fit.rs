@@ -96,6 +96,7 @@ fn geometry_estimates(m: usize) -> Vec<imurig_core::fit::rig_geometry::GeometryE
                 shared_errors,
                 recordings: Vec::new(),
                 joint: false,
+                rig: None,
             }
         })
         .collect()

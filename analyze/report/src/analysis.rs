@@ -169,6 +169,9 @@ fn fit_windows(
     if let Some(g) = fit.calibration.rig_geometry.as_mut() {
         // the recordings' sessions, which the pointing each run has on its own is shared by
         g.recordings = sessions.iter().map(|s| s.session.clone()).collect();
+        g.rig = imurig_pipeline::pipeline::methods::common_rig(
+            sessions.iter().map(|s| s.rig.as_deref()),
+        );
     }
     Ok(fit)
 }
@@ -405,24 +408,27 @@ pub fn analyse(
 
 /// `geometry` (what the given calibrations say of the rig) with, when no given calibration
 /// carries the rig's geometry, that of the report's own pooled fits (one per group with
-/// window means), combined like the given calibrations'
+/// window means), combined per rig like the given calibrations'
 /// ([`imurig_core::fit::geometry_fusion::GeometryFusion`]).
 pub fn or_pooled_geometry(
     mut geometry: crate::rig_geometry::GivenGeometry,
     groups: &[GroupAnalysis],
 ) -> crate::rig_geometry::GivenGeometry {
-    if geometry.estimate.is_none() {
-        let mut fusion = imurig_core::fit::geometry_fusion::GeometryFusion::default();
+    if geometry.estimates.is_empty() {
+        let mut fusions: std::collections::BTreeMap<Option<String>, _> =
+            std::collections::BTreeMap::new();
         for e in groups
             .iter()
             .filter_map(|g| g.pooled.as_ref())
             .filter_map(|f| f.calibration.rig_geometry.as_ref())
         {
+            let fusion: &mut imurig_core::fit::geometry_fusion::GeometryFusion =
+                fusions.entry(e.rig.clone()).or_default();
             if !fusion.add(e) {
                 geometry.left_out += 1;
             }
         }
-        geometry.estimate = fusion.result();
+        geometry.estimates = crate::rig_geometry::per_rig(&fusions);
     }
     geometry
 }

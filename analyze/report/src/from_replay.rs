@@ -135,6 +135,7 @@ pub fn from_replays(sessions: &[SessionReplay]) -> ReportInput {
                         bias_drift: drift_of(s, &w.sensor_id, instrument, &range),
                         range,
                         windows: Vec::new(),
+                        rig: s.rig_name.clone(),
                     })
                     .windows
                     .push(rec);

@@ -97,6 +97,10 @@ pub struct SessionWindows {
     /// and sessions that state none.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub bias_drift: Option<imurig_core::fit::window_noise::BiasDrift>,
+    /// The rig the session was recorded on (`imurig.rig` name): the report combines the
+    /// geometry of one rig's fits only; absent in older inputs and window tables.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rig: Option<String>,
 }
 
 /// A span of the timeline shaded as a window.
@@ -454,6 +458,7 @@ pub fn parse_windows_csv(path: &Path, text: &str) -> Result<ReportInput> {
                 range: get(5).to_owned(),
                 windows: Vec::new(),
                 bias_drift: None,
+                rig: None,
             })
             .windows
             .push(WindowRecord {

@@ -29,8 +29,9 @@ use imurig_core::fit::rig_geometry::{GEOMETRY_NAMES, GeometryEstimate};
 pub struct GivenGeometry {
     /// The tilts of the gyroscope fits that estimated one.
     pub tilts: TiltPool,
-    /// The fused geometry; `None` when no calibration carries one.
-    pub estimate: Option<GeometryEstimate>,
+    /// The combined geometry, one per rig (by the estimates' `rig` name, sorted; the fits of
+    /// one rig only are combined); empty when no calibration carries one.
+    pub estimates: Vec<GeometryEstimate>,
     /// Calibrations left out of the fusion (a geometry covariance that cannot be inverted).
     pub left_out: usize,
     /// The Z ratios the gyroscope fits' sessions measured in their `[z_rate]` steps.
@@ -158,8 +159,16 @@ pub fn warnings(fits: &TiltPool, spin_axis_std_deg: Option<f64>) -> Vec<String> 
 pub fn section_checked(geometry: &GivenGeometry, rig_gyro: &RigOptions) -> Option<Section> {
     let budget_deg = Some(rig_gyro.spin_axis_std_rad.to_degrees()).filter(|b| *b > 0.0);
     let mut s = section(&geometry.tilts, budget_deg);
-    if let Some(e) = &geometry.estimate {
-        let warn = geometry_warnings(e);
+    let several = geometry.estimates.len() > 1;
+    for e in &geometry.estimates {
+        let mut warn = geometry_warnings(e);
+        if several {
+            let rig = e.rig.as_deref().unwrap_or("unnamed");
+            warn = warn
+                .into_iter()
+                .map(|w| format!("rig {rig}: {w}"))
+                .collect();
+        }
         let s = s.get_or_insert_with(|| Section {
             id: "rig-geometry".into(),
             title: "Rig geometry".into(),
@@ -170,11 +179,20 @@ pub fn section_checked(geometry: &GivenGeometry, rig_gyro: &RigOptions) -> Optio
             let intro = s.intro.trim_start_matches("WARNING: ").to_owned();
             s.intro = format!("WARNING: {}; {intro}", warn.join("; "));
         }
-        s.parts.push(geometry_part(
-            e,
-            geometry.left_out,
-            rig_gyro.spin_rate_rel_std,
-        ));
+        let mut part = geometry_part(e, geometry.left_out, rig_gyro.spin_rate_rel_std);
+        if several {
+            let rig = e.rig.as_deref().unwrap_or("unnamed");
+            let slug: String = rig
+                .chars()
+                .map(|c| if c.is_ascii_alphanumeric() { c } else { '_' })
+                .collect();
+            part.id = format!("{}-{slug}", part.id);
+            part.title = format!("{} (rig {rig})", part.title);
+            for t in &mut part.tables {
+                t.id = format!("{}_{slug}", t.id);
+            }
+        }
+        s.parts.push(part);
     }
     if let Some(part) = geometry.z_rate.part() {
         let s = s.get_or_insert_with(|| Section {
@@ -191,6 +209,20 @@ pub fn section_checked(geometry: &GivenGeometry, rig_gyro: &RigOptions) -> Optio
         s.parts.push(part);
     }
     s
+}
+
+/// Each rig's combined geometry, its `rig` named (in the order of `fusions`).
+pub fn per_rig(
+    fusions: &BTreeMap<Option<String>, imurig_core::fit::geometry_fusion::GeometryFusion>,
+) -> Vec<GeometryEstimate> {
+    fusions
+        .iter()
+        .filter_map(|(rig, f)| {
+            let mut e = f.result()?;
+            e.rig.clone_from(rig);
+            Some(e)
+        })
+        .collect()
 }
 
 /// The geometry parameters that exceed the rig file's tolerance: `|value| - WARN_SIGMA std >
@@ -375,6 +407,7 @@ mod tests {
             shared_errors: Vec::new(),
             recordings: Vec::new(),
             joint: false,
+            rig: None,
         };
         // 2 mrad against a 1 mrad tolerance: within 3 x
         assert!(geometry_warnings(&est(2.0 * mrad, 0.1 * mrad)).is_empty());
@@ -385,7 +418,7 @@ mod tests {
         // 4 mrad but uncertain by 1 mrad: not significant
         assert!(geometry_warnings(&est(4.0 * mrad, mrad)).is_empty());
         let fused = GivenGeometry {
-            estimate: Some(est(4.0 * mrad, 0.1 * mrad)),
+            estimates: vec![est(4.0 * mrad, 0.1 * mrad)],
             ..GivenGeometry::default()
         };
         let s = section_checked(&fused, &RigOptions::default()).unwrap();

@@ -70,6 +70,7 @@ pub fn accel_session(
         range: "2g".into(),
         windows,
         bias_drift: None,
+        rig: None,
     }
 }
 
@@ -118,6 +119,7 @@ pub fn gyro_session(
         range: "250dps".into(),
         windows,
         bias_drift: None,
+        rig: None,
     }
 }
 

@@ -70,6 +70,11 @@ pub struct GeometryEstimate {
     /// intersection.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub joint: bool,
+    /// The rig the fit's sessions were recorded on (their `imurig.rig` name; `None` when
+    /// unknown or when the sessions name different rigs): estimates of different rigs are
+    /// not combined.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rig: Option<String>,
 }
 
 /// What one error source other fits see too does to a fit's geometry estimate: with the
@@ -111,6 +116,7 @@ impl GeometryEstimate {
             shared_errors: Vec::new(),
             recordings: Vec::new(),
             joint: false,
+            rig: None,
         }
     }
 }
@@ -236,6 +242,42 @@ mod tests {
     /// the estimate's errors over many draws have the spread its covariance states, and two
     /// fits of the same `g` fused by covariance intersection are consistent (conservative for
     /// independent fits) and at least as good as the worse of the two.
+    /// The calibration JSON keeps what the joint estimate needs (the report reads fit's
+    /// files back).
+    #[test]
+    fn shared_errors_survive_the_json() {
+        let mut e = GeometryEstimate::from_parts(
+            &SVector::from([1e-4, 0.0, -2e-4, 0.0, 0.0, 3e-5]),
+            &(Mat6::identity() * 1e-8),
+            [5e-4; 6],
+            1,
+        );
+        e.recordings = vec!["run-1".into(), "run-2".into()];
+        e.rig = Some("lab".into());
+        e.shared_errors = [
+            SharedSource::Pose { pose: 7 },
+            SharedSource::RunPose {
+                pose: 7,
+                recording: 1,
+            },
+            SharedSource::HomePointing,
+            SharedSource::ZRate,
+        ]
+        .into_iter()
+        .map(|source| SharedError {
+            source,
+            projection: vec![[0.5, -1.0, 2.0, 0.0, 3.0, -4.0]],
+        })
+        .collect();
+        let text = serde_json::to_string(&e).unwrap();
+        assert!(
+            text.contains(r#""source":"run_pose","pose":7,"recording":1"#),
+            "{text}"
+        );
+        let back: GeometryEstimate = serde_json::from_str(&text).unwrap();
+        assert_eq!(back, e);
+    }
+
     #[test]
     fn estimate_is_honest_and_fuses_conservatively() {
         let mut rng = ChaCha8Rng::seed_from_u64(3);

@@ -322,6 +322,7 @@ fn fit_group_rig(
                 // the recordings' sessions, which the pointing each run has on its own is
                 // shared by (WindowContext::recording indexes `pooled`)
                 g.recordings = pooled.iter().map(|s| s.session_id.clone()).collect();
+                g.rig = common_rig(pooled.iter().map(|s| s.rig_name.as_deref()));
             }
             if key.instrument == InstrumentKey::Gyroscope {
                 // the spins' rates came from the sessions' measured Z ratios
@@ -366,7 +367,12 @@ fn fit_group_rig(
     }
 }
 
-/// The window's sample rate from its sample count and span, Hz (0 when it cannot tell).
+/// The one rig name all `names` give (`None` when one is unknown or two differ).
+pub fn common_rig<'a>(mut names: impl Iterator<Item = Option<&'a str>>) -> Option<String> {
+    let first = names.next()??;
+    names.all(|n| n == Some(first)).then(|| first.to_owned())
+}
+
 /// The error-model context of window `w` in a `rig` fit of `instrument` pooling `pooled`:
 /// `base` (the observation's sample statistics and turn) with the recording, time, pose and
 /// LSB ([`noise_model::window_context`]), the white noise `white` (per axis, from the noise
@@ -396,6 +402,7 @@ pub fn rig_context(
     c
 }
 
+/// The window's sample rate from its sample count and span, Hz (0 when it cannot tell).
 fn sample_rate_hz(m: &WindowMean, instrument: InstrumentKey) -> f64 {
     let n = match instrument {
         InstrumentKey::Accelerometer => m.accel.count(),

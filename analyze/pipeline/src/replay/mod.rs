@@ -70,6 +70,7 @@ struct Context {
     chain: Option<GimbalChain>,
     geometry: imurig_schemas::RigGeometry,
     z_rate: Option<imurig_core::fit::SessionZRate>,
+    rig_name: Option<String>,
     notes: Vec<String>,
 }
 
@@ -91,6 +92,7 @@ fn foreign_context(path: &Path, reader: &SessionReader) -> Context {
         chain: None,
         geometry: imurig_schemas::RigGeometry::default(),
         z_rate: None,
+        rig_name: None,
         notes: vec![format!(
             "not an imurig session (no imurig.session record): read as plain ROS 2 data \
              (IMU topics: {}); no rig references, standard gravity {} m/s^2 and latitude 0 assumed",
@@ -130,7 +132,9 @@ fn read_context(path: &Path, reader: &SessionReader) -> Result<Context> {
             Err(e) => notes.push(format!("datasheet noise keys ignored: {e}")),
         }
     }
-    let chain = if let Ok(rig) = reader.rig() {
+    let rig = reader.rig().ok();
+    let rig_name = rig.as_ref().map(|r| r.name.clone());
+    let chain = if let Some(rig) = rig {
         match GimbalChain::from_rig(&rig) {
             Ok(c) => Some(c),
             Err(e) => {
@@ -158,6 +162,7 @@ fn read_context(path: &Path, reader: &SessionReader) -> Result<Context> {
         chain,
         geometry,
         z_rate,
+        rig_name,
         notes,
     })
 }
@@ -378,6 +383,7 @@ pub fn replay_session(path: &Path, opts: &ReplayOptions) -> Result<SessionReplay
         chain,
         geometry,
         z_rate,
+        rig_name,
         mut notes,
     } = read_context(path, &reader)?;
     let opts = &session_options(opts, &geometry);
@@ -453,6 +459,7 @@ pub fn replay_session(path: &Path, opts: &ReplayOptions) -> Result<SessionReplay
         site,
         geometry,
         z_rate,
+        rig_name,
         imus,
         imu_noise,
         segmentation,

@@ -209,6 +209,8 @@ pub struct SessionReplay {
     /// The Z ratio the session measured in its plan's `[z_rate]` step, with the rig file's
     /// (`imurig.z_rate`); `None` without the step.
     pub z_rate: Option<imurig_core::fit::SessionZRate>,
+    /// The rig's name (`imurig.rig`); `None` without a rig record (imports, foreign bags).
+    pub rig_name: Option<String>,
     /// IMU records by sensor id.
     pub imus: BTreeMap<String, ImuRecord>,
     /// Datasheet noise per sensor id from the `imurig.imu.<id>` records (absent keys: `None`).
