@@ -32,7 +32,7 @@ use std::collections::BTreeMap;
 
 use nalgebra::{DMatrix, DVector, SMatrix, SVector};
 
-use crate::fit::rig_geometry::{GeometryEstimate, active_information};
+use crate::fit::rig_geometry::{GeometryEstimate, active_information, inverse_on};
 use crate::fit::shared_errors::SharedSource;
 use crate::fit::window_noise::GEOMETRY_PARAMS;
 
@@ -160,26 +160,18 @@ pub fn joint(all: &[&GeometryEstimate]) -> Option<GeometryEstimate> {
             .map(|e| e.prior_std_rad[i])
             .fold(0.0_f64, f64::max)
     });
-    let active = |i: usize| prior[i] > 0.0;
+    let active = prior.map(|p| p > 0.0);
     let post = Mat6::from_fn(|i, j| {
-        if active(i) && active(j) {
-            info[(i, j)] + if i == j { prior[i].powi(-2) } else { 0.0 }
-        } else if i == j {
-            1.0
-        } else {
-            0.0
-        }
+        info[(i, j)]
+            + if i == j && active[i] {
+                prior[i].powi(-2)
+            } else {
+                0.0
+            }
     });
-    let mut cov = post.try_inverse()?;
-    let rhs = Vec6::from_fn(|i, _| if active(i) { rhs[i] } else { 0.0 });
-    let mut value = cov * rhs;
-    for i in (0..GEOMETRY_PARAMS).filter(|&i| !active(i)) {
-        value[i] = 0.0;
-        for j in 0..GEOMETRY_PARAMS {
-            cov[(i, j)] = 0.0;
-            cov[(j, i)] = 0.0;
-        }
-    }
+    // 0 rows for the inactive parameters: their value is 0 as well
+    let cov = inverse_on(&post, active)?;
+    let value = cov * Vec6::from_fn(|i, _| rhs[i]);
     let cov = (cov + cov.transpose()) * 0.5;
     let fits = all.iter().map(|e| e.fits).sum();
     let mut e = GeometryEstimate::from_parts(&value, &cov, prior, fits);
@@ -277,25 +269,10 @@ impl GeometryFusion {
         if self.fits == 0 || self.weight <= 0.0 {
             return None;
         }
-        let seen = |i: usize| prior[i] > 0.0;
-        let info = Mat6::from_fn(|i, j| {
-            if seen(i) && seen(j) {
-                self.info[(i, j)] / self.weight
-            } else if i == j {
-                1.0
-            } else {
-                0.0
-            }
-        });
-        let mut cov = info.try_inverse()?;
-        let mut value = cov * self.rhs / self.weight;
-        for i in (0..GEOMETRY_PARAMS).filter(|&i| !seen(i)) {
-            value[i] = 0.0;
-            for j in 0..GEOMETRY_PARAMS {
-                cov[(i, j)] = 0.0;
-                cov[(j, i)] = 0.0;
-            }
-        }
+        let seen = prior.map(|p| p > 0.0);
+        // 0 rows for the unseen parameters: their value is 0 as well
+        let cov = inverse_on(&(self.info / self.weight), seen)?;
+        let value = cov * self.rhs / self.weight;
         Some(GeometryEstimate::from_parts(&value, &cov, prior, self.fits))
     }
 }

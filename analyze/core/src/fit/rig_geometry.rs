@@ -179,24 +179,31 @@ pub fn estimate(
 /// (0 rows and columns elsewhere); `None` when it cannot be inverted.
 pub(crate) fn active_information(e: &GeometryEstimate) -> Option<([bool; GEOMETRY_PARAMS], Mat6)> {
     let active: [bool; GEOMETRY_PARAMS] = std::array::from_fn(|i| e.prior_std_rad[i] > 0.0);
+    let cov = Mat6::from_fn(|i, j| e.covariance[i][j]);
+    Some((active, inverse_on(&cov, active)?))
+}
+
+/// The inverse of `m`'s block on the `active` parameters, with 0 rows and columns elsewhere;
+/// `None` when that block cannot be inverted.
+pub(crate) fn inverse_on(m: &Mat6, active: [bool; GEOMETRY_PARAMS]) -> Option<Mat6> {
     // inactive parameters get a unit block, so the active ones invert alone
-    let cov = Mat6::from_fn(|i, j| {
+    let m = Mat6::from_fn(|i, j| {
         if active[i] && active[j] {
-            e.covariance[i][j]
+            m[(i, j)]
         } else if i == j {
             1.0
         } else {
             0.0
         }
     });
-    let mut info = cov.try_inverse()?;
+    let mut inv = m.try_inverse()?;
     for i in (0..GEOMETRY_PARAMS).filter(|&i| !active[i]) {
         for j in 0..GEOMETRY_PARAMS {
-            info[(i, j)] = 0.0;
-            info[(j, i)] = 0.0;
+            inv[(i, j)] = 0.0;
+            inv[(j, i)] = 0.0;
         }
     }
-    Some((active, info))
+    Some(inv)
 }
 
 /// Each window's geometry columns ([`crate::fit::window_noise::WindowContext::geometry`]).

@@ -31,7 +31,7 @@
 use nalgebra::{DMatrix, Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
-use crate::fit::window_noise::{ErrorModel, WindowContext};
+use crate::fit::window_noise::{self, ErrorModel, WindowContext};
 
 /// One error source windows of several fits share.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
@@ -71,6 +71,11 @@ fn width(source: SharedSource) -> usize {
     }
 }
 
+/// `m`'s columns in a 3 x 3 block, zeros after them.
+fn pad<const C: usize>(m: &nalgebra::SMatrix<f64, 3, C>) -> Matrix3<f64> {
+    Matrix3::from_fn(|i, j| if j < C { m[(i, j)] } else { 0.0 })
+}
+
 /// The columns of every shared source the windows see (`windows`: each window's reference and
 /// context, in the fit's stacked order; `s` the fitted `S`), sorted by source. Sources whose
 /// 1-sigma in `model` is 0 give none. None at all when a window of a pose has no known
@@ -91,7 +96,9 @@ pub fn shared_columns(
         return Vec::new();
     }
     let n = windows.len();
-    let home = crate::fit::window_noise::home_factors(windows, model, s);
+    let home = window_noise::home_factors(windows, model, s);
+    let earth = window_noise::earth_factors(windows, model, s);
+    let spin = window_noise::spin_factors(windows, model, s);
     let mut out: std::collections::BTreeMap<SharedSource, DMatrix<f64>> =
         std::collections::BTreeMap::new();
     let mut put = |source: SharedSource, k: usize, block: Matrix3<f64>, cols: usize| {
@@ -122,33 +129,24 @@ pub fn shared_columns(
             }
         }
         if let Some(h) = home[k] {
-            let block = Matrix3::from_fn(|i, j| if j < 2 { h[(i, j)] } else { 0.0 });
-            put(SharedSource::HomePointing, k, block, 2);
+            put(SharedSource::HomePointing, k, pad(&h), 2);
         }
-        if let Some(c) = ctx
-            .earth_horizontal
-            .filter(|_| model.earth_horizontal_std > 0.0)
-        {
-            let cols = Matrix3::from_fn(|i, j| if j < 2 { c[j][i] } else { 0.0 });
-            put(
-                SharedSource::EarthRate,
-                k,
-                s * cols * model.earth_horizontal_std,
-                2,
-            );
+        if let Some(e) = earth[k] {
+            put(SharedSource::EarthRate, k, pad(&e), 2);
         }
-        if let Some(r) = ctx
-            .spin_rate_reference
-            .filter(|_| model.spin_rate_rel_std > 0.0)
-        {
-            let col = s * Vector3::from(r) * model.spin_rate_rel_std;
-            let mut block = Matrix3::zeros();
-            block.set_column(0, &col);
-            put(SharedSource::ZRate, k, block, 1);
-        }
-        if let Some(j) = ctx.wobble.filter(|_| model.wobble_std_rad > 0.0) {
-            let cols = Matrix3::from_fn(|i, c| if c < 2 { j[c][i] } else { 0.0 });
-            put(SharedSource::Wobble, k, s * cols * model.wobble_std_rad, 2);
+        // the spin factors' columns: the Z rate's, then the wobble's two
+        if let Some(f) = spin[k] {
+            if ctx.spin_rate_reference.is_some() && model.spin_rate_rel_std > 0.0 {
+                put(SharedSource::ZRate, k, f, 1);
+            }
+            if ctx.wobble.is_some() && model.wobble_std_rad > 0.0 {
+                put(
+                    SharedSource::Wobble,
+                    k,
+                    pad(&f.fixed_columns::<2>(1).into_owned()),
+                    2,
+                );
+            }
         }
     }
     out.into_iter().collect()

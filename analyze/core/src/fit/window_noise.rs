@@ -321,19 +321,19 @@ pub(crate) fn home_factors(
 /// (`None` for a static window or when neither is stated): the Z rate's relative error and
 /// the base wobble are one value for every spin window, the term of windows `i` and `j` is
 /// `f_i f_j^T`.
-fn spin_factors(
-    windows: &[WindowInput<'_>],
+pub(crate) fn spin_factors(
+    windows: &[(&Vector3<f64>, &WindowContext)],
     model: &ErrorModel<'_>,
     s_lin: &Matrix3<f64>,
 ) -> Vec<Option<Matrix3<f64>>> {
     windows
         .iter()
-        .map(|w| {
+        .map(|(_, ctx)| {
             let mut f = Matrix3::zeros();
-            if let Some(r) = w.ctx.spin_rate_reference {
+            if let Some(r) = ctx.spin_rate_reference {
                 f.set_column(0, &(Vector3::from(r) * model.spin_rate_rel_std));
             }
-            if let Some(j) = w.ctx.wobble {
+            if let Some(j) = ctx.wobble {
                 for (c, col) in j.iter().enumerate() {
                     f.set_column(1 + c, &(Vector3::from(*col) * model.wobble_std_rad));
                 }
@@ -411,16 +411,15 @@ fn rounding_floors(
 /// `S [x_i y_i] sigma_e` per window that sees the horizontal Earth rate through its
 /// directions of world x and y (`None` for the others): the term of windows `i` and `j` is
 /// `E_i E_j^T`.
-fn earth_factors(
-    windows: &[WindowInput<'_>],
+pub(crate) fn earth_factors(
+    windows: &[(&Vector3<f64>, &WindowContext)],
     model: &ErrorModel<'_>,
     s_lin: &Matrix3<f64>,
 ) -> Vec<Option<SMatrix<f64, 3, 2>>> {
     windows
         .iter()
-        .map(|w| {
-            let c = w
-                .ctx
+        .map(|(_, ctx)| {
+            let c = ctx
                 .earth_horizontal
                 .filter(|_| model.earth_horizontal_std > 0.0)?;
             let cols = SMatrix::<f64, 3, 2>::from_fn(|r, k| c[k][r] * model.earth_horizontal_std);
@@ -445,10 +444,10 @@ pub fn window_covariance(windows: &[WindowInput<'_>], model: &ErrorModel<'_>) ->
         })
         .collect();
     let geo = geometry_factors(windows, model, &s_lin);
-    let spin = spin_factors(windows, model, &s_lin);
     let refs: Vec<_> = windows.iter().map(|w| (w.reference, w.ctx)).collect();
+    let spin = spin_factors(&refs, model, &s_lin);
     let home = home_factors(&refs, model, &s_lin);
-    let earth = earth_factors(windows, model, &s_lin);
+    let earth = earth_factors(&refs, model, &s_lin);
     // what moves two windows' true readings together: the pointing and the drift, and the
     // systematic terms (rig geometry, Z rate, wobble), apart for the lag of their rounding
     let moved = |i: usize, j: usize, same_rec: bool| -> (Matrix3<f64>, Matrix3<f64>) {
